@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.18)
+project(tristereo VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Torch REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+
+option(TRISTEREO_BUILD_TESTS "Build the unit tests" ON)
+
+# Warnings for our code only; third-party headers are included as system headers.
+set(TRISTEREO_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+include(cmake/tristereo_helpers.cmake)
+
+add_subdirectory(src)
+
+if(TRISTEREO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

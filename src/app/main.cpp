@@ -1,0 +1,81 @@
+// The `tristereo` command line (DESIGN.md §7).
+
+#include <spdlog/spdlog.h>
+
+#include <thread>
+
+#include "app/commands.h"
+#include "core/error.h"
+#include "core/variant.h"
+#include "model/state_dict.h"
+
+namespace tristereo::app {
+
+void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
+  auto* w = cmd.add_option("--weights", weights,
+                           "weights: a tristereo checkpoint or a torch.save file (a dict of "
+                           "tensors, or one under 'model'/'state_dict'; 'module.' prefixes ok)");
+  if (weights_required) w->required()->check(CLI::ExistingFile);
+  else w->check(CLI::ExistingFile);
+  std::string variants;
+  for (const auto& v : variant_names()) variants += (variants.empty() ? "" : ", ") + v;
+  cmd.add_option("--variant", config.variant,
+                 "network variant (ignored when the checkpoint names one): " + variants)
+      ->capture_default_str();
+  cmd.add_option("--maxdisp", config.maxdisp, "maximum disparity, wide-baseline pixels (x16)")
+      ->capture_default_str();
+  cmd.add_option("--ratio", config.ratio, "baseline ratio r = b_LR / b_LM (>= 1)")
+      ->capture_default_str();
+  cmd.add_flag("--partial", partial,
+               "load the weights that match and report the rest, instead of refusing");
+}
+
+TriStereoNet make_network(const NetworkOptions& options) {
+  if (options.weights.empty()) return TriStereoNet(options.config);
+  LoadReport report;
+  TriStereoNet net =
+      load_network(options.weights, options.config, LoadOptions{options.partial}, &report);
+  if (options.partial || !report.complete()) {
+    spdlog::info("{}: {}", options.weights, report.summary());
+  } else {
+    spdlog::debug("{}: {}", options.weights, report.summary());
+  }
+  return net;
+}
+
+}  // namespace tristereo::app
+
+int main(int argc, char** argv) {
+  using namespace tristereo;
+  CLI::App app{
+      "tristereo: dense disparity, depth and 3D points from a trinocular multi-baseline rig "
+      "(TriStereoNet)"};
+  app.require_subcommand(1);
+  app::GlobalOptions global;
+  app.add_option("--threads", global.threads, "CPU threads (default: all cores)");
+  app.add_flag("-v,--verbose", global.verbose, "more output");
+
+  std::function<void()> run;
+  app::add_profile_command(app, run);
+  app::add_export_command(app, run);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::set_pattern("%^%l%$: %v");
+  spdlog::set_level(global.verbose ? spdlog::level::debug : spdlog::level::info);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  at::set_num_threads(global.threads > 0 ? global.threads : cores);
+  try {
+    run();
+  } catch (const Error& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  } catch (const c10::Error& e) {
+    spdlog::error("{}", e.what_without_backtrace());
+    return 1;
+  }
+  return 0;
+}

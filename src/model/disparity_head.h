@@ -1,0 +1,27 @@
+#pragma once
+
+#include <torch/torch.h>
+
+#include "model/layers.h"
+
+namespace tristereo {
+
+// GwcNet's `classif`: conv-bn-relu, then Conv3d c -> 1; gives B x 1 x D x H/4 x W/4 costs.
+class ClassifierImpl : public torch::nn::Module {
+ public:
+  explicit ClassifierImpl(int64_t channels);
+  torch::Tensor forward(const torch::Tensor& volume);
+
+ private:
+  ConvBn3d conv_bn_{nullptr};
+  torch::nn::Conv3d to_cost_{nullptr};
+};
+TORCH_MODULE(Classifier);
+
+// Trilinear upsampling of B x 1 x D x h x w costs to maxdisp x height x width (align_corners
+// false, as GwcNet's F.upsample), softmax over disparity and soft-argmin sum_d d p(d).
+// Returns B x height x width disparities.
+torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                int64_t width);
+
+}  // namespace tristereo

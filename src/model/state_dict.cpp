@@ -1,0 +1,181 @@
+#include "model/state_dict.h"
+
+#include <sstream>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "model/torch_file.h"
+
+namespace tristereo {
+
+namespace {
+
+constexpr const char* kFormat = "tristereo";
+constexpr int64_t kFormatVersion = 1;
+
+std::string shape_string(const torch::Tensor& t) { return c10::str(t.sizes()); }
+
+void collect(torch::nn::Module& module, const std::string& prefix, StateDict& out) {
+  for (const auto& p : module.named_parameters(/*recurse=*/false)) {
+    out.emplace_back(prefix + p.key(), p.value());
+  }
+  for (const auto& b : module.named_buffers(/*recurse=*/false)) {
+    out.emplace_back(prefix + b.key(), b.value());
+  }
+  for (const auto& child : module.named_children()) {
+    collect(*child.value(), prefix + child.key() + ".", out);
+  }
+}
+
+// The dict of tensors inside a loaded file.
+const PyValue& find_tensor_dict(const PyValue& root, const std::string& path) {
+  if (root.kind != PyValue::Kind::kDict) {
+    throw Error(path + ": expected a dict of tensors (or a checkpoint dict), found " +
+                root.describe());
+  }
+  for (const char* key : {"model", "state_dict"}) {
+    if (auto inner = root.get(key); inner && inner->kind == PyValue::Kind::kDict) return *inner;
+  }
+  return root;
+}
+
+std::string strip_module_prefix(const std::string& key) {
+  return key.rfind("module.", 0) == 0 ? key.substr(7) : key;
+}
+
+ModelConfig read_config(const PyValue& cfg, const std::string& path) {
+  ModelConfig config;
+  if (auto v = cfg.get("variant"); v && v->kind == PyValue::Kind::kString) config.variant = v->s;
+  if (auto v = cfg.get("maxdisp"); v && v->kind == PyValue::Kind::kInt) config.maxdisp = v->i;
+  if (auto v = cfg.get("groups"); v && v->kind == PyValue::Kind::kInt) config.groups = v->i;
+  if (auto v = cfg.get("ratio"); v && v->kind == PyValue::Kind::kFloat) config.ratio = v->f;
+  try {
+    config.validate();
+  } catch (const Error& e) {
+    throw Error(path + ": checkpoint config is invalid: " + e.what());
+  }
+  return config;
+}
+
+c10::Dict<std::string, torch::Tensor> to_dict(const StateDict& state) {
+  c10::Dict<std::string, torch::Tensor> dict;
+  for (const auto& [key, tensor] : state) dict.insert(key, tensor.detach().contiguous().cpu());
+  return dict;
+}
+
+}  // namespace
+
+StateDict module_state_dict(torch::nn::Module& module) {
+  StateDict out;
+  collect(module, "", out);
+  return out;
+}
+
+std::string LoadReport::summary() const {
+  std::ostringstream s;
+  s << loaded.size() << " tensors loaded, " << unexpected.size() << " skipped (not in model), "
+    << mismatched.size() << " skipped (shape), " << missing.size() << " missing (kept)";
+  auto list = [&](const char* title, const std::vector<std::string>& keys) {
+    if (keys.empty()) return;
+    s << "\n  " << title << ":";
+    for (const auto& k : keys) s << "\n    " << k;
+  };
+  list("skipped, not in the model", unexpected);
+  list("skipped, shape differs (file vs model)", mismatched);
+  list("missing from the file", missing);
+  return s.str();
+}
+
+LoadReport load_state_dict(torch::nn::Module& module, const StateDict& source,
+                           const LoadOptions& options, const std::string& origin) {
+  StateDict target = module_state_dict(module);
+  std::unordered_map<std::string, torch::Tensor> by_key;
+  for (const auto& [key, tensor] : target) by_key.emplace(key, tensor);
+
+  LoadReport report;
+  std::unordered_map<std::string, bool> seen;
+  std::vector<std::pair<torch::Tensor, torch::Tensor>> copies;
+  for (const auto& [key, tensor] : source) {
+    seen[key] = true;
+    auto it = by_key.find(key);
+    if (it == by_key.end()) {
+      if (!options.partial) {
+        throw Error(origin + ": key '" + key + "' " + shape_string(tensor) +
+                    " is not in the model (use partial loading to skip it)");
+      }
+      report.unexpected.push_back(key);
+      continue;
+    }
+    if (it->second.sizes() != tensor.sizes()) {
+      const std::string what = key + ": " + shape_string(tensor) + " vs " +
+                               shape_string(it->second);
+      if (!options.partial) {
+        throw Error(origin + ": shape mismatch for '" + key + "': file has " +
+                    shape_string(tensor) + ", model expects " + shape_string(it->second));
+      }
+      report.mismatched.push_back(what);
+      continue;
+    }
+    copies.emplace_back(it->second, tensor);
+    report.loaded.push_back(key);
+  }
+  for (const auto& [key, tensor] : target) {
+    if (!seen.count(key)) report.missing.push_back(key);
+  }
+  if (!options.partial && !report.missing.empty()) {
+    throw Error(origin + ": " + std::to_string(report.missing.size()) +
+                " model tensors are missing from the file, first '" + report.missing.front() +
+                "' (use partial loading to keep them as they are)");
+  }
+  torch::NoGradGuard no_grad;
+  for (auto& [dst, src] : copies) dst.copy_(src.to(dst.dtype()));
+  return report;
+}
+
+WeightsFile read_weights(const std::string& path) {
+  PyValuePtr root = read_torch_file(path);
+  const PyValue& dict = find_tensor_dict(*root, path);
+  WeightsFile file;
+  for (const auto& [k, v] : dict.dict) {
+    if (k->kind != PyValue::Kind::kString) continue;
+    if (v->kind != PyValue::Kind::kTensor) {
+      throw Error(path + ": entry '" + k->s + "' is a " + v->describe() + ", not a tensor");
+    }
+    file.state.emplace_back(strip_module_prefix(k->s), v->tensor);
+  }
+  if (file.state.empty()) throw Error(path + ": holds no tensors");
+  if (auto format = root->get("format"); format && format->s == kFormat) {
+    if (auto cfg = root->get("config")) file.config = read_config(*cfg, path);
+  }
+  return file;
+}
+
+void write_checkpoint(const std::string& path, TriStereoNetImpl& net) {
+  const ModelConfig& c = net.config();
+  c10::impl::GenericDict config(c10::StringType::get(), c10::AnyType::get());
+  config.insert(std::string("variant"), c.variant);
+  config.insert("maxdisp", c.maxdisp);
+  config.insert("ratio", c.ratio);
+  config.insert("groups", c.groups);
+  c10::impl::GenericDict root(c10::StringType::get(), c10::AnyType::get());
+  root.insert("format", std::string(kFormat));
+  root.insert("version", kFormatVersion);
+  root.insert("config", config);
+  root.insert("model", to_dict(module_state_dict(net)));
+  write_torch_file(path, root);
+}
+
+void write_state_dict(const std::string& path, const StateDict& state) {
+  write_torch_file(path, to_dict(state));
+}
+
+TriStereoNet load_network(const std::string& path, const ModelConfig& fallback,
+                          const LoadOptions& options, LoadReport* report) {
+  WeightsFile file = read_weights(path);
+  TriStereoNet net(file.config.value_or(fallback));
+  LoadReport r = load_state_dict(*net, file.state, options, path);
+  if (report) *report = std::move(r);
+  return net;
+}
+
+}  // namespace tristereo

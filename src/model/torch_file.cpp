@@ -1,0 +1,429 @@
+#include "model/torch_file.h"
+
+#include <caffe2/serialize/inline_container.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <unordered_map>
+
+#include "core/error.h"
+
+namespace tristereo {
+
+std::shared_ptr<PyValue> PyValue::get(const std::string& key) const {
+  if (kind != Kind::kDict) return nullptr;
+  for (const auto& [k, v] : dict) {
+    if (k->kind == Kind::kString && k->s == key) return v;
+  }
+  return nullptr;
+}
+
+std::string PyValue::describe() const {
+  switch (kind) {
+    case Kind::kNone: return "None";
+    case Kind::kBool: return "bool";
+    case Kind::kInt: return "int";
+    case Kind::kFloat: return "float";
+    case Kind::kString: return "str";
+    case Kind::kBytes: return "bytes";
+    case Kind::kTensor: return "tensor";
+    case Kind::kList: return "list";
+    case Kind::kTuple: return "tuple";
+    case Kind::kDict: return "dict";
+    case Kind::kGlobal: return "global " + s;
+    case Kind::kObject: return "object " + s;
+  }
+  return "?";
+}
+
+namespace {
+
+PyValuePtr make(PyValue::Kind kind) {
+  auto v = std::make_shared<PyValue>();
+  v->kind = kind;
+  return v;
+}
+
+PyValuePtr make_int(int64_t i) {
+  auto v = make(PyValue::Kind::kInt);
+  v->i = i;
+  return v;
+}
+
+c10::ScalarType storage_dtype(const std::string& storage_global, const std::string& path) {
+  static const std::map<std::string, c10::ScalarType> kTypes = {
+      {"torch.FloatStorage", c10::kFloat},     {"torch.DoubleStorage", c10::kDouble},
+      {"torch.HalfStorage", c10::kHalf},       {"torch.BFloat16Storage", c10::kBFloat16},
+      {"torch.LongStorage", c10::kLong},       {"torch.IntStorage", c10::kInt},
+      {"torch.ShortStorage", c10::kShort},     {"torch.CharStorage", c10::kChar},
+      {"torch.ByteStorage", c10::kByte},       {"torch.BoolStorage", c10::kBool},
+      {"torch.UntypedStorage", c10::kByte},
+  };
+  auto it = kTypes.find(storage_global);
+  if (it == kTypes.end()) {
+    throw Error(path + ": unsupported tensor storage type " + storage_global);
+  }
+  return it->second;
+}
+
+std::vector<int64_t> int_tuple(const PyValue& v, const std::string& what, const std::string& path) {
+  if (v.kind != PyValue::Kind::kTuple && v.kind != PyValue::Kind::kList) {
+    throw Error(path + ": expected a tuple for the tensor " + what + ", found " + v.describe());
+  }
+  std::vector<int64_t> out;
+  for (const auto& item : v.items) {
+    if (item->kind != PyValue::Kind::kInt) throw Error(path + ": non-integer tensor " + what);
+    out.push_back(item->i);
+  }
+  return out;
+}
+
+// The pickle virtual machine, for the subset of protocol 2-5 that torch.save writes.
+class Unpickler {
+ public:
+  Unpickler(const char* data, size_t size, caffe2::serialize::PyTorchStreamReader& archive,
+            std::string path)
+      : data_(data), size_(size), archive_(archive), path_(std::move(path)) {}
+
+  PyValuePtr run() {
+    while (true) {
+      const uint8_t op = read_u8();
+      switch (op) {
+        case 0x80: read_u8(); break;       // PROTO
+        case 0x95: read_bytes(8); break;   // FRAME
+        case '.': return pop();            // STOP
+        case '(': marks_.push_back(stack_.size()); break;
+        case '}': push(make(PyValue::Kind::kDict)); break;
+        case ']': push(make(PyValue::Kind::kList)); break;
+        case ')': push(make(PyValue::Kind::kTuple)); break;
+        case 0x8f: push(make(PyValue::Kind::kList)); break;  // EMPTY_SET, kept as a list
+        case 'N': push(make(PyValue::Kind::kNone)); break;
+        case 0x88: case 0x89: {            // NEWTRUE, NEWFALSE
+          auto v = make(PyValue::Kind::kBool);
+          v->b = op == 0x88;
+          push(v);
+          break;
+        }
+        case 'K': push(make_int(read_u8())); break;
+        case 'M': push(make_int(read_le(2, false))); break;
+        case 'J': push(make_int(read_le(4, true))); break;
+        case 0x8a: push(make_int(read_le(read_u8(), true))); break;          // LONG1
+        case 0x8b: push(make_int(read_le(read_le(4, false), true))); break;  // LONG4
+        case 'G': {
+          uint64_t bits = 0;
+          for (int k = 0; k < 8; ++k) bits = (bits << 8) | read_u8();  // big-endian
+          auto v = make(PyValue::Kind::kFloat);
+          std::memcpy(&v->f, &bits, sizeof(double));
+          push(v);
+          break;
+        }
+        case 'X': push_string(PyValue::Kind::kString, read_le(4, false)); break;
+        case 0x8c: push_string(PyValue::Kind::kString, read_u8()); break;
+        case 0x8d: push_string(PyValue::Kind::kString, read_le(8, false)); break;
+        case 'T': push_string(PyValue::Kind::kString, read_le(4, false)); break;
+        case 'U': push_string(PyValue::Kind::kString, read_u8()); break;
+        case 'B': push_string(PyValue::Kind::kBytes, read_le(4, false)); break;
+        case 'C': push_string(PyValue::Kind::kBytes, read_u8()); break;
+        case 0x8e: push_string(PyValue::Kind::kBytes, read_le(8, false)); break;
+        case 'q': memo_[read_u8()] = top(); break;
+        case 'r': memo_[read_le(4, false)] = top(); break;
+        case 0x94: memo_[memo_.size()] = top(); break;  // MEMOIZE
+        case 'h': push(memo_get(read_u8())); break;
+        case 'j': push(memo_get(read_le(4, false))); break;
+        case 't': push(tuple_from(pop_mark())); break;
+        case 0x85: case 0x86: case 0x87: {  // TUPLE1..3
+          std::vector<PyValuePtr> items(op - 0x84);
+          for (size_t k = items.size(); k-- > 0;) items[k] = pop();
+          push(tuple_from(std::move(items)));
+          break;
+        }
+        case 'l': {                          // LIST from mark
+          auto v = make(PyValue::Kind::kList);
+          v->items = pop_mark();
+          push(v);
+          break;
+        }
+        case 'd': {                          // DICT from mark
+          auto v = make(PyValue::Kind::kDict);
+          auto items = pop_mark();
+          for (size_t k = 0; k + 1 < items.size(); k += 2) v->dict.emplace_back(items[k], items[k + 1]);
+          push(v);
+          break;
+        }
+        case 'a': {
+          auto item = pop();
+          expect_list(top())->items.push_back(item);
+          break;
+        }
+        case 'e': case 0x90: {               // APPENDS, ADDITEMS
+          auto items = pop_mark();
+          auto& list = expect_list(top())->items;
+          list.insert(list.end(), items.begin(), items.end());
+          break;
+        }
+        case 's': {
+          auto value = pop();
+          auto key = pop();
+          set_item(top(), key, value);
+          break;
+        }
+        case 'u': {
+          auto items = pop_mark();
+          for (size_t k = 0; k + 1 < items.size(); k += 2) set_item(top(), items[k], items[k + 1]);
+          break;
+        }
+        case 'c': {
+          std::string module = read_line();
+          std::string name = read_line();
+          push_global(module + "." + name);
+          break;
+        }
+        case 0x93: {                         // STACK_GLOBAL
+          auto name = pop();
+          auto module = pop();
+          push_global(module->s + "." + name->s);
+          break;
+        }
+        case 'R': {
+          auto args = pop();
+          auto callable = pop();
+          push(reduce(*callable, *args));
+          break;
+        }
+        case 0x81: {                         // NEWOBJ
+          auto args = pop();
+          auto cls = pop();
+          push(reduce(*cls, *args));
+          break;
+        }
+        case 'b': pop(); break;              // BUILD: object state is not needed
+        case 'Q': push(load_persistent(*pop())); break;
+        case 0x91: {                         // FROZENSET
+          auto v = make(PyValue::Kind::kList);
+          v->items = pop_mark();
+          push(v);
+          break;
+        }
+        default: {
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "unsupported pickle opcode 0x%02x at byte %zu", op,
+                        pos_ - 1);
+          throw Error(path_ + ": " + buf);
+        }
+      }
+    }
+  }
+
+ private:
+  [[noreturn]] void truncated() const { throw Error(path_ + ": truncated pickle (data.pkl)"); }
+
+  uint8_t read_u8() {
+    if (pos_ >= size_) truncated();
+    return static_cast<uint8_t>(data_[pos_++]);
+  }
+  std::string read_bytes(size_t n) {
+    if (n > size_ - pos_) truncated();
+    std::string out(data_ + pos_, n);
+    pos_ += n;
+    return out;
+  }
+  int64_t read_le(size_t n, bool is_signed) {
+    if (n > 8) throw Error(path_ + ": integer of " + std::to_string(n) + " bytes is too large");
+    if (n == 0) return 0;
+    uint64_t v = 0;
+    for (size_t k = 0; k < n; ++k) v |= static_cast<uint64_t>(read_u8()) << (8 * k);
+    if (is_signed && n < 8 && (v >> (8 * n - 1)) & 1) v |= ~uint64_t{0} << (8 * n);
+    return static_cast<int64_t>(v);
+  }
+  std::string read_line() {
+    std::string out;
+    while (true) {
+      const char c = static_cast<char>(read_u8());
+      if (c == '\n') return out;
+      out.push_back(c);
+    }
+  }
+
+  void push(PyValuePtr v) { stack_.push_back(std::move(v)); }
+  PyValuePtr pop() {
+    if (stack_.empty() || (!marks_.empty() && stack_.size() <= marks_.back())) {
+      throw Error(path_ + ": malformed pickle (stack underflow at byte " + std::to_string(pos_) +
+                  ")");
+    }
+    auto v = stack_.back();
+    stack_.pop_back();
+    return v;
+  }
+  PyValuePtr top() {
+    if (stack_.empty()) throw Error(path_ + ": malformed pickle (empty stack)");
+    return stack_.back();
+  }
+  std::vector<PyValuePtr> pop_mark() {
+    if (marks_.empty()) throw Error(path_ + ": malformed pickle (no mark)");
+    const size_t mark = marks_.back();
+    marks_.pop_back();
+    std::vector<PyValuePtr> items(stack_.begin() + static_cast<std::ptrdiff_t>(mark),
+                                  stack_.end());
+    stack_.resize(mark);
+    return items;
+  }
+  PyValuePtr memo_get(int64_t key) {
+    auto it = memo_.find(key);
+    if (it == memo_.end()) throw Error(path_ + ": malformed pickle (unknown memo entry)");
+    return it->second;
+  }
+  void push_string(PyValue::Kind kind, int64_t n) {
+    auto v = make(kind);
+    v->s = read_bytes(static_cast<size_t>(n));
+    push(v);
+  }
+  void push_global(std::string name) {
+    auto v = make(PyValue::Kind::kGlobal);
+    v->s = std::move(name);
+    push(v);
+  }
+  static PyValuePtr tuple_from(std::vector<PyValuePtr> items) {
+    auto v = make(PyValue::Kind::kTuple);
+    v->items = std::move(items);
+    return v;
+  }
+  PyValuePtr expect_list(const PyValuePtr& v) {
+    if (v->kind != PyValue::Kind::kList) {
+      throw Error(path_ + ": malformed pickle (append to " + v->describe() + ")");
+    }
+    return v;
+  }
+  void set_item(const PyValuePtr& target, const PyValuePtr& key, const PyValuePtr& value) {
+    if (target->kind == PyValue::Kind::kObject) return;  // e.g. a subclass of dict we ignore
+    if (target->kind != PyValue::Kind::kDict) {
+      throw Error(path_ + ": malformed pickle (setitem on " + target->describe() + ")");
+    }
+    for (auto& [k, v] : target->dict) {
+      if (k->kind == key->kind && k->s == key->s && k->i == key->i &&
+          (k->kind == PyValue::Kind::kString || k->kind == PyValue::Kind::kInt)) {
+        v = value;
+        return;
+      }
+    }
+    target->dict.emplace_back(key, value);
+  }
+
+  PyValuePtr reduce(const PyValue& callable, const PyValue& args) {
+    const std::string& f = callable.s;
+    const auto& a = args.items;
+    if (callable.kind != PyValue::Kind::kGlobal) {
+      throw Error(path_ + ": malformed pickle (call of " + callable.describe() + ")");
+    }
+    if (f == "collections.OrderedDict" || f == "builtins.dict") return make(PyValue::Kind::kDict);
+    if (f == "torch._utils._rebuild_tensor_v2" || f == "torch._utils._rebuild_tensor") {
+      if (a.size() < 4 || a[0]->kind != PyValue::Kind::kTensor) {
+        throw Error(path_ + ": malformed tensor record");
+      }
+      const int64_t offset = a[1]->i;
+      const auto sizes = int_tuple(*a[2], "size", path_);
+      const auto strides = int_tuple(*a[3], "stride", path_);
+      auto v = make(PyValue::Kind::kTensor);
+      v->tensor = a[0]->tensor.as_strided(sizes, strides, offset);
+      return v;
+    }
+    if (f == "torch._utils._rebuild_parameter" ||
+        f == "torch._utils._rebuild_parameter_with_state" ||
+        f == "torch.jit._pickle.restore_type_tag" || f.rfind("torch.jit._pickle.build_", 0) == 0) {
+      if (a.empty()) throw Error(path_ + ": malformed call of " + f);
+      return a[0];
+    }
+    if (f.rfind("torch._utils._rebuild_", 0) == 0) {
+      throw Error(path_ + ": unsupported tensor kind (" + f + "); save dense tensors");
+    }
+    // Anything else (argparse.Namespace, numpy scalars, ...) is kept opaque.
+    auto v = make(PyValue::Kind::kObject);
+    v->s = f;
+    v->items = a;
+    return v;
+  }
+
+  PyValuePtr load_persistent(const PyValue& pid) {
+    // ('storage', storage_type, key, location, numel)
+    if (pid.kind != PyValue::Kind::kTuple || pid.items.size() < 5 ||
+        pid.items[0]->s != "storage") {
+      throw Error(path_ + ": unsupported persistent id in pickle");
+    }
+    const std::string key = pid.items[2]->s;
+    auto cached = storages_.find(key);
+    if (cached == storages_.end()) {
+      const c10::ScalarType dtype = storage_dtype(pid.items[1]->s, path_);
+      const int64_t numel = pid.items[4]->i;
+      const std::string record = "data/" + key;
+      if (!archive_.hasRecord(record)) {
+        throw Error(path_ + ": tensor data record '" + record + "' is missing from the archive");
+      }
+      auto [ptr, nbytes] = archive_.getRecord(record);
+      const size_t expected = static_cast<size_t>(numel) * c10::elementSize(dtype);
+      if (nbytes < expected) {
+        throw Error(path_ + ": tensor data record '" + record + "' holds " +
+                    std::to_string(nbytes) + " bytes, expected " + std::to_string(expected));
+      }
+      torch::Tensor storage = torch::empty({numel}, torch::TensorOptions().dtype(dtype));
+      std::memcpy(storage.data_ptr(), ptr.get(), expected);
+      cached = storages_.emplace(key, storage).first;
+    }
+    auto v = make(PyValue::Kind::kTensor);
+    v->tensor = cached->second;
+    return v;
+  }
+
+  const char* data_;
+  size_t size_;
+  size_t pos_ = 0;
+  caffe2::serialize::PyTorchStreamReader& archive_;
+  std::string path_;
+  std::vector<PyValuePtr> stack_;
+  std::vector<size_t> marks_;
+  std::unordered_map<int64_t, PyValuePtr> memo_;
+  std::unordered_map<std::string, torch::Tensor> storages_;
+};
+
+}  // namespace
+
+PyValuePtr read_torch_file(const std::string& path) {
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw Error(path + ": cannot open file");
+    char magic[2] = {0, 0};
+    probe.read(magic, 2);
+    if (magic[0] != 'P' || magic[1] != 'K') {
+      throw Error(path +
+                  ": not a zip-format torch.save file (the legacy format of PyTorch < 1.6 "
+                  "is not supported; re-save it with a recent torch.save)");
+    }
+  }
+  std::unique_ptr<caffe2::serialize::PyTorchStreamReader> archive;
+  try {
+    archive = std::make_unique<caffe2::serialize::PyTorchStreamReader>(path);
+  } catch (const c10::Error& e) {
+    throw Error(path + ": unreadable zip archive: " + e.what_without_backtrace());
+  }
+  if (!archive->hasRecord("data.pkl")) throw Error(path + ": archive has no data.pkl");
+  auto [data, size] = archive->getRecord("data.pkl");
+  Unpickler unpickler(static_cast<const char*>(data.get()), size, *archive, path);
+  return unpickler.run();
+}
+
+void write_torch_file(const std::string& path, const torch::IValue& value) {
+  const std::vector<char> bytes = torch::pickle_save(value);
+  const std::string temp = path + ".tmp";
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(path + ": cannot write (cannot create " + temp + ")");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) throw Error(path + ": write failed (disk full?)");
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    throw Error(path + ": cannot rename " + temp + " over it");
+  }
+}
+
+}  // namespace tristereo

@@ -1,0 +1,179 @@
+#include "model/tristereo_net.h"
+
+#include "core/error.h"
+#include "model/cost_volume.h"
+#include "model/mac_counter.h"
+#include "model/spline_alignment.h"
+
+namespace tristereo {
+
+namespace {
+constexpr int64_t kVolumeChannels = 32;  // channels after dres0
+}
+
+void ModelConfig::validate() const {
+  parse_variant(variant);
+  if (maxdisp <= 0 || maxdisp % 16 != 0) {
+    throw Error("maxdisp must be a positive multiple of 16 (the hourglass halves maxdisp/4 "
+                "twice), got " +
+                std::to_string(maxdisp));
+  }
+  if (groups <= 0 || FeatureExtractionImpl::kChannels % groups != 0) {
+    throw Error("groups must divide the 320 feature channels, got " + std::to_string(groups));
+  }
+  natural_spline_matrix(1, ratio);  // checks the ratio
+}
+
+TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
+    : config_(config), variant_(parse_variant(config.variant)) {
+  config_.validate();
+  alignment_ = natural_spline_matrix(levels(), config_.ratio);
+
+  feature_extraction_ = register_module("feature_extraction", FeatureExtraction());
+  const bool cost_fusion = variant_.level == FusionLevel::kCost;
+  if (cost_fusion) fusion_ = VolumeFusion(variant_.method, config_.groups);
+  const int64_t dres0_in = cost_fusion ? fusion_->out_channels() : config_.groups;
+  dres0_ = register_module("dres0", ReLUChain3d(std::vector<ConvOptions>{
+                                                    {dres0_in, kVolumeChannels, 3, 1, 1},
+                                                    {kVolumeChannels, kVolumeChannels, 3, 1, 1}},
+                                                true));
+  dres1_ = register_module(
+      "dres1", ReLUChain3d(std::vector<ConvOptions>{{kVolumeChannels, kVolumeChannels, 3, 1, 1},
+                                                    {kVolumeChannels, kVolumeChannels, 3, 1, 1}},
+                           false));
+  if (variant_.level == FusionLevel::kPreHourglass || variant_.level == FusionLevel::kHourglass) {
+    fusion_ = VolumeFusion(variant_.method, kVolumeChannels);
+  }
+  // The fusion's parameters (guided addition only) go under "ga", GwcNet-style naming.
+  if (fusion_) register_module(variant_.method == FusionMethod::kGuidedAddition ? "ga" : "fusion",
+                               fusion_);
+  dres2_ = register_module("dres2", Hourglass(kVolumeChannels));
+  classif0_ = register_module("classif0", Classifier(kVolumeChannels));
+  classif1_ = register_module("classif1", Classifier(kVolumeChannels));
+  init_gwcnet_weights(*this);
+}
+
+torch::Tensor TriStereoNetImpl::pre_hourglass(const torch::Tensor& volume) {
+  torch::Tensor cost;
+  {
+    MacScope scope("dres0");
+    cost = dres0_->forward(volume);
+  }
+  MacScope scope("dres1");
+  return dres1_->forward(cost) + cost;
+}
+
+torch::Tensor TriStereoNetImpl::narrow_volume(const torch::Tensor& left_feat,
+                                              const torch::Tensor& middle_feat) {
+  // Level d of the wide volume sees the narrow pair at d / r.
+  return align_disparity_axis(
+      groupwise_correlation_volume(left_feat, middle_feat, levels(), config_.groups), alignment_);
+}
+
+torch::Tensor TriStereoNetImpl::heads_output(const torch::Tensor& cost, ClassifierImpl& head,
+                                             int64_t height, int64_t width, const char* scope) {
+  torch::Tensor c;
+  {
+    MacScope s(scope);
+    c = head.forward(cost);
+  }
+  return regress_disparity(c, config_.maxdisp, height, width);
+}
+
+std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
+                                                     const torch::Tensor& middle,
+                                                     const torch::Tensor& right) {
+  const int64_t height = left.size(2), width = left.size(3);
+  if (height % 16 != 0 || width % 16 != 0) {
+    throw Error("TriStereoNet::forward: image size " + std::to_string(height) + "x" +
+                std::to_string(width) + " is not a multiple of 16 (use predict, which pads)");
+  }
+  const bool use_middle = variant_.pair != StreamPair::kLeftRight;
+  const bool use_right = variant_.pair != StreamPair::kLeftMiddle;
+  torch::Tensor f_left, f_middle, f_right;
+  {
+    MacScope scope("feature_extraction");
+    f_left = feature_extraction_->forward(left);
+    if (use_middle) f_middle = feature_extraction_->forward(middle);
+    if (use_right) f_right = feature_extraction_->forward(right);
+  }
+  torch::Tensor narrow = use_middle ? narrow_volume(f_left, f_middle) : torch::Tensor();
+  torch::Tensor wide = use_right ? groupwise_correlation_volume(f_left, f_right, levels(),
+                                                                config_.groups)
+                                 : torch::Tensor();
+
+  torch::Tensor before_hourglass, after_hourglass;
+  switch (variant_.level) {
+    case FusionLevel::kNone:
+      before_hourglass = pre_hourglass(use_middle ? narrow : wide);
+      break;
+    case FusionLevel::kCost:
+      before_hourglass = pre_hourglass(fusion_->forward(narrow, wide));
+      break;
+    case FusionLevel::kPreHourglass:
+      before_hourglass = fusion_->forward(pre_hourglass(narrow), pre_hourglass(wide));
+      break;
+    case FusionLevel::kHourglass: {
+      torch::Tensor n = pre_hourglass(narrow), w = pre_hourglass(wide);
+      {
+        MacScope scope("dres2");
+        after_hourglass = fusion_->forward(dres2_->forward(n), dres2_->forward(w));
+      }
+      // The deep-supervision head sees the parameter-free mean of the two streams.
+      if (is_training()) before_hourglass = 0.5 * (n + w);
+      break;
+    }
+  }
+  if (!after_hourglass.defined()) {
+    MacScope scope("dres2");
+    after_hourglass = dres2_->forward(before_hourglass);
+  }
+  torch::Tensor final_disp = heads_output(after_hourglass, *classif1_, height, width, "classif1");
+  if (!is_training()) return {final_disp};
+  return {heads_output(before_hourglass, *classif0_, height, width, "classif0"), final_disp};
+}
+
+torch::Tensor normalize_imagenet(const torch::Tensor& images) {
+  const auto opts = images.options();
+  torch::Tensor mean = torch::tensor({0.485, 0.456, 0.406}, opts).view({1, 3, 1, 1});
+  torch::Tensor std = torch::tensor({0.229, 0.224, 0.225}, opts).view({1, 3, 1, 1});
+  return (images - mean) / std;
+}
+
+torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::Tensor& middle,
+                                        const torch::Tensor& right) {
+  for (const torch::Tensor* view : {&middle, &right}) {
+    if (view->sizes() != left.sizes()) {
+      throw Error("TriStereoNet::predict: views differ in size (" +
+                  c10::str(left.sizes()) + " vs " + c10::str(view->sizes()) + ")");
+    }
+  }
+  if (left.dim() != 4 || left.size(1) != 3) {
+    throw Error("TriStereoNet::predict: expected B x 3 x H x W images, got " +
+                c10::str(left.sizes()));
+  }
+  torch::NoGradGuard no_grad;
+  const int64_t height = left.size(2), width = left.size(3);
+  const int64_t pad_top = (16 - height % 16) % 16, pad_right = (16 - width % 16) % 16;
+  auto prepare = [&](const torch::Tensor& image) {
+    return torch::constant_pad_nd(normalize_imagenet(image), {0, pad_right, pad_top, 0}, 0.0);
+  };
+  const bool was_training = is_training();
+  eval();
+  torch::Tensor disp = forward(prepare(left), prepare(middle), prepare(right)).back();
+  train(was_training);
+  return disp.narrow(1, pad_top, height).narrow(2, 0, width);
+}
+
+std::vector<std::pair<std::string, int64_t>> inference_parameter_counts(TriStereoNetImpl& net) {
+  std::vector<std::pair<std::string, int64_t>> counts;
+  for (const auto& child : net.named_children()) {
+    if (child.key() == "classif0") continue;
+    int64_t n = 0;
+    for (const auto& p : child.value()->parameters()) n += p.numel();
+    if (n > 0) counts.emplace_back(child.key(), n);
+  }
+  return counts;
+}
+
+}  // namespace tristereo

@@ -1,0 +1,79 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "core/variant.h"
+#include "model/disparity_head.h"
+#include "model/feature_extraction.h"
+#include "model/fusion.h"
+#include "model/hourglass.h"
+#include "model/layers.h"
+
+namespace tristereo {
+
+struct ModelConfig {
+  std::string variant = kDefaultVariant;
+  int64_t maxdisp = 192;  // on the wide (LR) scale; divisible by 16
+  double ratio = 2.0;     // r = b_LR / b_LM
+  int64_t groups = 40;    // group-wise correlation groups
+
+  // Throws Error naming the bad field.
+  void validate() const;
+};
+
+// TriStereoNet (DESIGN.md §2) and its variants. Inputs are ImageNet-normalised B x 3 x H x W
+// images with H, W multiples of 16 (`predict` does normalisation and padding); every output is a
+// B x H x W disparity on the wide (LR) scale.
+class TriStereoNetImpl : public torch::nn::Module {
+ public:
+  explicit TriStereoNetImpl(const ModelConfig& config = {});
+
+  // Training mode: {deep-supervision output (classif0), final output (classif1)};
+  // eval mode: {final output}. Binocular variants ignore the view they do not use.
+  std::vector<torch::Tensor> forward(const torch::Tensor& left, const torch::Tensor& middle,
+                                     const torch::Tensor& right);
+
+  // Inference on [0, 1] RGB images of any size: normalises, pads top and right to multiples of
+  // 16, runs the final head without autograd and crops back. Returns B x H x W.
+  torch::Tensor predict(const torch::Tensor& left, const torch::Tensor& middle,
+                        const torch::Tensor& right);
+
+  // The binocular deployment: a stereo pair, the right image fed in place of the middle one.
+  torch::Tensor predict_pair(const torch::Tensor& left, const torch::Tensor& right) {
+    return predict(left, right, right);
+  }
+
+  const ModelConfig& config() const { return config_; }
+  const Variant& variant() const { return variant_; }
+  // Number of cost-volume levels, maxdisp / 4.
+  int64_t levels() const { return config_.maxdisp / 4; }
+
+ private:
+  torch::Tensor pre_hourglass(const torch::Tensor& volume);
+  torch::Tensor narrow_volume(const torch::Tensor& left_feat, const torch::Tensor& middle_feat);
+  torch::Tensor heads_output(const torch::Tensor& cost, ClassifierImpl& head, int64_t height,
+                             int64_t width, const char* scope);
+
+  ModelConfig config_;
+  Variant variant_;
+  torch::Tensor alignment_;  // D x D spline matrix; not a parameter or buffer (not saved)
+
+  FeatureExtraction feature_extraction_{nullptr};
+  ReLUChain3d dres0_{nullptr}, dres1_{nullptr};
+  VolumeFusion fusion_{nullptr};
+  Hourglass dres2_{nullptr};
+  Classifier classif0_{nullptr}, classif1_{nullptr};
+};
+TORCH_MODULE(TriStereoNet);
+
+// ImageNet normalisation of [0, 1] RGB images (B x 3 x H x W).
+torch::Tensor normalize_imagenet(const torch::Tensor& images);
+
+// Number of trainable parameters of the inference graph (all but the training head classif0),
+// per top-level module in registration order.
+std::vector<std::pair<std::string, int64_t>> inference_parameter_counts(TriStereoNetImpl& net);
+
+}  // namespace tristereo

@@ -1,0 +1,13 @@
+include(GoogleTest)
+add_executable(tristereo_tests
+  test_main.cpp
+  core/variant_test.cpp
+)
+target_link_libraries(tristereo_tests PRIVATE tristereo_model GTest::gtest)
+target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
+target_compile_definitions(tristereo_tests PRIVATE
+  TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TRISTEREO_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  TRISTEREO_BINARY="$<TARGET_FILE:tristereo>")
+tristereo_use_torch_pch(tristereo_tests)
+gtest_discover_tests(tristereo_tests DISCOVERY_TIMEOUT 60)
