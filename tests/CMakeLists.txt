@@ -2,8 +2,14 @@ include(GoogleTest)
 add_executable(tristereo_tests
   test_main.cpp
   core/variant_test.cpp
+  model/spline_alignment_test.cpp
+  model/cost_volume_test.cpp
+  model/tristereo_net_test.cpp
+  model/profile_test.cpp
+  model/pytorch_parity_test.cpp
 )
-target_link_libraries(tristereo_tests PRIVATE tristereo_model GTest::gtest)
+target_link_libraries(tristereo_tests PRIVATE tristereo_model GTest::gtest nlohmann_json::nlohmann_json)
+target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_tests PRIVATE
   TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <torch/torch.h>
+
+#include "model/state_dict.h"
+#include "model/tristereo_net.h"
+
+namespace tristereo::testing {
+
+// Gives every batch norm non-trivial statistics and affine terms, and sharpens the final
+// classifier so that disparities vary strongly across pixels: makes comparisons meaningful.
+inline void randomize_for_comparison(TriStereoNetImpl& net, uint64_t seed) {
+  torch::manual_seed(seed);
+  torch::NoGradGuard no_grad;
+  for (auto& [key, t] : module_state_dict(net)) {
+    auto ends_with = [&](const std::string& s) {
+      return key.size() >= s.size() && key.compare(key.size() - s.size(), s.size(), s) == 0;
+    };
+    if (ends_with("running_mean")) t.normal_(0.0, 0.1);
+    if (ends_with("running_var")) t.uniform_(0.5, 1.5);
+    if (ends_with("1.weight") && t.dim() == 1) t.uniform_(0.5, 1.5);
+    if (ends_with("1.bias")) t.normal_(0.0, 0.1);
+    if (key.rfind("classif", 0) == 0 && ends_with("2.weight")) t.mul_(20.0);
+  }
+}
+
+// A textured left view and views shifted by `shift_lr` (right) and shift_lr / 2 (middle).
+struct SyntheticTriple {
+  torch::Tensor left, middle, right;
+};
+
+inline SyntheticTriple shifted_triple(int64_t h, int64_t w, int64_t shift_lr, uint64_t seed) {
+  torch::manual_seed(seed);
+  torch::Tensor wide = torch::rand({1, 3, h, w + shift_lr});
+  namespace F = torch::nn::functional;
+  wide = F::avg_pool2d(wide, F::AvgPool2dFuncOptions(3).stride(1).padding(1));
+  // Pixel (x) of left matches (x - d) of the other views.
+  return {wide.narrow(3, shift_lr, w), wide.narrow(3, shift_lr - shift_lr / 2, w),
+          wide.narrow(3, 0, w)};
+}
+
+}  // namespace tristereo::testing
