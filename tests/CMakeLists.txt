@@ -7,6 +7,7 @@ add_executable(tristereo_tests
   model/tristereo_net_test.cpp
   model/profile_test.cpp
   model/pytorch_parity_test.cpp
+  model/state_dict_test.cpp
 )
 target_link_libraries(tristereo_tests PRIVATE tristereo_model GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
