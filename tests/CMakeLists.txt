@@ -8,6 +8,7 @@ add_executable(tristereo_tests
   model/profile_test.cpp
   model/pytorch_parity_test.cpp
   model/state_dict_test.cpp
+  app/cli_test.cpp
 )
 target_link_libraries(tristereo_tests PRIVATE tristereo_model GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -18,3 +19,4 @@ target_compile_definitions(tristereo_tests PRIVATE
   TRISTEREO_BINARY="$<TARGET_FILE:tristereo>")
 tristereo_use_torch_pch(tristereo_tests)
 gtest_discover_tests(tristereo_tests DISCOVERY_TIMEOUT 60)
+add_dependencies(tristereo_tests tristereo)

@@ -1,0 +1,102 @@
+// The `tristereo` binary as a user runs it.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "model/state_dict.h"
+#include "test_util.h"
+
+namespace tristereo {
+namespace {
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run_cli(const std::string& args, const testing::TempDir& dir) {
+  const std::string out = dir.file("cli_output.txt");
+  const int status =
+      std::system((std::string(TRISTEREO_BINARY) + " " + args + " >" + out + " 2>&1").c_str());
+  std::ifstream in(out);
+  std::stringstream s;
+  s << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+TEST(Cli, ProfilePrintsJsonFigures) {
+  testing::TempDir dir;
+  const Result r = run_cli("--threads 2 profile --height 64 --width 128 --maxdisp 64 --json", dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["params"].get<int64_t>(), 4210304);
+  EXPECT_GT(j["macs_thop"].get<int64_t>(), j["macs"].get<int64_t>());
+  EXPECT_TRUE(j["per_module"].contains("ga.narrow"));
+  EXPECT_EQ(j["variant"], "pre_hg_ga");
+}
+
+TEST(Cli, ExportWritesAStateDictThatLoadsBack) {
+  testing::TempDir dir;
+  const Result r = run_cli("export --seed 3 --maxdisp 32 --out " + dir.file("w.pt"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const WeightsFile w = read_weights(dir.file("w.pt"));
+  EXPECT_FALSE(w.config.has_value());
+  ModelConfig c;
+  c.maxdisp = 32;
+  TriStereoNet net(c);
+  EXPECT_TRUE(load_state_dict(*net, w.state).complete());
+  // Exporting what was exported changes nothing.
+  const Result again =
+      run_cli("export --weights " + dir.file("w.pt") + " --out " + dir.file("w2.pt"), dir);
+  ASSERT_EQ(again.status, 0) << again.output;
+  const WeightsFile w2 = read_weights(dir.file("w2.pt"));
+  ASSERT_EQ(w2.state.size(), w.state.size());
+  for (size_t i = 0; i < w.state.size(); ++i) {
+    EXPECT_TRUE(torch::equal(w.state[i].second, w2.state[i].second));
+  }
+}
+
+TEST(Cli, CheckpointCarriesItsVariant) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("export --checkpoint --variant hg_top --maxdisp 32 --out " + dir.file("c.pt"),
+                    dir)
+                .status,
+            0);
+  const Result r = run_cli("profile --weights " + dir.file("c.pt") +
+                               " --height 32 --width 64 --json",
+                           dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["variant"], "hg_top");
+  EXPECT_EQ(j["maxdisp"].get<int>(), 32);
+}
+
+TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
+  testing::TempDir dir;
+  Result r = run_cli("profile --height 100 --width 128", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("multiples of 16"), std::string::npos) << r.output;
+  r = run_cli("profile --variant nope", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("valid variants"), std::string::npos) << r.output;
+  r = run_cli("export --weights /nonexistent.pt --out x.pt", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("/nonexistent.pt"), std::string::npos) << r.output;
+  // A weights file for another variant: the mismatch names the key and both shapes.
+  ASSERT_EQ(run_cli("export --variant cost_cat --maxdisp 32 --out " + dir.file("cat.pt"), dir)
+                .status,
+            0);
+  r = run_cli("profile --maxdisp 32 --height 32 --width 64 --weights " + dir.file("cat.pt"), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("dres0.0.0.weight"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[32, 80, 3, 3, 3]"), std::string::npos) << r.output;
+  r = run_cli("--help", dir);
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("profile"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tristereo
