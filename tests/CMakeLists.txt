@@ -15,7 +15,6 @@ target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_tests PRIVATE
   TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TRISTEREO_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   TRISTEREO_BINARY="$<TARGET_FILE:tristereo>")
 tristereo_use_torch_pch(tristereo_tests)
 gtest_discover_tests(tristereo_tests DISCOVERY_TIMEOUT 60)

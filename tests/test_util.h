@@ -11,9 +11,6 @@ namespace tristereo::testing {
 inline std::string source_path(const std::string& rel) {
   return std::string(TRISTEREO_SOURCE_DIR) + "/" + rel;
 }
-inline std::string shared_path(const std::string& rel) {
-  return std::string(TRISTEREO_SHARED_DIR) + "/" + rel;
-}
 
 // Debian's python3 (with python3-torch); another python3 earlier on PATH may lack torch.
 inline const char* kPython = "/usr/bin/python3";

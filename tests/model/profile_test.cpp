@@ -12,7 +12,7 @@ namespace {
 
 // The full 256x512 / maxdisp 192 figures against an independent reference profile.
 TEST(Profile, MatchesReferenceProfileAt256x512) {
-  std::ifstream in(testing::shared_path("spec/profile_256x512.json"));
+  std::ifstream in(testing::source_path("data/spec/profile_256x512.json"));
   ASSERT_TRUE(in);
   const auto ref = nlohmann::json::parse(in);
   TriStereoNet net{ModelConfig{}};

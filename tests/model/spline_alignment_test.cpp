@@ -39,7 +39,7 @@ std::vector<double> dense_spline_eval(const std::vector<double>& y, double ratio
 }
 
 TEST(SplineAlignment, MatchesReferenceMatrixForRatio2) {
-  std::ifstream in(testing::shared_path("spec/spline_r2_D48.txt"));
+  std::ifstream in(testing::source_path("data/spec/spline_r2_D48.txt"));
   ASSERT_TRUE(in) << "missing ../shared/spec/spline_r2_D48.txt";
   const torch::Tensor w = natural_spline_matrix(48, 2.0);
   std::string line;

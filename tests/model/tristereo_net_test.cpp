@@ -33,7 +33,7 @@ torch::Tensor images(int64_t h, int64_t w, int64_t seed) {
 }
 
 TEST(TriStereoNet, StateDictMatchesSpecKeysAndShapes) {
-  std::ifstream in(testing::shared_path("spec/state_dict_keys.txt"));
+  std::ifstream in(testing::source_path("data/spec/state_dict_keys.txt"));
   ASSERT_TRUE(in);
   std::vector<std::string> expected;
   std::string line;
