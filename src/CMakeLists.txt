@@ -1,6 +1,10 @@
 tristereo_library(tristereo_core
-  SOURCES core/variant.cpp
-  DEPS fmt::fmt)
+  SOURCES
+    core/variant.cpp
+    core/file_util.cpp
+    core/progress.cpp
+    core/rig.cpp
+  DEPS fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 
 tristereo_library(tristereo_model
   SOURCES
@@ -19,11 +23,28 @@ tristereo_library(tristereo_model
   DEPS tristereo_core torch)
 tristereo_use_torch_pch(tristereo_model)
 
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+tristereo_library(tristereo_data
+  SOURCES
+    data/pfm.cpp
+    data/image_io.cpp
+    data/disparity_io.cpp
+    data/list_file.cpp
+    data/sample.cpp
+    data/datasets.cpp
+    data/synthetic/scene.cpp
+    data/synthetic/texture.cpp
+    data/synthetic/ray_tracer.cpp
+    data/synthetic/generator.cpp
+  DEPS tristereo_core ${OpenCV_LIBS})
+target_include_directories(tristereo_data SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 add_executable(tristereo
   app/main.cpp
   app/profile_command.cpp
-  app/export_command.cpp)
-target_link_libraries(tristereo PRIVATE tristereo_model CLI11::CLI11 nlohmann_json::nlohmann_json
+  app/export_command.cpp
+  app/synth_command.cpp)
+target_link_libraries(tristereo PRIVATE tristereo_model tristereo_data CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 tristereo_use_torch_pch(tristereo)

@@ -47,9 +47,9 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-#define TRISTEREO_REQUIRE_PYTHON_TORCH()                                                  \
-  do {                                                                                    \
-    if (!::tristereo::testing::python_torch_available())                                  \
+#define TRISTEREO_REQUIRE_PYTHON_TORCH()                                                 \
+  do {                                                                                   \
+    if (!::tristereo::testing::python_torch_available())                                 \
       GTEST_SKIP() << "python3-torch is not installed (run scripts/setup.sh); skipping"; \
   } while (0)
 

@@ -31,5 +31,6 @@ TriStereoNet make_network(const NetworkOptions& options);
 // Each subcommand registers itself and sets `run` to what it does when chosen.
 void add_profile_command(CLI::App& app, std::function<void()>& run);
 void add_export_command(CLI::App& app, std::function<void()>& run);
+void add_synth_command(CLI::App& app, std::function<void()>& run);
 
 }  // namespace tristereo::app

@@ -15,8 +15,10 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
   auto* w = cmd.add_option("--weights", weights,
                            "weights: a tristereo checkpoint or a torch.save file (a dict of "
                            "tensors, or one under 'model'/'state_dict'; 'module.' prefixes ok)");
-  if (weights_required) w->required()->check(CLI::ExistingFile);
-  else w->check(CLI::ExistingFile);
+  if (weights_required)
+    w->required()->check(CLI::ExistingFile);
+  else
+    w->check(CLI::ExistingFile);
   std::string variants;
   for (const auto& v : variant_names()) variants += (variants.empty() ? "" : ", ") + v;
   cmd.add_option("--variant", config.variant,
@@ -58,6 +60,7 @@ int main(int argc, char** argv) {
   std::function<void()> run;
   app::add_profile_command(app, run);
   app::add_export_command(app, run);
+  app::add_synth_command(app, run);
 
   try {
     app.parse(argc, argv);

@@ -29,8 +29,8 @@ void run_profile(const ProfileOptions& o) {
   const ModelConfig& c = net->config();
   if (o.json) {
     nlohmann::ordered_json j;
-    j["input"] = fmt::format("3 x 1x3x{}x{}, maxdisp {}, variant {}, inference", o.height,
-                             o.width, c.maxdisp, c.variant);
+    j["input"] = fmt::format("3 x 1x3x{}x{}, maxdisp {}, variant {}, inference", o.height, o.width,
+                             c.maxdisp, c.variant);
     j["variant"] = c.variant;
     j["height"] = o.height;
     j["width"] = o.width;
@@ -85,8 +85,7 @@ void add_profile_command(CLI::App& app, std::function<void()>& run) {
   options->network.add_to(*cmd, /*weights_required=*/false);
   cmd->add_option("--height", options->height, "input height (multiple of 16)")
       ->capture_default_str();
-  cmd->add_option("--width", options->width, "input width (multiple of 16)")
-      ->capture_default_str();
+  cmd->add_option("--width", options->width, "input width (multiple of 16)")->capture_default_str();
   cmd->add_flag("--json", options->json, "print a JSON object");
   cmd->callback([options, &run] { run = [options] { run_profile(*options); }; });
 }

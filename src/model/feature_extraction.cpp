@@ -3,8 +3,7 @@
 namespace tristereo {
 
 BasicBlockImpl::BasicBlockImpl(int64_t in, int64_t planes, int64_t stride, int64_t dilation) {
-  conv1_ = register_module(
-      "conv1", ConvBnReLU2d(ConvOptions{in, planes, 3, stride, 1, dilation}));
+  conv1_ = register_module("conv1", ConvBnReLU2d(ConvOptions{in, planes, 3, stride, 1, dilation}));
   conv2_ = register_module("conv2", ConvBn2d(ConvOptions{planes, planes, 3, 1, 1, dilation}));
   if (stride != 1 || in != planes) {
     downsample_ = register_module("downsample", ConvBn2d(ConvOptions{in, planes, 1, stride, 0}));
@@ -28,9 +27,8 @@ FeatureExtractionImpl::FeatureExtractionImpl() {
   layer4_ = register_module("layer4", make_layer(in, 128, 3, 1, 2));
 }
 
-torch::nn::Sequential FeatureExtractionImpl::make_layer(int64_t& in, int64_t planes,
-                                                        int64_t blocks, int64_t stride,
-                                                        int64_t dilation) {
+torch::nn::Sequential FeatureExtractionImpl::make_layer(int64_t& in, int64_t planes, int64_t blocks,
+                                                        int64_t stride, int64_t dilation) {
   torch::nn::Sequential layer;
   layer->push_back(BasicBlock(in, planes, stride, dilation));
   in = planes;

@@ -16,7 +16,7 @@ struct NetworkProfile {
     int64_t params = 0;
     MacTally macs;
   };
-  std::vector<Module> modules;                                // layers, in execution order
+  std::vector<Module> modules;                               // layers, in execution order
   std::vector<std::pair<std::string, MacTally>> operations;  // correlation, alignment, regression
   int64_t params = 0;
   MacTally layers;  // sum over modules: the profiler (thop) figure counts only these

@@ -107,8 +107,8 @@ LoadReport load_state_dict(torch::nn::Module& module, const StateDict& source,
       continue;
     }
     if (it->second.sizes() != tensor.sizes()) {
-      const std::string what = key + ": " + shape_string(tensor) + " vs " +
-                               shape_string(it->second);
+      const std::string what =
+          key + ": " + shape_string(tensor) + " vs " + shape_string(it->second);
       if (!options.partial) {
         throw Error(origin + ": shape mismatch for '" + key + "': file has " +
                     shape_string(tensor) + ", model expects " + shape_string(it->second));

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/file_util.h"
 
 namespace tristereo {
 
@@ -21,18 +22,30 @@ std::shared_ptr<PyValue> PyValue::get(const std::string& key) const {
 
 std::string PyValue::describe() const {
   switch (kind) {
-    case Kind::kNone: return "None";
-    case Kind::kBool: return "bool";
-    case Kind::kInt: return "int";
-    case Kind::kFloat: return "float";
-    case Kind::kString: return "str";
-    case Kind::kBytes: return "bytes";
-    case Kind::kTensor: return "tensor";
-    case Kind::kList: return "list";
-    case Kind::kTuple: return "tuple";
-    case Kind::kDict: return "dict";
-    case Kind::kGlobal: return "global " + s;
-    case Kind::kObject: return "object " + s;
+    case Kind::kNone:
+      return "None";
+    case Kind::kBool:
+      return "bool";
+    case Kind::kInt:
+      return "int";
+    case Kind::kFloat:
+      return "float";
+    case Kind::kString:
+      return "str";
+    case Kind::kBytes:
+      return "bytes";
+    case Kind::kTensor:
+      return "tensor";
+    case Kind::kList:
+      return "list";
+    case Kind::kTuple:
+      return "tuple";
+    case Kind::kDict:
+      return "dict";
+    case Kind::kGlobal:
+      return "global " + s;
+    case Kind::kObject:
+      return "object " + s;
   }
   return "?";
 }
@@ -53,11 +66,11 @@ PyValuePtr make_int(int64_t i) {
 
 c10::ScalarType storage_dtype(const std::string& storage_global, const std::string& path) {
   static const std::map<std::string, c10::ScalarType> kTypes = {
-      {"torch.FloatStorage", c10::kFloat},     {"torch.DoubleStorage", c10::kDouble},
-      {"torch.HalfStorage", c10::kHalf},       {"torch.BFloat16Storage", c10::kBFloat16},
-      {"torch.LongStorage", c10::kLong},       {"torch.IntStorage", c10::kInt},
-      {"torch.ShortStorage", c10::kShort},     {"torch.CharStorage", c10::kChar},
-      {"torch.ByteStorage", c10::kByte},       {"torch.BoolStorage", c10::kBool},
+      {"torch.FloatStorage", c10::kFloat},  {"torch.DoubleStorage", c10::kDouble},
+      {"torch.HalfStorage", c10::kHalf},    {"torch.BFloat16Storage", c10::kBFloat16},
+      {"torch.LongStorage", c10::kLong},    {"torch.IntStorage", c10::kInt},
+      {"torch.ShortStorage", c10::kShort},  {"torch.CharStorage", c10::kChar},
+      {"torch.ByteStorage", c10::kByte},    {"torch.BoolStorage", c10::kBool},
       {"torch.UntypedStorage", c10::kByte},
   };
   auto it = kTypes.find(storage_global);
@@ -90,26 +103,54 @@ class Unpickler {
     while (true) {
       const uint8_t op = read_u8();
       switch (op) {
-        case 0x80: read_u8(); break;       // PROTO
-        case 0x95: read_bytes(8); break;   // FRAME
-        case '.': return pop();            // STOP
-        case '(': marks_.push_back(stack_.size()); break;
-        case '}': push(make(PyValue::Kind::kDict)); break;
-        case ']': push(make(PyValue::Kind::kList)); break;
-        case ')': push(make(PyValue::Kind::kTuple)); break;
-        case 0x8f: push(make(PyValue::Kind::kList)); break;  // EMPTY_SET, kept as a list
-        case 'N': push(make(PyValue::Kind::kNone)); break;
-        case 0x88: case 0x89: {            // NEWTRUE, NEWFALSE
+        case 0x80:
+          read_u8();
+          break;  // PROTO
+        case 0x95:
+          read_bytes(8);
+          break;  // FRAME
+        case '.':
+          return pop();  // STOP
+        case '(':
+          marks_.push_back(stack_.size());
+          break;
+        case '}':
+          push(make(PyValue::Kind::kDict));
+          break;
+        case ']':
+          push(make(PyValue::Kind::kList));
+          break;
+        case ')':
+          push(make(PyValue::Kind::kTuple));
+          break;
+        case 0x8f:
+          push(make(PyValue::Kind::kList));
+          break;  // EMPTY_SET, kept as a list
+        case 'N':
+          push(make(PyValue::Kind::kNone));
+          break;
+        case 0x88:
+        case 0x89: {  // NEWTRUE, NEWFALSE
           auto v = make(PyValue::Kind::kBool);
           v->b = op == 0x88;
           push(v);
           break;
         }
-        case 'K': push(make_int(read_u8())); break;
-        case 'M': push(make_int(read_le(2, false))); break;
-        case 'J': push(make_int(read_le(4, true))); break;
-        case 0x8a: push(make_int(read_le(read_u8(), true))); break;          // LONG1
-        case 0x8b: push(make_int(read_le(read_le(4, false), true))); break;  // LONG4
+        case 'K':
+          push(make_int(read_u8()));
+          break;
+        case 'M':
+          push(make_int(read_le(2, false)));
+          break;
+        case 'J':
+          push(make_int(read_le(4, true)));
+          break;
+        case 0x8a:
+          push(make_int(read_le(read_u8(), true)));
+          break;  // LONG1
+        case 0x8b:
+          push(make_int(read_le(read_le(4, false), true)));
+          break;  // LONG4
         case 'G': {
           uint64_t bits = 0;
           for (int k = 0; k < 8; ++k) bits = (bits << 8) | read_u8();  // big-endian
@@ -118,36 +159,67 @@ class Unpickler {
           push(v);
           break;
         }
-        case 'X': push_string(PyValue::Kind::kString, read_le(4, false)); break;
-        case 0x8c: push_string(PyValue::Kind::kString, read_u8()); break;
-        case 0x8d: push_string(PyValue::Kind::kString, read_le(8, false)); break;
-        case 'T': push_string(PyValue::Kind::kString, read_le(4, false)); break;
-        case 'U': push_string(PyValue::Kind::kString, read_u8()); break;
-        case 'B': push_string(PyValue::Kind::kBytes, read_le(4, false)); break;
-        case 'C': push_string(PyValue::Kind::kBytes, read_u8()); break;
-        case 0x8e: push_string(PyValue::Kind::kBytes, read_le(8, false)); break;
-        case 'q': memo_[read_u8()] = top(); break;
-        case 'r': memo_[read_le(4, false)] = top(); break;
-        case 0x94: memo_[memo_.size()] = top(); break;  // MEMOIZE
-        case 'h': push(memo_get(read_u8())); break;
-        case 'j': push(memo_get(read_le(4, false))); break;
-        case 't': push(tuple_from(pop_mark())); break;
-        case 0x85: case 0x86: case 0x87: {  // TUPLE1..3
+        case 'X':
+          push_string(PyValue::Kind::kString, read_le(4, false));
+          break;
+        case 0x8c:
+          push_string(PyValue::Kind::kString, read_u8());
+          break;
+        case 0x8d:
+          push_string(PyValue::Kind::kString, read_le(8, false));
+          break;
+        case 'T':
+          push_string(PyValue::Kind::kString, read_le(4, false));
+          break;
+        case 'U':
+          push_string(PyValue::Kind::kString, read_u8());
+          break;
+        case 'B':
+          push_string(PyValue::Kind::kBytes, read_le(4, false));
+          break;
+        case 'C':
+          push_string(PyValue::Kind::kBytes, read_u8());
+          break;
+        case 0x8e:
+          push_string(PyValue::Kind::kBytes, read_le(8, false));
+          break;
+        case 'q':
+          memo_[read_u8()] = top();
+          break;
+        case 'r':
+          memo_[read_le(4, false)] = top();
+          break;
+        case 0x94:
+          memo_[memo_.size()] = top();
+          break;  // MEMOIZE
+        case 'h':
+          push(memo_get(read_u8()));
+          break;
+        case 'j':
+          push(memo_get(read_le(4, false)));
+          break;
+        case 't':
+          push(tuple_from(pop_mark()));
+          break;
+        case 0x85:
+        case 0x86:
+        case 0x87: {  // TUPLE1..3
           std::vector<PyValuePtr> items(op - 0x84);
           for (size_t k = items.size(); k-- > 0;) items[k] = pop();
           push(tuple_from(std::move(items)));
           break;
         }
-        case 'l': {                          // LIST from mark
+        case 'l': {  // LIST from mark
           auto v = make(PyValue::Kind::kList);
           v->items = pop_mark();
           push(v);
           break;
         }
-        case 'd': {                          // DICT from mark
+        case 'd': {  // DICT from mark
           auto v = make(PyValue::Kind::kDict);
           auto items = pop_mark();
-          for (size_t k = 0; k + 1 < items.size(); k += 2) v->dict.emplace_back(items[k], items[k + 1]);
+          for (size_t k = 0; k + 1 < items.size(); k += 2)
+            v->dict.emplace_back(items[k], items[k + 1]);
           push(v);
           break;
         }
@@ -156,7 +228,8 @@ class Unpickler {
           expect_list(top())->items.push_back(item);
           break;
         }
-        case 'e': case 0x90: {               // APPENDS, ADDITEMS
+        case 'e':
+        case 0x90: {  // APPENDS, ADDITEMS
           auto items = pop_mark();
           auto& list = expect_list(top())->items;
           list.insert(list.end(), items.begin(), items.end());
@@ -179,7 +252,7 @@ class Unpickler {
           push_global(module + "." + name);
           break;
         }
-        case 0x93: {                         // STACK_GLOBAL
+        case 0x93: {  // STACK_GLOBAL
           auto name = pop();
           auto module = pop();
           push_global(module->s + "." + name->s);
@@ -191,15 +264,19 @@ class Unpickler {
           push(reduce(*callable, *args));
           break;
         }
-        case 0x81: {                         // NEWOBJ
+        case 0x81: {  // NEWOBJ
           auto args = pop();
           auto cls = pop();
           push(reduce(*cls, *args));
           break;
         }
-        case 'b': pop(); break;              // BUILD: object state is not needed
-        case 'Q': push(load_persistent(*pop())); break;
-        case 0x91: {                         // FROZENSET
+        case 'b':
+          pop();
+          break;  // BUILD: object state is not needed
+        case 'Q':
+          push(load_persistent(*pop()));
+          break;
+        case 0x91: {  // FROZENSET
           auto v = make(PyValue::Kind::kList);
           v->items = pop_mark();
           push(v);
@@ -263,8 +340,7 @@ class Unpickler {
     if (marks_.empty()) throw Error(path_ + ": malformed pickle (no mark)");
     const size_t mark = marks_.back();
     marks_.pop_back();
-    std::vector<PyValuePtr> items(stack_.begin() + static_cast<std::ptrdiff_t>(mark),
-                                  stack_.end());
+    std::vector<PyValuePtr> items(stack_.begin() + static_cast<std::ptrdiff_t>(mark), stack_.end());
     stack_.resize(mark);
     return items;
   }
@@ -345,8 +421,7 @@ class Unpickler {
 
   PyValuePtr load_persistent(const PyValue& pid) {
     // ('storage', storage_type, key, location, numel)
-    if (pid.kind != PyValue::Kind::kTuple || pid.items.size() < 5 ||
-        pid.items[0]->s != "storage") {
+    if (pid.kind != PyValue::Kind::kTuple || pid.items.size() < 5 || pid.items[0]->s != "storage") {
       throw Error(path_ + ": unsupported persistent id in pickle");
     }
     const std::string key = pid.items[2]->s;
@@ -412,18 +487,7 @@ PyValuePtr read_torch_file(const std::string& path) {
 
 void write_torch_file(const std::string& path, const torch::IValue& value) {
   const std::vector<char> bytes = torch::pickle_save(value);
-  const std::string temp = path + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot write (cannot create " + temp + ")");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw Error(path + ": write failed (disk full?)");
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    throw Error(path + ": cannot rename " + temp + " over it");
-  }
+  write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 }  // namespace tristereo

@@ -17,8 +17,20 @@ namespace tristereo {
 
 // A value of the unpickled object tree.
 struct PyValue {
-  enum class Kind { kNone, kBool, kInt, kFloat, kString, kBytes, kTensor, kList, kTuple, kDict,
-                    kGlobal, kObject };
+  enum class Kind {
+    kNone,
+    kBool,
+    kInt,
+    kFloat,
+    kString,
+    kBytes,
+    kTensor,
+    kList,
+    kTuple,
+    kDict,
+    kGlobal,
+    kObject
+  };
   Kind kind = Kind::kNone;
   bool b = false;
   int64_t i = 0;

@@ -14,9 +14,10 @@ constexpr int64_t kVolumeChannels = 32;  // channels after dres0
 void ModelConfig::validate() const {
   parse_variant(variant);
   if (maxdisp <= 0 || maxdisp % 16 != 0) {
-    throw Error("maxdisp must be a positive multiple of 16 (the hourglass halves maxdisp/4 "
-                "twice), got " +
-                std::to_string(maxdisp));
+    throw Error(
+        "maxdisp must be a positive multiple of 16 (the hourglass halves maxdisp/4 "
+        "twice), got " +
+        std::to_string(maxdisp));
   }
   if (groups <= 0 || FeatureExtractionImpl::kChannels % groups != 0) {
     throw Error("groups must divide the 320 feature channels, got " + std::to_string(groups));
@@ -33,10 +34,10 @@ TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
   const bool cost_fusion = variant_.level == FusionLevel::kCost;
   if (cost_fusion) fusion_ = VolumeFusion(variant_.method, config_.groups);
   const int64_t dres0_in = cost_fusion ? fusion_->out_channels() : config_.groups;
-  dres0_ = register_module("dres0", ReLUChain3d(std::vector<ConvOptions>{
-                                                    {dres0_in, kVolumeChannels, 3, 1, 1},
+  dres0_ = register_module(
+      "dres0", ReLUChain3d(std::vector<ConvOptions>{{dres0_in, kVolumeChannels, 3, 1, 1},
                                                     {kVolumeChannels, kVolumeChannels, 3, 1, 1}},
-                                                true));
+                           true));
   dres1_ = register_module(
       "dres1", ReLUChain3d(std::vector<ConvOptions>{{kVolumeChannels, kVolumeChannels, 3, 1, 1},
                                                     {kVolumeChannels, kVolumeChannels, 3, 1, 1}},
@@ -45,8 +46,8 @@ TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
     fusion_ = VolumeFusion(variant_.method, kVolumeChannels);
   }
   // The fusion's parameters (guided addition only) go under "ga", GwcNet-style naming.
-  if (fusion_) register_module(variant_.method == FusionMethod::kGuidedAddition ? "ga" : "fusion",
-                               fusion_);
+  if (fusion_)
+    register_module(variant_.method == FusionMethod::kGuidedAddition ? "ga" : "fusion", fusion_);
   dres2_ = register_module("dres2", Hourglass(kVolumeChannels));
   classif0_ = register_module("classif0", Classifier(kVolumeChannels));
   classif1_ = register_module("classif1", Classifier(kVolumeChannels));
@@ -98,9 +99,9 @@ std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
     if (use_right) f_right = feature_extraction_->forward(right);
   }
   torch::Tensor narrow = use_middle ? narrow_volume(f_left, f_middle) : torch::Tensor();
-  torch::Tensor wide = use_right ? groupwise_correlation_volume(f_left, f_right, levels(),
-                                                                config_.groups)
-                                 : torch::Tensor();
+  torch::Tensor wide = use_right
+                           ? groupwise_correlation_volume(f_left, f_right, levels(), config_.groups)
+                           : torch::Tensor();
 
   torch::Tensor before_hourglass, after_hourglass;
   switch (variant_.level) {
@@ -144,8 +145,8 @@ torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::
                                         const torch::Tensor& right) {
   for (const torch::Tensor* view : {&middle, &right}) {
     if (view->sizes() != left.sizes()) {
-      throw Error("TriStereoNet::predict: views differ in size (" +
-                  c10::str(left.sizes()) + " vs " + c10::str(view->sizes()) + ")");
+      throw Error("TriStereoNet::predict: views differ in size (" + c10::str(left.sizes()) +
+                  " vs " + c10::str(view->sizes()) + ")");
     }
   }
   if (left.dim() != 4 || left.size(1) != 3) {

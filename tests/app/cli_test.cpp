@@ -61,13 +61,12 @@ TEST(Cli, ExportWritesAStateDictThatLoadsBack) {
 
 TEST(Cli, CheckpointCarriesItsVariant) {
   testing::TempDir dir;
-  ASSERT_EQ(run_cli("export --checkpoint --variant hg_top --maxdisp 32 --out " + dir.file("c.pt"),
-                    dir)
-                .status,
-            0);
-  const Result r = run_cli("profile --weights " + dir.file("c.pt") +
-                               " --height 32 --width 64 --json",
-                           dir);
+  ASSERT_EQ(
+      run_cli("export --checkpoint --variant hg_top --maxdisp 32 --out " + dir.file("c.pt"), dir)
+          .status,
+      0);
+  const Result r =
+      run_cli("profile --weights " + dir.file("c.pt") + " --height 32 --width 64 --json", dir);
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["variant"], "hg_top");
@@ -86,9 +85,8 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("/nonexistent.pt"), std::string::npos) << r.output;
   // A weights file for another variant: the mismatch names the key and both shapes.
-  ASSERT_EQ(run_cli("export --variant cost_cat --maxdisp 32 --out " + dir.file("cat.pt"), dir)
-                .status,
-            0);
+  ASSERT_EQ(
+      run_cli("export --variant cost_cat --maxdisp 32 --out " + dir.file("cat.pt"), dir).status, 0);
   r = run_cli("profile --maxdisp 32 --height 32 --width 64 --weights " + dir.file("cat.pt"), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("dres0.0.0.weight"), std::string::npos) << r.output;

@@ -25,7 +25,8 @@ TEST(CostVolume, MatchesNaiveLoop) {
           for (int64_t x = 0; x < w; ++x) {
             double expected = 0;
             if (x >= d) {
-              for (int64_t k = g * per; k < (g + 1) * per; ++k) expected += r[n][k][y][x] * t[n][k][y][x - d];
+              for (int64_t k = g * per; k < (g + 1) * per; ++k)
+                expected += r[n][k][y][x] * t[n][k][y][x - d];
               expected /= per;
             }
             ASSERT_NEAR(v[n][g][d][y][x], expected, 1e-12)
@@ -42,12 +43,12 @@ TEST(CostVolume, LevelsBeyondWidthAreZero) {
 }
 
 TEST(CostVolume, RejectsBadShapes) {
-  EXPECT_THROW(groupwise_correlation_volume(torch::ones({1, 10, 2, 3}), torch::ones({1, 10, 2, 3}),
-                                            2, 4),
-               Error);
-  EXPECT_THROW(groupwise_correlation_volume(torch::ones({1, 8, 2, 3}), torch::ones({1, 8, 2, 4}),
-                                            2, 4),
-               Error);
+  EXPECT_THROW(
+      groupwise_correlation_volume(torch::ones({1, 10, 2, 3}), torch::ones({1, 10, 2, 3}), 2, 4),
+      Error);
+  EXPECT_THROW(
+      groupwise_correlation_volume(torch::ones({1, 8, 2, 3}), torch::ones({1, 8, 2, 4}), 2, 4),
+      Error);
 }
 
 }  // namespace

@@ -75,8 +75,8 @@ TEST(SplineAlignment, MatchesDenseSolveForSeveralRatios) {
 }
 
 TEST(SplineAlignment, RatioOneIsIdentity) {
-  EXPECT_TRUE(torch::allclose(natural_spline_matrix(48, 1.0),
-                              torch::eye(48, torch::kFloat64), 0, 1e-13));
+  EXPECT_TRUE(
+      torch::allclose(natural_spline_matrix(48, 1.0), torch::eye(48, torch::kFloat64), 0, 1e-13));
 }
 
 TEST(SplineAlignment, ReproducesKnotsAndLinearDataExactly) {

@@ -53,12 +53,11 @@ class PythonFiles : public ::testing::Test {
       SCOPED_TRACE(key);
       ASSERT_TRUE(by_key.count(key));
       const torch::Tensor& t = by_key[key];
-      EXPECT_EQ(std::string(c10::toString(t.scalar_type())),
-                dtype == "float32"   ? "Float"
-                : dtype == "float16" ? "Half"
-                : dtype == "bfloat16" ? "BFloat16"
-                : dtype == "int64"   ? "Long"
-                                     : dtype);
+      EXPECT_EQ(std::string(c10::toString(t.scalar_type())), dtype == "float32"    ? "Float"
+                                                             : dtype == "float16"  ? "Half"
+                                                             : dtype == "bfloat16" ? "BFloat16"
+                                                             : dtype == "int64"    ? "Long"
+                                                                                   : dtype);
       EXPECT_EQ(c10::str(t.sizes()), line.substr(open, close - open + 1));
       const torch::Tensor flat = t.reshape(-1).to(torch::kFloat64);
       EXPECT_NEAR(flat.sum().item<double>(), sum, 1e-9 * (1 + std::abs(sum)));
@@ -139,7 +138,8 @@ TEST_F(PythonFiles, GwcNetCheckpointNeedsPartialLoadingAndIsReported) {
   }
   const LoadReport r = load_state_dict(*net, w.state, LoadOptions{true}, "gwcnet.pt");
   EXPECT_FALSE(r.complete());
-  EXPECT_EQ(r.unexpected, (std::vector<std::string>{"dres3.conv1.0.0.weight", "classif2.2.weight"}));
+  EXPECT_EQ(r.unexpected,
+            (std::vector<std::string>{"dres3.conv1.0.0.weight", "classif2.2.weight"}));
   ASSERT_EQ(r.mismatched.size(), 1u);
   EXPECT_EQ(r.mismatched[0], "dres0.0.0.weight: [32, 52, 3, 3, 3] vs [32, 40, 3, 3, 3]");
   EXPECT_EQ(r.missing.size(), 12u);  // ga.narrow.* and ga.wide.*

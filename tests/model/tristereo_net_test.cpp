@@ -50,9 +50,12 @@ TEST(TriStereoNet, StateDictMatchesSpecKeysAndShapes) {
 TEST(TriStereoNet, ParameterCountsMatchPaper) {
   TriStereoNet net{ModelConfig{}};
   const auto counts = inference_parameter_counts(*net);
-  const std::vector<std::pair<std::string, int64_t>> expected = {
-      {"feature_extraction", 2949920}, {"dres0", 62336},    {"dres1", 55424},
-      {"ga", 1856},                    {"dres2", 1112192}, {"classif1", 28576}};
+  const std::vector<std::pair<std::string, int64_t>> expected = {{"feature_extraction", 2949920},
+                                                                 {"dres0", 62336},
+                                                                 {"dres1", 55424},
+                                                                 {"ga", 1856},
+                                                                 {"dres2", 1112192},
+                                                                 {"classif1", 28576}};
   EXPECT_EQ(counts, expected);
   int64_t total = 0;
   for (const auto& [name, n] : counts) total += n;

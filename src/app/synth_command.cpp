@@ -1,0 +1,66 @@
+// `tristereo synth`: render a synthetic trinocular dataset in the CARLA layout.
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+#include "app/commands.h"
+#include "data/synthetic/generator.h"
+
+namespace tristereo::app {
+
+namespace {
+
+struct SynthCommandOptions {
+  SynthOptions synth;
+  std::string out;
+  int64_t count = 0;
+};
+
+void run_synth(SynthCommandOptions o, int threads) {
+  o.synth.threads = threads;
+  const auto start = std::chrono::steady_clock::now();
+  write_synthetic_dataset(o.synth, o.out, o.count);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const RigGeometry rig = o.synth.rig();
+  spdlog::info(
+      "wrote {} samples ({}x{}) to {} in {:.1f} s ({:.2f} samples/s); focal {:.1f} px, "
+      "b_LR {} m, r {}; lists train.txt/test.txt, rig.json",
+      o.count, o.synth.width, o.synth.height, o.out, s, o.count / s, rig.focal_px, rig.baseline_lr,
+      rig.ratio());
+}
+
+}  // namespace
+
+void add_synth_command(CLI::App& app, std::function<void()>& run) {
+  auto o = std::make_shared<SynthCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "synth",
+      "render synthetic trinocular driving scenes with exact ground truth (CARLA layout: Left/ "
+      "Middle/ Right/ Disparity/ Occlusion/, train.txt, test.txt, rig.json)");
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_option("--count", o->count, "number of samples")->required()->check(CLI::PositiveNumber);
+  cmd->add_option("--height", o->synth.height, "image height")->capture_default_str();
+  cmd->add_option("--width", o->synth.width, "image width")->capture_default_str();
+  cmd->add_option("--seed", o->synth.seed, "random seed (same seed: byte-identical files)")
+      ->capture_default_str();
+  cmd->add_option("--ratio", o->synth.ratio, "baseline ratio r = b_LR / b_LM")
+      ->capture_default_str();
+  cmd->add_option("--baseline", o->synth.baseline, "Left-Right baseline b_LR in metres")
+      ->capture_default_str();
+  cmd->add_option("--focal", o->synth.focal, "focal length in pixels (default: from --fov)");
+  cmd->add_option("--fov", o->synth.fov_degrees, "horizontal field of view in degrees")
+      ->capture_default_str();
+  cmd->add_option("--supersample", o->synth.supersample, "s x s rays per edge pixel")
+      ->capture_default_str();
+  cmd->add_option("--noise", o->synth.noise_sigma, "sensor noise sigma on [0, 1] values")
+      ->capture_default_str();
+  cmd->add_option("--split", o->synth.split, "fraction of samples listed in train.txt")
+      ->capture_default_str();
+  cmd->callback([o, &run, &app] {
+    const int threads = app.get_option("--threads")->as<int>();
+    run = [o, threads] { run_synth(*o, threads); };
+  });
+}
+
+}  // namespace tristereo::app

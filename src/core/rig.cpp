@@ -1,0 +1,75 @@
+#include "core/rig.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+namespace tristereo {
+
+void RigGeometry::validate(const std::string& origin) const {
+  auto positive = [&](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) {
+      throw Error(origin + ": rig field '" + name + "' must be a positive number, got " +
+                  std::to_string(v));
+    }
+  };
+  positive(focal_px, "focal_px");
+  positive(baseline_lm, "baseline_lm");
+  positive(baseline_lr, "baseline_lr");
+  if (baseline_lr < baseline_lm) {
+    throw Error(origin + ": baseline_lr (" + std::to_string(baseline_lr) +
+                ") must be at least baseline_lm (" + std::to_string(baseline_lm) + ")");
+  }
+  if (width < 0 || height < 0) throw Error(origin + ": rig width/height must not be negative");
+}
+
+RigGeometry read_rig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open rig description");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw Error(path + ": not valid JSON (" + e.what() + ")");
+  }
+  RigGeometry rig;
+  auto number = [&](const char* key, double& out, bool required) {
+    if (!j.contains(key)) {
+      if (required) throw Error(path + ": rig description lacks '" + key + "'");
+      return;
+    }
+    if (!j[key].is_number()) throw Error(path + ": rig field '" + key + "' is not a number");
+    out = j[key].get<double>();
+  };
+  number("focal_px", rig.focal_px, true);
+  number("baseline_lm", rig.baseline_lm, true);
+  number("baseline_lr", rig.baseline_lr, true);
+  double w = 0, h = 0;
+  number("width", w, false);
+  number("height", h, false);
+  rig.width = static_cast<int>(w);
+  rig.height = static_cast<int>(h);
+  rig.cx = w > 0 ? (w - 1) / 2 : 0;
+  rig.cy = h > 0 ? (h - 1) / 2 : 0;
+  number("cx", rig.cx, w <= 0);
+  number("cy", rig.cy, h <= 0);
+  rig.validate(path);
+  return rig;
+}
+
+void write_rig(const std::string& path, const RigGeometry& rig) {
+  nlohmann::ordered_json j;
+  j["focal_px"] = rig.focal_px;
+  j["cx"] = rig.cx;
+  j["cy"] = rig.cy;
+  j["baseline_lm"] = rig.baseline_lm;
+  j["baseline_lr"] = rig.baseline_lr;
+  if (rig.width > 0) j["width"] = rig.width;
+  if (rig.height > 0) j["height"] = rig.height;
+  write_file_atomically(path, j.dump(2) + "\n");
+}
+
+}  // namespace tristereo

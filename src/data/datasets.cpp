@@ -1,0 +1,253 @@
+#include "data/datasets.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <regex>
+
+#include "core/error.h"
+#include "data/image_io.h"
+#include "data/list_file.h"
+
+namespace fs = std::filesystem;
+
+namespace tristereo {
+
+namespace {
+
+// Paths of one sample and how to read them.
+struct SampleFiles {
+  std::string id;
+  std::string origin;  // "list.txt:12" or the set folder, for error messages
+  std::string left, middle, right, disparity;
+  bool binocular = false;
+  PixelScaling scaling = PixelScaling::kFullRange;
+  DisparityEncoding encoding = DisparityEncoding::kAuto;
+  double disparity_scale = 1.0;
+};
+
+Sample load(const SampleFiles& f) {
+  try {
+    Sample s;
+    s.id = f.id;
+    s.binocular = f.binocular;
+    s.left = read_image(f.left, f.scaling);
+    s.right = read_image(f.right, f.scaling);
+    check_same_size(s.left, f.left, s.right, f.right);
+    if (f.binocular) {
+      s.middle = s.right;
+    } else {
+      s.middle = read_image(f.middle, f.scaling);
+      check_same_size(s.left, f.left, s.middle, f.middle);
+    }
+    if (!f.disparity.empty()) {
+      s.disparity = read_disparity(f.disparity, f.encoding, f.disparity_scale);
+      check_same_size(s.left, f.left, s.disparity.value, f.disparity);
+    }
+    return s;
+  } catch (const Error& e) {
+    throw Error(f.origin + ": " + e.what());
+  }
+}
+
+class FileDataset : public Dataset {
+ public:
+  FileDataset(std::string kind, std::vector<SampleFiles> files, cv::Size test_crop = {})
+      : kind_(std::move(kind)), files_(std::move(files)), test_crop_(test_crop) {}
+  size_t size() const override { return files_.size(); }
+  Sample get(size_t i) const override {
+    if (i >= files_.size()) {
+      throw Error(kind_ + " dataset: sample " + std::to_string(i) + " of " +
+                  std::to_string(files_.size()));
+    }
+    return load(files_[i]);
+  }
+  Sample test_view(size_t i) const override {
+    Sample s = get(i);
+    if (test_crop_.area() == 0) return s;
+    return s.crop(bottom_right_window(s.size(), test_crop_.height, test_crop_.width));
+  }
+  std::string kind() const override { return kind_; }
+
+ private:
+  std::string kind_;
+  std::vector<SampleFiles> files_;
+  cv::Size test_crop_;
+};
+
+std::string join(const std::string& root, const std::string& rel) {
+  return (fs::path(root) / rel).string();
+}
+
+std::string stem_id(const std::string& rel) { return fs::path(rel).stem().string(); }
+
+}  // namespace
+
+std::unique_ptr<Dataset> make_carla_dataset(const std::string& root, const std::string& list) {
+  std::vector<SampleFiles> files;
+  for (const ListEntry& e : read_list_file(list, 3, 4, "Left Middle Right [Disparity]")) {
+    SampleFiles f;
+    f.id = stem_id(e.fields[0]);
+    f.origin = list + ":" + std::to_string(e.line);
+    f.left = join(root, e.fields[0]);
+    f.middle = join(root, e.fields[1]);
+    f.right = join(root, e.fields[2]);
+    if (e.fields.size() == 4) f.disparity = join(root, e.fields[3]);
+    files.push_back(f);
+  }
+  return std::make_unique<FileDataset>("carla", std::move(files), cv::Size(960, 512));
+}
+
+std::unique_ptr<Dataset> make_eisats_dataset(const std::string& root, const std::string& list) {
+  std::vector<SampleFiles> files;
+  for (const ListEntry& e : read_list_file(list, 3, 3, "c0 c1 c2 images")) {
+    SampleFiles f;
+    f.id = stem_id(e.fields[0]);
+    f.origin = list + ":" + std::to_string(e.line);
+    f.left = join(root, e.fields[0]);
+    f.middle = join(root, e.fields[1]);
+    f.right = join(root, e.fields[2]);
+    f.scaling = PixelScaling::kMinMax;
+    files.push_back(f);
+  }
+  return std::make_unique<FileDataset>("eisats", std::move(files));
+}
+
+std::unique_ptr<Dataset> make_kitti_dataset(const std::string& root, const std::string& list) {
+  std::vector<SampleFiles> files;
+  for (const ListEntry& e : read_list_file(list, 2, 3, "image_2 image_3 [disp_occ_0]")) {
+    SampleFiles f;
+    f.id = stem_id(e.fields[0]);
+    f.origin = list + ":" + std::to_string(e.line);
+    f.left = join(root, e.fields[0]);
+    f.right = join(root, e.fields[1]);
+    f.binocular = true;
+    if (e.fields.size() == 3) {
+      f.disparity = join(root, e.fields[2]);
+      f.encoding = DisparityEncoding::kKittiPng;
+    }
+    files.push_back(f);
+  }
+  return std::make_unique<FileDataset>("kitti", std::move(files));
+}
+
+std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const std::string& list,
+                                                 double scale) {
+  std::vector<std::string> sets;
+  if (!list.empty()) {
+    for (const ListEntry& e : read_list_file(list, 1, 1, "set folder")) sets.push_back(e.fields[0]);
+  } else {
+    if (!fs::is_directory(root)) throw Error(root + ": no such Middlebury folder");
+    for (const auto& entry : fs::directory_iterator(root)) {
+      if (entry.is_directory()) sets.push_back(entry.path().filename().string());
+    }
+    std::sort(sets.begin(), sets.end());
+  }
+  std::vector<SampleFiles> files;
+  for (const std::string& set : sets) {
+    const std::string dir = join(root, set);
+    SampleFiles f;
+    f.id = set;
+    f.origin = dir;
+    f.encoding = DisparityEncoding::kScaled;
+    if (fs::exists(join(dir, "truedisp.row3.col3.pgm"))) {
+      // Tsukuba: grey = 16 x disparity to the next view; L col3, M col4, R col5.
+      f.left = join(dir, "scene1.row3.col3.png");
+      f.middle = join(dir, "scene1.row3.col4.png");
+      f.right = join(dir, "scene1.row3.col5.png");
+      f.disparity = join(dir, "truedisp.row3.col3.pgm");
+      f.disparity_scale = 8.0;
+    } else if (fs::exists(join(dir, "view1.png"))) {
+      f.left = join(dir, "view1.png");
+      f.middle = join(dir, "view3.png");
+      f.right = join(dir, "view5.png");
+      if (fs::exists(join(dir, "disp1.png"))) f.disparity = join(dir, "disp1.png");
+      f.disparity_scale = scale;
+    } else {
+      if (list.empty()) continue;  // an unrelated folder while scanning
+      throw Error(dir + ": not a Middlebury set (expected view1.png.. or the Tsukuba files)");
+    }
+    files.push_back(f);
+  }
+  if (files.empty()) throw Error(root + ": no Middlebury sets found");
+  return std::make_unique<FileDataset>("middlebury", std::move(files));
+}
+
+std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std::string& pattern,
+                                             const std::vector<std::string>& tokens) {
+  if (tokens.size() != 3) throw Error("folder dataset: expected three view tokens (L, M, R)");
+  if (pattern.find("{view}") == std::string::npos) {
+    throw Error("folder dataset: pattern '" + pattern + "' has no {view} placeholder");
+  }
+  if (!fs::is_directory(root)) throw Error(root + ": no such folder");
+  // The pattern as a regex: '*' matches anything, "{view}" the token; the rest literally.
+  auto to_regex = [&](const std::string& token) {
+    std::string re;
+    for (size_t i = 0; i < pattern.size(); ++i) {
+      if (pattern.compare(i, 6, "{view}") == 0) {
+        re += std::regex_replace(token, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
+        i += 5;
+      } else if (pattern[i] == '*') {
+        re += "(.*)";
+      } else if (std::string(".^$|()[]{}+?\\").find(pattern[i]) != std::string::npos) {
+        re += std::string("\\") + pattern[i];
+      } else {
+        re += pattern[i];
+      }
+    }
+    return std::regex(re);
+  };
+  const std::regex left_re = to_regex(tokens[0]);
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    if (entry.is_regular_file()) names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  std::vector<SampleFiles> files;
+  for (const std::string& name : names) {
+    std::smatch m;
+    if (!std::regex_match(name, m, left_re)) continue;
+    // Rebuild the other views' names with the same wildcard parts.
+    auto other = [&](const std::string& token) {
+      std::string out;
+      size_t group = 1;
+      for (size_t i = 0; i < pattern.size(); ++i) {
+        if (pattern.compare(i, 6, "{view}") == 0) {
+          out += token;
+          i += 5;
+        } else if (pattern[i] == '*') {
+          out += m[group++].str();
+        } else {
+          out += pattern[i];
+        }
+      }
+      return out;
+    };
+    SampleFiles f;
+    f.id = fs::path(name).stem().string();
+    f.origin = join(root, name);
+    f.left = join(root, name);
+    f.middle = join(root, other(tokens[1]));
+    f.right = join(root, other(tokens[2]));
+    if (!fs::exists(f.middle) || !fs::exists(f.right)) continue;
+    files.push_back(f);
+  }
+  if (files.empty()) {
+    throw Error(root + ": no triples match '" + pattern + "' with views " + tokens[0] + ", " +
+                tokens[1] + ", " + tokens[2]);
+  }
+  return std::make_unique<FileDataset>("folder", std::move(files));
+}
+
+std::unique_ptr<Dataset> make_dataset(const DatasetOptions& o) {
+  auto need_list = [&] {
+    if (o.list.empty()) throw Error(o.kind + " dataset needs a list file (--list)");
+  };
+  if (o.kind == "carla") return need_list(), make_carla_dataset(o.root, o.list);
+  if (o.kind == "eisats") return need_list(), make_eisats_dataset(o.root, o.list);
+  if (o.kind == "kitti") return need_list(), make_kitti_dataset(o.root, o.list);
+  if (o.kind == "middlebury") return make_middlebury_dataset(o.root, o.list, o.middlebury_scale);
+  if (o.kind == "folder") return make_folder_dataset(o.root, o.pattern, o.view_tokens);
+  throw Error("unknown dataset '" + o.kind + "'; known: carla, eisats, kitti, middlebury, folder");
+}
+
+}  // namespace tristereo

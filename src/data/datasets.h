@@ -1,0 +1,54 @@
+#pragma once
+
+// The dataset layouts of DESIGN.md §4, read from list files as the official TriStereoNet splits
+// are written (paths relative to a data root).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "data/sample.h"
+
+namespace tristereo {
+
+class Dataset {
+ public:
+  virtual ~Dataset() = default;
+  virtual size_t size() const = 0;
+  // Reads sample i in full (no crop); throws Error naming the file and list line.
+  virtual Sample get(size_t index) const = 0;
+  // The official loaders' test view of a sample (CARLA: bottom-right 512 x 960; others whole).
+  virtual Sample test_view(size_t index) const { return get(index); }
+  virtual std::string kind() const = 0;
+};
+
+struct DatasetOptions {
+  std::string kind;  // carla | eisats | kitti | middlebury | folder
+  std::string root;
+  std::string list;  // list file (carla, eisats, kitti; optional for middlebury)
+  // middlebury: divisor of the stored 8-bit disparity, giving wide-scale pixels (half-size
+  // 2005 sets: 2); ignored for the Tsukuba layout, whose divisor is 8.
+  double middlebury_scale = 2.0;
+  // folder: a file-name pattern with "{view}" and optional "*", and the three view tokens.
+  std::string pattern = "*_{view}.png";
+  std::vector<std::string> view_tokens = {"left", "middle", "right"};
+};
+
+// Builds the dataset `options.kind` names; throws Error listing the kinds otherwise.
+std::unique_ptr<Dataset> make_dataset(const DatasetOptions& options);
+
+// The CARLA trinocular layout: "Left/.. Middle/.. Right/.. [Disparity/..]".
+std::unique_ptr<Dataset> make_carla_dataset(const std::string& root, const std::string& list);
+// EISATS: "..._c0.pgm ..._c1.pgm ..._c2.pgm", 10-bit grey, min-max normalised to 8 bit.
+std::unique_ptr<Dataset> make_eisats_dataset(const std::string& root, const std::string& list);
+// KITTI 2015: "image_2/.. image_3/.. [disp_occ_0/..]", binocular.
+std::unique_ptr<Dataset> make_kitti_dataset(const std::string& root, const std::string& list);
+// Middlebury sets under `root` (each a folder): 2005/2006 (view1/view3/view5 + disp1) or the
+// 2001 Tsukuba layout. `list`: one set folder per line; empty: every set folder under root.
+std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const std::string& list,
+                                                 double scale);
+// Every triple in `root` whose names match `pattern` with the view tokens substituted.
+std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std::string& pattern,
+                                             const std::vector<std::string>& view_tokens);
+
+}  // namespace tristereo

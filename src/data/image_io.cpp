@@ -1,0 +1,76 @@
+#include "data/image_io.h"
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+namespace tristereo {
+
+namespace {
+std::string size_string(const cv::Mat& m) {
+  return std::to_string(m.cols) + "x" + std::to_string(m.rows);
+}
+}  // namespace
+
+cv::Mat read_image(const std::string& path, PixelScaling scaling) {
+  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such image file");
+  const std::vector<uint8_t> bytes = read_file_bytes(path);
+  cv::Mat raw;
+  try {
+    raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": cannot decode image (" + e.msg + ")");
+  }
+  if (raw.empty()) {
+    throw Error(path + ": cannot decode image (truncated, corrupt or not an image format " +
+                "tristereo reads: PNG, PGM/PPM, JPEG)");
+  }
+  if (raw.depth() != CV_8U && raw.depth() != CV_16U) {
+    throw Error(path + ": unsupported pixel depth (expected 8- or 16-bit integers)");
+  }
+  const int channels = raw.channels();
+  if (channels != 1 && channels != 3 && channels != 4) {
+    throw Error(path + ": " + std::to_string(channels) +
+                " channels; expected grey (1), RGB (3) or RGBA (4)");
+  }
+  cv::Mat grey_or_bgr = raw;
+  if (channels == 4) cv::cvtColor(raw, grey_or_bgr, cv::COLOR_BGRA2BGR);
+  cv::Mat scaled;
+  if (scaling == PixelScaling::kMinMax) {
+    cv::Mat eight;
+    cv::normalize(grey_or_bgr, eight, 0, 255, cv::NORM_MINMAX, CV_8U);
+    eight.convertTo(scaled, CV_32F, 1.0 / 255.0);
+  } else {
+    grey_or_bgr.convertTo(scaled, CV_32F, raw.depth() == CV_8U ? 1.0 / 255.0 : 1.0 / 65535.0);
+  }
+  cv::Mat rgb;
+  cv::cvtColor(scaled, rgb, scaled.channels() == 1 ? cv::COLOR_GRAY2RGB : cv::COLOR_BGR2RGB);
+  return rgb;
+}
+
+void write_png(const std::string& path, const cv::Mat& image) {
+  cv::Mat eight;
+  if (image.depth() == CV_8U) {
+    eight = image;
+  } else {
+    image.convertTo(eight, CV_8U, 255.0);
+  }
+  cv::Mat out = eight;
+  if (eight.channels() == 3) cv::cvtColor(eight, out, cv::COLOR_RGB2BGR);
+  std::vector<uint8_t> bytes;
+  if (!cv::imencode(".png", out, bytes)) throw Error(path + ": PNG encoding failed");
+  write_file_atomically(path, bytes.data(), bytes.size());
+}
+
+void check_same_size(const cv::Mat& a, const std::string& a_name, const cv::Mat& b,
+                     const std::string& b_name) {
+  if (a.size() != b.size()) {
+    throw Error("views differ in size: " + a_name + " is " + size_string(a) + ", " + b_name +
+                " is " + size_string(b));
+  }
+}
+
+}  // namespace tristereo

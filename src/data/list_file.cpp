@@ -1,0 +1,37 @@
+#include "data/list_file.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace tristereo {
+
+std::vector<ListEntry> read_list_file(const std::string& path, size_t min_fields, size_t max_fields,
+                                      const std::string& layout) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open list file");
+  std::vector<ListEntry> entries;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream s(line);
+    ListEntry e{number, {}};
+    for (std::string f; s >> f;) e.fields.push_back(f);
+    if (e.fields.empty()) continue;
+    if (e.fields.size() < min_fields || e.fields.size() > max_fields) {
+      const std::string count = min_fields == max_fields
+                                    ? std::to_string(min_fields)
+                                    : std::to_string(min_fields) + "-" + std::to_string(max_fields);
+      throw Error(path + ":" + std::to_string(number) + ": expected " + count + " fields (" +
+                  layout + "), found " + std::to_string(e.fields.size()));
+    }
+    entries.push_back(std::move(e));
+  }
+  if (entries.empty()) throw Error(path + ": list file has no samples");
+  return entries;
+}
+
+}  // namespace tristereo

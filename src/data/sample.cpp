@@ -1,0 +1,30 @@
+#include "data/sample.h"
+
+#include <algorithm>
+
+namespace tristereo {
+
+Sample Sample::crop(const cv::Rect& w) const {
+  Sample out;
+  out.id = id;
+  out.binocular = binocular;
+  out.left = left(w).clone();
+  out.middle = middle(w).clone();
+  out.right = right(w).clone();
+  if (!disparity.empty()) out.disparity = disparity.crop(w);
+  return out;
+}
+
+cv::Rect random_window(cv::Size image, int height, int width, std::mt19937_64& rng) {
+  const int h = std::min(height, image.height), w = std::min(width, image.width);
+  std::uniform_int_distribution<int> y(0, image.height - h), x(0, image.width - w);
+  const int y0 = y(rng);
+  return {x(rng), y0, w, h};
+}
+
+cv::Rect bottom_right_window(cv::Size image, int height, int width) {
+  const int h = std::min(height, image.height), w = std::min(width, image.width);
+  return {image.width - w, image.height - h, w, h};
+}
+
+}  // namespace tristereo

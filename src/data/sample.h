@@ -1,0 +1,34 @@
+#pragma once
+
+#include <random>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "data/disparity_io.h"
+
+namespace tristereo {
+
+// One trinocular sample: views CV_32FC3 RGB in [0, 1] of one size, Left the reference, and the
+// Left view's disparity on the wide (LR) scale when ground truth exists.
+struct Sample {
+  std::string id;
+  cv::Mat left, middle, right;
+  DisparityMap disparity;  // empty without ground truth
+  // A stereo pair (KITTI): `middle` holds the right image, the binocular deployment.
+  bool binocular = false;
+
+  bool has_ground_truth() const { return !disparity.empty(); }
+  cv::Size size() const { return left.size(); }
+
+  // The same window of every view and of the ground truth.
+  Sample crop(const cv::Rect& window) const;
+};
+
+// A uniformly random window of height x width (the whole image when it is smaller).
+cv::Rect random_window(cv::Size image, int height, int width, std::mt19937_64& rng);
+
+// The bottom-right window (CARLA test crops), clipped to the image.
+cv::Rect bottom_right_window(cv::Size image, int height, int width);
+
+}  // namespace tristereo

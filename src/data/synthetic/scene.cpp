@@ -1,0 +1,234 @@
+#include "data/synthetic/scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tristereo::synth {
+
+namespace {
+
+class Builder {
+ public:
+  Builder(std::mt19937_64& rng, Scene& scene) : rng_(rng), scene_(scene) {}
+
+  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
+  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng_); }
+  bool chance(double p) { return uniform(0, 1) < p; }
+
+  Vec3 colour(double lo = 0.1, double hi = 0.9) {
+    return {uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)};
+  }
+  Vec3 tint(const Vec3& base, double spread) {
+    auto c = [&](double v) { return std::clamp(v + uniform(-spread, spread), 0.02, 0.98); };
+    return {c(base.x), c(base.y), c(base.z)};
+  }
+
+  int material(Pattern p, Vec3 a, Vec3 b, double scale) {
+    Material m;
+    m.pattern = p;
+    m.colour_a = a;
+    m.colour_b = b;
+    m.scale = scale;
+    m.seed = static_cast<uint32_t>(rng_());
+    scene_.materials.push_back(m);
+    return static_cast<int>(scene_.materials.size()) - 1;
+  }
+
+  // A random surface look: the mix teaches matching on texture and on its absence.
+  int random_material(double scale_lo, double scale_hi) {
+    const Vec3 a = colour();
+    const Vec3 b = tint(a, 0.35);
+    const double scale = uniform(scale_lo, scale_hi);
+    switch (integer(0, 9)) {
+      case 0:
+        return material(Pattern::kFlat, a, a, scale);
+      case 1:
+      case 2:
+        return material(Pattern::kStripes, a, b, scale);
+      case 3:
+        return material(Pattern::kBricks, a, tint(a, 0.25), scale);
+      case 4:
+        return material(Pattern::kChecker, a, b, scale);
+      default:
+        return material(Pattern::kNoise, a, b, scale);
+    }
+  }
+
+  void box(Vec3 center, Vec3 half, double yaw, int mat) {
+    Primitive p;
+    p.shape = Primitive::Shape::kBox;
+    p.center = center;
+    p.half = half;
+    p.yaw = yaw;
+    p.material = mat;
+    scene_.primitives.push_back(p);
+  }
+  void cylinder(double x, double z, double radius, double y_top, double y_bottom, int mat) {
+    Primitive p;
+    p.shape = Primitive::Shape::kCylinder;
+    p.center = {x, 0.5 * (y_top + y_bottom), z};
+    p.half = {radius, 0.5 * (y_bottom - y_top), 0};
+    p.material = mat;
+    scene_.primitives.push_back(p);
+  }
+  void sphere(Vec3 c, double r, int mat) {
+    Primitive p;
+    p.shape = Primitive::Shape::kSphere;
+    p.center = c;
+    p.radius = r;
+    p.material = mat;
+    scene_.primitives.push_back(p);
+  }
+
+ private:
+  std::mt19937_64& rng_;
+  Scene& scene_;
+};
+
+}  // namespace
+
+Scene generate_scene(std::mt19937_64& rng, double fov) {
+  Scene scene;
+  Builder b(rng, scene);
+  GroundLayout& g = scene.ground;
+  g.height = b.uniform(1.3, 1.8);
+  g.road_half = b.uniform(3.2, 5.5);
+  g.road_center = b.uniform(-0.4, 0.4) * g.road_half;
+  g.pavement = b.uniform(2.0, 4.0);
+  g.dash_length = b.uniform(2.0, 4.0);
+  g.dash_gap = b.uniform(3.0, 8.0);
+  const double grey = b.uniform(0.18, 0.4);
+  g.asphalt = b.material(Pattern::kNoise, {grey, grey, grey * 1.03},
+                         {grey * 0.7, grey * 0.7, grey * 0.72}, b.uniform(0.05, 0.4));
+  g.marking = b.material(Pattern::kNoise, {0.9, 0.9, 0.88}, {0.75, 0.75, 0.72}, 0.1);
+  g.paving = b.material(Pattern::kBricks, b.tint({0.55, 0.5, 0.45}, 0.15),
+                        b.tint({0.45, 0.42, 0.4}, 0.1), b.uniform(0.2, 0.5));
+  g.grass = b.material(Pattern::kNoise, b.tint({0.25, 0.45, 0.15}, 0.1),
+                       b.tint({0.15, 0.3, 0.1}, 0.08), b.uniform(0.1, 0.6));
+
+  const double y0 = g.height;  // ground level (y grows downwards)
+  const double kerb_x[2] = {g.road_center - g.road_half, g.road_center + g.road_half};
+  const int kerb_mat = b.material(Pattern::kNoise, {0.6, 0.6, 0.58}, {0.45, 0.45, 0.44}, 0.15);
+  const double kerb_h = b.uniform(0.1, 0.18);
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? -1 : 1;
+    b.box({kerb_x[side] + sign * 0.15, y0 - kerb_h / 2, 150.0}, {0.15, kerb_h / 2, 150.0}, 0,
+          kerb_mat);
+  }
+
+  // Buildings along both sides, from near to far, then a far backdrop.
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? -1 : 1;
+    double z = b.uniform(-2.0, 8.0);
+    while (z < 220.0) {
+      const double length = b.uniform(6.0, 30.0);
+      if (b.chance(0.85)) {
+        const double setback = b.uniform(0.0, 4.0);
+        const double depth = b.uniform(6.0, 16.0);
+        const double height = b.uniform(4.0, 35.0);
+        const double x_face = kerb_x[side] + sign * (0.3 + g.pavement + setback);
+        const Vec3 wall = b.colour(0.25, 0.85);
+        const int mat = b.chance(0.6) ? b.material(Pattern::kWindows, wall, b.tint(wall, 0.1),
+                                                   b.uniform(1.5, 3.5))
+                                      : b.random_material(0.2, 2.0);
+        b.box({x_face + sign * depth / 2, y0 - height / 2, z + length / 2},
+              {depth / 2, height / 2, length / 2}, 0, mat);
+      }
+      z += length + b.uniform(0.0, 6.0);
+    }
+  }
+  const int backdrop_count = b.integer(3, 7);
+  for (int i = 0; i < backdrop_count; ++i) {
+    const double z = b.uniform(250.0, 450.0);
+    const double x = b.uniform(-0.6, 0.6) * z * std::tan(fov / 2);
+    const double w = b.uniform(20.0, 80.0), h = b.uniform(15.0, 60.0);
+    b.box({x, y0 - h / 2, z}, {w / 2, h / 2, b.uniform(5.0, 20.0)}, 0, b.random_material(1, 6));
+  }
+
+  // Vehicles on the road: body, cabin and a dark underbody, turned a little.
+  const int vehicles = b.integer(2, 8);
+  for (int i = 0; i < vehicles; ++i) {
+    const double z = b.uniform(4.0, 90.0);
+    const double x = g.road_center + b.uniform(-0.7, 0.7) * g.road_half;
+    const double yaw = b.uniform(-0.35, 0.35);
+    const double len = b.uniform(3.6, 5.0), wid = b.uniform(1.6, 2.0);
+    const double body_h = b.uniform(0.6, 0.9), cabin_h = b.uniform(0.4, 0.7);
+    const Vec3 paint = b.colour(0.05, 0.95);
+    const int body = b.chance(0.5) ? b.material(Pattern::kFlat, paint, paint, 1.0)
+                                   : b.material(Pattern::kNoise, paint, b.tint(paint, 0.08), 0.3);
+    const int glass = b.material(Pattern::kNoise, {0.15, 0.18, 0.22}, {0.3, 0.35, 0.4}, 0.2);
+    const int tyre = b.material(Pattern::kFlat, {0.06, 0.06, 0.06}, {0.06, 0.06, 0.06}, 1.0);
+    b.box({x, y0 - 0.2, z}, {wid / 2 - 0.1, 0.2, len / 2 - 0.3}, yaw, tyre);
+    b.box({x, y0 - 0.4 - body_h / 2, z}, {wid / 2, body_h / 2, len / 2}, yaw, body);
+    b.box({x, y0 - 0.4 - body_h - cabin_h / 2, z - 0.1}, {wid / 2 - 0.15, cabin_h / 2, len / 4},
+          yaw, glass);
+  }
+
+  // Poles (thin), some carrying signs; trees; clutter on the pavements.
+  const int poles = b.integer(3, 10);
+  const int pole_mat = b.material(Pattern::kNoise, {0.5, 0.5, 0.52}, {0.35, 0.35, 0.36}, 0.2);
+  for (int i = 0; i < poles; ++i) {
+    const int side = b.integer(0, 1);
+    const double sign = side == 0 ? -1 : 1;
+    const double x = kerb_x[side] + sign * b.uniform(0.4, 1.0);
+    const double z = b.uniform(3.0, 80.0);
+    const double r = b.uniform(0.03, 0.12), h = b.uniform(2.5, 7.0);
+    b.cylinder(x, z, r, y0 - h, y0, pole_mat);
+    if (b.chance(0.6)) {
+      const double s = b.uniform(0.25, 0.45);
+      const Vec3 sign_colour = b.chance(0.5) ? Vec3{0.8, 0.1, 0.1} : Vec3{0.1, 0.25, 0.75};
+      const int mat = b.chance(0.5)
+                          ? b.material(Pattern::kStripes, sign_colour, {0.95, 0.95, 0.95}, s / 2)
+                          : b.material(Pattern::kFlat, sign_colour, sign_colour, 1.0);
+      b.box({x, y0 - h + s, z - r - 0.03}, {s, s, 0.02}, b.uniform(-0.3, 0.3), mat);
+    }
+  }
+  const int trees = b.integer(0, 8);
+  const int bark = b.material(Pattern::kStripes, {0.35, 0.25, 0.15}, {0.25, 0.17, 0.1}, 0.08);
+  for (int i = 0; i < trees; ++i) {
+    const int side = b.integer(0, 1);
+    const double sign = side == 0 ? -1 : 1;
+    const double x = kerb_x[side] + sign * b.uniform(0.8, g.pavement);
+    const double z = b.uniform(4.0, 100.0);
+    const double trunk = b.uniform(1.8, 3.5), crown = b.uniform(1.0, 2.5);
+    b.cylinder(x, z, b.uniform(0.12, 0.3), y0 - trunk, y0, bark);
+    const int leaves = b.material(Pattern::kNoise, b.tint({0.2, 0.45, 0.15}, 0.1),
+                                  b.tint({0.08, 0.25, 0.06}, 0.05), b.uniform(0.1, 0.4));
+    b.sphere({x, y0 - trunk - crown * 0.8, z}, crown, leaves);
+  }
+  const int clutter = b.integer(2, 8);
+  for (int i = 0; i < clutter; ++i) {
+    const int side = b.integer(0, 1);
+    const double sign = side == 0 ? -1 : 1;
+    const double x = kerb_x[side] + sign * b.uniform(0.4, g.pavement);
+    const double s = b.uniform(0.2, 0.8);
+    b.box({x, y0 - s, b.uniform(2.0, 60.0)}, {s * b.uniform(0.5, 1.5), s, s}, b.uniform(-1, 1),
+          b.random_material(0.05, 0.5));
+  }
+  // Something close in most scenes, so that disparities reach the top of the range.
+  const int near = b.integer(0, 2);
+  for (int i = 0; i < near; ++i) {
+    const double z = b.uniform(1.0, 4.0);
+    const double x = b.uniform(-0.8, 0.8) * z * std::tan(fov / 2);
+    if (b.chance(0.5)) {
+      const double s = b.uniform(0.1, 0.3);
+      b.box({x, y0 - b.uniform(0.3, 1.2), z + s}, {s, b.uniform(0.2, 1.2), s}, b.uniform(-1, 1),
+            b.random_material(0.02, 0.2));
+    } else {
+      b.cylinder(x, z, b.uniform(0.03, 0.1), y0 - b.uniform(1.5, 4.0), y0,
+                 b.random_material(0.02, 0.2));
+    }
+  }
+
+  const double elevation = b.uniform(0.3, 1.1), azimuth = b.uniform(-2.5, 2.5);
+  scene.light = Vec3{std::cos(elevation) * std::sin(azimuth), -std::sin(elevation),
+                     std::cos(elevation) * std::cos(azimuth)}
+                    .normalized();
+  scene.ambient = b.uniform(0.25, 0.5);
+  scene.sky_horizon = b.tint({0.78, 0.84, 0.9}, 0.08);
+  scene.sky_zenith = b.tint({0.35, 0.55, 0.85}, 0.1);
+  scene.sky_seed = static_cast<uint32_t>(rng());
+  return scene;
+}
+
+}  // namespace tristereo::synth

@@ -1,0 +1,162 @@
+#include "data/datasets.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "data/data_test_util.h"
+#include "data/image_io.h"
+#include "data/list_file.h"
+#include "test_util.h"
+
+namespace tristereo {
+namespace {
+
+std::string samples(const std::string& rel) { return testing::source_path("data/samples/" + rel); }
+
+// Ground truth is right by construction when warping the other views with it reproduces Left
+// far better than no warp does.
+void expect_ground_truth_explains_views(const Sample& s, double ratio, bool check_middle) {
+  const cv::Mat& d = s.disparity.value;
+  const cv::Mat zero = cv::Mat::zeros(d.size(), CV_32F);
+  const cv::Mat& mask = s.disparity.valid;
+  const double warped =
+      testing::mean_abs_difference(s.left, testing::warp_to_left(s.right, d, 1), mask);
+  const double unwarped =
+      testing::mean_abs_difference(s.left, testing::warp_to_left(s.right, zero, 1), mask);
+  EXPECT_LT(warped, 0.5 * unwarped) << s.id << ": R warped " << warped << " vs " << unwarped;
+  if (check_middle) {
+    const double mid =
+        testing::mean_abs_difference(s.left, testing::warp_to_left(s.middle, d, 1.0 / ratio), mask);
+    const double mid0 =
+        testing::mean_abs_difference(s.left, testing::warp_to_left(s.middle, zero, 1), mask);
+    EXPECT_LT(mid, 0.6 * mid0) << s.id << ": M warped " << mid << " vs " << mid0;
+  }
+}
+
+TEST(Datasets, MiddleburyArtAndTsukubaGroundTruthExplainsTheViews) {
+  auto mb = make_middlebury_dataset(samples("middlebury2005"), "", 2.0);
+  ASSERT_EQ(mb->size(), 1u);
+  const Sample art = mb->get(0);
+  EXPECT_EQ(art.id, "Art");
+  EXPECT_EQ(art.left.rows, 555);
+  double lo, hi;
+  cv::minMaxLoc(art.disparity.value, &lo, &hi, nullptr, nullptr, art.disparity.valid);
+  EXPECT_GT(lo, 3.0);
+  EXPECT_LT(hi, 120.0);
+  expect_ground_truth_explains_views(art, 2.0, true);
+
+  auto ts = make_middlebury_dataset(samples("middlebury2001"), "", 2.0);
+  const Sample tsukuba = ts->get(0);
+  EXPECT_EQ(tsukuba.left.cols, 384);
+  EXPECT_NEAR(cv::mean(tsukuba.disparity.valid)[0], 0.79, 0.03);  // ~21 % unknown border
+  expect_ground_truth_explains_views(tsukuba, 2.0, true);
+}
+
+TEST(Datasets, EveryMiddlebury2005SetOfTheSharedData) {
+  const std::string root = testing::source_path("../shared/data/middlebury2005");
+  if (!std::filesystem::is_directory(root)) GTEST_SKIP() << root << " is not here";
+  auto mb = make_middlebury_dataset(root, "", 2.0);
+  EXPECT_EQ(mb->size(), 6u);
+  for (size_t i = 0; i < mb->size(); ++i) expect_ground_truth_explains_views(mb->get(i), 2.0, true);
+}
+
+TEST(Datasets, KittiBinocularFromItsListFile) {
+  auto kitti = make_kitti_dataset(samples("kitti2015/training"),
+                                  samples("kitti2015/training/kitti_sample.txt"));
+  ASSERT_EQ(kitti->size(), 1u);
+  const Sample s = kitti->get(0);
+  EXPECT_TRUE(s.binocular);
+  EXPECT_EQ(s.size(), cv::Size(1242, 375));
+  EXPECT_EQ(cv::norm(s.middle, s.right, cv::NORM_INF), 0);  // right fed as middle
+  EXPECT_NEAR(cv::mean(s.disparity.valid)[0], 0.19, 0.03);
+  expect_ground_truth_explains_views(s, 1.0, false);
+}
+
+TEST(Datasets, ListFileErrorsNameTheFileAndLine) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("l.txt")) << "# comment\n\nLeft/a.png Middle/a.png Right/a.png\nx y\n";
+  try {
+    read_list_file(dir.file("l.txt"), 3, 4, "Left Middle Right [Disparity]");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("l.txt:4: expected 3-4 fields"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(read_list_file(dir.file("missing.txt"), 1, 1, "x"), Error);
+  std::ofstream(dir.file("empty.txt")) << "# nothing\n";
+  EXPECT_THROW(read_list_file(dir.file("empty.txt"), 1, 1, "x"), Error);
+}
+
+TEST(Datasets, MissingFilesAndSizeMismatchNameTheListLine) {
+  testing::TempDir dir;
+  const auto root = dir.path();
+  std::filesystem::create_directories(root / "Left");
+  std::filesystem::create_directories(root / "Middle");
+  std::filesystem::create_directories(root / "Right");
+  cv::imwrite((root / "Left/a.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(9)));
+  cv::imwrite((root / "Middle/a.png").string(), cv::Mat(8, 6, CV_8UC3, cv::Scalar::all(9)));
+  cv::imwrite((root / "Right/a.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar::all(9)));
+  std::ofstream(dir.file("list.txt"))
+      << "Left/a.png Middle/a.png Right/a.png\nLeft/a.png Middle/a.png Right/b.png\n";
+  auto ds = make_carla_dataset(root.string(), dir.file("list.txt"));
+  ASSERT_EQ(ds->size(), 2u);
+  try {
+    ds->get(0);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("list.txt:1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("differ in size"), std::string::npos) << e.what();
+  }
+  try {
+    ds->get(1);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("list.txt:2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Right/b.png"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Datasets, EisatsAndFolderLayouts) {
+  testing::TempDir dir;
+  for (int f = 0; f < 2; ++f)
+    for (int c = 0; c < 3; ++c) {
+      cv::Mat raw(6, 8, CV_16UC1);
+      cv::randu(raw, 0, 1024);
+      cv::imwrite(dir.file(cv::format("img_%02d_c%d.pgm", f, c)), raw);
+    }
+  std::ofstream(dir.file("eisats.txt")) << "img_00_c0.pgm img_00_c1.pgm img_00_c2.pgm\n"
+                                        << "img_01_c0.pgm img_01_c1.pgm img_01_c2.pgm\n";
+  auto e = make_eisats_dataset(dir.path().string(), dir.file("eisats.txt"));
+  const Sample s = e->get(1);
+  EXPECT_FALSE(s.has_ground_truth());
+  double lo, hi;
+  cv::minMaxLoc(s.left.reshape(1), &lo, &hi);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_EQ(hi, 1.0);
+  auto f = make_folder_dataset(dir.path().string(), "img_*_{view}.pgm", {"c0", "c1", "c2"});
+  ASSERT_EQ(f->size(), 2u);
+  EXPECT_EQ(f->get(0).id, "img_00_c0");
+  EXPECT_THROW(make_folder_dataset(dir.path().string(), "*_{view}.png", {"a", "b", "c"}), Error);
+  EXPECT_THROW(make_folder_dataset(dir.path().string(), "no_placeholder", {"a", "b", "c"}), Error);
+}
+
+TEST(Datasets, CropsCutEveryViewAndTheGroundTruthAlike) {
+  auto mb = make_middlebury_dataset(samples("middlebury2005"), "", 2.0);
+  const Sample s = mb->get(0);
+  std::mt19937_64 rng(3);
+  const cv::Rect w = random_window(s.size(), 256, 512, rng);
+  EXPECT_EQ(w.size(), cv::Size(512, 256));
+  const Sample c = s.crop(w);
+  EXPECT_EQ(cv::norm(c.right, s.right(w), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(c.disparity.value, s.disparity.value(w), cv::NORM_INF), 0);
+  EXPECT_EQ(bottom_right_window({1000, 600}, 512, 960), cv::Rect(40, 88, 960, 512));
+  EXPECT_EQ(bottom_right_window({100, 60}, 512, 960), cv::Rect(0, 0, 100, 60));
+  EXPECT_THROW(make_dataset(DatasetOptions{"nope", "", ""}), Error);
+}
+
+}  // namespace
+}  // namespace tristereo

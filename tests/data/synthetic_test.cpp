@@ -1,0 +1,128 @@
+#include "data/synthetic/generator.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "data/data_test_util.h"
+#include "data/datasets.h"
+#include "test_util.h"
+
+namespace tristereo {
+namespace {
+
+SynthOptions small_options() {
+  SynthOptions o;
+  o.height = 96;
+  o.width = 192;
+  o.seed = 5;
+  return o;
+}
+
+struct WarpResiduals {
+  double right, middle, unwarped;
+};
+
+WarpResiduals warp_residuals(const SyntheticSample& s, double ratio) {
+  cv::Mat visible = (s.sample.disparity.valid == 1) & (s.occlusion == 0);
+  visible /= 255;
+  const cv::Mat& d = s.sample.disparity.value;
+  const cv::Mat& left = s.sample.left;
+  return {testing::mean_abs_difference(left, testing::warp_to_left(s.sample.right, d, 1), visible),
+          testing::mean_abs_difference(left, testing::warp_to_left(s.sample.middle, d, 1 / ratio),
+                                       visible),
+          testing::mean_abs_difference(
+              left, testing::warp_to_left(s.sample.right, cv::Mat::zeros(d.size(), CV_32F), 1),
+              visible)};
+}
+
+TEST(Synthetic, GroundTruthWarpsRightAndMiddleOntoLeftOnVisiblePixels) {
+  SynthOptions o = small_options();
+  o.focal = 300;  // disparities up to ~115 px
+  o.noise_sigma = 0;
+  o.camera_variation = false;
+  for (int64_t i = 0; i < 3; ++i) {
+    const WarpResiduals w = warp_residuals(render_synthetic_sample(o, i, 2), o.ratio);
+    // What is left is bilinear resampling of the texture and 8-bit quantisation.
+    EXPECT_LT(w.right, 0.012) << "sample " << i;
+    EXPECT_LT(w.middle, 0.012) << "sample " << i;
+    EXPECT_LT(w.right, 0.25 * w.unwarped) << "sample " << i;
+  }
+  // With the sensor model on, the residual is at the level of noise and gain/offset.
+  o.noise_sigma = 0.01;
+  o.camera_variation = true;
+  const WarpResiduals w = warp_residuals(render_synthetic_sample(o, 0, 2), o.ratio);
+  EXPECT_LT(w.right, 0.06);
+  EXPECT_GT(w.right, 0.005);
+}
+
+TEST(Synthetic, DisparitiesSpanNearAndFar) {
+  SynthOptions o;
+  o.height = 128;
+  o.width = 256;
+  o.focal = 491.77;  // the 512-column default focal, so that depths map as at full size
+  double lo = 1e9, hi = 0, sky = 0;
+  for (int64_t i = 0; i < 8; ++i) {
+    const SyntheticSample s = render_synthetic_sample(o, i, 2);
+    double a, b;
+    cv::minMaxLoc(s.sample.disparity.value, &a, &b, nullptr, nullptr, s.sample.disparity.valid);
+    lo = std::min(lo, a);
+    hi = std::max(hi, b);
+    sky += 1 - cv::mean(s.sample.disparity.valid)[0];
+    // Invalid pixels hold 0.
+    cv::Mat invalid_values = s.sample.disparity.value.clone();
+    invalid_values.setTo(0.0f, s.sample.disparity.valid);
+    EXPECT_EQ(cv::countNonZero(invalid_values), 0);
+  }
+  EXPECT_LT(lo, 1.0);    // beyond ~190 m
+  EXPECT_GT(hi, 120.0);  // within ~1.6 m
+  EXPECT_GT(sky, 0.0);
+}
+
+TEST(Synthetic, SameSeedGivesByteIdenticalFilesWhateverTheThreads) {
+  testing::TempDir dir;
+  SynthOptions o = small_options();
+  o.threads = 1;
+  write_synthetic_dataset(o, dir.file("a"), 3, false);
+  o.threads = 2;
+  write_synthetic_dataset(o, dir.file("b"), 3, false);
+  o.seed = 6;
+  write_synthetic_dataset(o, dir.file("c"), 3, false);
+  for (const char* f : {"Left/000002.png", "Middle/000001.png", "Right/000000.png",
+                        "Disparity/000002.pfm", "Occlusion/000001.png", "train.txt"}) {
+    EXPECT_EQ(read_file_bytes(dir.file("a/") + f), read_file_bytes(dir.file("b/") + f)) << f;
+  }
+  EXPECT_NE(read_file_bytes(dir.file("a/Left/000000.png")),
+            read_file_bytes(dir.file("c/Left/000000.png")));
+}
+
+TEST(Synthetic, WrittenDatasetLoadsWithTheCarlaReader) {
+  testing::TempDir dir;
+  SynthOptions o = small_options();
+  write_synthetic_dataset(o, dir.path().string(), 5, false);
+  auto train = make_carla_dataset(dir.path().string(), dir.file("train.txt"));
+  auto test = make_carla_dataset(dir.path().string(), dir.file("test.txt"));
+  EXPECT_EQ(train->size(), 4u);
+  EXPECT_EQ(test->size(), 1u);
+  const Sample s = test->get(0);
+  const SyntheticSample direct = render_synthetic_sample(o, 4, 1);
+  // PFM is lossless; PNG holds the 8-bit values the renderer quantised to.
+  EXPECT_EQ(cv::norm(s.disparity.value, direct.sample.disparity.value, cv::NORM_INF), 0);
+  EXPECT_LT(cv::norm(s.left, direct.sample.left, cv::NORM_INF), 1e-6);
+  auto on_the_fly = make_synthetic_dataset(o, 5);
+  EXPECT_EQ(cv::norm(on_the_fly->get(4).right, direct.sample.right, cv::NORM_INF), 0);
+}
+
+TEST(Synthetic, BadOptionsAreRefused) {
+  SynthOptions o = small_options();
+  o.ratio = 0.5;
+  EXPECT_THROW(o.validate(), Error);
+  o = small_options();
+  o.width = 4;
+  EXPECT_THROW(o.validate(), Error);
+}
+
+}  // namespace
+}  // namespace tristereo
