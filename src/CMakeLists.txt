@@ -39,12 +39,17 @@ tristereo_library(tristereo_data
   DEPS tristereo_core ${OpenCV_LIBS})
 target_include_directories(tristereo_data SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+tristereo_library(tristereo_infer
+  SOURCES
+    infer/color_map.cpp
+  DEPS tristereo_data tristereo_model)
+
 add_executable(tristereo
   app/main.cpp
   app/profile_command.cpp
   app/export_command.cpp
   app/synth_command.cpp)
-target_link_libraries(tristereo PRIVATE tristereo_model tristereo_data CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(tristereo PRIVATE tristereo_infer CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 tristereo_use_torch_pch(tristereo)

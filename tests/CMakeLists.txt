@@ -13,8 +13,9 @@ add_executable(tristereo_tests
   data/image_io_test.cpp
   data/datasets_test.cpp
   data/synthetic_test.cpp
+  infer/color_map_test.cpp
 )
-target_link_libraries(tristereo_tests PRIVATE tristereo_model tristereo_data GTest::gtest nlohmann_json::nlohmann_json)
+target_link_libraries(tristereo_tests PRIVATE tristereo_infer GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_tests PRIVATE

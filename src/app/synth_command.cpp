@@ -5,7 +5,10 @@
 #include <chrono>
 
 #include "app/commands.h"
+#include "data/disparity_io.h"
+#include "data/image_io.h"
 #include "data/synthetic/generator.h"
+#include "infer/color_map.h"
 
 namespace tristereo::app {
 
@@ -15,12 +18,30 @@ struct SynthCommandOptions {
   SynthOptions synth;
   std::string out;
   int64_t count = 0;
+  bool preview = true;
 };
+
+// preview.png: the first sample's three views and its colourised disparity, stacked.
+void write_preview(const std::string& out) {
+  const std::string dir = out + "/";
+  std::vector<cv::Mat> rows;
+  for (const char* view : {"Left", "Middle", "Right"}) {
+    rows.push_back(read_image(dir + view + "/000000.png"));
+  }
+  const DisparityMap d = read_disparity(dir + "Disparity/000000.pfm");
+  cv::Mat colour;
+  colorize_disparity_with_legend(d).convertTo(colour, CV_32FC3, 1.0 / 255);
+  rows.push_back(colour);
+  cv::Mat stacked;
+  cv::vconcat(rows, stacked);
+  write_png(dir + "preview.png", stacked);
+}
 
 void run_synth(SynthCommandOptions o, int threads) {
   o.synth.threads = threads;
   const auto start = std::chrono::steady_clock::now();
   write_synthetic_dataset(o.synth, o.out, o.count);
+  if (o.preview) write_preview(o.out);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const RigGeometry rig = o.synth.rig();
   spdlog::info(
@@ -57,6 +78,8 @@ void add_synth_command(CLI::App& app, std::function<void()>& run) {
       ->capture_default_str();
   cmd->add_option("--split", o->synth.split, "fraction of samples listed in train.txt")
       ->capture_default_str();
+  cmd->add_flag("!--no-preview", o->preview,
+                "do not write preview.png (first sample: L, M, R and colourised disparity)");
   cmd->callback([o, &run, &app] {
     const int threads = app.get_option("--threads")->as<int>();
     run = [o, threads] { run_synth(*o, threads); };
