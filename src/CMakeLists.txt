@@ -32,11 +32,13 @@ tristereo_library(tristereo_data
     data/list_file.cpp
     data/sample.cpp
     data/datasets.cpp
+    data/batch.cpp
     data/synthetic/scene.cpp
     data/synthetic/texture.cpp
     data/synthetic/ray_tracer.cpp
     data/synthetic/generator.cpp
-  DEPS tristereo_core ${OpenCV_LIBS})
+  DEPS tristereo_core torch ${OpenCV_LIBS})
+tristereo_use_torch_pch(tristereo_data)
 target_include_directories(tristereo_data SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 tristereo_library(tristereo_infer

@@ -80,19 +80,27 @@ std::string join(const std::string& root, const std::string& rel) {
 
 std::string stem_id(const std::string& rel) { return fs::path(rel).stem().string(); }
 
+// The files of one list line: views in list order (`views` of them: 3, or 2 for a stereo pair
+// whose right image stands in for the middle), then an optional disparity.
+SampleFiles list_line_files(const std::string& root, const std::string& list, const ListEntry& e,
+                            size_t views) {
+  SampleFiles f;
+  f.id = stem_id(e.fields[0]);
+  f.origin = list + ":" + std::to_string(e.line);
+  f.left = join(root, e.fields[0]);
+  f.right = join(root, e.fields[views - 1]);
+  f.binocular = views == 2;
+  if (!f.binocular) f.middle = join(root, e.fields[1]);
+  if (e.fields.size() > views) f.disparity = join(root, e.fields[views]);
+  return f;
+}
+
 }  // namespace
 
 std::unique_ptr<Dataset> make_carla_dataset(const std::string& root, const std::string& list) {
   std::vector<SampleFiles> files;
   for (const ListEntry& e : read_list_file(list, 3, 4, "Left Middle Right [Disparity]")) {
-    SampleFiles f;
-    f.id = stem_id(e.fields[0]);
-    f.origin = list + ":" + std::to_string(e.line);
-    f.left = join(root, e.fields[0]);
-    f.middle = join(root, e.fields[1]);
-    f.right = join(root, e.fields[2]);
-    if (e.fields.size() == 4) f.disparity = join(root, e.fields[3]);
-    files.push_back(f);
+    files.push_back(list_line_files(root, list, e, 3));
   }
   return std::make_unique<FileDataset>("carla", std::move(files), cv::Size(960, 512));
 }
@@ -100,12 +108,7 @@ std::unique_ptr<Dataset> make_carla_dataset(const std::string& root, const std::
 std::unique_ptr<Dataset> make_eisats_dataset(const std::string& root, const std::string& list) {
   std::vector<SampleFiles> files;
   for (const ListEntry& e : read_list_file(list, 3, 3, "c0 c1 c2 images")) {
-    SampleFiles f;
-    f.id = stem_id(e.fields[0]);
-    f.origin = list + ":" + std::to_string(e.line);
-    f.left = join(root, e.fields[0]);
-    f.middle = join(root, e.fields[1]);
-    f.right = join(root, e.fields[2]);
+    SampleFiles f = list_line_files(root, list, e, 3);
     f.scaling = PixelScaling::kMinMax;
     files.push_back(f);
   }
@@ -115,16 +118,8 @@ std::unique_ptr<Dataset> make_eisats_dataset(const std::string& root, const std:
 std::unique_ptr<Dataset> make_kitti_dataset(const std::string& root, const std::string& list) {
   std::vector<SampleFiles> files;
   for (const ListEntry& e : read_list_file(list, 2, 3, "image_2 image_3 [disp_occ_0]")) {
-    SampleFiles f;
-    f.id = stem_id(e.fields[0]);
-    f.origin = list + ":" + std::to_string(e.line);
-    f.left = join(root, e.fields[0]);
-    f.right = join(root, e.fields[1]);
-    f.binocular = true;
-    if (e.fields.size() == 3) {
-      f.disparity = join(root, e.fields[2]);
-      f.encoding = DisparityEncoding::kKittiPng;
-    }
+    SampleFiles f = list_line_files(root, list, e, 2);
+    f.encoding = DisparityEncoding::kKittiPng;
     files.push_back(f);
   }
   return std::make_unique<FileDataset>("kitti", std::move(files));

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <torch/torch.h>
+
+#include "data/sample.h"
+
+namespace tristereo {
+
+// Samples stacked as tensors: views B x 3 x H x W on [0, 1] (not normalised); disparity B x H x W
+// and valid (bool) B x H x W, undefined when the samples have no ground truth.
+struct Batch {
+  torch::Tensor left, middle, right;
+  torch::Tensor disparity, valid;
+  bool has_ground_truth() const { return disparity.defined(); }
+};
+
+// CV_32FC3 RGB H x W -> 3 x H x W float tensor (a copy).
+torch::Tensor image_to_tensor(const cv::Mat& image);
+// H x W float tensor -> CV_32FC1 (a copy).
+cv::Mat tensor_to_mat(const torch::Tensor& map);
+
+// All samples must share one size, and all or none have ground truth.
+Batch make_batch(const std::vector<Sample>& samples);
+
+}  // namespace tristereo
