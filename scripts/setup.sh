@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config ccache
-  libtorch-dev            # LibTorch (CPU, oneDNN, c10d/Gloo)
+  libtorch-dev libgloo-dev  # LibTorch (CPU, oneDNN, c10d) and the Gloo headers c10d needs
+  gnuplot-nox             # training curves
   libopencv-dev           # image codecs, colour maps, StereoSGBM
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev

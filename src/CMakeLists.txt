@@ -41,17 +41,40 @@ tristereo_library(tristereo_data
 tristereo_use_torch_pch(tristereo_data)
 target_include_directories(tristereo_data SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+tristereo_library(tristereo_loss
+  SOURCES
+    loss/losses.cpp
+    loss/training_loss.cpp
+  DEPS tristereo_core torch)
+tristereo_use_torch_pch(tristereo_loss)
+
+tristereo_library(tristereo_metrics
+  SOURCES metrics/disparity_metrics.cpp
+  DEPS tristereo_core torch)
+tristereo_use_torch_pch(tristereo_metrics)
+
+tristereo_library(tristereo_train
+  SOURCES
+    train/train_config.cpp
+    train/distributed.cpp
+    train/trainer.cpp
+  DEPS tristereo_data tristereo_model tristereo_loss tristereo_metrics spdlog::spdlog)
+tristereo_use_torch_pch(tristereo_train)
+
 tristereo_library(tristereo_infer
   SOURCES
     infer/color_map.cpp
-  DEPS tristereo_data tristereo_model)
+  DEPS tristereo_data tristereo_model tristereo_metrics)
+tristereo_use_torch_pch(tristereo_infer)
 
 add_executable(tristereo
   app/main.cpp
   app/profile_command.cpp
   app/export_command.cpp
-  app/synth_command.cpp)
-target_link_libraries(tristereo PRIVATE tristereo_infer CLI11::CLI11 nlohmann_json::nlohmann_json
+  app/synth_command.cpp
+  app/train_command.cpp
+  app/eval_command.cpp)
+target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 tristereo_use_torch_pch(tristereo)

@@ -14,8 +14,11 @@ add_executable(tristereo_tests
   data/datasets_test.cpp
   data/synthetic_test.cpp
   infer/color_map_test.cpp
+  loss/losses_test.cpp
+  metrics/disparity_metrics_test.cpp
+  train/trainer_test.cpp
 )
-target_link_libraries(tristereo_tests PRIVATE tristereo_infer GTest::gtest nlohmann_json::nlohmann_json)
+target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_tests PRIVATE

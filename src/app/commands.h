@@ -32,5 +32,7 @@ TriStereoNet make_network(const NetworkOptions& options);
 void add_profile_command(CLI::App& app, std::function<void()>& run);
 void add_export_command(CLI::App& app, std::function<void()>& run);
 void add_synth_command(CLI::App& app, std::function<void()>& run);
+void add_train_command(CLI::App& app, std::function<void()>& run);
+void add_eval_command(CLI::App& app, std::function<void()>& run);
 
 }  // namespace tristereo::app

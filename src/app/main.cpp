@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   app::add_profile_command(app, run);
   app::add_export_command(app, run);
   app::add_synth_command(app, run);
+  app::add_train_command(app, run);
+  app::add_eval_command(app, run);
 
   try {
     app.parse(argc, argv);

@@ -36,8 +36,8 @@ Batch make_batch(const std::vector<Sample>& samples) {
     if (gt) {
       const cv::Mat value = s.disparity.value.clone(), valid = s.disparity.valid.clone();
       d.push_back(torch::from_blob(value.data, {value.rows, value.cols}, torch::kFloat32).clone());
-      v.push_back(torch::from_blob(valid.data, {valid.rows, valid.cols}, torch::kUInt8)
-                      .to(torch::kBool));
+      v.push_back(
+          torch::from_blob(valid.data, {valid.rows, valid.cols}, torch::kUInt8).to(torch::kBool));
     }
   }
   Batch b{torch::stack(l), torch::stack(m), torch::stack(r), {}, {}};

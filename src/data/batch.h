@@ -2,8 +2,8 @@
 
 #include <vector>
 
-#include <opencv2/core.hpp>
 #include <torch/torch.h>
+#include <opencv2/core.hpp>
 
 #include "data/sample.h"
 

@@ -55,4 +55,31 @@ cv::Mat colorize_disparity_with_legend(const DisparityMap& d, double max_dispari
   return out;
 }
 
+cv::Mat error_map(const cv::Mat& prediction, const DisparityMap& gt) {
+  // Upper bin edges of the normalised error min(|e| / 3, 20 |e| / d), and their colours.
+  static const struct {
+    double upper;
+    uint8_t r, g, b;
+  } kBins[] = {{0.0625, 49, 54, 149}, {0.125, 69, 117, 180}, {0.25, 116, 173, 209},
+               {0.5, 171, 217, 233},  {1, 224, 243, 248},    {2, 254, 224, 144},
+               {4, 253, 174, 97},     {8, 244, 109, 67},     {16, 215, 48, 39},
+               {1e30, 165, 0, 38}};
+  cv::Mat out(prediction.size(), CV_8UC3, cv::Scalar::all(0));
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      if (!gt.valid.at<uint8_t>(y, x)) continue;
+      const double d = gt.value.at<float>(y, x);
+      const double e = std::abs(prediction.at<float>(y, x) - d);
+      const double n = std::min(e / 3.0, d > 0 ? 20.0 * e / d : e / 3.0);
+      for (const auto& bin : kBins) {
+        if (n < bin.upper) {
+          out.at<cv::Vec3b>(y, x) = {bin.r, bin.g, bin.b};
+          break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace tristereo

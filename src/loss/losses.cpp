@@ -8,8 +8,7 @@ torch::Tensor huber_loss(const torch::Tensor& pred, const torch::Tensor& target,
                          const torch::Tensor& valid, double delta) {
   const torch::Tensor mask = valid.to(pred.dtype());
   const torch::Tensor e = (pred - target).abs();
-  const torch::Tensor per_pixel =
-      torch::where(e < delta, 0.5 * e * e, delta * (e - 0.5 * delta));
+  const torch::Tensor per_pixel = torch::where(e < delta, 0.5 * e * e, delta * (e - 0.5 * delta));
   return (per_pixel * mask).sum() / mask.sum().clamp_min(1.0);
 }
 
@@ -43,8 +42,7 @@ torch::Tensor ssim_3x3(const torch::Tensor& x, const torch::Tensor& y) {
   const torch::Tensor mx = pool(x), my = pool(y);
   const torch::Tensor sx = pool(x * x) - mx * mx, sy = pool(y * y) - my * my,
                       sxy = pool(x * y) - mx * my;
-  return ((2 * mx * my + c1) * (2 * sxy + c2)) /
-         ((mx * mx + my * my + c1) * (sx + sy + c2));
+  return ((2 * mx * my + c1) * (2 * sxy + c2)) / ((mx * mx + my * my + c1) * (sx + sy + c2));
 }
 
 torch::Tensor photometric_loss(const torch::Tensor& image, const torch::Tensor& reconstruction,
@@ -65,10 +63,11 @@ torch::Tensor smoothness_loss(const torch::Tensor& disparity, const torch::Tenso
   const torch::Tensor dy = (d.index({Slice(), Slice(), Slice(1, torch::indexing::None)}) -
                             d.index({Slice(), Slice(), Slice(torch::indexing::None, -1)}))
                                .abs();
-  const torch::Tensor ix = (image.index({Slice(), Slice(), Slice(), Slice(1, torch::indexing::None)}) -
-                            image.index({Slice(), Slice(), Slice(), Slice(torch::indexing::None, -1)}))
-                               .abs()
-                               .mean(1, true);
+  const torch::Tensor ix =
+      (image.index({Slice(), Slice(), Slice(), Slice(1, torch::indexing::None)}) -
+       image.index({Slice(), Slice(), Slice(), Slice(torch::indexing::None, -1)}))
+          .abs()
+          .mean(1, true);
   const torch::Tensor iy = (image.index({Slice(), Slice(), Slice(1, torch::indexing::None)}) -
                             image.index({Slice(), Slice(), Slice(torch::indexing::None, -1)}))
                                .abs()

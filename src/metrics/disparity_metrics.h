@@ -28,17 +28,19 @@ struct MetricSums {
 
 struct DisparityMetrics {
   int64_t pixels = 0;
-  double epe = 0;     // mean |e|, px
-  double d1 = 0;      // %
-  double px1 = 0;     // %
-  double mre = 0;     // mean relative error, %
-  double pxre1 = 0;   // %, relative error >= 1 %
+  double epe = 0;    // mean |e|, px
+  double d1 = 0;     // %
+  double px1 = 0;    // %
+  double mre = 0;    // mean relative error, %
+  double pxre1 = 0;  // %, relative error >= 1 %
 };
 
 DisparityMetrics finalize(const MetricSums& s);
 
 enum DepthRange { kFar = 0, kMiddle = 1, kNear = 2 };
-inline const char* range_name(int r) { return r == kFar ? "far" : r == kMiddle ? "middle" : "near"; }
+inline const char* range_name(int r) {
+  return r == kFar ? "far" : r == kMiddle ? "middle" : "near";
+}
 
 struct MetricBreakdown {
   MetricSums all;

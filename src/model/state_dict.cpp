@@ -57,12 +57,6 @@ ModelConfig read_config(const PyValue& cfg, const std::string& path) {
   return config;
 }
 
-c10::Dict<std::string, torch::Tensor> to_dict(const StateDict& state) {
-  c10::Dict<std::string, torch::Tensor> dict;
-  for (const auto& [key, tensor] : state) dict.insert(key, tensor.detach().contiguous().cpu());
-  return dict;
-}
-
 }  // namespace
 
 StateDict module_state_dict(torch::nn::Module& module) {
@@ -150,7 +144,13 @@ WeightsFile read_weights(const std::string& path) {
   return file;
 }
 
-void write_checkpoint(const std::string& path, TriStereoNetImpl& net) {
+c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state) {
+  c10::Dict<std::string, torch::Tensor> dict;
+  for (const auto& [key, tensor] : state) dict.insert(key, tensor.detach().contiguous().cpu());
+  return dict;
+}
+
+c10::impl::GenericDict checkpoint_dict(TriStereoNetImpl& net) {
   const ModelConfig& c = net.config();
   c10::impl::GenericDict config(c10::StringType::get(), c10::AnyType::get());
   config.insert(std::string("variant"), c.variant);
@@ -161,12 +161,16 @@ void write_checkpoint(const std::string& path, TriStereoNetImpl& net) {
   root.insert("format", std::string(kFormat));
   root.insert("version", kFormatVersion);
   root.insert("config", config);
-  root.insert("model", to_dict(module_state_dict(net)));
-  write_torch_file(path, root);
+  root.insert("model", tensor_dict(module_state_dict(net)));
+  return root;
+}
+
+void write_checkpoint(const std::string& path, TriStereoNetImpl& net) {
+  write_torch_file(path, checkpoint_dict(net));
 }
 
 void write_state_dict(const std::string& path, const StateDict& state) {
-  write_torch_file(path, to_dict(state));
+  write_torch_file(path, tensor_dict(state));
 }
 
 TriStereoNet load_network(const std::string& path, const ModelConfig& fallback,

@@ -54,6 +54,10 @@ WeightsFile read_weights(const std::string& path);
 
 // Our checkpoint: {"format": "tristereo", "version": 1, "config": {...}, "model": {state}}.
 void write_checkpoint(const std::string& path, TriStereoNetImpl& net);
+// That dict, for writers that add entries (training checkpoints).
+c10::impl::GenericDict checkpoint_dict(TriStereoNetImpl& net);
+// A state dict as the dict of tensors torch.save writes.
+c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state);
 
 // A plain dict of tensors, for Python's torch.load.
 void write_state_dict(const std::string& path, const StateDict& state);

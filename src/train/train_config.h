@@ -1,0 +1,64 @@
+#pragma once
+
+// The training recipe (`tristereo train --config FILE.json`): model, stages, the iterative
+// sequential schedule, checkpoints. See configs/ for examples; relative paths are resolved
+// against the config file's folder.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "data/datasets.h"
+#include "data/synthetic/generator.h"
+#include "loss/training_loss.h"
+#include "model/tristereo_net.h"
+
+namespace tristereo {
+
+// A dataset as a config names it: a reader (DatasetOptions) or the synthetic generator rendering
+// on the fly (kind "synthetic": count, height, width, seed, ratio).
+struct DatasetSpec {
+  DatasetOptions files;
+  bool synthetic = false;
+  SynthOptions synth;
+  int64_t count = 0;
+
+  std::unique_ptr<Dataset> open() const;
+};
+
+struct StageConfig {
+  std::string name;
+  bool supervised = true;  // "supervised" (ground truth) or "self_supervised" (photometric)
+  DatasetSpec dataset;
+  int epochs = 1;
+  double lr = 1e-3;
+  std::vector<int> milestones;  // epochs after which lr *= gamma
+  double gamma = 0.5;
+  int crop_height = 256, crop_width = 512;
+  int batch = 1;
+  int64_t max_steps_per_epoch = 0;  // 0: the whole dataset
+  LossConfig loss;
+};
+
+struct TrainConfig {
+  std::string source;  // the config file, for messages
+  std::string output = "runs/train";
+  ModelConfig model;
+  uint64_t seed = 1;
+  int rounds = 1;  // K of the iterative sequential learning
+  std::vector<StageConfig> stages;
+  int64_t checkpoint_every = 200;  // steps; and at every stage end
+  int64_t log_every = 10;
+  bool bf16 = false;
+  // Validation after each epoch, on the test view of up to `validation_samples` samples.
+  bool validate = false;
+  DatasetSpec validation;
+  int64_t validation_samples = 20;
+};
+
+// Reads and checks a config; errors name the file and the JSON path ("stages[1].epochs").
+TrainConfig read_train_config(const std::string& path);
+TrainConfig parse_train_config(const std::string& json_text, const std::string& source,
+                               const std::string& base_dir);
+
+}  // namespace tristereo

@@ -1,0 +1,424 @@
+#include "train/trainer.h"
+
+#include <ATen/autocast_mode.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/progress.h"
+#include "data/batch.h"
+#include "model/state_dict.h"
+#include "model/torch_file.h"
+
+namespace fs = std::filesystem;
+
+namespace tristereo {
+
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+void request_stop(int) { g_stop_requested = true; }
+
+uint64_t mix(uint64_t a, uint64_t b) {
+  uint64_t z = a * 0x9E3779B97F4A7C15ull + b + 0x2545F4914F6CDD1Dull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// bf16 autocast on CPU for the forward pass; fp32 master weights stay in the optimizer.
+class AutocastGuard {
+ public:
+  explicit AutocastGuard(bool on) : on_(on) {
+    if (!on_) return;
+    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+    at::autocast::set_cpu_enabled(true);
+  }
+  ~AutocastGuard() {
+    if (!on_) return;
+    at::autocast::set_cpu_enabled(false);
+    at::autocast::clear_cache();
+  }
+
+ private:
+  bool on_;
+};
+
+std::string state_key(const torch::Tensor& p) {
+  return c10::guts::to_string(p.unsafeGetTensorImpl());
+}
+
+double stage_lr(const StageConfig& s, int64_t epoch) {
+  double lr = s.lr;
+  for (int m : s.milestones) {
+    if (epoch >= m) lr *= s.gamma;
+  }
+  return lr;
+}
+
+}  // namespace
+
+void write_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
+                               torch::optim::Adam& optimizer, const TrainPosition& pos,
+                               double best_epe) {
+  c10::impl::GenericDict root = checkpoint_dict(net);
+  c10::Dict<std::string, torch::Tensor> opt;
+  for (const auto& p : net.named_parameters()) {
+    auto it = optimizer.state().find(state_key(p.value()));
+    if (it == optimizer.state().end()) continue;
+    auto& s = static_cast<torch::optim::AdamParamState&>(*it->second);
+    opt.insert(p.key() + ".step", torch::tensor(s.step(), torch::kInt64));
+    opt.insert(p.key() + ".exp_avg", s.exp_avg().detach().clone());
+    opt.insert(p.key() + ".exp_avg_sq", s.exp_avg_sq().detach().clone());
+  }
+  c10::Dict<std::string, int64_t> position;
+  position.insert("round", pos.round);
+  position.insert("stage", pos.stage);
+  position.insert("epoch", pos.epoch);
+  position.insert("batch", pos.batch);
+  position.insert("step", pos.step);
+  root.insert(std::string("optimizer"), opt);
+  root.insert(std::string("position"), position);
+  root.insert(std::string("best_validation_epe"), best_epe);
+  write_torch_file(path, root);
+}
+
+void read_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
+                              torch::optim::Adam& optimizer, TrainPosition& pos, double& best_epe) {
+  const WeightsFile weights = read_weights(path);
+  if (weights.config && weights.config->variant != net.config().variant) {
+    throw Error(path + ": checkpoint is variant " + weights.config->variant +
+                ", the config trains " + net.config().variant);
+  }
+  load_state_dict(net, weights.state, {}, path);
+  const PyValuePtr root = read_torch_file(path);
+  const PyValuePtr opt = root->get("optimizer"), position = root->get("position");
+  if (!opt || !position) throw Error(path + ": not a training checkpoint (no optimizer state)");
+  for (const auto& p : net.named_parameters()) {
+    const auto step = opt->get(p.key() + ".step"), m = opt->get(p.key() + ".exp_avg"),
+               v = opt->get(p.key() + ".exp_avg_sq");
+    if (!step || !m || !v) continue;
+    auto state = std::make_unique<torch::optim::AdamParamState>();
+    state->step(step->tensor.item<int64_t>());
+    state->exp_avg(m->tensor.clone());
+    state->exp_avg_sq(v->tensor.clone());
+    optimizer.state()[state_key(p.value())] = std::move(state);
+  }
+  auto field = [&](const char* key) {
+    const auto v = position->get(key);
+    if (!v || v->kind != PyValue::Kind::kInt) throw Error(path + ": position lacks " + key);
+    return v->i;
+  };
+  pos = {field("round"), field("stage"), field("epoch"), field("batch"), field("step")};
+  if (const auto b = root->get("best_validation_epe"); b && b->kind == PyValue::Kind::kFloat) {
+    best_epe = b->f;
+  }
+}
+
+struct Trainer::Impl {
+  std::unique_ptr<torch::optim::Adam> optimizer;
+  std::unique_ptr<DataParallel> parallel;
+  std::vector<std::unique_ptr<Dataset>> data;
+  std::unique_ptr<Dataset> validation;
+  std::ofstream log, train_tsv, val_tsv;
+  double best_epe = std::numeric_limits<double>::infinity();
+  bool leader = true;
+};
+
+Trainer::Trainer(TrainConfig config, TrainerOptions options)
+    : impl_(std::make_unique<Impl>()), config_(std::move(config)), options_(std::move(options)) {
+  if (options_.accumulation < 1) throw Error("train: accumulation must be at least 1");
+  torch::manual_seed(config_.seed);
+  net_ = TriStereoNet(config_.model);
+  impl_->optimizer = std::make_unique<torch::optim::Adam>(
+      net_->parameters(), torch::optim::AdamOptions(config_.stages.front().lr));
+  if (options_.distributed.enabled()) {
+    impl_->parallel = std::make_unique<DataParallel>(options_.distributed);
+    impl_->leader = options_.distributed.rank == 0;
+    // Identical initial weights everywhere.
+    std::vector<torch::Tensor> all;
+    for (const auto& [k, t] : module_state_dict(*net_)) all.push_back(t);
+    impl_->parallel->broadcast_from_rank0(all);
+  }
+  for (const StageConfig& s : config_.stages) impl_->data.push_back(s.dataset.open());
+  if (config_.validate) impl_->validation = config_.validation.open();
+  if (!options_.resume.empty()) {
+    read_training_checkpoint(options_.resume, *net_, *impl_->optimizer, position_, impl_->best_epe);
+    spdlog::info("resumed from {} at step {} (round {}, stage {}, epoch {}, batch {})",
+                 options_.resume, position_.step, position_.round, position_.stage, position_.epoch,
+                 position_.batch);
+  }
+  std::error_code ec;
+  fs::create_directories(config_.output, ec);
+  if (ec) throw Error(config_.output + ": cannot create the output folder: " + ec.message());
+  if (impl_->leader) {
+    const auto mode = options_.resume.empty() ? std::ios::trunc : std::ios::app;
+    impl_->log.open(fs::path(config_.output) / "log.jsonl", mode);
+    impl_->train_tsv.open(fs::path(config_.output) / "train.tsv", mode);
+    impl_->val_tsv.open(fs::path(config_.output) / "validation.tsv", mode);
+    if (!impl_->log) throw Error(config_.output + ": cannot write log.jsonl");
+  }
+}
+
+Trainer::~Trainer() = default;
+
+DisparityMetrics Trainer::validate() {
+  if (!impl_->validation) return {};
+  const int64_t n = std::min<int64_t>(config_.validation_samples,
+                                      static_cast<int64_t>(impl_->validation->size()));
+  const int rank = options_.distributed.rank, world = options_.distributed.world_size;
+  MetricSums sums;
+  for (int64_t i = rank; i < n; i += world) {
+    const Sample s = impl_->validation->test_view(static_cast<size_t>(i));
+    if (!s.has_ground_truth()) throw Error("validation dataset has no ground truth");
+    const Batch b = make_batch({s});
+    torch::Tensor pred;
+    {
+      AutocastGuard autocast(config_.bf16);
+      pred = net_->predict(b.left, b.middle, b.right).to(torch::kFloat32);
+    }
+    sums.add(measure_disparity(pred, b.disparity, b.valid, config_.model.maxdisp).all);
+  }
+  if (impl_->parallel) {
+    auto& p = *impl_->parallel;
+    sums.pixels = static_cast<int64_t>(p.sum(static_cast<double>(sums.pixels)));
+    sums.abs_error = p.sum(sums.abs_error);
+    sums.rel_error = p.sum(sums.rel_error);
+    sums.d1_outliers = static_cast<int64_t>(p.sum(static_cast<double>(sums.d1_outliers)));
+    sums.px1_outliers = static_cast<int64_t>(p.sum(static_cast<double>(sums.px1_outliers)));
+    sums.rel1_outliers = static_cast<int64_t>(p.sum(static_cast<double>(sums.rel1_outliers)));
+  }
+  return finalize(sums);
+}
+
+namespace {
+
+void plot_curves(const std::string& dir) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return;
+  const fs::path d(dir);
+  const std::string script =
+      "set terminal pngcairo size 900,600\n"
+      "set output '" +
+      (d / "curves.png").string() +
+      "'\n"
+      "set multiplot layout 2,1\n"
+      "set title 'training loss'\nset xlabel 'step'\nset logscale y\n"
+      "plot '" +
+      (d / "train.tsv").string() +
+      "' using 1:2 with lines title 'loss'\n"
+      "unset logscale y\nset title 'validation EPE (px)'\n"
+      "plot '" +
+      (d / "validation.tsv").string() +
+      "' using 1:2 with linespoints title 'EPE'\n"
+      "unset multiplot\n";
+  write_file_atomically((d / "curves.gp").string(), script);
+  const std::string cmd = "gnuplot '" + (d / "curves.gp").string() + "' >/dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) spdlog::debug("gnuplot failed; no curves.png");
+}
+
+}  // namespace
+
+bool Trainer::run() {
+  g_stop_requested = false;
+  auto previous_int = std::signal(SIGINT, request_stop);
+  auto previous_term = std::signal(SIGTERM, request_stop);
+  struct RestoreSignals {
+    decltype(previous_int) i, t;
+    ~RestoreSignals() {
+      std::signal(SIGINT, i);
+      std::signal(SIGTERM, t);
+    }
+  } restore{previous_int, previous_term};
+
+  const int world = options_.distributed.world_size, rank = options_.distributed.rank;
+  const int accum = options_.accumulation;
+  const fs::path out(config_.output);
+  auto checkpoint = [&](const std::string& name) {
+    if (!impl_->leader) return;
+    write_training_checkpoint((out / name).string(), *net_, *impl_->optimizer, position_,
+                              impl_->best_epe);
+  };
+  std::vector<torch::Tensor> params = net_->parameters(), buffers = net_->buffers();
+
+  for (; position_.round < config_.rounds; ++position_.round, position_.stage = 0) {
+    for (; position_.stage < static_cast<int64_t>(config_.stages.size());
+         ++position_.stage, position_.epoch = 0) {
+      const StageConfig& st = config_.stages[position_.stage];
+      const Dataset& data = *impl_->data[position_.stage];
+      const int64_t global = static_cast<int64_t>(st.batch) * world * accum;
+      int64_t steps = static_cast<int64_t>(data.size()) / global;
+      if (st.max_steps_per_epoch > 0) steps = std::min(steps, st.max_steps_per_epoch);
+      if (steps == 0) {
+        throw Error(config_.source + ": stage '" + st.name + "' has " +
+                    std::to_string(data.size()) + " samples, fewer than one global batch (" +
+                    std::to_string(global) + ")");
+      }
+      std::unique_ptr<ProgressBar> bar;
+      if (impl_->leader && options_.progress) {
+        bar = std::make_unique<ProgressBar>(
+            fmt::format("round {}/{} {}", position_.round + 1, config_.rounds, st.name),
+            steps * st.epochs - position_.epoch * steps - position_.batch, "steps");
+      }
+      for (; position_.epoch < st.epochs; ++position_.epoch, position_.batch = 0) {
+        const double lr = stage_lr(st, position_.epoch);
+        for (auto& group : impl_->optimizer->param_groups()) {
+          static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+        }
+        // The epoch's order and crops follow from the seed and the position alone, so a resumed
+        // run sees exactly the samples an uninterrupted one would.
+        const uint64_t epoch_seed =
+            mix(mix(mix(config_.seed, position_.round), position_.stage), position_.epoch);
+        std::vector<int64_t> order(data.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::mt19937_64 shuffle_rng(epoch_seed);
+        std::shuffle(order.begin(), order.end(), shuffle_rng);
+        auto window_start = std::chrono::steady_clock::now();
+        int64_t window_samples = 0;
+        double window_loss = 0;
+        int64_t window_steps = 0;
+        for (; position_.batch < steps; ++position_.batch) {
+          net_->train();
+          impl_->optimizer->zero_grad();
+          LossTerms last;
+          double step_loss = 0;
+          for (int a = 0; a < accum; ++a) {
+            std::vector<Sample> samples;
+            for (int k = 0; k < st.batch; ++k) {
+              const int64_t slot = position_.batch * global +
+                                   (static_cast<int64_t>(a) * world + rank) * st.batch + k;
+              Sample s = data.get(static_cast<size_t>(order[slot]));
+              if (s.size().height < st.crop_height || s.size().width < st.crop_width) {
+                throw Error("stage '" + st.name + "': sample '" + s.id + "' (" +
+                            std::to_string(s.size().width) + "x" + std::to_string(s.size().height) +
+                            ") is smaller than the crop " + std::to_string(st.crop_width) + "x" +
+                            std::to_string(st.crop_height));
+              }
+              std::mt19937_64 crop_rng(mix(epoch_seed, static_cast<uint64_t>(slot)));
+              samples.push_back(
+                  s.crop(random_window(s.size(), st.crop_height, st.crop_width, crop_rng)));
+            }
+            const Batch b = make_batch(samples);
+            std::vector<torch::Tensor> outputs;
+            {
+              AutocastGuard autocast(config_.bf16);
+              outputs = net_->forward(normalize_imagenet(b.left), normalize_imagenet(b.middle),
+                                      normalize_imagenet(b.right));
+            }
+            for (auto& o : outputs) o = o.to(torch::kFloat32);
+            last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, st.loss);
+            (last.total / accum).backward();
+            step_loss += last.total.item<double>() / accum;
+          }
+          if (impl_->parallel) impl_->parallel->average_gradients(params);
+          impl_->optimizer->step();
+          if (impl_->parallel) impl_->parallel->broadcast_from_rank0(buffers);
+          ++position_.step;
+          window_samples += global;
+          window_loss += step_loss;
+          ++window_steps;
+          if (bar) bar->advance(1, fmt::format("loss {:.4f} lr {:.2g}", step_loss, lr));
+          if (impl_->leader && position_.step % config_.log_every == 0) {
+            const double secs =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start)
+                    .count();
+            nlohmann::ordered_json j{{"type", "train"},
+                                     {"step", position_.step},
+                                     {"round", position_.round},
+                                     {"stage", st.name},
+                                     {"epoch", position_.epoch},
+                                     {"loss", window_loss / window_steps},
+                                     {"loss_disparity", last.disparity},
+                                     {"loss_photometric", last.photometric},
+                                     {"loss_smoothness", last.smoothness},
+                                     {"lr", lr},
+                                     {"samples_per_s", window_samples / std::max(secs, 1e-9)}};
+            impl_->log << j.dump() << "\n" << std::flush;
+            impl_->train_tsv << position_.step << "\t" << window_loss / window_steps << "\t" << lr
+                             << "\n"
+                             << std::flush;
+            window_start = std::chrono::steady_clock::now();
+            window_samples = 0;
+            window_loss = 0;
+            window_steps = 0;
+          }
+          const bool stop =
+              g_stop_requested || (options_.max_steps > 0 && position_.step >= options_.max_steps);
+          if (stop ||
+              (config_.checkpoint_every > 0 && position_.step % config_.checkpoint_every == 0)) {
+            ++position_.batch;  // the checkpoint resumes after this batch
+            checkpoint("checkpoint_last.pt");
+            --position_.batch;
+          }
+          if (stop) {
+            if (bar) bar->finish();
+            spdlog::info("stopped at step {}; resume with --resume {}", position_.step,
+                         (out / "checkpoint_last.pt").string());
+            ++position_.batch;
+            return false;
+          }
+        }
+        if (impl_->validation) {
+          const DisparityMetrics m = validate();
+          if (impl_->leader) {
+            const bool best = m.epe < impl_->best_epe;
+            if (best) impl_->best_epe = m.epe;
+            nlohmann::ordered_json j{{"type", "validation"},
+                                     {"step", position_.step},
+                                     {"round", position_.round},
+                                     {"stage", st.name},
+                                     {"epoch", position_.epoch},
+                                     {"epe", m.epe},
+                                     {"d1", m.d1},
+                                     {"px1", m.px1},
+                                     {"mre", m.mre},
+                                     {"pxre1", m.pxre1},
+                                     {"pixels", m.pixels}};
+            impl_->log << j.dump() << "\n" << std::flush;
+            impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
+            if (best) {
+              ++position_.epoch;  // best.pt resumes after this epoch
+              position_.batch = 0;
+              checkpoint("best.pt");
+              --position_.epoch;
+            }
+            if (bar) {
+              spdlog::info("{} epoch {}: validation EPE {:.3f} px, D1 {:.2f} %{}", st.name,
+                           position_.epoch + 1, m.epe, m.d1, best ? " (best)" : "");
+            }
+          }
+          plot_curves(config_.output);
+        }
+      }
+      if (bar) bar->finish();
+      // Stage end: the checkpoint resumes at the next stage.
+      ++position_.stage;
+      position_.epoch = 0;
+      position_.batch = 0;
+      checkpoint("checkpoint_last.pt");
+      checkpoint(fmt::format("round{}_{}.pt", position_.round, st.name));
+      --position_.stage;
+      position_.epoch = st.epochs;
+    }
+  }
+  if (impl_->leader) {
+    plot_curves(config_.output);
+    checkpoint("final.pt");
+  } else {
+    // Every rank's final weights, so that anyone can check the ranks agree.
+    write_checkpoint((out / fmt::format("final_rank{}.pt", rank)).string(), *net_);
+  }
+  return true;
+}
+
+}  // namespace tristereo

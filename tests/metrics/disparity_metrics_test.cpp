@@ -1,0 +1,43 @@
+#include "metrics/disparity_metrics.h"
+
+#include <gtest/gtest.h>
+
+namespace tristereo {
+namespace {
+
+TEST(DisparityMetrics, HandMadeMapWithKnownAnswers) {
+  // gt:   10   50   100  150  (maxdisp 192: far < 64 <= middle < 128 <= near)
+  // pred: 10.5 54   100  0    (errors 0.5, 4, 0, 150); a fifth pixel without ground truth.
+  const auto gt = torch::tensor({10.f, 50.f, 100.f, 150.f, 0.f}).view({1, 5});
+  const auto pred = torch::tensor({10.5f, 54.f, 100.f, 0.f, 7.f}).view({1, 5});
+  const auto valid = torch::tensor({true, true, true, true, false}).view({1, 5});
+  const MetricBreakdown b = measure_disparity(pred, gt, valid, 192);
+  const DisparityMetrics m = finalize(b.all);
+  EXPECT_EQ(m.pixels, 4);
+  EXPECT_DOUBLE_EQ(m.epe, (0.5 + 4 + 0 + 150) / 4);
+  // D1: |e| > 3 and > 5 %: 4 px at 50 (8 %) yes; 150 yes -> 2 of 4.
+  EXPECT_DOUBLE_EQ(m.d1, 50.0);
+  EXPECT_DOUBLE_EQ(m.px1, 50.0);  // 4 and 150
+  EXPECT_NEAR(m.mre, 100.0 * (0.05 + 0.08 + 0 + 1.0) / 4, 1e-9);
+  EXPECT_DOUBLE_EQ(m.pxre1, 75.0);  // 5 %, 8 %, 100 % are >= 1 %
+  EXPECT_EQ(finalize(b.ranges[kFar]).pixels, 2);
+  EXPECT_EQ(finalize(b.ranges[kMiddle]).pixels, 1);
+  EXPECT_EQ(finalize(b.ranges[kNear]).pixels, 1);
+  EXPECT_DOUBLE_EQ(finalize(b.ranges[kNear]).epe, 150.0);
+  EXPECT_DOUBLE_EQ(finalize(b.ranges[kFar]).d1, 50.0);
+}
+
+TEST(DisparityMetrics, ExcludesOutOfRangeGroundTruthAndAddsUp) {
+  const auto gt = torch::tensor({200.f, 20.f}).view({1, 2});
+  const auto pred = torch::tensor({0.f, 21.f}).view({1, 2});
+  const auto valid = torch::ones({1, 2}, torch::kBool);
+  MetricBreakdown b = measure_disparity(pred, gt, valid, 192);
+  EXPECT_EQ(b.all.pixels, 1);  // 200 >= maxdisp
+  b.add(measure_disparity(pred, gt, valid, 192));
+  EXPECT_EQ(b.all.pixels, 2);
+  EXPECT_DOUBLE_EQ(finalize(b.all).epe, 1.0);
+  EXPECT_EQ(finalize(MetricSums{}).pixels, 0);
+}
+
+}  // namespace
+}  // namespace tristereo

@@ -1,0 +1,189 @@
+#include "train/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "core/error.h"
+#include "model/state_dict.h"
+#include "test_util.h"
+
+namespace tristereo {
+namespace {
+
+// A recipe small enough for a test: 32 x 64 synthetic crops, maxdisp 32, two stages.
+std::string tiny_config(const std::string& output, int batch = 1) {
+  return R"({
+    "output": ")" +
+         output + R"(", "maxdisp": 32, "seed": 3, "checkpoint_every": 100,
+    "log_every": 1,
+    "stages": [
+      {"name": "real", "kind": "self_supervised",
+       "dataset": {"kind": "synthetic", "count": 8, "height": 48, "width": 80, "seed": 5},
+       "epochs": 1, "lr": 0.001, "crop": [32, 64], "batch": )" +
+         std::to_string(batch) + R"(,
+       "max_steps_per_epoch": 2},
+      {"name": "synthetic", "kind": "supervised",
+       "dataset": {"kind": "synthetic", "count": 8, "height": 48, "width": 80, "seed": 6},
+       "epochs": 2, "lr": 0.001, "milestones": [1], "crop": [32, 64], "batch": )" +
+         std::to_string(batch) + R"(, "max_steps_per_epoch": 1}
+    ]})";
+}
+
+TrainConfig config_in(const testing::TempDir& dir, const std::string& name, int batch = 1) {
+  return parse_train_config(tiny_config(dir.file(name), batch), name + ".json",
+                            dir.path().string());
+}
+
+// parameters_only: skip batch-norm statistics, which one process accumulating micro-batches
+// updates once per micro-batch while data-parallel ranks keep rank 0's (as PyTorch DDP does).
+void expect_same_weights(const std::string& a, const std::string& b, double tolerance,
+                         bool parameters_only = false) {
+  const WeightsFile wa = read_weights(a), wb = read_weights(b);
+  ASSERT_EQ(wa.state.size(), wb.state.size());
+  for (size_t i = 0; i < wa.state.size(); ++i) {
+    ASSERT_EQ(wa.state[i].first, wb.state[i].first);
+    const std::string& key = wa.state[i].first;
+    if (parameters_only && (key.find("running_") != std::string::npos ||
+                            key.find("num_batches") != std::string::npos)) {
+      continue;
+    }
+    const double diff =
+        (wa.state[i].second.to(torch::kFloat64) - wb.state[i].second.to(torch::kFloat64))
+            .abs()
+            .max()
+            .item<double>();
+    EXPECT_LE(diff, tolerance) << wa.state[i].first;
+  }
+}
+
+TEST(Trainer, ResumedRunMatchesAnUninterruptedOne) {
+  testing::TempDir dir;
+  {
+    TrainerOptions o;
+    o.progress = false;
+    Trainer full(config_in(dir, "full"), o);
+    EXPECT_TRUE(full.run());
+    EXPECT_EQ(full.position().step, 4);
+  }
+  {
+    TrainerOptions o;
+    o.progress = false;
+    o.max_steps = 3;  // stops inside the second stage
+    Trainer part(config_in(dir, "part"), o);
+    EXPECT_FALSE(part.run());
+  }
+  TrainerOptions o;
+  o.progress = false;
+  o.resume = dir.file("part/checkpoint_last.pt");
+  Trainer rest(config_in(dir, "part"), o);
+  EXPECT_EQ(rest.position().step, 3);
+  EXPECT_TRUE(rest.run());
+  EXPECT_EQ(rest.position().step, 4);
+  expect_same_weights(dir.file("full/final.pt"), dir.file("part/final.pt"), 0.0);
+  // The log and the checkpoints are where they should be.
+  std::ifstream log(dir.file("full/log.jsonl"));
+  std::string line;
+  int lines = 0;
+  while (std::getline(log, line)) ++lines;
+  EXPECT_EQ(lines, 4);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("full/round0_real.pt")));
+}
+
+TEST(Trainer, SelfSupervisedStageLowersThePhotometricLoss) {
+  testing::TempDir dir;
+  const std::string json = R"({
+    "output": ")" + dir.file("ss") +
+                           R"(", "maxdisp": 32, "seed": 2, "log_every": 1,
+    "stages": [{"name": "real", "kind": "self_supervised",
+       "dataset": {"kind": "synthetic", "count": 1, "height": 32, "width": 64, "seed": 8},
+       "epochs": 8, "lr": 0.001, "crop": [32, 64]}]})";
+  TrainerOptions o;
+  o.progress = false;
+  Trainer t(parse_train_config(json, "ss.json", dir.path().string()), o);
+  ASSERT_TRUE(t.run());
+  std::ifstream log(dir.file("ss/log.jsonl"));
+  std::vector<double> photometric;
+  for (std::string line; std::getline(log, line);) {
+    const auto at = line.find("\"loss_photometric\":");
+    photometric.push_back(std::stod(line.substr(at + 19)));
+  }
+  ASSERT_EQ(photometric.size(), 8u);
+  EXPECT_LT(photometric.back(), photometric.front());
+}
+
+TEST(Trainer, ConfigErrorsNameTheField) {
+  auto message = [](const std::string& json) {
+    try {
+      parse_train_config(json, "c.json", ".");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("{").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(message(R"({"stages": []})").find("stages"), std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "carla", "root": "r"}, "epochs": "x"}]})")
+                .find("stages[0].epochs"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic"}}]})")
+                .find("stages[0].dataset.count"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"kind": "self_supervised", "loss": {"lambda_d": 1},
+                       "dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("lambda_d"),
+            std::string::npos);
+  EXPECT_NE(
+      message(R"({"maxdisp": 40, "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+          .find("maxdisp"),
+      std::string::npos);
+}
+
+// Two ranks on loopback against one process accumulating the same two micro-batches.
+TEST(Trainer, TwoRanksMatchOneProcessOnTheSameGlobalBatch) {
+  testing::TempDir dir;
+  for (const char* name : {"ddp", "single"}) {
+    std::ofstream(dir.file(std::string(name) + ".json")) << tiny_config(dir.file(name));
+  }
+  const std::string bin = TRISTEREO_BINARY;
+  const int port = 20000 + static_cast<int>(::getpid() % 20000);
+  const std::string common = " --threads 1 train --no-progress --timeout 60 --master-port " +
+                             std::to_string(port) + " --world-size 2 --config " +
+                             dir.file("ddp.json");
+  const std::string cmd = "(" + bin + common + " --rank 1 > " + dir.file("rank1.log") +
+                          " 2>&1 &) ; " + bin + common + " --rank 0 > " + dir.file("rank0.log") +
+                          " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir.file("rank0.log");
+  // Rank 1 writes its final weights when it ends; give it a moment after rank 0.
+  for (int i = 0; i < 100 && !std::filesystem::exists(dir.file("ddp/final_rank1.pt")); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const std::string single = bin + " --threads 1 train --no-progress --accumulate 2 --config " +
+                             dir.file("single.json") + " > " + dir.file("single.log") + " 2>&1";
+  ASSERT_EQ(std::system(single.c_str()), 0);
+  expect_same_weights(dir.file("ddp/final.pt"), dir.file("ddp/final_rank1.pt"), 0.0);
+  expect_same_weights(dir.file("ddp/final.pt"), dir.file("single/final.pt"), 1e-5,
+                      /*parameters_only=*/true);
+}
+
+TEST(Trainer, MissingRankIsAClearErrorNotAHang) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("c.json")) << tiny_config(dir.file("out"));
+  const int port = 20000 + static_cast<int>((::getpid() + 7) % 20000);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string cmd = std::string(TRISTEREO_BINARY) +
+                          " train --no-progress --timeout 3 --world-size 2 --rank 0 "
+                          "--master-port " +
+                          std::to_string(port) + " --config " + dir.file("c.json") + " > " +
+                          dir.file("log.txt") + " 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30));
+  std::ifstream in(dir.file("log.txt"));
+  std::stringstream s;
+  s << in.rdbuf();
+  EXPECT_NE(s.str().find("could not join"), std::string::npos) << s.str();
+}
+
+}  // namespace
+}  // namespace tristereo
