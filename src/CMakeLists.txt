@@ -64,6 +64,8 @@ tristereo_use_torch_pch(tristereo_train)
 tristereo_library(tristereo_infer
   SOURCES
     infer/color_map.cpp
+    infer/outputs.cpp
+    infer/predictor.cpp
   DEPS tristereo_data tristereo_model tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)
 
@@ -73,9 +75,12 @@ add_executable(tristereo
   app/export_command.cpp
   app/synth_command.cpp
   app/train_command.cpp
-  app/eval_command.cpp)
+  app/eval_command.cpp
+  app/infer_command.cpp)
 target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
+# Where the bundled weights and samples are (the demo's defaults).
+target_compile_definitions(tristereo PRIVATE TRISTEREO_DATA_DIR="${PROJECT_SOURCE_DIR}")
 tristereo_use_torch_pch(tristereo)
 set_target_properties(tristereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -34,5 +34,7 @@ void add_export_command(CLI::App& app, std::function<void()>& run);
 void add_synth_command(CLI::App& app, std::function<void()>& run);
 void add_train_command(CLI::App& app, std::function<void()>& run);
 void add_eval_command(CLI::App& app, std::function<void()>& run);
+void add_infer_command(CLI::App& app, std::function<void()>& run);
+void add_demo_command(CLI::App& app, std::function<void()>& run);
 
 }  // namespace tristereo::app

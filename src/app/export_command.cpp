@@ -13,6 +13,7 @@ struct ExportOptions {
   NetworkOptions network;
   std::string out;
   bool checkpoint = false;
+  bool half = false;
   uint64_t seed = 0;
 };
 
@@ -20,9 +21,9 @@ void run_export(const ExportOptions& o) {
   if (o.network.weights.empty()) torch::manual_seed(o.seed);
   TriStereoNet net = make_network(o.network);
   if (o.checkpoint) {
-    write_checkpoint(o.out, *net);
+    write_checkpoint(o.out, *net, o.half);
   } else {
-    write_state_dict(o.out, module_state_dict(*net));
+    write_state_dict(o.out, module_state_dict(*net), o.half);
   }
   spdlog::info("wrote {} ({} {})", o.out, net->config().variant,
                o.checkpoint ? "tristereo checkpoint" : "state dict");
@@ -39,6 +40,7 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--out", options->out, "output file (.pt)")->required();
   cmd->add_flag("--checkpoint", options->checkpoint,
                 "write a tristereo checkpoint (weights + config) instead of a plain state dict");
+  cmd->add_flag("--fp16", options->half, "store floating tensors as float16 (half the size)");
   cmd->add_option("--seed", options->seed,
                   "without --weights: seed of the freshly initialised network")
       ->capture_default_str();

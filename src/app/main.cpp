@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
   app::add_synth_command(app, run);
   app::add_train_command(app, run);
   app::add_eval_command(app, run);
+  app::add_infer_command(app, run);
+  app::add_demo_command(app, run);
 
   try {
     app.parse(argc, argv);

@@ -144,13 +144,17 @@ WeightsFile read_weights(const std::string& path) {
   return file;
 }
 
-c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state) {
+c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state, bool half) {
   c10::Dict<std::string, torch::Tensor> dict;
-  for (const auto& [key, tensor] : state) dict.insert(key, tensor.detach().contiguous().cpu());
+  for (const auto& [key, tensor] : state) {
+    torch::Tensor t = tensor.detach().contiguous().cpu();
+    if (half && t.is_floating_point()) t = t.to(torch::kHalf);
+    dict.insert(key, t);
+  }
   return dict;
 }
 
-c10::impl::GenericDict checkpoint_dict(TriStereoNetImpl& net) {
+c10::impl::GenericDict checkpoint_dict(TriStereoNetImpl& net, bool half) {
   const ModelConfig& c = net.config();
   c10::impl::GenericDict config(c10::StringType::get(), c10::AnyType::get());
   config.insert(std::string("variant"), c.variant);
@@ -161,16 +165,16 @@ c10::impl::GenericDict checkpoint_dict(TriStereoNetImpl& net) {
   root.insert("format", std::string(kFormat));
   root.insert("version", kFormatVersion);
   root.insert("config", config);
-  root.insert("model", tensor_dict(module_state_dict(net)));
+  root.insert("model", tensor_dict(module_state_dict(net), half));
   return root;
 }
 
-void write_checkpoint(const std::string& path, TriStereoNetImpl& net) {
-  write_torch_file(path, checkpoint_dict(net));
+void write_checkpoint(const std::string& path, TriStereoNetImpl& net, bool half) {
+  write_torch_file(path, checkpoint_dict(net, half));
 }
 
-void write_state_dict(const std::string& path, const StateDict& state) {
-  write_torch_file(path, tensor_dict(state));
+void write_state_dict(const std::string& path, const StateDict& state, bool half) {
+  write_torch_file(path, tensor_dict(state, half));
 }
 
 TriStereoNet load_network(const std::string& path, const ModelConfig& fallback,

@@ -53,14 +53,15 @@ struct WeightsFile {
 WeightsFile read_weights(const std::string& path);
 
 // Our checkpoint: {"format": "tristereo", "version": 1, "config": {...}, "model": {state}}.
-void write_checkpoint(const std::string& path, TriStereoNetImpl& net);
+// half: floating tensors stored as float16 (half the size; loading converts back).
+void write_checkpoint(const std::string& path, TriStereoNetImpl& net, bool half = false);
 // That dict, for writers that add entries (training checkpoints).
-c10::impl::GenericDict checkpoint_dict(TriStereoNetImpl& net);
+c10::impl::GenericDict checkpoint_dict(TriStereoNetImpl& net, bool half = false);
 // A state dict as the dict of tensors torch.save writes.
-c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state);
+c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state, bool half = false);
 
 // A plain dict of tensors, for Python's torch.load.
-void write_state_dict(const std::string& path, const StateDict& state);
+void write_state_dict(const std::string& path, const StateDict& state, bool half = false);
 
 // Builds the network a weights file describes (its config, or `fallback` for plain PyTorch
 // files) and loads the weights into it.

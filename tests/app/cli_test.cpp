@@ -98,3 +98,50 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
 
 }  // namespace
 }  // namespace tristereo
+
+namespace tristereo {
+namespace {
+
+TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
+                        " --count 1 --height 48 --width 96 --seed 2",
+                    dir)
+                .status,
+            0);
+  ASSERT_EQ(
+      run_cli("export --checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir).status, 0);
+  const std::string views = " --left " + dir.file("s/Left/000000.png") + " --middle " +
+                            dir.file("s/Middle/000000.png") + " --right " +
+                            dir.file("s/Right/000000.png");
+  Result r = run_cli("-v infer --weights " + dir.file("w.pt") + views + " --rig " +
+                         dir.file("s/rig.json") + " --gt " + dir.file("s/Disparity/000000.pfm") +
+                         " --out " + dir.file("o"),
+                     dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("EPE"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("network"), std::string::npos) << r.output;  // stage times
+  for (const char* f : {"disparity.pfm", "disparity.png", "disparity_color.png", "depth.pfm",
+                        "points.ply", "error.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("o/") + f))) << f;
+  }
+  r = run_cli("infer --weights " + dir.file("w.pt") + " --left " + dir.file("s/Left/000000.png") +
+                  " --right " + dir.file("s/Right/000000.png") + " --out " + dir.file("pair"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("binocular"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("pair/points.ply")));  // no rig
+  r = run_cli("infer --weights " + dir.file("w.pt") + " --left " + dir.file("s/Left/000000.png") +
+                  " --right " + testing::source_path("docs/sample/synthetic_preview.png") +
+                  " --out " + dir.file("bad"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("differ in size"), std::string::npos) << r.output;
+  r = run_cli("infer --weights " + dir.file("w.pt") + " --list " + dir.file("s/train.txt") +
+                  " --root " + dir.file("s") + " --out " + dir.file("many"),
+              dir);
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
+}  // namespace
+}  // namespace tristereo

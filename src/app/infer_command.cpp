@@ -1,0 +1,243 @@
+// `tristereo infer` and `tristereo demo`.
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "app/commands.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/rig.h"
+#include "data/batch.h"
+#include "data/datasets.h"
+#include "data/image_io.h"
+#include "infer/color_map.h"
+#include "infer/outputs.h"
+#include "infer/predictor.h"
+#include "metrics/disparity_metrics.h"
+#include "model/state_dict.h"
+
+namespace fs = std::filesystem;
+
+namespace tristereo::app {
+
+namespace {
+
+const std::string kDataDir = TRISTEREO_DATA_DIR;
+const std::string kBundledWeights = kDataDir + "/data/weights/tristereo_small_cpu.pt";
+
+struct InferOptions {
+  NetworkOptions network;
+  std::string left, middle, right;
+  std::string list, root, dataset = "carla";
+  std::string rig_path, out, precision = "fp32";
+  std::string gt;
+  double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
+  OutputOptions outputs;
+  bool verbose = false;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The network a run uses: --weights or the bundled ones, with the rig's baseline ratio.
+Predictor make_predictor(NetworkOptions options, const RigGeometry* rig,
+                         const std::string& precision) {
+  if (options.weights.empty()) {
+    if (!fs::exists(kBundledWeights)) {
+      throw Error("no --weights given and the bundled weights " + kBundledWeights + " are missing");
+    }
+    options.weights = kBundledWeights;
+  }
+  TriStereoNet net = make_network(options);
+  if (rig && std::abs(rig->ratio() - net->config().ratio) > 1e-9) {
+    // The spline alignment is built for the rig's ratio; the weights do not depend on it.
+    ModelConfig c = net->config();
+    c.ratio = rig->ratio();
+    TriStereoNet adapted(c);
+    load_state_dict(*adapted, module_state_dict(*net));
+    net = adapted;
+  }
+  return Predictor(net, parse_precision(precision));
+}
+
+DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt, double maxdisp,
+                                const std::string& name) {
+  const torch::Tensor p = torch::from_blob(const_cast<float*>(disparity.ptr<float>()),
+                                           {disparity.rows, disparity.cols});
+  cv::Mat value = gt.value.clone(), valid = gt.valid.clone();
+  const torch::Tensor g = torch::from_blob(value.data, {value.rows, value.cols});
+  const torch::Tensor v = torch::from_blob(valid.data, {valid.rows, valid.cols}, torch::kUInt8);
+  const DisparityMetrics m = finalize(measure_disparity(p, g, v, maxdisp).all);
+  std::cout << fmt::format(
+      "{}: EPE {:.3f} px, D1 {:.2f} %, px-1 {:.2f} %, MRE {:.2f} %, "
+      "px-re-1 {:.2f} % over {} ground-truth pixels\n",
+      name, m.epe, m.d1, m.px1, m.mre, m.pxre1, m.pixels);
+  return m;
+}
+
+void process(Predictor& predictor, const Sample& sample, const std::string& dir,
+             const RigGeometry* rig, const InferOptions& o, const DisparityMap* gt) {
+  PredictTimes t;
+  const cv::Mat disparity = predictor.predict(sample, &t);
+  const auto w0 = std::chrono::steady_clock::now();
+  OutputOptions outputs = o.outputs;
+  if (outputs.color_max <= 0)
+    outputs.color_max = static_cast<double>(predictor.net().config().maxdisp);
+  const auto files = write_prediction(dir, sample.left, disparity, rig, outputs);
+  if (gt) {
+    check_same_size(sample.left, "the left image", gt->value, "the ground truth");
+    report_metrics(disparity, *gt, static_cast<double>(predictor.net().config().maxdisp),
+                   sample.id);
+    write_png((fs::path(dir) / "error.png").string(), error_map(disparity, *gt));
+  }
+  if (o.verbose) {
+    spdlog::info("{}: {}x{}, prepare {:.3f} s, network {:.3f} s, write {:.3f} s", sample.id,
+                 sample.left.cols, sample.left.rows, t.prepare, t.network, seconds_since(w0));
+  }
+}
+
+void run_infer(const InferOptions& o) {
+  std::unique_ptr<RigGeometry> rig;
+  if (!o.rig_path.empty()) rig = std::make_unique<RigGeometry>(read_rig(o.rig_path));
+  Predictor predictor = make_predictor(o.network, rig.get(), o.precision);
+  if (!o.list.empty()) {
+    DatasetOptions d;
+    d.kind = o.dataset;
+    d.root = o.root;
+    d.list = o.list;
+    const auto data = make_dataset(d);
+    ProgressBar bar("infer", static_cast<int64_t>(data->size()), "samples");
+    for (size_t i = 0; i < data->size(); ++i) {
+      const Sample s = data->get(i);
+      process(predictor, s, (fs::path(o.out) / s.id).string(), rig.get(), o, nullptr);
+      bar.advance(1, s.id);
+    }
+    bar.finish();
+    spdlog::info("wrote {} results under {}", data->size(), o.out);
+    return;
+  }
+  if (o.left.empty() || o.right.empty()) {
+    throw Error("infer: give --left and --right (and --middle for a triple), or --list and --root");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Sample s;
+  s.id = fs::path(o.left).stem().string();
+  s.left = read_image(o.left);
+  s.right = read_image(o.right);
+  check_same_size(s.left, o.left, s.right, o.right);
+  if (o.middle.empty()) {
+    s.middle = s.right;  // binocular deployment
+    s.binocular = true;
+  } else {
+    s.middle = read_image(o.middle);
+    check_same_size(s.left, o.left, s.middle, o.middle);
+  }
+  std::unique_ptr<DisparityMap> gt;
+  if (!o.gt.empty()) {
+    gt = std::make_unique<DisparityMap>(
+        o.gt_scale > 0 ? read_disparity(o.gt, DisparityEncoding::kScaled, o.gt_scale)
+                       : read_disparity(o.gt));
+  }
+  if (o.verbose) spdlog::info("read inputs in {:.3f} s", seconds_since(t0));
+  process(predictor, s, o.out, rig.get(), o, gt.get());
+  spdlog::info("wrote {} ({}{})", o.out, s.binocular ? "binocular deployment, " : "",
+               rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
+}
+
+void add_output_flags(CLI::App* cmd, InferOptions& o) {
+  cmd->add_flag("!--no-pfm", o.outputs.pfm, "do not write disparity.pfm");
+  cmd->add_flag("!--no-png", o.outputs.png, "do not write disparity.png (KITTI uint16 x256)");
+  cmd->add_flag("!--no-color", o.outputs.color, "do not write disparity_color.png");
+  cmd->add_flag("!--no-depth", o.outputs.depth, "do not write depth.pfm");
+  cmd->add_flag("!--no-ply", o.outputs.ply, "do not write points.ply");
+  cmd->add_option("--max-depth", o.outputs.max_depth, "metres; farther points are left out")
+      ->capture_default_str();
+  cmd->add_option("--color-max", o.outputs.color_max,
+                  "disparity at the top of the colour map (default: maxdisp)");
+  cmd->add_option("--precision", o.precision, "fp32 or bf16 (oneDNN autocast)")
+      ->capture_default_str();
+}
+
+// ---- demo ----
+
+struct DemoOptions {
+  std::string out = "demo_output";
+  std::string precision = "fp32";
+};
+
+void run_demo(const DemoOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  InferOptions io;
+  io.precision = o.precision;
+  io.verbose = true;
+  const std::string synth_dir = kDataDir + "/data/demo/synthetic";
+  const RigGeometry synth_rig = read_rig(synth_dir + "/rig.json");
+  Predictor predictor = make_predictor(io.network, &synth_rig, o.precision);
+  spdlog::info("weights {} ({}, maxdisp {})", kBundledWeights, predictor.net().config().variant,
+               predictor.net().config().maxdisp);
+
+  Sample synth;
+  synth.id = "synthetic";
+  synth.left = read_image(synth_dir + "/left.png");
+  synth.middle = read_image(synth_dir + "/middle.png");
+  synth.right = read_image(synth_dir + "/right.png");
+  const DisparityMap synth_gt = read_disparity(synth_dir + "/disparity.pfm");
+  process(predictor, synth, (fs::path(o.out) / "synthetic").string(), &synth_rig, io, &synth_gt);
+
+  // Middlebury 2005 Art, half size: L view1, M view3, R view5, d_LR = disp1 / 2.
+  const auto mb = make_middlebury_dataset(kDataDir + "/data/samples/middlebury2005", "", 2.0);
+  const Sample art = mb->get(0);
+  process(predictor, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io,
+          &art.disparity);
+  std::cout << fmt::format(
+      "demo outputs in {}/synthetic (disparity, colour map, error map, depth, point cloud) and "
+      "{}/middlebury_art; {:.1f} s in all\n",
+      o.out, o.out, seconds_since(start));
+}
+
+}  // namespace
+
+void add_infer_command(CLI::App& app, std::function<void()>& run) {
+  auto o = std::make_shared<InferOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "infer",
+      "disparity (and with --rig depth and a point cloud) for a triple, a stereo pair "
+      "(binocular deployment) or a list of samples");
+  cmd->add_option("--left", o->left, "Left (reference) image");
+  cmd->add_option("--middle", o->middle, "Middle image (leave out for a stereo pair)");
+  cmd->add_option("--right", o->right, "Right image");
+  cmd->add_option("--list", o->list, "list file of samples (paths relative to --root)");
+  cmd->add_option("--root", o->root, "data root of --list");
+  cmd->add_option("--dataset", o->dataset, "layout of --list lines: carla, kitti, eisats")
+      ->capture_default_str();
+  cmd->add_option("--rig", o->rig_path,
+                  "rig description JSON (focal_px, cx, cy, baseline_lm, baseline_lr): gives the "
+                  "ratio, depth.pfm and points.ply");
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
+  cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
+  o->network.add_to(*cmd, /*weights_required=*/false);
+  add_output_flags(cmd, *o);
+  cmd->callback([o, &run, &app] {
+    o->verbose = app.get_option("--verbose")->as<bool>();
+    run = [o] { run_infer(*o); };
+  });
+}
+
+void add_demo_command(CLI::App& app, std::function<void()>& run) {
+  auto o = std::make_shared<DemoOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo",
+      "the main job: the bundled weights on a bundled synthetic triple and a real Middlebury "
+      "triple, with metrics against their ground truth");
+  cmd->add_option("--out", o->out, "output folder")->capture_default_str();
+  cmd->add_option("--precision", o->precision, "fp32 or bf16")->capture_default_str();
+  cmd->callback([o, &run] { run = [o] { run_demo(*o); }; });
+}
+
+}  // namespace tristereo::app

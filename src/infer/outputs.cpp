@@ -1,0 +1,87 @@
+#include "infer/outputs.h"
+
+#include <cstring>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "data/image_io.h"
+#include "data/pfm.h"
+#include "infer/color_map.h"
+
+#include <filesystem>
+
+namespace tristereo {
+
+cv::Mat depth_from_disparity(const cv::Mat& disparity, const RigGeometry& rig) {
+  cv::Mat depth(disparity.size(), CV_32F);
+  for (int y = 0; y < disparity.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    float* z = depth.ptr<float>(y);
+    for (int x = 0; x < disparity.cols; ++x) z[x] = static_cast<float>(rig.depth(d[x]));
+  }
+  return depth;
+}
+
+int64_t write_point_cloud_ply(const std::string& path, const cv::Mat& disparity,
+                              const cv::Mat& left, const RigGeometry& rig, double max_depth) {
+  if (left.size() != disparity.size() || left.type() != CV_32FC3) {
+    throw Error(path + ": point cloud needs the Left image at the disparity's size");
+  }
+  std::string body;
+  int64_t count = 0;
+  for (int y = 0; y < disparity.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    const cv::Vec3f* c = left.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < disparity.cols; ++x) {
+      const double z = rig.depth(d[x]);
+      if (z <= 0 || z > max_depth) continue;
+      const float p[3] = {static_cast<float>((x - rig.cx) * z / rig.focal_px),
+                          static_cast<float>((y - rig.cy) * z / rig.focal_px),
+                          static_cast<float>(z)};
+      char rec[15];
+      std::memcpy(rec, p, 12);  // x86 and ARM are little-endian, as the header says
+      for (int k = 0; k < 3; ++k) {
+        rec[12 + k] = static_cast<char>(cv::saturate_cast<uint8_t>(c[x][k] * 255.0f + 0.5f));
+      }
+      body.append(rec, 15);
+      ++count;
+    }
+  }
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\n"
+      "comment tristereo point cloud, metres, Left camera frame "
+      "(x right, y down, z forward)\n"
+      "element vertex " +
+      std::to_string(count) +
+      "\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "end_header\n";
+  write_file_atomically(path, header + body);
+  return count;
+}
+
+std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat& left,
+                                          const cv::Mat& disparity, const RigGeometry* rig,
+                                          const OutputOptions& o) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(dir + ": cannot create output folder (" + ec.message() + ")");
+  const std::filesystem::path d(dir);
+  std::vector<std::string> written;
+  const DisparityMap map{disparity, cv::Mat(disparity.size(), CV_8U, cv::Scalar(1))};
+  auto file = [&](const char* name) {
+    written.push_back((d / name).string());
+    return written.back();
+  };
+  if (o.pfm) write_pfm(file("disparity.pfm"), disparity);
+  if (o.png) write_disparity_kitti_png(file("disparity.png"), map);
+  if (o.color)
+    write_png(file("disparity_color.png"), colorize_disparity_with_legend(map, o.color_max));
+  if (rig) {
+    if (o.depth) write_pfm(file("depth.pfm"), depth_from_disparity(disparity, *rig));
+    if (o.ply) write_point_cloud_ply(file("points.ply"), disparity, left, *rig, o.max_depth);
+  }
+  return written;
+}
+
+}  // namespace tristereo

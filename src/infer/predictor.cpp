@@ -1,0 +1,53 @@
+#include "infer/predictor.h"
+
+#include <ATen/autocast_mode.h>
+
+#include <chrono>
+
+#include "core/error.h"
+#include "data/batch.h"
+
+namespace tristereo {
+
+Precision parse_precision(const std::string& name) {
+  if (name == "fp32") return Precision::kFp32;
+  if (name == "bf16") return Precision::kBf16;
+  throw Error("precision '" + name + "': expected fp32 or bf16");
+}
+
+Predictor::Predictor(TriStereoNet net, Precision precision)
+    : net_(std::move(net)), precision_(precision) {
+  net_->eval();
+}
+
+cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const Batch b = make_batch({sample});
+  const auto t1 = clock::now();
+  torch::Tensor disp;
+  if (precision_ == Precision::kBf16) {
+    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+    at::autocast::set_cpu_enabled(true);
+    try {
+      disp = net_->predict(b.left, b.middle, b.right);
+    } catch (...) {
+      at::autocast::set_cpu_enabled(false);
+      throw;
+    }
+    at::autocast::set_cpu_enabled(false);
+    at::autocast::clear_cache();
+  } else {
+    disp = net_->predict(b.left, b.middle, b.right);
+  }
+  cv::Mat out = tensor_to_mat(disp[0]);
+  const auto t2 = clock::now();
+  if (times) {
+    times->prepare = std::chrono::duration<double>(t1 - t0).count();
+    times->network = std::chrono::duration<double>(t2 - t1).count();
+    times->total = std::chrono::duration<double>(t2 - t0).count();
+  }
+  return out;
+}
+
+}  // namespace tristereo
