@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
+#include "core/seed.h"
 #include "data/batch.h"
 #include "model/state_dict.h"
 #include "model/torch_file.h"
@@ -30,12 +31,6 @@ namespace {
 std::atomic<bool> g_stop_requested{false};
 void request_stop(int) { g_stop_requested = true; }
 
-uint64_t mix(uint64_t a, uint64_t b) {
-  uint64_t z = a * 0x9E3779B97F4A7C15ull + b + 0x2545F4914F6CDD1Dull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 // bf16 autocast on CPU for the forward pass; fp32 master weights stay in the optimizer.
 class AutocastGuard {
@@ -278,7 +273,8 @@ bool Trainer::run() {
         // The epoch's order and crops follow from the seed and the position alone, so a resumed
         // run sees exactly the samples an uninterrupted one would.
         const uint64_t epoch_seed =
-            mix(mix(mix(config_.seed, position_.round), position_.stage), position_.epoch);
+            mix_seed(mix_seed(mix_seed(config_.seed, position_.round), position_.stage),
+                     position_.epoch);
         std::vector<int64_t> order(data.size());
         std::iota(order.begin(), order.end(), 0);
         std::mt19937_64 shuffle_rng(epoch_seed);
@@ -304,7 +300,7 @@ bool Trainer::run() {
                             ") is smaller than the crop " + std::to_string(st.crop_width) + "x" +
                             std::to_string(st.crop_height));
               }
-              std::mt19937_64 crop_rng(mix(epoch_seed, static_cast<uint64_t>(slot)));
+              std::mt19937_64 crop_rng(mix_seed(epoch_seed, static_cast<uint64_t>(slot)));
               samples.push_back(
                   s.crop(random_window(s.size(), st.crop_height, st.crop_width, crop_rng)));
             }

@@ -9,6 +9,7 @@
 #include "core/file_util.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/seed.h"
 #include "data/disparity_io.h"
 #include "data/image_io.h"
 #include "data/synthetic/ray_tracer.h"
@@ -25,12 +26,6 @@ using synth::Vec3;
 
 namespace {
 
-uint64_t mix_seed(uint64_t a, uint64_t b) {
-  uint64_t z = a * 0x9E3779B97F4A7C15ull + b + 0x632BE59BD9B4E019ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 // Per-camera photometric differences of a real rig.
 struct Sensor {
