@@ -76,7 +76,8 @@ add_executable(tristereo
   app/synth_command.cpp
   app/train_command.cpp
   app/eval_command.cpp
-  app/infer_command.cpp)
+  app/infer_command.cpp
+  app/bench_command.cpp)
 target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})

@@ -36,5 +36,6 @@ void add_train_command(CLI::App& app, std::function<void()>& run);
 void add_eval_command(CLI::App& app, std::function<void()>& run);
 void add_infer_command(CLI::App& app, std::function<void()>& run);
 void add_demo_command(CLI::App& app, std::function<void()>& run);
+void add_bench_command(CLI::App& app, std::function<void()>& run);
 
 }  // namespace tristereo::app

@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   app::add_eval_command(app, run);
   app::add_infer_command(app, run);
   app::add_demo_command(app, run);
+  app::add_bench_command(app, run);
 
   try {
     app.parse(argc, argv);

@@ -16,6 +16,7 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
     throw Error("groupwise_correlation_volume: " + std::to_string(channels) +
                 " channels do not split into " + std::to_string(groups) + " groups");
   }
+  MacScope scope("cost_volume");
   std::vector<torch::Tensor> slices;
   slices.reserve(levels);
   int64_t products = 0;
@@ -30,7 +31,6 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
     slices.push_back(torch::constant_pad_nd(corr, {d, 0}));
     products += batch * channels * height * (width - d);
   }
-  MacScope scope("cost_volume");
   MacCounter::record_other(products);
   return torch::stack(slices, 2);
 }

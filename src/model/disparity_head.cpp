@@ -17,13 +17,13 @@ torch::Tensor ClassifierImpl::forward(const torch::Tensor& volume) {
 
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width) {
+  MacScope scope("regression");  // upsampling, softmax and soft-argmin
   torch::Tensor up = F::interpolate(cost, F::InterpolateFuncOptions()
                                               .size(std::vector<int64_t>{maxdisp, height, width})
                                               .mode(torch::kTrilinear)
                                               .align_corners(false));
   torch::Tensor prob = torch::softmax(up.squeeze(1), 1);
   torch::Tensor levels = torch::arange(maxdisp, prob.options()).view({1, maxdisp, 1, 1});
-  MacScope scope("regression");
   MacCounter::record_other(prob.numel());
   return (prob * levels).sum(1);
 }
