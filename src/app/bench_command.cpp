@@ -5,8 +5,6 @@
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
 
-#include <ATen/autocast_mode.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,6 +15,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "loss/losses.h"
+#include "model/autocast.h"
 #include "model/mac_counter.h"
 
 namespace tristereo::app {
@@ -54,23 +53,6 @@ double peak_rss_mb() {
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1024.0;
 }
-
-class Autocast {
- public:
-  explicit Autocast(bool on) : on_(on) {
-    if (!on_) return;
-    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-    at::autocast::set_cpu_enabled(true);
-  }
-  ~Autocast() {
-    if (!on_) return;
-    at::autocast::set_cpu_enabled(false);
-    at::autocast::clear_cache();
-  }
-
- private:
-  bool on_;
-};
 
 // The Python reference, in its own process, on the same size; nullopt-like (empty) on failure.
 nlohmann::json run_python(int64_t h, int64_t w, int64_t maxdisp, int runs, bool train) {
@@ -115,7 +97,7 @@ void run_bench(const BenchOptions& o) {
       StageTimer timer;
       const auto t0 = std::chrono::steady_clock::now();
       {
-        Autocast autocast(bf16);
+        Bf16Autocast autocast(bf16);
         net->predict(l, m, r);
       }
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -166,7 +148,7 @@ void run_bench(const BenchOptions& o) {
       const auto t0 = std::chrono::steady_clock::now();
       std::vector<torch::Tensor> outs;
       {
-        Autocast autocast(bf16);
+        Bf16Autocast autocast(bf16);
         outs = net->forward(l, m, r);
       }
       const auto loss = 0.5 * huber_loss(outs[0].to(torch::kFloat32), gt, valid) +

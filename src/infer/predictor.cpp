@@ -1,11 +1,10 @@
 #include "infer/predictor.h"
 
-#include <ATen/autocast_mode.h>
-
 #include <chrono>
 
 #include "core/error.h"
 #include "data/batch.h"
+#include "model/autocast.h"
 
 namespace tristereo {
 
@@ -26,18 +25,8 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times) {
   const Batch b = make_batch({sample});
   const auto t1 = clock::now();
   torch::Tensor disp;
-  if (precision_ == Precision::kBf16) {
-    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-    at::autocast::set_cpu_enabled(true);
-    try {
-      disp = net_->predict(b.left, b.middle, b.right);
-    } catch (...) {
-      at::autocast::set_cpu_enabled(false);
-      throw;
-    }
-    at::autocast::set_cpu_enabled(false);
-    at::autocast::clear_cache();
-  } else {
+  {
+    Bf16Autocast autocast(precision_ == Precision::kBf16);
     disp = net_->predict(b.left, b.middle, b.right);
   }
   cv::Mat out = tensor_to_mat(disp[0]);

@@ -1,6 +1,5 @@
 #include "train/trainer.h"
 
-#include <ATen/autocast_mode.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -19,6 +18,7 @@
 #include "core/progress.h"
 #include "core/seed.h"
 #include "data/batch.h"
+#include "model/autocast.h"
 #include "model/state_dict.h"
 #include "model/torch_file.h"
 
@@ -30,25 +30,6 @@ namespace {
 
 std::atomic<bool> g_stop_requested{false};
 void request_stop(int) { g_stop_requested = true; }
-
-
-// bf16 autocast on CPU for the forward pass; fp32 master weights stay in the optimizer.
-class AutocastGuard {
- public:
-  explicit AutocastGuard(bool on) : on_(on) {
-    if (!on_) return;
-    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
-    at::autocast::set_cpu_enabled(true);
-  }
-  ~AutocastGuard() {
-    if (!on_) return;
-    at::autocast::set_cpu_enabled(false);
-    at::autocast::clear_cache();
-  }
-
- private:
-  bool on_;
-};
 
 std::string state_key(const torch::Tensor& p) {
   return c10::guts::to_string(p.unsafeGetTensorImpl());
@@ -180,7 +161,7 @@ DisparityMetrics Trainer::validate() {
     const Batch b = make_batch({s});
     torch::Tensor pred;
     {
-      AutocastGuard autocast(config_.bf16);
+      Bf16Autocast autocast(config_.bf16);
       pred = net_->predict(b.left, b.middle, b.right).to(torch::kFloat32);
     }
     sums.add(measure_disparity(pred, b.disparity, b.valid, config_.model.maxdisp).all);
@@ -272,9 +253,8 @@ bool Trainer::run() {
         }
         // The epoch's order and crops follow from the seed and the position alone, so a resumed
         // run sees exactly the samples an uninterrupted one would.
-        const uint64_t epoch_seed =
-            mix_seed(mix_seed(mix_seed(config_.seed, position_.round), position_.stage),
-                     position_.epoch);
+        const uint64_t epoch_seed = mix_seed(
+            mix_seed(mix_seed(config_.seed, position_.round), position_.stage), position_.epoch);
         std::vector<int64_t> order(data.size());
         std::iota(order.begin(), order.end(), 0);
         std::mt19937_64 shuffle_rng(epoch_seed);
@@ -307,7 +287,7 @@ bool Trainer::run() {
             const Batch b = make_batch(samples);
             std::vector<torch::Tensor> outputs;
             {
-              AutocastGuard autocast(config_.bf16);
+              Bf16Autocast autocast(config_.bf16);
               outputs = net_->forward(normalize_imagenet(b.left), normalize_imagenet(b.middle),
                                       normalize_imagenet(b.right));
             }
