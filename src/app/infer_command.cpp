@@ -67,11 +67,8 @@ Predictor make_predictor(NetworkOptions options, const RigGeometry* rig,
 
 DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt, double maxdisp,
                                 const std::string& name) {
-  const torch::Tensor p = torch::from_blob(const_cast<float*>(disparity.ptr<float>()),
-                                           {disparity.rows, disparity.cols});
-  cv::Mat value = gt.value.clone(), valid = gt.valid.clone();
-  const torch::Tensor g = torch::from_blob(value.data, {value.rows, value.cols});
-  const torch::Tensor v = torch::from_blob(valid.data, {valid.rows, valid.cols}, torch::kUInt8);
+  const torch::Tensor p = map_to_tensor(disparity), g = map_to_tensor(gt.value),
+                      v = map_to_tensor(gt.valid);
   const DisparityMetrics m = finalize(measure_disparity(p, g, v, maxdisp).all);
   std::cout << fmt::format(
       "{}: EPE {:.3f} px, D1 {:.2f} %, px-1 {:.2f} %, MRE {:.2f} %, "

@@ -12,6 +12,16 @@ torch::Tensor image_to_tensor(const cv::Mat& image) {
       .clone();
 }
 
+torch::Tensor map_to_tensor(const cv::Mat& map) {
+  if (map.type() != CV_32FC1 && map.type() != CV_8UC1) {
+    throw Error("map_to_tensor: expected a CV_32FC1 or CV_8UC1 map");
+  }
+  const cv::Mat continuous = map.isContinuous() ? map : map.clone();
+  return torch::from_blob(continuous.data, {continuous.rows, continuous.cols},
+                          map.type() == CV_32FC1 ? torch::kFloat32 : torch::kUInt8)
+      .clone();
+}
+
 cv::Mat tensor_to_mat(const torch::Tensor& map) {
   const torch::Tensor t = map.detach().to(torch::kFloat32).contiguous().cpu();
   if (t.dim() != 2) throw Error("tensor_to_mat: expected an H x W tensor");
@@ -34,10 +44,8 @@ Batch make_batch(const std::vector<Sample>& samples) {
     m.push_back(image_to_tensor(s.middle));
     r.push_back(image_to_tensor(s.right));
     if (gt) {
-      const cv::Mat value = s.disparity.value.clone(), valid = s.disparity.valid.clone();
-      d.push_back(torch::from_blob(value.data, {value.rows, value.cols}, torch::kFloat32).clone());
-      v.push_back(
-          torch::from_blob(valid.data, {valid.rows, valid.cols}, torch::kUInt8).to(torch::kBool));
+      d.push_back(map_to_tensor(s.disparity.value));
+      v.push_back(map_to_tensor(s.disparity.valid).to(torch::kBool));
     }
   }
   Batch b{torch::stack(l), torch::stack(m), torch::stack(r), {}, {}};

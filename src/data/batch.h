@@ -19,6 +19,8 @@ struct Batch {
 
 // CV_32FC3 RGB H x W -> 3 x H x W float tensor (a copy).
 torch::Tensor image_to_tensor(const cv::Mat& image);
+// CV_32FC1 or CV_8UC1 H x W -> float32 or uint8 H x W tensor (a copy).
+torch::Tensor map_to_tensor(const cv::Mat& map);
 // H x W float tensor -> CV_32FC1 (a copy).
 cv::Mat tensor_to_mat(const torch::Tensor& map);
 
