@@ -1,6 +1,7 @@
 tristereo_library(tristereo_core
   SOURCES
     core/variant.cpp
+    core/allocator.cpp
     core/file_util.cpp
     core/progress.cpp
     core/rig.cpp
@@ -9,6 +10,9 @@ tristereo_library(tristereo_core
 tristereo_library(tristereo_model
   SOURCES
     model/mac_counter.cpp
+    model/kernel_path.cpp
+    model/volume_planes.cpp
+    model/planar_conv.cpp
     model/layers.cpp
     model/feature_extraction.cpp
     model/cost_volume.cpp

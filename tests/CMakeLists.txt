@@ -4,6 +4,8 @@ add_executable(tristereo_tests
   core/variant_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
+  model/planar_conv_test.cpp
+  model/kernel_path_test.cpp
   model/tristereo_net_test.cpp
   model/profile_test.cpp
   model/pytorch_parity_test.cpp

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "core/allocator.h"
+
 int main(int argc, char** argv) {
+  tristereo::keep_freed_memory_for_reuse();  // as the tool runs
   ::testing::InitGoogleTest(&argc, argv);
   at::set_num_threads(2);  // LibTorch starts with one thread here
   return RUN_ALL_TESTS();

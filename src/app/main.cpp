@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "app/commands.h"
+#include "core/allocator.h"
 #include "core/error.h"
 #include "core/variant.h"
 #include "model/state_dict.h"
@@ -49,6 +50,7 @@ TriStereoNet make_network(const NetworkOptions& options) {
 
 int main(int argc, char** argv) {
   using namespace tristereo;
+  keep_freed_memory_for_reuse();
   CLI::App app{
       "tristereo: dense disparity, depth and 3D points from a trinocular multi-baseline rig "
       "(TriStereoNet)"};

@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "model/kernel_path.h"
 #include "model/mac_counter.h"
+#include "model/planar_conv.h"
 
 namespace tristereo {
 
@@ -55,22 +57,59 @@ nn::Conv3d make_conv3d(const ConvOptions& o) {
                         .bias(false));
 }
 
-ConvBn2dImpl::ConvBn2dImpl(const ConvOptions& o) {
+torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                     const ConvOptions& o) {
+  if (fast_kernels() && o.dilation == 1) {
+    if (o.kernel == 1 && o.stride == 1 && o.padding == 0 && o.groups == 1) {
+      return planar_pointwise_conv3d(x, weight, bias);
+    }
+    if (o.kernel == 3 && o.padding == 1) {
+      if (o.groups == 1 && (o.stride == 1 || o.stride == 2)) {
+        return planar_conv3d(x, weight, bias, o.stride);
+      }
+      if (o.groups == o.in && o.in == o.out && o.stride == 1) {
+        return planar_depthwise_conv3d(x, weight, bias);
+      }
+    }
+  }
+  return torch::conv3d(x, weight, bias, o.stride, o.padding, o.dilation, o.groups);
+}
+
+ConvBn2dImpl::ConvBn2dImpl(const ConvOptions& o) : options_(o) {
   conv_ = register_module("0", make_conv2d(o));
   bn_ = register_module("1", nn::BatchNorm2d(o.out));
 }
 
 torch::Tensor ConvBn2dImpl::forward(const torch::Tensor& x) {
-  return counted_forward(bn_, counted_forward(conv_, x));
+  if (is_training() || !fast_kernels()) return counted_forward(bn_, counted_forward(conv_, x));
+  // Inference: batch norm folded into the convolution's weight and bias (one pass, not two).
+  const FoldedBatchNorm f = fold_batch_norm(bn_);
+  const ConvOptions& o = options_;
+  torch::Tensor y = torch::conv2d(x, conv_->weight * f.scale.view({-1, 1, 1, 1}), f.shift, o.stride,
+                                  o.dilation > 1 ? o.dilation : o.padding, o.dilation, o.groups);
+  MacCounter::record_conv(conv_->weight, y);
+  MacCounter::record_batch_norm(y);  // counted as the architecture's, though folded
+  return y;
 }
 
-ConvBn3dImpl::ConvBn3dImpl(const ConvOptions& o) {
+ConvBn3dImpl::ConvBn3dImpl(const ConvOptions& o) : options_(o) {
   conv_ = register_module("0", make_conv3d(o));
   bn_ = register_module("1", nn::BatchNorm3d(o.out));
 }
 
 torch::Tensor ConvBn3dImpl::forward(const torch::Tensor& x) {
-  return counted_forward(bn_, counted_forward(conv_, x));
+  if (!fast_kernels()) return counted_forward(bn_, counted_forward(conv_, x));
+  torch::Tensor y;
+  if (is_training()) {
+    y = conv3d(x, conv_->weight, {}, options_);
+    MacCounter::record_conv(conv_->weight, y);
+    return counted_forward(bn_, y);
+  }
+  const FoldedBatchNorm f = fold_batch_norm(bn_);
+  y = conv3d(x, conv_->weight * f.scale.view({-1, 1, 1, 1, 1}), f.shift, options_);
+  MacCounter::record_conv(conv_->weight, y);
+  MacCounter::record_batch_norm(y);  // counted as the architecture's, though folded
+  return y;
 }
 
 ConvBnReLU2dImpl::ConvBnReLU2dImpl(const ConvOptions& o) {
@@ -99,7 +138,18 @@ DeconvBn3dImpl::DeconvBn3dImpl(int64_t in, int64_t out) {
 }
 
 torch::Tensor DeconvBn3dImpl::forward(const torch::Tensor& x) {
-  return counted_forward(bn_, counted_forward(deconv_, x));
+  if (!fast_kernels()) return counted_forward(bn_, counted_forward(deconv_, x));
+  torch::Tensor y;
+  if (is_training()) {
+    y = planar_conv_transpose3d(x, deconv_->weight, {});
+    MacCounter::record_transposed_conv(deconv_->weight, x, y);
+    return counted_forward(bn_, y);
+  }
+  const FoldedBatchNorm f = fold_batch_norm(bn_);
+  y = planar_conv_transpose3d(x, deconv_->weight * f.scale.view({1, -1, 1, 1, 1}), f.shift);
+  MacCounter::record_transposed_conv(deconv_->weight, x, y);
+  MacCounter::record_batch_norm(y);
+  return y;
 }
 
 void init_gwcnet_weights(nn::Module& module) {

@@ -28,6 +28,22 @@ torch::Tensor counted_forward(torch::nn::BatchNorm3d& bn, const torch::Tensor& x
 torch::nn::Conv2d make_conv2d(const ConvOptions& o);
 torch::nn::Conv3d make_conv3d(const ConvOptions& o);
 
+// A convolution of options `o` with `weight` and optional `bias`: on the fast path GwcNet's 3D
+// shapes run as planar (2D) convolutions on channels-last-3d volumes, otherwise torch's conv3d.
+torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                     const ConvOptions& o);
+
+// Batch norm at inference as a per-channel affine map y = scale * x + shift, to fold into the
+// preceding convolution.
+struct FoldedBatchNorm {
+  torch::Tensor scale, shift;
+};
+template <typename BatchNorm>
+FoldedBatchNorm fold_batch_norm(const BatchNorm& bn) {
+  const torch::Tensor scale = bn->weight / torch::sqrt(bn->running_var + bn->options.eps());
+  return {scale, bn->bias - bn->running_mean * scale};
+}
+
 // GwcNet `convbn`: Conv2d (padding = dilation when dilated) + BatchNorm2d.
 class ConvBn2dImpl : public torch::nn::Module {
  public:
@@ -35,6 +51,7 @@ class ConvBn2dImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
 
  private:
+  ConvOptions options_;
   torch::nn::Conv2d conv_{nullptr};
   torch::nn::BatchNorm2d bn_{nullptr};
 };
@@ -47,6 +64,7 @@ class ConvBn3dImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
 
  private:
+  ConvOptions options_;
   torch::nn::Conv3d conv_{nullptr};
   torch::nn::BatchNorm3d bn_{nullptr};
 };

@@ -8,8 +8,10 @@
 namespace tristereo::testing {
 
 // Gives every batch norm non-trivial statistics and affine terms, and sharpens the final
-// classifier so that disparities vary strongly across pixels: makes comparisons meaningful.
-inline void randomize_for_comparison(TriStereoNetImpl& net, uint64_t seed) {
+// classifier (by `sharpen`) so that disparities vary strongly across pixels: makes comparisons
+// meaningful. A very sharp head turns the soft-argmin into an argmax, where a rounding-level
+// difference can flip a near-tie by whole pixels: comparisons of two float formulations use less.
+inline void randomize_for_comparison(TriStereoNetImpl& net, uint64_t seed, double sharpen = 20.0) {
   torch::manual_seed(seed);
   torch::NoGradGuard no_grad;
   for (auto& [key, t] : module_state_dict(net)) {
@@ -20,8 +22,24 @@ inline void randomize_for_comparison(TriStereoNetImpl& net, uint64_t seed) {
     if (ends_with("running_var")) t.uniform_(0.5, 1.5);
     if (ends_with("1.weight") && t.dim() == 1) t.uniform_(0.5, 1.5);
     if (ends_with("1.bias")) t.normal_(0.0, 0.1);
-    if (key.rfind("classif", 0) == 0 && ends_with("2.weight")) t.mul_(20.0);
+    if (key.rfind("classif", 0) == 0 && ends_with("2.weight")) t.mul_(sharpen);
   }
+}
+
+// Sets every batch norm's running statistics to the batch statistics of one forward pass on
+// these images, so that activations keep unit scale through the whole network as in a trained
+// one (random weights with random statistics grow activations to ~1e6, where the soft-argmin is
+// an argmax and float formulations cannot be compared to a fraction of a pixel).
+inline void calibrate_batch_norm(TriStereoNetImpl& net, const torch::Tensor& left,
+                                 const torch::Tensor& middle, const torch::Tensor& right) {
+  for (const auto& m : net.modules(/*include_self=*/false)) {
+    if (auto* b2 = m->as<torch::nn::BatchNorm2d>()) b2->options.momentum(1.0);
+    if (auto* b3 = m->as<torch::nn::BatchNorm3d>()) b3->options.momentum(1.0);
+  }
+  torch::NoGradGuard no_grad;
+  net.train();
+  net.forward(normalize_imagenet(left), normalize_imagenet(middle), normalize_imagenet(right));
+  net.eval();
 }
 
 // A textured left view and views shifted by `shift_lr` (right) and shift_lr / 2 (middle).

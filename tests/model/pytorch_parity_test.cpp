@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "model/kernel_path.h"
 #include "model/model_test_util.h"
 #include "model/state_dict.h"
 #include "model/torch_file.h"
@@ -32,6 +33,9 @@ TEST(PyTorchParity, EveryVariantMatchesThePythonReference) {
     testing::randomize_for_comparison(*net, 22);
     net->eval();
     torch::NoGradGuard no_grad;
+    // The reference formulation is bitwise the Python one; kernel_path_test.cpp holds the fast
+    // path to it.
+    KernelPathScope path(KernelPath::kReference);
     const torch::Tensor disp = net->forward(left, middle, right)[0];
     // The comparison means something only where disparities vary.
     EXPECT_GT(disp.std().item<double>(), 0.5) << variant;
