@@ -4,6 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config ccache
   libtorch-dev libgloo-dev  # LibTorch (CPU, oneDNN, c10d) and the Gloo headers c10d needs
+  libopenblas0-openmp     # LibTorch's BLAS, in place of netlib's unoptimised reference BLAS
   gnuplot-nox             # training curves
   libopencv-dev           # image codecs, colour maps, StereoSGBM
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev

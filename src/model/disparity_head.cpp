@@ -1,5 +1,6 @@
 #include "model/disparity_head.h"
 
+#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 
 namespace tristereo {
@@ -18,9 +19,58 @@ torch::Tensor ClassifierImpl::forward(const torch::Tensor& volume) {
   return cost;
 }
 
+torch::Tensor linear_upsampling_matrix(int64_t levels, int64_t maxdisp) {
+  torch::Tensor u = torch::zeros({maxdisp, levels}, torch::kFloat64);
+  auto a = u.accessor<double, 2>();
+  const double scale = static_cast<double>(levels) / static_cast<double>(maxdisp);
+  for (int64_t k = 0; k < maxdisp; ++k) {
+    // torch's area_pixel_compute_source_index without align_corners, clamped at 0.
+    const double src = std::max(0.0, scale * (static_cast<double>(k) + 0.5) - 0.5);
+    const int64_t i0 = std::min(static_cast<int64_t>(src), levels - 1);
+    const int64_t i1 = std::min(i0 + 1, levels - 1);
+    const double t = src - static_cast<double>(i0);
+    a[k][i0] += 1.0 - t;
+    a[k][i1] += t;
+  }
+  return u;
+}
+
+namespace {
+
+// The fast inference head (see the header): never more than a block of maxdisp-long rows.
+torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                  int64_t width) {
+  // In float32 also under bf16 autocast: the soft-argmin's accuracy lives in the softmax.
+  c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
+  const int64_t batch = cost.size(0), levels = cost.size(2);
+  // Levels as channels, channels-last: the bilinear result is B x H x W x levels in memory.
+  const torch::Tensor c = cost.squeeze(1).to(torch::kFloat32).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor hw = F::interpolate(c, F::InterpolateFuncOptions()
+                                                 .size(std::vector<int64_t>{height, width})
+                                                 .mode(torch::kBilinear)
+                                                 .align_corners(false));
+  const torch::Tensor pixels = hw.permute({0, 2, 3, 1}).reshape({-1, levels});
+  const torch::Tensor up_t = linear_upsampling_matrix(levels, maxdisp).t().to(torch::kFloat32);
+  const torch::Tensor disparity_levels = torch::arange(maxdisp, pixels.options());
+  torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
+  constexpr int64_t kBlock = 4096;  // pixels per block: the block's logits stay in cache
+  for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
+    const int64_t n = std::min(kBlock, pixels.size(0) - p);
+    const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
+    out.narrow(0, p, n).copy_(prob.mv(disparity_levels));
+  }
+  return out.view({batch, height, width});
+}
+
+}  // namespace
+
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width) {
   MacScope scope("regression");  // upsampling, softmax and soft-argmin
+  if (fast_kernels() && !(torch::GradMode::is_enabled() && cost.requires_grad())) {
+    MacCounter::record_other(cost.size(0) * maxdisp * height * width);
+    return blocked_soft_argmin(cost, maxdisp, height, width);
+  }
   torch::Tensor up = F::interpolate(cost, F::InterpolateFuncOptions()
                                               .size(std::vector<int64_t>{maxdisp, height, width})
                                               .mode(torch::kTrilinear)

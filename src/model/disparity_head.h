@@ -20,8 +20,14 @@ TORCH_MODULE(Classifier);
 
 // Trilinear upsampling of B x 1 x D x h x w costs to maxdisp x height x width (align_corners
 // false, as GwcNet's F.upsample), softmax over disparity and soft-argmin sum_d d p(d).
-// Returns B x height x width disparities.
+// Returns B x height x width disparities. On the fast path without autograd it never builds the
+// maxdisp x height x width volume: bilinear upsampling in (h, w), then per block of pixels the
+// depth upsampling as a product with the linear-interpolation matrix, softmax and expectation.
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width);
+
+// The maxdisp x levels matrix of 1D linear upsampling with align_corners false (torch's
+// F.interpolate): row k holds the weights of output level k on the input levels.
+torch::Tensor linear_upsampling_matrix(int64_t levels, int64_t maxdisp);
 
 }  // namespace tristereo

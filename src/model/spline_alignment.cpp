@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 
 namespace tristereo {
@@ -79,6 +80,13 @@ torch::Tensor align_disparity_axis(const torch::Tensor& volume, const torch::Ten
   MacScope scope("alignment");
   MacCounter::record_other(b * g * h * w * d * d);
   torch::Tensor m = matrix.to(volume.options());
+  if (fast_kernels()) {
+    // Channels-last-3d memory is, per batch, a D x (H*W*G) matrix: one product, no transposes.
+    const torch::Tensor v = volume.contiguous(at::MemoryFormat::ChannelsLast3d)
+                                .permute({0, 2, 3, 4, 1})
+                                .reshape({b, d, h * w * g});
+    return torch::matmul(m, v).view({b, d, h, w, g}).permute({0, 4, 1, 2, 3});
+  }
   return torch::matmul(m, volume.reshape({b * g, d, h * w})).view({b, g, d, h, w});
 }
 
