@@ -16,6 +16,7 @@
 #include "core/file_util.h"
 #include "loss/losses.h"
 #include "model/autocast.h"
+#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 
 namespace tristereo::app {
@@ -31,6 +32,7 @@ struct BenchOptions {
   int64_t train_maxdisp = 96;
   int runs = 3;
   std::string precision = "fp32";
+  std::string kernels = "fast";
   bool python = true;
   std::string json;
 };
@@ -76,12 +78,17 @@ nlohmann::json run_python(int64_t h, int64_t w, int64_t maxdisp, int runs, bool 
 void run_bench(const BenchOptions& o) {
   const bool bf16 = o.precision == "bf16";
   if (!bf16 && o.precision != "fp32") throw Error("--precision: expected fp32 or bf16");
+  if (o.kernels != "fast" && o.kernels != "reference") {
+    throw Error("--kernels: expected fast or reference");
+  }
+  KernelPathScope path(o.kernels == "fast" ? KernelPath::kFast : KernelPath::kReference);
   nlohmann::ordered_json report;
   report["threads"] = at::get_num_threads();
   report["precision"] = o.precision;
+  report["kernels"] = o.kernels;
   nlohmann::ordered_json forward = nlohmann::ordered_json::array();
-  std::cout << fmt::format("tristereo bench: {} threads, {}, median of {} runs\n",
-                           at::get_num_threads(), o.precision, o.runs);
+  std::cout << fmt::format("tristereo bench: {} threads, {}, {} kernels, median of {} runs\n",
+                           at::get_num_threads(), o.precision, o.kernels, o.runs);
   for (const std::string& size : o.sizes) {
     const auto [h, w] = parse_size(size);
     ModelConfig c;
@@ -196,6 +203,10 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--runs", o->runs, "timed runs per case (after one warm-up)")
       ->capture_default_str();
   cmd->add_option("--precision", o->precision, "fp32 or bf16 (autocast)")->capture_default_str();
+  cmd->add_option("--kernels", o->kernels,
+                  "fast, or reference: the plain LibTorch formulation the fast paths are tested "
+                  "against")
+      ->capture_default_str();
   cmd->add_flag("!--no-python", o->python, "skip the Python reference");
   cmd->add_option("--json", o->json, "write the figures here");
   cmd->callback([o, &run] { run = [o] { run_bench(*o); }; });

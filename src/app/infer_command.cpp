@@ -33,7 +33,7 @@ struct InferOptions {
   NetworkOptions network;
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
-  std::string rig_path, out, precision = "fp32";
+  std::string rig_path, out, precision = "auto";
   std::string gt;
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
   OutputOptions outputs;
@@ -62,7 +62,9 @@ Predictor make_predictor(NetworkOptions options, const RigGeometry* rig,
     load_state_dict(*adapted, module_state_dict(*net));
     net = adapted;
   }
-  return Predictor(net, parse_precision(precision));
+  const Precision p = parse_precision(precision);
+  spdlog::debug("precision {}{}", precision_name(p), precision == "auto" ? " (auto)" : "");
+  return Predictor(net, p);
 }
 
 DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt, double maxdisp,
@@ -156,7 +158,9 @@ void add_output_flags(CLI::App* cmd, InferOptions& o) {
       ->capture_default_str();
   cmd->add_option("--color-max", o.outputs.color_max,
                   "disparity at the top of the colour map (default: maxdisp)");
-  cmd->add_option("--precision", o.precision, "fp32 or bf16 (oneDNN autocast)")
+  cmd->add_option("--precision", o.precision,
+                  "fp32, bf16 (oneDNN autocast) or auto: bf16 where the CPU has native bf16 "
+                  "(AVX512-BF16/AMX), else fp32")
       ->capture_default_str();
 }
 
@@ -164,7 +168,7 @@ void add_output_flags(CLI::App* cmd, InferOptions& o) {
 
 struct DemoOptions {
   std::string out = "demo_output";
-  std::string precision = "fp32";
+  std::string precision = "auto";
 };
 
 void run_demo(const DemoOptions& o) {
@@ -233,7 +237,8 @@ void add_demo_command(CLI::App& app, std::function<void()>& run) {
       "the main job: the bundled weights on a bundled synthetic triple and a real Middlebury "
       "triple, with metrics against their ground truth");
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
-  cmd->add_option("--precision", o->precision, "fp32 or bf16")->capture_default_str();
+  cmd->add_option("--precision", o->precision, "fp32, bf16 or auto (bf16 where native)")
+      ->capture_default_str();
   cmd->callback([o, &run] { run = [o] { run_demo(*o); }; });
 }
 

@@ -11,8 +11,18 @@ namespace tristereo {
 Precision parse_precision(const std::string& name) {
   if (name == "fp32") return Precision::kFp32;
   if (name == "bf16") return Precision::kBf16;
-  throw Error("precision '" + name + "': expected fp32 or bf16");
+  if (name == "auto") return native_precision();
+  throw Error("precision '" + name + "': expected fp32, bf16 or auto");
 }
+
+Precision native_precision() {
+  __builtin_cpu_init();
+  const bool native_bf16 =
+      __builtin_cpu_supports("avx512bf16") || __builtin_cpu_supports("amx-bf16");
+  return native_bf16 ? Precision::kBf16 : Precision::kFp32;
+}
+
+const char* precision_name(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
 
 Predictor::Predictor(TriStereoNet net, Precision precision)
     : net_(std::move(net)), precision_(precision) {

@@ -10,7 +10,12 @@
 namespace tristereo {
 
 enum class Precision { kFp32, kBf16 };
-Precision parse_precision(const std::string& name);  // fp32 | bf16
+// fp32 | bf16 | auto (bf16 where the CPU computes bf16 natively, else fp32).
+Precision parse_precision(const std::string& name);
+// bf16 on CPUs with AVX512-BF16 or AMX (oneDNN's native bf16 kernels), fp32 elsewhere, where bf16
+// would be emulated and slower. bf16's accuracy cost is tested (predictor_test.cpp).
+Precision native_precision();
+const char* precision_name(Precision p);
 
 // Seconds spent in each stage of one prediction.
 struct PredictTimes {

@@ -17,6 +17,9 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
                 " channels do not split into " + std::to_string(groups) + " groups");
   }
   MacScope scope("cost_volume");
+  // Row-contiguous features (the fast path's are channels-last): the slices below then read
+  // contiguous runs and the group mean reduces over an outer axis, which vectorises.
+  const torch::Tensor r = ref.contiguous(), t = target.contiguous();
   std::vector<torch::Tensor> slices;
   slices.reserve(levels);
   int64_t products = 0;
@@ -25,7 +28,7 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
       slices.push_back(torch::zeros({batch, groups, height, width}, ref.options()));
       continue;
     }
-    torch::Tensor product = ref.narrow(3, d, width - d) * target.narrow(3, 0, width - d);
+    torch::Tensor product = r.narrow(3, d, width - d) * t.narrow(3, 0, width - d);
     torch::Tensor corr =
         product.view({batch, groups, channels / groups, height, width - d}).mean(2);
     slices.push_back(torch::constant_pad_nd(corr, {d, 0}));

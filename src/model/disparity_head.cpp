@@ -44,13 +44,14 @@ torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, in
   c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
   const int64_t batch = cost.size(0), levels = cost.size(2);
   // Levels as channels, channels-last: the bilinear result is B x H x W x levels in memory.
-  const torch::Tensor c = cost.squeeze(1).to(torch::kFloat32).contiguous(at::MemoryFormat::ChannelsLast);
+  const auto dtype = cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
+  const torch::Tensor c = cost.squeeze(1).to(dtype).contiguous(at::MemoryFormat::ChannelsLast);
   const torch::Tensor hw = F::interpolate(c, F::InterpolateFuncOptions()
                                                  .size(std::vector<int64_t>{height, width})
                                                  .mode(torch::kBilinear)
                                                  .align_corners(false));
   const torch::Tensor pixels = hw.permute({0, 2, 3, 1}).reshape({-1, levels});
-  const torch::Tensor up_t = linear_upsampling_matrix(levels, maxdisp).t().to(torch::kFloat32);
+  const torch::Tensor up_t = linear_upsampling_matrix(levels, maxdisp).t().to(dtype);
   const torch::Tensor disparity_levels = torch::arange(maxdisp, pixels.options());
   torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
   constexpr int64_t kBlock = 4096;  // pixels per block: the block's logits stay in cache

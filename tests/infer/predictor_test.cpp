@@ -1,0 +1,48 @@
+#include "infer/predictor.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "data/batch.h"
+#include "data/synthetic/generator.h"
+#include "metrics/disparity_metrics.h"
+#include "model/state_dict.h"
+#include "test_util.h"
+
+namespace tristereo {
+namespace {
+
+TEST(Predictor, Bf16EpeWithinFiveHundredthsOfAPixelOfFp32) {
+  // The bundled weights on held-out synthetic scenes (seed 9999 is never trained on).
+  TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_small_cpu.pt"),
+                                  ModelConfig{}, LoadOptions{});
+  SynthOptions o;
+  o.height = 128;
+  o.width = 256;
+  o.seed = 9999;
+  Predictor fp32(net, Precision::kFp32), bf16(net, Precision::kBf16);
+  MetricSums sums_fp32, sums_bf16;
+  for (int64_t i = 0; i < 3; ++i) {
+    const Sample s = render_synthetic_sample(o, i, 2).sample;
+    const torch::Tensor gt = map_to_tensor(s.disparity.value);
+    const torch::Tensor valid = map_to_tensor(s.disparity.valid).to(torch::kBool);
+    const double maxdisp = static_cast<double>(net->config().maxdisp);
+    sums_fp32.add(measure_disparity(map_to_tensor(fp32.predict(s)), gt, valid, maxdisp).all);
+    sums_bf16.add(measure_disparity(map_to_tensor(bf16.predict(s)), gt, valid, maxdisp).all);
+  }
+  const double epe_fp32 = finalize(sums_fp32).epe, epe_bf16 = finalize(sums_bf16).epe;
+  ASSERT_GT(sums_fp32.pixels, 10000);
+  EXPECT_LT(epe_fp32, 15.0);  // the weights work here: the comparison means something
+  EXPECT_LT(std::abs(epe_bf16 - epe_fp32), 0.05) << "fp32 " << epe_fp32 << " bf16 " << epe_bf16;
+}
+
+TEST(Predictor, PrecisionNames) {
+  EXPECT_EQ(parse_precision("fp32"), Precision::kFp32);
+  EXPECT_EQ(parse_precision("bf16"), Precision::kBf16);
+  EXPECT_EQ(parse_precision("auto"), native_precision());
+  EXPECT_STREQ(precision_name(Precision::kBf16), "bf16");
+  EXPECT_THROW(parse_precision("fp16"), Error);
+}
+
+}  // namespace
+}  // namespace tristereo
