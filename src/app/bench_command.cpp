@@ -150,7 +150,7 @@ void run_bench(const BenchOptions& o) {
                r = torch::rand({1, 3, h, w});
     const auto gt = torch::rand({1, h, w}) * (o.train_maxdisp - 1);
     const auto valid = torch::ones({1, h, w}, torch::kBool);
-    std::vector<double> totals;
+    std::vector<double> totals, forwards;
     for (int i = 0; i <= o.runs; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       std::vector<torch::Tensor> outs;
@@ -158,6 +158,9 @@ void run_bench(const BenchOptions& o) {
         Bf16Autocast autocast(bf16);
         outs = net->forward(l, m, r);
       }
+      if (i)
+        forwards.push_back(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       const auto loss = 0.5 * huber_loss(outs[0].to(torch::kFloat32), gt, valid) +
                         huber_loss(outs[1].to(torch::kFloat32), gt, valid);
       opt.zero_grad();
@@ -168,9 +171,15 @@ void run_bench(const BenchOptions& o) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
     const double ours = median(totals);
-    nlohmann::ordered_json e{{"size", size}, {"maxdisp", o.train_maxdisp}, {"median_s", ours}};
-    std::cout << fmt::format("training step {} maxdisp {} (batch 1): {:.3f} s\n", size,
-                             o.train_maxdisp, ours);
+    nlohmann::ordered_json e{{"size", size},
+                             {"maxdisp", o.train_maxdisp},
+                             {"median_s", ours},
+                             {"forward_median_s", median(forwards)},
+                             {"peak_rss_mb", peak_rss_mb()}};
+    std::cout << fmt::format(
+        "training step {} maxdisp {} (batch 1): {:.3f} s (forward {:.3f} s; peak RSS so far {:.0f} "
+        "MB)\n",
+        size, o.train_maxdisp, ours, median(forwards), peak_rss_mb());
     if (o.python) {
       const auto py = run_python(h, w, o.train_maxdisp, o.runs, true);
       if (py.contains("median_s")) {

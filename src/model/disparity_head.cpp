@@ -37,30 +37,64 @@ torch::Tensor linear_upsampling_matrix(int64_t levels, int64_t maxdisp) {
 
 namespace {
 
-// The fast inference head (see the header): never more than a block of maxdisp-long rows.
+using torch::autograd::AutogradContext;
+using torch::autograd::tensor_list;
+
+constexpr int64_t kBlock = 4096;  // pixels per block: a block's maxdisp logits stay in cache
+
+// Soft-argmin over depth-upsampled logits, P x levels -> P, blockwise: the P x maxdisp logits and
+// probabilities exist one block at a time, forward and backward (which recomputes them).
+class UpsampledSoftArgmin : public torch::autograd::Function<UpsampledSoftArgmin> {
+ public:
+  // up: maxdisp x levels linear-upsampling matrix.
+  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& pixels,
+                               const torch::Tensor& up) {
+    ctx->save_for_backward({pixels, up});
+    const torch::Tensor up_t = up.t();
+    const torch::Tensor levels = torch::arange(up.size(0), pixels.options());
+    torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
+    for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
+      const int64_t n = std::min(kBlock, pixels.size(0) - p);
+      const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
+      out.narrow(0, p, n).copy_(prob.mv(levels));
+    }
+    return out;
+  }
+
+  static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &pixels = saved[0], &up = saved[1];
+    const torch::Tensor up_t = up.t(), g = grads[0].contiguous();
+    const torch::Tensor levels = torch::arange(up.size(0), pixels.options());
+    torch::Tensor grad = torch::empty_like(pixels);
+    for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
+      const int64_t n = std::min(kBlock, pixels.size(0) - p);
+      const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
+      const torch::Tensor out = prob.mv(levels).unsqueeze(1);
+      // d out / d logit_k = p_k (k - out); then back through the upsampling matrix.
+      const torch::Tensor d_logits = prob * (levels.unsqueeze(0) - out) * g.narrow(0, p, n).unsqueeze(1);
+      grad.narrow(0, p, n).copy_(d_logits.mm(up));
+    }
+    return {grad, torch::Tensor()};
+  }
+};
+
+// The fast head (see the header): bilinear in (h, w), then the blockwise soft-argmin.
 torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                   int64_t width) {
   // In float32 also under bf16 autocast: the soft-argmin's accuracy lives in the softmax.
   c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
   const int64_t batch = cost.size(0), levels = cost.size(2);
-  // Levels as channels, channels-last: the bilinear result is B x H x W x levels in memory.
   const auto dtype = cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
+  // Levels as channels, channels-last: the bilinear result is B x H x W x levels in memory.
   const torch::Tensor c = cost.squeeze(1).to(dtype).contiguous(at::MemoryFormat::ChannelsLast);
   const torch::Tensor hw = F::interpolate(c, F::InterpolateFuncOptions()
                                                  .size(std::vector<int64_t>{height, width})
                                                  .mode(torch::kBilinear)
                                                  .align_corners(false));
   const torch::Tensor pixels = hw.permute({0, 2, 3, 1}).reshape({-1, levels});
-  const torch::Tensor up_t = linear_upsampling_matrix(levels, maxdisp).t().to(dtype);
-  const torch::Tensor disparity_levels = torch::arange(maxdisp, pixels.options());
-  torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
-  constexpr int64_t kBlock = 4096;  // pixels per block: the block's logits stay in cache
-  for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
-    const int64_t n = std::min(kBlock, pixels.size(0) - p);
-    const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
-    out.narrow(0, p, n).copy_(prob.mv(disparity_levels));
-  }
-  return out.view({batch, height, width});
+  const torch::Tensor up = linear_upsampling_matrix(levels, maxdisp).to(dtype);
+  return UpsampledSoftArgmin::apply(pixels, up).view({batch, height, width});
 }
 
 }  // namespace
@@ -68,7 +102,7 @@ torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, in
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width) {
   MacScope scope("regression");  // upsampling, softmax and soft-argmin
-  if (fast_kernels() && !(torch::GradMode::is_enabled() && cost.requires_grad())) {
+  if (fast_kernels()) {
     MacCounter::record_other(cost.size(0) * maxdisp * height * width);
     return blocked_soft_argmin(cost, maxdisp, height, width);
   }

@@ -20,9 +20,10 @@ TORCH_MODULE(Classifier);
 
 // Trilinear upsampling of B x 1 x D x h x w costs to maxdisp x height x width (align_corners
 // false, as GwcNet's F.upsample), softmax over disparity and soft-argmin sum_d d p(d).
-// Returns B x height x width disparities. On the fast path without autograd it never builds the
-// maxdisp x height x width volume: bilinear upsampling in (h, w), then per block of pixels the
-// depth upsampling as a product with the linear-interpolation matrix, softmax and expectation.
+// Returns B x height x width disparities. The fast path never builds the maxdisp x height x width
+// volume, in training neither: bilinear upsampling in (h, w), then per block of pixels the depth
+// upsampling as a product with the linear-interpolation matrix, softmax and expectation, with its
+// own backward that recomputes each block.
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width);
 

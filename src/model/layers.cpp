@@ -5,6 +5,7 @@
 #include "model/kernel_path.h"
 #include "model/mac_counter.h"
 #include "model/planar_conv.h"
+#include "model/volume_planes.h"
 
 namespace tristereo {
 
@@ -75,6 +76,28 @@ torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const 
   return torch::conv3d(x, weight, bias, o.stride, o.padding, o.dilation, o.groups);
 }
 
+namespace {
+
+// Training-mode batch norm of a channels-last-3d volume, run on its channels-last planes
+// (same statistics: over N, D, H, W), where LibTorch has vectorised channels-last kernels.
+// Follows torch::nn::BatchNorm's update of num_batches_tracked and the running statistics.
+torch::Tensor planar_batch_norm(nn::BatchNorm3d& bn, const torch::Tensor& volume) {
+  const auto& o = bn->options;
+  double momentum = o.momentum() ? *o.momentum() : 0.0;
+  if (bn->is_training() && o.track_running_stats() && bn->num_batches_tracked.defined()) {
+    bn->num_batches_tracked += 1;
+    if (!o.momentum()) momentum = 1.0 / bn->num_batches_tracked.item<double>();
+  }
+  torch::Tensor y = torch::batch_norm(volume_as_planes(volume), bn->weight, bn->bias,
+                                      bn->running_mean, bn->running_var,
+                                      bn->is_training() || !o.track_running_stats(), momentum,
+                                      o.eps(), /*cudnn_enabled=*/false);
+  MacCounter::record_batch_norm(y);
+  return planes_as_volume(y, volume.size(0));
+}
+
+}  // namespace
+
 ConvBn2dImpl::ConvBn2dImpl(const ConvOptions& o) : options_(o) {
   conv_ = register_module("0", make_conv2d(o));
   bn_ = register_module("1", nn::BatchNorm2d(o.out));
@@ -103,7 +126,7 @@ torch::Tensor ConvBn3dImpl::forward(const torch::Tensor& x) {
   if (is_training()) {
     y = conv3d(x, conv_->weight, {}, options_);
     MacCounter::record_conv(conv_->weight, y);
-    return counted_forward(bn_, y);
+    return planar_batch_norm(bn_, y);
   }
   const FoldedBatchNorm f = fold_batch_norm(bn_);
   y = conv3d(x, conv_->weight * f.scale.view({-1, 1, 1, 1, 1}), f.shift, options_);
@@ -143,7 +166,7 @@ torch::Tensor DeconvBn3dImpl::forward(const torch::Tensor& x) {
   if (is_training()) {
     y = planar_conv_transpose3d(x, deconv_->weight, {});
     MacCounter::record_transposed_conv(deconv_->weight, x, y);
-    return counted_forward(bn_, y);
+    return planar_batch_norm(bn_, y);
   }
   const FoldedBatchNorm f = fold_batch_norm(bn_);
   y = planar_conv_transpose3d(x, deconv_->weight * f.scale.view({1, -1, 1, 1, 1}), f.shift);
