@@ -31,7 +31,7 @@ struct BenchOptions {
   int64_t maxdisp = 192;
   int64_t train_maxdisp = 96;
   int runs = 3;
-  std::string precision = "fp32";
+  std::vector<std::string> precisions = {"fp32", "bf16"};
   std::string kernels = "fast";
   bool python = true;
   std::string json;
@@ -75,20 +75,55 @@ nlohmann::json run_python(int64_t h, int64_t w, int64_t maxdisp, int runs, bool 
   }
 }
 
+// Median seconds of `runs` calls of `step` after one warm-up; `stages` gets the first timed
+// call's per-stage breakdown.
+template <typename Step>
+double time_runs(int runs, Step step, std::vector<std::pair<std::string, double>>* stages) {
+  std::vector<double> totals;
+  for (int i = 0; i <= runs; ++i) {
+    StageTimer timer;
+    const auto t0 = std::chrono::steady_clock::now();
+    step();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (i == 0) continue;
+    totals.push_back(s);
+    if (i == 1 && stages) *stages = timer.seconds();
+  }
+  return median(totals);
+}
+
+// Adds the Python figures and our speed-up over them to each precision's entry.
+void add_python(const nlohmann::json& py, nlohmann::ordered_json& entry, bool memory) {
+  if (!py.contains("median_s")) {
+    std::cout << "  python reference: not available (python3-torch missing?)\n";
+    return;
+  }
+  const double p = py["median_s"].get<double>();
+  entry["python_median_s"] = p;
+  if (memory) entry["python_peak_rss_mb"] = py["peak_rss_mb"];
+  std::cout << fmt::format("  python reference (fp32)  {:8.3f} s", p);
+  if (memory) std::cout << fmt::format(" (peak RSS {:.0f} MB)", py["peak_rss_mb"].get<double>());
+  std::cout << "\n";
+  for (auto& [precision, e] : entry["ours"].items()) {
+    e["speedup"] = p / e["median_s"].get<double>();
+    std::cout << fmt::format("  speed-up {}: {:.2f}x\n", precision, e["speedup"].get<double>());
+  }
+}
+
 void run_bench(const BenchOptions& o) {
-  const bool bf16 = o.precision == "bf16";
-  if (!bf16 && o.precision != "fp32") throw Error("--precision: expected fp32 or bf16");
+  for (const auto& p : o.precisions) {
+    if (p != "fp32" && p != "bf16") throw Error("--precision: expected fp32 and/or bf16, got " + p);
+  }
   if (o.kernels != "fast" && o.kernels != "reference") {
     throw Error("--kernels: expected fast or reference");
   }
   KernelPathScope path(o.kernels == "fast" ? KernelPath::kFast : KernelPath::kReference);
   nlohmann::ordered_json report;
   report["threads"] = at::get_num_threads();
-  report["precision"] = o.precision;
   report["kernels"] = o.kernels;
+  std::cout << fmt::format("tristereo bench: {} threads, {} kernels, median of {} runs\n",
+                           at::get_num_threads(), o.kernels, o.runs);
   nlohmann::ordered_json forward = nlohmann::ordered_json::array();
-  std::cout << fmt::format("tristereo bench: {} threads, {}, {} kernels, median of {} runs\n",
-                           at::get_num_threads(), o.precision, o.kernels, o.runs);
   for (const std::string& size : o.sizes) {
     const auto [h, w] = parse_size(size);
     ModelConfig c;
@@ -98,98 +133,68 @@ void run_bench(const BenchOptions& o) {
     net->eval();
     const auto l = torch::rand({1, 3, h, w}), m = torch::rand({1, 3, h, w}),
                r = torch::rand({1, 3, h, w});
-    std::vector<double> totals;
-    std::vector<std::pair<std::string, double>> stages;
-    for (int i = 0; i <= o.runs; ++i) {  // the first run warms up
-      StageTimer timer;
-      const auto t0 = std::chrono::steady_clock::now();
-      {
-        Bf16Autocast autocast(bf16);
-        net->predict(l, m, r);
-      }
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (i == 0) continue;
-      totals.push_back(s);
-      if (i == 1) stages = timer.seconds();  // one representative breakdown
-    }
-    const double ours = median(totals);
-    nlohmann::ordered_json e{
-        {"size", size}, {"maxdisp", o.maxdisp}, {"median_s", ours}, {"peak_rss_mb", peak_rss_mb()}};
-    nlohmann::ordered_json st = nlohmann::ordered_json::object();
-    for (const auto& [name, s] : stages) st[name] = s;
-    e["stages_s"] = st;
-    std::cout << fmt::format("forward {} maxdisp {}: {:.3f} s (peak RSS so far {:.0f} MB)\n", size,
-                             o.maxdisp, ours, peak_rss_mb());
-    for (const auto& [name, s] : stages) std::cout << fmt::format("  {:<20} {:8.3f} s\n", name, s);
-    if (o.python) {
-      const auto py = run_python(h, w, o.maxdisp, o.runs, false);
-      if (py.contains("median_s")) {
-        const double p = py["median_s"].get<double>();
-        e["python_median_s"] = p;
-        e["python_peak_rss_mb"] = py["peak_rss_mb"];
-        e["speedup"] = p / ours;
-        std::cout << fmt::format("  python reference  {:8.3f} s (peak RSS {:.0f} MB): {:.2f}x\n", p,
-                                 py["peak_rss_mb"].get<double>(), p / ours);
-      } else {
-        std::cout << "  python reference: not available (python3-torch missing?)\n";
+    nlohmann::ordered_json entry{{"size", size}, {"maxdisp", o.maxdisp}};
+    for (const auto& precision : o.precisions) {
+      std::vector<std::pair<std::string, double>> stages;
+      const double ours = time_runs(
+          o.runs,
+          [&] {
+            Bf16Autocast autocast(precision == "bf16");
+            net->predict(l, m, r);
+          },
+          &stages);
+      nlohmann::ordered_json e{{"median_s", ours}, {"peak_rss_mb", peak_rss_mb()}};
+      nlohmann::ordered_json st = nlohmann::ordered_json::object();
+      for (const auto& [name, sec] : stages) st[name] = sec;
+      e["stages_s"] = st;
+      entry["ours"][precision] = e;
+      std::cout << fmt::format("forward {} maxdisp {} {}: {:.3f} s (peak RSS so far {:.0f} MB)\n",
+                               size, o.maxdisp, precision, ours, peak_rss_mb());
+      for (const auto& [name, sec] : stages) {
+        std::cout << fmt::format("  {:<20} {:8.3f} s\n", name, sec);
       }
     }
-    forward.push_back(e);
+    if (o.python) add_python(run_python(h, w, o.maxdisp, o.runs, false), entry, true);
+    forward.push_back(entry);
   }
   report["forward"] = forward;
   nlohmann::ordered_json training = nlohmann::ordered_json::array();
   for (const std::string& size : o.train_sizes) {
     const auto [h, w] = parse_size(size);
-    ModelConfig c;
-    c.maxdisp = o.train_maxdisp;
-    torch::manual_seed(0);
-    TriStereoNet net(c);
-    net->train();
-    torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(1e-3));
-    const auto l = torch::rand({1, 3, h, w}), m = torch::rand({1, 3, h, w}),
-               r = torch::rand({1, 3, h, w});
-    const auto gt = torch::rand({1, h, w}) * (o.train_maxdisp - 1);
-    const auto valid = torch::ones({1, h, w}, torch::kBool);
-    std::vector<double> totals, forwards;
-    for (int i = 0; i <= o.runs; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      std::vector<torch::Tensor> outs;
-      {
-        Bf16Autocast autocast(bf16);
-        outs = net->forward(l, m, r);
-      }
-      if (i)
-        forwards.push_back(
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      const auto loss = 0.5 * huber_loss(outs[0].to(torch::kFloat32), gt, valid) +
-                        huber_loss(outs[1].to(torch::kFloat32), gt, valid);
-      opt.zero_grad();
-      loss.backward();
-      opt.step();
-      if (i)
-        totals.push_back(
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    nlohmann::ordered_json entry{{"size", size}, {"maxdisp", o.train_maxdisp}};
+    for (const auto& precision : o.precisions) {
+      ModelConfig c;
+      c.maxdisp = o.train_maxdisp;
+      torch::manual_seed(0);
+      TriStereoNet net(c);
+      net->train();
+      torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(1e-3));
+      const auto l = torch::rand({1, 3, h, w}), m = torch::rand({1, 3, h, w}),
+                 r = torch::rand({1, 3, h, w});
+      const auto gt = torch::rand({1, h, w}) * (o.train_maxdisp - 1);
+      const auto valid = torch::ones({1, h, w}, torch::kBool);
+      const double ours = time_runs(
+          o.runs,
+          [&] {
+            std::vector<torch::Tensor> outs;
+            {
+              Bf16Autocast autocast(precision == "bf16");
+              outs = net->forward(l, m, r);
+            }
+            const auto loss = 0.5 * huber_loss(outs[0].to(torch::kFloat32), gt, valid) +
+                              huber_loss(outs[1].to(torch::kFloat32), gt, valid);
+            opt.zero_grad();
+            loss.backward();
+            opt.step();
+          },
+          nullptr);
+      entry["ours"][precision] = {{"median_s", ours}, {"peak_rss_mb", peak_rss_mb()}};
+      std::cout << fmt::format(
+          "training step {} maxdisp {} {} (batch 1): {:.3f} s (peak RSS so far {:.0f} MB)\n", size,
+          o.train_maxdisp, precision, ours, peak_rss_mb());
     }
-    const double ours = median(totals);
-    nlohmann::ordered_json e{{"size", size},
-                             {"maxdisp", o.train_maxdisp},
-                             {"median_s", ours},
-                             {"forward_median_s", median(forwards)},
-                             {"peak_rss_mb", peak_rss_mb()}};
-    std::cout << fmt::format(
-        "training step {} maxdisp {} (batch 1): {:.3f} s (forward {:.3f} s; peak RSS so far {:.0f} "
-        "MB)\n",
-        size, o.train_maxdisp, ours, median(forwards), peak_rss_mb());
-    if (o.python) {
-      const auto py = run_python(h, w, o.train_maxdisp, o.runs, true);
-      if (py.contains("median_s")) {
-        const double p = py["median_s"].get<double>();
-        e["python_median_s"] = p;
-        e["speedup"] = p / ours;
-        std::cout << fmt::format("  python reference  {:8.3f} s: {:.2f}x\n", p, p / ours);
-      }
-    }
-    training.push_back(e);
+    if (o.python) add_python(run_python(h, w, o.train_maxdisp, o.runs, true), entry, false);
+    training.push_back(entry);
   }
   report["training"] = training;
   if (!o.json.empty()) write_file_atomically(o.json, report.dump(2) + "\n");
@@ -211,7 +216,9 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
       ->capture_default_str();
   cmd->add_option("--runs", o->runs, "timed runs per case (after one warm-up)")
       ->capture_default_str();
-  cmd->add_option("--precision", o->precision, "fp32 or bf16 (autocast)")->capture_default_str();
+  cmd->add_option("--precision", o->precisions,
+                  "ours in fp32 and/or bf16 (autocast); the Python reference is fp32")
+      ->capture_default_str();
   cmd->add_option("--kernels", o->kernels,
                   "fast, or reference: the plain LibTorch formulation the fast paths are tested "
                   "against")
