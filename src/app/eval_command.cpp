@@ -16,7 +16,9 @@
 #include "data/datasets.h"
 #include "data/image_io.h"
 #include "infer/color_map.h"
+#include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
+#include "model/autocast.h"
 
 namespace fs = std::filesystem;
 
@@ -30,6 +32,7 @@ struct EvalOptions {
   std::string json;
   std::string out;  // per-image rows, error maps, colourised predictions
   int64_t samples = 0;
+  std::string precision = "auto";
 };
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
@@ -40,6 +43,8 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
 void run_eval(const EvalOptions& o) {
   TriStereoNet net = make_network(o.network);
   net->eval();
+  const Precision precision = parse_precision(o.precision);
+  spdlog::info("precision {}", precision_name(precision));
   const auto data = make_dataset(o.dataset);
   const int64_t n = o.samples > 0 ? std::min<int64_t>(o.samples, data->size())
                                   : static_cast<int64_t>(data->size());
@@ -54,7 +59,11 @@ void run_eval(const EvalOptions& o) {
       const Sample s = data->test_view(static_cast<size_t>(i));
       if (!s.has_ground_truth()) throw Error(s.id + ": no ground truth to evaluate against");
       const Batch b = make_batch({s});
-      const torch::Tensor pred = net->predict(b.left, b.middle, b.right)[0];
+      torch::Tensor pred;
+      {
+        Bf16Autocast autocast(precision == Precision::kBf16);
+        pred = net->predict(b.left, b.middle, b.right)[0];
+      }
       const MetricBreakdown m = measure_disparity(pred, b.disparity[0], b.valid[0], maxdisp);
       total.add(m);
       const DisparityMetrics f = finalize(m.all);
@@ -113,6 +122,8 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--out", o->out,
                   "folder for per_image.csv, KITTI-style error maps and colourised predictions");
   cmd->add_option("--samples", o->samples, "evaluate only the first N samples");
+  cmd->add_option("--precision", o->precision, "fp32, bf16 or auto (bf16 where native)")
+      ->capture_default_str();
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }
 
