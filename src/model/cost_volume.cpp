@@ -1,6 +1,7 @@
 #include "model/cost_volume.h"
 
 #include "core/error.h"
+#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 
 namespace tristereo {
@@ -18,24 +19,24 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
   }
   MacScope scope("cost_volume");
   // Row-contiguous features (the fast path's are channels-last): the slices below then read
-  // contiguous runs and the group mean reduces over an outer axis, which vectorises.
+  // contiguous runs and the group mean reduces over an outer axis, which vectorises. Each level
+  // is written into the volume in place (no list of slices stacked afterwards: half the memory).
   const torch::Tensor r = ref.contiguous(), t = target.contiguous();
-  std::vector<torch::Tensor> slices;
-  slices.reserve(levels);
+  // The volume itself in the layout its consumers take (channels-last-3d on the fast path).
+  torch::Tensor volume =
+      torch::zeros({batch, groups, levels, height, width},
+                   r.options().memory_format(fast_kernels() ? at::MemoryFormat::ChannelsLast3d
+                                                            : at::MemoryFormat::Contiguous));
   int64_t products = 0;
-  for (int64_t d = 0; d < levels; ++d) {
-    if (d >= width) {
-      slices.push_back(torch::zeros({batch, groups, height, width}, ref.options()));
-      continue;
-    }
-    torch::Tensor product = r.narrow(3, d, width - d) * t.narrow(3, 0, width - d);
-    torch::Tensor corr =
-        product.view({batch, groups, channels / groups, height, width - d}).mean(2);
-    slices.push_back(torch::constant_pad_nd(corr, {d, 0}));
+  for (int64_t d = 0; d < std::min(levels, width); ++d) {
+    const torch::Tensor product = r.narrow(3, d, width - d) * t.narrow(3, 0, width - d);
+    volume.select(2, d)
+        .narrow(3, d, width - d)
+        .copy_(product.view({batch, groups, channels / groups, height, width - d}).mean(2));
     products += batch * channels * height * (width - d);
   }
   MacCounter::record_other(products);
-  return torch::stack(slices, 2);
+  return volume;
 }
 
 }  // namespace tristereo

@@ -72,7 +72,8 @@ class UpsampledSoftArgmin : public torch::autograd::Function<UpsampledSoftArgmin
       const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
       const torch::Tensor out = prob.mv(levels).unsqueeze(1);
       // d out / d logit_k = p_k (k - out); then back through the upsampling matrix.
-      const torch::Tensor d_logits = prob * (levels.unsqueeze(0) - out) * g.narrow(0, p, n).unsqueeze(1);
+      const torch::Tensor d_logits =
+          prob * (levels.unsqueeze(0) - out) * g.narrow(0, p, n).unsqueeze(1);
       grad.narrow(0, p, n).copy_(d_logits.mm(up));
     }
     return {grad, torch::Tensor()};

@@ -88,10 +88,9 @@ torch::Tensor planar_batch_norm(nn::BatchNorm3d& bn, const torch::Tensor& volume
     bn->num_batches_tracked += 1;
     if (!o.momentum()) momentum = 1.0 / bn->num_batches_tracked.item<double>();
   }
-  torch::Tensor y = torch::batch_norm(volume_as_planes(volume), bn->weight, bn->bias,
-                                      bn->running_mean, bn->running_var,
-                                      bn->is_training() || !o.track_running_stats(), momentum,
-                                      o.eps(), /*cudnn_enabled=*/false);
+  torch::Tensor y = torch::batch_norm(
+      volume_as_planes(volume), bn->weight, bn->bias, bn->running_mean, bn->running_var,
+      bn->is_training() || !o.track_running_stats(), momentum, o.eps(), /*cudnn_enabled=*/false);
   MacCounter::record_batch_norm(y);
   return planes_as_volume(y, volume.size(0));
 }

@@ -10,6 +10,33 @@ torch::Tensor channels_last(const torch::Tensor& weight) {
   return weight.contiguous(at::MemoryFormat::ChannelsLast);
 }
 
+// Output depths per block of an inference-time planar convolution.
+constexpr int64_t kDepthBlock = 8;
+
+bool needs_autograd(const torch::Tensor& volume, const torch::Tensor& weight,
+                    const torch::Tensor& bias) {
+  return torch::GradMode::is_enabled() && (volume.requires_grad() || weight.requires_grad() ||
+                                           (bias.defined() && bias.requires_grad()));
+}
+
+// Inference: `block(d0, k)` computes output depths [scale*d0, scale*(d0+k)) as a volume; a block
+// at a time, so that stacked taps (3x the input) never exist for the whole volume, each written
+// straight into the output.
+template <typename Block>
+torch::Tensor by_depth_blocks(int64_t count, int64_t scale, Block block) {
+  torch::Tensor out;
+  for (int64_t d0 = 0; d0 < count; d0 += kDepthBlock) {
+    const int64_t k = std::min(kDepthBlock, count - d0);
+    const torch::Tensor y = block(d0, k);
+    if (!out.defined()) {
+      out = torch::empty({y.size(0), y.size(1), scale * count, y.size(3), y.size(4)},
+                         y.options().memory_format(at::MemoryFormat::ChannelsLast3d));
+    }
+    out.narrow(2, scale * d0, scale * k).copy_(y);
+  }
+  return out;
+}
+
 }  // namespace
 
 torch::Tensor planar_conv3d(const torch::Tensor& volume, const torch::Tensor& weight,
@@ -17,11 +44,17 @@ torch::Tensor planar_conv3d(const torch::Tensor& volume, const torch::Tensor& we
   const int64_t n = volume.size(0), cin = volume.size(1), depth = volume.size(2);
   const int64_t cout = weight.size(0);
   const int64_t out_depth = (depth - 1) / stride + 1;
-  // Stacked channel t*Cin + c is depth tap t (offset t-1) of channel c: weight [o][c][t] goes there.
-  const torch::Tensor w2 = weight.permute({0, 2, 1, 3, 4}).reshape({cout, 3 * cin, 3, 3});
-  const torch::Tensor taps =
-      gather_depth_taps(volume, {-1, 0, 1}, stride, out_depth, TapOrder::kTapMajor);
-  return planes_as_volume(torch::conv2d(taps, channels_last(w2), bias, stride, 1), n);
+  // Stacked channel t*Cin + c is depth tap t (offset t-1) of channel c: weight [o][c][t] goes
+  // there.
+  const torch::Tensor w2 =
+      channels_last(weight.permute({0, 2, 1, 3, 4}).reshape({cout, 3 * cin, 3, 3}));
+  const auto block = [&](int64_t d0, int64_t k) {
+    const torch::Tensor taps =
+        gather_depth_taps(volume, {-1, 0, 1}, stride, k, TapOrder::kTapMajor, d0);
+    return planes_as_volume(torch::conv2d(taps, w2, bias, stride, 1), n);
+  };
+  if (needs_autograd(volume, weight, bias)) return block(0, out_depth);
+  return by_depth_blocks(out_depth, 1, block);
 }
 
 torch::Tensor planar_pointwise_conv3d(const torch::Tensor& volume, const torch::Tensor& weight,
@@ -35,10 +68,14 @@ torch::Tensor planar_depthwise_conv3d(const torch::Tensor& volume, const torch::
                                       const torch::Tensor& bias) {
   const int64_t n = volume.size(0), c = volume.size(1), depth = volume.size(2);
   // Group c sees channels [3c, 3c+3): its three depth taps, matching weight [c][0][t].
-  const torch::Tensor w2 = weight.view({c, 3, 3, 3});
-  const torch::Tensor taps =
-      gather_depth_taps(volume, {-1, 0, 1}, 1, depth, TapOrder::kChannelMajor);
-  return planes_as_volume(torch::conv2d(taps, channels_last(w2), bias, 1, 1, 1, c), n);
+  const torch::Tensor w2 = channels_last(weight.view({c, 3, 3, 3}));
+  const auto block = [&](int64_t d0, int64_t k) {
+    const torch::Tensor taps =
+        gather_depth_taps(volume, {-1, 0, 1}, 1, k, TapOrder::kChannelMajor, d0);
+    return planes_as_volume(torch::conv2d(taps, w2, bias, 1, 1, 1, c), n);
+  };
+  if (needs_autograd(volume, weight, bias)) return block(0, depth);
+  return by_depth_blocks(depth, 1, block);
 }
 
 torch::Tensor planar_conv_transpose3d(const torch::Tensor& volume, const torch::Tensor& weight,
@@ -57,18 +94,25 @@ torch::Tensor planar_conv_transpose3d(const torch::Tensor& volume, const torch::
           .permute({2, 4, 6, 1, 3, 0, 5, 7})
           .reshape({8 * cout, 2 * cin, 2, 2});
   const torch::Tensor b = bias.defined() ? bias.repeat({8}) : bias;
-  const torch::Tensor taps = gather_depth_taps(volume, {0, 1}, 1, depth, TapOrder::kTapMajor);
-  // Padding 1 then dropping the first row and column: output (i+1, j+1) sees inputs [i, i+1] x
-  // [j, j+1], the last pair reading the zero padding.
-  const torch::Tensor y = torch::conv2d(taps, channels_last(k), b, 1, 1);
-  return y.permute({0, 2, 3, 1})  // N*D x (H+1) x (W+1) x 8*Cout
-      .contiguous()
-      .view({n, depth, h + 1, w + 1, 2, 2, 2, cout})
-      .slice(2, 1)
-      .slice(3, 1)
-      .permute({0, 1, 4, 2, 5, 3, 6, 7})  // n, d, pd, h, ph, w, pw, c
-      .reshape({n, 2 * depth, 2 * h, 2 * w, cout})
-      .permute({0, 4, 1, 2, 3});
+  const torch::Tensor kernel = channels_last(k);
+  // Input depths [m0, m0+count) give output depths [2 m0, 2 (m0+count)).
+  const auto block = [&](int64_t m0, int64_t count) {
+    const torch::Tensor taps = gather_depth_taps(volume, {0, 1}, 1, count, TapOrder::kTapMajor, m0);
+    // Padding 1 then dropping the first row and column: output (i+1, j+1) sees inputs [i, i+1] x
+    // [j, j+1], the last pair reading the zero padding.
+    const torch::Tensor y = torch::conv2d(taps, kernel, b, 1, 1);
+    return y
+        .permute({0, 2, 3, 1})  // N*count x (H+1) x (W+1) x 8*Cout
+        .contiguous()
+        .view({n, count, h + 1, w + 1, 2, 2, 2, cout})
+        .slice(2, 1)
+        .slice(3, 1)
+        .permute({0, 1, 4, 2, 5, 3, 6, 7})  // n, d, pd, h, ph, w, pw, c
+        .reshape({n, 2 * count, 2 * h, 2 * w, cout})
+        .permute({0, 4, 1, 2, 3});
+  };
+  if (needs_autograd(volume, weight, bias)) return block(0, depth);
+  return by_depth_blocks(depth, 2, block);
 }
 
 }  // namespace tristereo

@@ -18,7 +18,8 @@ torch::Tensor planar_conv3d(const torch::Tensor& volume, const torch::Tensor& we
 torch::Tensor planar_pointwise_conv3d(const torch::Tensor& volume, const torch::Tensor& weight,
                                       const torch::Tensor& bias);
 
-// Depthwise Conv3d, kernel 3, padding 1, groups = channels (guided addition). weight: C x 1 x 3x3x3.
+// Depthwise Conv3d, kernel 3, padding 1, groups = channels (guided addition). weight: C x 1 x
+// 3x3x3.
 torch::Tensor planar_depthwise_conv3d(const torch::Tensor& volume, const torch::Tensor& weight,
                                       const torch::Tensor& bias);
 

@@ -85,7 +85,11 @@ torch::Tensor align_disparity_axis(const torch::Tensor& volume, const torch::Ten
     const torch::Tensor v = volume.contiguous(at::MemoryFormat::ChannelsLast3d)
                                 .permute({0, 2, 3, 4, 1})
                                 .reshape({b, d, h * w * g});
-    return torch::matmul(m, v).view({b, d, h, w, g}).permute({0, 4, 1, 2, 3});
+    // mm per batch: torch::matmul would fold the batch by transposing (copies of the volume).
+    std::vector<torch::Tensor> per_batch;
+    for (int64_t i = 0; i < b; ++i) per_batch.push_back(torch::mm(m, v[i]));
+    const torch::Tensor out = b == 1 ? per_batch[0].unsqueeze(0) : torch::stack(per_batch);
+    return out.view({b, d, h, w, g}).permute({0, 4, 1, 2, 3});
   }
   return torch::matmul(m, volume.reshape({b * g, d, h * w})).view({b, g, d, h, w});
 }

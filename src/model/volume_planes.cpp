@@ -36,9 +36,9 @@ class DepthTaps : public torch::autograd::Function<DepthTaps> {
     // N x D x H x W x C memory, viewed without a copy when the volume is channels-last-3d.
     const torch::Tensor v =
         volume.contiguous(at::MemoryFormat::ChannelsLast3d).permute({0, 2, 3, 4, 1});
-    const std::vector<int64_t> shape =
-        order == TapOrder::kTapMajor ? std::vector<int64_t>{n, out_depth, h, w, taps, c}
-                                     : std::vector<int64_t>{n, out_depth, h, w, c, taps};
+    const std::vector<int64_t> shape = order == TapOrder::kTapMajor
+                                           ? std::vector<int64_t>{n, out_depth, h, w, taps, c}
+                                           : std::vector<int64_t>{n, out_depth, h, w, c, taps};
     torch::Tensor stacked = torch::empty(shape, volume.options());
     for (int64_t t = 0; t < taps; ++t) {
       torch::Tensor dst = tap_view(stacked, t, order);
@@ -47,7 +47,8 @@ class DepthTaps : public torch::autograd::Function<DepthTaps> {
       if (hi < out_depth) dst.narrow(1, hi, out_depth - hi).zero_();
       if (hi > lo) {
         const int64_t first = stride * lo + offsets[t];
-        dst.narrow(1, lo, hi - lo).copy_(v.slice(1, first, stride * (hi - 1) + offsets[t] + 1, stride));
+        dst.narrow(1, lo, hi - lo)
+            .copy_(v.slice(1, first, stride * (hi - 1) + offsets[t] + 1, stride));
       }
     }
     ctx->saved_data["offsets"] = offsets;
@@ -99,11 +100,14 @@ torch::Tensor planes_as_volume(const torch::Tensor& planes, int64_t batch) {
 }
 
 torch::Tensor gather_depth_taps(const torch::Tensor& volume, const std::vector<int64_t>& offsets,
-                                int64_t stride, int64_t out_depth, TapOrder order) {
-  if (volume.dim() != 5 || offsets.empty() || stride < 1 || out_depth < 1) {
+                                int64_t stride, int64_t count, TapOrder order, int64_t first) {
+  if (volume.dim() != 5 || offsets.empty() || stride < 1 || count < 1 || first < 0) {
     throw Error("gather_depth_taps: expected an N x C x D x H x W volume, taps and stride >= 1");
   }
-  return DepthTaps::apply(volume, offsets, stride, out_depth, order);
+  // Output j of a block starting at `first` reads what tap offset + stride*first reads at j.
+  std::vector<int64_t> shifted = offsets;
+  for (int64_t& o : shifted) o += stride * first;
+  return DepthTaps::apply(volume, shifted, stride, count, order);
 }
 
 }  // namespace tristereo

@@ -22,10 +22,10 @@ torch::Tensor planes_as_volume(const torch::Tensor& planes, int64_t batch);
 // [c*T, (c+1)*T) (a depthwise convolution's groups).
 enum class TapOrder { kTapMajor, kChannelMajor };
 
-// Stacks depth neighbours on channels: plane (n, d) of the result holds, for each tap t, the depth
-// slice stride*d + offsets[t] of `volume` (zeros outside [0, D)), for d in [0, out_depth).
-// Returns (N*out_depth) x (T*C) x H x W channels-last planes; differentiable.
+// Stacks depth neighbours on channels: plane (n, j) of the result holds, for each tap t, the
+// depth slice stride*(first + j) + offsets[t] of `volume` (zeros outside [0, D)), for j in
+// [0, count). Returns (N*count) x (T*C) x H x W channels-last planes; differentiable.
 torch::Tensor gather_depth_taps(const torch::Tensor& volume, const std::vector<int64_t>& offsets,
-                                int64_t stride, int64_t out_depth, TapOrder order);
+                                int64_t stride, int64_t count, TapOrder order, int64_t first = 0);
 
 }  // namespace tristereo

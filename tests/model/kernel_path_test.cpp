@@ -31,8 +31,8 @@ TriStereoNet calibrated_net(const std::string& variant) {
 torch::Tensor predict_with(TriStereoNet& net, KernelPath path, torch::Dtype dtype) {
   KernelPathScope scope(path);
   net->to(dtype);
-  torch::Tensor d = net->predict(kTriple.left.to(dtype), kTriple.middle.to(dtype),
-                                 kTriple.right.to(dtype));
+  torch::Tensor d =
+      net->predict(kTriple.left.to(dtype), kTriple.middle.to(dtype), kTriple.right.to(dtype));
   net->to(torch::kFloat32);
   return d.to(torch::kFloat64);
 }
@@ -43,12 +43,13 @@ TEST(KernelPath, FastInferenceIsExactForEveryVariant) {
   for (const auto& variant : variant_names()) {
     TriStereoNet net = calibrated_net(variant);
     const auto exact = predict_with(net, KernelPath::kReference, torch::kFloat64);
-    ASSERT_GT(exact.std().item<double>(), 1.0) << variant;  // disparities vary: a real test
+    ASSERT_GT(exact.std().item<double>(), 1.0) << variant;      // disparities vary: a real test
     ASSERT_GT(max_abs(exact - exact.round()), 0.1) << variant;  // and are not argmax levels
     EXPECT_LT(max_abs(predict_with(net, KernelPath::kFast, torch::kFloat64) - exact), 1e-8)
         << variant;
     // In float both formulations round; the fast one must not round worse than the reference.
-    const double ref_err = max_abs(predict_with(net, KernelPath::kReference, torch::kFloat32) - exact);
+    const double ref_err =
+        max_abs(predict_with(net, KernelPath::kReference, torch::kFloat32) - exact);
     const double fast_err = max_abs(predict_with(net, KernelPath::kFast, torch::kFloat32) - exact);
     EXPECT_LT(fast_err, 1e-3 + ref_err) << variant << ": reference's float error " << ref_err;
   }
@@ -56,7 +57,9 @@ TEST(KernelPath, FastInferenceIsExactForEveryVariant) {
 
 TEST(KernelPath, FastTrainingStepIsExact) {
   // Batch 2 so that training-mode batch norm and the planar layouts see more than one image.
-  const auto two = [](const torch::Tensor& t) { return torch::cat({t, t.flip(3)}).to(torch::kFloat64); };
+  const auto two = [](const torch::Tensor& t) {
+    return torch::cat({t, t.flip(3)}).to(torch::kFloat64);
+  };
   const auto l = normalize_imagenet(two(kTriple.left)), m = normalize_imagenet(two(kTriple.middle)),
              r = normalize_imagenet(two(kTriple.right));
   for (const std::string variant : {"pre_hg_ga", "cost_top", "hg_avg"}) {
@@ -67,7 +70,8 @@ TEST(KernelPath, FastTrainingStepIsExact) {
       net->train();
       KernelPathScope scope(path);
       const auto outs = net->forward(l, m, r);
-      const torch::Tensor loss = 0.5 * outs[0].pow(2).mean() + outs[1].mul(outs[1].detach().sin()).mean();
+      const torch::Tensor loss =
+          0.5 * outs[0].pow(2).mean() + outs[1].mul(outs[1].detach().sin()).mean();
       loss.backward();
       std::vector<torch::Tensor> g;
       for (const auto& p : net->parameters()) g.push_back(p.grad().clone());

@@ -38,8 +38,7 @@ TEST(PlanarConv, DenseConvEqualsConv3d) {
       const auto w = torch::randn({5, 4, 3, 3, 3}, torch::kFloat64).requires_grad_(true);
       const auto b = torch::randn({5}, torch::kFloat64).requires_grad_(true);
       expect_same_function(
-          x, w, b,
-          [&](auto& x_, auto& w_, auto& b_) { return planar_conv3d(x_, w_, b_, stride); },
+          x, w, b, [&](auto& x_, auto& w_, auto& b_) { return planar_conv3d(x_, w_, b_, stride); },
           [&](auto& x_, auto& w_, auto& b_) { return torch::conv3d(x_, w_, b_, stride, 1); });
     }
   }
@@ -70,7 +69,8 @@ TEST(PlanarConv, TransposedConvEqualsConvTranspose3d) {
         x, w, b, [](auto& x_, auto& w_, auto& b_) { return planar_conv_transpose3d(x_, w_, b_); },
         [](auto& x_, auto& w_, auto& b_) {
           return F::conv_transpose3d(
-              x_, w_, F::ConvTranspose3dFuncOptions().bias(b_).stride(2).padding(1).output_padding(1));
+              x_, w_,
+              F::ConvTranspose3dFuncOptions().bias(b_).stride(2).padding(1).output_padding(1));
         });
   }
 }
