@@ -155,6 +155,7 @@ void run_bench(const BenchOptions& o) {
       }
     }
     if (o.python) add_python(run_python(h, w, o.maxdisp, o.runs, false), entry, true);
+    std::cout << std::flush;  // progress also when piped to a file
     forward.push_back(entry);
   }
   report["forward"] = forward;
@@ -194,6 +195,7 @@ void run_bench(const BenchOptions& o) {
           o.train_maxdisp, precision, ours, peak_rss_mb());
     }
     if (o.python) add_python(run_python(h, w, o.train_maxdisp, o.runs, true), entry, false);
+    std::cout << std::flush;
     training.push_back(entry);
   }
   report["training"] = training;
