@@ -13,7 +13,7 @@ ClassifierImpl::ClassifierImpl(int64_t c) {
 }
 
 torch::Tensor ClassifierImpl::forward(const torch::Tensor& volume) {
-  const torch::Tensor x = torch::relu(conv_bn_->forward(volume));
+  const torch::Tensor x = relu_of_fresh(conv_bn_->forward(volume));
   torch::Tensor cost = conv3d(x, to_cost_->weight, {}, ConvOptions{x.size(1), 1, 3, 1, 1});
   MacCounter::record_conv(to_cost_->weight, cost);
   return cost;

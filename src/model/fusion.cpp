@@ -40,7 +40,7 @@ torch::Tensor VolumeFusionImpl::forward(const torch::Tensor& narrow, const torch
         MacScope scope("ga.wide");
         w = wide_->forward(wide);
       }
-      return n + w;
+      return sum_of_fresh(n, w);
     }
     case FusionMethod::kNone:
       break;

@@ -17,8 +17,8 @@ torch::Tensor HourglassImpl::forward(const torch::Tensor& x) {
   torch::Tensor c1 = conv1_->forward(x);
   torch::Tensor c2 = conv2_->forward(c1);
   torch::Tensor c4 = conv4_->forward(conv3_->forward(c2));
-  torch::Tensor c5 = torch::relu(conv5_->forward(c4) + redir2_->forward(c2));
-  return torch::relu(conv6_->forward(c5) + redir1_->forward(x));
+  torch::Tensor c5 = relu_of_fresh(sum_of_fresh(conv5_->forward(c4), redir2_->forward(c2)));
+  return relu_of_fresh(sum_of_fresh(conv6_->forward(c5), redir1_->forward(x)));
 }
 
 }  // namespace tristereo

@@ -58,6 +58,24 @@ nn::Conv3d make_conv3d(const ConvOptions& o) {
                         .bias(false));
 }
 
+namespace {
+bool in_place_allowed(const torch::Tensor& t) {
+  return fast_kernels() && !(torch::GradMode::is_enabled() && t.requires_grad());
+}
+}  // namespace
+
+torch::Tensor relu_of_fresh(torch::Tensor x) {
+  return in_place_allowed(x) ? x.relu_() : torch::relu(x);
+}
+
+torch::Tensor sum_of_fresh(torch::Tensor fresh, const torch::Tensor& other) {
+  if (in_place_allowed(fresh) && in_place_allowed(other) && fresh.sizes() == other.sizes() &&
+      fresh.scalar_type() == other.scalar_type()) {
+    return fresh.add_(other);
+  }
+  return fresh + other;
+}
+
 torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                      const ConvOptions& o) {
   if (fast_kernels() && o.dilation == 1) {
@@ -139,7 +157,7 @@ ConvBnReLU2dImpl::ConvBnReLU2dImpl(const ConvOptions& o) {
 }
 
 torch::Tensor ConvBnReLU2dImpl::forward(const torch::Tensor& x) {
-  return torch::relu(inner_->forward(x));
+  return relu_of_fresh(inner_->forward(x));
 }
 
 ConvBnReLU3dImpl::ConvBnReLU3dImpl(const ConvOptions& o) {
@@ -147,7 +165,7 @@ ConvBnReLU3dImpl::ConvBnReLU3dImpl(const ConvOptions& o) {
 }
 
 torch::Tensor ConvBnReLU3dImpl::forward(const torch::Tensor& x) {
-  return torch::relu(inner_->forward(x));
+  return relu_of_fresh(inner_->forward(x));
 }
 
 DeconvBn3dImpl::DeconvBn3dImpl(int64_t in, int64_t out) {

@@ -28,6 +28,11 @@ torch::Tensor counted_forward(torch::nn::BatchNorm3d& bn, const torch::Tensor& x
 torch::nn::Conv2d make_conv2d(const ConvOptions& o);
 torch::nn::Conv3d make_conv3d(const ConvOptions& o);
 
+// ReLU and sum of tensors a layer has just made: in place where autograd does not need them
+// (inference on the fast path), which saves a volume-sized allocation each.
+torch::Tensor relu_of_fresh(torch::Tensor x);
+torch::Tensor sum_of_fresh(torch::Tensor fresh, const torch::Tensor& other);
+
 // A convolution of options `o` with `weight` and optional `bias`: on the fast path GwcNet's 3D
 // shapes run as planar (2D) convolutions on channels-last-3d volumes, otherwise torch's conv3d.
 torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
@@ -118,7 +123,7 @@ class ReLUChainImpl : public torch::nn::Module {
   torch::Tensor forward(torch::Tensor x) {
     for (size_t i = 0; i < blocks_.size(); ++i) {
       x = blocks_[i]->forward(x);
-      if (relu_last_ || i + 1 < blocks_.size()) x = torch::relu(x);
+      if (relu_last_ || i + 1 < blocks_.size()) x = relu_of_fresh(x);
     }
     return x;
   }

@@ -1,5 +1,7 @@
 #include "model/tristereo_net.h"
 
+#include <utility>
+
 #include "core/error.h"
 #include "model/cost_volume.h"
 #include "model/mac_counter.h"
@@ -54,14 +56,14 @@ TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
   init_gwcnet_weights(*this);
 }
 
-torch::Tensor TriStereoNetImpl::pre_hourglass(const torch::Tensor& volume) {
+torch::Tensor TriStereoNetImpl::pre_hourglass(torch::Tensor volume) {
   torch::Tensor cost;
   {
     MacScope scope("dres0");
-    cost = dres0_->forward(volume);
+    cost = dres0_->forward(std::move(volume));  // the chain lets go of it after its first layer
   }
   MacScope scope("dres1");
-  return dres1_->forward(cost) + cost;
+  return sum_of_fresh(dres1_->forward(cost), cost);
 }
 
 torch::Tensor TriStereoNetImpl::narrow_volume(const torch::Tensor& left_feat,
@@ -106,16 +108,22 @@ std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
   torch::Tensor before_hourglass, after_hourglass;
   switch (variant_.level) {
     case FusionLevel::kNone:
-      before_hourglass = pre_hourglass(use_middle ? narrow : wide);
+      before_hourglass = pre_hourglass(std::exchange(use_middle ? narrow : wide, {}));
       break;
     case FusionLevel::kCost:
-      before_hourglass = pre_hourglass(fusion_->forward(narrow, wide));
+      before_hourglass =
+          pre_hourglass(fusion_->forward(std::exchange(narrow, {}), std::exchange(wide, {})));
       break;
-    case FusionLevel::kPreHourglass:
-      before_hourglass = fusion_->forward(pre_hourglass(narrow), pre_hourglass(wide));
+    case FusionLevel::kPreHourglass: {
+      // Each cost volume is let go once its stream has used it (inference memory).
+      torch::Tensor n = pre_hourglass(std::exchange(narrow, {}));
+      torch::Tensor w = pre_hourglass(std::exchange(wide, {}));
+      before_hourglass = fusion_->forward(n, w);
       break;
+    }
     case FusionLevel::kHourglass: {
-      torch::Tensor n = pre_hourglass(narrow), w = pre_hourglass(wide);
+      torch::Tensor n = pre_hourglass(std::exchange(narrow, {}));
+      torch::Tensor w = pre_hourglass(std::exchange(wide, {}));
       {
         MacScope scope("dres2");
         after_hourglass = fusion_->forward(dres2_->forward(n), dres2_->forward(w));

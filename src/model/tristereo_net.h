@@ -52,7 +52,7 @@ class TriStereoNetImpl : public torch::nn::Module {
   int64_t levels() const { return config_.maxdisp / 4; }
 
  private:
-  torch::Tensor pre_hourglass(const torch::Tensor& volume);
+  torch::Tensor pre_hourglass(torch::Tensor volume);
   torch::Tensor narrow_volume(const torch::Tensor& left_feat, const torch::Tensor& middle_feat);
   torch::Tensor heads_output(const torch::Tensor& cost, ClassifierImpl& head, int64_t height,
                              int64_t width, const char* scope);
