@@ -44,7 +44,7 @@ torch::Tensor counted_forward(nn::BatchNorm3d& bn, const torch::Tensor& x) {
 nn::Conv2d make_conv2d(const ConvOptions& o) {
   return nn::Conv2d(nn::Conv2dOptions(o.in, o.out, o.kernel)
                         .stride(o.stride)
-                        .padding(o.dilation > 1 ? o.dilation : o.padding)
+                        .padding(conv2d_padding(o))
                         .dilation(o.dilation)
                         .groups(o.groups)
                         .bias(false));
@@ -126,7 +126,7 @@ torch::Tensor ConvBn2dImpl::forward(const torch::Tensor& x) {
   const FoldedBatchNorm f = fold_batch_norm(bn_);
   const ConvOptions& o = options_;
   torch::Tensor y = torch::conv2d(x, conv_->weight * f.scale.view({-1, 1, 1, 1}), f.shift, o.stride,
-                                  o.dilation > 1 ? o.dilation : o.padding, o.dilation, o.groups);
+                                  conv2d_padding(o), o.dilation, o.groups);
   MacCounter::record_conv(conv_->weight, y);
   MacCounter::record_batch_norm(y);  // counted as the architecture's, though folded
   return y;

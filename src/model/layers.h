@@ -25,6 +25,10 @@ torch::Tensor counted_forward(torch::nn::ConvTranspose3d& conv, const torch::Ten
 torch::Tensor counted_forward(torch::nn::BatchNorm2d& bn, const torch::Tensor& x);
 torch::Tensor counted_forward(torch::nn::BatchNorm3d& bn, const torch::Tensor& x);
 
+// GwcNet pads a dilated convolution by its dilation, others by `padding`.
+inline int64_t conv2d_padding(const ConvOptions& o) {
+  return o.dilation > 1 ? o.dilation : o.padding;
+}
 torch::nn::Conv2d make_conv2d(const ConvOptions& o);
 torch::nn::Conv3d make_conv3d(const ConvOptions& o);
 

@@ -19,11 +19,12 @@ bool needs_autograd(const torch::Tensor& volume, const torch::Tensor& weight,
                                            (bias.defined() && bias.requires_grad()));
 }
 
-// Inference: `block(d0, k)` computes output depths [scale*d0, scale*(d0+k)) as a volume; a block
-// at a time, so that stacked taps (3x the input) never exist for the whole volume, each written
-// straight into the output.
+// `block(d0, k)` computes output depths [scale*d0, scale*(d0+k)) as a volume. With autograd it runs
+// once over all `count`; at inference a block of depths at a time, so that stacked taps (3x the
+// input) never exist for the whole volume, each written straight into the output.
 template <typename Block>
-torch::Tensor by_depth_blocks(int64_t count, int64_t scale, Block block) {
+torch::Tensor by_depth_blocks(int64_t count, int64_t scale, bool autograd, Block block) {
+  if (autograd) return block(0, count);
   torch::Tensor out;
   for (int64_t d0 = 0; d0 < count; d0 += kDepthBlock) {
     const int64_t k = std::min(kDepthBlock, count - d0);
@@ -53,8 +54,7 @@ torch::Tensor planar_conv3d(const torch::Tensor& volume, const torch::Tensor& we
         gather_depth_taps(volume, {-1, 0, 1}, stride, k, TapOrder::kTapMajor, d0);
     return planes_as_volume(torch::conv2d(taps, w2, bias, stride, 1), n);
   };
-  if (needs_autograd(volume, weight, bias)) return block(0, out_depth);
-  return by_depth_blocks(out_depth, 1, block);
+  return by_depth_blocks(out_depth, 1, needs_autograd(volume, weight, bias), block);
 }
 
 torch::Tensor planar_pointwise_conv3d(const torch::Tensor& volume, const torch::Tensor& weight,
@@ -74,8 +74,7 @@ torch::Tensor planar_depthwise_conv3d(const torch::Tensor& volume, const torch::
         gather_depth_taps(volume, {-1, 0, 1}, 1, k, TapOrder::kChannelMajor, d0);
     return planes_as_volume(torch::conv2d(taps, w2, bias, 1, 1, 1, c), n);
   };
-  if (needs_autograd(volume, weight, bias)) return block(0, depth);
-  return by_depth_blocks(depth, 1, block);
+  return by_depth_blocks(depth, 1, needs_autograd(volume, weight, bias), block);
 }
 
 torch::Tensor planar_conv_transpose3d(const torch::Tensor& volume, const torch::Tensor& weight,
@@ -111,8 +110,7 @@ torch::Tensor planar_conv_transpose3d(const torch::Tensor& volume, const torch::
         .reshape({n, 2 * count, 2 * h, 2 * w, cout})
         .permute({0, 4, 1, 2, 3});
   };
-  if (needs_autograd(volume, weight, bias)) return block(0, depth);
-  return by_depth_blocks(depth, 2, block);
+  return by_depth_blocks(depth, 2, needs_autograd(volume, weight, bias), block);
 }
 
 }  // namespace tristereo

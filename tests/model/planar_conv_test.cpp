@@ -75,6 +75,37 @@ TEST(PlanarConv, TransposedConvEqualsConvTranspose3d) {
   }
 }
 
+TEST(PlanarConv, InferenceByDepthBlocksEqualsConv3d) {
+  // Without autograd the convolutions run by blocks of 8 depths: 19 depths make 3 blocks, the
+  // last one partial, stride 2 makes blocks of strided taps.
+  torch::manual_seed(6);
+  torch::NoGradGuard no_grad;
+  const auto x = torch::randn({2, 3, 19, 4, 5}, torch::kFloat64);
+  const auto w = torch::randn({4, 3, 3, 3, 3}, torch::kFloat64);
+  const auto b = torch::randn({4}, torch::kFloat64);
+  for (const int64_t stride : {1, 2}) {
+    EXPECT_LT((planar_conv3d(x, w, b, stride) - torch::conv3d(x, w, b, stride, 1))
+                  .abs()
+                  .max()
+                  .item<double>(),
+              1e-10)
+        << "stride " << stride;
+  }
+  const auto wd = torch::randn({3, 1, 3, 3, 3}, torch::kFloat64);
+  EXPECT_LT((planar_depthwise_conv3d(x, wd, b.narrow(0, 0, 3)) -
+             torch::conv3d(x, wd, b.narrow(0, 0, 3), 1, 1, 1, 3))
+                .abs()
+                .max()
+                .item<double>(),
+            1e-10);
+  const auto wt = torch::randn({3, 4, 3, 3, 3}, torch::kFloat64);
+  const auto t = F::conv_transpose3d(
+      x, wt, F::ConvTranspose3dFuncOptions().bias(b).stride(2).padding(1).output_padding(1));
+  const auto ours = planar_conv_transpose3d(x, wt, b);
+  ASSERT_EQ(ours.sizes(), t.sizes());
+  EXPECT_LT((ours - t).abs().max().item<double>(), 1e-10);
+}
+
 TEST(VolumePlanes, GatherDepthTapsReadsNeighboursAndZeroPads) {
   const auto v = torch::arange(2 * 1 * 4 * 1 * 1, torch::kFloat64).view({2, 1, 4, 1, 1});
   // Stride 2, taps -1, 0, +1: output depth d reads 2d-1, 2d, 2d+1.
