@@ -27,7 +27,7 @@ tristereo_library(tristereo_model
   DEPS tristereo_core torch)
 tristereo_use_torch_pch(tristereo_model)
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 tristereo_library(tristereo_data
   SOURCES
     data/pfm.cpp
@@ -36,6 +36,8 @@ tristereo_library(tristereo_data
     data/list_file.cpp
     data/sample.cpp
     data/datasets.cpp
+    data/middlebury_views.cpp
+    data/augment.cpp
     data/batch.cpp
     data/synthetic/scene.cpp
     data/synthetic/texture.cpp
@@ -70,7 +72,8 @@ tristereo_library(tristereo_infer
     infer/color_map.cpp
     infer/outputs.cpp
     infer/predictor.cpp
-  DEPS tristereo_data tristereo_model tristereo_metrics)
+    infer/sgbm.cpp
+  DEPS tristereo_data tristereo_model tristereo_metrics opencv_calib3d)
 tristereo_use_torch_pch(tristereo_infer)
 
 add_executable(tristereo

@@ -14,10 +14,13 @@ add_executable(tristereo_tests
   data/pfm_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp
+  data/middlebury_views_test.cpp
+  data/augment_test.cpp
   data/synthetic_test.cpp
   infer/color_map_test.cpp
   infer/outputs_test.cpp
   infer/predictor_test.cpp
+  infer/sgbm_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
   train/trainer_test.cpp

@@ -28,6 +28,9 @@ struct NetworkOptions {
 // else freshly initialised from --variant/--maxdisp/--ratio.
 TriStereoNet make_network(const NetworkOptions& options);
 
+// The bundled weights file (data/weights/ of the installation); throws Error when missing.
+std::string bundled_weights_path();
+
 // Each subcommand registers itself and sets `run` to what it does when chosen.
 void add_profile_command(CLI::App& app, std::function<void()>& run);
 void add_export_command(CLI::App& app, std::function<void()>& run);

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -18,7 +19,7 @@
 #include "infer/color_map.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
-#include "model/autocast.h"
+#include "infer/sgbm.h"
 
 namespace fs = std::filesystem;
 
@@ -29,6 +30,7 @@ namespace {
 struct EvalOptions {
   NetworkOptions network;
   DatasetOptions dataset;
+  std::vector<std::string> methods = {"net"};
   std::string json;
   std::string out;  // per-image rows, error maps, colourised predictions
   int64_t samples = 0;
@@ -40,65 +42,148 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
           {"mre", m.mre}, {"pxre1", m.pxre1}, {"pixels", m.pixels}};
 }
 
+// One way of computing disparity and what it scored.
+struct Method {
+  Method(std::string n, std::function<cv::Mat(const Sample&)> p)
+      : name(std::move(n)), predict(std::move(p)) {}
+  std::string name;
+  std::function<cv::Mat(const Sample&)> predict;
+  MetricBreakdown total;
+  std::vector<DisparityMetrics> per_sample;
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+};
+
+// The mean over samples (each image weighs the same), as benchmark tables of sets report.
+DisparityMetrics mean_over_samples(const std::vector<DisparityMetrics>& v) {
+  DisparityMetrics mean;
+  const double n = static_cast<double>(std::max<size_t>(v.size(), 1));
+  for (const DisparityMetrics& f : v) {
+    mean.pixels += f.pixels;
+    mean.epe += f.epe / n;
+    mean.d1 += f.d1 / n;
+    mean.px1 += f.px1 / n;
+    mean.mre += f.mre / n;
+    mean.pxre1 += f.pxre1 / n;
+  }
+  return mean;
+}
+
+// SGBM on one pair, its range from the sample's ground truth (the README's baseline settings).
+cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(s.disparity.value, &lo, &hi, nullptr, nullptr, s.disparity.valid);
+  SgbmOptions so;
+  so.pair = pair;
+  so.ratio = ratio;
+  so.num_disparities = sgbm_num_disparities(pair == SgbmPair::kNarrow ? hi / ratio : hi);
+  return sgbm_disparity(s, so);
+}
+
+// The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
+std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& maxdisp) {
+  std::vector<Method> methods;
+  for (const std::string& name : o.methods) {
+    if (name == "net") {
+      const Precision precision = parse_precision(o.precision);
+      NetworkOptions network = o.network;
+      if (network.weights.empty()) network.weights = bundled_weights_path();
+      spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
+      auto predictor = std::make_shared<Predictor>(make_network(network), precision);
+      maxdisp = static_cast<double>(predictor->net().config().maxdisp);
+      methods.emplace_back("net", [predictor](const Sample& s) { return predictor->predict(s); });
+    } else if (name == "sgbm") {
+      const double r = o.network.config.ratio;
+      methods.emplace_back("sgbm_wide",
+                           [r](const Sample& s) { return sgbm_for_eval(s, SgbmPair::kWide, r); });
+      if (!binocular) {
+        methods.emplace_back("sgbm_narrow", [r](const Sample& s) {
+          return sgbm_for_eval(s, SgbmPair::kNarrow, r);
+        });
+      }
+    } else {
+      throw Error("eval: --method '" + name + "': expected net or sgbm");
+    }
+  }
+  return methods;
+}
+
+void print_method(const Method& m, nlohmann::ordered_json& j) {
+  std::cout << fmt::format("\n{}\n{:<9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n", m.name, "range",
+                           "pixels", "EPE", "D1 %", "px-1 %", "MRE", "px-re-1 %");
+  nlohmann::ordered_json out;
+  auto print = [&](const std::string& name, const DisparityMetrics& d) {
+    std::cout << fmt::format("{:<9} {:>10} {:>8.3f} {:>8.2f} {:>8.2f} {:>8.4f} {:>9.2f}\n", name,
+                             d.pixels, d.epe, d.d1, d.px1, d.mre, d.pxre1);
+    out[name] = metrics_json(d);
+  };
+  print("all", finalize(m.total.all));
+  for (int r = 0; r < 3; ++r) print(range_name(r), finalize(m.total.ranges[r]));
+  print("mean/img", mean_over_samples(m.per_sample));
+  out["samples"] = m.rows;
+  j[m.name] = out;
+}
+
 void run_eval(const EvalOptions& o) {
-  TriStereoNet net = make_network(o.network);
-  net->eval();
-  const Precision precision = parse_precision(o.precision);
-  spdlog::info("precision {}", precision_name(precision));
   const auto data = make_dataset(o.dataset);
   const int64_t n = o.samples > 0 ? std::min<int64_t>(o.samples, data->size())
                                   : static_cast<int64_t>(data->size());
-  const double maxdisp = static_cast<double>(net->config().maxdisp);
+  if (n == 0) throw Error("eval: the dataset is empty");
+  // Metrics over 0 < d_gt < maxdisp: the weights' maxdisp, or --maxdisp without a network.
+  double maxdisp = static_cast<double>(o.network.config.maxdisp);
+  std::vector<Method> methods = make_methods(o, data->test_view(0).binocular, maxdisp);
   if (!o.out.empty()) fs::create_directories(o.out);
-  MetricBreakdown total;
-  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-  std::string csv = "id,pixels,epe,d1,px1,mre,pxre1\n";
+  std::string csv = "method,id,pixels,epe,d1,px1,mre,pxre1\n";
   {
     ProgressBar bar("eval " + o.dataset.kind, n, "samples");
     for (int64_t i = 0; i < n; ++i) {
       const Sample s = data->test_view(static_cast<size_t>(i));
       if (!s.has_ground_truth()) throw Error(s.id + ": no ground truth to evaluate against");
-      const Batch b = make_batch({s});
-      torch::Tensor pred;
-      {
-        Bf16Autocast autocast(precision == Precision::kBf16);
-        pred = net->predict(b.left, b.middle, b.right)[0];
+      std::string shown;
+      for (Method& m : methods) {
+        const cv::Mat p = m.predict(s);
+        const MetricBreakdown b =
+            measure_disparity(map_to_tensor(p), map_to_tensor(s.disparity.value),
+                              map_to_tensor(s.disparity.valid), maxdisp);
+        m.total.add(b);
+        const DisparityMetrics f = finalize(b.all);
+        m.per_sample.push_back(f);
+        nlohmann::ordered_json row = metrics_json(f);
+        row["id"] = s.id;
+        m.rows.push_back(row);
+        csv += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f}\n", m.name, s.id, f.pixels,
+                           f.epe, f.d1, f.px1, f.mre, f.pxre1);
+        shown += fmt::format(" {} {:.2f}", m.name, f.epe);
+        if (!o.out.empty()) {
+          const std::string stem = s.id + (m.name == "net" ? "" : "_" + m.name);
+          write_png((fs::path(o.out) / (stem + "_error.png")).string(), error_map(p, s.disparity));
+          DisparityMap d{p, cv::Mat(p.size(), CV_8U, cv::Scalar(1))};
+          write_png((fs::path(o.out) / (stem + "_disparity.png")).string(),
+                    colorize_disparity_with_legend(d, maxdisp));
+        }
       }
-      const MetricBreakdown m = measure_disparity(pred, b.disparity[0], b.valid[0], maxdisp);
-      total.add(m);
-      const DisparityMetrics f = finalize(m.all);
-      nlohmann::ordered_json row = metrics_json(f);
-      row["id"] = s.id;
-      rows.push_back(row);
-      csv += fmt::format("{},{},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f}\n", s.id, f.pixels, f.epe, f.d1,
-                         f.px1, f.mre, f.pxre1);
-      if (!o.out.empty()) {
-        const cv::Mat p = tensor_to_mat(pred);
-        write_png((fs::path(o.out) / (s.id + "_error.png")).string(), error_map(p, s.disparity));
-        DisparityMap shown{p, cv::Mat(p.size(), CV_8U, cv::Scalar(1))};
-        write_png((fs::path(o.out) / (s.id + "_disparity.png")).string(),
-                  colorize_disparity_with_legend(shown, maxdisp));
-      }
-      bar.advance(1, fmt::format("{} EPE {:.2f}", s.id, f.epe));
+      bar.advance(1, s.id + " EPE" + shown);
     }
   }
-  std::cout << fmt::format("{} ({} samples), maxdisp {}, variant {}\n", o.dataset.kind, n, maxdisp,
-                           net->config().variant);
-  std::cout << fmt::format("{:<8} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "range", "pixels", "EPE",
-                           "D1 %", "px-1 %", "MRE %", "px-re-1 %");
+  std::cout << fmt::format("{} ({} samples), metrics over 0 < d_gt < {}\n", o.dataset.kind, n,
+                           maxdisp);
   nlohmann::ordered_json j;
-  auto print = [&](const std::string& name, const MetricSums& sums) {
-    const DisparityMetrics m = finalize(sums);
-    std::cout << fmt::format("{:<8} {:>10} {:>8.3f} {:>8.2f} {:>8.2f} {:>8.2f} {:>9.2f}\n", name,
-                             m.pixels, m.epe, m.d1, m.px1, m.mre, m.pxre1);
-    j[name] = metrics_json(m);
-  };
-  print("all", total.all);
-  for (int r = 0; r < 3; ++r) print(range_name(r), total.ranges[r]);
-  j["samples"] = rows;
+  for (const Method& m : methods) print_method(m, j);
+  if (methods.size() > 1) {
+    const Method* best = nullptr;
+    for (const Method& m : methods) {
+      if (m.name.rfind("sgbm", 0) != 0) continue;
+      if (!best || mean_over_samples(m.per_sample).epe < mean_over_samples(best->per_sample).epe)
+        best = &m;
+    }
+    if (best) {
+      std::cout << fmt::format("\nSGBM's better pair by mean EPE: {}\n", best->name);
+      j["sgbm_best"] = best->name;
+    }
+  }
   j["note"] = fmt::format(
-      "pixels with 0 < d_gt < {}; ranges are thirds of [0, {}) in d_gt; "
-      "MRE and px-re-1 (relative error >= 1 %) in percent",
+      "pixels with 0 < d_gt < {}; ranges are thirds of [0, {}) in d_gt; mean/img is the mean "
+      "over samples; MRE a fraction (mean |e| / d_gt); px-re-1 the percentage of pixels with "
+      "|e| / d_gt >= 1",
       maxdisp, maxdisp);
   if (!o.json.empty()) write_file_atomically(o.json, j.dump(2) + "\n");
   if (!o.out.empty()) write_file_atomically((fs::path(o.out) / "per_image.csv").string(), csv);
@@ -117,7 +202,12 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--middlebury-scale", o->dataset.middlebury_scale,
                   "divisor of Middlebury 8-bit disparities (half size: 2)")
       ->capture_default_str();
-  o->network.add_to(*cmd, /*weights_required=*/true);
+  o->network.add_to(*cmd, /*weights_required=*/false);
+  cmd->add_option("--method", o->methods,
+                  "net (the network; --weights, default the bundled ones), sgbm (OpenCV "
+                  "StereoSGBM on the wide pair and on the narrow pair x r, its range from the "
+                  "ground truth); several are evaluated on the same pixels")
+      ->capture_default_str();
   cmd->add_option("--json", o->json, "write the metrics (overall, per range, per image) here");
   cmd->add_option("--out", o->out,
                   "folder for per_image.csv, KITTI-style error maps and colourised predictions");

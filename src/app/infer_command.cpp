@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
+#include <functional>
 #include <filesystem>
 #include <iostream>
 
@@ -17,6 +19,7 @@
 #include "infer/color_map.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
+#include "infer/sgbm.h"
 #include "metrics/disparity_metrics.h"
 #include "model/state_dict.h"
 
@@ -27,10 +30,10 @@ namespace tristereo::app {
 namespace {
 
 const std::string kDataDir = TRISTEREO_DATA_DIR;
-const std::string kBundledWeights = kDataDir + "/data/weights/tristereo_small_cpu.pt";
 
 struct InferOptions {
   NetworkOptions network;
+  std::string method = "net", sgbm_pair = "narrow";
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
   std::string rig_path, out, precision = "auto";
@@ -47,21 +50,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 // The network a run uses: --weights or the bundled ones, with the rig's baseline ratio.
 Predictor make_predictor(NetworkOptions options, const RigGeometry* rig,
                          const std::string& precision) {
-  if (options.weights.empty()) {
-    if (!fs::exists(kBundledWeights)) {
-      throw Error("no --weights given and the bundled weights " + kBundledWeights + " are missing");
-    }
-    options.weights = kBundledWeights;
-  }
+  if (options.weights.empty()) options.weights = bundled_weights_path();
   TriStereoNet net = make_network(options);
-  if (rig && std::abs(rig->ratio() - net->config().ratio) > 1e-9) {
-    // The spline alignment is built for the rig's ratio; the weights do not depend on it.
-    ModelConfig c = net->config();
-    c.ratio = rig->ratio();
-    TriStereoNet adapted(c);
-    load_state_dict(*adapted, module_state_dict(*net));
-    net = adapted;
-  }
+  if (rig) net->set_ratio(rig->ratio());  // the weights do not depend on the ratio
   const Precision p = parse_precision(precision);
   spdlog::debug("precision {}{}", precision_name(p), precision == "auto" ? " (auto)" : "");
   return Predictor(net, p);
@@ -73,37 +64,76 @@ DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt
                       v = map_to_tensor(gt.valid);
   const DisparityMetrics m = finalize(measure_disparity(p, g, v, maxdisp).all);
   std::cout << fmt::format(
-      "{}: EPE {:.3f} px, D1 {:.2f} %, px-1 {:.2f} %, MRE {:.2f} %, "
+      "{}: EPE {:.3f} px, D1 {:.2f} %, px-1 {:.2f} %, MRE {:.4f}, "
       "px-re-1 {:.2f} % over {} ground-truth pixels\n",
       name, m.epe, m.d1, m.px1, m.mre, m.pxre1, m.pixels);
   return m;
 }
 
-void process(Predictor& predictor, const Sample& sample, const std::string& dir,
+// What computes the disparity: the network or the classical baseline, and its range.
+struct Matcher {
+  std::function<cv::Mat(const Sample&, PredictTimes*)> predict;
+  double maxdisp = 0;
+  std::string name;
+};
+
+Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
+  auto predictor =
+      std::make_shared<Predictor>(make_predictor(o.network, rig, o.precision));
+  const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
+  return {[predictor](const Sample& s, PredictTimes* t) { return predictor->predict(s, t); },
+          maxdisp, "network"};
+}
+
+// OpenCV StereoSGBM on one pair, searching the wide range [0, --maxdisp).
+Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
+  SgbmOptions so;
+  so.pair = parse_sgbm_pair(o.sgbm_pair);
+  so.ratio = rig ? rig->ratio() : o.network.config.ratio;
+  const double maxdisp = static_cast<double>(o.network.config.maxdisp);
+  return {[so, maxdisp](const Sample& s, PredictTimes* t) {
+            SgbmOptions p = so;
+            const bool narrow = p.pair == SgbmPair::kNarrow && !s.binocular;
+            p.num_disparities =
+                narrow ? 16 * static_cast<int>(std::ceil(maxdisp / p.ratio / 16)) : maxdisp;
+            const auto t0 = std::chrono::steady_clock::now();
+            cv::Mat d = sgbm_disparity(s, p);
+            if (t) t->network = t->total = seconds_since(t0);
+            return d;
+          },
+          maxdisp, std::string("SGBM ") + sgbm_pair_name(so.pair) + " pair"};
+}
+
+Matcher make_matcher(const InferOptions& o, const RigGeometry* rig) {
+  if (o.method == "net") return network_matcher(o, rig);
+  if (o.method == "sgbm") return sgbm_matcher(o, rig);
+  throw Error("infer: --method '" + o.method + "': expected net or sgbm");
+}
+
+void process(Matcher& matcher, const Sample& sample, const std::string& dir,
              const RigGeometry* rig, const InferOptions& o, const DisparityMap* gt) {
   PredictTimes t;
-  const cv::Mat disparity = predictor.predict(sample, &t);
+  const cv::Mat disparity = matcher.predict(sample, &t);
   const auto w0 = std::chrono::steady_clock::now();
   OutputOptions outputs = o.outputs;
-  if (outputs.color_max <= 0)
-    outputs.color_max = static_cast<double>(predictor.net().config().maxdisp);
+  if (outputs.color_max <= 0) outputs.color_max = matcher.maxdisp;
   const auto files = write_prediction(dir, sample.left, disparity, rig, outputs);
   if (gt) {
     check_same_size(sample.left, "the left image", gt->value, "the ground truth");
-    report_metrics(disparity, *gt, static_cast<double>(predictor.net().config().maxdisp),
-                   sample.id);
+    report_metrics(disparity, *gt, matcher.maxdisp, sample.id);
     write_png((fs::path(dir) / "error.png").string(), error_map(disparity, *gt));
   }
   if (o.verbose) {
-    spdlog::info("{}: {}x{}, prepare {:.3f} s, network {:.3f} s, write {:.3f} s", sample.id,
-                 sample.left.cols, sample.left.rows, t.prepare, t.network, seconds_since(w0));
+    spdlog::info("{}: {}x{}, prepare {:.3f} s, {} {:.3f} s, write {:.3f} s", sample.id,
+                 sample.left.cols, sample.left.rows, t.prepare, matcher.name, t.network,
+                 seconds_since(w0));
   }
 }
 
 void run_infer(const InferOptions& o) {
   std::unique_ptr<RigGeometry> rig;
   if (!o.rig_path.empty()) rig = std::make_unique<RigGeometry>(read_rig(o.rig_path));
-  Predictor predictor = make_predictor(o.network, rig.get(), o.precision);
+  Matcher matcher = make_matcher(o, rig.get());
   if (!o.list.empty()) {
     DatasetOptions d;
     d.kind = o.dataset;
@@ -113,7 +143,7 @@ void run_infer(const InferOptions& o) {
     ProgressBar bar("infer", static_cast<int64_t>(data->size()), "samples");
     for (size_t i = 0; i < data->size(); ++i) {
       const Sample s = data->get(i);
-      process(predictor, s, (fs::path(o.out) / s.id).string(), rig.get(), o, nullptr);
+      process(matcher, s, (fs::path(o.out) / s.id).string(), rig.get(), o, nullptr);
       bar.advance(1, s.id);
     }
     bar.finish();
@@ -143,7 +173,7 @@ void run_infer(const InferOptions& o) {
                        : read_disparity(o.gt));
   }
   if (o.verbose) spdlog::info("read inputs in {:.3f} s", seconds_since(t0));
-  process(predictor, s, o.out, rig.get(), o, gt.get());
+  process(matcher, s, o.out, rig.get(), o, gt.get());
   spdlog::info("wrote {} ({}{})", o.out, s.binocular ? "binocular deployment, " : "",
                rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
 }
@@ -178,9 +208,8 @@ void run_demo(const DemoOptions& o) {
   io.verbose = true;
   const std::string synth_dir = kDataDir + "/data/demo/synthetic";
   const RigGeometry synth_rig = read_rig(synth_dir + "/rig.json");
-  Predictor predictor = make_predictor(io.network, &synth_rig, o.precision);
-  spdlog::info("weights {} ({}, maxdisp {})", kBundledWeights, predictor.net().config().variant,
-               predictor.net().config().maxdisp);
+  Matcher matcher = network_matcher(io, &synth_rig);
+  spdlog::info("weights {} (maxdisp {})", bundled_weights_path(), matcher.maxdisp);
 
   Sample synth;
   synth.id = "synthetic";
@@ -188,12 +217,12 @@ void run_demo(const DemoOptions& o) {
   synth.middle = read_image(synth_dir + "/middle.png");
   synth.right = read_image(synth_dir + "/right.png");
   const DisparityMap synth_gt = read_disparity(synth_dir + "/disparity.pfm");
-  process(predictor, synth, (fs::path(o.out) / "synthetic").string(), &synth_rig, io, &synth_gt);
+  process(matcher, synth, (fs::path(o.out) / "synthetic").string(), &synth_rig, io, &synth_gt);
 
   // Middlebury 2005 Art, half size: L view1, M view3, R view5, d_LR = disp1 / 2.
   const auto mb = make_middlebury_dataset(kDataDir + "/data/samples/middlebury2005", "", 2.0);
   const Sample art = mb->get(0);
-  process(predictor, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io,
+  process(matcher, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io,
           &art.disparity);
   std::cout << fmt::format(
       "demo outputs in {}/synthetic (disparity, colour map, error map, depth, point cloud) and "
@@ -220,6 +249,14 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "rig description JSON (focal_px, cx, cy, baseline_lm, baseline_lr): gives the "
                   "ratio, depth.pfm and points.ply");
   cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_option("--method", o->method,
+                  "net (TriStereoNet) or sgbm (OpenCV StereoSGBM on one pair, over "
+                  "[0, --maxdisp) on the wide scale: a fast classical fallback)")
+      ->capture_default_str();
+  cmd->add_option("--pair", o->sgbm_pair,
+                  "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
+                  "pair always uses its one pair")
+      ->capture_default_str();
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
   o->network.add_to(*cmd, /*weights_required=*/false);

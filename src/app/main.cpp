@@ -4,6 +4,8 @@
 
 #include <thread>
 
+#include <filesystem>
+
 #include "app/commands.h"
 #include "core/allocator.h"
 #include "core/error.h"
@@ -31,6 +33,14 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
       ->capture_default_str();
   cmd.add_flag("--partial", partial,
                "load the weights that match and report the rest, instead of refusing");
+}
+
+std::string bundled_weights_path() {
+  const std::string path = std::string(TRISTEREO_DATA_DIR) + "/data/weights/tristereo_small_cpu.pt";
+  if (!std::filesystem::exists(path)) {
+    throw Error("no --weights given and the bundled weights " + path + " are missing");
+  }
+  return path;
 }
 
 TriStereoNet make_network(const NetworkOptions& options) {

@@ -16,11 +16,15 @@ struct TrainCommandOptions {
   std::string master_addr;
   bool bf16 = false;
   int timeout = 120;
+  std::string init;
+  bool init_partial = false;
 };
 
 void run_train(TrainCommandOptions o) {
   TrainConfig config = read_train_config(o.config);
   if (o.bf16) config.bf16 = true;
+  if (!o.init.empty()) config.init = o.init;
+  if (o.init_partial) config.init_partial = true;
   DistributedConfig& d = o.trainer.distributed;
   d = distributed_config_from_env();
   if (o.rank >= 0) d.rank = o.rank;
@@ -51,6 +55,13 @@ void add_train_command(CLI::App& app, std::function<void()>& run) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--resume", o->trainer.resume, "continue from this training checkpoint")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--init", o->init,
+                  "start from these weights (any --weights file: bundled, exported, a PyTorch "
+                  "state dict); overrides the recipe's \"init\"; ignored with --resume")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--init-partial", o->init_partial,
+                "with --init: load the tensors that match (e.g. GwcNet's shared parts), list "
+                "the rest");
   cmd->add_option("--max-steps", o->trainer.max_steps,
                   "stop after this many optimizer steps in all (a checkpoint is written)");
   cmd->add_option("--accumulate", o->trainer.accumulation,

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "data/image_io.h"
 #include "data/list_file.h"
+#include "data/middlebury_views.h"
 
 namespace fs = std::filesystem;
 
@@ -126,11 +127,16 @@ std::unique_ptr<Dataset> make_kitti_dataset(const std::string& root, const std::
 }
 
 std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const std::string& list,
-                                                 double scale) {
-  std::vector<std::string> sets;
+                                                 double scale,
+                                                 const std::vector<std::string>& named_sets) {
+  if (!list.empty() && !named_sets.empty()) {
+    throw Error(root + ": give the Middlebury sets as a list file or as names, not both");
+  }
+  std::vector<std::string> sets = named_sets;
+  const bool named = !list.empty() || !named_sets.empty();
   if (!list.empty()) {
     for (const ListEntry& e : read_list_file(list, 1, 1, "set folder")) sets.push_back(e.fields[0]);
-  } else {
+  } else if (named_sets.empty()) {
     if (!fs::is_directory(root)) throw Error(root + ": no such Middlebury folder");
     for (const auto& entry : fs::directory_iterator(root)) {
       if (entry.is_directory()) sets.push_back(entry.path().filename().string());
@@ -141,7 +147,7 @@ std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const 
   for (const std::string& set : sets) {
     const std::string dir = join(root, set);
     SampleFiles f;
-    f.id = set;
+    f.id = fs::path(set).filename().string();
     f.origin = dir;
     f.encoding = DisparityEncoding::kScaled;
     if (fs::exists(join(dir, "truedisp.row3.col3.pgm"))) {
@@ -158,7 +164,7 @@ std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const 
       if (fs::exists(join(dir, "disp1.png"))) f.disparity = join(dir, "disp1.png");
       f.disparity_scale = scale;
     } else {
-      if (list.empty()) continue;  // an unrelated folder while scanning
+      if (!named) continue;  // an unrelated folder while scanning
       throw Error(dir + ": not a Middlebury set (expected view1.png.. or the Tsukuba files)");
     }
     files.push_back(f);
@@ -240,9 +246,17 @@ std::unique_ptr<Dataset> make_dataset(const DatasetOptions& o) {
   if (o.kind == "carla") return need_list(), make_carla_dataset(o.root, o.list);
   if (o.kind == "eisats") return need_list(), make_eisats_dataset(o.root, o.list);
   if (o.kind == "kitti") return need_list(), make_kitti_dataset(o.root, o.list);
-  if (o.kind == "middlebury") return make_middlebury_dataset(o.root, o.list, o.middlebury_scale);
+  if (o.kind == "middlebury") {
+    return make_middlebury_dataset(o.root, o.list, o.middlebury_scale, o.sets);
+  }
+  if (o.kind == "middlebury_views") {
+    if (!o.list.empty()) throw Error("middlebury_views dataset: name the sets, not a list file");
+    return make_middlebury_views_dataset(o.root, o.sets, parse_middlebury_triples(o.triples),
+                                         o.middlebury_scale);
+  }
   if (o.kind == "folder") return make_folder_dataset(o.root, o.pattern, o.view_tokens);
-  throw Error("unknown dataset '" + o.kind + "'; known: carla, eisats, kitti, middlebury, folder");
+  throw Error("unknown dataset '" + o.kind + "'; known: carla, eisats, kitti, middlebury, middlebury_views, "
+               "folder");
 }
 
 }  // namespace tristereo

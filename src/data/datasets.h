@@ -23,9 +23,13 @@ class Dataset {
 };
 
 struct DatasetOptions {
-  std::string kind;  // carla | eisats | kitti | middlebury | folder
+  std::string kind;  // carla | eisats | kitti | middlebury | middlebury_views | folder
   std::string root;
   std::string list;  // list file (carla, eisats, kitti; optional for middlebury)
+  // middlebury, middlebury_views: set folders relative to root (in place of a list file).
+  std::vector<std::string> sets;
+  // middlebury_views: "supervised" or "self_supervised" triples (see middlebury_views.h).
+  std::string triples = "supervised";
   // middlebury: divisor of the stored 8-bit disparity, giving wide-scale pixels (half-size
   // 2005 sets: 2); ignored for the Tsukuba layout, whose divisor is 8.
   double middlebury_scale = 2.0;
@@ -44,9 +48,11 @@ std::unique_ptr<Dataset> make_eisats_dataset(const std::string& root, const std:
 // KITTI 2015: "image_2/.. image_3/.. [disp_occ_0/..]", binocular.
 std::unique_ptr<Dataset> make_kitti_dataset(const std::string& root, const std::string& list);
 // Middlebury sets under `root` (each a folder): 2005/2006 (view1/view3/view5 + disp1) or the
-// 2001 Tsukuba layout. `list`: one set folder per line; empty: every set folder under root.
+// 2001 Tsukuba layout. `list`: one set folder per line; `sets` the same as a vector; both empty:
+// every set folder under root.
 std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const std::string& list,
-                                                 double scale);
+                                                 double scale,
+                                                 const std::vector<std::string>& sets = {});
 // Every triple in `root` whose names match `pattern` with the view tokens substituted.
 std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std::string& pattern,
                                              const std::vector<std::string>& view_tokens);

@@ -25,7 +25,7 @@ Precision native_precision() {
 const char* precision_name(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
 
 Predictor::Predictor(TriStereoNet net, Precision precision)
-    : net_(std::move(net)), precision_(precision) {
+    : net_(std::move(net)), precision_(precision), ratio_(net_->config().ratio) {
   net_->eval();
 }
 
@@ -33,6 +33,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const Batch b = make_batch({sample});
+  net_->set_ratio(sample.binocular ? 1.0 : ratio_);
   const auto t1 = clock::now();
   torch::Tensor disp;
   {

@@ -24,6 +24,8 @@ struct PredictTimes {
 
 // Runs a network on samples of any size: tensors in, padding and cropping by the network,
 // optional bf16 autocast (oneDNN). Returns the Left view's wide-scale disparity (CV_32FC1).
+// A binocular sample (the right image fed as middle) runs with ratio 1, since both "baselines"
+// are then the same; triples with the network's own ratio.
 class Predictor {
  public:
   Predictor(TriStereoNet net, Precision precision);
@@ -34,6 +36,7 @@ class Predictor {
  private:
   TriStereoNet net_;
   Precision precision_;
+  double ratio_;  // of triples
 };
 
 }  // namespace tristereo

@@ -24,7 +24,7 @@ DisparityMetrics finalize(const MetricSums& s) {
   m.epe = s.abs_error / n;
   m.d1 = 100.0 * s.d1_outliers / n;
   m.px1 = 100.0 * s.px1_outliers / n;
-  m.mre = 100.0 * s.rel_error / n;
+  m.mre = s.rel_error / n;
   m.pxre1 = 100.0 * s.rel1_outliers / n;
   return m;
 }

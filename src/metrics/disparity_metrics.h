@@ -11,8 +11,9 @@
 
 namespace tristereo {
 
-// Relative error at or above this fraction counts in px-re-1 (1 %).
-inline constexpr double kRelativeErrorThreshold = 0.01;
+// px-re-1 counts pixels whose relative error |e| / d_gt is at least 1 (the error as large as the
+// disparity itself): the paper's tables give px-re-1 well below D1, which only this reading fits.
+inline constexpr double kRelativeErrorThreshold = 1.0;
 
 // Sums over pixels, so that images and batches add up exactly.
 struct MetricSums {
@@ -31,8 +32,8 @@ struct DisparityMetrics {
   double epe = 0;    // mean |e|, px
   double d1 = 0;     // %
   double px1 = 0;    // %
-  double mre = 0;    // mean relative error, %
-  double pxre1 = 0;  // %, relative error >= 1 %
+  double mre = 0;    // mean relative error |e| / d_gt, a fraction (as the paper's tables)
+  double pxre1 = 0;  // %, relative error >= 1 (|e| >= d_gt)
 };
 
 DisparityMetrics finalize(const MetricSums& s);

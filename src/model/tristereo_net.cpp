@@ -56,6 +56,15 @@ TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
   init_gwcnet_weights(*this);
 }
 
+void TriStereoNetImpl::set_ratio(double ratio) {
+  if (ratio == config_.ratio) return;
+  ModelConfig c = config_;
+  c.ratio = ratio;
+  c.validate();
+  config_ = c;
+  alignment_ = natural_spline_matrix(levels(), ratio);
+}
+
 torch::Tensor TriStereoNetImpl::pre_hourglass(torch::Tensor volume) {
   torch::Tensor cost;
   {

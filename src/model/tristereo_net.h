@@ -47,6 +47,9 @@ class TriStereoNetImpl : public torch::nn::Module {
   }
 
   const ModelConfig& config() const { return config_; }
+  // The rig's baseline ratio r = b_LR / b_LM: only the spline alignment depends on it, so the
+  // same weights serve any r >= 1 (r = 1 is the binocular deployment, M := R).
+  void set_ratio(double ratio);
   const Variant& variant() const { return variant_; }
   // Number of cost-volume levels, maxdisp / 4.
   int64_t levels() const { return config_.maxdisp / 4; }

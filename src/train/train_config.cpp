@@ -1,11 +1,13 @@
 #include "train/train_config.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/error.h"
+#include "data/list_file.h"
 
 namespace tristereo {
 
@@ -39,6 +41,19 @@ class Reader {
     return Reader(j_.at(key), where(key), source_);
   }
   bool has(const std::string& key) const { return j_.contains(key); }
+  // Unknown keys are errors that name them (a typo would otherwise be ignored silently).
+  void only(std::initializer_list<const char*> known) const {
+    for (const auto& [key, value] : j_.items()) {
+      if (key == "comment") continue;
+      bool ok = false;
+      for (const char* k : known) ok = ok || key == k;
+      if (!ok) {
+        std::string list;
+        for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+        throw Error(source_ + ": unknown key " + where(key) + " (known here: " + list + ")");
+      }
+    }
+  }
   std::string where(const std::string& key) const {
     return path_.empty() ? key : path_ + "." + key;
   }
@@ -60,6 +75,7 @@ DatasetSpec read_dataset(const Reader& r, const std::string& base) {
   DatasetSpec d;
   const std::string kind = r.required<std::string>("kind");
   if (kind == "synthetic") {
+    r.only({"kind", "count", "height", "width", "seed", "ratio", "focal"});
     d.synthetic = true;
     d.count = r.required<int64_t>("count");
     if (d.count <= 0) throw Error(r.source() + ": " + r.where("count") + " must be positive");
@@ -76,8 +92,11 @@ DatasetSpec read_dataset(const Reader& r, const std::string& base) {
     }
     return d;
   }
+  r.only({"kind", "root", "list", "sets", "triples", "middlebury_scale", "pattern", "views"});
   d.files.kind = kind;
   d.files.root = resolve(r.required<std::string>("root"), base);
+  d.files.sets = r.get<std::vector<std::string>>("sets", {});
+  d.files.triples = r.get<std::string>("triples", d.files.triples);
   d.files.list = resolve(r.get<std::string>("list", ""), base);
   d.files.middlebury_scale = r.get<double>("middlebury_scale", d.files.middlebury_scale);
   d.files.pattern = r.get<std::string>("pattern", d.files.pattern);
@@ -92,6 +111,8 @@ LossConfig read_loss(const Reader& r, bool supervised, const ModelConfig& model)
   l.lambda_s = supervised ? 0.0 : 0.1;
   if (r.has("loss")) {
     const Reader lr = r.child("loss");
+    lr.only({"lambda_d", "lambda_p", "lambda_s", "huber_delta", "alpha", "photometric_views",
+             "output_weights"});
     l.lambda_d = lr.get<double>("lambda_d", l.lambda_d);
     l.lambda_p = lr.get<double>("lambda_p", l.lambda_p);
     l.lambda_s = lr.get<double>("lambda_s", l.lambda_s);
@@ -113,11 +134,75 @@ LossConfig read_loss(const Reader& r, bool supervised, const ModelConfig& model)
   return l;
 }
 
+AugmentOptions read_augment(const Reader& r) {
+  r.only({"scale", "gain", "gamma", "color", "noise", "blur", "asymmetric", "vertical_shift",
+          "occlusion"});
+  AugmentOptions a;
+  const auto scale = r.get<std::vector<double>>("scale", {a.scale_min, a.scale_max});
+  if (scale.size() != 2) throw Error(r.source() + ": " + r.where("scale") + " must be [min, max]");
+  a.scale_min = scale[0];
+  a.scale_max = scale[1];
+  a.gain = r.get<double>("gain", a.gain);
+  a.gamma = r.get<double>("gamma", a.gamma);
+  a.color = r.get<double>("color", a.color);
+  a.noise = r.get<double>("noise", a.noise);
+  a.blur = r.get<double>("blur", a.blur);
+  a.asymmetric = r.get<bool>("asymmetric", a.asymmetric);
+  a.vertical_shift = r.get<double>("vertical_shift", a.vertical_shift);
+  a.occlusion = r.get<double>("occlusion", a.occlusion);
+  try {
+    a.validate();
+  } catch (const Error& e) {
+    throw Error(r.source() + ": " + r.where("augment") + ": " + e.what());
+  }
+  return a;
+}
+
+// Training stages must not read a held-out set (validation, test sets).
+void check_held_out(const TrainConfig& c) {
+  std::vector<std::string> held = c.held_out;
+  if (c.validate) {
+    for (const std::string& n : c.validation.set_names()) held.push_back(n);
+  }
+  for (size_t i = 0; i < c.stages.size(); ++i) {
+    for (const std::string& n : c.stages[i].dataset.set_names()) {
+      if (std::find(held.begin(), held.end(), n) != held.end()) {
+        throw Error(c.source + ": stages[" + std::to_string(i) + "] (" + c.stages[i].name +
+                    ") trains on '" + n + "', a held-out (validation or test) set");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<Dataset> DatasetSpec::open() const {
   if (synthetic) return make_synthetic_dataset(synth, count);
   return make_dataset(files);
+}
+
+std::vector<std::string> DatasetSpec::set_names() const {
+  std::vector<std::string> names;
+  if (synthetic || files.kind.rfind("middlebury", 0) != 0) return names;
+  std::vector<std::string> sets = files.sets;
+  if (sets.empty() && !files.list.empty()) {
+    for (const ListEntry& e : read_list_file(files.list, 1, 1, "set folder")) {
+      sets.push_back(e.fields[0]);
+    }
+  }
+  if (sets.empty()) {
+    // Every set under root: the root itself may be one set's parent or a parent of parents.
+    namespace fs = std::filesystem;
+    if (fs::is_directory(files.root)) {
+      for (const auto& entry : fs::directory_iterator(files.root)) {
+        if (entry.is_directory()) sets.push_back(entry.path().filename().string());
+      }
+    }
+  }
+  for (const std::string& s : sets) {
+    names.push_back(std::filesystem::path(s).lexically_normal().filename().string());
+  }
+  return names;
 }
 
 TrainConfig parse_train_config(const std::string& text, const std::string& source,
@@ -132,6 +217,11 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   TrainConfig c;
   c.source = source;
   const Reader r(j, "", c.source);
+  r.only({"output", "variant", "maxdisp", "ratio", "seed", "rounds", "checkpoint_every",
+          "log_every", "bf16", "init", "init_partial", "stages", "validation", "held_out"});
+  c.init = resolve(r.get<std::string>("init", ""), base);
+  c.init_partial = r.get<bool>("init_partial", false);
+  c.held_out = r.get<std::vector<std::string>>("held_out", {});
   c.output = resolve(r.get<std::string>("output", c.output), base);
   c.model.variant = r.get<std::string>("variant", c.model.variant);
   c.model.maxdisp = r.get<int64_t>("maxdisp", c.model.maxdisp);
@@ -152,6 +242,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   }
   for (size_t i = 0; i < j["stages"].size(); ++i) {
     const Reader s(j["stages"][i], "stages[" + std::to_string(i) + "]", c.source);
+    s.only({"name", "kind", "dataset", "epochs", "lr", "milestones", "gamma", "crop", "batch",
+            "max_steps_per_epoch", "augment", "pair_share", "loss"});
     StageConfig st;
     st.name = s.get<std::string>("name", "stage" + std::to_string(i));
     const std::string kind = s.get<std::string>("kind", "supervised");
@@ -175,15 +267,26 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     if (st.epochs < 1 || st.batch < 1 || !(st.lr > 0)) {
       throw Error(source + ": " + s.where("epochs/batch/lr") + " must be positive");
     }
+    if (s.has("augment")) st.augment = read_augment(s.child("augment"));
+    st.pair_share = s.get<double>("pair_share", 0.0);
+    if (!(st.pair_share >= 0 && st.pair_share <= 1)) {
+      throw Error(source + ": " + s.where("pair_share") + " must be in [0, 1]");
+    }
     st.loss = read_loss(s, st.supervised, c.model);
     c.stages.push_back(st);
   }
   if (j.contains("validation")) {
     const Reader v = r.child("validation");
+    v.only({"dataset", "samples", "every"});
     c.validate = true;
     c.validation = read_dataset(v.child("dataset"), base);
     c.validation_samples = v.get<int64_t>("samples", c.validation_samples);
+    c.validation_every = v.get<int64_t>("every", 0);
+    if (c.validation_samples < 1 || c.validation_every < 0) {
+      throw Error(source + ": validation.samples must be positive and validation.every >= 0");
+    }
   }
+  check_held_out(c);
   return c;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "data/augment.h"
 #include "data/datasets.h"
 #include "data/synthetic/generator.h"
 #include "loss/training_loss.h"
@@ -24,6 +25,9 @@ struct DatasetSpec {
   int64_t count = 0;
 
   std::unique_ptr<Dataset> open() const;
+  // The Middlebury set folder names this dataset reads (empty for other kinds), for the
+  // held-out check.
+  std::vector<std::string> set_names() const;
 };
 
 struct StageConfig {
@@ -37,6 +41,9 @@ struct StageConfig {
   int crop_height = 256, crop_width = 512;
   int batch = 1;
   int64_t max_steps_per_epoch = 0;  // 0: the whole dataset
+  AugmentOptions augment;           // default: the plain random crop
+  // Share of micro-batches that train the binocular deployment (M := R, ratio 1).
+  double pair_share = 0;
   LossConfig loss;
 };
 
@@ -50,10 +57,17 @@ struct TrainConfig {
   int64_t checkpoint_every = 200;  // steps; and at every stage end
   int64_t log_every = 10;
   bool bf16 = false;
-  // Validation after each epoch, on the test view of up to `validation_samples` samples.
+  // Weights to start from (any --weights file); a resumed run takes its checkpoint's instead.
+  std::string init;
+  bool init_partial = false;  // load what matches, list the rest (e.g. GwcNet's shared parts)
+  // Validation on the test view of up to `validation_samples` samples: every
+  // `validation_every` steps, or after each epoch when 0.
   bool validate = false;
   DatasetSpec validation;
   int64_t validation_samples = 20;
+  int64_t validation_every = 0;
+  // Middlebury set names no training stage may read (the validation sets are added to them).
+  std::vector<std::string> held_out;
 };
 
 // Reads and checks a config; errors name the file and the JSON path ("stages[1].epochs").

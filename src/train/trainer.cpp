@@ -17,6 +17,7 @@
 #include "core/file_util.h"
 #include "core/progress.h"
 #include "core/seed.h"
+#include "data/augment.h"
 #include "data/batch.h"
 #include "model/autocast.h"
 #include "model/state_dict.h"
@@ -41,6 +42,43 @@ double stage_lr(const StageConfig& s, int64_t epoch) {
     if (epoch >= m) lr *= s.gamma;
   }
   return lr;
+}
+
+// Sample `index` as the stage trains on it: augmented and cropped (the crop must fit).
+Sample training_sample(const Dataset& data, size_t index, const StageConfig& st,
+                       std::mt19937_64& rng) {
+  const Sample s = data.get(index);
+  if (s.size().height < st.crop_height || s.size().width < st.crop_width) {
+    throw Error("stage '" + st.name + "': sample '" + s.id + "' (" +
+                std::to_string(s.size().width) + "x" + std::to_string(s.size().height) +
+                ") is smaller than the crop " + std::to_string(st.crop_width) + "x" +
+                std::to_string(st.crop_height));
+  }
+  return training_view(s, st.augment, st.crop_height, st.crop_width, rng);
+}
+
+// The micro-batch of `batch` samples from `first_slot` of the epoch's order. With probability
+// st.pair_share it trains the binocular deployment: every sample's right view fed as middle.
+Batch micro_batch(const Dataset& data, const StageConfig& st, const std::vector<int64_t>& order,
+                  uint64_t epoch_seed, int64_t first_slot, bool& pair) {
+  std::vector<Sample> samples;
+  for (int k = 0; k < st.batch; ++k) {
+    const int64_t slot = first_slot + k;
+    std::mt19937_64 crop_rng(mix_seed(epoch_seed, static_cast<uint64_t>(slot)));
+    samples.push_back(training_sample(data, static_cast<size_t>(order[slot]), st, crop_rng));
+  }
+  pair = false;
+  if (st.pair_share > 0) {
+    std::mt19937_64 rng(mix_seed(mix_seed(epoch_seed, 0x9a17), static_cast<uint64_t>(first_slot)));
+    pair = std::uniform_real_distribution<double>(0, 1)(rng) < st.pair_share;
+  }
+  if (pair) {
+    for (Sample& s : samples) {
+      s.middle = s.right;
+      s.binocular = true;
+    }
+  }
+  return make_batch(samples);
 }
 
 }  // namespace
@@ -129,6 +167,7 @@ Trainer::Trainer(TrainConfig config, TrainerOptions options)
   }
   for (const StageConfig& s : config_.stages) impl_->data.push_back(s.dataset.open());
   if (config_.validate) impl_->validation = config_.validation.open();
+  if (!config_.init.empty() && options_.resume.empty()) init_weights();
   if (!options_.resume.empty()) {
     read_training_checkpoint(options_.resume, *net_, *impl_->optimizer, position_, impl_->best_epe);
     spdlog::info("resumed from {} at step {} (round {}, stage {}, epoch {}, batch {})",
@@ -149,6 +188,15 @@ Trainer::Trainer(TrainConfig config, TrainerOptions options)
 
 Trainer::~Trainer() = default;
 
+void Trainer::init_weights() {
+  const WeightsFile w = read_weights(config_.init);
+  LoadOptions lo;
+  lo.partial = config_.init_partial;
+  const LoadReport report = load_state_dict(*net_, w.state, lo, config_.init);
+  spdlog::info("initial weights from {}", config_.init);
+  if (lo.partial) spdlog::info("{}", report.summary());
+}
+
 DisparityMetrics Trainer::validate() {
   if (!impl_->validation) return {};
   const int64_t n = std::min<int64_t>(config_.validation_samples,
@@ -159,6 +207,7 @@ DisparityMetrics Trainer::validate() {
     const Sample s = impl_->validation->test_view(static_cast<size_t>(i));
     if (!s.has_ground_truth()) throw Error("validation dataset has no ground truth");
     const Batch b = make_batch({s});
+    net_->set_ratio(s.binocular ? 1.0 : config_.model.ratio);
     torch::Tensor pred;
     {
       Bf16Autocast autocast(config_.bf16);
@@ -204,6 +253,37 @@ void plot_curves(const std::string& dir) {
 }
 
 }  // namespace
+
+void Trainer::validate_and_log(const std::string& stage, bool resume_next_epoch) {
+  const DisparityMetrics m = validate();
+  if (!impl_->leader) return;
+  const bool best = m.epe < impl_->best_epe;
+  if (best) impl_->best_epe = m.epe;
+  nlohmann::ordered_json j{{"type", "validation"}, {"step", position_.step},
+                           {"round", position_.round}, {"stage", stage},
+                           {"epoch", position_.epoch}, {"epe", m.epe},
+                           {"d1", m.d1},           {"px1", m.px1},
+                           {"mre", m.mre},         {"pxre1", m.pxre1},
+                           {"pixels", m.pixels}};
+  impl_->log << j.dump() << "\n" << std::flush;
+  impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
+  if (best) {
+    // best.pt resumes where this run goes on: the next epoch, or the next batch.
+    const TrainPosition here = position_;
+    if (resume_next_epoch) {
+      ++position_.epoch;
+      position_.batch = 0;
+    } else {
+      ++position_.batch;
+    }
+    write_training_checkpoint((fs::path(config_.output) / "best.pt").string(), *net_,
+                              *impl_->optimizer, position_, impl_->best_epe);
+    position_ = here;
+  }
+  spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}", stage, position_.step, m.epe,
+               m.d1, best ? " (best)" : "");
+  plot_curves(config_.output);
+}
 
 bool Trainer::run() {
   g_stop_requested = false;
@@ -269,22 +349,14 @@ bool Trainer::run() {
           LossTerms last;
           double step_loss = 0;
           for (int a = 0; a < accum; ++a) {
-            std::vector<Sample> samples;
-            for (int k = 0; k < st.batch; ++k) {
-              const int64_t slot = position_.batch * global +
-                                   (static_cast<int64_t>(a) * world + rank) * st.batch + k;
-              Sample s = data.get(static_cast<size_t>(order[slot]));
-              if (s.size().height < st.crop_height || s.size().width < st.crop_width) {
-                throw Error("stage '" + st.name + "': sample '" + s.id + "' (" +
-                            std::to_string(s.size().width) + "x" + std::to_string(s.size().height) +
-                            ") is smaller than the crop " + std::to_string(st.crop_width) + "x" +
-                            std::to_string(st.crop_height));
-              }
-              std::mt19937_64 crop_rng(mix_seed(epoch_seed, static_cast<uint64_t>(slot)));
-              samples.push_back(
-                  s.crop(random_window(s.size(), st.crop_height, st.crop_width, crop_rng)));
-            }
-            const Batch b = make_batch(samples);
+            const int64_t first_slot =
+                position_.batch * global + (static_cast<int64_t>(a) * world + rank) * st.batch;
+            bool pair = false;
+            const Batch b = micro_batch(data, st, order, epoch_seed, first_slot, pair);
+            // The binocular deployment (M := R) has equal baselines: the identity alignment.
+            net_->set_ratio(pair ? 1.0 : config_.model.ratio);
+            LossConfig loss = st.loss;
+            if (pair) loss.ratio = 1.0;
             std::vector<torch::Tensor> outputs;
             {
               Bf16Autocast autocast(config_.bf16);
@@ -292,7 +364,7 @@ bool Trainer::run() {
                                       normalize_imagenet(b.right));
             }
             for (auto& o : outputs) o = o.to(torch::kFloat32);
-            last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, st.loss);
+            last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, loss);
             (last.total / accum).backward();
             step_loss += last.total.item<double>() / accum;
           }
@@ -328,6 +400,10 @@ bool Trainer::run() {
             window_loss = 0;
             window_steps = 0;
           }
+          if (impl_->validation && config_.validation_every > 0 &&
+              position_.step % config_.validation_every == 0) {
+            validate_and_log(st.name, /*resume_next_epoch=*/false);
+          }
           const bool stop =
               g_stop_requested || (options_.max_steps > 0 && position_.step >= options_.max_steps);
           if (stop ||
@@ -344,36 +420,8 @@ bool Trainer::run() {
             return false;
           }
         }
-        if (impl_->validation) {
-          const DisparityMetrics m = validate();
-          if (impl_->leader) {
-            const bool best = m.epe < impl_->best_epe;
-            if (best) impl_->best_epe = m.epe;
-            nlohmann::ordered_json j{{"type", "validation"},
-                                     {"step", position_.step},
-                                     {"round", position_.round},
-                                     {"stage", st.name},
-                                     {"epoch", position_.epoch},
-                                     {"epe", m.epe},
-                                     {"d1", m.d1},
-                                     {"px1", m.px1},
-                                     {"mre", m.mre},
-                                     {"pxre1", m.pxre1},
-                                     {"pixels", m.pixels}};
-            impl_->log << j.dump() << "\n" << std::flush;
-            impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
-            if (best) {
-              ++position_.epoch;  // best.pt resumes after this epoch
-              position_.batch = 0;
-              checkpoint("best.pt");
-              --position_.epoch;
-            }
-            if (bar) {
-              spdlog::info("{} epoch {}: validation EPE {:.3f} px, D1 {:.2f} %{}", st.name,
-                           position_.epoch + 1, m.epe, m.d1, best ? " (best)" : "");
-            }
-          }
-          plot_curves(config_.output);
+        if (impl_->validation && config_.validation_every == 0) {
+          validate_and_log(st.name, /*resume_next_epoch=*/true);
         }
       }
       if (bar) bar->finish();

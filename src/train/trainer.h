@@ -43,6 +43,10 @@ class Trainer {
   DisparityMetrics validate();
 
  private:
+  void init_weights();
+  // Validates, logs, keeps best.pt (resuming at the next epoch or the next batch).
+  void validate_and_log(const std::string& stage, bool resume_next_epoch);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   TrainConfig config_;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <opencv2/imgproc.hpp>
 
 #include "data/sample.h"
@@ -32,6 +34,26 @@ inline double mean_abs_difference(const cv::Mat& a, const cv::Mat& b, const cv::
       ++n;
     }
   return n ? sum / n : 1e9;
+}
+
+// Ground truth is right by construction when warping the other views with it reproduces Left
+// far better than no warp does.
+inline void expect_ground_truth_explains_views(const Sample& s, double ratio, bool check_middle) {
+  const cv::Mat& d = s.disparity.value;
+  const cv::Mat zero = cv::Mat::zeros(d.size(), CV_32F);
+  const cv::Mat& mask = s.disparity.valid;
+  const double warped =
+      mean_abs_difference(s.left, warp_to_left(s.right, d, 1), mask);
+  const double unwarped =
+      mean_abs_difference(s.left, warp_to_left(s.right, zero, 1), mask);
+  EXPECT_LT(warped, 0.5 * unwarped) << s.id << ": R warped " << warped << " vs " << unwarped;
+  if (check_middle) {
+    const double mid =
+        mean_abs_difference(s.left, warp_to_left(s.middle, d, 1.0 / ratio), mask);
+    const double mid0 =
+        mean_abs_difference(s.left, warp_to_left(s.middle, zero, 1), mask);
+    EXPECT_LT(mid, 0.6 * mid0) << s.id << ": M warped " << mid << " vs " << mid0;
+  }
 }
 
 }  // namespace tristereo::testing

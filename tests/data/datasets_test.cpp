@@ -17,26 +17,6 @@ namespace {
 
 std::string samples(const std::string& rel) { return testing::source_path("data/samples/" + rel); }
 
-// Ground truth is right by construction when warping the other views with it reproduces Left
-// far better than no warp does.
-void expect_ground_truth_explains_views(const Sample& s, double ratio, bool check_middle) {
-  const cv::Mat& d = s.disparity.value;
-  const cv::Mat zero = cv::Mat::zeros(d.size(), CV_32F);
-  const cv::Mat& mask = s.disparity.valid;
-  const double warped =
-      testing::mean_abs_difference(s.left, testing::warp_to_left(s.right, d, 1), mask);
-  const double unwarped =
-      testing::mean_abs_difference(s.left, testing::warp_to_left(s.right, zero, 1), mask);
-  EXPECT_LT(warped, 0.5 * unwarped) << s.id << ": R warped " << warped << " vs " << unwarped;
-  if (check_middle) {
-    const double mid =
-        testing::mean_abs_difference(s.left, testing::warp_to_left(s.middle, d, 1.0 / ratio), mask);
-    const double mid0 =
-        testing::mean_abs_difference(s.left, testing::warp_to_left(s.middle, zero, 1), mask);
-    EXPECT_LT(mid, 0.6 * mid0) << s.id << ": M warped " << mid << " vs " << mid0;
-  }
-}
-
 TEST(Datasets, MiddleburyArtAndTsukubaGroundTruthExplainsTheViews) {
   auto mb = make_middlebury_dataset(samples("middlebury2005"), "", 2.0);
   ASSERT_EQ(mb->size(), 1u);
@@ -47,13 +27,13 @@ TEST(Datasets, MiddleburyArtAndTsukubaGroundTruthExplainsTheViews) {
   cv::minMaxLoc(art.disparity.value, &lo, &hi, nullptr, nullptr, art.disparity.valid);
   EXPECT_GT(lo, 3.0);
   EXPECT_LT(hi, 120.0);
-  expect_ground_truth_explains_views(art, 2.0, true);
+  testing::expect_ground_truth_explains_views(art, 2.0, true);
 
   auto ts = make_middlebury_dataset(samples("middlebury2001"), "", 2.0);
   const Sample tsukuba = ts->get(0);
   EXPECT_EQ(tsukuba.left.cols, 384);
   EXPECT_NEAR(cv::mean(tsukuba.disparity.valid)[0], 0.79, 0.03);  // ~21 % unknown border
-  expect_ground_truth_explains_views(tsukuba, 2.0, true);
+  testing::expect_ground_truth_explains_views(tsukuba, 2.0, true);
 }
 
 TEST(Datasets, EveryMiddlebury2005SetOfTheSharedData) {
@@ -61,7 +41,7 @@ TEST(Datasets, EveryMiddlebury2005SetOfTheSharedData) {
   if (!std::filesystem::is_directory(root)) GTEST_SKIP() << root << " is not here";
   auto mb = make_middlebury_dataset(root, "", 2.0);
   EXPECT_EQ(mb->size(), 6u);
-  for (size_t i = 0; i < mb->size(); ++i) expect_ground_truth_explains_views(mb->get(i), 2.0, true);
+  for (size_t i = 0; i < mb->size(); ++i) testing::expect_ground_truth_explains_views(mb->get(i), 2.0, true);
 }
 
 TEST(Datasets, KittiBinocularFromItsListFile) {
@@ -73,7 +53,7 @@ TEST(Datasets, KittiBinocularFromItsListFile) {
   EXPECT_EQ(s.size(), cv::Size(1242, 375));
   EXPECT_EQ(cv::norm(s.middle, s.right, cv::NORM_INF), 0);  // right fed as middle
   EXPECT_NEAR(cv::mean(s.disparity.valid)[0], 0.19, 0.03);
-  expect_ground_truth_explains_views(s, 1.0, false);
+  testing::expect_ground_truth_explains_views(s, 1.0, false);
 }
 
 TEST(Datasets, ListFileErrorsNameTheFileAndLine) {

@@ -36,6 +36,36 @@ TEST(Predictor, Bf16EpeWithinFiveHundredthsOfAPixelOfFp32) {
   EXPECT_LT(std::abs(epe_bf16 - epe_fp32), 0.05) << "fp32 " << epe_fp32 << " bf16 " << epe_bf16;
 }
 
+TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(4);
+  TriStereoNet net(c), same(c);
+  load_state_dict(*same, module_state_dict(*net));
+  Predictor predictor(net, Precision::kFp32);
+  SynthOptions o;
+  o.height = 32;
+  o.width = 64;
+  Sample pair = render_synthetic_sample(o, 0, 2).sample;
+  pair.middle = pair.right;
+  pair.binocular = true;
+  const cv::Mat p = predictor.predict(pair);
+  // Against the same weights run by hand at ratio 1 (the identity alignment) and at ratio 2.
+  same->eval();
+  same->set_ratio(1.0);
+  const Batch b = make_batch({pair});
+  const cv::Mat r1 = tensor_to_mat(same->predict(b.left, b.middle, b.right)[0]);
+  same->set_ratio(2.0);
+  const cv::Mat r2 = tensor_to_mat(same->predict(b.left, b.middle, b.right)[0]);
+  EXPECT_LT(cv::norm(p, r1, cv::NORM_INF), 1e-5);
+  EXPECT_GT(cv::norm(p, r2, cv::NORM_INF), 1e-3);  // the ratio matters, so the test can fail
+  // A triple afterwards runs at the network's ratio again.
+  Sample triple = pair;
+  triple.binocular = false;
+  EXPECT_LT(cv::norm(predictor.predict(triple), r2, cv::NORM_INF), 1e-5);
+  EXPECT_DOUBLE_EQ(predictor.net().config().ratio, 2.0);
+}
+
 TEST(Predictor, PrecisionNames) {
   EXPECT_EQ(parse_precision("fp32"), Precision::kFp32);
   EXPECT_EQ(parse_precision("bf16"), Precision::kBf16);

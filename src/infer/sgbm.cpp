@@ -1,0 +1,80 @@
+#include "infer/sgbm.h"
+
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace tristereo {
+
+SgbmPair parse_sgbm_pair(const std::string& name) {
+  if (name == "wide") return SgbmPair::kWide;
+  if (name == "narrow") return SgbmPair::kNarrow;
+  throw Error("SGBM pair '" + name + "': expected wide or narrow");
+}
+
+const char* sgbm_pair_name(SgbmPair pair) { return pair == SgbmPair::kWide ? "wide" : "narrow"; }
+
+int sgbm_num_disparities(double largest) {
+  const int n = static_cast<int>(std::floor(1.1 * std::max(largest, 0.0) / 16.0) + 1) * 16;
+  return n;
+}
+
+namespace {
+
+cv::Mat to_8bit(const cv::Mat& rgb) {
+  cv::Mat out;
+  rgb.convertTo(out, CV_8UC3, 255.0);
+  return out;
+}
+
+}  // namespace
+
+void fill_invalid_along_rows(cv::Mat& d) {
+  CV_Assert(d.type() == CV_32FC1);
+  for (int y = 0; y < d.rows; ++y) {
+    float* row = d.ptr<float>(y);
+    float last = 0;
+    for (int x = 0; x < d.cols; ++x) {
+      if (row[x] > 0) {
+        last = row[x];
+      } else {
+        row[x] = last;
+      }
+    }
+    // A row start without valid pixels to its left: the first valid value to the right.
+    float next = 0;
+    for (int x = d.cols - 1; x >= 0; --x) {
+      if (row[x] > 0) {
+        next = row[x];
+      } else {
+        row[x] = next;
+      }
+    }
+  }
+}
+
+cv::Mat sgbm_disparity(const Sample& s, const SgbmOptions& o) {
+  if (o.num_disparities <= 0 || o.num_disparities % 16 != 0) {
+    throw Error("SGBM: the number of disparities must be a positive multiple of 16, got " +
+                std::to_string(o.num_disparities));
+  }
+  if (!(o.ratio >= 1)) throw Error("SGBM: the baseline ratio must be at least 1");
+  const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
+  const int block = 5, channels = 3;
+  auto sgbm = cv::StereoSGBM::create(0, o.num_disparities, block, 8 * channels * block * block,
+                                     32 * channels * block * block, 1, 63, 10, 100, 32,
+                                     cv::StereoSGBM::MODE_HH);
+  cv::Mat raw;
+  sgbm->compute(to_8bit(s.left), to_8bit(narrow ? s.middle : s.right), raw);
+  cv::Mat d;
+  raw.convertTo(d, CV_32F, 1.0 / 16.0);  // fixed point, 4 fractional bits
+  cv::threshold(d, d, 0.0, 0.0, cv::THRESH_TOZERO);  // unmatched (-1) and 0 -> unknown
+  if (o.fill) fill_invalid_along_rows(d);
+  if (narrow) d *= o.ratio;
+  return d;
+}
+
+}  // namespace tristereo
