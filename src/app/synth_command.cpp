@@ -65,6 +65,9 @@ void add_synth_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--width", o->synth.width, "image width")->capture_default_str();
   cmd->add_option("--seed", o->synth.seed, "random seed (same seed: byte-identical files)")
       ->capture_default_str();
+  cmd->add_option("--family", o->synth.family,
+                  "scenes: street, objects (shapes in front of a wall), room (interiors) or mixed")
+      ->capture_default_str();
   cmd->add_option("--ratio", o->synth.ratio, "baseline ratio r = b_LR / b_LM")
       ->capture_default_str();
   cmd->add_option("--baseline", o->synth.baseline, "Left-Right baseline b_LR in metres")

@@ -75,7 +75,7 @@ DatasetSpec read_dataset(const Reader& r, const std::string& base) {
   DatasetSpec d;
   const std::string kind = r.required<std::string>("kind");
   if (kind == "synthetic") {
-    r.only({"kind", "count", "height", "width", "seed", "ratio", "focal"});
+    r.only({"kind", "count", "height", "width", "seed", "ratio", "focal", "family"});
     d.synthetic = true;
     d.count = r.required<int64_t>("count");
     if (d.count <= 0) throw Error(r.source() + ": " + r.where("count") + " must be positive");
@@ -84,6 +84,7 @@ DatasetSpec read_dataset(const Reader& r, const std::string& base) {
     d.synth.seed = r.get<uint64_t>("seed", d.synth.seed);
     d.synth.ratio = r.get<double>("ratio", d.synth.ratio);
     d.synth.focal = r.get<double>("focal", d.synth.focal);
+    d.synth.family = r.get<std::string>("family", d.synth.family);
     d.synth.threads = 1;  // the trainer parallelises the network
     try {
       d.synth.validate();

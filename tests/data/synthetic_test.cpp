@@ -58,6 +58,41 @@ TEST(Synthetic, GroundTruthWarpsRightAndMiddleOntoLeftOnVisiblePixels) {
   EXPECT_GT(w.right, 0.005);
 }
 
+TEST(Synthetic, ObjectAndRoomScenesHaveExactGroundTruthEverywhereAndNoSky) {
+  SynthOptions o = small_options();
+  o.focal = 300;
+  o.noise_sigma = 0;
+  o.camera_variation = false;
+  for (const char* family : {"objects", "room"}) {
+    o.family = family;
+    double hi = 0;
+    for (int64_t i = 0; i < 3; ++i) {
+      const SyntheticSample s = render_synthetic_sample(o, i, 2);
+      const WarpResiduals w = warp_residuals(s, o.ratio);
+      EXPECT_LT(w.right, 0.012) << family << " sample " << i;
+      EXPECT_LT(w.middle, 0.012) << family << " sample " << i;
+      // A wall closes every view: each pixel has ground truth.
+      EXPECT_EQ(cv::countNonZero(s.sample.disparity.valid), o.width * o.height) << family;
+      double a, b;
+      cv::minMaxLoc(s.sample.disparity.value, &a, &b);
+      hi = std::max(hi, b);
+    }
+    EXPECT_GT(hi, 20.0) << family;  // something near in three scenes
+  }
+  // Mixed draws the family per sample: some scenes have sky (streets), some are closed.
+  o.family = "mixed";
+  int with_sky = 0, closed = 0;
+  for (int64_t i = 0; i < 12; ++i) {
+    const cv::Mat valid = render_synthetic_sample(o, i, 2).sample.disparity.valid;
+    (cv::countNonZero(valid) == o.width * o.height ? closed : with_sky) += 1;
+  }
+  EXPECT_GT(with_sky, 0);
+  EXPECT_GT(closed, 0);
+  EXPECT_EQ(SynthOptions{}.family, "street");
+  o.family = "forest";
+  EXPECT_THROW(o.validate(), Error);
+}
+
 TEST(Synthetic, DisparitiesSpanNearAndFar) {
   SynthOptions o;
   o.height = 128;

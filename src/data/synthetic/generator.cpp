@@ -168,14 +168,32 @@ void SynthOptions::validate() const {
   if (supersample < 1 || supersample > 8) throw Error("synth: --supersample must be 1..8");
   if (!(split >= 0 && split <= 1)) throw Error("synth: --split must be in [0, 1]");
   if (noise_sigma < 0) throw Error("synth: --noise must not be negative");
+  if (family != "street" && family != "objects" && family != "room" && family != "mixed") {
+    throw Error("synth: --family '" + family + "': expected street, objects, room or mixed");
+  }
 }
+
+namespace {
+
+synth::SceneFamily scene_family(const std::string& family, std::mt19937_64& rng) {
+  if (family == "objects") return synth::SceneFamily::kObjects;
+  if (family == "room") return synth::SceneFamily::kRoom;
+  if (family == "mixed") {
+    const int k = std::uniform_int_distribution<int>(0, 2)(rng);
+    return static_cast<synth::SceneFamily>(k);
+  }
+  return synth::SceneFamily::kStreet;
+}
+
+}  // namespace
 
 SyntheticSample render_synthetic_sample(const SynthOptions& o, int64_t index, int threads) {
   o.validate();
   const RigGeometry rig = o.rig();
   std::mt19937_64 rng(mix_seed(o.seed, static_cast<uint64_t>(index)));
   const double fov = 2 * std::atan(0.5 * o.width / rig.focal_px);
-  const Scene scene = synth::generate_scene(rng, fov);
+  const synth::SceneFamily family = scene_family(o.family, rng);
+  const Scene scene = synth::generate_scene(rng, fov, family);
   const RayTracer tracer(scene);
 
   CameraView views[3] = {
@@ -277,6 +295,7 @@ void write_synthetic_dataset(const SynthOptions& o, const std::string& out, int6
   j["height"] = o.height;
   j["width"] = o.width;
   j["ratio"] = o.ratio;
+  j["family"] = o.family;
   j["baseline_lr"] = o.baseline;
   j["focal_px"] = o.rig().focal_px;
   j["supersample"] = o.supersample;

@@ -27,6 +27,9 @@ struct SynthOptions {
   bool camera_variation = true;  // per-camera gain and offset, as real rigs differ
   double split = 0.8;            // fraction of samples in train.txt
   int threads = 0;               // 0: all cores
+  // Scene family: street (driving), objects (shapes in front of a wall, FlyingThings-like),
+  // room (interiors), or mixed (each sample one of the three, a third each).
+  std::string family = "street";
 
   RigGeometry rig() const;
   void validate() const;  // throws Error naming the bad option

@@ -85,9 +85,117 @@ class Builder {
   Scene& scene_;
 };
 
-}  // namespace
+// Light from a random direction above, a random ambient share and sky.
+void random_lighting(Builder& b, std::mt19937_64& rng, Scene& scene) {
+  const double elevation = b.uniform(0.3, 1.1), azimuth = b.uniform(-2.5, 2.5);
+  scene.light = Vec3{std::cos(elevation) * std::sin(azimuth), -std::sin(elevation),
+                     std::cos(elevation) * std::cos(azimuth)}
+                    .normalized();
+  scene.ambient = b.uniform(0.25, 0.5);
+  scene.sky_horizon = b.tint({0.78, 0.84, 0.9}, 0.08);
+  scene.sky_zenith = b.tint({0.35, 0.55, 0.85}, 0.1);
+  scene.sky_seed = static_cast<uint32_t>(rng());
+}
 
-Scene generate_scene(std::mt19937_64& rng, double fov) {
+// No ground plane: the tracer's ground lies beyond its horizon distance.
+constexpr double kNoGround = 1e12;
+
+// One random shape of size ~s at c: a box of any yaw, a sphere or an upright cylinder. (Every
+// draw is its own statement: argument evaluation order is unspecified, list order is not.)
+void random_shape(Builder& b, Vec3 c, double s, int mat) {
+  const int shape = b.integer(0, 3);
+  if (shape == 0) {
+    b.sphere(c, s, mat);
+  } else if (shape == 1) {
+    const double radius = s * b.uniform(0.15, 0.6);
+    const double top = c.y - s * b.uniform(0.5, 2.0);
+    const double bottom = c.y + s * b.uniform(0.5, 2.0);
+    b.cylinder(c.x, c.z, radius, top, bottom, mat);
+  } else {
+    const Vec3 half{s * b.uniform(0.2, 1.0), s * b.uniform(0.2, 1.0), s * b.uniform(0.2, 1.0)};
+    const double yaw = b.uniform(-M_PI, M_PI);
+    b.box(c, half, yaw, mat);
+  }
+}
+
+Scene generate_objects(std::mt19937_64& rng, double fov) {
+  Scene scene;
+  Builder b(rng, scene);
+  scene.ground.height = kNoGround;
+  const double t = std::tan(fov / 2);
+  // A background wall beyond every object, wider than the view, turned a little.
+  const double wall_z = b.uniform(6.0, 60.0);
+  const double wall_half = 3.0 * wall_z * t + 5.0;
+  const double wall_x = b.uniform(-0.3, 0.3) * wall_z * t, wall_yaw = b.uniform(-0.6, 0.6);
+  const int wall_mat = b.random_material(0.02 * wall_z, 0.3 * wall_z);
+  b.box({wall_x, 0, wall_z + 2.0}, {wall_half, wall_half, 2.0}, wall_yaw, wall_mat);
+  const int count = b.integer(8, 30);
+  for (int i = 0; i < count; ++i) {
+    // Log-uniform depth: as many near objects (large disparity) as far ones.
+    const double z = std::exp(b.uniform(std::log(0.9), std::log(0.85 * wall_z)));
+    const double s = z * t * b.uniform(0.03, 0.3);
+    const Vec3 c{b.uniform(-1.1, 1.1) * z * t, b.uniform(-0.8, 0.8) * z * t, z};
+    const int mat = b.random_material(0.03 * s, 0.6 * s);
+    random_shape(b, c, s, mat);
+  }
+  random_lighting(b, rng, scene);
+  return scene;
+}
+
+Scene generate_room(std::mt19937_64& rng, double fov) {
+  Scene scene;
+  Builder b(rng, scene);
+  scene.ground.height = kNoGround;
+  const double eye = b.uniform(0.8, 1.7);  // camera height: the floor is at y = eye
+  const double height = b.uniform(2.4, 3.6), depth = b.uniform(3.0, 12.0);
+  const double left = b.uniform(1.0, 4.0), right = b.uniform(1.0, 4.0), back = b.uniform(0.3, 1.0);
+  const double th = 0.1, span = 2 * (depth + back + left + right);
+  // Walls are plain more often than not, as painted walls are.
+  auto wall_material = [&] {
+    if (b.chance(0.5)) {
+      const Vec3 c = b.colour(0.3, 0.95);
+      return b.material(Pattern::kFlat, c, c, 1.0);
+    }
+    return b.random_material(0.05, 1.0);
+  };
+  const double mid_z = (depth - back) / 2, half_z = (depth + back) / 2 + th;
+  const double wall_y = eye - height / 2, wall_half_y = height / 2 + th;
+  const int floor = b.random_material(0.05, 0.8);
+  b.box({0, eye + th, mid_z}, {span, th, half_z}, 0, floor);
+  const int ceiling = wall_material();
+  b.box({0, eye - height - th, mid_z}, {span, th, half_z}, 0, ceiling);
+  const int left_wall = wall_material();
+  b.box({-left - th, wall_y, mid_z}, {th, wall_half_y, half_z}, 0, left_wall);
+  const int right_wall = wall_material();
+  b.box({right + th, wall_y, mid_z}, {th, wall_half_y, half_z}, 0, right_wall);
+  const int back_wall = wall_material();
+  b.box({0, wall_y, depth + th}, {span, wall_half_y, th}, 0, back_wall);
+  // Furniture on the floor and things on it; an occasional shape in the air, close by.
+  const int furniture = b.integer(2, 10);
+  for (int i = 0; i < furniture; ++i) {
+    const double w = b.uniform(0.3, 1.2), h = b.uniform(0.3, 1.8), d = b.uniform(0.3, 1.0);
+    const double z = b.uniform(1.0, depth - d), x = b.uniform(-left + w / 2, right - w / 2);
+    const double yaw = b.chance(0.6) ? 0 : b.uniform(-0.8, 0.8);
+    const int mat = b.random_material(0.02, 0.5);
+    b.box({x, eye - h / 2, z}, {w / 2, h / 2, d / 2}, yaw, mat);
+    if (b.chance(0.5)) {
+      const double s = b.uniform(0.05, 0.2), dx = b.uniform(-w, w) / 3;
+      const int on_top = b.random_material(0.01, 0.1);
+      random_shape(b, {x + dx, eye - h - s, z}, s, on_top);
+    }
+  }
+  const int near = b.integer(0, 3);
+  for (int i = 0; i < near; ++i) {
+    const double z = b.uniform(0.8, 2.5), s = b.uniform(0.05, 0.25);
+    const Vec3 c{b.uniform(-0.8, 0.8) * z * std::tan(fov / 2), b.uniform(-0.5, 0.8), z};
+    const int mat = b.random_material(0.01, 0.2);
+    random_shape(b, c, s, mat);
+  }
+  random_lighting(b, rng, scene);
+  return scene;
+}
+
+Scene generate_street(std::mt19937_64& rng, double fov) {
   Scene scene;
   Builder b(rng, scene);
   GroundLayout& g = scene.ground;
@@ -220,15 +328,21 @@ Scene generate_scene(std::mt19937_64& rng, double fov) {
     }
   }
 
-  const double elevation = b.uniform(0.3, 1.1), azimuth = b.uniform(-2.5, 2.5);
-  scene.light = Vec3{std::cos(elevation) * std::sin(azimuth), -std::sin(elevation),
-                     std::cos(elevation) * std::cos(azimuth)}
-                    .normalized();
-  scene.ambient = b.uniform(0.25, 0.5);
-  scene.sky_horizon = b.tint({0.78, 0.84, 0.9}, 0.08);
-  scene.sky_zenith = b.tint({0.35, 0.55, 0.85}, 0.1);
-  scene.sky_seed = static_cast<uint32_t>(rng());
+  random_lighting(b, rng, scene);
   return scene;
+}
+
+}  // namespace
+
+Scene generate_scene(std::mt19937_64& rng, double fov, SceneFamily family) {
+  switch (family) {
+    case SceneFamily::kObjects:
+      return generate_objects(rng, fov);
+    case SceneFamily::kRoom:
+      return generate_room(rng, fov);
+    default:
+      return generate_street(rng, fov);
+  }
 }
 
 }  // namespace tristereo::synth

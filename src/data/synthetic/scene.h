@@ -57,7 +57,13 @@ struct Scene {
   uint32_t sky_seed = 0;
 };
 
+// What a scene looks like. Streets teach a domain; objects and rooms teach matching itself:
+// shapes of any size, texture and depth in front of a background (FlyingThings-like), and
+// interiors with plain walls, floors and furniture (the untextured surfaces real rooms have).
+enum class SceneFamily { kStreet, kObjects, kRoom };
+
 // A random scene; `horizontal_fov` (radians) places the near objects inside the view.
-Scene generate_scene(std::mt19937_64& rng, double horizontal_fov);
+Scene generate_scene(std::mt19937_64& rng, double horizontal_fov,
+                     SceneFamily family = SceneFamily::kStreet);
 
 }  // namespace tristereo::synth
