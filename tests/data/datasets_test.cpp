@@ -135,7 +135,9 @@ TEST(Datasets, CropsCutEveryViewAndTheGroundTruthAlike) {
   EXPECT_EQ(cv::norm(c.disparity.value, s.disparity.value(w), cv::NORM_INF), 0);
   EXPECT_EQ(bottom_right_window({1000, 600}, 512, 960), cv::Rect(40, 88, 960, 512));
   EXPECT_EQ(bottom_right_window({100, 60}, 512, 960), cv::Rect(0, 0, 100, 60));
-  EXPECT_THROW(make_dataset(DatasetOptions{"nope", "", ""}), Error);
+  DatasetOptions unknown;
+  unknown.kind = "nope";
+  EXPECT_THROW(make_dataset(unknown), Error);
 }
 
 }  // namespace

@@ -177,7 +177,7 @@ TEST(Trainer, HeldOutSetsNeverEnterTraining) {
 }
 
 TEST(Trainer, TheRealMiddleburyRecipeKeepsItsValidationAndTestSetsOut) {
-  const TrainConfig c = read_train_config(testing::source_path("configs/real_middlebury.json"));
+  const TrainConfig c = read_train_config(testing::source_path("configs/bundled_real.json"));
   std::vector<std::string> training;
   for (const StageConfig& st : c.stages) {
     for (const std::string& n : st.dataset.set_names()) training.push_back(n);
@@ -185,7 +185,7 @@ TEST(Trainer, TheRealMiddleburyRecipeKeepsItsValidationAndTestSetsOut) {
   EXPECT_EQ(training.size(), 13u);
   const std::vector<std::string> validation = c.validation.set_names();
   EXPECT_GE(validation.size(), 3u);
-  for (const std::string& held : {"Art", "Dolls", "Baby3", "Lampshade2", "tsukuba"}) {
+  for (const char* held : {"Art", "Dolls", "Baby3", "Lampshade2", "tsukuba"}) {
     EXPECT_EQ(std::count(training.begin(), training.end(), held), 0) << held;
   }
   for (const std::string& v : validation) {

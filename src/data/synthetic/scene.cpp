@@ -127,7 +127,7 @@ Scene generate_objects(std::mt19937_64& rng, double fov) {
   const double wall_z = b.uniform(6.0, 60.0);
   const double wall_half = 3.0 * wall_z * t + 5.0;
   const double wall_x = b.uniform(-0.3, 0.3) * wall_z * t, wall_yaw = b.uniform(-0.6, 0.6);
-  const int wall_mat = b.random_material(0.02 * wall_z, 0.3 * wall_z);
+  const int wall_mat = b.random_material(0.005 * wall_z, 0.08 * wall_z);
   b.box({wall_x, 0, wall_z + 2.0}, {wall_half, wall_half, 2.0}, wall_yaw, wall_mat);
   const int count = b.integer(8, 30);
   for (int i = 0; i < count; ++i) {
@@ -135,7 +135,7 @@ Scene generate_objects(std::mt19937_64& rng, double fov) {
     const double z = std::exp(b.uniform(std::log(0.9), std::log(0.85 * wall_z)));
     const double s = z * t * b.uniform(0.03, 0.3);
     const Vec3 c{b.uniform(-1.1, 1.1) * z * t, b.uniform(-0.8, 0.8) * z * t, z};
-    const int mat = b.random_material(0.03 * s, 0.6 * s);
+    const int mat = b.random_material(0.01 * s, 0.2 * s);  // fine texture, as FlyingThings
     random_shape(b, c, s, mat);
   }
   random_lighting(b, rng, scene);
