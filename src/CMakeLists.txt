@@ -73,6 +73,7 @@ tristereo_library(tristereo_infer
     infer/outputs.cpp
     infer/predictor.cpp
     infer/sgbm.cpp
+    infer/tri_sgm.cpp
   DEPS tristereo_data tristereo_model tristereo_metrics opencv_calib3d)
 tristereo_use_torch_pch(tristereo_infer)
 

@@ -21,6 +21,7 @@ add_executable(tristereo_tests
   infer/outputs_test.cpp
   infer/predictor_test.cpp
   infer/sgbm_test.cpp
+  infer/tri_sgm_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
   train/trainer_test.cpp

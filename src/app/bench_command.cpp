@@ -18,6 +18,10 @@
 #include "model/autocast.h"
 #include "model/kernel_path.h"
 #include "model/mac_counter.h"
+#include "data/datasets.h"
+#include "infer/sgbm.h"
+#include "infer/tri_sgm.h"
+#include <opencv2/imgproc.hpp>
 
 namespace tristereo::app {
 
@@ -34,6 +38,9 @@ struct BenchOptions {
   std::vector<std::string> precisions = {"fp32", "bf16"};
   std::string kernels = "fast";
   bool python = true;
+  bool network = true;
+  std::vector<std::string> matcher_sizes;  // classical matchers on a real triple, resized
+  int matcher_maxdisp = 128;
   std::string json;
 };
 
@@ -110,6 +117,45 @@ void add_python(const nlohmann::json& py, nlohmann::ordered_json& entry, bool me
   }
 }
 
+// Classical matchers on the same real triple (Middlebury Art, resized): OpenCV's StereoSGBM on
+// the narrow and on the wide pair against tri-sgm, time per image.
+nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
+  const Sample art =
+      make_middlebury_dataset(kSourceDir + "/data/samples/middlebury2005", "", 2.0)->get(0);
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const std::string& size : o.matcher_sizes) {
+    const auto [h, w] = parse_size(size);
+    const cv::Size target(static_cast<int>(w), static_cast<int>(h));
+    Sample s;
+    cv::resize(art.left, s.left, target, 0, 0, cv::INTER_AREA);
+    cv::resize(art.middle, s.middle, target, 0, 0, cv::INTER_AREA);
+    cv::resize(art.right, s.right, target, 0, 0, cv::INTER_AREA);
+    SgbmOptions narrow, wide;
+    narrow.num_disparities = 16 * ((o.matcher_maxdisp / 2 + 15) / 16);
+    wide.pair = SgbmPair::kWide;
+    wide.num_disparities = o.matcher_maxdisp;
+    TriSgmOptions tri;
+    tri.maxdisp = o.matcher_maxdisp;
+    tri.threads = std::max(1, at::get_num_threads());
+    const double t_narrow = time_runs(o.runs, [&] { sgbm_disparity(s, narrow); }, nullptr);
+    const double t_wide = time_runs(o.runs, [&] { sgbm_disparity(s, wide); }, nullptr);
+    const double t_tri =
+        time_runs(o.runs, [&] { tri_sgm(s.left, s.middle, s.right, tri); }, nullptr);
+    std::cout << fmt::format(
+        "matchers {} maxdisp {}: SGBM narrow {:.3f} s, SGBM wide {:.3f} s, tri-sgm {:.3f} s "
+        "({} threads; {:.2f}x SGBM narrow)\n",
+        size, o.matcher_maxdisp, t_narrow, t_wide, t_tri, tri.threads, t_tri / t_narrow);
+    out.push_back({{"size", size},
+                   {"maxdisp", o.matcher_maxdisp},
+                   {"sgbm_narrow_s", t_narrow},
+                   {"sgbm_wide_s", t_wide},
+                   {"tri_sgm_s", t_tri},
+                   {"tri_sgm_threads", tri.threads},
+                   {"tri_sgm_over_sgbm_narrow", t_tri / t_narrow}});
+  }
+  return out;
+}
+
 void run_bench(const BenchOptions& o) {
   for (const auto& p : o.precisions) {
     if (p != "fp32" && p != "bf16") throw Error("--precision: expected fp32 and/or bf16, got " + p);
@@ -123,8 +169,9 @@ void run_bench(const BenchOptions& o) {
   report["kernels"] = o.kernels;
   std::cout << fmt::format("tristereo bench: {} threads, {} kernels, median of {} runs\n",
                            at::get_num_threads(), o.kernels, o.runs);
+  if (!o.matcher_sizes.empty()) report["matchers"] = bench_matchers(o);
   nlohmann::ordered_json forward = nlohmann::ordered_json::array();
-  for (const std::string& size : o.sizes) {
+  for (const std::string& size : o.network ? o.sizes : std::vector<std::string>{}) {
     const auto [h, w] = parse_size(size);
     ModelConfig c;
     c.maxdisp = o.maxdisp;
@@ -160,7 +207,7 @@ void run_bench(const BenchOptions& o) {
   }
   report["forward"] = forward;
   nlohmann::ordered_json training = nlohmann::ordered_json::array();
-  for (const std::string& size : o.train_sizes) {
+  for (const std::string& size : o.network ? o.train_sizes : std::vector<std::string>{}) {
     const auto [h, w] = parse_size(size);
     nlohmann::ordered_json entry{{"size", size}, {"maxdisp", o.train_maxdisp}};
     for (const auto& precision : o.precisions) {
@@ -226,6 +273,13 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
                   "against")
       ->capture_default_str();
   cmd->add_flag("!--no-python", o->python, "skip the Python reference");
+  cmd->add_flag("!--no-network", o->network, "skip the network's cases (forward, training)");
+  cmd->add_option("--matchers", o->matcher_sizes,
+                  "sizes (HxW) at which to time the classical matchers on a real triple "
+                  "(Middlebury Art, resized): SGBM narrow and wide pair against tri-sgm");
+  cmd->add_option("--matcher-maxdisp", o->matcher_maxdisp,
+                  "wide-scale disparity range of the matchers")
+      ->capture_default_str();
   cmd->add_option("--json", o->json, "write the figures here");
   cmd->callback([o, &run] { run = [o] { run_bench(*o); }; });
 }

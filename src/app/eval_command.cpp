@@ -20,6 +20,7 @@
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
 #include "infer/sgbm.h"
+#include "infer/tri_sgm.h"
 
 namespace fs = std::filesystem;
 
@@ -35,6 +36,7 @@ struct EvalOptions {
   std::string out;  // per-image rows, error maps, colourised predictions
   int64_t samples = 0;
   std::string precision = "auto";
+  bool pair_mode = false;  // feed R as M: the binocular deployment of trinocular data
 };
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
@@ -80,6 +82,19 @@ cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
 }
 
 // The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
+// tri-sgm over the same ground-truth-derived range as SGBM, holes filled the same way.
+cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio) {
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(s.disparity.value, &lo, &hi, nullptr, nullptr, s.disparity.valid);
+  TriSgmOptions to;
+  to.views = views;
+  to.ratio = ratio;
+  to.maxdisp = sgbm_num_disparities(hi);
+  to.fill = true;
+  to.threads = std::max(1, at::get_num_threads());
+  return tri_sgm(s.left, s.binocular ? cv::Mat() : s.middle, s.right, to).disparity;
+}
+
 std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& maxdisp) {
   std::vector<Method> methods;
   for (const std::string& name : o.methods) {
@@ -100,8 +115,21 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
           return sgbm_for_eval(s, SgbmPair::kNarrow, r);
         });
       }
+    } else if (name == "tri-sgm") {
+      // Trinocular, and each pair alone: what the third view adds, measured.
+      const double r = o.network.config.ratio;
+      const std::vector<std::pair<std::string, TriSgmViews>> variants =
+          binocular ? std::vector<std::pair<std::string, TriSgmViews>>{{"tri_sgm", TriSgmViews::kWide}}
+                    : std::vector<std::pair<std::string, TriSgmViews>>{
+                          {"tri_sgm", TriSgmViews::kBoth},
+                          {"tri_sgm_wide", TriSgmViews::kWide},
+                          {"tri_sgm_narrow", TriSgmViews::kNarrow}};
+      for (const auto& [label, views] : variants) {
+        const TriSgmViews v = views;
+        methods.emplace_back(label, [v, r](const Sample& s) { return tri_sgm_for_eval(s, v, r); });
+      }
     } else {
-      throw Error("eval: --method '" + name + "': expected net or sgbm");
+      throw Error("eval: --method '" + name + "': expected net, sgbm or tri-sgm");
     }
   }
   return methods;
@@ -130,14 +158,19 @@ void run_eval(const EvalOptions& o) {
   if (n == 0) throw Error("eval: the dataset is empty");
   // Metrics over 0 < d_gt < maxdisp: the weights' maxdisp, or --maxdisp without a network.
   double maxdisp = static_cast<double>(o.network.config.maxdisp);
-  std::vector<Method> methods = make_methods(o, data->test_view(0).binocular, maxdisp);
+  std::vector<Method> methods =
+      make_methods(o, o.pair_mode || data->test_view(0).binocular, maxdisp);
   if (!o.out.empty()) fs::create_directories(o.out);
   std::string csv = "method,id,pixels,epe,d1,px1,mre,pxre1\n";
   {
     ProgressBar bar("eval " + o.dataset.kind, n, "samples");
     for (int64_t i = 0; i < n; ++i) {
-      const Sample s = data->test_view(static_cast<size_t>(i));
+      Sample s = data->test_view(static_cast<size_t>(i));
       if (!s.has_ground_truth()) throw Error(s.id + ": no ground truth to evaluate against");
+      if (o.pair_mode) {
+        s.middle = s.right;
+        s.binocular = true;
+      }
       std::string shown;
       for (Method& m : methods) {
         const cv::Mat p = m.predict(s);
@@ -205,13 +238,18 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   o->network.add_to(*cmd, /*weights_required=*/false);
   cmd->add_option("--method", o->methods,
                   "net (the network; --weights, default the bundled ones), sgbm (OpenCV "
-                  "StereoSGBM on the wide pair and on the narrow pair x r, its range from the "
-                  "ground truth); several are evaluated on the same pixels")
+                  "StereoSGBM on the wide pair and on the narrow pair x r), tri-sgm (multi-baseline "
+                  "SGM on both pairs, and on each pair alone); SGBM and tri-sgm take their range "
+                  "from the ground truth and fill holes along rows; several methods are "
+                  "evaluated on the same pixels")
       ->capture_default_str();
   cmd->add_option("--json", o->json, "write the metrics (overall, per range, per image) here");
   cmd->add_option("--out", o->out,
                   "folder for per_image.csv, KITTI-style error maps and colourised predictions");
   cmd->add_option("--samples", o->samples, "evaluate only the first N samples");
+  cmd->add_flag("--pair-mode", o->pair_mode,
+                "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
+                "deployment, to measure what the middle view adds");
   cmd->add_option("--precision", o->precision, "fp32, bf16 or auto (bf16 where native)")
       ->capture_default_str();
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });

@@ -20,6 +20,8 @@
 #include "infer/outputs.h"
 #include "infer/predictor.h"
 #include "infer/sgbm.h"
+#include "infer/tri_sgm.h"
+#include "data/pfm.h"
 #include "metrics/disparity_metrics.h"
 #include "model/state_dict.h"
 
@@ -33,7 +35,8 @@ const std::string kDataDir = TRISTEREO_DATA_DIR;
 
 struct InferOptions {
   NetworkOptions network;
-  std::string method = "net", sgbm_pair = "narrow";
+  std::string method = "net", sgbm_pair = "narrow", views = "both";
+  bool fill = false;
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
   std::string rig_path, out, precision = "auto";
@@ -72,7 +75,8 @@ DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt
 
 // What computes the disparity: the network or the classical baseline, and its range.
 struct Matcher {
-  std::function<cv::Mat(const Sample&, PredictTimes*)> predict;
+  // Disparity; and a confidence map where the method has one.
+  std::function<cv::Mat(const Sample&, PredictTimes*, cv::Mat* confidence)> predict;
   double maxdisp = 0;
   std::string name;
 };
@@ -81,7 +85,7 @@ Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
   auto predictor =
       std::make_shared<Predictor>(make_predictor(o.network, rig, o.precision));
   const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
-  return {[predictor](const Sample& s, PredictTimes* t) { return predictor->predict(s, t); },
+  return {[predictor](const Sample& s, PredictTimes* t, cv::Mat*) { return predictor->predict(s, t); },
           maxdisp, "network"};
 }
 
@@ -91,7 +95,7 @@ Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
   so.pair = parse_sgbm_pair(o.sgbm_pair);
   so.ratio = rig ? rig->ratio() : o.network.config.ratio;
   const double maxdisp = static_cast<double>(o.network.config.maxdisp);
-  return {[so, maxdisp](const Sample& s, PredictTimes* t) {
+  return {[so, maxdisp](const Sample& s, PredictTimes* t, cv::Mat*) {
             SgbmOptions p = so;
             const bool narrow = p.pair == SgbmPair::kNarrow && !s.binocular;
             p.num_disparities =
@@ -104,20 +108,44 @@ Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
           maxdisp, std::string("SGBM ") + sgbm_pair_name(so.pair) + " pair"};
 }
 
+// Multi-baseline SGM over [0, --maxdisp), with its confidence map.
+Matcher tri_sgm_matcher(const InferOptions& o, const RigGeometry* rig) {
+  TriSgmOptions to;
+  to.views = parse_tri_sgm_views(o.views);
+  to.ratio = rig ? rig->ratio() : o.network.config.ratio;
+  to.maxdisp = static_cast<int>(o.network.config.maxdisp);
+  to.fill = o.fill;
+  to.threads = std::max(1, at::get_num_threads());
+  to.validate();
+  return {[to](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
+            const auto t0 = std::chrono::steady_clock::now();
+            TriSgmResult r = tri_sgm(s.left, s.binocular ? cv::Mat() : s.middle, s.right, to);
+            if (t) t->network = t->total = seconds_since(t0);
+            if (confidence) *confidence = r.confidence;
+            return r.disparity;
+          },
+          static_cast<double>(to.maxdisp), "tri-sgm"};
+}
+
 Matcher make_matcher(const InferOptions& o, const RigGeometry* rig) {
   if (o.method == "net") return network_matcher(o, rig);
   if (o.method == "sgbm") return sgbm_matcher(o, rig);
-  throw Error("infer: --method '" + o.method + "': expected net or sgbm");
+  if (o.method == "tri-sgm") return tri_sgm_matcher(o, rig);
+  throw Error("infer: --method '" + o.method + "': expected net, sgbm or tri-sgm");
 }
 
 void process(Matcher& matcher, const Sample& sample, const std::string& dir,
              const RigGeometry* rig, const InferOptions& o, const DisparityMap* gt) {
   PredictTimes t;
-  const cv::Mat disparity = matcher.predict(sample, &t);
+  cv::Mat confidence;
+  const cv::Mat disparity = matcher.predict(sample, &t, &confidence);
   const auto w0 = std::chrono::steady_clock::now();
   OutputOptions outputs = o.outputs;
   if (outputs.color_max <= 0) outputs.color_max = matcher.maxdisp;
   const auto files = write_prediction(dir, sample.left, disparity, rig, outputs);
+  if (!confidence.empty() && outputs.pfm) {
+    write_pfm((fs::path(dir) / "confidence.pfm").string(), confidence);
+  }
   if (gt) {
     check_same_size(sample.left, "the left image", gt->value, "the ground truth");
     report_metrics(disparity, *gt, matcher.maxdisp, sample.id);
@@ -250,9 +278,15 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "ratio, depth.pfm and points.ply");
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_option("--method", o->method,
-                  "net (TriStereoNet) or sgbm (OpenCV StereoSGBM on one pair, over "
-                  "[0, --maxdisp) on the wide scale: a fast classical fallback)")
+                  "net (TriStereoNet), sgbm (OpenCV StereoSGBM on one pair) or tri-sgm "
+                  "(multi-baseline semi-global matching of all three views, writes "
+                  "confidence.pfm); the classical ones search [0, --maxdisp) on the wide scale")
       ->capture_default_str();
+  cmd->add_option("--views", o->views,
+                  "with --method tri-sgm: both (trinocular), wide (L-R) or narrow (L-M) pair")
+      ->capture_default_str();
+  cmd->add_flag("--fill", o->fill,
+                "with --method tri-sgm: fill invalid pixels along rows (else 0 = unknown)");
   cmd->add_option("--pair", o->sgbm_pair,
                   "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
                   "pair always uses its one pair")

@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
       "(TriStereoNet)"};
   app.require_subcommand(1);
   app::GlobalOptions global;
-  app.add_option("--threads", global.threads, "CPU threads (default: all cores)");
+  app.add_option("--threads", global.threads, "CPU threads (default: all cores)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("-v,--verbose", global.verbose, "more output");
 
   std::function<void()> run;
@@ -95,6 +96,9 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const c10::Error& e) {
     spdlog::error("{}", e.what_without_backtrace());
+    return 1;
+  } catch (const std::exception& e) {  // std::filesystem, OpenCV, allocation: still an error line
+    spdlog::error("{}", e.what());
     return 1;
   }
   return 0;

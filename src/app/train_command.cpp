@@ -16,8 +16,9 @@ struct TrainCommandOptions {
   std::string master_addr;
   bool bf16 = false;
   int timeout = 120;
-  std::string init;
+  std::string init, output;
   bool init_partial = false;
+  int64_t seed = -1;
 };
 
 void run_train(TrainCommandOptions o) {
@@ -25,6 +26,8 @@ void run_train(TrainCommandOptions o) {
   if (o.bf16) config.bf16 = true;
   if (!o.init.empty()) config.init = o.init;
   if (o.init_partial) config.init_partial = true;
+  if (!o.output.empty()) config.output = o.output;
+  if (o.seed >= 0) config.seed = static_cast<uint64_t>(o.seed);
   DistributedConfig& d = o.trainer.distributed;
   d = distributed_config_from_env();
   if (o.rank >= 0) d.rank = o.rank;
@@ -62,6 +65,11 @@ void add_train_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_flag("--init-partial", o->init_partial,
                 "with --init: load the tensors that match (e.g. GwcNet's shared parts), list "
                 "the rest");
+  cmd->add_option("--output", o->output, "output folder (overrides the recipe's \"output\")");
+  cmd->add_option("--seed", o->seed,
+                  "seed of the sample order, crops and augmentation (overrides the recipe's; a "
+                  "continued campaign run takes a new one so that it sees new draws)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-steps", o->trainer.max_steps,
                   "stop after this many optimizer steps in all (a checkpoint is written)");
   cmd->add_option("--accumulate", o->trainer.accumulation,

@@ -143,5 +143,44 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+TEST(Cli, EvalAndInferRunTheSgbmBaselineOnTheSamePixelsAsTheNetwork) {
+  testing::TempDir dir;
+  const std::string tsukuba = testing::source_path("data/samples/middlebury2001");
+  ASSERT_EQ(
+      run_cli("export --checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir).status, 0);
+  Result r = run_cli("eval --dataset middlebury --root " + tsukuba + " --weights " +
+                         dir.file("w.pt") + " --method net sgbm --json " + dir.file("m.json"),
+                     dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir.file("m.json"));
+  const auto j = nlohmann::json::parse(in);
+  // One pixel set for all methods (the weights' maxdisp 32 bounds it), SGBM's pairs both there.
+  const int64_t pixels = j["net"]["all"]["pixels"].get<int64_t>();
+  EXPECT_GT(pixels, 50000);
+  EXPECT_EQ(j["sgbm_wide"]["all"]["pixels"].get<int64_t>(), pixels);
+  EXPECT_EQ(j["sgbm_narrow"]["all"]["pixels"].get<int64_t>(), pixels);
+  EXPECT_LT(j["sgbm_narrow"]["mean/img"]["epe"].get<double>(), 2.0);
+  EXPECT_EQ(j["sgbm_best"], "sgbm_narrow");
+  // Pair mode: only the wide pair exists.
+  r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbm --pair-mode --json " +
+                  dir.file("p.json"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream pin(dir.file("p.json"));
+  EXPECT_FALSE(nlohmann::json::parse(pin).contains("sgbm_narrow"));
+  const std::string views = " --left " + tsukuba + "/tsukuba/scene1.row3.col3.png --middle " +
+                            tsukuba + "/tsukuba/scene1.row3.col4.png --right " + tsukuba +
+                            "/tsukuba/scene1.row3.col5.png";
+  r = run_cli("infer --method sgbm --maxdisp 64" + views + " --gt " + tsukuba +
+                  "/tsukuba/truedisp.row3.col3.pgm --gt-scale 8 --out " + dir.file("o"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("o/disparity.pfm")));
+  EXPECT_NE(r.output.find("EPE"), std::string::npos) << r.output;
+  r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbx", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("sgbx"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace tristereo

@@ -1,0 +1,406 @@
+#include "infer/tri_sgm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "infer/sgbm.h"
+
+namespace tristereo {
+
+TriSgmViews parse_tri_sgm_views(const std::string& name) {
+  if (name == "both") return TriSgmViews::kBoth;
+  if (name == "wide") return TriSgmViews::kWide;
+  if (name == "narrow") return TriSgmViews::kNarrow;
+  throw Error("tri-sgm views '" + name + "': expected both, wide or narrow");
+}
+
+void TriSgmOptions::validate() const {
+  auto fail = [](const std::string& what) { throw Error("tri-sgm: " + what); };
+  if (maxdisp < 2 || maxdisp > 1024) fail("maxdisp must be in 2..1024");
+  if (!(ratio >= 1)) fail("the baseline ratio must be at least 1");
+  if (p1 < 0 || p2 < p1 || p2 > 2000) fail("need 0 <= P1 <= P2 <= 2000");
+  if (p2_gradient < 1) fail("p2_gradient must be positive");
+  if (occlusion_penalty < 0) fail("the occlusion penalty must not be negative");
+  if (!(uniqueness >= 0 && uniqueness < 1)) fail("uniqueness must be in [0, 1)");
+  if (speckle_window < 0 || !(speckle_range >= 0)) fail("speckle settings must not be negative");
+  if (threads < 1) fail("threads must be at least 1");
+}
+
+TriSgmImages tri_sgm_images(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right) {
+  auto grey = [](const cv::Mat& m) {
+    if (m.empty()) return cv::Mat();
+    cv::Mat g = m;
+    if (g.channels() == 3) cv::cvtColor(g, g, cv::COLOR_RGB2GRAY);
+    if (g.depth() != CV_8U) g.convertTo(g, CV_8U, g.depth() == CV_32F ? 255.0 : 1.0);
+    return g;
+  };
+  return {grey(left), grey(middle), grey(right)};
+}
+
+CensusImage census_transform(const cv::Mat& grey) {
+  CV_Assert(grey.type() == CV_8UC1);
+  constexpr int rx = 4, ry = 3;
+  CensusImage c;
+  c.height = grey.rows;
+  c.width = grey.cols;
+  c.bits.assign(size_t(c.height) * c.width, 0);
+  cv::Mat padded;
+  cv::copyMakeBorder(grey, padded, ry, ry, rx, rx, cv::BORDER_REPLICATE);
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      const uint8_t centre = padded.at<uint8_t>(y + ry, x + rx);
+      uint64_t bits = 0;
+      for (int dy = -ry; dy <= ry; ++dy) {
+        const uint8_t* row = padded.ptr<uint8_t>(y + ry + dy) + x + rx;
+        for (int dx = -rx; dx <= rx; ++dx) {
+          if (dx == 0 && dy == 0) continue;
+          bits = (bits << 1) | (row[dx] < centre ? 1u : 0u);
+        }
+      }
+      c.bits[size_t(y) * c.width + x] = bits;
+    }
+  }
+  return c;
+}
+
+int combine_pair_costs(int wide, int narrow, TriSgmViews views, int occlusion_penalty) {
+  constexpr int kOutside = 126;
+  // Outside the image a pair counts as far worse than any match.
+  const int w = wide < 0 ? 1000 : wide, n = narrow < 0 ? 1000 : narrow;
+  switch (views) {
+    case TriSgmViews::kWide:
+      return std::min(2 * w, kOutside);
+    case TriSgmViews::kNarrow:
+      return std::min(2 * n, kOutside);
+    default:
+      // A pair far worse than the other (or outside) is taken as occluded there, as
+      // multi-baseline methods do: the better pair alone, with a penalty.
+      return std::min({w + n, 2 * std::min(w, n) + occlusion_penalty, kOutside});
+  }
+}
+
+namespace {
+
+// The pair distances of one pixel over all d (0..63; 1000 outside the image), hardware popcount
+// where the CPU has it (clones dispatch on CPU features: one binary for every x86-64).
+__attribute__((target_clones("popcnt", "default"))) void pair_distances(
+    uint64_t l, const uint64_t* __restrict row, int x, int count, int16_t* __restrict out) {
+  for (int d = 0; d < count; ++d) {
+    out[d] = x - d >= 0 ? static_cast<int16_t>(__builtin_popcountll(l ^ row[x - d])) : 1000;
+  }
+}
+
+// combine_pair_costs over all d of one pixel, the narrow distances interpolated at d / r; branch
+// free so that it vectorises.
+__attribute__((target_clones("avx2", "default"))) void combine_row(
+    const int16_t* __restrict wide, const int16_t* __restrict narrow, const int* __restrict k0,
+    const int* __restrict frac, int dn, TriSgmViews views, int penalty, uint8_t* __restrict out) {
+  for (int d = 0; d < dn; ++d) {
+    const int a = narrow[k0[d]], b = narrow[k0[d] + 1], f = frac[d];
+    const bool outside = a >= 1000 || (f > 0 && b >= 1000);
+    const int n = outside ? 1000 : interpolate_cost(a, b, f);
+    const int w = wide[d];
+    int c;
+    if (views == TriSgmViews::kWide) {
+      c = 2 * w;
+    } else if (views == TriSgmViews::kNarrow) {
+      c = 2 * n;
+    } else {
+      c = std::min(w + n, 2 * std::min(w, n) + penalty);
+    }
+    out[d] = static_cast<uint8_t>(std::min(c, 126));
+  }
+}
+
+}  // namespace
+
+Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
+  o.validate();
+  const bool wide = o.views != TriSgmViews::kNarrow, narrow = o.views != TriSgmViews::kWide;
+  const int h = im.left.rows, w = im.left.cols, dn = o.maxdisp;
+  if (im.right.size() != im.left.size() || (narrow && im.middle.size() != im.left.size())) {
+    throw Error("tri-sgm: the views differ in size");
+  }
+  const CensusImage cl = census_transform(im.left);
+  const CensusImage cr = wide ? census_transform(im.right) : CensusImage{};
+  const CensusImage cm = narrow ? census_transform(im.middle) : CensusImage{};
+  // The narrow pair at d / r: integer shift k0 and interpolation weight (1/256) per d.
+  std::vector<int> k0(dn), frac(dn);
+  for (int d = 0; d < dn; ++d) {
+    const double q = d / o.ratio;
+    k0[d] = static_cast<int>(std::floor(q));
+    frac[d] = static_cast<int>(std::lround((q - k0[d]) * 256));
+    if (frac[d] == 256) ++k0[d], frac[d] = 0;
+  }
+  const int shifts = k0[dn - 1] + 2;
+  Volume<uint8_t> cost(h, w, dn);
+  parallel_for(h, o.threads, [&](int64_t yy) {
+    const int y = static_cast<int>(yy);
+    std::vector<int16_t> hn(shifts, 1000), hw(dn, 1000);
+    for (int x = 0; x < w; ++x) {
+      const uint64_t l = cl.at(y, x);
+      if (narrow) pair_distances(l, &cm.bits[size_t(y) * w], x, shifts, hn.data());
+      if (wide) pair_distances(l, &cr.bits[size_t(y) * w], x, dn, hw.data());
+      combine_row(hw.data(), hn.data(), k0.data(), frac.data(), dn, o.views, o.occlusion_penalty,
+                  cost.at(y, x));
+    }
+  });
+  return cost;
+}
+
+namespace {
+
+constexpr int16_t kBig = 0x3fff;  // a path cost no real one reaches (<= 126 + P2)
+
+int adapted_p2(const TriSgmOptions& o, int intensity_step) {
+  return std::max(o.p1 + 1, o.p2 * o.p2_gradient / (o.p2_gradient + std::abs(intensity_step)));
+}
+
+// ---- the reference: each of the 8 paths walked on its own, plain loops ----
+
+Volume<uint16_t> aggregate_reference(const Volume<uint8_t>& cost, const cv::Mat& grey,
+                                     const TriSgmOptions& o) {
+  const int h = cost.height, w = cost.width, dn = cost.depth;
+  Volume<uint16_t> sum(h, w, dn);
+  const int dirs[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+  Volume<int> path(h, w, dn);
+  for (const auto& dir : dirs) {
+    const int dx = dir[0], dy = dir[1];
+    for (int i = 0; i < h; ++i) {
+      const int y = dy >= 0 ? i : h - 1 - i;
+      for (int j = 0; j < w; ++j) {
+        const int x = dx >= 0 ? j : w - 1 - j;
+        const int px = x - dx, py = y - dy;
+        int* out = path.at(y, x);
+        const uint8_t* c = cost.at(y, x);
+        if (px < 0 || px >= w || py < 0 || py >= h) {
+          for (int d = 0; d < dn; ++d) out[d] = c[d];
+        } else {
+          const int* prev = path.at(py, px);
+          const int pmin = *std::min_element(prev, prev + dn);
+          const int p2 = adapted_p2(o, grey.at<uint8_t>(y, x) - grey.at<uint8_t>(py, px));
+          for (int d = 0; d < dn; ++d) {
+            int best = std::min(prev[d], pmin + p2);
+            if (d > 0) best = std::min(best, prev[d - 1] + o.p1);
+            if (d + 1 < dn) best = std::min(best, prev[d + 1] + o.p1);
+            out[d] = c[d] + best - pmin;
+          }
+        }
+        uint16_t* s = sum.at(y, x);
+        for (int d = 0; d < dn; ++d) s[d] = static_cast<uint16_t>(s[d] + out[d]);
+      }
+    }
+  }
+  return sum;
+}
+
+// ---- the fast path: 4 paths per sweep, rows of int16 with sentinels, two sweeps in parallel ----
+
+// One pixel of one path: out[1..D] from prev[1..D] (index 0 and D + 1 hold kBig), added into
+// the sum. Returns the minimum of out. Written for the compiler to vectorise over d.
+__attribute__((target_clones("avx2", "default"))) int16_t path_step(
+    const uint8_t* __restrict c, const int16_t* __restrict prev, int16_t pmin, int16_t p1,
+    int16_t p2, int16_t* __restrict out, uint16_t* __restrict sum, int dn) {
+  const int16_t jump = static_cast<int16_t>(pmin + p2);
+  int16_t m = kBig;
+  for (int d = 1; d <= dn; ++d) {
+    int16_t v = std::min<int16_t>(prev[d], jump);
+    v = std::min<int16_t>(v, static_cast<int16_t>(prev[d - 1] + p1));
+    v = std::min<int16_t>(v, static_cast<int16_t>(prev[d + 1] + p1));
+    const int16_t r = static_cast<int16_t>(c[d - 1] + v - pmin);
+    out[d] = r;
+    sum[d - 1] = static_cast<uint16_t>(sum[d - 1] + r);
+    m = std::min(m, r);
+  }
+  return m;
+}
+
+// A path's first pixel: its cost alone.
+int16_t path_start(const uint8_t* c, int16_t* out, uint16_t* sum, int dn) {
+  int16_t m = kBig;
+  for (int d = 0; d < dn; ++d) {
+    out[d + 1] = c[d];
+    sum[d] = static_cast<uint16_t>(sum[d] + c[d]);
+    m = std::min<int16_t>(m, c[d]);
+  }
+  return m;
+}
+
+// The 4 paths whose predecessor lies before the pixel in the sweep's order: forward (top-down,
+// left to right) or backward (bottom-up, right to left), added into `sum`.
+void sweep(const Volume<uint8_t>& cost, const cv::Mat& grey, const TriSgmOptions& o, bool forward,
+           Volume<uint16_t>& sum) {
+  const int h = cost.height, w = cost.width, dn = cost.depth, stride = dn + 2;
+  const int step = forward ? 1 : -1;
+  // Row buffers per path (the along-row path needs only the previous pixel), and their minima.
+  const size_t row_size = size_t(3) * w * stride, min_size = size_t(3) * w;
+  std::vector<int16_t> rows(2 * row_size, kBig), minima(2 * min_size, 0);
+  int16_t *prev_rows = rows.data(), *cur_rows = rows.data() + row_size;
+  int16_t *prev_min = minima.data(), *cur_min = minima.data() + min_size;
+  std::vector<int16_t> along(2 * size_t(stride), kBig);
+  const int16_t p1 = static_cast<int16_t>(o.p1);
+  for (int i = 0; i < h; ++i) {
+    const int y = forward ? i : h - 1 - i, py = y - step;
+    int16_t along_min = 0;
+    for (int j = 0; j < w; ++j) {
+      const int x = forward ? j : w - 1 - j;
+      const uint8_t* c = cost.at(y, x);
+      const uint8_t g = grey.at<uint8_t>(y, x);
+      uint16_t* s = sum.at(y, x);
+      // Along the row: predecessor x - step.
+      int16_t* a_out = along.data() + (j % 2) * stride;
+      const int16_t* a_prev = along.data() + ((j + 1) % 2) * stride;
+      if (j == 0) {
+        along_min = path_start(c, a_out, s, dn);
+      } else {
+        const int p2 = adapted_p2(o, g - grey.at<uint8_t>(y, x - step));
+        along_min = path_step(c, a_prev, along_min, p1, static_cast<int16_t>(p2), a_out, s, dn);
+      }
+      // From the previous row: predecessors x - step, x, x + step (k = 0, 1, 2).
+      for (int k = 0; k < 3; ++k) {
+        const int px = x - step * (1 - k);
+        int16_t* out = cur_rows + (size_t(k) * w + x) * stride;
+        if (i == 0 || px < 0 || px >= w) {
+          cur_min[size_t(k) * w + x] = path_start(c, out, s, dn);
+        } else {
+          const int16_t* prev = prev_rows + (size_t(k) * w + px) * stride;
+          const int p2 = adapted_p2(o, g - grey.at<uint8_t>(py, px));
+          cur_min[size_t(k) * w + x] = path_step(c, prev, prev_min[size_t(k) * w + px], p1,
+                                                  static_cast<int16_t>(p2), out, s, dn);
+        }
+      }
+    }
+    std::swap(prev_rows, cur_rows);
+    std::swap(prev_min, cur_min);
+  }
+}
+
+Volume<uint16_t> aggregate_fast(const Volume<uint8_t>& cost, const cv::Mat& grey,
+                                const TriSgmOptions& o) {
+  Volume<uint16_t> sum(cost.height, cost.width, cost.depth);
+  if (o.threads < 2) {
+    sweep(cost, grey, o, true, sum);
+    sweep(cost, grey, o, false, sum);
+    return sum;
+  }
+  Volume<uint16_t> back(cost.height, cost.width, cost.depth);
+  std::exception_ptr error;
+  std::thread t([&] {
+    try {
+      sweep(cost, grey, o, false, back);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  sweep(cost, grey, o, true, sum);
+  t.join();
+  if (error) std::rethrow_exception(error);
+  for (size_t i = 0; i < sum.data.size(); ++i) {
+    sum.data[i] = static_cast<uint16_t>(sum.data[i] + back.data[i]);
+  }
+  return sum;
+}
+
+}  // namespace
+
+Volume<uint16_t> tri_sgm_aggregate(const Volume<uint8_t>& cost, const cv::Mat& grey,
+                                   const TriSgmOptions& o) {
+  o.validate();
+  if (grey.type() != CV_8UC1 || grey.rows != cost.height || grey.cols != cost.width) {
+    throw Error("tri-sgm: the guide image must be 8-bit grey of the cost volume's size");
+  }
+  return o.kernel == TriSgmKernel::kReference ? aggregate_reference(cost, grey, o)
+                                              : aggregate_fast(cost, grey, o);
+}
+
+namespace {
+
+__attribute__((target_clones("avx2", "default"))) int min_of(const uint16_t* c, int n) {
+  uint16_t m = 0xffff;
+  for (int d = 0; d < n; ++d) m = std::min(m, c[d]);
+  return m;
+}
+
+}  // namespace
+
+TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
+  const int h = s.height, w = s.width, dn = s.depth;
+  // The other view of the left-right check: R (x - d), or M (x - d / r) when M is matched too.
+  const double scale = o.views != TriSgmViews::kWide ? 1.0 / o.ratio : 1.0;
+  std::vector<int> offset(dn);
+  for (int d = 0; d < dn; ++d) offset[d] = static_cast<int>(std::lround(d * scale));
+  TriSgmResult r;
+  r.disparity = cv::Mat::zeros(h, w, CV_32F);
+  r.confidence = cv::Mat::zeros(h, w, CV_32F);
+  parallel_for(h, o.threads, [&](int64_t yy) {
+    const int y = static_cast<int>(yy);
+    std::vector<int> best(w, -1), other(w, -1), other_cost(w, std::numeric_limits<int>::max());
+    float* disparity = r.disparity.ptr<float>(y);
+    float* confidence = r.confidence.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const uint16_t* c = s.at(y, x);
+      const int m = min_of(c, dn);
+      const int b = static_cast<int>(std::find(c, c + dn, m) - c);
+      // The other view's disparity by the diagonal search of the same costs, as a scatter.
+      for (int d = 0; d < dn && x - offset[d] >= 0; ++d) {
+        const int xo = x - offset[d];
+        if (c[d] < other_cost[xo]) other_cost[xo] = c[d], other[xo] = d;
+      }
+      const int below = b > 1 ? min_of(c, b - 1) : std::numeric_limits<int>::max();
+      const int above = b + 2 < dn ? min_of(c + b + 2, dn - b - 2) : std::numeric_limits<int>::max();
+      const int second = std::min(below, above);
+      const double margin = second == std::numeric_limits<int>::max()
+                                ? 1.0
+                                : (second - m) / std::max(1.0, static_cast<double>(second));
+      if (margin < o.uniqueness) continue;
+      double d = b;
+      if (b > 0 && b + 1 < dn) {
+        const int denom = c[b - 1] - 2 * c[b] + c[b + 1];
+        if (denom > 0) d += 0.5 * (c[b - 1] - c[b + 1]) / denom;
+      }
+      best[x] = b;
+      disparity[x] = static_cast<float>(d);
+      confidence[x] = static_cast<float>(std::clamp(margin, 0.0, 1.0));
+    }
+    if (o.lr_max_diff < 0) return;
+    for (int x = 0; x < w; ++x) {
+      if (best[x] < 0) continue;
+      const int xo = x - offset[best[x]];
+      if (xo >= 0 && std::abs(other[xo] - best[x]) > o.lr_max_diff) {
+        disparity[x] = 0;
+        confidence[x] = 0;
+      }
+    }
+  });
+  if (o.speckle_window > 0) {
+    cv::Mat fixed;
+    r.disparity.convertTo(fixed, CV_16S, 16.0);
+    fixed.setTo(-16, r.disparity <= 0);
+    cv::filterSpeckles(fixed, -16, o.speckle_window, o.speckle_range * 16.0);
+    const cv::Mat removed = fixed < 0;
+    r.disparity.setTo(0, removed);
+    r.confidence.setTo(0, removed);
+  }
+  if (o.fill) fill_invalid_along_rows(r.disparity);
+  return r;
+}
+
+TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
+                     const TriSgmOptions& options) {
+  TriSgmOptions o = options;
+  // A stereo pair has no narrow view.
+  if (middle.empty() || middle.data == right.data) o.views = TriSgmViews::kWide;
+  const TriSgmImages im = tri_sgm_images(left, o.views == TriSgmViews::kWide ? cv::Mat() : middle,
+                                         right);
+  const Volume<uint8_t> cost = tri_sgm_cost(im, o);
+  return tri_sgm_select(tri_sgm_aggregate(cost, im.left, o), o);
+}
+
+}  // namespace tristereo

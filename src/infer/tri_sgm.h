@@ -1,0 +1,106 @@
+#pragma once
+
+// Multi-baseline semi-global matching for a trinocular rig (Okutomi & Kanade's sum of pair costs
+// over one disparity axis, aggregated along 8 paths as Hirschmüller's SGM): the narrow L-M pair
+// removes the wide pair's ambiguities, the wide L-R pair gives precision. The classical
+// trinocular baseline and fast fallback (`--method tri-sgm`).
+//
+// One dispatch point between the reference formulation (plain loops, the oracle the tests hold
+// the fast one to) and the fast one (vectorised rows, two sweeps in parallel): `TriSgmKernel`.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace tristereo {
+
+enum class TriSgmViews {
+  kBoth,    // L-R and L-M, occlusion-aware sum
+  kWide,    // L-R alone (and stereo pairs)
+  kNarrow,  // L-M alone, at d / r
+};
+// "both" | "wide" | "narrow"; throws Error naming the value otherwise.
+TriSgmViews parse_tri_sgm_views(const std::string& name);
+
+enum class TriSgmKernel { kReference, kFast };
+
+struct TriSgmOptions {
+  int maxdisp = 128;   // wide-scale disparities 0 .. maxdisp - 1
+  double ratio = 2.0;  // r = b_LR / b_LM >= 1
+  TriSgmViews views = TriSgmViews::kBoth;
+  // Pair costs are 9 x 7 census Hamming distances (0..63); the matching cost is their sum (or
+  // twice the one pair's), 0..126.
+  int occlusion_penalty = 8;   // a pair whose cost exceeds the other's by more counts as occluded
+  int p1 = 10, p2 = 140;       // smoothness penalties on the 0..126 cost scale
+  int p2_gradient = 24;        // P2 shrinks across intensity edges: P2 * g / (g + |dI|)
+  double uniqueness = 0.05;    // the best must beat the second best (beyond +-1) by this share
+  int lr_max_diff = 1;         // left-right consistency on the aggregated costs, px; < 0: off
+  int speckle_window = 100;    // pixels; 0: off
+  double speckle_range = 2.0;  // px
+  bool fill = false;           // fill invalid pixels along rows (else 0 = unknown)
+  int threads = 2;
+  TriSgmKernel kernel = TriSgmKernel::kFast;
+
+  void validate() const;  // throws Error naming the bad field
+};
+
+// H x W x D costs, d fastest.
+template <typename T>
+struct Volume {
+  int height = 0, width = 0, depth = 0;
+  std::vector<T> data;
+  Volume() = default;
+  Volume(int h, int w, int d) : height(h), width(w), depth(d), data(size_t(h) * w * d) {}
+  T* at(int y, int x) { return data.data() + (size_t(y) * width + x) * depth; }
+  const T* at(int y, int x) const { return data.data() + (size_t(y) * width + x) * depth; }
+};
+
+// Grey 8-bit images (CV_8UC1, one size; middle may be empty for kWide).
+struct TriSgmImages {
+  cv::Mat left, middle, right;
+};
+
+// RGB float [0, 1] (or 8-bit) views as the matcher's grey 8-bit images.
+TriSgmImages tri_sgm_images(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right);
+
+// The 9 x 7 census transform (borders replicated): bit k is set where neighbour k (row-major,
+// the centre left out) is darker than the centre.
+struct CensusImage {
+  int height = 0, width = 0;
+  std::vector<uint64_t> bits;
+  uint64_t at(int y, int x) const { return bits[size_t(y) * width + x]; }
+};
+CensusImage census_transform(const cv::Mat& grey);
+
+// Hamming distances at a fractional shift: a and b are the distances at the integer shifts
+// floor(q) and floor(q) + 1, w = 256 * (q - floor(q)); rounded to nearest.
+inline int interpolate_cost(int a, int b, int w) { return (a * (256 - w) + b * w + 128) >> 8; }
+
+// How the two pair costs (each 0..63; -1 where the shifted pixel leaves the image) make the
+// matching cost (0..126) under `views`.
+int combine_pair_costs(int wide, int narrow, TriSgmViews views, int occlusion_penalty);
+
+// The matching cost over d = 0 .. maxdisp - 1 (0..126).
+Volume<uint8_t> tri_sgm_cost(const TriSgmImages& images, const TriSgmOptions& options);
+
+// The sum of the 8 path costs L_r (SGM), with P2 adapted to the Left image's gradient.
+Volume<uint16_t> tri_sgm_aggregate(const Volume<uint8_t>& cost, const cv::Mat& left_grey,
+                                   const TriSgmOptions& options);
+
+struct TriSgmResult {
+  cv::Mat disparity;   // CV_32FC1, wide scale; 0 = invalid (unless filled)
+  cv::Mat confidence;  // CV_32FC1 in [0, 1]: the relative margin of the best cost; 0 = invalid
+};
+
+// Winner-takes-all with parabolic sub-pixel refinement, uniqueness, left-right check (on the
+// aggregated costs, Right view's disparity by the diagonal search), speckle filter, confidence.
+TriSgmResult tri_sgm_select(const Volume<uint16_t>& aggregated, const TriSgmOptions& options);
+
+// The whole matcher on RGB views (CV_32FC3 in [0, 1]); a stereo pair: middle empty or the
+// right image itself, and kWide.
+TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
+                     const TriSgmOptions& options);
+
+}  // namespace tristereo

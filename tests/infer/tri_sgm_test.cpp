@@ -1,0 +1,241 @@
+#include "infer/tri_sgm.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace tristereo {
+namespace {
+
+cv::Mat random_grey(int h, int w, int seed) {
+  cv::Mat m(h, w, CV_8U);
+  cv::RNG rng(seed);
+  rng.fill(m, cv::RNG::UNIFORM, 0, 256);
+  return m;
+}
+
+// The census of one pixel straight from its definition.
+uint64_t naive_census(const cv::Mat& g, int y, int x) {
+  auto at = [&](int yy, int xx) {
+    return g.at<uint8_t>(std::clamp(yy, 0, g.rows - 1), std::clamp(xx, 0, g.cols - 1));
+  };
+  uint64_t bits = 0;
+  for (int dy = -3; dy <= 3; ++dy)
+    for (int dx = -4; dx <= 4; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      bits = (bits << 1) | (at(y + dy, x + dx) < at(y, x) ? 1u : 0u);
+    }
+  return bits;
+}
+
+TEST(TriSgm, CostIsTheCensusDistanceOfBothPairsAtDAndDOverR) {
+  for (double ratio : {2.0, 3.0, 1.5}) {
+    const TriSgmImages im{random_grey(12, 40, 1), random_grey(12, 40, 2), random_grey(12, 40, 3)};
+    TriSgmOptions o;
+    o.maxdisp = 16;
+    o.ratio = ratio;
+    const Volume<uint8_t> cost = tri_sgm_cost(im, o);
+    for (int y = 0; y < 12; ++y)
+      for (int x = 0; x < 40; ++x)
+        for (int d = 0; d < 16; ++d) {
+          const uint64_t l = naive_census(im.left, y, x);
+          const int wide =
+              x - d >= 0 ? __builtin_popcountll(l ^ naive_census(im.right, y, x - d)) : -1;
+          const double q = d / ratio;
+          const int k = static_cast<int>(std::floor(q));
+          int frac = static_cast<int>(std::lround((q - k) * 256));
+          int k0 = k;
+          if (frac == 256) ++k0, frac = 0;
+          auto h = [&](int s) {
+            return x - s >= 0 ? __builtin_popcountll(l ^ naive_census(im.middle, y, x - s)) : -1;
+          };
+          int narrow = -1;
+          if (h(k0) >= 0 && (frac == 0 || h(k0 + 1) >= 0)) {
+            narrow = frac == 0 ? h(k0) : interpolate_cost(h(k0), h(k0 + 1), frac);
+          }
+          ASSERT_EQ(cost.at(y, x)[d], combine_pair_costs(wide, narrow, o.views, 8))
+              << "r " << ratio << " at " << x << "," << y << " d " << d;
+        }
+  }
+  // The combination: the sum, or the better pair alone where the other is far worse (occluded).
+  EXPECT_EQ(combine_pair_costs(10, 12, TriSgmViews::kBoth, 8), 22);
+  EXPECT_EQ(combine_pair_costs(50, 4, TriSgmViews::kBoth, 8), 16);
+  EXPECT_EQ(combine_pair_costs(-1, 4, TriSgmViews::kBoth, 8), 16);  // R cannot see: M alone
+  EXPECT_EQ(combine_pair_costs(-1, -1, TriSgmViews::kBoth, 8), 126);
+  EXPECT_EQ(combine_pair_costs(7, 30, TriSgmViews::kWide, 8), 14);
+}
+
+TEST(TriSgm, FastAggregationEqualsTheReferenceExactly) {
+  std::mt19937 rng(4);
+  for (const cv::Size size : {cv::Size(37, 23), cv::Size(1, 9), cv::Size(15, 1)}) {
+    for (int threads : {1, 2}) {
+      TriSgmOptions o;
+      o.maxdisp = 24;
+      o.threads = threads;
+      Volume<uint8_t> cost(size.height, size.width, o.maxdisp);
+      for (auto& c : cost.data) c = static_cast<uint8_t>(rng() % 127);
+      const cv::Mat grey = random_grey(size.height, size.width, 9);
+      const Volume<uint16_t> fast = tri_sgm_aggregate(cost, grey, o);
+      o.kernel = TriSgmKernel::kReference;
+      const Volume<uint16_t> reference = tri_sgm_aggregate(cost, grey, o);
+      ASSERT_EQ(fast.data, reference.data) << size << " threads " << threads;
+    }
+  }
+}
+
+// A smooth random texture sampled at real coordinates (bilinear over a cubic-upsampled grid).
+cv::Mat sample_texture(const cv::Mat& texture, const cv::Mat& map_x, const cv::Mat& map_y) {
+  cv::Mat out;
+  cv::remap(texture, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  return out;
+}
+
+TEST(TriSgm, SubPixelDisparityOnASlantedPlane) {
+  const int h = 64, w = 160;
+  cv::Mat coarse(h / 2 + 2, w / 2 + 2, CV_32F);
+  cv::RNG(5).fill(coarse, cv::RNG::UNIFORM, 0.0, 1.0);
+  cv::Mat texture;
+  cv::resize(coarse, texture, cv::Size(), 4, 4, cv::INTER_CUBIC);  // 4 x the grid: 2 px features
+  // d(x) = a + b x on the wide scale; view at baseline share s sees Left's x at x - s d(x).
+  const double a = 10, b = 0.04, ratio = 2;
+  auto view = [&](double share) {
+    cv::Mat mx(h, w, CV_32F), my(h, w, CV_32F);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        mx.at<float>(y, x) = static_cast<float>((x + share * a) / (1 - share * b)) + 8;
+        my.at<float>(y, x) = static_cast<float>(y) + 8;
+      }
+    cv::Mat v = sample_texture(texture, mx, my), rgb;
+    cv::cvtColor(v, rgb, cv::COLOR_GRAY2RGB);
+    return rgb;
+  };
+  TriSgmOptions o;
+  o.maxdisp = 32;
+  o.ratio = ratio;
+  o.speckle_window = 0;
+  const TriSgmResult r = tri_sgm(view(0), view(1 / ratio), view(1), o);
+  double sum = 0, sum_int = 0;
+  int n = 0;
+  for (int y = 8; y < h - 8; ++y)
+    for (int x = 30; x < w - 8; ++x) {
+      const float d = r.disparity.at<float>(y, x);
+      if (d <= 0) continue;
+      const double truth = a + b * x;
+      sum += std::abs(d - truth);
+      sum_int += std::abs(std::round(d) - truth);
+      ++n;
+    }
+  ASSERT_GT(n, 0.8 * (h - 16) * (w - 38));
+  EXPECT_LT(sum / n, 0.25);        // sub-pixel
+  EXPECT_LT(sum / n, sum_int / n);  // and better than the integer winner
+}
+
+// Two textured fronto-parallel layers, truth by construction: a background at disparity 8
+// (wide scale) and a square in front at 24; the Left pixels of the background that the square
+// hides from a view form that view's occluded band.
+struct LayeredScene {
+  cv::Mat left, middle, right, disparity, occluded_in_right;
+};
+
+LayeredScene layered_scene(double ratio) {
+  const int h = 80, w = 200, x0 = 100, x1 = 140, y0 = 20, y1 = 60;
+  const double back = 8, front = 24;
+  cv::Mat coarse_b(h / 2 + 4, w / 2 + 20, CV_32F), coarse_f(h / 2 + 4, w / 2 + 20, CV_32F);
+  cv::RNG(6).fill(coarse_b, cv::RNG::UNIFORM, 0.0, 1.0);
+  cv::RNG(7).fill(coarse_f, cv::RNG::UNIFORM, 0.0, 1.0);
+  cv::Mat tb, tf;
+  cv::resize(coarse_b, tb, cv::Size(), 2, 2, cv::INTER_CUBIC);
+  cv::resize(coarse_f, tf, cv::Size(), 2, 2, cv::INTER_CUBIC);
+  // A view at baseline share s: the square, moved by s * front, hides the background.
+  auto view = [&](double share) {
+    cv::Mat v(h, w, CV_32F);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double xf = x + share * front;  // the Left x the square would show here
+        const bool square = y >= y0 && y < y1 && xf >= x0 && xf < x1;
+        v.at<float>(y, x) = square ? tf.at<float>(y, static_cast<int>(xf))
+                                   : tb.at<float>(y, static_cast<int>(x + share * back));
+      }
+    cv::Mat rgb;
+    cv::cvtColor(v, rgb, cv::COLOR_GRAY2RGB);
+    return rgb;
+  };
+  LayeredScene sc;
+  sc.left = view(0);
+  sc.middle = view(1 / ratio);
+  sc.right = view(1);
+  sc.disparity = cv::Mat(h, w, CV_32F, cv::Scalar(back));
+  sc.disparity(cv::Rect(x0, y0, x1 - x0, y1 - y0)).setTo(front);
+  sc.occluded_in_right = cv::Mat::zeros(h, w, CV_8U);
+  sc.occluded_in_right(cv::Rect(x0 - static_cast<int>(front - back), y0,
+                                static_cast<int>(front - back), y1 - y0))
+      .setTo(1);
+  return sc;
+}
+
+TEST(TriSgm, ConsistencyCheckRemovesTheOccludedBand) {
+  const LayeredScene sc = layered_scene(2.0);
+  TriSgmOptions o;
+  o.maxdisp = 32;
+  o.views = TriSgmViews::kWide;
+  o.speckle_window = 0;
+  const cv::Mat d = tri_sgm(sc.left, cv::Mat(), sc.right, o).disparity;
+  const cv::Mat inner = cv::Mat::zeros(d.size(), CV_8U);
+  inner(cv::Rect(40, 8, 150, 64)).setTo(1);  // away from the image borders
+  const cv::Mat band = sc.occluded_in_right & inner, seen = (sc.occluded_in_right == 0) & inner;
+  const cv::Mat removed = d <= 0;
+  const double band_removed = cv::countNonZero(removed & band) / double(cv::countNonZero(band));
+  const double seen_removed = cv::countNonZero(removed & seen) / double(cv::countNonZero(seen));
+  EXPECT_GT(band_removed, 0.6);
+  EXPECT_LT(seen_removed, 0.1);
+  // Without the check the band is matched (wrongly) instead of removed.
+  o.lr_max_diff = -1;
+  const cv::Mat unchecked = tri_sgm(sc.left, cv::Mat(), sc.right, o).disparity;
+  EXPECT_LT(cv::countNonZero((unchecked <= 0) & band) / double(cv::countNonZero(band)), 0.3);
+}
+
+TEST(TriSgm, AnyRatioWorksAndAtTwoThreeViewsBeatEitherPair) {
+  for (double ratio : {3.0, 2.0, 1.0}) {
+    const LayeredScene sc = layered_scene(ratio);
+    const cv::Mat inner = cv::Mat::zeros(sc.disparity.size(), CV_8U);
+    inner(cv::Rect(40, 8, 150, 64)).setTo(1);
+    double epe[3];
+    const TriSgmViews views[3] = {TriSgmViews::kBoth, TriSgmViews::kWide, TriSgmViews::kNarrow};
+    for (int v = 0; v < 3; ++v) {
+      TriSgmOptions o;
+      o.maxdisp = 32;
+      o.ratio = ratio;
+      o.views = views[v];
+      o.fill = true;
+      const cv::Mat d = tri_sgm(sc.left, sc.middle, sc.right, o).disparity;
+      cv::Mat err;
+      cv::absdiff(d, sc.disparity, err);
+      epe[v] = cv::mean(err, inner)[0];
+    }
+    EXPECT_LT(epe[0], 0.5) << "r " << ratio << ": " << epe[0] << " " << epe[1] << " " << epe[2];
+    // On this well-textured scene each pair alone is good already; at r = 2 the sum still wins
+    // (the real sets' ambiguities are where it pays: docs/training.md).
+    if (ratio == 2.0) {
+      EXPECT_LE(epe[0], std::min(epe[1], epe[2]) + 0.02) << "r " << ratio << ": " << epe[0] << " " << epe[1] << " " << epe[2];
+    }
+  }
+}
+
+TEST(TriSgm, BadOptionsAreRefused) {
+  TriSgmOptions o;
+  o.ratio = 0.5;
+  EXPECT_THROW(o.validate(), Error);
+  o = {};
+  o.p2 = 1;
+  EXPECT_THROW(o.validate(), Error);
+  EXPECT_THROW(parse_tri_sgm_views("all"), Error);
+  const TriSgmImages im{random_grey(8, 8, 1), random_grey(8, 9, 2), random_grey(8, 8, 3)};
+  EXPECT_THROW(tri_sgm_cost(im, {}), Error);
+}
+
+}  // namespace
+}  // namespace tristereo
