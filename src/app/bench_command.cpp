@@ -11,17 +11,17 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include <opencv2/imgproc.hpp>
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "data/datasets.h"
+#include "infer/sgbm.h"
+#include "infer/tri_sgm.h"
 #include "loss/losses.h"
 #include "model/autocast.h"
 #include "model/kernel_path.h"
 #include "model/mac_counter.h"
-#include "data/datasets.h"
-#include "infer/sgbm.h"
-#include "infer/tri_sgm.h"
-#include <opencv2/imgproc.hpp>
 
 namespace tristereo::app {
 
@@ -137,10 +137,12 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     TriSgmOptions tri;
     tri.maxdisp = o.matcher_maxdisp;
     tri.threads = std::max(1, at::get_num_threads());
-    const double t_narrow = time_runs(o.runs, [&] { sgbm_disparity(s, narrow); }, nullptr);
-    const double t_wide = time_runs(o.runs, [&] { sgbm_disparity(s, wide); }, nullptr);
-    const double t_tri =
-        time_runs(o.runs, [&] { tri_sgm(s.left, s.middle, s.right, tri); }, nullptr);
+    const double t_narrow = time_runs(
+        o.runs, [&] { sgbm_disparity(s, narrow); }, nullptr);
+    const double t_wide = time_runs(
+        o.runs, [&] { sgbm_disparity(s, wide); }, nullptr);
+    const double t_tri = time_runs(
+        o.runs, [&] { tri_sgm(s.left, s.middle, s.right, tri); }, nullptr);
     std::cout << fmt::format(
         "matchers {} maxdisp {}: SGBM narrow {:.3f} s, SGBM wide {:.3f} s, tri-sgm {:.3f} s "
         "({} threads; {:.2f}x SGBM narrow)\n",

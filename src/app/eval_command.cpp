@@ -18,9 +18,9 @@
 #include "data/image_io.h"
 #include "infer/color_map.h"
 #include "infer/predictor.h"
-#include "metrics/disparity_metrics.h"
 #include "infer/sgbm.h"
 #include "infer/tri_sgm.h"
+#include "metrics/disparity_metrics.h"
 
 namespace fs = std::filesystem;
 
@@ -111,19 +111,19 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       methods.emplace_back("sgbm_wide",
                            [r](const Sample& s) { return sgbm_for_eval(s, SgbmPair::kWide, r); });
       if (!binocular) {
-        methods.emplace_back("sgbm_narrow", [r](const Sample& s) {
-          return sgbm_for_eval(s, SgbmPair::kNarrow, r);
-        });
+        methods.emplace_back(
+            "sgbm_narrow", [r](const Sample& s) { return sgbm_for_eval(s, SgbmPair::kNarrow, r); });
       }
     } else if (name == "tri-sgm") {
       // Trinocular, and each pair alone: what the third view adds, measured.
       const double r = o.network.config.ratio;
       const std::vector<std::pair<std::string, TriSgmViews>> variants =
-          binocular ? std::vector<std::pair<std::string, TriSgmViews>>{{"tri_sgm", TriSgmViews::kWide}}
-                    : std::vector<std::pair<std::string, TriSgmViews>>{
-                          {"tri_sgm", TriSgmViews::kBoth},
-                          {"tri_sgm_wide", TriSgmViews::kWide},
-                          {"tri_sgm_narrow", TriSgmViews::kNarrow}};
+          binocular
+              ? std::vector<std::pair<std::string, TriSgmViews>>{{"tri_sgm", TriSgmViews::kWide}}
+              : std::vector<std::pair<std::string, TriSgmViews>>{
+                    {"tri_sgm", TriSgmViews::kBoth},
+                    {"tri_sgm_wide", TriSgmViews::kWide},
+                    {"tri_sgm_narrow", TriSgmViews::kNarrow}};
       for (const auto& [label, views] : variants) {
         const TriSgmViews v = views;
         methods.emplace_back(label, [v, r](const Sample& s) { return tri_sgm_for_eval(s, v, r); });
@@ -236,12 +236,13 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "divisor of Middlebury 8-bit disparities (half size: 2)")
       ->capture_default_str();
   o->network.add_to(*cmd, /*weights_required=*/false);
-  cmd->add_option("--method", o->methods,
-                  "net (the network; --weights, default the bundled ones), sgbm (OpenCV "
-                  "StereoSGBM on the wide pair and on the narrow pair x r), tri-sgm (multi-baseline "
-                  "SGM on both pairs, and on each pair alone); SGBM and tri-sgm take their range "
-                  "from the ground truth and fill holes along rows; several methods are "
-                  "evaluated on the same pixels")
+  cmd->add_option(
+         "--method", o->methods,
+         "net (the network; --weights, default the bundled ones), sgbm (OpenCV "
+         "StereoSGBM on the wide pair and on the narrow pair x r), tri-sgm (multi-baseline "
+         "SGM on both pairs, and on each pair alone); SGBM and tri-sgm take their range "
+         "from the ground truth and fill holes along rows; several methods are "
+         "evaluated on the same pixels")
       ->capture_default_str();
   cmd->add_option("--json", o->json, "write the metrics (overall, per range, per image) here");
   cmd->add_option("--out", o->out,

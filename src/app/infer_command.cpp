@@ -5,8 +5,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 
 #include "app/commands.h"
@@ -16,12 +16,12 @@
 #include "data/batch.h"
 #include "data/datasets.h"
 #include "data/image_io.h"
+#include "data/pfm.h"
 #include "infer/color_map.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
 #include "infer/sgbm.h"
 #include "infer/tri_sgm.h"
-#include "data/pfm.h"
 #include "metrics/disparity_metrics.h"
 #include "model/state_dict.h"
 
@@ -82,11 +82,11 @@ struct Matcher {
 };
 
 Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
-  auto predictor =
-      std::make_shared<Predictor>(make_predictor(o.network, rig, o.precision));
+  auto predictor = std::make_shared<Predictor>(make_predictor(o.network, rig, o.precision));
   const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
-  return {[predictor](const Sample& s, PredictTimes* t, cv::Mat*) { return predictor->predict(s, t); },
-          maxdisp, "network"};
+  return {
+      [predictor](const Sample& s, PredictTimes* t, cv::Mat*) { return predictor->predict(s, t); },
+      maxdisp, "network"};
 }
 
 // OpenCV StereoSGBM on one pair, searching the wide range [0, --maxdisp).
@@ -134,8 +134,8 @@ Matcher make_matcher(const InferOptions& o, const RigGeometry* rig) {
   throw Error("infer: --method '" + o.method + "': expected net, sgbm or tri-sgm");
 }
 
-void process(Matcher& matcher, const Sample& sample, const std::string& dir,
-             const RigGeometry* rig, const InferOptions& o, const DisparityMap* gt) {
+void process(Matcher& matcher, const Sample& sample, const std::string& dir, const RigGeometry* rig,
+             const InferOptions& o, const DisparityMap* gt) {
   PredictTimes t;
   cv::Mat confidence;
   const cv::Mat disparity = matcher.predict(sample, &t, &confidence);
@@ -250,8 +250,7 @@ void run_demo(const DemoOptions& o) {
   // Middlebury 2005 Art, half size: L view1, M view3, R view5, d_LR = disp1 / 2.
   const auto mb = make_middlebury_dataset(kDataDir + "/data/samples/middlebury2005", "", 2.0);
   const Sample art = mb->get(0);
-  process(matcher, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io,
-          &art.disparity);
+  process(matcher, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io, &art.disparity);
   std::cout << fmt::format(
       "demo outputs in {}/synthetic (disparity, colour map, error map, depth, point cloud) and "
       "{}/middlebury_art; {:.1f} s in all\n",

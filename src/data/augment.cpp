@@ -130,9 +130,9 @@ Sample training_view(const Sample& sample, const AugmentOptions& o, int height, 
   }
   if (o.vertical_shift > 0) {
     s.right = shift_vertically(s.right, uniform(rng, -o.vertical_shift, o.vertical_shift));
-    s.middle = s.binocular ? s.right
-                           : shift_vertically(s.middle,
-                                              uniform(rng, -o.vertical_shift, o.vertical_shift));
+    s.middle = s.binocular
+                   ? s.right
+                   : shift_vertically(s.middle, uniform(rng, -o.vertical_shift, o.vertical_shift));
   }
   if (o.occlusion > 0 && uniform(rng, 0, 1) < o.occlusion) {
     const bool in_middle = !s.binocular && uniform(rng, 0, 1) < 0.5;

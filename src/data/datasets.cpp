@@ -255,8 +255,9 @@ std::unique_ptr<Dataset> make_dataset(const DatasetOptions& o) {
                                          o.middlebury_scale);
   }
   if (o.kind == "folder") return make_folder_dataset(o.root, o.pattern, o.view_tokens);
-  throw Error("unknown dataset '" + o.kind + "'; known: carla, eisats, kitti, middlebury, middlebury_views, "
-               "folder");
+  throw Error("unknown dataset '" + o.kind +
+              "'; known: carla, eisats, kitti, middlebury, middlebury_views, "
+              "folder");
 }
 
 }  // namespace tristereo

@@ -70,7 +70,7 @@ cv::Mat sgbm_disparity(const Sample& s, const SgbmOptions& o) {
   cv::Mat raw;
   sgbm->compute(to_8bit(s.left), to_8bit(narrow ? s.middle : s.right), raw);
   cv::Mat d;
-  raw.convertTo(d, CV_32F, 1.0 / 16.0);  // fixed point, 4 fractional bits
+  raw.convertTo(d, CV_32F, 1.0 / 16.0);              // fixed point, 4 fractional bits
   cv::threshold(d, d, 0.0, 0.0, cv::THRESH_TOZERO);  // unmatched (-1) and 0 -> unknown
   if (o.fill) fill_invalid_along_rows(d);
   if (narrow) d *= o.ratio;

@@ -22,9 +22,9 @@ const char* sgbm_pair_name(SgbmPair pair);
 
 struct SgbmOptions {
   SgbmPair pair = SgbmPair::kNarrow;
-  double ratio = 2.0;        // r = b_LR / b_LM, for the narrow pair
-  int num_disparities = 0;   // of the matched pair, a multiple of 16 (sgbm_num_disparities)
-  bool fill = true;          // invalid pixels take the nearest valid value along the row
+  double ratio = 2.0;       // r = b_LR / b_LM, for the narrow pair
+  int num_disparities = 0;  // of the matched pair, a multiple of 16 (sgbm_num_disparities)
+  bool fill = true;         // invalid pixels take the nearest valid value along the row
 };
 
 // The next multiple of 16 above 1.1 x `largest` (the largest disparity of the matched pair).

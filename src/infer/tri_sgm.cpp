@@ -140,7 +140,7 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
     if (frac[d] == 256) ++k0[d], frac[d] = 0;
   }
   const int shifts = k0[dn - 1] + 2;
-  Volume<uint8_t> cost(h, w, dn);
+  Volume<uint8_t> cost(h, w, dn, /*zeroed=*/false);  // every cell is written below
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     std::vector<int16_t> hn(shifts, 1000), hw(dn, 1000);
@@ -273,7 +273,7 @@ void sweep(const Volume<uint8_t>& cost, const cv::Mat& grey, const TriSgmOptions
           const int16_t* prev = prev_rows + (size_t(k) * w + px) * stride;
           const int p2 = adapted_p2(o, g - grey.at<uint8_t>(py, px));
           cur_min[size_t(k) * w + x] = path_step(c, prev, prev_min[size_t(k) * w + px], p1,
-                                                  static_cast<int16_t>(p2), out, s, dn);
+                                                 static_cast<int16_t>(p2), out, s, dn);
         }
       }
     }
@@ -354,7 +354,8 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
         if (c[d] < other_cost[xo]) other_cost[xo] = c[d], other[xo] = d;
       }
       const int below = b > 1 ? min_of(c, b - 1) : std::numeric_limits<int>::max();
-      const int above = b + 2 < dn ? min_of(c + b + 2, dn - b - 2) : std::numeric_limits<int>::max();
+      const int above =
+          b + 2 < dn ? min_of(c + b + 2, dn - b - 2) : std::numeric_limits<int>::max();
       const int second = std::min(below, above);
       const double margin = second == std::numeric_limits<int>::max()
                                 ? 1.0
@@ -397,8 +398,8 @@ TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& 
   TriSgmOptions o = options;
   // A stereo pair has no narrow view.
   if (middle.empty() || middle.data == right.data) o.views = TriSgmViews::kWide;
-  const TriSgmImages im = tri_sgm_images(left, o.views == TriSgmViews::kWide ? cv::Mat() : middle,
-                                         right);
+  const TriSgmImages im =
+      tri_sgm_images(left, o.views == TriSgmViews::kWide ? cv::Mat() : middle, right);
   const Volume<uint8_t> cost = tri_sgm_cost(im, o);
   return tri_sgm_select(tri_sgm_aggregate(cost, im.left, o), o);
 }

@@ -8,7 +8,9 @@
 // One dispatch point between the reference formulation (plain loops, the oracle the tests hold
 // the fast one to) and the fast one (vectorised rows, two sweeps in parallel): `TriSgmKernel`.
 
+#include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -46,13 +48,34 @@ struct TriSgmOptions {
   void validate() const;  // throws Error naming the bad field
 };
 
-// H x W x D costs, d fastest.
+// An allocator that leaves new elements uninitialised (a volume written in full need not be
+// zeroed first: at KITTI size that is 100 MB of memset).
+template <typename T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+// H x W x D costs, d fastest; zeroed, or uninitialised for one that is written in full.
 template <typename T>
 struct Volume {
   int height = 0, width = 0, depth = 0;
-  std::vector<T> data;
+  std::vector<T, UninitialisedAllocator<T>> data;
   Volume() = default;
-  Volume(int h, int w, int d) : height(h), width(w), depth(d), data(size_t(h) * w * d) {}
+  Volume(int h, int w, int d, bool zeroed = true)
+      : height(h), width(w), depth(d), data(size_t(h) * w * d) {
+    if (zeroed) std::fill(data.begin(), data.end(), T{});
+  }
   T* at(int y, int x) { return data.data() + (size_t(y) * width + x) * depth; }
   const T* at(int y, int x) const { return data.data() + (size_t(y) * width + x) * depth; }
 };

@@ -259,11 +259,16 @@ void Trainer::validate_and_log(const std::string& stage, bool resume_next_epoch)
   if (!impl_->leader) return;
   const bool best = m.epe < impl_->best_epe;
   if (best) impl_->best_epe = m.epe;
-  nlohmann::ordered_json j{{"type", "validation"}, {"step", position_.step},
-                           {"round", position_.round}, {"stage", stage},
-                           {"epoch", position_.epoch}, {"epe", m.epe},
-                           {"d1", m.d1},           {"px1", m.px1},
-                           {"mre", m.mre},         {"pxre1", m.pxre1},
+  nlohmann::ordered_json j{{"type", "validation"},
+                           {"step", position_.step},
+                           {"round", position_.round},
+                           {"stage", stage},
+                           {"epoch", position_.epoch},
+                           {"epe", m.epe},
+                           {"d1", m.d1},
+                           {"px1", m.px1},
+                           {"mre", m.mre},
+                           {"pxre1", m.pxre1},
                            {"pixels", m.pixels}};
   impl_->log << j.dump() << "\n" << std::flush;
   impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;

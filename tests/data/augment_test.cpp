@@ -15,7 +15,9 @@ Sample art() {
       ->get(0);
 }
 
-double max_abs_difference(const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_INF); }
+double max_abs_difference(const cv::Mat& a, const cv::Mat& b) {
+  return cv::norm(a, b, cv::NORM_INF);
+}
 
 TEST(Augment, DefaultOptionsAreThePlainRandomCrop) {
   const Sample s = art();

@@ -42,16 +42,12 @@ inline void expect_ground_truth_explains_views(const Sample& s, double ratio, bo
   const cv::Mat& d = s.disparity.value;
   const cv::Mat zero = cv::Mat::zeros(d.size(), CV_32F);
   const cv::Mat& mask = s.disparity.valid;
-  const double warped =
-      mean_abs_difference(s.left, warp_to_left(s.right, d, 1), mask);
-  const double unwarped =
-      mean_abs_difference(s.left, warp_to_left(s.right, zero, 1), mask);
+  const double warped = mean_abs_difference(s.left, warp_to_left(s.right, d, 1), mask);
+  const double unwarped = mean_abs_difference(s.left, warp_to_left(s.right, zero, 1), mask);
   EXPECT_LT(warped, 0.5 * unwarped) << s.id << ": R warped " << warped << " vs " << unwarped;
   if (check_middle) {
-    const double mid =
-        mean_abs_difference(s.left, warp_to_left(s.middle, d, 1.0 / ratio), mask);
-    const double mid0 =
-        mean_abs_difference(s.left, warp_to_left(s.middle, zero, 1), mask);
+    const double mid = mean_abs_difference(s.left, warp_to_left(s.middle, d, 1.0 / ratio), mask);
+    const double mid0 = mean_abs_difference(s.left, warp_to_left(s.middle, zero, 1), mask);
     EXPECT_LT(mid, 0.6 * mid0) << s.id << ": M warped " << mid << " vs " << mid0;
   }
 }

@@ -41,7 +41,8 @@ TEST(Datasets, EveryMiddlebury2005SetOfTheSharedData) {
   if (!std::filesystem::is_directory(root)) GTEST_SKIP() << root << " is not here";
   auto mb = make_middlebury_dataset(root, "", 2.0);
   EXPECT_EQ(mb->size(), 6u);
-  for (size_t i = 0; i < mb->size(); ++i) testing::expect_ground_truth_explains_views(mb->get(i), 2.0, true);
+  for (size_t i = 0; i < mb->size(); ++i)
+    testing::expect_ground_truth_explains_views(mb->get(i), 2.0, true);
 }
 
 TEST(Datasets, KittiBinocularFromItsListFile) {

@@ -42,7 +42,8 @@ TEST(MiddleburyViews, SupervisedTriplesOfAPlaneHaveTheConstructedDisparity) {
   for (size_t i = 0; i < data->size(); ++i) {
     const Sample s = data->get(i);
     ASSERT_TRUE(s.has_ground_truth()) << s.id;
-    const bool half = s.id.find("v123") != std::string::npos || s.id.find("v543") != std::string::npos;
+    const bool half =
+        s.id.find("v123") != std::string::npos || s.id.find("v543") != std::string::npos;
     EXPECT_FLOAT_EQ(s.disparity.value.at<float>(10, 50), half ? 16.f : 32.f) << s.id;
     // The disparity explains both other views; a wrong mirror or scale would not.
     const cv::Mat inner = cv::Mat::zeros(s.disparity.valid.size(), CV_8U);
@@ -87,8 +88,7 @@ TEST(MiddleburyViews, RealSetsOfTheSharedDataExplainTheirViews) {
     GTEST_SKIP() << root << " is not here";
   }
   for (const std::string set : {"middlebury2006/Baby2", "middlebury2005/Books"}) {
-    auto data =
-        make_middlebury_views_dataset(root, {set}, MiddleburyTriples::kSupervised, 2.0);
+    auto data = make_middlebury_views_dataset(root, {set}, MiddleburyTriples::kSupervised, 2.0);
     ASSERT_EQ(data->size(), 4u);
     for (size_t i = 0; i < data->size(); ++i) {
       testing::expect_ground_truth_explains_views(data->get(i), 2.0, true);

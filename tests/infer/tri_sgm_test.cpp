@@ -130,7 +130,7 @@ TEST(TriSgm, SubPixelDisparityOnASlantedPlane) {
       ++n;
     }
   ASSERT_GT(n, 0.8 * (h - 16) * (w - 38));
-  EXPECT_LT(sum / n, 0.25);        // sub-pixel
+  EXPECT_LT(sum / n, 0.25);         // sub-pixel
   EXPECT_LT(sum / n, sum_int / n);  // and better than the integer winner
 }
 
@@ -171,8 +171,8 @@ LayeredScene layered_scene(double ratio) {
   sc.disparity = cv::Mat(h, w, CV_32F, cv::Scalar(back));
   sc.disparity(cv::Rect(x0, y0, x1 - x0, y1 - y0)).setTo(front);
   sc.occluded_in_right = cv::Mat::zeros(h, w, CV_8U);
-  sc.occluded_in_right(cv::Rect(x0 - static_cast<int>(front - back), y0,
-                                static_cast<int>(front - back), y1 - y0))
+  sc.occluded_in_right(
+        cv::Rect(x0 - static_cast<int>(front - back), y0, static_cast<int>(front - back), y1 - y0))
       .setTo(1);
   return sc;
 }
@@ -220,7 +220,8 @@ TEST(TriSgm, AnyRatioWorksAndAtTwoThreeViewsBeatEitherPair) {
     // On this well-textured scene each pair alone is good already; at r = 2 the sum still wins
     // (the real sets' ambiguities are where it pays: docs/training.md).
     if (ratio == 2.0) {
-      EXPECT_LE(epe[0], std::min(epe[1], epe[2]) + 0.02) << "r " << ratio << ": " << epe[0] << " " << epe[1] << " " << epe[2];
+      EXPECT_LE(epe[0], std::min(epe[1], epe[2]) + 0.02)
+          << "r " << ratio << ": " << epe[0] << " " << epe[1] << " " << epe[2];
     }
   }
 }

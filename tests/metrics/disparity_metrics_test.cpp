@@ -17,7 +17,7 @@ TEST(DisparityMetrics, HandMadeMapWithKnownAnswers) {
   EXPECT_DOUBLE_EQ(m.epe, (0.5 + 4 + 0 + 150) / 4);
   // D1: |e| > 3 and > 5 %: 4 px at 50 (8 %) yes; 150 yes -> 2 of 4.
   EXPECT_DOUBLE_EQ(m.d1, 50.0);
-  EXPECT_DOUBLE_EQ(m.px1, 50.0);  // 4 and 150
+  EXPECT_DOUBLE_EQ(m.px1, 50.0);                          // 4 and 150
   EXPECT_NEAR(m.mre, (0.05 + 0.08 + 0 + 1.0) / 4, 1e-9);  // a fraction
   EXPECT_DOUBLE_EQ(m.pxre1, 25.0);  // only 150 px at 150 (relative error 1) is >= 1
   EXPECT_EQ(finalize(b.ranges[kFar]).pixels, 2);

@@ -26,7 +26,6 @@ using synth::Vec3;
 
 namespace {
 
-
 // Per-camera photometric differences of a real rig.
 struct Sensor {
   double gain = 1, offset = 0;
