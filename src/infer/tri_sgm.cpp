@@ -88,34 +88,49 @@ int combine_pair_costs(int wide, int narrow, TriSgmViews views, int occlusion_pe
 
 namespace {
 
-// The pair distances of one pixel over all d (0..63; 1000 outside the image), hardware popcount
-// where the CPU has it (clones dispatch on CPU features: one binary for every x86-64).
-__attribute__((target_clones("popcnt", "default"))) void pair_distances(
-    uint64_t l, const uint64_t* __restrict row, int x, int count, int16_t* __restrict out) {
-  for (int d = 0; d < count; ++d) {
-    out[d] = x - d >= 0 ? static_cast<int16_t>(__builtin_popcountll(l ^ row[x - d])) : 1000;
+// Row-wise (shift-major) layout, so that every inner loop runs over contiguous x:
+// out[x] = distance of L(x) to the other view at x - shift (1000 where that leaves the image).
+__attribute__((target_clones("popcnt", "default"))) void shifted_distances(
+    const uint64_t* __restrict left, const uint64_t* __restrict other, int w, int shift,
+    int16_t* __restrict out) {
+  const int start = std::min(shift, w);
+  for (int x = 0; x < start; ++x) out[x] = 1000;
+  for (int x = start; x < w; ++x) {
+    out[x] = static_cast<int16_t>(__builtin_popcountll(left[x] ^ other[x - shift]));
   }
 }
 
-// combine_pair_costs over all d of one pixel, the narrow distances interpolated at d / r; branch
-// free so that it vectorises.
-__attribute__((target_clones("avx2", "default"))) void combine_row(
-    const int16_t* __restrict wide, const int16_t* __restrict narrow, const int* __restrict k0,
-    const int* __restrict frac, int dn, TriSgmViews views, int penalty, uint8_t* __restrict out) {
-  for (int d = 0; d < dn; ++d) {
-    const int a = narrow[k0[d]], b = narrow[k0[d] + 1], f = frac[d];
+// combine_pair_costs at one d for a whole row, the narrow distances (at shifts k0 and k0 + 1)
+// interpolated with weight f; branch free so that it vectorises.
+__attribute__((target_clones("avx2", "default"))) void combine_shift(
+    const int16_t* __restrict wide, const int16_t* __restrict na, const int16_t* __restrict nb,
+    int f, int w, TriSgmViews views, int penalty, uint8_t* __restrict out) {
+  for (int x = 0; x < w; ++x) {
+    const int a = na[x], b = nb[x];
     const bool outside = a >= 1000 || (f > 0 && b >= 1000);
     const int n = outside ? 1000 : interpolate_cost(a, b, f);
-    const int w = wide[d];
+    const int wd = wide[x];
     int c;
     if (views == TriSgmViews::kWide) {
-      c = 2 * w;
+      c = 2 * wd;
     } else if (views == TriSgmViews::kNarrow) {
       c = 2 * n;
     } else {
-      c = std::min(w + n, 2 * std::min(w, n) + penalty);
+      c = std::min(wd + n, 2 * std::min(wd, n) + penalty);
     }
-    out[d] = static_cast<uint8_t>(std::min(c, 126));
+    out[x] = static_cast<uint8_t>(std::min(c, 126));
+  }
+}
+
+// rows (dn x w, d-major) into the volume's row (w x dn, d fastest), in cache-sized blocks.
+void transpose_into(const uint8_t* rows, int dn, int w, uint8_t* out) {
+  constexpr int kBlock = 32;
+  for (int x0 = 0; x0 < w; x0 += kBlock) {
+    for (int d0 = 0; d0 < dn; d0 += kBlock) {
+      const int x1 = std::min(w, x0 + kBlock), d1 = std::min(dn, d0 + kBlock);
+      for (int x = x0; x < x1; ++x)
+        for (int d = d0; d < d1; ++d) out[size_t(x) * dn + d] = rows[size_t(d) * w + x];
+    }
   }
 }
 
@@ -141,16 +156,25 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
   }
   const int shifts = k0[dn - 1] + 2;
   Volume<uint8_t> cost(h, w, dn, /*zeroed=*/false);  // every cell is written below
+  const std::vector<int16_t> outside(w, 1000);
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
-    std::vector<int16_t> hn(shifts, 1000), hw(dn, 1000);
-    for (int x = 0; x < w; ++x) {
-      const uint64_t l = cl.at(y, x);
-      if (narrow) pair_distances(l, &cm.bits[size_t(y) * w], x, shifts, hn.data());
-      if (wide) pair_distances(l, &cr.bits[size_t(y) * w], x, dn, hw.data());
-      combine_row(hw.data(), hn.data(), k0.data(), frac.data(), dn, o.views, o.occlusion_penalty,
-                  cost.at(y, x));
+    const uint64_t* l = &cl.bits[size_t(y) * w];
+    std::vector<int16_t> hn(size_t(shifts) * w), hw(w);
+    std::vector<uint8_t> rows(size_t(dn) * w);
+    if (narrow) {
+      for (int k = 0; k < shifts; ++k) {
+        shifted_distances(l, &cm.bits[size_t(y) * w], w, k, &hn[size_t(k) * w]);
+      }
     }
+    for (int d = 0; d < dn; ++d) {
+      if (wide) shifted_distances(l, &cr.bits[size_t(y) * w], w, d, hw.data());
+      const int16_t* na = narrow ? &hn[size_t(k0[d]) * w] : outside.data();
+      const int16_t* nb = narrow ? &hn[size_t(k0[d] + 1) * w] : outside.data();
+      combine_shift(wide ? hw.data() : outside.data(), na, nb, frac[d], w, o.views,
+                    o.occlusion_penalty, &rows[size_t(d) * w]);
+    }
+    transpose_into(rows.data(), dn, w, cost.at(y, 0));
   });
   return cost;
 }
