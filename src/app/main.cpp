@@ -36,7 +36,7 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
 }
 
 std::string bundled_weights_path() {
-  const std::string path = std::string(TRISTEREO_DATA_DIR) + "/data/weights/tristereo_small_cpu.pt";
+  const std::string path = std::string(TRISTEREO_DATA_DIR) + "/data/weights/tristereo_real.pt";
   if (!std::filesystem::exists(path)) {
     throw Error("no --weights given and the bundled weights " + path + " are missing");
   }

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "model/state_dict.h"
@@ -151,6 +152,39 @@ TEST(Trainer, ConfigErrorsNameTheField) {
                                     "augment": {"scale": [1.2, 0.8]}}]})")
                 .find("stages[0].augment"),
             std::string::npos);
+}
+
+TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
+  testing::TempDir dir;
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(99);
+  TriStereoNet source(c);
+  write_checkpoint(dir.file("init.pt"), *source);
+  const std::string json = R"({"output": ")" + dir.file("run") + R"(", "maxdisp": 32,
+    "init": "init.pt", "log_every": 1,
+    "stages": [{"name": "s", "dataset": {"kind": "synthetic", "count": 4, "height": 32,
+                "width": 64, "seed": 8}, "epochs": 2, "crop": [32, 64], "pair_share": 0.5,
+                "augment": {"gain": 0.1, "scale": [0.9, 1.1]}}],
+    "validation": {"dataset": {"kind": "synthetic", "count": 1, "height": 32, "width": 64,
+                   "seed": 9}, "samples": 1, "every": 3}})";
+  TrainerOptions o;
+  o.progress = false;
+  Trainer t(parse_train_config(json, "i.json", dir.path().string()), o);
+  // Before any step the network holds the init file's weights, not the seed's.
+  const StateDict want = module_state_dict(*source), got = module_state_dict(t.net());
+  for (size_t i = 0; i < want.size(); ++i) {
+    ASSERT_TRUE(torch::equal(want[i].second, got[i].second)) << want[i].first;
+  }
+  ASSERT_TRUE(t.run());
+  std::ifstream log(dir.file("run/log.jsonl"));
+  std::vector<int64_t> validated;
+  for (std::string line; std::getline(log, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "validation") validated.push_back(j["step"].get<int64_t>());
+  }
+  EXPECT_EQ(validated, (std::vector<int64_t>{3, 6}));  // 8 steps, every 3
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run/best.pt")));
 }
 
 TEST(Trainer, HeldOutSetsNeverEnterTraining) {
