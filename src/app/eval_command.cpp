@@ -70,10 +70,16 @@ DisparityMetrics mean_over_samples(const std::vector<DisparityMetrics>& v) {
   return mean;
 }
 
-// SGBM on one pair, its range from the sample's ground truth (the README's baseline settings).
-cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
+// The largest ground-truth disparity of a sample: the classical matchers' search range comes
+// from it (the next multiple of 16 above 1.1 times it), as the README's baseline settings say.
+double largest_true_disparity(const Sample& s) {
   double lo = 0, hi = 0;
   cv::minMaxLoc(s.disparity.value, &lo, &hi, nullptr, nullptr, s.disparity.valid);
+  return hi;
+}
+
+cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
+  const double hi = largest_true_disparity(s);
   SgbmOptions so;
   so.pair = pair;
   so.ratio = ratio;
@@ -81,20 +87,18 @@ cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
   return sgbm_disparity(s, so);
 }
 
-// The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
-// tri-sgm over the same ground-truth-derived range as SGBM, holes filled the same way.
+// tri-sgm over the same range, holes filled the same way as SGBM's.
 cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio) {
-  double lo = 0, hi = 0;
-  cv::minMaxLoc(s.disparity.value, &lo, &hi, nullptr, nullptr, s.disparity.valid);
   TriSgmOptions to;
   to.views = views;
   to.ratio = ratio;
-  to.maxdisp = sgbm_num_disparities(hi);
+  to.maxdisp = sgbm_num_disparities(largest_true_disparity(s));
   to.fill = true;
   to.threads = std::max(1, at::get_num_threads());
   return tri_sgm(s.left, s.binocular ? cv::Mat() : s.middle, s.right, to).disparity;
 }
 
+// The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
 std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& maxdisp) {
   std::vector<Method> methods;
   for (const std::string& name : o.methods) {
