@@ -143,7 +143,7 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
-TEST(Cli, EvalAndInferRunTheSgbmBaselineOnTheSamePixelsAsTheNetwork) {
+TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   testing::TempDir dir;
   const std::string tsukuba = testing::source_path("data/samples/middlebury2001");
   ASSERT_EQ(
@@ -177,6 +177,13 @@ TEST(Cli, EvalAndInferRunTheSgbmBaselineOnTheSamePixelsAsTheNetwork) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir.file("o/disparity.pfm")));
   EXPECT_NE(r.output.find("EPE"), std::string::npos) << r.output;
+  // tri-sgm writes its confidence beside the disparity; holes stay 0 unless --fill.
+  r = run_cli("infer --method tri-sgm --maxdisp 32" + views + " --out " + dir.file("t"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("t/confidence.pfm")));
+  r = run_cli("infer --method tri-sgm --views all" + views + " --out " + dir.file("bad"), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("'all'"), std::string::npos) << r.output;
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbx", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sgbx"), std::string::npos) << r.output;
