@@ -11,8 +11,8 @@ cd "$(dirname "$0")/.."
 bin=./build/tristereo
 
 # seed:steps of each run of the campaign (docs/training.md). Run 3 of the log is the first entry:
-# 1,900 steps to its best validation (it was stopped at 818 and resumed; the resume is exact).
-RUNS=("11:1900")
+# 2,200 steps to its best validation (it was stopped and resumed twice; resuming is exact).
+RUNS=("11:2200")
 init=()
 out=""
 for k in "${!RUNS[@]}"; do
