@@ -23,7 +23,6 @@
 #include "infer/sgbm.h"
 #include "infer/tri_sgm.h"
 #include "metrics/disparity_metrics.h"
-#include "model/state_dict.h"
 
 namespace fs = std::filesystem;
 
@@ -98,8 +97,8 @@ Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
   return {[so, maxdisp](const Sample& s, PredictTimes* t, cv::Mat*) {
             SgbmOptions p = so;
             const bool narrow = p.pair == SgbmPair::kNarrow && !s.binocular;
-            p.num_disparities =
-                narrow ? 16 * static_cast<int>(std::ceil(maxdisp / p.ratio / 16)) : maxdisp;
+            p.num_disparities = narrow ? 16 * static_cast<int>(std::ceil(maxdisp / p.ratio / 16))
+                                       : static_cast<int>(maxdisp);
             const auto t0 = std::chrono::steady_clock::now();
             cv::Mat d = sgbm_disparity(s, p);
             if (t) t->network = t->total = seconds_since(t0);

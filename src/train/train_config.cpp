@@ -192,7 +192,7 @@ std::vector<std::string> DatasetSpec::set_names() const {
     }
   }
   if (sets.empty()) {
-    // Every set under root: the root itself may be one set's parent or a parent of parents.
+    // Every folder directly under root: what the Middlebury readers read when no sets are named.
     namespace fs = std::filesystem;
     if (fs::is_directory(files.root)) {
       for (const auto& entry : fs::directory_iterator(files.root)) {
