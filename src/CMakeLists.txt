@@ -28,6 +28,15 @@ tristereo_library(tristereo_model
 tristereo_use_torch_pch(tristereo_model)
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+# Classical matchers (OpenCV's SGBM, tri-sgm): beside the model, below data, which labels
+# training samples with them; no LibTorch.
+tristereo_library(tristereo_classical
+  SOURCES
+    classical/sgbm.cpp
+    classical/tri_sgm.cpp
+  DEPS tristereo_core ${OpenCV_LIBS})
+target_include_directories(tristereo_classical SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 tristereo_library(tristereo_data
   SOURCES
     data/pfm.cpp
@@ -37,13 +46,14 @@ tristereo_library(tristereo_data
     data/sample.cpp
     data/datasets.cpp
     data/middlebury_views.cpp
+    data/proxy_labels.cpp
     data/augment.cpp
     data/batch.cpp
     data/synthetic/scene.cpp
     data/synthetic/texture.cpp
     data/synthetic/ray_tracer.cpp
     data/synthetic/generator.cpp
-  DEPS tristereo_core torch ${OpenCV_LIBS})
+  DEPS tristereo_core tristereo_classical torch ${OpenCV_LIBS})
 tristereo_use_torch_pch(tristereo_data)
 target_include_directories(tristereo_data SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
@@ -72,9 +82,7 @@ tristereo_library(tristereo_infer
     infer/color_map.cpp
     infer/outputs.cpp
     infer/predictor.cpp
-    infer/sgbm.cpp
-    infer/tri_sgm.cpp
-  DEPS tristereo_data tristereo_model tristereo_metrics opencv_calib3d)
+  DEPS tristereo_data tristereo_model tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)
 
 add_executable(tristereo

@@ -11,17 +11,18 @@ add_executable(tristereo_tests
   model/pytorch_parity_test.cpp
   model/state_dict_test.cpp
   app/cli_test.cpp
+  classical/sgbm_test.cpp
+  classical/tri_sgm_test.cpp
   data/pfm_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp
   data/middlebury_views_test.cpp
+  data/proxy_labels_test.cpp
   data/augment_test.cpp
   data/synthetic_test.cpp
   infer/color_map_test.cpp
   infer/outputs_test.cpp
   infer/predictor_test.cpp
-  infer/sgbm_test.cpp
-  infer/tri_sgm_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
   train/trainer_test.cpp

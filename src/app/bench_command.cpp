@@ -13,11 +13,11 @@
 
 #include <opencv2/imgproc.hpp>
 #include "app/commands.h"
+#include "classical/sgbm.h"
+#include "classical/tri_sgm.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "data/datasets.h"
-#include "infer/sgbm.h"
-#include "infer/tri_sgm.h"
 #include "loss/losses.h"
 #include "model/autocast.h"
 #include "model/kernel_path.h"
@@ -138,9 +138,9 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     tri.maxdisp = o.matcher_maxdisp;
     tri.threads = std::max(1, at::get_num_threads());
     const double t_narrow = time_runs(
-        o.runs, [&] { sgbm_disparity(s, narrow); }, nullptr);
+        o.runs, [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, narrow); }, nullptr);
     const double t_wide = time_runs(
-        o.runs, [&] { sgbm_disparity(s, wide); }, nullptr);
+        o.runs, [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, wide); }, nullptr);
     const double t_tri = time_runs(
         o.runs, [&] { tri_sgm(s.left, s.middle, s.right, tri); }, nullptr);
     std::cout << fmt::format(

@@ -20,12 +20,18 @@ struct NetworkOptions {
   std::string weights;
   ModelConfig config;
   bool partial = false;
+  // Whether the command line named them (then they override what the weights file says).
+  CLI::Option* variant_option = nullptr;
+  CLI::Option* maxdisp_option = nullptr;
+  CLI::Option* ratio_option = nullptr;
 
   void add_to(CLI::App& cmd, bool weights_required);
+  bool given(const CLI::Option* option) const { return option && option->count() > 0; }
 };
 
-// Builds the network: from --weights when given (its own config wins for our checkpoints),
-// else freshly initialised from --variant/--maxdisp/--ratio.
+// Builds the network: from --weights when given (the file's own config, with --maxdisp and
+// --ratio overriding it when named: the weights serve any range and ratio; a --variant other
+// than the file's is an error), else freshly initialised from --variant/--maxdisp/--ratio.
 TriStereoNet make_network(const NetworkOptions& options);
 
 // The bundled weights file (data/weights/ of the installation); throws Error when missing.

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "classical/sgbm.h"
+#include "classical/tri_sgm.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
@@ -18,8 +20,6 @@
 #include "data/image_io.h"
 #include "infer/color_map.h"
 #include "infer/predictor.h"
-#include "infer/sgbm.h"
-#include "infer/tri_sgm.h"
 #include "metrics/disparity_metrics.h"
 
 namespace fs = std::filesystem;
@@ -36,7 +36,8 @@ struct EvalOptions {
   std::string out;  // per-image rows, error maps, colourised predictions
   int64_t samples = 0;
   std::string precision = "auto";
-  bool pair_mode = false;  // feed R as M: the binocular deployment of trinocular data
+  bool pair_mode = false;     // feed R as M: the binocular deployment of trinocular data
+  double min_confidence = 0;  // tri-sgm: score only pixels at least this confident
 };
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
@@ -50,6 +51,8 @@ struct Method {
       : name(std::move(n)), predict(std::move(p)) {}
   std::string name;
   std::function<cv::Mat(const Sample&)> predict;
+  bool sparse = false;    // 0 = no estimate: scored on its estimates only, with their share
+  int64_t gt_pixels = 0;  // pixels with ground truth in range (the share's denominator)
   MetricBreakdown total;
   std::vector<DisparityMetrics> per_sample;
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -84,18 +87,21 @@ cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
   so.pair = pair;
   so.ratio = ratio;
   so.num_disparities = sgbm_num_disparities(pair == SgbmPair::kNarrow ? hi / ratio : hi);
-  return sgbm_disparity(s, so);
+  return sgbm_disparity(s.left, s.narrow_view(), s.right, so);
 }
 
-// tri-sgm over the same range, holes filled the same way as SGBM's.
-cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio) {
+// tri-sgm over the same range, holes filled the same way as SGBM's; with `min_confidence` > 0
+// unfilled, only the pixels at least that confident kept (the proxy labels' view of it).
+cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio, double min_confidence) {
   TriSgmOptions to;
   to.views = views;
   to.ratio = ratio;
   to.maxdisp = sgbm_num_disparities(largest_true_disparity(s));
-  to.fill = true;
+  to.fill = min_confidence <= 0;
   to.threads = std::max(1, at::get_num_threads());
-  return tri_sgm(s.left, s.binocular ? cv::Mat() : s.middle, s.right, to).disparity;
+  TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
+  if (min_confidence > 0) r.disparity.setTo(0, r.confidence < min_confidence);
+  return r.disparity;
 }
 
 // The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
@@ -128,13 +134,22 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
                     {"tri_sgm", TriSgmViews::kBoth},
                     {"tri_sgm_wide", TriSgmViews::kWide},
                     {"tri_sgm_narrow", TriSgmViews::kNarrow}};
+      const double c = o.min_confidence;
       for (const auto& [label, views] : variants) {
         const TriSgmViews v = views;
-        methods.emplace_back(label, [v, r](const Sample& s) { return tri_sgm_for_eval(s, v, r); });
+        methods.emplace_back(label,
+                             [v, r, c](const Sample& s) { return tri_sgm_for_eval(s, v, r, c); });
+        methods.back().sparse = c > 0;
       }
     } else {
       throw Error("eval: --method '" + name + "': expected net, sgbm or tri-sgm");
     }
+  }
+  if (o.min_confidence > 0 &&
+      std::find(o.methods.begin(), o.methods.end(), "tri-sgm") == o.methods.end()) {
+    throw Error(
+        "eval: --min-confidence applies to --method tri-sgm (the network's confidence "
+        "is not exposed yet)");
   }
   return methods;
 }
@@ -151,6 +166,11 @@ void print_method(const Method& m, nlohmann::ordered_json& j) {
   print("all", finalize(m.total.all));
   for (int r = 0; r < 3; ++r) print(range_name(r), finalize(m.total.ranges[r]));
   print("mean/img", mean_over_samples(m.per_sample));
+  if (m.sparse) {
+    const double kept = 100.0 * m.total.all.pixels / std::max<double>(1.0, m.gt_pixels);
+    std::cout << fmt::format("estimates on {:.2f} % of the pixels with ground truth\n", kept);
+    out["kept_percent"] = kept;
+  }
   out["samples"] = m.rows;
   j[m.name] = out;
 }
@@ -178,9 +198,18 @@ void run_eval(const EvalOptions& o) {
       std::string shown;
       for (Method& m : methods) {
         const cv::Mat p = m.predict(s);
-        const MetricBreakdown b =
-            measure_disparity(map_to_tensor(p), map_to_tensor(s.disparity.value),
-                              map_to_tensor(s.disparity.valid), maxdisp);
+        // A new mask for a sparse method (assigning an expression to a header that shares the
+        // ground truth's buffer would overwrite it).
+        cv::Mat scored;
+        if (m.sparse) {
+          const cv::Mat in_range = (s.disparity.value > 0) & (s.disparity.value < maxdisp);
+          m.gt_pixels += cv::countNonZero((s.disparity.valid != 0) & in_range);
+          scored = ((s.disparity.valid != 0) & (p > 0)) / 255;
+        } else {
+          scored = s.disparity.valid;
+        }
+        const MetricBreakdown b = measure_disparity(
+            map_to_tensor(p), map_to_tensor(s.disparity.value), map_to_tensor(scored), maxdisp);
         m.total.add(b);
         const DisparityMetrics f = finalize(b.all);
         m.per_sample.push_back(f);
@@ -257,6 +286,10 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                 "deployment, to measure what the middle view adds");
   cmd->add_option("--precision", o->precision, "fp32, bf16 or auto (bf16 where native)")
       ->capture_default_str();
+  cmd->add_option("--min-confidence", o->min_confidence,
+                  "tri-sgm: score only its pixels at least this confident (unfilled), and "
+                  "report their share: the quality of proxy labels at this threshold")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }
 

@@ -10,6 +10,8 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "classical/sgbm.h"
+#include "classical/tri_sgm.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/rig.h"
@@ -20,8 +22,6 @@
 #include "infer/color_map.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
-#include "infer/sgbm.h"
-#include "infer/tri_sgm.h"
 #include "metrics/disparity_metrics.h"
 
 namespace fs = std::filesystem;
@@ -100,7 +100,7 @@ Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
             p.num_disparities = narrow ? 16 * static_cast<int>(std::ceil(maxdisp / p.ratio / 16))
                                        : static_cast<int>(maxdisp);
             const auto t0 = std::chrono::steady_clock::now();
-            cv::Mat d = sgbm_disparity(s, p);
+            cv::Mat d = sgbm_disparity(s.left, s.narrow_view(), s.right, p);
             if (t) t->network = t->total = seconds_since(t0);
             return d;
           },
@@ -118,7 +118,7 @@ Matcher tri_sgm_matcher(const InferOptions& o, const RigGeometry* rig) {
   to.validate();
   return {[to](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
             const auto t0 = std::chrono::steady_clock::now();
-            TriSgmResult r = tri_sgm(s.left, s.binocular ? cv::Mat() : s.middle, s.right, to);
+            TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
             if (t) t->network = t->total = seconds_since(t0);
             if (confidence) *confidence = r.confidence;
             return r.disparity;
@@ -160,6 +160,11 @@ void process(Matcher& matcher, const Sample& sample, const std::string& dir, con
 void run_infer(const InferOptions& o) {
   std::unique_ptr<RigGeometry> rig;
   if (!o.rig_path.empty()) rig = std::make_unique<RigGeometry>(read_rig(o.rig_path));
+  if (rig && o.network.given(o.network.ratio_option) &&
+      std::abs(rig->ratio() - o.network.config.ratio) > 1e-6) {
+    throw Error(fmt::format("--ratio {} contradicts {}, whose ratio is {}", o.network.config.ratio,
+                            o.rig_path, rig->ratio()));
+  }
   Matcher matcher = make_matcher(o, rig.get());
   if (!o.list.empty()) {
     DatasetOptions d;

@@ -24,13 +24,18 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
     w->check(CLI::ExistingFile);
   std::string variants;
   for (const auto& v : variant_names()) variants += (variants.empty() ? "" : ", ") + v;
-  cmd.add_option("--variant", config.variant,
-                 "network variant (ignored when the checkpoint names one): " + variants)
-      ->capture_default_str();
-  cmd.add_option("--maxdisp", config.maxdisp, "maximum disparity, wide-baseline pixels (x16)")
-      ->capture_default_str();
-  cmd.add_option("--ratio", config.ratio, "baseline ratio r = b_LR / b_LM (>= 1)")
-      ->capture_default_str();
+  variant_option =
+      cmd.add_option("--variant", config.variant,
+                     "network variant (weights that name theirs must match): " + variants)
+          ->capture_default_str();
+  maxdisp_option = cmd.add_option("--maxdisp", config.maxdisp,
+                                  "maximum disparity, wide-baseline pixels, a multiple of 16 "
+                                  "(default: the weights' own; the same weights run any)")
+                       ->capture_default_str();
+  ratio_option = cmd.add_option("--ratio", config.ratio,
+                                "baseline ratio r = b_LR / b_LM >= 1 (default: the rig's, else "
+                                "the weights' own; the same weights run any)")
+                     ->capture_default_str();
   cmd.add_flag("--partial", partial,
                "load the weights that match and report the rest, instead of refusing");
 }
@@ -53,6 +58,17 @@ TriStereoNet make_network(const NetworkOptions& options) {
   } else {
     spdlog::debug("{}: {}", options.weights, report.summary());
   }
+  const ModelConfig own = net->config();
+  if (options.given(options.variant_option) && options.config.variant != own.variant) {
+    throw Error(options.weights + " holds a '" + own.variant + "' network, not --variant '" +
+                options.config.variant + "'");
+  }
+  if (options.given(options.maxdisp_option) && options.config.maxdisp != own.maxdisp) {
+    net->set_maxdisp(options.config.maxdisp);
+    spdlog::info("{}: trained at maxdisp {}, run at --maxdisp {}", options.weights, own.maxdisp,
+                 options.config.maxdisp);
+  }
+  if (options.given(options.ratio_option)) net->set_ratio(options.config.ratio);
   return net;
 }
 

@@ -28,7 +28,7 @@ struct DatasetOptions {
   std::string list;  // list file (carla, eisats, kitti; optional for middlebury)
   // middlebury, middlebury_views: set folders relative to root (in place of a list file).
   std::vector<std::string> sets;
-  // middlebury_views: "supervised" or "self_supervised" triples (see middlebury_views.h).
+  // middlebury_views: "supervised", "self_supervised" or "all" triples (middlebury_views.h).
   std::string triples = "supervised";
   // middlebury: divisor of the stored 8-bit disparity, giving wide-scale pixels (half-size
   // 2005 sets: 2); ignored for the Tsukuba layout, whose divisor is 8.

@@ -129,27 +129,41 @@ void add_set_triples(const std::string& dir, const std::string& name, Middlebury
     t.disparity_divisor = divisor;
     out.push_back(t);
   };
+  // disp1 / scale is view1 -> view5 (four steps): the (1,3,5) wide scale; (1,2,3) is half it.
+  const std::string d1 = (fs::path(dir) / "disp1.png").string();
+  const std::string d5 = (fs::path(dir) / "disp5.png").string();
+  const bool has1 = fs::exists(d1), has5 = fs::exists(d5);
   if (kind == MiddleburyTriples::kSupervised) {
-    // disp1 / scale is view1 -> view5 (four steps): the (1,3,5) wide scale; (1,2,3) is half it.
-    const std::string d1 = (fs::path(dir) / "disp1.png").string();
-    const std::string d5 = (fs::path(dir) / "disp5.png").string();
-    if (!fs::exists(d1) && !fs::exists(d5)) {
-      throw Error(dir + ": no disp1.png or disp5.png, so no supervised triples");
-    }
-    if (fs::exists(d1)) {
+    if (!has1 && !has5) throw Error(dir + ": no disp1.png or disp5.png, so no supervised triples");
+    if (has1) {
       add(1, 3, 5, false, d1, scale);
       add(1, 2, 3, false, d1, 2 * scale);
     }
-    if (fs::exists(d5)) {
+    if (has5) {
       add(5, 3, 1, true, d5, scale);
       add(5, 4, 3, true, d5, 2 * scale);
     }
     return;
   }
+  // The ground truth of a self-supervised triple, for kAll: view1's map on (1,2,3) and (1,3,5),
+  // view5's on their mirrored twins.
+  auto truth = [&](int l, int s, std::string& file, double& divisor) {
+    if (kind != MiddleburyTriples::kAll || (s != 1 && s != 2)) return;
+    if ((l == 1 && has1) || (l == 5 && has5)) {
+      file = l == 1 ? d1 : d5;
+      divisor = s == 2 ? scale : 2 * scale;
+    }
+  };
   for (int s = 1; s <= kMaxStep; ++s) {
     for (int i = 0; i + 2 * s < kViews; ++i) {
-      add(i, i + s, i + 2 * s, false, "", 1.0);
-      add(i + 2 * s, i + s, i, true, "", 1.0);
+      std::string file;
+      double divisor = 1.0;
+      truth(i, s, file, divisor);
+      add(i, i + s, i + 2 * s, false, file, divisor);
+      file.clear();
+      divisor = 1.0;
+      truth(i + 2 * s, s, file, divisor);
+      add(i + 2 * s, i + s, i, true, file, divisor);
     }
   }
 }
@@ -159,7 +173,8 @@ void add_set_triples(const std::string& dir, const std::string& name, Middlebury
 MiddleburyTriples parse_middlebury_triples(const std::string& name) {
   if (name == "supervised") return MiddleburyTriples::kSupervised;
   if (name == "self_supervised") return MiddleburyTriples::kSelfSupervised;
-  throw Error("Middlebury triples '" + name + "': expected supervised or self_supervised");
+  if (name == "all") return MiddleburyTriples::kAll;
+  throw Error("Middlebury triples '" + name + "': expected supervised, self_supervised or all");
 }
 
 std::vector<std::string> list_middlebury_sets(const std::string& root) {

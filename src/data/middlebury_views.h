@@ -16,9 +16,10 @@ namespace tristereo {
 enum class MiddleburyTriples {
   kSupervised,      // (1,3,5) and (1,2,3) with disp1; mirrored (5,3,1) and (5,4,3) with disp5
   kSelfSupervised,  // every (i, i+s, i+2s), s = 1..3, and its mirror, without ground truth
+  kAll,             // the self-supervised list, with ground truth on the supervised four
 };
 
-// "supervised" | "self_supervised"; throws Error naming the value otherwise.
+// "supervised" | "self_supervised" | "all"; throws Error naming the value otherwise.
 MiddleburyTriples parse_middlebury_triples(const std::string& name);
 
 // `root`: the folder the set names are relative to; `sets`: the set folders ("middlebury2006/

@@ -18,6 +18,8 @@ struct Sample {
   // A stereo pair (KITTI): `middle` holds the right image, the binocular deployment.
   bool binocular = false;
 
+  // The narrow pair's second view, empty for a stereo pair (the classical matchers' input).
+  cv::Mat narrow_view() const { return binocular ? cv::Mat() : middle; }
   bool has_ground_truth() const { return !disparity.empty(); }
   cv::Size size() const { return left.size(); }
 

@@ -139,6 +139,16 @@ WeightsFile read_weights(const std::string& path) {
   }
   if (file.state.empty()) throw Error(path + ": holds no tensors");
   if (auto format = root->get("format"); format && format->s == kFormat) {
+    // A later format may change what the entries mean: refuse it rather than misread it.
+    auto version = root->get("version");
+    if (!version || version->kind != PyValue::Kind::kInt) {
+      throw Error(path + ": a tristereo checkpoint without an integer 'version'");
+    }
+    if (version->i < 1 || version->i > kFormatVersion) {
+      throw Error(path + ": checkpoint format version " + std::to_string(version->i) +
+                  "; this build reads version 1 to " + std::to_string(kFormatVersion) +
+                  " (written by another tristereo?)");
+    }
     if (auto cfg = root->get("config")) file.config = read_config(*cfg, path);
   }
   return file;

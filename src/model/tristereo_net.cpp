@@ -56,13 +56,24 @@ TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
   init_gwcnet_weights(*this);
 }
 
+void TriStereoNetImpl::reconfigure(const ModelConfig& c) {
+  c.validate();
+  config_ = c;
+  alignment_ = natural_spline_matrix(levels(), c.ratio);
+}
+
 void TriStereoNetImpl::set_ratio(double ratio) {
   if (ratio == config_.ratio) return;
   ModelConfig c = config_;
   c.ratio = ratio;
-  c.validate();
-  config_ = c;
-  alignment_ = natural_spline_matrix(levels(), ratio);
+  reconfigure(c);
+}
+
+void TriStereoNetImpl::set_maxdisp(int64_t maxdisp) {
+  if (maxdisp == config_.maxdisp) return;
+  ModelConfig c = config_;
+  c.maxdisp = maxdisp;
+  reconfigure(c);
 }
 
 torch::Tensor TriStereoNetImpl::pre_hourglass(torch::Tensor volume) {

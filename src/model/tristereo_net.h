@@ -50,11 +50,15 @@ class TriStereoNetImpl : public torch::nn::Module {
   // The rig's baseline ratio r = b_LR / b_LM: only the spline alignment depends on it, so the
   // same weights serve any r >= 1 (r = 1 is the binocular deployment, M := R).
   void set_ratio(double ratio);
+  // The disparity range (a multiple of 16): only the cost-volume depth, the spline alignment and
+  // the regression depend on it, so weights trained at one maxdisp run at another.
+  void set_maxdisp(int64_t maxdisp);
   const Variant& variant() const { return variant_; }
   // Number of cost-volume levels, maxdisp / 4.
   int64_t levels() const { return config_.maxdisp / 4; }
 
  private:
+  void reconfigure(const ModelConfig& config);  // validates; rebuilds the alignment matrix
   torch::Tensor pre_hourglass(torch::Tensor volume);
   torch::Tensor narrow_volume(const torch::Tensor& left_feat, const torch::Tensor& middle_feat);
   torch::Tensor heads_output(const torch::Tensor& cost, ClassifierImpl& head, int64_t height,

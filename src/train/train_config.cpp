@@ -57,6 +57,7 @@ class Reader {
   std::string where(const std::string& key) const {
     return path_.empty() ? key : path_ + "." + key;
   }
+  const std::string& path() const { return path_; }
   const json& raw() const { return j_; }
   const std::string& source() const { return source_; }
 
@@ -71,7 +72,22 @@ std::string resolve(const std::string& p, const std::string& base) {
   return (std::filesystem::path(base) / p).lexically_normal().string();
 }
 
-DatasetSpec read_dataset(const Reader& r, const std::string& base) {
+ProxyLabelOptions read_proxy_labels(const Reader& r, double ratio) {
+  r.only({"min_confidence", "maxdisp"});
+  ProxyLabelOptions p;
+  p.min_confidence = r.get<double>("min_confidence", p.min_confidence);
+  p.maxdisp = r.get<int>("maxdisp", p.maxdisp);
+  p.ratio = ratio;
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw Error(r.source() + ": " + r.path() + ": " + e.what());
+  }
+  return p;
+}
+
+// `ratio`: the recipe's, the geometry of proxy labels.
+DatasetSpec read_dataset(const Reader& r, const std::string& base, double ratio) {
   DatasetSpec d;
   const std::string kind = r.required<std::string>("kind");
   if (kind == "synthetic") {
@@ -93,7 +109,12 @@ DatasetSpec read_dataset(const Reader& r, const std::string& base) {
     }
     return d;
   }
-  r.only({"kind", "root", "list", "sets", "triples", "middlebury_scale", "pattern", "views"});
+  r.only({"kind", "root", "list", "sets", "triples", "middlebury_scale", "pattern", "views",
+          "proxy_labels"});
+  if (r.has("proxy_labels")) {
+    d.proxy = true;
+    d.proxy_labels = read_proxy_labels(r.child("proxy_labels"), ratio);
+  }
   d.files.kind = kind;
   d.files.root = resolve(r.required<std::string>("root"), base);
   d.files.sets = r.get<std::vector<std::string>>("sets", {});
@@ -179,6 +200,7 @@ void check_held_out(const TrainConfig& c) {
 
 std::unique_ptr<Dataset> DatasetSpec::open() const {
   if (synthetic) return make_synthetic_dataset(synth, count);
+  if (proxy) return make_proxy_labelled_dataset(make_dataset(files), proxy_labels);
   return make_dataset(files);
 }
 
@@ -252,7 +274,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       throw Error(source + ": " + s.where("kind") + " must be supervised or self_supervised");
     }
     st.supervised = kind == "supervised";
-    st.dataset = read_dataset(s.child("dataset"), base);
+    st.dataset = read_dataset(s.child("dataset"), base, c.model.ratio);
     st.epochs = s.get<int>("epochs", st.epochs);
     st.lr = s.get<double>("lr", st.lr);
     st.milestones = s.get<std::vector<int>>("milestones", {});
@@ -280,7 +302,10 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     const Reader v = r.child("validation");
     v.only({"dataset", "samples", "every"});
     c.validate = true;
-    c.validation = read_dataset(v.child("dataset"), base);
+    c.validation = read_dataset(v.child("dataset"), base, c.model.ratio);
+    if (c.validation.proxy) {
+      throw Error(source + ": validation.dataset.proxy_labels: validation needs true ground truth");
+    }
     c.validation_samples = v.get<int64_t>("samples", c.validation_samples);
     c.validation_every = v.get<int64_t>("every", 0);
     if (c.validation_samples < 1 || c.validation_every < 0) {

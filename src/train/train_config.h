@@ -10,6 +10,7 @@
 
 #include "data/augment.h"
 #include "data/datasets.h"
+#include "data/proxy_labels.h"
 #include "data/synthetic/generator.h"
 #include "loss/training_loss.h"
 #include "model/tristereo_net.h"
@@ -23,6 +24,9 @@ struct DatasetSpec {
   bool synthetic = false;
   SynthOptions synth;
   int64_t count = 0;
+  // "proxy_labels": samples without ground truth are labelled by tri-sgm's confident pixels.
+  bool proxy = false;
+  ProxyLabelOptions proxy_labels;
 
   std::unique_ptr<Dataset> open() const;
   // The Middlebury set folder names this dataset reads (empty for other kinds), for the

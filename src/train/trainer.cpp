@@ -54,6 +54,11 @@ Sample training_sample(const Dataset& data, size_t index, const StageConfig& st,
                 ") is smaller than the crop " + std::to_string(st.crop_width) + "x" +
                 std::to_string(st.crop_height));
   }
+  if (st.supervised && !s.has_ground_truth()) {
+    throw Error("stage '" + st.name + "' is supervised but sample '" + s.id +
+                "' has no ground truth (label it with \"proxy_labels\" or train it "
+                "self_supervised)");
+  }
   return training_view(s, st.augment, st.crop_height, st.crop_width, rng);
 }
 

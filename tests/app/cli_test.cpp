@@ -73,6 +73,40 @@ TEST(Cli, CheckpointCarriesItsVariant) {
   EXPECT_EQ(j["maxdisp"].get<int>(), 32);
 }
 
+TEST(Cli, WeightsRunAtTheRangeAndRatioTheCommandLineNames) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("export --checkpoint --maxdisp 32 --out " + dir.file("c.pt"), dir).status, 0);
+  Result r = run_cli(
+      "profile --weights " + dir.file("c.pt") + " --maxdisp 64 --height 32 --width 64 --json", dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("trained at maxdisp 32, run at --maxdisp 64"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(r.output.substr(r.output.find('{')))["maxdisp"].get<int>(), 64);
+  r = run_cli("profile --weights " + dir.file("c.pt") + " --height 32 --width 64 --json", dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["maxdisp"].get<int>(), 32);  // the weights' own
+  r = run_cli("profile --weights " + dir.file("c.pt") + " --variant hg_top --height 32 --width 64",
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("not --variant 'hg_top'"), std::string::npos) << r.output;
+  r = run_cli("profile --weights " + dir.file("c.pt") + " --maxdisp 40 --height 32 --width 64",
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("multiple of 16"), std::string::npos) << r.output;
+  // A rig's ratio and a different --ratio: which one the user meant is not ours to guess.
+  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
+                        " --count 1 --height 48 --width 96 --seed 2",
+                    dir)
+                .status,
+            0);
+  r = run_cli("infer --weights " + dir.file("c.pt") + " --ratio 3 --rig " + dir.file("s/rig.json") +
+                  " --left " + dir.file("s/Left/000000.png") + " --middle " +
+                  dir.file("s/Middle/000000.png") + " --right " + dir.file("s/Right/000000.png") +
+                  " --out " + dir.file("o"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("contradicts"), std::string::npos) << r.output;
+}
+
 TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   testing::TempDir dir;
   Result r = run_cli("profile --height 100 --width 128", dir);

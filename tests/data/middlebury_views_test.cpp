@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
@@ -66,6 +67,32 @@ TEST(MiddleburyViews, SelfSupervisedTriplesAreEveryEquallySpacedTripleAndItsMirr
                                             MiddleburyTriples::kSelfSupervised, 2.0);
   EXPECT_EQ(data->size(), 18u);  // 2 x (5 + 3 + 1)
   for (size_t i = 0; i < data->size(); ++i) EXPECT_FALSE(data->get(i).has_ground_truth());
+}
+
+TEST(MiddleburyViews, AllTriplesAreTheSelfSupervisedListWithTheSupervisedFourLabelled) {
+  testing::TempDir tmp;
+  write_plane_set(tmp.path() / "Plane", 64);
+  auto all =
+      make_middlebury_views_dataset(tmp.path().string(), {"Plane"}, MiddleburyTriples::kAll, 2.0);
+  auto supervised = make_middlebury_views_dataset(tmp.path().string(), {"Plane"},
+                                                  MiddleburyTriples::kSupervised, 2.0);
+  ASSERT_EQ(all->size(), 18u);
+  std::map<std::string, Sample> truth;
+  for (size_t i = 0; i < supervised->size(); ++i) {
+    Sample s = supervised->get(i);
+    truth.emplace(s.id, s);
+  }
+  size_t labelled = 0;
+  for (size_t i = 0; i < all->size(); ++i) {
+    const Sample s = all->get(i);
+    auto it = truth.find(s.id);
+    ASSERT_EQ(s.has_ground_truth(), it != truth.end()) << s.id;
+    if (it == truth.end()) continue;
+    ++labelled;
+    EXPECT_EQ(cv::norm(s.disparity.value, it->second.disparity.value, cv::NORM_INF), 0) << s.id;
+    EXPECT_EQ(cv::norm(s.left, it->second.left, cv::NORM_INF), 0) << s.id;
+  }
+  EXPECT_EQ(labelled, 4u);
 }
 
 TEST(MiddleburyViews, MissingViewsAndBadNamesAreErrorsThatNameThem) {

@@ -229,6 +229,17 @@ TEST(StateDict, BadFilesAreClearErrors) {
   d.insert(std::string("lr"), 0.001);
   write_torch_file(dir.file("notensors.pt"), d);
   expect_error(dir.file("notensors.pt"), "'lr'");
+  // A checkpoint of a later format version is refused, not misread.
+  ModelConfig small;
+  small.maxdisp = 32;
+  TriStereoNet tiny(small);
+  c10::impl::GenericDict later = checkpoint_dict(*tiny);
+  later.insert_or_assign(std::string("version"), int64_t{2});
+  write_torch_file(dir.file("later.pt"), later);
+  expect_error(dir.file("later.pt"), "format version 2");
+  EXPECT_EQ(later.erase(std::string("version")), 1u);
+  write_torch_file(dir.file("unversioned.pt"), later);
+  expect_error(dir.file("unversioned.pt"), "'version'");
 }
 
 TEST(StateDict, UnknownKeyIsRefusedUnlessPartial) {

@@ -152,6 +152,19 @@ TEST(Trainer, ConfigErrorsNameTheField) {
                                     "augment": {"scale": [1.2, 0.8]}}]})")
                 .find("stages[0].augment"),
             std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "folder", "root": "r",
+                                    "proxy_labels": {"min_conf": 0.5}}}]})")
+                .find("stages[0].dataset.proxy_labels.min_conf"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "folder", "root": "r",
+                                    "proxy_labels": {"min_confidence": 2}}}]})")
+                .find("min_confidence"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+                       "validation": {"dataset": {"kind": "folder", "root": "r",
+                                      "proxy_labels": {}}}})")
+                .find("true ground truth"),
+            std::string::npos);
 }
 
 TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
@@ -210,8 +223,7 @@ TEST(Trainer, HeldOutSetsNeverEnterTraining) {
   EXPECT_EQ(message("{" + stage + "}"), "no error");
 }
 
-TEST(Trainer, TheRealMiddleburyRecipeKeepsItsValidationAndTestSetsOut) {
-  const TrainConfig c = read_train_config(testing::source_path("configs/bundled_real.json"));
+void expect_held_out_sets_untouched(const TrainConfig& c) {
   std::vector<std::string> training;
   for (const StageConfig& st : c.stages) {
     for (const std::string& n : st.dataset.set_names()) training.push_back(n);
@@ -224,6 +236,14 @@ TEST(Trainer, TheRealMiddleburyRecipeKeepsItsValidationAndTestSetsOut) {
   }
   for (const std::string& v : validation) {
     EXPECT_EQ(std::count(training.begin(), training.end(), v), 0) << v;
+  }
+}
+
+TEST(Trainer, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
+  for (const char* recipe : {"configs/bundled_real.json", "configs/bundled_real_continue.json",
+                             "configs/bundled_real_proxy.json"}) {
+    SCOPED_TRACE(recipe);
+    expect_held_out_sets_untouched(read_train_config(testing::source_path(recipe)));
   }
 }
 

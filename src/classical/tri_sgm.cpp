@@ -1,4 +1,4 @@
-#include "infer/tri_sgm.h"
+#include "classical/tri_sgm.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "classical/sgbm.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "infer/sgbm.h"
 
 namespace tristereo {
 

@@ -1,4 +1,4 @@
-#include "infer/sgbm.h"
+#include "classical/sgbm.h"
 
 #include <gtest/gtest.h>
 
@@ -40,17 +40,18 @@ TEST(Sgbm, TsukubaBothPairsMatchTheGroundTruthOnTheWideScale) {
   SgbmOptions o;
   o.num_disparities = 32;  // d_LR <= 30 px here
   o.pair = SgbmPair::kWide;
-  const DisparityMetrics wide = score(sgbm_disparity(s, o), s);
+  const DisparityMetrics wide = score(sgbm_disparity(s.left, s.narrow_view(), s.right, o), s);
   o.pair = SgbmPair::kNarrow;
   o.num_disparities = 16;
-  const cv::Mat narrow_map = sgbm_disparity(s, o);
+  const cv::Mat narrow_map = sgbm_disparity(s.left, s.narrow_view(), s.right, o);
   const DisparityMetrics narrow = score(narrow_map, s);
   EXPECT_LT(wide.epe, 2.0);
   EXPECT_LT(narrow.epe, 2.0);  // on the wide scale: the narrow pair's disparity times r = 2
   EXPECT_LT(narrow.d1, 15.0);
   EXPECT_EQ(cv::countNonZero(narrow_map <= 0), 0);  // filled
   o.fill = false;
-  EXPECT_GT(cv::countNonZero(sgbm_disparity(s, o) <= 0), 0);  // SGBM leaves holes to fill
+  EXPECT_GT(cv::countNonZero(sgbm_disparity(s.left, s.narrow_view(), s.right, o) <= 0),
+            0);  // SGBM leaves holes to fill
 }
 
 TEST(Sgbm, BadSettingsAreRefused) {
@@ -58,7 +59,7 @@ TEST(Sgbm, BadSettingsAreRefused) {
       make_middlebury_dataset(testing::source_path("data/samples/middlebury2001"), "", 2.0)->get(0);
   SgbmOptions o;
   o.num_disparities = 20;
-  EXPECT_THROW(sgbm_disparity(s, o), Error);
+  EXPECT_THROW(sgbm_disparity(s.left, s.narrow_view(), s.right, o), Error);
   EXPECT_THROW(parse_sgbm_pair("both"), Error);
 }
 

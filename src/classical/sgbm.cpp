@@ -1,4 +1,4 @@
-#include "infer/sgbm.h"
+#include "classical/sgbm.h"
 
 #include <cmath>
 
@@ -56,19 +56,20 @@ void fill_invalid_along_rows(cv::Mat& d) {
   }
 }
 
-cv::Mat sgbm_disparity(const Sample& s, const SgbmOptions& o) {
+cv::Mat sgbm_disparity(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
+                       const SgbmOptions& o) {
   if (o.num_disparities <= 0 || o.num_disparities % 16 != 0) {
     throw Error("SGBM: the number of disparities must be a positive multiple of 16, got " +
                 std::to_string(o.num_disparities));
   }
   if (!(o.ratio >= 1)) throw Error("SGBM: the baseline ratio must be at least 1");
-  const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
+  const bool narrow = o.pair == SgbmPair::kNarrow && !middle.empty();
   const int block = 5, channels = 3;
   auto sgbm = cv::StereoSGBM::create(0, o.num_disparities, block, 8 * channels * block * block,
                                      32 * channels * block * block, 1, 63, 10, 100, 32,
                                      cv::StereoSGBM::MODE_HH);
   cv::Mat raw;
-  sgbm->compute(to_8bit(s.left), to_8bit(narrow ? s.middle : s.right), raw);
+  sgbm->compute(to_8bit(left), to_8bit(narrow ? middle : right), raw);
   cv::Mat d;
   raw.convertTo(d, CV_32F, 1.0 / 16.0);              // fixed point, 4 fractional bits
   cv::threshold(d, d, 0.0, 0.0, cv::THRESH_TOZERO);  // unmatched (-1) and 0 -> unknown

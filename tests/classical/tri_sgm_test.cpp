@@ -1,4 +1,4 @@
-#include "infer/tri_sgm.h"
+#include "classical/tri_sgm.h"
 
 #include <gtest/gtest.h>
 

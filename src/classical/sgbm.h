@@ -8,8 +8,6 @@
 
 #include <opencv2/core.hpp>
 
-#include "data/sample.h"
-
 namespace tristereo {
 
 enum class SgbmPair {
@@ -30,10 +28,12 @@ struct SgbmOptions {
 // The next multiple of 16 above 1.1 x `largest` (the largest disparity of the matched pair).
 int sgbm_num_disparities(double largest);
 
-// The Left view's disparity on the wide scale (CV_32FC1). StereoSGBM mode HH, block 5,
+// The Left view's disparity on the wide scale (CV_32FC1), from RGB views (CV_32FC3 in [0, 1]) of
+// one size; `middle` empty for a stereo pair (then only kWide exists). StereoSGBM mode HH, block 5,
 // P1 = 8 * 3 * 25, P2 = 32 * 3 * 25, uniqueness 10, speckle window 100 / range 32,
 // disp12MaxDiff 1, pre-filter cap 63. Without `fill`, unmatched pixels are 0 (unknown).
-cv::Mat sgbm_disparity(const Sample& sample, const SgbmOptions& options);
+cv::Mat sgbm_disparity(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
+                       const SgbmOptions& options);
 
 // Fills each invalid pixel (value <= 0) with the nearest valid value to its left on the row, or
 // to its right where the row has none on the left (the usual background-favouring fill).
