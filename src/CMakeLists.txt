@@ -22,6 +22,7 @@ tristereo_library(tristereo_model
     model/disparity_head.cpp
     model/tristereo_net.cpp
     model/profile.cpp
+    model/precision.cpp
     model/torch_file.cpp
     model/state_dict.cpp
   DEPS tristereo_core torch)
@@ -74,7 +75,7 @@ tristereo_library(tristereo_train
     train/train_config.cpp
     train/distributed.cpp
     train/trainer.cpp
-  DEPS tristereo_data tristereo_model tristereo_loss tristereo_metrics spdlog::spdlog)
+  DEPS tristereo_infer tristereo_data tristereo_model tristereo_loss tristereo_metrics spdlog::spdlog)
 tristereo_use_torch_pch(tristereo_train)
 
 tristereo_library(tristereo_infer

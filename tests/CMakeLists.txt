@@ -10,6 +10,7 @@ add_executable(tristereo_tests
   model/profile_test.cpp
   model/pytorch_parity_test.cpp
   model/state_dict_test.cpp
+  model/precision_test.cpp
   app/cli_test.cpp
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp

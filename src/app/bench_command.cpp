@@ -19,9 +19,9 @@
 #include "core/file_util.h"
 #include "data/datasets.h"
 #include "loss/losses.h"
-#include "model/autocast.h"
 #include "model/kernel_path.h"
 #include "model/mac_counter.h"
+#include "model/precision.h"
 
 namespace tristereo::app {
 
@@ -159,9 +159,6 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
 }
 
 void run_bench(const BenchOptions& o) {
-  for (const auto& p : o.precisions) {
-    if (p != "fp32" && p != "bf16") throw Error("--precision: expected fp32 and/or bf16, got " + p);
-  }
   if (o.kernels != "fast" && o.kernels != "reference") {
     throw Error("--kernels: expected fast or reference");
   }
@@ -188,7 +185,7 @@ void run_bench(const BenchOptions& o) {
       const double ours = time_runs(
           o.runs,
           [&] {
-            Bf16Autocast autocast(precision == "bf16");
+            PrecisionScope scope(parse_precision(precision));
             net->predict(l, m, r);
           },
           &stages);
@@ -228,7 +225,7 @@ void run_bench(const BenchOptions& o) {
           [&] {
             std::vector<torch::Tensor> outs;
             {
-              Bf16Autocast autocast(precision == "bf16");
+              PrecisionScope scope(parse_precision(precision));
               outs = net->forward(l, m, r);
             }
             const auto loss = 0.5 * huber_loss(outs[0].to(torch::kFloat32), gt, valid) +
@@ -269,7 +266,8 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
       ->capture_default_str();
   cmd->add_option("--precision", o->precisions,
                   "ours in fp32 and/or bf16 (autocast); the Python reference is fp32")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->add_option("--kernels", o->kernels,
                   "fast, or reference: the plain LibTorch formulation the fast paths are tested "
                   "against")

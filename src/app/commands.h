@@ -37,6 +37,9 @@ TriStereoNet make_network(const NetworkOptions& options);
 // The bundled weights file (data/weights/ of the installation); throws Error when missing.
 std::string bundled_weights_path();
 
+// --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.
+CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what);
+
 // Each subcommand registers itself and sets `run` to what it does when chosen.
 void add_profile_command(CLI::App& app, std::function<void()>& run);
 void add_export_command(CLI::App& app, std::function<void()>& run);

@@ -284,8 +284,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_flag("--pair-mode", o->pair_mode,
                 "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
                 "deployment, to measure what the middle view adds");
-  cmd->add_option("--precision", o->precision, "fp32, bf16 or auto (bf16 where native)")
-      ->capture_default_str();
+  add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
   cmd->add_option("--min-confidence", o->min_confidence,
                   "tri-sgm: score only its pixels at least this confident (unfilled), and "
                   "report their share: the quality of proxy labels at this threshold")

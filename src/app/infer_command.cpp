@@ -220,10 +220,7 @@ void add_output_flags(CLI::App* cmd, InferOptions& o) {
       ->capture_default_str();
   cmd->add_option("--color-max", o.outputs.color_max,
                   "disparity at the top of the colour map (default: maxdisp)");
-  cmd->add_option("--precision", o.precision,
-                  "fp32, bf16 (oneDNN autocast) or auto: bf16 where the CPU has native bf16 "
-                  "(AVX512-BF16/AMX), else fp32")
-      ->capture_default_str();
+  add_precision_option(*cmd, o.precision, "")->capture_default_str();
 }
 
 // ---- demo ----
@@ -311,8 +308,7 @@ void add_demo_command(CLI::App& app, std::function<void()>& run) {
       "the main job: the bundled weights on a bundled synthetic triple and a real Middlebury "
       "triple, with metrics against their ground truth");
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
-  cmd->add_option("--precision", o->precision, "fp32, bf16 or auto (bf16 where native)")
-      ->capture_default_str();
+  add_precision_option(*cmd, o->precision, "")->capture_default_str();
   cmd->callback([o, &run] { run = [o] { run_demo(*o); }; });
 }
 

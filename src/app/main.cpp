@@ -40,6 +40,15 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
                "load the weights that match and report the rest, instead of refusing");
 }
 
+CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what) {
+  return cmd
+      .add_option("--precision", precision,
+                  "fp32, bf16 (oneDNN autocast, fp32 weights) or auto: bf16 where the CPU has "
+                  "native bf16 (AVX512-BF16/AMX), else fp32" +
+                      what)
+      ->check(CLI::IsMember({"fp32", "bf16", "auto"}));
+}
+
 std::string bundled_weights_path() {
   const std::string path = std::string(TRISTEREO_DATA_DIR) + "/data/weights/tristereo_real.pt";
   if (!std::filesystem::exists(path)) {

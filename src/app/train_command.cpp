@@ -14,7 +14,7 @@ struct TrainCommandOptions {
   TrainerOptions trainer;
   int rank = -1, world_size = -1, master_port = -1;
   std::string master_addr;
-  bool bf16 = false;
+  std::string precision;  // empty: the recipe's
   int timeout = 120;
   std::string init, output;
   bool init_partial = false;
@@ -23,7 +23,7 @@ struct TrainCommandOptions {
 
 void run_train(TrainCommandOptions o) {
   TrainConfig config = read_train_config(o.config);
-  if (o.bf16) config.bf16 = true;
+  if (!o.precision.empty()) config.precision = parse_precision(o.precision);
   if (!o.init.empty()) config.init = o.init;
   if (o.init_partial) config.init_partial = true;
   if (!o.output.empty()) config.output = o.output;
@@ -75,7 +75,7 @@ void add_train_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--accumulate", o->trainer.accumulation,
                   "micro-batches per optimizer step (gradients averaged)")
       ->capture_default_str();
-  cmd->add_flag("--bf16", o->bf16, "bf16 autocast on CPU (fp32 master weights)");
+  add_precision_option(*cmd, o->precision, " (default: the recipe's \"precision\", else fp32)");
   cmd->add_option("--rank", o->rank, "this process's rank (default: $RANK or 0)");
   cmd->add_option("--world-size", o->world_size, "number of processes ($WORLD_SIZE or 1)");
   cmd->add_option("--master-addr", o->master_addr, "rendezvous host ($MASTER_ADDR or 127.0.0.1)");

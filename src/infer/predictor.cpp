@@ -4,30 +4,14 @@
 
 #include "core/error.h"
 #include "data/batch.h"
-#include "model/autocast.h"
 
 namespace tristereo {
 
-Precision parse_precision(const std::string& name) {
-  if (name == "fp32") return Precision::kFp32;
-  if (name == "bf16") return Precision::kBf16;
-  if (name == "auto") return native_precision();
-  throw Error("precision '" + name + "': expected fp32, bf16 or auto");
-}
-
-Precision native_precision() {
-  __builtin_cpu_init();
-  const bool native_bf16 =
-      __builtin_cpu_supports("avx512bf16") || __builtin_cpu_supports("amx-bf16");
-  return native_bf16 ? Precision::kBf16 : Precision::kFp32;
-}
-
-const char* precision_name(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
-
 Predictor::Predictor(TriStereoNet net, Precision precision)
-    : net_(std::move(net)), precision_(precision), ratio_(net_->config().ratio) {
-  net_->eval();
-}
+    : Predictor(net, precision, net->config().ratio) {}
+
+Predictor::Predictor(TriStereoNet net, Precision precision, double triple_ratio)
+    : net_(std::move(net)), precision_(precision), ratio_(triple_ratio) {}
 
 cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times) {
   using clock = std::chrono::steady_clock;
@@ -37,8 +21,8 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times) {
   const auto t1 = clock::now();
   torch::Tensor disp;
   {
-    Bf16Autocast autocast(precision_ == Precision::kBf16);
-    disp = net_->predict(b.left, b.middle, b.right);
+    PrecisionScope scope(precision_);
+    disp = net_->predict(b.left, b.middle, b.right);  // in eval mode, whatever the net's mode
   }
   cv::Mat out = tensor_to_mat(disp[0]);
   const auto t2 = clock::now();

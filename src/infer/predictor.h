@@ -5,17 +5,10 @@
 #include <opencv2/core.hpp>
 
 #include "data/sample.h"
+#include "model/precision.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo {
-
-enum class Precision { kFp32, kBf16 };
-// fp32 | bf16 | auto (bf16 where the CPU computes bf16 natively, else fp32).
-Precision parse_precision(const std::string& name);
-// bf16 on CPUs with AVX512-BF16 or AMX (oneDNN's native bf16 kernels), fp32 elsewhere, where bf16
-// would be emulated and slower. bf16's accuracy cost is tested (predictor_test.cpp).
-Precision native_precision();
-const char* precision_name(Precision p);
 
 // Seconds spent in each stage of one prediction.
 struct PredictTimes {
@@ -25,10 +18,12 @@ struct PredictTimes {
 // Runs a network on samples of any size: tensors in, padding and cropping by the network,
 // optional bf16 autocast (oneDNN). Returns the Left view's wide-scale disparity (CV_32FC1).
 // A binocular sample (the right image fed as middle) runs with ratio 1, since both "baselines"
-// are then the same; triples with the network's own ratio.
+// are then the same; triples with `triple_ratio` (default: the network's own). The one way
+// from a sample to a prediction: inference, evaluation and the trainer's validation.
 class Predictor {
  public:
   Predictor(TriStereoNet net, Precision precision);
+  Predictor(TriStereoNet net, Precision precision, double triple_ratio);
 
   cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr);
   TriStereoNetImpl& net() { return *net_; }

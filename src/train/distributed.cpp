@@ -103,10 +103,14 @@ void DataParallel::broadcast_from_rank0(const std::vector<torch::Tensor>& tensor
   }
 }
 
-double DataParallel::sum(double value) {
-  std::vector<torch::Tensor> t{torch::full({1}, value, torch::kFloat64)};
+double DataParallel::sum(double value) { return sum(std::vector<double>{value}).front(); }
+
+std::vector<double> DataParallel::sum(const std::vector<double>& values) {
+  std::vector<torch::Tensor> t{
+      torch::tensor(values, torch::kFloat64).reshape({static_cast<int64_t>(values.size())})};
   wait("all-reduce", [&] { group_->allreduce(t)->wait(); });
-  return t[0].item<double>();
+  const torch::Tensor out = t[0].contiguous();
+  return std::vector<double>(out.data_ptr<double>(), out.data_ptr<double>() + values.size());
 }
 
 }  // namespace tristereo

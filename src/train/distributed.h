@@ -42,6 +42,8 @@ class DataParallel {
   void broadcast_from_rank0(const std::vector<torch::Tensor>& tensors);
   // Sum of one number over the ranks (for logs).
   double sum(double value);
+  // Element-wise sums over the ranks, in one all-reduce.
+  std::vector<double> sum(const std::vector<double>& values);
 
   const DistributedConfig& config() const { return config_; }
 

@@ -241,7 +241,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   c.source = source;
   const Reader r(j, "", c.source);
   r.only({"output", "variant", "maxdisp", "ratio", "seed", "rounds", "checkpoint_every",
-          "log_every", "bf16", "init", "init_partial", "stages", "validation", "held_out"});
+          "log_every", "precision", "init", "init_partial", "stages", "validation", "held_out"});
   c.init = resolve(r.get<std::string>("init", ""), base);
   c.init_partial = r.get<bool>("init_partial", false);
   c.held_out = r.get<std::vector<std::string>>("held_out", {});
@@ -258,7 +258,13 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   c.rounds = r.get<int>("rounds", c.rounds);
   c.checkpoint_every = r.get<int64_t>("checkpoint_every", c.checkpoint_every);
   c.log_every = std::max<int64_t>(1, r.get<int64_t>("log_every", c.log_every));
-  c.bf16 = r.get<bool>("bf16", c.bf16);
+  if (r.has("precision")) {
+    try {
+      c.precision = parse_precision(r.get<std::string>("precision", "fp32"));
+    } catch (const Error& e) {
+      throw Error(source + ": " + e.what());
+    }
+  }
   if (c.rounds < 1) throw Error(source + ": rounds must be at least 1");
   if (!j.contains("stages") || !j["stages"].is_array() || j["stages"].empty()) {
     throw Error(source + ": 'stages' must be a non-empty array");

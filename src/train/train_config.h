@@ -13,6 +13,7 @@
 #include "data/proxy_labels.h"
 #include "data/synthetic/generator.h"
 #include "loss/training_loss.h"
+#include "model/precision.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo {
@@ -60,7 +61,7 @@ struct TrainConfig {
   std::vector<StageConfig> stages;
   int64_t checkpoint_every = 200;  // steps; and at every stage end
   int64_t log_every = 10;
-  bool bf16 = false;
+  Precision precision = Precision::kFp32;  // "precision": fp32 | bf16 | auto
   // Weights to start from (any --weights file); a resumed run takes its checkpoint's instead.
   std::string init;
   bool init_partial = false;  // load what matches, list the rest (e.g. GwcNet's shared parts)

@@ -19,7 +19,8 @@
 #include "core/seed.h"
 #include "data/augment.h"
 #include "data/batch.h"
-#include "model/autocast.h"
+#include "infer/predictor.h"
+#include "model/precision.h"
 #include "model/state_dict.h"
 #include "model/torch_file.h"
 
@@ -32,6 +33,7 @@ namespace {
 std::atomic<bool> g_stop_requested{false};
 void request_stop(int) { g_stop_requested = true; }
 
+// LibTorch's Adam finds a parameter's state under this key; checkpoints store it by name.
 std::string state_key(const torch::Tensor& p) {
   return c10::guts::to_string(p.unsafeGetTensorImpl());
 }
@@ -153,6 +155,7 @@ struct Trainer::Impl {
   std::ofstream log, train_tsv, val_tsv;
   double best_epe = std::numeric_limits<double>::infinity();
   bool leader = true;
+  std::vector<torch::Tensor> params, buffers;  // what data parallelism averages / broadcasts
 };
 
 Trainer::Trainer(TrainConfig config, TrainerOptions options)
@@ -170,6 +173,8 @@ Trainer::Trainer(TrainConfig config, TrainerOptions options)
     for (const auto& [k, t] : module_state_dict(*net_)) all.push_back(t);
     impl_->parallel->broadcast_from_rank0(all);
   }
+  impl_->params = net_->parameters();
+  impl_->buffers = net_->buffers();
   for (const StageConfig& s : config_.stages) impl_->data.push_back(s.dataset.open());
   if (config_.validate) impl_->validation = config_.validation.open();
   if (!config_.init.empty() && options_.resume.empty()) init_weights();
@@ -207,27 +212,28 @@ DisparityMetrics Trainer::validate() {
   const int64_t n = std::min<int64_t>(config_.validation_samples,
                                       static_cast<int64_t>(impl_->validation->size()));
   const int rank = options_.distributed.rank, world = options_.distributed.world_size;
+  // The inference path users get: pair samples at ratio 1, triples at the recipe's.
+  Predictor predictor(net_, config_.precision, config_.model.ratio);
   MetricSums sums;
   for (int64_t i = rank; i < n; i += world) {
     const Sample s = impl_->validation->test_view(static_cast<size_t>(i));
     if (!s.has_ground_truth()) throw Error("validation dataset has no ground truth");
-    const Batch b = make_batch({s});
-    net_->set_ratio(s.binocular ? 1.0 : config_.model.ratio);
-    torch::Tensor pred;
-    {
-      Bf16Autocast autocast(config_.bf16);
-      pred = net_->predict(b.left, b.middle, b.right).to(torch::kFloat32);
-    }
-    sums.add(measure_disparity(pred, b.disparity, b.valid, config_.model.maxdisp).all);
+    sums.add(measure_disparity(map_to_tensor(predictor.predict(s)),
+                               map_to_tensor(s.disparity.value), map_to_tensor(s.disparity.valid),
+                               static_cast<double>(config_.model.maxdisp))
+                 .all);
   }
   if (impl_->parallel) {
-    auto& p = *impl_->parallel;
-    sums.pixels = static_cast<int64_t>(p.sum(static_cast<double>(sums.pixels)));
-    sums.abs_error = p.sum(sums.abs_error);
-    sums.rel_error = p.sum(sums.rel_error);
-    sums.d1_outliers = static_cast<int64_t>(p.sum(static_cast<double>(sums.d1_outliers)));
-    sums.px1_outliers = static_cast<int64_t>(p.sum(static_cast<double>(sums.px1_outliers)));
-    sums.rel1_outliers = static_cast<int64_t>(p.sum(static_cast<double>(sums.rel1_outliers)));
+    const std::vector<double> all = impl_->parallel->sum(
+        {static_cast<double>(sums.pixels), sums.abs_error, sums.rel_error,
+         static_cast<double>(sums.d1_outliers), static_cast<double>(sums.px1_outliers),
+         static_cast<double>(sums.rel1_outliers)});
+    sums.pixels = static_cast<int64_t>(all[0]);
+    sums.abs_error = all[1];
+    sums.rel_error = all[2];
+    sums.d1_outliers = static_cast<int64_t>(all[3]);
+    sums.px1_outliers = static_cast<int64_t>(all[4]);
+    sums.rel1_outliers = static_cast<int64_t>(all[5]);
   }
   return finalize(sums);
 }
@@ -259,7 +265,13 @@ void plot_curves(const std::string& dir) {
 
 }  // namespace
 
-void Trainer::validate_and_log(const std::string& stage, bool resume_next_epoch) {
+void Trainer::save(const std::string& name, const TrainPosition& resume_at) {
+  if (!impl_->leader) return;
+  write_training_checkpoint((fs::path(config_.output) / name).string(), *net_, *impl_->optimizer,
+                            resume_at, impl_->best_epe);
+}
+
+void Trainer::validate_and_log(const std::string& stage, const TrainPosition& resume_at) {
   const DisparityMetrics m = validate();
   if (!impl_->leader) return;
   const bool best = m.epe < impl_->best_epe;
@@ -277,22 +289,27 @@ void Trainer::validate_and_log(const std::string& stage, bool resume_next_epoch)
                            {"pixels", m.pixels}};
   impl_->log << j.dump() << "\n" << std::flush;
   impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
-  if (best) {
-    // best.pt resumes where this run goes on: the next epoch, or the next batch.
-    const TrainPosition here = position_;
-    if (resume_next_epoch) {
-      ++position_.epoch;
-      position_.batch = 0;
-    } else {
-      ++position_.batch;
-    }
-    write_training_checkpoint((fs::path(config_.output) / "best.pt").string(), *net_,
-                              *impl_->optimizer, position_, impl_->best_epe);
-    position_ = here;
-  }
+  if (best) save("best.pt", resume_at);
   spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}", stage, position_.step, m.epe,
                m.d1, best ? " (best)" : "");
   plot_curves(config_.output);
+}
+
+void Trainer::log_train(const StageConfig& st, double lr, double loss, double samples_per_s,
+                        const LossTerms& last) {
+  nlohmann::ordered_json j{{"type", "train"},
+                           {"step", position_.step},
+                           {"round", position_.round},
+                           {"stage", st.name},
+                           {"epoch", position_.epoch},
+                           {"loss", loss},
+                           {"loss_disparity", last.disparity},
+                           {"loss_photometric", last.photometric},
+                           {"loss_smoothness", last.smoothness},
+                           {"lr", lr},
+                           {"samples_per_s", samples_per_s}};
+  impl_->log << j.dump() << "\n" << std::flush;
+  impl_->train_tsv << position_.step << "\t" << loss << "\t" << lr << "\n" << std::flush;
 }
 
 bool Trainer::run() {
@@ -307,152 +324,142 @@ bool Trainer::run() {
     }
   } restore{previous_int, previous_term};
 
-  const int world = options_.distributed.world_size, rank = options_.distributed.rank;
-  const int accum = options_.accumulation;
-  const fs::path out(config_.output);
-  auto checkpoint = [&](const std::string& name) {
-    if (!impl_->leader) return;
-    write_training_checkpoint((out / name).string(), *net_, *impl_->optimizer, position_,
-                              impl_->best_epe);
-  };
-  std::vector<torch::Tensor> params = net_->parameters(), buffers = net_->buffers();
-
   for (; position_.round < config_.rounds; ++position_.round, position_.stage = 0) {
     for (; position_.stage < static_cast<int64_t>(config_.stages.size());
          ++position_.stage, position_.epoch = 0) {
-      const StageConfig& st = config_.stages[position_.stage];
-      const Dataset& data = *impl_->data[position_.stage];
-      const int64_t global = static_cast<int64_t>(st.batch) * world * accum;
-      int64_t steps = static_cast<int64_t>(data.size()) / global;
-      if (st.max_steps_per_epoch > 0) steps = std::min(steps, st.max_steps_per_epoch);
-      if (steps == 0) {
-        throw Error(config_.source + ": stage '" + st.name + "' has " +
-                    std::to_string(data.size()) + " samples, fewer than one global batch (" +
-                    std::to_string(global) + ")");
-      }
-      std::unique_ptr<ProgressBar> bar;
-      if (impl_->leader && options_.progress) {
-        bar = std::make_unique<ProgressBar>(
-            fmt::format("round {}/{} {}", position_.round + 1, config_.rounds, st.name),
-            steps * st.epochs - position_.epoch * steps - position_.batch, "steps");
-      }
-      for (; position_.epoch < st.epochs; ++position_.epoch, position_.batch = 0) {
-        const double lr = stage_lr(st, position_.epoch);
-        for (auto& group : impl_->optimizer->param_groups()) {
-          static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-        }
-        // The epoch's order and crops follow from the seed and the position alone, so a resumed
-        // run sees exactly the samples an uninterrupted one would.
-        const uint64_t epoch_seed = mix_seed(
-            mix_seed(mix_seed(config_.seed, position_.round), position_.stage), position_.epoch);
-        std::vector<int64_t> order(data.size());
-        std::iota(order.begin(), order.end(), 0);
-        std::mt19937_64 shuffle_rng(epoch_seed);
-        std::shuffle(order.begin(), order.end(), shuffle_rng);
-        auto window_start = std::chrono::steady_clock::now();
-        int64_t window_samples = 0;
-        double window_loss = 0;
-        int64_t window_steps = 0;
-        for (; position_.batch < steps; ++position_.batch) {
-          net_->train();
-          impl_->optimizer->zero_grad();
-          LossTerms last;
-          double step_loss = 0;
-          for (int a = 0; a < accum; ++a) {
-            const int64_t first_slot =
-                position_.batch * global + (static_cast<int64_t>(a) * world + rank) * st.batch;
-            bool pair = false;
-            const Batch b = micro_batch(data, st, order, epoch_seed, first_slot, pair);
-            // The binocular deployment (M := R) has equal baselines: the identity alignment.
-            net_->set_ratio(pair ? 1.0 : config_.model.ratio);
-            LossConfig loss = st.loss;
-            if (pair) loss.ratio = 1.0;
-            std::vector<torch::Tensor> outputs;
-            {
-              Bf16Autocast autocast(config_.bf16);
-              outputs = net_->forward(normalize_imagenet(b.left), normalize_imagenet(b.middle),
-                                      normalize_imagenet(b.right));
-            }
-            for (auto& o : outputs) o = o.to(torch::kFloat32);
-            last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, loss);
-            (last.total / accum).backward();
-            step_loss += last.total.item<double>() / accum;
-          }
-          if (impl_->parallel) impl_->parallel->average_gradients(params);
-          impl_->optimizer->step();
-          if (impl_->parallel) impl_->parallel->broadcast_from_rank0(buffers);
-          ++position_.step;
-          window_samples += global;
-          window_loss += step_loss;
-          ++window_steps;
-          if (bar) bar->advance(1, fmt::format("loss {:.4f} lr {:.2g}", step_loss, lr));
-          if (impl_->leader && position_.step % config_.log_every == 0) {
-            const double secs =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start)
-                    .count();
-            nlohmann::ordered_json j{{"type", "train"},
-                                     {"step", position_.step},
-                                     {"round", position_.round},
-                                     {"stage", st.name},
-                                     {"epoch", position_.epoch},
-                                     {"loss", window_loss / window_steps},
-                                     {"loss_disparity", last.disparity},
-                                     {"loss_photometric", last.photometric},
-                                     {"loss_smoothness", last.smoothness},
-                                     {"lr", lr},
-                                     {"samples_per_s", window_samples / std::max(secs, 1e-9)}};
-            impl_->log << j.dump() << "\n" << std::flush;
-            impl_->train_tsv << position_.step << "\t" << window_loss / window_steps << "\t" << lr
-                             << "\n"
-                             << std::flush;
-            window_start = std::chrono::steady_clock::now();
-            window_samples = 0;
-            window_loss = 0;
-            window_steps = 0;
-          }
-          if (impl_->validation && config_.validation_every > 0 &&
-              position_.step % config_.validation_every == 0) {
-            validate_and_log(st.name, /*resume_next_epoch=*/false);
-          }
-          const bool stop =
-              g_stop_requested || (options_.max_steps > 0 && position_.step >= options_.max_steps);
-          if (stop ||
-              (config_.checkpoint_every > 0 && position_.step % config_.checkpoint_every == 0)) {
-            ++position_.batch;  // the checkpoint resumes after this batch
-            checkpoint("checkpoint_last.pt");
-            --position_.batch;
-          }
-          if (stop) {
-            if (bar) bar->finish();
-            spdlog::info("stopped at step {}; resume with --resume {}", position_.step,
-                         (out / "checkpoint_last.pt").string());
-            ++position_.batch;
-            return false;
-          }
-        }
-        if (impl_->validation && config_.validation_every == 0) {
-          validate_and_log(st.name, /*resume_next_epoch=*/true);
-        }
-      }
-      if (bar) bar->finish();
-      // Stage end: the checkpoint resumes at the next stage.
-      ++position_.stage;
-      position_.epoch = 0;
-      position_.batch = 0;
-      checkpoint("checkpoint_last.pt");
-      checkpoint(fmt::format("round{}_{}.pt", position_.round, st.name));
-      --position_.stage;
-      position_.epoch = st.epochs;
+      if (!run_stage()) return false;
     }
   }
   if (impl_->leader) {
     plot_curves(config_.output);
-    checkpoint("final.pt");
+    save("final.pt", position_);
   } else {
     // Every rank's final weights, so that anyone can check the ranks agree.
-    write_checkpoint((out / fmt::format("final_rank{}.pt", rank)).string(), *net_);
+    write_checkpoint(
+        (fs::path(config_.output) / fmt::format("final_rank{}.pt", options_.distributed.rank))
+            .string(),
+        *net_);
   }
   return true;
+}
+
+bool Trainer::run_stage() {
+  const StageConfig& st = config_.stages[position_.stage];
+  const Dataset& data = *impl_->data[position_.stage];
+  const int64_t global =
+      static_cast<int64_t>(st.batch) * options_.distributed.world_size * options_.accumulation;
+  int64_t steps = static_cast<int64_t>(data.size()) / global;
+  if (st.max_steps_per_epoch > 0) steps = std::min(steps, st.max_steps_per_epoch);
+  if (steps == 0) {
+    throw Error(config_.source + ": stage '" + st.name + "' has " + std::to_string(data.size()) +
+                " samples, fewer than one global batch (" + std::to_string(global) + ")");
+  }
+  std::unique_ptr<ProgressBar> bar;
+  if (impl_->leader && options_.progress) {
+    bar = std::make_unique<ProgressBar>(
+        fmt::format("round {}/{} {}", position_.round + 1, config_.rounds, st.name),
+        steps * st.epochs - position_.epoch * steps - position_.batch, "steps");
+  }
+  for (; position_.epoch < st.epochs; ++position_.epoch, position_.batch = 0) {
+    if (!run_epoch(st, data, steps, bar.get())) return false;
+    if (impl_->validation && config_.validation_every == 0) {
+      validate_and_log(st.name, position_.after_epoch());
+    }
+  }
+  if (bar) bar->finish();
+  save("checkpoint_last.pt", position_.after_stage());
+  save(fmt::format("round{}_{}.pt", position_.round, st.name), position_.after_stage());
+  return true;
+}
+
+bool Trainer::run_epoch(const StageConfig& st, const Dataset& data, int64_t steps,
+                        ProgressBar* bar) {
+  const double lr = stage_lr(st, position_.epoch);
+  for (auto& group : impl_->optimizer->param_groups()) {
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  }
+  // The epoch's order and crops follow from the seed and the position alone, so a resumed run
+  // sees exactly the samples an uninterrupted one would.
+  const uint64_t epoch_seed =
+      mix_seed(mix_seed(mix_seed(config_.seed, position_.round), position_.stage), position_.epoch);
+  std::vector<int64_t> order(data.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 shuffle_rng(epoch_seed);
+  std::shuffle(order.begin(), order.end(), shuffle_rng);
+  const int64_t global =
+      static_cast<int64_t>(st.batch) * options_.distributed.world_size * options_.accumulation;
+  auto window_start = std::chrono::steady_clock::now();
+  double window_loss = 0;
+  int64_t window_steps = 0;
+  for (; position_.batch < steps; ++position_.batch) {
+    LossTerms last;
+    const double loss = train_step(st, data, order, epoch_seed, last);
+    ++position_.step;
+    window_loss += loss;
+    ++window_steps;
+    if (bar) bar->advance(1, fmt::format("loss {:.4f} lr {:.2g}", loss, lr));
+    if (impl_->leader && position_.step % config_.log_every == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      const double secs = std::chrono::duration<double>(now - window_start).count();
+      log_train(st, lr, window_loss / window_steps,
+                static_cast<double>(window_steps * global) / std::max(secs, 1e-9), last);
+      window_start = now;
+      window_loss = 0;
+      window_steps = 0;
+    }
+    if (impl_->validation && config_.validation_every > 0 &&
+        position_.step % config_.validation_every == 0) {
+      validate_and_log(st.name, position_.after_batch());
+    }
+    const bool stop =
+        g_stop_requested || (options_.max_steps > 0 && position_.step >= options_.max_steps);
+    if (stop || (config_.checkpoint_every > 0 && position_.step % config_.checkpoint_every == 0)) {
+      save("checkpoint_last.pt", position_.after_batch());
+    }
+    if (stop) {
+      if (bar) bar->finish();
+      spdlog::info("stopped at step {}; resume with --resume {}", position_.step,
+                   (fs::path(config_.output) / "checkpoint_last.pt").string());
+      position_ = position_.after_batch();
+      return false;
+    }
+  }
+  return true;
+}
+
+double Trainer::train_step(const StageConfig& st, const Dataset& data,
+                           const std::vector<int64_t>& order, uint64_t epoch_seed,
+                           LossTerms& last) {
+  const int world = options_.distributed.world_size, rank = options_.distributed.rank;
+  const int accum = options_.accumulation;
+  const int64_t global = static_cast<int64_t>(st.batch) * world * accum;
+  net_->train();
+  impl_->optimizer->zero_grad();
+  double step_loss = 0;
+  for (int a = 0; a < accum; ++a) {
+    const int64_t first_slot =
+        position_.batch * global + (static_cast<int64_t>(a) * world + rank) * st.batch;
+    bool pair = false;
+    const Batch b = micro_batch(data, st, order, epoch_seed, first_slot, pair);
+    // The binocular deployment (M := R) has equal baselines: the identity alignment.
+    net_->set_ratio(pair ? 1.0 : config_.model.ratio);
+    LossConfig loss = st.loss;
+    if (pair) loss.ratio = 1.0;
+    std::vector<torch::Tensor> outputs;
+    {
+      PrecisionScope scope(config_.precision);
+      outputs = net_->forward(normalize_imagenet(b.left), normalize_imagenet(b.middle),
+                              normalize_imagenet(b.right));
+    }
+    for (auto& o : outputs) o = o.to(torch::kFloat32);
+    last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, loss);
+    (last.total / accum).backward();
+    step_loss += last.total.item<double>() / accum;
+  }
+  if (impl_->parallel) impl_->parallel->average_gradients(impl_->params);
+  impl_->optimizer->step();
+  if (impl_->parallel) impl_->parallel->broadcast_from_rank0(impl_->buffers);
+  return step_loss;
 }
 
 }  // namespace tristereo

@@ -10,10 +10,32 @@
 
 namespace tristereo {
 
+class ProgressBar;
+
 // Where training stands: the next batch to run.
 struct TrainPosition {
   int64_t round = 0, stage = 0, epoch = 0, batch = 0;
   int64_t step = 0;  // optimizer steps done in all
+
+  // Where a run resumes once the current batch, epoch or stage is done (checkpoints name it).
+  TrainPosition after_batch() const {
+    TrainPosition p = *this;
+    ++p.batch;
+    return p;
+  }
+  TrainPosition after_epoch() const {
+    TrainPosition p = *this;
+    ++p.epoch;
+    p.batch = 0;
+    return p;
+  }
+  TrainPosition after_stage() const {
+    TrainPosition p = *this;
+    ++p.stage;
+    p.epoch = 0;
+    p.batch = 0;
+    return p;
+  }
 };
 
 struct TrainerOptions {
@@ -44,8 +66,19 @@ class Trainer {
 
  private:
   void init_weights();
-  // Validates, logs, keeps best.pt (resuming at the next epoch or the next batch).
-  void validate_and_log(const std::string& stage, bool resume_next_epoch);
+  // run -> run_stage -> run_epoch -> train_step; false: stopped (SIGINT/SIGTERM, max_steps).
+  bool run_stage();
+  bool run_epoch(const StageConfig& stage, const Dataset& data, int64_t steps, ProgressBar* bar);
+  // One optimizer step over `accumulation` micro-batches; returns their mean loss, `last` the
+  // terms of the last micro-batch.
+  double train_step(const StageConfig& stage, const Dataset& data,
+                    const std::vector<int64_t>& order, uint64_t epoch_seed, LossTerms& last);
+  void log_train(const StageConfig& stage, double lr, double loss, double samples_per_s,
+                 const LossTerms& last);
+  // Validates, logs, keeps best.pt (which resumes at `resume_at`).
+  void validate_and_log(const std::string& stage, const TrainPosition& resume_at);
+  // A training checkpoint in the output folder (rank 0 only) that resumes at `resume_at`.
+  void save(const std::string& name, const TrainPosition& resume_at);
 
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -66,13 +66,5 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   EXPECT_DOUBLE_EQ(predictor.net().config().ratio, 2.0);
 }
 
-TEST(Predictor, PrecisionNames) {
-  EXPECT_EQ(parse_precision("fp32"), Precision::kFp32);
-  EXPECT_EQ(parse_precision("bf16"), Precision::kBf16);
-  EXPECT_EQ(parse_precision("auto"), native_precision());
-  EXPECT_STREQ(precision_name(Precision::kBf16), "bf16");
-  EXPECT_THROW(parse_precision("fp16"), Error);
-}
-
 }  // namespace
 }  // namespace tristereo

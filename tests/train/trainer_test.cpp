@@ -152,6 +152,10 @@ TEST(Trainer, ConfigErrorsNameTheField) {
                                     "augment": {"scale": [1.2, 0.8]}}]})")
                 .find("stages[0].augment"),
             std::string::npos);
+  EXPECT_NE(message(R"({"precision": "fp16",
+                       "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("precision 'fp16'"),
+            std::string::npos);
   EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "folder", "root": "r",
                                     "proxy_labels": {"min_conf": 0.5}}}]})")
                 .find("stages[0].dataset.proxy_labels.min_conf"),
