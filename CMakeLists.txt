@@ -25,6 +25,7 @@ option(TRISTEREO_BUILD_TESTS "Build the unit tests" ON)
 # Warnings for our code only; third-party headers are included as system headers.
 set(TRISTEREO_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
+include(GNUInstallDirs)
 include(cmake/tristereo_helpers.cmake)
 
 add_subdirectory(src)

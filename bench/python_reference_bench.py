@@ -1,4 +1,4 @@
-"""Times the Python research-code TriStereoNet (tests/python/tristereo_reference.py: PyTorch,
+"""Times the Python research-code TriStereoNet (python/tristereo_reference.py: PyTorch,
 the cost volume built by a Python loop over disparities, fp32) on random inputs, and prints one
 JSON line: median seconds and peak resident memory. Run by `tristereo bench`, one process per
 size so that the memory figure is that size's own."""
@@ -12,8 +12,7 @@ import time
 
 import torch
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'tests',
-                                'python'))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'python'))
 from tristereo_reference import TriStereoNet  # noqa: E402
 
 

@@ -98,7 +98,17 @@ add_executable(tristereo
 target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
-# Where the bundled weights and samples are (the demo's defaults).
-target_compile_definitions(tristereo PRIVATE TRISTEREO_DATA_DIR="${PROJECT_SOURCE_DIR}")
+# Where the bundled weights and samples are when the tool runs from its build tree; an installed
+# tool finds them in <prefix>/share/tristereo (app/main.cpp: data_root).
+target_compile_definitions(tristereo PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(TARGETS tristereo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data/weights)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/demo ${PROJECT_SOURCE_DIR}/data/samples
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data)
+install(FILES ${PROJECT_SOURCE_DIR}/python/tristereo_reference.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/python)
+install(FILES ${PROJECT_SOURCE_DIR}/bench/python_reference_bench.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/bench)
 tristereo_use_torch_pch(tristereo)
 set_target_properties(tristereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

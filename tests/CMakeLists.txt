@@ -37,3 +37,9 @@ target_compile_definitions(tristereo_tests PRIVATE
 tristereo_use_torch_pch(tristereo_tests)
 gtest_discover_tests(tristereo_tests DISCOVERY_TIMEOUT 60)
 add_dependencies(tristereo_tests tristereo)
+
+# The installed, relocated tool (cmake --install, prefix moved, demo run from it).
+add_test(NAME installed_demo
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed_demo
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/installed_demo_test.cmake)

@@ -27,8 +27,6 @@ namespace tristereo::app {
 
 namespace {
 
-const std::string kSourceDir = TRISTEREO_DATA_DIR;
-
 struct BenchOptions {
   std::vector<std::string> sizes = {"256x512"};
   std::vector<std::string> train_sizes;
@@ -68,7 +66,7 @@ nlohmann::json run_python(int64_t h, int64_t w, int64_t maxdisp, int runs, bool 
   const std::string cmd = fmt::format(
       "/usr/bin/python3 {}/bench/python_reference_bench.py --height {} --width {} --maxdisp {} "
       "--runs {} --threads {}{} 2>/dev/null",
-      kSourceDir, h, w, maxdisp, runs, at::get_num_threads(), train ? " --train" : "");
+      data_root(), h, w, maxdisp, runs, at::get_num_threads(), train ? " --train" : "");
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return {};
   std::string out;
@@ -121,7 +119,7 @@ void add_python(const nlohmann::json& py, nlohmann::ordered_json& entry, bool me
 // the narrow and on the wide pair against tri-sgm, time per image.
 nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
   const Sample art =
-      make_middlebury_dataset(kSourceDir + "/data/samples/middlebury2005", "", 2.0)->get(0);
+      make_middlebury_dataset(data_root() + "/data/samples/middlebury2005", "", 2.0)->get(0);
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (const std::string& size : o.matcher_sizes) {
     const auto [h, w] = parse_size(size);

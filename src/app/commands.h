@@ -34,7 +34,12 @@ struct NetworkOptions {
 // than the file's is an error), else freshly initialised from --variant/--maxdisp/--ratio.
 TriStereoNet make_network(const NetworkOptions& options);
 
-// The bundled weights file (data/weights/ of the installation); throws Error when missing.
+// Where data/ (bundled weights, demo and sample data), python/ and bench/ lie: <prefix>/share/
+// tristereo beside an installed executable (`cmake --install`; the prefix may be moved), else
+// the source tree this binary was built from.
+std::string data_root();
+
+// The bundled weights file (data/weights/ of data_root()); throws Error when missing.
 std::string bundled_weights_path();
 
 // --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.

@@ -30,8 +30,6 @@ namespace tristereo::app {
 
 namespace {
 
-const std::string kDataDir = TRISTEREO_DATA_DIR;
-
 struct InferOptions {
   NetworkOptions network;
   std::string method = "net", sgbm_pair = "narrow", views = "both";
@@ -235,7 +233,7 @@ void run_demo(const DemoOptions& o) {
   InferOptions io;
   io.precision = o.precision;
   io.verbose = true;
-  const std::string synth_dir = kDataDir + "/data/demo/synthetic";
+  const std::string synth_dir = data_root() + "/data/demo/synthetic";
   const RigGeometry synth_rig = read_rig(synth_dir + "/rig.json");
   Matcher matcher = network_matcher(io, &synth_rig);
   spdlog::info("weights {} (maxdisp {})", bundled_weights_path(), matcher.maxdisp);
@@ -249,7 +247,7 @@ void run_demo(const DemoOptions& o) {
   process(matcher, synth, (fs::path(o.out) / "synthetic").string(), &synth_rig, io, &synth_gt);
 
   // Middlebury 2005 Art, half size: L view1, M view3, R view5, d_LR = disp1 / 2.
-  const auto mb = make_middlebury_dataset(kDataDir + "/data/samples/middlebury2005", "", 2.0);
+  const auto mb = make_middlebury_dataset(data_root() + "/data/samples/middlebury2005", "", 2.0);
   const Sample art = mb->get(0);
   process(matcher, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io, &art.disparity);
   std::cout << fmt::format(

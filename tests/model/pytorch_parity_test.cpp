@@ -1,5 +1,5 @@
-// The C++ network against the same network written in Python (tests/python/
-// tristereo_reference.py) with Debian's torch, on weights exported by our own writer.
+// The C++ network against the same network written in Python (python/tristereo_reference.py)
+// with Debian's torch, on weights exported by our own writer.
 
 #include <gtest/gtest.h>
 

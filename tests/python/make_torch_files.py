@@ -8,7 +8,8 @@ import sys
 import torch
 import torch.nn as nn
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The reference network lives in python/ at the repository root (bench uses it too).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'python'))
 from tristereo_reference import TriStereoNet  # noqa: E402
 
 

@@ -1,0 +1,27 @@
+# The installed tool runs from anywhere: install to a temporary prefix, move the prefix, and run
+# the demo from it in another folder; it must find its weights and data in the moved prefix.
+# cmake -DBUILD_DIR=... -DWORK=... -P installed_demo_test.cmake
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK}/first
+                RESULT_VARIABLE status OUTPUT_QUIET)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "cmake --install failed (${status})")
+endif()
+file(RENAME ${WORK}/first ${WORK}/moved)
+execute_process(COMMAND ${WORK}/moved/bin/tristereo --threads 2 demo --out ${WORK}/out
+                WORKING_DIRECTORY ${WORK}
+                RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "the installed demo failed (${status}):\n${out}\n${err}")
+endif()
+string(FIND "${out}${err}" "${WORK}/moved/share/tristereo/data/weights/tristereo_real.pt" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "the installed demo did not use the moved prefix's weights:\n${out}\n${err}")
+endif()
+foreach(f synthetic/disparity.pfm middlebury_art/disparity.pfm middlebury_art/disparity_color.png)
+  if(NOT EXISTS ${WORK}/out/${f})
+    message(FATAL_ERROR "the installed demo wrote no ${f}")
+  endif()
+endforeach()
+file(REMOVE_RECURSE ${WORK})
