@@ -38,6 +38,14 @@ tristereo_library(tristereo_classical
   DEPS tristereo_core ${OpenCV_LIBS})
 target_include_directories(tristereo_classical SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+# Calibration and rectification of a trinocular rig (OpenCV); no LibTorch.
+tristereo_library(tristereo_calib
+  SOURCES
+    calib/chessboard_scene.cpp
+    calib/calibration.cpp
+  DEPS tristereo_core ${OpenCV_LIBS})
+target_include_directories(tristereo_calib SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 tristereo_library(tristereo_data
   SOURCES
     data/pfm.cpp
@@ -94,8 +102,9 @@ add_executable(tristereo
   app/train_command.cpp
   app/eval_command.cpp
   app/infer_command.cpp
-  app/bench_command.cpp)
-target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train CLI11::CLI11 nlohmann_json::nlohmann_json
+  app/bench_command.cpp
+  app/calibrate_command.cpp)
+target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristereo_calib CLI11::CLI11 nlohmann_json::nlohmann_json
   spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 # Where the bundled weights and samples are when the tool runs from its build tree; an installed

@@ -2,6 +2,7 @@ include(GoogleTest)
 add_executable(tristereo_tests
   test_main.cpp
   core/variant_test.cpp
+  core/file_util_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
   model/planar_conv_test.cpp
@@ -12,6 +13,7 @@ add_executable(tristereo_tests
   model/state_dict_test.cpp
   model/precision_test.cpp
   app/cli_test.cpp
+  calib/calibration_test.cpp
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp
   data/pfm_test.cpp
@@ -28,14 +30,17 @@ add_executable(tristereo_tests
   metrics/disparity_metrics_test.cpp
   train/trainer_test.cpp
 )
-target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train GTest::gtest nlohmann_json::nlohmann_json)
+target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_calib GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_tests PRIVATE
   TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TRISTEREO_BINARY="$<TARGET_FILE:tristereo>")
 tristereo_use_torch_pch(tristereo_tests)
-gtest_discover_tests(tristereo_tests DISCOVERY_TIMEOUT 60)
+# Passive OpenMP waiting: tests run two at a time on two cores, where spinning threads of one
+# process starve the other (calibration took 20 s instead of 0.2 s under such load).
+gtest_discover_tests(tristereo_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 add_dependencies(tristereo_tests tristereo)
 
 # The installed, relocated tool (cmake --install, prefix moved, demo run from it).

@@ -54,5 +54,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run);
 void add_infer_command(CLI::App& app, std::function<void()>& run);
 void add_demo_command(CLI::App& app, std::function<void()>& run);
 void add_bench_command(CLI::App& app, std::function<void()>& run);
+void add_calibrate_command(CLI::App& app, std::function<void()>& run);
+void add_rectify_command(CLI::App& app, std::function<void()>& run);
 
 }  // namespace tristereo::app

@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "calib/calibration.h"
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
 #include "core/error.h"
@@ -36,7 +37,7 @@ struct InferOptions {
   bool fill = false;
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
-  std::string rig_path, out, precision = "auto";
+  std::string rig_path, calib_path, out, precision = "auto";
   std::string gt;
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
   OutputOptions outputs;
@@ -155,13 +156,32 @@ void process(Matcher& matcher, const Sample& sample, const std::string& dir, con
   }
 }
 
+// The sample in the calibration's rectified frame, where the outputs are written.
+Sample rectified(const Rectifier* rectifier, Sample s) {
+  if (!rectifier) return s;
+  s.left = rectifier->rectify(s.left, 0);
+  s.right = rectifier->rectify(s.right, 2);
+  s.middle = s.binocular ? s.right : rectifier->rectify(s.middle, 1);
+  return s;
+}
+
 void run_infer(const InferOptions& o) {
   std::unique_ptr<RigGeometry> rig;
+  std::unique_ptr<Rectifier> rectifier;
+  if (!o.rig_path.empty() && !o.calib_path.empty()) {
+    throw Error("infer: give --rig or --calib, not both (a calibration holds its rectified rig)");
+  }
   if (!o.rig_path.empty()) rig = std::make_unique<RigGeometry>(read_rig(o.rig_path));
+  if (!o.calib_path.empty()) {
+    const TrinocularCalibration c = read_calibration(o.calib_path);
+    rig = std::make_unique<RigGeometry>(c.rig());
+    rectifier = std::make_unique<Rectifier>(c);
+  }
+  const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
   if (rig && o.network.given(o.network.ratio_option) &&
       std::abs(rig->ratio() - o.network.config.ratio) > 1e-6) {
     throw Error(fmt::format("--ratio {} contradicts {}, whose ratio is {}", o.network.config.ratio,
-                            o.rig_path, rig->ratio()));
+                            geometry, rig->ratio()));
   }
   Matcher matcher = make_matcher(o, rig.get());
   if (!o.list.empty()) {
@@ -172,7 +192,7 @@ void run_infer(const InferOptions& o) {
     const auto data = make_dataset(d);
     ProgressBar bar("infer", static_cast<int64_t>(data->size()), "samples");
     for (size_t i = 0; i < data->size(); ++i) {
-      const Sample s = data->get(i);
+      const Sample s = rectified(rectifier.get(), data->get(i));
       process(matcher, s, (fs::path(o.out) / s.id).string(), rig.get(), o, nullptr);
       bar.advance(1, s.id);
     }
@@ -202,6 +222,7 @@ void run_infer(const InferOptions& o) {
         o.gt_scale > 0 ? read_disparity(o.gt, DisparityEncoding::kScaled, o.gt_scale)
                        : read_disparity(o.gt));
   }
+  s = rectified(rectifier.get(), std::move(s));
   if (o.verbose) spdlog::info("read inputs in {:.3f} s", seconds_since(t0));
   process(matcher, s, o.out, rig.get(), o, gt.get());
   spdlog::info("wrote {} ({}{})", o.out, s.binocular ? "binocular deployment, " : "",
@@ -274,6 +295,10 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--rig", o->rig_path,
                   "rig description JSON (focal_px, cx, cy, baseline_lm, baseline_lr): gives the "
                   "ratio, depth.pfm and points.ply");
+  cmd->add_option("--calib", o->calib_path,
+                  "calibration from tristereo calibrate: raw views are rectified on the fly, "
+                  "the outputs are in the rectified Left view, depth and points in metres")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_option("--method", o->method,
                   "net (TriStereoNet), sgbm (OpenCV StereoSGBM on one pair) or tri-sgm "

@@ -114,6 +114,8 @@ int main(int argc, char** argv) {
   app::add_infer_command(app, run);
   app::add_demo_command(app, run);
   app::add_bench_command(app, run);
+  app::add_calibrate_command(app, run);
+  app::add_rectify_command(app, run);
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,8 @@
 #include "core/file_util.h"
 
+#include <glob.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -36,6 +39,17 @@ void write_file_atomically(const std::string& path, const void* data, size_t siz
     std::remove(temp.c_str());
     throw Error(path + ": cannot rename " + temp + " over it");
   }
+}
+
+std::vector<std::string> glob_files(const std::string& pattern) {
+  glob_t g{};
+  const int status = ::glob(pattern.c_str(), 0, nullptr, &g);
+  std::vector<std::string> out;
+  if (status == 0) out.assign(g.gl_pathv, g.gl_pathv + g.gl_pathc);
+  globfree(&g);
+  if (out.empty()) throw Error("no files match '" + pattern + "'");
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace tristereo

@@ -16,4 +16,8 @@ inline void write_file_atomically(const std::string& path, const std::string& by
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 
+// The files a shell pattern ("calib/left_*.png") names, sorted; throws Error naming the pattern
+// when none match.
+std::vector<std::string> glob_files(const std::string& pattern);
+
 }  // namespace tristereo

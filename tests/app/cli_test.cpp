@@ -1,11 +1,17 @@
 // The `tristereo` binary as a user runs it.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "calib/calib_test_util.h"
+#include "calib/calibration.h"
+#include "core/rig.h"
 #include "model/state_dict.h"
 #include "test_util.h"
 
@@ -71,6 +77,67 @@ TEST(Cli, CheckpointCarriesItsVariant) {
   const auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["variant"], "hg_top");
   EXPECT_EQ(j["maxdisp"].get<int>(), 32);
+}
+
+TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
+  testing::TempDir dir;
+  const ChessboardSpec board{9, 6, 0.05};
+  const auto cameras = testing::rendered_rig();
+  const auto poses = testing::board_poses(cameras, board, 9, 5);
+  const char* names[3] = {"left", "middle", "right"};
+  std::filesystem::create_directories(dir.file("calib"));
+  for (int v = 0; v < 3; ++v) {
+    const ChessboardRenderer renderer(cameras[v], 2);
+    for (size_t i = 0; i < poses.size(); ++i) {
+      cv::imwrite(dir.file(fmt::format("calib/{}_{:02d}.png", names[v], i)),
+                  renderer.render(board, poses[i]));
+    }
+  }
+  const std::string sets = " --left '" + dir.file("calib/left_*.png") + "' --middle '" +
+                           dir.file("calib/middle_*.png") + "' --right '" +
+                           dir.file("calib/right_*.png") + "'";
+  Result r = run_cli(
+      "calibrate" + sets + " --board 9x6 --square 0.05 --out " + dir.file("out/calib.yaml"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("9 of 9 image triples used"), std::string::npos) << r.output;
+  const size_t ratio_at = r.output.find("ratio r = ");
+  ASSERT_NE(ratio_at, std::string::npos) << r.output;
+  EXPECT_NEAR(std::stod(r.output.substr(ratio_at + 10)), 2.0, 0.01) << r.output;
+  const RigGeometry rig = read_rig(dir.file("out/rig.json"));
+  EXPECT_NEAR(rig.ratio(), 2.0, 0.01);
+  EXPECT_NEAR(read_calibration(dir.file("out/calib.yaml")).rig().baseline_lr, rig.baseline_lr,
+              1e-9);
+  // Rectified views, and the network on raw ones, rectified on the fly.
+  const std::string raw = " --left " + dir.file("calib/left_00.png") + " --middle " +
+                          dir.file("calib/middle_00.png") + " --right " +
+                          dir.file("calib/right_00.png");
+  r = run_cli("rectify --calib " + dir.file("out/calib.yaml") + raw + " --out " + dir.file("rect"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"left.png", "middle.png", "right.png"}) {
+    EXPECT_EQ(cv::imread(dir.file(std::string("rect/") + f)).size(), cv::Size(480, 360)) << f;
+  }
+  ASSERT_EQ(
+      run_cli("export --checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir).status, 0);
+  r = run_cli("infer --weights " + dir.file("w.pt") + " --calib " + dir.file("out/calib.yaml") +
+                  raw + " --out " + dir.file("o"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("o/depth.pfm"))) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("o/points.ply"))) << r.output;
+  // Unmatched image counts, and a rig file beside a calibration, are refused with the reason.
+  std::filesystem::remove(dir.file("calib/right_08.png"));
+  r = run_cli("calibrate" + sets + " --square 0.05 --out " + dir.file("bad.yaml"), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("matched by order"), std::string::npos) << r.output;
+  r = run_cli("infer --calib " + dir.file("out/calib.yaml") + " --rig " + dir.file("out/rig.json") +
+                  raw + " --out " + dir.file("o2"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("not both"), std::string::npos) << r.output;
+  r = run_cli("calibrate" + sets + " --board 8x6 --square 0.05", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("ambiguous"), std::string::npos) << r.output;
 }
 
 TEST(Cli, WeightsRunAtTheRangeAndRatioTheCommandLineNames) {

@@ -1,0 +1,185 @@
+// `tristereo calibrate` and `tristereo rectify`: a rig of three cameras from chessboard images,
+// and raw views taken to its rectified frame.
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/commands.h"
+#include "calib/calibration.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/progress.h"
+#include "data/list_file.h"
+
+namespace fs = std::filesystem;
+
+namespace tristereo::app {
+
+namespace {
+
+// "9x6" -> (9, 6): columns x rows of inner corners.
+cv::Size parse_board(const std::string& text) {
+  int cols = 0, rows = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &cols, &x, &rows, &extra) != 3 || x != 'x') {
+    throw Error("--board '" + text + "': expected COLSxROWS inner corners, e.g. 9x6");
+  }
+  return {cols, rows};
+}
+
+// An image as stored (8 or 16 bit, grey or colour); throws Error naming the file.
+cv::Mat read_raw(const std::string& path) {
+  cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (m.empty()) throw Error(path + ": cannot read image");
+  return m;
+}
+
+struct CalibrateOptions {
+  std::string left, middle, right, out = "calib.yaml";
+  std::string board = "9x6";
+  CalibrationOptions calibration;
+};
+
+void print_report(const TrinocularCalibration& c, const CalibrationReport& r,
+                  const std::vector<std::string>& left) {
+  std::cout << fmt::format("{} of {} image triples used", r.used.size(), left.size());
+  for (const auto& [i, why] : r.rejected) {
+    std::cout << fmt::format("\n  rejected {}: {}", left[static_cast<size_t>(i)], why);
+  }
+  const RigGeometry g = c.rig();
+  std::cout << fmt::format(
+      "\nreprojection RMS (px): left {:.3f}, middle {:.3f}, right {:.3f}; stereo L-M {:.3f}, "
+      "L-R {:.3f}\n"
+      "baselines (rectified): L-M {:.4f} m, L-R {:.4f} m, ratio r = {:.4f}\n"
+      "rectified focal length {:.2f} px, principal point ({:.2f}, {:.2f})\n"
+      "collinearity: Left->Middle and Left->Right {:.2f} degrees apart, Middle {:.2f} mm off "
+      "the L-R line\n"
+      "rectified vertical disparity of the corners: median {:.3f} px, 95th percentile {:.3f} "
+      "px\n",
+      c.camera_rms[0], c.camera_rms[1], c.camera_rms[2], c.stereo_rms[0], c.stereo_rms[1],
+      g.baseline_lm, g.baseline_lr, g.ratio(), g.focal_px, g.cx, g.cy, r.angle_degrees,
+      1000 * r.middle_off_line_m, r.vertical_median, r.vertical_p95);
+}
+
+void run_calibrate(const CalibrateOptions& o) {
+  CalibrationOptions co = o.calibration;
+  co.board = parse_board(o.board);
+  co.validate();
+  const std::vector<std::string> files[3] = {glob_files(o.left), glob_files(o.middle),
+                                             glob_files(o.right)};
+  std::vector<cv::Mat> images[3];
+  {
+    ProgressBar bar("read",
+                    static_cast<int64_t>(files[0].size() + files[1].size() + files[2].size()),
+                    "images");
+    for (int v = 0; v < 3; ++v) {
+      for (const std::string& f : files[v]) {
+        images[v].push_back(read_raw(f));
+        bar.advance(1, f);
+      }
+    }
+  }
+  CalibrationReport report;
+  const TrinocularCalibration c =
+      calibrate_trinocular(images[0], images[1], images[2], co, &report);
+  print_report(c, report, files[0]);
+  if (fs::path(o.out).has_parent_path()) fs::create_directories(fs::path(o.out).parent_path());
+  write_calibration(o.out, c);
+  const std::string rig = (fs::path(o.out).parent_path() / "rig.json").string();
+  write_rig(rig, c.rig());
+  std::cout << fmt::format("wrote {} and {}\n", o.out, rig);
+}
+
+struct RectifyOptions {
+  std::string calib, left, middle, right, list, root, out;
+};
+
+void write_rectified(const Rectifier& rectifier, const std::string& left, const std::string& middle,
+                     const std::string& right, const fs::path& dir) {
+  fs::create_directories(dir);
+  const std::string inputs[3] = {left, middle, right};
+  const char* names[3] = {"left.png", "middle.png", "right.png"};
+  for (int v = 0; v < 3; ++v) {
+    if (inputs[v].empty()) continue;
+    const cv::Mat out = rectifier.rectify(read_raw(inputs[v]), v);
+    const std::string path = (dir / names[v]).string();
+    if (!cv::imwrite(path, out)) throw Error(path + ": cannot write image");
+  }
+}
+
+void run_rectify(const RectifyOptions& o) {
+  const Rectifier rectifier(read_calibration(o.calib));
+  if (!o.list.empty()) {
+    const auto entries = read_list_file(o.list, 3, 3, "left middle right");
+    ProgressBar bar("rectify", static_cast<int64_t>(entries.size()), "triples");
+    for (const ListEntry& e : entries) {
+      auto at = [&](size_t k) { return (fs::path(o.root) / e.fields[k]).string(); };
+      write_rectified(rectifier, at(0), at(1), at(2),
+                      fs::path(o.out) / fs::path(e.fields[0]).stem());
+      bar.advance(1, e.fields[0]);
+    }
+    return;
+  }
+  if (o.left.empty() || o.right.empty()) {
+    throw Error("rectify: give --left, --right (and --middle), or --list and --root");
+  }
+  write_rectified(rectifier, o.left, o.middle, o.right, o.out);
+  spdlog::info("wrote the rectified views to {}", o.out);
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app, std::function<void()>& run) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate",
+      "calibrate a trinocular rig from chessboard images taken by the three cameras at the "
+      "same moments (matched by sorted order), and rectify it collinearly: writes calib.yaml "
+      "(OpenCV FileStorage) and the rectified rig.json beside it");
+  cmd->add_option("--left", o->left, "Left images, a shell pattern in quotes ('calib/left_*.png')")
+      ->required();
+  cmd->add_option("--middle", o->middle, "Middle images, a pattern")->required();
+  cmd->add_option("--right", o->right, "Right images, a pattern")->required();
+  cmd->add_option("--board", o->board,
+                  "inner corners COLSxROWS (one odd and one even count, e.g. 9x6)")
+      ->capture_default_str();
+  cmd->add_option("--square", o->calibration.square, "square size, metres")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--min-views", o->calibration.min_views,
+                  "image triples in which all three cameras must find the board")
+      ->capture_default_str();
+  cmd->add_option("--max-angle", o->calibration.max_collinearity_degrees,
+                  "largest angle between Left->Middle and Left->Right, degrees")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "calibration file (rig.json is written beside it)")
+      ->capture_default_str();
+  cmd->callback([o, &run] { run = [o] { run_calibrate(*o); }; });
+}
+
+void add_rectify_command(CLI::App& app, std::function<void()>& run) {
+  auto o = std::make_shared<RectifyOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("rectify",
+                         "take raw views to a calibration's rectified frame (left.png, middle.png, "
+                         "right.png), one triple or a list");
+  cmd->add_option("--calib", o->calib, "calibration from tristereo calibrate")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--left", o->left, "Left image");
+  cmd->add_option("--middle", o->middle, "Middle image");
+  cmd->add_option("--right", o->right, "Right image");
+  cmd->add_option("--list", o->list,
+                  "list file, one triple a line: left middle right (relative to --root); each "
+                  "goes to OUT/<left stem>/");
+  cmd->add_option("--root", o->root, "root of the list's paths");
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->callback([o, &run] { run = [o] { run_rectify(*o); }; });
+}
+
+}  // namespace tristereo::app

@@ -1,0 +1,306 @@
+#include "calib/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+namespace tristereo {
+
+namespace {
+
+const char* const kViewNames[3] = {"left", "middle", "right"};
+
+cv::Mat to_grey(const cv::Mat& image) {
+  cv::Mat g = image;
+  if (g.channels() == 3) cv::cvtColor(g, g, cv::COLOR_BGR2GRAY);
+  if (g.channels() == 4) cv::cvtColor(g, g, cv::COLOR_BGRA2GRAY);
+  if (g.depth() == CV_16U) g.convertTo(g, CV_8U, 1.0 / 257.0);
+  if (g.depth() == CV_32F) g.convertTo(g, CV_8U, 255.0);
+  if (g.type() != CV_8UC1) throw Error("calibration: unsupported image type");
+  return g;
+}
+
+bool find_board(const cv::Mat& grey, cv::Size board, std::vector<cv::Point2f>& corners) {
+  const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+  if (!cv::findChessboardCorners(grey, board, corners, flags)) return false;
+  cv::cornerSubPix(grey, corners, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-5));
+  return true;
+}
+
+double degrees_between(const cv::Vec3d& a, const cv::Vec3d& b) {
+  const double c = a.dot(b) / (cv::norm(a) * cv::norm(b));
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / CV_PI;
+}
+
+cv::Vec3d centre(const cv::Mat& R, const cv::Mat& T) {
+  const cv::Mat c = -R.t() * T;
+  return {c.at<double>(0), c.at<double>(1), c.at<double>(2)};
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+void CalibrationOptions::validate() const {
+  if (board.width < 2 || board.height < 2) {
+    throw Error("calibration: the board needs at least 2 x 2 inner corners");
+  }
+  if (board.width % 2 == board.height % 2) {
+    throw Error("calibration: a " + std::to_string(board.width) + "x" +
+                std::to_string(board.height) +
+                " board is symmetric (its corner order is ambiguous); use one odd and one even "
+                "count of inner corners, e.g. 9x6");
+  }
+  if (!(square > 0)) throw Error("calibration: the square size must be positive (metres)");
+  if (min_views < 3) throw Error("calibration: at least 3 views are needed");
+  if (!(max_collinearity_degrees > 0)) throw Error("calibration: collinearity limit must be > 0");
+}
+
+RigGeometry TrinocularCalibration::rig() const {
+  RigGeometry g;
+  g.focal_px = P[0].at<double>(0, 0);
+  g.cx = P[0].at<double>(0, 2);
+  g.cy = P[0].at<double>(1, 2);
+  // Rectified P_k = [f 0 cx f*Tx_k; 0 f cy 0; 0 0 1 0], Tx_k = -baseline for a camera on the
+  // Left's right.
+  g.baseline_lm = -P[1].at<double>(0, 3) / P[1].at<double>(0, 0);
+  g.baseline_lr = -P[2].at<double>(0, 3) / P[2].at<double>(0, 0);
+  g.width = image_size.width;
+  g.height = image_size.height;
+  return g;
+}
+
+TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
+                                           const std::vector<cv::Mat>& middle,
+                                           const std::vector<cv::Mat>& right,
+                                           const CalibrationOptions& o, CalibrationReport* report) {
+  o.validate();
+  const std::vector<cv::Mat>* views[3] = {&left, &middle, &right};
+  if (left.size() != middle.size() || left.size() != right.size()) {
+    throw Error("calibration: " + std::to_string(left.size()) + " left, " +
+                std::to_string(middle.size()) + " middle and " + std::to_string(right.size()) +
+                " right images; they are matched by order, so the counts must agree");
+  }
+  if (left.empty()) throw Error("calibration: no images");
+  CalibrationReport r;
+  TrinocularCalibration c;
+  c.image_size = left.front().size();
+  std::vector<std::vector<cv::Point2f>> points[3];
+  for (size_t i = 0; i < left.size(); ++i) {
+    std::vector<cv::Point2f> found[3];
+    std::string missing;
+    for (int v = 0; v < 3; ++v) {
+      const cv::Mat& image = (*views[v])[i];
+      if (image.size() != c.image_size) {
+        throw Error("calibration: " + std::string(kViewNames[v]) + " image " + std::to_string(i) +
+                    " is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                    ", the first left one " + std::to_string(c.image_size.width) + "x" +
+                    std::to_string(c.image_size.height));
+      }
+      if (!find_board(to_grey(image), o.board, found[v])) {
+        missing += std::string(missing.empty() ? "" : ", ") + kViewNames[v];
+      }
+    }
+    if (!missing.empty()) {
+      r.rejected.emplace_back(static_cast<int>(i), "board not found in " + missing);
+      continue;
+    }
+    r.used.push_back(static_cast<int>(i));
+    for (int v = 0; v < 3; ++v) points[v].push_back(found[v]);
+  }
+  c.views = static_cast<int>(r.used.size());
+  if (c.views < o.min_views) {
+    throw Error("calibration: the board was found by all three cameras in " +
+                std::to_string(c.views) + " of " + std::to_string(left.size()) +
+                " image triples; at least " + std::to_string(o.min_views) + " are needed");
+  }
+  std::vector<cv::Point3f> board;
+  for (int y = 0; y < o.board.height; ++y) {
+    for (int x = 0; x < o.board.width; ++x) {
+      board.emplace_back(static_cast<float>(x * o.square), static_cast<float>(y * o.square), 0.f);
+    }
+  }
+  const std::vector<std::vector<cv::Point3f>> objects(points[0].size(), board);
+  const cv::TermCriteria precise(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-7);
+  for (int v = 0; v < 3; ++v) {
+    std::vector<cv::Mat> rvecs, tvecs;
+    c.camera_rms[v] = cv::calibrateCamera(objects, points[v], c.image_size, c.K[v], c.D[v], rvecs,
+                                          tvecs, 0, precise);
+  }
+  cv::Mat E, F;
+  c.stereo_rms[0] =
+      cv::stereoCalibrate(objects, points[0], points[1], c.K[0], c.D[0], c.K[1], c.D[1],
+                          c.image_size, c.R12, c.T12, E, F, cv::CALIB_FIX_INTRINSIC, precise);
+  c.stereo_rms[1] =
+      cv::stereoCalibrate(objects, points[0], points[2], c.K[0], c.D[0], c.K[2], c.D[2],
+                          c.image_size, c.R13, c.T13, E, F, cv::CALIB_FIX_INTRINSIC, precise);
+  const cv::Vec3d to_middle = centre(c.R12, c.T12), to_right = centre(c.R13, c.T13);
+  r.angle_degrees = degrees_between(to_middle, to_right);
+  if (r.angle_degrees > o.max_collinearity_degrees) {
+    throw Error(
+        cv::format("calibration: the rig is not collinear: Left->Middle and Left->Right "
+                   "differ by %.2f degrees (at most %.2f)",
+                   r.angle_degrees, o.max_collinearity_degrees));
+  }
+  if (cv::norm(to_right) <= cv::norm(to_middle)) {
+    throw Error(
+        cv::format("calibration: Right (%.4f m from Left) must be farther from Left than "
+                   "Middle (%.4f m): swap the image sets?",
+                   cv::norm(to_right), cv::norm(to_middle)));
+  }
+  // The wide pair defines the rig's line and the rectified frame (stereoRectify, no invalid
+  // pixels in L and R); Middle is rotated into the same frame and shares its intrinsics, so that
+  // d_LR = r * d_LM holds exactly for a collinear rig. (cv::rectify3Collinear instead fits the
+  // third camera its own focal length and principal point, which breaks that relation by about
+  // half a pixel on our rendered rig.)
+  cv::stereoRectify(c.K[0], c.D[0], c.K[2], c.D[2], c.image_size, c.R13, c.T13, c.R[0], c.R[2],
+                    c.P[0], c.P[2], c.Q, cv::CALIB_ZERO_DISPARITY, 0.0, c.image_size);
+  c.R[1] = c.R[0] * c.R12.t();
+  const cv::Mat middle_rectified = c.R[0] * cv::Mat(to_middle);
+  c.P[1] = c.P[0].clone();
+  c.P[1].at<double>(0, 3) = -c.P[0].at<double>(0, 0) * middle_rectified.at<double>(0);
+  // Off the line: the part of Middle's position that rectification cannot remove.
+  r.middle_off_line_m = std::hypot(middle_rectified.at<double>(1), middle_rectified.at<double>(2));
+  c.ratio = c.rig().ratio();
+  // What the estimated poses leave of vertical disparity is mostly a constant (a pitch error, an
+  // offset from the line at the boards' depth): each of Middle and Right takes the principal
+  // row that puts the corners on Left's rows, which leaves x, and so d_LR = r * d_LM, unchanged.
+  for (int v = 1; v < 3; ++v) {
+    std::vector<double> dy;
+    for (size_t i = 0; i < points[0].size(); ++i) {
+      const auto l = rectify_points(c, points[0][i], 0), o = rectify_points(c, points[v][i], v);
+      for (size_t k = 0; k < l.size(); ++k) dy.push_back(l[k].y - o[k].y);
+    }
+    c.P[v].at<double>(1, 2) += percentile(dy, 0.5);
+  }
+  const RigGeometry g = c.rig();
+  if (!(g.baseline_lm > 0 && g.baseline_lr > 0)) {
+    throw Error(
+        cv::format("calibration: after rectification Middle and Right must lie on Left's "
+                   "right (baselines %.4f and %.4f m): a rig mounted the other way round "
+                   "or vertically",
+                   g.baseline_lm, g.baseline_lr));
+  }
+  std::vector<double> vertical;
+  for (size_t i = 0; i < points[0].size(); ++i) {
+    const auto l = rectify_points(c, points[0][i], 0), m = rectify_points(c, points[1][i], 1),
+               rr = rectify_points(c, points[2][i], 2);
+    for (size_t k = 0; k < l.size(); ++k) {
+      vertical.push_back(std::abs(l[k].y - m[k].y));
+      vertical.push_back(std::abs(l[k].y - rr[k].y));
+    }
+  }
+  r.vertical_median = percentile(vertical, 0.5);
+  r.vertical_p95 = percentile(vertical, 0.95);
+  if (report) *report = r;
+  return c;
+}
+
+std::vector<cv::Point2f> rectify_points(const TrinocularCalibration& c,
+                                        const std::vector<cv::Point2f>& points, int view) {
+  std::vector<cv::Point2f> out;
+  cv::undistortPoints(points, out, c.K[view], c.D[view], c.R[view], c.P[view]);
+  return out;
+}
+
+void write_calibration(const std::string& path, const TrinocularCalibration& c) {
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "image_width" << c.image_size.width << "image_height" << c.image_size.height;
+  for (int v = 0; v < 3; ++v) {
+    fs << "K" + std::to_string(v + 1) << c.K[v] << "D" + std::to_string(v + 1) << c.D[v];
+  }
+  fs << "R12" << c.R12 << "T12" << c.T12 << "R13" << c.R13 << "T13" << c.T13;
+  for (int v = 0; v < 3; ++v) fs << "R" + std::to_string(v + 1) << c.R[v];
+  for (int v = 0; v < 3; ++v) fs << "P" + std::to_string(v + 1) << c.P[v];
+  fs << "Q" << c.Q << "ratio" << c.ratio << "views" << c.views;
+  for (int v = 0; v < 3; ++v) fs << "rms_camera" + std::to_string(v + 1) << c.camera_rms[v];
+  fs << "rms_stereo_12" << c.stereo_rms[0] << "rms_stereo_13" << c.stereo_rms[1];
+  write_file_atomically(path, fs.releaseAndGetString());
+}
+
+TrinocularCalibration read_calibration(const std::string& path) {
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw Error(path + ": cannot open calibration");
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": not an OpenCV FileStorage file (" + e.err + ")");
+  }
+  auto matrix = [&](const std::string& name, int rows, int cols) {
+    cv::Mat m;
+    if (fs[name].empty()) throw Error(path + ": no '" + name + "'");
+    fs[name] >> m;
+    if (m.rows != rows || m.cols != cols) {
+      throw Error(path + ": '" + name + "' is " + std::to_string(m.rows) + "x" +
+                  std::to_string(m.cols) + ", expected " + std::to_string(rows) + "x" +
+                  std::to_string(cols));
+    }
+    m.convertTo(m, CV_64F);
+    return m;
+  };
+  auto number = [&](const std::string& name) {
+    if (fs[name].empty() || (!fs[name].isReal() && !fs[name].isInt())) {
+      throw Error(path + ": no number '" + name + "'");
+    }
+    return static_cast<double>(fs[name]);
+  };
+  TrinocularCalibration c;
+  c.image_size = {static_cast<int>(number("image_width")),
+                  static_cast<int>(number("image_height"))};
+  for (int v = 0; v < 3; ++v) {
+    const std::string k = std::to_string(v + 1);
+    c.K[v] = matrix("K" + k, 3, 3);
+    cv::Mat d;
+    if (fs["D" + k].empty()) throw Error(path + ": no 'D" + k + "'");
+    fs["D" + k] >> d;
+    c.D[v] = d.reshape(1, 1);
+    c.R[v] = matrix("R" + k, 3, 3);
+    c.P[v] = matrix("P" + k, 3, 4);
+  }
+  c.R12 = matrix("R12", 3, 3);
+  c.T12 = matrix("T12", 3, 1);
+  c.R13 = matrix("R13", 3, 3);
+  c.T13 = matrix("T13", 3, 1);
+  c.Q = matrix("Q", 4, 4);
+  c.ratio = number("ratio");
+  c.views = static_cast<int>(number("views"));
+  for (int v = 0; v < 3; ++v) c.camera_rms[v] = number("rms_camera" + std::to_string(v + 1));
+  c.stereo_rms[0] = number("rms_stereo_12");
+  c.stereo_rms[1] = number("rms_stereo_13");
+  if (c.image_size.width <= 0 || c.image_size.height <= 0) {
+    throw Error(path + ": the image size must be positive");
+  }
+  c.rig().validate(path);
+  return c;
+}
+
+Rectifier::Rectifier(const TrinocularCalibration& c) : size_(c.image_size) {
+  for (int v = 0; v < 3; ++v) {
+    cv::initUndistortRectifyMap(c.K[v], c.D[v], c.R[v], c.P[v], size_, CV_32FC1, map_x_[v],
+                                map_y_[v]);
+  }
+}
+
+cv::Mat Rectifier::rectify(const cv::Mat& image, int view) const {
+  if (image.size() != size_) {
+    throw Error("rectify: a " + std::string(kViewNames[view]) + " image of " +
+                std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                ", the calibration's size is " + std::to_string(size_.width) + "x" +
+                std::to_string(size_.height));
+  }
+  cv::Mat out;
+  cv::remap(image, out, map_x_[view], map_y_[view], cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  return out;
+}
+
+}  // namespace tristereo

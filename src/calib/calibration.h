@@ -1,0 +1,87 @@
+#pragma once
+
+// A trinocular rig from chessboard images: each camera's intrinsics and distortion, the poses of
+// Middle and Right relative to Left, and the collinear rectification of all three (one rectified
+// frame and one intrinsic matrix for the three), so that the network's input is three
+// row-aligned views whose disparities keep the ratio of the baselines.
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/rig.h"
+
+namespace tristereo {
+
+struct CalibrationOptions {
+  cv::Size board{9, 6};  // inner corners: columns x rows
+  double square = 0.03;  // metres
+  int min_views = 5;     // boards seen by all three cameras
+  // Largest angle (degrees) between the Left->Middle and Left->Right directions, and between
+  // either and the rig's line after rectification would need: beyond it, not a collinear rig.
+  double max_collinearity_degrees = 3.0;
+
+  void validate() const;  // throws Error naming the bad field
+};
+
+struct TrinocularCalibration {
+  cv::Size image_size;
+  cv::Mat K[3], D[3];                // Left, Middle, Right intrinsics (3x3) and distortion (1x5)
+  cv::Mat R12, T12, R13, T13;        // X_M = R12 X_L + T12, X_R = R13 X_L + T13 (metres)
+  cv::Mat R[3], P[3], Q;             // rectification rotations and projections; disparity -> depth
+  double ratio = 0;                  // rectified b_LR / b_LM
+  double camera_rms[3] = {0, 0, 0};  // reprojection RMS of each camera's calibration, px
+  double stereo_rms[2] = {0, 0};     // of the L-M and L-R stereo calibrations, px
+  int views = 0;                     // boards used (seen by all three)
+
+  // The rectified rig: shared focal length and principal point, baselines in metres.
+  RigGeometry rig() const;
+};
+
+// Which image triples were used and why the others were not, and how well the rectified views
+// agree: the vertical disparity of every used corner between Left and the other two, px.
+struct CalibrationReport {
+  std::vector<int> used;
+  std::vector<std::pair<int, std::string>> rejected;  // triple index, reason
+  double vertical_median = 0, vertical_p95 = 0;
+  double angle_degrees = 0;      // between the Left->Middle and Left->Right directions
+  double middle_off_line_m = 0;  // Middle's distance from the line through Left and Right
+};
+
+// Finds the board in every triple (grey or colour images of one size), calibrates each camera,
+// both pairs with the intrinsics fixed, and rectifies the three collinearly: the wide pair by
+// cv::stereoRectify (zero disparity at infinity, no invalid pixels in L and R), Middle rotated
+// into the same frame with the same intrinsics. Throws Error with
+// the reason for fewer than `min_views` usable triples, images of different sizes, and rigs
+// that are not close to collinear (or whose Right is not beyond Middle).
+TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
+                                           const std::vector<cv::Mat>& middle,
+                                           const std::vector<cv::Mat>& right,
+                                           const CalibrationOptions& options,
+                                           CalibrationReport* report = nullptr);
+
+// OpenCV FileStorage YAML: K1 D1 K2 D2 K3 D3, R12 T12 R13 T13, R1 R2 R3, P1 P2 P3, Q,
+// image_width, image_height, ratio, rms_camera1..3, rms_stereo_12, rms_stereo_13, views.
+void write_calibration(const std::string& path, const TrinocularCalibration& calibration);
+// Throws Error naming the file and the missing or malformed entry.
+TrinocularCalibration read_calibration(const std::string& path);
+
+// Precomputed maps that take raw views to the rectified frame of the calibration.
+class Rectifier {
+ public:
+  explicit Rectifier(const TrinocularCalibration& calibration);
+  // view: 0 Left, 1 Middle, 2 Right; an image of the calibration's size.
+  cv::Mat rectify(const cv::Mat& image, int view) const;
+  cv::Size size() const { return size_; }
+
+ private:
+  cv::Size size_;
+  cv::Mat map_x_[3], map_y_[3];
+};
+
+// The rectified position of corners seen in `view` (undistorted, rotated, projected by P).
+std::vector<cv::Point2f> rectify_points(const TrinocularCalibration& calibration,
+                                        const std::vector<cv::Point2f>& points, int view);
+
+}  // namespace tristereo

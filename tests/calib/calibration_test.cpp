@@ -1,0 +1,197 @@
+#include "calib/calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "calib/calib_test_util.h"
+#include "core/error.h"
+
+namespace tristereo {
+namespace {
+
+struct RenderedViews {
+  std::vector<PinholeCamera> cameras;
+  std::vector<cv::Mat> images[3];
+};
+
+RenderedViews render_views(const std::vector<PinholeCamera>& cameras, const ChessboardSpec& board,
+                           int count, uint64_t seed) {
+  RenderedViews r;
+  r.cameras = cameras;
+  const auto poses = testing::board_poses(cameras, board, count, seed);
+  for (int v = 0; v < 3; ++v) {
+    const ChessboardRenderer renderer(cameras[v], 2);
+    for (const BoardPose& p : poses) r.images[v].push_back(renderer.render(board, p));
+  }
+  return r;
+}
+
+CalibrationOptions options_for(const ChessboardSpec& board) {
+  CalibrationOptions o;
+  o.board = cv::Size(board.cols, board.rows);
+  o.square = board.square;
+  return o;
+}
+
+const ChessboardSpec kBoard{9, 6, 0.05};  // a board that fills much of the view
+
+// The rendered rig's 14 views and their calibration, computed once for the tests that read it.
+struct Calibrated {
+  RenderedViews views;
+  TrinocularCalibration calibration;
+  CalibrationReport report;
+};
+const Calibrated& calibrated() {
+  static const Calibrated c = [] {
+    Calibrated r;
+    r.views = render_views(testing::rendered_rig(), kBoard, 14, 5);
+    r.calibration = calibrate_trinocular(r.views.images[0], r.views.images[1], r.views.images[2],
+                                         options_for(kBoard), &r.report);
+    return r;
+  }();
+  return c;
+}
+
+TEST(Calibration, RecoversTheRigOfRenderedChessboards) {
+  const RenderedViews& v = calibrated().views;
+  const CalibrationReport& report = calibrated().report;
+  const TrinocularCalibration& c = calibrated().calibration;
+  EXPECT_EQ(c.views, 14);
+  EXPECT_TRUE(report.rejected.empty());
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(c.camera_rms[k], 0.2) << k;
+    EXPECT_NEAR(c.K[k].at<double>(0, 0), v.cameras[k].K(0, 0), 0.01 * v.cameras[k].K(0, 0)) << k;
+  }
+  const RigGeometry g = c.rig();
+  const double lm = cv::norm(v.cameras[1].centre()), lr = cv::norm(v.cameras[2].centre());
+  EXPECT_NEAR(g.baseline_lm, lm, 0.01 * lm);
+  EXPECT_NEAR(g.baseline_lr, lr, 0.01 * lr);
+  EXPECT_NEAR(g.ratio(), lr / lm, 0.005 * lr / lm);
+  EXPECT_DOUBLE_EQ(c.ratio, g.ratio());
+  EXPECT_LT(report.vertical_p95, 0.3);
+  EXPECT_LT(report.middle_off_line_m, 0.002);
+  // The rectified cameras share focal length and principal column (so d_LR = r * d_LM) and
+  // differ by a shift along x; the principal rows differ by what aligns the rows.
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(c.P[k].at<double>(0, 0), c.P[0].at<double>(0, 0)) << k;
+    EXPECT_EQ(c.P[k].at<double>(1, 1), c.P[0].at<double>(1, 1)) << k;
+    EXPECT_EQ(c.P[k].at<double>(0, 2), c.P[0].at<double>(0, 2)) << k;
+    EXPECT_NEAR(c.P[k].at<double>(1, 2), c.P[0].at<double>(1, 2), 2.0) << k;
+    EXPECT_EQ(c.P[k].at<double>(1, 3), 0) << k;
+    EXPECT_EQ(c.P[k].at<double>(2, 3), 0) << k;
+  }
+}
+
+TEST(Calibration, RectifiedImagesOfANewBoardShareRows) {
+  const TrinocularCalibration& c = calibrated().calibration;
+  const Rectifier rectifier(c);
+  const RenderedViews fresh = render_views(testing::rendered_rig(), kBoard, 2, 77);
+  std::vector<double> dy;
+  double bias = 0;
+  int corners_seen = 0;
+  for (int i = 0; i < 2; ++i) {
+    std::vector<cv::Point2f> corners[3];
+    for (int k = 0; k < 3; ++k) {
+      const cv::Mat rectified = rectifier.rectify(fresh.images[k][i], k);
+      ASSERT_TRUE(cv::findChessboardCorners(rectified, cv::Size(9, 6), corners[k])) << k;
+      cv::cornerSubPix(
+          rectified, corners[k], cv::Size(5, 5), cv::Size(-1, -1),
+          cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-5));
+    }
+    for (size_t p = 0; p < corners[0].size(); ++p) {
+      dy.push_back(std::abs(corners[0][p].y - corners[1][p].y));
+      dy.push_back(std::abs(corners[0][p].y - corners[2][p].y));
+      // Disparities follow the baselines: d_LR = r * d_LM, up to the corners' own noise.
+      const double d_lm = corners[0][p].x - corners[1][p].x,
+                   d_lr = corners[0][p].x - corners[2][p].x;
+      bias += d_lr - c.rig().ratio() * d_lm;
+      ++corners_seen;
+    }
+  }
+  // Corners found again in resampled images carry ~0.2 px of their own noise per view: the
+  // rows and the ratio are checked on their median and mean (the calibration's own corners,
+  // rectified exactly, are held to 0.3 px at the 95th percentile above).
+  EXPECT_LT(std::abs(bias / corners_seen), 0.1) << bias / corners_seen;
+  std::sort(dy.begin(), dy.end());
+  EXPECT_LT(dy[dy.size() / 2], 0.15);
+  EXPECT_LT(dy[dy.size() * 95 / 100], 0.5);
+}
+
+TEST(Calibration, RefusesWhatIsNotATrinocularCollinearRig) {
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const RenderedViews v = render_views(testing::rendered_rig(), kBoard, 6, 9);
+  const CalibrationOptions o = options_for(kBoard);
+  // Unmatched counts.
+  std::vector<cv::Mat> fewer(v.images[2].begin(), v.images[2].end() - 1);
+  EXPECT_NE(message([&] {
+              calibrate_trinocular(v.images[0], v.images[1], fewer, o);
+            }).find("matched by order"),
+            std::string::npos);
+  // A board missing from one camera: that triple is rejected and named; too few remain.
+  std::vector<cv::Mat> blank = v.images[1];
+  for (int i = 0; i < 2; ++i) blank[i] = cv::Mat(blank[i].size(), CV_8U, cv::Scalar(128));
+  CalibrationReport report;
+  EXPECT_NE(message([&] {
+              calibrate_trinocular(v.images[0], blank, v.images[2], o, &report);
+            }).find("in 4 of 6"),
+            std::string::npos);
+  CalibrationOptions few = o;
+  few.min_views = 4;
+  calibrate_trinocular(v.images[0], blank, v.images[2], few, &report);
+  ASSERT_EQ(report.rejected.size(), 2u);
+  EXPECT_EQ(report.rejected[0].first, 0);
+  EXPECT_NE(report.rejected[0].second.find("middle"), std::string::npos);
+  // Right 3 cm above the line through Left and Middle: not collinear.
+  const RenderedViews bent = render_views(testing::rendered_rig(0.20, 0.03), kBoard, 6, 9);
+  EXPECT_NE(message([&] {
+              calibrate_trinocular(bent.images[0], bent.images[1], bent.images[2], o);
+            }).find("not collinear"),
+            std::string::npos);
+  // Middle and Right swapped.
+  EXPECT_NE(message([&] {
+              calibrate_trinocular(v.images[0], v.images[2], v.images[1], o);
+            }).find("farther"),
+            std::string::npos);
+  CalibrationOptions symmetric = o;
+  symmetric.board = cv::Size(8, 6);
+  EXPECT_NE(message([&] { symmetric.validate(); }).find("ambiguous"), std::string::npos);
+}
+
+TEST(Calibration, FilesRoundTripAndBadFilesNameWhatIsWrong) {
+  const TrinocularCalibration& c = calibrated().calibration;
+  const std::string path = ::testing::TempDir() + "/calib_roundtrip.yaml";
+  write_calibration(path, c);
+  const TrinocularCalibration back = read_calibration(path);
+  EXPECT_EQ(back.image_size, c.image_size);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(cv::norm(back.K[k], c.K[k], cv::NORM_INF), 1e-12);
+    EXPECT_LT(cv::norm(back.P[k], c.P[k], cv::NORM_INF), 1e-12);
+    EXPECT_LT(cv::norm(back.D[k], c.D[k], cv::NORM_INF), 1e-12);
+  }
+  EXPECT_DOUBLE_EQ(back.ratio, c.ratio);
+  EXPECT_EQ(back.views, c.views);
+  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  fs << "image_width" << 480 << "image_height" << 360;
+  fs.release();
+  try {
+    read_calibration(path);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'K1'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace tristereo
