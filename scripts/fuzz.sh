@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
 #   scripts/fuzz.sh [SECONDS per target, default 60]
-# Crashes are written to build-fuzz/crash-*; turn each into a unit test in tests/data/.
+# Targets: the PFM reader, list files, rig descriptions. Crashes are written to
+# build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -12,9 +13,19 @@ fi
 mkdir -p build-fuzz
 flags=(-std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
        -Isrc $(pkg-config --cflags opencv4))
-clang++ "${flags[@]}" fuzz/pfm_fuzzer.cpp src/data/pfm.cpp src/core/file_util.cpp \
-  -o build-fuzz/pfm_fuzzer $(pkg-config --libs opencv4)
-mkdir -p build-fuzz/corpus-pfm
-cp fuzz/corpus/pfm/* build-fuzz/corpus-pfm/
-(cd build-fuzz && ./pfm_fuzzer -max_total_time="$seconds" -max_len=4096 -timeout=5 corpus-pfm)
-echo "fuzz: pfm parser ran ${seconds}s without a crash"
+# target, the sources it needs, the corpus folder under fuzz/corpus/
+run_target() {
+  local name=$1 corpus=$2
+  shift 2
+  clang++ "${flags[@]}" "fuzz/${name}_fuzzer.cpp" "$@" -o "build-fuzz/${name}_fuzzer" \
+    $(pkg-config --libs opencv4) -lfmt
+  rm -rf "build-fuzz/corpus-${corpus}"
+  mkdir -p "build-fuzz/corpus-${corpus}"
+  cp "fuzz/corpus/${corpus}/"* "build-fuzz/corpus-${corpus}/"
+  (cd build-fuzz && "./${name}_fuzzer" -max_total_time="$seconds" -max_len=4096 -timeout=5 \
+    "corpus-${corpus}")
+  echo "fuzz: ${name} parser ran ${seconds}s without a crash"
+}
+run_target pfm pfm src/data/pfm.cpp src/core/file_util.cpp
+run_target list_file list src/data/list_file.cpp
+run_target rig rig src/core/rig.cpp src/core/file_util.cpp

@@ -74,7 +74,9 @@ tristereo_library(tristereo_loss
 tristereo_use_torch_pch(tristereo_loss)
 
 tristereo_library(tristereo_metrics
-  SOURCES metrics/disparity_metrics.cpp
+  SOURCES
+    metrics/disparity_metrics.cpp
+    metrics/sparsification.cpp
   DEPS tristereo_core torch)
 tristereo_use_torch_pch(tristereo_metrics)
 

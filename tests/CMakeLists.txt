@@ -3,6 +3,7 @@ add_executable(tristereo_tests
   test_main.cpp
   core/variant_test.cpp
   core/file_util_test.cpp
+  core/rig_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
   model/planar_conv_test.cpp
@@ -11,6 +12,7 @@ add_executable(tristereo_tests
   model/profile_test.cpp
   model/pytorch_parity_test.cpp
   model/state_dict_test.cpp
+  model/disparity_head_test.cpp
   model/precision_test.cpp
   app/cli_test.cpp
   calib/calibration_test.cpp
@@ -28,6 +30,7 @@ add_executable(tristereo_tests
   infer/predictor_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
+  metrics/sparsification_test.cpp
   train/trainer_test.cpp
 )
 target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_calib GTest::gtest nlohmann_json::nlohmann_json)

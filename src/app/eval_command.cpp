@@ -21,6 +21,7 @@
 #include "infer/color_map.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
+#include "metrics/sparsification.h"
 
 namespace fs = std::filesystem;
 
@@ -37,7 +38,8 @@ struct EvalOptions {
   int64_t samples = 0;
   std::string precision = "auto";
   bool pair_mode = false;     // feed R as M: the binocular deployment of trinocular data
-  double min_confidence = 0;  // tri-sgm: score only pixels at least this confident
+  double min_confidence = 0;  // score only pixels at least this confident (net, tri-sgm)
+  double confidence_radius = Predictor::kDefaultConfidenceRadius;
 };
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
@@ -47,10 +49,15 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
 
 // One way of computing disparity and what it scored.
 struct Method {
-  Method(std::string n, std::function<cv::Mat(const Sample&)> p)
-      : name(std::move(n)), predict(std::move(p)) {}
+  // Disparity of a sample; and its confidence where `confidence` is not null and the method has
+  // one.
+  using Predict = std::function<cv::Mat(const Sample&, cv::Mat* confidence)>;
+  Method(std::string n, Predict p, bool with_confidence = false)
+      : name(std::move(n)), predict(std::move(p)), has_confidence(with_confidence) {}
   std::string name;
-  std::function<cv::Mat(const Sample&)> predict;
+  Predict predict;
+  bool has_confidence = false;  // then the sparsification curve is measured
+  std::vector<SparsificationCurve> curves;
   bool sparse = false;    // 0 = no estimate: scored on its estimates only, with their share
   int64_t gt_pixels = 0;  // pixels with ground truth in range (the share's denominator)
   MetricBreakdown total;
@@ -91,8 +98,9 @@ cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
 }
 
 // tri-sgm over the same range, holes filled the same way as SGBM's; with `min_confidence` > 0
-// unfilled, only the pixels at least that confident kept (the proxy labels' view of it).
-cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio, double min_confidence) {
+// unfilled (the caller keeps the pixels at least that confident: the proxy labels' view).
+cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio, double min_confidence,
+                         cv::Mat* confidence) {
   TriSgmOptions to;
   to.views = views;
   to.ratio = ratio;
@@ -100,8 +108,24 @@ cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio, doubl
   to.fill = min_confidence <= 0;
   to.threads = std::max(1, at::get_num_threads());
   TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
-  if (min_confidence > 0) r.disparity.setTo(0, r.confidence < min_confidence);
+  if (confidence) *confidence = r.confidence;
   return r.disparity;
+}
+
+// The sparsification curve of one image: its scored pixels with 0 < d_gt < maxdisp.
+SparsificationCurve image_curve(const cv::Mat& p, const cv::Mat& confidence, const DisparityMap& gt,
+                                const cv::Mat& scored, double maxdisp) {
+  std::vector<float> errors, confidences;
+  for (int y = 0; y < p.rows; ++y) {
+    for (int x = 0; x < p.cols; ++x) {
+      const float d = gt.value.at<float>(y, x);
+      if (!scored.at<uint8_t>(y, x) || !(d > 0 && d < maxdisp)) continue;
+      errors.push_back(std::abs(p.at<float>(y, x) - d));
+      confidences.push_back(confidence.at<float>(y, x));
+    }
+  }
+  if (errors.empty()) return sparsification_curve({0.f}, {0.f});
+  return sparsification_curve(errors, confidences);
 }
 
 // The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
@@ -114,15 +138,21 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       if (network.weights.empty()) network.weights = bundled_weights_path();
       spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
       auto predictor = std::make_shared<Predictor>(make_network(network), precision);
+      predictor->set_confidence_radius(o.confidence_radius);
       maxdisp = static_cast<double>(predictor->net().config().maxdisp);
-      methods.emplace_back("net", [predictor](const Sample& s) { return predictor->predict(s); });
+      methods.emplace_back(
+          "net",
+          [predictor](const Sample& s, cv::Mat* c) { return predictor->predict(s, nullptr, c); },
+          true);
     } else if (name == "sgbm") {
       const double r = o.network.config.ratio;
-      methods.emplace_back("sgbm_wide",
-                           [r](const Sample& s) { return sgbm_for_eval(s, SgbmPair::kWide, r); });
+      methods.emplace_back("sgbm_wide", [r](const Sample& s, cv::Mat*) {
+        return sgbm_for_eval(s, SgbmPair::kWide, r);
+      });
       if (!binocular) {
-        methods.emplace_back(
-            "sgbm_narrow", [r](const Sample& s) { return sgbm_for_eval(s, SgbmPair::kNarrow, r); });
+        methods.emplace_back("sgbm_narrow", [r](const Sample& s, cv::Mat*) {
+          return sgbm_for_eval(s, SgbmPair::kNarrow, r);
+        });
       }
     } else if (name == "tri-sgm") {
       // Trinocular, and each pair alone: what the third view adds, measured.
@@ -137,20 +167,18 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       const double c = o.min_confidence;
       for (const auto& [label, views] : variants) {
         const TriSgmViews v = views;
-        methods.emplace_back(label,
-                             [v, r, c](const Sample& s) { return tri_sgm_for_eval(s, v, r, c); });
-        methods.back().sparse = c > 0;
+        methods.emplace_back(
+            label,
+            [v, r, c](const Sample& s, cv::Mat* conf) {
+              return tri_sgm_for_eval(s, v, r, c, conf);
+            },
+            true);
       }
     } else {
       throw Error("eval: --method '" + name + "': expected net, sgbm or tri-sgm");
     }
   }
-  if (o.min_confidence > 0 &&
-      std::find(o.methods.begin(), o.methods.end(), "tri-sgm") == o.methods.end()) {
-    throw Error(
-        "eval: --min-confidence applies to --method tri-sgm (the network's confidence "
-        "is not exposed yet)");
-  }
+  for (Method& m : methods) m.sparse = o.min_confidence > 0 && m.has_confidence;
   return methods;
 }
 
@@ -166,6 +194,19 @@ void print_method(const Method& m, nlohmann::ordered_json& j) {
   print("all", finalize(m.total.all));
   for (int r = 0; r < 3; ++r) print(range_name(r), finalize(m.total.ranges[r]));
   print("mean/img", mean_over_samples(m.per_sample));
+  if (!m.curves.empty()) {
+    const SparsificationCurve c = SparsificationCurve::mean(m.curves);
+    std::string line = "sparsification (EPE of the most confident x %, mean/img):";
+    nlohmann::ordered_json curve = nlohmann::ordered_json::array();
+    for (size_t i = 0; i < c.fractions.size(); ++i) {
+      line += fmt::format(" {:.0f}% {:.2f}", 100 * c.fractions[i], c.epe[i]);
+      curve.push_back({{"fraction", c.fractions[i]}, {"epe", c.epe[i]}, {"oracle", c.oracle[i]}});
+    }
+    std::cout << line
+              << fmt::format("\nsparsification area {:.3f} (oracle {:.3f})\n", c.area,
+                             c.oracle_area);
+    out["sparsification"] = {{"area", c.area}, {"oracle_area", c.oracle_area}, {"curve", curve}};
+  }
   if (m.sparse) {
     const double kept = 100.0 * m.total.all.pixels / std::max<double>(1.0, m.gt_pixels);
     std::cout << fmt::format("estimates on {:.2f} % of the pixels with ground truth\n", kept);
@@ -197,7 +238,9 @@ void run_eval(const EvalOptions& o) {
       }
       std::string shown;
       for (Method& m : methods) {
-        const cv::Mat p = m.predict(s);
+        cv::Mat confidence;
+        cv::Mat p = m.predict(s, m.has_confidence ? &confidence : nullptr);
+        if (m.sparse) p.setTo(0, confidence < o.min_confidence);
         // A new mask for a sparse method (assigning an expression to a header that shares the
         // ground truth's buffer would overwrite it).
         cv::Mat scored;
@@ -211,6 +254,9 @@ void run_eval(const EvalOptions& o) {
         const MetricBreakdown b = measure_disparity(
             map_to_tensor(p), map_to_tensor(s.disparity.value), map_to_tensor(scored), maxdisp);
         m.total.add(b);
+        if (m.has_confidence) {
+          m.curves.push_back(image_curve(p, confidence, s.disparity, scored, maxdisp));
+        }
         const DisparityMetrics f = finalize(b.all);
         m.per_sample.push_back(f);
         nlohmann::ordered_json row = metrics_json(f);
@@ -286,9 +332,14 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                 "deployment, to measure what the middle view adds");
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
   cmd->add_option("--min-confidence", o->min_confidence,
-                  "tri-sgm: score only its pixels at least this confident (unfilled), and "
-                  "report their share: the quality of proxy labels at this threshold")
+                  "net and tri-sgm: score only their pixels at least this confident (tri-sgm "
+                  "unfilled), and report their share: e.g. the quality of proxy labels")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--confidence-radius", o->confidence_radius,
+                  "net: the confidence is the probability mass within this many px of the "
+                  "estimate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }
 

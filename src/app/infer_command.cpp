@@ -42,6 +42,8 @@ struct InferOptions {
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
   OutputOptions outputs;
   bool verbose = false;
+  double min_confidence = 0;  // pixels below it are written as 0 (unknown)
+  double confidence_radius = Predictor::kDefaultConfidenceRadius;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -81,10 +83,12 @@ struct Matcher {
 
 Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
   auto predictor = std::make_shared<Predictor>(make_predictor(o.network, rig, o.precision));
+  predictor->set_confidence_radius(o.confidence_radius);
   const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
-  return {
-      [predictor](const Sample& s, PredictTimes* t, cv::Mat*) { return predictor->predict(s, t); },
-      maxdisp, "network"};
+  return {[predictor](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
+            return predictor->predict(s, t, confidence);
+          },
+          maxdisp, "network"};
 }
 
 // OpenCV StereoSGBM on one pair, searching the wide range [0, --maxdisp).
@@ -136,7 +140,13 @@ void process(Matcher& matcher, const Sample& sample, const std::string& dir, con
              const InferOptions& o, const DisparityMap* gt) {
   PredictTimes t;
   cv::Mat confidence;
-  const cv::Mat disparity = matcher.predict(sample, &t, &confidence);
+  cv::Mat disparity = matcher.predict(sample, &t, &confidence);
+  if (o.min_confidence > 0) {
+    if (confidence.empty()) {
+      throw Error("infer: --min-confidence needs a method with a confidence (net, tri-sgm)");
+    }
+    disparity.setTo(0, confidence < o.min_confidence);
+  }
   const auto w0 = std::chrono::steady_clock::now();
   OutputOptions outputs = o.outputs;
   if (outputs.color_max <= 0) outputs.color_max = matcher.maxdisp;
@@ -146,7 +156,9 @@ void process(Matcher& matcher, const Sample& sample, const std::string& dir, con
   }
   if (gt) {
     check_same_size(sample.left, "the left image", gt->value, "the ground truth");
-    report_metrics(disparity, *gt, matcher.maxdisp, sample.id);
+    DisparityMap scored = *gt;
+    if (o.min_confidence > 0) scored.valid = ((gt->valid != 0) & (disparity > 0)) / 255;
+    report_metrics(disparity, scored, matcher.maxdisp, sample.id);
     write_png((fs::path(dir) / "error.png").string(), error_map(disparity, *gt));
   }
   if (o.verbose) {
@@ -314,6 +326,16 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
                   "pair always uses its one pair")
       ->capture_default_str();
+  cmd->add_option("--min-confidence", o->min_confidence,
+                  "write pixels less confident than this (confidence.pfm, in [0, 1]) as 0 = "
+                  "unknown: in disparity.png (KITTI convention), black in the colour map, left "
+                  "out of depth.pfm and points.ply; metrics then cover the kept pixels")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--confidence-radius", o->confidence_radius,
+                  "net: the confidence is the probability mass within this many px of the "
+                  "estimate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
   o->network.add_to(*cmd, /*weights_required=*/false);

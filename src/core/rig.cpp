@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -29,10 +30,16 @@ void RigGeometry::validate(const std::string& origin) const {
 RigGeometry read_rig(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open rig description");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_rig(text.str(), path);
+}
+
+RigGeometry parse_rig(const std::string& text, const std::string& path) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {  // parse errors, and numbers out of range
     throw Error(path + ": not valid JSON (" + e.what() + ")");
   }
   RigGeometry rig;
@@ -50,6 +57,12 @@ RigGeometry read_rig(const std::string& path) {
   double w = 0, h = 0;
   number("width", w, false);
   number("height", h, false);
+  for (const auto& [name, v] : {std::pair<const char*, double>{"width", w}, {"height", h}}) {
+    if (!(v >= 0 && v <= 1e6) || v != std::floor(v)) {
+      throw Error(path + ": rig field '" + name + "' must be a whole number of pixels, got " +
+                  std::to_string(v));
+    }
+  }
   rig.width = static_cast<int>(w);
   rig.height = static_cast<int>(h);
   rig.cx = w > 0 ? (w - 1) / 2 : 0;

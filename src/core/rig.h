@@ -24,6 +24,8 @@ struct RigGeometry {
 
 // JSON: {"focal_px", "cx", "cy", "baseline_lm", "baseline_lr", optional "width", "height"}.
 RigGeometry read_rig(const std::string& path);
+// The same on a rig description's text; `path` names it in errors.
+RigGeometry parse_rig(const std::string& text, const std::string& path);
 void write_rig(const std::string& path, const RigGeometry& rig);
 
 }  // namespace tristereo

@@ -11,6 +11,14 @@ std::vector<ListEntry> read_list_file(const std::string& path, size_t min_fields
                                       const std::string& layout) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open list file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_list(text.str(), path, min_fields, max_fields, layout);
+}
+
+std::vector<ListEntry> parse_list(const std::string& text, const std::string& path,
+                                  size_t min_fields, size_t max_fields, const std::string& layout) {
+  std::istringstream in(text);
   std::vector<ListEntry> entries;
   std::string line;
   int number = 0;

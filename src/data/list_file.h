@@ -16,5 +16,8 @@ struct ListEntry {
 // fields; otherwise Error "<file>:<line>: expected ..., found N" with `layout` describing them.
 std::vector<ListEntry> read_list_file(const std::string& path, size_t min_fields, size_t max_fields,
                                       const std::string& layout);
+// The same on a list file's text; `path` names it in errors.
+std::vector<ListEntry> parse_list(const std::string& text, const std::string& path,
+                                  size_t min_fields, size_t max_fields, const std::string& layout);
 
 }  // namespace tristereo

@@ -68,7 +68,8 @@ std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat&
   if (ec) throw Error(dir + ": cannot create output folder (" + ec.message() + ")");
   const std::filesystem::path d(dir);
   std::vector<std::string> written;
-  const DisparityMap map{disparity, cv::Mat(disparity.size(), CV_8U, cv::Scalar(1))};
+  // 0 = no estimate (a masked or unmatched pixel): 0 in the PNG, black in the colour map.
+  const DisparityMap map{disparity, (disparity > 0) / 255};
   auto file = [&](const char* name) {
     written.push_back((d / name).string());
     return written.back();

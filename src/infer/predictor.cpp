@@ -13,7 +13,12 @@ Predictor::Predictor(TriStereoNet net, Precision precision)
 Predictor::Predictor(TriStereoNet net, Precision precision, double triple_ratio)
     : net_(std::move(net)), precision_(precision), ratio_(triple_ratio) {}
 
-cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times) {
+void Predictor::set_confidence_radius(double radius) {
+  if (!(radius > 0)) throw Error("the confidence radius must be positive");
+  confidence_radius_ = radius;
+}
+
+cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const Batch b = make_batch({sample});
@@ -22,7 +27,14 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times) {
   torch::Tensor disp;
   {
     PrecisionScope scope(precision_);
-    disp = net_->predict(b.left, b.middle, b.right);  // in eval mode, whatever the net's mode
+    // In eval mode, whatever the net's mode.
+    if (confidence) {
+      const auto p = net_->predict_with_confidence(b.left, b.middle, b.right, confidence_radius_);
+      disp = p.disparity;
+      *confidence = tensor_to_mat(p.confidence[0]);
+    } else {
+      disp = net_->predict(b.left, b.middle, b.right);
+    }
   }
   cv::Mat out = tensor_to_mat(disp[0]);
   const auto t2 = clock::now();

@@ -25,13 +25,24 @@ class Predictor {
   Predictor(TriStereoNet net, Precision precision);
   Predictor(TriStereoNet net, Precision precision, double triple_ratio);
 
-  cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr);
+  // With `confidence`, also the network's confidence per pixel (CV_32FC1 in [0, 1]: the
+  // probability mass within confidence_radius px of the estimate).
+  cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr,
+                  cv::Mat* confidence = nullptr);
   TriStereoNetImpl& net() { return *net_; }
+  void set_confidence_radius(double radius);
+  double confidence_radius() const { return confidence_radius_; }
 
  private:
   TriStereoNet net_;
   Precision precision_;
   double ratio_;  // of triples
+  double confidence_radius_ = kDefaultConfidenceRadius;
+
+ public:
+  // px, wide scale; of 1, 2, 4, 8 and 16 px, 8 ranked the errors best on the validation sets
+  // (sparsification areas 2.61, 2.16, 1.49, 1.36, 2.08 px; the oracle 0.71).
+  static constexpr double kDefaultConfidenceRadius = 8.0;
 };
 
 }  // namespace tristereo

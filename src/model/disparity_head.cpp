@@ -80,12 +80,10 @@ class UpsampledSoftArgmin : public torch::autograd::Function<UpsampledSoftArgmin
   }
 };
 
-// The fast head (see the header): bilinear in (h, w), then the blockwise soft-argmin.
-torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
-                                  int64_t width) {
-  // In float32 also under bf16 autocast: the soft-argmin's accuracy lives in the softmax.
-  c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
-  const int64_t batch = cost.size(0), levels = cost.size(2);
+// B x 1 x levels x h x w costs bilinearly upsampled in (h, w): (B * height * width) x levels,
+// in float32 (float64 for float64 costs) also under bf16 autocast.
+torch::Tensor upsampled_pixels(const torch::Tensor& cost, int64_t height, int64_t width) {
+  const int64_t levels = cost.size(2);
   const auto dtype = cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
   // Levels as channels, channels-last: the bilinear result is B x H x W x levels in memory.
   const torch::Tensor c = cost.squeeze(1).to(dtype).contiguous(at::MemoryFormat::ChannelsLast);
@@ -93,12 +91,39 @@ torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, in
                                                  .size(std::vector<int64_t>{height, width})
                                                  .mode(torch::kBilinear)
                                                  .align_corners(false));
-  const torch::Tensor pixels = hw.permute({0, 2, 3, 1}).reshape({-1, levels});
-  const torch::Tensor up = linear_upsampling_matrix(levels, maxdisp).to(dtype);
-  return UpsampledSoftArgmin::apply(pixels, up).view({batch, height, width});
+  return hw.permute({0, 2, 3, 1}).reshape({-1, levels});
+}
+
+// The fast head (see the header): bilinear in (h, w), then the blockwise soft-argmin.
+torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                  int64_t width) {
+  // In float32 also under bf16 autocast: the soft-argmin's accuracy lives in the softmax.
+  c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
+  const torch::Tensor pixels = upsampled_pixels(cost, height, width);
+  const torch::Tensor up = linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.dtype());
+  return UpsampledSoftArgmin::apply(pixels, up).view({cost.size(0), height, width});
 }
 
 }  // namespace
+
+torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
+                                   int64_t maxdisp, double radius) {
+  torch::NoGradGuard no_grad;
+  c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
+  const int64_t height = disparity.size(1), width = disparity.size(2);
+  const torch::Tensor pixels = upsampled_pixels(cost, height, width);
+  const torch::Tensor up_t = linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.dtype()).t();
+  const torch::Tensor levels = torch::arange(maxdisp, pixels.options()).unsqueeze(0);
+  const torch::Tensor d = disparity.to(pixels.dtype()).reshape({-1, 1});
+  torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
+  for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
+    const int64_t n = std::min(kBlock, pixels.size(0) - p);
+    const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
+    const torch::Tensor near = (levels - d.narrow(0, p, n)).abs() <= radius;
+    out.narrow(0, p, n).copy_((prob * near).sum(1));
+  }
+  return out.view({cost.size(0), height, width}).to(torch::kFloat32);
+}
 
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width) {

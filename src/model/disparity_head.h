@@ -27,6 +27,12 @@ TORCH_MODULE(Classifier);
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width);
 
+// How sure the network is of `disparity` (B x H x W, from the same costs): the probability mass
+// of the upsampled softmax within `radius` px of it, per pixel in [0, 1]. Computed blockwise in
+// float32 like the fast head, never building the maxdisp x H x W volume; no autograd.
+torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
+                                   int64_t maxdisp, double radius);
+
 // The maxdisp x levels matrix of 1D linear upsampling with align_corners false (torch's
 // F.interpolate): row k holds the weights of output level k on the input levels.
 torch::Tensor linear_upsampling_matrix(int64_t levels, int64_t maxdisp);

@@ -93,19 +93,20 @@ torch::Tensor TriStereoNetImpl::narrow_volume(const torch::Tensor& left_feat,
       groupwise_correlation_volume(left_feat, middle_feat, levels(), config_.groups), alignment_);
 }
 
-torch::Tensor TriStereoNetImpl::heads_output(const torch::Tensor& cost, ClassifierImpl& head,
-                                             int64_t height, int64_t width, const char* scope) {
-  torch::Tensor c;
-  {
-    MacScope s(scope);
-    c = head.forward(cost);
-  }
-  return regress_disparity(c, config_.maxdisp, height, width);
-}
-
 std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
                                                      const torch::Tensor& middle,
                                                      const torch::Tensor& right) {
+  const int64_t height = left.size(2), width = left.size(3);
+  std::vector<torch::Tensor> disparities;
+  for (const torch::Tensor& cost : head_costs(left, middle, right)) {
+    disparities.push_back(regress_disparity(cost, config_.maxdisp, height, width));
+  }
+  return disparities;
+}
+
+std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& left,
+                                                        const torch::Tensor& middle,
+                                                        const torch::Tensor& right) {
   const int64_t height = left.size(2), width = left.size(3);
   if (height % 16 != 0 || width % 16 != 0) {
     throw Error("TriStereoNet::forward: image size " + std::to_string(height) + "x" +
@@ -157,9 +158,13 @@ std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
     MacScope scope("dres2");
     after_hourglass = dres2_->forward(before_hourglass);
   }
-  torch::Tensor final_disp = heads_output(after_hourglass, *classif1_, height, width, "classif1");
-  if (!is_training()) return {final_disp};
-  return {heads_output(before_hourglass, *classif0_, height, width, "classif0"), final_disp};
+  auto head = [](ClassifierImpl& classifier, const torch::Tensor& volume, const char* scope) {
+    MacScope s(scope);
+    return classifier.forward(volume);
+  };
+  torch::Tensor final_cost = head(*classif1_, after_hourglass, "classif1");
+  if (!is_training()) return {final_cost};
+  return {head(*classif0_, before_hourglass, "classif0"), final_cost};
 }
 
 torch::Tensor normalize_imagenet(const torch::Tensor& images) {
@@ -171,6 +176,21 @@ torch::Tensor normalize_imagenet(const torch::Tensor& images) {
 
 torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::Tensor& middle,
                                         const torch::Tensor& right) {
+  return run_padded(left, middle, right, 0.0).disparity;
+}
+
+TriStereoNetImpl::Prediction TriStereoNetImpl::predict_with_confidence(const torch::Tensor& left,
+                                                                       const torch::Tensor& middle,
+                                                                       const torch::Tensor& right,
+                                                                       double radius) {
+  if (!(radius > 0)) throw Error("TriStereoNet: the confidence radius must be positive");
+  return run_padded(left, middle, right, radius);
+}
+
+TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& left,
+                                                          const torch::Tensor& middle,
+                                                          const torch::Tensor& right,
+                                                          double radius) {
   for (const torch::Tensor* view : {&middle, &right}) {
     if (view->sizes() != left.sizes()) {
       throw Error("TriStereoNet::predict: views differ in size (" + c10::str(left.sizes()) +
@@ -189,9 +209,19 @@ torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::
   };
   const bool was_training = is_training();
   eval();
-  torch::Tensor disp = forward(prepare(left), prepare(middle), prepare(right)).back();
+  const torch::Tensor cost = head_costs(prepare(left), prepare(middle), prepare(right)).back();
   train(was_training);
-  return disp.narrow(1, pad_top, height).narrow(2, 0, width);
+  auto crop = [&](const torch::Tensor& t) {
+    return t.narrow(1, pad_top, height).narrow(2, 0, width);
+  };
+  const int64_t h = height + pad_top, w = width + pad_right;
+  Prediction p;
+  const torch::Tensor disparity = regress_disparity(cost, config_.maxdisp, h, w);
+  p.disparity = crop(disparity);
+  if (radius > 0) {
+    p.confidence = crop(disparity_confidence(cost, disparity, config_.maxdisp, radius));
+  }
+  return p;
 }
 
 std::vector<std::pair<std::string, int64_t>> inference_parameter_counts(TriStereoNetImpl& net) {

@@ -46,6 +46,14 @@ class TriStereoNetImpl : public torch::nn::Module {
     return predict(left, right, right);
   }
 
+  // predict, and how sure the network is of each pixel: the probability mass of its disparity
+  // distribution within `radius` px of the estimate (disparity_confidence), B x H x W in [0, 1].
+  struct Prediction {
+    torch::Tensor disparity, confidence;
+  };
+  Prediction predict_with_confidence(const torch::Tensor& left, const torch::Tensor& middle,
+                                     const torch::Tensor& right, double radius);
+
   const ModelConfig& config() const { return config_; }
   // The rig's baseline ratio r = b_LR / b_LM: only the spline alignment depends on it, so the
   // same weights serve any r >= 1 (r = 1 is the binocular deployment, M := R).
@@ -61,8 +69,14 @@ class TriStereoNetImpl : public torch::nn::Module {
   void reconfigure(const ModelConfig& config);  // validates; rebuilds the alignment matrix
   torch::Tensor pre_hourglass(torch::Tensor volume);
   torch::Tensor narrow_volume(const torch::Tensor& left_feat, const torch::Tensor& middle_feat);
-  torch::Tensor heads_output(const torch::Tensor& cost, ClassifierImpl& head, int64_t height,
-                             int64_t width, const char* scope);
+  // The classifiers' costs (B x 1 x maxdisp/4 x H/4 x W/4): {classif1} in eval mode,
+  // {classif0, classif1} in training; forward regresses them.
+  std::vector<torch::Tensor> head_costs(const torch::Tensor& left, const torch::Tensor& middle,
+                                        const torch::Tensor& right);
+  // predict's padding and checks around head_costs, in eval mode without autograd; `radius`
+  // > 0 adds the confidence.
+  Prediction run_padded(const torch::Tensor& left, const torch::Tensor& middle,
+                        const torch::Tensor& right, double radius);
 
   ModelConfig config_;
   Variant variant_;

@@ -233,7 +233,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse errors, and numbers out of range
     throw Error(source + ": not valid JSON (" + e.what() + ")");
   }
   if (!j.is_object()) throw Error(source + ": the config must be a JSON object");

@@ -12,6 +12,7 @@
 #include "calib/calib_test_util.h"
 #include "calib/calibration.h"
 #include "core/rig.h"
+#include "data/pfm.h"
 #include "model/state_dict.h"
 #include "test_util.h"
 
@@ -262,6 +263,21 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   EXPECT_EQ(j["sgbm_narrow"]["all"]["pixels"].get<int64_t>(), pixels);
   EXPECT_LT(j["sgbm_narrow"]["mean/img"]["epe"].get<double>(), 2.0);
   EXPECT_EQ(j["sgbm_best"], "sgbm_narrow");
+  // The network's confidence ranks its errors: its sparsification area lies between the
+  // oracle's and the plain EPE (all pixels kept); SGBM has none.
+  const auto& sp = j["net"]["sparsification"];
+  EXPECT_LE(sp["oracle_area"].get<double>(), sp["area"].get<double>());
+  EXPECT_EQ(sp["curve"].back()["epe"].get<double>(), sp["curve"].back()["oracle"].get<double>());
+  EXPECT_FALSE(j["sgbm_narrow"].contains("sparsification"));
+  // Scoring only confident pixels reports their share.
+  r = run_cli("eval --dataset middlebury --root " + tsukuba + " --weights " + dir.file("w.pt") +
+                  " --min-confidence 0.5 --json " + dir.file("c.json"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream cin(dir.file("c.json"));
+  const auto cj = nlohmann::json::parse(cin);
+  EXPECT_LE(cj["net"]["kept_percent"].get<double>(), 100.0);
+  EXPECT_LE(cj["net"]["all"]["pixels"].get<int64_t>(), pixels);
   // Pair mode: only the wide pair exists.
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbm --pair-mode --json " +
                   dir.file("p.json"),
@@ -278,6 +294,18 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir.file("o/disparity.pfm")));
   EXPECT_NE(r.output.find("EPE"), std::string::npos) << r.output;
+  // The network writes its confidence too; --min-confidence writes the rest as unknown (0).
+  r = run_cli("infer --weights " + dir.file("w.pt") + views + " --min-confidence 0.99 --out " +
+                  dir.file("n"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const cv::Mat conf = read_pfm(dir.file("n/confidence.pfm"));
+  ASSERT_FALSE(conf.empty());
+  const cv::Mat disp = read_pfm(dir.file("n/disparity.pfm"));
+  EXPECT_EQ(cv::countNonZero((conf < 0.99) & (disp != 0)), 0);
+  r = run_cli("infer --method sgbm --min-confidence 0.5" + views + " --out " + dir.file("s2"), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("needs a method with a confidence"), std::string::npos) << r.output;
   // tri-sgm writes its confidence beside the disparity; holes stay 0 unless --fill.
   r = run_cli("infer --method tri-sgm --maxdisp 32" + views + " --out " + dir.file("t"), dir);
   ASSERT_EQ(r.status, 0) << r.output;

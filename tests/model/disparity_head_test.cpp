@@ -1,0 +1,51 @@
+#include "model/disparity_head.h"
+
+#include <gtest/gtest.h>
+
+#include "model/tristereo_net.h"
+
+namespace tristereo {
+namespace {
+
+namespace F = torch::nn::functional;
+
+TEST(DisparityHead, ConfidenceIsTheProbabilityMassNearTheEstimate) {
+  torch::manual_seed(4);
+  const int64_t maxdisp = 32, height = 12, width = 20;
+  const torch::Tensor cost = 3 * torch::randn({2, 1, maxdisp / 4, 3, 5});
+  const torch::Tensor disparity = regress_disparity(cost, maxdisp, height, width);
+  for (double radius : {1.0, 2.5}) {
+    const torch::Tensor got = disparity_confidence(cost, disparity, maxdisp, radius);
+    // The definition on the full trilinear volume, in double.
+    const torch::Tensor up = F::interpolate(cost.to(torch::kFloat64),
+                                            F::InterpolateFuncOptions()
+                                                .size(std::vector<int64_t>{maxdisp, height, width})
+                                                .mode(torch::kTrilinear)
+                                                .align_corners(false));
+    const torch::Tensor prob = torch::softmax(up.squeeze(1), 1);
+    const torch::Tensor levels = torch::arange(maxdisp, torch::kFloat64).view({1, maxdisp, 1, 1});
+    const torch::Tensor near =
+        ((levels - disparity.to(torch::kFloat64).unsqueeze(1)).abs() <= radius);
+    const torch::Tensor want = (prob * near).sum(1);
+    EXPECT_LT((got.to(torch::kFloat64) - want).abs().max().item<double>(), 1e-5) << radius;
+    EXPECT_GE(got.min().item<double>(), 0.0);
+    EXPECT_LE(got.max().item<double>(), 1.0 + 1e-6);
+  }
+}
+
+TEST(DisparityHead, PredictionWithConfidenceKeepsTheDisparityBitForBit) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(5);
+  TriStereoNet net(c);
+  const torch::Tensor l = torch::rand({1, 3, 40, 60}), m = torch::rand({1, 3, 40, 60}),
+                      r = torch::rand({1, 3, 40, 60});
+  const torch::Tensor plain = net->predict(l, m, r);
+  const auto with = net->predict_with_confidence(l, m, r, 2.0);
+  EXPECT_TRUE(torch::equal(plain, with.disparity));
+  EXPECT_EQ(with.confidence.sizes(), plain.sizes());
+  EXPECT_THROW(net->predict_with_confidence(l, m, r, 0.0), std::exception);
+}
+
+}  // namespace
+}  // namespace tristereo
