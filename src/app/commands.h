@@ -45,6 +45,10 @@ std::string bundled_weights_path();
 // --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.
 CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what);
 
+// --min-confidence C (in [0, 1], `what` its help) and --confidence-radius R (> 0).
+void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
+                            const std::string& what);
+
 // Each subcommand registers itself and sets `run` to what it does when chosen.
 void add_profile_command(CLI::App& app, std::function<void()>& run);
 void add_export_command(CLI::App& app, std::function<void()>& run);

@@ -331,15 +331,10 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                 "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
                 "deployment, to measure what the middle view adds");
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
-  cmd->add_option("--min-confidence", o->min_confidence,
-                  "net and tri-sgm: score only their pixels at least this confident (tri-sgm "
-                  "unfilled), and report their share: e.g. the quality of proxy labels")
-      ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--confidence-radius", o->confidence_radius,
-                  "net: the confidence is the probability mass within this many px of the "
-                  "estimate")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
+                         "net and tri-sgm: score only their pixels at least this confident "
+                         "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
+                         "labels");
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }
 

@@ -326,16 +326,11 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
                   "pair always uses its one pair")
       ->capture_default_str();
-  cmd->add_option("--min-confidence", o->min_confidence,
-                  "write pixels less confident than this (confidence.pfm, in [0, 1]) as 0 = "
-                  "unknown: in disparity.png (KITTI convention), black in the colour map, left "
-                  "out of depth.pfm and points.ply; metrics then cover the kept pixels")
-      ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--confidence-radius", o->confidence_radius,
-                  "net: the confidence is the probability mass within this many px of the "
-                  "estimate")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
+                         "write pixels less confident than this (confidence.pfm, in [0, 1]) as "
+                         "0 = unknown: in disparity.png (KITTI convention), black in the colour "
+                         "map, left out of depth.pfm and points.ply; metrics then cover the kept "
+                         "pixels");
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
   o->network.add_to(*cmd, /*weights_required=*/false);

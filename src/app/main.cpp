@@ -49,6 +49,16 @@ CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const s
       ->check(CLI::IsMember({"fp32", "bf16", "auto"}));
 }
 
+void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
+                            const std::string& what) {
+  cmd.add_option("--min-confidence", min_confidence, what)->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--confidence-radius", radius,
+                 "net: the confidence is the probability mass within this many px of the "
+                 "estimate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
 std::string data_root() {
   std::error_code ec;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);

@@ -99,59 +99,111 @@ class Unpickler {
             std::string path)
       : data_(data), size_(size), archive_(archive), path_(std::move(path)) {}
 
+  // The opcodes torch.save's pickles use (Python's pickletools names them), by their byte.
+  enum class Op : uint8_t {
+    kProto = 0x80,
+    kFrame = 0x95,
+    kStop = '.',
+    kMark = '(',
+    kEmptyDict = '}',
+    kEmptyList = ']',
+    kEmptyTuple = ')',
+    kEmptySet = 0x8f,
+    kNone = 'N',
+    kNewTrue = 0x88,
+    kNewFalse = 0x89,
+    kBinInt1 = 'K',
+    kBinInt2 = 'M',
+    kBinInt = 'J',
+    kLong1 = 0x8a,
+    kLong4 = 0x8b,
+    kBinFloat = 'G',
+    kBinUnicode = 'X',
+    kShortBinUnicode = 0x8c,
+    kBinUnicode8 = 0x8d,
+    kBinString = 'T',
+    kShortBinString = 'U',
+    kBinBytes = 'B',
+    kShortBinBytes = 'C',
+    kBinBytes8 = 0x8e,
+    kBinPut = 'q',
+    kLongBinPut = 'r',
+    kMemoize = 0x94,
+    kBinGet = 'h',
+    kLongBinGet = 'j',
+    kTuple = 't',
+    kTuple1 = 0x85,
+    kTuple2 = 0x86,
+    kTuple3 = 0x87,
+    kList = 'l',
+    kDict = 'd',
+    kAppend = 'a',
+    kAppends = 'e',
+    kAddItems = 0x90,
+    kSetItem = 's',
+    kSetItems = 'u',
+    kGlobal = 'c',
+    kStackGlobal = 0x93,
+    kReduce = 'R',
+    kNewObj = 0x81,
+    kBuild = 'b',
+    kBinPersId = 'Q',
+    kFrozenSet = 0x91,
+  };
+
   PyValuePtr run() {
     while (true) {
       const uint8_t op = read_u8();
-      switch (op) {
-        case 0x80:
+      switch (static_cast<Op>(op)) {
+        case Op::kProto:
           read_u8();
-          break;  // PROTO
-        case 0x95:
+          break;
+        case Op::kFrame:
           read_bytes(8);
-          break;  // FRAME
-        case '.':
-          return pop();  // STOP
-        case '(':
+          break;
+        case Op::kStop:
+          return pop();
+        case Op::kMark:
           marks_.push_back(stack_.size());
           break;
-        case '}':
+        case Op::kEmptyDict:
           push(make(PyValue::Kind::kDict));
           break;
-        case ']':
+        case Op::kEmptyList:
           push(make(PyValue::Kind::kList));
           break;
-        case ')':
+        case Op::kEmptyTuple:
           push(make(PyValue::Kind::kTuple));
           break;
-        case 0x8f:
+        case Op::kEmptySet:  // kept as a list
           push(make(PyValue::Kind::kList));
-          break;  // EMPTY_SET, kept as a list
-        case 'N':
+          break;
+        case Op::kNone:
           push(make(PyValue::Kind::kNone));
           break;
-        case 0x88:
-        case 0x89: {  // NEWTRUE, NEWFALSE
+        case Op::kNewTrue:
+        case Op::kNewFalse: {
           auto v = make(PyValue::Kind::kBool);
-          v->b = op == 0x88;
+          v->b = op == static_cast<uint8_t>(Op::kNewTrue);
           push(v);
           break;
         }
-        case 'K':
+        case Op::kBinInt1:
           push(make_int(read_u8()));
           break;
-        case 'M':
+        case Op::kBinInt2:
           push(make_int(read_le(2, false)));
           break;
-        case 'J':
+        case Op::kBinInt:
           push(make_int(read_le(4, true)));
           break;
-        case 0x8a:
+        case Op::kLong1:
           push(make_int(read_le(read_u8(), true)));
-          break;  // LONG1
-        case 0x8b:
+          break;
+        case Op::kLong4:
           push(make_int(read_le(read_le(4, false), true)));
-          break;  // LONG4
-        case 'G': {
+          break;
+        case Op::kBinFloat: {
           uint64_t bits = 0;
           for (int k = 0; k < 8; ++k) bits = (bits << 8) | read_u8();  // big-endian
           auto v = make(PyValue::Kind::kFloat);
@@ -159,63 +211,63 @@ class Unpickler {
           push(v);
           break;
         }
-        case 'X':
+        case Op::kBinUnicode:
           push_string(PyValue::Kind::kString, read_le(4, false));
           break;
-        case 0x8c:
+        case Op::kShortBinUnicode:
           push_string(PyValue::Kind::kString, read_u8());
           break;
-        case 0x8d:
+        case Op::kBinUnicode8:
           push_string(PyValue::Kind::kString, read_le(8, false));
           break;
-        case 'T':
+        case Op::kBinString:
           push_string(PyValue::Kind::kString, read_le(4, false));
           break;
-        case 'U':
+        case Op::kShortBinString:
           push_string(PyValue::Kind::kString, read_u8());
           break;
-        case 'B':
+        case Op::kBinBytes:
           push_string(PyValue::Kind::kBytes, read_le(4, false));
           break;
-        case 'C':
+        case Op::kShortBinBytes:
           push_string(PyValue::Kind::kBytes, read_u8());
           break;
-        case 0x8e:
+        case Op::kBinBytes8:
           push_string(PyValue::Kind::kBytes, read_le(8, false));
           break;
-        case 'q':
+        case Op::kBinPut:
           memo_[read_u8()] = top();
           break;
-        case 'r':
+        case Op::kLongBinPut:
           memo_[read_le(4, false)] = top();
           break;
-        case 0x94:
+        case Op::kMemoize:
           memo_[memo_.size()] = top();
-          break;  // MEMOIZE
-        case 'h':
+          break;
+        case Op::kBinGet:
           push(memo_get(read_u8()));
           break;
-        case 'j':
+        case Op::kLongBinGet:
           push(memo_get(read_le(4, false)));
           break;
-        case 't':
+        case Op::kTuple:
           push(tuple_from(pop_mark()));
           break;
-        case 0x85:
-        case 0x86:
-        case 0x87: {  // TUPLE1..3
-          std::vector<PyValuePtr> items(op - 0x84);
+        case Op::kTuple1:
+        case Op::kTuple2:
+        case Op::kTuple3: {
+          std::vector<PyValuePtr> items(op - static_cast<uint8_t>(Op::kTuple1) + 1);
           for (size_t k = items.size(); k-- > 0;) items[k] = pop();
           push(tuple_from(std::move(items)));
           break;
         }
-        case 'l': {  // LIST from mark
+        case Op::kList: {
           auto v = make(PyValue::Kind::kList);
           v->items = pop_mark();
           push(v);
           break;
         }
-        case 'd': {  // DICT from mark
+        case Op::kDict: {
           auto v = make(PyValue::Kind::kDict);
           auto items = pop_mark();
           for (size_t k = 0; k + 1 < items.size(); k += 2)
@@ -223,60 +275,60 @@ class Unpickler {
           push(v);
           break;
         }
-        case 'a': {
+        case Op::kAppend: {
           auto item = pop();
           expect_list(top())->items.push_back(item);
           break;
         }
-        case 'e':
-        case 0x90: {  // APPENDS, ADDITEMS
+        case Op::kAppends:
+        case Op::kAddItems: {
           auto items = pop_mark();
           auto& list = expect_list(top())->items;
           list.insert(list.end(), items.begin(), items.end());
           break;
         }
-        case 's': {
+        case Op::kSetItem: {
           auto value = pop();
           auto key = pop();
           set_item(top(), key, value);
           break;
         }
-        case 'u': {
+        case Op::kSetItems: {
           auto items = pop_mark();
           for (size_t k = 0; k + 1 < items.size(); k += 2) set_item(top(), items[k], items[k + 1]);
           break;
         }
-        case 'c': {
+        case Op::kGlobal: {
           std::string module = read_line();
           std::string name = read_line();
           push_global(module + "." + name);
           break;
         }
-        case 0x93: {  // STACK_GLOBAL
+        case Op::kStackGlobal: {
           auto name = pop();
           auto module = pop();
           push_global(module->s + "." + name->s);
           break;
         }
-        case 'R': {
+        case Op::kReduce: {
           auto args = pop();
           auto callable = pop();
           push(reduce(*callable, *args));
           break;
         }
-        case 0x81: {  // NEWOBJ
+        case Op::kNewObj: {
           auto args = pop();
           auto cls = pop();
           push(reduce(*cls, *args));
           break;
         }
-        case 'b':
+        case Op::kBuild:  // object state is not needed
           pop();
-          break;  // BUILD: object state is not needed
-        case 'Q':
+          break;
+        case Op::kBinPersId:
           push(load_persistent(*pop()));
           break;
-        case 0x91: {  // FROZENSET
+        case Op::kFrozenSet: {
           auto v = make(PyValue::Kind::kList);
           v->items = pop_mark();
           push(v);

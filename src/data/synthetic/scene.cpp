@@ -209,10 +209,18 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
   g.asphalt = b.material(Pattern::kNoise, {grey, grey, grey * 1.03},
                          {grey * 0.7, grey * 0.7, grey * 0.72}, b.uniform(0.05, 0.4));
   g.marking = b.material(Pattern::kNoise, {0.9, 0.9, 0.88}, {0.75, 0.75, 0.72}, 0.1);
-  g.paving = b.material(Pattern::kBricks, b.tint({0.55, 0.5, 0.45}, 0.15),
-                        b.tint({0.45, 0.42, 0.4}, 0.1), b.uniform(0.2, 0.5));
-  g.grass = b.material(Pattern::kNoise, b.tint({0.25, 0.45, 0.15}, 0.1),
-                       b.tint({0.15, 0.3, 0.1}, 0.08), b.uniform(0.1, 0.6));
+  // One draw per statement (the order of draws inside an argument list is the compiler's), in
+  // the order GCC used before, so that the same seed renders the same scenes as it did.
+  {
+    const double scale = b.uniform(0.2, 0.5);
+    const Vec3 mortar = b.tint({0.45, 0.42, 0.4}, 0.1), brick = b.tint({0.55, 0.5, 0.45}, 0.15);
+    g.paving = b.material(Pattern::kBricks, brick, mortar, scale);
+  }
+  {
+    const double scale = b.uniform(0.1, 0.6);
+    const Vec3 dark = b.tint({0.15, 0.3, 0.1}, 0.08), light = b.tint({0.25, 0.45, 0.15}, 0.1);
+    g.grass = b.material(Pattern::kNoise, light, dark, scale);
+  }
 
   const double y0 = g.height;  // ground level (y grows downwards)
   const double kerb_x[2] = {g.road_center - g.road_half, g.road_center + g.road_half};
@@ -236,9 +244,14 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
         const double height = b.uniform(4.0, 35.0);
         const double x_face = kerb_x[side] + sign * (0.3 + g.pavement + setback);
         const Vec3 wall = b.colour(0.25, 0.85);
-        const int mat = b.chance(0.6) ? b.material(Pattern::kWindows, wall, b.tint(wall, 0.1),
-                                                   b.uniform(1.5, 3.5))
-                                      : b.random_material(0.2, 2.0);
+        int mat = 0;
+        if (b.chance(0.6)) {
+          const double scale = b.uniform(1.5, 3.5);
+          const Vec3 frames = b.tint(wall, 0.1);
+          mat = b.material(Pattern::kWindows, wall, frames, scale);
+        } else {
+          mat = b.random_material(0.2, 2.0);
+        }
         b.box({x_face + sign * depth / 2, y0 - height / 2, z + length / 2},
               {depth / 2, height / 2, length / 2}, 0, mat);
       }
@@ -250,7 +263,9 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
     const double z = b.uniform(250.0, 450.0);
     const double x = b.uniform(-0.6, 0.6) * z * std::tan(fov / 2);
     const double w = b.uniform(20.0, 80.0), h = b.uniform(15.0, 60.0);
-    b.box({x, y0 - h / 2, z}, {w / 2, h / 2, b.uniform(5.0, 20.0)}, 0, b.random_material(1, 6));
+    const int mat = b.random_material(1, 6);
+    const double half_depth = b.uniform(5.0, 20.0);
+    b.box({x, y0 - h / 2, z}, {w / 2, h / 2, half_depth}, 0, mat);
   }
 
   // Vehicles on the road: body, cabin and a dark underbody, turned a little.
@@ -300,8 +315,9 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
     const double z = b.uniform(4.0, 100.0);
     const double trunk = b.uniform(1.8, 3.5), crown = b.uniform(1.0, 2.5);
     b.cylinder(x, z, b.uniform(0.12, 0.3), y0 - trunk, y0, bark);
-    const int leaves = b.material(Pattern::kNoise, b.tint({0.2, 0.45, 0.15}, 0.1),
-                                  b.tint({0.08, 0.25, 0.06}, 0.05), b.uniform(0.1, 0.4));
+    const double scale = b.uniform(0.1, 0.4);
+    const Vec3 dark = b.tint({0.08, 0.25, 0.06}, 0.05), light = b.tint({0.2, 0.45, 0.15}, 0.1);
+    const int leaves = b.material(Pattern::kNoise, light, dark, scale);
     b.sphere({x, y0 - trunk - crown * 0.8, z}, crown, leaves);
   }
   const int clutter = b.integer(2, 8);
@@ -310,8 +326,13 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
     const double sign = side == 0 ? -1 : 1;
     const double x = kerb_x[side] + sign * b.uniform(0.4, g.pavement);
     const double s = b.uniform(0.2, 0.8);
-    b.box({x, y0 - s, b.uniform(2.0, 60.0)}, {s * b.uniform(0.5, 1.5), s, s}, b.uniform(-1, 1),
-          b.random_material(0.05, 0.5));
+    // One draw per statement (the order of draws inside an argument list is the compiler's);
+    // the order is the one GCC used before, so that the same seed renders the same scenes.
+    const int mat = b.random_material(0.05, 0.5);
+    const double yaw = b.uniform(-1, 1);
+    const double sx = s * b.uniform(0.5, 1.5);
+    const double z = b.uniform(2.0, 60.0);
+    b.box({x, y0 - s, z}, {sx, s, s}, yaw, mat);
   }
   // Something close in most scenes, so that disparities reach the top of the range.
   const int near = b.integer(0, 2);
@@ -320,11 +341,16 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
     const double x = b.uniform(-0.8, 0.8) * z * std::tan(fov / 2);
     if (b.chance(0.5)) {
       const double s = b.uniform(0.1, 0.3);
-      b.box({x, y0 - b.uniform(0.3, 1.2), z + s}, {s, b.uniform(0.2, 1.2), s}, b.uniform(-1, 1),
-            b.random_material(0.02, 0.2));
+      const int mat = b.random_material(0.02, 0.2);
+      const double yaw = b.uniform(-1, 1);
+      const double hy = b.uniform(0.2, 1.2);
+      const double lift = b.uniform(0.3, 1.2);
+      b.box({x, y0 - lift, z + s}, {s, hy, s}, yaw, mat);
     } else {
-      b.cylinder(x, z, b.uniform(0.03, 0.1), y0 - b.uniform(1.5, 4.0), y0,
-                 b.random_material(0.02, 0.2));
+      const int mat = b.random_material(0.02, 0.2);
+      const double top = b.uniform(1.5, 4.0);
+      const double radius = b.uniform(0.03, 0.1);
+      b.cylinder(x, z, radius, y0 - top, y0, mat);
     }
   }
 
