@@ -1,4 +1,4 @@
-// The `tristereo` command line (DESIGN.md §7).
+// The `tristereo` command line (docs/design.md §7).
 
 #include <spdlog/spdlog.h>
 

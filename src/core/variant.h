@@ -5,7 +5,7 @@
 
 namespace tristereo {
 
-// Where the narrow (Left-Middle) and wide (Left-Right) streams meet (DESIGN.md §2).
+// Where the narrow (Left-Middle) and wide (Left-Right) streams meet (docs/design.md §2).
 enum class FusionLevel {
   kCost,          // on the cost volumes, before the pre-hourglass
   kPreHourglass,  // after the shared pre-hourglass, before the hourglass

@@ -1,6 +1,6 @@
 #pragma once
 
-// The dataset layouts of DESIGN.md §4, read from list files as the official TriStereoNet splits
+// The dataset layouts of docs/design.md §4, read from list files as the official TriStereoNet splits
 // are written (paths relative to a data root).
 
 #include <memory>

@@ -1,6 +1,6 @@
 #pragma once
 
-// Training losses of DESIGN.md §3. Disparities are B x H x W on the wide scale; images
+// Training losses of docs/design.md §3. Disparities are B x H x W on the wide scale; images
 // B x 3 x H x W on [0, 1].
 
 #include <torch/torch.h>

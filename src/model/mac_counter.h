@@ -11,7 +11,7 @@ class Tensor;
 
 namespace tristereo {
 
-// Multiply-accumulates of one module, under the two conventions DESIGN.md §2 names.
+// Multiply-accumulates of one module, under the two conventions docs/design.md §2 names.
 struct MacTally {
   // Profiler convention (thop): transposed convolutions counted as output elements x in_channels
   // x k^3, batch norm 2 per element.

@@ -1,6 +1,6 @@
 #pragma once
 
-// State dicts with PyTorch's key names, and the weights files that hold them (DESIGN.md §7):
+// State dicts with PyTorch's key names, and the weights files that hold them (docs/design.md §7):
 // our own checkpoints and files written by Python's torch.save.
 
 #include <optional>

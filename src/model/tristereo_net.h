@@ -24,7 +24,7 @@ struct ModelConfig {
   void validate() const;
 };
 
-// TriStereoNet (DESIGN.md §2) and its variants. Inputs are ImageNet-normalised B x 3 x H x W
+// TriStereoNet (docs/design.md §2) and its variants. Inputs are ImageNet-normalised B x 3 x H x W
 // images with H, W multiples of 16 (`predict` does normalisation and padding); every output is a
 // B x H x W disparity on the wide (LR) scale.
 class TriStereoNetImpl : public torch::nn::Module {
