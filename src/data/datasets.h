@@ -1,7 +1,7 @@
 #pragma once
 
-// The dataset layouts of docs/design.md §4, read from list files as the official TriStereoNet splits
-// are written (paths relative to a data root).
+// The dataset layouts of docs/design.md §4, read from list files as the official TriStereoNet
+// splits are written (paths relative to a data root).
 
 #include <memory>
 #include <string>

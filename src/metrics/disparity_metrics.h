@@ -1,7 +1,8 @@
 #pragma once
 
-// The paper's disparity metrics (docs/design.md §3) over valid pixels (0 < d_gt < maxdisp), overall
-// and per depth range: far / middle / near thirds of [0, maxdisp) in ground-truth disparity.
+// The paper's disparity metrics (docs/design.md §3) over valid pixels (0 < d_gt < maxdisp),
+// overall and per depth range: far / middle / near thirds of [0, maxdisp) in ground-truth
+// disparity.
 
 #include <array>
 #include <cstdint>
