@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the bundled weights, data/weights/tristereo_real.pt, end to end as docs/training.md
-# logs them: configs/bundled_real.json from scratch, run after run as the campaign ran them (the
-# RUNS list: seed and steps of each run), each later run starting from the previous run's best
+# logs them, run after run as the campaign ran them (the RUNS list: recipe, seed and steps of
+# each run), the first from scratch, each later one starting from the previous run's best
 # weights. An interrupted run resumes from its checkpoint_last.pt when the script is started
 # again. The best checkpoint by validation EPE of each run is exported in float16.
 # (The earlier synthetic-only weights, tristereo_small_cpu.pt: `tristereo train --config
@@ -10,14 +10,16 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=./build/tristereo
 
-# seed:steps of each run of the campaign (docs/training.md). Run 3 of the log is the first entry:
-# 2,200 steps to its best validation (it was stopped and resumed twice; resuming is exact).
-RUNS=("11:2200")
+# recipe:seed:steps of each run of the campaign (docs/training.md). Run 3 of the log is the first
+# entry: 2,200 steps to its best validation (stopped and resumed twice; resuming is exact). Run 5
+# (every triple of the training sets, tri-sgm proxy labels) the second: 1,800 steps to its best.
+RUNS=("bundled_real:11:2200" "bundled_real_proxy:12:1800")
 init=()
 out=""
 for k in "${!RUNS[@]}"; do
-  seed=${RUNS[$k]%%:*} steps=${RUNS[$k]##*:} out=runs/bundled_real_$k
-  args=(--config configs/bundled_real.json --seed "$seed" --output "$out" --max-steps "$steps")
+  IFS=: read -r recipe seed steps <<<"${RUNS[$k]}"
+  out=runs/bundled_real_$k
+  args=(--config "configs/$recipe.json" --seed "$seed" --output "$out" --max-steps "$steps")
   if [ -f "$out/checkpoint_last.pt" ]; then
     args+=(--resume "$out/checkpoint_last.pt")
   else

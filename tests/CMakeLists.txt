@@ -12,6 +12,7 @@ add_executable(tristereo_tests
   model/profile_test.cpp
   model/pytorch_parity_test.cpp
   model/state_dict_test.cpp
+  model/torch_file_test.cpp
   model/disparity_head_test.cpp
   model/precision_test.cpp
   app/cli_test.cpp
@@ -32,6 +33,7 @@ add_executable(tristereo_tests
   metrics/disparity_metrics_test.cpp
   metrics/sparsification_test.cpp
   train/trainer_test.cpp
+  train/train_config_test.cpp
 )
 target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_calib GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,118 @@
+#include "train/train_config.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "test_util.h"
+
+namespace tristereo {
+namespace {
+
+TEST(TrainConfig, ErrorsNameTheField) {
+  auto message = [](const std::string& json) {
+    try {
+      parse_train_config(json, "c.json", ".");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("{").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(message(R"({"stages": []})").find("stages"), std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "carla", "root": "r"}, "epochs": "x"}]})")
+                .find("stages[0].epochs"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic"}}]})")
+                .find("stages[0].dataset.count"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"kind": "self_supervised", "loss": {"lambda_d": 1},
+                       "dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("lambda_d"),
+            std::string::npos);
+  EXPECT_NE(
+      message(R"({"maxdisp": 40, "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+          .find("maxdisp"),
+      std::string::npos);
+  // A typo is an error that names it, at any level.
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2},
+                                    "milestone": [1]}]})")
+                .find("stages[0].milestone"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"checkpoint_evry": 5,
+                       "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("checkpoint_evry"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2},
+                                    "augment": {"scale": [1.2, 0.8]}}]})")
+                .find("stages[0].augment"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"precision": "fp16",
+                       "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("precision 'fp16'"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "folder", "root": "r",
+                                    "proxy_labels": {"min_conf": 0.5}}}]})")
+                .find("stages[0].dataset.proxy_labels.min_conf"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "folder", "root": "r",
+                                    "proxy_labels": {"min_confidence": 2}}}]})")
+                .find("min_confidence"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+                       "validation": {"dataset": {"kind": "folder", "root": "r",
+                                      "proxy_labels": {}}}})")
+                .find("true ground truth"),
+            std::string::npos);
+}
+
+TEST(TrainConfig, HeldOutSetsNeverEnterTraining) {
+  auto message = [](const std::string& json) {
+    try {
+      parse_train_config(json, "c.json", testing::source_path(""));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string stage =
+      R"("stages": [{"dataset": {"kind": "middlebury_views", "root": "../shared/data",
+                                 "sets": ["middlebury2005/Art", "middlebury2006/Baby2"]}}])";
+  const std::string validation =
+      R"("validation": {"dataset": {"kind": "middlebury", "root": "data/samples/middlebury2005",
+                                    "sets": ["Art"]}})";
+  // Art validates, so training on it is refused; so is a set listed as held out.
+  EXPECT_NE(message("{" + stage + ", " + validation + "}").find("'Art', a held-out"),
+            std::string::npos);
+  EXPECT_NE(message("{" + stage + R"(, "held_out": ["Baby2"]})").find("'Baby2'"),
+            std::string::npos);
+  EXPECT_EQ(message("{" + stage + "}"), "no error");
+}
+
+void expect_held_out_sets_untouched(const TrainConfig& c) {
+  std::vector<std::string> training;
+  for (const StageConfig& st : c.stages) {
+    for (const std::string& n : st.dataset.set_names()) training.push_back(n);
+  }
+  EXPECT_EQ(training.size(), 13u);
+  const std::vector<std::string> validation = c.validation.set_names();
+  EXPECT_GE(validation.size(), 3u);
+  for (const char* held : {"Art", "Dolls", "Baby3", "Lampshade2", "tsukuba"}) {
+    EXPECT_EQ(std::count(training.begin(), training.end(), held), 0) << held;
+  }
+  for (const std::string& v : validation) {
+    EXPECT_EQ(std::count(training.begin(), training.end(), v), 0) << v;
+  }
+}
+
+TEST(TrainConfig, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
+  for (const char* recipe : {"configs/bundled_real.json", "configs/bundled_real_continue.json",
+                             "configs/bundled_real_proxy.json"}) {
+    SCOPED_TRACE(recipe);
+    expect_held_out_sets_untouched(read_train_config(testing::source_path(recipe)));
+  }
+}
+
+}  // namespace
+}  // namespace tristereo
