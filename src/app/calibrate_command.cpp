@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
+#include "data/image_io.h"
 #include "data/list_file.h"
 
 namespace fs = std::filesystem;
@@ -30,13 +31,6 @@ cv::Size parse_board(const std::string& text) {
     throw Error("--board '" + text + "': expected COLSxROWS inner corners, e.g. 9x6");
   }
   return {cols, rows};
-}
-
-// An image as stored (8 or 16 bit, grey or colour); throws Error naming the file.
-cv::Mat read_raw(const std::string& path) {
-  cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw Error(path + ": cannot read image");
-  return m;
 }
 
 struct CalibrateOptions {
@@ -79,7 +73,7 @@ void run_calibrate(const CalibrateOptions& o) {
                     "images");
     for (int v = 0; v < 3; ++v) {
       for (const std::string& f : files[v]) {
-        images[v].push_back(read_raw(f));
+        images[v].push_back(read_image_as_stored(f));
         bar.advance(1, f);
       }
     }
@@ -106,7 +100,7 @@ void write_rectified(const Rectifier& rectifier, const std::string& left, const 
   const char* names[3] = {"left.png", "middle.png", "right.png"};
   for (int v = 0; v < 3; ++v) {
     if (inputs[v].empty()) continue;
-    const cv::Mat out = rectifier.rectify(read_raw(inputs[v]), v);
+    const cv::Mat out = rectifier.rectify(read_image_as_stored(inputs[v]), v);
     const std::string path = (dir / names[v]).string();
     if (!cv::imwrite(path, out)) throw Error(path + ": cannot write image");
   }

@@ -15,7 +15,7 @@ std::string size_string(const cv::Mat& m) {
 }
 }  // namespace
 
-cv::Mat read_image(const std::string& path, PixelScaling scaling) {
+cv::Mat read_image_as_stored(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such image file");
   const std::vector<uint8_t> bytes = read_file_bytes(path);
   cv::Mat raw;
@@ -36,6 +36,12 @@ cv::Mat read_image(const std::string& path, PixelScaling scaling) {
     throw Error(path + ": " + std::to_string(channels) +
                 " channels; expected grey (1), RGB (3) or RGBA (4)");
   }
+  return raw;
+}
+
+cv::Mat read_image(const std::string& path, PixelScaling scaling) {
+  const cv::Mat raw = read_image_as_stored(path);
+  const int channels = raw.channels();
   cv::Mat grey_or_bgr = raw;
   if (channels == 4) cv::cvtColor(raw, grey_or_bgr, cv::COLOR_BGRA2BGR);
   cv::Mat scaled;

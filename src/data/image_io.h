@@ -16,6 +16,8 @@ enum class PixelScaling {
 // CV_32FC3 image in RGB order with values in [0, 1]; grey is replicated to the three channels.
 // Throws Error naming the file: missing, unreadable or truncated, unsupported depth or channels.
 cv::Mat read_image(const std::string& path, PixelScaling scaling = PixelScaling::kFullRange);
+// The same checks, the pixels as stored: 8 or 16 bit, grey, BGR or BGRA (OpenCV's order).
+cv::Mat read_image_as_stored(const std::string& path);
 
 // Writes an RGB image (CV_32FC3 in [0, 1], or CV_8UC3 RGB) or a grey one as 8-bit PNG, atomically.
 void write_png(const std::string& path, const cv::Mat& image);

@@ -48,6 +48,16 @@ TEST(ImageIo, ReadsEightAndSixteenBitGreyAndColourAsRgb) {
   EXPECT_NEAR(read_image(dir.file("p.ppm")).at<cv::Vec3f>(0, 0)[1], 0.5, 1e-4);
 }
 
+TEST(ImageIo, AsStoredKeepsDepthAndChannelsAndChecksTheSameWay) {
+  testing::TempDir dir;
+  cv::Mat sixteen(4, 6, CV_16UC1, cv::Scalar(40000));
+  cv::imwrite(dir.file("g16.png"), sixteen);
+  const cv::Mat back = read_image_as_stored(dir.file("g16.png"));
+  EXPECT_EQ(back.type(), CV_16UC1);
+  EXPECT_EQ(cv::norm(back, sixteen, cv::NORM_INF), 0);
+  EXPECT_THROW(read_image_as_stored(dir.file("missing.png")), Error);
+}
+
 TEST(ImageIo, TenBitEisatsFramesAreMinMaxStretched) {
   testing::TempDir dir;
   cv::Mat raw(4, 4, CV_16UC1);
