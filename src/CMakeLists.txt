@@ -23,6 +23,7 @@ tristereo_library(tristereo_model
     model/tristereo_net.cpp
     model/profile.cpp
     model/precision.cpp
+    model/batch_norm_statistics.cpp
     model/torch_file.cpp
     model/state_dict.cpp
   DEPS tristereo_core torch)

@@ -15,6 +15,7 @@ add_executable(tristereo_tests
   model/torch_file_test.cpp
   model/disparity_head_test.cpp
   model/precision_test.cpp
+  model/batch_norm_statistics_test.cpp
   app/cli_test.cpp
   calib/calibration_test.cpp
   classical/sgbm_test.cpp

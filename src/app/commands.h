@@ -20,6 +20,7 @@ struct NetworkOptions {
   std::string weights;
   ModelConfig config;
   bool partial = false;
+  std::string batch_norm = "input";  // --batch-norm: where predict's batch norms take statistics
   // Whether the command line named them (then they override what the weights file says).
   CLI::Option* variant_option = nullptr;
   CLI::Option* maxdisp_option = nullptr;

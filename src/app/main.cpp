@@ -36,6 +36,11 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
                                 "baseline ratio r = b_LR / b_LM >= 1 (default: the rig's, else "
                                 "the weights' own; the same weights run any)")
                      ->capture_default_str();
+  cmd.add_option("--batch-norm", batch_norm,
+                 "batch-norm statistics at inference: input (each image's own, as the bundled "
+                 "weights were trained with batch 1) or running (the weights' running averages)")
+      ->check(CLI::IsMember({"input", "running"}))
+      ->capture_default_str();
   cmd.add_flag("--partial", partial,
                "load the weights that match and report the rest, instead of refusing");
 }
@@ -77,7 +82,9 @@ std::string bundled_weights_path() {
   return path;
 }
 
-TriStereoNet make_network(const NetworkOptions& options) {
+namespace {
+
+TriStereoNet load_named_network(const NetworkOptions& options) {
   if (options.weights.empty()) return TriStereoNet(options.config);
   LoadReport report;
   TriStereoNet net =
@@ -98,6 +105,14 @@ TriStereoNet make_network(const NetworkOptions& options) {
                  options.config.maxdisp);
   }
   if (options.given(options.ratio_option)) net->set_ratio(options.config.ratio);
+  return net;
+}
+
+}  // namespace
+
+TriStereoNet make_network(const NetworkOptions& options) {
+  TriStereoNet net = load_named_network(options);
+  net->set_batch_norm_statistics(parse_batch_norm_statistics(options.batch_norm));
   return net;
 }
 

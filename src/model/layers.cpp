@@ -121,7 +121,10 @@ ConvBn2dImpl::ConvBn2dImpl(const ConvOptions& o) : options_(o) {
 }
 
 torch::Tensor ConvBn2dImpl::forward(const torch::Tensor& x) {
-  if (is_training() || !fast_kernels()) return counted_forward(bn_, counted_forward(conv_, x));
+  // Batch norm on its input's own statistics (training, InputStatisticsScope) cannot be folded.
+  if (bn_->is_training() || !fast_kernels()) {
+    return counted_forward(bn_, counted_forward(conv_, x));
+  }
   // Inference: batch norm folded into the convolution's weight and bias (one pass, not two).
   const FoldedBatchNorm f = fold_batch_norm(bn_);
   const ConvOptions& o = options_;
@@ -140,7 +143,7 @@ ConvBn3dImpl::ConvBn3dImpl(const ConvOptions& o) : options_(o) {
 torch::Tensor ConvBn3dImpl::forward(const torch::Tensor& x) {
   if (!fast_kernels()) return counted_forward(bn_, counted_forward(conv_, x));
   torch::Tensor y;
-  if (is_training()) {
+  if (bn_->is_training()) {
     y = conv3d(x, conv_->weight, {}, options_);
     MacCounter::record_conv(conv_->weight, y);
     return planar_batch_norm(bn_, y);
@@ -180,7 +183,7 @@ DeconvBn3dImpl::DeconvBn3dImpl(int64_t in, int64_t out) {
 torch::Tensor DeconvBn3dImpl::forward(const torch::Tensor& x) {
   if (!fast_kernels()) return counted_forward(bn_, counted_forward(deconv_, x));
   torch::Tensor y;
-  if (is_training()) {
+  if (bn_->is_training()) {
     y = planar_conv_transpose3d(x, deconv_->weight, {});
     MacCounter::record_transposed_conv(deconv_->weight, x, y);
     return planar_batch_norm(bn_, y);

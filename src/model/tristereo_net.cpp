@@ -1,5 +1,6 @@
 #include "model/tristereo_net.h"
 
+#include <optional>
 #include <utility>
 
 #include "core/error.h"
@@ -209,7 +210,12 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& l
   };
   const bool was_training = is_training();
   eval();
-  const torch::Tensor cost = head_costs(prepare(left), prepare(middle), prepare(right)).back();
+  torch::Tensor cost;
+  {
+    std::optional<InputStatisticsScope> own_statistics;
+    if (batch_norm_statistics_ == BatchNormStatistics::kInput) own_statistics.emplace(*this);
+    cost = head_costs(prepare(left), prepare(middle), prepare(right)).back();
+  }
   train(was_training);
   auto crop = [&](const torch::Tensor& t) {
     return t.narrow(1, pad_top, height).narrow(2, 0, width);

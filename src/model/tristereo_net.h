@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "core/variant.h"
+#include "model/batch_norm_statistics.h"
 #include "model/disparity_head.h"
 #include "model/feature_extraction.h"
 #include "model/fusion.h"
@@ -61,6 +62,9 @@ class TriStereoNetImpl : public torch::nn::Module {
   // The disparity range (a multiple of 16): only the cost-volume depth, the spline alignment and
   // the regression depend on it, so weights trained at one maxdisp run at another.
   void set_maxdisp(int64_t maxdisp);
+  // Where predict's batch norms take their statistics (default: the running ones).
+  void set_batch_norm_statistics(BatchNormStatistics s) { batch_norm_statistics_ = s; }
+  BatchNormStatistics batch_norm_statistics() const { return batch_norm_statistics_; }
   const Variant& variant() const { return variant_; }
   // Number of cost-volume levels, maxdisp / 4.
   int64_t levels() const { return config_.maxdisp / 4; }
@@ -79,6 +83,7 @@ class TriStereoNetImpl : public torch::nn::Module {
                         const torch::Tensor& right, double radius);
 
   ModelConfig config_;
+  BatchNormStatistics batch_norm_statistics_ = BatchNormStatistics::kRunning;
   Variant variant_;
   torch::Tensor alignment_;  // D x D spline matrix; not a parameter or buffer (not saved)
 

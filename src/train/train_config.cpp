@@ -306,7 +306,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   }
   if (j.contains("validation")) {
     const Reader v = r.child("validation");
-    v.only({"dataset", "samples", "every"});
+    v.only({"dataset", "samples", "every", "batch_norm"});
     c.validate = true;
     c.validation = read_dataset(v.child("dataset"), base, c.model.ratio);
     if (c.validation.proxy) {
@@ -314,6 +314,12 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     }
     c.validation_samples = v.get<int64_t>("samples", c.validation_samples);
     c.validation_every = v.get<int64_t>("every", 0);
+    try {
+      c.validation_batch_norm =
+          parse_batch_norm_statistics(v.get<std::string>("batch_norm", "input"));
+    } catch (const Error& e) {
+      throw Error(source + ": validation.batch_norm: " + e.what());
+    }
     if (c.validation_samples < 1 || c.validation_every < 0) {
       throw Error(source + ": validation.samples must be positive and validation.every >= 0");
     }

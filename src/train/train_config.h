@@ -13,6 +13,7 @@
 #include "data/proxy_labels.h"
 #include "data/synthetic/generator.h"
 #include "loss/training_loss.h"
+#include "model/batch_norm_statistics.h"
 #include "model/precision.h"
 #include "model/tristereo_net.h"
 
@@ -71,6 +72,9 @@ struct TrainConfig {
   DatasetSpec validation;
   int64_t validation_samples = 20;
   int64_t validation_every = 0;
+  // Where the validated network's batch norms take their statistics ("batch_norm": input |
+  // running), as `--batch-norm` at inference; input is what batch-1 training matches.
+  BatchNormStatistics validation_batch_norm = BatchNormStatistics::kInput;
   // Middlebury set names no training stage may read (the validation sets are added to them).
   std::vector<std::string> held_out;
 };

@@ -214,6 +214,7 @@ DisparityMetrics Trainer::validate() {
   const int rank = options_.distributed.rank, world = options_.distributed.world_size;
   // The inference path users get: pair samples at ratio 1, triples at the recipe's.
   Predictor predictor(net_, config_.precision, config_.model.ratio);
+  net_->set_batch_norm_statistics(config_.validation_batch_norm);
   MetricSums sums;
   for (int64_t i = rank; i < n; i += world) {
     const Sample s = impl_->validation->test_view(static_cast<size_t>(i));

@@ -48,6 +48,11 @@ TEST(TrainConfig, ErrorsNameTheField) {
                                     "augment": {"scale": [1.2, 0.8]}}]})")
                 .find("stages[0].augment"),
             std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+                       "validation": {"dataset": {"kind": "synthetic", "count": 2},
+                                      "batch_norm": "batch"}})")
+                .find("validation.batch_norm: unknown batch-norm statistics 'batch'"),
+            std::string::npos);
   EXPECT_NE(message(R"({"precision": "fp16",
                        "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
                 .find("precision 'fp16'"),
