@@ -10,19 +10,31 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-torch python3-numpy   # cross-checks in tests (Debian's /usr/bin/python3)
+  python3-onnx python3-pil      # `export --format onnx` (onnx.checker) and its test
   clang-format
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all packages present"
-  exit 0
-fi
-echo "setup: installing ${missing[*]}"
+command -v npm >/dev/null || missing+=(nodejs npm)
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all packages present"
+else
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# ONNX Runtime, which the export test runs our ONNX files with: the onnxruntime-node package
+# ships its CPU library, so no build scripts are needed (--ignore-scripts).
+ort=third_party/onnxruntime-node
+if [ ! -d "$(dirname "$0")/../$ort/node_modules/onnxruntime-node" ]; then
+  echo "setup: installing onnxruntime-node into $ort"
+  mkdir -p "$(dirname "$0")/../$ort"
+  npm install --prefix "$(dirname "$0")/../$ort" --ignore-scripts --no-audit --no-fund \
+    --loglevel error onnxruntime-node@1.31.1
+fi

@@ -26,7 +26,7 @@ for k in "${!RUNS[@]}"; do
     args+=("${init[@]}")
   fi
   $bin --threads 2 train "${args[@]}"
-  $bin export --weights "$out/best.pt" --checkpoint --fp16 --out "$out/best_fp16.pt"
+  $bin export --weights "$out/best.pt" --format checkpoint --fp16 --out "$out/best_fp16.pt"
   init=(--init "$out/best_fp16.pt")
 done
 cp "$out/best_fp16.pt" data/weights/tristereo_real.pt

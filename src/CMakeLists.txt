@@ -119,6 +119,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/demo ${PROJECT_SOURCE_DIR}/data/samples
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data)
 install(FILES ${PROJECT_SOURCE_DIR}/python/tristereo_reference.py
+              ${PROJECT_SOURCE_DIR}/python/tristereo_export.py
+              ${PROJECT_SOURCE_DIR}/python/onnx_runtime_run.js
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/python)
 install(FILES ${PROJECT_SOURCE_DIR}/bench/python_reference_bench.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/bench)

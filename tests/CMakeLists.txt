@@ -54,3 +54,11 @@ add_test(NAME installed_demo
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed_demo
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/installed_demo_test.cmake)
+
+# ONNX (run by ONNX Runtime) and TorchScript exports against `tristereo infer` on a real triple.
+add_test(NAME export_onnx_torchscript
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/export_check.py
+                 $<TARGET_FILE:tristereo> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/export_check)
+set_tests_properties(export_onnx_torchscript PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
+                     TIMEOUT 900)

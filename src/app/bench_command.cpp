@@ -35,6 +35,7 @@ struct BenchOptions {
   int runs = 3;
   std::vector<std::string> precisions = {"fp32", "bf16"};
   std::string kernels = "fast";
+  std::string batch_norm = "input";
   bool python = true;
   bool network = true;
   std::vector<std::string> matcher_sizes;  // classical matchers on a real triple, resized
@@ -164,8 +165,11 @@ void run_bench(const BenchOptions& o) {
   nlohmann::ordered_json report;
   report["threads"] = at::get_num_threads();
   report["kernels"] = o.kernels;
-  std::cout << fmt::format("tristereo bench: {} threads, {} kernels, median of {} runs\n",
-                           at::get_num_threads(), o.kernels, o.runs);
+  report["batch_norm"] = o.batch_norm;
+  const BatchNormStatistics statistics = parse_batch_norm_statistics(o.batch_norm);
+  std::cout << fmt::format(
+      "tristereo bench: {} threads, {} kernels, {} batch-norm statistics, median of {} runs\n",
+      at::get_num_threads(), o.kernels, o.batch_norm, o.runs);
   if (!o.matcher_sizes.empty()) report["matchers"] = bench_matchers(o);
   nlohmann::ordered_json forward = nlohmann::ordered_json::array();
   for (const std::string& size : o.network ? o.sizes : std::vector<std::string>{}) {
@@ -175,6 +179,7 @@ void run_bench(const BenchOptions& o) {
     torch::manual_seed(0);
     TriStereoNet net(c);
     net->eval();
+    net->set_batch_norm_statistics(statistics);
     const auto l = torch::rand({1, 3, h, w}), m = torch::rand({1, 3, h, w}),
                r = torch::rand({1, 3, h, w});
     nlohmann::ordered_json entry{{"size", size}, {"maxdisp", o.maxdisp}};
@@ -266,6 +271,11 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
                   "ours in fp32 and/or bf16 (autocast); the Python reference is fp32")
       ->capture_default_str()
       ->check(CLI::IsMember({"fp32", "bf16"}));
+  cmd->add_option("--batch-norm", o->batch_norm,
+                  "forward runs with each input's own batch-norm statistics (input, the inference "
+                  "default) or the running ones (folded into the convolutions)")
+      ->check(CLI::IsMember({"input", "running"}))
+      ->capture_default_str();
   cmd->add_option("--kernels", o->kernels,
                   "fast, or reference: the plain LibTorch formulation the fast paths are tested "
                   "against")

@@ -1,32 +1,102 @@
-// `tristereo export`: weights as a plain dict of tensors for Python's torch.load.
+// `tristereo export`: the weights as a state dict or checkpoint, or the inference network as an
+// ONNX or TorchScript file that other runtimes run without tristereo (python/tristereo_export.py
+// traces the Python reference network, which the parity tests hold equal to ours).
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "app/commands.h"
+#include "core/error.h"
 #include "model/state_dict.h"
 
 namespace tristereo::app {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 struct ExportOptions {
   NetworkOptions network;
   std::string out;
-  bool checkpoint = false;
+  std::string format = "state-dict";
   bool half = false;
   uint64_t seed = 0;
+  int64_t height = 0, width = 0;
+  std::string mode = "trinocular";
+  int opset = 16;
 };
 
-void run_export(const ExportOptions& o) {
-  if (o.network.weights.empty()) torch::manual_seed(o.seed);
-  TriStereoNet net = make_network(o.network);
-  if (o.checkpoint) {
-    write_checkpoint(o.out, *net, o.half);
-  } else {
-    write_state_dict(o.out, module_state_dict(*net), o.half);
+bool deployable(const std::string& format) { return format == "onnx" || format == "torchscript"; }
+
+// A folder of its own under the system's temporary one, removed when this ends.
+struct ScratchDir {
+  fs::path path;
+  ScratchDir() {
+    std::string pattern = (fs::temp_directory_path() / "tristereo_export_XXXXXX").string();
+    if (!mkdtemp(pattern.data())) throw Error("export: cannot create a temporary folder");
+    path = pattern;
   }
-  spdlog::info("wrote {} ({} {})", o.out, net->config().variant,
-               o.checkpoint ? "tristereo checkpoint" : "state dict");
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+void export_deployable(const ExportOptions& o, TriStereoNetImpl& net) {
+  if (o.height < 1 || o.width < 1) {
+    throw Error("export --format " + o.format + ": --height and --width (pixels) are required");
+  }
+  const ScratchDir scratch;
+  const fs::path weights = scratch.path / "state_dict.pt", log = scratch.path / "python.log";
+  write_state_dict(weights.string(), module_state_dict(net), /*half=*/false);
+  const ModelConfig& c = net.config();
+  const std::string cmd = fmt::format(
+      "/usr/bin/python3 '{}/python/tristereo_export.py' --weights '{}' --variant {} --maxdisp {} "
+      "--ratio {} --height {} --width {} --mode {} --batch-norm {} --format {} --opset {} "
+      "--threads {} --out '{}' >'{}' 2>&1",
+      data_root(), weights.string(), c.variant, c.maxdisp, c.ratio, o.height, o.width, o.mode,
+      batch_norm_statistics_name(net.batch_norm_statistics()), o.format, o.opset,
+      at::get_num_threads(), fs::absolute(o.out).string(), log.string());
+  spdlog::info("tracing the network for {} ({}x{}, {}; about a minute)", o.format, o.height,
+               o.width, o.mode);
+  if (std::system(cmd.c_str()) != 0) {
+    std::ifstream in(log);
+    std::stringstream s;
+    s << in.rdbuf();
+    std::string text = s.str();
+    if (text.size() > 2000) text = "..." + text.substr(text.size() - 2000);
+    throw Error("export --format " + o.format + " failed (needs Debian's python3-torch" +
+                (o.format == "onnx" ? std::string(" and python3-onnx") : "") + "):\n" + text);
+  }
+}
+
+void run_export(const ExportOptions& o) {
+  NetworkOptions network = o.network;
+  if (deployable(o.format) && network.weights.empty()) network.weights = bundled_weights_path();
+  if (network.weights.empty()) torch::manual_seed(o.seed);
+  if (o.mode == "pair" && !deployable(o.format)) {
+    throw Error("export --mode pair: only for --format onnx or torchscript");
+  }
+  TriStereoNet net = make_network(network);
+  if (o.format == "checkpoint") {
+    write_checkpoint(o.out, *net, o.half);
+  } else if (o.format == "state-dict") {
+    write_state_dict(o.out, module_state_dict(*net), o.half);
+  } else {
+    export_deployable(o, *net);
+  }
+  const ModelConfig& c = net->config();
+  spdlog::info("wrote {} ({}, {}, maxdisp {}, ratio {}{})", o.out, o.format, c.variant, c.maxdisp,
+               o.mode == "pair" ? 1.0 : c.ratio,
+               deployable(o.format)
+                   ? fmt::format(", {}, {}x{}, batch-norm {}", o.mode, o.height, o.width,
+                                 batch_norm_statistics_name(net->batch_norm_statistics()))
+                   : "");
 }
 
 }  // namespace
@@ -35,14 +105,32 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
   auto options = std::make_shared<ExportOptions>();
   CLI::App* cmd = app.add_subcommand(
       "export",
-      "write the weights as a PyTorch-loadable state dict (torch.load gives a dict of tensors)");
+      "write the weights (a state dict for torch.load, or a tristereo checkpoint), or the "
+      "inference network as ONNX or TorchScript for other runtimes");
   options->network.add_to(*cmd, /*weights_required=*/false);
-  cmd->add_option("--out", options->out, "output file (.pt)")->required();
-  cmd->add_flag("--checkpoint", options->checkpoint,
-                "write a tristereo checkpoint (weights + config) instead of a plain state dict");
-  cmd->add_flag("--fp16", options->half, "store floating tensors as float16 (half the size)");
+  cmd->add_option("--out", options->out, "output file (.pt, .onnx)")->required();
+  cmd->add_option("--format", options->format,
+                  "state-dict (a dict of tensors), checkpoint (weights + config), onnx or "
+                  "torchscript (the network, images in [0, 1] to disparity; weights default to "
+                  "the bundled ones)")
+      ->check(CLI::IsMember({"state-dict", "checkpoint", "onnx", "torchscript"}))
+      ->capture_default_str();
+  cmd->add_option("--height", options->height, "onnx/torchscript: image height (fixed)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--width", options->width, "onnx/torchscript: image width (fixed)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--mode", options->mode,
+                  "onnx/torchscript: trinocular (inputs left, middle, right) or pair (left, "
+                  "right; ratio 1)")
+      ->check(CLI::IsMember({"trinocular", "pair"}))
+      ->capture_default_str();
+  cmd->add_option("--opset", options->opset, "onnx: operator set")
+      ->check(CLI::Range(13, 17))
+      ->capture_default_str();
+  cmd->add_flag("--fp16", options->half,
+                "state-dict/checkpoint: store floating tensors as float16 (half the size)");
   cmd->add_option("--seed", options->seed,
-                  "without --weights: seed of the freshly initialised network")
+                  "state-dict/checkpoint without --weights: seed of a freshly initialised network")
       ->capture_default_str();
   cmd->callback([options, &run] { run = [options] { run_export(*options); }; });
 }

@@ -69,7 +69,8 @@ TEST(Cli, ExportWritesAStateDictThatLoadsBack) {
 TEST(Cli, CheckpointCarriesItsVariant) {
   testing::TempDir dir;
   ASSERT_EQ(
-      run_cli("export --checkpoint --variant hg_top --maxdisp 32 --out " + dir.file("c.pt"), dir)
+      run_cli("export --format checkpoint --variant hg_top --maxdisp 32 --out " + dir.file("c.pt"),
+              dir)
           .status,
       0);
   const Result r =
@@ -118,8 +119,9 @@ TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
   for (const char* f : {"left.png", "middle.png", "right.png"}) {
     EXPECT_EQ(cv::imread(dir.file(std::string("rect/") + f)).size(), cv::Size(480, 360)) << f;
   }
-  ASSERT_EQ(
-      run_cli("export --checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir).status, 0);
+  ASSERT_EQ(run_cli("export --format checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir)
+                .status,
+            0);
   r = run_cli("infer --weights " + dir.file("w.pt") + " --calib " + dir.file("out/calib.yaml") +
                   raw + " --out " + dir.file("o"),
               dir);
@@ -143,7 +145,8 @@ TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
 
 TEST(Cli, WeightsRunAtTheRangeAndRatioTheCommandLineNames) {
   testing::TempDir dir;
-  ASSERT_EQ(run_cli("export --checkpoint --maxdisp 32 --out " + dir.file("c.pt"), dir).status, 0);
+  ASSERT_EQ(
+      run_cli("export --format checkpoint --maxdisp 32 --out " + dir.file("c.pt"), dir).status, 0);
   Result r = run_cli(
       "profile --weights " + dir.file("c.pt") + " --maxdisp 64 --height 32 --width 64 --json", dir);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -186,6 +189,15 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   r = run_cli("export --weights /nonexistent.pt --out x.pt", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("/nonexistent.pt"), std::string::npos) << r.output;
+  r = run_cli("export --format onnx --out x.onnx", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--height and --width"), std::string::npos) << r.output;
+  r = run_cli("export --mode pair --out x.pt", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("only for --format onnx or torchscript"), std::string::npos) << r.output;
+  r = run_cli("export --format tflite --out x.pt", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("tflite"), std::string::npos) << r.output;
   // A weights file for another variant: the mismatch names the key and both shapes.
   ASSERT_EQ(
       run_cli("export --variant cost_cat --maxdisp 32 --out " + dir.file("cat.pt"), dir).status, 0);
@@ -211,8 +223,9 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
                     dir)
                 .status,
             0);
-  ASSERT_EQ(
-      run_cli("export --checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir).status, 0);
+  ASSERT_EQ(run_cli("export --format checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir)
+                .status,
+            0);
   const std::string views = " --left " + dir.file("s/Left/000000.png") + " --middle " +
                             dir.file("s/Middle/000000.png") + " --right " +
                             dir.file("s/Right/000000.png");
@@ -248,8 +261,9 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
 TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   testing::TempDir dir;
   const std::string tsukuba = testing::source_path("data/samples/middlebury2001");
-  ASSERT_EQ(
-      run_cli("export --checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir).status, 0);
+  ASSERT_EQ(run_cli("export --format checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir)
+                .status,
+            0);
   Result r = run_cli("eval --dataset middlebury --root " + tsukuba + " --weights " +
                          dir.file("w.pt") + " --method net sgbm --json " + dir.file("m.json"),
                      dir);
