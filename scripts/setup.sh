@@ -9,6 +9,7 @@ packages=(
   libopencv-dev           # image codecs, colour maps, StereoSGBM
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev     # `import tristereo`
   python3-torch python3-numpy   # cross-checks in tests (Debian's /usr/bin/python3)
   python3-onnx python3-pil      # `export --format onnx` (onnx.checker) and its test
   clang-format

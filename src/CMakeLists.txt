@@ -99,6 +99,7 @@ tristereo_use_torch_pch(tristereo_infer)
 
 add_executable(tristereo
   app/main.cpp
+  app/data_root.cpp
   app/profile_command.cpp
   app/export_command.cpp
   app/synth_command.cpp
@@ -125,4 +126,17 @@ install(FILES ${PROJECT_SOURCE_DIR}/python/tristereo_reference.py
 install(FILES ${PROJECT_SOURCE_DIR}/bench/python_reference_bench.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/bench)
 tristereo_use_torch_pch(tristereo)
+
+# `import tristereo` (pybind11, for Debian's /usr/bin/python3): build/python/tristereo*.so, installed
+# into <prefix>/lib/python3.X/dist-packages (on Debian's path for the default /usr/local).
+pybind11_add_module(tristereo_python MODULE NO_EXTRAS python/tristereo_module.cpp app/data_root.cpp)
+set_target_properties(tristereo_python PROPERTIES OUTPUT_NAME tristereo
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+target_link_libraries(tristereo_python PRIVATE tristereo_infer)
+target_include_directories(tristereo_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(tristereo_python PRIVATE ${TRISTEREO_WARNINGS})
+target_compile_definitions(tristereo_python PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+tristereo_use_torch_pch(tristereo_python)
+install(TARGETS tristereo_python LIBRARY DESTINATION
+        lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
 set_target_properties(tristereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -62,3 +62,10 @@ add_test(NAME export_onnx_torchscript
                  ${CMAKE_CURRENT_BINARY_DIR}/export_check)
 set_tests_properties(export_onnx_torchscript PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
                      TIMEOUT 900)
+
+# `import tristereo` against the command line and known answers.
+add_test(NAME python_module
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/module_check.py
+                 $<TARGET_FILE:tristereo> $<TARGET_FILE_DIR:tristereo_python> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/python_module)
+set_tests_properties(python_module PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT 600)

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/data_root.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo::app {
@@ -34,14 +35,6 @@ struct NetworkOptions {
 // --ratio overriding it when named: the weights serve any range and ratio; a --variant other
 // than the file's is an error), else freshly initialised from --variant/--maxdisp/--ratio.
 TriStereoNet make_network(const NetworkOptions& options);
-
-// Where data/ (bundled weights, demo and sample data), python/ and bench/ lie: <prefix>/share/
-// tristereo beside an installed executable (`cmake --install`; the prefix may be moved), else
-// the source tree this binary was built from.
-std::string data_root();
-
-// The bundled weights file (data/weights/ of data_root()); throws Error when missing.
-std::string bundled_weights_path();
 
 // --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.
 CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what);

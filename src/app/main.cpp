@@ -64,24 +64,6 @@ void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radiu
       ->check(CLI::PositiveNumber);
 }
 
-std::string data_root() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "tristereo";
-    if (std::filesystem::is_directory(installed / "data" / "weights")) return installed.string();
-  }
-  return TRISTEREO_SOURCE_DIR;
-}
-
-std::string bundled_weights_path() {
-  const std::string path = data_root() + "/data/weights/tristereo_real.pt";
-  if (!std::filesystem::exists(path)) {
-    throw Error("no --weights given and the bundled weights " + path + " are missing");
-  }
-  return path;
-}
-
 namespace {
 
 TriStereoNet load_named_network(const NetworkOptions& options) {

@@ -1,5 +1,6 @@
 # The installed tool runs from anywhere: install to a temporary prefix, move the prefix, and run
-# the demo from it in another folder; it must find its weights and data in the moved prefix.
+# the demo from it in another folder; it must find its weights and data in the moved prefix, and
+# so must the installed Python module.
 # cmake -DBUILD_DIR=... -DWORK=... -P installed_demo_test.cmake
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
@@ -18,6 +19,16 @@ endif()
 string(FIND "${out}${err}" "${WORK}/moved/share/tristereo/data/weights/tristereo_real.pt" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "the installed demo did not use the moved prefix's weights:\n${out}\n${err}")
+endif()
+# The installed Python module finds the same weights.
+file(GLOB module_dir LIST_DIRECTORIES true ${WORK}/moved/lib/python3*/dist-packages)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${module_dir} /usr/bin/python3 -c
+                        "import tristereo; print(tristereo.Predictor().weights)"
+                WORKING_DIRECTORY ${WORK}
+                RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT status EQUAL 0 OR NOT out MATCHES "${WORK}/moved/share/tristereo/data/weights")
+  message(FATAL_ERROR "the installed module (${module_dir}) did not find the moved weights "
+                      "(${status}):\n${out}\n${err}")
 endif()
 foreach(f synthetic/disparity.pfm middlebury_art/disparity.pfm middlebury_art/disparity_color.png)
   if(NOT EXISTS ${WORK}/out/${f})

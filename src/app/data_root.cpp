@@ -1,0 +1,43 @@
+#include "app/data_root.h"
+
+#include <dlfcn.h>
+
+#include <filesystem>
+#include <vector>
+
+#include "core/error.h"
+
+namespace tristereo::app {
+
+namespace fs = std::filesystem;
+
+std::string data_root() {
+  // The running executable (<prefix>/bin/tristereo) and the file holding this code, which is
+  // the Python module when that is loaded (<prefix>/lib/python3.X/dist-packages/tristereo*.so).
+  std::vector<fs::path> anchors;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) anchors.push_back(exe.parent_path());
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&data_root), &info) != 0 && info.dli_fname) {
+    anchors.push_back(fs::absolute(info.dli_fname, ec).parent_path());
+  }
+  for (fs::path dir : anchors) {
+    for (int up = 0; up < 4 && !dir.empty() && dir != dir.root_path(); ++up) {
+      dir = dir.parent_path();
+      const fs::path installed = dir / "share" / "tristereo";
+      if (fs::is_directory(installed / "data" / "weights", ec)) return installed.string();
+    }
+  }
+  return TRISTEREO_SOURCE_DIR;
+}
+
+std::string bundled_weights_path() {
+  const std::string path = data_root() + "/data/weights/tristereo_real.pt";
+  if (!fs::exists(path)) {
+    throw Error("no weights given and the bundled weights " + path + " are missing");
+  }
+  return path;
+}
+
+}  // namespace tristereo::app

@@ -1,0 +1,233 @@
+// `import tristereo`: the predictor, PFM files and the disparity metrics from Python (pybind11),
+// on numpy arrays. The network runs without the GIL; tristereo's errors are tristereo.Error
+// (a RuntimeError) with the command line's messages.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "app/data_root.h"
+#include "core/error.h"
+#include "core/rig.h"
+#include "data/batch.h"
+#include "data/image_io.h"
+#include "data/pfm.h"
+#include "infer/outputs.h"
+#include "infer/predictor.h"
+#include "metrics/disparity_metrics.h"
+#include "model/state_dict.h"
+
+namespace py = pybind11;
+
+namespace tristereo {
+namespace {
+
+// A view as the network takes it (CV_32FC3 RGB in [0, 1]) from an H x W or H x W x 3 array of
+// uint8 (/ 255), uint16 (/ 65535) or float (as is). A C-contiguous float32 H x W x 3 array is
+// used in place; other layouts are converted once.
+cv::Mat view_from_array(const py::array& array, const char* name) {
+  if (array.ndim() != 2 && !(array.ndim() == 3 && array.shape(2) == 3)) {
+    throw py::value_error(std::string(name) + ": expected an H x W or H x W x 3 array, got " +
+                          std::to_string(array.ndim()) + " dimensions" +
+                          (array.ndim() == 3
+                               ? " with " + std::to_string(array.shape(2)) + " channels"
+                               : std::string()));
+  }
+  double scale = 1.0;
+  if (py::isinstance<py::array_t<uint8_t>>(array)) {
+    scale = 1.0 / 255.0;
+  } else if (py::isinstance<py::array_t<uint16_t>>(array)) {
+    scale = 1.0 / 65535.0;
+  } else if (!py::isinstance<py::array_t<float>>(array) &&
+             !py::isinstance<py::array_t<double>>(array)) {
+    throw py::type_error(std::string(name) + ": expected uint8, uint16 or float pixels, got " +
+                         py::str(array.dtype()).cast<std::string>());
+  }
+  const auto floats = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array);
+  const int h = static_cast<int>(array.shape(0)), w = static_cast<int>(array.shape(1));
+  if (h < 1 || w < 1) throw py::value_error(std::string(name) + ": empty image");
+  // The header shares the array's memory; the array outlives the prediction (it is an argument).
+  cv::Mat wrapped(h, w, array.ndim() == 2 ? CV_32FC1 : CV_32FC3, const_cast<float*>(floats.data()));
+  cv::Mat view;
+  if (array.ndim() == 2) {
+    cv::Mat three[] = {wrapped, wrapped, wrapped};
+    cv::merge(three, 3, view);
+    if (scale != 1.0) view *= scale;
+  } else if (scale != 1.0) {
+    wrapped.convertTo(view, CV_32FC3, scale);
+  } else if (floats.ptr() == array.ptr()) {
+    view = wrapped;  // no copy
+  } else {
+    view = wrapped.clone();  // `floats` is a temporary conversion
+  }
+  return view;
+}
+
+py::array_t<float> array_from_map(const cv::Mat& map) {
+  CV_Assert(map.type() == CV_32FC1 && map.isContinuous());
+  py::array_t<float> out({map.rows, map.cols});
+  std::memcpy(out.mutable_data(), map.ptr<float>(), map.total() * sizeof(float));
+  return out;
+}
+
+cv::Mat map_from_array(const py::array& array, const char* name) {
+  if (array.ndim() != 2) throw py::value_error(std::string(name) + ": expected an H x W array");
+  const auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array);
+  if (!f) throw py::type_error(std::string(name) + ": expected numbers");
+  return cv::Mat(static_cast<int>(array.shape(0)), static_cast<int>(array.shape(1)), CV_32FC1,
+                 const_cast<float*>(f.data()))
+      .clone();
+}
+
+RigGeometry rig_from_object(const py::object& rig) {
+  if (py::isinstance<py::str>(rig)) return read_rig(rig.cast<std::string>());
+  if (py::isinstance<py::dict>(rig)) {
+    const std::string text = py::module_::import("json").attr("dumps")(rig).cast<std::string>();
+    return parse_rig(text, "rig");
+  }
+  throw py::type_error(
+      "rig: expected a dict (focal_px, cx, cy, baseline_lm, baseline_lr) or the "
+      "path of a rig.json");
+}
+
+struct PythonPrediction {
+  py::array_t<float> disparity, confidence;
+  py::object depth = py::none();
+};
+
+// One network, its precision; predictions one at a time (the network's ratio is set per call).
+class PythonPredictor {
+ public:
+  PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
+                  int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm)
+      : weights_(weights ? *weights : app::bundled_weights_path()),
+        precision_(parse_precision(precision)) {
+    if (threads < 1) throw py::value_error("threads must be at least 1");
+    at::set_num_threads(threads);
+    net_ = load_network(weights_, ModelConfig{}, LoadOptions{}, nullptr);
+    if (maxdisp) net_->set_maxdisp(*maxdisp);
+    net_->set_batch_norm_statistics(parse_batch_norm_statistics(batch_norm));
+  }
+
+  PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
+                           const py::array& right, const py::object& rig) {
+    Sample s;
+    s.id = "python";
+    s.left = view_from_array(left, "left");
+    s.right = view_from_array(right, "right");
+    s.binocular = !middle.has_value();
+    s.middle = middle ? view_from_array(*middle, "middle") : s.right;
+    check_same_size(s.left, "left", s.right, "right");
+    check_same_size(s.left, "left", s.middle, "middle");
+    std::optional<RigGeometry> geometry;
+    if (!rig.is_none()) geometry = rig_from_object(rig);
+    cv::Mat disparity, confidence;
+    {
+      py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(mutex_);
+      Predictor predictor(net_, precision_, geometry ? geometry->ratio() : net_->config().ratio);
+      disparity = predictor.predict(s, nullptr, &confidence);
+    }
+    PythonPrediction p;
+    p.disparity = array_from_map(disparity);
+    p.confidence = array_from_map(confidence);
+    if (geometry) p.depth = array_from_map(depth_from_disparity(disparity, *geometry));
+    return p;
+  }
+
+  const std::string& weights() const { return weights_; }
+  int64_t maxdisp() const { return net_->config().maxdisp; }
+  double ratio() const { return net_->config().ratio; }
+  std::string variant() const { return net_->config().variant; }
+
+ private:
+  std::string weights_;
+  Precision precision_;
+  TriStereoNet net_{nullptr};
+  std::mutex mutex_;
+};
+
+py::dict metrics(const py::array& prediction, const py::array& ground_truth,
+                 const std::optional<py::array>& valid, double maxdisp) {
+  const cv::Mat pred = map_from_array(prediction, "prediction");
+  const cv::Mat gt = map_from_array(ground_truth, "ground_truth");
+  if (pred.size() != gt.size()) throw py::value_error("prediction and ground_truth differ in size");
+  cv::Mat mask = cv::Mat::ones(gt.size(), CV_32FC1);
+  if (valid) {
+    mask = map_from_array(*valid, "valid");
+    if (mask.size() != gt.size()) throw py::value_error("valid and ground_truth differ in size");
+  }
+  const DisparityMetrics m = finalize(
+      measure_disparity(map_to_tensor(pred), map_to_tensor(gt), map_to_tensor(mask) > 0, maxdisp)
+          .all);
+  py::dict d;
+  d["pixels"] = m.pixels;
+  d["epe"] = m.epe;
+  d["d1"] = m.d1;
+  d["px1"] = m.px1;
+  d["mre"] = m.mre;
+  d["pxre1"] = m.pxre1;
+  return d;
+}
+
+}  // namespace
+}  // namespace tristereo
+
+PYBIND11_MODULE(tristereo, m) {
+  using namespace tristereo;
+  m.doc() =
+      "tristereo: dense disparity, depth and confidence from a trinocular (or binocular) rig with "
+      "TriStereoNet";
+  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Error& e) {
+      error(e.what());
+    }
+  });
+
+  py::class_<PythonPrediction>(m, "Prediction",
+                               "disparity (wide scale, px), confidence in [0, 1], depth (m, "
+                               "with a rig; else None): float32 H x W arrays")
+      .def_readonly("disparity", &PythonPrediction::disparity)
+      .def_readonly("confidence", &PythonPrediction::confidence)
+      .def_readonly("depth", &PythonPrediction::depth);
+
+  py::class_<PythonPredictor>(m, "Predictor",
+                              "TriStereoNet with its weights (default: the bundled ones)")
+      .def(py::init<const std::optional<std::string>&, const std::string&, int,
+                    std::optional<int64_t>, const std::string&>(),
+           py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
+           py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
+           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
+           "own); batch_norm: input (each image's own statistics) or running")
+      .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
+           py::arg("right"), py::arg("rig") = py::none(),
+           "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "
+           "middle, a stereo pair (ratio 1). rig: dict or rig.json path (gives the ratio and "
+           "depth). Runs without the GIL.")
+      .def_property_readonly("weights", &PythonPredictor::weights)
+      .def_property_readonly("maxdisp", &PythonPredictor::maxdisp)
+      .def_property_readonly("ratio", &PythonPredictor::ratio)
+      .def_property_readonly("variant", &PythonPredictor::variant);
+
+  m.def(
+      "read_pfm", [](const std::string& path) { return array_from_map(read_pfm(path)); },
+      py::arg("path"), "a one-channel PFM file as a float32 H x W array");
+  m.def(
+      "write_pfm",
+      [](const std::string& path, const py::array& map) {
+        write_pfm(path, map_from_array(map, "map"));
+      },
+      py::arg("path"), py::arg("map"), "writes a float32 H x W array as a one-channel PFM file");
+  m.def("metrics", &metrics, py::arg("prediction"), py::arg("ground_truth"),
+        py::arg("valid") = py::none(), py::arg("maxdisp") = 192.0,
+        "EPE, D1 (%), px-1 (%), MRE, px-re-1 (%) over valid pixels with 0 < d_gt < maxdisp, as "
+        "tristereo eval");
+}

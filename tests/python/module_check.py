@@ -1,0 +1,129 @@
+"""`import tristereo` (the pybind11 module) against the command line and known answers.
+
+Run by CTest: module_check.py TRISTEREO_BINARY MODULE_DIR SOURCE_DIR WORK_DIR.
+- Predictor.predict on a real Tsukuba crop gives `tristereo infer`'s disparity and confidence
+  (fp32, the same threads), for a triple and for a pair; uint8 and float input agree; a rig
+  gives depth = f * b_LR / d;
+- bad input raises (wrong shape, dtype, mismatched sizes: tristereo.Error with the CLI's text);
+- the GIL is released while the network runs: another Python thread keeps running;
+- read_pfm / write_pfm round trip; metrics on maps whose answer is known by construction.
+"""
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+from PIL import Image
+
+tristereo_binary, module_dir, source, work = sys.argv[1:5]
+sys.path.insert(0, module_dir)
+import tristereo  # noqa: E402
+
+failures = []
+
+
+def check(ok, what):
+    print(('ok   ' if ok else 'FAIL ') + what)
+    if not ok:
+        failures.append(what)
+
+
+def raises(kind, text, call):
+    try:
+        call()
+    except kind as e:
+        return text in str(e)
+    except Exception as e:  # noqa: BLE001 - the wrong kind is a failure, reported
+        print(f'  raised {type(e).__name__}: {e}')
+        return False
+    return False
+
+
+os.makedirs(work, exist_ok=True)
+tsukuba = os.path.join(source, 'data', 'samples', 'middlebury2001', 'tsukuba')
+views, paths = {}, {}
+for name, col in (('left', 3), ('middle', 4), ('right', 5)):
+    image = Image.open(os.path.join(tsukuba, f'scene1.row3.col{col}.png')).convert('RGB')
+    image = image.crop((40, 30, 40 + 216, 30 + 152))
+    paths[name] = os.path.join(work, f'{name}.png')
+    image.save(paths[name])
+    views[name] = np.asarray(image)  # uint8 H x W x 3
+
+
+def infer(*names):
+    out = os.path.join(work, 'infer_' + '_'.join(names))
+    args = [tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out]
+    for n in names:
+        args += [f'--{n}', paths[n]]
+    subprocess.run(args, check=True, capture_output=True)
+    return (tristereo.read_pfm(os.path.join(out, 'disparity.pfm')),
+            tristereo.read_pfm(os.path.join(out, 'confidence.pfm')))
+
+
+p = tristereo.Predictor(precision='fp32', threads=2)
+check(p.maxdisp == 128 and p.variant == 'pre_hg_ga', f'bundled weights {p.weights}')
+
+cli_disparity, cli_confidence = infer('left', 'middle', 'right')
+r = p.predict(views['left'], views['middle'], views['right'])
+check(r.disparity.dtype == np.float32 and r.disparity.shape == (152, 216), 'float32 H x W')
+diff = float(np.abs(r.disparity - cli_disparity).max())
+check(diff <= 1e-4, f'triple: max |diff| to tristereo infer {diff:.1e} px')
+check(float(np.abs(r.confidence - cli_confidence).max()) <= 1e-4, 'triple: confidence as infer')
+check(r.disparity.std() > 0.5 and r.depth is None, 'a disparity map that varies; no rig, no depth')
+
+as_float = {k: v.astype(np.float32) / 255 for k, v in views.items()}
+rf = p.predict(as_float['left'], middle=as_float['middle'], right=as_float['right'])
+check(float(np.abs(rf.disparity - r.disparity).max()) <= 1e-4, 'float [0, 1] input = uint8 input')
+
+cli_pair, _ = infer('left', 'right')
+rp = p.predict(views['left'], right=views['right'])
+check(float(np.abs(rp.disparity - cli_pair).max()) <= 1e-4, 'pair: as tristereo infer')
+
+rig = {'focal_px': 615.0, 'cx': 108.0, 'cy': 76.0, 'baseline_lm': 0.1, 'baseline_lr': 0.2}
+rr = p.predict(views['left'], views['middle'], views['right'], rig=rig)
+d = rr.disparity
+expected = np.where(d > 0, 615.0 * 0.2 / np.maximum(d, 1e-6), 0)
+check(rr.depth is not None and np.allclose(rr.depth, expected, rtol=1e-4), 'rig: depth = f b / d')
+
+check(raises(ValueError, 'H x W x 3', lambda: p.predict(np.zeros((8, 8, 5), np.uint8),
+                                                      right=np.zeros((8, 8, 5), np.uint8))),
+      'five channels: ValueError')
+check(raises(TypeError, 'uint8, uint16 or float', lambda: p.predict(
+    np.zeros((32, 32), np.int32), right=np.zeros((32, 32), np.int32))), 'int32: TypeError')
+check(raises(tristereo.Error, 'differ', lambda: p.predict(
+    views['left'], views['middle'], views['right'][:100])), 'sizes differ: tristereo.Error')
+check(raises(tristereo.Error, 'missing.pt', lambda: tristereo.Predictor(weights='missing.pt')),
+      'missing weights: tristereo.Error naming the file')
+check(raises(tristereo.Error, 'fp16', lambda: tristereo.Predictor(precision='fp16')),
+      'bad precision: tristereo.Error')
+
+# The GIL: a Python thread counts while another predicts.
+count = 0
+worker = threading.Thread(target=lambda: p.predict(views['left'], views['middle'],
+                                                   views['right']))
+worker.start()
+time.sleep(0.05)
+while worker.is_alive():
+    count += 1
+worker.join()
+check(count > 10000, f'another thread ran during the prediction ({count} loop turns)')
+
+pfm = os.path.join(work, 'x.pfm')
+m = np.arange(12, dtype=np.float32).reshape(3, 4) - 2.5
+tristereo.write_pfm(pfm, m)
+check(np.array_equal(tristereo.read_pfm(pfm), m), 'PFM round trip')
+
+gt = np.full((10, 10), 20.0, np.float32)
+pred = gt + 1.0
+pred[:, :5] += 3.0  # half the pixels 4 px off: D1 outliers (> 3 px and > 5 %)
+valid = np.ones_like(gt)
+valid[0, :] = 0  # one row without ground truth
+mt = tristereo.metrics(pred, gt, valid, maxdisp=128)
+check(mt['pixels'] == 90 and abs(mt['epe'] - 2.5) < 1e-6 and abs(mt['d1'] - 50.0) < 1e-6 and
+      abs(mt['px1'] - 100.0) < 1e-6 and abs(mt['mre'] - 0.125) < 1e-6,
+      f'metrics by construction: {mt}')
+
+if failures:
+    sys.exit(f'{len(failures)} failed')
