@@ -38,13 +38,26 @@ ChessboardRenderer::ChessboardRenderer(const PinholeCamera& camera, int supersam
 }
 
 cv::Mat ChessboardRenderer::render(const ChessboardSpec& board, const BoardPose& pose) const {
+  const double s = board.square, margin = 0.8 * s;
+  const double x0 = -s, x1 = board.cols * s, y0 = -s, y1 = board.rows * s;
+  return render_plane(pose, [&](double bx, double by) {
+    if (bx >= x0 && bx < x1 && by >= y0 && by < y1) {
+      const int parity = static_cast<int>(std::floor(bx / s) + std::floor(by / s)) & 1;
+      return parity ? 0.95 : 0.05;
+    }
+    const bool in_margin =
+        bx >= x0 - margin && bx < x1 + margin && by >= y0 - margin && by < y1 + margin;
+    return in_margin ? 0.95 : 0.4;  // white margin, grey background
+  });
+}
+
+cv::Mat ChessboardRenderer::render_plane(const BoardPose& pose, const PlaneTexture& texture,
+                                         double background) const {
   const cv::Size size = camera_.size;
   const int ss = supersample_ * supersample_;
   // A ray from the camera centre, in the board's frame: origin o + lambda * d hits z = 0.
   const cv::Matx33d to_board = pose.R.t() * camera_.R.t();
   const cv::Vec3d origin = pose.R.t() * (camera_.centre() - pose.t);
-  const double s = board.square, margin = 0.8 * s;
-  const double x0 = -s, x1 = board.cols * s, y0 = -s, y1 = board.rows * s;
   cv::Mat out(size, CV_8UC1);
   for (int y = 0; y < size.height; ++y) {
     uint8_t* row = out.ptr<uint8_t>(y);
@@ -53,19 +66,10 @@ cv::Mat ChessboardRenderer::render(const ChessboardSpec& board, const BoardPose&
       for (int k = 0; k < ss; ++k) {
         const cv::Point2f& r = rays_[(static_cast<size_t>(y) * size.width + x) * ss + k];
         const cv::Vec3d d = to_board * cv::Vec3d(r.x, r.y, 1.0);
-        double value = 0.4;  // background
+        double value = background;
         if (std::abs(d[2]) > 1e-12) {
           const double lambda = -origin[2] / d[2];
-          if (lambda > 0) {
-            const double bx = origin[0] + lambda * d[0], by = origin[1] + lambda * d[1];
-            if (bx >= x0 && bx < x1 && by >= y0 && by < y1) {
-              const int parity = static_cast<int>(std::floor(bx / s) + std::floor(by / s)) & 1;
-              value = parity ? 0.95 : 0.05;
-            } else if (bx >= x0 - margin && bx < x1 + margin && by >= y0 - margin &&
-                       by < y1 + margin) {
-              value = 0.95;
-            }
-          }
+          if (lambda > 0) value = texture(origin[0] + lambda * d[0], origin[1] + lambda * d[1]);
         }
         sum += value;
       }

@@ -3,6 +3,7 @@
 // Chessboards seen by cameras whose every parameter is known: rendered calibration images, the
 // truth that `calibrate` is tested against (intrinsics, radial distortion, the rig's poses).
 
+#include <functional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -38,12 +39,19 @@ struct BoardPose {
   cv::Vec3d t = {0, 0, 1};
 };
 
+// A plane's brightness in [0, 1] at board coordinates (x, y) in metres.
+using PlaneTexture = std::function<double(double x, double y)>;
+
 // Renders what `camera` sees of the board (8-bit grey; white margin, a grey background), each
 // pixel the mean of supersample^2 rays through its area, each ray undistorted exactly.
 class ChessboardRenderer {
  public:
   ChessboardRenderer(const PinholeCamera& camera, int supersample = 3);
   cv::Mat render(const ChessboardSpec& board, const BoardPose& pose) const;
+  // Any textured plane (the board's z = 0 at `pose`) through the same lens: scenes of known
+  // depth; rays that miss it (behind the camera, parallel) see `background`.
+  cv::Mat render_plane(const BoardPose& pose, const PlaneTexture& texture,
+                       double background = 0.4) const;
 
  private:
   PinholeCamera camera_;

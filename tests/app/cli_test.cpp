@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "calib/calib_test_util.h"
@@ -81,11 +84,12 @@ TEST(Cli, CheckpointCarriesItsVariant) {
   EXPECT_EQ(j["maxdisp"].get<int>(), 32);
 }
 
-TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
-  testing::TempDir dir;
+// Renders `count` chessboard triples of testing::rendered_rig() into dir/calib/{left,middle,
+// right}_NN.png and returns the --left/--middle/--right patterns that name them.
+std::string render_calibration_views(const testing::TempDir& dir, int count) {
   const ChessboardSpec board{9, 6, 0.05};
   const auto cameras = testing::rendered_rig();
-  const auto poses = testing::board_poses(cameras, board, 9, 5);
+  const auto poses = testing::board_poses(cameras, board, count, 5);
   const char* names[3] = {"left", "middle", "right"};
   std::filesystem::create_directories(dir.file("calib"));
   for (int v = 0; v < 3; ++v) {
@@ -95,9 +99,13 @@ TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
                   renderer.render(board, poses[i]));
     }
   }
-  const std::string sets = " --left '" + dir.file("calib/left_*.png") + "' --middle '" +
-                           dir.file("calib/middle_*.png") + "' --right '" +
-                           dir.file("calib/right_*.png") + "'";
+  return " --left '" + dir.file("calib/left_*.png") + "' --middle '" +
+         dir.file("calib/middle_*.png") + "' --right '" + dir.file("calib/right_*.png") + "'";
+}
+
+TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
+  testing::TempDir dir;
+  const std::string sets = render_calibration_views(dir, 9);
   Result r = run_cli(
       "calibrate" + sets + " --board 9x6 --square 0.05 --out " + dir.file("out/calib.yaml"), dir);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -141,6 +149,122 @@ TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
   r = run_cli("calibrate" + sets + " --board 8x6 --square 0.05", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("ambiguous"), std::string::npos) << r.output;
+}
+
+// Smooth random texture (bilinear value noise on 6 mm and 24 mm grids): nothing repeats, so
+// that matching errors come from the geometry under test, not from ambiguity.
+PlaneTexture noise_texture(uint64_t seed) {
+  auto grid = std::make_shared<cv::Mat>(512, 512, CV_32F);
+  cv::RNG(seed).fill(*grid, cv::RNG::UNIFORM, 0.0, 1.0);
+  return [grid](double x, double y) {
+    auto sample = [&](double spacing, int offset) {
+      const double gx = x / spacing + 256, gy = y / spacing + 256;
+      const int ix = static_cast<int>(std::floor(gx)), iy = static_cast<int>(std::floor(gy));
+      const double fx = gx - ix, fy = gy - iy;
+      auto at = [&](int i, int j) {
+        return grid->at<float>((j + offset) & 511, (i + offset) & 511);
+      };
+      return (1 - fy) * ((1 - fx) * at(ix, iy) + fx * at(ix + 1, iy)) +
+             fy * ((1 - fx) * at(ix, iy + 1) + fx * at(ix + 1, iy + 1));
+    };
+    return 0.1 + 0.6 * sample(0.006, 0) + 0.3 * sample(0.024, 100);
+  };
+}
+
+// Mean relative depth error, and the share of pixels with a depth, over the window where every
+// view sees the plane (the left columns have no match in Right).
+std::pair<double, double> relative_depth_error(const cv::Mat& depth, const cv::Mat& truth,
+                                               const cv::Rect& window) {
+  double sum = 0;
+  int with_depth = 0;
+  for (int y = window.y; y < window.br().y; ++y) {
+    for (int x = window.x; x < window.br().x; ++x) {
+      const float d = depth.at<float>(y, x), t = truth.at<float>(y, x);
+      if (!(d > 0) || !(t > 0)) continue;
+      sum += std::abs(d - t) / t;
+      ++with_depth;
+    }
+  }
+  return {sum / std::max(with_depth, 1), static_cast<double>(with_depth) / window.area()};
+}
+
+// Raw views (distorted, rotated, off the line) of a textured slanted plane, run through infer
+// --calib, give depth about as good as the same plane rendered by the ideal rectified rig and run
+// with its rig.json: the calibration and the on-the-fly rectification cost little accuracy.
+TEST(Cli, RawViewsThroughInferCalibGiveTheDepthOfRectifiedOnes) {
+  testing::TempDir dir;
+  const Result calibrated =
+      run_cli("calibrate" + render_calibration_views(dir, 9) + " --board 9x6 --square 0.05 --out " +
+                  dir.file("calib.yaml"),
+              dir);
+  ASSERT_EQ(calibrated.status, 0) << calibrated.output;
+  const TrinocularCalibration c = read_calibration(dir.file("calib.yaml"));
+  const auto cameras = testing::rendered_rig();
+  BoardPose plane;  // 1.2 m ahead, turned 0.25 rad about y and 0.1 rad about x
+  cv::Mat R;
+  cv::Rodrigues(cv::Vec3d(0.1, 0.25, 0.0), R);
+  plane.R = cv::Matx33d(R);
+  plane.t = {0.1, 0.0, 1.2};
+  const PlaneTexture texture = noise_texture(21);
+  // The ideal rectified rig: the calibration's rectified Left camera, Middle and Right on its
+  // x axis at their true distances.
+  const double f = c.P[0].at<double>(0, 0), cx = c.P[0].at<double>(0, 2),
+               cy = c.P[0].at<double>(1, 2);
+  const cv::Matx33d R1(c.R[0]);
+  const char* names[3] = {"left", "middle", "right"};
+  std::string raw, rectified;
+  for (int v = 0; v < 3; ++v) {
+    PinholeCamera ideal;
+    ideal.size = cameras[v].size;
+    ideal.K = cv::Matx33d(f, 0, cx, 0, f, cy, 0, 0, 1);
+    ideal.R = R1;
+    ideal.t = -cv::Vec3d(cv::norm(cameras[v].centre()), 0, 0);
+    cv::imwrite(dir.file(fmt::format("raw_{}.png", names[v])),
+                ChessboardRenderer(cameras[v], 2).render_plane(plane, texture));
+    cv::imwrite(dir.file(fmt::format("rect_{}.png", names[v])),
+                ChessboardRenderer(ideal, 2).render_plane(plane, texture));
+    raw += fmt::format(" --{} {}", names[v], dir.file(fmt::format("raw_{}.png", names[v])));
+    rectified += fmt::format(" --{} {}", names[v], dir.file(fmt::format("rect_{}.png", names[v])));
+  }
+  RigGeometry ideal_rig = c.rig();
+  ideal_rig.focal_px = f;
+  ideal_rig.cx = cx;
+  ideal_rig.cy = cy;
+  ideal_rig.baseline_lm = cv::norm(cameras[1].centre());
+  ideal_rig.baseline_lr = cv::norm(cameras[2].centre());
+  write_rig(dir.file("ideal_rig.json"), ideal_rig);
+  const std::string method = " --method tri-sgm --maxdisp 128 --no-ply";
+  Result r = run_cli("--threads 2 infer --calib " + dir.file("calib.yaml") + raw + method +
+                         " --out " + dir.file("from_raw"),
+                     dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_cli("--threads 2 infer --rig " + dir.file("ideal_rig.json") + rectified + method +
+                  " --out " + dir.file("from_rectified"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  // The plane's depth along the rectified Left camera's axis at every rectified pixel.
+  const cv::Vec3d n = plane.R * cv::Vec3d(0, 0, 1);
+  const double offset = n.dot(plane.t);
+  cv::Mat truth(cameras[0].size, CV_32F);
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x) {
+      const cv::Vec3d ray = R1.t() * cv::Vec3d((x - cx) / f, (y - cy) / f, 1.0);
+      truth.at<float>(y, x) = static_cast<float>(offset / n.dot(ray));
+    }
+  }
+  const cv::Rect window(100, 20, truth.cols - 120, truth.rows - 40);
+  const auto [raw_error, raw_share] =
+      relative_depth_error(read_pfm(dir.file("from_raw/depth.pfm")), truth, window);
+  const auto [rect_error, rect_share] =
+      relative_depth_error(read_pfm(dir.file("from_rectified/depth.pfm")), truth, window);
+  std::cout << fmt::format(
+      "relative depth error: raw views {:.4f} ({:.0f} % with depth), "
+      "rectified render {:.4f} ({:.0f} %)\n",
+      raw_error, 100 * raw_share, rect_error, 100 * rect_share);
+  EXPECT_GT(rect_share, 0.8);
+  EXPECT_GT(raw_share, 0.8);
+  EXPECT_LT(rect_error, 0.02);                     // the matcher works on this scene at all
+  EXPECT_LT(raw_error, 1.5 * rect_error + 0.001);  // measured 0.0025 against 0.0021
 }
 
 TEST(Cli, WeightsRunAtTheRangeAndRatioTheCommandLineNames) {
