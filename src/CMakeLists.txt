@@ -132,7 +132,7 @@ tristereo_use_torch_pch(tristereo)
 pybind11_add_module(tristereo_python MODULE NO_EXTRAS python/tristereo_module.cpp app/data_root.cpp)
 set_target_properties(tristereo_python PROPERTIES OUTPUT_NAME tristereo
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(tristereo_python PRIVATE tristereo_infer)
+target_link_libraries(tristereo_python PRIVATE tristereo_infer tristereo_calib)
 target_include_directories(tristereo_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(tristereo_python PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_python PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

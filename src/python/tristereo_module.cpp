@@ -12,6 +12,7 @@
 #include <string>
 
 #include "app/data_root.h"
+#include "calib/calibration.h"
 #include "core/error.h"
 #include "core/rig.h"
 #include "data/batch.h"
@@ -99,6 +100,88 @@ struct PythonPrediction {
   py::array_t<float> disparity, confidence;
   py::object depth = py::none();
 };
+
+// An image as stored (8 or 16 bit, grey or three channels; channel order kept) for the
+// calibration and rectification, which work on pixels as they are.
+cv::Mat stored_from_array(const py::array& array, const char* name) {
+  const bool grey = array.ndim() == 2, colour = array.ndim() == 3 && array.shape(2) == 3;
+  if (!grey && !colour) {
+    throw py::value_error(std::string(name) + ": expected an H x W or H x W x 3 array");
+  }
+  int depth = -1;
+  if (py::isinstance<py::array_t<uint8_t>>(array)) depth = CV_8U;
+  if (py::isinstance<py::array_t<uint16_t>>(array)) depth = CV_16U;
+  if (py::isinstance<py::array_t<float>>(array)) depth = CV_32F;
+  if (depth < 0) {
+    throw py::type_error(std::string(name) + ": expected uint8, uint16 or float32 pixels, got " +
+                         py::str(array.dtype()).cast<std::string>());
+  }
+  const py::array c = py::array::ensure(array, py::array::c_style);
+  return cv::Mat(static_cast<int>(c.shape(0)), static_cast<int>(c.shape(1)),
+                 CV_MAKETYPE(depth, grey ? 1 : 3), const_cast<void*>(c.data()))
+      .clone();
+}
+
+py::array array_from_stored(const cv::Mat& image) {
+  CV_Assert(image.isContinuous());
+  std::vector<py::ssize_t> shape{image.rows, image.cols};
+  if (image.channels() == 3) shape.push_back(3);
+  const py::dtype dtype = image.depth() == CV_8U    ? py::dtype::of<uint8_t>()
+                          : image.depth() == CV_16U ? py::dtype::of<uint16_t>()
+                                                    : py::dtype::of<float>();
+  py::array out(dtype, shape);
+  std::memcpy(out.mutable_data(), image.data, image.total() * image.elemSize());
+  return out;
+}
+
+std::vector<cv::Mat> stored_list(const std::vector<py::array>& arrays, const char* name) {
+  std::vector<cv::Mat> out;
+  for (size_t i = 0; i < arrays.size(); ++i) {
+    out.push_back(
+        stored_from_array(arrays[i], (std::string(name) + "[" + std::to_string(i) + "]").c_str()));
+  }
+  return out;
+}
+
+py::dict rig_dict(const RigGeometry& g) {
+  py::dict d;
+  d["focal_px"] = g.focal_px;
+  d["cx"] = g.cx;
+  d["cy"] = g.cy;
+  d["baseline_lm"] = g.baseline_lm;
+  d["baseline_lr"] = g.baseline_lr;
+  d["width"] = g.width;
+  d["height"] = g.height;
+  return d;
+}
+
+// calibrate(left, middle, right, ...) on lists of images: (calibration, report).
+py::tuple calibrate(const std::vector<py::array>& left, const std::vector<py::array>& middle,
+                    const std::vector<py::array>& right, std::pair<int, int> board, double square,
+                    int min_views, double max_angle) {
+  CalibrationOptions o;
+  o.board = cv::Size(board.first, board.second);
+  o.square = square;
+  o.min_views = min_views;
+  o.max_collinearity_degrees = max_angle;
+  o.validate();
+  const std::vector<cv::Mat> l = stored_list(left, "left"), m = stored_list(middle, "middle"),
+                             r = stored_list(right, "right");
+  CalibrationReport report;
+  TrinocularCalibration c;
+  {
+    py::gil_scoped_release release;
+    c = calibrate_trinocular(l, m, r, o, &report);
+  }
+  py::dict rep;
+  rep["used"] = report.used;
+  rep["rejected"] = report.rejected;
+  rep["vertical_median_px"] = report.vertical_median;
+  rep["vertical_p95_px"] = report.vertical_p95;
+  rep["angle_degrees"] = report.angle_degrees;
+  rep["middle_off_line_m"] = report.middle_off_line_m;
+  return py::make_tuple(c, rep);
+}
 
 // One network, its precision; predictions one at a time (the network's ratio is set per call).
 class PythonPredictor {
@@ -216,6 +299,59 @@ PYBIND11_MODULE(tristereo, m) {
       .def_property_readonly("maxdisp", &PythonPredictor::maxdisp)
       .def_property_readonly("ratio", &PythonPredictor::ratio)
       .def_property_readonly("variant", &PythonPredictor::variant);
+
+  py::class_<TrinocularCalibration>(m, "Calibration",
+                                    "a trinocular rig's calibration and collinear rectification "
+                                    "(tristereo calibrate's calib.yaml)")
+      .def_static("read", &read_calibration, py::arg("path"))
+      .def(
+          "write",
+          [](const TrinocularCalibration& c, const std::string& path) {
+            write_calibration(path, c);
+          },
+          py::arg("path"))
+      .def_readonly("ratio", &TrinocularCalibration::ratio)
+      .def_readonly("views", &TrinocularCalibration::views)
+      .def_property_readonly("image_size",
+                             [](const TrinocularCalibration& c) {
+                               return std::make_pair(c.image_size.width, c.image_size.height);
+                             })
+      .def_property_readonly("camera_rms",
+                             [](const TrinocularCalibration& c) {
+                               return std::vector<double>(c.camera_rms, c.camera_rms + 3);
+                             })
+      .def_property_readonly("stereo_rms",
+                             [](const TrinocularCalibration& c) {
+                               return std::vector<double>(c.stereo_rms, c.stereo_rms + 2);
+                             })
+      .def_property_readonly(
+          "rig", [](const TrinocularCalibration& c) { return rig_dict(c.rig()); },
+          "the rectified rig (a dict for Predictor.predict's rig)");
+
+  py::class_<Rectifier>(m, "Rectifier", "maps raw views into the calibration's rectified frame")
+      .def(py::init<const TrinocularCalibration&>(), py::arg("calibration"))
+      .def(
+          "rectify",
+          [](const Rectifier& r, const py::array& image, int view) {
+            if (view < 0 || view > 2)
+              throw py::value_error("view: 0 (left), 1 (middle), 2 (right)");
+            const cv::Mat raw = stored_from_array(image, "image");
+            cv::Mat out;
+            {
+              py::gil_scoped_release release;
+              out = r.rectify(raw, view);
+            }
+            return array_from_stored(out);
+          },
+          py::arg("image"), py::arg("view"),
+          "the rectified image, of the input's type; view 0 left, 1 middle, 2 right");
+
+  m.def("calibrate", &calibrate, py::arg("left"), py::arg("middle"), py::arg("right"),
+        py::arg("board") = std::make_pair(9, 6), py::arg("square") = 0.03, py::arg("min_views") = 5,
+        py::arg("max_angle") = 3.0,
+        "calibrates a trinocular rig from chessboard images seen at the same moments (lists of "
+        "arrays, matched by order; board = inner corners (columns, rows), square in metres), as "
+        "tristereo calibrate: returns (Calibration, report dict)");
 
   m.def(
       "read_pfm", [](const std::string& path) { return array_from_map(read_pfm(path)); },

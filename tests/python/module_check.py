@@ -6,7 +6,9 @@ Run by CTest: module_check.py TRISTEREO_BINARY MODULE_DIR SOURCE_DIR WORK_DIR.
   gives depth = f * b_LR / d;
 - bad input raises (wrong shape, dtype, mismatched sizes: tristereo.Error with the CLI's text);
 - the GIL is released while the network runs: another Python thread keeps running;
-- read_pfm / write_pfm round trip; metrics on maps whose answer is known by construction.
+- read_pfm / write_pfm round trip; metrics on maps whose answer is known by construction;
+- calibrate / Calibration / Rectifier on chessboards rendered here by ideal pinholes: the
+  baselines recovered, the rig of `tristereo calibrate`, the image of `tristereo rectify`.
 """
 import os
 import subprocess
@@ -124,6 +126,79 @@ mt = tristereo.metrics(pred, gt, valid, maxdisp=128)
 check(mt['pixels'] == 90 and abs(mt['epe'] - 2.5) < 1e-6 and abs(mt['d1'] - 50.0) < 1e-6 and
       abs(mt['px1'] - 100.0) < 1e-6 and abs(mt['mre'] - 0.125) < 1e-6,
       f'metrics by construction: {mt}')
+
+
+
+# Calibration from Python: chessboards rendered here (ideal pinholes 0.05 and 0.10 m apart),
+# calibrated by the module and by `tristereo calibrate` on the same files: the same rig, the
+# baselines recovered, and rectified views equal to `tristereo rectify`'s.
+def render_board(centre_x, pose_r, pose_t, cols=9, rows=6, square=0.03, size=(320, 240), f=400.0):
+    w, h = size
+    s = 2  # supersampling
+    u = (np.arange(w * s) + 0.5) / s - 0.5
+    v = (np.arange(h * s) + 0.5) / s - 0.5
+    uu, vv = np.meshgrid(u, v)
+    rays = np.stack([(uu - w / 2) / f, (vv - h / 2) / f, np.ones_like(uu)], -1)
+    o = pose_r.T @ (np.array([centre_x, 0.0, 0.0]) - pose_t)
+    d = rays @ pose_r  # = (pose_r.T @ ray) for every ray
+    lam = -o[2] / d[..., 2]
+    bx, by = o[0] + lam * d[..., 0], o[1] + lam * d[..., 1]
+    inside = (bx >= -square) & (bx < cols * square) & (by >= -square) & (by < rows * square)
+    margin = ((bx >= -1.8 * square) & (bx < (cols + 0.8) * square) & (by >= -1.8 * square) &
+              (by < (rows + 0.8) * square))
+    parity = (np.floor(bx / square) + np.floor(by / square)).astype(np.int64) & 1
+    value = np.where(inside, np.where(parity == 1, 0.95, 0.05), np.where(margin, 0.95, 0.4))
+    return (255 * value.reshape(h, s, w, s).mean((1, 3))).round().astype(np.uint8)
+
+
+def rotation(rx, ry, rz):
+    cx, sx, cy, sy, cz, sz = np.cos(rx), np.sin(rx), np.cos(ry), np.sin(ry), np.cos(rz), np.sin(rz)
+    return (np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]]) @
+            np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]]) @
+            np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]]))
+
+
+rng = np.random.default_rng(4)
+calib_views = {'left': [], 'middle': [], 'right': []}
+os.makedirs(os.path.join(work, 'calib'), exist_ok=True)
+for i in range(8):
+    r = rotation(*rng.uniform(-0.3, 0.3, 2), rng.uniform(-0.15, 0.15))
+    middle_of_board = np.array([0.12, 0.075, 0.0])
+    t = np.array([rng.uniform(0.03, 0.07), rng.uniform(-0.02, 0.02), rng.uniform(0.65, 0.8)])
+    t = t - r @ middle_of_board
+    for name, x in (('left', 0.0), ('middle', 0.05), ('right', 0.10)):
+        image = render_board(x, r, t)
+        calib_views[name].append(image)
+        Image.fromarray(image).save(os.path.join(work, 'calib', f'{name}_{i}.png'))
+calibration, report = tristereo.calibrate(calib_views['left'], calib_views['middle'],
+                                          calib_views['right'], board=(9, 6), square=0.03)
+rig_py = calibration.rig
+check(len(report['used']) == 8 and abs(rig_py['baseline_lm'] - 0.05) < 0.0005 and
+      abs(rig_py['baseline_lr'] - 0.10) < 0.001 and abs(calibration.ratio - 2) < 0.01,
+      f'calibrate: {len(report["used"])} views, baselines {rig_py["baseline_lm"]:.5f} / '
+      f'{rig_py["baseline_lr"]:.5f} m, ratio {calibration.ratio:.4f}')
+pattern = lambda n: os.path.join(work, 'calib', f'{n}_*.png')  # noqa: E731
+yaml = os.path.join(work, 'cli_calib.yaml')
+subprocess.run([tristereo_binary, 'calibrate', '--left', pattern('left'), '--middle',
+                pattern('middle'), '--right', pattern('right'), '--board', '9x6', '--square',
+                '0.03', '--out', yaml], check=True, capture_output=True)
+cli = tristereo.Calibration.read(yaml)
+check(abs(cli.ratio - calibration.ratio) < 1e-9 and
+      abs(cli.rig['baseline_lr'] - rig_py['baseline_lr']) < 1e-9,
+      'calibrate: the same rig as tristereo calibrate')
+rectifier = tristereo.Rectifier(calibration)
+rectified = rectifier.rectify(calib_views['right'][0], 2)
+subprocess.run([tristereo_binary, 'rectify', '--calib', yaml, '--left', pattern('left')[:-5] + '0.png',
+                '--middle', pattern('middle')[:-5] + '0.png', '--right',
+                pattern('right')[:-5] + '0.png', '--out', os.path.join(work, 'rect')], check=True,
+               capture_output=True)
+cli_rectified = np.asarray(Image.open(os.path.join(work, 'rect', 'right.png')).convert('L'))
+check(rectified.dtype == np.uint8 and rectified.shape == (240, 320) and
+      np.array_equal(rectified, cli_rectified),
+      'Rectifier.rectify: tristereo rectify\'s image')
+check(raises(tristereo.Error, 'matched by order', lambda: tristereo.calibrate(
+    calib_views['left'], calib_views['middle'], calib_views['right'][:-1], square=0.03)),
+      'calibrate: unmatched counts raise with the reason')
 
 if failures:
     sys.exit(f'{len(failures)} failed')
