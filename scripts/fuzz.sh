@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
 #   scripts/fuzz.sh [SECONDS per target, default 60]
-# Targets: the PFM reader, list files, rig descriptions. Crashes are written to
+# Targets: the PFM reader, list files, rig descriptions, the torch.save pickle interpreter. Crashes are written to
 # build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,19 +13,26 @@ fi
 mkdir -p build-fuzz
 flags=(-std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
        -Isrc $(pkg-config --cflags opencv4))
+extra_libs=()  # what a target links besides OpenCV and fmt
+max_len=4096
 # target, the sources it needs, the corpus folder under fuzz/corpus/
 run_target() {
   local name=$1 corpus=$2
   shift 2
   clang++ "${flags[@]}" "fuzz/${name}_fuzzer.cpp" "$@" -o "build-fuzz/${name}_fuzzer" \
-    $(pkg-config --libs opencv4) -lfmt
+    $(pkg-config --libs opencv4) -lfmt "${extra_libs[@]}"
   rm -rf "build-fuzz/corpus-${corpus}"
   mkdir -p "build-fuzz/corpus-${corpus}"
   cp "fuzz/corpus/${corpus}/"* "build-fuzz/corpus-${corpus}/"
-  (cd build-fuzz && "./${name}_fuzzer" -max_total_time="$seconds" -max_len=4096 -timeout=5 \
+  (cd build-fuzz && "./${name}_fuzzer" -max_total_time="$seconds" -max_len="$max_len" -timeout=5 \
     "corpus-${corpus}")
   echo "fuzz: ${name} parser ran ${seconds}s without a crash"
 }
 run_target pfm pfm src/data/pfm.cpp src/core/file_util.cpp
 run_target list_file list src/data/list_file.cpp
 run_target rig rig src/core/rig.cpp src/core/file_util.cpp
+# LibTorch itself is not instrumented: coverage and checks are those of our interpreter.
+flags+=(-isystem /usr/include/torch/csrc/api/include)
+extra_libs=(-ltorch -ltorch_cpu -lc10)
+max_len=16384
+run_target torch_file torch_pickle src/model/torch_file.cpp src/core/file_util.cpp

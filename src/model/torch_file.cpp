@@ -95,9 +95,8 @@ std::vector<int64_t> int_tuple(const PyValue& v, const std::string& what, const 
 // The pickle virtual machine, for the subset of protocol 2-5 that torch.save writes.
 class Unpickler {
  public:
-  Unpickler(const char* data, size_t size, caffe2::serialize::PyTorchStreamReader& archive,
-            std::string path)
-      : data_(data), size_(size), archive_(archive), path_(std::move(path)) {}
+  Unpickler(const char* data, size_t size, const TorchRecordReader& records, std::string path)
+      : data_(data), size_(size), records_(records), path_(std::move(path)) {}
 
   // The opcodes torch.save's pickles use (Python's pickletools names them), by their byte.
   enum class Op : uint8_t {
@@ -151,7 +150,58 @@ class Unpickler {
     kFrozenSet = 0x91,
   };
 
+  // Pickles can build reference cycles (a list that holds itself), which shared_ptr would leak:
+  // after a failure every container built is emptied.
+  ~Unpickler() {
+    if (finished_) return;
+    for (const PyValuePtr& v : created_) {
+      v->items.clear();
+      v->dict.clear();
+    }
+  }
+  Unpickler(const Unpickler&) = delete;
+  Unpickler& operator=(const Unpickler&) = delete;
+
   PyValuePtr run() {
+    PyValuePtr result = interpret();
+    check_acyclic(result);
+    finished_ = true;
+    return result;
+  }
+
+ private:
+  PyValuePtr create(PyValue::Kind kind) {
+    created_.push_back(make(kind));
+    return created_.back();
+  }
+
+  // torch.save never writes a structure that contains itself, and nothing could walk one.
+  void check_acyclic(const PyValuePtr& root) const {
+    std::unordered_map<const PyValue*, int> state;  // 1: on the current path, 2: done
+    std::vector<std::pair<const PyValue*, size_t>> path{{root.get(), 0}};
+    state[root.get()] = 1;
+    while (!path.empty()) {
+      const PyValue* v = path.back().first;
+      const size_t k = path.back().second++, n_items = v->items.size();
+      if (k == n_items + 2 * v->dict.size()) {
+        state[v] = 2;
+        path.pop_back();
+        continue;
+      }
+      const auto& entry = k < n_items              ? v->items[k]
+                          : (k - n_items) % 2 == 0 ? v->dict[(k - n_items) / 2].first
+                                                   : v->dict[(k - n_items) / 2].second;
+      if (!entry) continue;
+      int& s = state[entry.get()];
+      if (s == 1) throw Error(path_ + ": malformed pickle (a structure that contains itself)");
+      if (s == 0) {
+        s = 1;
+        path.emplace_back(entry.get(), 0);
+      }
+    }
+  }
+
+  PyValuePtr interpret() {
     while (true) {
       const uint8_t op = read_u8();
       switch (static_cast<Op>(op)) {
@@ -167,23 +217,23 @@ class Unpickler {
           marks_.push_back(stack_.size());
           break;
         case Op::kEmptyDict:
-          push(make(PyValue::Kind::kDict));
+          push(create(PyValue::Kind::kDict));
           break;
         case Op::kEmptyList:
-          push(make(PyValue::Kind::kList));
+          push(create(PyValue::Kind::kList));
           break;
         case Op::kEmptyTuple:
-          push(make(PyValue::Kind::kTuple));
+          push(create(PyValue::Kind::kTuple));
           break;
         case Op::kEmptySet:  // kept as a list
-          push(make(PyValue::Kind::kList));
+          push(create(PyValue::Kind::kList));
           break;
         case Op::kNone:
-          push(make(PyValue::Kind::kNone));
+          push(create(PyValue::Kind::kNone));
           break;
         case Op::kNewTrue:
         case Op::kNewFalse: {
-          auto v = make(PyValue::Kind::kBool);
+          auto v = create(PyValue::Kind::kBool);
           v->b = op == static_cast<uint8_t>(Op::kNewTrue);
           push(v);
           break;
@@ -206,7 +256,7 @@ class Unpickler {
         case Op::kBinFloat: {
           uint64_t bits = 0;
           for (int k = 0; k < 8; ++k) bits = (bits << 8) | read_u8();  // big-endian
-          auto v = make(PyValue::Kind::kFloat);
+          auto v = create(PyValue::Kind::kFloat);
           std::memcpy(&v->f, &bits, sizeof(double));
           push(v);
           break;
@@ -262,13 +312,13 @@ class Unpickler {
           break;
         }
         case Op::kList: {
-          auto v = make(PyValue::Kind::kList);
+          auto v = create(PyValue::Kind::kList);
           v->items = pop_mark();
           push(v);
           break;
         }
         case Op::kDict: {
-          auto v = make(PyValue::Kind::kDict);
+          auto v = create(PyValue::Kind::kDict);
           auto items = pop_mark();
           for (size_t k = 0; k + 1 < items.size(); k += 2)
             v->dict.emplace_back(items[k], items[k + 1]);
@@ -329,7 +379,7 @@ class Unpickler {
           push(load_persistent(*pop()));
           break;
         case Op::kFrozenSet: {
-          auto v = make(PyValue::Kind::kList);
+          auto v = create(PyValue::Kind::kList);
           v->items = pop_mark();
           push(v);
           break;
@@ -407,12 +457,12 @@ class Unpickler {
     push(v);
   }
   void push_global(std::string name) {
-    auto v = make(PyValue::Kind::kGlobal);
+    auto v = create(PyValue::Kind::kGlobal);
     v->s = std::move(name);
     push(v);
   }
-  static PyValuePtr tuple_from(std::vector<PyValuePtr> items) {
-    auto v = make(PyValue::Kind::kTuple);
+  PyValuePtr tuple_from(std::vector<PyValuePtr> items) {
+    auto v = create(PyValue::Kind::kTuple);
     v->items = std::move(items);
     return v;
   }
@@ -443,7 +493,7 @@ class Unpickler {
     if (callable.kind != PyValue::Kind::kGlobal) {
       throw Error(path_ + ": malformed pickle (call of " + callable.describe() + ")");
     }
-    if (f == "collections.OrderedDict" || f == "builtins.dict") return make(PyValue::Kind::kDict);
+    if (f == "collections.OrderedDict" || f == "builtins.dict") return create(PyValue::Kind::kDict);
     if (f == "torch._utils._rebuild_tensor_v2" || f == "torch._utils._rebuild_tensor") {
       if (a.size() < 4 || a[0]->kind != PyValue::Kind::kTensor) {
         throw Error(path_ + ": malformed tensor record");
@@ -451,8 +501,13 @@ class Unpickler {
       const int64_t offset = a[1]->i;
       const auto sizes = int_tuple(*a[2], "size", path_);
       const auto strides = int_tuple(*a[3], "stride", path_);
-      auto v = make(PyValue::Kind::kTensor);
-      v->tensor = a[0]->tensor.as_strided(sizes, strides, offset);
+      auto v = create(PyValue::Kind::kTensor);
+      try {  // LibTorch checks the view against its storage
+        v->tensor = a[0]->tensor.as_strided(sizes, strides, offset);
+      } catch (const c10::Error& e) {
+        throw Error(path_ + ": tensor record out of its storage's bounds (" +
+                    e.what_without_backtrace() + ")");
+      }
       return v;
     }
     if (f == "torch._utils._rebuild_parameter" ||
@@ -465,7 +520,7 @@ class Unpickler {
       throw Error(path_ + ": unsupported tensor kind (" + f + "); save dense tensors");
     }
     // Anything else (argparse.Namespace, numpy scalars, ...) is kept opaque.
-    auto v = make(PyValue::Kind::kObject);
+    auto v = create(PyValue::Kind::kObject);
     v->s = f;
     v->items = a;
     return v;
@@ -482,20 +537,23 @@ class Unpickler {
       const c10::ScalarType dtype = storage_dtype(pid.items[1]->s, path_);
       const int64_t numel = pid.items[4]->i;
       const std::string record = "data/" + key;
-      if (!archive_.hasRecord(record)) {
+      std::vector<uint8_t> bytes;
+      if (!records_(record, bytes)) {
         throw Error(path_ + ": tensor data record '" + record + "' is missing from the archive");
       }
-      auto [ptr, nbytes] = archive_.getRecord(record);
-      const size_t expected = static_cast<size_t>(numel) * c10::elementSize(dtype);
-      if (nbytes < expected) {
+      const size_t element = c10::elementSize(dtype);
+      if (numel < 0 || static_cast<size_t>(numel) > bytes.size() / element) {
         throw Error(path_ + ": tensor data record '" + record + "' holds " +
-                    std::to_string(nbytes) + " bytes, expected " + std::to_string(expected));
+                    std::to_string(bytes.size()) + " bytes, not the " + std::to_string(numel) +
+                    " elements of " + std::to_string(element) + " bytes its storage names");
       }
       torch::Tensor storage = torch::empty({numel}, torch::TensorOptions().dtype(dtype));
-      std::memcpy(storage.data_ptr(), ptr.get(), expected);
+      if (numel > 0) {  // an empty storage has no data pointer to copy to
+        std::memcpy(storage.data_ptr(), bytes.data(), static_cast<size_t>(numel) * element);
+      }
       cached = storages_.emplace(key, storage).first;
     }
-    auto v = make(PyValue::Kind::kTensor);
+    auto v = create(PyValue::Kind::kTensor);
     v->tensor = cached->second;
     return v;
   }
@@ -503,12 +561,14 @@ class Unpickler {
   const char* data_;
   size_t size_;
   size_t pos_ = 0;
-  caffe2::serialize::PyTorchStreamReader& archive_;
+  const TorchRecordReader& records_;
   std::string path_;
   std::vector<PyValuePtr> stack_;
   std::vector<size_t> marks_;
   std::unordered_map<int64_t, PyValuePtr> memo_;
   std::unordered_map<std::string, torch::Tensor> storages_;
+  std::vector<PyValuePtr> created_;
+  bool finished_ = false;
 };
 
 }  // namespace
@@ -533,7 +593,19 @@ PyValuePtr read_torch_file(const std::string& path) {
   }
   if (!archive->hasRecord("data.pkl")) throw Error(path + ": archive has no data.pkl");
   auto [data, size] = archive->getRecord("data.pkl");
-  Unpickler unpickler(static_cast<const char*>(data.get()), size, *archive, path);
+  const TorchRecordReader records = [&](const std::string& record, std::vector<uint8_t>& bytes) {
+    if (!archive->hasRecord(record)) return false;
+    auto [ptr, nbytes] = archive->getRecord(record);
+    const auto* begin = static_cast<const uint8_t*>(ptr.get());
+    bytes.assign(begin, begin + nbytes);
+    return true;
+  };
+  return unpickle_torch_file(static_cast<const char*>(data.get()), size, records, path);
+}
+
+PyValuePtr unpickle_torch_file(const char* data, size_t size, const TorchRecordReader& records,
+                               const std::string& name) {
+  Unpickler unpickler(data, size, records, name);
   return unpickler.run();
 }
 

@@ -5,6 +5,8 @@
 // `torch.save(model.state_dict())` writes into None, so the pickle is read by our own small
 // interpreter, which understands the opcodes and globals torch.save uses.
 
+#include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -49,6 +51,14 @@ using PyValuePtr = std::shared_ptr<PyValue>;
 
 // Reads a torch.save file; throws Error naming the file and what was wrong.
 PyValuePtr read_torch_file(const std::string& path);
+
+// A torch.save file's pickle (its data.pkl), the tensor storages read by `records` ("data/0" ->
+// bytes; false when absent): read_torch_file's interpreter on bytes, for tests and fuzzing.
+// Throws Error naming `name` and what was wrong.
+using TorchRecordReader =
+    std::function<bool(const std::string& record, std::vector<uint8_t>& bytes)>;
+PyValuePtr unpickle_torch_file(const char* data, size_t size, const TorchRecordReader& records,
+                               const std::string& name);
 
 // Writes `value` with torch::pickle_save (loadable by Python's torch.load), atomically: to a
 // temporary file beside `path`, then renamed over it.

@@ -176,5 +176,93 @@ TEST_F(PythonFiles, ExportRoundTripsThroughPythonUnchanged) {
   }
 }
 
+std::string from_hex(const std::string& hex) {
+  std::string bytes;
+  for (size_t i = 0; i + 1 < hex.size(); i += 2) {
+    bytes.push_back(static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  }
+  return bytes;
+}
+
+// Found by fuzz/torch_file_fuzzer.cpp: a view beyond its storage ended in LibTorch's c10::Error
+// (no file named); now an Error naming the file.
+TEST(TorchFile, AViewBeyondItsStorageIsAnErrorNamingTheFile) {
+  const TorchRecordReader records = [](const std::string&, std::vector<uint8_t>& bytes) {
+    bytes.assign(8, 0);  // two floats
+    return true;
+  };
+  // torch.save({'w': torch.ones(2)}) with the storage offset (K\x00 after Q) changed to 3.
+  const std::string hex =
+      "80027d7100580100000077710163746f7263682e5f7574696c730a5f72656275696c645f74656e736f725f76"
+      "320a71022828580700000073746f72616765710363746f7263680a466c6f617453746f726167650a71045801"
+      "000000307105580300000063707571064b02747107514b034b028571084b018571098963636f6c6c65637469"
+      "6f6e730a4f726465726564446963740a710a2952710b74710c52710d732e";
+  const std::string pickle = from_hex(hex);
+  try {
+    unpickle_torch_file(pickle.data(), pickle.size(), records, "view.pt");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("view.pt: "), std::string::npos) << e.what();
+  }
+}
+
+// Found by fuzz/torch_file_fuzzer.cpp: a structure that contains itself (here a list appended to
+// itself: ]q\x00h\x00a.) leaked as a shared_ptr cycle; it is an error, and nothing leaks (ASan).
+TEST(TorchFile, AStructureThatContainsItselfIsAnError) {
+  const std::string pickle = from_hex("80025d710068006168002e");
+  const TorchRecordReader none = [](const std::string&, std::vector<uint8_t>&) { return false; };
+  try {
+    unpickle_torch_file(pickle.data(), pickle.size(), none, "cycle.pt");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cycle.pt: malformed pickle (a structure that contains "
+                                         "itself)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Found by fuzz/torch_file_fuzzer.cpp: an empty storage (torch.zeros(0), a 0-byte record) was
+// copied from a null pointer. The pickle of torch.save({'empty': torch.zeros(0), 'w':
+// torch.ones(2)}), with its two records.
+TEST(TorchFile, EmptyStoragesReadAsEmptyTensors) {
+  const std::string hex =
+      "80027d7100285805000000656d707479710163746f7263682e5f7574696c730a5f72656275696c645f74656e"
+      "736f725f76320a71022828580700000073746f72616765710363746f7263680a466c6f617453746f72616765"
+      "0a71045801000000307105580300000063707571064b00747107514b004b008571084b018571098963636f6c"
+      "6c656374696f6e730a4f726465726564446963740a710a2952710b74710c52710d580100000077710e680228"
+      "2868036804580100000031710f68064b02747110514b004b028571114b0185711289680a2952711374711452"
+      "7115752e";
+  const std::string pickle = from_hex(hex);
+  const TorchRecordReader records = [](const std::string& record, std::vector<uint8_t>& bytes) {
+    const float ones[2] = {1.f, 1.f};
+    if (record == "data/0")
+      bytes.clear();
+    else if (record == "data/1")
+      bytes.assign(reinterpret_cast<const uint8_t*>(ones),
+                   reinterpret_cast<const uint8_t*>(ones) + 8);
+    else
+      return false;
+    return true;
+  };
+  const PyValuePtr v = unpickle_torch_file(pickle.data(), pickle.size(), records, "empty.pt");
+  ASSERT_TRUE(v->get("empty") && v->get("w"));
+  EXPECT_EQ(v->get("empty")->tensor.numel(), 0);
+  EXPECT_TRUE(torch::equal(v->get("w")->tensor, torch::ones({2})));
+  // A storage longer than its record is an error naming the record.
+  const TorchRecordReader short_records = [](const std::string&, std::vector<uint8_t>& bytes) {
+    bytes.assign(4, 0);
+    return true;
+  };
+  try {
+    unpickle_torch_file(pickle.data(), pickle.size(), short_records, "short.pt");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("short.pt: tensor data record 'data/1'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace tristereo
