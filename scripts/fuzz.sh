@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
 #   scripts/fuzz.sh [SECONDS per target, default 60]
-# Targets: the PFM reader, list files, rig descriptions, the torch.save pickle interpreter. Crashes are written to
+# Targets: the PFM reader, list files, rig descriptions, the torch.save pickle interpreter, the
+# training-recipe parser. Crashes are written to
 # build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,3 +37,10 @@ flags+=(-isystem /usr/include/torch/csrc/api/include)
 extra_libs=(-ltorch -ltorch_cpu -lc10)
 max_len=16384
 run_target torch_file torch_pickle src/model/torch_file.cpp src/core/file_util.cpp
+# The recipe parser, instrumented, over the built layers it reads into (not instrumented).
+[ -f build/src/libtristereo_data.a ] || ./scripts/build.sh tristereo
+layers=(data classical loss model core)
+extra_libs=("${layers[@]/#/build/src/libtristereo_}")
+extra_libs=("${extra_libs[@]/%/.a}" -ltorch -ltorch_cpu -lc10 $(pkg-config --libs opencv4) -lfmt)
+max_len=8192
+run_target recipe recipe src/train/train_config.cpp

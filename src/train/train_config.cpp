@@ -1,10 +1,14 @@
 #include "train/train_config.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
+#include <vector>
 
 #include "core/error.h"
 #include "data/list_file.h"
@@ -15,6 +19,35 @@ namespace {
 
 using nlohmann::json;
 
+template <typename T>
+struct is_vector : std::false_type {};
+template <typename T>
+struct is_vector<std::vector<T>> : std::true_type {};
+
+// Whether a JSON value converts to T exactly: booleans to bool, integers within T's range to
+// integral types, finite numbers to floating types; other types are left to nlohmann's checks.
+template <typename T>
+bool fits_type(const json& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v.is_boolean();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (v.is_number_unsigned()) {
+      return v.get<uint64_t>() <= static_cast<uint64_t>(std::numeric_limits<T>::max());
+    }
+    if (!v.is_number_integer()) return false;
+    const int64_t x = v.get<int64_t>();
+    if constexpr (std::is_unsigned_v<T>) {
+      return x >= 0 && static_cast<uint64_t>(x) <= std::numeric_limits<T>::max();
+    } else {
+      return x >= std::numeric_limits<T>::min() && x <= std::numeric_limits<T>::max();
+    }
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return v.is_number() && std::isfinite(v.get<double>());
+  } else {
+    return true;
+  }
+}
+
 class Reader {
  public:
   Reader(const json& j, std::string path, const std::string& source)
@@ -23,11 +56,22 @@ class Reader {
   template <typename T>
   T get(const std::string& key, T fallback) const {
     if (!j_.contains(key)) return fallback;
-    try {
-      return j_.at(key).get<T>();
-    } catch (const json::exception&) {
-      throw Error(source_ + ": " + where(key) + " has the wrong type (" + j_.at(key).dump() + ")");
+    const json& v = j_.at(key);
+    // nlohmann converts a number to any arithmetic type by a cast: 1e300 to int is undefined
+    // behaviour, 2.5 epochs silently 2. Numbers must fit the type they are read as.
+    bool fits = true;
+    if constexpr (is_vector<T>::value) {
+      fits = v.is_array();
+      for (const json& e : v) fits = fits && fits_type<typename T::value_type>(e);
+    } else {
+      fits = fits_type<T>(v);
     }
+    try {
+      if (fits) return v.get<T>();
+    } catch (const json::exception&) {
+    }
+    throw Error(source_ + ": " + where(key) + " has the wrong type or is out of range (" +
+                v.dump() + ")");
   }
   template <typename T>
   T required(const std::string& key) const {

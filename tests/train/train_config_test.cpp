@@ -48,6 +48,26 @@ TEST(TrainConfig, ErrorsNameTheField) {
                                     "augment": {"scale": [1.2, 0.8]}}]})")
                 .find("stages[0].augment"),
             std::string::npos);
+  // Found by fuzz/recipe_fuzzer.cpp: a number cast to a type it does not fit (undefined for
+  // 1e300 as int); a fraction where a count is meant, or a negative seed, was silently changed.
+  for (const char* bad : {R"("epochs": 1e300)", R"("epochs": 2.5)", R"("batch": 4294967297)",
+                          R"("crop": [64.5, 128])"}) {
+    EXPECT_NE(
+        message(std::string(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}, )") +
+                bad + "}]}")
+            .find("stages[0]."),
+        std::string::npos)
+        << bad;
+    EXPECT_NE(
+        message(std::string(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}, )") +
+                bad + "}]}")
+            .find("out of range"),
+        std::string::npos)
+        << bad;
+  }
+  EXPECT_NE(message(R"({"seed": -1, "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("seed has the wrong type or is out of range (-1)"),
+            std::string::npos);
   EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
                        "validation": {"dataset": {"kind": "synthetic", "count": 2},
                                       "batch_norm": "batch"}})")
