@@ -52,18 +52,11 @@ TEST(TrainConfig, ErrorsNameTheField) {
   // 1e300 as int); a fraction where a count is meant, or a negative seed, was silently changed.
   for (const char* bad : {R"("epochs": 1e300)", R"("epochs": 2.5)", R"("batch": 4294967297)",
                           R"("crop": [64.5, 128])"}) {
-    EXPECT_NE(
+    const std::string m =
         message(std::string(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}, )") +
-                bad + "}]}")
-            .find("stages[0]."),
-        std::string::npos)
-        << bad;
-    EXPECT_NE(
-        message(std::string(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}, )") +
-                bad + "}]}")
-            .find("out of range"),
-        std::string::npos)
-        << bad;
+                bad + "}]}");
+    EXPECT_NE(m.find("stages[0]."), std::string::npos) << m;
+    EXPECT_NE(m.find("out of range"), std::string::npos) << m;
   }
   EXPECT_NE(message(R"({"seed": -1, "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
                 .find("seed has the wrong type or is out of range (-1)"),
