@@ -350,7 +350,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   }
   if (j.contains("validation")) {
     const Reader v = r.child("validation");
-    v.only({"dataset", "samples", "every", "batch_norm"});
+    v.only({"dataset", "samples", "every", "batch_norm", "pair"});
     c.validate = true;
     c.validation = read_dataset(v.child("dataset"), base, c.model.ratio);
     if (c.validation.proxy) {
@@ -358,6 +358,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     }
     c.validation_samples = v.get<int64_t>("samples", c.validation_samples);
     c.validation_every = v.get<int64_t>("every", 0);
+    c.validation_pair = v.get<bool>("pair", false);
     try {
       c.validation_batch_norm =
           parse_batch_norm_statistics(v.get<std::string>("batch_norm", "input"));

@@ -75,6 +75,9 @@ struct TrainConfig {
   // Where the validated network's batch norms take their statistics ("batch_norm": input |
   // running), as `--batch-norm` at inference; input is what batch-1 training matches.
   BatchNormStatistics validation_batch_norm = BatchNormStatistics::kInput;
+  // Also validate the binocular deployment (R fed as M, "pair": true); the best checkpoint is
+  // then the one with the lowest mean of the trinocular and pair EPEs.
+  bool validation_pair = false;
   // Middlebury set names no training stage may read (the validation sets are added to them).
   std::vector<std::string> held_out;
 };

@@ -207,7 +207,7 @@ void Trainer::init_weights() {
   if (lo.partial) spdlog::info("{}", report.summary());
 }
 
-DisparityMetrics Trainer::validate() {
+DisparityMetrics Trainer::validate(bool pair) {
   if (!impl_->validation) return {};
   const int64_t n = std::min<int64_t>(config_.validation_samples,
                                       static_cast<int64_t>(impl_->validation->size()));
@@ -217,8 +217,12 @@ DisparityMetrics Trainer::validate() {
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
   MetricSums sums;
   for (int64_t i = rank; i < n; i += world) {
-    const Sample s = impl_->validation->test_view(static_cast<size_t>(i));
+    Sample s = impl_->validation->test_view(static_cast<size_t>(i));
     if (!s.has_ground_truth()) throw Error("validation dataset has no ground truth");
+    if (pair) {
+      s.middle = s.right;
+      s.binocular = true;
+    }
     sums.add(measure_disparity(map_to_tensor(predictor.predict(s)),
                                map_to_tensor(s.disparity.value), map_to_tensor(s.disparity.valid),
                                static_cast<double>(config_.model.maxdisp))
@@ -273,10 +277,13 @@ void Trainer::save(const std::string& name, const TrainPosition& resume_at) {
 }
 
 void Trainer::validate_and_log(const std::string& stage, const TrainPosition& resume_at) {
-  const DisparityMetrics m = validate();
+  const DisparityMetrics m = validate(false);
+  const DisparityMetrics p = config_.validation_pair ? validate(true) : DisparityMetrics{};
   if (!impl_->leader) return;
-  const bool best = m.epe < impl_->best_epe;
-  if (best) impl_->best_epe = m.epe;
+  // The selection score: trinocular EPE, or its mean with the pair EPE when both are validated.
+  const double score = config_.validation_pair ? 0.5 * (m.epe + p.epe) : m.epe;
+  const bool best = score < impl_->best_epe;
+  if (best) impl_->best_epe = score;
   nlohmann::ordered_json j{{"type", "validation"},
                            {"step", position_.step},
                            {"round", position_.round},
@@ -288,11 +295,21 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
                            {"mre", m.mre},
                            {"pxre1", m.pxre1},
                            {"pixels", m.pixels}};
+  if (config_.validation_pair) {
+    j["pair_epe"] = p.epe;
+    j["pair_d1"] = p.d1;
+    j["score"] = score;
+  }
   impl_->log << j.dump() << "\n" << std::flush;
   impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
   if (best) save("best.pt", resume_at);
-  spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}", stage, position_.step, m.epe,
-               m.d1, best ? " (best)" : "");
+  if (config_.validation_pair) {
+    spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %; pair {:.3f} px, {:.2f} %{}",
+                 stage, position_.step, m.epe, m.d1, p.epe, p.d1, best ? " (best)" : "");
+  } else {
+    spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}", stage, position_.step,
+                 m.epe, m.d1, best ? " (best)" : "");
+  }
   plot_curves(config_.output);
 }
 

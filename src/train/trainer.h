@@ -61,8 +61,8 @@ class Trainer {
 
   TriStereoNetImpl& net() { return *net_; }
   const TrainPosition& position() const { return position_; }
-  // Mean metrics of the current weights on the validation set.
-  DisparityMetrics validate();
+  // Mean metrics of the current weights on the validation set; `pair`: R fed as M.
+  DisparityMetrics validate(bool pair = false);
 
  private:
   void init_weights();

@@ -127,7 +127,7 @@ TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
                 "width": 64, "seed": 8}, "epochs": 2, "crop": [32, 64], "pair_share": 0.5,
                 "augment": {"gain": 0.1, "scale": [0.9, 1.1]}}],
     "validation": {"dataset": {"kind": "synthetic", "count": 1, "height": 32, "width": 64,
-                   "seed": 9}, "samples": 1, "every": 3}})";
+                   "seed": 9}, "samples": 1, "every": 3, "pair": true}})";
   TrainerOptions o;
   o.progress = false;
   Trainer t(parse_train_config(json, "i.json", dir.path().string()), o);
@@ -141,7 +141,12 @@ TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
   std::vector<int64_t> validated;
   for (std::string line; std::getline(log, line);) {
     const auto j = nlohmann::json::parse(line);
-    if (j["type"] == "validation") validated.push_back(j["step"].get<int64_t>());
+    if (j["type"] != "validation") continue;
+    validated.push_back(j["step"].get<int64_t>());
+    // "pair": true validates R fed as M too and selects on the mean of both EPEs.
+    ASSERT_TRUE(j.contains("pair_epe")) << line;
+    EXPECT_DOUBLE_EQ(j["score"].get<double>(),
+                     0.5 * (j["epe"].get<double>() + j["pair_epe"].get<double>()));
   }
   EXPECT_EQ(validated, (std::vector<int64_t>{3, 6}));  // 8 steps, every 3
   EXPECT_TRUE(std::filesystem::exists(dir.file("run/best.pt")));
