@@ -158,10 +158,7 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
 }
 
 void run_bench(const BenchOptions& o) {
-  if (o.kernels != "fast" && o.kernels != "reference") {
-    throw Error("--kernels: expected fast or reference");
-  }
-  KernelPathScope path(o.kernels == "fast" ? KernelPath::kFast : KernelPath::kReference);
+  const KernelPath path = parse_kernel_path(o.kernels);
   nlohmann::ordered_json report;
   report["threads"] = at::get_num_threads();
   report["kernels"] = o.kernels;
@@ -180,6 +177,7 @@ void run_bench(const BenchOptions& o) {
     TriStereoNet net(c);
     net->eval();
     net->set_batch_norm_statistics(statistics);
+    net->set_kernel_path(path);
     const auto l = torch::rand({1, 3, h, w}), m = torch::rand({1, 3, h, w}),
                r = torch::rand({1, 3, h, w});
     nlohmann::ordered_json entry{{"size", size}, {"maxdisp", o.maxdisp}};
@@ -218,6 +216,7 @@ void run_bench(const BenchOptions& o) {
       torch::manual_seed(0);
       TriStereoNet net(c);
       net->train();
+      net->set_kernel_path(path);
       torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(1e-3));
       const auto l = torch::rand({1, 3, h, w}), m = torch::rand({1, 3, h, w}),
                  r = torch::rand({1, 3, h, w});
@@ -279,6 +278,7 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--kernels", o->kernels,
                   "fast, or reference: the plain LibTorch formulation the fast paths are tested "
                   "against")
+      ->check(CLI::IsMember({"fast", "reference"}))
       ->capture_default_str();
   cmd->add_flag("!--no-python", o->python, "skip the Python reference");
   cmd->add_flag("!--no-network", o->network, "skip the network's cases (forward, training)");

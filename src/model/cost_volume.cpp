@@ -1,13 +1,12 @@
 #include "model/cost_volume.h"
 
 #include "core/error.h"
-#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 
 namespace tristereo {
 
 torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch::Tensor& target,
-                                           int64_t levels, int64_t groups) {
+                                           int64_t levels, int64_t groups, KernelPath path) {
   if (ref.dim() != 4 || ref.sizes() != target.sizes()) {
     throw Error("groupwise_correlation_volume: expected two B x C x H x W features of one shape");
   }
@@ -22,11 +21,13 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
   // contiguous runs and the group mean reduces over an outer axis, which vectorises. Each level
   // is written into the volume in place (no list of slices stacked afterwards: half the memory).
   const torch::Tensor r = ref.contiguous(), t = target.contiguous();
-  // The volume itself in the layout its consumers take (channels-last-3d on the fast path).
+  const auto layout =
+      path == KernelPath::kFast ? at::MemoryFormat::ChannelsLast3d : at::MemoryFormat::Contiguous;
+  // empty + zero_: torch::zeros drops the options' memory format (the volume came out
+  // contiguous and each consumer converted it, one volume copy).
   torch::Tensor volume =
-      torch::zeros({batch, groups, levels, height, width},
-                   r.options().memory_format(fast_kernels() ? at::MemoryFormat::ChannelsLast3d
-                                                            : at::MemoryFormat::Contiguous));
+      torch::empty({batch, groups, levels, height, width}, r.options().memory_format(layout))
+          .zero_();
   int64_t products = 0;
   for (int64_t d = 0; d < std::min(levels, width); ++d) {
     const torch::Tensor product = r.narrow(3, d, width - d) * t.narrow(3, 0, width - d);

@@ -2,12 +2,16 @@
 
 #include <torch/torch.h>
 
+#include "model/kernel_path.h"
+
 namespace tristereo {
 
 // Group-wise correlation volume (GwcNet): for each of `groups` channel groups, the mean over the
 // group of ref(x) * target(x - d), for d = 0..levels-1. Cells with x < d are 0.
-// ref, target: B x C x H x W with C divisible by groups. Returns B x groups x levels x H x W.
+// ref, target: B x C x H x W with C divisible by groups. Returns B x groups x levels x H x W, in
+// the layout the kernel path's consumers take (channels-last-3d on the fast path); the values do
+// not depend on the path.
 torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch::Tensor& target,
-                                           int64_t levels, int64_t groups);
+                                           int64_t levels, int64_t groups, KernelPath path);
 
 }  // namespace tristereo

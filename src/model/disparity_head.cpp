@@ -1,6 +1,5 @@
 #include "model/disparity_head.h"
 
-#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 
 namespace tristereo {
@@ -14,7 +13,8 @@ ClassifierImpl::ClassifierImpl(int64_t c) {
 
 torch::Tensor ClassifierImpl::forward(const torch::Tensor& volume) {
   const torch::Tensor x = relu_of_fresh(conv_bn_->forward(volume));
-  torch::Tensor cost = conv3d(x, to_cost_->weight, {}, ConvOptions{x.size(1), 1, 3, 1, 1});
+  torch::Tensor cost =
+      conv3d(x, to_cost_->weight, {}, ConvOptions{x.size(1), 1, 3, 1, 1}, kernel_path());
   MacCounter::record_conv(to_cost_->weight, cost);
   return cost;
 }
@@ -94,17 +94,16 @@ torch::Tensor upsampled_pixels(const torch::Tensor& cost, int64_t height, int64_
   return hw.permute({0, 2, 3, 1}).reshape({-1, levels});
 }
 
-// The fast head (see the header): bilinear in (h, w), then the blockwise soft-argmin.
-torch::Tensor blocked_soft_argmin(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
-                                  int64_t width) {
+}  // namespace
+
+torch::Tensor regress_disparity_fast(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                     int64_t width) {
   // In float32 also under bf16 autocast: the soft-argmin's accuracy lives in the softmax.
   c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
   const torch::Tensor pixels = upsampled_pixels(cost, height, width);
-  const torch::Tensor up = linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.dtype());
+  const torch::Tensor up = linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.options());
   return UpsampledSoftArgmin::apply(pixels, up).view({cost.size(0), height, width});
 }
-
-}  // namespace
 
 torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
                                    int64_t maxdisp, double radius) {
@@ -112,7 +111,8 @@ torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tenso
   c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
   const int64_t height = disparity.size(1), width = disparity.size(2);
   const torch::Tensor pixels = upsampled_pixels(cost, height, width);
-  const torch::Tensor up_t = linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.dtype()).t();
+  const torch::Tensor up_t =
+      linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.options()).t();
   const torch::Tensor levels = torch::arange(maxdisp, pixels.options()).unsqueeze(0);
   const torch::Tensor d = disparity.to(pixels.dtype()).reshape({-1, 1});
   torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
@@ -126,19 +126,21 @@ torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tenso
 }
 
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
-                                int64_t width) {
+                                int64_t width, KernelPath path) {
   MacScope scope("regression");  // upsampling, softmax and soft-argmin
-  if (fast_kernels()) {
-    MacCounter::record_other(cost.size(0) * maxdisp * height * width);
-    return blocked_soft_argmin(cost, maxdisp, height, width);
-  }
+  MacCounter::record_other(cost.size(0) * maxdisp * height * width);
+  return path == KernelPath::kReference ? regress_disparity_reference(cost, maxdisp, height, width)
+                                        : regress_disparity_fast(cost, maxdisp, height, width);
+}
+
+torch::Tensor regress_disparity_reference(const torch::Tensor& cost, int64_t maxdisp,
+                                          int64_t height, int64_t width) {
   torch::Tensor up = F::interpolate(cost, F::InterpolateFuncOptions()
                                               .size(std::vector<int64_t>{maxdisp, height, width})
                                               .mode(torch::kTrilinear)
                                               .align_corners(false));
   torch::Tensor prob = torch::softmax(up.squeeze(1), 1);
   torch::Tensor levels = torch::arange(maxdisp, prob.options()).view({1, maxdisp, 1, 1});
-  MacCounter::record_other(prob.numel());
   return (prob * levels).sum(1);
 }
 

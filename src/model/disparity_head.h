@@ -7,7 +7,7 @@
 namespace tristereo {
 
 // GwcNet's `classif`: conv-bn-relu, then Conv3d c -> 1; gives B x 1 x D x H/4 x W/4 costs.
-class ClassifierImpl : public torch::nn::Module {
+class ClassifierImpl : public torch::nn::Module, public DualKernel {
  public:
   explicit ClassifierImpl(int64_t channels);
   torch::Tensor forward(const torch::Tensor& volume);
@@ -20,12 +20,18 @@ TORCH_MODULE(Classifier);
 
 // Trilinear upsampling of B x 1 x D x h x w costs to maxdisp x height x width (align_corners
 // false, as GwcNet's F.upsample), softmax over disparity and soft-argmin sum_d d p(d).
-// Returns B x height x width disparities. The fast path never builds the maxdisp x height x width
-// volume, in training neither: bilinear upsampling in (h, w), then per block of pixels the depth
-// upsampling as a product with the linear-interpolation matrix, softmax and expectation, with its
-// own backward that recomputes each block.
+// Returns B x height x width disparities. The dispatch point of two halves:
+// - the reference builds the maxdisp x height x width volume as GwcNet does;
+// - the fast half never builds it, in training neither: bilinear upsampling in (h, w), then per
+//   block of pixels the depth upsampling as a product with the linear-interpolation matrix,
+//   softmax and expectation (in float32 also under bf16 autocast), with its own backward that
+//   recomputes each block.
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
-                                int64_t width);
+                                int64_t width, KernelPath path);
+torch::Tensor regress_disparity_reference(const torch::Tensor& cost, int64_t maxdisp,
+                                          int64_t height, int64_t width);
+torch::Tensor regress_disparity_fast(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                     int64_t width);
 
 // How sure the network is of `disparity` (B x H x W, from the same costs): the probability mass
 // of the upsampled softmax within `radius` px of it, per pixel in [0, 1]. Computed blockwise in

@@ -1,7 +1,5 @@
 #include "model/feature_extraction.h"
 
-#include "model/kernel_path.h"
-
 namespace tristereo {
 
 BasicBlockImpl::BasicBlockImpl(int64_t in, int64_t planes, int64_t stride, int64_t dilation) {
@@ -41,7 +39,8 @@ torch::nn::Sequential FeatureExtractionImpl::make_layer(int64_t& in, int64_t pla
 torch::Tensor FeatureExtractionImpl::forward(const torch::Tensor& image) {
   // Channels-last on the fast path: oneDNN's direct NHWC kernels, no reorder around each layer.
   torch::Tensor x = layer1_->forward(firstconv_->forward(
-      fast_kernels() ? image.contiguous(at::MemoryFormat::ChannelsLast) : image));
+      kernel_path() == KernelPath::kFast ? image.contiguous(at::MemoryFormat::ChannelsLast)
+                                         : image));
   torch::Tensor l2 = layer2_->forward(x);
   torch::Tensor l3 = layer3_->forward(l2);
   torch::Tensor l4 = layer4_->forward(l3);

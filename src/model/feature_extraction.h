@@ -21,7 +21,7 @@ TORCH_MODULE(BasicBlock);
 
 // GwcNet's feature extractor without the concatenation branch: 320 channels at H/4 x W/4,
 // cat(layer2, layer3, layer4). One instance serves all views.
-class FeatureExtractionImpl : public torch::nn::Module {
+class FeatureExtractionImpl : public torch::nn::Module, public DualKernel {
  public:
   static constexpr int64_t kChannels = 320;
 

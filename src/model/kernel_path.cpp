@@ -1,15 +1,26 @@
 #include "model/kernel_path.h"
 
-#include <atomic>
+#include <torch/nn/module.h>
+
+#include "core/error.h"
 
 namespace tristereo {
 
-namespace {
-// Process-wide: a Predictor may run the network on another thread than the one that chose.
-std::atomic<KernelPath> g_path{KernelPath::kFast};
-}  // namespace
+KernelPath parse_kernel_path(const std::string& name) {
+  if (name == "fast") return KernelPath::kFast;
+  if (name == "reference") return KernelPath::kReference;
+  throw Error("unknown kernel path '" + name + "' (expected fast or reference)");
+}
 
-KernelPath kernel_path() { return g_path.load(std::memory_order_relaxed); }
-void set_kernel_path(KernelPath path) { g_path.store(path, std::memory_order_relaxed); }
+const char* kernel_path_name(KernelPath path) {
+  return path == KernelPath::kFast ? "fast" : "reference";
+}
+
+void set_kernel_path(torch::nn::Module& root, KernelPath path) {
+  if (auto* d = dynamic_cast<DualKernel*>(&root)) d->path_ = path;
+  for (const auto& m : root.modules(/*include_self=*/false)) {
+    if (auto* d = dynamic_cast<DualKernel*>(m.get())) d->path_ = path;
+  }
+}
 
 }  // namespace tristereo

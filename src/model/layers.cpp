@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 #include "model/planar_conv.h"
 #include "model/volume_planes.h"
@@ -10,36 +9,6 @@
 namespace tristereo {
 
 namespace nn = torch::nn;
-
-torch::Tensor counted_forward(nn::Conv2d& conv, const torch::Tensor& x) {
-  torch::Tensor y = conv->forward(x);
-  MacCounter::record_conv(conv->weight, y);
-  return y;
-}
-
-torch::Tensor counted_forward(nn::Conv3d& conv, const torch::Tensor& x) {
-  torch::Tensor y = conv->forward(x);
-  MacCounter::record_conv(conv->weight, y);
-  return y;
-}
-
-torch::Tensor counted_forward(nn::ConvTranspose3d& conv, const torch::Tensor& x) {
-  torch::Tensor y = conv->forward(x);
-  MacCounter::record_transposed_conv(conv->weight, x, y);
-  return y;
-}
-
-torch::Tensor counted_forward(nn::BatchNorm2d& bn, const torch::Tensor& x) {
-  torch::Tensor y = bn->forward(x);
-  MacCounter::record_batch_norm(y);
-  return y;
-}
-
-torch::Tensor counted_forward(nn::BatchNorm3d& bn, const torch::Tensor& x) {
-  torch::Tensor y = bn->forward(x);
-  MacCounter::record_batch_norm(y);
-  return y;
-}
 
 nn::Conv2d make_conv2d(const ConvOptions& o) {
   return nn::Conv2d(nn::Conv2dOptions(o.in, o.out, o.kernel)
@@ -60,7 +29,7 @@ nn::Conv3d make_conv3d(const ConvOptions& o) {
 
 namespace {
 bool in_place_allowed(const torch::Tensor& t) {
-  return fast_kernels() && !(torch::GradMode::is_enabled() && t.requires_grad());
+  return !(torch::GradMode::is_enabled() && t.requires_grad());
 }
 }  // namespace
 
@@ -77,8 +46,19 @@ torch::Tensor sum_of_fresh(torch::Tensor fresh, const torch::Tensor& other) {
 }
 
 torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
-                     const ConvOptions& o) {
-  if (fast_kernels() && o.dilation == 1) {
+                     const ConvOptions& o, KernelPath path) {
+  return path == KernelPath::kReference ? conv3d_reference(x, weight, bias, o)
+                                        : conv3d_fast(x, weight, bias, o);
+}
+
+torch::Tensor conv3d_reference(const torch::Tensor& x, const torch::Tensor& weight,
+                               const torch::Tensor& bias, const ConvOptions& o) {
+  return torch::conv3d(x, weight, bias, o.stride, o.padding, o.dilation, o.groups);
+}
+
+torch::Tensor conv3d_fast(const torch::Tensor& x, const torch::Tensor& weight,
+                          const torch::Tensor& bias, const ConvOptions& o) {
+  if (o.dilation == 1) {
     if (o.kernel == 1 && o.stride == 1 && o.padding == 0 && o.groups == 1) {
       return planar_pointwise_conv3d(x, weight, bias);
     }
@@ -91,7 +71,7 @@ torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const 
       }
     }
   }
-  return torch::conv3d(x, weight, bias, o.stride, o.padding, o.dilation, o.groups);
+  return conv3d_reference(x, weight, bias, o);
 }
 
 namespace {
@@ -109,8 +89,23 @@ torch::Tensor planar_batch_norm(nn::BatchNorm3d& bn, const torch::Tensor& volume
   torch::Tensor y = torch::batch_norm(
       volume_as_planes(volume), bn->weight, bn->bias, bn->running_mean, bn->running_var,
       bn->is_training() || !o.track_running_stats(), momentum, o.eps(), /*cudnn_enabled=*/false);
-  MacCounter::record_batch_norm(y);
   return planes_as_volume(y, volume.size(0));
+}
+
+}  // namespace
+
+namespace {
+
+// The dispatch point of a conv-bn block's halves, and the record of its work (the batch norm
+// counted as the architecture's, also when the fast half folds it).
+template <typename ConvBnImpl>
+torch::Tensor conv_bn_forward(ConvBnImpl& block, const torch::Tensor& weight,
+                              const torch::Tensor& x) {
+  torch::Tensor y = block.kernel_path() == KernelPath::kReference ? block.forward_reference(x)
+                                                                  : block.forward_fast(x);
+  MacCounter::record_conv(weight, y);
+  MacCounter::record_batch_norm(y);
+  return y;
 }
 
 }  // namespace
@@ -121,18 +116,21 @@ ConvBn2dImpl::ConvBn2dImpl(const ConvOptions& o) : options_(o) {
 }
 
 torch::Tensor ConvBn2dImpl::forward(const torch::Tensor& x) {
+  return conv_bn_forward(*this, conv_->weight, x);
+}
+
+torch::Tensor ConvBn2dImpl::forward_reference(const torch::Tensor& x) {
+  return bn_->forward(conv_->forward(x));
+}
+
+torch::Tensor ConvBn2dImpl::forward_fast(const torch::Tensor& x) {
   // Batch norm on its input's own statistics (training, InputStatisticsScope) cannot be folded.
-  if (bn_->is_training() || !fast_kernels()) {
-    return counted_forward(bn_, counted_forward(conv_, x));
-  }
+  if (bn_->is_training()) return forward_reference(x);
   // Inference: batch norm folded into the convolution's weight and bias (one pass, not two).
   const FoldedBatchNorm f = fold_batch_norm(bn_);
   const ConvOptions& o = options_;
-  torch::Tensor y = torch::conv2d(x, conv_->weight * f.scale.view({-1, 1, 1, 1}), f.shift, o.stride,
-                                  conv2d_padding(o), o.dilation, o.groups);
-  MacCounter::record_conv(conv_->weight, y);
-  MacCounter::record_batch_norm(y);  // counted as the architecture's, though folded
-  return y;
+  return torch::conv2d(x, conv_->weight * f.scale.view({-1, 1, 1, 1}), f.shift, o.stride,
+                       conv2d_padding(o), o.dilation, o.groups);
 }
 
 ConvBn3dImpl::ConvBn3dImpl(const ConvOptions& o) : options_(o) {
@@ -141,18 +139,18 @@ ConvBn3dImpl::ConvBn3dImpl(const ConvOptions& o) : options_(o) {
 }
 
 torch::Tensor ConvBn3dImpl::forward(const torch::Tensor& x) {
-  if (!fast_kernels()) return counted_forward(bn_, counted_forward(conv_, x));
-  torch::Tensor y;
-  if (bn_->is_training()) {
-    y = conv3d(x, conv_->weight, {}, options_);
-    MacCounter::record_conv(conv_->weight, y);
-    return planar_batch_norm(bn_, y);
-  }
+  return conv_bn_forward(*this, conv_->weight, x);
+}
+
+torch::Tensor ConvBn3dImpl::forward_reference(const torch::Tensor& x) {
+  return bn_->forward(conv_->forward(x));
+}
+
+torch::Tensor ConvBn3dImpl::forward_fast(const torch::Tensor& x) {
+  if (bn_->is_training())
+    return planar_batch_norm(bn_, conv3d_fast(x, conv_->weight, {}, options_));
   const FoldedBatchNorm f = fold_batch_norm(bn_);
-  y = conv3d(x, conv_->weight * f.scale.view({-1, 1, 1, 1, 1}), f.shift, options_);
-  MacCounter::record_conv(conv_->weight, y);
-  MacCounter::record_batch_norm(y);  // counted as the architecture's, though folded
-  return y;
+  return conv3d_fast(x, conv_->weight * f.scale.view({-1, 1, 1, 1, 1}), f.shift, options_);
 }
 
 ConvBnReLU2dImpl::ConvBnReLU2dImpl(const ConvOptions& o) {
@@ -181,18 +179,23 @@ DeconvBn3dImpl::DeconvBn3dImpl(int64_t in, int64_t out) {
 }
 
 torch::Tensor DeconvBn3dImpl::forward(const torch::Tensor& x) {
-  if (!fast_kernels()) return counted_forward(bn_, counted_forward(deconv_, x));
-  torch::Tensor y;
-  if (bn_->is_training()) {
-    y = planar_conv_transpose3d(x, deconv_->weight, {});
-    MacCounter::record_transposed_conv(deconv_->weight, x, y);
-    return planar_batch_norm(bn_, y);
-  }
-  const FoldedBatchNorm f = fold_batch_norm(bn_);
-  y = planar_conv_transpose3d(x, deconv_->weight * f.scale.view({1, -1, 1, 1, 1}), f.shift);
+  torch::Tensor y =
+      kernel_path() == KernelPath::kReference ? forward_reference(x) : forward_fast(x);
   MacCounter::record_transposed_conv(deconv_->weight, x, y);
   MacCounter::record_batch_norm(y);
   return y;
+}
+
+torch::Tensor DeconvBn3dImpl::forward_reference(const torch::Tensor& x) {
+  return bn_->forward(deconv_->forward(x));
+}
+
+torch::Tensor DeconvBn3dImpl::forward_fast(const torch::Tensor& x) {
+  if (bn_->is_training()) {
+    return planar_batch_norm(bn_, planar_conv_transpose3d(x, deconv_->weight, {}));
+  }
+  const FoldedBatchNorm f = fold_batch_norm(bn_);
+  return planar_conv_transpose3d(x, deconv_->weight * f.scale.view({1, -1, 1, 1, 1}), f.shift);
 }
 
 void init_gwcnet_weights(nn::Module& module) {

@@ -6,6 +6,8 @@
 
 #include <torch/torch.h>
 
+#include "model/kernel_path.h"
+
 namespace tristereo {
 
 struct ConvOptions {
@@ -18,13 +20,6 @@ struct ConvOptions {
   int64_t groups = 1;
 };
 
-// A bias-free convolution recording its work; D = 2 or 3.
-torch::Tensor counted_forward(torch::nn::Conv2d& conv, const torch::Tensor& x);
-torch::Tensor counted_forward(torch::nn::Conv3d& conv, const torch::Tensor& x);
-torch::Tensor counted_forward(torch::nn::ConvTranspose3d& conv, const torch::Tensor& x);
-torch::Tensor counted_forward(torch::nn::BatchNorm2d& bn, const torch::Tensor& x);
-torch::Tensor counted_forward(torch::nn::BatchNorm3d& bn, const torch::Tensor& x);
-
 // GwcNet pads a dilated convolution by its dilation, others by `padding`.
 inline int64_t conv2d_padding(const ConvOptions& o) {
   return o.dilation > 1 ? o.dilation : o.padding;
@@ -33,14 +28,19 @@ torch::nn::Conv2d make_conv2d(const ConvOptions& o);
 torch::nn::Conv3d make_conv3d(const ConvOptions& o);
 
 // ReLU and sum of tensors a layer has just made: in place where autograd does not need them
-// (inference on the fast path), which saves a volume-sized allocation each.
+// (inference, on either kernel path: same values), which saves a volume-sized allocation each.
 torch::Tensor relu_of_fresh(torch::Tensor x);
 torch::Tensor sum_of_fresh(torch::Tensor fresh, const torch::Tensor& other);
 
-// A convolution of options `o` with `weight` and optional `bias`: on the fast path GwcNet's 3D
-// shapes run as planar (2D) convolutions on channels-last-3d volumes, otherwise torch's conv3d.
+// A 3D convolution of options `o` with `weight` and optional `bias`, the dispatch point of its
+// halves: the reference is torch's conv3d; the fast half runs GwcNet's 3D shapes as planar (2D)
+// convolutions on channels-last-3d volumes (other shapes: torch's conv3d).
 torch::Tensor conv3d(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
-                     const ConvOptions& o);
+                     const ConvOptions& o, KernelPath path);
+torch::Tensor conv3d_reference(const torch::Tensor& x, const torch::Tensor& weight,
+                               const torch::Tensor& bias, const ConvOptions& o);
+torch::Tensor conv3d_fast(const torch::Tensor& x, const torch::Tensor& weight,
+                          const torch::Tensor& bias, const ConvOptions& o);
 
 // Batch norm at inference as a per-channel affine map y = scale * x + shift, to fold into the
 // preceding convolution.
@@ -53,11 +53,15 @@ FoldedBatchNorm fold_batch_norm(const BatchNorm& bn) {
   return {scale, bn->bias - bn->running_mean * scale};
 }
 
-// GwcNet `convbn`: Conv2d (padding = dilation when dilated) + BatchNorm2d.
-class ConvBn2dImpl : public torch::nn::Module {
+// GwcNet `convbn`: Conv2d (padding = dilation when dilated) + BatchNorm2d. The fast half folds
+// the batch norm into the convolution when it uses running statistics. forward dispatches and
+// records the work (the folded batch norm counted as the architecture's).
+class ConvBn2dImpl : public torch::nn::Module, public DualKernel {
  public:
   explicit ConvBn2dImpl(const ConvOptions& o);
   torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward_reference(const torch::Tensor& x);
+  torch::Tensor forward_fast(const torch::Tensor& x);
 
  private:
   ConvOptions options_;
@@ -66,11 +70,14 @@ class ConvBn2dImpl : public torch::nn::Module {
 };
 TORCH_MODULE(ConvBn2d);
 
-// GwcNet `convbn_3d`: Conv3d + BatchNorm3d.
-class ConvBn3dImpl : public torch::nn::Module {
+// GwcNet `convbn_3d`: Conv3d + BatchNorm3d; the fast half runs planar convolutions (conv3d_fast)
+// and batch norm on channels-last planes, folded at inference.
+class ConvBn3dImpl : public torch::nn::Module, public DualKernel {
  public:
   explicit ConvBn3dImpl(const ConvOptions& o);
   torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward_reference(const torch::Tensor& x);
+  torch::Tensor forward_fast(const torch::Tensor& x);
 
  private:
   ConvOptions options_;
@@ -101,11 +108,14 @@ class ConvBnReLU3dImpl : public torch::nn::Module {
 TORCH_MODULE(ConvBnReLU3d);
 
 // `nn.Sequential(nn.ConvTranspose3d(in, out, 3, padding=1, output_padding=1, stride=2), BN3d)`:
-// doubles each spatial size.
-class DeconvBn3dImpl : public torch::nn::Module {
+// doubles each spatial size. The fast half is the planar transposed convolution, its batch norm
+// as ConvBn3d's.
+class DeconvBn3dImpl : public torch::nn::Module, public DualKernel {
  public:
   DeconvBn3dImpl(int64_t in, int64_t out);
   torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward_reference(const torch::Tensor& x);
+  torch::Tensor forward_fast(const torch::Tensor& x);
 
  private:
   torch::nn::ConvTranspose3d deconv_{nullptr};

@@ -85,7 +85,8 @@ torch::Tensor planar_conv_transpose3d(const torch::Tensor& volume, const torch::
   // Along each axis output 2m takes input m through kernel index 1, output 2m+1 takes input m
   // through index 2 and input m+1 through index 0. With phase p and window tap a in {m, m+1},
   // kernel index kIndex[p][a] (3 is a zero appended to the kernel).
-  const torch::Tensor index = torch::tensor({1, 3, 2, 0}, torch::kLong);
+  const torch::Tensor index =
+      torch::tensor({1, 3, 2, 0}, torch::dtype(torch::kLong).device(weight.device()));
   torch::Tensor k = torch::constant_pad_nd(weight, {0, 1, 0, 1, 0, 1});  // Cin x Cout x 4x4x4
   k = k.index_select(2, index).index_select(3, index).index_select(4, index);
   // Cin, Cout, (pd, td), (ph, a), (pw, b) -> (pd, ph, pw, Cout) x (td, Cin) x a x b.

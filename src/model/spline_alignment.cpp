@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "core/error.h"
-#include "model/kernel_path.h"
 #include "model/mac_counter.h"
 
 namespace tristereo {
@@ -70,28 +69,40 @@ torch::Tensor natural_spline_matrix(int64_t knots, double ratio) {
   return w;
 }
 
-torch::Tensor align_disparity_axis(const torch::Tensor& volume, const torch::Tensor& matrix) {
-  const int64_t b = volume.size(0), g = volume.size(1), d = volume.size(2), h = volume.size(3),
-                w = volume.size(4);
+torch::Tensor align_disparity_axis(const torch::Tensor& volume, const torch::Tensor& matrix,
+                                   KernelPath path) {
+  const int64_t d = volume.size(2);
   if (matrix.dim() != 2 || matrix.size(0) != d || matrix.size(1) != d) {
     throw Error("align_disparity_axis: matrix is not " + std::to_string(d) + " x " +
                 std::to_string(d));
   }
   MacScope scope("alignment");
-  MacCounter::record_other(b * g * h * w * d * d);
-  torch::Tensor m = matrix.to(volume.options());
-  if (fast_kernels()) {
-    // Channels-last-3d memory is, per batch, a D x (H*W*G) matrix: one product, no transposes.
-    const torch::Tensor v = volume.contiguous(at::MemoryFormat::ChannelsLast3d)
-                                .permute({0, 2, 3, 4, 1})
-                                .reshape({b, d, h * w * g});
-    // mm per batch: torch::matmul would fold the batch by transposing (copies of the volume).
-    std::vector<torch::Tensor> per_batch;
-    for (int64_t i = 0; i < b; ++i) per_batch.push_back(torch::mm(m, v[i]));
-    const torch::Tensor out = b == 1 ? per_batch[0].unsqueeze(0) : torch::stack(per_batch);
-    return out.view({b, d, h, w, g}).permute({0, 4, 1, 2, 3});
-  }
-  return torch::matmul(m, volume.reshape({b * g, d, h * w})).view({b, g, d, h, w});
+  MacCounter::record_other(volume.numel() * d);
+  return path == KernelPath::kReference ? align_disparity_axis_reference(volume, matrix)
+                                        : align_disparity_axis_fast(volume, matrix);
+}
+
+torch::Tensor align_disparity_axis_reference(const torch::Tensor& volume,
+                                             const torch::Tensor& matrix) {
+  const int64_t b = volume.size(0), g = volume.size(1), d = volume.size(2), h = volume.size(3),
+                w = volume.size(4);
+  return torch::matmul(matrix.to(volume.options()), volume.reshape({b * g, d, h * w}))
+      .view({b, g, d, h, w});
+}
+
+torch::Tensor align_disparity_axis_fast(const torch::Tensor& volume, const torch::Tensor& matrix) {
+  const int64_t b = volume.size(0), g = volume.size(1), d = volume.size(2), h = volume.size(3),
+                w = volume.size(4);
+  const torch::Tensor m = matrix.to(volume.options());
+  // Channels-last-3d memory is, per batch, a D x (H*W*G) matrix: one product, no transposes.
+  const torch::Tensor v = volume.contiguous(at::MemoryFormat::ChannelsLast3d)
+                              .permute({0, 2, 3, 4, 1})
+                              .reshape({b, d, h * w * g});
+  // mm per batch: torch::matmul would fold the batch by transposing (copies of the volume).
+  std::vector<torch::Tensor> per_batch;
+  for (int64_t i = 0; i < b; ++i) per_batch.push_back(torch::mm(m, v[i]));
+  const torch::Tensor out = b == 1 ? per_batch[0].unsqueeze(0) : torch::stack(per_batch);
+  return out.view({b, d, h, w, g}).permute({0, 4, 1, 2, 3});
 }
 
 }  // namespace tristereo

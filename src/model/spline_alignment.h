@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "model/kernel_path.h"
+
 namespace tristereo {
 
 // The natural cubic spline through `knots` unit-spaced values, evaluated at d / ratio for
@@ -10,7 +12,13 @@ namespace tristereo {
 // cost volume onto the wide volume's disparity levels. Requires ratio >= 1.
 torch::Tensor natural_spline_matrix(int64_t knots, double ratio);
 
-// Applies `matrix` (D x D) along the disparity axis (dim 2) of a B x G x D x H x W volume.
-torch::Tensor align_disparity_axis(const torch::Tensor& volume, const torch::Tensor& matrix);
+// Applies `matrix` (D x D) along the disparity axis (dim 2) of a B x G x D x H x W volume: the
+// dispatch point of a batched matmul (reference) and one product per batch on the volume's
+// channels-last-3d memory, no transposes (fast).
+torch::Tensor align_disparity_axis(const torch::Tensor& volume, const torch::Tensor& matrix,
+                                   KernelPath path);
+torch::Tensor align_disparity_axis_reference(const torch::Tensor& volume,
+                                             const torch::Tensor& matrix);
+torch::Tensor align_disparity_axis_fast(const torch::Tensor& volume, const torch::Tensor& matrix);
 
 }  // namespace tristereo

@@ -91,7 +91,8 @@ torch::Tensor TriStereoNetImpl::narrow_volume(const torch::Tensor& left_feat,
                                               const torch::Tensor& middle_feat) {
   // Level d of the wide volume sees the narrow pair at d / r.
   return align_disparity_axis(
-      groupwise_correlation_volume(left_feat, middle_feat, levels(), config_.groups), alignment_);
+      groupwise_correlation_volume(left_feat, middle_feat, levels(), config_.groups, kernel_path()),
+      alignment_, kernel_path());
 }
 
 std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
@@ -100,7 +101,7 @@ std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
   const int64_t height = left.size(2), width = left.size(3);
   std::vector<torch::Tensor> disparities;
   for (const torch::Tensor& cost : head_costs(left, middle, right)) {
-    disparities.push_back(regress_disparity(cost, config_.maxdisp, height, width));
+    disparities.push_back(regress_disparity(cost, config_.maxdisp, height, width, kernel_path()));
   }
   return disparities;
 }
@@ -123,9 +124,9 @@ std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& lef
     if (use_right) f_right = feature_extraction_->forward(right);
   }
   torch::Tensor narrow = use_middle ? narrow_volume(f_left, f_middle) : torch::Tensor();
-  torch::Tensor wide = use_right
-                           ? groupwise_correlation_volume(f_left, f_right, levels(), config_.groups)
-                           : torch::Tensor();
+  torch::Tensor wide = use_right ? groupwise_correlation_volume(f_left, f_right, levels(),
+                                                                config_.groups, kernel_path())
+                                 : torch::Tensor();
 
   torch::Tensor before_hourglass, after_hourglass;
   switch (variant_.level) {
@@ -222,7 +223,7 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& l
   };
   const int64_t h = height + pad_top, w = width + pad_right;
   Prediction p;
-  const torch::Tensor disparity = regress_disparity(cost, config_.maxdisp, h, w);
+  const torch::Tensor disparity = regress_disparity(cost, config_.maxdisp, h, w, kernel_path());
   p.disparity = crop(disparity);
   if (radius > 0) {
     p.confidence = crop(disparity_confidence(cost, disparity, config_.maxdisp, radius));

@@ -28,7 +28,7 @@ struct ModelConfig {
 // TriStereoNet (docs/design.md §2) and its variants. Inputs are ImageNet-normalised B x 3 x H x W
 // images with H, W multiples of 16 (`predict` does normalisation and padding); every output is a
 // B x H x W disparity on the wide (LR) scale.
-class TriStereoNetImpl : public torch::nn::Module {
+class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
  public:
   explicit TriStereoNetImpl(const ModelConfig& config = {});
 
@@ -65,6 +65,8 @@ class TriStereoNetImpl : public torch::nn::Module {
   // Where predict's batch norms take their statistics (default: the running ones).
   void set_batch_norm_statistics(BatchNormStatistics s) { batch_norm_statistics_ = s; }
   BatchNormStatistics batch_norm_statistics() const { return batch_norm_statistics_; }
+  // The formulation every layer runs (default fast; the reference is the tests' oracle).
+  void set_kernel_path(KernelPath path) { tristereo::set_kernel_path(*this, path); }
   const Variant& variant() const { return variant_; }
   // Number of cost-volume levels, maxdisp / 4.
   int64_t levels() const { return config_.maxdisp / 4; }

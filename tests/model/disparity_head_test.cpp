@@ -9,11 +9,27 @@ namespace {
 
 namespace F = torch::nn::functional;
 
+TEST(DisparityHead, FastRegressionEqualsTheReferenceWithItsGradient) {
+  torch::manual_seed(3);
+  const int64_t maxdisp = 48, height = 20, width = 28;
+  const torch::Tensor cost = 3 * torch::randn({2, 1, maxdisp / 4, 5, 7}, torch::kFloat64);
+  const torch::Tensor a = cost.clone().requires_grad_(), b = cost.clone().requires_grad_();
+  const torch::Tensor want = regress_disparity_reference(a, maxdisp, height, width);
+  const torch::Tensor got = regress_disparity_fast(b, maxdisp, height, width);
+  ASSERT_EQ(got.sizes(), want.sizes());
+  EXPECT_LT((got - want).abs().max().item<double>(), 1e-10);
+  const torch::Tensor weights = torch::randn_like(want);
+  (want * weights).sum().backward();
+  (got * weights).sum().backward();
+  EXPECT_LT((b.grad() - a.grad()).abs().max().item<double>(), 1e-10);
+}
+
 TEST(DisparityHead, ConfidenceIsTheProbabilityMassNearTheEstimate) {
   torch::manual_seed(4);
   const int64_t maxdisp = 32, height = 12, width = 20;
   const torch::Tensor cost = 3 * torch::randn({2, 1, maxdisp / 4, 3, 5});
-  const torch::Tensor disparity = regress_disparity(cost, maxdisp, height, width);
+  const torch::Tensor disparity =
+      regress_disparity(cost, maxdisp, height, width, KernelPath::kFast);
   for (double radius : {1.0, 2.5}) {
     const torch::Tensor got = disparity_confidence(cost, disparity, maxdisp, radius);
     // The definition on the full trilinear volume, in double.

@@ -1,11 +1,12 @@
-// The fast kernel path (the default) against the reference formulation: exact in double
-// precision for every variant, at inference and through a training step; within float rounding
-// in single precision.
+// The fast kernel path (the default) against the reference formulation, the oracle: exact in
+// double precision for every variant, at inference and through a training step; within float
+// rounding in single precision. The choice is the module tree's.
 
 #include "model/kernel_path.h"
 
 #include <gtest/gtest.h>
 
+#include "core/error.h"
 #include "data/batch.h"
 #include "data/image_io.h"
 #include "model/model_test_util.h"
@@ -23,13 +24,13 @@ TriStereoNet calibrated_net(const std::string& variant) {
   c.maxdisp = 16;
   torch::manual_seed(31);
   TriStereoNet net(c);
-  KernelPathScope path(KernelPath::kReference);
+  net->set_kernel_path(KernelPath::kReference);
   testing::calibrate_batch_norm(*net, kTriple.left, kTriple.middle, kTriple.right);
   return net;
 }
 
 torch::Tensor predict_with(TriStereoNet& net, KernelPath path, torch::Dtype dtype) {
-  KernelPathScope scope(path);
+  net->set_kernel_path(path);
   net->to(dtype);
   torch::Tensor d =
       net->predict(kTriple.left.to(dtype), kTriple.middle.to(dtype), kTriple.right.to(dtype));
@@ -38,6 +39,26 @@ torch::Tensor predict_with(TriStereoNet& net, KernelPath path, torch::Dtype dtyp
 }
 
 double max_abs(const torch::Tensor& t) { return t.abs().max().item<double>(); }
+
+TEST(KernelPath, IsCarriedByEveryDualModuleOfTheNetwork) {
+  ModelConfig c;
+  c.maxdisp = 16;
+  TriStereoNet a(c), b(c);
+  a->set_kernel_path(KernelPath::kReference);
+  int64_t dual = 0;
+  for (const auto& m : a->modules()) {
+    if (const auto* d = dynamic_cast<const DualKernel*>(m.get())) {
+      ++dual;
+      EXPECT_EQ(d->kernel_path(), KernelPath::kReference);
+    }
+  }
+  EXPECT_GT(dual, 50);  // every conv-bn block, the feature extractor, the classifiers
+  // Another network keeps its own choice: there is no process-wide switch.
+  EXPECT_EQ(b->kernel_path(), KernelPath::kFast);
+  EXPECT_EQ(parse_kernel_path("reference"), KernelPath::kReference);
+  EXPECT_EQ(std::string(kernel_path_name(parse_kernel_path("fast"))), "fast");
+  EXPECT_THROW(parse_kernel_path("quick"), Error);
+}
 
 TEST(KernelPath, FastInferenceIsExactForEveryVariant) {
   for (const auto& variant : variant_names()) {
@@ -68,7 +89,7 @@ TEST(KernelPath, FastTrainingStepIsExact) {
       TriStereoNet net = calibrated_net(variant);
       net->to(torch::kFloat64);
       net->train();
-      KernelPathScope scope(path);
+      net->set_kernel_path(path);
       const auto outs = net->forward(l, m, r);
       const torch::Tensor loss =
           0.5 * outs[0].pow(2).mean() + outs[1].mul(outs[1].detach().sin()).mean();
@@ -96,15 +117,9 @@ TEST(KernelPath, BundledWeightsFastEqualsReferenceInFloat) {
         .narrow(3, 0, 192);
   };
   const auto l = view("left.png"), m = view("middle.png"), r = view("right.png");
-  torch::Tensor fast, reference;
-  {
-    KernelPathScope path(KernelPath::kFast);
-    fast = net->predict(l, m, r);
-  }
-  {
-    KernelPathScope path(KernelPath::kReference);
-    reference = net->predict(l, m, r);
-  }
+  const torch::Tensor fast = net->predict(l, m, r);  // the default
+  net->set_kernel_path(KernelPath::kReference);
+  const torch::Tensor reference = net->predict(l, m, r);
   EXPECT_LT(max_abs(fast - reference), 1e-3);
 }
 

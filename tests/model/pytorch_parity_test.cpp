@@ -35,7 +35,7 @@ TEST(PyTorchParity, EveryVariantMatchesThePythonReference) {
     torch::NoGradGuard no_grad;
     // The reference formulation is bitwise the Python one; kernel_path_test.cpp holds the fast
     // path to it.
-    KernelPathScope path(KernelPath::kReference);
+    net->set_kernel_path(KernelPath::kReference);
     const torch::Tensor disp = net->forward(left, middle, right)[0];
     // The comparison means something only where disparities vary.
     EXPECT_GT(disp.std().item<double>(), 0.5) << variant;

@@ -101,11 +101,13 @@ TEST(SplineAlignment, RejectsRatioBelowOne) {
   EXPECT_THROW(natural_spline_matrix(48, std::nan("")), Error);
 }
 
-TEST(SplineAlignment, AppliesAlongDisparityAxis) {
+class SplineAlignmentOnPath : public ::testing::TestWithParam<KernelPath> {};
+
+TEST_P(SplineAlignmentOnPath, AppliesAlongDisparityAxis) {
   torch::manual_seed(5);
   torch::Tensor v = torch::randn({2, 3, 8, 4, 5});
   torch::Tensor w = natural_spline_matrix(8, 2.0);
-  torch::Tensor out = align_disparity_axis(v, w);
+  torch::Tensor out = align_disparity_axis(v, w, GetParam());
   ASSERT_EQ(out.sizes(), v.sizes());
   // Naive loop over every cell.
   auto wa = w.to(torch::kFloat32);
@@ -119,7 +121,14 @@ TEST(SplineAlignment, AppliesAlongDisparityAxis) {
           EXPECT_NEAR(out[b][2][d][h][x].item<float>(), expected, 1e-5);
         }
       }
+  EXPECT_THROW(align_disparity_axis(v, natural_spline_matrix(7, 2.0), GetParam()), Error);
 }
+
+INSTANTIATE_TEST_SUITE_P(BothHalves, SplineAlignmentOnPath,
+                         ::testing::Values(KernelPath::kReference, KernelPath::kFast),
+                         [](const auto& info) {
+                           return std::string(kernel_path_name(info.param));
+                         });
 
 }  // namespace
 }  // namespace tristereo
