@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "model/torch_file.h"
+#include "io/torch_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const tristereo::TorchRecordReader records = [](const std::string& record,

@@ -36,7 +36,7 @@ run_target rig rig src/core/rig.cpp src/core/file_util.cpp
 flags+=(-isystem /usr/include/torch/csrc/api/include)
 extra_libs=(-ltorch -ltorch_cpu -lc10)
 max_len=16384
-run_target torch_file torch_pickle src/model/torch_file.cpp src/core/file_util.cpp
+run_target torch_file torch_pickle src/io/torch_file.cpp src/core/file_util.cpp
 # The recipe parser, instrumented, over the built layers it reads into (not instrumented).
 [ -f build/src/libtristereo_data.a ] || ./scripts/build.sh tristereo
 layers=(data classical loss model core)

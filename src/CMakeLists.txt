@@ -10,6 +10,7 @@ tristereo_library(tristereo_core
 tristereo_library(tristereo_model
   SOURCES
     model/mac_counter.cpp
+    model/stage_timer.cpp
     model/kernel_path.cpp
     model/volume_planes.cpp
     model/planar_conv.cpp
@@ -24,10 +25,17 @@ tristereo_library(tristereo_model
     model/profile.cpp
     model/precision.cpp
     model/batch_norm_statistics.cpp
-    model/torch_file.cpp
-    model/state_dict.cpp
   DEPS tristereo_core torch)
 tristereo_use_torch_pch(tristereo_model)
+
+# Weights and checkpoint files: PyTorch's torch.save format (zip + pickle) read and written by
+# hand, state dicts and the network's checkpoints on top of it. Above the model, which it saves.
+tristereo_library(tristereo_io
+  SOURCES
+    io/torch_file.cpp
+    io/state_dict.cpp
+  DEPS tristereo_model)
+tristereo_use_torch_pch(tristereo_io)
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 # Classical matchers (OpenCV's SGBM, tri-sgm): beside the model, below data, which labels
@@ -86,7 +94,8 @@ tristereo_library(tristereo_train
     train/train_config.cpp
     train/distributed.cpp
     train/trainer.cpp
-  DEPS tristereo_infer tristereo_data tristereo_model tristereo_loss tristereo_metrics spdlog::spdlog)
+  DEPS tristereo_infer tristereo_data tristereo_model tristereo_io tristereo_loss tristereo_metrics
+       spdlog::spdlog)
 tristereo_use_torch_pch(tristereo_train)
 
 tristereo_library(tristereo_infer
@@ -108,8 +117,8 @@ add_executable(tristereo
   app/infer_command.cpp
   app/bench_command.cpp
   app/calibrate_command.cpp)
-target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristereo_calib CLI11::CLI11 nlohmann_json::nlohmann_json
-  spdlog::spdlog)
+target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
+  CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 # Where the bundled weights and samples are when the tool runs from its build tree; an installed
 # tool finds them in <prefix>/share/tristereo (app/main.cpp: data_root).
@@ -132,7 +141,7 @@ tristereo_use_torch_pch(tristereo)
 pybind11_add_module(tristereo_python MODULE NO_EXTRAS python/tristereo_module.cpp app/data_root.cpp)
 set_target_properties(tristereo_python PROPERTIES OUTPUT_NAME tristereo
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(tristereo_python PRIVATE tristereo_infer tristereo_calib)
+target_link_libraries(tristereo_python PRIVATE tristereo_infer tristereo_io tristereo_calib)
 target_include_directories(tristereo_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(tristereo_python PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_python PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

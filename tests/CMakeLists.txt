@@ -11,11 +11,11 @@ add_executable(tristereo_tests
   model/tristereo_net_test.cpp
   model/profile_test.cpp
   model/pytorch_parity_test.cpp
-  model/state_dict_test.cpp
-  model/torch_file_test.cpp
   model/disparity_head_test.cpp
   model/precision_test.cpp
   model/batch_norm_statistics_test.cpp
+  io/torch_file_test.cpp
+  io/state_dict_test.cpp
   app/cli_test.cpp
   calib/calibration_test.cpp
   classical/sgbm_test.cpp
@@ -36,7 +36,8 @@ add_executable(tristereo_tests
   train/trainer_test.cpp
   train/train_config_test.cpp
 )
-target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_calib GTest::gtest nlohmann_json::nlohmann_json)
+target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
+  GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_tests PRIVATE

@@ -20,8 +20,8 @@
 #include "data/datasets.h"
 #include "loss/losses.h"
 #include "model/kernel_path.h"
-#include "model/mac_counter.h"
 #include "model/precision.h"
+#include "model/stage_timer.h"
 
 namespace tristereo::app {
 

@@ -12,7 +12,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 
 namespace tristereo::app {
 

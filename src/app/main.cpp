@@ -10,7 +10,7 @@
 #include "core/allocator.h"
 #include "core/error.h"
 #include "core/variant.h"
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 
 namespace tristereo::app {
 

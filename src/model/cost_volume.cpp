@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "model/mac_counter.h"
+#include "model/stage_scope.h"
 
 namespace tristereo {
 
@@ -16,7 +17,7 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
     throw Error("groupwise_correlation_volume: " + std::to_string(channels) +
                 " channels do not split into " + std::to_string(groups) + " groups");
   }
-  MacScope scope("cost_volume");
+  StageScope scope("cost_volume");
   // Row-contiguous features (the fast path's are channels-last): the slices below then read
   // contiguous runs and the group mean reduces over an outer axis, which vectorises. Each level
   // is written into the volume in place (no list of slices stacked afterwards: half the memory).

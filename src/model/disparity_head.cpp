@@ -1,6 +1,7 @@
 #include "model/disparity_head.h"
 
 #include "model/mac_counter.h"
+#include "model/stage_scope.h"
 
 namespace tristereo {
 
@@ -127,7 +128,7 @@ torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tenso
 
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                 int64_t width, KernelPath path) {
-  MacScope scope("regression");  // upsampling, softmax and soft-argmin
+  StageScope scope("regression");  // upsampling, softmax and soft-argmin
   MacCounter::record_other(cost.size(0) * maxdisp * height * width);
   return path == KernelPath::kReference ? regress_disparity_reference(cost, maxdisp, height, width)
                                         : regress_disparity_fast(cost, maxdisp, height, width);

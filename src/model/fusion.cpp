@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "model/mac_counter.h"
+#include "model/stage_scope.h"
 
 namespace tristereo {
 
@@ -33,11 +34,11 @@ torch::Tensor VolumeFusionImpl::forward(const torch::Tensor& narrow, const torch
     case FusionMethod::kGuidedAddition: {
       torch::Tensor n, w;
       {
-        MacScope scope("ga.narrow");
+        StageScope scope("ga.narrow");
         n = narrow_->forward(narrow);
       }
       {
-        MacScope scope("ga.wide");
+        StageScope scope("ga.wide");
         w = wide_->forward(wide);
       }
       return sum_of_fresh(n, w);

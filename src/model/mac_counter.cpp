@@ -2,34 +2,11 @@
 
 #include <ATen/ATen.h>
 
-#include <chrono>
-
 namespace tristereo {
 
 namespace {
 thread_local MacCounter* g_active = nullptr;
-thread_local StageTimer* g_timer = nullptr;
-
-int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 }  // namespace
-
-StageTimer::StageTimer() : previous_(g_timer) { g_timer = this; }
-
-StageTimer::~StageTimer() { g_timer = previous_; }
-
-void StageTimer::add(const std::string& scope, double s) {
-  for (auto& [name, total] : seconds_) {
-    if (name == scope) {
-      total += s;
-      return;
-    }
-  }
-  seconds_.emplace_back(scope, s);
-}
 
 MacCounter::MacCounter() : previous_(g_active) { g_active = this; }
 
@@ -84,17 +61,14 @@ void MacCounter::record_other(int64_t macs) {
 }
 
 MacScope::MacScope(std::string name) {
-  if (g_timer) start_ns_ = now_ns();
   if (g_active) {
-    g_active->scopes_.push_back(name);
+    g_active->scopes_.push_back(std::move(name));
     active_ = true;
   }
-  if (g_timer) name_ = std::move(name);
 }
 
 MacScope::~MacScope() {
   if (active_ && g_active) g_active->scopes_.pop_back();
-  if (g_timer && start_ns_ >= 0) g_timer->add(name_, (now_ns() - start_ns_) * 1e-9);
 }
 
 }  // namespace tristereo

@@ -51,27 +51,8 @@ class MacCounter {
   MacCounter* previous_ = nullptr;
 };
 
-// Wall time per scope of the forward passes run on this thread while it is alive (for the
-// benchmark's per-stage figures). Scopes do not nest in TriStereoNet, so each adds its own time.
-class StageTimer {
- public:
-  StageTimer();
-  ~StageTimer();
-  StageTimer(const StageTimer&) = delete;
-  StageTimer& operator=(const StageTimer&) = delete;
-
-  // Seconds per scope, in the order scopes were first entered.
-  const std::vector<std::pair<std::string, double>>& seconds() const { return seconds_; }
-
- private:
-  friend class MacScope;
-  void add(const std::string& scope, double s);
-  std::vector<std::pair<std::string, double>> seconds_;
-  StageTimer* previous_ = nullptr;
-};
-
-// Names the module (or operation) whose work is being counted and timed ("feature_extraction",
-// "cost_volume", "ga.narrow", ...).
+// Names the module (or operation) whose work is being counted ("feature_extraction",
+// "cost_volume", "ga.narrow", ...); layers name theirs with StageScope (stage_scope.h).
 class MacScope {
  public:
   explicit MacScope(std::string name);
@@ -81,8 +62,6 @@ class MacScope {
 
  private:
   bool active_ = false;
-  std::string name_;
-  int64_t start_ns_ = -1;
 };
 
 }  // namespace tristereo

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "model/mac_counter.h"
+#include "model/stage_scope.h"
 
 namespace tristereo {
 
@@ -76,7 +77,7 @@ torch::Tensor align_disparity_axis(const torch::Tensor& volume, const torch::Ten
     throw Error("align_disparity_axis: matrix is not " + std::to_string(d) + " x " +
                 std::to_string(d));
   }
-  MacScope scope("alignment");
+  StageScope scope("alignment");
   MacCounter::record_other(volume.numel() * d);
   return path == KernelPath::kReference ? align_disparity_axis_reference(volume, matrix)
                                         : align_disparity_axis_fast(volume, matrix);

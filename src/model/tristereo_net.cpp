@@ -7,6 +7,7 @@
 #include "model/cost_volume.h"
 #include "model/mac_counter.h"
 #include "model/spline_alignment.h"
+#include "model/stage_scope.h"
 
 namespace tristereo {
 
@@ -80,10 +81,10 @@ void TriStereoNetImpl::set_maxdisp(int64_t maxdisp) {
 torch::Tensor TriStereoNetImpl::pre_hourglass(torch::Tensor volume) {
   torch::Tensor cost;
   {
-    MacScope scope("dres0");
+    StageScope scope("dres0");
     cost = dres0_->forward(std::move(volume));  // the chain lets go of it after its first layer
   }
-  MacScope scope("dres1");
+  StageScope scope("dres1");
   return sum_of_fresh(dres1_->forward(cost), cost);
 }
 
@@ -118,7 +119,7 @@ std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& lef
   const bool use_right = variant_.pair != StreamPair::kLeftMiddle;
   torch::Tensor f_left, f_middle, f_right;
   {
-    MacScope scope("feature_extraction");
+    StageScope scope("feature_extraction");
     f_left = feature_extraction_->forward(left);
     if (use_middle) f_middle = feature_extraction_->forward(middle);
     if (use_right) f_right = feature_extraction_->forward(right);
@@ -148,7 +149,7 @@ std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& lef
       torch::Tensor n = pre_hourglass(std::exchange(narrow, {}));
       torch::Tensor w = pre_hourglass(std::exchange(wide, {}));
       {
-        MacScope scope("dres2");
+        StageScope scope("dres2");
         after_hourglass = fusion_->forward(dres2_->forward(n), dres2_->forward(w));
       }
       // The deep-supervision head sees the parameter-free mean of the two streams.
@@ -157,11 +158,11 @@ std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& lef
     }
   }
   if (!after_hourglass.defined()) {
-    MacScope scope("dres2");
+    StageScope scope("dres2");
     after_hourglass = dres2_->forward(before_hourglass);
   }
   auto head = [](ClassifierImpl& classifier, const torch::Tensor& volume, const char* scope) {
-    MacScope s(scope);
+    StageScope s(scope);
     return classifier.forward(volume);
   };
   torch::Tensor final_cost = head(*classif1_, after_hourglass, "classif1");

@@ -20,8 +20,8 @@
 #include "data/pfm.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
+#include "io/state_dict.h"
 #include "metrics/disparity_metrics.h"
-#include "model/state_dict.h"
 
 namespace py = pybind11;
 

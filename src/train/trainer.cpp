@@ -20,9 +20,9 @@
 #include "data/augment.h"
 #include "data/batch.h"
 #include "infer/predictor.h"
+#include "io/state_dict.h"
+#include "io/torch_file.h"
 #include "model/precision.h"
-#include "model/state_dict.h"
-#include "model/torch_file.h"
 
 namespace fs = std::filesystem;
 

@@ -16,7 +16,7 @@
 #include "calib/calibration.h"
 #include "core/rig.h"
 #include "data/pfm.h"
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 #include "test_util.h"
 
 namespace tristereo {

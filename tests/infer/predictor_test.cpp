@@ -5,9 +5,9 @@
 #include "core/error.h"
 #include "data/batch.h"
 #include "data/synthetic/generator.h"
+#include "io/state_dict.h"
 #include "metrics/disparity_metrics.h"
 #include "metrics/sparsification.h"
-#include "model/state_dict.h"
 #include "test_util.h"
 
 namespace tristereo {

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "io/torch_file.h"
 #include "loss/training_loss.h"
-#include "model/torch_file.h"
 #include "test_util.h"
 
 namespace tristereo {

@@ -9,8 +9,8 @@
 #include "core/error.h"
 #include "data/batch.h"
 #include "data/image_io.h"
+#include "io/state_dict.h"
 #include "model/model_test_util.h"
-#include "model/state_dict.h"
 #include "test_util.h"
 
 namespace tristereo {

@@ -2,7 +2,7 @@
 
 #include <torch/torch.h>
 
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo::testing {

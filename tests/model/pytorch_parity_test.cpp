@@ -3,10 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include "io/state_dict.h"
+#include "io/torch_file.h"
 #include "model/kernel_path.h"
 #include "model/model_test_util.h"
-#include "model/state_dict.h"
-#include "model/torch_file.h"
 #include "test_util.h"
 
 namespace tristereo {

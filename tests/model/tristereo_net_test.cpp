@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 #include "test_util.h"
 
 namespace tristereo {

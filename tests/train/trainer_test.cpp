@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 #include "test_util.h"
 
 namespace tristereo {

@@ -1,4 +1,4 @@
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "model/torch_file.h"
+#include "io/torch_file.h"
 #include "test_util.h"
 
 namespace tristereo {

@@ -1,7 +1,7 @@
-// Reading the files Python's torch.save writes (model/torch_file.h, through read_weights): the
+// Reading the files Python's torch.save writes (io/torch_file.h, through read_weights): the
 // shapes users bring, written by Debian's python3-torch.
 
-#include "model/torch_file.h"
+#include "io/torch_file.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 #include "test_util.h"
 
 namespace tristereo {

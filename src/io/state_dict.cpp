@@ -1,10 +1,10 @@
-#include "model/state_dict.h"
+#include "io/state_dict.h"
 
 #include <sstream>
 #include <unordered_map>
 
 #include "core/error.h"
-#include "model/torch_file.h"
+#include "io/torch_file.h"
 
 namespace tristereo {
 

@@ -1,4 +1,4 @@
-#include "model/torch_file.h"
+#include "io/torch_file.h"
 
 #include <caffe2/serialize/inline_container.h>
 
