@@ -73,7 +73,7 @@ RigGeometry parse_rig(const std::string& text, const std::string& path) {
   return rig;
 }
 
-void write_rig(const std::string& path, const RigGeometry& rig) {
+std::string rig_json(const RigGeometry& rig) {
   nlohmann::ordered_json j;
   j["focal_px"] = rig.focal_px;
   j["cx"] = rig.cx;
@@ -82,7 +82,11 @@ void write_rig(const std::string& path, const RigGeometry& rig) {
   j["baseline_lr"] = rig.baseline_lr;
   if (rig.width > 0) j["width"] = rig.width;
   if (rig.height > 0) j["height"] = rig.height;
-  write_file_atomically(path, j.dump(2) + "\n");
+  return j.dump(2) + "\n";
+}
+
+void write_rig(const std::string& path, const RigGeometry& rig) {
+  write_file_atomically(path, rig_json(rig));
 }
 
 }  // namespace tristereo

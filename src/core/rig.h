@@ -26,6 +26,8 @@ struct RigGeometry {
 RigGeometry read_rig(const std::string& path);
 // The same on a rig description's text; `path` names it in errors.
 RigGeometry parse_rig(const std::string& text, const std::string& path);
+// The rig description write_rig writes (width and height only when given).
+std::string rig_json(const RigGeometry& rig);
 void write_rig(const std::string& path, const RigGeometry& rig);
 
 }  // namespace tristereo

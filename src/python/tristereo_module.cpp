@@ -143,16 +143,9 @@ std::vector<cv::Mat> stored_list(const std::vector<py::array>& arrays, const cha
   return out;
 }
 
+// The rig description as a dict, the fields of rig.json (parsed back by rig_from_object).
 py::dict rig_dict(const RigGeometry& g) {
-  py::dict d;
-  d["focal_px"] = g.focal_px;
-  d["cx"] = g.cx;
-  d["cy"] = g.cy;
-  d["baseline_lm"] = g.baseline_lm;
-  d["baseline_lr"] = g.baseline_lr;
-  d["width"] = g.width;
-  d["height"] = g.height;
-  return d;
+  return py::module_::import("json").attr("loads")(rig_json(g));
 }
 
 // calibrate(left, middle, right, ...) on lists of images: (calibration, report).
