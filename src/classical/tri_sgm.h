@@ -34,10 +34,13 @@ struct TriSgmOptions {
   TriSgmViews views = TriSgmViews::kBoth;
   // Pair costs are 9 x 7 census Hamming distances (0..63); the matching cost is their sum (or
   // twice the one pair's), 0..126.
-  int occlusion_penalty = 8;   // a pair whose cost exceeds the other's by more counts as occluded
-  int p1 = 10, p2 = 140;       // smoothness penalties on the 0..126 cost scale
+  int occlusion_penalty = 8;  // a pair whose cost exceeds the other's by more counts as occluded
+  // P1 and uniqueness chosen on the 13 training sets of configs/bundled_real.json (never the
+  // validation or test sets): P1 30 and no uniqueness test gave 1.77 px / 6.81 % there, against
+  // 1.98 / 7.66 with the first settings (P1 10, uniqueness 0.05); docs/tri_sgm.md.
+  int p1 = 30, p2 = 140;       // smoothness penalties on the 0..126 cost scale
   int p2_gradient = 24;        // P2 shrinks across intensity edges: P2 * g / (g + |dI|)
-  double uniqueness = 0.05;    // the best must beat the second best (beyond +-1) by this share
+  double uniqueness = 0.0;     // the best must beat the second best (beyond +-1) by this share
   int lr_max_diff = 1;         // left-right consistency on the aggregated costs, px; < 0: off
   int speckle_window = 100;    // pixels; 0: off
   double speckle_range = 2.0;  // px

@@ -16,6 +16,15 @@ void ProxyLabelOptions::validate() const {
   if (maxdisp < 2) throw Error("proxy labels: maxdisp must be at least 2");
   if (!(ratio >= 1)) throw Error("proxy labels: the ratio must be at least 1");
   if (threads < 1) throw Error("proxy labels: threads must be positive");
+  TriSgmOptions t;
+  t.maxdisp = maxdisp;
+  t.p1 = p1;
+  t.uniqueness = uniqueness;
+  try {
+    t.validate();
+  } catch (const Error& e) {
+    throw Error(std::string("proxy labels: ") + e.what());
+  }
 }
 
 DisparityMap proxy_labels(const Sample& s, const ProxyLabelOptions& o) {
@@ -23,6 +32,8 @@ DisparityMap proxy_labels(const Sample& s, const ProxyLabelOptions& o) {
   TriSgmOptions t;
   t.maxdisp = o.maxdisp;
   t.ratio = o.ratio;
+  t.p1 = o.p1;
+  t.uniqueness = o.uniqueness;
   t.views = s.binocular ? TriSgmViews::kWide : TriSgmViews::kBoth;
   t.threads = o.threads;
   const TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, t);

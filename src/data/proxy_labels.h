@@ -6,6 +6,7 @@
 
 #include <memory>
 
+#include "classical/tri_sgm.h"
 #include "data/datasets.h"
 #include "data/disparity_io.h"
 
@@ -15,6 +16,10 @@ struct ProxyLabelOptions {
   double min_confidence = 0.5;  // keep pixels whose tri-sgm confidence is at least this
   int maxdisp = 192;            // tri-sgm's search range on the wide scale
   double ratio = 2.0;           // the rig's b_LR / b_LM (the recipe's "ratio")
+  // tri-sgm's P1 and uniqueness (its defaults when not given; the bundled weights' recipes name
+  // the settings their labels were made with).
+  int p1 = TriSgmOptions{}.p1;
+  double uniqueness = TriSgmOptions{}.uniqueness;
   int threads = 2;
 
   void validate() const;  // throws Error naming the bad field

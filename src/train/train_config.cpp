@@ -117,10 +117,12 @@ std::string resolve(const std::string& p, const std::string& base) {
 }
 
 ProxyLabelOptions read_proxy_labels(const Reader& r, double ratio) {
-  r.only({"min_confidence", "maxdisp"});
+  r.only({"min_confidence", "maxdisp", "p1", "uniqueness"});
   ProxyLabelOptions p;
   p.min_confidence = r.get<double>("min_confidence", p.min_confidence);
   p.maxdisp = r.get<int>("maxdisp", p.maxdisp);
+  p.p1 = r.get<int>("p1", p.p1);
+  p.uniqueness = r.get<double>("uniqueness", p.uniqueness);
   p.ratio = ratio;
   try {
     p.validate();

@@ -122,6 +122,12 @@ TEST(ProxyLabels, BadOptionsAreRefused) {
   o = {};
   o.maxdisp = 0;
   EXPECT_THROW(o.validate(), Error);
+  o = {};
+  o.p1 = -1;
+  EXPECT_THROW(o.validate(), Error);
+  o = {};
+  o.uniqueness = 1;
+  EXPECT_THROW(o.validate(), Error);
 }
 
 }  // namespace

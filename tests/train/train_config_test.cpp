@@ -78,6 +78,10 @@ TEST(TrainConfig, ErrorsNameTheField) {
                                     "proxy_labels": {"min_confidence": 2}}}]})")
                 .find("min_confidence"),
             std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "folder", "root": "r",
+                                    "proxy_labels": {"p1": 500}}}]})")
+                .find("proxy_labels: proxy labels: tri-sgm: need 0 <= P1 <= P2"),
+            std::string::npos);
   EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
                        "validation": {"dataset": {"kind": "folder", "root": "r",
                                       "proxy_labels": {}}}})")
