@@ -272,6 +272,9 @@ void plot_curves(const std::string& dir) {
 
 void Trainer::save(const std::string& name, const TrainPosition& resume_at) {
   if (!impl_->leader) return;
+  // The weights' own ratio, not the one the last pair step or pair validation left (ratio 1):
+  // a checkpoint names the geometry its triples were trained at.
+  net_->set_ratio(config_.model.ratio);
   write_training_checkpoint((fs::path(config_.output) / name).string(), *net_, *impl_->optimizer,
                             resume_at, impl_->best_epe);
 }

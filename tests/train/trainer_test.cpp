@@ -150,6 +150,10 @@ TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
   }
   EXPECT_EQ(validated, (std::vector<int64_t>{3, 6}));  // 8 steps, every 3
   EXPECT_TRUE(std::filesystem::exists(dir.file("run/best.pt")));
+  // Saved right after a pair validation, the checkpoints still name the recipe's ratio.
+  for (const std::string name : {"run/best.pt", "run/checkpoint_last.pt"}) {
+    EXPECT_EQ(read_weights(dir.file(name)).config->ratio, 2.0) << name;
+  }
 }
 
 // Two ranks on loopback against one process accumulating the same two micro-batches.
