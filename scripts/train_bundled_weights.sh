@@ -13,8 +13,10 @@ bin=./build/tristereo
 # recipe:seed:steps of each run of the campaign (docs/training.md). Run 3 of the log is the first
 # entry: 2,200 steps to its best validation (stopped and resumed twice; resuming is exact). Run 5
 # (every triple of the training sets, tri-sgm proxy labels) the second: 1,800 steps to its best;
-# run 6 (the same data at 9e-5, then 2.7e-5) the third: 1,100 steps to its best.
-RUNS=("bundled_real:11:2200" "bundled_real_proxy:12:1800" "bundled_real_finetune:13:1100")
+# run 6 (the same data at 9e-5, then 2.7e-5) the third: 1,100 steps to its best; run 7 (a quarter
+# of the steps in pair mode, best by the mean of the trinocular and pair EPEs) the fourth: 1,200.
+RUNS=("bundled_real:11:2200" "bundled_real_proxy:12:1800" "bundled_real_finetune:13:1100"
+      "bundled_real_pair:14:1200")
 init=()
 out=""
 for k in "${!RUNS[@]}"; do
