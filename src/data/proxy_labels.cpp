@@ -16,27 +16,27 @@ void ProxyLabelOptions::validate() const {
   if (maxdisp < 2) throw Error("proxy labels: maxdisp must be at least 2");
   if (!(ratio >= 1)) throw Error("proxy labels: the ratio must be at least 1");
   if (threads < 1) throw Error("proxy labels: threads must be positive");
-  TriSgmOptions t;
-  t.maxdisp = maxdisp;
-  t.p1 = p1;
-  t.uniqueness = uniqueness;
   try {
-    t.validate();
+    matcher_options(/*binocular=*/false).validate();
   } catch (const Error& e) {
     throw Error(std::string("proxy labels: ") + e.what());
   }
 }
 
+TriSgmOptions ProxyLabelOptions::matcher_options(bool binocular) const {
+  TriSgmOptions t;
+  t.maxdisp = maxdisp;
+  t.ratio = ratio;
+  t.p1 = p1;
+  t.uniqueness = uniqueness;
+  t.views = binocular ? TriSgmViews::kWide : TriSgmViews::kBoth;
+  t.threads = threads;
+  return t;
+}
+
 DisparityMap proxy_labels(const Sample& s, const ProxyLabelOptions& o) {
   o.validate();
-  TriSgmOptions t;
-  t.maxdisp = o.maxdisp;
-  t.ratio = o.ratio;
-  t.p1 = o.p1;
-  t.uniqueness = o.uniqueness;
-  t.views = s.binocular ? TriSgmViews::kWide : TriSgmViews::kBoth;
-  t.threads = o.threads;
-  const TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, t);
+  const TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, o.matcher_options(s.binocular));
   DisparityMap m;
   m.valid = (r.disparity > 0) & (r.confidence >= o.min_confidence);
   m.valid /= 255;  // 1 = label, as the readers mark ground truth

@@ -23,6 +23,8 @@ struct ProxyLabelOptions {
   int threads = 2;
 
   void validate() const;  // throws Error naming the bad field
+  // tri-sgm's options for a sample (both pairs; the wide pair alone for a stereo pair).
+  TriSgmOptions matcher_options(bool binocular) const;
 };
 
 // tri-sgm on the sample's views (both pairs; the wide pair alone for a stereo pair): its
