@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/data_root.h"
+#include "classical/tri_sgm.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo::app {
@@ -42,6 +43,10 @@ CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const s
 // --min-confidence C (in [0, 1], `what` its help) and --confidence-radius R (> 0).
 void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
                             const std::string& what);
+
+// tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap
+// (defaults those of TriSgmOptions; checked by TriSgmOptions::validate where the matcher is made).
+void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& options);
 
 // Each subcommand registers itself and sets `run` to what it does when chosen.
 void add_profile_command(CLI::App& app, std::function<void()>& run);

@@ -40,6 +40,7 @@ struct EvalOptions {
   bool pair_mode = false;     // feed R as M: the binocular deployment of trinocular data
   double min_confidence = 0;  // score only pixels at least this confident (net, tri-sgm)
   double confidence_radius = Predictor::kDefaultConfidenceRadius;
+  TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
 };
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
@@ -99,9 +100,8 @@ cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
 
 // tri-sgm over the same range, holes filled the same way as SGBM's; with `min_confidence` > 0
 // unfilled (the caller keeps the pixels at least that confident: the proxy labels' view).
-cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmViews views, double ratio, double min_confidence,
-                         cv::Mat* confidence) {
-  TriSgmOptions to;
+cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmOptions to, TriSgmViews views, double ratio,
+                         double min_confidence, cv::Mat* confidence) {
   to.views = views;
   to.ratio = ratio;
   to.maxdisp = sgbm_num_disparities(largest_true_disparity(s));
@@ -165,12 +165,13 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
                     {"tri_sgm_wide", TriSgmViews::kWide},
                     {"tri_sgm_narrow", TriSgmViews::kNarrow}};
       const double c = o.min_confidence;
+      o.tri_sgm.validate();
       for (const auto& [label, views] : variants) {
         const TriSgmViews v = views;
         methods.emplace_back(
             label,
-            [v, r, c](const Sample& s, cv::Mat* conf) {
-              return tri_sgm_for_eval(s, v, r, c, conf);
+            [t = o.tri_sgm, v, r, c](const Sample& s, cv::Mat* conf) {
+              return tri_sgm_for_eval(s, t, v, r, c, conf);
             },
             true);
       }
@@ -335,6 +336,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                          "net and tri-sgm: score only their pixels at least this confident "
                          "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
                          "labels");
+  add_tri_sgm_options(*cmd, o->tri_sgm);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }
 

@@ -35,6 +35,7 @@ struct InferOptions {
   NetworkOptions network;
   std::string method = "net", sgbm_pair = "narrow", views = "both";
   bool fill = false;
+  TriSgmOptions tri_sgm;  // --method tri-sgm's tunable settings
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
   std::string rig_path, calib_path, out, precision = "auto";
@@ -112,7 +113,7 @@ Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
 
 // Multi-baseline SGM over [0, --maxdisp), with its confidence map.
 Matcher tri_sgm_matcher(const InferOptions& o, const RigGeometry* rig) {
-  TriSgmOptions to;
+  TriSgmOptions to = o.tri_sgm;
   to.views = parse_tri_sgm_views(o.views);
   to.ratio = rig ? rig->ratio() : o.network.config.ratio;
   to.maxdisp = static_cast<int>(o.network.config.maxdisp);
@@ -326,6 +327,7 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
                   "pair always uses its one pair")
       ->capture_default_str();
+  add_tri_sgm_options(*cmd, o->tri_sgm);
   add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
                          "write pixels less confident than this (confidence.pfm, in [0, 1]) as "
                          "0 = unknown: in disparity.png (KITTI convention), black in the colour "

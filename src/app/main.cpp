@@ -64,6 +64,25 @@ void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radiu
       ->check(CLI::PositiveNumber);
 }
 
+void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
+  const std::string group = "tri-sgm";
+  cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")
+      ->capture_default_str()
+      ->group(group);
+  cmd.add_option("--tri-sgm-p2", o.p2, "tri-sgm: penalty of a larger step (less across edges)")
+      ->capture_default_str()
+      ->group(group);
+  cmd.add_option("--intensity-weight", o.intensity_weight,
+                 "tri-sgm: weight of the intensity (Birchfield-Tomasi) term beside census; 0: "
+                 "census alone (robust to exposure differences between the cameras)")
+      ->capture_default_str()
+      ->group(group);
+  cmd.add_option("--intensity-cap", o.intensity_cap,
+                 "tri-sgm: grey levels at which the intensity term is truncated")
+      ->capture_default_str()
+      ->group(group);
+}
+
 namespace {
 
 TriStereoNet load_named_network(const NetworkOptions& options) {

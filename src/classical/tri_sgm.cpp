@@ -28,6 +28,9 @@ void TriSgmOptions::validate() const {
   if (p1 < 0 || p2 < p1 || p2 > 2000) fail("need 0 <= P1 <= P2 <= 2000");
   if (p2_gradient < 1) fail("p2_gradient must be positive");
   if (occlusion_penalty < 0) fail("the occlusion penalty must not be negative");
+  if (!(intensity_weight >= 0 && intensity_weight <= 16))
+    fail("intensity_weight must be in [0, 16]");
+  if (intensity_cap < 1 || intensity_cap > 255) fail("intensity_cap must be in 1..255");
   if (!(uniqueness >= 0 && uniqueness < 1)) fail("uniqueness must be in [0, 1)");
   if (speckle_window < 0 || !(speckle_range >= 0)) fail("speckle settings must not be negative");
   if (threads < 1) fail("threads must be at least 1");
@@ -70,6 +73,45 @@ CensusImage census_transform(const cv::Mat& grey) {
   return c;
 }
 
+namespace {
+
+// Twice a row's value and the smallest and largest of twice its half-pixel interpolants (the
+// value itself included): Birchfield-Tomasi's interval, in integers.
+struct BtRow {
+  std::vector<int16_t> value, lo, hi;
+  BtRow(const uint8_t* r, int w) : value(w), lo(w), hi(w) {
+    for (int x = 0; x < w; ++x) {
+      const int v = 2 * r[x];
+      const int left = x > 0 ? r[x] + r[x - 1] : v, right = x + 1 < w ? r[x] + r[x + 1] : v;
+      value[x] = static_cast<int16_t>(v);
+      lo[x] = static_cast<int16_t>(std::min({v, left, right}));
+      hi[x] = static_cast<int16_t>(std::max({v, left, right}));
+    }
+  }
+};
+
+// The distance of a (twice a value) to the interval [lo, hi], symmetric as Birchfield-Tomasi's,
+// halved and rounded.
+inline int bt_distance(int va, int loa, int hia, int vb, int lob, int hib) {
+  const int ab = std::max({0, va - hib, lob - va}), ba = std::max({0, vb - hia, loa - vb});
+  return (std::min(ab, ba) + 1) >> 1;
+}
+
+}  // namespace
+
+int birchfield_tomasi(const uint8_t* a, int xa, int wa, const uint8_t* b, int xb, int wb) {
+  const BtRow ra(a, wa), rb(b, wb);
+  return bt_distance(ra.value[xa], ra.lo[xa], ra.hi[xa], rb.value[xb], rb.lo[xb], rb.hi[xb]);
+}
+
+CubicWeights cubic_weights(int f) {
+  const double t = f / 256.0, t2 = t * t, t3 = t2 * t;
+  const auto q = [](double v) { return static_cast<int>(std::lround(v * 1024)); };
+  CubicWeights w{q((-t3 + 2 * t2 - t) / 2), 0, q((-3 * t3 + 4 * t2 + t) / 2), q((t3 - t2) / 2)};
+  w.a = 1024 - w.m - w.b - w.c;
+  return w;
+}
+
 int combine_pair_costs(int wide, int narrow, TriSgmViews views, int occlusion_penalty) {
   constexpr int kOutside = 126;
   // Outside the image a pair counts as far worse than any match.
@@ -89,36 +131,47 @@ int combine_pair_costs(int wide, int narrow, TriSgmViews views, int occlusion_pe
 namespace {
 
 // Row-wise (shift-major) layout, so that every inner loop runs over contiguous x:
-// out[x] = distance of L(x) to the other view at x - shift (1000 where that leaves the image).
-__attribute__((target_clones("popcnt", "default"))) void shifted_distances(
-    const uint64_t* __restrict left, const uint64_t* __restrict other, int w, int shift,
-    int16_t* __restrict out) {
+// out[x] = pair cost of L(x) against the other view at x - shift (1000 where that leaves the
+// image): the census distance, plus the intensity term when weight16 > 0.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void shifted_distances(
+    const uint64_t* __restrict left, const uint64_t* __restrict other, const BtRow& lb,
+    const BtRow& ob, int weight16, int cap, int w, int shift, int16_t* __restrict out) {
   const int start = std::min(shift, w);
   for (int x = 0; x < start; ++x) out[x] = 1000;
   for (int x = start; x < w; ++x) {
     out[x] = static_cast<int16_t>(__builtin_popcountll(left[x] ^ other[x - shift]));
   }
+  if (weight16 == 0) return;
+  const int16_t *lv = lb.value.data(), *ll = lb.lo.data(), *lh = lb.hi.data();
+  const int16_t *ov = ob.value.data() - shift, *ol = ob.lo.data() - shift,
+                *oh = ob.hi.data() - shift;
+  for (int x = start; x < w; ++x) {
+    const int bt = bt_distance(lv[x], ll[x], lh[x], ov[x], ol[x], oh[x]);
+    out[x] = static_cast<int16_t>(pair_cost(out[x], bt, weight16, cap));
+  }
 }
 
-// combine_pair_costs at one d for a whole row, the narrow distances (at shifts k0 and k0 + 1)
-// interpolated with weight f; branch free so that it vectorises.
+// combine_pair_costs at one d for a whole row, the narrow distances at shifts k0 - 1 .. k0 + 2
+// interpolated (interpolate_cost) with fraction f; branch free so that it vectorises.
 __attribute__((target_clones("avx2", "default"))) void combine_shift(
-    const int16_t* __restrict wide, const int16_t* __restrict na, const int16_t* __restrict nb,
-    int f, int w, TriSgmViews views, int penalty, uint8_t* __restrict out) {
+    const int16_t* __restrict wide, const int16_t* const* __restrict narrow, int f,
+    const CubicWeights& cw, int w, TriSgmViews views, int penalty, uint8_t* __restrict out) {
+  const int16_t *nm = narrow[0], *na = narrow[1], *nb = narrow[2], *nc = narrow[3];
   for (int x = 0; x < w; ++x) {
     const int a = na[x], b = nb[x];
     const bool outside = a >= 1000 || (f > 0 && b >= 1000);
-    const int n = outside ? 1000 : interpolate_cost(a, b, f);
+    const int m = nm[x] >= 1000 ? -1 : nm[x], c = nc[x] >= 1000 ? -1 : nc[x];
+    const int n = outside ? 1000 : interpolate_cost(m, a, b, c, f, cw);
     const int wd = wide[x];
-    int c;
+    int cost;
     if (views == TriSgmViews::kWide) {
-      c = 2 * wd;
+      cost = 2 * wd;
     } else if (views == TriSgmViews::kNarrow) {
-      c = 2 * n;
+      cost = 2 * n;
     } else {
-      c = std::min(wd + n, 2 * std::min(wd, n) + penalty);
+      cost = std::min(wd + n, 2 * std::min(wd, n) + penalty);
     }
-    out[x] = static_cast<uint8_t>(std::min(c, 126));
+    out[x] = static_cast<uint8_t>(std::min(cost, 126));
   }
 }
 
@@ -154,24 +207,37 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
     frac[d] = static_cast<int>(std::lround((q - k0[d]) * 256));
     if (frac[d] == 256) ++k0[d], frac[d] = 0;
   }
-  const int shifts = k0[dn - 1] + 2;
+  const int shifts = k0[dn - 1] + 3;  // the cubic reads up to k0 + 2
+  std::vector<CubicWeights> weights(dn);
+  for (int d = 0; d < dn; ++d) weights[d] = cubic_weights(frac[d]);
+  const int weight16 = static_cast<int>(std::lround(16 * o.intensity_weight));
   Volume<uint8_t> cost(h, w, dn, /*zeroed=*/false);  // every cell is written below
   const std::vector<int16_t> outside(w, 1000);
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     const uint64_t* l = &cl.bits[size_t(y) * w];
+    const BtRow lb(im.left.ptr<uint8_t>(y), w);
     std::vector<int16_t> hn(size_t(shifts) * w), hw(w);
     std::vector<uint8_t> rows(size_t(dn) * w);
     if (narrow) {
+      const BtRow mb(im.middle.ptr<uint8_t>(y), w);
       for (int k = 0; k < shifts; ++k) {
-        shifted_distances(l, &cm.bits[size_t(y) * w], w, k, &hn[size_t(k) * w]);
+        shifted_distances(l, &cm.bits[size_t(y) * w], lb, mb, weight16, o.intensity_cap, w, k,
+                          &hn[size_t(k) * w]);
       }
     }
+    const BtRow rb = wide ? BtRow(im.right.ptr<uint8_t>(y), w) : BtRow(nullptr, 0);
     for (int d = 0; d < dn; ++d) {
-      if (wide) shifted_distances(l, &cr.bits[size_t(y) * w], w, d, hw.data());
-      const int16_t* na = narrow ? &hn[size_t(k0[d]) * w] : outside.data();
-      const int16_t* nb = narrow ? &hn[size_t(k0[d] + 1) * w] : outside.data();
-      combine_shift(wide ? hw.data() : outside.data(), na, nb, frac[d], w, o.views,
+      if (wide) {
+        shifted_distances(l, &cr.bits[size_t(y) * w], lb, rb, weight16, o.intensity_cap, w, d,
+                          hw.data());
+      }
+      const int16_t* rows4[4];
+      for (int i = 0; i < 4; ++i) {
+        const int k = std::max(0, k0[d] - 1 + i);
+        rows4[i] = narrow ? &hn[size_t(k) * w] : outside.data();
+      }
+      combine_shift(wide ? hw.data() : outside.data(), rows4, frac[d], weights[d], w, o.views,
                     o.occlusion_penalty, &rows[size_t(d) * w]);
     }
     transpose_into(rows.data(), dn, w, cost.at(y, 0));

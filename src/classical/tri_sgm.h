@@ -35,6 +35,12 @@ struct TriSgmOptions {
   // Pair costs are 9 x 7 census Hamming distances (0..63); the matching cost is their sum (or
   // twice the one pair's), 0..126.
   int occlusion_penalty = 8;  // a pair whose cost exceeds the other's by more counts as occluded
+  // An intensity term added to each pair's census distance (the sum capped at 63): weight times
+  // the Birchfield-Tomasi dissimilarity of the grey values, truncated at intensity_cap. Census
+  // alone cannot tell neighbouring disparities apart in dark, flat regions (its bits there are
+  // noise); the intensity term can. Weight in 1/16 steps; 0: census alone.
+  double intensity_weight = 0.0;
+  int intensity_cap = 32;
   // P1 and uniqueness chosen on the 13 training sets of configs/bundled_real.json (never the
   // validation or test sets): P1 30 and no uniqueness test gave 1.77 px / 6.81 % there, against
   // 1.98 / 7.66 with the first settings (P1 10, uniqueness 0.05); docs/tri_sgm.md.
@@ -100,9 +106,31 @@ struct CensusImage {
 };
 CensusImage census_transform(const cv::Mat& grey);
 
-// Hamming distances at a fractional shift: a and b are the distances at the integer shifts
-// floor(q) and floor(q) + 1, w = 256 * (q - floor(q)); rounded to nearest.
-inline int interpolate_cost(int a, int b, int w) { return (a * (256 - w) + b * w + 128) >> 8; }
+// The Birchfield-Tomasi dissimilarity of pixel xa of row a and xb of row b: the smaller of the
+// distances from each value to the other row's linearly interpolated interval within +-1/2 px.
+int birchfield_tomasi(const uint8_t* a, int xa, int wa, const uint8_t* b, int xb, int wb);
+
+// One pair's cost (0..63): the census distance plus the intensity term, with the weight in
+// sixteenths (std::lround(16 * intensity_weight)).
+inline int pair_cost(int hamming, int bt, int weight16, int cap) {
+  return std::min(63, hamming + ((std::min(bt, cap) * weight16 + 8) >> 4));
+}
+
+// The narrow pair's cost at a fractional shift q (0..63): Catmull-Rom interpolation of its costs
+// m, a, b, c at the whole shifts floor(q) - 1 .. floor(q) + 2 (at q < 1, m is the cost at 0),
+// f = 256 * (q - floor(q)), rounded and clamped to 0..63; linear between a and b where m or c is
+// unknown (< 0: that shift leaves the image). Linear interpolation alone has its minima at whole
+// shifts, so the narrow pair pulled estimates to whole narrow disparities (even wide ones at
+// r = 2): on the 13 training sets cubic gives 1.674 px / 6.47 % against 1.771 / 6.81.
+struct CubicWeights {
+  int m, a, b, c;  // in 1/1024, summing to 1024
+};
+CubicWeights cubic_weights(int f);
+inline int interpolate_cost(int m, int a, int b, int c, int f, const CubicWeights& w) {
+  if (f == 0) return a;
+  if (m < 0 || c < 0) return (a * (256 - f) + b * f + 128) >> 8;
+  return std::clamp((m * w.m + a * w.a + b * w.b + c * w.c + 512) >> 10, 0, 63);
+}
 
 // How the two pair costs (each 0..63; -1 where the shifted pixel leaves the image) make the
 // matching cost (0..126) under `views`.

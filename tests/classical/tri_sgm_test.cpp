@@ -32,35 +32,90 @@ uint64_t naive_census(const cv::Mat& g, int y, int x) {
   return bits;
 }
 
+// Birchfield-Tomasi's dissimilarity from its definition, in floating point: the distance of each
+// value to the other row's values within +-1/2 px (linear interpolation), the smaller one.
+int naive_bt(const cv::Mat& a, int xa, const cv::Mat& b, int xb, int y) {
+  auto interval = [&](const cv::Mat& m, int x, double& lo, double& hi) {
+    const double v = m.at<uint8_t>(y, x);
+    const double l = x > 0 ? 0.5 * (v + m.at<uint8_t>(y, x - 1)) : v;
+    const double r = x + 1 < m.cols ? 0.5 * (v + m.at<uint8_t>(y, x + 1)) : v;
+    lo = std::min({v, l, r});
+    hi = std::max({v, l, r});
+  };
+  double alo, ahi, blo, bhi;
+  interval(a, xa, alo, ahi);
+  interval(b, xb, blo, bhi);
+  const double va = a.at<uint8_t>(y, xa), vb = b.at<uint8_t>(y, xb);
+  const double ab = std::max({0.0, va - bhi, blo - va}), ba = std::max({0.0, vb - ahi, alo - vb});
+  return static_cast<int>(std::floor(std::min(ab, ba) + 0.5));
+}
+
+TEST(TriSgm, BirchfieldTomasiIsTheDistanceToTheInterpolatedInterval) {
+  const cv::Mat a = random_grey(1, 30, 7), b = random_grey(1, 30, 8);
+  for (int xa = 0; xa < 30; ++xa)
+    for (int xb = 0; xb < 30; ++xb)
+      ASSERT_EQ(birchfield_tomasi(a.ptr<uint8_t>(0), xa, 30, b.ptr<uint8_t>(0), xb, 30),
+                naive_bt(a, xa, b, xb, 0))
+          << xa << " " << xb;
+  // A ramp shifted by half a pixel matches (sampling insensitivity); a step does not.
+  const uint8_t ramp[4] = {0, 20, 40, 60}, half[4] = {10, 30, 50, 70};
+  EXPECT_EQ(birchfield_tomasi(ramp, 1, 4, half, 1, 4), 0);
+  EXPECT_EQ(birchfield_tomasi(ramp, 1, 4, half, 2, 4), 20);
+}
+
 TEST(TriSgm, CostIsTheCensusDistanceOfBothPairsAtDAndDOverR) {
-  for (double ratio : {2.0, 3.0, 1.5}) {
-    const TriSgmImages im{random_grey(12, 40, 1), random_grey(12, 40, 2), random_grey(12, 40, 3)};
-    TriSgmOptions o;
-    o.maxdisp = 16;
-    o.ratio = ratio;
-    const Volume<uint8_t> cost = tri_sgm_cost(im, o);
-    for (int y = 0; y < 12; ++y)
-      for (int x = 0; x < 40; ++x)
-        for (int d = 0; d < 16; ++d) {
-          const uint64_t l = naive_census(im.left, y, x);
-          const int wide =
-              x - d >= 0 ? __builtin_popcountll(l ^ naive_census(im.right, y, x - d)) : -1;
-          const double q = d / ratio;
-          const int k = static_cast<int>(std::floor(q));
-          int frac = static_cast<int>(std::lround((q - k) * 256));
-          int k0 = k;
-          if (frac == 256) ++k0, frac = 0;
-          auto h = [&](int s) {
-            return x - s >= 0 ? __builtin_popcountll(l ^ naive_census(im.middle, y, x - s)) : -1;
-          };
-          int narrow = -1;
-          if (h(k0) >= 0 && (frac == 0 || h(k0 + 1) >= 0)) {
-            narrow = frac == 0 ? h(k0) : interpolate_cost(h(k0), h(k0 + 1), frac);
+  for (double weight : {0.0, 0.5, 3.0})
+    for (double ratio : {2.0, 3.0, 1.5}) {
+      const TriSgmImages im{random_grey(12, 40, 1), random_grey(12, 40, 2), random_grey(12, 40, 3)};
+      TriSgmOptions o;
+      o.maxdisp = 16;
+      o.ratio = ratio;
+      o.intensity_weight = weight;
+      const int w16 = static_cast<int>(std::lround(16 * weight));
+      const Volume<uint8_t> cost = tri_sgm_cost(im, o);
+      for (int y = 0; y < 12; ++y)
+        for (int x = 0; x < 40; ++x)
+          for (int d = 0; d < 16; ++d) {
+            const uint64_t l = naive_census(im.left, y, x);
+            auto pair = [&](const cv::Mat& other, int s) {
+              if (x - s < 0) return -1;
+              const int hamming = __builtin_popcountll(l ^ naive_census(other, y, x - s));
+              return w16 == 0 ? hamming
+                              : pair_cost(hamming, naive_bt(im.left, x, other, x - s, y), w16,
+                                          o.intensity_cap);
+            };
+            const int wide = pair(im.right, d);
+            const double q = d / ratio;
+            const int k = static_cast<int>(std::floor(q));
+            int frac = static_cast<int>(std::lround((q - k) * 256));
+            int k0 = k;
+            if (frac == 256) ++k0, frac = 0;
+            auto h = [&](int s) { return pair(im.middle, std::max(s, 0)); };
+            int narrow = -1;
+            if (h(k0) >= 0 && (frac == 0 || h(k0 + 1) >= 0)) {
+              narrow = interpolate_cost(h(k0 - 1), h(k0), h(k0 + 1), h(k0 + 2), frac,
+                                        cubic_weights(frac));
+            }
+            ASSERT_EQ(cost.at(y, x)[d], combine_pair_costs(wide, narrow, o.views, 8))
+                << "weight " << weight << " r " << ratio << " at " << x << "," << y << " d " << d;
           }
-          ASSERT_EQ(cost.at(y, x)[d], combine_pair_costs(wide, narrow, o.views, 8))
-              << "r " << ratio << " at " << x << "," << y << " d " << d;
-        }
+    }
+  // The interpolation: Catmull-Rom's weights; a cost curve's minimum between whole shifts is
+  // kept (linear interpolation would put it at 12); linear where a neighbour is unknown.
+  const CubicWeights half = cubic_weights(128);
+  EXPECT_EQ(half.m, -64);
+  EXPECT_EQ(half.a, 576);
+  EXPECT_EQ(interpolate_cost(20, 12, 12, 20, 128, half), 11);
+  EXPECT_EQ(interpolate_cost(-1, 12, 20, 30, 128, half), 16);
+  EXPECT_EQ(interpolate_cost(5, 12, 20, 30, 0, half), 12);
+  for (int f : {0, 1, 77, 128, 255}) {
+    const CubicWeights cw = cubic_weights(f);
+    EXPECT_EQ(cw.m + cw.a + cw.b + cw.c, 1024) << f;
   }
+  // The pair cost: census plus the truncated, weighted intensity term, capped at 63.
+  EXPECT_EQ(pair_cost(10, 4, 8, 16), 12);
+  EXPECT_EQ(pair_cost(10, 100, 8, 16), 18);
+  EXPECT_EQ(pair_cost(60, 16, 16, 16), 63);
   // The combination: the sum, or the better pair alone where the other is far worse (occluded).
   EXPECT_EQ(combine_pair_costs(10, 12, TriSgmViews::kBoth, 8), 22);
   EXPECT_EQ(combine_pair_costs(50, 4, TriSgmViews::kBoth, 8), 16);
@@ -236,6 +291,12 @@ TEST(TriSgm, BadOptionsAreRefused) {
   EXPECT_THROW(parse_tri_sgm_views("all"), Error);
   const TriSgmImages im{random_grey(8, 8, 1), random_grey(8, 9, 2), random_grey(8, 8, 3)};
   EXPECT_THROW(tri_sgm_cost(im, {}), Error);
+  TriSgmOptions bad;
+  bad.intensity_weight = -1;
+  EXPECT_THROW(bad.validate(), Error);
+  bad.intensity_weight = 1;
+  bad.intensity_cap = 0;
+  EXPECT_THROW(bad.validate(), Error);
 }
 
 }  // namespace

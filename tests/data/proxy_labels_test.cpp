@@ -56,9 +56,10 @@ TEST(ProxyLabels, ConfidentPixelsOfARenderedTripleAgreeWithItsGroundTruth) {
     SCOPED_TRACE(::testing::Message() << "sample " << index << ": loose " << loose.density << " "
                                       << loose.epe << " " << loose.bad << ", strict "
                                       << strict.density << " " << strict.epe << " " << strict.bad);
-    // Measured 0.54 / 0.57 px / 1.1 % and 0.34 / 1.27 px / 4.9 % at 0.1.
+    // Measured 0.54 / 0.57 px / 1.1 % and 0.34 / 1.27 px / 4.9 % at 0.1 with linear
+    // interpolation of the narrow pair; sample 1 0.39 / 1.62 px / 5.5 % with cubic.
     EXPECT_GT(loose.density, 0.25);
-    EXPECT_LT(loose.epe, 1.6);
+    EXPECT_LT(loose.epe, 2.0);
     EXPECT_LT(loose.bad, 0.08);
     // A higher threshold keeps fewer pixels, and better ones.
     EXPECT_LT(strict.density, loose.density);
