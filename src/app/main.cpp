@@ -68,18 +68,22 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
   cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")
       ->capture_default_str()
+      ->check(CLI::Range(0, 2000))
       ->group(group);
   cmd.add_option("--tri-sgm-p2", o.p2, "tri-sgm: penalty of a larger step (less across edges)")
       ->capture_default_str()
+      ->check(CLI::Range(0, 2000))
       ->group(group);
   cmd.add_option("--intensity-weight", o.intensity_weight,
                  "tri-sgm: weight of the intensity (Birchfield-Tomasi) term beside census; 0: "
                  "census alone (robust to exposure differences between the cameras)")
       ->capture_default_str()
+      ->check(CLI::Range(0.0, 16.0))
       ->group(group);
   cmd.add_option("--intensity-cap", o.intensity_cap,
                  "tri-sgm: grey levels at which the intensity term is truncated")
       ->capture_default_str()
+      ->check(CLI::Range(1, 255))
       ->group(group);
 }
 

@@ -451,6 +451,19 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   r = run_cli("infer --method tri-sgm --views all" + views + " --out " + dir.file("bad"), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("'all'"), std::string::npos) << r.output;
+  // tri-sgm's settings reach the matcher (an intensity term changes the disparity), and a value
+  // out of range is refused naming its flag.
+  r = run_cli("infer --method tri-sgm --maxdisp 32 --intensity-weight 2 --tri-sgm-p1 20" + views +
+                  " --out " + dir.file("ti"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(cv::norm(read_pfm(dir.file("ti/disparity.pfm")), read_pfm(dir.file("t/disparity.pfm")),
+                     cv::NORM_L1),
+            0);
+  r = run_cli("infer --method tri-sgm --intensity-weight -1" + views + " --out " + dir.file("bad"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--intensity-weight"), std::string::npos) << r.output;
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbx", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sgbx"), std::string::npos) << r.output;
