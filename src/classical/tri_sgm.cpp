@@ -75,17 +75,27 @@ CensusImage census_transform(const cv::Mat& grey) {
 
 namespace {
 
-// Twice a row's value and the smallest and largest of twice its half-pixel interpolants (the
-// value itself included): Birchfield-Tomasi's interval, in integers.
+// Birchfield-Tomasi's interval of pixel x of a row, in integers: twice its value, and the
+// smallest and largest of twice its half-pixel interpolants (the value itself included).
+struct BtInterval {
+  int16_t value, lo, hi;
+};
+inline BtInterval bt_interval(const uint8_t* r, int x, int w) {
+  const int v = 2 * r[x];
+  const int left = x > 0 ? r[x] + r[x - 1] : v, right = x + 1 < w ? r[x] + r[x + 1] : v;
+  return {static_cast<int16_t>(v), static_cast<int16_t>(std::min({v, left, right})),
+          static_cast<int16_t>(std::max({v, left, right}))};
+}
+
+// A row's intervals, as arrays that the cost kernel reads contiguously; empty for a null row.
 struct BtRow {
   std::vector<int16_t> value, lo, hi;
   BtRow(const uint8_t* r, int w) : value(w), lo(w), hi(w) {
     for (int x = 0; x < w; ++x) {
-      const int v = 2 * r[x];
-      const int left = x > 0 ? r[x] + r[x - 1] : v, right = x + 1 < w ? r[x] + r[x + 1] : v;
-      value[x] = static_cast<int16_t>(v);
-      lo[x] = static_cast<int16_t>(std::min({v, left, right}));
-      hi[x] = static_cast<int16_t>(std::max({v, left, right}));
+      const BtInterval i = bt_interval(r, x, w);
+      value[x] = i.value;
+      lo[x] = i.lo;
+      hi[x] = i.hi;
     }
   }
 };
@@ -100,8 +110,8 @@ inline int bt_distance(int va, int loa, int hia, int vb, int lob, int hib) {
 }  // namespace
 
 int birchfield_tomasi(const uint8_t* a, int xa, int wa, const uint8_t* b, int xb, int wb) {
-  const BtRow ra(a, wa), rb(b, wb);
-  return bt_distance(ra.value[xa], ra.lo[xa], ra.hi[xa], rb.value[xb], rb.lo[xb], rb.hi[xb]);
+  const BtInterval ia = bt_interval(a, xa, wa), ib = bt_interval(b, xb, wb);
+  return bt_distance(ia.value, ia.lo, ia.hi, ib.value, ib.lo, ib.hi);
 }
 
 CubicWeights cubic_weights(int f) {
@@ -216,17 +226,21 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     const uint64_t* l = &cl.bits[size_t(y) * w];
-    const BtRow lb(im.left.ptr<uint8_t>(y), w);
+    // The intensity term's intervals, only where it is on.
+    const auto bt_row = [&](const cv::Mat& view) {
+      return weight16 > 0 ? BtRow(view.ptr<uint8_t>(y), w) : BtRow(nullptr, 0);
+    };
+    const BtRow lb = bt_row(im.left);
     std::vector<int16_t> hn(size_t(shifts) * w), hw(w);
     std::vector<uint8_t> rows(size_t(dn) * w);
     if (narrow) {
-      const BtRow mb(im.middle.ptr<uint8_t>(y), w);
+      const BtRow mb = bt_row(im.middle);
       for (int k = 0; k < shifts; ++k) {
         shifted_distances(l, &cm.bits[size_t(y) * w], lb, mb, weight16, o.intensity_cap, w, k,
                           &hn[size_t(k) * w]);
       }
     }
-    const BtRow rb = wide ? BtRow(im.right.ptr<uint8_t>(y), w) : BtRow(nullptr, 0);
+    const BtRow rb = wide ? bt_row(im.right) : BtRow(nullptr, 0);
     for (int d = 0; d < dn; ++d) {
       if (wide) {
         shifted_distances(l, &cr.bits[size_t(y) * w], lb, rb, weight16, o.intensity_cap, w, d,
