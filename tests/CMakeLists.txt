@@ -35,6 +35,7 @@ add_executable(tristereo_tests
   metrics/sparsification_test.cpp
   train/trainer_test.cpp
   train/train_config_test.cpp
+  train/weight_average_test.cpp
 )
 target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
   GTest::gtest nlohmann_json::nlohmann_json)

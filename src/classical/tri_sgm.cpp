@@ -162,26 +162,47 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void shifted_distanc
 }
 
 // combine_pair_costs at one d for a whole row, the narrow distances at shifts k0 - 1 .. k0 + 2
-// interpolated (interpolate_cost) with fraction f; branch free so that it vectorises.
-__attribute__((target_clones("avx2", "default"))) void combine_shift(
-    const int16_t* __restrict wide, const int16_t* const* __restrict narrow, int f,
-    const CubicWeights& cw, int w, TriSgmViews views, int penalty, uint8_t* __restrict out) {
+// interpolated as interpolate_cost does with fraction f. Written without branches, in int lanes
+// and with `views` fixed, so that it vectorises (the generic loop did not: it took 30 % of
+// tri-sgm's time).
+template <TriSgmViews kViews>
+inline __attribute__((always_inline)) void combine_row(const int16_t* __restrict wide,
+                                                       const int16_t* const* __restrict narrow,
+                                                       int f, const CubicWeights& cw, int w,
+                                                       int penalty, uint8_t* __restrict out) {
   const int16_t *nm = narrow[0], *na = narrow[1], *nb = narrow[2], *nc = narrow[3];
+  const int wm = cw.m, wa = cw.a, wb = cw.b, wc = cw.c, g = 256 - f;
+  // At f = 0 the estimate is a's alone (both interpolations give a exactly): b may leave.
+  const int b_outside = f > 0 ? 1000 : 0x7fff;
   for (int x = 0; x < w; ++x) {
-    const int a = na[x], b = nb[x];
-    const bool outside = a >= 1000 || (f > 0 && b >= 1000);
-    const int m = nm[x] >= 1000 ? -1 : nm[x], c = nc[x] >= 1000 ? -1 : nc[x];
-    const int n = outside ? 1000 : interpolate_cost(m, a, b, c, f, cw);
+    const int m = nm[x], a = na[x], b = nb[x], c = nc[x];
+    const int linear = (a * g + b * f + 128) >> 8;
+    const int cubic = std::clamp((m * wm + a * wa + b * wb + c * wc + 512) >> 10, 0, 63);
+    int n = (m >= 1000) | (c >= 1000) ? linear : cubic;
+    n = (a >= 1000) | (b >= b_outside) ? 1000 : n;
     const int wd = wide[x];
     int cost;
-    if (views == TriSgmViews::kWide) {
+    if constexpr (kViews == TriSgmViews::kWide) {
       cost = 2 * wd;
-    } else if (views == TriSgmViews::kNarrow) {
+    } else if constexpr (kViews == TriSgmViews::kNarrow) {
       cost = 2 * n;
     } else {
       cost = std::min(wd + n, 2 * std::min(wd, n) + penalty);
     }
     out[x] = static_cast<uint8_t>(std::min(cost, 126));
+  }
+}
+
+__attribute__((target_clones("avx2", "default"))) void combine_shift(
+    const int16_t* __restrict wide, const int16_t* const* __restrict narrow, int f,
+    const CubicWeights& cw, int w, TriSgmViews views, int penalty, uint8_t* __restrict out) {
+  switch (views) {
+    case TriSgmViews::kWide:
+      return combine_row<TriSgmViews::kWide>(wide, narrow, f, cw, w, penalty, out);
+    case TriSgmViews::kNarrow:
+      return combine_row<TriSgmViews::kNarrow>(wide, narrow, f, cw, w, penalty, out);
+    default:
+      return combine_row<TriSgmViews::kBoth>(wide, narrow, f, cw, w, penalty, out);
   }
 }
 
@@ -308,10 +329,14 @@ Volume<uint16_t> aggregate_reference(const Volume<uint8_t>& cost, const cv::Mat&
 // ---- the fast path: 4 paths per sweep, rows of int16 with sentinels, two sweeps in parallel ----
 
 // One pixel of one path: out[1..D] from prev[1..D] (index 0 and D + 1 hold kBig), added into
-// the sum. Returns the minimum of out. Written for the compiler to vectorise over d.
-__attribute__((target_clones("avx2", "default"))) int16_t path_step(
-    const uint8_t* __restrict c, const int16_t* __restrict prev, int16_t pmin, int16_t p1,
-    int16_t p2, int16_t* __restrict out, uint16_t* __restrict sum, int dn) {
+// the sum (or, kAssign, written there: the first path of a pixel, so that the sums need no
+// zeroing). Returns the minimum of out. Written for the compiler to vectorise over d.
+template <bool kAssign>
+inline __attribute__((always_inline)) int16_t path_step_row(const uint8_t* __restrict c,
+                                                            const int16_t* __restrict prev,
+                                                            int16_t pmin, int16_t p1, int16_t p2,
+                                                            int16_t* __restrict out,
+                                                            uint16_t* __restrict sum, int dn) {
   const int16_t jump = static_cast<int16_t>(pmin + p2);
   int16_t m = kBig;
   for (int d = 1; d <= dn; ++d) {
@@ -320,27 +345,39 @@ __attribute__((target_clones("avx2", "default"))) int16_t path_step(
     v = std::min<int16_t>(v, static_cast<int16_t>(prev[d + 1] + p1));
     const int16_t r = static_cast<int16_t>(c[d - 1] + v - pmin);
     out[d] = r;
-    sum[d - 1] = static_cast<uint16_t>(sum[d - 1] + r);
+    if constexpr (kAssign) {
+      sum[d - 1] = static_cast<uint16_t>(r);
+    } else {
+      sum[d - 1] = static_cast<uint16_t>(sum[d - 1] + r);
+    }
     m = std::min(m, r);
   }
   return m;
 }
 
-// A path's first pixel: its cost alone.
-int16_t path_start(const uint8_t* c, int16_t* out, uint16_t* sum, int dn) {
+__attribute__((target_clones("avx2", "default"))) int16_t path_step(
+    const uint8_t* __restrict c, const int16_t* __restrict prev, int16_t pmin, int16_t p1,
+    int16_t p2, int16_t* __restrict out, uint16_t* __restrict sum, int dn, bool assign) {
+  return assign ? path_step_row<true>(c, prev, pmin, p1, p2, out, sum, dn)
+                : path_step_row<false>(c, prev, pmin, p1, p2, out, sum, dn);
+}
+
+// A path's first pixel: its cost alone (added into the sum, or written there: `assign`).
+int16_t path_start(const uint8_t* c, int16_t* out, uint16_t* sum, int dn, bool assign) {
   int16_t m = kBig;
   for (int d = 0; d < dn; ++d) {
     out[d + 1] = c[d];
-    sum[d] = static_cast<uint16_t>(sum[d] + c[d]);
+    sum[d] = static_cast<uint16_t>((assign ? 0 : sum[d]) + c[d]);
     m = std::min<int16_t>(m, c[d]);
   }
   return m;
 }
 
 // The 4 paths whose predecessor lies before the pixel in the sweep's order: forward (top-down,
-// left to right) or backward (bottom-up, right to left), added into `sum`.
+// left to right) or backward (bottom-up, right to left), added into `sum`, or written into it
+// where `assign` (then `sum` may start uninitialised).
 void sweep(const Volume<uint8_t>& cost, const cv::Mat& grey, const TriSgmOptions& o, bool forward,
-           Volume<uint16_t>& sum) {
+           bool assign, Volume<uint16_t>& sum) {
   const int h = cost.height, w = cost.width, dn = cost.depth, stride = dn + 2;
   const int step = forward ? 1 : -1;
   // Row buffers per path (the along-row path needs only the previous pixel), and their minima.
@@ -361,23 +398,25 @@ void sweep(const Volume<uint8_t>& cost, const cv::Mat& grey, const TriSgmOptions
       // Along the row: predecessor x - step.
       int16_t* a_out = along.data() + (j % 2) * stride;
       const int16_t* a_prev = along.data() + ((j + 1) % 2) * stride;
+      // The pixel's first path: it writes the sum where `assign`.
       if (j == 0) {
-        along_min = path_start(c, a_out, s, dn);
+        along_min = path_start(c, a_out, s, dn, assign);
       } else {
         const int p2 = adapted_p2(o, g - grey.at<uint8_t>(y, x - step));
-        along_min = path_step(c, a_prev, along_min, p1, static_cast<int16_t>(p2), a_out, s, dn);
+        along_min =
+            path_step(c, a_prev, along_min, p1, static_cast<int16_t>(p2), a_out, s, dn, assign);
       }
       // From the previous row: predecessors x - step, x, x + step (k = 0, 1, 2).
       for (int k = 0; k < 3; ++k) {
         const int px = x - step * (1 - k);
         int16_t* out = cur_rows + (size_t(k) * w + x) * stride;
         if (i == 0 || px < 0 || px >= w) {
-          cur_min[size_t(k) * w + x] = path_start(c, out, s, dn);
+          cur_min[size_t(k) * w + x] = path_start(c, out, s, dn, false);
         } else {
           const int16_t* prev = prev_rows + (size_t(k) * w + px) * stride;
           const int p2 = adapted_p2(o, g - grey.at<uint8_t>(py, px));
           cur_min[size_t(k) * w + x] = path_step(c, prev, prev_min[size_t(k) * w + px], p1,
-                                                 static_cast<int16_t>(p2), out, s, dn);
+                                                 static_cast<int16_t>(p2), out, s, dn, false);
         }
       }
     }
@@ -388,22 +427,23 @@ void sweep(const Volume<uint8_t>& cost, const cv::Mat& grey, const TriSgmOptions
 
 Volume<uint16_t> aggregate_fast(const Volume<uint8_t>& cost, const cv::Mat& grey,
                                 const TriSgmOptions& o) {
-  Volume<uint16_t> sum(cost.height, cost.width, cost.depth);
+  // Not zeroed: each sweep's first path writes its sums.
+  Volume<uint16_t> sum(cost.height, cost.width, cost.depth, /*zeroed=*/false);
   if (o.threads < 2) {
-    sweep(cost, grey, o, true, sum);
-    sweep(cost, grey, o, false, sum);
+    sweep(cost, grey, o, true, true, sum);
+    sweep(cost, grey, o, false, false, sum);
     return sum;
   }
-  Volume<uint16_t> back(cost.height, cost.width, cost.depth);
+  Volume<uint16_t> back(cost.height, cost.width, cost.depth, /*zeroed=*/false);
   std::exception_ptr error;
   std::thread t([&] {
     try {
-      sweep(cost, grey, o, false, back);
+      sweep(cost, grey, o, false, true, back);
     } catch (...) {
       error = std::current_exception();
     }
   });
-  sweep(cost, grey, o, true, sum);
+  sweep(cost, grey, o, true, true, sum);
   t.join();
   if (error) std::rethrow_exception(error);
   for (size_t i = 0; i < sum.data.size(); ++i) {

@@ -126,18 +126,23 @@ LoadReport load_state_dict(torch::nn::Module& module, const StateDict& source,
   return report;
 }
 
-WeightsFile read_weights(const std::string& path) {
-  PyValuePtr root = read_torch_file(path);
-  const PyValue& dict = find_tensor_dict(*root, path);
-  WeightsFile file;
+StateDict read_tensor_dict(const PyValue& dict, const std::string& path) {
+  StateDict state;
   for (const auto& [k, v] : dict.dict) {
     if (k->kind != PyValue::Kind::kString) continue;
     if (v->kind != PyValue::Kind::kTensor) {
       throw Error(path + ": entry '" + k->s + "' is a " + v->describe() + ", not a tensor");
     }
-    file.state.emplace_back(strip_module_prefix(k->s), v->tensor);
+    state.emplace_back(strip_module_prefix(k->s), v->tensor);
   }
-  if (file.state.empty()) throw Error(path + ": holds no tensors");
+  if (state.empty()) throw Error(path + ": holds no tensors");
+  return state;
+}
+
+WeightsFile read_weights(const std::string& path) {
+  PyValuePtr root = read_torch_file(path);
+  WeightsFile file;
+  file.state = read_tensor_dict(find_tensor_dict(*root, path), path);
   if (auto format = root->get("format"); format && format->s == kFormat) {
     // A later format may change what the entries mean: refuse it rather than misread it.
     auto version = root->get("version");

@@ -10,6 +10,7 @@
 
 #include <torch/torch.h>
 
+#include "io/torch_file.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo {
@@ -47,6 +48,10 @@ struct WeightsFile {
   StateDict state;
   std::optional<ModelConfig> config;  // present in our own checkpoints
 };
+
+// The tensors of a dict read from `path` (a "module." prefix removed); throws Error naming the
+// file when an entry is not a tensor or there is none.
+StateDict read_tensor_dict(const PyValue& dict, const std::string& path);
 
 // Reads our checkpoints and Python torch.save files: a plain dict of tensors, or a dict holding
 // one under "model" or "state_dict"; a "module." prefix (DataParallel) is removed.

@@ -287,7 +287,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   c.source = source;
   const Reader r(j, "", c.source);
   r.only({"output", "variant", "maxdisp", "ratio", "seed", "rounds", "checkpoint_every",
-          "log_every", "precision", "init", "init_partial", "stages", "validation", "held_out"});
+          "log_every", "precision", "init", "init_partial", "stages", "validation", "held_out",
+          "weight_average"});
   c.init = resolve(r.get<std::string>("init", ""), base);
   c.init_partial = r.get<bool>("init_partial", false);
   c.held_out = r.get<std::vector<std::string>>("held_out", {});
@@ -310,6 +311,11 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     } catch (const Error& e) {
       throw Error(source + ": " + e.what());
     }
+  }
+  c.weight_average = r.get<double>("weight_average", c.weight_average);
+  if (c.weight_average != 0 && !(c.weight_average >= 0.5 && c.weight_average < 1)) {
+    throw Error(source + ": weight_average must be 0 (off) or a decay in [0.5, 1), got " +
+                std::to_string(c.weight_average));
   }
   if (c.rounds < 1) throw Error(source + ": rounds must be at least 1");
   if (!j.contains("stages") || !j["stages"].is_array() || j["stages"].empty()) {

@@ -63,6 +63,10 @@ struct TrainConfig {
   int64_t checkpoint_every = 200;  // steps; and at every stage end
   int64_t log_every = 10;
   Precision precision = Precision::kFp32;  // "precision": fp32 | bf16 | auto
+  // "weight_average": the decay of an exponential moving average of the parameters, which
+  // validation, best.pt and every checkpoint's weights then hold (the trained ones are kept
+  // beside them for resuming); 0: off.
+  double weight_average = 0;
   // Weights to start from (any --weights file); a resumed run takes its checkpoint's instead.
   std::string init;
   bool init_partial = false;  // load what matches, list the rest (e.g. GwcNet's shared parts)

@@ -92,8 +92,15 @@ Batch micro_batch(const Dataset& data, const StageConfig& st, const std::vector<
 
 void write_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
                                torch::optim::Adam& optimizer, const TrainPosition& pos,
-                               double best_epe) {
+                               double best_epe, WeightAverage* average) {
+  // The dicts alias the parameters: the trained ones are cloned before the average swaps in.
+  StateDict trained;
+  if (average) {
+    for (const auto& [k, t] : module_state_dict(net)) trained.emplace_back(k, t.detach().clone());
+  }
+  WeightAverage::Scope averaged(average);
   c10::impl::GenericDict root = checkpoint_dict(net);
+  if (average) root.insert(std::string("training_model"), tensor_dict(trained));
   c10::Dict<std::string, torch::Tensor> opt;
   for (const auto& p : net.named_parameters()) {
     auto it = optimizer.state().find(state_key(p.value()));
@@ -116,14 +123,19 @@ void write_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
 }
 
 void read_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
-                              torch::optim::Adam& optimizer, TrainPosition& pos, double& best_epe) {
+                              torch::optim::Adam& optimizer, TrainPosition& pos, double& best_epe,
+                              WeightAverage* average) {
   const WeightsFile weights = read_weights(path);
   if (weights.config && weights.config->variant != net.config().variant) {
     throw Error(path + ": checkpoint is variant " + weights.config->variant +
                 ", the config trains " + net.config().variant);
   }
   load_state_dict(net, weights.state, {}, path);
+  if (average) average->reset();
   const PyValuePtr root = read_torch_file(path);
+  if (const auto trained = root->get("training_model")) {
+    load_state_dict(net, read_tensor_dict(*trained, path), {}, path + " (training_model)");
+  }
   const PyValuePtr opt = root->get("optimizer"), position = root->get("position");
   if (!opt || !position) throw Error(path + ": not a training checkpoint (no optimizer state)");
   for (const auto& p : net.named_parameters()) {
@@ -156,6 +168,7 @@ struct Trainer::Impl {
   double best_epe = std::numeric_limits<double>::infinity();
   bool leader = true;
   std::vector<torch::Tensor> params, buffers;  // what data parallelism averages / broadcasts
+  std::unique_ptr<WeightAverage> average;      // "weight_average"; null when off
 };
 
 Trainer::Trainer(TrainConfig config, TrainerOptions options)
@@ -178,8 +191,12 @@ Trainer::Trainer(TrainConfig config, TrainerOptions options)
   for (const StageConfig& s : config_.stages) impl_->data.push_back(s.dataset.open());
   if (config_.validate) impl_->validation = config_.validation.open();
   if (!config_.init.empty() && options_.resume.empty()) init_weights();
+  if (config_.weight_average > 0) {
+    impl_->average = std::make_unique<WeightAverage>(*net_, config_.weight_average);
+  }
   if (!options_.resume.empty()) {
-    read_training_checkpoint(options_.resume, *net_, *impl_->optimizer, position_, impl_->best_epe);
+    read_training_checkpoint(options_.resume, *net_, *impl_->optimizer, position_, impl_->best_epe,
+                             impl_->average.get());
     spdlog::info("resumed from {} at step {} (round {}, stage {}, epoch {}, batch {})",
                  options_.resume, position_.step, position_.round, position_.stage, position_.epoch,
                  position_.batch);
@@ -276,12 +293,22 @@ void Trainer::save(const std::string& name, const TrainPosition& resume_at) {
   // a checkpoint names the geometry its triples were trained at.
   net_->set_ratio(config_.model.ratio);
   write_training_checkpoint((fs::path(config_.output) / name).string(), *net_, *impl_->optimizer,
-                            resume_at, impl_->best_epe);
+                            resume_at, impl_->best_epe, impl_->average.get());
 }
 
 void Trainer::validate_and_log(const std::string& stage, const TrainPosition& resume_at) {
-  const DisparityMetrics m = validate(false);
-  const DisparityMetrics p = config_.validation_pair ? validate(true) : DisparityMetrics{};
+  // The trained weights too, so that the log shows what the average buys.
+  DisparityMetrics trained, trained_pair;
+  if (impl_->average) {
+    trained = validate(false);
+    if (config_.validation_pair) trained_pair = validate(true);
+  }
+  DisparityMetrics m, p;
+  {
+    WeightAverage::Scope averaged(impl_->average.get());
+    m = validate(false);
+    if (config_.validation_pair) p = validate(true);
+  }
   if (!impl_->leader) return;
   // The selection score: trinocular EPE, or its mean with the pair EPE when both are validated.
   const double score = config_.validation_pair ? 0.5 * (m.epe + p.epe) : m.epe;
@@ -303,6 +330,11 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
     j["pair_d1"] = p.d1;
     j["score"] = score;
   }
+  if (impl_->average) {
+    j["trained_epe"] = trained.epe;
+    j["trained_d1"] = trained.d1;
+    if (config_.validation_pair) j["trained_pair_epe"] = trained_pair.epe;
+  }
   impl_->log << j.dump() << "\n" << std::flush;
   impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
   if (best) save("best.pt", resume_at);
@@ -312,6 +344,11 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
   } else {
     spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}", stage, position_.step,
                  m.epe, m.d1, best ? " (best)" : "");
+  }
+  if (impl_->average) {
+    spdlog::info("  (averaged weights; the trained ones: EPE {:.3f} px, D1 {:.2f} %{})",
+                 trained.epe, trained.d1,
+                 config_.validation_pair ? fmt::format("; pair {:.3f} px", trained_pair.epe) : "");
   }
   plot_curves(config_.output);
 }
@@ -479,6 +516,7 @@ double Trainer::train_step(const StageConfig& st, const Dataset& data,
   }
   if (impl_->parallel) impl_->parallel->average_gradients(impl_->params);
   impl_->optimizer->step();
+  if (impl_->average) impl_->average->update();
   if (impl_->parallel) impl_->parallel->broadcast_from_rank0(impl_->buffers);
   return step_loss;
 }

@@ -7,6 +7,7 @@
 #include "model/tristereo_net.h"
 #include "train/distributed.h"
 #include "train/train_config.h"
+#include "train/weight_average.h"
 
 namespace tristereo {
 
@@ -89,13 +90,15 @@ class Trainer {
 };
 
 // A training checkpoint: our checkpoint format (readable by --weights everywhere) plus optimizer
-// state, position and the best validation EPE.
+// state, position and the best validation EPE. With an `average`, the file's weights are the
+// averaged ones and the trained ones go under "training_model".
 void write_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
                                torch::optim::Adam& optimizer, const TrainPosition& position,
-                               double best_epe);
-// Loads weights, optimizer state and position; throws Error naming the file on mismatch.
+                               double best_epe, WeightAverage* average = nullptr);
+// Loads weights, optimizer state and position; throws Error naming the file on mismatch. The
+// network gets the trained weights ("training_model" where present); an `average` the file's.
 void read_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
                               torch::optim::Adam& optimizer, TrainPosition& position,
-                              double& best_epe);
+                              double& best_epe, WeightAverage* average = nullptr);
 
 }  // namespace tristereo

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <algorithm>
 
 #include "core/error.h"
@@ -66,6 +68,10 @@ TEST(TrainConfig, ErrorsNameTheField) {
                                       "batch_norm": "batch"}})")
                 .find("validation.batch_norm: unknown batch-norm statistics 'batch'"),
             std::string::npos);
+  EXPECT_NE(message(R"({"weight_average": 1.0,
+                       "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("weight_average must be 0 (off) or a decay in [0.5, 1)"),
+            std::string::npos);
   EXPECT_NE(message(R"({"precision": "fp16",
                        "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
                 .find("precision 'fp16'"),
@@ -129,11 +135,16 @@ void expect_held_out_sets_untouched(const TrainConfig& c) {
 }
 
 TEST(TrainConfig, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
-  for (const char* recipe : {"configs/bundled_real.json", "configs/bundled_real_continue.json",
-                             "configs/bundled_real_proxy.json"}) {
-    SCOPED_TRACE(recipe);
-    expect_held_out_sets_untouched(read_train_config(testing::source_path(recipe)));
+  // Every recipe of the campaign (configs/bundled_real*.json), the ones added later too.
+  int recipes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(testing::source_path("configs"))) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("bundled_real", 0) != 0 || entry.path().extension() != ".json") continue;
+    SCOPED_TRACE(name);
+    expect_held_out_sets_untouched(read_train_config(entry.path().string()));
+    ++recipes;
   }
+  EXPECT_GE(recipes, 7);
 }
 
 }  // namespace

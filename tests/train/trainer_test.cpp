@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "io/state_dict.h"
+#include "io/torch_file.h"
 #include "test_util.h"
 
 namespace tristereo {
@@ -90,6 +91,54 @@ TEST(Trainer, ResumedRunMatchesAnUninterruptedOne) {
   while (std::getline(log, line)) ++lines;
   EXPECT_EQ(lines, 4);
   EXPECT_TRUE(std::filesystem::exists(dir.file("full/round0_real.pt")));
+}
+
+TEST(Trainer, WeightAverageIsWhatCheckpointsHoldAndResumesExactly) {
+  testing::TempDir dir;
+  auto averaged = [&](const std::string& name) {
+    std::string text = tiny_config(dir.file(name));
+    const std::string key = "\"log_every\": 1,";
+    text.replace(text.find(key), key.size(), key + " \"weight_average\": 0.5,");
+    return parse_train_config(text, name + ".json", dir.path().string());
+  };
+  {
+    TrainerOptions o;
+    o.progress = false;
+    Trainer full(averaged("full"), o);
+    EXPECT_TRUE(full.run());
+  }
+  {
+    TrainerOptions o;
+    o.progress = false;
+    o.max_steps = 3;
+    Trainer part(averaged("part"), o);
+    EXPECT_FALSE(part.run());
+  }
+  TrainerOptions o;
+  o.progress = false;
+  o.resume = dir.file("part/checkpoint_last.pt");
+  Trainer rest(averaged("part"), o);
+  EXPECT_TRUE(rest.run());
+  // Both the averaged weights (the file's) and the trained ones resume exactly.
+  expect_same_weights(dir.file("full/final.pt"), dir.file("part/final.pt"), 0.0);
+  const StateDict full_trained =
+      read_tensor_dict(*read_torch_file(dir.file("full/final.pt"))->get("training_model"), "full");
+  const StateDict part_trained =
+      read_tensor_dict(*read_torch_file(dir.file("part/final.pt"))->get("training_model"), "part");
+  ASSERT_EQ(full_trained.size(), part_trained.size());
+  double resumed_diff = 0, average_diff = 0;
+  const WeightsFile file = read_weights(dir.file("full/final.pt"));
+  for (size_t i = 0; i < full_trained.size(); ++i) {
+    resumed_diff = std::max(
+        resumed_diff, (full_trained[i].second - part_trained[i].second).abs().max().item<double>());
+    ASSERT_EQ(file.state[i].first, full_trained[i].first);
+    if (!full_trained[i].second.is_floating_point()) continue;
+    average_diff = std::max(
+        average_diff, (file.state[i].second - full_trained[i].second).abs().max().item<double>());
+  }
+  EXPECT_EQ(resumed_diff, 0.0);
+  // The file's weights are the average, not the last step's (decay 0.5 over four steps).
+  EXPECT_GT(average_diff, 1e-6);
 }
 
 TEST(Trainer, SelfSupervisedStageLowersThePhotometricLoss) {
