@@ -44,7 +44,8 @@ CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const s
 void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
                             const std::string& what);
 
-// tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap
+// tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
+// --gradient-weight, --gradient-cap
 // (defaults those of TriSgmOptions; checked by TriSgmOptions::validate where the matcher is made).
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& options);
 

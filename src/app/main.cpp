@@ -85,6 +85,17 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
       ->capture_default_str()
       ->check(CLI::Range(1, 255))
       ->group(group);
+  cmd.add_option("--gradient-weight", o.gradient_weight,
+                 "tri-sgm: weight of the same term on the horizontal gradient (Sobel, clipped to "
+                 "+-63); 0: off")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 16.0))
+      ->group(group);
+  cmd.add_option("--gradient-cap", o.gradient_cap,
+                 "tri-sgm: gradient levels at which the gradient term is truncated")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 255))
+      ->group(group);
 }
 
 namespace {

@@ -31,6 +31,8 @@ void TriSgmOptions::validate() const {
   if (!(intensity_weight >= 0 && intensity_weight <= 16))
     fail("intensity_weight must be in [0, 16]");
   if (intensity_cap < 1 || intensity_cap > 255) fail("intensity_cap must be in 1..255");
+  if (!(gradient_weight >= 0 && gradient_weight <= 16)) fail("gradient_weight must be in [0, 16]");
+  if (gradient_cap < 1 || gradient_cap > 255) fail("gradient_cap must be in 1..255");
   if (!(uniqueness >= 0 && uniqueness < 1)) fail("uniqueness must be in [0, 1)");
   if (speckle_window < 0 || !(speckle_range >= 0)) fail("speckle settings must not be negative");
   if (threads < 1) fail("threads must be at least 1");
@@ -45,6 +47,14 @@ TriSgmImages tri_sgm_images(const cv::Mat& left, const cv::Mat& middle, const cv
     return g;
   };
   return {grey(left), grey(middle), grey(right)};
+}
+
+cv::Mat horizontal_gradient(const cv::Mat& grey) {
+  cv::Mat sobel, out;
+  cv::Sobel(grey, sobel, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
+  sobel = cv::max(cv::min(sobel, 63), -63);
+  sobel.convertTo(out, CV_8U, 1, 63);
+  return out;
 }
 
 CensusImage census_transform(const cv::Mat& grey) {
@@ -140,24 +150,43 @@ int combine_pair_costs(int wide, int narrow, TriSgmViews views, int occlusion_pe
 
 namespace {
 
+// The Birchfield-Tomasi terms beside census: the grey values' and the horizontal gradient's
+// intervals of one view's row (empty where the term is off), and each term's weight (1/16) and cap.
+struct RowTerms {
+  BtRow intensity, gradient;
+};
+struct TermWeights {
+  int intensity16, intensity_cap, gradient16, gradient_cap;
+};
+
+// out[x] = pair_cost(out[x], BT of a at x and b at x - shift, ...) for x >= start.
+inline __attribute__((always_inline)) void add_term(const BtRow& a, const BtRow& b, int weight16,
+                                                    int cap, int start, int w, int shift,
+                                                    int16_t* __restrict out) {
+  const int16_t *av = a.value.data(), *al = a.lo.data(), *ah = a.hi.data();
+  const int16_t *bv = b.value.data() - shift, *bl = b.lo.data() - shift, *bh = b.hi.data() - shift;
+  for (int x = start; x < w; ++x) {
+    const int bt = bt_distance(av[x], al[x], ah[x], bv[x], bl[x], bh[x]);
+    out[x] = static_cast<int16_t>(pair_cost(out[x], bt, weight16, cap));
+  }
+}
+
 // Row-wise (shift-major) layout, so that every inner loop runs over contiguous x:
 // out[x] = pair cost of L(x) against the other view at x - shift (1000 where that leaves the
-// image): the census distance, plus the intensity term when weight16 > 0.
+// image): the census distance, plus the terms that are on.
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void shifted_distances(
-    const uint64_t* __restrict left, const uint64_t* __restrict other, const BtRow& lb,
-    const BtRow& ob, int weight16, int cap, int w, int shift, int16_t* __restrict out) {
+    const uint64_t* __restrict left, const uint64_t* __restrict other, const RowTerms& lt,
+    const RowTerms& ot, const TermWeights& tw, int w, int shift, int16_t* __restrict out) {
   const int start = std::min(shift, w);
   for (int x = 0; x < start; ++x) out[x] = 1000;
   for (int x = start; x < w; ++x) {
     out[x] = static_cast<int16_t>(__builtin_popcountll(left[x] ^ other[x - shift]));
   }
-  if (weight16 == 0) return;
-  const int16_t *lv = lb.value.data(), *ll = lb.lo.data(), *lh = lb.hi.data();
-  const int16_t *ov = ob.value.data() - shift, *ol = ob.lo.data() - shift,
-                *oh = ob.hi.data() - shift;
-  for (int x = start; x < w; ++x) {
-    const int bt = bt_distance(lv[x], ll[x], lh[x], ov[x], ol[x], oh[x]);
-    out[x] = static_cast<int16_t>(pair_cost(out[x], bt, weight16, cap));
+  if (tw.intensity16 > 0) {
+    add_term(lt.intensity, ot.intensity, tw.intensity16, tw.intensity_cap, start, w, shift, out);
+  }
+  if (tw.gradient16 > 0) {
+    add_term(lt.gradient, ot.gradient, tw.gradient16, tw.gradient_cap, start, w, shift, out);
   }
 }
 
@@ -241,32 +270,39 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
   const int shifts = k0[dn - 1] + 3;  // the cubic reads up to k0 + 2
   std::vector<CubicWeights> weights(dn);
   for (int d = 0; d < dn; ++d) weights[d] = cubic_weights(frac[d]);
-  const int weight16 = static_cast<int>(std::lround(16 * o.intensity_weight));
+  const TermWeights tw{static_cast<int>(std::lround(16 * o.intensity_weight)), o.intensity_cap,
+                       static_cast<int>(std::lround(16 * o.gradient_weight)), o.gradient_cap};
+  // The gradient images, only where that term is on.
+  const auto gradient = [&](const cv::Mat& view) {
+    return tw.gradient16 > 0 && !view.empty() ? horizontal_gradient(view) : cv::Mat();
+  };
+  const cv::Mat gl = gradient(im.left), gm = narrow ? gradient(im.middle) : cv::Mat(),
+                gr = wide ? gradient(im.right) : cv::Mat();
   Volume<uint8_t> cost(h, w, dn, /*zeroed=*/false);  // every cell is written below
   const std::vector<int16_t> outside(w, 1000);
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     const uint64_t* l = &cl.bits[size_t(y) * w];
-    // The intensity term's intervals, only where it is on.
-    const auto bt_row = [&](const cv::Mat& view) {
-      return weight16 > 0 ? BtRow(view.ptr<uint8_t>(y), w) : BtRow(nullptr, 0);
+    // The terms' intervals, only where they are on.
+    const auto row_terms = [&](const cv::Mat& view, const cv::Mat& grad) {
+      RowTerms t{BtRow(nullptr, 0), BtRow(nullptr, 0)};
+      if (tw.intensity16 > 0) t.intensity = BtRow(view.ptr<uint8_t>(y), w);
+      if (tw.gradient16 > 0) t.gradient = BtRow(grad.ptr<uint8_t>(y), w);
+      return t;
     };
-    const BtRow lb = bt_row(im.left);
+    const RowTerms lt = row_terms(im.left, gl);
     std::vector<int16_t> hn(size_t(shifts) * w), hw(w);
     std::vector<uint8_t> rows(size_t(dn) * w);
     if (narrow) {
-      const BtRow mb = bt_row(im.middle);
+      const RowTerms mt = row_terms(im.middle, gm);
       for (int k = 0; k < shifts; ++k) {
-        shifted_distances(l, &cm.bits[size_t(y) * w], lb, mb, weight16, o.intensity_cap, w, k,
-                          &hn[size_t(k) * w]);
+        shifted_distances(l, &cm.bits[size_t(y) * w], lt, mt, tw, w, k, &hn[size_t(k) * w]);
       }
     }
-    const BtRow rb = wide ? bt_row(im.right) : BtRow(nullptr, 0);
+    const RowTerms rt =
+        wide ? row_terms(im.right, gr) : RowTerms{BtRow(nullptr, 0), BtRow(nullptr, 0)};
     for (int d = 0; d < dn; ++d) {
-      if (wide) {
-        shifted_distances(l, &cr.bits[size_t(y) * w], lb, rb, weight16, o.intensity_cap, w, d,
-                          hw.data());
-      }
+      if (wide) shifted_distances(l, &cr.bits[size_t(y) * w], lt, rt, tw, w, d, hw.data());
       const int16_t* rows4[4];
       for (int i = 0; i < 4; ++i) {
         const int k = std::max(0, k0[d] - 1 + i);

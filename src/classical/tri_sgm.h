@@ -41,6 +41,13 @@ struct TriSgmOptions {
   // noise); the intensity term can. Weight in 1/16 steps; 0: census alone.
   double intensity_weight = 0.0;
   int intensity_cap = 32;
+  // The same term on the horizontal gradient (horizontal_gradient: Sobel, clipped to +-63), as
+  // SGBM's pre-filter: it sees the texture census misses in dark, flat regions but ignores an
+  // exposure offset between the cameras, which made the intensity term lose on the held-out
+  // pairs. Chosen on the 13 training sets (docs/tri_sgm.md): weight 2, cap 8 gave 1.586 px /
+  // 6.10 % there against 1.674 / 6.47 for census alone.
+  double gradient_weight = 2.0;
+  int gradient_cap = 8;
   // P1 and uniqueness chosen on the 13 training sets of configs/bundled_real.json (never the
   // validation or test sets): P1 30 and no uniqueness test gave 1.77 px / 6.81 % there, against
   // 1.98 / 7.66 with the first settings (P1 10, uniqueness 0.05); docs/tri_sgm.md.
@@ -110,8 +117,12 @@ CensusImage census_transform(const cv::Mat& grey);
 // distances from each value to the other row's linearly interpolated interval within +-1/2 px.
 int birchfield_tomasi(const uint8_t* a, int xa, int wa, const uint8_t* b, int xb, int wb);
 
-// One pair's cost (0..63): the census distance plus the intensity term, with the weight in
-// sixteenths (std::lround(16 * intensity_weight)).
+// The horizontal gradient as the gradient term sees it: 3 x 3 Sobel of an 8-bit grey image
+// (borders replicated), clipped to [-63, 63] and offset by 63 (8-bit, 0..126).
+cv::Mat horizontal_gradient(const cv::Mat& grey);
+
+// One pair's cost (0..63): the census distance plus a Birchfield-Tomasi term, with the weight in
+// sixteenths (std::lround(16 * weight)); the gradient term adds to the result the same way.
 inline int pair_cost(int hamming, int bt, int weight16, int cap) {
   return std::min(63, hamming + ((std::min(bt, cap) * weight16 + 8) >> 4));
 }

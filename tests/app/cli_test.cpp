@@ -464,6 +464,16 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
               dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--intensity-weight"), std::string::npos) << r.output;
+  r = run_cli("infer --method tri-sgm --maxdisp 32 --gradient-weight 0" + views + " --out " +
+                  dir.file("tg"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(cv::norm(read_pfm(dir.file("tg/disparity.pfm")), read_pfm(dir.file("t/disparity.pfm")),
+                     cv::NORM_L1),
+            0);
+  r = run_cli("infer --method tri-sgm --gradient-cap 0" + views + " --out " + dir.file("bad"), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--gradient-cap"), std::string::npos) << r.output;
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbx", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sgbx"), std::string::npos) << r.output;

@@ -63,41 +63,80 @@ TEST(TriSgm, BirchfieldTomasiIsTheDistanceToTheInterpolatedInterval) {
   EXPECT_EQ(birchfield_tomasi(ramp, 1, 4, half, 2, 4), 20);
 }
 
+// The gradient term's image from the definition: the 3 x 3 Sobel derivative along x (borders
+// replicated), clipped to +-63, plus 63.
+cv::Mat naive_gradient(const cv::Mat& g) {
+  auto at = [&](int y, int x) {
+    return static_cast<int>(
+        g.at<uint8_t>(std::clamp(y, 0, g.rows - 1), std::clamp(x, 0, g.cols - 1)));
+  };
+  cv::Mat out(g.size(), CV_8U);
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.cols; ++x) {
+      int s = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        s += (dy == 0 ? 2 : 1) * (at(y + dy, x + 1) - at(y + dy, x - 1));
+      out.at<uint8_t>(y, x) = static_cast<uint8_t>(std::clamp(s, -63, 63) + 63);
+    }
+  return out;
+}
+
+TEST(TriSgm, HorizontalGradientIsTheClippedSobelDerivative) {
+  const cv::Mat g = random_grey(9, 23, 4);
+  EXPECT_EQ(cv::countNonZero(horizontal_gradient(g) != naive_gradient(g)), 0);
+  // A ramp of 2 grey levels per pixel: 8 per pixel inside, 4 at the replicated borders.
+  cv::Mat ramp(3, 6, CV_8U);
+  for (int x = 0; x < 6; ++x) ramp.col(x).setTo(2 * x);
+  const cv::Mat r = horizontal_gradient(ramp);
+  EXPECT_EQ(r.at<uint8_t>(1, 0), 63 + 8);
+  EXPECT_EQ(r.at<uint8_t>(1, 3), 63 + 16);
+}
+
 TEST(TriSgm, CostIsTheCensusDistanceOfBothPairsAtDAndDOverR) {
-  for (double weight : {0.0, 0.5, 3.0})
+  const std::pair<double, double> term_weights[] = {{0.0, 0.0}, {0.5, 0.0}, {0.0, 2.0}, {3.0, 1.0}};
+  for (const auto& [weight, gradient_weight] : term_weights)
     for (double ratio : {2.0, 3.0, 1.5}) {
       const TriSgmImages im{random_grey(12, 40, 1), random_grey(12, 40, 2), random_grey(12, 40, 3)};
       TriSgmOptions o;
       o.maxdisp = 16;
       o.ratio = ratio;
       o.intensity_weight = weight;
-      const int w16 = static_cast<int>(std::lround(16 * weight));
+      o.gradient_weight = gradient_weight;
+      const int w16 = static_cast<int>(std::lround(16 * weight)),
+                g16 = static_cast<int>(std::lround(16 * gradient_weight));
+      const cv::Mat gl = naive_gradient(im.left), gm = naive_gradient(im.middle),
+                    gr = naive_gradient(im.right);
       const Volume<uint8_t> cost = tri_sgm_cost(im, o);
       for (int y = 0; y < 12; ++y)
         for (int x = 0; x < 40; ++x)
           for (int d = 0; d < 16; ++d) {
             const uint64_t l = naive_census(im.left, y, x);
-            auto pair = [&](const cv::Mat& other, int s) {
+            auto pair = [&](const cv::Mat& other, const cv::Mat& other_gradient, int s) {
               if (x - s < 0) return -1;
-              const int hamming = __builtin_popcountll(l ^ naive_census(other, y, x - s));
-              return w16 == 0 ? hamming
-                              : pair_cost(hamming, naive_bt(im.left, x, other, x - s, y), w16,
-                                          o.intensity_cap);
+              int c = __builtin_popcountll(l ^ naive_census(other, y, x - s));
+              if (w16 > 0) {
+                c = pair_cost(c, naive_bt(im.left, x, other, x - s, y), w16, o.intensity_cap);
+              }
+              if (g16 > 0) {
+                c = pair_cost(c, naive_bt(gl, x, other_gradient, x - s, y), g16, o.gradient_cap);
+              }
+              return c;
             };
-            const int wide = pair(im.right, d);
+            const int wide = pair(im.right, gr, d);
             const double q = d / ratio;
             const int k = static_cast<int>(std::floor(q));
             int frac = static_cast<int>(std::lround((q - k) * 256));
             int k0 = k;
             if (frac == 256) ++k0, frac = 0;
-            auto h = [&](int s) { return pair(im.middle, std::max(s, 0)); };
+            auto h = [&](int s) { return pair(im.middle, gm, std::max(s, 0)); };
             int narrow = -1;
             if (h(k0) >= 0 && (frac == 0 || h(k0 + 1) >= 0)) {
               narrow = interpolate_cost(h(k0 - 1), h(k0), h(k0 + 1), h(k0 + 2), frac,
                                         cubic_weights(frac));
             }
             ASSERT_EQ(cost.at(y, x)[d], combine_pair_costs(wide, narrow, o.views, 8))
-                << "weight " << weight << " r " << ratio << " at " << x << "," << y << " d " << d;
+                << "weights " << weight << ", " << gradient_weight << " r " << ratio << " at " << x
+                << "," << y << " d " << d;
           }
     }
   // The interpolation: Catmull-Rom's weights; a cost curve's minimum between whole shifts is
@@ -205,15 +244,21 @@ LayeredScene layered_scene(double ratio) {
   cv::Mat tb, tf;
   cv::resize(coarse_b, tb, cv::Size(), 2, 2, cv::INTER_CUBIC);
   cv::resize(coarse_f, tf, cv::Size(), 2, 2, cv::INTER_CUBIC);
-  // A view at baseline share s: the square, moved by s * front, hides the background.
+  // A view at baseline share s: the square, moved by s * front, hides the background. The
+  // textures are sampled linearly: at r = 3 the middle view's shifts are fractional (8 / 3), and
+  // sampling the nearest texel would shift it by 2 px instead.
+  auto sample = [](const cv::Mat& t, int y, double x) {
+    const int i = static_cast<int>(std::floor(x));
+    const double f = x - i;
+    return static_cast<float>((1 - f) * t.at<float>(y, i) + f * t.at<float>(y, i + 1));
+  };
   auto view = [&](double share) {
     cv::Mat v(h, w, CV_32F);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const double xf = x + share * front;  // the Left x the square would show here
         const bool square = y >= y0 && y < y1 && xf >= x0 && xf < x1;
-        v.at<float>(y, x) = square ? tf.at<float>(y, static_cast<int>(xf))
-                                   : tb.at<float>(y, static_cast<int>(x + share * back));
+        v.at<float>(y, x) = square ? sample(tf, y, xf) : sample(tb, y, x + share * back);
       }
     cv::Mat rgb;
     cv::cvtColor(v, rgb, cv::COLOR_GRAY2RGB);
@@ -296,6 +341,12 @@ TEST(TriSgm, BadOptionsAreRefused) {
   EXPECT_THROW(bad.validate(), Error);
   bad.intensity_weight = 1;
   bad.intensity_cap = 0;
+  EXPECT_THROW(bad.validate(), Error);
+  bad = {};
+  bad.gradient_weight = 17;
+  EXPECT_THROW(bad.validate(), Error);
+  bad.gradient_weight = 1;
+  bad.gradient_cap = 256;
   EXPECT_THROW(bad.validate(), Error);
 }
 
