@@ -16,9 +16,11 @@ bin=./build/tristereo
 # run 6 (the same data at 9e-5, then 2.7e-5) the third: 1,100 steps to its best; run 7 (a quarter
 # of the steps in pair mode, best by the mean of the trinocular and pair EPEs) the fourth: 1,200;
 # run 8 (1.5e-4, the retuned tri-sgm's labels, 15 % pair steps) the fifth: 1,800 (its labels were
-# made before tri-sgm's cubic interpolation; the script's are made with it).
+# made before tri-sgm's cubic interpolation; the script's are made with it); run 9 (the same with
+# a moving average of the weights) the sixth: 600 (its labels were made before tri-sgm's gradient
+# term; the script's are made with it).
 RUNS=("bundled_real:11:2200" "bundled_real_proxy:12:1800" "bundled_real_finetune:13:1100"
-      "bundled_real_pair:14:1200" "bundled_real_long:15:1800")
+      "bundled_real_pair:14:1200" "bundled_real_long:15:1800" "bundled_real_ema:16:600")
 init=()
 out=""
 for k in "${!RUNS[@]}"; do
