@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
+#include "data/augment.h"
 #include "data/batch.h"
 #include "data/datasets.h"
 #include "data/image_io.h"
@@ -38,6 +39,7 @@ struct EvalOptions {
   int64_t samples = 0;
   std::string precision = "auto";
   bool pair_mode = false;     // feed R as M: the binocular deployment of trinocular data
+  double resize = 1;          // views and ground truth resized: a rig with other disparities
   double min_confidence = 0;  // score only pixels at least this confident (net, tri-sgm)
   double confidence_radius = Predictor::kDefaultConfidenceRadius;
   TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
@@ -237,6 +239,7 @@ void run_eval(const EvalOptions& o) {
         s.middle = s.right;
         s.binocular = true;
       }
+      if (o.resize != 1) s = rescale(s, o.resize);
       std::string shown;
       for (Method& m : methods) {
         cv::Mat confidence;
@@ -277,8 +280,8 @@ void run_eval(const EvalOptions& o) {
       bar.advance(1, s.id + " EPE" + shown);
     }
   }
-  std::cout << fmt::format("{} ({} samples), metrics over 0 < d_gt < {}\n", o.dataset.kind, n,
-                           maxdisp);
+  std::cout << fmt::format("{} ({} samples{}), metrics over 0 < d_gt < {}\n", o.dataset.kind, n,
+                           o.resize != 1 ? fmt::format(", resized x{}", o.resize) : "", maxdisp);
   nlohmann::ordered_json j;
   for (const Method& m : methods) print_method(m, j);
   if (methods.size() > 1) {
@@ -298,6 +301,7 @@ void run_eval(const EvalOptions& o) {
       "over samples; MRE a fraction (mean |e| / d_gt); px-re-1 the percentage of pixels with "
       "|e| / d_gt >= 1",
       maxdisp, maxdisp);
+  j["resize"] = o.resize;
   if (!o.json.empty()) write_file_atomically(o.json, j.dump(2) + "\n");
   if (!o.out.empty()) write_file_atomically((fs::path(o.out) / "per_image.csv").string(), csv);
 }
@@ -331,6 +335,12 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_flag("--pair-mode", o->pair_mode,
                 "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
                 "deployment, to measure what the middle view adds");
+  cmd->add_option("--resize", o->resize,
+                  "resize the views and the ground truth (disparities with them) by this factor "
+                  "before every method: e.g. 0.5 measures a rig whose disparities are half as "
+                  "large")
+      ->check(CLI::Range(0.05, 8.0))
+      ->capture_default_str();
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
   add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
                          "net and tri-sgm: score only their pixels at least this confident "

@@ -423,6 +423,18 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream pin(dir.file("p.json"));
   EXPECT_FALSE(nlohmann::json::parse(pin).contains("sgbm_narrow"));
+  // --resize 0.5 scores a quarter of the pixels; a factor out of range is refused.
+  r = run_cli("eval --dataset middlebury --root " + tsukuba +
+                  " --method sgbm --resize 0.5 --json " + dir.file("h.json"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream hin(dir.file("h.json"));
+  const auto hj = nlohmann::json::parse(hin);
+  EXPECT_EQ(hj["resize"].get<double>(), 0.5);
+  EXPECT_NEAR(hj["sgbm_wide"]["all"]["pixels"].get<double>() / pixels, 0.25, 0.01);
+  r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbm --resize 0", dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--resize"), std::string::npos) << r.output;
   const std::string views = " --left " + tsukuba + "/tsukuba/scene1.row3.col3.png --middle " +
                             tsukuba + "/tsukuba/scene1.row3.col4.png --right " + tsukuba +
                             "/tsukuba/scene1.row3.col5.png";
