@@ -96,6 +96,12 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
       ->capture_default_str()
       ->check(CLI::Range(1, 255))
       ->group(group);
+  cmd.add_option("--tri-sgm-median", o.median,
+                 "tri-sgm: side of the median filter of the disparities (before the speckle "
+                 "filter); 0: off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({0, 3, 5}))
+      ->group(group);
 }
 
 namespace {

@@ -35,6 +35,7 @@ void TriSgmOptions::validate() const {
   if (gradient_cap < 1 || gradient_cap > 255) fail("gradient_cap must be in 1..255");
   if (!(uniqueness >= 0 && uniqueness < 1)) fail("uniqueness must be in [0, 1)");
   if (speckle_window < 0 || !(speckle_range >= 0)) fail("speckle settings must not be negative");
+  if (median != 0 && median != 3 && median != 5) fail("median must be 0 (off), 3 or 5");
   if (threads < 1) fail("threads must be at least 1");
 }
 
@@ -560,6 +561,7 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
       }
     }
   });
+  if (o.median > 0) median_filter_disparity(r.disparity, o.median);
   if (o.speckle_window > 0) {
     cv::Mat fixed;
     r.disparity.convertTo(fixed, CV_16S, 16.0);
@@ -571,6 +573,13 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
   }
   if (o.fill) fill_invalid_along_rows(r.disparity);
   return r;
+}
+
+void median_filter_disparity(cv::Mat& disparity, int k) {
+  CV_Assert(disparity.type() == CV_32FC1 && (k == 3 || k == 5));
+  cv::Mat m;
+  cv::medianBlur(disparity, m, k);
+  m.copyTo(disparity, (disparity > 0) & (m > 0));
 }
 
 TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,

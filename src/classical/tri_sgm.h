@@ -51,10 +51,14 @@ struct TriSgmOptions {
   // P1 and uniqueness chosen on the 13 training sets of configs/bundled_real.json (never the
   // validation or test sets): P1 30 and no uniqueness test gave 1.77 px / 6.81 % there, against
   // 1.98 / 7.66 with the first settings (P1 10, uniqueness 0.05); docs/tri_sgm.md.
-  int p1 = 30, p2 = 140;       // smoothness penalties on the 0..126 cost scale
-  int p2_gradient = 24;        // P2 shrinks across intensity edges: P2 * g / (g + |dI|)
-  double uniqueness = 0.0;     // the best must beat the second best (beyond +-1) by this share
-  int lr_max_diff = 1;         // left-right consistency on the aggregated costs, px; < 0: off
+  int p1 = 30, p2 = 140;    // smoothness penalties on the 0..126 cost scale
+  int p2_gradient = 24;     // P2 shrinks across intensity edges: P2 * g / (g + |dI|)
+  double uniqueness = 0.0;  // the best must beat the second best (beyond +-1) by this share
+  int lr_max_diff = 1;      // left-right consistency on the aggregated costs, px; < 0: off
+  // A median of the disparities (median_filter_disparity) before the speckle filter, as in
+  // Hirschmueller's SGM: it removes isolated outliers and sub-pixel noise. 3 x 3 gave 1.499 px /
+  // 5.90 % on the 13 training sets against 1.604 / 6.15 without (docs/tri_sgm.md); 0: off.
+  int median = 3;              // window side: 0, 3 or 5
   int speckle_window = 100;    // pixels; 0: off
   double speckle_range = 2.0;  // px
   bool fill = false;           // fill invalid pixels along rows (else 0 = unknown)
@@ -159,8 +163,13 @@ struct TriSgmResult {
   cv::Mat confidence;  // CV_32FC1 in [0, 1]: the relative margin of the best cost; 0 = invalid
 };
 
+// The k x k median (k = 3 or 5) of a disparity map in place, holes (<= 0) counted as values of
+// the window: a pixel whose median is a hole keeps its own value, and holes stay holes.
+void median_filter_disparity(cv::Mat& disparity, int k);
+
 // Winner-takes-all with parabolic sub-pixel refinement, uniqueness, left-right check (on the
-// aggregated costs, Right view's disparity by the diagonal search), speckle filter, confidence.
+// aggregated costs, Right view's disparity by the diagonal search), median, speckle filter,
+// confidence.
 TriSgmResult tri_sgm_select(const Volume<uint16_t>& aggregated, const TriSgmOptions& options);
 
 // The whole matcher on RGB views (CV_32FC3 in [0, 1]); a stereo pair: middle empty or the

@@ -486,6 +486,17 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   r = run_cli("infer --method tri-sgm --gradient-cap 0" + views + " --out " + dir.file("bad"), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--gradient-cap"), std::string::npos) << r.output;
+  r = run_cli(
+      "infer --method tri-sgm --maxdisp 32 --tri-sgm-median 0" + views + " --out " + dir.file("tm"),
+      dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(cv::norm(read_pfm(dir.file("tm/disparity.pfm")), read_pfm(dir.file("t/disparity.pfm")),
+                     cv::NORM_L1),
+            0);
+  r = run_cli("infer --method tri-sgm --tri-sgm-median 4" + views + " --out " + dir.file("bad"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--tri-sgm-median"), std::string::npos) << r.output;
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbx", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sgbx"), std::string::npos) << r.output;

@@ -326,6 +326,37 @@ TEST(TriSgm, AnyRatioWorksAndAtTwoThreeViewsBeatEitherPair) {
   }
 }
 
+TEST(TriSgm, MedianRemovesAnOutlierAndKeepsPlanesAndHoles) {
+  const int h = 24, w = 32;
+  cv::Mat d(h, w, CV_32F);
+  auto plane = [](int y, int x) { return 10 + 0.3 * x + 0.2 * y; };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) d.at<float>(y, x) = static_cast<float>(plane(y, x));
+  d.at<float>(6, 8) = 50;  // an outlier
+  d.at<float>(5, 20) = 0;  // a single hole
+  d(cv::Rect(3, 14, 5, 5)).setTo(0);
+  d.at<float>(16, 5) = 7;  // a pixel amid holes: its median is a hole
+  const cv::Mat before = d.clone();
+  median_filter_disparity(d, 3);
+  // The median of a plane over a symmetric window is the plane: pixels whose window holds no
+  // outlier and no hole keep their value.
+  for (int y = 1; y < h - 1; ++y)
+    for (int x = 1; x < w - 1; ++x) {
+      const bool near_outlier = std::abs(y - 6) <= 1 && std::abs(x - 8) <= 1;
+      const bool near_hole = (std::abs(y - 5) <= 1 && std::abs(x - 20) <= 1) ||
+                             (y >= 13 && y <= 19 && x >= 2 && x <= 8);
+      if (near_outlier || near_hole) continue;
+      EXPECT_NEAR(d.at<float>(y, x), plane(y, x), 1e-4) << y << ", " << x;
+    }
+  // The outlier takes its neighbours' median: the plane plus the smallest positive step (0.1).
+  EXPECT_NEAR(d.at<float>(6, 8), plane(6, 8), 0.15);
+  EXPECT_EQ(d.at<float>(5, 20), 0.0f);
+  EXPECT_EQ(cv::countNonZero(d(cv::Rect(3, 14, 5, 5))), 1);
+  EXPECT_EQ(d.at<float>(16, 5), before.at<float>(16, 5));
+  cv::Mat wrong(4, 4, CV_8U);
+  EXPECT_ANY_THROW(median_filter_disparity(wrong, 3));
+}
+
 TEST(TriSgm, BadOptionsAreRefused) {
   TriSgmOptions o;
   o.ratio = 0.5;
@@ -347,6 +378,9 @@ TEST(TriSgm, BadOptionsAreRefused) {
   EXPECT_THROW(bad.validate(), Error);
   bad.gradient_weight = 1;
   bad.gradient_cap = 256;
+  EXPECT_THROW(bad.validate(), Error);
+  bad = {};
+  bad.median = 4;
   EXPECT_THROW(bad.validate(), Error);
 }
 
