@@ -58,6 +58,19 @@ cv::Mat horizontal_gradient(const cv::Mat& grey) {
   return out;
 }
 
+namespace {
+
+// One neighbour's bit for a row of pixels: shift the bits so far, add neighbour < centre.
+__attribute__((target_clones("avx2", "default"))) void census_bit(uint64_t* bits,
+                                                                  const uint8_t* neighbour,
+                                                                  const uint8_t* centre, int n) {
+  for (int x = 0; x < n; ++x) {
+    bits[x] = (bits[x] << 1) | static_cast<uint64_t>(neighbour[x] < centre[x]);
+  }
+}
+
+}  // namespace
+
 CensusImage census_transform(const cv::Mat& grey) {
   CV_Assert(grey.type() == CV_8UC1);
   constexpr int rx = 4, ry = 3;
@@ -67,18 +80,16 @@ CensusImage census_transform(const cv::Mat& grey) {
   c.bits.assign(size_t(c.height) * c.width, 0);
   cv::Mat padded;
   cv::copyMakeBorder(grey, padded, ry, ry, rx, rx, cv::BORDER_REPLICATE);
+  // Neighbour by neighbour over whole rows (row-major order, the first one the highest bit), so
+  // that the inner loop runs over contiguous x.
   for (int y = 0; y < c.height; ++y) {
-    for (int x = 0; x < c.width; ++x) {
-      const uint8_t centre = padded.at<uint8_t>(y + ry, x + rx);
-      uint64_t bits = 0;
-      for (int dy = -ry; dy <= ry; ++dy) {
-        const uint8_t* row = padded.ptr<uint8_t>(y + ry + dy) + x + rx;
-        for (int dx = -rx; dx <= rx; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          bits = (bits << 1) | (row[dx] < centre ? 1u : 0u);
-        }
+    uint64_t* bits = c.bits.data() + size_t(y) * c.width;
+    const uint8_t* centre = padded.ptr<uint8_t>(y + ry) + rx;
+    for (int dy = -ry; dy <= ry; ++dy) {
+      for (int dx = -rx; dx <= rx; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        census_bit(bits, padded.ptr<uint8_t>(y + ry + dy) + rx + dx, centre, c.width);
       }
-      c.bits[size_t(y) * c.width + x] = bits;
     }
   }
   return c;
@@ -522,7 +533,10 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
   r.confidence = cv::Mat::zeros(h, w, CV_32F);
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
-    std::vector<int> best(w, -1), other(w, -1), other_cost(w, std::numeric_limits<int>::max());
+    // The other view's best per pixel, packed as cost << 16 | d: one branch-free minimum keeps
+    // the lowest cost and, among equal costs, the lowest d (the scatter visits d in order).
+    std::vector<int> best(w, -1);
+    std::vector<uint32_t> other(w, std::numeric_limits<uint32_t>::max());
     float* disparity = r.disparity.ptr<float>(y);
     float* confidence = r.confidence.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
@@ -531,8 +545,8 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
       const int b = static_cast<int>(std::find(c, c + dn, m) - c);
       // The other view's disparity by the diagonal search of the same costs, as a scatter.
       for (int d = 0; d < dn && x - offset[d] >= 0; ++d) {
-        const int xo = x - offset[d];
-        if (c[d] < other_cost[xo]) other_cost[xo] = c[d], other[xo] = d;
+        uint32_t& slot = other[x - offset[d]];
+        slot = std::min(slot, (static_cast<uint32_t>(c[d]) << 16) | static_cast<uint32_t>(d));
       }
       const int below = b > 1 ? min_of(c, b - 1) : std::numeric_limits<int>::max();
       const int above =
@@ -555,7 +569,7 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
     for (int x = 0; x < w; ++x) {
       if (best[x] < 0) continue;
       const int xo = x - offset[best[x]];
-      if (xo >= 0 && std::abs(other[xo] - best[x]) > o.lr_max_diff) {
+      if (xo >= 0 && std::abs(static_cast<int>(other[xo] & 0xffff) - best[x]) > o.lr_max_diff) {
         disparity[x] = 0;
         confidence[x] = 0;
       }

@@ -463,40 +463,29 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   r = run_cli("infer --method tri-sgm --views all" + views + " --out " + dir.file("bad"), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("'all'"), std::string::npos) << r.output;
-  // tri-sgm's settings reach the matcher (an intensity term changes the disparity), and a value
-  // out of range is refused naming its flag.
-  r = run_cli("infer --method tri-sgm --maxdisp 32 --intensity-weight 2 --tri-sgm-p1 20" + views +
-                  " --out " + dir.file("ti"),
-              dir);
-  ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_GT(cv::norm(read_pfm(dir.file("ti/disparity.pfm")), read_pfm(dir.file("t/disparity.pfm")),
-                     cv::NORM_L1),
-            0);
-  r = run_cli("infer --method tri-sgm --intensity-weight -1" + views + " --out " + dir.file("bad"),
-              dir);
-  EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("--intensity-weight"), std::string::npos) << r.output;
-  r = run_cli("infer --method tri-sgm --maxdisp 32 --gradient-weight 0" + views + " --out " +
-                  dir.file("tg"),
-              dir);
-  ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_GT(cv::norm(read_pfm(dir.file("tg/disparity.pfm")), read_pfm(dir.file("t/disparity.pfm")),
-                     cv::NORM_L1),
-            0);
-  r = run_cli("infer --method tri-sgm --gradient-cap 0" + views + " --out " + dir.file("bad"), dir);
-  EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("--gradient-cap"), std::string::npos) << r.output;
-  r = run_cli(
-      "infer --method tri-sgm --maxdisp 32 --tri-sgm-median 0" + views + " --out " + dir.file("tm"),
-      dir);
-  ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_GT(cv::norm(read_pfm(dir.file("tm/disparity.pfm")), read_pfm(dir.file("t/disparity.pfm")),
-                     cv::NORM_L1),
-            0);
-  r = run_cli("infer --method tri-sgm --tri-sgm-median 4" + views + " --out " + dir.file("bad"),
-              dir);
-  EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("--tri-sgm-median"), std::string::npos) << r.output;
+  // tri-sgm's settings reach the matcher (each changes the disparity), and a value out of range
+  // is refused naming its flag.
+  auto changes_disparity = [&](const std::string& settings, const std::string& out) {
+    const Result t = run_cli(
+        "infer --method tri-sgm --maxdisp 32 " + settings + views + " --out " + dir.file(out), dir);
+    ASSERT_EQ(t.status, 0) << t.output;
+    EXPECT_GT(cv::norm(read_pfm(dir.file(out + "/disparity.pfm")),
+                       read_pfm(dir.file("t/disparity.pfm")), cv::NORM_L1),
+              0)
+        << settings;
+  };
+  auto refused = [&](const std::string& flag, const std::string& value) {
+    const Result t = run_cli(
+        "infer --method tri-sgm " + flag + " " + value + views + " --out " + dir.file("bad"), dir);
+    EXPECT_NE(t.status, 0);
+    EXPECT_NE(t.output.find(flag), std::string::npos) << t.output;
+  };
+  changes_disparity("--intensity-weight 2 --tri-sgm-p1 20", "ti");
+  refused("--intensity-weight", "-1");
+  changes_disparity("--gradient-weight 0", "tg");
+  refused("--gradient-cap", "0");
+  changes_disparity("--tri-sgm-median 0", "tm");
+  refused("--tri-sgm-median", "4");
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbx", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sgbx"), std::string::npos) << r.output;
