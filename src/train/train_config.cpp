@@ -358,7 +358,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   }
   if (j.contains("validation")) {
     const Reader v = r.child("validation");
-    v.only({"dataset", "samples", "every", "batch_norm", "pair"});
+    v.only({"dataset", "samples", "every", "batch_norm", "pair", "resize"});
     c.validate = true;
     c.validation = read_dataset(v.child("dataset"), base, c.model.ratio);
     if (c.validation.proxy) {
@@ -375,6 +375,14 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     }
     if (c.validation_samples < 1 || c.validation_every < 0) {
       throw Error(source + ": validation.samples must be positive and validation.every >= 0");
+    }
+    c.validation_resize = v.get<std::vector<double>>("resize", {});
+    for (double f : c.validation_resize) {
+      if (!(f >= 0.05 && f <= 8) || f == 1) {
+        throw Error(source + ": " + v.where("resize") +
+                    " lists factors in [0.05, 8] other than 1 (the validation at size 1 is always "
+                    "run)");
+      }
     }
   }
   check_held_out(c);

@@ -82,6 +82,10 @@ struct TrainConfig {
   // Also validate the binocular deployment (R fed as M, "pair": true); the best checkpoint is
   // then the one with the lowest mean of the trinocular and pair EPEs.
   bool validation_pair = false;
+  // Factors at which the trinocular validation is repeated on resized views and ground truth
+  // ("resize": [0.5]: disparities half as large, as a rig with a shorter baseline sees them);
+  // each one's EPE counts in the selection score like the others.
+  std::vector<double> validation_resize;
   // Middlebury set names no training stage may read (the validation sets are added to them).
   std::vector<std::string> held_out;
 };

@@ -224,7 +224,7 @@ void Trainer::init_weights() {
   if (lo.partial) spdlog::info("{}", report.summary());
 }
 
-DisparityMetrics Trainer::validate(bool pair) {
+DisparityMetrics Trainer::validate(bool pair, double resize) {
   if (!impl_->validation) return {};
   const int64_t n = std::min<int64_t>(config_.validation_samples,
                                       static_cast<int64_t>(impl_->validation->size()));
@@ -240,6 +240,7 @@ DisparityMetrics Trainer::validate(bool pair) {
       s.middle = s.right;
       s.binocular = true;
     }
+    if (resize != 1) s = rescale(s, resize);
     sums.add(measure_disparity(map_to_tensor(predictor.predict(s)),
                                map_to_tensor(s.disparity.value), map_to_tensor(s.disparity.valid),
                                static_cast<double>(config_.model.maxdisp))
@@ -304,14 +305,18 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
     if (config_.validation_pair) trained_pair = validate(true);
   }
   DisparityMetrics m, p;
+  std::vector<DisparityMetrics> resized;
   {
     WeightAverage::Scope averaged(impl_->average.get());
     m = validate(false);
     if (config_.validation_pair) p = validate(true);
+    for (double f : config_.validation_resize) resized.push_back(validate(false, f));
   }
   if (!impl_->leader) return;
-  // The selection score: trinocular EPE, or its mean with the pair EPE when both are validated.
-  const double score = config_.validation_pair ? 0.5 * (m.epe + p.epe) : m.epe;
+  // The selection score: the mean of the validated EPEs (trinocular; pair; each resize).
+  double score = m.epe + (config_.validation_pair ? p.epe : 0);
+  for (const DisparityMetrics& r : resized) score += r.epe;
+  score /= 1 + (config_.validation_pair ? 1 : 0) + static_cast<double>(resized.size());
   const bool best = score < impl_->best_epe;
   if (best) impl_->best_epe = score;
   nlohmann::ordered_json j{{"type", "validation"},
@@ -328,8 +333,17 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
   if (config_.validation_pair) {
     j["pair_epe"] = p.epe;
     j["pair_d1"] = p.d1;
-    j["score"] = score;
   }
+  if (!resized.empty()) {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (size_t i = 0; i < resized.size(); ++i) {
+      list.push_back({{"factor", config_.validation_resize[i]},
+                      {"epe", resized[i].epe},
+                      {"d1", resized[i].d1}});
+    }
+    j["resized"] = list;
+  }
+  if (config_.validation_pair || !resized.empty()) j["score"] = score;
   if (impl_->average) {
     j["trained_epe"] = trained.epe;
     j["trained_d1"] = trained.d1;
@@ -338,13 +352,14 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
   impl_->log << j.dump() << "\n" << std::flush;
   impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
   if (best) save("best.pt", resume_at);
-  if (config_.validation_pair) {
-    spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %; pair {:.3f} px, {:.2f} %{}",
-                 stage, position_.step, m.epe, m.d1, p.epe, p.d1, best ? " (best)" : "");
-  } else {
-    spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}", stage, position_.step,
-                 m.epe, m.d1, best ? " (best)" : "");
+  std::string more;
+  if (config_.validation_pair) more += fmt::format("; pair {:.3f} px, {:.2f} %", p.epe, p.d1);
+  for (size_t i = 0; i < resized.size(); ++i) {
+    more += fmt::format("; x{} {:.3f} px, {:.2f} %", config_.validation_resize[i], resized[i].epe,
+                        resized[i].d1);
   }
+  spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}{}", stage, position_.step,
+               m.epe, m.d1, more, best ? " (best)" : "");
   if (impl_->average) {
     spdlog::info("  (averaged weights; the trained ones: EPE {:.3f} px, D1 {:.2f} %{})",
                  trained.epe, trained.d1,

@@ -62,8 +62,9 @@ class Trainer {
 
   TriStereoNetImpl& net() { return *net_; }
   const TrainPosition& position() const { return position_; }
-  // Mean metrics of the current weights on the validation set; `pair`: R fed as M.
-  DisparityMetrics validate(bool pair = false);
+  // Mean metrics of the current weights on the validation set; `pair`: R fed as M; `resize`:
+  // views and ground truth resized by this factor first.
+  DisparityMetrics validate(bool pair = false, double resize = 1);
 
  private:
   void init_weights();

@@ -68,6 +68,15 @@ TEST(TrainConfig, ErrorsNameTheField) {
                                       "batch_norm": "batch"}})")
                 .find("validation.batch_norm: unknown batch-norm statistics 'batch'"),
             std::string::npos);
+  for (const char* factors : {"[1]", "[0]", "[0.5, 9]"}) {
+    EXPECT_NE(message(std::string(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+                       "validation": {"dataset": {"kind": "synthetic", "count": 2},
+                                      "resize": )") +
+                      factors + "}}")
+                  .find("validation.resize lists factors in [0.05, 8] other than 1"),
+              std::string::npos)
+        << factors;
+  }
   EXPECT_NE(message(R"({"weight_average": 1.0,
                        "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
                 .find("weight_average must be 0 (off) or a decay in [0.5, 1)"),

@@ -176,7 +176,7 @@ TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
                 "width": 64, "seed": 8}, "epochs": 2, "crop": [32, 64], "pair_share": 0.5,
                 "augment": {"gain": 0.1, "scale": [0.9, 1.1]}}],
     "validation": {"dataset": {"kind": "synthetic", "count": 1, "height": 32, "width": 64,
-                   "seed": 9}, "samples": 1, "every": 3, "pair": true}})";
+                   "seed": 9}, "samples": 1, "every": 3, "pair": true, "resize": [0.5]}})";
   TrainerOptions o;
   o.progress = false;
   Trainer t(parse_train_config(json, "i.json", dir.path().string()), o);
@@ -192,11 +192,19 @@ TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
     const auto j = nlohmann::json::parse(line);
     if (j["type"] != "validation") continue;
     validated.push_back(j["step"].get<int64_t>());
-    // "pair": true validates R fed as M too and selects on the mean of both EPEs.
+    // "pair": true validates R fed as M too, "resize" the resized triples; the score is the
+    // mean of the three EPEs.
     ASSERT_TRUE(j.contains("pair_epe")) << line;
+    ASSERT_EQ(j["resized"].size(), 1u) << line;
+    EXPECT_EQ(j["resized"][0]["factor"].get<double>(), 0.5);
     EXPECT_DOUBLE_EQ(j["score"].get<double>(),
-                     0.5 * (j["epe"].get<double>() + j["pair_epe"].get<double>()));
+                     (j["epe"].get<double>() + j["pair_epe"].get<double>() +
+                      j["resized"][0]["epe"].get<double>()) /
+                         3);
   }
+  // Resized validation scores the resized ground truth: a quarter of the pixels.
+  EXPECT_NEAR(static_cast<double>(t.validate(false, 0.5).pixels) / t.validate(false).pixels, 0.25,
+              0.02);
   EXPECT_EQ(validated, (std::vector<int64_t>{3, 6}));  // 8 steps, every 3
   EXPECT_TRUE(std::filesystem::exists(dir.file("run/best.pt")));
   // Saved right after a pair validation, the checkpoints still name the recipe's ratio.
