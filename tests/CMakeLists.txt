@@ -71,3 +71,8 @@ add_test(NAME python_module
                  $<TARGET_FILE:tristereo> $<TARGET_FILE_DIR:tristereo_python> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/python_module)
 set_tests_properties(python_module PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT 600)
+
+# scripts/validation_curve.py (a run's validation table) on a log with a known answer.
+add_test(NAME validation_curve_script
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/validation_curve_check.py
+                 ${PROJECT_SOURCE_DIR})
