@@ -314,9 +314,11 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
   }
   if (!impl_->leader) return;
   // The selection score: the mean of the validated EPEs (trinocular; pair; each resize).
-  double score = m.epe + (config_.validation_pair ? p.epe : 0);
-  for (const DisparityMetrics& r : resized) score += r.epe;
-  score /= 1 + (config_.validation_pair ? 1 : 0) + static_cast<double>(resized.size());
+  std::vector<double> epes{m.epe};
+  if (config_.validation_pair) epes.push_back(p.epe);
+  for (const DisparityMetrics& r : resized) epes.push_back(r.epe);
+  const double score =
+      std::accumulate(epes.begin(), epes.end(), 0.0) / static_cast<double>(epes.size());
   const bool best = score < impl_->best_epe;
   if (best) impl_->best_epe = score;
   nlohmann::ordered_json j{{"type", "validation"},
@@ -343,7 +345,7 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
     }
     j["resized"] = list;
   }
-  if (config_.validation_pair || !resized.empty()) j["score"] = score;
+  if (epes.size() > 1) j["score"] = score;
   if (impl_->average) {
     j["trained_epe"] = trained.epe;
     j["trained_d1"] = trained.d1;
