@@ -37,13 +37,14 @@ tristereo_library(tristereo_io
   DEPS tristereo_model)
 tristereo_use_torch_pch(tristereo_io)
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-# Classical matchers (OpenCV's SGBM, tri-sgm): beside the model, below data, which labels
-# training samples with them; no LibTorch.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d ximgproc)
+# Classical matchers (OpenCV's SGBM, tri-sgm) and the edge-aware refinement of disparity maps:
+# beside the model, below data, which labels training samples with them; no LibTorch.
 tristereo_library(tristereo_classical
   SOURCES
     classical/sgbm.cpp
     classical/tri_sgm.cpp
+    classical/weighted_median.cpp
   DEPS tristereo_core ${OpenCV_LIBS})
 target_include_directories(tristereo_classical SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -20,6 +20,7 @@ add_executable(tristereo_tests
   calib/calibration_test.cpp
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp
+  classical/weighted_median_test.cpp
   data/pfm_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp

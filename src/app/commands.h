@@ -7,6 +7,7 @@
 
 #include "app/data_root.h"
 #include "classical/tri_sgm.h"
+#include "classical/weighted_median.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo::app {
@@ -43,6 +44,10 @@ CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const s
 // --min-confidence C (in [0, 1], `what` its help) and --confidence-radius R (> 0).
 void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
                             const std::string& what);
+
+// The network's edge refinement: --refine-radius R (0: off) and --refine-sigma S (defaults those
+// of WeightedMedianOptions; checked where the predictor takes them).
+void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& options);
 
 // tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
 // --gradient-weight, --gradient-cap

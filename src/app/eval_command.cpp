@@ -42,6 +42,7 @@ struct EvalOptions {
   double resize = 1;          // views and ground truth resized: a rig with other disparities
   double min_confidence = 0;  // score only pixels at least this confident (net, tri-sgm)
   double confidence_radius = Predictor::kDefaultConfidenceRadius;
+  WeightedMedianOptions refinement;  // of the network's disparity
   TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
 };
 
@@ -141,6 +142,7 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
       auto predictor = std::make_shared<Predictor>(make_network(network), precision);
       predictor->set_confidence_radius(o.confidence_radius);
+      predictor->set_refinement(o.refinement);
       maxdisp = static_cast<double>(predictor->net().config().maxdisp);
       methods.emplace_back(
           "net",
@@ -339,13 +341,14 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "resize the views and the ground truth (disparities with them) by this factor "
                   "before every method: e.g. 0.5 measures a rig whose disparities are half as "
                   "large")
-      ->check(CLI::Range(0.05, 8.0))
+      ->check(CLI::Range(kMinRescale, kMaxRescale))
       ->capture_default_str();
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
   add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
                          "net and tri-sgm: score only their pixels at least this confident "
                          "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
                          "labels");
+  add_refinement_options(*cmd, o->refinement);
   add_tri_sgm_options(*cmd, o->tri_sgm);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }

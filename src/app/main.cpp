@@ -64,6 +64,19 @@ void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radiu
       ->check(CLI::PositiveNumber);
 }
 
+void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
+  cmd.add_option("--refine-radius", o.radius,
+                 "net: radius (px) of the weighted median, guided by the Left view, that moves the "
+                 "disparity's edges to the image's colour edges; 0: the network's output as it is")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  cmd.add_option("--refine-sigma", o.sigma,
+                 "net: colour difference (8-bit levels) at which a neighbour's weight in that "
+                 "median falls to e^-1/2")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1000.0));
+}
+
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
   cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")

@@ -35,6 +35,9 @@ struct AugmentOptions {
 Sample training_view(const Sample& sample, const AugmentOptions& options, int height, int width,
                      std::mt19937_64& rng);
 
+// The factors commands and recipes may ask `rescale` for (eval --resize, validation.resize).
+inline constexpr double kMinRescale = 0.05, kMaxRescale = 8.0;
+
 // All views and the ground truth resized by `factor` (disparity values times factor; the sparse
 // ground truth by nearest neighbour, so no invalid pixel leaks into a valid one).
 Sample rescale(const Sample& sample, double factor);

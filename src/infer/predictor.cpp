@@ -18,6 +18,11 @@ void Predictor::set_confidence_radius(double radius) {
   confidence_radius_ = radius;
 }
 
+void Predictor::set_refinement(const WeightedMedianOptions& refinement) {
+  refinement.validate();
+  refinement_ = refinement;
+}
+
 cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
@@ -38,10 +43,14 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   }
   cv::Mat out = tensor_to_mat(disp[0]);
   const auto t2 = clock::now();
+  // The confidence stays that of the network's own estimate.
+  if (refinement_.enabled()) out = weighted_median_refine(out, sample.left, refinement_);
+  const auto t3 = clock::now();
   if (times) {
     times->prepare = std::chrono::duration<double>(t1 - t0).count();
     times->network = std::chrono::duration<double>(t2 - t1).count();
-    times->total = std::chrono::duration<double>(t2 - t0).count();
+    times->refine = std::chrono::duration<double>(t3 - t2).count();
+    times->total = std::chrono::duration<double>(t3 - t0).count();
   }
   return out;
 }

@@ -140,12 +140,15 @@ StateDict read_tensor_dict(const PyValue& dict, const std::string& path) {
 }
 
 WeightsFile read_weights(const std::string& path) {
-  PyValuePtr root = read_torch_file(path);
+  return read_weights(*read_torch_file(path), path);
+}
+
+WeightsFile read_weights(const PyValue& root, const std::string& path) {
   WeightsFile file;
-  file.state = read_tensor_dict(find_tensor_dict(*root, path), path);
-  if (auto format = root->get("format"); format && format->s == kFormat) {
+  file.state = read_tensor_dict(find_tensor_dict(root, path), path);
+  if (auto format = root.get("format"); format && format->s == kFormat) {
     // A later format may change what the entries mean: refuse it rather than misread it.
-    auto version = root->get("version");
+    auto version = root.get("version");
     if (!version || version->kind != PyValue::Kind::kInt) {
       throw Error(path + ": a tristereo checkpoint without an integer 'version'");
     }
@@ -154,7 +157,7 @@ WeightsFile read_weights(const std::string& path) {
                   "; this build reads version 1 to " + std::to_string(kFormatVersion) +
                   " (written by another tristereo?)");
     }
-    if (auto cfg = root->get("config")) file.config = read_config(*cfg, path);
+    if (auto cfg = root.get("config")) file.config = read_config(*cfg, path);
   }
   return file;
 }

@@ -56,6 +56,8 @@ StateDict read_tensor_dict(const PyValue& dict, const std::string& path);
 // Reads our checkpoints and Python torch.save files: a plain dict of tensors, or a dict holding
 // one under "model" or "state_dict"; a "module." prefix (DataParallel) is removed.
 WeightsFile read_weights(const std::string& path);
+// The same from a file read already (`root`, read from `path`), for readers of more entries.
+WeightsFile read_weights(const PyValue& root, const std::string& path);
 
 // Our checkpoint: {"format": "tristereo", "version": 1, "config": {...}, "model": {state}}.
 // half: floating tensors stored as float16 (half the size; loading converts back).

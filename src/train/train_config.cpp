@@ -1,5 +1,6 @@
 #include "train/train_config.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "data/augment.h"
 #include "data/list_file.h"
 
 namespace tristereo {
@@ -378,10 +380,11 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     }
     c.validation_resize = v.get<std::vector<double>>("resize", {});
     for (double f : c.validation_resize) {
-      if (!(f >= 0.05 && f <= 8) || f == 1) {
-        throw Error(source + ": " + v.where("resize") +
-                    " lists factors in [0.05, 8] other than 1 (the validation at size 1 is always "
-                    "run)");
+      if (!(f >= kMinRescale && f <= kMaxRescale) || f == 1) {
+        throw Error(
+            fmt::format("{}: {} lists factors in [{}, {}] other than 1 (the validation at "
+                        "size 1 is always run)",
+                        source, v.where("resize"), kMinRescale, kMaxRescale));
       }
     }
   }

@@ -125,14 +125,14 @@ void write_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
 void read_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
                               torch::optim::Adam& optimizer, TrainPosition& pos, double& best_epe,
                               WeightAverage* average) {
-  const WeightsFile weights = read_weights(path);
+  const PyValuePtr root = read_torch_file(path);
+  const WeightsFile weights = read_weights(*root, path);
   if (weights.config && weights.config->variant != net.config().variant) {
     throw Error(path + ": checkpoint is variant " + weights.config->variant +
                 ", the config trains " + net.config().variant);
   }
   load_state_dict(net, weights.state, {}, path);
   if (average) average->reset();
-  const PyValuePtr root = read_torch_file(path);
   if (const auto trained = root->get("training_model")) {
     load_state_dict(net, read_tensor_dict(*trained, path), {}, path + " (training_model)");
   }
@@ -229,8 +229,12 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
   const int64_t n = std::min<int64_t>(config_.validation_samples,
                                       static_cast<int64_t>(impl_->validation->size()));
   const int rank = options_.distributed.rank, world = options_.distributed.world_size;
-  // The inference path users get: pair samples at ratio 1, triples at the recipe's.
+  // The inference path users get: pair samples at ratio 1, triples at the recipe's; without
+  // the edge refinement, so that the score is the network's own and comparable across runs.
   Predictor predictor(net_, config_.precision, config_.model.ratio);
+  WeightedMedianOptions unrefined;
+  unrefined.radius = 0;
+  predictor.set_refinement(unrefined);
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
   MetricSums sums;
   for (int64_t i = rank; i < n; i += world) {

@@ -453,6 +453,26 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   ASSERT_FALSE(conf.empty());
   const cv::Mat disp = read_pfm(dir.file("n/disparity.pfm"));
   EXPECT_EQ(cv::countNonZero((conf < 0.99) & (disp != 0)), 0);
+  // The network's disparity is refined by default: --refine-radius 0 gives the network's own
+  // output, another disparity with the same confidence; a radius out of range is refused.
+  ASSERT_EQ(run_cli("infer --weights " + dir.file("w.pt") + views + " --out " + dir.file("r1"), dir)
+                .status,
+            0);
+  r = run_cli(
+      "infer --weights " + dir.file("w.pt") + views + " --refine-radius 0 --out " + dir.file("r0"),
+      dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(cv::norm(read_pfm(dir.file("r0/disparity.pfm")), read_pfm(dir.file("r1/disparity.pfm")),
+                     cv::NORM_L1),
+            0);
+  EXPECT_EQ(cv::norm(read_pfm(dir.file("r0/confidence.pfm")),
+                     read_pfm(dir.file("r1/confidence.pfm")), cv::NORM_INF),
+            0);
+  r = run_cli("infer --weights " + dir.file("w.pt") + views + " --refine-radius -1 --out " +
+                  dir.file("bad"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--refine-radius"), std::string::npos) << r.output;
   r = run_cli("infer --method sgbm --min-confidence 0.5" + views + " --out " + dir.file("s2"), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("needs a method with a confidence"), std::string::npos) << r.output;

@@ -79,6 +79,9 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   TriStereoNet net(c), same(c);
   load_state_dict(*same, module_state_dict(*net));
   Predictor predictor(net, Precision::kFp32);
+  WeightedMedianOptions unrefined;
+  unrefined.radius = 0;
+  predictor.set_refinement(unrefined);  // the network's own output, compared below
   SynthOptions o;
   o.height = 32;
   o.width = 64;
@@ -100,6 +103,29 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   triple.binocular = false;
   EXPECT_LT(cv::norm(predictor.predict(triple), r2, cv::NORM_INF), 1e-5);
   EXPECT_DOUBLE_EQ(predictor.net().config().ratio, 2.0);
+}
+
+TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(5);
+  TriStereoNet net(c);
+  SynthOptions o;
+  o.height = 32;
+  o.width = 64;
+  const Sample s = render_synthetic_sample(o, 0, 2).sample;
+  Predictor refined(net, Precision::kFp32);
+  ASSERT_TRUE(refined.refinement().enabled());
+  const cv::Mat got = refined.predict(s);
+  WeightedMedianOptions off;
+  off.radius = 0;
+  refined.set_refinement(off);
+  const cv::Mat raw = refined.predict(s);
+  const cv::Mat want = weighted_median_refine(raw, s.left, WeightedMedianOptions{});
+  EXPECT_GT(cv::norm(want, raw, cv::NORM_INF), 1e-3);  // the refinement changes it: can fail
+  EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0);
+  off.radius = -1;
+  EXPECT_THROW(refined.set_refinement(off), Error);
 }
 
 }  // namespace

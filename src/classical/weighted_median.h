@@ -1,0 +1,33 @@
+#pragma once
+
+// Edge-aware refinement of a disparity map: each pixel takes the weighted median of the
+// disparities in its (2r + 1)^2 window, a neighbour weighing exp(-|I_p - I_q|^2 / (2 sigma^2))
+// by its colour difference to the pixel in the guide (the Left view), as in Ma et al.'s
+// weighted-median stereo refinement (ICCV 2013). The network regresses disparity from a cost
+// volume at a quarter of the resolution, so its depth edges are spread over several pixels and
+// thin structures fattened; the median moves each edge to the Left image's colour edge. OpenCV's
+// constant-time filter (ximgproc, Zhang et al. 2014) does the work; it takes the values at 256
+// levels of the map's range (0.5 px at 128 px), which cost 0.003 px on the training sets against
+// keeping each pixel's own value where the median falls within a level of it.
+
+#include <opencv2/core.hpp>
+
+namespace tristereo {
+
+struct WeightedMedianOptions {
+  // Chosen on the network's output on the 13 training sets of configs/bundled_real.json (never the
+  // validation or test sets; docs/training.md): radius 12, sigma 20 gave 1.198 px / 6.72 % there
+  // against 1.328 / 7.40 unfiltered (radius 7: 1.231 / 6.84; sigma 10 or 40 worse).
+  int radius = 12;      // window (2 radius + 1)^2 px; 0: off
+  double sigma = 20.0;  // colour difference (8-bit levels) at which a weight falls to e^-1/2
+
+  bool enabled() const { return radius > 0; }
+  void validate() const;  // throws Error naming the bad field
+};
+
+// `disparity` (CV_32FC1) filtered under `guide` (the Left view: CV_32FC3 in [0, 1] or CV_8UC3, of
+// the same size). Pixels <= 0 (unknown) neither count in a window nor change; off: a copy.
+cv::Mat weighted_median_refine(const cv::Mat& disparity, const cv::Mat& guide,
+                               const WeightedMedianOptions& options);
+
+}  // namespace tristereo

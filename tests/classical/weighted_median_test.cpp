@@ -1,0 +1,104 @@
+#include "classical/weighted_median.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+
+namespace tristereo {
+namespace {
+
+// A guide with a sharp colour edge at column `edge` (dark left, bright right).
+cv::Mat step_guide(int h, int w, int edge) {
+  cv::Mat g(h, w, CV_32FC3, cv::Scalar(0.2, 0.25, 0.3));
+  g.colRange(edge, w).setTo(cv::Scalar(0.8, 0.7, 0.75));
+  return g;
+}
+
+TEST(WeightedMedian, MovesABlurredDepthEdgeToTheGuidesColourEdge) {
+  // The network's kind of edge: 10 px left of column 20, 30 px right of it, spread linearly over
+  // columns 18..22. Within radius 6 a dark pixel sees at most two ramp values beside at least
+  // five of 10, so the truth is 10 left of the edge and 30 right of it, at every pixel.
+  const int h = 24, w = 40, edge = 20;
+  cv::Mat d(h, w, CV_32F);
+  for (int x = 0; x < w; ++x) {
+    const float v = x < 18 ? 10.f : x > 22 ? 30.f : 10.f + 20.f * (x - 17) / 6.f;
+    d.col(x).setTo(v);
+  }
+  WeightedMedianOptions o;
+  o.radius = 6;
+  const cv::Mat r = weighted_median_refine(d, step_guide(h, w, edge), o);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      ASSERT_NEAR(r.at<float>(y, x), x < edge ? 10.f : 30.f, 0.01f)
+          << "at (" << x << ", " << y << ")";
+    }
+  }
+}
+
+TEST(WeightedMedian, KeepsASubPixelPlaneWithinHalfAValueLevel) {
+  // A slanted plane under a uniform guide: every window is symmetric about its centre, whose
+  // value is therefore the median, up to the filter's 256 levels over the map's value range.
+  const int h = 30, w = 50;
+  cv::Mat d(h, w, CV_32F), g(h, w, CV_8UC3, cv::Scalar(90, 120, 60));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) d.at<float>(y, x) = 12.3f + 0.137f * x + 0.051f * y;
+  }
+  WeightedMedianOptions o;
+  o.radius = 4;
+  const cv::Mat r = weighted_median_refine(d, g, o);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(d, &lo, &hi);
+  // Away from the borders, where windows are not symmetric.
+  const cv::Rect inner(4, 4, w - 8, h - 8);
+  EXPECT_LE(cv::norm(r(inner), d(inner), cv::NORM_INF), (hi - lo) / 255 / 2 + 1e-4);
+}
+
+TEST(WeightedMedian, HolesNeitherCountNorChange) {
+  // A plane at 10 with a hole band: without the mask the zeros would pull the median down.
+  const int h = 20, w = 30;
+  cv::Mat d(h, w, CV_32F, cv::Scalar(10));
+  d.colRange(12, 16).setTo(0);
+  WeightedMedianOptions o;
+  o.radius = 5;
+  const cv::Mat r = weighted_median_refine(d, step_guide(h, w, w), o);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      ASSERT_FLOAT_EQ(r.at<float>(y, x), x >= 12 && x < 16 ? 0.f : 10.f) << x << ", " << y;
+    }
+  }
+}
+
+TEST(WeightedMedian, GivesTheSameResultOnEveryCallAndLeavesTheCallersRngAlone) {
+  // OpenCV's filter draws from cv::theRNG(); the result must not depend on its state.
+  const int h = 48, w = 64;
+  cv::Mat d(h, w, CV_32F), g(h, w, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(d, cv::RNG::UNIFORM, 1.0, 60.0);
+  rng.fill(g, cv::RNG::UNIFORM, 0, 256);
+  WeightedMedianOptions o;
+  o.radius = 5;
+  const cv::Mat first = weighted_median_refine(d, g, o);
+  cv::theRNG().state = 987654321;
+  const cv::Mat second = weighted_median_refine(d, g, o);
+  EXPECT_EQ(cv::norm(first, second, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::theRNG().state, 987654321u);
+}
+
+TEST(WeightedMedian, OffIsACopyAndBadInputIsRefused) {
+  cv::Mat d(8, 8, CV_32F, cv::Scalar(5)), g = step_guide(8, 8, 4);
+  WeightedMedianOptions off;
+  off.radius = 0;
+  EXPECT_EQ(cv::norm(weighted_median_refine(d, g, off), d, cv::NORM_INF), 0);
+  WeightedMedianOptions o;
+  o.radius = -1;
+  EXPECT_THROW(weighted_median_refine(d, g, o), Error);
+  o.radius = 3;
+  o.sigma = 0;
+  EXPECT_THROW(weighted_median_refine(d, g, o), Error);
+  o.sigma = 20;
+  EXPECT_THROW(weighted_median_refine(d, step_guide(8, 9, 4), o), Error);
+  EXPECT_THROW(weighted_median_refine(cv::Mat(8, 8, CV_8U), g, o), Error);
+}
+
+}  // namespace
+}  // namespace tristereo
