@@ -180,10 +180,13 @@ py::tuple calibrate(const std::vector<py::array>& left, const std::vector<py::ar
 class PythonPredictor {
  public:
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
-                  int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm)
+                  int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
+                  int refine_radius)
       : weights_(weights ? *weights : app::bundled_weights_path()),
         precision_(parse_precision(precision)) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
+    refinement_.radius = refine_radius;
+    refinement_.validate();
     at::set_num_threads(threads);
     net_ = load_network(weights_, ModelConfig{}, LoadOptions{}, nullptr);
     if (maxdisp) net_->set_maxdisp(*maxdisp);
@@ -207,6 +210,7 @@ class PythonPredictor {
       py::gil_scoped_release release;
       const std::lock_guard<std::mutex> lock(mutex_);
       Predictor predictor(net_, precision_, geometry ? geometry->ratio() : net_->config().ratio);
+      predictor.set_refinement(refinement_);
       disparity = predictor.predict(s, nullptr, &confidence);
     }
     PythonPrediction p;
@@ -224,6 +228,7 @@ class PythonPredictor {
  private:
   std::string weights_;
   Precision precision_;
+  WeightedMedianOptions refinement_;  // of every prediction
   TriStereoNet net_{nullptr};
   std::mutex mutex_;
 };
@@ -278,11 +283,14 @@ PYBIND11_MODULE(tristereo, m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
-                    std::optional<int64_t>, const std::string&>(),
+                    std::optional<int64_t>, const std::string&, int>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
+           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
            "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
-           "own); batch_norm: input (each image's own statistics) or running")
+           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
+           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
+           "tristereo infer --refine-radius")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

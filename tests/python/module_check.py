@@ -75,9 +75,6 @@ check(diff <= 1e-4, f'triple: max |diff| to tristereo infer {diff:.1e} px')
 check(float(np.abs(r.confidence - cli_confidence).max()) <= 1e-4, 'triple: confidence as infer')
 check(r.disparity.std() > 0.5 and r.depth is None, 'a disparity map that varies; no rig, no depth')
 
-as_float = {k: v.astype(np.float32) / 255 for k, v in views.items()}
-rf = p.predict(as_float['left'], middle=as_float['middle'], right=as_float['right'])
-check(float(np.abs(rf.disparity - r.disparity).max()) <= 1e-4, 'float [0, 1] input = uint8 input')
 
 cli_pair, _ = infer('left', 'right')
 rp = p.predict(views['left'], right=views['right'])
@@ -96,6 +93,23 @@ check(raises(TypeError, 'uint8, uint16 or float', lambda: p.predict(
     np.zeros((32, 32), np.int32), right=np.zeros((32, 32), np.int32))), 'int32: TypeError')
 check(raises(tristereo.Error, 'differ', lambda: p.predict(
     views['left'], views['middle'], views['right'][:100])), 'sizes differ: tristereo.Error')
+# refine_radius=0: the network's output as it is, as tristereo infer --refine-radius 0.
+raw = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0)
+out = os.path.join(work, 'infer_raw')
+subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out,
+                '--refine-radius', '0'] + [a for n in ('left', 'middle', 'right')
+                                           for a in (f'--{n}', paths[n])],
+               check=True, capture_output=True)
+rr0 = raw.predict(views['left'], views['middle'], views['right'])
+cli_raw = tristereo.read_pfm(os.path.join(out, 'disparity.pfm'))
+check(float(np.abs(rr0.disparity - cli_raw).max()) <= 1e-4, 'refine_radius=0: as infer')
+check(float(np.abs(rr0.disparity - r.disparity).max()) > 1e-2, 'the refinement changes it')
+# Unrefined, since the refinement's 256 value levels can turn 1e-5 px into a level's step.
+as_float = {k: v.astype(np.float32) / 255 for k, v in views.items()}
+rf = raw.predict(as_float['left'], middle=as_float['middle'], right=as_float['right'])
+check(float(np.abs(rf.disparity - rr0.disparity).max()) <= 1e-4, 'float [0, 1] input = uint8 input')
+check(raises(tristereo.Error, 'radius', lambda: tristereo.Predictor(refine_radius=-1)),
+      'bad refine_radius: tristereo.Error')
 check(raises(tristereo.Error, 'missing.pt', lambda: tristereo.Predictor(weights='missing.pt')),
       'missing weights: tristereo.Error naming the file')
 check(raises(tristereo.Error, 'fp16', lambda: tristereo.Predictor(precision='fp16')),
