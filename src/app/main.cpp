@@ -69,12 +69,12 @@ void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
                  "net: radius (px) of the weighted median, guided by the Left view, that moves the "
                  "disparity's edges to the image's colour edges; 0: the network's output as it is")
       ->capture_default_str()
-      ->check(CLI::Range(0, 64));
+      ->check(CLI::Range(0, WeightedMedianOptions::kMaxRadius));
   cmd.add_option("--refine-sigma", o.sigma,
                  "net: colour difference (8-bit levels) at which a neighbour's weight in that "
                  "median falls to e^-1/2")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(CLI::Range(WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma));
 }
 
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
@@ -111,9 +111,23 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
       ->group(group);
   cmd.add_option("--tri-sgm-median", o.median,
                  "tri-sgm: side of the median filter of the disparities (before the speckle "
-                 "filter); 0: off")
+                 "filter): odd, 3..15 weighted, 3 or 5 plain (--tri-sgm-median-sigma 0); 0: off")
       ->capture_default_str()
-      ->check(CLI::IsMember({0, 3, 5}))
+      ->check(CLI::IsMember({0, 3, 5, 7, 9, 11, 13, 15}))
+      ->group(group);
+  cmd.add_option("--tri-sgm-median-sigma", o.median_sigma,
+                 "tri-sgm: grey difference at which a neighbour's weight in that median falls to "
+                 "e^-1/2 (the median moves depth edges to the Left image's edges); 0: a plain "
+                 "median")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, WeightedMedianOptions::kMaxSigma))
+      ->group(group);
+  cmd.add_option("--tri-sgm-median-span", o.median_span,
+                 "tri-sgm: the weighted median only where a window's disparities span more than "
+                 "this (px: depth edges, outliers), the plain 3x3 median elsewhere; 0: weighted "
+                 "everywhere")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1024.0))
       ->group(group);
 }
 

@@ -5,10 +5,12 @@
 #include <limits>
 #include <thread>
 
+#include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "classical/sgbm.h"
+#include "classical/weighted_median.h"
 #include "core/error.h"
 #include "core/parallel.h"
 
@@ -35,7 +37,18 @@ void TriSgmOptions::validate() const {
   if (gradient_cap < 1 || gradient_cap > 255) fail("gradient_cap must be in 1..255");
   if (!(uniqueness >= 0 && uniqueness < 1)) fail("uniqueness must be in [0, 1)");
   if (speckle_window < 0 || !(speckle_range >= 0)) fail("speckle settings must not be negative");
-  if (median != 0 && median != 3 && median != 5) fail("median must be 0 (off), 3 or 5");
+  if (!(median_sigma == 0 || (median_sigma >= WeightedMedianOptions::kMinSigma &&
+                              median_sigma <= WeightedMedianOptions::kMaxSigma))) {
+    fail(fmt::format("median_sigma must be 0 (plain median) or in [{}, {}]",
+                     WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma));
+  }
+  if (!(median_span >= 0)) fail("median_span must not be negative");
+  if (median_sigma == 0 && median != 0 && median != 3 && median != 5) {
+    fail("median must be 0 (off), 3 or 5 for the plain median");
+  }
+  if (median_sigma > 0 && median != 0 && (median < 3 || median > 15 || median % 2 == 0)) {
+    fail("median must be 0 (off) or odd in 3..15 for the weighted median");
+  }
   if (threads < 1) fail("threads must be at least 1");
 }
 
@@ -520,9 +533,23 @@ __attribute__((target_clones("avx2", "default"))) int min_of(const uint16_t* c, 
   return m;
 }
 
+// The largest less the smallest valid disparity in each k x k window (0 where none is valid).
+cv::Mat window_span(const cv::Mat& disparity, int k) {
+  const cv::Mat unknown = disparity <= 0, box = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
+  cv::Mat low = disparity.clone(), high = disparity.clone();
+  low.setTo(std::numeric_limits<float>::max(), unknown);
+  high.setTo(0, unknown);
+  cv::erode(low, low, box);
+  cv::dilate(high, high, box);
+  cv::Mat span = high - low;
+  span.setTo(0, span < 0);
+  return span;
+}
+
 }  // namespace
 
-TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
+TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
+                            const TriSgmOptions& o) {
   const int h = s.height, w = s.width, dn = s.depth;
   // The other view of the left-right check: R (x - d), or M (x - d / r) when M is matched too.
   const double scale = o.views != TriSgmViews::kWide ? 1.0 / o.ratio : 1.0;
@@ -575,7 +602,7 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
       }
     }
   });
-  if (o.median > 0) median_filter_disparity(r.disparity, o.median);
+  tri_sgm_median(r.disparity, left_grey, o);
   if (o.speckle_window > 0) {
     cv::Mat fixed;
     r.disparity.convertTo(fixed, CV_16S, 16.0);
@@ -587,6 +614,20 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
   }
   if (o.fill) fill_invalid_along_rows(r.disparity);
   return r;
+}
+
+void tri_sgm_median(cv::Mat& disparity, const cv::Mat& left_grey, const TriSgmOptions& o) {
+  if (o.median == 0) return;
+  if (o.median_sigma == 0) {
+    median_filter_disparity(disparity, o.median);
+    return;
+  }
+  const cv::Mat edges = window_span(disparity, o.median) > o.median_span;
+  cv::Mat plain = disparity.clone();
+  median_filter_disparity(plain, 3);
+  disparity = weighted_median_exact(
+      disparity, left_grey, WeightedMedianOptions{o.median / 2, o.median_sigma}, o.threads, edges);
+  plain.copyTo(disparity, edges == 0);
 }
 
 void median_filter_disparity(cv::Mat& disparity, int k) {
@@ -604,7 +645,7 @@ TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& 
   const TriSgmImages im =
       tri_sgm_images(left, o.views == TriSgmViews::kWide ? cv::Mat() : middle, right);
   const Volume<uint8_t> cost = tri_sgm_cost(im, o);
-  return tri_sgm_select(tri_sgm_aggregate(cost, im.left, o), o);
+  return tri_sgm_select(tri_sgm_aggregate(cost, im.left, o), im.left, o);
 }
 
 }  // namespace tristereo

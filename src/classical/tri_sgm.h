@@ -55,10 +55,17 @@ struct TriSgmOptions {
   int p2_gradient = 24;     // P2 shrinks across intensity edges: P2 * g / (g + |dI|)
   double uniqueness = 0.0;  // the best must beat the second best (beyond +-1) by this share
   int lr_max_diff = 1;      // left-right consistency on the aggregated costs, px; < 0: off
-  // A median of the disparities (median_filter_disparity) before the speckle filter, as in
-  // Hirschmueller's SGM: it removes isolated outliers and sub-pixel noise. 3 x 3 gave 1.499 px /
-  // 5.90 % on the 13 training sets against 1.604 / 6.15 without (docs/tri_sgm.md); 0: off.
-  int median = 3;              // window side: 0, 3 or 5
+  // A median of the disparities before the speckle filter, as in Hirschmueller's SGM: it removes
+  // isolated outliers and sub-pixel noise. Weighted under the Left grey image
+  // (weighted_median_exact: a neighbour weighs exp(-dI^2 / 2 sigma^2), holes left out), it also
+  // moves depth edges to the image's edges: 9 x 9 at sigma 10 gave 1.385 px / 5.38 % on the 13
+  // training sets against 1.499 / 5.90 for the plain 3 x 3 median (median_sigma 0:
+  // median_filter_disparity) and 1.604 / 6.15 without (docs/tri_sgm.md). Where a window's
+  // disparities span at most median_span px (no edge, no outlier) the plain 3 x 3 median does:
+  // 1.396 / 5.40 at 4 px, for a third of the weighted median's time.
+  int median = 9;              // window side: 0 (off); 3 or 5 plain; odd 3..15 weighted
+  double median_sigma = 10.0;  // grey levels; 0: the plain median
+  double median_span = 4.0;    // px; 0: the weighted median everywhere
   int speckle_window = 100;    // pixels; 0: off
   double speckle_range = 2.0;  // px
   bool fill = false;           // fill invalid pixels along rows (else 0 = unknown)
@@ -167,10 +174,16 @@ struct TriSgmResult {
 // the window: a pixel whose median is a hole keeps its own value, and holes stay holes.
 void median_filter_disparity(cv::Mat& disparity, int k);
 
+// tri-sgm's median of `disparity` in place (TriSgmOptions::median, median_sigma, median_span):
+// the weighted median under `left_grey` where a window spans more than median_span px, the
+// plain 3 x 3 median elsewhere; or the plain k x k median.
+void tri_sgm_median(cv::Mat& disparity, const cv::Mat& left_grey, const TriSgmOptions& options);
+
 // Winner-takes-all with parabolic sub-pixel refinement, uniqueness, left-right check (on the
-// aggregated costs, Right view's disparity by the diagonal search), median, speckle filter,
-// confidence.
-TriSgmResult tri_sgm_select(const Volume<uint16_t>& aggregated, const TriSgmOptions& options);
+// aggregated costs, Right view's disparity by the diagonal search), median (weighted under
+// `left_grey`), speckle filter, confidence.
+TriSgmResult tri_sgm_select(const Volume<uint16_t>& aggregated, const cv::Mat& left_grey,
+                            const TriSgmOptions& options);
 
 // The whole matcher on RGB views (CV_32FC3 in [0, 1]); a stereo pair: middle empty or the
 // right image itself, and kWide.

@@ -21,6 +21,10 @@ struct WeightedMedianOptions {
   int radius = 12;      // window (2 radius + 1)^2 px; 0: off
   double sigma = 20.0;  // colour difference (8-bit levels) at which a weight falls to e^-1/2
 
+  static constexpr int kMaxRadius = 64;
+  static constexpr double kMinSigma = 0.1, kMaxSigma = 1000.0;
+
+  static WeightedMedianOptions off() { return {0, 20.0}; }
   bool enabled() const { return radius > 0; }
   void validate() const;  // throws Error naming the bad field
 };
@@ -29,5 +33,17 @@ struct WeightedMedianOptions {
 // the same size). Pixels <= 0 (unknown) neither count in a window nor change; off: a copy.
 cv::Mat weighted_median_refine(const cv::Mat& disparity, const cv::Mat& guide,
                                const WeightedMedianOptions& options);
+
+// The same median computed exactly, for small windows under a grey guide (CV_8UC1, the
+// disparity's size), rows on `threads` threads: the weights are taken in 1/4096 (integers, so
+// that the cumulative weight is exact), and the lowest value whose cumulative weight reaches
+// half the total is found by a radix select over the window (linear in its size: radius <= 7).
+// tri-sgm's median (TriSgmOptions::median_sigma): its disparities need no quantisation, and
+// OpenCV's constant-time filter costs more than the whole matcher at that size.
+// Only the pixels where `where` (CV_8UC1, if given) is non-zero are filtered; the others keep
+// their value.
+cv::Mat weighted_median_exact(const cv::Mat& disparity, const cv::Mat& grey_guide,
+                              const WeightedMedianOptions& options, int threads,
+                              const cv::Mat& where = cv::Mat());
 
 }  // namespace tristereo

@@ -232,9 +232,7 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
   // The inference path users get: pair samples at ratio 1, triples at the recipe's; without
   // the edge refinement, so that the score is the network's own and comparable across runs.
   Predictor predictor(net_, config_.precision, config_.model.ratio);
-  WeightedMedianOptions unrefined;
-  unrefined.radius = 0;
-  predictor.set_refinement(unrefined);
+  predictor.set_refinement(WeightedMedianOptions::off());
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
   MetricSums sums;
   for (int64_t i = rank; i < n; i += world) {

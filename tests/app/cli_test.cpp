@@ -506,6 +506,8 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   refused("--gradient-cap", "0");
   changes_disparity("--tri-sgm-median 0", "tm");
   refused("--tri-sgm-median", "4");
+  changes_disparity("--tri-sgm-median 3 --tri-sgm-median-sigma 0", "tp");
+  refused("--tri-sgm-median-span", "-1");
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --method sgbx", dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sgbx"), std::string::npos) << r.output;

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "classical/weighted_median.h"
 #include "core/error.h"
 
 namespace tristereo {
@@ -357,6 +358,41 @@ TEST(TriSgm, MedianRemovesAnOutlierAndKeepsPlanesAndHoles) {
   EXPECT_ANY_THROW(median_filter_disparity(wrong, 3));
 }
 
+TEST(TriSgm, WeightedMedianAtEdgesAndThePlainMedianElsewhere) {
+  // A blurred depth edge (10 -> 30 over columns 19..21) under a sharp grey edge at column 20,
+  // and sub-pixel noise (+-0.3) on both planes.
+  const int h = 24, w = 40;
+  cv::Mat d(h, w, CV_32F), noise(h, w, CV_32F), grey(h, w, CV_8U, cv::Scalar(60));
+  grey.colRange(20, w).setTo(180);
+  cv::RNG(5).fill(noise, cv::RNG::UNIFORM, -0.3, 0.3);
+  for (int x = 0; x < w; ++x) d.col(x).setTo(x < 19 ? 10.f : x > 21 ? 30.f : 15.f + 5.f * (x - 19));
+  d += noise;
+  TriSgmOptions o;  // 9 x 9, sigma 10, span 4
+  cv::Mat got = d.clone();
+  tri_sgm_median(got, grey, o);
+  const cv::Mat weighted = weighted_median_exact(d, grey, {4, 10.0}, 1);
+  cv::Mat plain = d.clone();
+  median_filter_disparity(plain, 3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      // Windows that reach column 19, 20 or 21 span at least 5 - 0.6 px; the others one plane.
+      const cv::Mat& want = x >= 15 && x <= 25 ? weighted : plain;
+      ASSERT_EQ(got.at<float>(y, x), want.at<float>(y, x)) << x << ", " << y;
+    }
+  }
+  EXPECT_GT(cv::norm(weighted, plain, cv::NORM_INF), 1);  // the two differ: the test can fail
+  // The edge is where the grey edge is.
+  for (int y = 0; y < h; ++y) {
+    EXPECT_NEAR(got.at<float>(y, 19), 10, 0.3);
+    EXPECT_NEAR(got.at<float>(y, 20), 30, 0.3);
+  }
+  o.median_sigma = 0;
+  o.median = 3;
+  cv::Mat only_plain = d.clone();
+  tri_sgm_median(only_plain, grey, o);
+  EXPECT_EQ(cv::norm(only_plain, plain, cv::NORM_INF), 0);
+}
+
 TEST(TriSgm, BadOptionsAreRefused) {
   TriSgmOptions o;
   o.ratio = 0.5;
@@ -380,7 +416,20 @@ TEST(TriSgm, BadOptionsAreRefused) {
   bad.gradient_cap = 256;
   EXPECT_THROW(bad.validate(), Error);
   bad = {};
-  bad.median = 4;
+  bad.median = 4;  // weighted: odd 3..15
+  EXPECT_THROW(bad.validate(), Error);
+  bad.median = 17;
+  EXPECT_THROW(bad.validate(), Error);
+  bad.median = 7;
+  EXPECT_NO_THROW(bad.validate());
+  bad.median_sigma = 0;  // plain: 3 or 5
+  EXPECT_THROW(bad.validate(), Error);
+  bad.median = 5;
+  EXPECT_NO_THROW(bad.validate());
+  bad.median_sigma = -1;
+  EXPECT_THROW(bad.validate(), Error);
+  bad = {};
+  bad.median_span = -1;
   EXPECT_THROW(bad.validate(), Error);
 }
 

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include "core/error.h"
 
 namespace tristereo {
@@ -86,9 +91,8 @@ TEST(WeightedMedian, GivesTheSameResultOnEveryCallAndLeavesTheCallersRngAlone) {
 
 TEST(WeightedMedian, OffIsACopyAndBadInputIsRefused) {
   cv::Mat d(8, 8, CV_32F, cv::Scalar(5)), g = step_guide(8, 8, 4);
-  WeightedMedianOptions off;
-  off.radius = 0;
-  EXPECT_EQ(cv::norm(weighted_median_refine(d, g, off), d, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(weighted_median_refine(d, g, WeightedMedianOptions::off()), d, cv::NORM_INF),
+            0);
   WeightedMedianOptions o;
   o.radius = -1;
   EXPECT_THROW(weighted_median_refine(d, g, o), Error);
@@ -98,6 +102,88 @@ TEST(WeightedMedian, OffIsACopyAndBadInputIsRefused) {
   o.sigma = 20;
   EXPECT_THROW(weighted_median_refine(d, step_guide(8, 9, 4), o), Error);
   EXPECT_THROW(weighted_median_refine(cv::Mat(8, 8, CV_8U), g, o), Error);
+}
+
+// The weighted median by its definition: the valid neighbours sorted by value, the first whose
+// cumulative weight reaches half the total (the weights in 1/4096, as weighted_median_exact).
+cv::Mat naive_weighted_median(const cv::Mat& d, const cv::Mat& grey, int r, double sigma) {
+  cv::Mat out = d.clone();
+  for (int y = 0; y < d.rows; ++y) {
+    for (int x = 0; x < d.cols; ++x) {
+      if (!(d.at<float>(y, x) > 0)) continue;
+      std::vector<std::pair<float, long>> window;
+      long total = 0;
+      for (int v = std::max(0, y - r); v <= std::min(d.rows - 1, y + r); ++v) {
+        for (int u = std::max(0, x - r); u <= std::min(d.cols - 1, x + r); ++u) {
+          if (!(d.at<float>(v, u) > 0)) continue;
+          const double di = grey.at<uint8_t>(v, u) - grey.at<uint8_t>(y, x);
+          window.emplace_back(d.at<float>(v, u),
+                              std::lround(4096 * std::exp(-di * di / (2 * sigma * sigma))));
+          total += window.back().second;
+        }
+      }
+      std::sort(window.begin(), window.end());
+      long sum = 0;
+      for (const auto& [value, weight] : window) {
+        sum += weight;
+        if (2 * sum >= total) {
+          out.at<float>(y, x) = value;
+          break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+TEST(WeightedMedianExact, EqualsTheMedianByItsDefinition) {
+  // Values on a coarse grid (many ties, as flat regions have), a fine one, and a fine one over a
+  // wide range (windows across several of the select's coarse bins), holes among them.
+  const int h = 23, w = 31;
+  cv::RNG rng(3);
+  for (const int kind : {0, 1, 2}) {
+    cv::Mat d(h, w, CV_32F), grey(h, w, CV_8U);
+    rng.fill(d, cv::RNG::UNIFORM, 0.0, kind == 2 ? 400.0 : 40.0);
+    if (kind == 0) d.convertTo(d, CV_8U, 0.25), d.convertTo(d, CV_32F, 4.0);
+    d.setTo(0, d < (kind == 2 ? 60 : 6));  // about a sixth are holes
+    rng.fill(grey, cv::RNG::UNIFORM, 0, 256);
+    for (const int radius : {1, 2, 4}) {
+      for (const double sigma : {5.0, 30.0}) {
+        for (const int threads : {1, 2}) {
+          const cv::Mat got = weighted_median_exact(d, grey, {radius, sigma}, threads);
+          const cv::Mat want = naive_weighted_median(d, grey, radius, sigma);
+          EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0)
+              << "kind " << kind << ", radius " << radius << ", sigma " << sigma << ", threads "
+              << threads;
+          EXPECT_EQ(cv::countNonZero(got > 0), cv::countNonZero(d > 0));
+        }
+      }
+    }
+  }
+}
+
+TEST(WeightedMedianExact, MovesAnEdgeToTheGuidesAndLeavesHolesOut) {
+  // The edge test above, grey, radius 4, the edge spread over columns 19..21 (within radius 4 a
+  // pixel sees at most two ramp values of its side beside at least three of the plane's), with
+  // a hole band right of the edge that must neither pull the median down nor be filled.
+  const int h = 24, w = 40, edge = 20;
+  cv::Mat d(h, w, CV_32F), grey(h, w, CV_8U, cv::Scalar(60));
+  grey.colRange(edge, w).setTo(180);
+  for (int x = 0; x < w; ++x) d.col(x).setTo(x < 19 ? 10.f : x > 21 ? 30.f : 15.f + 5.f * (x - 19));
+  d.colRange(26, 28).setTo(0);
+  const cv::Mat r = weighted_median_exact(d, grey, {4, 10.0}, 2);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float want = x == 26 || x == 27 ? 0.f : x < edge ? 10.f : 30.f;
+      ASSERT_FLOAT_EQ(r.at<float>(y, x), want) << "at (" << x << ", " << y << ")";
+    }
+  }
+  EXPECT_EQ(
+      cv::norm(weighted_median_exact(d, grey, WeightedMedianOptions::off(), 2), d, cv::NORM_INF),
+      0);
+  EXPECT_THROW(weighted_median_exact(d, cv::Mat(h, w, CV_8UC3), {4, 10.0}, 2), Error);
+  EXPECT_THROW(weighted_median_exact(d, grey.colRange(1, w).clone(), {4, 10.0}, 2), Error);
+  EXPECT_THROW(weighted_median_exact(d, grey, {4, 0.0}, 2), Error);
 }
 
 }  // namespace

@@ -79,9 +79,8 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   TriStereoNet net(c), same(c);
   load_state_dict(*same, module_state_dict(*net));
   Predictor predictor(net, Precision::kFp32);
-  WeightedMedianOptions unrefined;
-  unrefined.radius = 0;
-  predictor.set_refinement(unrefined);  // the network's own output, compared below
+  predictor.set_refinement(
+      WeightedMedianOptions::off());  // the network's own output, compared below
   SynthOptions o;
   o.height = 32;
   o.width = 64;
@@ -117,15 +116,14 @@ TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
   Predictor refined(net, Precision::kFp32);
   ASSERT_TRUE(refined.refinement().enabled());
   const cv::Mat got = refined.predict(s);
-  WeightedMedianOptions off;
-  off.radius = 0;
-  refined.set_refinement(off);
+  refined.set_refinement(WeightedMedianOptions::off());
   const cv::Mat raw = refined.predict(s);
   const cv::Mat want = weighted_median_refine(raw, s.left, WeightedMedianOptions{});
   EXPECT_GT(cv::norm(want, raw, cv::NORM_INF), 1e-3);  // the refinement changes it: can fail
   EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0);
-  off.radius = -1;
-  EXPECT_THROW(refined.set_refinement(off), Error);
+  WeightedMedianOptions bad;
+  bad.radius = -1;
+  EXPECT_THROW(refined.set_refinement(bad), Error);
 }
 
 }  // namespace
