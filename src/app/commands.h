@@ -48,6 +48,9 @@ void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radiu
 // The network's edge refinement: --refine-radius R (0: off) and --refine-sigma S (defaults those
 // of WeightedMedianOptions; checked where the predictor takes them).
 void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& options);
+// The upscaling of views with small disparities: --upscale-target T
+// (Predictor::set_upscale_target).
+void add_upscale_option(CLI::App& cmd, double& target);
 
 // tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
 // --gradient-weight, --gradient-cap

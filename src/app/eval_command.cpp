@@ -43,6 +43,7 @@ struct EvalOptions {
   double min_confidence = 0;  // score only pixels at least this confident (net, tri-sgm)
   double confidence_radius = Predictor::kDefaultConfidenceRadius;
   WeightedMedianOptions refinement;  // of the network's disparity
+  double upscale_target = Predictor::kDefaultUpscaleTarget;
   TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
 };
 
@@ -143,6 +144,7 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       auto predictor = std::make_shared<Predictor>(make_network(network), precision);
       predictor->set_confidence_radius(o.confidence_radius);
       predictor->set_refinement(o.refinement);
+      predictor->set_upscale_target(o.upscale_target);
       maxdisp = static_cast<double>(predictor->net().config().maxdisp);
       methods.emplace_back(
           "net",
@@ -349,6 +351,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                          "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
                          "labels");
   add_refinement_options(*cmd, o->refinement);
+  add_upscale_option(*cmd, o->upscale_target);
   add_tri_sgm_options(*cmd, o->tri_sgm);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }

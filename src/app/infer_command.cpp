@@ -46,6 +46,7 @@ struct InferOptions {
   double min_confidence = 0;  // pixels below it are written as 0 (unknown)
   double confidence_radius = Predictor::kDefaultConfidenceRadius;
   WeightedMedianOptions refinement;  // of the network's disparity
+  double upscale_target = Predictor::kDefaultUpscaleTarget;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -87,6 +88,7 @@ Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
   auto predictor = std::make_shared<Predictor>(make_predictor(o.network, rig, o.precision));
   predictor->set_confidence_radius(o.confidence_radius);
   predictor->set_refinement(o.refinement);
+  predictor->set_upscale_target(o.upscale_target);
   const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
   return {[predictor](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
             return predictor->predict(s, t, confidence);
@@ -165,9 +167,11 @@ void process(Matcher& matcher, const Sample& sample, const std::string& dir, con
     write_png((fs::path(dir) / "error.png").string(), error_map(disparity, *gt));
   }
   if (o.verbose) {
-    spdlog::info("{}: {}x{}, prepare {:.3f} s, {} {:.3f} s, refine {:.3f} s, write {:.3f} s",
-                 sample.id, sample.left.cols, sample.left.rows, t.prepare, matcher.name, t.network,
-                 t.refine, seconds_since(w0));
+    spdlog::info(
+        "{}: {}x{}, prepare {:.3f} s, {} {:.3f} s (views upscaled {:.2f}x), refine {:.3f} s, "
+        "write {:.3f} s",
+        sample.id, sample.left.cols, sample.left.rows, t.prepare, matcher.name, t.network,
+        t.upscale, t.refine, seconds_since(w0));
   }
 }
 
@@ -336,6 +340,7 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                          "map, left out of depth.pfm and points.ply; metrics then cover the kept "
                          "pixels");
   add_refinement_options(*cmd, o->refinement);
+  add_upscale_option(*cmd, o->upscale_target);
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
   o->network.add_to(*cmd, /*weights_required=*/false);

@@ -77,6 +77,15 @@ void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
       ->check(CLI::Range(WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma));
 }
 
+void add_upscale_option(CLI::App& cmd, double& target) {
+  cmd.add_option("--upscale-target", target,
+                 "net: where a first estimate's 99th-percentile disparity is below this share of "
+                 "maxdisp (by 1.25x or more), the views are upscaled to bring it there (at most "
+                 "4x) and the network runs again; 0: off")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+}
+
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
   cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")

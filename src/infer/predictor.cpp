@@ -1,6 +1,11 @@
 #include "infer/predictor.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "data/batch.h"
@@ -23,34 +28,74 @@ void Predictor::set_refinement(const WeightedMedianOptions& refinement) {
   refinement_ = refinement;
 }
 
+void Predictor::check_upscale_target(double target) {
+  if (!(target == 0 || (target > 0 && target <= 1))) {
+    throw Error("the upscale target must be 0 (off) or in (0, 1]");
+  }
+}
+
+void Predictor::set_upscale_target(double target) {
+  check_upscale_target(target);
+  upscale_target_ = target;
+}
+
+cv::Mat Predictor::run_network(const Sample& sample, cv::Mat* confidence, double* prepare) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Batch b = make_batch({sample});
+  *prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  net_->set_ratio(sample.binocular ? 1.0 : ratio_);
+  PrecisionScope scope(precision_);
+  // In eval mode, whatever the net's mode.
+  if (confidence) {
+    const auto p = net_->predict_with_confidence(b.left, b.middle, b.right, confidence_radius_);
+    *confidence = tensor_to_mat(p.confidence[0]);
+    return tensor_to_mat(p.disparity[0]);
+  }
+  return tensor_to_mat(net_->predict(b.left, b.middle, b.right)[0]);
+}
+
+double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const {
+  if (upscale_target_ == 0) return 1;
+  std::vector<float> d(disparity.begin<float>(), disparity.end<float>());
+  auto p99 = d.begin() + static_cast<std::ptrdiff_t>(d.size() * 99 / 100);
+  std::nth_element(d.begin(), p99, d.end());
+  const double maxdisp = static_cast<double>(net_->config().maxdisp);
+  double f =
+      std::min(upscale_target_ * maxdisp / std::max(1.0, static_cast<double>(*p99)), kMaxUpscale);
+  f = std::min(f, std::sqrt(kMaxUpscaledPixels / size.area()));
+  // In steps of 1/8, so that estimates a hair apart (a uint8 and a float copy of one image) give
+  // the same factor and the same upscaled size.
+  f = std::floor(f * 8) / 8;
+  return f >= kMinUpscale ? f : 1;
+}
+
 cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  const Batch b = make_batch({sample});
-  net_->set_ratio(sample.binocular ? 1.0 : ratio_);
-  const auto t1 = clock::now();
-  torch::Tensor disp;
-  {
-    PrecisionScope scope(precision_);
-    // In eval mode, whatever the net's mode.
-    if (confidence) {
-      const auto p = net_->predict_with_confidence(b.left, b.middle, b.right, confidence_radius_);
-      disp = p.disparity;
-      *confidence = tensor_to_mat(p.confidence[0]);
-    } else {
-      disp = net_->predict(b.left, b.middle, b.right);
+  double prepare = 0;
+  cv::Mat out = run_network(sample, confidence, &prepare);
+  const double f = upscale_factor(out, sample.left.size());
+  if (f > 1) {
+    Sample big = sample;
+    for (cv::Mat* view : {&big.left, &big.middle, &big.right}) {
+      cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
     }
+    if (sample.middle.data == sample.right.data) big.middle = big.right;  // a stereo pair
+    cv::resize(run_network(big, confidence, &prepare), out, sample.left.size(), 0, 0,
+               cv::INTER_AREA);
+    out /= f;
+    if (confidence) cv::resize(*confidence, *confidence, out.size(), 0, 0, cv::INTER_AREA);
   }
-  cv::Mat out = tensor_to_mat(disp[0]);
-  const auto t2 = clock::now();
+  const auto t1 = clock::now();
   // The confidence stays that of the network's own estimate.
   if (refinement_.enabled()) out = weighted_median_refine(out, sample.left, refinement_);
-  const auto t3 = clock::now();
+  const auto t2 = clock::now();
   if (times) {
-    times->prepare = std::chrono::duration<double>(t1 - t0).count();
-    times->network = std::chrono::duration<double>(t2 - t1).count();
-    times->refine = std::chrono::duration<double>(t3 - t2).count();
-    times->total = std::chrono::duration<double>(t3 - t0).count();
+    times->prepare = prepare;
+    times->network = std::chrono::duration<double>(t1 - t0).count() - prepare;
+    times->refine = std::chrono::duration<double>(t2 - t1).count();
+    times->total = std::chrono::duration<double>(t2 - t0).count();
+    times->upscale = f;
   }
   return out;
 }

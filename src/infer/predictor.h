@@ -11,9 +11,10 @@
 
 namespace tristereo {
 
-// Seconds spent in each stage of one prediction.
+// Seconds spent in each stage of one prediction, and the factor its views were upscaled by.
 struct PredictTimes {
   double prepare = 0, network = 0, refine = 0, total = 0;
+  double upscale = 1;
 };
 
 // Runs a network on samples of any size: tensors in, padding and cropping by the network,
@@ -21,8 +22,12 @@ struct PredictTimes {
 // A binocular sample (the right image fed as middle) runs with ratio 1, since both "baselines"
 // are then the same; triples with `triple_ratio` (default: the network's own). The disparity is
 // refined by the weighted median under the Left view (`set_refinement`; on by default, off for
-// the trainer's validation, which measures the network alone). The one way from a sample to a
-// prediction: inference, evaluation and the trainer's validation.
+// the trainer's validation, which measures the network alone). Views whose disparities use
+// little of the network's range are upscaled and run again (`set_upscale_target`): the network
+// was trained on disparities up to about its maxdisp, at a quarter of the resolution in its cost
+// volume, and small images with small disparities (Tsukuba's 384 x 288, the validation sets
+// resized) get a few cost-volume cells per object. The one way from a sample to a prediction:
+// inference, evaluation and the trainer's validation.
 class Predictor {
  public:
   Predictor(TriStereoNet net, Precision precision);
@@ -37,6 +42,15 @@ class Predictor {
   double confidence_radius() const { return confidence_radius_; }
   void set_refinement(const WeightedMedianOptions& refinement);  // validated here
   const WeightedMedianOptions& refinement() const { return refinement_; }
+  // Where a first estimate's 99th percentile p leaves target * maxdisp / p >= kMinUpscale, the
+  // views are resized by that factor (rounded down to 1/8; at most kMaxUpscale and
+  // kMaxUpscaledPixels), the network
+  // runs on them and its disparity is resized back (area) and divided by the factor (the
+  // confidence resized with it); the refinement then runs at the sample's size. 0: off; else in
+  // (0, 1].
+  void set_upscale_target(double target);
+  static void check_upscale_target(double target);  // throws Error where it is neither
+  double upscale_target() const { return upscale_target_; }
 
  private:
   TriStereoNet net_;
@@ -44,11 +58,20 @@ class Predictor {
   double ratio_;  // of triples
   double confidence_radius_ = kDefaultConfidenceRadius;
   WeightedMedianOptions refinement_;
+  double upscale_target_ = kDefaultUpscaleTarget;
+
+  cv::Mat run_network(const Sample& sample, cv::Mat* confidence, double* prepare);
+  double upscale_factor(const cv::Mat& disparity, cv::Size size) const;
 
  public:
   // px, wide scale; of 1, 2, 4, 8 and 16 px, 8 ranked the errors best on the validation sets
   // (sparsification areas 2.61, 2.16, 1.49, 1.36, 2.08 px; the oracle 0.71).
   static constexpr double kDefaultConfidenceRadius = 8.0;
+  // Of 0.7, 0.8 and 0.9, 0.8 gave the lowest mean EPE over the validation sets at full (half
+  // Middlebury) size and resized by 0.5 (docs/training.md): 1.528 and 0.831 px against 1.570 and
+  // 1.337 without.
+  static constexpr double kDefaultUpscaleTarget = 0.8;
+  static constexpr double kMinUpscale = 1.25, kMaxUpscale = 4.0, kMaxUpscaledPixels = 4e6;
 };
 
 }  // namespace tristereo

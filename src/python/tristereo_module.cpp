@@ -181,12 +181,14 @@ class PythonPredictor {
  public:
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
                   int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
-                  int refine_radius)
+                  int refine_radius, double upscale_target)
       : weights_(weights ? *weights : app::bundled_weights_path()),
-        precision_(parse_precision(precision)) {
+        precision_(parse_precision(precision)),
+        upscale_target_(upscale_target) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
     refinement_.radius = refine_radius;
     refinement_.validate();
+    Predictor::check_upscale_target(upscale_target);
     at::set_num_threads(threads);
     net_ = load_network(weights_, ModelConfig{}, LoadOptions{}, nullptr);
     if (maxdisp) net_->set_maxdisp(*maxdisp);
@@ -211,6 +213,7 @@ class PythonPredictor {
       const std::lock_guard<std::mutex> lock(mutex_);
       Predictor predictor(net_, precision_, geometry ? geometry->ratio() : net_->config().ratio);
       predictor.set_refinement(refinement_);
+      predictor.set_upscale_target(upscale_target_);
       disparity = predictor.predict(s, nullptr, &confidence);
     }
     PythonPrediction p;
@@ -229,6 +232,7 @@ class PythonPredictor {
   std::string weights_;
   Precision precision_;
   WeightedMedianOptions refinement_;  // of every prediction
+  double upscale_target_;
   TriStereoNet net_{nullptr};
   std::mutex mutex_;
 };
@@ -283,14 +287,16 @@ PYBIND11_MODULE(tristereo, m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
-                    std::optional<int64_t>, const std::string&, int>(),
+                    std::optional<int64_t>, const std::string&, int, double>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
            py::arg("refine_radius") = WeightedMedianOptions{}.radius,
+           py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
            "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
            "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
            "weighted median under the left view that sharpens the disparity's edges (0: off), as "
-           "tristereo infer --refine-radius")
+           "tristereo infer --refine-radius; upscale_target: views with small disparities upscaled "
+           "and run again (0: off), as tristereo infer --upscale-target")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

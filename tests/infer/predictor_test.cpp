@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
 #include "core/error.h"
 #include "data/batch.h"
 #include "data/synthetic/generator.h"
@@ -79,8 +84,9 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   TriStereoNet net(c), same(c);
   load_state_dict(*same, module_state_dict(*net));
   Predictor predictor(net, Precision::kFp32);
-  predictor.set_refinement(
-      WeightedMedianOptions::off());  // the network's own output, compared below
+  // The network's own output, compared below.
+  predictor.set_refinement(WeightedMedianOptions::off());
+  predictor.set_upscale_target(0);
   SynthOptions o;
   o.height = 32;
   o.width = 64;
@@ -124,6 +130,49 @@ TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
   WeightedMedianOptions bad;
   bad.radius = -1;
   EXPECT_THROW(refined.set_refinement(bad), Error);
+}
+
+TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
+  // Trained weights (a random network's disparities sit near its maxdisp) on a small scene.
+  TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_real.pt"),
+                                  ModelConfig{}, LoadOptions{});
+  const double maxdisp = static_cast<double>(net->config().maxdisp);
+  SynthOptions o;
+  o.height = 48;
+  o.width = 96;
+  const Sample s = render_synthetic_sample(o, 0, 2).sample;
+  Predictor predictor(net, Precision::kFp32);
+  predictor.set_refinement(WeightedMedianOptions::off());
+  predictor.set_upscale_target(0);
+  PredictTimes t;
+  const cv::Mat raw = predictor.predict(s, &t);
+  EXPECT_EQ(t.upscale, 1);
+  // The 99th percentile by a sort; a target that puts it at 1.7x, rounded down to 1.625x.
+  std::vector<float> d(raw.begin<float>(), raw.end<float>());
+  std::sort(d.begin(), d.end());
+  const double p99 = d[d.size() * 99 / 100];
+  const double target = 1.7 * p99 / maxdisp;
+  ASSERT_LE(target, 1.0);
+  predictor.set_upscale_target(target);
+  const cv::Mat got = predictor.predict(s, &t);
+  EXPECT_EQ(t.upscale, 1.625);
+  // By hand: the views resized, the network on them, its disparity resized back and divided.
+  Sample big = s;
+  for (cv::Mat* v : {&big.left, &big.middle, &big.right}) {
+    cv::resize(*v, *v, cv::Size(), t.upscale, t.upscale, cv::INTER_CUBIC);
+  }
+  predictor.set_upscale_target(0);
+  cv::Mat want;
+  cv::resize(predictor.predict(big), want, s.left.size(), 0, 0, cv::INTER_AREA);
+  want /= t.upscale;
+  EXPECT_LT(cv::norm(got, want, cv::NORM_INF), 1e-5);
+  EXPECT_GT(cv::norm(got, raw, cv::NORM_INF), 1e-2);  // it ran again: the test can fail
+  // Below 1.25x it does not.
+  predictor.set_upscale_target(1.2 * p99 / maxdisp);
+  EXPECT_EQ(cv::norm(predictor.predict(s, &t), raw, cv::NORM_INF), 0);
+  EXPECT_EQ(t.upscale, 1);
+  EXPECT_THROW(predictor.set_upscale_target(-0.1), Error);
+  EXPECT_THROW(predictor.set_upscale_target(1.5), Error);
 }
 
 }  // namespace

@@ -93,11 +93,14 @@ check(raises(TypeError, 'uint8, uint16 or float', lambda: p.predict(
     np.zeros((32, 32), np.int32), right=np.zeros((32, 32), np.int32))), 'int32: TypeError')
 check(raises(tristereo.Error, 'differ', lambda: p.predict(
     views['left'], views['middle'], views['right'][:100])), 'sizes differ: tristereo.Error')
-# refine_radius=0: the network's output as it is, as tristereo infer --refine-radius 0.
-raw = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0)
+# refine_radius=0, upscale_target=0: the network's output as it is, as tristereo infer
+# --refine-radius 0 --upscale-target 0 (this crop's disparities would be upscaled 3.5x, which
+# grows the float-input difference below from 4e-5 to 5e-4 px).
+raw = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0, upscale_target=0)
 out = os.path.join(work, 'infer_raw')
 subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out,
-                '--refine-radius', '0'] + [a for n in ('left', 'middle', 'right')
+                '--refine-radius', '0', '--upscale-target', '0']
+               + [a for n in ('left', 'middle', 'right')
                                            for a in (f'--{n}', paths[n])],
                check=True, capture_output=True)
 rr0 = raw.predict(views['left'], views['middle'], views['right'])
@@ -110,6 +113,8 @@ rf = raw.predict(as_float['left'], middle=as_float['middle'], right=as_float['ri
 check(float(np.abs(rf.disparity - rr0.disparity).max()) <= 1e-4, 'float [0, 1] input = uint8 input')
 check(raises(tristereo.Error, 'radius', lambda: tristereo.Predictor(refine_radius=-1)),
       'bad refine_radius: tristereo.Error')
+check(raises(tristereo.Error, 'upscale', lambda: tristereo.Predictor(upscale_target=1.5)),
+      'bad upscale_target: tristereo.Error')
 check(raises(tristereo.Error, 'missing.pt', lambda: tristereo.Predictor(weights='missing.pt')),
       'missing weights: tristereo.Error naming the file')
 check(raises(tristereo.Error, 'fp16', lambda: tristereo.Predictor(precision='fp16')),
