@@ -19,10 +19,11 @@ bin=./build/tristereo
 # made before tri-sgm's cubic interpolation; the script's are made with it); run 9 (the same with
 # a moving average of the weights) the sixth: 600 (its labels were made before tri-sgm's gradient
 # term; the script's are made with it); run 11 (crops of 256x512) the seventh: 450 (its labels
-# were made with tri-sgm's 3x3 median, as the script's).
+# were made with tri-sgm's 3x3 median; the script's with its weighted median); run 12 (a quarter
+# of the steps in pair mode) the eighth: 600 (labels with the weighted median, as the script's).
 RUNS=("bundled_real:11:2200" "bundled_real_proxy:12:1800" "bundled_real_finetune:13:1100"
       "bundled_real_pair:14:1200" "bundled_real_long:15:1800" "bundled_real_ema:16:600"
-      "bundled_real_crop:18:450")
+      "bundled_real_crop:18:450" "bundled_real_crop2:19:600")
 init=()
 out=""
 for k in "${!RUNS[@]}"; do
