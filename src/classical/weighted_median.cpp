@@ -114,13 +114,13 @@ int radix_shift(int lo, int hi) {
 // range; a histogram of the weights finds the bin where the cumulative weight reaches half, the
 // window shrinks to that bin's values, and so on until weighted_select settles the few left.
 // The passes have no data-dependent branches: weighted_select on the whole window mispredicted
-// about every other comparison (0.28 s at 555 x 695 in 9 x 9 windows, against 0.05 s this way).
+// about every other comparison (0.28 s at 555 x 695 in 9 x 9 windows, against 0.065 s this way).
 class PixelMedian {
  public:
   explicit PixelMedian(int n) : v_(n), w_(n), k_(n) {}
 
-  // The window rows y0..y1, columns x0..x1 of the keys (hole: -1), values and guide, its keys
-  // within lo..hi, weighed by the grey difference to `centre`.
+  // The median over `window` of the keys (hole: -1), values and guide, the window's keys within
+  // lo..hi, weighed by the grey difference to `centre`.
   float operator()(const cv::Mat& keys, const cv::Mat& values, const cv::Mat& grey,
                    const int* weight, cv::Rect window, int centre, int lo, int hi) {
     int shift = radix_shift(lo, hi);
@@ -202,7 +202,7 @@ cv::Mat weighted_median_exact(const cv::Mat& disparity, const cv::Mat& grey,
     weight[k] = static_cast<int>(std::lround(4096 * std::exp(-k * k / (2.0 * o.sigma * o.sigma))));
   }
   const int h = disparity.rows, w = disparity.cols, r = o.radius;
-  // Keys (holes -1), and each window's smallest and largest key by a 9 x 9 erosion and dilation
+  // Keys (holes -1), and each window's smallest and largest key by an erosion and a dilation
   // (OpenCV's vectorised ones; keys up to 2^20 are exact in float).
   cv::Mat keys(h, w, CV_32S), low(h, w, CV_32F), high(h, w, CV_32F);
   for (int y = 0; y < h; ++y) {
