@@ -45,6 +45,7 @@ tristereo_library(tristereo_classical
     classical/sgbm.cpp
     classical/tri_sgm.cpp
     classical/weighted_median.cpp
+    classical/window_range.cpp
   DEPS tristereo_core ${OpenCV_LIBS})
 target_include_directories(tristereo_classical SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -21,6 +21,7 @@ add_executable(tristereo_tests
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp
   classical/weighted_median_test.cpp
+  classical/window_range_test.cpp
   data/pfm_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp

@@ -11,6 +11,7 @@
 
 #include "classical/sgbm.h"
 #include "classical/weighted_median.h"
+#include "classical/window_range.h"
 #include "core/error.h"
 #include "core/parallel.h"
 
@@ -534,17 +535,6 @@ __attribute__((target_clones("avx2", "default"))) int min_of(const uint16_t* c, 
 }
 
 // The largest less the smallest valid disparity in each k x k window (0 where none is valid).
-cv::Mat window_span(const cv::Mat& disparity, int k) {
-  const cv::Mat unknown = disparity <= 0, box = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
-  cv::Mat low = disparity.clone(), high = disparity.clone();
-  low.setTo(std::numeric_limits<float>::max(), unknown);
-  high.setTo(0, unknown);
-  cv::erode(low, low, box);
-  cv::dilate(high, high, box);
-  cv::Mat span = high - low;
-  span.setTo(0, span < 0);
-  return span;
-}
 
 }  // namespace
 
@@ -622,7 +612,7 @@ void tri_sgm_median(cv::Mat& disparity, const cv::Mat& left_grey, const TriSgmOp
     median_filter_disparity(disparity, o.median);
     return;
   }
-  const cv::Mat edges = window_span(disparity, o.median) > o.median_span;
+  const cv::Mat edges = window_span(disparity, o.median / 2) > o.median_span;
   cv::Mat plain = disparity.clone();
   median_filter_disparity(plain, 3);
   disparity = weighted_median_exact(

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/weighted_median_filter.hpp>
 
+#include "classical/window_range.h"
 #include "core/error.h"
 #include "core/parallel.h"
 
@@ -143,7 +144,7 @@ class PixelMedian {
       }
     }
     int64_t rest = total;
-    int chosen = choose(0, (hi - lo) >> shift, rest);
+    int chosen = choose((hi - lo) >> shift, rest);
     // Within the chosen bin: more digits while many values are left.
     for (;;) {
       int m = 0;
@@ -161,20 +162,20 @@ class PixelMedian {
         k[i] -= lo;
         histogram_[k[i] >> shift] += w[i];
       }
-      chosen = choose(0, (hi - lo) >> shift, rest);
+      chosen = choose((hi - lo) >> shift, rest);
     }
     return weighted_select(v, w, n, rest);
   }
 
  private:
-  // The first bin of first..last where 2 x the cumulative weight reaches `rest`; `rest` less
-  // twice the weight below it. Clears the bins.
-  int choose(int first, int last, int64_t& rest) {
+  // The first bin of 0..last where 2 x the cumulative weight reaches `rest`; `rest` less twice
+  // the weight below it. Clears the bins.
+  int choose(int last, int64_t& rest) {
     int64_t below = 0;
-    int bin = first;
+    int bin = 0;
     for (; bin < last && 2 * (below + histogram_[bin]) < rest; ++bin) below += histogram_[bin];
     rest -= 2 * below;
-    std::fill(histogram_ + first, histogram_ + last + 1, 0);
+    std::fill(histogram_, histogram_ + last + 1, 0);
     return bin;
   }
 
@@ -202,23 +203,15 @@ cv::Mat weighted_median_exact(const cv::Mat& disparity, const cv::Mat& grey,
     weight[k] = static_cast<int>(std::lround(4096 * std::exp(-k * k / (2.0 * o.sigma * o.sigma))));
   }
   const int h = disparity.rows, w = disparity.cols, r = o.radius;
-  // Keys (holes -1), and each window's smallest and largest key by an erosion and a dilation
-  // (OpenCV's vectorised ones; keys up to 2^20 are exact in float).
-  cv::Mat keys(h, w, CV_32S), low(h, w, CV_32F), high(h, w, CV_32F);
+  // Keys (holes -1), and each window's smallest and largest known value: radix_key is monotonic,
+  // so the keys of those are the window's key range.
+  cv::Mat keys(h, w, CV_32S);
   for (int y = 0; y < h; ++y) {
     const float* d = disparity.ptr<float>(y);
     int* k = keys.ptr<int>(y);
-    float *l = low.ptr<float>(y), *u = high.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      const bool known = d[x] > 0;
-      k[x] = known ? radix_key(d[x]) : -1;
-      l[x] = known ? static_cast<float>(k[x]) : static_cast<float>(kMaxKey);
-      u[x] = known ? static_cast<float>(k[x]) : 0.f;
-    }
+    for (int x = 0; x < w; ++x) k[x] = d[x] > 0 ? radix_key(d[x]) : -1;
   }
-  const cv::Mat box = cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1});
-  cv::erode(low, low, box);
-  cv::dilate(high, high, box);
+  const WindowRange range = window_range(disparity, r);
   parallel_for(h, threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy), y0 = std::max(0, y - r), y1 = std::min(h - 1, y + r);
     PixelMedian median((2 * r + 1) * (2 * r + 1));
@@ -227,8 +220,8 @@ cv::Mat weighted_median_exact(const cv::Mat& disparity, const cv::Mat& grey,
       if (keys.at<int>(y, x) < 0 || (!where.empty() && where.at<uint8_t>(y, x) == 0)) continue;
       const int x0 = std::max(0, x - r), x1 = std::min(w - 1, x + r);
       row[x] = median(keys, disparity, grey, weight, cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1),
-                      grey.at<uint8_t>(y, x), static_cast<int>(low.at<float>(y, x)),
-                      static_cast<int>(high.at<float>(y, x)));
+                      grey.at<uint8_t>(y, x), radix_key(range.low.at<float>(y, x)),
+                      radix_key(range.high.at<float>(y, x)));
     }
   });
   return out;
