@@ -39,7 +39,8 @@ void Predictor::set_upscale_target(double target) {
   upscale_target_ = target;
 }
 
-cv::Mat Predictor::run_network(const Sample& sample, cv::Mat* confidence, double* prepare) {
+cv::Mat Predictor::run_network(const Sample& sample, double scale, cv::Mat* confidence,
+                               double* prepare) {
   const auto t0 = std::chrono::steady_clock::now();
   const Batch b = make_batch({sample});
   *prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -47,7 +48,8 @@ cv::Mat Predictor::run_network(const Sample& sample, cv::Mat* confidence, double
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.
   if (confidence) {
-    const auto p = net_->predict_with_confidence(b.left, b.middle, b.right, confidence_radius_);
+    const auto p =
+        net_->predict_with_confidence(b.left, b.middle, b.right, confidence_radius_ * scale);
     *confidence = tensor_to_mat(p.confidence[0]);
     return tensor_to_mat(p.disparity[0]);
   }
@@ -73,7 +75,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double prepare = 0;
-  cv::Mat out = run_network(sample, confidence, &prepare);
+  cv::Mat out = run_network(sample, 1.0, confidence, &prepare);
   const double f = upscale_factor(out, sample.left.size());
   if (f > 1) {
     Sample big = sample;
@@ -81,7 +83,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
       cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
     }
     if (sample.middle.data == sample.right.data) big.middle = big.right;  // a stereo pair
-    cv::resize(run_network(big, confidence, &prepare), out, sample.left.size(), 0, 0,
+    cv::resize(run_network(big, f, confidence, &prepare), out, sample.left.size(), 0, 0,
                cv::INTER_AREA);
     out /= f;
     if (confidence) cv::resize(*confidence, *confidence, out.size(), 0, 0, cv::INTER_AREA);

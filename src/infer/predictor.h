@@ -34,7 +34,7 @@ class Predictor {
   Predictor(TriStereoNet net, Precision precision, double triple_ratio);
 
   // With `confidence`, also the network's confidence per pixel (CV_32FC1 in [0, 1]: the
-  // probability mass within confidence_radius px of the estimate).
+  // probability mass within confidence_radius px of the sample's scale of the estimate).
   cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr,
                   cv::Mat* confidence = nullptr);
   TriStereoNetImpl& net() { return *net_; }
@@ -60,7 +60,8 @@ class Predictor {
   WeightedMedianOptions refinement_;
   double upscale_target_ = kDefaultUpscaleTarget;
 
-  cv::Mat run_network(const Sample& sample, cv::Mat* confidence, double* prepare);
+  // On `sample` upscaled by `scale` (the confidence radius scaled with it).
+  cv::Mat run_network(const Sample& sample, double scale, cv::Mat* confidence, double* prepare);
   double upscale_factor(const cv::Mat& disparity, cv::Size size) const;
 
  public:

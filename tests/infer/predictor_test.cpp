@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -167,6 +168,21 @@ TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   want /= t.upscale;
   EXPECT_LT(cv::norm(got, want, cv::NORM_INF), 1e-5);
   EXPECT_GT(cv::norm(got, raw, cv::NORM_INF), 1e-2);  // it ran again: the test can fail
+  // The confidence radius is in the sample's pixels: radius x factor on the upscaled views.
+  cv::Mat got_confidence, want_confidence, unscaled_confidence;
+  predictor.set_upscale_target(target);
+  predictor.predict(s, nullptr, &got_confidence);
+  predictor.set_upscale_target(0);
+  const double radius = predictor.confidence_radius();
+  for (auto [r, out] :
+       {std::pair{radius * t.upscale, &want_confidence}, std::pair{radius, &unscaled_confidence}}) {
+    predictor.set_confidence_radius(r);
+    predictor.predict(big, nullptr, out);
+    cv::resize(*out, *out, s.left.size(), 0, 0, cv::INTER_AREA);
+  }
+  predictor.set_confidence_radius(radius);
+  EXPECT_LT(cv::norm(got_confidence, want_confidence, cv::NORM_INF), 1e-5);
+  EXPECT_GT(cv::norm(got_confidence, unscaled_confidence, cv::NORM_INF), 1e-3);
   // Below 1.25x it does not.
   predictor.set_upscale_target(1.2 * p99 / maxdisp);
   EXPECT_EQ(cv::norm(predictor.predict(s, &t), raw, cv::NORM_INF), 0);
