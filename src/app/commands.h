@@ -45,8 +45,9 @@ CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const s
 void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
                             const std::string& what);
 
-// The network's edge refinement: --refine-radius R (0: off) and --refine-sigma S (defaults those
-// of WeightedMedianOptions; checked where the predictor takes them).
+// The network's edge refinement: --refine-radius R (0: off), --refine-sigma S and
+// --refine-min-confidence C (defaults those of WeightedMedianOptions; checked where the
+// predictor takes them).
 void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& options);
 // The upscaling of views with small disparities: --upscale-target T
 // (Predictor::set_upscale_target).

@@ -75,6 +75,11 @@ void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
                  "median falls to e^-1/2")
       ->capture_default_str()
       ->check(CLI::Range(WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma));
+  cmd.add_option("--refine-min-confidence", o.min_confidence,
+                 "net: only the pixels of at least this confidence count in that median's "
+                 "windows (the others take their values from sure neighbours); 0: all pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 void add_upscale_option(CLI::App& cmd, double& target) {

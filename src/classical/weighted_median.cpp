@@ -76,26 +76,37 @@ void WeightedMedianOptions::validate() const {
     throw Error(
         fmt::format("weighted median: sigma {} is not in [{}, {}]", sigma, kMinSigma, kMaxSigma));
   }
+  if (!(min_confidence >= 0 && min_confidence <= 1)) {
+    throw Error(fmt::format("weighted median: min_confidence {} is not in [0, 1]", min_confidence));
+  }
 }
 
 cv::Mat weighted_median_refine(const cv::Mat& disparity, const cv::Mat& guide,
-                               const WeightedMedianOptions& o) {
+                               const WeightedMedianOptions& o, const cv::Mat& confidence) {
   o.validate();
   if (disparity.type() != CV_32FC1) throw Error("weighted median: the disparity must be CV_32FC1");
   if (guide.size() != disparity.size() || (guide.type() != CV_32FC3 && guide.type() != CV_8UC3)) {
     throw Error("weighted median: the guide must be a 3-channel image of the disparity's size");
   }
+  if (!confidence.empty() &&
+      (confidence.size() != disparity.size() || confidence.type() != CV_32FC1)) {
+    throw Error("weighted median: the confidence must be CV_32FC1 of the disparity's size");
+  }
   if (!o.enabled()) return disparity.clone();
   cv::Mat guide8 = guide;
   if (guide.type() == CV_32FC3) guide.convertTo(guide8, CV_8UC3, 255.0);
-  const cv::Mat known = (disparity > 0) / 255;  // ximgproc reads a 0-1 mask
+  const cv::Mat known = disparity > 0;
+  const cv::Mat sources = !confidence.empty() && o.min_confidence > 0
+                              ? cv::Mat(known & (confidence >= o.min_confidence))
+                              : known;
   cv::Mat out;
   {
     FixedRngState fixed;
     cv::ximgproc::weightedMedianFilter(guide8, disparity, out, o.radius, o.sigma,
-                                       cv::ximgproc::WMF_EXP, known);
+                                       cv::ximgproc::WMF_EXP, sources / 255);  // a 0-1 mask
   }
-  out.setTo(0, known == 0);
+  // ximgproc gives 0 where a window has no source.
+  disparity.copyTo(out, (out <= 0) | (known == 0));
   return out;
 }
 

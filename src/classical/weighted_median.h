@@ -20,19 +20,27 @@ struct WeightedMedianOptions {
   // against 1.328 / 7.40 unfiltered (radius 7: 1.231 / 6.84; sigma 10 or 40 worse).
   int radius = 12;      // window (2 radius + 1)^2 px; 0: off
   double sigma = 20.0;  // colour difference (8-bit levels) at which a weight falls to e^-1/2
+  // With a confidence map (weighted_median_refine): the pixels below it count in no window, so
+  // that the unsure ones (occlusions, edges) take their values from sure neighbours of their
+  // colour; 0: every known pixel counts. Of 0, 0.3, 0.5 and 0.7, 0.7 on the network's output on
+  // the same training sets: 1.163 / 6.76 -> 1.162 / 6.61. weighted_median_exact has none.
+  double min_confidence = 0.7;
 
   static constexpr int kMaxRadius = 64;
   static constexpr double kMinSigma = 0.1, kMaxSigma = 1000.0;
 
-  static WeightedMedianOptions off() { return {0, 20.0}; }
+  static WeightedMedianOptions off() { return {0, 20.0, 0.0}; }
   bool enabled() const { return radius > 0; }
   void validate() const;  // throws Error naming the bad field
 };
 
 // `disparity` (CV_32FC1) filtered under `guide` (the Left view: CV_32FC3 in [0, 1] or CV_8UC3, of
-// the same size). Pixels <= 0 (unknown) neither count in a window nor change; off: a copy.
+// the same size). Pixels <= 0 (unknown) neither count in a window nor change; off: a copy. With
+// `confidence` (CV_32FC1, the disparity's size), pixels below options.min_confidence count in no
+// window; a pixel whose window has none that counts keeps its value.
 cv::Mat weighted_median_refine(const cv::Mat& disparity, const cv::Mat& guide,
-                               const WeightedMedianOptions& options);
+                               const WeightedMedianOptions& options,
+                               const cv::Mat& confidence = cv::Mat());
 
 // The same median computed exactly, for small windows under a grey guide (CV_8UC1, the
 // disparity's size), rows on `threads` threads: the weights are taken in 1/4096 (integers, so

@@ -75,6 +75,11 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double prepare = 0;
+  // The refinement takes its sources by the confidence, whether or not the caller wants it.
+  cv::Mat own_confidence;
+  if (!confidence && refinement_.enabled() && refinement_.min_confidence > 0) {
+    confidence = &own_confidence;
+  }
   cv::Mat out = run_network(sample, 1.0, confidence, &prepare);
   const double f = upscale_factor(out, sample.left.size());
   if (f > 1) {
@@ -90,7 +95,10 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   }
   const auto t1 = clock::now();
   // The confidence stays that of the network's own estimate.
-  if (refinement_.enabled()) out = weighted_median_refine(out, sample.left, refinement_);
+  if (refinement_.enabled()) {
+    out =
+        weighted_median_refine(out, sample.left, refinement_, confidence ? *confidence : cv::Mat());
+  }
   const auto t2 = clock::now();
   if (times) {
     times->prepare = prepare;

@@ -22,7 +22,8 @@ struct PredictTimes {
 // A binocular sample (the right image fed as middle) runs with ratio 1, since both "baselines"
 // are then the same; triples with `triple_ratio` (default: the network's own). The disparity is
 // refined by the weighted median under the Left view (`set_refinement`; on by default, off for
-// the trainer's validation, which measures the network alone). Views whose disparities use
+// the trainer's validation, which measures the network alone), whose windows count only the
+// pixels of confidence >= its min_confidence. Views whose disparities use
 // little of the network's range are upscaled and run again (`set_upscale_target`): the network
 // was trained on disparities up to about its maxdisp, at a quarter of the resolution in its cost
 // volume, and small images with small disparities (Tsukuba's 384 x 288, the validation sets

@@ -181,12 +181,13 @@ class PythonPredictor {
  public:
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
                   int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
-                  int refine_radius, double upscale_target)
+                  int refine_radius, double refine_min_confidence, double upscale_target)
       : weights_(weights ? *weights : app::bundled_weights_path()),
         precision_(parse_precision(precision)),
         upscale_target_(upscale_target) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
     refinement_.radius = refine_radius;
+    refinement_.min_confidence = refine_min_confidence;
     refinement_.validate();
     Predictor::check_upscale_target(upscale_target);
     at::set_num_threads(threads);
@@ -287,15 +288,18 @@ PYBIND11_MODULE(tristereo, m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
-                    std::optional<int64_t>, const std::string&, int, double>(),
+                    std::optional<int64_t>, const std::string&, int, double, double>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
            py::arg("refine_radius") = WeightedMedianOptions{}.radius,
+           py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
            py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
            "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
            "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
            "weighted median under the left view that sharpens the disparity's edges (0: off), as "
-           "tristereo infer --refine-radius; upscale_target: views with small disparities upscaled "
+           "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
+           "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
+           "disparities upscaled "
            "and run again (0: off), as tristereo infer --upscale-target")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),

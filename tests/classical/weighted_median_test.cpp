@@ -73,6 +73,39 @@ TEST(WeightedMedian, HolesNeitherCountNorChange) {
   }
 }
 
+TEST(WeightedMedian, UnsurePixelsCountInNoWindowAndTakeTheirSureNeighboursValue) {
+  // A plane at 10 under one colour, with a band of wrong values (40) 2 x radius wide: unmasked
+  // they are the median inside the band; below min_confidence they count in
+  // no window and take 10. A pixel whose window holds no sure pixel (the unsure corner block,
+  // apart from the band) keeps its value.
+  const int h = 30, w = 40;
+  cv::Mat d(h, w, CV_32F, cv::Scalar(10)), c(h, w, CV_32F, cv::Scalar(0.9));
+  d.colRange(14, 20).setTo(40);
+  c.colRange(14, 20).setTo(0.2);
+  d(cv::Rect(28, 0, 12, 12)).setTo(25);
+  c(cv::Rect(28, 0, 12, 12)).setTo(0.1);
+  WeightedMedianOptions o;
+  o.radius = 3;
+  o.min_confidence = 0.5;
+  const cv::Mat g = step_guide(h, w, w);
+  EXPECT_FLOAT_EQ(weighted_median_refine(d, g, o).at<float>(20, 16), 40.f);
+  const cv::Mat r = weighted_median_refine(d, g, o, c);
+  for (int y = 14; y < h; ++y) {
+    for (int x = 14; x < 20; ++x) ASSERT_FLOAT_EQ(r.at<float>(y, x), 10.f) << x << ", " << y;
+  }
+  EXPECT_FLOAT_EQ(r.at<float>(2, 37), 25.f);  // no sure pixel within 3
+  EXPECT_FLOAT_EQ(r.at<float>(20, 5), 10.f);
+  // 0: every known pixel counts, as without a map.
+  o.min_confidence = 0;
+  EXPECT_EQ(
+      cv::norm(weighted_median_refine(d, g, o, c), weighted_median_refine(d, g, o), cv::NORM_INF),
+      0);
+  o.min_confidence = 1.5;
+  EXPECT_THROW(weighted_median_refine(d, g, o, c), Error);
+  o.min_confidence = 0.5;
+  EXPECT_THROW(weighted_median_refine(d, g, o, cv::Mat(h, w, CV_8U)), Error);
+}
+
 TEST(WeightedMedian, GivesTheSameResultOnEveryCallAndLeavesTheCallersRngAlone) {
   // OpenCV's filter draws from cv::theRNG(); the result must not depend on its state.
   const int h = 48, w = 64;

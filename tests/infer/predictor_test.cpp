@@ -112,21 +112,31 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
 }
 
 TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
-  ModelConfig c;
-  c.maxdisp = 32;
-  torch::manual_seed(5);
-  TriStereoNet net(c);
+  // Trained weights: a random network's disparity is too smooth for its confidence to matter.
+  TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_real.pt"),
+                                  ModelConfig{}, LoadOptions{});
   SynthOptions o;
-  o.height = 32;
-  o.width = 64;
+  o.height = 48;
+  o.width = 96;
   const Sample s = render_synthetic_sample(o, 0, 2).sample;
   Predictor refined(net, Precision::kFp32);
+  refined.set_upscale_target(0);
   ASSERT_TRUE(refined.refinement().enabled());
-  const cv::Mat got = refined.predict(s);
+  ASSERT_GT(refined.refinement().min_confidence, 0);
   refined.set_refinement(WeightedMedianOptions::off());
-  const cv::Mat raw = refined.predict(s);
-  const cv::Mat want = weighted_median_refine(raw, s.left, WeightedMedianOptions{});
+  cv::Mat confidence;
+  const cv::Mat raw = refined.predict(s, nullptr, &confidence);
+  // The median's sources are the pixels of confidence >= min_confidence: here the median
+  // confidence, so that half of them count.
+  std::vector<float> sorted(confidence.begin<float>(), confidence.end<float>());
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  WeightedMedianOptions median;
+  median.min_confidence = sorted[sorted.size() / 2];
+  refined.set_refinement(median);
+  const cv::Mat got = refined.predict(s);  // computes the confidence it was not asked for
+  const cv::Mat want = weighted_median_refine(raw, s.left, median, confidence);
   EXPECT_GT(cv::norm(want, raw, cv::NORM_INF), 1e-3);  // the refinement changes it: can fail
+  EXPECT_GT(cv::norm(want, weighted_median_refine(raw, s.left, median), cv::NORM_INF), 1e-3);
   EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0);
   WeightedMedianOptions bad;
   bad.radius = -1;

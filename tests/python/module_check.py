@@ -113,6 +113,9 @@ rf = raw.predict(as_float['left'], middle=as_float['middle'], right=as_float['ri
 check(float(np.abs(rf.disparity - rr0.disparity).max()) <= 1e-4, 'float [0, 1] input = uint8 input')
 check(raises(tristereo.Error, 'radius', lambda: tristereo.Predictor(refine_radius=-1)),
       'bad refine_radius: tristereo.Error')
+check(raises(tristereo.Error, 'min_confidence',
+             lambda: tristereo.Predictor(refine_min_confidence=2)),
+      'bad refine_min_confidence: tristereo.Error')
 check(raises(tristereo.Error, 'upscale', lambda: tristereo.Predictor(upscale_target=1.5)),
       'bad upscale_target: tristereo.Error')
 check(raises(tristereo.Error, 'missing.pt', lambda: tristereo.Predictor(weights='missing.pt')),
