@@ -22,9 +22,11 @@ struct WeightedMedianOptions {
   double sigma = 20.0;  // colour difference (8-bit levels) at which a weight falls to e^-1/2
   // With a confidence map (weighted_median_refine): the pixels below it count in no window, so
   // that the unsure ones (occlusions, edges) take their values from sure neighbours of their
-  // colour; 0: every known pixel counts. Of 0, 0.3, 0.5 and 0.7, 0.7 on the network's output on
-  // the same training sets: 1.163 / 6.76 -> 1.162 / 6.61. weighted_median_exact has none.
-  double min_confidence = 0.7;
+  // colour; 0: every known pixel counts. On the network's output on the same training sets,
+  // trinocular / pair mode, of 0, 0.3, 0.5, 0.7: 1.163 / 6.76 and 1.925 / 11.30 at 0, 1.161 /
+  // 6.64 and 1.915 / 10.96 at 0.5; 0.7 cost pair mode's EPE (2.010). weighted_median_exact has
+  // none.
+  double min_confidence = 0.5;
 
   static constexpr int kMaxRadius = 64;
   static constexpr double kMinSigma = 0.1, kMaxSigma = 1000.0;
