@@ -534,8 +534,6 @@ __attribute__((target_clones("avx2", "default"))) int min_of(const uint16_t* c, 
   return m;
 }
 
-// The largest less the smallest valid disparity in each k x k window (0 where none is valid).
-
 }  // namespace
 
 TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
