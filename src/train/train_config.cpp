@@ -118,6 +118,18 @@ std::string resolve(const std::string& p, const std::string& base) {
   return (std::filesystem::path(base) / p).lexically_normal().string();
 }
 
+ValidationSelect read_validation_select(const Reader& v, bool pair) {
+  const std::string s = v.get<std::string>("select", "mean");
+  if (s == "mean") return ValidationSelect::kMean;
+  if (s == "trinocular") return ValidationSelect::kTrinocular;
+  if (s != "pair") {
+    throw Error(v.source() + ": " + v.where("select") + " '" + s +
+                "' is none of mean, trinocular, pair");
+  }
+  if (!pair) throw Error(v.source() + ": " + v.where("select") + " 'pair' needs \"pair\": true");
+  return ValidationSelect::kPair;
+}
+
 ProxyLabelOptions read_proxy_labels(const Reader& r, double ratio) {
   r.only({"min_confidence", "maxdisp", "p1", "uniqueness"});
   ProxyLabelOptions p;
@@ -360,7 +372,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   }
   if (j.contains("validation")) {
     const Reader v = r.child("validation");
-    v.only({"dataset", "samples", "every", "batch_norm", "pair", "resize"});
+    v.only({"dataset", "samples", "every", "batch_norm", "pair", "resize", "select"});
     c.validate = true;
     c.validation = read_dataset(v.child("dataset"), base, c.model.ratio);
     if (c.validation.proxy) {
@@ -369,6 +381,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     c.validation_samples = v.get<int64_t>("samples", c.validation_samples);
     c.validation_every = v.get<int64_t>("every", 0);
     c.validation_pair = v.get<bool>("pair", false);
+    c.validation_select = read_validation_select(v, c.validation_pair);
     try {
       c.validation_batch_norm =
           parse_batch_norm_statistics(v.get<std::string>("batch_norm", "input"));

@@ -53,6 +53,8 @@ struct StageConfig {
   LossConfig loss;
 };
 
+enum class ValidationSelect { kMean, kTrinocular, kPair };
+
 struct TrainConfig {
   std::string source;  // the config file, for messages
   std::string output = "runs/train";
@@ -80,8 +82,12 @@ struct TrainConfig {
   // running), as `--batch-norm` at inference; input is what batch-1 training matches.
   BatchNormStatistics validation_batch_norm = BatchNormStatistics::kInput;
   // Also validate the binocular deployment (R fed as M, "pair": true); the best checkpoint is
-  // then the one with the lowest mean of the trinocular and pair EPEs.
+  // then the one with the lowest mean of the trinocular and pair EPEs (validation_select).
   bool validation_pair = false;
+  // Which validated EPE picks best.pt ("select"): the mean of all of them ("mean", the default),
+  // the trinocular one alone, or the pair one alone (needs "pair": true): weights for one
+  // deployment.
+  ValidationSelect validation_select = ValidationSelect::kMean;
   // Factors at which the trinocular validation is repeated on resized views and ground truth
   // ("resize": [0.5]: disparities half as large, as a rig with a shorter baseline sees them);
   // each one's EPE counts in the selection score like the others.

@@ -317,12 +317,14 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
     for (double f : config_.validation_resize) resized.push_back(validate(false, f));
   }
   if (!impl_->leader) return;
-  // The selection score: the mean of the validated EPEs (trinocular; pair; each resize).
+  // The selection score: the mean of the validated EPEs (trinocular; pair; each resize), or the
+  // one the recipe selects by.
   std::vector<double> epes{m.epe};
   if (config_.validation_pair) epes.push_back(p.epe);
   for (const DisparityMetrics& r : resized) epes.push_back(r.epe);
-  const double score =
-      std::accumulate(epes.begin(), epes.end(), 0.0) / static_cast<double>(epes.size());
+  double score = std::accumulate(epes.begin(), epes.end(), 0.0) / static_cast<double>(epes.size());
+  if (config_.validation_select == ValidationSelect::kTrinocular) score = m.epe;
+  if (config_.validation_select == ValidationSelect::kPair) score = p.epe;
   const bool best = score < impl_->best_epe;
   if (best) impl_->best_epe = score;
   nlohmann::ordered_json j{{"type", "validation"},

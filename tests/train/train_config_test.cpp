@@ -77,6 +77,16 @@ TEST(TrainConfig, ErrorsNameTheField) {
               std::string::npos)
         << factors;
   }
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+                       "validation": {"dataset": {"kind": "synthetic", "count": 2},
+                                      "pair": true, "select": "best"}})")
+                .find("validation.select 'best' is none of mean, trinocular, pair"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+                       "validation": {"dataset": {"kind": "synthetic", "count": 2},
+                                      "select": "pair"}})")
+                .find("validation.select 'pair' needs \"pair\": true"),
+            std::string::npos);
   EXPECT_NE(message(R"({"weight_average": 1.0,
                        "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
                 .find("weight_average must be 0 (off) or a decay in [0.5, 1)"),
@@ -102,6 +112,20 @@ TEST(TrainConfig, ErrorsNameTheField) {
                                       "proxy_labels": {}}}})")
                 .find("true ground truth"),
             std::string::npos);
+}
+
+TEST(TrainConfig, ValidationSelectDefaultsToTheMean) {
+  auto select = [](const std::string& extra) {
+    return parse_train_config(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+                       "validation": {"dataset": {"kind": "synthetic", "count": 2},
+                                      "pair": true)" +
+                                  extra + "}}",
+                              "c.json", ".")
+        .validation_select;
+  };
+  EXPECT_EQ(select(""), ValidationSelect::kMean);
+  EXPECT_EQ(select(R"(, "select": "trinocular")"), ValidationSelect::kTrinocular);
+  EXPECT_EQ(select(R"(, "select": "pair")"), ValidationSelect::kPair);
 }
 
 TEST(TrainConfig, HeldOutSetsNeverEnterTraining) {

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -211,6 +212,40 @@ TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
   for (const std::string name : {"run/best.pt", "run/checkpoint_last.pt"}) {
     EXPECT_EQ(read_weights(dir.file(name)).config->ratio, 2.0) << name;
   }
+}
+
+// "select": "pair" keeps as best.pt the checkpoint of the lowest pair EPE alone.
+TEST(Trainer, ValidationSelectPairPicksBestByThePairEpe) {
+  testing::TempDir dir;
+  const std::string json = R"({"output": ")" + dir.file("run") + R"(", "maxdisp": 32,
+    "stages": [{"dataset": {"kind": "synthetic", "count": 4, "height": 32, "width": 64,
+                "seed": 8}, "epochs": 1, "crop": [32, 64]}],
+    "validation": {"dataset": {"kind": "synthetic", "count": 1, "height": 32, "width": 64,
+                   "seed": 9}, "samples": 1, "every": 1, "pair": true, "select": "pair"}})";
+  TrainerOptions o;
+  o.progress = false;
+  Trainer t(parse_train_config(json, "s.json", dir.path().string()), o);
+  ASSERT_TRUE(t.run());
+  std::ifstream log(dir.file("run/log.jsonl"));
+  double lowest = std::numeric_limits<double>::infinity();
+  int validations = 0;
+  for (std::string line; std::getline(log, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] != "validation") continue;
+    ++validations;
+    EXPECT_EQ(j["score"].get<double>(), j["pair_epe"].get<double>()) << line;
+    EXPECT_NE(j["epe"].get<double>(), j["pair_epe"].get<double>()) << line;
+    lowest = std::min(lowest, j["pair_epe"].get<double>());
+  }
+  EXPECT_EQ(validations, 4);
+  ModelConfig c;
+  c.maxdisp = 32;
+  TriStereoNet net(c);
+  torch::optim::Adam adam(net->parameters());
+  TrainPosition at;
+  double best = 0;
+  read_training_checkpoint(dir.file("run/best.pt"), *net, adam, at, best);
+  EXPECT_EQ(best, lowest);
 }
 
 // Two ranks on loopback against one process accumulating the same two micro-batches.
