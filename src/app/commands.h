@@ -10,6 +10,10 @@
 #include "classical/weighted_median.h"
 #include "model/tristereo_net.h"
 
+namespace tristereo {
+class Predictor;
+}  // namespace tristereo
+
 namespace tristereo::app {
 
 // Options every subcommand shares.
@@ -29,7 +33,11 @@ struct NetworkOptions {
   CLI::Option* maxdisp_option = nullptr;
   CLI::Option* ratio_option = nullptr;
 
+  // --pair-weights (eval, infer): what runs stereo pairs (pair_weights_for in data_root.h).
+  std::string pair_weights;
+
   void add_to(CLI::App& cmd, bool weights_required);
+  void add_pair_weights_to(CLI::App& cmd);
   bool given(const CLI::Option* option) const { return option && option->count() > 0; }
 };
 
@@ -37,6 +45,11 @@ struct NetworkOptions {
 // --ratio overriding it when named: the weights serve any range and ratio; a --variant other
 // than the file's is an error), else freshly initialised from --variant/--maxdisp/--ratio.
 TriStereoNet make_network(const NetworkOptions& options);
+
+// The predictor's pair network where pair_weights_for(options) names one: make_network with
+// those weights and the same overrides. `options` as the command line gave them (before the
+// bundled weights fill an empty --weights).
+void add_pair_network(Predictor& predictor, const NetworkOptions& options);
 
 // --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.
 CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what);

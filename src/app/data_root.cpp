@@ -40,4 +40,15 @@ std::string bundled_weights_path() {
   return path;
 }
 
+std::string bundled_pair_weights_path() {
+  const std::string path = data_root() + "/data/weights/tristereo_real_pair.pt";
+  return fs::exists(path) ? path : "";
+}
+
+std::string pair_weights_for(const std::string& weights, const std::string& pair_weights) {
+  if (pair_weights == "none") return "";
+  if (!pair_weights.empty()) return pair_weights;
+  return weights.empty() ? bundled_pair_weights_path() : "";
+}
+
 }  // namespace tristereo::app

@@ -14,4 +14,13 @@ std::string data_root();
 // The bundled weights file (data/weights/ of data_root()); throws Error when missing.
 std::string bundled_weights_path();
 
+// The bundled weights for stereo pairs alone (data/weights/tristereo_real_pair.pt); "" where
+// absent.
+std::string bundled_pair_weights_path();
+
+// The weights that run stereo pairs ("": the main weights): `pair_weights` as named ("none": the
+// main weights); unnamed, the bundled pair weights where no main `weights` were named, since
+// weights a user names (fine-tuned on a rig) serve both deployments.
+std::string pair_weights_for(const std::string& weights, const std::string& pair_weights);
+
 }  // namespace tristereo::app

@@ -142,6 +142,7 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       if (network.weights.empty()) network.weights = bundled_weights_path();
       spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
       auto predictor = std::make_shared<Predictor>(make_network(network), precision);
+      add_pair_network(*predictor, o.network);
       predictor->set_confidence_radius(o.confidence_radius);
       predictor->set_refinement(o.refinement);
       predictor->set_upscale_target(o.upscale_target);
@@ -324,6 +325,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "divisor of Middlebury 8-bit disparities (half size: 2)")
       ->capture_default_str();
   o->network.add_to(*cmd, /*weights_required=*/false);
+  o->network.add_pair_weights_to(*cmd);
   cmd->add_option(
          "--method", o->methods,
          "net (the network; --weights, default the bundled ones), sgbm (OpenCV "

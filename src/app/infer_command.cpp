@@ -56,12 +56,15 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 // The network a run uses: --weights or the bundled ones, with the rig's baseline ratio.
 Predictor make_predictor(NetworkOptions options, const RigGeometry* rig,
                          const std::string& precision) {
+  const NetworkOptions named = options;
   if (options.weights.empty()) options.weights = bundled_weights_path();
   TriStereoNet net = make_network(options);
   if (rig) net->set_ratio(rig->ratio());  // the weights do not depend on the ratio
   const Precision p = parse_precision(precision);
   spdlog::debug("precision {}{}", precision_name(p), precision == "auto" ? " (auto)" : "");
-  return Predictor(net, p);
+  Predictor predictor(net, p);
+  add_pair_network(predictor, named);
+  return predictor;
 }
 
 DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt, double maxdisp,
@@ -344,6 +347,7 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
   o->network.add_to(*cmd, /*weights_required=*/false);
+  o->network.add_pair_weights_to(*cmd);
   add_output_flags(cmd, *o);
   cmd->callback([o, &run, &app] {
     o->verbose = app.get_option("--verbose")->as<bool>();

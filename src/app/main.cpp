@@ -10,6 +10,7 @@
 #include "core/allocator.h"
 #include "core/error.h"
 #include "core/variant.h"
+#include "infer/predictor.h"
 #include "io/state_dict.h"
 
 namespace tristereo::app {
@@ -43,6 +44,14 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
       ->capture_default_str();
   cmd.add_flag("--partial", partial,
                "load the weights that match and report the rest, instead of refusing");
+}
+
+void NetworkOptions::add_pair_weights_to(CLI::App& cmd) {
+  cmd.add_option("--pair-weights", pair_weights,
+                 "weights that run stereo pairs (R fed as M; 'none': --weights for them too); "
+                 "default: the bundled pair weights (data/weights/tristereo_real_pair.pt) when "
+                 "--weights is not given, else --weights")
+      ->check(CLI::ExistingFile | CLI::IsMember({"none"}));
 }
 
 CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what) {
@@ -177,6 +186,14 @@ TriStereoNet make_network(const NetworkOptions& options) {
   TriStereoNet net = load_named_network(options);
   net->set_batch_norm_statistics(parse_batch_norm_statistics(options.batch_norm));
   return net;
+}
+
+void add_pair_network(Predictor& predictor, const NetworkOptions& options) {
+  NetworkOptions pair = options;
+  pair.weights = pair_weights_for(options.weights, options.pair_weights);
+  if (pair.weights.empty()) return;
+  spdlog::info("stereo pairs: {}", pair.weights);
+  predictor.set_pair_network(make_network(pair));
 }
 
 }  // namespace tristereo::app

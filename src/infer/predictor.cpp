@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -17,6 +18,14 @@ Predictor::Predictor(TriStereoNet net, Precision precision)
 
 Predictor::Predictor(TriStereoNet net, Precision precision, double triple_ratio)
     : net_(std::move(net)), precision_(precision), ratio_(triple_ratio) {}
+
+void Predictor::set_pair_network(TriStereoNet pair) {
+  if (pair->config().maxdisp != net_->config().maxdisp) {
+    throw Error("the pair network's maxdisp (" + std::to_string(pair->config().maxdisp) +
+                ") differs from the network's (" + std::to_string(net_->config().maxdisp) + ")");
+  }
+  pair_net_ = std::move(pair);
+}
 
 void Predictor::set_confidence_radius(double radius) {
   if (!(radius > 0)) throw Error("the confidence radius must be positive");
@@ -44,16 +53,17 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, cv::Mat* conf
   const auto t0 = std::chrono::steady_clock::now();
   const Batch b = make_batch({sample});
   *prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  net_->set_ratio(sample.binocular ? 1.0 : ratio_);
+  TriStereoNetImpl& net = sample.binocular && has_pair_network() ? *pair_net_ : *net_;
+  net.set_ratio(sample.binocular ? 1.0 : ratio_);
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.
   if (confidence) {
     const auto p =
-        net_->predict_with_confidence(b.left, b.middle, b.right, confidence_radius_ * scale);
+        net.predict_with_confidence(b.left, b.middle, b.right, confidence_radius_ * scale);
     *confidence = tensor_to_mat(p.confidence[0]);
     return tensor_to_mat(p.disparity[0]);
   }
-  return tensor_to_mat(net_->predict(b.left, b.middle, b.right)[0]);
+  return tensor_to_mat(net.predict(b.left, b.middle, b.right)[0]);
 }
 
 double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const {

@@ -39,6 +39,11 @@ class Predictor {
   cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr,
                   cv::Mat* confidence = nullptr);
   TriStereoNetImpl& net() { return *net_; }
+  // Binocular samples (the right image fed as middle) run on `pair` from then on: weights trained
+  // for that deployment alone; triples keep the network given at construction. Its maxdisp must
+  // be the same (errors otherwise).
+  void set_pair_network(TriStereoNet pair);
+  bool has_pair_network() const { return !pair_net_.is_empty(); }
   void set_confidence_radius(double radius);
   double confidence_radius() const { return confidence_radius_; }
   void set_refinement(const WeightedMedianOptions& refinement);  // validated here
@@ -55,6 +60,7 @@ class Predictor {
 
  private:
   TriStereoNet net_;
+  TriStereoNet pair_net_{nullptr};
   Precision precision_;
   double ratio_;  // of triples
   double confidence_radius_ = kDefaultConfidenceRadius;

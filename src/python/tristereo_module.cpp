@@ -181,8 +181,10 @@ class PythonPredictor {
  public:
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
                   int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
-                  int refine_radius, double refine_min_confidence, double upscale_target)
+                  int refine_radius, double refine_min_confidence, double upscale_target,
+                  const std::optional<std::string>& pair_weights)
       : weights_(weights ? *weights : app::bundled_weights_path()),
+        pair_weights_(app::pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)),
         upscale_target_(upscale_target) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
@@ -194,6 +196,11 @@ class PythonPredictor {
     net_ = load_network(weights_, ModelConfig{}, LoadOptions{}, nullptr);
     if (maxdisp) net_->set_maxdisp(*maxdisp);
     net_->set_batch_norm_statistics(parse_batch_norm_statistics(batch_norm));
+    if (!pair_weights_.empty()) {
+      pair_net_ = load_network(pair_weights_, ModelConfig{}, LoadOptions{}, nullptr);
+      if (maxdisp) pair_net_->set_maxdisp(*maxdisp);
+      pair_net_->set_batch_norm_statistics(parse_batch_norm_statistics(batch_norm));
+    }
   }
 
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
@@ -215,6 +222,7 @@ class PythonPredictor {
       Predictor predictor(net_, precision_, geometry ? geometry->ratio() : net_->config().ratio);
       predictor.set_refinement(refinement_);
       predictor.set_upscale_target(upscale_target_);
+      if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
       disparity = predictor.predict(s, nullptr, &confidence);
     }
     PythonPrediction p;
@@ -225,16 +233,17 @@ class PythonPredictor {
   }
 
   const std::string& weights() const { return weights_; }
+  const std::string& pair_weights() const { return pair_weights_; }
   int64_t maxdisp() const { return net_->config().maxdisp; }
   double ratio() const { return net_->config().ratio; }
   std::string variant() const { return net_->config().variant; }
 
  private:
-  std::string weights_;
+  std::string weights_, pair_weights_;  // pair: "" = the main weights
   Precision precision_;
   WeightedMedianOptions refinement_;  // of every prediction
   double upscale_target_;
-  TriStereoNet net_{nullptr};
+  TriStereoNet net_{nullptr}, pair_net_{nullptr};
   std::mutex mutex_;
 };
 
@@ -288,25 +297,30 @@ PYBIND11_MODULE(tristereo, m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
-                    std::optional<int64_t>, const std::string&, int, double, double>(),
+                    std::optional<int64_t>, const std::string&, int, double, double,
+                    const std::optional<std::string>&>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
            py::arg("refine_radius") = WeightedMedianOptions{}.radius,
            py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
            py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
+           py::arg("pair_weights") = py::none(),
            "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
            "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
            "weighted median under the left view that sharpens the disparity's edges (0: off), as "
            "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
            "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
            "disparities upscaled "
-           "and run again (0: off), as tristereo infer --upscale-target")
+           "and run again (0: off), as tristereo infer --upscale-target; pair_weights: what runs "
+           "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
+           "weights is None, else weights; 'none': weights)")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "
            "middle, a stereo pair (ratio 1). rig: dict or rig.json path (gives the ratio and "
            "depth). Runs without the GIL.")
       .def_property_readonly("weights", &PythonPredictor::weights)
+      .def_property_readonly("pair_weights", &PythonPredictor::pair_weights)
       .def_property_readonly("maxdisp", &PythonPredictor::maxdisp)
       .def_property_readonly("ratio", &PythonPredictor::ratio)
       .def_property_readonly("variant", &PythonPredictor::variant);

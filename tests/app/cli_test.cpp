@@ -382,6 +382,48 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+TEST(Cli, PairWeightsRunTheStereoPairsAndNotTheTriples) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
+                        " --count 1 --height 48 --width 96 --seed 3",
+                    dir)
+                .status,
+            0);
+  ASSERT_EQ(
+      run_cli("export --format checkpoint --maxdisp 32 --out " + dir.file("w.pt"), dir).status, 0);
+  ASSERT_EQ(
+      run_cli("export --weights " + testing::source_path("data/weights/tristereo_small_cpu.pt") +
+                  " --format checkpoint --maxdisp 32 --out " + dir.file("w2.pt"),
+              dir)
+          .status,
+      0);
+  const std::string left = " --left " + dir.file("s/Left/000000.png");
+  const std::string right = " --right " + dir.file("s/Right/000000.png");
+  const std::string middle = " --middle " + dir.file("s/Middle/000000.png");
+  auto infer = [&](const std::string& args, const std::string& out) {
+    const Result r = run_cli("infer " + args + " --out " + dir.file(out), dir);
+    EXPECT_EQ(r.status, 0) << r.output;
+    return read_pfm(dir.file(out + "/disparity.pfm"));
+  };
+  const cv::Mat pair_w = infer("--weights " + dir.file("w.pt") + left + right, "a");
+  const cv::Mat pair_w2 = infer("--weights " + dir.file("w2.pt") + left + right, "b");
+  ASSERT_GT(cv::norm(pair_w, pair_w2, cv::NORM_INF), 0.1);  // the two weights differ here
+  const std::string both = "--weights " + dir.file("w.pt") + " --pair-weights " + dir.file("w2.pt");
+  EXPECT_EQ(cv::norm(infer(both + left + right, "c"), pair_w2, cv::NORM_INF), 0);
+  EXPECT_EQ(
+      cv::norm(infer(both + left + middle + right, "d"),
+               infer("--weights " + dir.file("w.pt") + left + middle + right, "e"), cv::NORM_INF),
+      0);
+  EXPECT_EQ(cv::norm(infer("--pair-weights none --weights " + dir.file("w.pt") + left + right, "f"),
+                     pair_w, cv::NORM_INF),
+            0);
+  const Result r = run_cli(
+      "infer --pair-weights " + dir.file("missing.pt") + left + right + " --out " + dir.file("g"),
+      dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--pair-weights"), std::string::npos) << r.output;
+}
+
 TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   testing::TempDir dir;
   const std::string tsukuba = testing::source_path("data/samples/middlebury2001");

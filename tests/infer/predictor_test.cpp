@@ -111,6 +111,41 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   EXPECT_DOUBLE_EQ(predictor.net().config().ratio, 2.0);
 }
 
+TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(5);
+  TriStereoNet net(c), pair_net(c), same(c), same_pair(c);
+  load_state_dict(*same, module_state_dict(*net));
+  load_state_dict(*same_pair, module_state_dict(*pair_net));
+  Predictor predictor(net, Precision::kFp32);
+  predictor.set_refinement(WeightedMedianOptions::off());
+  predictor.set_upscale_target(0);
+  EXPECT_FALSE(predictor.has_pair_network());
+  predictor.set_pair_network(pair_net);
+  EXPECT_TRUE(predictor.has_pair_network());
+  SynthOptions o;
+  o.height = 32;
+  o.width = 64;
+  const Sample triple = render_synthetic_sample(o, 0, 2).sample;
+  Sample pair = triple;
+  pair.middle = pair.right;
+  pair.binocular = true;
+  auto by_hand = [](TriStereoNet& n, const Sample& s, double ratio) {
+    n->eval();
+    n->set_ratio(ratio);
+    const Batch b = make_batch({s});
+    return tensor_to_mat(n->predict(b.left, b.middle, b.right)[0]);
+  };
+  const cv::Mat pair_by_pair_net = by_hand(same_pair, pair, 1.0);
+  EXPECT_LT(cv::norm(predictor.predict(pair), pair_by_pair_net, cv::NORM_INF), 1e-5);
+  EXPECT_GT(cv::norm(by_hand(same, pair, 1.0), pair_by_pair_net, cv::NORM_INF), 1e-3);
+  EXPECT_LT(cv::norm(predictor.predict(triple), by_hand(same, triple, 2.0), cv::NORM_INF), 1e-5);
+  ModelConfig other = c;
+  other.maxdisp = 48;
+  EXPECT_THROW(predictor.set_pair_network(TriStereoNet(other)), Error);
+}
+
 TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
   // Trained weights: a random network's disparity is too smooth for its confidence to matter.
   TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_real.pt"),
