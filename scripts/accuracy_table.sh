@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The README's accuracy table: the network (--weights, default the bundled weights) beside the
-# SGBM baseline's pairs and tri-sgm on the held-out sets, every row measured by `tristereo eval` on the same
-# pixels. Prints a Markdown table; the eval JSON files stay in $OUT (default /tmp/accuracy).
+# The README's accuracy table: the network (WEIGHTS, default the bundled weights; PAIR_WEIGHTS for
+# stereo pairs) beside the SGBM baseline's pairs and tri-sgm on the held-out sets, every row
+# measured by `tristereo eval` on the same pixels. Prints a Markdown table; the eval JSON files
+# stay in $OUT (default /tmp/accuracy).
 # Needs ../shared/data (the Middlebury and KITTI sets).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,6 +11,8 @@ data=${TRISTEREO_SHARED_DATA:-../shared/data}
 out=${OUT:-/tmp/accuracy}
 weights=()
 [ -n "${WEIGHTS:-}" ] && weights=(--weights "$WEIGHTS")
+# Stereo pairs' weights (--pair-weights; by default the bundled pair weights without WEIGHTS).
+[ -n "${PAIR_WEIGHTS:-}" ] && weights+=(--pair-weights "$PAIR_WEIGHTS")
 mkdir -p "$out"
 printf "middlebury2005/Art\nmiddlebury2005/Dolls\nmiddlebury2006/Baby3\nmiddlebury2006/Lampshade2\n" \
   >"$out/validation_sets.txt"

@@ -128,6 +128,7 @@ target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS tristereo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
+              ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real_pair.pt
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data/weights)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/demo ${PROJECT_SOURCE_DIR}/data/samples
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data)

@@ -77,6 +77,10 @@ void export_deployable(const ExportOptions& o, TriStereoNetImpl& net) {
 
 void run_export(const ExportOptions& o) {
   NetworkOptions network = o.network;
+  // A pair graph, like infer's stereo pairs, takes the bundled pair weights where they exist.
+  if (deployable(o.format) && network.weights.empty() && o.mode == "pair") {
+    network.weights = pair_weights_for("", "");
+  }
   if (deployable(o.format) && network.weights.empty()) network.weights = bundled_weights_path();
   if (network.weights.empty()) torch::manual_seed(o.seed);
   if (o.mode == "pair" && !deployable(o.format)) {
@@ -121,7 +125,7 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--mode", options->mode,
                   "onnx/torchscript: trinocular (inputs left, middle, right) or pair (left, "
-                  "right; ratio 1)")
+                  "right; ratio 1; without --weights the bundled pair weights, as infer's pairs)")
       ->check(CLI::IsMember({"trinocular", "pair"}))
       ->capture_default_str();
   cmd->add_option("--opset", options->opset, "onnx: operator set")

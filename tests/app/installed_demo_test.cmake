@@ -20,13 +20,17 @@ string(FIND "${out}${err}" "${WORK}/moved/share/tristereo/data/weights/tristereo
 if(at EQUAL -1)
   message(FATAL_ERROR "the installed demo did not use the moved prefix's weights:\n${out}\n${err}")
 endif()
+string(FIND "${out}${err}" "${WORK}/moved/share/tristereo/data/weights/tristereo_real_pair.pt" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "the installed demo did not load the moved prefix's pair weights:\n${out}\n${err}")
+endif()
 # The installed Python module finds the same weights.
 file(GLOB module_dir LIST_DIRECTORIES true ${WORK}/moved/lib/python3*/dist-packages)
 execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${module_dir} /usr/bin/python3 -c
-                        "import tristereo; print(tristereo.Predictor().weights)"
+                        "import tristereo; p = tristereo.Predictor(); print(p.weights, p.pair_weights)"
                 WORKING_DIRECTORY ${WORK}
                 RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT status EQUAL 0 OR NOT out MATCHES "${WORK}/moved/share/tristereo/data/weights")
+if(NOT status EQUAL 0 OR NOT out MATCHES "${WORK}/moved/share/tristereo/data/weights/tristereo_real.pt ${WORK}/moved/share/tristereo/data/weights/tristereo_real_pair.pt")
   message(FATAL_ERROR "the installed module (${module_dir}) did not find the moved weights "
                       "(${status}):\n${out}\n${err}")
 endif()
