@@ -2,8 +2,9 @@
 # Reproduces the bundled weights, data/weights/tristereo_real.pt and tristereo_real_pair.pt (stereo
 # pairs), end to end as docs/training.md logs them, run after run as the campaign ran them (the RUNS
 # list: recipe, seed and steps of each run), the first from scratch, each later one starting from
-# the previous run's best weights; the last two both start from the eighth's. An interrupted run resumes from its checkpoint_last.pt when the script is started
-# again. The best checkpoint by validation EPE of each run is exported in float16.
+# the previous run's best weights; the last two both start from the eighth's. An interrupted run
+# resumes from its checkpoint_last.pt when the script is started again. The best checkpoint by
+# validation EPE of each run is exported in float16.
 # (The earlier synthetic-only weights, tristereo_small_cpu.pt: `tristereo train --config
 # configs/small_cpu.json`, then export runs/small_cpu/best.pt the same way.)
 set -euo pipefail

@@ -79,7 +79,7 @@ void run_export(const ExportOptions& o) {
   NetworkOptions network = o.network;
   // A pair graph, like infer's stereo pairs, takes the bundled pair weights where they exist.
   if (deployable(o.format) && network.weights.empty() && o.mode == "pair") {
-    network.weights = pair_weights_for("", "");
+    network.weights = bundled_pair_weights_path();
   }
   if (deployable(o.format) && network.weights.empty()) network.weights = bundled_weights_path();
   if (network.weights.empty()) torch::manual_seed(o.seed);

@@ -193,14 +193,16 @@ class PythonPredictor {
     refinement_.validate();
     Predictor::check_upscale_target(upscale_target);
     at::set_num_threads(threads);
-    net_ = load_network(weights_, ModelConfig{}, LoadOptions{}, nullptr);
-    if (maxdisp) net_->set_maxdisp(*maxdisp);
-    net_->set_batch_norm_statistics(parse_batch_norm_statistics(batch_norm));
-    if (!pair_weights_.empty()) {
-      pair_net_ = load_network(pair_weights_, ModelConfig{}, LoadOptions{}, nullptr);
-      if (maxdisp) pair_net_->set_maxdisp(*maxdisp);
-      pair_net_->set_batch_norm_statistics(parse_batch_norm_statistics(batch_norm));
-    }
+    // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
+    const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
+    auto load = [&](const std::string& path) {
+      TriStereoNet net = load_network(path, ModelConfig{}, LoadOptions{}, nullptr);
+      if (maxdisp) net->set_maxdisp(*maxdisp);
+      net->set_batch_norm_statistics(statistics);
+      return net;
+    };
+    net_ = load(weights_);
+    if (!pair_weights_.empty()) pair_net_ = load(pair_weights_);
   }
 
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
