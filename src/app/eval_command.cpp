@@ -61,8 +61,9 @@ struct Method {
       : name(std::move(n)), predict(std::move(p)), has_confidence(with_confidence) {}
   std::string name;
   Predict predict;
-  bool has_confidence = false;  // then the sparsification curve is measured
-  std::vector<SparsificationCurve> curves;
+  bool has_confidence = false;                 // then the sparsification curve is measured
+  std::vector<SparsificationCurve> curves;     // per image
+  std::shared_ptr<PooledSparsification> pool;  // all images' pixels as one ranking
   bool sparse = false;    // 0 = no estimate: scored on its estimates only, with their share
   int64_t gt_pixels = 0;  // pixels with ground truth in range (the share's denominator)
   MetricBreakdown total;
@@ -116,9 +117,10 @@ cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmOptions to, TriSgmViews views, d
   return r.disparity;
 }
 
-// The sparsification curve of one image: its scored pixels with 0 < d_gt < maxdisp.
-SparsificationCurve image_curve(const cv::Mat& p, const cv::Mat& confidence, const DisparityMap& gt,
-                                const cv::Mat& scored, double maxdisp) {
+// One image's curve, and its pixels into the pool: its scored pixels with 0 < d_gt < maxdisp.
+void add_image_curve(const cv::Mat& p, const cv::Mat& confidence, const DisparityMap& gt,
+                     const cv::Mat& scored, double maxdisp,
+                     std::vector<SparsificationCurve>& curves, PooledSparsification& pool) {
   std::vector<float> errors, confidences;
   for (int y = 0; y < p.rows; ++y) {
     for (int x = 0; x < p.cols; ++x) {
@@ -128,8 +130,9 @@ SparsificationCurve image_curve(const cv::Mat& p, const cv::Mat& confidence, con
       confidences.push_back(confidence.at<float>(y, x));
     }
   }
-  if (errors.empty()) return sparsification_curve({0.f}, {0.f});
-  return sparsification_curve(errors, confidences);
+  pool.add(errors, confidences);
+  curves.push_back(errors.empty() ? sparsification_curve({0.f}, {0.f})
+                                  : sparsification_curve(errors, confidences));
 }
 
 // The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
@@ -190,6 +193,20 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
   return methods;
 }
 
+// Prints a sparsification curve (the mean over images, or all pixels pooled) and returns it.
+nlohmann::ordered_json print_sparsification(const SparsificationCurve& c, const std::string& over) {
+  std::string line = fmt::format("sparsification (EPE of the most confident x %, {}):", over);
+  nlohmann::ordered_json curve = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < c.fractions.size(); ++i) {
+    line += fmt::format(" {:.0f}% {:.2f}", 100 * c.fractions[i], c.epe[i]);
+    curve.push_back({{"fraction", c.fractions[i]}, {"epe", c.epe[i]}, {"oracle", c.oracle[i]}});
+  }
+  std::cout << line
+            << fmt::format("\nsparsification area, {} {:.3f} (oracle {:.3f})\n", over, c.area,
+                           c.oracle_area);
+  return {{"area", c.area}, {"oracle_area", c.oracle_area}, {"curve", curve}};
+}
+
 void print_method(const Method& m, nlohmann::ordered_json& j) {
   std::cout << fmt::format("\n{}\n{:<9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n", m.name, "range",
                            "pixels", "EPE", "D1 %", "px-1 %", "MRE", "px-re-1 %");
@@ -203,17 +220,10 @@ void print_method(const Method& m, nlohmann::ordered_json& j) {
   for (int r = 0; r < 3; ++r) print(range_name(r), finalize(m.total.ranges[r]));
   print("mean/img", mean_over_samples(m.per_sample));
   if (!m.curves.empty()) {
-    const SparsificationCurve c = SparsificationCurve::mean(m.curves);
-    std::string line = "sparsification (EPE of the most confident x %, mean/img):";
-    nlohmann::ordered_json curve = nlohmann::ordered_json::array();
-    for (size_t i = 0; i < c.fractions.size(); ++i) {
-      line += fmt::format(" {:.0f}% {:.2f}", 100 * c.fractions[i], c.epe[i]);
-      curve.push_back({{"fraction", c.fractions[i]}, {"epe", c.epe[i]}, {"oracle", c.oracle[i]}});
-    }
-    std::cout << line
-              << fmt::format("\nsparsification area {:.3f} (oracle {:.3f})\n", c.area,
-                             c.oracle_area);
-    out["sparsification"] = {{"area", c.area}, {"oracle_area", c.oracle_area}, {"curve", curve}};
+    out["sparsification"] = print_sparsification(SparsificationCurve::mean(m.curves), "mean/img");
+  }
+  if (m.pool && m.pool->pixels() > 0) {
+    out["sparsification_all"] = print_sparsification(m.pool->curve(), "all pixels");
   }
   if (m.sparse) {
     const double kept = 100.0 * m.total.all.pixels / std::max<double>(1.0, m.gt_pixels);
@@ -264,7 +274,8 @@ void run_eval(const EvalOptions& o) {
             map_to_tensor(p), map_to_tensor(s.disparity.value), map_to_tensor(scored), maxdisp);
         m.total.add(b);
         if (m.has_confidence) {
-          m.curves.push_back(image_curve(p, confidence, s.disparity, scored, maxdisp));
+          if (!m.pool) m.pool = std::make_shared<PooledSparsification>();
+          add_image_curve(p, confidence, s.disparity, scored, maxdisp, m.curves, *m.pool);
         }
         const DisparityMetrics f = finalize(b.all);
         m.per_sample.push_back(f);

@@ -1,6 +1,8 @@
 #include "metrics/sparsification.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include "core/error.h"
@@ -26,6 +28,48 @@ double mean_of(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
+// Mean error of the first k pixels of a ranking given level by level (count and error sum per
+// level; the best level last if `best_last`) for each fraction, as prefix_means; a level cut by
+// k counts with its mean error.
+std::vector<double> level_prefix_means(const std::vector<int64_t>& count,
+                                       const std::vector<double>& sum, bool best_last,
+                                       int64_t total, const std::vector<double>& fractions) {
+  std::vector<double> out;
+  const size_t levels = count.size();
+  size_t level = 0;             // the next level in ranking order
+  int64_t used = 0, taken = 0;  // pixels taken from that level, and in all
+  double error = 0;
+  for (double f : fractions) {
+    const int64_t k = std::max<int64_t>(1, static_cast<int64_t>(f * total + 0.5));
+    while (taken < k && level < levels) {
+      const size_t i = best_last ? levels - 1 - level : level;
+      const int64_t n = std::min(count[i] - used, k - taken);
+      if (n > 0) error += sum[i] * (static_cast<double>(n) / static_cast<double>(count[i]));
+      taken += n;
+      used += n;
+      if (used == count[i]) ++level, used = 0;
+    }
+    out.push_back(error / static_cast<double>(k));
+  }
+  return out;
+}
+
+// The pool's level of a confidence in [0, 1], the surest first: the top bits of the float 1 - c
+// (exact for c >= 0.5), whose order is that of the positive floats.
+size_t confidence_level(float c) {
+  const float u = 1.0f - c;
+  uint32_t bits = 0;
+  std::memcpy(&bits, &u, sizeof bits);
+  return bits >> 12;
+}
+
+std::vector<double> equal_fractions(int steps) {
+  if (steps < 1) throw Error("sparsification: steps must be positive");
+  std::vector<double> f;
+  for (int s = 1; s <= steps; ++s) f.push_back(static_cast<double>(s) / steps);
+  return f;
+}
+
 }  // namespace
 
 SparsificationCurve sparsification_curve(const std::vector<float>& errors,
@@ -33,9 +77,8 @@ SparsificationCurve sparsification_curve(const std::vector<float>& errors,
   if (errors.size() != confidences.size() || errors.empty()) {
     throw Error("sparsification: errors and confidences must be non-empty and of one length");
   }
-  if (steps < 1) throw Error("sparsification: steps must be positive");
   SparsificationCurve c;
-  for (int s = 1; s <= steps; ++s) c.fractions.push_back(static_cast<double>(s) / steps);
+  c.fractions = equal_fractions(steps);
   std::vector<size_t> order(errors.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -67,6 +110,40 @@ SparsificationCurve SparsificationCurve::mean(const std::vector<SparsificationCu
   m.area = mean_of(m.epe);
   m.oracle_area = mean_of(m.oracle);
   return m;
+}
+
+PooledSparsification::PooledSparsification()
+    : confidence_count_(kConfidenceLevels, 0),
+      error_count_(static_cast<size_t>(kErrorLevelsPerPx * kMaxError), 0),
+      confidence_sum_(kConfidenceLevels, 0.0),
+      error_sum_(static_cast<size_t>(kErrorLevelsPerPx * kMaxError), 0.0) {}
+
+void PooledSparsification::add(const std::vector<float>& errors,
+                               const std::vector<float>& confidences) {
+  if (errors.size() != confidences.size()) {
+    throw Error("sparsification: errors and confidences must be of one length");
+  }
+  const int64_t last_error = static_cast<int64_t>(error_count_.size()) - 1;
+  for (size_t p = 0; p < errors.size(); ++p) {
+    const double c = confidences[p] > 0 ? std::min(confidences[p], 1.0f) : 0.0;  // NaN: 0
+    const double e = errors[p] > 0 ? errors[p] : 0.0;
+    const auto ci = confidence_level(static_cast<float>(c));
+    const auto ei = std::min<int64_t>(last_error, static_cast<int64_t>(e * kErrorLevelsPerPx));
+    ++confidence_count_[ci], confidence_sum_[ci] += e;
+    ++error_count_[ei], error_sum_[ei] += e;
+  }
+  pixels_ += static_cast<int64_t>(errors.size());
+}
+
+SparsificationCurve PooledSparsification::curve(int steps) const {
+  if (pixels_ == 0) throw Error("sparsification: no pixels pooled");
+  SparsificationCurve c;
+  c.fractions = equal_fractions(steps);
+  c.epe = level_prefix_means(confidence_count_, confidence_sum_, false, pixels_, c.fractions);
+  c.oracle = level_prefix_means(error_count_, error_sum_, false, pixels_, c.fractions);
+  c.area = mean_of(c.epe);
+  c.oracle_area = mean_of(c.oracle);
+  return c;
 }
 
 }  // namespace tristereo

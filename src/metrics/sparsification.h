@@ -4,6 +4,7 @@
 // the most confident x % of pixels, as x shrinks) beside the oracle's (the x % with the lowest
 // error), and the areas under both. A confidence that ranks errors perfectly matches the oracle.
 
+#include <cstdint>
 #include <vector>
 
 namespace tristereo {
@@ -22,5 +23,34 @@ struct SparsificationCurve {
 // 1/steps .. 1. Ties in confidence keep the pixels' order.
 SparsificationCurve sparsification_curve(const std::vector<float>& errors,
                                          const std::vector<float>& confidences, int steps = 10);
+
+// The curve over the pixels of many images pooled, as one ranking: it asks whether a threshold on
+// the confidence means the same in every image (what --min-confidence relies on), where the mean
+// of per-image curves asks only how each image ranks its own pixels; an image whose pixels are
+// all wrong but all sure keeps the latter from halving the error at any confidence. Memory does
+// not grow with the pixels: confidences c (clamped to [0, 1]) count in levels of 1 - c at a
+// relative 1/2048 (the top bits of its float: a probability mass saturates near 1, where the
+// ranking of the surest pixels lives, and levels of c itself merged 40 % of the network's pixels
+// into one), and the oracle's errors in levels of 1 / kErrorLevelsPerPx px up to kMaxError px,
+// each level holding its pixels' count and error sum; so the curve is exact where no two pixels
+// share a confidence level (pixels that do count as their mean), the oracle within 1 / 256 px.
+class PooledSparsification {
+ public:
+  static constexpr int kConfidenceLevels = (0x3F800000 >> 12) + 1;  // 1.0f's bits, shifted
+  static constexpr int kErrorLevelsPerPx = 256;
+  static constexpr double kMaxError = 1024.0;
+
+  PooledSparsification();
+  // One image's scored pixels (same length; errors >= 0).
+  void add(const std::vector<float>& errors, const std::vector<float>& confidences);
+  int64_t pixels() const { return pixels_; }
+  // `steps` equal fractions 1/steps .. 1; throws Error if no pixel was added.
+  SparsificationCurve curve(int steps = 10) const;
+
+ private:
+  std::vector<int64_t> confidence_count_, error_count_;
+  std::vector<double> confidence_sum_, error_sum_;
+  int64_t pixels_ = 0;
+};
 
 }  // namespace tristereo

@@ -449,6 +449,13 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   EXPECT_LE(sp["oracle_area"].get<double>(), sp["area"].get<double>());
   EXPECT_EQ(sp["curve"].back()["epe"].get<double>(), sp["curve"].back()["oracle"].get<double>());
   EXPECT_FALSE(j["sgbm_narrow"].contains("sparsification"));
+  // All pixels pooled: every pixel kept is the "all" EPE; with one image, its own curve (up to
+  // the pool's confidence levels).
+  const auto& pooled = j["net"]["sparsification_all"];
+  EXPECT_NEAR(pooled["curve"].back()["epe"].get<double>(), j["net"]["all"]["epe"].get<double>(),
+              1e-3);
+  EXPECT_NEAR(pooled["area"].get<double>(), sp["area"].get<double>(), 1e-2);
+  EXPECT_FALSE(j["sgbm_narrow"].contains("sparsification_all"));
   // Scoring only confident pixels reports their share.
   r = run_cli("eval --dataset middlebury --root " + tsukuba + " --weights " + dir.file("w.pt") +
                   " --min-confidence 0.5 --json " + dir.file("c.json"),
