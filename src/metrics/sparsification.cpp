@@ -29,25 +29,27 @@ double mean_of(const std::vector<double>& v) {
 }
 
 // Mean error of the first k pixels of a ranking given level by level (count and error sum per
-// level; the best level last if `best_last`) for each fraction, as prefix_means; a level cut by
-// k counts with its mean error.
+// level, the best first) for each fraction, as prefix_means; a level cut by k counts with its
+// mean error.
 std::vector<double> level_prefix_means(const std::vector<int64_t>& count,
-                                       const std::vector<double>& sum, bool best_last,
-                                       int64_t total, const std::vector<double>& fractions) {
+                                       const std::vector<double>& sum, int64_t total,
+                                       const std::vector<double>& fractions) {
   std::vector<double> out;
   const size_t levels = count.size();
-  size_t level = 0;             // the next level in ranking order
+  size_t i = 0;                 // the next level
   int64_t used = 0, taken = 0;  // pixels taken from that level, and in all
   double error = 0;
   for (double f : fractions) {
     const int64_t k = std::max<int64_t>(1, static_cast<int64_t>(f * total + 0.5));
-    while (taken < k && level < levels) {
-      const size_t i = best_last ? levels - 1 - level : level;
+    while (taken < k && i < levels) {
       const int64_t n = std::min(count[i] - used, k - taken);
       if (n > 0) error += sum[i] * (static_cast<double>(n) / static_cast<double>(count[i]));
       taken += n;
       used += n;
-      if (used == count[i]) ++level, used = 0;
+      if (used == count[i]) {
+        ++i;
+        used = 0;
+      }
     }
     out.push_back(error / static_cast<double>(k));
   }
@@ -139,8 +141,8 @@ SparsificationCurve PooledSparsification::curve(int steps) const {
   if (pixels_ == 0) throw Error("sparsification: no pixels pooled");
   SparsificationCurve c;
   c.fractions = equal_fractions(steps);
-  c.epe = level_prefix_means(confidence_count_, confidence_sum_, false, pixels_, c.fractions);
-  c.oracle = level_prefix_means(error_count_, error_sum_, false, pixels_, c.fractions);
+  c.epe = level_prefix_means(confidence_count_, confidence_sum_, pixels_, c.fractions);
+  c.oracle = level_prefix_means(error_count_, error_sum_, pixels_, c.fractions);
   c.area = mean_of(c.epe);
   c.oracle_area = mean_of(c.oracle);
   return c;
