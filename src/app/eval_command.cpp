@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
@@ -58,12 +59,15 @@ struct Method {
   // one.
   using Predict = std::function<cv::Mat(const Sample&, cv::Mat* confidence)>;
   Method(std::string n, Predict p, bool with_confidence = false)
-      : name(std::move(n)), predict(std::move(p)), has_confidence(with_confidence) {}
+      : name(std::move(n)),
+        predict(std::move(p)),
+        has_confidence(with_confidence),
+        pool(with_confidence ? std::make_unique<PooledSparsification>() : nullptr) {}
   std::string name;
   Predict predict;
   bool has_confidence = false;                 // then the sparsification curve is measured
   std::vector<SparsificationCurve> curves;     // per image
-  std::shared_ptr<PooledSparsification> pool;  // all images' pixels as one ranking
+  std::unique_ptr<PooledSparsification> pool;  // all images' pixels as one ranking
   bool sparse = false;    // 0 = no estimate: scored on its estimates only, with their share
   int64_t gt_pixels = 0;  // pixels with ground truth in range (the share's denominator)
   MetricBreakdown total;
@@ -274,7 +278,6 @@ void run_eval(const EvalOptions& o) {
             map_to_tensor(p), map_to_tensor(s.disparity.value), map_to_tensor(scored), maxdisp);
         m.total.add(b);
         if (m.has_confidence) {
-          if (!m.pool) m.pool = std::make_shared<PooledSparsification>();
           add_image_curve(p, confidence, s.disparity, scored, maxdisp, m.curves, *m.pool);
         }
         const DisparityMetrics f = finalize(b.all);

@@ -127,9 +127,9 @@ void PooledSparsification::add(const std::vector<float>& errors,
   }
   const int64_t last_error = static_cast<int64_t>(error_count_.size()) - 1;
   for (size_t p = 0; p < errors.size(); ++p) {
-    const double c = confidences[p] > 0 ? std::min(confidences[p], 1.0f) : 0.0;  // NaN: 0
+    const float c = confidences[p] > 0 ? std::min(confidences[p], 1.0f) : 0.0f;  // NaN: 0
     const double e = errors[p] > 0 ? errors[p] : 0.0;
-    const auto ci = confidence_level(static_cast<float>(c));
+    const size_t ci = confidence_level(c);
     const auto ei = std::min<int64_t>(last_error, static_cast<int64_t>(e * kErrorLevelsPerPx));
     ++confidence_count_[ci], confidence_sum_[ci] += e;
     ++error_count_[ei], error_sum_[ei] += e;
