@@ -534,6 +534,68 @@ __attribute__((target_clones("avx2", "default"))) int min_of(const uint16_t* c, 
   return m;
 }
 
+// The scatter of the left-right check, per pixel: every level's cost packed as cost << 16 | d
+// (so that one minimum keeps the lowest cost and, among equal ones, the lowest d), the best of
+// the levels that share each offset k = 0 .. last (offset non-decreasing in d), then
+// other[x - k] = min(other[x - k], that best) for k <= x, as one contiguous minimum. Each level
+// straight into its slot made the levels that share a slot (r > 1) wait on each other's stores.
+class LrScatter {
+ public:
+  explicit LrScatter(const std::vector<int>& offset)
+      : last_(offset.back()), packed_(offset.size()) {
+    const int dn = static_cast<int>(offset.size());
+    std::vector<int> first(last_ + 2, dn);
+    for (int d = dn - 1; d >= 0; --d) first[offset[d]] = d;
+    int widest = 1;
+    for (int k = 0; k <= last_; ++k) widest = std::max(widest, first[k + 1] - first[k]);
+    // Pass j reads level min(first[k] + j, the segment's last): a segment's levels, repeated.
+    level_.assign(size_t(widest) * (last_ + 1), 0);
+    for (int j = 0; j < widest; ++j) {
+      for (int k = 0; k <= last_; ++k) {
+        level_[size_t(j) * (last_ + 1) + (last_ - k)] = std::min(first[k] + j, first[k + 1] - 1);
+      }
+    }
+    passes_ = widest;
+    reversed_.resize(last_ + 1);
+  }
+
+  // Returns the pixel's best level packed (cost << 16 | d).
+  uint32_t operator()(const uint16_t* c, int x, uint32_t* other) {
+    const int dn = static_cast<int>(packed_.size()), n = last_ + 1;
+    uint32_t* p = packed_.data();
+    uint32_t* r = reversed_.data();
+    pack(c, dn, p);
+    for (int i = 0; i < n; ++i) r[i] = p[level_[i]];
+    for (int j = 1; j < passes_; ++j) {
+      const int* level = &level_[size_t(j) * n];
+      for (int i = 0; i < n; ++i) r[i] = std::min(r[i], p[level[i]]);
+    }
+    const int lo = std::max(0, x - last_);
+    min_into(r + (lo - (x - last_)), x - lo + 1, other + lo);
+    return min_packed(p, dn);
+  }
+
+ private:
+  __attribute__((target_clones("avx2", "default"))) static void pack(const uint16_t* c, int dn,
+                                                                     uint32_t* p) {
+    for (int d = 0; d < dn; ++d) p[d] = (static_cast<uint32_t>(c[d]) << 16) | uint32_t(d);
+  }
+  __attribute__((target_clones("avx2", "default"))) static void min_into(const uint32_t* from,
+                                                                         int n, uint32_t* to) {
+    for (int i = 0; i < n; ++i) to[i] = std::min(to[i], from[i]);
+  }
+  __attribute__((target_clones("avx2", "default"))) static uint32_t min_packed(const uint32_t* p,
+                                                                               int n) {
+    uint32_t m = std::numeric_limits<uint32_t>::max();
+    for (int i = 0; i < n; ++i) m = std::min(m, p[i]);
+    return m;
+  }
+
+  int last_, passes_ = 1;
+  std::vector<uint32_t> packed_, reversed_;
+  std::vector<int> level_;
+};
+
 }  // namespace
 
 TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
@@ -549,20 +611,17 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     // The other view's best per pixel, packed as cost << 16 | d: one branch-free minimum keeps
-    // the lowest cost and, among equal costs, the lowest d (the scatter visits d in order).
+    // the lowest cost and, among equal costs, the lowest d.
     std::vector<int> best(w, -1);
     std::vector<uint32_t> other(w, std::numeric_limits<uint32_t>::max());
+    LrScatter scatter(offset);
     float* disparity = r.disparity.ptr<float>(y);
     float* confidence = r.confidence.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
       const uint16_t* c = s.at(y, x);
-      const int m = min_of(c, dn);
-      const int b = static_cast<int>(std::find(c, c + dn, m) - c);
       // The other view's disparity by the diagonal search of the same costs, as a scatter.
-      for (int d = 0; d < dn && x - offset[d] >= 0; ++d) {
-        uint32_t& slot = other[x - offset[d]];
-        slot = std::min(slot, (static_cast<uint32_t>(c[d]) << 16) | static_cast<uint32_t>(d));
-      }
+      const uint32_t packed = scatter(c, x, other.data());
+      const int m = static_cast<int>(packed >> 16), b = static_cast<int>(packed & 0xffff);
       const int below = b > 1 ? min_of(c, b - 1) : std::numeric_limits<int>::max();
       const int above =
           b + 2 < dn ? min_of(c + b + 2, dn - b - 2) : std::numeric_limits<int>::max();

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -178,6 +179,62 @@ TEST(TriSgm, FastAggregationEqualsTheReferenceExactly) {
       o.kernel = TriSgmKernel::kReference;
       const Volume<uint16_t> reference = tri_sgm_aggregate(cost, grey, o);
       ASSERT_EQ(fast.data, reference.data) << size << " threads " << threads;
+    }
+  }
+}
+
+// Winner-takes-all and the left-right check from their definitions: the lowest cost (lowest d
+// among equal ones) with its parabola, the margin to the best beyond +-1, and the other view's
+// pixel xo's disparity as the lowest-cost (x, d) with x - round(d * scale) = xo, over every x.
+TriSgmResult naive_select(const Volume<uint16_t>& s, const TriSgmOptions& o) {
+  const double scale = o.views != TriSgmViews::kWide ? 1.0 / o.ratio : 1.0;
+  TriSgmResult r{cv::Mat::zeros(s.height, s.width, CV_32F),
+                 cv::Mat::zeros(s.height, s.width, CV_32F)};
+  for (int y = 0; y < s.height; ++y) {
+    for (int x = 0; x < s.width; ++x) {
+      const uint16_t* c = s.at(y, x);
+      const int b = static_cast<int>(std::min_element(c, c + s.depth) - c);
+      int second = std::numeric_limits<int>::max();
+      for (int d = 0; d < s.depth; ++d)
+        if (std::abs(d - b) > 1) second = std::min(second, int(c[d]));
+      const double margin = second == std::numeric_limits<int>::max()
+                                ? 1.0
+                                : (second - c[b]) / std::max(1.0, double(second));
+      double d = b;
+      if (b > 0 && b + 1 < s.depth && c[b - 1] - 2 * c[b] + c[b + 1] > 0)
+        d += 0.5 * (c[b - 1] - c[b + 1]) / (c[b - 1] - 2 * c[b] + c[b + 1]);
+      const int xo = x - static_cast<int>(std::lround(b * scale));
+      int other = -1, best = std::numeric_limits<int>::max();
+      for (int xx = 0; xo >= 0 && xx < s.width; ++xx)
+        for (int dd = 0; dd < s.depth; ++dd)
+          if (xx - std::lround(dd * scale) == xo && s.at(y, xx)[dd] < best)
+            best = s.at(y, xx)[dd], other = dd;
+      if (xo >= 0 && std::abs(other - b) > o.lr_max_diff) continue;
+      r.disparity.at<float>(y, x) = static_cast<float>(d);
+      r.confidence.at<float>(y, x) = static_cast<float>(std::clamp(margin, 0.0, 1.0));
+    }
+  }
+  return r;
+}
+
+TEST(TriSgm, SelectEqualsTheNaiveWinnerAndLeftRightCheck) {
+  std::mt19937 rng(12);
+  for (const double ratio : {1.0, 2.0, 2.5, 3.0}) {
+    for (const TriSgmViews views : {TriSgmViews::kWide, TriSgmViews::kBoth}) {
+      TriSgmOptions o;
+      o.maxdisp = 24;
+      o.ratio = ratio;
+      o.views = views;
+      o.median = 0;
+      o.speckle_window = 0;
+      Volume<uint16_t> s(6, 41, o.maxdisp);
+      // Few distinct costs, so that ties between levels and between pixels are common.
+      for (auto& c : s.data) c = static_cast<uint16_t>(100 + rng() % 12);
+      const TriSgmResult fast = tri_sgm_select(s, random_grey(6, 41, 3), o);
+      const TriSgmResult naive = naive_select(s, o);
+      EXPECT_EQ(cv::countNonZero(fast.disparity != naive.disparity), 0) << "ratio " << ratio;
+      EXPECT_EQ(cv::countNonZero(fast.confidence != naive.confidence), 0) << "ratio " << ratio;
+      EXPECT_GT(cv::countNonZero(naive.disparity == 0), 0);  // the check removed some
     }
   }
 }
