@@ -200,7 +200,7 @@ inline __attribute__((always_inline)) void add_term(const BtRow& a, const BtRow&
 // Row-wise (shift-major) layout, so that every inner loop runs over contiguous x:
 // out[x] = pair cost of L(x) against the other view at x - shift (1000 where that leaves the
 // image): the census distance, plus the terms that are on.
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void shifted_distances(
+inline __attribute__((always_inline)) void shifted_distances_body(
     const uint64_t* __restrict left, const uint64_t* __restrict other, const RowTerms& lt,
     const RowTerms& ot, const TermWeights& tw, int w, int shift, int16_t* __restrict out) {
   const int start = std::min(shift, w);
@@ -214,6 +214,29 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void shifted_distanc
   if (tw.gradient16 > 0) {
     add_term(lt.gradient, ot.gradient, tw.gradient16, tw.gradient_cap, start, w, shift, out);
   }
+}
+
+__attribute__((target("arch=x86-64-v4,avx512vpopcntdq"))) void shifted_distances_vpopcnt(
+    const uint64_t* __restrict left, const uint64_t* __restrict other, const RowTerms& lt,
+    const RowTerms& ot, const TermWeights& tw, int w, int shift, int16_t* __restrict out) {
+  shifted_distances_body(left, other, lt, ot, tw, w, shift, out);
+}
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void shifted_distances_clones(
+    const uint64_t* __restrict left, const uint64_t* __restrict other, const RowTerms& lt,
+    const RowTerms& ot, const TermWeights& tw, int w, int shift, int16_t* __restrict out) {
+  shifted_distances_body(left, other, lt, ot, tw, w, shift, out);
+}
+
+// The one dispatch point of the census distances: AVX-512's vector popcount (Ice Lake, Zen 4)
+// counts eight at once, which the compiler's target clones (GCC 12) cannot ask for.
+void shifted_distances(const uint64_t* left, const uint64_t* other, const RowTerms& lt,
+                       const RowTerms& ot, const TermWeights& tw, int w, int shift, int16_t* out) {
+  static const bool vpopcnt = __builtin_cpu_supports("avx512vpopcntdq") &&
+                              __builtin_cpu_supports("avx512bw") &&
+                              __builtin_cpu_supports("avx512vl");
+  if (vpopcnt) return shifted_distances_vpopcnt(left, other, lt, ot, tw, w, shift, out);
+  shifted_distances_clones(left, other, lt, ot, tw, w, shift, out);
 }
 
 // combine_pair_costs at one d for a whole row, the narrow distances at shifts k0 - 1 .. k0 + 2
