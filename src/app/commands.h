@@ -65,6 +65,8 @@ void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& options);
 // The upscaling of views with small disparities: --upscale-target T
 // (Predictor::set_upscale_target).
 void add_upscale_option(CLI::App& cmd, double& target);
+// The network's estimate: --estimate-radius R (Predictor::set_estimate_radius).
+void add_estimate_option(CLI::App& cmd, double& radius);
 
 // tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
 // --gradient-weight, --gradient-cap

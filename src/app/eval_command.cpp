@@ -45,6 +45,7 @@ struct EvalOptions {
   double confidence_radius = Predictor::kDefaultConfidenceRadius;
   WeightedMedianOptions refinement;  // of the network's disparity
   double upscale_target = Predictor::kDefaultUpscaleTarget;
+  double estimate_radius = Predictor::kDefaultEstimateRadius;
   TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
 };
 
@@ -153,6 +154,7 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       predictor->set_confidence_radius(o.confidence_radius);
       predictor->set_refinement(o.refinement);
       predictor->set_upscale_target(o.upscale_target);
+      predictor->set_estimate_radius(o.estimate_radius);
       maxdisp = static_cast<double>(predictor->net().config().maxdisp);
       methods.emplace_back(
           "net",
@@ -368,6 +370,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                          "labels");
   add_refinement_options(*cmd, o->refinement);
   add_upscale_option(*cmd, o->upscale_target);
+  add_estimate_option(*cmd, o->estimate_radius);
   add_tri_sgm_options(*cmd, o->tri_sgm);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }

@@ -91,6 +91,15 @@ void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
       ->check(CLI::Range(0.0, 1.0));
 }
 
+void add_estimate_option(CLI::App& cmd, double& radius) {
+  cmd.add_option("--estimate-radius", radius,
+                 "net: the disparity is the mean of the network's distribution within this many "
+                 "px of its most probable disparity (on the stronger side of a depth edge rather "
+                 "than between the two); 0: the mean over all disparities, as trained")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1024.0));
+}
+
 void add_upscale_option(CLI::App& cmd, double& target) {
   cmd.add_option("--upscale-target", target,
                  "net: where a first estimate's 99th-percentile disparity is below this share of "

@@ -32,6 +32,11 @@ void Predictor::set_confidence_radius(double radius) {
   confidence_radius_ = radius;
 }
 
+void Predictor::set_estimate_radius(double radius) {
+  if (!(radius >= 0)) throw Error("the estimate radius must be 0 (off) or positive");
+  estimate_radius_ = radius;
+}
+
 void Predictor::set_refinement(const WeightedMedianOptions& refinement) {
   refinement.validate();
   refinement_ = refinement;
@@ -58,12 +63,12 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, cv::Mat* conf
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.
   if (confidence) {
-    const auto p =
-        net.predict_with_confidence(b.left, b.middle, b.right, confidence_radius_ * scale);
+    const auto p = net.predict_with_confidence(b.left, b.middle, b.right,
+                                               confidence_radius_ * scale, estimate_radius_);
     *confidence = tensor_to_mat(p.confidence[0]);
     return tensor_to_mat(p.disparity[0]);
   }
-  return tensor_to_mat(net.predict(b.left, b.middle, b.right)[0]);
+  return tensor_to_mat(net.predict(b.left, b.middle, b.right, estimate_radius_)[0]);
 }
 
 double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const {

@@ -46,6 +46,13 @@ class Predictor {
   bool has_pair_network() const { return !pair_net_.is_empty(); }
   void set_confidence_radius(double radius);
   double confidence_radius() const { return confidence_radius_; }
+  // The network's estimate: the mean of its distribution within this many px of the most
+  // probable disparity (TriStereoNetImpl::predict's estimate_radius; >= 0, 0: the soft-argmin
+  // over all levels, as trained). In the network's pixels, upscaled views' where they are: the
+  // window is about the distribution's modes, which its cost volume's levels space, whereas the
+  // confidence radius is about the error in the sample's pixels.
+  void set_estimate_radius(double radius);
+  double estimate_radius() const { return estimate_radius_; }
   void set_refinement(const WeightedMedianOptions& refinement);  // validated here
   const WeightedMedianOptions& refinement() const { return refinement_; }
   // Where a first estimate's 99th percentile p leaves target * maxdisp / p >= kMinUpscale, the
@@ -64,6 +71,7 @@ class Predictor {
   Precision precision_;
   double ratio_;  // of triples
   double confidence_radius_ = kDefaultConfidenceRadius;
+  double estimate_radius_ = kDefaultEstimateRadius;
   WeightedMedianOptions refinement_;
   double upscale_target_ = kDefaultUpscaleTarget;
 
@@ -75,6 +83,8 @@ class Predictor {
   // px, wide scale; of 1, 2, 4, 8 and 16 px, 8 ranked the errors best on the validation sets
   // (sparsification areas 2.61, 2.16, 1.49, 1.36, 2.08 px; the oracle 0.71).
   static constexpr double kDefaultConfidenceRadius = 8.0;
+  // px; chosen on the 13 training sets (docs/training.md, "The estimate near the mode").
+  static constexpr double kDefaultEstimateRadius = 8.0;
   // Of 0.7, 0.8 and 0.9, 0.8 gave the lowest mean EPE over the validation sets at full (half
   // Middlebury) size and resized by 0.5 (docs/training.md): 1.528 and 0.831 px against 1.570 and
   // 1.337 without.

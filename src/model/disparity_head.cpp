@@ -1,5 +1,8 @@
 #include "model/disparity_head.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "model/mac_counter.h"
 #include "model/stage_scope.h"
 
@@ -122,6 +125,31 @@ torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tenso
     const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
     const torch::Tensor near = (levels - d.narrow(0, p, n)).abs() <= radius;
     out.narrow(0, p, n).copy_((prob * near).sum(1));
+  }
+  return out.view({cost.size(0), height, width}).to(torch::kFloat32);
+}
+
+torch::Tensor disparity_near_mode(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                  int64_t width, double radius) {
+  torch::NoGradGuard no_grad;
+  c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
+  const torch::Tensor pixels = upsampled_pixels(cost, height, width);
+  const torch::Tensor up_t =
+      linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.options()).t();
+  // The levels within the radius of an integer mode: mode + [-floor(r), floor(r)], gathered
+  // rather than masked, so that the pass over all levels is the softmax's and the argmax's only.
+  const int64_t reach = std::min(static_cast<int64_t>(std::floor(radius)), maxdisp - 1);
+  const torch::Tensor offsets =
+      torch::arange(-reach, reach + 1, pixels.options().dtype(torch::kLong)).unsqueeze(0);
+  torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
+  for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
+    const int64_t n = std::min(kBlock, pixels.size(0) - p);
+    const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
+    const torch::Tensor level = prob.argmax(1, /*keepdim=*/true) + offsets;
+    const torch::Tensor inside = (level >= 0) & (level < maxdisp);
+    const torch::Tensor near = prob.gather(1, level.clamp(0, maxdisp - 1)) * inside;
+    // The mode's own mass is in `near`, so the sum is never 0.
+    out.narrow(0, p, n).copy_((near * level.to(prob.dtype())).sum(1) / near.sum(1));
   }
   return out.view({cost.size(0), height, width}).to(torch::kFloat32);
 }

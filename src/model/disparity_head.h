@@ -39,6 +39,14 @@ torch::Tensor regress_disparity_fast(const torch::Tensor& cost, int64_t maxdisp,
 torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
                                    int64_t maxdisp, double radius);
 
+// Inference's alternative to the soft-argmin: the mean of the upsampled distribution within
+// `radius` px of its most probable level (the first of equal ones), renormalised. Where the
+// distribution has two modes (a depth edge, a half-occluded band), the mean over all levels
+// falls between them, this estimate on the stronger one. Blockwise in float32 like the fast
+// head; no autograd. B x H x W.
+torch::Tensor disparity_near_mode(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                  int64_t width, double radius);
+
 // The maxdisp x levels matrix of 1D linear upsampling with align_corners false (torch's
 // F.interpolate): row k holds the weights of output level k on the input levels.
 torch::Tensor linear_upsampling_matrix(int64_t levels, int64_t maxdisp);

@@ -178,22 +178,25 @@ torch::Tensor normalize_imagenet(const torch::Tensor& images) {
 }
 
 torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::Tensor& middle,
-                                        const torch::Tensor& right) {
-  return run_padded(left, middle, right, 0.0).disparity;
+                                        const torch::Tensor& right, double estimate_radius) {
+  if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
+  return run_padded(left, middle, right, 0.0, estimate_radius).disparity;
 }
 
 TriStereoNetImpl::Prediction TriStereoNetImpl::predict_with_confidence(const torch::Tensor& left,
                                                                        const torch::Tensor& middle,
                                                                        const torch::Tensor& right,
-                                                                       double radius) {
+                                                                       double radius,
+                                                                       double estimate_radius) {
   if (!(radius > 0)) throw Error("TriStereoNet: the confidence radius must be positive");
-  return run_padded(left, middle, right, radius);
+  if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
+  return run_padded(left, middle, right, radius, estimate_radius);
 }
 
 TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& left,
                                                           const torch::Tensor& middle,
-                                                          const torch::Tensor& right,
-                                                          double radius) {
+                                                          const torch::Tensor& right, double radius,
+                                                          double estimate_radius) {
   for (const torch::Tensor* view : {&middle, &right}) {
     if (view->sizes() != left.sizes()) {
       throw Error("TriStereoNet::predict: views differ in size (" + c10::str(left.sizes()) +
@@ -224,7 +227,9 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& l
   };
   const int64_t h = height + pad_top, w = width + pad_right;
   Prediction p;
-  const torch::Tensor disparity = regress_disparity(cost, config_.maxdisp, h, w, kernel_path());
+  const torch::Tensor disparity =
+      estimate_radius > 0 ? disparity_near_mode(cost, config_.maxdisp, h, w, estimate_radius)
+                          : regress_disparity(cost, config_.maxdisp, h, w, kernel_path());
   p.disparity = crop(disparity);
   if (radius > 0) {
     p.confidence = crop(disparity_confidence(cost, disparity, config_.maxdisp, radius));

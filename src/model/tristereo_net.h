@@ -38,9 +38,10 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
                                      const torch::Tensor& right);
 
   // Inference on [0, 1] RGB images of any size: normalises, pads top and right to multiples of
-  // 16, runs the final head without autograd and crops back. Returns B x H x W.
+  // 16, runs the final head without autograd and crops back. Returns B x H x W: the soft-argmin
+  // as trained, or with `estimate_radius` > 0 disparity_near_mode's estimate.
   torch::Tensor predict(const torch::Tensor& left, const torch::Tensor& middle,
-                        const torch::Tensor& right);
+                        const torch::Tensor& right, double estimate_radius = 0);
 
   // The binocular deployment: a stereo pair, the right image fed in place of the middle one.
   torch::Tensor predict_pair(const torch::Tensor& left, const torch::Tensor& right) {
@@ -49,11 +50,14 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
 
   // predict, and how sure the network is of each pixel: the probability mass of its disparity
   // distribution within `radius` px of the estimate (disparity_confidence), B x H x W in [0, 1].
+  // With `estimate_radius` > 0 the estimate is disparity_near_mode's (the distribution's mean
+  // within that many px of its most probable level) instead of the trained soft-argmin.
   struct Prediction {
     torch::Tensor disparity, confidence;
   };
   Prediction predict_with_confidence(const torch::Tensor& left, const torch::Tensor& middle,
-                                     const torch::Tensor& right, double radius);
+                                     const torch::Tensor& right, double radius,
+                                     double estimate_radius = 0);
 
   const ModelConfig& config() const { return config_; }
   // The rig's baseline ratio r = b_LR / b_LM: only the spline alignment depends on it, so the
@@ -80,9 +84,9 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   std::vector<torch::Tensor> head_costs(const torch::Tensor& left, const torch::Tensor& middle,
                                         const torch::Tensor& right);
   // predict's padding and checks around head_costs, in eval mode without autograd; `radius`
-  // > 0 adds the confidence.
+  // > 0 adds the confidence, `estimate_radius` > 0 estimates near the mode.
   Prediction run_padded(const torch::Tensor& left, const torch::Tensor& middle,
-                        const torch::Tensor& right, double radius);
+                        const torch::Tensor& right, double radius, double estimate_radius);
 
   ModelConfig config_;
   BatchNormStatistics batch_norm_statistics_ = BatchNormStatistics::kRunning;

@@ -182,16 +182,18 @@ class PythonPredictor {
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
                   int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
                   int refine_radius, double refine_min_confidence, double upscale_target,
-                  const std::optional<std::string>& pair_weights)
+                  const std::optional<std::string>& pair_weights, double estimate_radius)
       : weights_(weights ? *weights : app::bundled_weights_path()),
         pair_weights_(app::pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)),
-        upscale_target_(upscale_target) {
+        upscale_target_(upscale_target),
+        estimate_radius_(estimate_radius) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
     refinement_.radius = refine_radius;
     refinement_.min_confidence = refine_min_confidence;
     refinement_.validate();
     Predictor::check_upscale_target(upscale_target);
+    if (!(estimate_radius >= 0)) throw py::value_error("estimate_radius must be >= 0");
     at::set_num_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
@@ -224,6 +226,7 @@ class PythonPredictor {
       Predictor predictor(net_, precision_, geometry ? geometry->ratio() : net_->config().ratio);
       predictor.set_refinement(refinement_);
       predictor.set_upscale_target(upscale_target_);
+      predictor.set_estimate_radius(estimate_radius_);
       if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
       disparity = predictor.predict(s, nullptr, &confidence);
     }
@@ -244,7 +247,7 @@ class PythonPredictor {
   std::string weights_, pair_weights_;  // pair: "" = the main weights
   Precision precision_;
   WeightedMedianOptions refinement_;  // of every prediction
-  double upscale_target_;
+  double upscale_target_, estimate_radius_;
   TriStereoNet net_{nullptr}, pair_net_{nullptr};
   std::mutex mutex_;
 };
@@ -300,13 +303,14 @@ PYBIND11_MODULE(tristereo, m) {
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
                     std::optional<int64_t>, const std::string&, int, double, double,
-                    const std::optional<std::string>&>(),
+                    const std::optional<std::string>&, double>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
            py::arg("refine_radius") = WeightedMedianOptions{}.radius,
            py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
            py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
            py::arg("pair_weights") = py::none(),
+           py::arg("estimate_radius") = Predictor::kDefaultEstimateRadius,
            "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
            "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
            "weighted median under the left view that sharpens the disparity's edges (0: off), as "
@@ -315,7 +319,9 @@ PYBIND11_MODULE(tristereo, m) {
            "disparities upscaled "
            "and run again (0: off), as tristereo infer --upscale-target; pair_weights: what runs "
            "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
-           "weights is None, else weights; 'none': weights)")
+           "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
+           "network's distribution within this many px of its most probable disparity (0: over "
+           "all, as trained), as tristereo infer --estimate-radius")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

@@ -24,6 +24,18 @@ TEST(DisparityHead, FastRegressionEqualsTheReferenceWithItsGradient) {
   EXPECT_LT((b.grad() - a.grad()).abs().max().item<double>(), 1e-10);
 }
 
+// The definitions' distribution: the full trilinear volume's softmax over disparity, in double,
+// B x maxdisp x H x W.
+torch::Tensor full_distribution(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                int64_t width) {
+  const torch::Tensor up = F::interpolate(cost.to(torch::kFloat64),
+                                          F::InterpolateFuncOptions()
+                                              .size(std::vector<int64_t>{maxdisp, height, width})
+                                              .mode(torch::kTrilinear)
+                                              .align_corners(false));
+  return torch::softmax(up.squeeze(1), 1);
+}
+
 TEST(DisparityHead, ConfidenceIsTheProbabilityMassNearTheEstimate) {
   torch::manual_seed(4);
   const int64_t maxdisp = 32, height = 12, width = 20;
@@ -32,13 +44,7 @@ TEST(DisparityHead, ConfidenceIsTheProbabilityMassNearTheEstimate) {
       regress_disparity(cost, maxdisp, height, width, KernelPath::kFast);
   for (double radius : {1.0, 2.5}) {
     const torch::Tensor got = disparity_confidence(cost, disparity, maxdisp, radius);
-    // The definition on the full trilinear volume, in double.
-    const torch::Tensor up = F::interpolate(cost.to(torch::kFloat64),
-                                            F::InterpolateFuncOptions()
-                                                .size(std::vector<int64_t>{maxdisp, height, width})
-                                                .mode(torch::kTrilinear)
-                                                .align_corners(false));
-    const torch::Tensor prob = torch::softmax(up.squeeze(1), 1);
+    const torch::Tensor prob = full_distribution(cost, maxdisp, height, width);
     const torch::Tensor levels = torch::arange(maxdisp, torch::kFloat64).view({1, maxdisp, 1, 1});
     const torch::Tensor near =
         ((levels - disparity.to(torch::kFloat64).unsqueeze(1)).abs() <= radius);
@@ -47,6 +53,43 @@ TEST(DisparityHead, ConfidenceIsTheProbabilityMassNearTheEstimate) {
     EXPECT_GE(got.min().item<double>(), 0.0);
     EXPECT_LE(got.max().item<double>(), 1.0 + 1e-6);
   }
+}
+
+TEST(DisparityHead, EstimateNearTheModeIsTheWindowedMeanOfTheDistribution) {
+  torch::manual_seed(6);
+  const int64_t maxdisp = 32, height = 12, width = 20;
+  const torch::Tensor cost = 3 * torch::randn({2, 1, maxdisp / 4, 3, 5});
+  const torch::Tensor prob = full_distribution(cost, maxdisp, height, width);
+  const torch::Tensor levels = torch::arange(maxdisp, torch::kFloat64).view({1, maxdisp, 1, 1});
+  const torch::Tensor mode = prob.argmax(1, true).to(torch::kFloat64);
+  for (double radius : {0.5, 3.0, 8.0}) {
+    const torch::Tensor near = prob * ((levels - mode).abs() <= radius);
+    const torch::Tensor want = (near * levels).sum(1) / near.sum(1);
+    const torch::Tensor got = disparity_near_mode(cost, maxdisp, height, width, radius);
+    EXPECT_LT((got.to(torch::kFloat64) - want).abs().max().item<double>(), 1e-4) << radius;
+  }
+  // Below one level: the mode itself; over the whole range: the soft-argmin.
+  EXPECT_LT(
+      (disparity_near_mode(cost, maxdisp, height, width, 0.5).to(torch::kFloat64) - mode.squeeze(1))
+          .abs()
+          .max()
+          .item<double>(),
+      1e-5);
+  EXPECT_LT((disparity_near_mode(cost, maxdisp, height, width, maxdisp) -
+             regress_disparity(cost, maxdisp, height, width, KernelPath::kFast))
+                .abs()
+                .max()
+                .item<double>(),
+            1e-4);
+  // Two modes, 0.6 of the mass at level 4 and 0.4 at 24: the mean falls between them (12), the
+  // estimate near the mode on the stronger one.
+  torch::Tensor two = torch::full({1, 1, maxdisp / 4, 1, 1}, -30.0);
+  two.index_put_({0, 0, 1, 0, 0}, std::log(0.6));
+  two.index_put_({0, 0, 6, 0, 0}, std::log(0.4));
+  const double mean = regress_disparity(two, maxdisp, 1, 1, KernelPath::kFast).item<double>();
+  const double near = disparity_near_mode(two, maxdisp, 1, 1, 8.0).item<double>();
+  EXPECT_GT(mean, 9.0);
+  EXPECT_LT(near, 6.5);
 }
 
 TEST(DisparityHead, PredictionWithConfidenceKeepsTheDisparityBitForBit) {
@@ -61,6 +104,13 @@ TEST(DisparityHead, PredictionWithConfidenceKeepsTheDisparityBitForBit) {
   EXPECT_TRUE(torch::equal(plain, with.disparity));
   EXPECT_EQ(with.confidence.sizes(), plain.sizes());
   EXPECT_THROW(net->predict_with_confidence(l, m, r, 0.0), std::exception);
+  // The estimate near the mode: the same with and without the confidence. (This untrained
+  // network's distributions are too peaked for it to differ from the mean; the bundled weights'
+  // do, tests/python/module_check.py.)
+  const torch::Tensor near = net->predict(l, m, r, 4.0);
+  const auto near_with = net->predict_with_confidence(l, m, r, 2.0, 4.0);
+  EXPECT_TRUE(torch::equal(near, near_with.disparity));
+  EXPECT_THROW(net->predict(l, m, r, -1.0), std::exception);
 }
 
 }  // namespace

@@ -118,6 +118,20 @@ check(raises(tristereo.Error, 'min_confidence',
       'bad refine_min_confidence: tristereo.Error')
 check(raises(tristereo.Error, 'upscale', lambda: tristereo.Predictor(upscale_target=1.5)),
       'bad upscale_target: tristereo.Error')
+# estimate_radius=0: the soft-argmin over all levels, as tristereo infer --estimate-radius 0.
+mean = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0, upscale_target=0,
+                           estimate_radius=0)
+out0 = os.path.join(work, 'infer_mean')
+subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out0,
+                '--refine-radius', '0', '--upscale-target', '0', '--estimate-radius', '0']
+               + [a for n in ('left', 'middle', 'right') for a in (f'--{n}', paths[n])],
+               check=True, capture_output=True)
+rm = mean.predict(views['left'], views['middle'], views['right'])
+check(float(np.abs(rm.disparity - tristereo.read_pfm(os.path.join(out0, 'disparity.pfm'))).max())
+      <= 1e-4, 'estimate_radius=0: as infer')
+check(float(np.abs(rm.disparity - rr0.disparity).max()) > 1e-2, 'the estimate near the mode differs')
+check(raises(ValueError, 'estimate_radius', lambda: tristereo.Predictor(estimate_radius=-1)),
+      'bad estimate_radius: ValueError')
 check(raises(tristereo.Error, 'missing.pt', lambda: tristereo.Predictor(weights='missing.pt')),
       'missing weights: tristereo.Error naming the file')
 check(raises(tristereo.Error, 'fp16', lambda: tristereo.Predictor(precision='fp16')),
