@@ -131,6 +131,8 @@ torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tenso
 
 torch::Tensor disparity_near_mode(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                   int64_t width, double radius) {
+  StageScope scope("regression");  // in the regression's place: the profile's stages stay
+  MacCounter::record_other(cost.size(0) * maxdisp * height * width);
   torch::NoGradGuard no_grad;
   c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
   const torch::Tensor pixels = upsampled_pixels(cost, height, width);

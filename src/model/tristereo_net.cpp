@@ -179,7 +179,6 @@ torch::Tensor normalize_imagenet(const torch::Tensor& images) {
 
 torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::Tensor& middle,
                                         const torch::Tensor& right, double estimate_radius) {
-  if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
   return run_padded(left, middle, right, 0.0, estimate_radius).disparity;
 }
 
@@ -189,7 +188,6 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::predict_with_confidence(const tor
                                                                        double radius,
                                                                        double estimate_radius) {
   if (!(radius > 0)) throw Error("TriStereoNet: the confidence radius must be positive");
-  if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
   return run_padded(left, middle, right, radius, estimate_radius);
 }
 
@@ -197,6 +195,7 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& l
                                                           const torch::Tensor& middle,
                                                           const torch::Tensor& right, double radius,
                                                           double estimate_radius) {
+  if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
   for (const torch::Tensor* view : {&middle, &right}) {
     if (view->sizes() != left.sizes()) {
       throw Error("TriStereoNet::predict: views differ in size (" + c10::str(left.sizes()) +
