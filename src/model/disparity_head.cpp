@@ -109,51 +109,59 @@ torch::Tensor regress_disparity_fast(const torch::Tensor& cost, int64_t maxdisp,
   return UpsampledSoftArgmin::apply(pixels, up).view({cost.size(0), height, width});
 }
 
-torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
-                                   int64_t maxdisp, double radius) {
+namespace {
+
+// A value per pixel of the upsampled distribution, without autograd, in float32 (float64 for
+// float64 costs) also under bf16 autocast: `of(prob, p, n)` gives pixels p .. p + n - 1's from
+// their probabilities (n x maxdisp), one block at a time. B x height x width, float32.
+template <typename Of>
+torch::Tensor per_pixel_of_distribution(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
+                                        int64_t width, const Of& of) {
   torch::NoGradGuard no_grad;
   c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
-  const int64_t height = disparity.size(1), width = disparity.size(2);
   const torch::Tensor pixels = upsampled_pixels(cost, height, width);
   const torch::Tensor up_t =
       linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.options()).t();
-  const torch::Tensor levels = torch::arange(maxdisp, pixels.options()).unsqueeze(0);
-  const torch::Tensor d = disparity.to(pixels.dtype()).reshape({-1, 1});
   torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
   for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
     const int64_t n = std::min(kBlock, pixels.size(0) - p);
     const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
-    const torch::Tensor near = (levels - d.narrow(0, p, n)).abs() <= radius;
-    out.narrow(0, p, n).copy_((prob * near).sum(1));
+    out.narrow(0, p, n).copy_(of(prob, p, n));
   }
   return out.view({cost.size(0), height, width}).to(torch::kFloat32);
+}
+
+}  // namespace
+
+torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
+                                   int64_t maxdisp, double radius) {
+  const auto dtype = cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
+  const torch::Tensor levels = torch::arange(maxdisp, cost.options().dtype(dtype)).unsqueeze(0);
+  const torch::Tensor d = disparity.to(dtype).reshape({-1, 1});
+  return per_pixel_of_distribution(
+      cost, maxdisp, disparity.size(1), disparity.size(2),
+      [&](const torch::Tensor& prob, int64_t p, int64_t n) {
+        return (prob * ((levels - d.narrow(0, p, n)).abs() <= radius)).sum(1);
+      });
 }
 
 torch::Tensor disparity_near_mode(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                   int64_t width, double radius) {
   StageScope scope("regression");  // in the regression's place: the profile's stages stay
   MacCounter::record_other(cost.size(0) * maxdisp * height * width);
-  torch::NoGradGuard no_grad;
-  c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
-  const torch::Tensor pixels = upsampled_pixels(cost, height, width);
-  const torch::Tensor up_t =
-      linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.options()).t();
   // The levels within the radius of an integer mode: mode + [-floor(r), floor(r)], gathered
   // rather than masked, so that the pass over all levels is the softmax's and the argmax's only.
   const int64_t reach = std::min(static_cast<int64_t>(std::floor(radius)), maxdisp - 1);
   const torch::Tensor offsets =
-      torch::arange(-reach, reach + 1, pixels.options().dtype(torch::kLong)).unsqueeze(0);
-  torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
-  for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
-    const int64_t n = std::min(kBlock, pixels.size(0) - p);
-    const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
-    const torch::Tensor level = prob.argmax(1, /*keepdim=*/true) + offsets;
-    const torch::Tensor inside = (level >= 0) & (level < maxdisp);
-    const torch::Tensor near = prob.gather(1, level.clamp(0, maxdisp - 1)) * inside;
-    // The mode's own mass is in `near`, so the sum is never 0.
-    out.narrow(0, p, n).copy_((near * level.to(prob.dtype())).sum(1) / near.sum(1));
-  }
-  return out.view({cost.size(0), height, width}).to(torch::kFloat32);
+      torch::arange(-reach, reach + 1, cost.options().dtype(torch::kLong)).unsqueeze(0);
+  return per_pixel_of_distribution(
+      cost, maxdisp, height, width, [&](const torch::Tensor& prob, int64_t, int64_t) {
+        const torch::Tensor level = prob.argmax(1, /*keepdim=*/true) + offsets;
+        const torch::Tensor inside = (level >= 0) & (level < maxdisp);
+        const torch::Tensor near = prob.gather(1, level.clamp(0, maxdisp - 1)) * inside;
+        // The mode's own mass is in `near`, so the sum is never 0.
+        return (near * level.to(prob.dtype())).sum(1) / near.sum(1);
+      });
 }
 
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
