@@ -564,8 +564,7 @@ __attribute__((target_clones("avx2", "default"))) int min_of(const uint16_t* c, 
 // straight into its slot made the levels that share a slot (r > 1) wait on each other's stores.
 class LrScatter {
  public:
-  explicit LrScatter(const std::vector<int>& offset)
-      : last_(offset.back()), packed_(offset.size()) {
+  explicit LrScatter(const std::vector<int>& offset) : last_(offset.back()), dn_(offset.size()) {
     const int dn = static_cast<int>(offset.size());
     std::vector<int> first(last_ + 2, dn);
     for (int d = dn - 1; d >= 0; --d) first[offset[d]] = d;
@@ -579,14 +578,19 @@ class LrScatter {
       }
     }
     passes_ = widest;
-    reversed_.resize(last_ + 1);
   }
 
+  // A row's buffers: the packed costs (dn) and each offset's best (last + 1).
+  struct Scratch {
+    std::vector<uint32_t> packed, reversed;
+  };
+  Scratch scratch() const { return {std::vector<uint32_t>(dn_), std::vector<uint32_t>(last_ + 1)}; }
+
   // Returns the pixel's best level packed (cost << 16 | d).
-  uint32_t operator()(const uint16_t* c, int x, uint32_t* other) {
-    const int dn = static_cast<int>(packed_.size()), n = last_ + 1;
-    uint32_t* p = packed_.data();
-    uint32_t* r = reversed_.data();
+  uint32_t operator()(const uint16_t* c, int x, uint32_t* other, Scratch& scratch) const {
+    const int dn = static_cast<int>(dn_), n = last_ + 1;
+    uint32_t* p = scratch.packed.data();
+    uint32_t* r = scratch.reversed.data();
     pack(c, dn, p);
     for (int i = 0; i < n; ++i) r[i] = p[level_[i]];
     for (int j = 1; j < passes_; ++j) {
@@ -615,7 +619,7 @@ class LrScatter {
   }
 
   int last_, passes_ = 1;
-  std::vector<uint32_t> packed_, reversed_;
+  size_t dn_;
   std::vector<int> level_;
 };
 
@@ -631,19 +635,20 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
   TriSgmResult r;
   r.disparity = cv::Mat::zeros(h, w, CV_32F);
   r.confidence = cv::Mat::zeros(h, w, CV_32F);
+  const LrScatter scatter(offset);  // its tables, one for every row
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     // The other view's best per pixel, packed as cost << 16 | d: one branch-free minimum keeps
     // the lowest cost and, among equal costs, the lowest d.
     std::vector<int> best(w, -1);
     std::vector<uint32_t> other(w, std::numeric_limits<uint32_t>::max());
-    LrScatter scatter(offset);
+    LrScatter::Scratch scratch = scatter.scratch();
     float* disparity = r.disparity.ptr<float>(y);
     float* confidence = r.confidence.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
       const uint16_t* c = s.at(y, x);
       // The other view's disparity by the diagonal search of the same costs, as a scatter.
-      const uint32_t packed = scatter(c, x, other.data());
+      const uint32_t packed = scatter(c, x, other.data(), scratch);
       const int m = static_cast<int>(packed >> 16), b = static_cast<int>(packed & 0xffff);
       const int below = b > 1 ? min_of(c, b - 1) : std::numeric_limits<int>::max();
       const int above =
