@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
+#include <immintrin.h>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/weighted_median_filter.hpp>
 
@@ -112,93 +114,280 @@ cv::Mat weighted_median_refine(const cv::Mat& disparity, const cv::Mat& guide,
 
 namespace {
 
-constexpr int kMaxKey = (1 << 20) - 1;
-// A disparity's radix key: 1/1024 px, clamped to 20 bits (larger values share the last key).
-int radix_key(float v) { return std::min(static_cast<int>(v * 1024.f), kMaxKey); }
-// The shift that puts keys lo..hi in at most 256 bins.
-int radix_shift(int lo, int hi) {
-  int shift = 0;
-  while (((hi - lo) >> shift) > 255) ++shift;
-  return shift;
+// The exact median searches each window's coarse keys (int16, monotonic in the value) for the
+// lowest whose cumulative weight reaches half the total, one vector pass over the window a
+// threshold, then settles the values of that key exactly. A window row is 16 lanes (up to 15
+// columns), and the weights are summed in uint16 lanes: 15 rows of at most 4096.
+constexpr int kLanes = 16, kMaxExactRadius = 7;
+constexpr int16_t kNone = INT16_MAX;
+
+// The keys (kNone where unknown or outside the image: never at or below a threshold), the grey
+// guide and the values, padded so that every pixel's window of 16 lanes lies inside them.
+struct PaddedWindows {
+  cv::Mat keys, grey, values;  // CV_16S, CV_8U, CV_32F; image pixel (x, y) at (x + r, y + r)
+
+  PaddedWindows(const cv::Mat& disparity, const cv::Mat& guide, int r) {
+    double top = 0;
+    cv::minMaxLoc(disparity, nullptr, &top);
+    // As fine as 1/256 px, coarser where the values are large, so that every key fits below kNone.
+    if (!(top >= 1 && std::isfinite(top))) top = 1;
+    scale = static_cast<float>(std::min(256.0, (kNone - 1) / top));
+    const int h = disparity.rows, w = disparity.cols;
+    const int right = kLanes - 1 - r;  // the last window's spare lanes
+    keys.create(h + 2 * r, w + r + right, CV_16S);
+    keys.setTo(kNone);
+    cv::copyMakeBorder(guide, grey, r, r, r, right, cv::BORDER_CONSTANT, 0);
+    cv::copyMakeBorder(disparity, values, r, r, r, right, cv::BORDER_CONSTANT, 0);
+    for (int y = 0; y < h; ++y) {
+      const float* d = disparity.ptr<float>(y);
+      int16_t* k = keys.ptr<int16_t>(y + r) + r;
+      for (int x = 0; x < w; ++x) k[x] = d[x] > 0 ? key(d[x]) : kNone;
+    }
+  }
+  int16_t key(float v) const { return static_cast<int16_t>(std::min(kNone - 1.f, v * scale)); }
+
+  float scale = 1;
+};
+
+// The portable median: 16 lanes of int16 / uint16 in GCC's vector extensions (AVX2 registers in
+// the avx2 clone, SSE2 pairs in the default one).
+typedef int16_t Keys16 __attribute__((vector_size(32)));
+typedef uint16_t Weights16 __attribute__((vector_size(32)));
+
+// The sum of the 16 lanes (at most 15 x 4096 each): pairs, then quadruples, in wider lanes.
+__attribute__((always_inline)) inline int lane_total(Weights16 v) {
+  typedef uint32_t U32x8 __attribute__((vector_size(32)));
+  typedef uint64_t U64x4 __attribute__((vector_size(32)));
+  const U32x8 pairs = (reinterpret_cast<U32x8>(v) & 0xffff) + (reinterpret_cast<U32x8>(v) >> 16);
+  const U64x4 quads =
+      (reinterpret_cast<U64x4>(pairs) & 0xffffffff) + (reinterpret_cast<U64x4>(pairs) >> 32);
+  return static_cast<int>(quads[0] + quads[1] + quads[2] + quads[3]);
 }
 
-// One pixel's weighted median, by radix select: the window's keys in 256 bins over its own key
-// range; a histogram of the weights finds the bin where the cumulative weight reaches half, the
-// window shrinks to that bin's values, and so on until weighted_select settles the few left.
-// The passes have no data-dependent branches: weighted_select on the whole window mispredicted
-// about every other comparison (0.28 s at 555 x 695 in 9 x 9 windows, against 0.065 s this way).
-class PixelMedian {
- public:
-  explicit PixelMedian(int n) : v_(n), w_(n), k_(n) {}
+struct MedianScratch {
+  float v[kLanes * kLanes + kLanes];
+  int w[kLanes * kLanes + kLanes];
+};
 
-  // The median over `window` of the keys (hole: -1), values and guide, the window's keys within
-  // lo..hi, weighed by the grey difference to `centre`.
-  float operator()(const cv::Mat& keys, const cv::Mat& values, const cv::Mat& grey,
-                   const int* weight, cv::Rect window, int centre, int lo, int hi) {
-    int shift = radix_shift(lo, hi);
-    const int y0 = window.y, y1 = window.y + window.height, x0 = window.x,
-              x1 = window.x + window.width;
-    float* v = v_.data();
-    int *w = w_.data(), *k = k_.data();
+// One pixel's weighted median: the weights of its window by the grey difference to the centre,
+// a bisection over the keys, then the exact values of the key found. Image pixel (x, y), its
+// window's keys within lo..hi.
+__attribute__((always_inline)) inline float pixel_median(const PaddedWindows& p, const int* weight,
+                                                         int rows, int x, int y, int16_t lo,
+                                                         int16_t hi, MedianScratch& scratch) {
+  Keys16 keys[kLanes];
+  Weights16 w[kLanes];
+  const int centre = p.grey.at<uint8_t>(y + rows / 2, x + rows / 2);
+  Keys16 lanes;  // the window's columns
+  for (int j = 0; j < kLanes; ++j) lanes[j] = static_cast<int16_t>(j < rows ? -1 : 0);
+  int index[kLanes * kLanes], looked_up[kLanes * kLanes];
+  for (int i = 0; i < rows; ++i) {
+    std::memcpy(&keys[i], p.keys.ptr<int16_t>(y + i) + x, sizeof keys[i]);
+    const uint8_t* g = p.grey.ptr<uint8_t>(y + i) + x;
+    for (int j = 0; j < kLanes; ++j) index[i * kLanes + j] = std::abs(g[j] - centre);
+  }
+  // One loop over all rows, which the compiler can turn into gathers.
+  for (int n = 0; n < rows * kLanes; ++n) looked_up[n] = weight[index[n]];
+  Weights16 totals = {};
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < kLanes; ++j) w[i][j] = static_cast<uint16_t>(looked_up[i * kLanes + j]);
+    w[i] &= reinterpret_cast<Weights16>((keys[i] != kNone) & lanes);
+    totals += w[i];
+  }
+  const int total = lane_total(totals);
+  int below = 0;  // the weight of the keys below lo
+  while (lo < hi) {
+    const int16_t mid = static_cast<int16_t>(lo + (hi - lo) / 2);
+    // Two partial sums halve the chain of adds that each step waits on.
+    Weights16 sum[2] = {};
+    for (int i = 0; i < rows; ++i) sum[i & 1] += w[i] & reinterpret_cast<Weights16>(keys[i] <= mid);
+    const int at_or_below = lane_total(sum[0] + sum[1]);
+    // Without branches: which way the bisection goes is a coin toss for the branch predictor.
+    const bool up = 2 * at_or_below < total;
+    below = up ? at_or_below : below;
+    hi = up ? hi : mid;
+    lo = up ? static_cast<int16_t>(mid + 1) : lo;
+  }
+  // The values of key lo, from the rows that hold any.
+  int n = 0;
+  for (int i = 0; i < rows; ++i) {
+    const Keys16 at = (keys[i] == lo) & reinterpret_cast<Keys16>(w[i] != 0);
+    typedef uint64_t Any __attribute__((vector_size(32)));
+    const Any any = reinterpret_cast<Any>(at);
+    if ((any[0] | any[1] | any[2] | any[3]) == 0) continue;
+    const float* value = p.values.ptr<float>(y + i) + x;
+    for (int j = 0; j < kLanes; ++j) {
+      scratch.v[n] = value[j], scratch.w[n] = w[i][j];
+      n += at[j] != 0;
+    }
+  }
+  if (n == 0) return p.values.at<float>(y + rows / 2, x + rows / 2);  // not reached: the centre
+  return weighted_select(scratch.v, scratch.w, n, total - 2 * static_cast<int64_t>(below));
+}
+
+// The pixels of row y to filter (known, and set in `where` if given), their medians into `out`.
+template <typename PixelFn>
+__attribute__((always_inline)) inline void for_each_pixel_of_row(const PaddedWindows& p,
+                                                                 const WindowRange& range,
+                                                                 const cv::Mat& disparity,
+                                                                 const cv::Mat& where, int y,
+                                                                 float* out, PixelFn&& median) {
+  const float* d = disparity.ptr<float>(y);
+  const float *low = range.low.ptr<float>(y), *high = range.high.ptr<float>(y);
+  const uint8_t* mask = where.empty() ? nullptr : where.ptr<uint8_t>(y);
+  for (int x = 0; x < disparity.cols; ++x) {
+    if (!(d[x] > 0) || (mask && mask[x] == 0)) continue;
+    out[x] = median(x, p.key(low[x]), p.key(high[x]));
+  }
+}
+
+__attribute__((target_clones("avx2", "default"))) void median_row(
+    const PaddedWindows& p, const int* weight, int radius, const WindowRange& range,
+    const cv::Mat& disparity, const cv::Mat& where, int y, float* out) {
+  MedianScratch scratch;
+  for_each_pixel_of_row(p, range, disparity, where, y, out, [&](int x, int16_t lo, int16_t hi) {
+    return pixel_median(p, weight, 2 * radius + 1, x, y, lo, hi, scratch);
+  });
+}
+
+// The same median with AVX-512 (BW), 2.7 times as fast on Art's 15 x 15 windows: two window rows
+// a register, the weights looked up 32 at a time in the table held in eight registers
+// (vpermi2w), the thresholds' compares in mask registers, and a search in quarters.
+// GCC 12's AVX-512 headers warn of their own placeholder operands when inlined.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+class Avx512Median {
+ public:
+  __attribute__((target("avx512f,avx512bw")))
+  Avx512Median(const PaddedWindows& p, const int* weight, int radius)
+      : p_(p), rows_(2 * radius + 1) {
+    alignas(64) uint16_t table[256];
+    for (int k = 0; k < 256; ++k) {
+      table[k] = static_cast<uint16_t>(weight[k]);
+      wide_ = wide_ || (k >= 64 && weight[k] != 0);
+    }
+    for (int t = 0; t < 8; ++t) table_[t] = _mm512_load_si512(table + 32 * t);
+    lanes_ = static_cast<__mmask32>(((1u << rows_) - 1) * 0x10001u);
+    for (int i = 0; i < kPairs; ++i)
+      keys_[i] = _mm512_set1_epi16(kNone), w_[i] = _mm512_setzero_si512();
+  }
+
+  // Called, not inlined, from the row's loop: its code is AVX-512, the loop's is not.
+  __attribute__((target("avx512f,avx512bw"))) float operator()(int x, int y, int lo, int hi) {
+    const int pairs = (rows_ + 1) / 2;
+    const __m512i centre = _mm512_set1_epi16(p_.grey.at<uint8_t>(y + rows_ / 2, x + rows_ / 2));
+    __m512i totals = _mm512_setzero_si512();
+    for (int i = 0; i < pairs; ++i) {
+      const int a = y + 2 * i, b = a + 1;
+      const bool second = 2 * i + 1 < rows_;
+      const __m256i ka = load256(p_.keys.ptr<int16_t>(a) + x);
+      const __m256i kb = second ? load256(p_.keys.ptr<int16_t>(b) + x) : _mm256_set1_epi16(kNone);
+      keys_[i] = _mm512_inserti64x4(_mm512_castsi256_si512(ka), kb, 1);
+      const __m128i ga = load128(p_.grey.ptr<uint8_t>(a) + x);
+      const __m128i gb = second ? load128(p_.grey.ptr<uint8_t>(b) + x) : ga;
+      const __m512i grey =
+          _mm512_cvtepu8_epi16(_mm256_inserti128_si256(_mm256_castsi128_si256(ga), gb, 1));
+      const __mmask32 known = _mm512_cmpneq_epi16_mask(keys_[i], _mm512_set1_epi16(kNone));
+      w_[i] = _mm512_maskz_mov_epi16(known & lanes_,
+                                     look_up(_mm512_abs_epi16(_mm512_sub_epi16(grey, centre))));
+      totals = _mm512_add_epi16(totals, w_[i]);  // at most 8 x 4096 a lane
+    }
+    const int total = lane_total(totals);
+    int below = 0;  // the weight of the keys below lo
+    // A search in quarters: three thresholds a step, whose sums run side by side, so that the
+    // reductions' latency (the step's critical path) is paid half as often as by a bisection.
+    while (lo < hi) {
+      const int m[5] = {lo - 1, lo + (hi - lo) / 4, lo + (hi - lo) / 2, lo + 3 * (hi - lo) / 4, hi};
+      int c[4] = {below, 0, 0, 0};
+      for (int k = 1; k <= 3; ++k) c[k] = weight_at_or_below(static_cast<int16_t>(m[k]));
+      // The quarter that holds the answer (the sums grow with the threshold), without branches.
+      const int q = (2 * c[1] < total) + (2 * c[2] < total) + (2 * c[3] < total);
+      lo = m[q] + 1, hi = m[q + 1], below = c[q];
+    }
     int n = 0;
-    int64_t total = 0;
-    for (int y = y0; y < y1; ++y) {
-      const int* key = keys.ptr<int>(y);
-      const float* d = values.ptr<float>(y);
-      const uint8_t* g = grey.ptr<uint8_t>(y);
-      for (int x = x0; x < x1; ++x, ++n) {
-        v[n] = d[x];
-        w[n] = key[x] >= 0 ? weight[std::abs(g[x] - centre)] : 0;
-        k[n] = std::max(key[x] - lo, 0);  // relative to lo; a hole (weight 0) at 0
-        histogram_[k[n] >> shift] += w[n];
-        total += w[n];
+    for (int i = 0; i < pairs; ++i) {
+      uint32_t at = _mm512_mask_cmpeq_epi16_mask(_mm512_test_epi16_mask(w_[i], w_[i]), keys_[i],
+                                                 _mm512_set1_epi16(lo));
+      if (at == 0) continue;
+      alignas(64) uint16_t w[32];
+      _mm512_store_si512(w, w_[i]);
+      for (; at != 0; at &= at - 1) {
+        const int bit = __builtin_ctz(at), row = y + 2 * i + bit / 16, lane = bit % 16;
+        scratch_.v[n] = p_.values.ptr<float>(row)[x + lane], scratch_.w[n] = w[bit];
+        ++n;
       }
     }
-    int64_t rest = total;
-    int chosen = choose((hi - lo) >> shift, rest);
-    // Within the chosen bin: more digits while many values are left.
-    for (;;) {
-      int m = 0;
-      for (int i = 0; i < n; ++i) {
-        const int in = static_cast<int>((k[i] >> shift) == chosen) & static_cast<int>(w[i] > 0);
-        v[m] = v[i], w[m] = w[i], k[m] = k[i];
-        m += in;
-      }
-      n = m;
-      if (n <= 16 || shift == 0) break;
-      lo = *std::min_element(k, k + n), hi = *std::max_element(k, k + n);
-      if (hi == lo) break;
-      shift = radix_shift(lo, hi);
-      for (int i = 0; i < n; ++i) {
-        k[i] -= lo;
-        histogram_[k[i] >> shift] += w[i];
-      }
-      chosen = choose((hi - lo) >> shift, rest);
-    }
-    return weighted_select(v, w, n, rest);
+    if (n == 0) return p_.values.at<float>(y + rows_ / 2, x + rows_ / 2);  // not reached
+    return weighted_select(scratch_.v, scratch_.w, n, total - 2 * static_cast<int64_t>(below));
   }
 
  private:
-  // The first bin of 0..last where 2 x the cumulative weight reaches `rest`; `rest` less twice
-  // the weight below it. Clears the bins.
-  int choose(int last, int64_t& rest) {
-    int64_t below = 0;
-    int bin = 0;
-    for (; bin < last && 2 * (below + histogram_[bin]) < rest; ++bin) below += histogram_[bin];
-    rest -= 2 * below;
-    std::fill(histogram_, histogram_ + last + 1, 0);
-    return bin;
+  __attribute__((target("avx512f,avx512bw"), always_inline)) static __m256i load256(
+      const int16_t* p) {
+    return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+  }
+  __attribute__((target("avx512f,avx512bw"), always_inline)) static __m128i load128(
+      const uint8_t* p) {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  }
+  // The table's entries at 32 indices 0..255: each pair of registers covers 64 of them.
+  __attribute__((target("avx512f,avx512bw"), always_inline)) __m512i look_up(__m512i k) const {
+    const __m512i first = _mm512_permutex2var_epi16(table_[0], k, table_[1]);
+    if (!wide_)
+      return _mm512_maskz_mov_epi16(_mm512_cmplt_epu16_mask(k, _mm512_set1_epi16(64)), first);
+    const __mmask32 bit6 = _mm512_test_epi16_mask(k, _mm512_set1_epi16(64));
+    const __mmask32 bit7 = _mm512_test_epi16_mask(k, _mm512_set1_epi16(128));
+    const __m512i low =
+        _mm512_mask_blend_epi16(bit6, first, _mm512_permutex2var_epi16(table_[2], k, table_[3]));
+    const __m512i high =
+        _mm512_mask_blend_epi16(bit6, _mm512_permutex2var_epi16(table_[4], k, table_[5]),
+                                _mm512_permutex2var_epi16(table_[6], k, table_[7]));
+    return _mm512_mask_blend_epi16(bit7, low, high);
+  }
+  // The weight of the window's keys at or below t: all eight pairs (the unused ones weigh 0), in
+  // two sums for a shorter chain of adds.
+  __attribute__((target("avx512f,avx512bw"), always_inline)) int weight_at_or_below(
+      int16_t t) const {
+    const __m512i threshold = _mm512_set1_epi16(t);
+    __m512i even = _mm512_setzero_si512(), odd = _mm512_setzero_si512();
+    for (int i = 0; i < kPairs; i += 2) {
+      even = _mm512_mask_add_epi16(even, _mm512_cmple_epi16_mask(keys_[i], threshold), even, w_[i]);
+      odd = _mm512_mask_add_epi16(odd, _mm512_cmple_epi16_mask(keys_[i + 1], threshold), odd,
+                                  w_[i + 1]);
+    }
+    return lane_total(_mm512_add_epi16(even, odd));
+  }
+  // The sum of the 32 lanes, unsigned.
+  __attribute__((target("avx512f,avx512bw"), always_inline)) static int lane_total(__m512i v) {
+    const __m512i lo = _mm512_cvtepu16_epi32(_mm512_castsi512_si256(v));
+    const __m512i hi = _mm512_cvtepu16_epi32(_mm512_extracti64x4_epi64(v, 1));
+    return _mm512_reduce_add_epi32(_mm512_add_epi32(lo, hi));
   }
 
-  std::vector<float> v_;
-  std::vector<int> w_, k_;
-  int histogram_[256] = {};
+  const PaddedWindows& p_;
+  static constexpr int kPairs = (2 * kMaxExactRadius + 2) / 2;
+  int rows_;
+  bool wide_ = false;  // weights beyond a grey difference of 63
+  __mmask32 lanes_;
+  __m512i table_[8], keys_[kPairs], w_[kPairs];
+  MedianScratch scratch_;
 };
+
+__attribute__((target("avx512f,avx512bw"))) void median_row_avx512(
+    const PaddedWindows& p, const int* weight, int radius, const WindowRange& range,
+    const cv::Mat& disparity, const cv::Mat& where, int y, float* out) {
+  Avx512Median median(p, weight, radius);
+  for_each_pixel_of_row(p, range, disparity, where, y, out,
+                        [&](int x, int16_t lo, int16_t hi) { return median(x, y, lo, hi); });
+}
+#pragma GCC diagnostic pop
 
 }  // namespace
 
 cv::Mat weighted_median_exact(const cv::Mat& disparity, const cv::Mat& grey,
-                              const WeightedMedianOptions& o, int threads, const cv::Mat& where) {
+                              const WeightedMedianOptions& o, int threads, const cv::Mat& where,
+                              MedianKernel kernel) {
   o.validate();
   if (disparity.type() != CV_32FC1) throw Error("weighted median: the disparity must be CV_32FC1");
   if (grey.size() != disparity.size() || grey.type() != CV_8UC1) {
@@ -209,31 +398,24 @@ cv::Mat weighted_median_exact(const cv::Mat& disparity, const cv::Mat& grey,
   }
   cv::Mat out = disparity.clone();
   if (!o.enabled()) return out;
+  if (o.radius > kMaxExactRadius) {
+    throw Error(fmt::format("weighted median: radius {} is over the exact median's {}", o.radius,
+                            kMaxExactRadius));
+  }
   int weight[256];  // by the absolute grey difference, in 1/4096
   for (int k = 0; k < 256; ++k) {
     weight[k] = static_cast<int>(std::lround(4096 * std::exp(-k * k / (2.0 * o.sigma * o.sigma))));
   }
-  const int h = disparity.rows, w = disparity.cols, r = o.radius;
-  // Keys (holes -1), and each window's smallest and largest known value: radix_key is monotonic,
-  // so the keys of those are the window's key range.
-  cv::Mat keys(h, w, CV_32S);
-  for (int y = 0; y < h; ++y) {
-    const float* d = disparity.ptr<float>(y);
-    int* k = keys.ptr<int>(y);
-    for (int x = 0; x < w; ++x) k[x] = d[x] > 0 ? radix_key(d[x]) : -1;
-  }
+  const int h = disparity.rows, r = o.radius;
+  const PaddedWindows padded(disparity, grey, r);
+  // Each window's smallest and largest known value: their keys bound the bisection.
   const WindowRange range = window_range(disparity, r);
-  parallel_for(h, threads, [&](int64_t yy) {
-    const int y = static_cast<int>(yy), y0 = std::max(0, y - r), y1 = std::min(h - 1, y + r);
-    PixelMedian median((2 * r + 1) * (2 * r + 1));
-    float* row = out.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      if (keys.at<int>(y, x) < 0 || (!where.empty() && where.at<uint8_t>(y, x) == 0)) continue;
-      const int x0 = std::max(0, x - r), x1 = std::min(w - 1, x + r);
-      row[x] = median(keys, disparity, grey, weight, cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1),
-                      grey.at<uint8_t>(y, x), radix_key(range.low.at<float>(y, x)),
-                      radix_key(range.high.at<float>(y, x)));
-    }
+  static const bool has_avx512 =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+  const bool avx512 = has_avx512 && kernel == MedianKernel::kBest;
+  parallel_for(h, threads, [&](int64_t y) {
+    (avx512 ? median_row_avx512 : median_row)(padded, weight, r, range, disparity, where,
+                                              static_cast<int>(y), out.ptr<float>(y));
   });
   return out;
 }

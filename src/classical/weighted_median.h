@@ -44,16 +44,23 @@ cv::Mat weighted_median_refine(const cv::Mat& disparity, const cv::Mat& guide,
                                const WeightedMedianOptions& options,
                                const cv::Mat& confidence = cv::Mat());
 
-// The same median computed exactly, for small windows under a grey guide (CV_8UC1, the
-// disparity's size), rows on `threads` threads: the weights are taken in 1/4096 (integers, so
-// that the cumulative weight is exact), and the lowest value whose cumulative weight reaches
-// half the total is found by a radix select over the window (linear in its size: radius <= 7).
+// Which code computes weighted_median_exact: the fastest the CPU runs (AVX-512 BW where it has
+// it), or the portable one (GCC's vector extensions), which the tests hold to the same results.
+enum class MedianKernel { kBest, kPortable };
+
+// The same median computed exactly, for windows up to 15 x 15 (radius <= 7) under a grey guide
+// (CV_8UC1, the disparity's size), rows on `threads` threads: the weights are taken in 1/4096
+// (integers, so that the cumulative weight is exact), and the lowest value whose cumulative
+// weight reaches half the total is found by a search over the window's values in steps of 1/256
+// px (coarser above 128 px; in vector registers, a pass over the window a threshold), then among
+// the values of that step.
 // tri-sgm's median (TriSgmOptions::median_sigma): its disparities need no quantisation, and
 // OpenCV's constant-time filter costs more than the whole matcher at that size.
 // Only the pixels where `where` (CV_8UC1, if given) is non-zero are filtered; the others keep
 // their value.
 cv::Mat weighted_median_exact(const cv::Mat& disparity, const cv::Mat& grey_guide,
                               const WeightedMedianOptions& options, int threads,
-                              const cv::Mat& where = cv::Mat());
+                              const cv::Mat& where = cv::Mat(),
+                              MedianKernel kernel = MedianKernel::kBest);
 
 }  // namespace tristereo

@@ -1,8 +1,8 @@
 #pragma once
 
 // The smallest and largest known disparity in each pixel's square window: the span that tells
-// tri-sgm's median where a depth edge is, and the key range that starts the exact weighted
-// median's radix select. One erosion and one dilation (OpenCV's vectorised ones).
+// tri-sgm's median where a depth edge is, and the key range that bounds the exact weighted
+// median's search. One erosion and one dilation (OpenCV's vectorised ones).
 
 #include <opencv2/core.hpp>
 

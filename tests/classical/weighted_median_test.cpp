@@ -171,7 +171,8 @@ cv::Mat naive_weighted_median(const cv::Mat& d, const cv::Mat& grey, int r, doub
 
 TEST(WeightedMedianExact, EqualsTheMedianByItsDefinition) {
   // Values on a coarse grid (many ties, as flat regions have), a fine one, and a fine one over a
-  // wide range (windows across several of the select's coarse bins), holes among them.
+  // wide range (coarser keys than 1/256 px), holes among them; both kernels (the portable one
+  // and the AVX-512 one, where the CPU has it), windows of 3 x 3 to 15 x 15.
   const int h = 23, w = 31;
   cv::RNG rng(3);
   for (const int kind : {0, 1, 2}) {
@@ -180,15 +181,18 @@ TEST(WeightedMedianExact, EqualsTheMedianByItsDefinition) {
     if (kind == 0) d.convertTo(d, CV_8U, 0.25), d.convertTo(d, CV_32F, 4.0);
     d.setTo(0, d < (kind == 2 ? 60 : 6));  // about a sixth are holes
     rng.fill(grey, cv::RNG::UNIFORM, 0, 256);
-    for (const int radius : {1, 2, 4}) {
-      for (const double sigma : {5.0, 30.0}) {
-        for (const int threads : {1, 2}) {
-          const cv::Mat got = weighted_median_exact(d, grey, {radius, sigma}, threads);
-          const cv::Mat want = naive_weighted_median(d, grey, radius, sigma);
-          EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0)
-              << "kind " << kind << ", radius " << radius << ", sigma " << sigma << ", threads "
-              << threads;
-          EXPECT_EQ(cv::countNonZero(got > 0), cv::countNonZero(d > 0));
+    for (const int radius : {1, 2, 4, 7}) {
+      for (const double sigma : {5.0, 30.0}) {  // 30: weights beyond a difference of 63
+        const cv::Mat want = naive_weighted_median(d, grey, radius, sigma);
+        for (const MedianKernel kernel : {MedianKernel::kBest, MedianKernel::kPortable}) {
+          for (const int threads : {1, 2}) {
+            const cv::Mat got =
+                weighted_median_exact(d, grey, {radius, sigma}, threads, cv::Mat(), kernel);
+            EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0)
+                << "kind " << kind << ", radius " << radius << ", sigma " << sigma << ", threads "
+                << threads << ", kernel " << static_cast<int>(kernel);
+            EXPECT_EQ(cv::countNonZero(got > 0), cv::countNonZero(d > 0));
+          }
         }
       }
     }
@@ -217,6 +221,7 @@ TEST(WeightedMedianExact, MovesAnEdgeToTheGuidesAndLeavesHolesOut) {
   EXPECT_THROW(weighted_median_exact(d, cv::Mat(h, w, CV_8UC3), {4, 10.0}, 2), Error);
   EXPECT_THROW(weighted_median_exact(d, grey.colRange(1, w).clone(), {4, 10.0}, 2), Error);
   EXPECT_THROW(weighted_median_exact(d, grey, {4, 0.0}, 2), Error);
+  EXPECT_THROW(weighted_median_exact(d, grey, {8, 10.0}, 2), Error);  // over 15 x 15
 }
 
 }  // namespace
