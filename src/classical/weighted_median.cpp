@@ -250,10 +250,10 @@ __attribute__((target_clones("avx2", "default"))) void median_row(
   });
 }
 
-// The same median with AVX-512 (BW), 2.7 times as fast on Art's 15 x 15 windows: two window rows
-// a register, the weights looked up 32 at a time in the table held in eight registers
-// (vpermi2w), the thresholds' compares in mask registers, and a search in quarters.
-// GCC 12's AVX-512 headers warn of their own placeholder operands when inlined.
+// The same median with AVX-512 (BW), on Art's 15 x 15 windows 1.6 times as fast as the portable
+// kernel (docs/tri_sgm.md): two window rows a register, the weights looked up 32 at a time in the
+// table held in eight registers (vpermi2w), the thresholds' compares in mask registers, and a
+// search in quarters. GCC 12's AVX-512 headers warn of their own placeholder operands when inlined.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
