@@ -121,12 +121,19 @@ namespace {
 constexpr int kLanes = 16, kMaxExactRadius = 7;
 constexpr int16_t kNone = INT16_MAX;
 
-// The keys (kNone where unknown or outside the image: never at or below a threshold), the grey
-// guide and the values, padded so that every pixel's window of 16 lanes lies inside them.
+// The keys (kNone where unknown or outside the image: never at or below a threshold) and the grey
+// guide, padded so that every pixel's window of 16 lanes lies inside them, beside the values
+// (not padded: only the few of the key found are read, all inside the image).
 struct PaddedWindows {
-  cv::Mat keys, grey, values;  // CV_16S, CV_8U, CV_32F; image pixel (x, y) at (x + r, y + r)
+  cv::Mat keys, grey;  // CV_16S, CV_8U; image pixel (x, y) at (x + r, y + r)
+  cv::Mat values;      // the disparity itself
+  int r;
 
-  PaddedWindows(const cv::Mat& disparity, const cv::Mat& guide, int r) {
+  // The value at padded (x, y), which must lie inside the image.
+  float value(int x, int y) const { return values.ptr<float>(y - r)[x - r]; }
+
+  PaddedWindows(const cv::Mat& disparity, const cv::Mat& guide, int radius)
+      : values(disparity), r(radius) {
     double top = 0;
     cv::minMaxLoc(disparity, nullptr, &top);
     // As fine as 1/256 px, coarser where the values are large, so that every key fits below kNone.
@@ -137,7 +144,6 @@ struct PaddedWindows {
     keys.create(h + 2 * r, w + r + right, CV_16S);
     keys.setTo(kNone);
     cv::copyMakeBorder(guide, grey, r, r, r, right, cv::BORDER_CONSTANT, 0);
-    cv::copyMakeBorder(disparity, values, r, r, r, right, cv::BORDER_CONSTANT, 0);
     for (int y = 0; y < h; ++y) {
       const float* d = disparity.ptr<float>(y);
       int16_t* k = keys.ptr<int16_t>(y + r) + r;
@@ -215,13 +221,15 @@ __attribute__((always_inline)) inline float pixel_median(const PaddedWindows& p,
     typedef uint64_t Any __attribute__((vector_size(32)));
     const Any any = reinterpret_cast<Any>(at);
     if ((any[0] | any[1] | any[2] | any[3]) == 0) continue;
-    const float* value = p.values.ptr<float>(y + i) + x;
+    const float* value = p.values.ptr<float>(y + i - p.r);
     for (int j = 0; j < kLanes; ++j) {
-      scratch.v[n] = value[j], scratch.w[n] = w[i][j];
+      // Every lane is written, the hits kept; a lane outside the image reads its edge instead.
+      scratch.v[n] = value[std::clamp(x + j - p.r, 0, p.values.cols - 1)];
+      scratch.w[n] = w[i][j];
       n += at[j] != 0;
     }
   }
-  if (n == 0) return p.values.at<float>(y + rows / 2, x + rows / 2);  // not reached: the centre
+  if (n == 0) return p.values.at<float>(y, x);  // not reached: the centre counts
   return weighted_select(scratch.v, scratch.w, n, total - 2 * static_cast<int64_t>(below));
 }
 
@@ -314,11 +322,11 @@ class Avx512Median {
       _mm512_store_si512(w, w_[i]);
       for (; at != 0; at &= at - 1) {
         const int bit = __builtin_ctz(at), row = y + 2 * i + bit / 16, lane = bit % 16;
-        scratch_.v[n] = p_.values.ptr<float>(row)[x + lane], scratch_.w[n] = w[bit];
+        scratch_.v[n] = p_.value(x + lane, row), scratch_.w[n] = w[bit];
         ++n;
       }
     }
-    if (n == 0) return p_.values.at<float>(y + rows_ / 2, x + rows_ / 2);  // not reached
+    if (n == 0) return p_.values.at<float>(y, x);  // not reached: the centre counts
     return weighted_select(scratch_.v, scratch_.w, n, total - 2 * static_cast<int64_t>(below));
   }
 
