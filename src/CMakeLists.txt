@@ -105,6 +105,7 @@ tristereo_library(tristereo_infer
   SOURCES
     infer/color_map.cpp
     infer/outputs.cpp
+    infer/matcher_agreement.cpp
     infer/predictor.cpp
   DEPS tristereo_data tristereo_model tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)

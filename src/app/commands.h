@@ -8,6 +8,7 @@
 #include "app/data_root.h"
 #include "classical/tri_sgm.h"
 #include "classical/weighted_median.h"
+#include "infer/matcher_agreement.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo {
@@ -67,6 +68,9 @@ void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& options);
 void add_upscale_option(CLI::App& cmd, double& target);
 // The network's estimate: --estimate-radius R (Predictor::set_estimate_radius).
 void add_estimate_option(CLI::App& cmd, double& radius);
+// tri-sgm's values where they agree with the network's: --matcher-agreement PX
+// (Predictor::set_matcher_agreement).
+void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement);
 
 // tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
 // --gradient-weight, --gradient-cap

@@ -46,6 +46,7 @@ struct EvalOptions {
   WeightedMedianOptions refinement;  // of the network's disparity
   double upscale_target = Predictor::kDefaultUpscaleTarget;
   double estimate_radius = Predictor::kDefaultEstimateRadius;
+  MatcherAgreement agreement;
   TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
 };
 
@@ -154,6 +155,7 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       predictor->set_confidence_radius(o.confidence_radius);
       predictor->set_refinement(o.refinement);
       predictor->set_upscale_target(o.upscale_target);
+      predictor->set_matcher_agreement(o.agreement);
       predictor->set_estimate_radius(o.estimate_radius);
       maxdisp = static_cast<double>(predictor->net().config().maxdisp);
       methods.emplace_back(
@@ -371,6 +373,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   add_refinement_options(*cmd, o->refinement);
   add_upscale_option(*cmd, o->upscale_target);
   add_estimate_option(*cmd, o->estimate_radius);
+  add_agreement_option(*cmd, o->agreement);
   add_tri_sgm_options(*cmd, o->tri_sgm);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }

@@ -48,6 +48,7 @@ struct InferOptions {
   WeightedMedianOptions refinement;  // of the network's disparity
   double upscale_target = Predictor::kDefaultUpscaleTarget;
   double estimate_radius = Predictor::kDefaultEstimateRadius;
+  MatcherAgreement agreement;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -93,6 +94,7 @@ Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
   predictor->set_confidence_radius(o.confidence_radius);
   predictor->set_refinement(o.refinement);
   predictor->set_upscale_target(o.upscale_target);
+  predictor->set_matcher_agreement(o.agreement);
   predictor->set_estimate_radius(o.estimate_radius);
   const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
   return {[predictor](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
@@ -347,6 +349,7 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   add_refinement_options(*cmd, o->refinement);
   add_upscale_option(*cmd, o->upscale_target);
   add_estimate_option(*cmd, o->estimate_radius);
+  add_agreement_option(*cmd, o->agreement);
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
   o->network.add_to(*cmd, /*weights_required=*/false);

@@ -100,6 +100,15 @@ void add_estimate_option(CLI::App& cmd, double& radius) {
       ->check(CLI::Range(0.0, 1024.0));
 }
 
+void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
+  cmd.add_option("--matcher-agreement", agreement.max_difference,
+                 "net: where tri-sgm's disparity lies within this many px of the network's, the "
+                 "pixel takes tri-sgm's (the network picks the surface, the matching of the "
+                 "images the sub-pixel value on it); 0: the network's value everywhere")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, MatcherAgreement::kMaxDifference));
+}
+
 void add_upscale_option(CLI::App& cmd, double& target) {
   cmd.add_option("--upscale-target", target,
                  "net: where a first estimate's 99th-percentile disparity is below this share of "

@@ -48,6 +48,11 @@ void Predictor::check_upscale_target(double target) {
   }
 }
 
+void Predictor::set_matcher_agreement(const MatcherAgreement& agreement) {
+  agreement.validate();
+  agreement_ = agreement;
+}
+
 void Predictor::set_upscale_target(double target) {
   check_upscale_target(target);
   upscale_target_ = target;
@@ -113,6 +118,10 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   if (refinement_.enabled()) {
     out =
         weighted_median_refine(out, sample.left, refinement_, confidence ? *confidence : cv::Mat());
+  }
+  if (agreement_.enabled()) {
+    out = agree_with_matcher(sample, out, sample.binocular ? 1.0 : ratio_, agreement_,
+                             at::get_num_threads());
   }
   const auto t2 = clock::now();
   if (times) {

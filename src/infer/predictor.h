@@ -6,12 +6,14 @@
 
 #include "classical/weighted_median.h"
 #include "data/sample.h"
+#include "infer/matcher_agreement.h"
 #include "model/precision.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo {
 
-// Seconds spent in each stage of one prediction, and the factor its views were upscaled by.
+// Seconds spent in each stage of one prediction (refine: the weighted median and the matcher's
+// agreement), and the factor its views were upscaled by.
 struct PredictTimes {
   double prepare = 0, network = 0, refine = 0, total = 0;
   double upscale = 1;
@@ -64,6 +66,11 @@ class Predictor {
   void set_upscale_target(double target);
   static void check_upscale_target(double target);  // throws Error where it is neither
   double upscale_target() const { return upscale_target_; }
+  // After the refinement, tri-sgm on the sample's views gives its value to every pixel where it
+  // agrees with the network's within the bound (agree_with_matcher; on by default, off for the
+  // trainer's validation). Its time counts in PredictTimes::refine.
+  void set_matcher_agreement(const MatcherAgreement& agreement);  // validated here
+  const MatcherAgreement& matcher_agreement() const { return agreement_; }
 
  private:
   TriStereoNet net_;
@@ -74,6 +81,7 @@ class Predictor {
   double estimate_radius_ = kDefaultEstimateRadius;
   WeightedMedianOptions refinement_;
   double upscale_target_ = kDefaultUpscaleTarget;
+  MatcherAgreement agreement_;
 
   // On `sample` upscaled by `scale` (the confidence radius scaled with it).
   cv::Mat run_network(const Sample& sample, double scale, cv::Mat* confidence, double* prepare);

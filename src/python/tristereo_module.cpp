@@ -182,7 +182,8 @@ class PythonPredictor {
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
                   int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
                   int refine_radius, double refine_min_confidence, double upscale_target,
-                  const std::optional<std::string>& pair_weights, double estimate_radius)
+                  const std::optional<std::string>& pair_weights, double estimate_radius,
+                  double matcher_agreement)
       : weights_(weights ? *weights : app::bundled_weights_path()),
         pair_weights_(app::pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)),
@@ -194,6 +195,8 @@ class PythonPredictor {
     refinement_.validate();
     Predictor::check_upscale_target(upscale_target);
     if (!(estimate_radius >= 0)) throw py::value_error("estimate_radius must be >= 0");
+    agreement_.max_difference = matcher_agreement;
+    agreement_.validate();
     at::set_num_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
@@ -227,6 +230,7 @@ class PythonPredictor {
       predictor.set_refinement(refinement_);
       predictor.set_upscale_target(upscale_target_);
       predictor.set_estimate_radius(estimate_radius_);
+      predictor.set_matcher_agreement(agreement_);
       if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
       disparity = predictor.predict(s, nullptr, &confidence);
     }
@@ -248,6 +252,7 @@ class PythonPredictor {
   Precision precision_;
   WeightedMedianOptions refinement_;  // of every prediction
   double upscale_target_, estimate_radius_;
+  MatcherAgreement agreement_;
   TriStereoNet net_{nullptr}, pair_net_{nullptr};
   std::mutex mutex_;
 };
@@ -303,7 +308,7 @@ PYBIND11_MODULE(tristereo, m) {
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
                     std::optional<int64_t>, const std::string&, int, double, double,
-                    const std::optional<std::string>&, double>(),
+                    const std::optional<std::string>&, double, double>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
            py::arg("refine_radius") = WeightedMedianOptions{}.radius,
@@ -311,6 +316,7 @@ PYBIND11_MODULE(tristereo, m) {
            py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
            py::arg("pair_weights") = py::none(),
            py::arg("estimate_radius") = Predictor::kDefaultEstimateRadius,
+           py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
            "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
            "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
            "weighted median under the left view that sharpens the disparity's edges (0: off), as "
@@ -321,7 +327,9 @@ PYBIND11_MODULE(tristereo, m) {
            "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
            "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
            "network's distribution within this many px of its most probable disparity (0: over "
-           "all, as trained), as tristereo infer --estimate-radius")
+           "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
+           "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
+           "off), as tristereo infer --matcher-agreement")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

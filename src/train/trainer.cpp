@@ -230,11 +230,13 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
                                       static_cast<int64_t>(impl_->validation->size()));
   const int rank = options_.distributed.rank, world = options_.distributed.world_size;
   // The inference path users get: pair samples at ratio 1, triples at the recipe's; without
-  // the edge refinement, the upscaling of small disparities and the estimate near the mode (the
-  // soft-argmin it trains), so that the score is the network's own and comparable across runs.
+  // the edge refinement, the upscaling of small disparities, the matcher's agreement and the
+  // estimate near the mode (the soft-argmin it trains), so that the score is the network's own and
+  // comparable across runs.
   Predictor predictor(net_, config_.precision, config_.model.ratio);
   predictor.set_refinement(WeightedMedianOptions::off());
   predictor.set_upscale_target(0);
+  predictor.set_matcher_agreement(MatcherAgreement{0});
   predictor.set_estimate_radius(0);
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
   MetricSums sums;

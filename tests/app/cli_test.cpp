@@ -522,6 +522,11 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
               dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--refine-radius"), std::string::npos) << r.output;
+  r = run_cli("infer --weights " + dir.file("w.pt") + views + " --matcher-agreement 20 --out " +
+                  dir.file("bad"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--matcher-agreement"), std::string::npos) << r.output;
   r = run_cli("infer --method sgbm --min-confidence 0.5" + views + " --out " + dir.file("s2"), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("needs a method with a confidence"), std::string::npos) << r.output;

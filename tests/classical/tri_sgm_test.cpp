@@ -9,6 +9,7 @@
 
 #include "classical/weighted_median.h"
 #include "core/error.h"
+#include "slanted_plane.h"
 
 namespace tristereo {
 namespace {
@@ -239,44 +240,23 @@ TEST(TriSgm, SelectEqualsTheNaiveWinnerAndLeftRightCheck) {
   }
 }
 
-// A smooth random texture sampled at real coordinates (bilinear over a cubic-upsampled grid).
-cv::Mat sample_texture(const cv::Mat& texture, const cv::Mat& map_x, const cv::Mat& map_y) {
-  cv::Mat out;
-  cv::remap(texture, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REFLECT);
-  return out;
-}
-
 TEST(TriSgm, SubPixelDisparityOnASlantedPlane) {
+  // d(x) = a + b x on the wide scale.
   const int h = 64, w = 160;
-  cv::Mat coarse(h / 2 + 2, w / 2 + 2, CV_32F);
-  cv::RNG(5).fill(coarse, cv::RNG::UNIFORM, 0.0, 1.0);
-  cv::Mat texture;
-  cv::resize(coarse, texture, cv::Size(), 4, 4, cv::INTER_CUBIC);  // 4 x the grid: 2 px features
-  // d(x) = a + b x on the wide scale; view at baseline share s sees Left's x at x - s d(x).
   const double a = 10, b = 0.04, ratio = 2;
-  auto view = [&](double share) {
-    cv::Mat mx(h, w, CV_32F), my(h, w, CV_32F);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        mx.at<float>(y, x) = static_cast<float>((x + share * a) / (1 - share * b)) + 8;
-        my.at<float>(y, x) = static_cast<float>(y) + 8;
-      }
-    cv::Mat v = sample_texture(texture, mx, my), rgb;
-    cv::cvtColor(v, rgb, cv::COLOR_GRAY2RGB);
-    return rgb;
-  };
+  const testing::SlantedPlane plane(h, w, a, b, 5);
   TriSgmOptions o;
   o.maxdisp = 32;
   o.ratio = ratio;
   o.speckle_window = 0;
-  const TriSgmResult r = tri_sgm(view(0), view(1 / ratio), view(1), o);
+  const TriSgmResult r = tri_sgm(plane.view(0), plane.view(1 / ratio), plane.view(1), o);
   double sum = 0, sum_int = 0;
   int n = 0;
   for (int y = 8; y < h - 8; ++y)
     for (int x = 30; x < w - 8; ++x) {
       const float d = r.disparity.at<float>(y, x);
       if (d <= 0) continue;
-      const double truth = a + b * x;
+      const double truth = plane.disparity(x);
       sum += std::abs(d - truth);
       sum_int += std::abs(std::round(d) - truth);
       ++n;

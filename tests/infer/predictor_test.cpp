@@ -88,6 +88,7 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   // The network's own output, compared below.
   predictor.set_refinement(WeightedMedianOptions::off());
   predictor.set_upscale_target(0);
+  predictor.set_matcher_agreement(MatcherAgreement{0});
   SynthOptions o;
   o.height = 32;
   o.width = 64;
@@ -121,6 +122,7 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   Predictor predictor(net, Precision::kFp32);
   predictor.set_refinement(WeightedMedianOptions::off());
   predictor.set_upscale_target(0);
+  predictor.set_matcher_agreement(MatcherAgreement{0});
   EXPECT_FALSE(predictor.has_pair_network());
   predictor.set_pair_network(pair_net);
   EXPECT_TRUE(predictor.has_pair_network());
@@ -146,16 +148,26 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   EXPECT_THROW(predictor.set_pair_network(TriStereoNet(other)), Error);
 }
 
-TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
-  // Trained weights: a random network's disparity is too smooth for its confidence to matter.
-  TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_real.pt"),
-                                  ModelConfig{}, LoadOptions{});
+// The bundled triple weights (trained: a random network's disparity is too smooth for its
+// confidence to matter, and sits near its maxdisp) and a small synthetic scene.
+TriStereoNet real_weights() {
+  return load_network(testing::source_path("data/weights/tristereo_real.pt"), ModelConfig{},
+                      LoadOptions{});
+}
+
+Sample small_scene() {
   SynthOptions o;
   o.height = 48;
   o.width = 96;
-  const Sample s = render_synthetic_sample(o, 0, 2).sample;
+  return render_synthetic_sample(o, 0, 2).sample;
+}
+
+TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
+  TriStereoNet net = real_weights();
+  const Sample s = small_scene();
   Predictor refined(net, Precision::kFp32);
   refined.set_upscale_target(0);
+  refined.set_matcher_agreement(MatcherAgreement{0});
   ASSERT_TRUE(refined.refinement().enabled());
   ASSERT_GT(refined.refinement().min_confidence, 0);
   refined.set_refinement(WeightedMedianOptions::off());
@@ -178,18 +190,36 @@ TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
   EXPECT_THROW(refined.set_refinement(bad), Error);
 }
 
+TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
+  TriStereoNet net = real_weights();
+  const Sample triple = small_scene();
+  Sample pair = triple;
+  pair.middle = pair.right;
+  pair.binocular = true;
+  Predictor predictor(net, Precision::kFp32);
+  ASSERT_TRUE(predictor.matcher_agreement().enabled());
+  for (const Sample& s : {triple, pair}) {
+    const cv::Mat got = predictor.predict(s);
+    predictor.set_matcher_agreement(MatcherAgreement{0});
+    const cv::Mat network = predictor.predict(s);
+    predictor.set_matcher_agreement(MatcherAgreement{});
+    // By hand: tri-sgm on both pairs at the network's ratio, on the wide pair of a stereo pair.
+    const cv::Mat want = agree_with_matcher(s, network, s.binocular ? 1.0 : 2.0, MatcherAgreement{},
+                                            at::get_num_threads());
+    EXPECT_GT(cv::norm(got, network, cv::NORM_INF), 1e-3) << s.binocular;  // the test can fail
+    EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0) << s.binocular;
+  }
+  EXPECT_THROW(predictor.set_matcher_agreement(MatcherAgreement{-1}), Error);
+}
+
 TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
-  // Trained weights (a random network's disparities sit near its maxdisp) on a small scene.
-  TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_real.pt"),
-                                  ModelConfig{}, LoadOptions{});
+  TriStereoNet net = real_weights();
   const double maxdisp = static_cast<double>(net->config().maxdisp);
-  SynthOptions o;
-  o.height = 48;
-  o.width = 96;
-  const Sample s = render_synthetic_sample(o, 0, 2).sample;
+  const Sample s = small_scene();
   Predictor predictor(net, Precision::kFp32);
   predictor.set_refinement(WeightedMedianOptions::off());
   predictor.set_upscale_target(0);
+  predictor.set_matcher_agreement(MatcherAgreement{0});
   PredictTimes t;
   const cv::Mat raw = predictor.predict(s, &t);
   EXPECT_EQ(t.upscale, 1);

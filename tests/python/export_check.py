@@ -71,10 +71,11 @@ def main():
     def infer(mode):
         out = os.path.join(work, f'infer_{mode}')
         # The exported graph is the network: compared without infer's edge refinement, its
-        # upscaling of small disparities and its estimate near the mode (the graph's is the
-        # soft-argmin).
+        # upscaling of small disparities, its estimate near the mode (the graph's is the
+        # soft-argmin) and tri-sgm's agreement.
         args = [tristereo, '--threads', '2', 'infer', '--precision', 'fp32', '--refine-radius', '0',
-                '--upscale-target', '0', '--estimate-radius', '0', '--out', out, '--left', os.path.join(work, 'left.png'),
+                '--upscale-target', '0', '--estimate-radius', '0', '--matcher-agreement', '0',
+                '--out', out, '--left', os.path.join(work, 'left.png'),
                 '--right', os.path.join(work, 'right.png')]
         if mode == 'trinocular':
             args += ['--middle', os.path.join(work, 'middle.png')]

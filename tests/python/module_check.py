@@ -93,13 +93,15 @@ check(raises(TypeError, 'uint8, uint16 or float', lambda: p.predict(
     np.zeros((32, 32), np.int32), right=np.zeros((32, 32), np.int32))), 'int32: TypeError')
 check(raises(tristereo.Error, 'differ', lambda: p.predict(
     views['left'], views['middle'], views['right'][:100])), 'sizes differ: tristereo.Error')
-# refine_radius=0, upscale_target=0: the network's output as it is, as tristereo infer
-# --refine-radius 0 --upscale-target 0 (this crop's disparities would be upscaled 3.5x, which
-# grows the float-input difference below from 4e-5 to 5e-4 px).
-raw = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0, upscale_target=0)
+# refine_radius=0, upscale_target=0, matcher_agreement=0: the network's output as it is, as
+# tristereo infer --refine-radius 0 --upscale-target 0 --matcher-agreement 0 (this crop's
+# disparities would be upscaled 3.5x, which grows the float-input difference below from 4e-5 to
+# 5e-4 px).
+raw = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0, upscale_target=0,
+                          matcher_agreement=0)
 out = os.path.join(work, 'infer_raw')
 subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out,
-                '--refine-radius', '0', '--upscale-target', '0']
+                '--refine-radius', '0', '--upscale-target', '0', '--matcher-agreement', '0']
                + [a for n in ('left', 'middle', 'right')
                                            for a in (f'--{n}', paths[n])],
                check=True, capture_output=True)
@@ -107,6 +109,15 @@ rr0 = raw.predict(views['left'], views['middle'], views['right'])
 cli_raw = tristereo.read_pfm(os.path.join(out, 'disparity.pfm'))
 check(float(np.abs(rr0.disparity - cli_raw).max()) <= 1e-4, 'refine_radius=0: as infer')
 check(float(np.abs(rr0.disparity - r.disparity).max()) > 1e-2, 'the refinement changes it')
+# tri-sgm's agreement (on by default) moves values by at most its bound, 1 px.
+unmatched = tristereo.Predictor(precision='fp32', threads=2, matcher_agreement=0)
+ru = unmatched.predict(views['left'], views['middle'], views['right'])
+moved = np.abs(ru.disparity - r.disparity)
+check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
+      f'matcher_agreement: moves some values, by at most 1 px ({moved.max():.3f})')
+check(raises(tristereo.Error, 'matcher agreement',
+             lambda: tristereo.Predictor(matcher_agreement=-1)),
+      'bad matcher_agreement: tristereo.Error')
 # Unrefined, since the refinement's 256 value levels can turn 1e-5 px into a level's step.
 as_float = {k: v.astype(np.float32) / 255 for k, v in views.items()}
 rf = raw.predict(as_float['left'], middle=as_float['middle'], right=as_float['right'])

@@ -1,0 +1,55 @@
+#include "infer/matcher_agreement.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+
+namespace tristereo {
+
+void MatcherAgreement::validate() const {
+  if (!(max_difference >= 0 && max_difference <= kMaxDifference)) {
+    throw Error(fmt::format("matcher agreement: the bound must be in [0, {}] px (0: off), got {}",
+                            kMaxDifference, max_difference));
+  }
+}
+
+TriSgmOptions agreement_matcher_options(const Sample& sample, const cv::Mat& network, double ratio,
+                                        const MatcherAgreement& agreement, int threads) {
+  double largest = 0;
+  cv::minMaxLoc(network, nullptr, &largest);
+  TriSgmOptions o;
+  // Disparities the network could agree with, no more: the cost volume grows with the range.
+  const int needed = static_cast<int>(std::ceil(largest + agreement.max_difference)) + 1;
+  o.maxdisp = std::clamp((needed + 15) / 16 * 16, 16, 1024);
+  o.ratio = ratio;
+  o.views = sample.binocular ? TriSgmViews::kWide : TriSgmViews::kBoth;
+  o.threads = threads;
+  return o;
+}
+
+cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
+                      const MatcherAgreement& agreement) {
+  agreement.validate();
+  CV_Assert(network.type() == CV_32FC1 && matcher.type() == CV_32FC1 &&
+            network.size() == matcher.size());
+  cv::Mat out = network.clone();
+  if (!agreement.enabled()) return out;
+  cv::Mat difference;
+  cv::absdiff(network, matcher, difference);
+  matcher.copyTo(out, (matcher > 0) & (difference <= agreement.max_difference));
+  return out;
+}
+
+cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, double ratio,
+                           const MatcherAgreement& agreement, int threads) {
+  agreement.validate();
+  if (!agreement.enabled()) return network.clone();
+  const TriSgmOptions o = agreement_matcher_options(sample, network, ratio, agreement, threads);
+  const TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
+  return take_agreeing(network, r.disparity, agreement);
+}
+
+}  // namespace tristereo
