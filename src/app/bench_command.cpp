@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -98,6 +99,22 @@ double time_runs(int runs, Step step, std::vector<std::pair<std::string, double>
   return median(totals);
 }
 
+// Each step's times over `runs` rounds that run every step once in turn, after a warm-up round:
+// the shared machine's drift during the measurement then touches all the steps alike.
+std::vector<std::vector<double>> time_interleaved(int runs,
+                                                  const std::vector<std::function<void()>>& steps) {
+  std::vector<std::vector<double>> times(steps.size());
+  for (int i = 0; i <= runs; ++i) {
+    for (size_t k = 0; k < steps.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      steps[k]();
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (i > 0) times[k].push_back(s);
+    }
+  }
+  return times;
+}
+
 // Adds the Python figures and our speed-up over them to each precision's entry.
 void add_python(const nlohmann::json& py, nlohmann::ordered_json& entry, bool memory) {
   if (!py.contains("median_s")) {
@@ -136,23 +153,26 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     TriSgmOptions tri;
     tri.maxdisp = o.matcher_maxdisp;
     tri.threads = std::max(1, at::get_num_threads());
-    const double t_narrow = time_runs(
-        o.runs, [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, narrow); }, nullptr);
-    const double t_wide = time_runs(
-        o.runs, [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, wide); }, nullptr);
-    const double t_tri = time_runs(
-        o.runs, [&] { tri_sgm(s.left, s.middle, s.right, tri); }, nullptr);
+    const auto times =
+        time_interleaved(o.runs, {[&] { sgbm_disparity(s.left, s.narrow_view(), s.right, narrow); },
+                                  [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, wide); },
+                                  [&] { tri_sgm(s.left, s.middle, s.right, tri); }});
+    const double t_narrow = median(times[0]), t_wide = median(times[1]), t_tri = median(times[2]);
+    // The ratio of each round's two times (run side by side), the median over the rounds.
+    std::vector<double> ratios;
+    for (size_t i = 0; i < times[0].size(); ++i) ratios.push_back(times[2][i] / times[0][i]);
+    const double ratio = median(ratios);
     std::cout << fmt::format(
         "matchers {} maxdisp {}: SGBM narrow {:.3f} s, SGBM wide {:.3f} s, tri-sgm {:.3f} s "
         "({} threads; {:.2f}x SGBM narrow)\n",
-        size, o.matcher_maxdisp, t_narrow, t_wide, t_tri, tri.threads, t_tri / t_narrow);
+        size, o.matcher_maxdisp, t_narrow, t_wide, t_tri, tri.threads, ratio);
     out.push_back({{"size", size},
                    {"maxdisp", o.matcher_maxdisp},
                    {"sgbm_narrow_s", t_narrow},
                    {"sgbm_wide_s", t_wide},
                    {"tri_sgm_s", t_tri},
                    {"tri_sgm_threads", tri.threads},
-                   {"tri_sgm_over_sgbm_narrow", t_tri / t_narrow}});
+                   {"tri_sgm_over_sgbm_narrow", ratio}});
   }
   return out;
 }
@@ -284,7 +304,8 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_flag("!--no-network", o->network, "skip the network's cases (forward, training)");
   cmd->add_option("--matchers", o->matcher_sizes,
                   "sizes (HxW) at which to time the classical matchers on a real triple "
-                  "(Middlebury Art, resized): SGBM narrow and wide pair against tri-sgm");
+                  "(Middlebury Art, resized): SGBM narrow and wide pair against tri-sgm, run in "
+                  "turn in each of --runs rounds; tri-sgm's ratio is the median of the rounds'");
   cmd->add_option("--matcher-maxdisp", o->matcher_maxdisp,
                   "wide-scale disparity range of the matchers")
       ->capture_default_str();

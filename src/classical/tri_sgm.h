@@ -61,11 +61,13 @@ struct TriSgmOptions {
   // moves depth edges to the image's edges: 9 x 9 at sigma 10 gave 1.385 px / 5.38 % on the 13
   // training sets against 1.499 / 5.90 for the plain 3 x 3 median (median_sigma 0:
   // median_filter_disparity) and 1.604 / 6.15 without (docs/tri_sgm.md). Where a window's
-  // disparities span at most median_span px (no edge, no outlier) the plain 3 x 3 median does:
-  // 1.396 / 5.40 at 4 px, for a third of the weighted median's time.
-  int median = 9;              // window side: 0 (off); 3 or 5 plain; odd 3..15 weighted
+  // disparities span at most median_span px (no edge, no outlier) the plain 3 x 3 median can
+  // stand in for it: 1.396 / 5.40 at 4 px, for a third of its time. A 15 x 15 window everywhere
+  // is the best on the training sets (1.372 / 5.27) and, since the median's search runs in vector
+  // registers, fast enough for the default (docs/tri_sgm.md).
+  int median = 15;             // window side: 0 (off); 3 or 5 plain; odd 3..15 weighted
   double median_sigma = 10.0;  // grey levels; 0: the plain median
-  double median_span = 4.0;    // px; 0: the weighted median everywhere
+  double median_span = 0.0;    // px; 0: the weighted median everywhere
   int speckle_window = 100;    // pixels; 0: off
   double speckle_range = 2.0;  // px
   bool fill = false;           // fill invalid pixels along rows (else 0 = unknown)

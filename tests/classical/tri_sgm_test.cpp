@@ -404,7 +404,13 @@ TEST(TriSgm, WeightedMedianAtEdgesAndThePlainMedianElsewhere) {
   cv::RNG(5).fill(noise, cv::RNG::UNIFORM, -0.3, 0.3);
   for (int x = 0; x < w; ++x) d.col(x).setTo(x < 19 ? 10.f : x > 21 ? 30.f : 15.f + 5.f * (x - 19));
   d += noise;
-  TriSgmOptions o;  // 9 x 9, sigma 10, span 4
+  TriSgmOptions o;
+  // The default: the weighted median of 15 x 15 windows (sigma 10) everywhere.
+  cv::Mat everywhere = d.clone();
+  tri_sgm_median(everywhere, grey, o);
+  EXPECT_EQ(cv::norm(everywhere, weighted_median_exact(d, grey, {7, 10.0}, 1), cv::NORM_INF), 0);
+  o.median = 9;  // 9 x 9 at spans above 4 px, the 3 x 3 median elsewhere
+  o.median_span = 4;
   cv::Mat got = d.clone();
   tri_sgm_median(got, grey, o);
   const cv::Mat weighted = weighted_median_exact(d, grey, {4, 10.0}, 1);
