@@ -16,7 +16,8 @@ namespace tristereo {
 // every disagreement beyond the bound keep the network's value.
 struct MatcherAgreement {
   // Wide-scale px; 0: off. 1 px keeps the network's every decision above the sub-pixel level
-  // (D1 moves by at most 0.01 points on the 13 training sets); chosen there, docs/training.md.
+  // (on the 13 training sets: EPE 1.132 -> 1.074 px, D1 5.90 -> 5.92 %; wider bounds lower the
+  // EPE further but let the matcher overrule the network, docs/training.md).
   double max_difference = 1.0;
   static constexpr double kMaxDifference = 16.0;
 

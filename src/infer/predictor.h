@@ -29,8 +29,9 @@ struct PredictTimes {
 // little of the network's range are upscaled and run again (`set_upscale_target`): the network
 // was trained on disparities up to about its maxdisp, at a quarter of the resolution in its cost
 // volume, and small images with small disparities (Tsukuba's 384 x 288, the validation sets
-// resized) get a few cost-volume cells per object. The one way from a sample to a prediction:
-// inference, evaluation and the trainer's validation.
+// resized) get a few cost-volume cells per object. Last, tri-sgm's values replace the network's
+// where the two agree within a pixel (set_matcher_agreement). The one way from a sample to a
+// prediction: inference, evaluation and the trainer's validation.
 class Predictor {
  public:
   Predictor(TriStereoNet net, Precision precision);
