@@ -35,8 +35,8 @@ cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
   agreement.validate();
   CV_Assert(network.type() == CV_32FC1 && matcher.type() == CV_32FC1 &&
             network.size() == matcher.size());
+  // A bound of 0 copies only values equal to the network's: the network's output as it is.
   cv::Mat out = network.clone();
-  if (!agreement.enabled()) return out;
   cv::Mat difference;
   cv::absdiff(network, matcher, difference);
   matcher.copyTo(out, (matcher > 0) & (difference <= agreement.max_difference));
