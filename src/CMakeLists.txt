@@ -4,6 +4,7 @@ tristereo_library(tristereo_core
     core/allocator.cpp
     core/file_util.cpp
     core/progress.cpp
+    core/process.cpp
     core/rig.cpp
   DEPS fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 

@@ -4,6 +4,7 @@ add_executable(tristereo_tests
   core/variant_test.cpp
   core/file_util_test.cpp
   core/rig_test.cpp
+  core/process_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
   model/planar_conv_test.cpp

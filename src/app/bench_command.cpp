@@ -18,6 +18,7 @@
 #include "classical/tri_sgm.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/process.h"
 #include "data/datasets.h"
 #include "loss/losses.h"
 #include "model/kernel_path.h"
@@ -65,16 +66,16 @@ double peak_rss_mb() {
 
 // The Python reference, in its own process, on the same size; nullopt-like (empty) on failure.
 nlohmann::json run_python(int64_t h, int64_t w, int64_t maxdisp, int runs, bool train) {
-  const std::string cmd = fmt::format(
-      "/usr/bin/python3 {}/bench/python_reference_bench.py --height {} --width {} --maxdisp {} "
-      "--runs {} --threads {}{} 2>/dev/null",
-      data_root(), h, w, maxdisp, runs, at::get_num_threads(), train ? " --train" : "");
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return {};
+  std::vector<std::string> argv = {
+      "/usr/bin/python3", data_root() + "/bench/python_reference_bench.py",
+      "--height",         std::to_string(h),
+      "--width",          std::to_string(w),
+      "--maxdisp",        std::to_string(maxdisp),
+      "--runs",           std::to_string(runs),
+      "--threads",        std::to_string(at::get_num_threads())};
+  if (train) argv.push_back("--train");
   std::string out;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, pipe)) out += buf;
-  if (pclose(pipe) != 0 || out.empty()) return {};
+  if (run_process_capture(argv, out) != 0 || out.empty()) return {};
   try {
     return nlohmann::json::parse(out);
   } catch (...) {

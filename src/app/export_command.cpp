@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/process.h"
 #include "io/state_dict.h"
 
 namespace tristereo::app {
@@ -55,23 +56,50 @@ void export_deployable(const ExportOptions& o, TriStereoNetImpl& net) {
   const fs::path weights = scratch.path / "state_dict.pt", log = scratch.path / "python.log";
   write_state_dict(weights.string(), module_state_dict(net), /*half=*/false);
   const ModelConfig& c = net.config();
-  const std::string cmd = fmt::format(
-      "/usr/bin/python3 '{}/python/tristereo_export.py' --weights '{}' --variant {} --maxdisp {} "
-      "--ratio {} --height {} --width {} --mode {} --batch-norm {} --format {} --opset {} "
-      "--threads {} --out '{}' >'{}' 2>&1",
-      data_root(), weights.string(), c.variant, c.maxdisp, c.ratio, o.height, o.width, o.mode,
-      batch_norm_statistics_name(net.batch_norm_statistics()), o.format, o.opset,
-      at::get_num_threads(), fs::absolute(o.out).string(), log.string());
+  // No shell between us and Python: the paths are arguments as they are.
+  const std::vector<std::string> argv = {"/usr/bin/python3",
+                                         data_root() + "/python/tristereo_export.py",
+                                         "--weights",
+                                         weights.string(),
+                                         "--variant",
+                                         c.variant,
+                                         "--maxdisp",
+                                         std::to_string(c.maxdisp),
+                                         "--ratio",
+                                         fmt::format("{}", c.ratio),
+                                         "--height",
+                                         std::to_string(o.height),
+                                         "--width",
+                                         std::to_string(o.width),
+                                         "--mode",
+                                         o.mode,
+                                         "--batch-norm",
+                                         batch_norm_statistics_name(net.batch_norm_statistics()),
+                                         "--format",
+                                         o.format,
+                                         "--opset",
+                                         std::to_string(o.opset),
+                                         "--threads",
+                                         std::to_string(at::get_num_threads()),
+                                         "--out",
+                                         fs::absolute(o.out).string()};
   spdlog::info("tracing the network for {} ({}x{}, {}; about a minute)", o.format, o.height,
                o.width, o.mode);
-  if (std::system(cmd.c_str()) != 0) {
+  const int status = run_process(argv, {log.string(), ""});
+  if (status != 0) {
     std::ifstream in(log);
     std::stringstream s;
     s << in.rdbuf();
     std::string text = s.str();
     if (text.size() > 2000) text = "..." + text.substr(text.size() - 2000);
-    throw Error("export --format " + o.format + " failed (needs Debian's python3-torch" +
-                (o.format == "onnx" ? std::string(" and python3-onnx") : "") + "):\n" + text);
+    throw Error("export --format " + o.format + " failed" +
+                (status < 0 ? std::string(": /usr/bin/python3 did not start")
+                            : std::string(" (needs Debian's python3-torch") +
+                                  (o.format == "onnx" ? " and python3-onnx" : "") + ")") +
+                ":\n" + text);
+  }
+  if (!fs::exists(o.out)) {
+    throw Error("export --format " + o.format + ": Python ended without writing " + o.out);
   }
 }
 

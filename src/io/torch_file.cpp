@@ -175,7 +175,10 @@ class Unpickler {
     return created_.back();
   }
 
-  // torch.save never writes a structure that contains itself, and nothing could walk one.
+  // torch.save never writes a structure that contains itself, and nothing could walk one; nor
+  // one nested deeper than kMaxDepth (a state dict is a few levels deep), which would overflow
+  // the stack of whatever walks it recursively, its destructor first.
+  static constexpr size_t kMaxDepth = 1000;
   void check_acyclic(const PyValuePtr& root) const {
     std::unordered_map<const PyValue*, int> state;  // 1: on the current path, 2: done
     std::vector<std::pair<const PyValue*, size_t>> path{{root.get(), 0}};
@@ -197,6 +200,10 @@ class Unpickler {
       if (s == 0) {
         s = 1;
         path.emplace_back(entry.get(), 0);
+        if (path.size() > kMaxDepth) {
+          throw Error(path_ + ": malformed pickle (nested more than " + std::to_string(kMaxDepth) +
+                      " levels deep)");
+        }
       }
     }
   }

@@ -222,6 +222,35 @@ TEST(TorchFile, AStructureThatContainsItselfIsAnError) {
   }
 }
 
+// A crafted weights file: a list nested 100,000 deep (EMPTY_LIST 100,000 times, then APPEND
+// each into the one below) crashed the tool in the recursive destructor; an error now, whatever
+// the depth, and a state dict's few levels still read.
+TEST(TorchFile, APickleNestedBeyondAThousandLevelsIsAnError) {
+  const TorchRecordReader none = [](const std::string&, std::vector<uint8_t>&) { return false; };
+  auto nested = [](size_t depth) {
+    return "\x80\x02" + std::string(depth, ']') + std::string(depth - 1, 'a') + ".";
+  };
+  for (size_t depth : {1001, 100000}) {
+    const std::string pickle = nested(depth);
+    try {
+      unpickle_torch_file(pickle.data(), pickle.size(), none, "deep.pt");
+      ADD_FAILURE() << "no error at depth " << depth;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("deep.pt: malformed pickle (nested more than 1000"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  const std::string ok = nested(1000);
+  PyValuePtr v = unpickle_torch_file(ok.data(), ok.size(), none, "ok.pt");
+  for (int level = 1; level < 1000; ++level) {
+    ASSERT_EQ(v->kind, PyValue::Kind::kList);
+    ASSERT_EQ(v->items.size(), 1u);
+    v = v->items[0];
+  }
+  EXPECT_TRUE(v->items.empty());
+}
+
 // Found by fuzz/torch_file_fuzzer.cpp: an empty storage (torch.zeros(0), a 0-byte record) was
 // copied from a null pointer. The pickle of torch.save({'empty': torch.zeros(0), 'w':
 // torch.ones(2)}), with its two records.

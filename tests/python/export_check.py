@@ -83,9 +83,14 @@ def main():
         return read_pfm(os.path.join(out, 'disparity.pfm'))
 
     def export(fmt, mode):
-        out = os.path.join(work, f'{mode}.{"onnx" if fmt == "onnx" else "ts.pt"}')
+        # A folder name a shell would run (quotes, $(...)): a path, nothing else.
+        folder = os.path.join(work, "it's $(touch pwned)") if fmt == 'torchscript' else work
+        os.makedirs(folder, exist_ok=True)
+        out = os.path.join(folder, f'{mode}.{"onnx" if fmt == "onnx" else "ts.pt"}')
         run([tristereo, '--threads', '2', 'export', '--format', fmt, '--mode', mode,
-             '--height', str(HEIGHT), '--width', str(WIDTH), '--out', out])
+             '--height', str(HEIGHT), '--width', str(WIDTH), '--out', out], cwd=work)
+        if os.path.exists(os.path.join(work, 'pwned')) or not os.path.exists(out):
+            sys.exit(f'export --out {out!r}: ran a command from the path or wrote no file')
         return out
 
     def onnx_runtime(model, mode):
