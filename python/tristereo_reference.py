@@ -149,6 +149,21 @@ VARIANTS = {
 }
 
 
+def guide(volume, hints, k=10.0, c=1.0):
+    """Guided stereo matching (Poggi et al. 2019) on a B x G x D x h x w volume: hints B x H x W
+    (wide-scale px, <= 0 or NaN: none) as the mean of each 4 x 4 block's hints in levels (d / 4),
+    and the volume times 1 - v + v * k * exp(-(d - hint)^2 / (2 c^2))."""
+    b, _, d, h, w = volume.shape
+    blocks = hints.reshape(b, h, 4, w, 4).permute(0, 1, 3, 2, 4).reshape(b, h, w, 16)
+    valid = blocks > 0
+    count = valid.sum(-1)
+    mean = torch.where(valid, blocks, torch.zeros_like(blocks)).sum(-1) / count.clamp(min=1)
+    v = (count > 0).to(volume.dtype)[:, None, None]
+    level = (mean / 4).to(volume.dtype)[:, None, None]
+    levels = torch.arange(d, dtype=volume.dtype).view(1, 1, d, 1, 1)
+    return volume * (1 - v + v * k * torch.exp(-(levels - level) ** 2 / (2 * c * c)))
+
+
 class GuidedAddition(nn.Module):
     def __init__(self, c):
         super().__init__()
@@ -205,7 +220,7 @@ class TriStereoNet(nn.Module):
         cost = F.interpolate(cost, [self.maxdisp, h, w], mode='trilinear', align_corners=False)
         return disparity_regression(F.softmax(torch.squeeze(cost, 1), dim=1), self.maxdisp)
 
-    def forward(self, left, middle, right):
+    def forward(self, left, middle, right, hints=None):
         D = self.maxdisp // 4
         fl = self.feature_extraction(left)
         narrow = wide = None
@@ -216,6 +231,9 @@ class TriStereoNet(nn.Module):
         if self.level != 'LM':
             fr = self.feature_extraction(right)
             wide = build_gwc_volume(fl, fr, D, self.num_groups)
+        if hints is not None:
+            narrow = None if narrow is None else guide(narrow, hints)
+            wide = None if wide is None else guide(wide, hints)
         ga = getattr(self, 'ga', None)
         after = None
         if self.level in ('LM', 'LR'):

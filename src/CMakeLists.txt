@@ -18,6 +18,7 @@ tristereo_library(tristereo_model
     model/layers.cpp
     model/feature_extraction.cpp
     model/cost_volume.cpp
+    model/guided_volume.cpp
     model/spline_alignment.cpp
     model/fusion.cpp
     model/hourglass.cpp
@@ -68,6 +69,7 @@ tristereo_library(tristereo_data
     data/datasets.cpp
     data/middlebury_views.cpp
     data/proxy_labels.cpp
+    data/hint_sampling.cpp
     data/augment.cpp
     data/batch.cpp
     data/synthetic/scene.cpp
@@ -94,6 +96,7 @@ tristereo_use_torch_pch(tristereo_metrics)
 
 tristereo_library(tristereo_train
   SOURCES
+    train/training_hints.cpp
     train/train_config.cpp
     train/distributed.cpp
     train/trainer.cpp
@@ -107,6 +110,7 @@ tristereo_library(tristereo_infer
     infer/color_map.cpp
     infer/outputs.cpp
     infer/matcher_agreement.cpp
+    infer/guide_hints.cpp
     infer/predictor.cpp
   DEPS tristereo_data tristereo_model tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)
@@ -127,7 +131,8 @@ target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristere
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 # Where the bundled weights and samples are when the tool runs from its build tree; an installed
 # tool finds them in <prefix>/share/tristereo (app/main.cpp: data_root).
-target_compile_definitions(tristereo PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(tristereo PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             TRISTEREO_VERSION="${PROJECT_VERSION}")
 install(TARGETS tristereo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
               ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real_pair.pt

@@ -7,6 +7,7 @@ add_executable(tristereo_tests
   core/process_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
+  model/guided_volume_test.cpp
   model/planar_conv_test.cpp
   model/kernel_path_test.cpp
   model/tristereo_net_test.cpp
@@ -28,6 +29,7 @@ add_executable(tristereo_tests
   data/datasets_test.cpp
   data/middlebury_views_test.cpp
   data/proxy_labels_test.cpp
+  data/hint_sampling_test.cpp
   data/augment_test.cpp
   data/synthetic_test.cpp
   infer/color_map_test.cpp

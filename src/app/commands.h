@@ -8,6 +8,7 @@
 #include "app/data_root.h"
 #include "classical/tri_sgm.h"
 #include "classical/weighted_median.h"
+#include "infer/guide_hints.h"
 #include "infer/matcher_agreement.h"
 #include "model/tristereo_net.h"
 
@@ -71,6 +72,14 @@ void add_estimate_option(CLI::App& cmd, double& radius);
 // tri-sgm's values where they agree with the network's: --matcher-agreement PX
 // (Predictor::set_matcher_agreement).
 void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement);
+
+// The network's guiding hints: --hints none|tri-sgm|`other` (its help text's end) and
+// --hint-min-confidence C (HintOptions).
+void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
+                      const std::string& other);
+// --hints as the predictor takes it: a value other than none and tri-sgm names the sample's own
+// hints (a file, or eval's ground-truth sample).
+HintOptions hint_options(const std::string& hints, double min_confidence);
 
 // tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
 // --gradient-weight, --gradient-cap

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -19,6 +21,7 @@
 #include "data/augment.h"
 #include "data/batch.h"
 #include "data/datasets.h"
+#include "data/hint_sampling.h"
 #include "data/image_io.h"
 #include "infer/color_map.h"
 #include "infer/predictor.h"
@@ -47,12 +50,16 @@ struct EvalOptions {
   double upscale_target = Predictor::kDefaultUpscaleTarget;
   double estimate_radius = Predictor::kDefaultEstimateRadius;
   MatcherAgreement agreement;
-  TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
+  std::string hints = "none";  // none | tri-sgm | ground-truth (sampled at hint_density)
+  double hint_min_confidence = HintOptions{}.min_confidence;
+  double hint_density = 0.05;
+  double matcher_range = 0;  // the classical matchers' range; 0: from the ground truth
+  TriSgmOptions tri_sgm;     // its tunable settings; views, ratio, range and fill set per sample
 };
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
-  return {{"epe", m.epe}, {"d1", m.d1},       {"px1", m.px1},
-          {"mre", m.mre}, {"pxre1", m.pxre1}, {"pixels", m.pixels}};
+  return {{"epe", m.epe},     {"d1", m.d1},     {"px1", m.px1},     {"mre", m.mre},
+          {"pxre1", m.pxre1}, {"bad2", m.bad2}, {"gross", m.gross}, {"pixels", m.pixels}};
 }
 
 // One way of computing disparity and what it scored.
@@ -74,6 +81,7 @@ struct Method {
   int64_t gt_pixels = 0;  // pixels with ground truth in range (the share's denominator)
   MetricBreakdown total;
   std::vector<DisparityMetrics> per_sample;
+  double seconds = 0;  // in predict, all samples
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
 };
 
@@ -88,6 +96,8 @@ DisparityMetrics mean_over_samples(const std::vector<DisparityMetrics>& v) {
     mean.px1 += f.px1 / n;
     mean.mre += f.mre / n;
     mean.pxre1 += f.pxre1 / n;
+    mean.bad2 += f.bad2 / n;
+    mean.gross += f.gross / n;
   }
   return mean;
 }
@@ -100,22 +110,26 @@ double largest_true_disparity(const Sample& s) {
   return hi;
 }
 
-cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio) {
+// A range of whole multiples of 16 covering `range` px.
+int multiple_of_16(double range) { return static_cast<int>(std::ceil(range / 16)) * 16; }
+
+cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio, double range) {
   const double hi = largest_true_disparity(s);
+  const double share = pair == SgbmPair::kNarrow ? 1 / ratio : 1.0;
   SgbmOptions so;
   so.pair = pair;
   so.ratio = ratio;
-  so.num_disparities = sgbm_num_disparities(pair == SgbmPair::kNarrow ? hi / ratio : hi);
+  so.num_disparities = range > 0 ? multiple_of_16(range * share) : sgbm_num_disparities(hi * share);
   return sgbm_disparity(s.left, s.narrow_view(), s.right, so);
 }
 
 // tri-sgm over the same range, holes filled the same way as SGBM's; with `min_confidence` > 0
 // unfilled (the caller keeps the pixels at least that confident: the proxy labels' view).
 cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmOptions to, TriSgmViews views, double ratio,
-                         double min_confidence, cv::Mat* confidence) {
+                         double range, double min_confidence, cv::Mat* confidence) {
   to.views = views;
   to.ratio = ratio;
-  to.maxdisp = sgbm_num_disparities(largest_true_disparity(s));
+  to.maxdisp = range > 0 ? multiple_of_16(range) : sgbm_num_disparities(largest_true_disparity(s));
   to.fill = min_confidence <= 0;
   to.threads = std::max(1, at::get_num_threads());
   TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
@@ -157,19 +171,21 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       predictor->set_upscale_target(o.upscale_target);
       predictor->set_matcher_agreement(o.agreement);
       predictor->set_estimate_radius(o.estimate_radius);
+      if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
+      predictor->set_hints(hint_options(o.hints, o.hint_min_confidence));
       maxdisp = static_cast<double>(predictor->net().config().maxdisp);
       methods.emplace_back(
           "net",
           [predictor](const Sample& s, cv::Mat* c) { return predictor->predict(s, nullptr, c); },
           true);
     } else if (name == "sgbm") {
-      const double r = o.network.config.ratio;
-      methods.emplace_back("sgbm_wide", [r](const Sample& s, cv::Mat*) {
-        return sgbm_for_eval(s, SgbmPair::kWide, r);
+      const double r = o.network.config.ratio, range = o.matcher_range;
+      methods.emplace_back("sgbm_wide", [r, range](const Sample& s, cv::Mat*) {
+        return sgbm_for_eval(s, SgbmPair::kWide, r, range);
       });
       if (!binocular) {
-        methods.emplace_back("sgbm_narrow", [r](const Sample& s, cv::Mat*) {
-          return sgbm_for_eval(s, SgbmPair::kNarrow, r);
+        methods.emplace_back("sgbm_narrow", [r, range](const Sample& s, cv::Mat*) {
+          return sgbm_for_eval(s, SgbmPair::kNarrow, r, range);
         });
       }
     } else if (name == "tri-sgm") {
@@ -188,8 +204,8 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
         const TriSgmViews v = views;
         methods.emplace_back(
             label,
-            [t = o.tri_sgm, v, r, c](const Sample& s, cv::Mat* conf) {
-              return tri_sgm_for_eval(s, t, v, r, c, conf);
+            [t = o.tri_sgm, v, r, c, range = o.matcher_range](const Sample& s, cv::Mat* conf) {
+              return tri_sgm_for_eval(s, t, v, r, range, c, conf);
             },
             true);
       }
@@ -216,17 +232,23 @@ nlohmann::ordered_json print_sparsification(const SparsificationCurve& c, const 
 }
 
 void print_method(const Method& m, nlohmann::ordered_json& j) {
-  std::cout << fmt::format("\n{}\n{:<9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n", m.name, "range",
-                           "pixels", "EPE", "D1 %", "px-1 %", "MRE", "px-re-1 %");
+  const double per_image =
+      m.seconds / static_cast<double>(std::max<size_t>(1, m.per_sample.size()));
+  std::cout << fmt::format("\n{}\n{:<9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8}\n", m.name,
+                           "range", "pixels", "EPE", "D1 %", "px-1 %", "MRE", "px-re-1 %",
+                           "bad-2 %", ">20px %");
   nlohmann::ordered_json out;
   auto print = [&](const std::string& name, const DisparityMetrics& d) {
-    std::cout << fmt::format("{:<9} {:>10} {:>8.3f} {:>8.2f} {:>8.2f} {:>8.4f} {:>9.2f}\n", name,
-                             d.pixels, d.epe, d.d1, d.px1, d.mre, d.pxre1);
+    std::cout << fmt::format(
+        "{:<9} {:>10} {:>8.3f} {:>8.2f} {:>8.2f} {:>8.4f} {:>9.2f} {:>8.2f} {:>8.2f}\n", name,
+        d.pixels, d.epe, d.d1, d.px1, d.mre, d.pxre1, d.bad2, d.gross);
     out[name] = metrics_json(d);
   };
   print("all", finalize(m.total.all));
   for (int r = 0; r < 3; ++r) print(range_name(r), finalize(m.total.ranges[r]));
   print("mean/img", mean_over_samples(m.per_sample));
+  std::cout << fmt::format("{:.2f} s per image (in this process, the method's work)\n", per_image);
+  out["seconds_per_image"] = per_image;
   if (!m.curves.empty()) {
     out["sparsification"] = print_sparsification(SparsificationCurve::mean(m.curves), "mean/img");
   }
@@ -252,7 +274,7 @@ void run_eval(const EvalOptions& o) {
   std::vector<Method> methods =
       make_methods(o, o.pair_mode || data->test_view(0).binocular, maxdisp);
   if (!o.out.empty()) fs::create_directories(o.out);
-  std::string csv = "method,id,pixels,epe,d1,px1,mre,pxre1\n";
+  std::string csv = "method,id,pixels,epe,d1,px1,mre,pxre1,bad2,gross\n";
   {
     ProgressBar bar("eval " + o.dataset.kind, n, "samples");
     for (int64_t i = 0; i < n; ++i) {
@@ -263,10 +285,20 @@ void run_eval(const EvalOptions& o) {
         s.binocular = true;
       }
       if (o.resize != 1) s = rescale(s, o.resize);
+      if (o.hints == "ground-truth") {
+        // The same hints for every run of one sample: seeded by its index.
+        std::mt19937_64 rng(static_cast<uint64_t>(i) + 1);
+        HintSampling hs;
+        hs.density = o.hint_density;
+        hs.maxdisp = maxdisp;
+        s.hints = sample_hints(s.disparity, hs, rng);
+      }
       std::string shown;
       for (Method& m : methods) {
         cv::Mat confidence;
+        const auto t0 = std::chrono::steady_clock::now();
         cv::Mat p = m.predict(s, m.has_confidence ? &confidence : nullptr);
+        m.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (m.sparse) p.setTo(0, confidence < o.min_confidence);
         // A new mask for a sparse method (assigning an expression to a header that shares the
         // ground truth's buffer would overwrite it).
@@ -289,8 +321,8 @@ void run_eval(const EvalOptions& o) {
         nlohmann::ordered_json row = metrics_json(f);
         row["id"] = s.id;
         m.rows.push_back(row);
-        csv += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f}\n", m.name, s.id, f.pixels,
-                           f.epe, f.d1, f.px1, f.mre, f.pxre1);
+        csv += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f}\n", m.name,
+                           s.id, f.pixels, f.epe, f.d1, f.px1, f.mre, f.pxre1, f.bad2, f.gross);
         shown += fmt::format(" {} {:.2f}", m.name, f.epe);
         if (!o.out.empty()) {
           const std::string stem = s.id + (m.name == "net" ? "" : "_" + m.name);
@@ -374,6 +406,18 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   add_upscale_option(*cmd, o->upscale_target);
   add_estimate_option(*cmd, o->estimate_radius);
   add_agreement_option(*cmd, o->agreement);
+  add_hint_options(*cmd, o->hints, o->hint_min_confidence,
+                   ", or ground-truth (a random share of its pixels, --hint-density)");
+  cmd->add_option("--hint-density", o->hint_density,
+                  "net with --hints ground-truth: the share of the ground-truth pixels given as "
+                  "hints (what a LiDAR of that density would buy)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--matcher-range", o->matcher_range,
+                  "sgbm and tri-sgm: search [0, N) px on the wide scale (rounded up to 16) "
+                  "instead of a range from each image's ground truth: the network's range, for a "
+                  "comparison at the same range")
+      ->check(CLI::Range(0.0, 1024.0));
   add_tri_sgm_options(*cmd, o->tri_sgm);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }

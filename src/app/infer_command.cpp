@@ -49,6 +49,8 @@ struct InferOptions {
   double upscale_target = Predictor::kDefaultUpscaleTarget;
   double estimate_radius = Predictor::kDefaultEstimateRadius;
   MatcherAgreement agreement;
+  std::string hints = "none";  // none | tri-sgm | a file
+  double hint_min_confidence = HintOptions{}.min_confidence;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -96,6 +98,7 @@ Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
   predictor->set_upscale_target(o.upscale_target);
   predictor->set_matcher_agreement(o.agreement);
   predictor->set_estimate_radius(o.estimate_radius);
+  predictor->set_hints(hint_options(o.hints, o.hint_min_confidence));
   const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
   return {[predictor](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
             return predictor->predict(s, t, confidence);
@@ -210,7 +213,13 @@ void run_infer(const InferOptions& o) {
                             geometry, rig->ratio()));
   }
   Matcher matcher = make_matcher(o, rig.get());
+  if (o.method != "net" && o.hints != "none") {
+    throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
+  }
+  const bool hint_file =
+      o.method == "net" && hint_options(o.hints, 0).source == HintSource::kSample;
   if (!o.list.empty()) {
+    if (hint_file) throw Error("infer: --hints FILE is for one sample, not --list");
     DatasetOptions d;
     d.kind = o.dataset;
     d.root = o.root;
@@ -249,6 +258,8 @@ void run_infer(const InferOptions& o) {
                        : read_disparity(o.gt));
   }
   s = rectified(rectifier.get(), std::move(s));
+  // Hints lie on the Left view the network sees: the rectified one where --calib is given.
+  if (hint_file) s.hints = read_hints(o.hints, s.size());
   if (o.verbose) spdlog::info("read inputs in {:.3f} s", seconds_since(t0));
   process(matcher, s, o.out, rig.get(), o, gt.get());
   spdlog::info("wrote {} ({}{})", o.out, s.binocular ? "binocular deployment, " : "",
@@ -350,6 +361,9 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   add_upscale_option(*cmd, o->upscale_target);
   add_estimate_option(*cmd, o->estimate_radius);
   add_agreement_option(*cmd, o->agreement);
+  add_hint_options(*cmd, o->hints, o->hint_min_confidence,
+                   ", or a disparity file on the Left view (PFM, or 16-bit PNG x256; 0 = no "
+                   "hint), as a LiDAR projected into it");
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
   o->network.add_to(*cmd, /*weights_required=*/false);

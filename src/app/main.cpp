@@ -109,6 +109,26 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
       ->check(CLI::Range(0.0, MatcherAgreement::kMaxDifference));
 }
 
+void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
+                      const std::string& other) {
+  cmd.add_option("--hints", hints,
+                 "net: sparse disparities that guide the network's cost volumes: none (the "
+                 "paper's network), tri-sgm (its pixels of at least --hint-min-confidence)" +
+                     other)
+      ->capture_default_str();
+  cmd.add_option("--hint-min-confidence", min_confidence,
+                 "net with --hints tri-sgm: tri-sgm's pixels of at least this confidence guide")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+}
+
+HintOptions hint_options(const std::string& hints, double min_confidence) {
+  HintOptions h;
+  h.min_confidence = min_confidence;
+  h.source = hints == "none" || hints == "tri-sgm" ? parse_hint_source(hints) : HintSource::kSample;
+  return h;
+}
+
 void add_upscale_option(CLI::App& cmd, double& target) {
   cmd.add_option("--upscale-target", target,
                  "net: where a first estimate's 99th-percentile disparity is below this share of "
@@ -228,17 +248,20 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("-v,--verbose", global.verbose, "more output");
 
+  app.set_version_flag("--version", std::string("tristereo ") + TRISTEREO_VERSION);
+
+  // In the order a user meets them: --help lists them so.
   std::function<void()> run;
-  app::add_profile_command(app, run);
-  app::add_export_command(app, run);
-  app::add_synth_command(app, run);
-  app::add_train_command(app, run);
-  app::add_eval_command(app, run);
-  app::add_infer_command(app, run);
   app::add_demo_command(app, run);
-  app::add_bench_command(app, run);
+  app::add_infer_command(app, run);
+  app::add_eval_command(app, run);
   app::add_calibrate_command(app, run);
   app::add_rectify_command(app, run);
+  app::add_train_command(app, run);
+  app::add_synth_command(app, run);
+  app::add_bench_command(app, run);
+  app::add_profile_command(app, run);
+  app::add_export_command(app, run);
 
   try {
     app.parse(argc, argv);

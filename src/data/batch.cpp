@@ -32,14 +32,16 @@ cv::Mat tensor_to_mat(const torch::Tensor& map) {
 
 Batch make_batch(const std::vector<Sample>& samples) {
   if (samples.empty()) throw Error("make_batch: no samples");
-  std::vector<torch::Tensor> l, m, r, d, v;
+  std::vector<torch::Tensor> l, m, r, d, v, h;
   const bool gt = samples.front().has_ground_truth();
+  const bool hints = !samples.front().hints.empty();
   for (const Sample& s : samples) {
     if (s.size() != samples.front().size()) {
       throw Error("make_batch: samples '" + samples.front().id + "' and '" + s.id +
                   "' differ in size; crop them to one size");
     }
     if (s.has_ground_truth() != gt) throw Error("make_batch: ground truth in some samples only");
+    if (s.hints.empty() == hints) throw Error("make_batch: hints in some samples only");
     l.push_back(image_to_tensor(s.left));
     m.push_back(image_to_tensor(s.middle));
     r.push_back(image_to_tensor(s.right));
@@ -47,12 +49,14 @@ Batch make_batch(const std::vector<Sample>& samples) {
       d.push_back(map_to_tensor(s.disparity.value));
       v.push_back(map_to_tensor(s.disparity.valid).to(torch::kBool));
     }
+    if (hints) h.push_back(map_to_tensor(s.hints));
   }
-  Batch b{torch::stack(l), torch::stack(m), torch::stack(r), {}, {}};
+  Batch b{torch::stack(l), torch::stack(m), torch::stack(r), {}, {}, {}};
   if (gt) {
     b.disparity = torch::stack(d);
     b.valid = torch::stack(v);
   }
+  if (hints) b.hints = torch::stack(h);
   return b;
 }
 

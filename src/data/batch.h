@@ -10,10 +10,12 @@
 namespace tristereo {
 
 // Samples stacked as tensors: views B x 3 x H x W on [0, 1] (not normalised); disparity B x H x W
-// and valid (bool) B x H x W, undefined when the samples have no ground truth.
+// and valid (bool) B x H x W, undefined when the samples have no ground truth; hints B x H x W
+// (Sample::hints), undefined when the samples have none.
 struct Batch {
   torch::Tensor left, middle, right;
   torch::Tensor disparity, valid;
+  torch::Tensor hints;
   bool has_ground_truth() const { return disparity.defined(); }
 };
 
@@ -24,7 +26,7 @@ torch::Tensor map_to_tensor(const cv::Mat& map);
 // H x W float tensor -> CV_32FC1 (a copy).
 cv::Mat tensor_to_mat(const torch::Tensor& map);
 
-// All samples must share one size, and all or none have ground truth.
+// All samples must share one size, and all or none have ground truth, and all or none hints.
 Batch make_batch(const std::vector<Sample>& samples);
 
 }  // namespace tristereo

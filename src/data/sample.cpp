@@ -12,6 +12,7 @@ Sample Sample::crop(const cv::Rect& w) const {
   out.middle = middle(w).clone();
   out.right = right(w).clone();
   if (!disparity.empty()) out.disparity = disparity.crop(w);
+  if (!hints.empty()) out.hints = hints(w).clone();
   return out;
 }
 

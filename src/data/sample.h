@@ -15,6 +15,9 @@ struct Sample {
   std::string id;
   cv::Mat left, middle, right;
   DisparityMap disparity;  // empty without ground truth
+  // Sparse disparities that guide the network (guide_volume): CV_32FC1 on the Left view, wide
+  // scale, 0 = no hint; empty: none given (a LiDAR projected into the Left view, a file).
+  cv::Mat hints;
   // A stereo pair (KITTI): `middle` holds the right image, the binocular deployment.
   bool binocular = false;
 

@@ -53,15 +53,41 @@ void Predictor::set_matcher_agreement(const MatcherAgreement& agreement) {
   agreement_ = agreement;
 }
 
+void Predictor::set_hints(const HintOptions& hints) {
+  hints.validate();
+  hints_ = hints;
+}
+
+cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) const {
+  switch (hints_.source) {
+    case HintSource::kNone:
+      return {};
+    case HintSource::kSample:
+      if (sample.hints.empty()) throw Error("sample '" + sample.id + "' has no hints");
+      if (sample.hints.size() != sample.size() || sample.hints.type() != CV_32FC1) {
+        throw Error("sample '" + sample.id + "': hints must be one float per Left pixel");
+      }
+      return sample.hints;
+    case HintSource::kTriSgm:
+      return tri_sgm_hints(sample, sample.binocular ? 1.0 : ratio_,
+                           static_cast<int>(net_->config().maxdisp), hints_.min_confidence,
+                           at::get_num_threads(), matcher);
+  }
+  return {};
+}
+
 void Predictor::set_upscale_target(double target) {
   check_upscale_target(target);
   upscale_target_ = target;
 }
 
-cv::Mat Predictor::run_network(const Sample& sample, double scale, cv::Mat* confidence,
-                               double* prepare) {
+cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat& hints,
+                               cv::Mat* confidence, double* prepare) {
   const auto t0 = std::chrono::steady_clock::now();
   const Batch b = make_batch({sample});
+  const torch::Tensor h =
+      hints.empty() ? torch::Tensor()
+                    : map_to_tensor(scale_hints(hints, scale, sample.size())).unsqueeze(0);
   *prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   TriStereoNetImpl& net = sample.binocular && has_pair_network() ? *pair_net_ : *net_;
   net.set_ratio(sample.binocular ? 1.0 : ratio_);
@@ -69,11 +95,11 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, cv::Mat* conf
   // In eval mode, whatever the net's mode.
   if (confidence) {
     const auto p = net.predict_with_confidence(b.left, b.middle, b.right,
-                                               confidence_radius_ * scale, estimate_radius_);
+                                               confidence_radius_ * scale, estimate_radius_, h);
     *confidence = tensor_to_mat(p.confidence[0]);
     return tensor_to_mat(p.disparity[0]);
   }
-  return tensor_to_mat(net.predict(b.left, b.middle, b.right, estimate_radius_)[0]);
+  return tensor_to_mat(net.predict(b.left, b.middle, b.right, estimate_radius_, h)[0]);
 }
 
 double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const {
@@ -100,7 +126,10 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   if (!confidence && refinement_.enabled() && refinement_.min_confidence > 0) {
     confidence = &own_confidence;
   }
-  cv::Mat out = run_network(sample, 1.0, confidence, &prepare);
+  TriSgmResult matcher;
+  const cv::Mat hints = sample_hints(sample, &matcher);
+  prepare += std::chrono::duration<double>(clock::now() - t0).count();
+  cv::Mat out = run_network(sample, 1.0, hints, confidence, &prepare);
   const double f = upscale_factor(out, sample.left.size());
   if (f > 1) {
     Sample big = sample;
@@ -108,7 +137,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
       cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
     }
     if (sample.middle.data == sample.right.data) big.middle = big.right;  // a stereo pair
-    cv::resize(run_network(big, f, confidence, &prepare), out, sample.left.size(), 0, 0,
+    cv::resize(run_network(big, f, hints, confidence, &prepare), out, sample.left.size(), 0, 0,
                cv::INTER_AREA);
     out /= f;
     if (confidence) cv::resize(*confidence, *confidence, out.size(), 0, 0, cv::INTER_AREA);
@@ -120,8 +149,10 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
         weighted_median_refine(out, sample.left, refinement_, confidence ? *confidence : cv::Mat());
   }
   if (agreement_.enabled()) {
-    out = agree_with_matcher(sample, out, sample.binocular ? 1.0 : ratio_, agreement_,
-                             at::get_num_threads());
+    out = matcher.disparity.empty()
+              ? agree_with_matcher(sample, out, sample.binocular ? 1.0 : ratio_, agreement_,
+                                   at::get_num_threads())
+              : take_agreeing(out, matcher.disparity, agreement_);
   }
   const auto t2 = clock::now();
   if (times) {

@@ -6,6 +6,7 @@
 
 #include "classical/weighted_median.h"
 #include "data/sample.h"
+#include "infer/guide_hints.h"
 #include "infer/matcher_agreement.h"
 #include "model/precision.h"
 #include "model/tristereo_net.h"
@@ -72,6 +73,12 @@ class Predictor {
   // trainer's validation). Its time counts in PredictTimes::refine.
   void set_matcher_agreement(const MatcherAgreement& agreement);  // validated here
   const MatcherAgreement& matcher_agreement() const { return agreement_; }
+  // Where the network's guiding hints come from (HintOptions; none by default): tri-sgm's
+  // confident pixels on the sample's views over the network's range, or the sample's own `hints`
+  // (an error where it has none). Where tri-sgm gave the hints, the matcher agreement reuses its
+  // disparity instead of running it again. Hint time counts in PredictTimes::prepare.
+  void set_hints(const HintOptions& hints);  // validated here
+  const HintOptions& hints() const { return hints_; }
 
  private:
   TriStereoNet net_;
@@ -83,9 +90,15 @@ class Predictor {
   WeightedMedianOptions refinement_;
   double upscale_target_ = kDefaultUpscaleTarget;
   MatcherAgreement agreement_;
+  HintOptions hints_;
 
-  // On `sample` upscaled by `scale` (the confidence radius scaled with it).
-  cv::Mat run_network(const Sample& sample, double scale, cv::Mat* confidence, double* prepare);
+  // On `sample` upscaled by `scale` (the confidence radius scaled with it), guided by `hints`
+  // (at the sample's size; empty: none).
+  cv::Mat run_network(const Sample& sample, double scale, const cv::Mat& hints,
+                      cv::Mat* confidence, double* prepare);
+  // The hints of `sample` under hints_ (empty: none); `matcher` receives tri-sgm's result where
+  // it made them.
+  cv::Mat sample_hints(const Sample& sample, TriSgmResult* matcher) const;
   double upscale_factor(const cv::Mat& disparity, cv::Size size) const;
 
  public:

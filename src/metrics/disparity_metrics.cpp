@@ -9,6 +9,8 @@ void MetricSums::add(const MetricSums& o) {
   d1_outliers += o.d1_outliers;
   px1_outliers += o.px1_outliers;
   rel1_outliers += o.rel1_outliers;
+  bad2_outliers += o.bad2_outliers;
+  gross_outliers += o.gross_outliers;
 }
 
 void MetricBreakdown::add(const MetricBreakdown& o) {
@@ -26,6 +28,8 @@ DisparityMetrics finalize(const MetricSums& s) {
   m.px1 = 100.0 * s.px1_outliers / n;
   m.mre = s.rel_error / n;
   m.pxre1 = 100.0 * s.rel1_outliers / n;
+  m.bad2 = 100.0 * s.bad2_outliers / n;
+  m.gross = 100.0 * s.gross_outliers / n;
   return m;
 }
 
@@ -42,6 +46,8 @@ MetricSums sums_over(const torch::Tensor& e, const torch::Tensor& gt, const torc
   s.d1_outliers = ((ev > 3.0) & (ev > 0.05 * gv)).sum().item<int64_t>();
   s.px1_outliers = (ev >= 1.0).sum().item<int64_t>();
   s.rel1_outliers = (rel >= kRelativeErrorThreshold).sum().item<int64_t>();
+  s.bad2_outliers = (ev > 2.0).sum().item<int64_t>();
+  s.gross_outliers = (ev > kGrossError).sum().item<int64_t>();
   return s;
 }
 

@@ -98,10 +98,11 @@ torch::Tensor TriStereoNetImpl::narrow_volume(const torch::Tensor& left_feat,
 
 std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
                                                      const torch::Tensor& middle,
-                                                     const torch::Tensor& right) {
+                                                     const torch::Tensor& right,
+                                                     const torch::Tensor& hints) {
   const int64_t height = left.size(2), width = left.size(3);
   std::vector<torch::Tensor> disparities;
-  for (const torch::Tensor& cost : head_costs(left, middle, right)) {
+  for (const torch::Tensor& cost : head_costs(left, middle, right, hints)) {
     disparities.push_back(regress_disparity(cost, config_.maxdisp, height, width, kernel_path()));
   }
   return disparities;
@@ -109,7 +110,8 @@ std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
 
 std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& left,
                                                         const torch::Tensor& middle,
-                                                        const torch::Tensor& right) {
+                                                        const torch::Tensor& right,
+                                                        const torch::Tensor& hints) {
   const int64_t height = left.size(2), width = left.size(3);
   if (height % 16 != 0 || width % 16 != 0) {
     throw Error("TriStereoNet::forward: image size " + std::to_string(height) + "x" +
@@ -128,6 +130,17 @@ std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& lef
   torch::Tensor wide = use_right ? groupwise_correlation_volume(f_left, f_right, levels(),
                                                                 config_.groups, kernel_path())
                                  : torch::Tensor();
+  if (hints.defined()) {
+    // Both volumes are on the wide scale's levels (the narrow one after its alignment).
+    StageScope scope("guide");
+    if (hints.size(0) != left.size(0) || hints.size(1) != height || hints.size(2) != width) {
+      throw Error("TriStereoNet: hints of " + c10::str(hints.sizes()) + " for images of " +
+                  c10::str(left.sizes()));
+    }
+    const VolumeHints h = volume_hints(hints, 4);
+    if (narrow.defined()) narrow = guide_volume(narrow, h, GuideOptions{});
+    if (wide.defined()) wide = guide_volume(wide, h, GuideOptions{});
+  }
 
   torch::Tensor before_hourglass, after_hourglass;
   switch (variant_.level) {
@@ -178,23 +191,23 @@ torch::Tensor normalize_imagenet(const torch::Tensor& images) {
 }
 
 torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::Tensor& middle,
-                                        const torch::Tensor& right, double estimate_radius) {
-  return run_padded(left, middle, right, 0.0, estimate_radius).disparity;
+                                        const torch::Tensor& right, double estimate_radius,
+                                        const torch::Tensor& hints) {
+  return run_padded(left, middle, right, 0.0, estimate_radius, hints).disparity;
 }
 
-TriStereoNetImpl::Prediction TriStereoNetImpl::predict_with_confidence(const torch::Tensor& left,
-                                                                       const torch::Tensor& middle,
-                                                                       const torch::Tensor& right,
-                                                                       double radius,
-                                                                       double estimate_radius) {
+TriStereoNetImpl::Prediction TriStereoNetImpl::predict_with_confidence(
+    const torch::Tensor& left, const torch::Tensor& middle, const torch::Tensor& right,
+    double radius, double estimate_radius, const torch::Tensor& hints) {
   if (!(radius > 0)) throw Error("TriStereoNet: the confidence radius must be positive");
-  return run_padded(left, middle, right, radius, estimate_radius);
+  return run_padded(left, middle, right, radius, estimate_radius, hints);
 }
 
 TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& left,
                                                           const torch::Tensor& middle,
                                                           const torch::Tensor& right, double radius,
-                                                          double estimate_radius) {
+                                                          double estimate_radius,
+                                                          const torch::Tensor& hints) {
   if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
   for (const torch::Tensor* view : {&middle, &right}) {
     if (view->sizes() != left.sizes()) {
@@ -218,7 +231,9 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& l
   {
     std::optional<InputStatisticsScope> own_statistics;
     if (batch_norm_statistics_ == BatchNormStatistics::kInput) own_statistics.emplace(*this);
-    cost = head_costs(prepare(left), prepare(middle), prepare(right)).back();
+    const torch::Tensor padded_hints =
+        hints.defined() ? torch::constant_pad_nd(hints, {0, pad_right, pad_top, 0}, 0.0) : hints;
+    cost = head_costs(prepare(left), prepare(middle), prepare(right), padded_hints).back();
   }
   train(was_training);
   auto crop = [&](const torch::Tensor& t) {

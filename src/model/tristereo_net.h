@@ -10,6 +10,7 @@
 #include "model/disparity_head.h"
 #include "model/feature_extraction.h"
 #include "model/fusion.h"
+#include "model/guided_volume.h"
 #include "model/hourglass.h"
 #include "model/layers.h"
 
@@ -33,15 +34,19 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   explicit TriStereoNetImpl(const ModelConfig& config = {});
 
   // Training mode: {deep-supervision output (classif0), final output (classif1)};
-  // eval mode: {final output}. Binocular variants ignore the view they do not use.
+  // eval mode: {final output}. Binocular variants ignore the view they do not use. `hints`
+  // (optional, B x H x W wide-scale px, 0 = none) guide both cost volumes (guide_volume); the
+  // paper's network is the one without.
   std::vector<torch::Tensor> forward(const torch::Tensor& left, const torch::Tensor& middle,
-                                     const torch::Tensor& right);
+                                     const torch::Tensor& right, const torch::Tensor& hints = {});
 
   // Inference on [0, 1] RGB images of any size: normalises, pads top and right to multiples of
   // 16, runs the final head without autograd and crops back. Returns B x H x W: the soft-argmin
-  // as trained, or with `estimate_radius` > 0 disparity_near_mode's estimate.
+  // as trained, or with `estimate_radius` > 0 disparity_near_mode's estimate. `hints` as forward's
+  // (B x H x W at the images' size; padded here).
   torch::Tensor predict(const torch::Tensor& left, const torch::Tensor& middle,
-                        const torch::Tensor& right, double estimate_radius = 0);
+                        const torch::Tensor& right, double estimate_radius = 0,
+                        const torch::Tensor& hints = {});
 
   // The binocular deployment: a stereo pair, the right image fed in place of the middle one.
   torch::Tensor predict_pair(const torch::Tensor& left, const torch::Tensor& right) {
@@ -57,7 +62,7 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   };
   Prediction predict_with_confidence(const torch::Tensor& left, const torch::Tensor& middle,
                                      const torch::Tensor& right, double radius,
-                                     double estimate_radius = 0);
+                                     double estimate_radius = 0, const torch::Tensor& hints = {});
 
   const ModelConfig& config() const { return config_; }
   // The rig's baseline ratio r = b_LR / b_LM: only the spline alignment depends on it, so the
@@ -82,11 +87,12 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   // The classifiers' costs (B x 1 x maxdisp/4 x H/4 x W/4): {classif1} in eval mode,
   // {classif0, classif1} in training; forward regresses them.
   std::vector<torch::Tensor> head_costs(const torch::Tensor& left, const torch::Tensor& middle,
-                                        const torch::Tensor& right);
+                                        const torch::Tensor& right, const torch::Tensor& hints);
   // predict's padding and checks around head_costs, in eval mode without autograd; `radius`
   // > 0 adds the confidence, `estimate_radius` > 0 estimates near the mode.
   Prediction run_padded(const torch::Tensor& left, const torch::Tensor& middle,
-                        const torch::Tensor& right, double radius, double estimate_radius);
+                        const torch::Tensor& right, double radius, double estimate_radius,
+                        const torch::Tensor& hints);
 
   ModelConfig config_;
   BatchNormStatistics batch_norm_statistics_ = BatchNormStatistics::kRunning;

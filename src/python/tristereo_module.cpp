@@ -183,7 +183,7 @@ class PythonPredictor {
                   int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
                   int refine_radius, double refine_min_confidence, double upscale_target,
                   const std::optional<std::string>& pair_weights, double estimate_radius,
-                  double matcher_agreement)
+                  double matcher_agreement, const std::string& hints, double hint_min_confidence)
       : weights_(weights ? *weights : app::bundled_weights_path()),
         pair_weights_(app::pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)),
@@ -197,6 +197,9 @@ class PythonPredictor {
     if (!(estimate_radius >= 0)) throw py::value_error("estimate_radius must be >= 0");
     agreement_.max_difference = matcher_agreement;
     agreement_.validate();
+    hints_.source = parse_hint_source(hints);
+    hints_.min_confidence = hint_min_confidence;
+    hints_.validate();
     at::set_num_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
@@ -211,7 +214,8 @@ class PythonPredictor {
   }
 
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
-                           const py::array& right, const py::object& rig) {
+                           const py::array& right, const py::object& rig,
+                           const std::optional<py::array>& hints) {
     Sample s;
     s.id = "python";
     s.left = view_from_array(left, "left");
@@ -220,6 +224,12 @@ class PythonPredictor {
     s.middle = middle ? view_from_array(*middle, "middle") : s.right;
     check_same_size(s.left, "left", s.right, "right");
     check_same_size(s.left, "left", s.middle, "middle");
+    HintOptions hint_options = hints_;
+    if (hints) {
+      s.hints = map_from_array(*hints, "hints");
+      check_same_size(s.left, "left", s.hints, "hints");
+      hint_options.source = HintSource::kSample;
+    }
     std::optional<RigGeometry> geometry;
     if (!rig.is_none()) geometry = rig_from_object(rig);
     cv::Mat disparity, confidence;
@@ -231,6 +241,7 @@ class PythonPredictor {
       predictor.set_upscale_target(upscale_target_);
       predictor.set_estimate_radius(estimate_radius_);
       predictor.set_matcher_agreement(agreement_);
+      predictor.set_hints(hint_options);
       if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
       disparity = predictor.predict(s, nullptr, &confidence);
     }
@@ -253,6 +264,7 @@ class PythonPredictor {
   WeightedMedianOptions refinement_;  // of every prediction
   double upscale_target_, estimate_radius_;
   MatcherAgreement agreement_;
+  HintOptions hints_;
   TriStereoNet net_{nullptr}, pair_net_{nullptr};
   std::mutex mutex_;
 };
@@ -306,35 +318,42 @@ PYBIND11_MODULE(tristereo, m) {
 
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
-      .def(py::init<const std::optional<std::string>&, const std::string&, int,
-                    std::optional<int64_t>, const std::string&, int, double, double,
-                    const std::optional<std::string>&, double, double>(),
-           py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
-           py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
-           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
-           py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
-           py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
-           py::arg("pair_weights") = py::none(),
-           py::arg("estimate_radius") = Predictor::kDefaultEstimateRadius,
-           py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
-           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
-           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
-           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
-           "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
-           "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
-           "disparities upscaled "
-           "and run again (0: off), as tristereo infer --upscale-target; pair_weights: what runs "
-           "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
-           "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
-           "network's distribution within this many px of its most probable disparity (0: over "
-           "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
-           "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
-           "off), as tristereo infer --matcher-agreement")
+      .def(
+          py::init<const std::optional<std::string>&, const std::string&, int,
+                   std::optional<int64_t>, const std::string&, int, double, double,
+                   const std::optional<std::string>&, double, double, const std::string&, double>(),
+          py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
+          py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
+          py::arg("refine_radius") = WeightedMedianOptions{}.radius,
+          py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
+          py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
+          py::arg("pair_weights") = py::none(),
+          py::arg("estimate_radius") = Predictor::kDefaultEstimateRadius,
+          py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
+          py::arg("hints") = hint_source_name(HintOptions{}.source),
+          py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
+          "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
+          "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
+          "weighted median under the left view that sharpens the disparity's edges (0: off), as "
+          "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
+          "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
+          "disparities upscaled "
+          "and run again (0: off), as tristereo infer --upscale-target; pair_weights: what runs "
+          "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
+          "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
+          "network's distribution within this many px of its most probable disparity (0: over "
+          "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
+          "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
+          "off), as tristereo infer --matcher-agreement; hints: what guides the network's cost "
+          "volumes, none or tri-sgm (its pixels of at least hint_min_confidence), as tristereo "
+          "infer --hints; predict's hints array overrides it")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
-           py::arg("right"), py::arg("rig") = py::none(),
+           py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "
            "middle, a stereo pair (ratio 1). rig: dict or rig.json path (gives the ratio and "
-           "depth). Runs without the GIL.")
+           "depth). hints: an H x W array of sparse disparities on the left view (wide scale, px; "
+           "0 = none), e.g. a LiDAR projected into it, that guide the network. Runs without the "
+           "GIL.")
       .def_property_readonly("weights", &PythonPredictor::weights)
       .def_property_readonly("pair_weights", &PythonPredictor::pair_weights)
       .def_property_readonly("maxdisp", &PythonPredictor::maxdisp)

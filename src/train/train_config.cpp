@@ -240,6 +240,28 @@ AugmentOptions read_augment(const Reader& r) {
   return a;
 }
 
+HintTraining read_hints(const Reader& r) {
+  r.only({"share", "tri_sgm_share", "min_confidence", "density", "noise", "outliers"});
+  HintTraining h;
+  h.share = r.get<double>("share", h.share);
+  h.tri_sgm_share = r.get<double>("tri_sgm_share", h.tri_sgm_share);
+  h.min_confidence = r.get<double>("min_confidence", h.min_confidence);
+  const auto density = r.get<std::vector<double>>("density", {h.density_min, h.density_max});
+  if (density.size() != 2) {
+    throw Error(r.source() + ": " + r.where("density") + " must be [min, max]");
+  }
+  h.density_min = density[0];
+  h.density_max = density[1];
+  h.noise = r.get<double>("noise", h.noise);
+  h.outliers = r.get<double>("outliers", h.outliers);
+  try {
+    h.validate();
+  } catch (const Error& e) {
+    throw Error(r.source() + ": " + r.path() + ": " + e.what());
+  }
+  return h;
+}
+
 // Training stages must not read a held-out set (validation, test sets).
 void check_held_out(const TrainConfig& c) {
   std::vector<std::string> held = c.held_out;
@@ -338,7 +360,7 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   for (size_t i = 0; i < j["stages"].size(); ++i) {
     const Reader s(j["stages"][i], "stages[" + std::to_string(i) + "]", c.source);
     s.only({"name", "kind", "dataset", "epochs", "lr", "milestones", "gamma", "crop", "batch",
-            "max_steps_per_epoch", "augment", "pair_share", "loss"});
+            "max_steps_per_epoch", "augment", "pair_share", "hints", "loss"});
     StageConfig st;
     st.name = s.get<std::string>("name", "stage" + std::to_string(i));
     const std::string kind = s.get<std::string>("kind", "supervised");
@@ -367,12 +389,17 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     if (!(st.pair_share >= 0 && st.pair_share <= 1)) {
       throw Error(source + ": " + s.where("pair_share") + " must be in [0, 1]");
     }
+    if (s.has("hints")) st.hints = read_hints(s.child("hints"));
+    if (st.hints.enabled() && !st.supervised) {
+      throw Error(source + ": " + s.where("hints") +
+                  ": guided steps sample the labels; a self-supervised stage has none");
+    }
     st.loss = read_loss(s, st.supervised, c.model);
     c.stages.push_back(st);
   }
   if (j.contains("validation")) {
     const Reader v = r.child("validation");
-    v.only({"dataset", "samples", "every", "batch_norm", "pair", "resize", "select"});
+    v.only({"dataset", "samples", "every", "batch_norm", "pair", "resize", "select", "hints"});
     c.validate = true;
     c.validation = read_dataset(v.child("dataset"), base, c.model.ratio);
     if (c.validation.proxy) {
@@ -381,6 +408,11 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     c.validation_samples = v.get<int64_t>("samples", c.validation_samples);
     c.validation_every = v.get<int64_t>("every", 0);
     c.validation_pair = v.get<bool>("pair", false);
+    try {
+      c.validation_hints.source = parse_hint_source(v.get<std::string>("hints", "none"));
+    } catch (const Error& e) {
+      throw Error(source + ": " + v.where("hints") + ": " + e.what());
+    }
     c.validation_select = read_validation_select(v, c.validation_pair);
     try {
       c.validation_batch_norm =

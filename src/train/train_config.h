@@ -12,10 +12,12 @@
 #include "data/datasets.h"
 #include "data/proxy_labels.h"
 #include "data/synthetic/generator.h"
+#include "infer/guide_hints.h"
 #include "loss/training_loss.h"
 #include "model/batch_norm_statistics.h"
 #include "model/precision.h"
 #include "model/tristereo_net.h"
+#include "train/training_hints.h"
 
 namespace tristereo {
 
@@ -50,6 +52,7 @@ struct StageConfig {
   AugmentOptions augment;           // default: the plain random crop
   // Share of micro-batches that train the binocular deployment (M := R, ratio 1).
   double pair_share = 0;
+  HintTraining hints;
   LossConfig loss;
 };
 
@@ -92,6 +95,9 @@ struct TrainConfig {
   // ("resize": [0.5]: disparities half as large, as a rig with a shorter baseline sees them);
   // each one's EPE counts in the selection score like the others.
   std::vector<double> validation_resize;
+  // The hints the validated network gets ("hints": none | tri-sgm): a guided network is chosen
+  // as users run it.
+  HintOptions validation_hints;
   // Middlebury set names no training stage may read (the validation sets are added to them).
   std::vector<std::string> held_out;
 };

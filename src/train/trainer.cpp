@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/process.h"
 #include "core/progress.h"
 #include "core/seed.h"
 #include "data/augment.h"
@@ -66,8 +67,9 @@ Sample training_sample(const Dataset& data, size_t index, const StageConfig& st,
 
 // The micro-batch of `batch` samples from `first_slot` of the epoch's order. With probability
 // st.pair_share it trains the binocular deployment: every sample's right view fed as middle.
-Batch micro_batch(const Dataset& data, const StageConfig& st, const std::vector<int64_t>& order,
-                  uint64_t epoch_seed, int64_t first_slot, bool& pair) {
+Batch micro_batch(const Dataset& data, const StageConfig& st, const ModelConfig& model,
+                  const std::vector<int64_t>& order, uint64_t epoch_seed, int64_t first_slot,
+                  bool& pair) {
   std::vector<Sample> samples;
   for (int k = 0; k < st.batch; ++k) {
     const int64_t slot = first_slot + k;
@@ -83,6 +85,14 @@ Batch micro_batch(const Dataset& data, const StageConfig& st, const std::vector<
     for (Sample& s : samples) {
       s.middle = s.right;
       s.binocular = true;
+    }
+  }
+  if (st.hints.enabled()) {
+    std::mt19937_64 rng(mix_seed(mix_seed(epoch_seed, 0x41175), static_cast<uint64_t>(first_slot)));
+    const bool guided = std::uniform_real_distribution<double>(0, 1)(rng) < st.hints.share;
+    for (Sample& s : samples) {
+      s.hints =
+          training_hints(s, st.hints, guided, model.ratio, static_cast<int>(model.maxdisp), rng);
     }
   }
   return make_batch(samples);
@@ -238,6 +248,7 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
   predictor.set_upscale_target(0);
   predictor.set_matcher_agreement(MatcherAgreement{0});
   predictor.set_estimate_radius(0);
+  predictor.set_hints(config_.validation_hints);
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
   MetricSums sums;
   for (int64_t i = rank; i < n; i += world) {
@@ -271,26 +282,22 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
 namespace {
 
 void plot_curves(const std::string& dir) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return;
-  const fs::path d(dir);
+  if (!program_on_path("gnuplot")) return;
+  // The script names files relative to the run's folder, where gnuplot runs: no path of the
+  // user's reaches the script (gnuplot runs commands in backquotes) or a shell.
   const std::string script =
       "set terminal pngcairo size 900,600\n"
-      "set output '" +
-      (d / "curves.png").string() +
-      "'\n"
+      "set output 'curves.png'\n"
       "set multiplot layout 2,1\n"
       "set title 'training loss'\nset xlabel 'step'\nset logscale y\n"
-      "plot '" +
-      (d / "train.tsv").string() +
-      "' using 1:2 with lines title 'loss'\n"
+      "plot 'train.tsv' using 1:2 with lines title 'loss'\n"
       "unset logscale y\nset title 'validation EPE (px)'\n"
-      "plot '" +
-      (d / "validation.tsv").string() +
-      "' using 1:2 with linespoints title 'EPE'\n"
+      "plot 'validation.tsv' using 1:2 with linespoints title 'EPE'\n"
       "unset multiplot\n";
-  write_file_atomically((d / "curves.gp").string(), script);
-  const std::string cmd = "gnuplot '" + (d / "curves.gp").string() + "' >/dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0) spdlog::debug("gnuplot failed; no curves.png");
+  write_file_atomically((fs::path(dir) / "curves.gp").string(), script);
+  if (run_process({"gnuplot", "curves.gp"}, {"", dir}) != 0) {
+    spdlog::debug("gnuplot failed; no curves.png");
+  }
 }
 
 }  // namespace
@@ -524,7 +531,7 @@ double Trainer::train_step(const StageConfig& st, const Dataset& data,
     const int64_t first_slot =
         position_.batch * global + (static_cast<int64_t>(a) * world + rank) * st.batch;
     bool pair = false;
-    const Batch b = micro_batch(data, st, order, epoch_seed, first_slot, pair);
+    const Batch b = micro_batch(data, st, config_.model, order, epoch_seed, first_slot, pair);
     // The binocular deployment (M := R) has equal baselines: the identity alignment.
     net_->set_ratio(pair ? 1.0 : config_.model.ratio);
     LossConfig loss = st.loss;
@@ -533,7 +540,7 @@ double Trainer::train_step(const StageConfig& st, const Dataset& data,
     {
       PrecisionScope scope(config_.precision);
       outputs = net_->forward(normalize_imagenet(b.left), normalize_imagenet(b.middle),
-                              normalize_imagenet(b.right));
+                              normalize_imagenet(b.right), b.hints);
     }
     for (auto& o : outputs) o = o.to(torch::kFloat32);
     last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, loss);

@@ -382,6 +382,63 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+TEST(Cli, HintsFromAFileOrTriSgmGuideTheNetworkAndBadOnesAreNamed) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
+                        " --count 1 --height 48 --width 96 --seed 2",
+                    dir)
+                .status,
+            0);
+  const std::string views = " --left " + dir.file("s/Left/000000.png") + " --middle " +
+                            dir.file("s/Middle/000000.png") + " --right " +
+                            dir.file("s/Right/000000.png") +
+                            " --matcher-agreement 0 --upscale-target 0 --no-ply --no-color";
+  // A LiDAR-like file: the truth on every fifth row.
+  cv::Mat truth = read_pfm(dir.file("s/Disparity/000000.pfm"));
+  cv::Mat hints = cv::Mat::zeros(truth.size(), CV_32F);
+  for (int y = 0; y < truth.rows; y += 5) truth.row(y).copyTo(hints.row(y));
+  write_pfm(dir.file("hints.pfm"), hints);
+  write_pfm(dir.file("small.pfm"), cv::Mat::zeros(10, 10, CV_32F));
+  Result r = run_cli("infer" + views + " --out " + dir.file("none"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_cli("infer" + views + " --hints " + dir.file("hints.pfm") + " --out " + dir.file("f"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_cli("infer" + views + " --hints tri-sgm --out " + dir.file("t"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const cv::Mat none = read_pfm(dir.file("none/disparity.pfm"));
+  EXPECT_GT(cv::norm(read_pfm(dir.file("f/disparity.pfm")), none, cv::NORM_INF), 0.1);
+  EXPECT_GT(cv::norm(read_pfm(dir.file("t/disparity.pfm")), none, cv::NORM_INF), 0.1);
+  r = run_cli("infer" + views + " --hints " + dir.file("small.pfm") + " --out " + dir.file("b"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("small.pfm: hints of 10x10 for a Left view of 96x48"), std::string::npos)
+      << r.output;
+  r = run_cli("infer --method sgbm" + views + " --hints tri-sgm --out " + dir.file("b"), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--hints guides the network"), std::string::npos) << r.output;
+  r = run_cli("infer --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + " --hints " +
+                  dir.file("hints.pfm") + " --out " + dir.file("b"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--hints FILE is for one sample"), std::string::npos) << r.output;
+  r = run_cli("infer" + views + " --hints tri-sgm --hint-min-confidence 2 --out " + dir.file("b"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--hint-min-confidence"), std::string::npos) << r.output;
+  // eval: ground-truth hints of a density, and a source it does not know.
+  r = run_cli(
+      "eval --dataset carla --root " + dir.file("s") + " --list " + dir.file("s/train.txt") +
+          " --hints ground-truth --hint-density 0.2 --upscale-target 0 --matcher-agreement 0",
+      dir);
+  EXPECT_EQ(r.status, 0) << r.output;
+  r = run_cli("eval --dataset carla --root " + dir.file("s") + " --list " +
+                  dir.file("s/train.txt") + " --hints lidar",
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("unknown source 'lidar'"), std::string::npos) << r.output;
+}
+
 TEST(Cli, PairWeightsRunTheStereoPairsAndNotTheTriples) {
   testing::TempDir dir;
   ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +

@@ -212,6 +212,67 @@ TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
   EXPECT_THROW(predictor.set_matcher_agreement(MatcherAgreement{-1}), Error);
 }
 
+// A plain grey wall (the network has nothing to match: its estimate is wrong) with hints on a
+// tenth of its pixels from the plane it is: the guided estimate moves onto the plane.
+TEST(Predictor, HintsOfAKnownPlaneMoveAWrongEstimateOntoIt) {
+  TriStereoNet net = real_weights();
+  Sample s;
+  s.id = "wall";
+  cv::RNG rng(5);
+  s.left = cv::Mat(64, 128, CV_32FC3, cv::Scalar::all(0.5));
+  s.middle = s.left.clone();
+  s.right = s.left.clone();
+  const float plane = 40.f;
+  s.hints = cv::Mat::zeros(64, 128, CV_32F);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 128; ++x)
+      if (rng.uniform(0.0, 1.0) < 0.1) s.hints.at<float>(y, x) = plane;
+  Predictor predictor(net, Precision::kFp32);
+  predictor.set_matcher_agreement(MatcherAgreement{0});
+  predictor.set_upscale_target(0);
+  auto error = [&](const cv::Mat& d) { return cv::mean(cv::abs(d - plane))[0]; };
+  const double alone = error(predictor.predict(s));
+  predictor.set_hints({HintSource::kSample, 0.5});
+  const double guided = error(predictor.predict(s));
+  EXPECT_GT(alone, 8.0);  // the wall fools the network alone: the test can fail
+  EXPECT_LT(guided, 2.0) << "alone " << alone;
+  // Without hints in the sample, or hints of another size: errors that say so.
+  Sample none = s;
+  none.hints = cv::Mat();
+  EXPECT_THROW(predictor.predict(none), Error);
+  none.hints = cv::Mat::zeros(10, 10, CV_32F);
+  EXPECT_THROW(predictor.predict(none), Error);
+  EXPECT_THROW(predictor.set_hints({HintSource::kTriSgm, 1.5}), Error);
+}
+
+// --hints tri-sgm is the network guided by tri-sgm's confident pixels over its range, computed
+// by hand; the agreement step then takes tri-sgm's values from the same run.
+TEST(Predictor, TriSgmHintsAreItsConfidentPixelsAndTheAgreementReusesThem) {
+  TriStereoNet net = real_weights();
+  const Sample triple = small_scene();
+  Sample pair = triple;
+  pair.middle = pair.right;
+  pair.binocular = true;
+  for (const Sample& s : {triple, pair}) {
+    Predictor by_source(net, Precision::kFp32), by_hand(net, Precision::kFp32);
+    by_source.set_upscale_target(0);  // one network run each: the test's time
+    by_hand.set_upscale_target(0);
+    by_source.set_hints({HintSource::kTriSgm, 0.5});
+    by_hand.set_hints({HintSource::kSample, 0.5});
+    TriSgmResult matcher;
+    Sample with = s;
+    with.hints =
+        tri_sgm_hints(s, s.binocular ? 1.0 : 2.0, 128, 0.5, at::get_num_threads(), &matcher);
+    ASSERT_GT(cv::countNonZero(with.hints), 0);
+    by_hand.set_matcher_agreement(MatcherAgreement{0});
+    const cv::Mat network = by_hand.predict(with);
+    EXPECT_EQ(cv::norm(by_source.predict(s),
+                       take_agreeing(network, matcher.disparity, MatcherAgreement{}), cv::NORM_INF),
+              0)
+        << s.binocular;
+  }
+}
+
 TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   TriStereoNet net = real_weights();
   const double maxdisp = static_cast<double>(net->config().maxdisp);

@@ -27,6 +27,18 @@ TEST(DisparityMetrics, HandMadeMapWithKnownAnswers) {
   EXPECT_DOUBLE_EQ(finalize(b.ranges[kFar]).d1, 50.0);
 }
 
+TEST(DisparityMetrics, BadTwoAndGrossErrorsCountWhatTheirNamesSay) {
+  // Errors 2 (not beyond 2), 2.5, 20 (not beyond 20), 20.5 and 0.
+  const auto gt = torch::tensor({30.f, 30.f, 30.f, 30.f, 30.f}).view({1, 5});
+  const auto pred = torch::tensor({32.f, 27.5f, 50.f, 9.5f, 30.f}).view({1, 5});
+  MetricBreakdown b = measure_disparity(pred, gt, torch::ones({1, 5}, torch::kBool), 192);
+  EXPECT_DOUBLE_EQ(finalize(b.all).bad2, 60.0);
+  EXPECT_DOUBLE_EQ(finalize(b.all).gross, 20.0);
+  b.add(b);
+  EXPECT_EQ(b.all.bad2_outliers, 6);
+  EXPECT_EQ(b.all.gross_outliers, 2);
+}
+
 TEST(DisparityMetrics, ExcludesOutOfRangeGroundTruthAndAddsUp) {
   const auto gt = torch::tensor({200.f, 20.f}).view({1, 2});
   const auto pred = torch::tensor({0.f, 21.f}).view({1, 2});

@@ -40,6 +40,18 @@ TEST(PyTorchParity, EveryVariantMatchesThePythonReference) {
     // The comparison means something only where disparities vary.
     EXPECT_GT(disp.std().item<double>(), 0.5) << variant;
     cases.insert(std::string("disp_") + variant, disp);
+    if (variant == kDefaultVariant) {
+      // Hints on a third of the pixels, some wrong, NaN and negative ones among the holes.
+      torch::manual_seed(23);
+      torch::Tensor hints = torch::rand({1, 64, 96}) * maxdisp;
+      hints.masked_fill_(torch::rand({1, 64, 96}) < 0.67, 0.0);
+      hints[0][3][5] = -2.0;
+      hints[0][40][17] = std::nanf("");
+      const torch::Tensor guided = net->forward(left, middle, right, hints)[0];
+      EXPECT_GT((guided - disp).abs().max().item<double>(), 0.5);  // the hints change it
+      cases.insert(std::string("hints"), hints);
+      cases.insert(std::string("disp_guided"), guided);
+    }
     write_state_dict(dir.file(variant + ".pt"), module_state_dict(*net));
     names += (names.empty() ? "" : ",") + variant;
   }

@@ -31,6 +31,19 @@ def main(case_dir, tolerance):
         print(f'{name}: max |python - c++| = {diff:.3g} px (disparity std {disp.std().item():.2f})')
         if diff > tolerance:
             return 1
+    if 'hints' in cases:
+        # The guided network: the same weights, cost volumes modulated around the hints.
+        net = TriStereoNet(maxdisp=int(cases['maxdisp']), variant='pre_hg_ga',
+                           ratio=float(cases['ratio']))
+        net.load_state_dict(torch.load(os.path.join(case_dir, 'pre_hg_ga.pt')), strict=True)
+        net.eval()
+        with torch.no_grad():
+            disp = net(cases['left'], cases['middle'], cases['right'], cases['hints'])[0]
+        diff = (disp - cases['disp_guided']).abs().max().item()
+        worst = max(worst, diff)
+        print(f'pre_hg_ga guided: max |python - c++| = {diff:.3g} px')
+        if diff > tolerance:
+            return 1
     print(f'worst difference {worst:.3g} px, tolerance {tolerance}')
     return 0
 

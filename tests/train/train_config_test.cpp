@@ -114,6 +114,52 @@ TEST(TrainConfig, ErrorsNameTheField) {
             std::string::npos);
 }
 
+TEST(TrainConfig, GuidedStagesReadTheirHintsAndNameBadOnes) {
+  const TrainConfig c = parse_train_config(
+      R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2},
+                      "hints": {"share": 0.8, "tri_sgm_share": 0.25, "density": [0.1, 0.5],
+                                "noise": 1.5, "outliers": 0.02, "min_confidence": 0.7}}],
+          "validation": {"dataset": {"kind": "synthetic", "count": 2}, "hints": "tri-sgm"}})",
+      "c.json", ".");
+  const HintTraining& h = c.stages[0].hints;
+  EXPECT_EQ(h.share, 0.8);
+  EXPECT_EQ(h.tri_sgm_share, 0.25);
+  EXPECT_EQ(h.density_min, 0.1);
+  EXPECT_EQ(h.density_max, 0.5);
+  EXPECT_EQ(h.noise, 1.5);
+  EXPECT_EQ(h.outliers, 0.02);
+  EXPECT_EQ(h.min_confidence, 0.7);
+  EXPECT_EQ(c.validation_hints.source, HintSource::kTriSgm);
+  EXPECT_FALSE(parse_train_config(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})",
+                                  "c.json", ".")
+                   .stages[0]
+                   .hints.enabled());
+  auto message = [](const std::string& stage_hints, const std::string& validation_hints) {
+    const std::string json =
+        R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}, "hints": )" + stage_hints +
+        R"(}], "validation": {"dataset": {"kind": "synthetic", "count": 2}, "hints": ")" +
+        validation_hints + R"("}})";
+    try {
+      parse_train_config(json, "c.json", ".");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (const char* bad : {R"({"share": 1.5})", R"({"density": [0.5, 0.1]})",
+                          R"({"density": [0.1]})", R"({"noise": -1})", R"({"outlier": 0.1})"}) {
+    const std::string m = message(bad, "none");
+    EXPECT_NE(m.find("stages[0].hints"), std::string::npos) << bad << ": " << m;
+  }
+  EXPECT_NE(message("{}", "lidar").find("validation.hints"), std::string::npos);
+  // Hints sample the labels: a self-supervised stage has none.
+  EXPECT_THROW(parse_train_config(R"({"stages": [{"kind": "self_supervised",
+                                      "dataset": {"kind": "synthetic", "count": 2},
+                                      "hints": {"share": 0.5}}]})",
+                                  "c.json", "."),
+               Error);
+}
+
 TEST(TrainConfig, ValidationSelectDefaultsToTheMean) {
   auto select = [](const std::string& extra) {
     return parse_train_config(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],

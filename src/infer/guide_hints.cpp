@@ -1,0 +1,68 @@
+#include "infer/guide_hints.h"
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "data/disparity_io.h"
+
+namespace tristereo {
+
+void HintOptions::validate() const {
+  if (!(min_confidence >= 0 && min_confidence <= 1)) {
+    throw Error(
+        fmt::format("hints: the minimum confidence must be in [0, 1], got {}", min_confidence));
+  }
+}
+
+HintSource parse_hint_source(const std::string& name) {
+  if (name == "none") return HintSource::kNone;
+  if (name == "tri-sgm") return HintSource::kTriSgm;
+  throw Error("hints: unknown source '" + name + "' (none, tri-sgm, or a disparity file)");
+}
+
+std::string hint_source_name(HintSource source) {
+  switch (source) {
+    case HintSource::kNone:
+      return "none";
+    case HintSource::kTriSgm:
+      return "tri-sgm";
+    case HintSource::kSample:
+      return "file";
+  }
+  return "?";
+}
+
+cv::Mat tri_sgm_hints(const Sample& sample, double ratio, int maxdisp, double min_confidence,
+                      int threads, TriSgmResult* full) {
+  TriSgmOptions o;
+  o.maxdisp = maxdisp;
+  o.ratio = ratio;
+  o.views = sample.binocular ? TriSgmViews::kWide : TriSgmViews::kBoth;
+  o.threads = threads;
+  TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
+  cv::Mat hints = cv::Mat::zeros(r.disparity.size(), CV_32F);
+  r.disparity.copyTo(hints, (r.disparity > 0) & (r.confidence >= min_confidence));
+  if (full) *full = std::move(r);
+  return hints;
+}
+
+cv::Mat read_hints(const std::string& path, cv::Size size) {
+  const DisparityMap m = read_disparity(path);
+  if (m.value.size() != size) {
+    throw Error(fmt::format("{}: hints of {}x{} for a Left view of {}x{}", path, m.value.cols,
+                            m.value.rows, size.width, size.height));
+  }
+  cv::Mat hints = cv::Mat::zeros(size, CV_32F);
+  m.value.copyTo(hints, m.valid);
+  return hints;
+}
+
+cv::Mat scale_hints(const cv::Mat& hints, double scale, cv::Size size) {
+  CV_Assert(hints.type() == CV_32FC1);
+  cv::Mat out;
+  cv::resize(hints, out, size, 0, 0, cv::INTER_NEAREST);
+  return out * scale;
+}
+
+}  // namespace tristereo
