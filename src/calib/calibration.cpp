@@ -246,13 +246,16 @@ TrinocularCalibration read_calibration(const std::string& path) {
                   std::to_string(cols));
     }
     m.convertTo(m, CV_64F);
+    if (!cv::checkRange(m)) throw Error(path + ": '" + name + "' holds NaN or infinite values");
     return m;
   };
   auto number = [&](const std::string& name) {
     if (fs[name].empty() || (!fs[name].isReal() && !fs[name].isInt())) {
       throw Error(path + ": no number '" + name + "'");
     }
-    return static_cast<double>(fs[name]);
+    const double v = static_cast<double>(fs[name]);
+    if (!std::isfinite(v)) throw Error(path + ": '" + name + "' is not a finite number");
+    return v;
   };
   TrinocularCalibration c;
   c.image_size = {static_cast<int>(number("image_width")),
@@ -263,6 +266,9 @@ TrinocularCalibration read_calibration(const std::string& path) {
     cv::Mat d;
     if (fs["D" + k].empty()) throw Error(path + ": no 'D" + k + "'");
     fs["D" + k] >> d;
+    if (d.empty() || !cv::checkRange(d)) {
+      throw Error(path + ": 'D" + k + "' is empty or holds NaN or infinite values");
+    }
     c.D[v] = d.reshape(1, 1);
     c.R[v] = matrix("R" + k, 3, 3);
     c.P[v] = matrix("P" + k, 3, 4);

@@ -110,6 +110,16 @@ LoadReport load_state_dict(torch::nn::Module& module, const StateDict& source,
       report.mismatched.push_back(what);
       continue;
     }
+    // Values no network can run on are refused here, not found later as a NaN disparity.
+    if (it->second.is_floating_point() && !tensor.is_floating_point()) {
+      throw Error(origin + ": '" + key + "' holds " +
+                  std::string(c10::toString(tensor.scalar_type())) +
+                  " values where the model has floating-point ones");
+    }
+    if (tensor.is_floating_point() && tensor.numel() > 0 &&
+        !torch::isfinite(tensor).all().item<bool>()) {
+      throw Error(origin + ": '" + key + "' holds NaN or infinite values");
+    }
     copies.emplace_back(it->second, tensor);
     report.loaded.push_back(key);
   }

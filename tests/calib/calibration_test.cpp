@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <functional>
 
 #include <opencv2/calib3d.hpp>
@@ -191,6 +193,22 @@ TEST(Calibration, FilesRoundTripAndBadFilesNameWhatIsWrong) {
     EXPECT_NE(std::string(e.what()).find("'K1'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
+  // A NaN in a matrix (the rectified Left view came out black, with a "valid" disparity) or in
+  // the distortion, or an infinite ratio: errors naming the entry.
+  auto spoiled = [&](const std::string& entry, auto spoil) {
+    TrinocularCalibration bad = c;
+    spoil(bad);
+    write_calibration(path, bad);
+    try {
+      read_calibration(path);
+    } catch (const Error& e) {
+      return std::string(e.what()).find("'" + entry + "'") != std::string::npos;
+    }
+    return false;
+  };
+  EXPECT_TRUE(spoiled("K1", [](TrinocularCalibration& b) { b.K[0].at<double>(0, 0) = NAN; }));
+  EXPECT_TRUE(spoiled("D2", [](TrinocularCalibration& b) { b.D[1].at<double>(0, 1) = NAN; }));
+  EXPECT_TRUE(spoiled("ratio", [](TrinocularCalibration& b) { b.ratio = INFINITY; }));
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <functional>
+
 #include <fstream>
 #include <sstream>
 
@@ -91,6 +94,33 @@ TEST(StateDict, UnknownKeyIsRefusedUnlessPartial) {
   s.pop_back();
   s.pop_back();  // drop classif1.2.weight
   EXPECT_THROW(load_state_dict(*net, s), Error);
+}
+
+// Weights a network cannot run on (a crafted or corrupted file): NaN, infinite, or integers where
+// the model has floating-point values; each an error naming the file and the key.
+TEST(StateDict, NonFiniteOrIntegerWeightsAreErrorsNamingTheKey) {
+  TriStereoNet net{ModelConfig{}};
+  auto message = [&](const std::function<void(StateDict&)>& spoil) {
+    StateDict s = module_state_dict(*net);
+    for (auto& [key, tensor] : s) tensor = tensor.clone();
+    spoil(s);
+    try {
+      load_state_dict(*net, s, LoadOptions{}, "bad.pt");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string key = module_state_dict(*net).front().first;
+  EXPECT_EQ(message([](StateDict& s) { s.front().second[0].fill_(NAN); }),
+            "bad.pt: '" + key + "' holds NaN or infinite values");
+  EXPECT_EQ(message([](StateDict& s) { s[1].second.view(-1)[0] = INFINITY; }).find("bad.pt: '"),
+            0u);
+  EXPECT_NE(message([](StateDict& s) {
+              s.front().second = s.front().second.to(torch::kInt64);
+            }).find("holds Long values where the model has floating-point ones"),
+            std::string::npos);
+  EXPECT_EQ(message([](StateDict&) {}), "no error");  // the buffers' int64 counters are fine
 }
 
 }  // namespace
