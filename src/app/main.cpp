@@ -107,6 +107,11 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
                  "images the sub-pixel value on it); 0: the network's value everywhere")
       ->capture_default_str()
       ->check(CLI::Range(0.0, MatcherAgreement::kMaxDifference));
+  cmd.add_option("--matcher-trust", agreement.trust_confidence,
+                 "net: tri-sgm's pixels of at least this confidence take its value whatever the "
+                 "network's (with --matcher-agreement above 0); 0: off")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,

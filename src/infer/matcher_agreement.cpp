@@ -14,6 +14,12 @@ void MatcherAgreement::validate() const {
     throw Error(fmt::format("matcher agreement: the bound must be in [0, {}] px (0: off), got {}",
                             kMaxDifference, max_difference));
   }
+  if (!(trust_confidence >= 0 && trust_confidence <= 1)) {
+    throw Error(
+        fmt::format("matcher agreement: the trusted confidence must be in [0, 1] (0: off), "
+                    "got {}",
+                    trust_confidence));
+  }
 }
 
 TriSgmOptions agreement_matcher_options(const Sample& sample, const cv::Mat& network, double ratio,
@@ -31,7 +37,7 @@ TriSgmOptions agreement_matcher_options(const Sample& sample, const cv::Mat& net
 }
 
 cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
-                      const MatcherAgreement& agreement) {
+                      const MatcherAgreement& agreement, const cv::Mat& confidence) {
   agreement.validate();
   CV_Assert(network.type() == CV_32FC1 && matcher.type() == CV_32FC1 &&
             network.size() == matcher.size());
@@ -39,7 +45,12 @@ cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
   cv::Mat out = network.clone();
   cv::Mat difference;
   cv::absdiff(network, matcher, difference);
-  matcher.copyTo(out, (matcher > 0) & (difference <= agreement.max_difference));
+  cv::Mat take = (matcher > 0) & (difference <= agreement.max_difference);
+  if (agreement.enabled() && agreement.trust_confidence > 0) {
+    CV_Assert(confidence.type() == CV_32FC1 && confidence.size() == matcher.size());
+    take |= (matcher > 0) & (confidence >= agreement.trust_confidence);
+  }
+  matcher.copyTo(out, take);
   return out;
 }
 
@@ -49,7 +60,7 @@ cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, double 
   if (!agreement.enabled()) return network.clone();
   const TriSgmOptions o = agreement_matcher_options(sample, network, ratio, agreement, threads);
   const TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
-  return take_agreeing(network, r.disparity, agreement);
+  return take_agreeing(network, r.disparity, agreement, r.confidence);
 }
 
 }  // namespace tristereo

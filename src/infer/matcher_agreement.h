@@ -20,7 +20,14 @@ struct MatcherAgreement {
   // EPE further but let the matcher overrule the network, docs/training.md).
   double max_difference = 1.0;
   static constexpr double kMaxDifference = 16.0;
+  // tri-sgm's pixels of at least this confidence take its value whatever the network's (0: off):
+  // where the matcher is sure, the matching of the images outranks the network. Chosen on the 13
+  // training sets (eval --method net --matcher-trust C, mean over images, EPE / D1 / bad-2):
+  // 1.062 / 5.88 / 9.08 at 0, 1.022 / 5.61 / 8.09 at 0.5, 1.030 / 5.47 / 7.62 at 0.3 (the lowest
+  // D1 and bad-2 within 1 % of the lowest EPE).
+  double trust_confidence = 0.3;
 
+  // A bound of 0 turns the whole step off, the trusted pixels with it: the network's own output.
   bool enabled() const { return max_difference > 0; }
   void validate() const;  // throws Error naming the bound
 };
@@ -30,9 +37,10 @@ struct MatcherAgreement {
 TriSgmOptions agreement_matcher_options(const Sample& sample, const cv::Mat& network, double ratio,
                                         const MatcherAgreement& agreement, int threads);
 
-// `network` (CV_32FC1) with `matcher`'s value where that is valid (> 0) and within the bound.
+// `network` (CV_32FC1) with `matcher`'s value where that is valid (> 0) and within the bound, and
+// where its `confidence` (CV_32FC1; needed with trust_confidence > 0) reaches trust_confidence.
 cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
-                      const MatcherAgreement& agreement);
+                      const MatcherAgreement& agreement, const cv::Mat& confidence = {});
 
 // Both: tri-sgm on the sample's views, then take_agreeing.
 cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, double ratio,

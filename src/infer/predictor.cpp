@@ -152,7 +152,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     out = matcher.disparity.empty()
               ? agree_with_matcher(sample, out, sample.binocular ? 1.0 : ratio_, agreement_,
                                    at::get_num_threads())
-              : take_agreeing(out, matcher.disparity, agreement_);
+              : take_agreeing(out, matcher.disparity, agreement_, matcher.confidence);
   }
   const auto t2 = clock::now();
   if (times) {

@@ -34,6 +34,31 @@ TEST(MatcherAgreement, TakesTheMatchersValueOnlyWhereValidAndWithinTheBound) {
   EXPECT_EQ(network.at<float>(0, 0), 10.0f);  // the input is left as it is
 }
 
+TEST(MatcherAgreement, TrustedPixelsTakeTheMatchersValueWhateverTheNetworks) {
+  // Network 10 everywhere; matcher 30 (far from it) at confidences 0.9, 0.5 and 0.2, and a hole
+  // of confidence 1.
+  const cv::Mat network(1, 4, CV_32F, cv::Scalar(10.0f));
+  const cv::Mat matcher = (cv::Mat_<float>(1, 4) << 30, 30, 30, 0);
+  const cv::Mat confidence = (cv::Mat_<float>(1, 4) << 0.9f, 0.5f, 0.2f, 1.0f);
+  MatcherAgreement a;
+  a.trust_confidence = 0.5;
+  const cv::Mat out = take_agreeing(network, matcher, a, confidence);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 0), 30.f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 1), 30.f);  // at the threshold
+  EXPECT_FLOAT_EQ(out.at<float>(0, 2), 10.f);  // unsure: the bound decides, and 20 px is beyond
+  EXPECT_FLOAT_EQ(out.at<float>(0, 3), 10.f);  // no value, however sure
+  a.trust_confidence = 0;
+  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a, confidence), network, cv::NORM_INF), 0);
+  // A bound of 0 is the step off, trusted pixels and all.
+  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, MatcherAgreement{0, 0.5}, confidence), network,
+                     cv::NORM_INF),
+            0);
+  a.trust_confidence = 1.5;
+  EXPECT_THROW(a.validate(), Error);
+  a.trust_confidence = std::nan("");
+  EXPECT_THROW(a.validate(), Error);
+}
+
 TEST(MatcherAgreement, TheMatcherFixesTheFractionAndKeepsTheNetworksGrossErrors) {
   // A slanted plane seen by three views at r = 2; the "network" is the truth biased by 0.45 px,
   // with a block 6 px off that the matcher cannot agree with.

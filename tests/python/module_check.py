@@ -109,10 +109,13 @@ rr0 = raw.predict(views['left'], views['middle'], views['right'])
 cli_raw = tristereo.read_pfm(os.path.join(out, 'disparity.pfm'))
 check(float(np.abs(rr0.disparity - cli_raw).max()) <= 1e-4, 'refine_radius=0: as infer')
 check(float(np.abs(rr0.disparity - r.disparity).max()) > 1e-2, 'the refinement changes it')
-# tri-sgm's agreement (on by default) moves values by at most its bound, 1 px.
+# tri-sgm's agreement (on by default) moves values by at most its bound, 1 px, where its trusted
+# pixels do not take them whatever the network's.
 unmatched = tristereo.Predictor(precision='fp32', threads=2, matcher_agreement=0)
 ru = unmatched.predict(views['left'], views['middle'], views['right'])
-moved = np.abs(ru.disparity - r.disparity)
+untrusted = tristereo.Predictor(precision='fp32', threads=2, matcher_trust=0)
+moved = np.abs(ru.disparity - untrusted.predict(views['left'], views['middle'],
+                                                views['right']).disparity)
 check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
       f'matcher_agreement: moves some values, by at most 1 px ({moved.max():.3f})')
 check(raises(tristereo.Error, 'matcher agreement',
@@ -143,6 +146,25 @@ check(float(np.abs(rm.disparity - tristereo.read_pfm(os.path.join(out0, 'dispari
 check(float(np.abs(rm.disparity - rr0.disparity).max()) > 1e-2, 'the estimate near the mode differs')
 check(raises(ValueError, 'estimate_radius', lambda: tristereo.Predictor(estimate_radius=-1)),
       'bad estimate_radius: ValueError')
+# hints: an array on the left view guides the network as tristereo infer --hints FILE does.
+hints = np.zeros((152, 216), np.float32)
+hints[::4, ::4] = 20.0
+hints_path = os.path.join(work, 'hints.pfm')
+tristereo.write_pfm(hints_path, hints)
+outh = os.path.join(work, 'infer_hints')
+subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', outh,
+                '--refine-radius', '0', '--upscale-target', '0', '--matcher-agreement', '0',
+                '--hints', hints_path]
+               + [a for n in ('left', 'middle', 'right') for a in (f'--{n}', paths[n])],
+               check=True, capture_output=True)
+rh = raw.predict(views['left'], views['middle'], views['right'], hints=hints)
+check(float(np.abs(rh.disparity - tristereo.read_pfm(os.path.join(outh, 'disparity.pfm'))).max())
+      <= 1e-4, 'hints array: as infer --hints FILE')
+check(float(np.abs(rh.disparity - rr0.disparity).max()) > 1e-1, 'the hints change it')
+check(raises(tristereo.Error, "unknown source 'lidar'", lambda: tristereo.Predictor(hints='lidar')),
+      'bad hints source: tristereo.Error')
+check(raises(tristereo.Error, 'differ', lambda: raw.predict(
+    views['left'], views['middle'], views['right'], hints=hints[:100])), 'hints of another size')
 check(raises(tristereo.Error, 'missing.pt', lambda: tristereo.Predictor(weights='missing.pt')),
       'missing weights: tristereo.Error naming the file')
 check(raises(tristereo.Error, 'fp16', lambda: tristereo.Predictor(precision='fp16')),
