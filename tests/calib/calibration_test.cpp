@@ -196,7 +196,11 @@ TEST(Calibration, FilesRoundTripAndBadFilesNameWhatIsWrong) {
   // A NaN in a matrix (the rectified Left view came out black, with a "valid" disparity) or in
   // the distortion, or an infinite ratio: errors naming the entry.
   auto spoiled = [&](const std::string& entry, auto spoil) {
-    TrinocularCalibration bad = c;
+    TrinocularCalibration bad = c;  // cv::Mat copies share their data: the shared rig's stay
+    for (int k = 0; k < 3; ++k) {
+      bad.K[k] = c.K[k].clone();
+      bad.D[k] = c.D[k].clone();
+    }
     spoil(bad);
     write_calibration(path, bad);
     try {

@@ -21,14 +21,16 @@ TEST(MatcherAgreement, TakesTheMatchersValueOnlyWhereValidAndWithinTheBound) {
     matcher.at<float>(y, 2) = 11.5f;
     matcher.at<float>(y, 3) = 9.0f;
   }
-  const cv::Mat out = take_agreeing(network, matcher, MatcherAgreement{1.0});
+  // The bound alone (no trusted pixels).
+  const cv::Mat out = take_agreeing(network, matcher, MatcherAgreement{1.0, 0.0});
   for (int y = 0; y < 2; ++y) {
     EXPECT_FLOAT_EQ(out.at<float>(y, 0), 10.4f);
     EXPECT_FLOAT_EQ(out.at<float>(y, 1), 0.6f);
     EXPECT_FLOAT_EQ(out.at<float>(y, 2), 10.0f);
     EXPECT_FLOAT_EQ(out.at<float>(y, 3), 9.0f);
   }
-  EXPECT_FLOAT_EQ(take_agreeing(network, matcher, MatcherAgreement{2.0}).at<float>(0, 2), 11.5f);
+  EXPECT_FLOAT_EQ(take_agreeing(network, matcher, MatcherAgreement{2.0, 0.0}).at<float>(0, 2),
+                  11.5f);
   EXPECT_EQ(cv::norm(take_agreeing(network, matcher, MatcherAgreement{0}), network, cv::NORM_INF),
             0);
   EXPECT_EQ(network.at<float>(0, 0), 10.0f);  // the input is left as it is
@@ -74,7 +76,8 @@ TEST(MatcherAgreement, TheMatcherFixesTheFractionAndKeepsTheNetworksGrossErrors)
     for (int x = 0; x < w; ++x)
       network.at<float>(y, x) =
           static_cast<float>(plane.disparity(x) + (gross.contains({x, y}) ? 6.0 : 0.45));
-  const cv::Mat out = agree_with_matcher(s, network, 2.0, MatcherAgreement{}, 2);
+  // The bound alone: the trusted pixels would take the matcher's value in the block too.
+  const cv::Mat out = agree_with_matcher(s, network, 2.0, MatcherAgreement{1.0, 0.0}, 2);
   double before = 0, after = 0;
   int n = 0;
   for (int y = 8; y < h - 8; ++y)

@@ -20,6 +20,11 @@ namespace tristereo {
 namespace {
 
 TEST(Predictor, Bf16EpeWithinFiveHundredthsOfAPixelOfFp32) {
+  // Where oneDNN has no native bf16 kernels, bf16 is emulated (minutes here) and the product runs
+  // fp32 (--precision auto): nothing to hold.
+  if (native_precision() != Precision::kBf16) {
+    GTEST_SKIP() << "no AVX512-BF16 or AMX on this CPU: bf16 is emulated, auto runs fp32";
+  }
   // The bundled weights on held-out synthetic scenes (seed 9999 is never trained on).
   TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_small_cpu.pt"),
                                   ModelConfig{}, LoadOptions{});
@@ -47,7 +52,7 @@ TEST(Predictor, TheMostConfidentHalfOfHeldOutSyntheticPixelsHasFarLessError) {
   // The weights trained on synthetic street scenes, on held-out ones (seed 9999).
   TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_small_cpu.pt"),
                                   ModelConfig{}, LoadOptions{});
-  Predictor predictor(net, Precision::kBf16);
+  Predictor predictor(net, native_precision());  // as --precision auto runs it
   SynthOptions o;
   o.height = 128;
   o.width = 256;
@@ -266,9 +271,11 @@ TEST(Predictor, TriSgmHintsAreItsConfidentPixelsAndTheAgreementReusesThem) {
     ASSERT_GT(cv::countNonZero(with.hints), 0);
     by_hand.set_matcher_agreement(MatcherAgreement{0});
     const cv::Mat network = by_hand.predict(with);
-    EXPECT_EQ(cv::norm(by_source.predict(s),
-                       take_agreeing(network, matcher.disparity, MatcherAgreement{}), cv::NORM_INF),
-              0)
+    EXPECT_EQ(
+        cv::norm(by_source.predict(s),
+                 take_agreeing(network, matcher.disparity, MatcherAgreement{}, matcher.confidence),
+                 cv::NORM_INF),
+        0)
         << s.binocular;
   }
 }
