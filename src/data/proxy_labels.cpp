@@ -34,15 +34,19 @@ TriSgmOptions ProxyLabelOptions::matcher_options(bool binocular) const {
   return t;
 }
 
-DisparityMap proxy_labels(const Sample& s, const ProxyLabelOptions& o) {
-  o.validate();
-  const TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, o.matcher_options(s.binocular));
+DisparityMap confident_pixels(const TriSgmResult& r, double min_confidence) {
   DisparityMap m;
-  m.valid = (r.disparity > 0) & (r.confidence >= o.min_confidence);
+  m.valid = (r.disparity > 0) & (r.confidence >= min_confidence);
   m.valid /= 255;  // 1 = label, as the readers mark ground truth
   m.value = cv::Mat::zeros(r.disparity.size(), CV_32F);
   r.disparity.copyTo(m.value, m.valid);
   return m;
+}
+
+DisparityMap proxy_labels(const Sample& s, const ProxyLabelOptions& o) {
+  o.validate();
+  return confident_pixels(tri_sgm(s.left, s.narrow_view(), s.right, o.matcher_options(s.binocular)),
+                          o.min_confidence);
 }
 
 namespace {

@@ -27,6 +27,10 @@ struct ProxyLabelOptions {
   TriSgmOptions matcher_options(bool binocular) const;
 };
 
+// tri-sgm's disparity where it is valid and its confidence at least `min_confidence`, elsewhere
+// 0 and invalid: its pixels to be trusted (labels, the network's hints).
+DisparityMap confident_pixels(const TriSgmResult& result, double min_confidence);
+
 // tri-sgm on the sample's views (both pairs; the wide pair alone for a stereo pair): its
 // disparity where the confidence is at least `min_confidence`, elsewhere invalid.
 DisparityMap proxy_labels(const Sample& sample, const ProxyLabelOptions& options);

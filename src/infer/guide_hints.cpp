@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "data/disparity_io.h"
+#include "data/proxy_labels.h"
 
 namespace tristereo {
 
@@ -35,14 +36,15 @@ std::string hint_source_name(HintSource source) {
 
 cv::Mat tri_sgm_hints(const Sample& sample, double ratio, int maxdisp, double min_confidence,
                       int threads, TriSgmResult* full) {
-  TriSgmOptions o;
+  // tri-sgm as the proxy labels run it, with its default P1 and uniqueness.
+  ProxyLabelOptions o;
+  o.min_confidence = min_confidence;
   o.maxdisp = maxdisp;
   o.ratio = ratio;
-  o.views = sample.binocular ? TriSgmViews::kWide : TriSgmViews::kBoth;
   o.threads = threads;
-  TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
-  cv::Mat hints = cv::Mat::zeros(r.disparity.size(), CV_32F);
-  r.disparity.copyTo(hints, (r.disparity > 0) & (r.confidence >= min_confidence));
+  TriSgmResult r =
+      tri_sgm(sample.left, sample.narrow_view(), sample.right, o.matcher_options(sample.binocular));
+  cv::Mat hints = confident_pixels(r, min_confidence).value;
   if (full) *full = std::move(r);
   return hints;
 }

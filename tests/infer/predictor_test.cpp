@@ -19,6 +19,13 @@
 namespace tristereo {
 namespace {
 
+// The binocular deployment of a triple: the right image fed as middle.
+Sample stereo_pair(Sample s) {
+  s.middle = s.right;
+  s.binocular = true;
+  return s;
+}
+
 TEST(Predictor, Bf16EpeWithinFiveHundredthsOfAPixelOfFp32) {
   // Where oneDNN has no native bf16 kernels, bf16 is emulated (minutes here) and the product runs
   // fp32 (--precision auto): nothing to hold.
@@ -135,9 +142,7 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   o.height = 32;
   o.width = 64;
   const Sample triple = render_synthetic_sample(o, 0, 2).sample;
-  Sample pair = triple;
-  pair.middle = pair.right;
-  pair.binocular = true;
+  const Sample pair = stereo_pair(triple);
   auto by_hand = [](TriStereoNet& n, const Sample& s, double ratio) {
     n->eval();
     n->set_ratio(ratio);
@@ -198,9 +203,7 @@ TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
 TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
   TriStereoNet net = real_weights();
   const Sample triple = small_scene();
-  Sample pair = triple;
-  pair.middle = pair.right;
-  pair.binocular = true;
+  const Sample pair = stereo_pair(triple);
   Predictor predictor(net, Precision::kFp32);
   ASSERT_TRUE(predictor.matcher_agreement().enabled());
   for (const Sample& s : {triple, pair}) {
@@ -255,9 +258,7 @@ TEST(Predictor, HintsOfAKnownPlaneMoveAWrongEstimateOntoIt) {
 TEST(Predictor, TriSgmHintsAreItsConfidentPixelsAndTheAgreementReusesThem) {
   TriStereoNet net = real_weights();
   const Sample triple = small_scene();
-  Sample pair = triple;
-  pair.middle = pair.right;
-  pair.binocular = true;
+  const Sample pair = stereo_pair(triple);
   for (const Sample& s : {triple, pair}) {
     Predictor by_source(net, Precision::kFp32), by_hand(net, Precision::kFp32);
     by_source.set_upscale_target(0);  // one network run each: the test's time
