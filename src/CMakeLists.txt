@@ -118,6 +118,7 @@ tristereo_use_torch_pch(tristereo_infer)
 add_executable(tristereo
   app/main.cpp
   app/data_root.cpp
+  app/option_checks.cpp
   app/profile_command.cpp
   app/export_command.cpp
   app/synth_command.cpp

@@ -144,7 +144,7 @@ void add_calibrate_command(CLI::App& app, std::function<void()>& run) {
       ->capture_default_str();
   cmd->add_option("--square", o->calibration.square, "square size, metres")
       ->required()
-      ->check(CLI::PositiveNumber);
+      ->check(above(0));
   cmd->add_option("--min-views", o->calibration.min_views,
                   "image triples in which all three cameras must find the board")
       ->capture_default_str();

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/data_root.h"
+#include "app/option_checks.h"
 #include "classical/tri_sgm.h"
 #include "classical/weighted_median.h"
 #include "infer/guide_hints.h"
@@ -21,6 +22,8 @@ namespace tristereo::app {
 // Options every subcommand shares.
 struct GlobalOptions {
   int threads = 0;  // 0: all cores
+  // More threads than this is a typing error: each one slows the next on any CPU sold today.
+  static constexpr int kMaxThreads = 256;
   bool verbose = false;
 };
 

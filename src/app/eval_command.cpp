@@ -373,7 +373,8 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--list", o->dataset.list, "list file (middlebury: optional)");
   cmd->add_option("--middlebury-scale", o->dataset.middlebury_scale,
                   "divisor of Middlebury 8-bit disparities (half size: 2)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(above(0));
   o->network.add_to(*cmd, /*weights_required=*/false);
   o->network.add_pair_weights_to(*cmd);
   cmd->add_option(
@@ -387,7 +388,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--json", o->json, "write the metrics (overall, per range, per image) here");
   cmd->add_option("--out", o->out,
                   "folder for per_image.csv, KITTI-style error maps and colourised predictions");
-  cmd->add_option("--samples", o->samples, "evaluate only the first N samples");
+  cmd->add_option("--samples", o->samples, "evaluate only the first N samples")->check(at_least(1));
   cmd->add_flag("--pair-mode", o->pair_mode,
                 "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
                 "deployment, to measure what the middle view adds");
@@ -395,7 +396,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "resize the views and the ground truth (disparities with them) by this factor "
                   "before every method: e.g. 0.5 measures a rig whose disparities are half as "
                   "large")
-      ->check(CLI::Range(kMinRescale, kMaxRescale))
+      ->check(between(kMinRescale, kMaxRescale))
       ->capture_default_str();
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
   add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
@@ -412,12 +413,12 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "net with --hints ground-truth: the share of the ground-truth pixels given as "
                   "hints (what a LiDAR of that density would buy)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(between(0.0, 1.0));
   cmd->add_option("--matcher-range", o->matcher_range,
                   "sgbm and tri-sgm: search [0, N) px on the wide scale (rounded up to 16) "
                   "instead of a range from each image's ground truth: the network's range, for a "
                   "comparison at the same range")
-      ->check(CLI::Range(0.0, 1024.0));
+      ->check(between(0.0, 1024.0));
   add_tri_sgm_options(*cmd, o->tri_sgm);
   cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
 }

@@ -148,16 +148,16 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
       ->check(CLI::IsMember({"state-dict", "checkpoint", "onnx", "torchscript"}))
       ->capture_default_str();
   cmd->add_option("--height", options->height, "onnx/torchscript: image height (fixed)")
-      ->check(CLI::PositiveNumber);
+      ->check(above(0));
   cmd->add_option("--width", options->width, "onnx/torchscript: image width (fixed)")
-      ->check(CLI::PositiveNumber);
+      ->check(above(0));
   cmd->add_option("--mode", options->mode,
                   "onnx/torchscript: trinocular (inputs left, middle, right) or pair (left, "
                   "right; ratio 1; without --weights the bundled pair weights, as infer's pairs)")
       ->check(CLI::IsMember({"trinocular", "pair"}))
       ->capture_default_str();
   cmd->add_option("--opset", options->opset, "onnx: operator set")
-      ->check(CLI::Range(13, 17))
+      ->check(between(13, 17))
       ->capture_default_str();
   cmd->add_flag("--fp16", options->half,
                 "state-dict/checkpoint: store floating tensors as float16 (half the size)");

@@ -106,6 +106,17 @@ Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
           maxdisp, "network"};
 }
 
+// A classical matcher compares each pixel with the ones up to maxdisp to its left: on an image
+// no wider than that, no pixel has a full range and every one comes out unknown.
+void check_range_fits(double maxdisp, const cv::Mat& left, const std::string& method) {
+  if (maxdisp >= left.cols) {
+    throw Error(
+        fmt::format("infer: --method {} searches {:g} px of disparity, but the images are "
+                    "{} px wide: give a --maxdisp below the width",
+                    method, maxdisp, left.cols));
+  }
+}
+
 // OpenCV StereoSGBM on one pair, searching the wide range [0, --maxdisp).
 Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
   SgbmOptions so;
@@ -113,6 +124,7 @@ Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
   so.ratio = rig ? rig->ratio() : o.network.config.ratio;
   const double maxdisp = static_cast<double>(o.network.config.maxdisp);
   return {[so, maxdisp](const Sample& s, PredictTimes* t, cv::Mat*) {
+            check_range_fits(maxdisp, s.left, "sgbm");
             SgbmOptions p = so;
             const bool narrow = p.pair == SgbmPair::kNarrow && !s.binocular;
             p.num_disparities = narrow ? 16 * static_cast<int>(std::ceil(maxdisp / p.ratio / 16))
@@ -135,6 +147,7 @@ Matcher tri_sgm_matcher(const InferOptions& o, const RigGeometry* rig) {
   to.threads = std::max(1, at::get_num_threads());
   to.validate();
   return {[to](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
+            check_range_fits(to.maxdisp, s.left, "tri-sgm");
             const auto t0 = std::chrono::steady_clock::now();
             TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
             if (t) t->network = t->total = seconds_since(t0);
@@ -273,9 +286,11 @@ void add_output_flags(CLI::App* cmd, InferOptions& o) {
   cmd->add_flag("!--no-depth", o.outputs.depth, "do not write depth.pfm");
   cmd->add_flag("!--no-ply", o.outputs.ply, "do not write points.ply");
   cmd->add_option("--max-depth", o.outputs.max_depth, "metres; farther points are left out")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(above(0));
   cmd->add_option("--color-max", o.outputs.color_max,
-                  "disparity at the top of the colour map (default: maxdisp)");
+                  "disparity at the top of the colour map (default: maxdisp)")
+      ->check(above(0));
   add_precision_option(*cmd, o.precision, "")->capture_default_str();
 }
 
@@ -365,7 +380,8 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                    ", or a disparity file on the Left view (PFM, or 16-bit PNG x256; 0 = no "
                    "hint), as a LiDAR projected into it");
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
-  cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)");
+  cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)")
+      ->check(above(0));
   o->network.add_to(*cmd, /*weights_required=*/false);
   o->network.add_pair_weights_to(*cmd);
   add_output_flags(cmd, *o);

@@ -32,11 +32,13 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
   maxdisp_option = cmd.add_option("--maxdisp", config.maxdisp,
                                   "maximum disparity, wide-baseline pixels, a multiple of 16 "
                                   "(default: the weights' own; the same weights run any)")
-                       ->capture_default_str();
+                       ->capture_default_str()
+                       ->check(between(16, ModelConfig::kMaxMaxdisp));
   ratio_option = cmd.add_option("--ratio", config.ratio,
                                 "baseline ratio r = b_LR / b_LM >= 1 (default: the rig's, else "
                                 "the weights' own; the same weights run any)")
-                     ->capture_default_str();
+                     ->capture_default_str()
+                     ->check(between(1, ModelConfig::kMaxRatio));
   cmd.add_option("--batch-norm", batch_norm,
                  "batch-norm statistics at inference: input (each image's own, as the bundled "
                  "weights were trained with batch 1) or running (the weights' running averages)")
@@ -65,12 +67,12 @@ CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const s
 
 void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
                             const std::string& what) {
-  cmd.add_option("--min-confidence", min_confidence, what)->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--min-confidence", min_confidence, what)->check(between(0.0, 1.0));
   cmd.add_option("--confidence-radius", radius,
                  "net: the confidence is the probability mass within this many px of the "
                  "estimate")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(above(0));
 }
 
 void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
@@ -78,17 +80,17 @@ void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
                  "net: radius (px) of the weighted median, guided by the Left view, that moves the "
                  "disparity's edges to the image's colour edges; 0: the network's output as it is")
       ->capture_default_str()
-      ->check(CLI::Range(0, WeightedMedianOptions::kMaxRadius));
+      ->check(between(0, WeightedMedianOptions::kMaxRadius));
   cmd.add_option("--refine-sigma", o.sigma,
                  "net: colour difference (8-bit levels) at which a neighbour's weight in that "
                  "median falls to e^-1/2")
       ->capture_default_str()
-      ->check(CLI::Range(WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma));
+      ->check(between(WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma));
   cmd.add_option("--refine-min-confidence", o.min_confidence,
                  "net: only the pixels of at least this confidence count in that median's "
                  "windows (the others take their values from sure neighbours); 0: all pixels")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(between(0.0, 1.0));
 }
 
 void add_estimate_option(CLI::App& cmd, double& radius) {
@@ -97,7 +99,7 @@ void add_estimate_option(CLI::App& cmd, double& radius) {
                  "px of its most probable disparity (on the stronger side of a depth edge rather "
                  "than between the two); 0: the mean over all disparities, as trained")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1024.0));
+      ->check(between(0.0, 1024.0));
 }
 
 void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
@@ -106,12 +108,12 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
                  "pixel takes tri-sgm's (the network picks the surface, the matching of the "
                  "images the sub-pixel value on it); 0: the network's value everywhere")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, MatcherAgreement::kMaxDifference));
+      ->check(between(0.0, MatcherAgreement::kMaxDifference));
   cmd.add_option("--matcher-trust", agreement.trust_confidence,
                  "net: tri-sgm's pixels of at least this confidence take its value whatever the "
                  "network's (with --matcher-agreement above 0); 0: off")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(between(0.0, 1.0));
 }
 
 void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
@@ -124,7 +126,7 @@ void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
   cmd.add_option("--hint-min-confidence", min_confidence,
                  "net with --hints tri-sgm: tri-sgm's pixels of at least this confidence guide")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(between(0.0, 1.0));
 }
 
 HintOptions hint_options(const std::string& hints, double min_confidence) {
@@ -140,40 +142,40 @@ void add_upscale_option(CLI::App& cmd, double& target) {
                  "maxdisp (by 1.25x or more), the views are upscaled to bring it there (at most "
                  "4x) and the network runs again; 0: off")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(between(0.0, 1.0));
 }
 
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
   cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")
       ->capture_default_str()
-      ->check(CLI::Range(0, 2000))
+      ->check(between(0, 2000))
       ->group(group);
   cmd.add_option("--tri-sgm-p2", o.p2, "tri-sgm: penalty of a larger step (less across edges)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 2000))
+      ->check(between(0, 2000))
       ->group(group);
   cmd.add_option("--intensity-weight", o.intensity_weight,
                  "tri-sgm: weight of the intensity (Birchfield-Tomasi) term beside census; 0: "
                  "census alone (robust to exposure differences between the cameras)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 16.0))
+      ->check(between(0.0, 16.0))
       ->group(group);
   cmd.add_option("--intensity-cap", o.intensity_cap,
                  "tri-sgm: grey levels at which the intensity term is truncated")
       ->capture_default_str()
-      ->check(CLI::Range(1, 255))
+      ->check(between(1, 255))
       ->group(group);
   cmd.add_option("--gradient-weight", o.gradient_weight,
                  "tri-sgm: weight of the same term on the horizontal gradient (Sobel, clipped to "
                  "+-63); 0: off")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 16.0))
+      ->check(between(0.0, 16.0))
       ->group(group);
   cmd.add_option("--gradient-cap", o.gradient_cap,
                  "tri-sgm: gradient levels at which the gradient term is truncated")
       ->capture_default_str()
-      ->check(CLI::Range(1, 255))
+      ->check(between(1, 255))
       ->group(group);
   cmd.add_option("--tri-sgm-median", o.median,
                  "tri-sgm: side of the median filter of the disparities (before the speckle "
@@ -186,14 +188,14 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
                  "e^-1/2 (the median moves depth edges to the Left image's edges); 0: a plain "
                  "median")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, WeightedMedianOptions::kMaxSigma))
+      ->check(between(0.0, WeightedMedianOptions::kMaxSigma))
       ->group(group);
   cmd.add_option("--tri-sgm-median-span", o.median_span,
                  "tri-sgm: the weighted median only where a window's disparities span more than "
                  "this (px: depth edges, outliers), the plain 3x3 median elsewhere; 0: weighted "
                  "everywhere")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1024.0))
+      ->check(between(0.0, 1024.0))
       ->group(group);
 }
 
@@ -250,7 +252,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app::GlobalOptions global;
   app.add_option("--threads", global.threads, "CPU threads (default: all cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(app::between(1, app::GlobalOptions::kMaxThreads));
   app.add_flag("-v,--verbose", global.verbose, "more output");
 
   app.set_version_flag("--version", std::string("tristereo ") + TRISTEREO_VERSION);

@@ -60,27 +60,38 @@ void add_synth_command(CLI::App& app, std::function<void()>& run) {
       "render synthetic trinocular driving scenes with exact ground truth (CARLA layout: Left/ "
       "Middle/ Right/ Disparity/ Occlusion/, train.txt, test.txt, rig.json)");
   cmd->add_option("--out", o->out, "output folder")->required();
-  cmd->add_option("--count", o->count, "number of samples")->required()->check(CLI::PositiveNumber);
-  cmd->add_option("--height", o->synth.height, "image height")->capture_default_str();
-  cmd->add_option("--width", o->synth.width, "image width")->capture_default_str();
+  cmd->add_option("--count", o->count, "number of samples")->required()->check(above(0));
+  cmd->add_option("--height", o->synth.height, "image height")
+      ->capture_default_str()
+      ->check(between(16, 8192));
+  cmd->add_option("--width", o->synth.width, "image width")
+      ->capture_default_str()
+      ->check(between(16, 8192));
   cmd->add_option("--seed", o->synth.seed, "random seed (same seed: byte-identical files)")
       ->capture_default_str();
   cmd->add_option("--family", o->synth.family,
                   "scenes: street, objects (shapes in front of a wall), room (interiors) or mixed")
       ->capture_default_str();
   cmd->add_option("--ratio", o->synth.ratio, "baseline ratio r = b_LR / b_LM")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(between(1, ModelConfig::kMaxRatio));
   cmd->add_option("--baseline", o->synth.baseline, "Left-Right baseline b_LR in metres")
-      ->capture_default_str();
-  cmd->add_option("--focal", o->synth.focal, "focal length in pixels (default: from --fov)");
+      ->capture_default_str()
+      ->check(above(0));
+  cmd->add_option("--focal", o->synth.focal, "focal length in pixels (default: from --fov)")
+      ->check(above(0));
   cmd->add_option("--fov", o->synth.fov_degrees, "horizontal field of view in degrees")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(between(1, 179));
   cmd->add_option("--supersample", o->synth.supersample, "s x s rays per edge pixel")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(between(1, 16));
   cmd->add_option("--noise", o->synth.noise_sigma, "sensor noise sigma on [0, 1] values")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(between(0, 1));
   cmd->add_option("--split", o->synth.split, "fraction of samples listed in train.txt")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(between(0, 1));
   cmd->add_flag("!--no-preview", o->preview,
                 "do not write preview.png (first sample: L, M, R and colourised disparity)");
   cmd->callback([o, &run, &app] {

@@ -69,19 +69,25 @@ void add_train_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--seed", o->seed,
                   "seed of the sample order, crops and augmentation (overrides the recipe's; a "
                   "continued campaign run takes a new one so that it sees new draws)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
   cmd->add_option("--max-steps", o->trainer.max_steps,
-                  "stop after this many optimizer steps in all (a checkpoint is written)");
+                  "stop after this many optimizer steps in all (a checkpoint is written)")
+      ->check(at_least(1));
   cmd->add_option("--accumulate", o->trainer.accumulation,
                   "micro-batches per optimizer step (gradients averaged)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(1));
   add_precision_option(*cmd, o->precision, " (default: the recipe's \"precision\", else fp32)");
-  cmd->add_option("--rank", o->rank, "this process's rank (default: $RANK or 0)");
-  cmd->add_option("--world-size", o->world_size, "number of processes ($WORLD_SIZE or 1)");
+  cmd->add_option("--rank", o->rank, "this process's rank (default: $RANK or 0)")
+      ->check(at_least(0));
+  cmd->add_option("--world-size", o->world_size, "number of processes ($WORLD_SIZE or 1)")
+      ->check(at_least(1));
   cmd->add_option("--master-addr", o->master_addr, "rendezvous host ($MASTER_ADDR or 127.0.0.1)");
-  cmd->add_option("--master-port", o->master_port, "rendezvous port ($MASTER_PORT or 29500)");
+  cmd->add_option("--master-port", o->master_port, "rendezvous port ($MASTER_PORT or 29500)")
+      ->check(between(1, 65535));
   cmd->add_option("--timeout", o->timeout, "seconds to wait for other ranks")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(1));
   cmd->add_flag("!--no-progress", o->trainer.progress, "no progress bar");
   cmd->callback([o, &run] { run = [o] { run_train(*o); }; });
 }

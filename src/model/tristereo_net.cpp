@@ -1,5 +1,7 @@
 #include "model/tristereo_net.h"
 
+#include <fmt/format.h>
+
 #include <optional>
 #include <utility>
 
@@ -17,16 +19,19 @@ constexpr int64_t kVolumeChannels = 32;  // channels after dres0
 
 void ModelConfig::validate() const {
   parse_variant(variant);
-  if (maxdisp <= 0 || maxdisp % 16 != 0) {
+  if (maxdisp <= 0 || maxdisp % 16 != 0 || maxdisp > kMaxMaxdisp) {
     throw Error(
         "maxdisp must be a positive multiple of 16 (the hourglass halves maxdisp/4 "
-        "twice), got " +
-        std::to_string(maxdisp));
+        "twice) of at most " +
+        std::to_string(kMaxMaxdisp) + ", got " + std::to_string(maxdisp));
   }
   if (groups <= 0 || FeatureExtractionImpl::kChannels % groups != 0) {
     throw Error("groups must divide the 320 feature channels, got " + std::to_string(groups));
   }
-  natural_spline_matrix(1, ratio);  // checks the ratio
+  if (!(ratio >= 1 && ratio <= kMaxRatio)) {
+    throw Error(
+        fmt::format("ratio (b_LR / b_LM) must be between 1 and {:g}, got {:g}", kMaxRatio, ratio));
+  }
 }
 
 TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)

@@ -22,6 +22,12 @@ struct ModelConfig {
   double ratio = 2.0;     // r = b_LR / b_LM
   int64_t groups = 40;    // group-wise correlation groups
 
+  // Beyond these a rig is nonsense rather than wide: at r = 16 the narrow pair's disparities are a
+  // sixteenth of the wide pair's (under one cost-volume level for most scenes); 1024 px of
+  // disparity is a 4K-wide rig's close range.
+  static constexpr double kMaxRatio = 16.0;
+  static constexpr int64_t kMaxMaxdisp = 1024;
+
   // Throws Error naming the bad field.
   void validate() const;
 };

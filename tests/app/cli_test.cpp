@@ -334,6 +334,37 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   EXPECT_NE(r.output.find("profile"), std::string::npos);
 }
 
+TEST(Cli, NumbersOutsideTheirRangeOrNotFiniteAreErrorsInWords) {
+  testing::TempDir dir;
+  const std::string tsukuba = testing::source_path("data/samples/middlebury2001/tsukuba/");
+  const std::string pair = "infer --left " + tsukuba + "scene1.row3.col3.png --right " + tsukuba +
+                           "scene1.row3.col5.png --out " + dir.file("out") + " ";
+  // Each is refused before any work, naming the option, the bound in words and the value.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {pair + "--min-confidence nan", "--min-confidence: must be a finite number, not nan"},
+      {"--threads 1000 " + pair, "--threads: must be between 1 and 256, not 1000"},
+      {"--threads 0 " + pair, "--threads: must be between 1 and 256, not 0"},
+      {pair + "--ratio 1e9", "--ratio: must be between 1 and 16, not 1e9"},
+      {pair + "--color-max -5", "--color-max: must be above 0, not -5"},
+      {pair + "--max-depth inf", "--max-depth: must be a finite number, not inf"},
+      {pair + "--maxdisp 100000", "--maxdisp: must be between 16 and 1024, not 100000"},
+      {pair + "--refine-radius x", "--refine-radius: 'x' is not a number"},
+      {"eval --dataset middlebury --root " + dir.path().string() + " --samples 0",
+       "--samples: must be at least 1, not 0"},
+      {"train --config " + testing::source_path("configs/small_cpu.json") + " --max-steps -5",
+       "--max-steps: must be at least 1, not -5"},
+      // A range the images cannot hold: every pixel would come out unknown.
+      {pair + "--method sgbm --maxdisp 384", "384 px of disparity, but the images are 384 px wide"},
+      {pair + "--method tri-sgm --maxdisp 512", "512 px of disparity, but the images are 384"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const Result r = run_cli(args, dir);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("1797"), std::string::npos) << r.output;  // no 309-digit bound
+  }
+}
+
 }  // namespace
 }  // namespace tristereo
 

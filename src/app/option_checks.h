@@ -1,0 +1,15 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace tristereo::app {
+
+// Checks of numeric options, with errors in words ("--threads: must be at least 1"). Every one
+// refuses NaN and infinities: CLI11's Range lets NaN through, since every comparison with it is
+// false, and a NaN option then spreads through the result as if it were a value.
+CLI::Validator between(double lo, double hi);  // lo <= v <= hi
+CLI::Validator at_least(double lo);            // v >= lo
+CLI::Validator above(double lo);               // v > lo
+CLI::Validator finite();                       // any finite number
+
+}  // namespace tristereo::app
