@@ -114,9 +114,12 @@ def main():
             return torch.jit.load(model)(*[torch.from_numpy(views[n]) for n in names])[0].numpy()
 
     failures = []
+    inferred = {}  # one `tristereo infer` per mode
     for fmt, mode, runner in (('onnx', 'trinocular', onnx_runtime), ('onnx', 'pair', onnx_runtime),
                               ('torchscript', 'trinocular', torchscript)):
-        ours = infer(mode)
+        if mode not in inferred:
+            inferred[mode] = infer(mode)
+        ours = inferred[mode]
         theirs = runner(export(fmt, mode), mode)
         diff = np.abs(ours - theirs)
         print(f'{fmt} {mode}: max |diff| {diff.max():.2e} px, 99.9th percentile '

@@ -56,7 +56,8 @@ for name, col in (('left', 3), ('middle', 4), ('right', 5)):
 
 def infer(*names):
     out = os.path.join(work, 'infer_' + '_'.join(names))
-    args = [tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out]
+    args = [tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out,
+            '--upscale-target', '0']
     for n in names:
         args += [f'--{n}', paths[n]]
     subprocess.run(args, check=True, capture_output=True)
@@ -64,7 +65,9 @@ def infer(*names):
             tristereo.read_pfm(os.path.join(out, 'confidence.pfm')))
 
 
-p = tristereo.Predictor(precision='fp32', threads=2)
+# The upscaling is off throughout: this crop's small disparities would run every prediction a
+# second time at 3.5x the size (minutes in all); the C++ tests cover it.
+p = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0)
 check(p.maxdisp == 128 and p.variant == 'pre_hg_ga', f'bundled weights {p.weights}')
 
 cli_disparity, cli_confidence = infer('left', 'middle', 'right')
@@ -111,9 +114,10 @@ check(float(np.abs(rr0.disparity - cli_raw).max()) <= 1e-4, 'refine_radius=0: as
 check(float(np.abs(rr0.disparity - r.disparity).max()) > 1e-2, 'the refinement changes it')
 # tri-sgm's agreement (on by default) moves values by at most its bound, 1 px, where its trusted
 # pixels do not take them whatever the network's.
-unmatched = tristereo.Predictor(precision='fp32', threads=2, matcher_agreement=0)
+unmatched = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0,
+                               matcher_agreement=0)
 ru = unmatched.predict(views['left'], views['middle'], views['right'])
-untrusted = tristereo.Predictor(precision='fp32', threads=2, matcher_trust=0)
+untrusted = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0)
 moved = np.abs(ru.disparity - untrusted.predict(views['left'], views['middle'],
                                                 views['right']).disparity)
 check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
