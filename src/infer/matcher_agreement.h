@@ -21,11 +21,13 @@ struct MatcherAgreement {
   double max_difference = 1.0;
   static constexpr double kMaxDifference = 16.0;
   // tri-sgm's pixels of at least this confidence take its value whatever the network's (0: off):
-  // where the matcher is sure, the matching of the images outranks the network. Chosen on the 13
-  // training sets (eval --method net --matcher-trust C, mean over images, EPE / D1 / bad-2):
-  // 1.062 / 5.88 / 9.08 at 0, 1.022 / 5.61 / 8.09 at 0.5, 1.030 / 5.47 / 7.62 at 0.3 (the lowest
-  // D1 and bad-2 within 1 % of the lowest EPE).
-  double trust_confidence = 0.3;
+  // where the matcher kept a pixel (its left-right check, its filters), the matching of the
+  // images outranks the network, which then decides only tri-sgm's holes. On the four validation
+  // sets (eval --method net --matcher-trust C, mean over images, EPE / D1 %) every lower
+  // threshold was better: 1.225 / 5.66 at 0.3, 1.173 / 5.12 at 0.01 (pair mode 2.253 / 11.17 and
+  // 2.209 / 10.65); on the 13 training sets, which the network was trained on, 0.3 had the lowest
+  // EPE (docs/training.md, "A learned last stage"). 0.01 takes nearly every pixel tri-sgm keeps.
+  double trust_confidence = 0.01;
 
   // A bound of 0 turns the whole step off, the trusted pixels with it: the network's own output.
   bool enabled() const { return max_difference > 0; }
