@@ -100,6 +100,7 @@ tristereo_library(tristereo_train
     train/train_config.cpp
     train/distributed.cpp
     train/trainer.cpp
+    train/run_log.cpp
     train/weight_average.cpp
   DEPS tristereo_infer tristereo_data tristereo_model tristereo_io tristereo_loss tristereo_metrics
        spdlog::spdlog)

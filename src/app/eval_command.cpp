@@ -293,6 +293,15 @@ void run_eval(const EvalOptions& o) {
         hs.maxdisp = maxdisp;
         s.hints = sample_hints(s.disparity, hs, rng);
       }
+      const cv::Mat scorable =
+          (s.disparity.valid != 0) & (s.disparity.value > 0) & (s.disparity.value < maxdisp);
+      if (cv::countNonZero(scorable) == 0) {
+        // Its metrics would read 0 px over 0 pixels, and pull the mean over images down.
+        throw Error(fmt::format(
+            "{}: no ground-truth pixel with 0 < d < {} (an empty or unreadable disparity file, "
+            "or a wrong --middlebury-scale)",
+            s.id, maxdisp));
+      }
       std::string shown;
       for (Method& m : methods) {
         cv::Mat confidence;

@@ -219,6 +219,12 @@ void run_infer(const InferOptions& o) {
     rig = std::make_unique<RigGeometry>(c.rig());
     rectifier = std::make_unique<Rectifier>(c);
   }
+  const OutputOptions& w = o.outputs;
+  if (!w.pfm && !w.png && !w.color && !(rig && (w.depth || w.ply))) {
+    throw Error(std::string("infer: every output is turned off (--no-pfm --no-png --no-color") +
+                (rig ? " --no-depth --no-ply" : "; depth and points need --rig or --calib") +
+                "): nothing would be written");
+  }
   const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
   if (rig && o.network.given(o.network.ratio_option) &&
       std::abs(rig->ratio() - o.network.config.ratio) > 1e-6) {

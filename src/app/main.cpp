@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <iostream>
 #include <thread>
 
 #include <filesystem>
@@ -273,6 +274,20 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // A misspelt command reaches CLI11 as a stray argument ("A subcommand is required"): say
+    // which word was not a command, and what the commands are.
+    if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && app.get_subcommands().empty()) {
+      for (const std::string& word : app.remaining()) {
+        if (word.empty() || word[0] == '-') continue;
+        std::string names;
+        for (const CLI::App* c : app.get_subcommands({})) {
+          names += (names.empty() ? "" : ", ") + c->get_name();
+        }
+        std::cerr << "unknown command '" << word << "': the commands are " << names
+                  << " (tristereo --help)\n";
+        return 2;
+      }
+    }
     return app.exit(e);
   }
   spdlog::set_pattern("%^%l%$: %v");

@@ -1,10 +1,12 @@
 #include "core/file_util.h"
 
 #include <glob.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <string>
 
 #include "core/error.h"
 
@@ -23,7 +25,8 @@ std::vector<uint8_t> read_file_bytes(const std::string& path) {
 }
 
 void write_file_atomically(const std::string& path, const void* data, size_t size) {
-  const std::string temp = path + ".tmp";
+  // One name per process: two runs writing into one folder do not rename each other's files.
+  const std::string temp = path + ".tmp" + std::to_string(::getpid());
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(path + ": cannot write (cannot create " + temp + ")");

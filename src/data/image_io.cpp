@@ -1,5 +1,6 @@
 #include "data/image_io.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,11 +14,34 @@ namespace {
 std::string size_string(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows);
 }
+
+// libjpeg decodes a JPEG cut short with a warning and fills the missing rows with grey, which
+// would pass as an image: a whole one ends with the end-of-image marker (FF D9), at most followed
+// by a little padding.
+bool truncated_jpeg(const std::vector<uint8_t>& bytes) {
+  if (bytes.size() < 4 || bytes[0] != 0xFF || bytes[1] != 0xD8 || bytes[2] != 0xFF) return false;
+  const size_t tail = std::min<size_t>(bytes.size() - 2, 4096);
+  for (size_t i = bytes.size() - 2; i + tail >= bytes.size(); --i) {
+    if (bytes[i] == 0xFF && bytes[i + 1] == 0xD9) return false;
+    if (i == 0) break;
+  }
+  return true;
+}
+
 }  // namespace
 
 cv::Mat read_image_as_stored(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such image file");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) throw Error(path + ": no such image file");
+  if (fs::is_directory(st)) throw Error(path + ": a folder, not an image file");
+  if (!fs::is_regular_file(st)) throw Error(path + ": not a regular file (a device or a pipe)");
   const std::vector<uint8_t> bytes = read_file_bytes(path);
+  if (bytes.empty()) throw Error(path + ": an empty file (0 bytes), not an image");
+  if (truncated_jpeg(bytes)) {
+    throw Error(path + ": a JPEG cut short (no end-of-image marker): its lower rows are missing");
+  }
   cv::Mat raw;
   try {
     raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);

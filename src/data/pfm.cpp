@@ -73,6 +73,12 @@ cv::Mat parse_pfm(const uint8_t* data, size_t size, const std::string& name) {
                 "x" + std::to_string(channels) + " needs " + std::to_string(need) +
                 " data bytes, file has " + std::to_string(size - pos));
   }
+  if (size - pos > need) {
+    // Another size than the header's (or two maps in one file): which part is meant is unknown.
+    throw Error(name + ": PFM has " + std::to_string(size - pos - need) + " bytes after its " +
+                std::to_string(width) + "x" + std::to_string(height) + "x" +
+                std::to_string(channels) + " data: not the size its header gives");
+  }
   const bool file_little = scale < 0;
   const bool swap = file_little != host_is_little_endian();
   cv::Mat out(static_cast<int>(height), static_cast<int>(width),

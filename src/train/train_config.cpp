@@ -354,6 +354,15 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
                 std::to_string(c.weight_average));
   }
   if (c.rounds < 1) throw Error(source + ": rounds must be at least 1");
+  if (c.checkpoint_every < 1) {
+    throw Error(source +
+                ": checkpoint_every must be at least 1 step (a checkpoint is also written "
+                "at every stage's end and on Ctrl-C), got " +
+                std::to_string(c.checkpoint_every));
+  }
+  if (r.has("log_every") && r.get<int64_t>("log_every", 1) < 1) {
+    throw Error(source + ": log_every must be at least 1 step");
+  }
   if (!j.contains("stages") || !j["stages"].is_array() || j["stages"].empty()) {
     throw Error(source + ": 'stages' must be a non-empty array");
   }
@@ -381,8 +390,13 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
     st.crop_width = crop[1];
     st.batch = s.get<int>("batch", st.batch);
     st.max_steps_per_epoch = s.get<int64_t>("max_steps_per_epoch", 0);
-    if (st.epochs < 1 || st.batch < 1 || !(st.lr > 0)) {
-      throw Error(source + ": " + s.where("epochs/batch/lr") + " must be positive");
+    if (st.epochs < 1 || st.batch < 1) {
+      throw Error(source + ": " + s.where("epochs/batch") + " must be at least 1");
+    }
+    // Adam's steps are about lr each: above 1 the weights leave any trained range in a step.
+    if (!(st.lr > 0 && st.lr <= 1)) {
+      throw Error(source + ": " + s.where("lr") + " must be in (0, 1], got " +
+                  fmt::format("{:g}", st.lr));
     }
     if (s.has("augment")) st.augment = read_augment(s.child("augment"));
     st.pair_share = s.get<double>("pair_share", 0.0);

@@ -24,6 +24,7 @@
 #include "io/state_dict.h"
 #include "io/torch_file.h"
 #include "model/precision.h"
+#include "train/run_log.h"
 
 namespace fs = std::filesystem;
 
@@ -216,6 +217,11 @@ Trainer::Trainer(TrainConfig config, TrainerOptions options)
   if (ec) throw Error(config_.output + ": cannot create the output folder: " + ec.message());
   if (impl_->leader) {
     const auto mode = options_.resume.empty() ? std::ios::trunc : std::ios::app;
+    if (!options_.resume.empty()) {
+      for (const char* name : {"log.jsonl", "train.tsv", "validation.tsv"}) {
+        truncate_log_after((fs::path(config_.output) / name).string(), position_.step);
+      }
+    }
     impl_->log.open(fs::path(config_.output) / "log.jsonl", mode);
     impl_->train_tsv.open(fs::path(config_.output) / "train.tsv", mode);
     impl_->val_tsv.open(fs::path(config_.output) / "validation.tsv", mode);

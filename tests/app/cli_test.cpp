@@ -332,6 +332,11 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   r = run_cli("--help", dir);
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.output.find("profile"), std::string::npos);
+  r = run_cli("infr --left x", dir);  // a misspelt command is named, with the real ones
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("unknown command 'infr': the commands are demo, infer, eval"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST(Cli, NumbersOutsideTheirRangeOrNotFiniteAreErrorsInWords) {
@@ -340,7 +345,7 @@ TEST(Cli, NumbersOutsideTheirRangeOrNotFiniteAreErrorsInWords) {
   const std::string pair = "infer --left " + tsukuba + "scene1.row3.col3.png --right " + tsukuba +
                            "scene1.row3.col5.png --out " + dir.file("out") + " ";
   // Each is refused before any work, naming the option, the bound in words and the value.
-  const std::vector<std::pair<std::string, std::string>> cases = {
+  std::vector<std::pair<std::string, std::string>> cases = {
       {pair + "--min-confidence nan", "--min-confidence: must be a finite number, not nan"},
       {"--threads 1000 " + pair, "--threads: must be between 1 and 256, not 1000"},
       {"--threads 0 " + pair, "--threads: must be between 1 and 256, not 0"},
@@ -356,7 +361,18 @@ TEST(Cli, NumbersOutsideTheirRangeOrNotFiniteAreErrorsInWords) {
       // A range the images cannot hold: every pixel would come out unknown.
       {pair + "--method sgbm --maxdisp 384", "384 px of disparity, but the images are 384 px wide"},
       {pair + "--method tri-sgm --maxdisp 512", "512 px of disparity, but the images are 384"},
+      {pair + "--method sgbm --no-pfm --no-png --no-color", "every output is turned off"},
   };
+  // Ground truth without a pixel to score: an error naming the sample, not "EPE 0.000".
+  ASSERT_EQ(run_cli("synth --no-preview --count 1 --height 64 --width 128 --split 0 --out " +
+                        dir.file("s"),
+                    dir)
+                .status,
+            0);
+  write_pfm(dir.file("s/Disparity/000000.pfm"), cv::Mat::zeros(64, 128, CV_32F));
+  cases.push_back({"eval --method sgbm --maxdisp 32 --dataset carla --root " + dir.file("s") +
+                       " --list " + dir.file("s/test.txt"),
+                   "000000: no ground-truth pixel with 0 < d < 32"});
   for (const auto& [args, expected] : cases) {
     const Result r = run_cli(args, dir);
     EXPECT_NE(r.status, 0) << args;

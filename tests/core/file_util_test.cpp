@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
+
 #include <fstream>
 
 #include "core/error.h"
@@ -31,7 +33,10 @@ TEST(FileUtil, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {
   write_file_atomically(dir.file("a.txt"), std::string("second"));
   const std::vector<uint8_t> bytes = read_file_bytes(dir.file("a.txt"));
   EXPECT_EQ(std::string(bytes.begin(), bytes.end()), "second");
-  EXPECT_FALSE(std::filesystem::exists(dir.file("a.txt.tmp")));
+  // No temporary beside it: the folder holds the file alone.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                          std::filesystem::directory_iterator{}),
+            1);
 }
 
 }  // namespace

@@ -85,6 +85,19 @@ TEST(ImageIo, BadFilesAreClearErrors) {
   const std::string cut = error_of(dir.file("cut.png"));
   EXPECT_NE(cut.find("cut.png"), std::string::npos) << cut;
   EXPECT_NE(cut.find("cannot decode"), std::string::npos) << cut;
+  // Whatever is not an image file says what it is.
+  EXPECT_NE(error_of(dir.path().string()).find("a folder, not an image"), std::string::npos);
+  EXPECT_NE(error_of("/dev/null").find("not a regular file"), std::string::npos);
+  std::ofstream(dir.file("empty.png")).flush();
+  EXPECT_NE(error_of(dir.file("empty.png")).find("an empty file"), std::string::npos);
+  // A JPEG cut short decodes with grey rows and a warning: an error here. Whole, it reads.
+  cv::imwrite(dir.file("full.jpg"), noise);
+  EXPECT_EQ(error_of(dir.file("full.jpg")), "no error");
+  std::filesystem::copy_file(dir.file("full.jpg"), dir.file("cut.jpg"));
+  std::filesystem::resize_file(dir.file("cut.jpg"),
+                               std::filesystem::file_size(dir.file("full.jpg")) * 2 / 3);
+  const std::string jpeg = error_of(dir.file("cut.jpg"));
+  EXPECT_NE(jpeg.find("cut.jpg: a JPEG cut short"), std::string::npos) << jpeg;
   cv::Mat a(2, 2, CV_8UC3), b(3, 2, CV_8UC3);
   try {
     check_same_size(a, "L.png", b, "R.png");

@@ -57,6 +57,8 @@ TEST(Pfm, MalformedFilesAreClearErrors) {
     return std::string("no error");
   };
   EXPECT_NE(error_of("P6\n2 2\n255\n").find("not a PFM"), std::string::npos);
+  EXPECT_NE(error_of("Pf\n2 2\n-1.0\n" + std::string(17, '\0')).find("1 bytes after its 2x2x1"),
+            std::string::npos);
   EXPECT_NE(error_of("Pf\n2 2\n-1.0\n" + std::string(15, '\0')).find("truncated"),
             std::string::npos);
   EXPECT_NE(error_of("Pf\n-2 2\n-1.0\n").find("width"), std::string::npos);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
+
 #include <cmath>
 #include <functional>
 
@@ -24,7 +26,10 @@ TEST(StateDict, CheckpointKeepsConfigAndWeights) {
   torch::manual_seed(9);
   TriStereoNet net(c);
   write_checkpoint(dir.file("ckpt.pt"), *net);
-  EXPECT_FALSE(std::filesystem::exists(dir.file("ckpt.pt.tmp")));
+  // No temporary beside it: the folder holds the file alone.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                          std::filesystem::directory_iterator{}),
+            1);
   LoadReport report;
   TriStereoNet back = load_network(dir.file("ckpt.pt"), ModelConfig{}, {}, &report);
   EXPECT_TRUE(report.complete());

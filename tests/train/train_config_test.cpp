@@ -37,6 +37,18 @@ TEST(TrainConfig, ErrorsNameTheField) {
       message(R"({"maxdisp": 40, "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
           .find("maxdisp"),
       std::string::npos);
+  // Nonsense values name their key and the bound.
+  EXPECT_NE(message(R"({"checkpoint_every": 0,
+                       "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("c.json: checkpoint_every must be at least 1"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"checkpoint_every": -3,
+                       "stages": [{"dataset": {"kind": "synthetic", "count": 2}}]})")
+                .find("got -3"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}, "lr": 1e300}]})")
+                .find("c.json: stages[0].lr must be in (0, 1], got 1e+300"),
+            std::string::npos);
   // A typo is an error that names it, at any level.
   EXPECT_NE(message(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2},
                                     "milestone": [1]}]})")

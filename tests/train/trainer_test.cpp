@@ -77,6 +77,9 @@ TEST(Trainer, ResumedRunMatchesAnUninterruptedOne) {
     Trainer part(config_in(dir, "part"), o);
     EXPECT_FALSE(part.run());
   }
+  // As a run killed after logging a step its checkpoint does not hold.
+  std::ofstream(dir.file("part/log.jsonl"), std::ios::app) << "{\"type\":\"train\",\"step\":4}\n";
+  std::ofstream(dir.file("part/train.tsv"), std::ios::app) << "4\t9.9\t0.001\n";
   TrainerOptions o;
   o.progress = false;
   o.resume = dir.file("part/checkpoint_last.pt");
@@ -85,12 +88,17 @@ TEST(Trainer, ResumedRunMatchesAnUninterruptedOne) {
   EXPECT_TRUE(rest.run());
   EXPECT_EQ(rest.position().step, 4);
   expect_same_weights(dir.file("full/final.pt"), dir.file("part/final.pt"), 0.0);
-  // The log and the checkpoints are where they should be.
-  std::ifstream log(dir.file("full/log.jsonl"));
-  std::string line;
-  int lines = 0;
-  while (std::getline(log, line)) ++lines;
-  EXPECT_EQ(lines, 4);
+  // The logs and the checkpoints are where they should be; the resumed run's logs hold each
+  // step once, as the uninterrupted run's.
+  auto lines_of = [&](const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+  };
+  EXPECT_EQ(lines_of(dir.file("full/log.jsonl")).size(), 4u);
+  EXPECT_EQ(lines_of(dir.file("part/log.jsonl")).size(), 4u);
+  EXPECT_EQ(lines_of(dir.file("part/train.tsv")), lines_of(dir.file("full/train.tsv")));
   EXPECT_TRUE(std::filesystem::exists(dir.file("full/round0_real.pt")));
 }
 
