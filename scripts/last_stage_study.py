@@ -1,0 +1,200 @@
+#!/usr/bin/python3
+"""A learned last stage on the network's and tri-sgm's disparities: the study behind
+docs/training.md, "A learned last stage (2026-12-17)".
+
+  last_stage_study.py dump DIR      candidates of the 13 training and 4 validation sets, triples
+                                    and pairs: the network (the default pipeline without the
+                                    agreement step) and tri-sgm at range 128, unfilled and filled,
+                                    with their confidences (`tristereo infer`, about 15 minutes)
+  last_stage_study.py rules DIR     hand rules between them, and the per-pixel oracles
+  last_stage_study.py train DIR OUT a small dilated network that mixes tri-sgm's filled disparity
+                                    with the network's (and a residual of at most RESIDUAL px),
+                                    trained on the training sets' candidates, scored on both splits
+
+Environment: TRISTEREO (the binary, default build/tristereo), DATA (../shared/data), WEIGHTS and
+PAIR_WEIGHTS (the network's; default the bundled ones), STEPS (1200), WIDTH (16), RESIDUAL (2).
+Needs /usr/bin/python3 with torch, numpy and PIL, and the built `tristereo` module (build/python).
+"""
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+from PIL import Image
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, 'build', 'python'))
+import tristereo  # noqa: E402
+
+DATA = os.environ.get('DATA', os.path.join(ROOT, '..', 'shared', 'data'))
+TRAIN = ('middlebury2005/Books middlebury2005/Laundry middlebury2005/Moebius '
+         'middlebury2005/Reindeer middlebury2006/Baby2 middlebury2006/Bowling2 '
+         'middlebury2006/Cloth2 middlebury2006/Cloth3 middlebury2006/Cloth4 middlebury2006/Midd2 '
+         'middlebury2006/Monopoly middlebury2006/Rocks2 middlebury2006/Wood2').split()
+VAL = 'middlebury2005/Art middlebury2005/Dolls middlebury2006/Baby3 middlebury2006/Lampshade2'.split()
+MODES = ('tri', 'pair')
+MAXDISP = 128
+
+
+def dump(out):
+    tool = os.environ.get('TRISTEREO', os.path.join(ROOT, 'build', 'tristereo'))
+    weights = []
+    if 'WEIGHTS' in os.environ:
+        weights = ['--weights', os.environ['WEIGHTS'], '--pair-weights',
+                   os.environ.get('PAIR_WEIGHTS', 'none')]
+    quiet = ['--no-png', '--no-color', '--no-depth', '--no-ply']
+    for s in TRAIN + VAL:
+        for mode in MODES:
+            d = os.path.join(out, mode, os.path.basename(s))
+            if os.path.exists(os.path.join(d, 'done')):
+                continue
+            views = ['--left', f'{DATA}/{s}/view1.png', '--right', f'{DATA}/{s}/view5.png']
+            if mode == 'tri':
+                views += ['--middle', f'{DATA}/{s}/view3.png']
+            runs = {'net': ['--method', 'net', '--matcher-agreement', '0', '--precision', 'fp32'] +
+                    weights,
+                    'sgm': ['--method', 'tri-sgm', '--maxdisp', str(MAXDISP)],
+                    'fill': ['--method', 'tri-sgm', '--fill', '--maxdisp', str(MAXDISP)]}
+            for name, args in runs.items():
+                subprocess.run([tool, '--threads', '2', 'infer', '--out', os.path.join(d, name)] +
+                               views + args + quiet, check=True, capture_output=True)
+            open(os.path.join(d, 'done'), 'w').close()
+            print('done', mode, s, flush=True)
+
+
+def load(cand, s, mode):
+    d = os.path.join(cand, mode, os.path.basename(s))
+    if not os.path.exists(os.path.join(d, 'done')):
+        sys.exit(f'{d}: no candidates (run dump first)')
+    r = {'gt': np.asarray(Image.open(f'{DATA}/{s}/disp1.png'), np.float32) / 2,  # half size
+         'left': np.asarray(Image.open(f'{DATA}/{s}/view1.png').convert('RGB'), np.float32) / 255}
+    for k in ('net', 'sgm', 'fill'):
+        r[k] = tristereo.read_pfm(os.path.join(d, k, 'disparity.pfm'))
+        c = os.path.join(d, k, 'confidence.pfm')
+        if os.path.exists(c):
+            r[k + '_c'] = tristereo.read_pfm(c)
+    return r
+
+
+def metrics(pred, gt):
+    """EPE, D1 %, bad-2 %, > 20 px %, as tristereo eval (0 < gt < 192)."""
+    m = (gt > 0) & (gt < 192)
+    e, g = np.abs(pred[m] - gt[m]), gt[m]
+    return np.array([e.mean(), 100 * ((e > 3) & (e > 0.05 * g)).mean(), 100 * (e > 2).mean(),
+                     100 * (e > 20).mean()])
+
+
+def show(label, rows):
+    print(f'{label:28s}', ' '.join(f'{v:7.3f}' for v in np.mean(rows, 0)))
+
+
+def rules(cand):
+    for mode in MODES:
+        for split, sets in (('training', TRAIN), ('validation', VAL)):
+            out = {}
+            for s in sets:
+                r = load(cand, s, mode)
+                gt, net, sgm, sc = r['gt'], r['net'], r['sgm'], r['sgm_c']
+                valid = sgm > 0
+                agree = valid & (np.abs(sgm - net) <= 1)
+                c = {'network': net, 'tri-sgm filled': r['fill']}
+                for t in (0.0, 0.3, 0.5):  # the default pipeline's agreement step at trust t
+                    c[f'agreement, trust {t}'] = np.where(agree | (valid & (sc >= t)), sgm, net)
+                base = c['agreement, trust 0.3']
+                for t in (0.4, 0.6):  # the network unsure: tri-sgm filled
+                    c[f'+ filled where conf < {t}'] = np.where(r['net_c'] < t, r['fill'], base)
+                e_net = np.abs(net - gt)
+                c['oracle (unfilled, network)'] = np.where(valid & (np.abs(sgm - gt) < e_net),
+                                                           sgm, net)
+                c['oracle (filled, network)'] = np.where(np.abs(r['fill'] - gt) < e_net,
+                                                         r['fill'], net)
+                for k, v in c.items():
+                    out.setdefault(k, []).append(metrics(v, gt))
+            print(f'== {mode} {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
+            for k, v in out.items():
+                show(k, v)
+
+
+class LastStage(nn.Module):
+    """Left view, tri-sgm (filled, valid, confidence), network (disparity, confidence) and their
+    difference in; out: filled + w (network - filled) + a residual of at most `residual` px."""
+
+    def __init__(self, width, residual):
+        super().__init__()
+        layers, cin = [], 9
+        for d in (1, 2, 4, 8, 16, 1):
+            layers += [nn.Conv2d(cin, width, 3, padding=d, dilation=d), nn.LeakyReLU(0.1)]
+            cin = width
+        self.body, self.head, self.residual = nn.Sequential(*layers), nn.Conv2d(width, 2, 3,
+                                                                                padding=1), residual
+
+    def forward(self, x, fill, net):
+        h = self.head(self.body(x))
+        return fill + torch.sigmoid(h[:, 0]) * (net - fill) + self.residual * torch.tanh(h[:, 1])
+
+
+def features(r):
+    fill, net = r['fill'], r['net']
+    x = np.concatenate([r['left'].transpose(2, 0, 1) - 0.5,
+                        np.stack([fill / MAXDISP, (r['sgm'] > 0).astype(np.float32), r['sgm_c'],
+                                  net / MAXDISP, r['net_c'], (net - fill) / 16])], 0)
+    return [torch.from_numpy(a.astype(np.float32)) for a in (x, fill, net, r['gt'])]
+
+
+def train(cand, out):
+    torch.set_num_threads(2)
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    steps, width = int(os.environ.get('STEPS', 1200)), int(os.environ.get('WIDTH', 16))
+    model = LastStage(width, float(os.environ.get('RESIDUAL', 2)))
+    data = [features(load(cand, s, m)) for s in TRAIN for m in MODES]
+    print(f'{sum(p.numel() for p in model.parameters())} parameters, {len(data)} images')
+    opt = torch.optim.Adam(model.parameters(), 1e-3)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, 2e-3, total_steps=steps)
+    crop_h, crop_w, batch = 96, 192, 4
+    t0 = time.time()
+    for step in range(steps):
+        parts = []
+        for _ in range(batch):
+            x, f, n, g = data[rng.integers(len(data))]
+            y0, x0 = rng.integers(g.shape[0] - crop_h), rng.integers(g.shape[1] - crop_w)
+            sl = (slice(y0, y0 + crop_h), slice(x0, x0 + crop_w))
+            parts.append((x[(slice(None),) + sl], f[sl], n[sl], g[sl]))
+        x, f, n, g = (torch.stack(p) for p in zip(*parts))
+        if rng.random() < 0.5:  # rows flipped keep the epipolar geometry
+            x, f, n, g = (t.flip(-2) for t in (x, f, n, g))
+        m = (g > 0) & (g < 192)
+        loss = F.smooth_l1_loss(model(x, f, n)[m], g[m])
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        sched.step()
+        if step % 200 == 0 or step == steps - 1:
+            print(f'step {step}: loss {loss.item():.3f} ({time.time() - t0:.0f} s)', flush=True)
+    torch.save(model.state_dict(), out)
+    model.eval()
+    for mode in MODES:
+        for split, sets in (('training', TRAIN), ('validation', VAL)):
+            rows = []
+            for s in sets:
+                r = load(cand, s, mode)
+                x, f, n, g = features(r)
+                with torch.no_grad():
+                    p = model(x[None], f[None], n[None])[0].numpy()
+                rows.append([metrics(p, r['gt']), metrics(r['fill'], r['gt'])])
+            rows = np.array(rows)
+            print(f'== {mode} {split}: EPE, D1 %, bad-2 %, >20 px %')
+            show('last stage', rows[:, 0])
+            show('tri-sgm filled', rows[:, 1])
+
+
+if __name__ == '__main__':
+    if len(sys.argv) < 3 or sys.argv[1] not in ('dump', 'rules', 'train'):
+        sys.exit(__doc__)
+    {'dump': lambda: dump(sys.argv[2]), 'rules': lambda: rules(sys.argv[2]),
+     'train': lambda: train(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else 'last_stage.pt')
+     }[sys.argv[1]]()
