@@ -4,12 +4,22 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace tristereo::testing {
 
 inline std::string source_path(const std::string& rel) {
   return std::string(TRISTEREO_SOURCE_DIR) + "/" + rel;
+}
+
+// A text file's whole contents ("" where it cannot be read).
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 // Debian's python3 (with python3-torch); another python3 earlier on PATH may lack torch.

@@ -31,10 +31,7 @@ Result run_cli(const std::string& args, const testing::TempDir& dir) {
   const std::string out = dir.file("cli_output.txt");
   const int status =
       std::system((std::string(TRISTEREO_BINARY) + " " + args + " >" + out + " 2>&1").c_str());
-  std::ifstream in(out);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, testing::read_text(out)};
 }
 
 TEST(Cli, ProfilePrintsJsonFigures) {

@@ -11,13 +11,6 @@
 namespace tristereo {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // What a shell would run ($(...), backquotes, quotes that end a quoted string) reaches the
 // program as the argument it is.
 TEST(Process, ArgumentsReachTheProgramAsTheyAreWithoutAShell) {
@@ -26,7 +19,7 @@ TEST(Process, ArgumentsReachTheProgramAsTheyAreWithoutAShell) {
                               dir.file("pwned2") + "`; touch " + dir.file("pwned3");
   const std::string log = dir.file("it's a log.txt");
   EXPECT_EQ(run_process({"printf", "%s|%s", hostile, "two words"}, {log, ""}), 0);
-  EXPECT_EQ(read_text(log), hostile + "|two words");
+  EXPECT_EQ(testing::read_text(log), hostile + "|two words");
   for (const char* f : {"pwned", "pwned2", "pwned3"}) {
     EXPECT_FALSE(std::filesystem::exists(dir.file(f))) << f;
   }

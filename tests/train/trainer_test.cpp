@@ -295,10 +295,8 @@ TEST(Trainer, MissingRankIsAClearErrorNotAHang) {
                           dir.file("log.txt") + " 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30));
-  std::ifstream in(dir.file("log.txt"));
-  std::stringstream s;
-  s << in.rdbuf();
-  EXPECT_NE(s.str().find("could not join"), std::string::npos) << s.str();
+  const std::string log = testing::read_text(dir.file("log.txt"));
+  EXPECT_NE(log.find("could not join"), std::string::npos) << log;
 }
 
 }  // namespace
