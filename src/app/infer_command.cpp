@@ -166,6 +166,10 @@ Matcher make_matcher(const InferOptions& o, const RigGeometry* rig) {
 
 void process(Matcher& matcher, const Sample& sample, const std::string& dir, const RigGeometry* rig,
              const InferOptions& o, const DisparityMap* gt) {
+  if (rig) {
+    const std::string& named = o.rig_path.empty() ? o.calib_path : o.rig_path;
+    rig->check_image(sample.left.cols, sample.left.rows, named.empty() ? "the rig" : named);
+  }
   PredictTimes t;
   cv::Mat confidence;
   cv::Mat disparity = matcher.predict(sample, &t, &confidence);

@@ -1,7 +1,9 @@
 #include "core/rig.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -25,6 +27,32 @@ void RigGeometry::validate(const std::string& origin) const {
                 ") must be at least baseline_lm (" + std::to_string(baseline_lm) + ")");
   }
   if (width < 0 || height < 0) throw Error(origin + ": rig width/height must not be negative");
+  if (!std::isfinite(cx) || !std::isfinite(cy)) {
+    throw Error(origin + ": rig fields 'cx' and 'cy' must be finite numbers");
+  }
+  // A principal point outside the image is a typo (or another image size): points would be
+  // placed off to the side of the camera.
+  if (width > 0 && !(cx >= 0 && cx < width)) {
+    throw Error(origin + ": rig field 'cx' (" + std::to_string(cx) + ") lies outside the image's " +
+                std::to_string(width) + " columns");
+  }
+  if (height > 0 && !(cy >= 0 && cy < height)) {
+    throw Error(origin + ": rig field 'cy' (" + std::to_string(cy) + ") lies outside the image's " +
+                std::to_string(height) + " rows");
+  }
+}
+
+void RigGeometry::check_image(int image_width, int image_height, const std::string& origin) const {
+  if (width > 0 && height > 0 && (width != image_width || height != image_height)) {
+    throw Error(origin + ": the rig is for " + std::to_string(width) + "x" +
+                std::to_string(height) + " images, these are " + std::to_string(image_width) + "x" +
+                std::to_string(image_height));
+  }
+  if (!(cx >= 0 && cx < image_width && cy >= 0 && cy < image_height)) {
+    throw Error(origin + ": the rig's principal point (" + std::to_string(cx) + ", " +
+                std::to_string(cy) + ") lies outside the " + std::to_string(image_width) + "x" +
+                std::to_string(image_height) + " images");
+  }
 }
 
 RigGeometry read_rig(const std::string& path) {
@@ -41,6 +69,15 @@ RigGeometry parse_rig(const std::string& text, const std::string& path) {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // parse errors, and numbers out of range
     throw Error(path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw Error(path + ": a rig description is a JSON object");
+  static const char* const kKeys[] = {"focal_px",    "cx",    "cy",    "baseline_lm",
+                                      "baseline_lr", "width", "height"};
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
+      throw Error(path + ": unknown rig field '" + key +
+                  "' (known: focal_px, cx, cy, baseline_lm, baseline_lr, width, height)");
+    }
   }
   RigGeometry rig;
   auto number = [&](const char* key, double& out, bool required) {

@@ -20,6 +20,9 @@ struct RigGeometry {
   }
   // Throws Error naming the bad field and `origin`.
   void validate(const std::string& origin) const;
+  // Throws Error where the rig does not describe images of this size: another width and height
+  // than its own (where it gives them), or a principal point outside them.
+  void check_image(int image_width, int image_height, const std::string& origin) const;
 };
 
 // JSON: {"focal_px", "cx", "cy", "baseline_lm", "baseline_lr", optional "width", "height"}.

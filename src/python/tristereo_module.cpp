@@ -234,6 +234,7 @@ class PythonPredictor {
     }
     std::optional<RigGeometry> geometry;
     if (!rig.is_none()) geometry = rig_from_object(rig);
+    if (geometry) geometry->check_image(s.left.cols, s.left.rows, "rig");
     cv::Mat disparity, confidence;
     {
       py::gil_scoped_release release;

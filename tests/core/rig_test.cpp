@@ -47,6 +47,38 @@ TEST(Rig, BadDescriptionsAreErrorsThatNameTheFileAndField) {
                         "width": 64.5, "height": 10})")
                 .find("whole number"),
             std::string::npos);
+  // A misspelt key is named (it used to be ignored, the value it meant left at its default).
+  EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lr": 0.2, "cx": 5,
+                        "cy": 5, "focal": 300})")
+                .find("rig.json: unknown rig field 'focal'"),
+            std::string::npos);
+  EXPECT_NE(message("[1, 2]").find("a JSON object"), std::string::npos);
+  // A principal point outside the image it gives.
+  EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lr": 0.2, "width": 640,
+                        "height": 480, "cx": 1e6})")
+                .find("'cx' (1000000.000000) lies outside the image's 640 columns"),
+            std::string::npos);
+}
+
+TEST(Rig, ImagesOfAnotherSizeThanTheRigsAreRefused) {
+  const RigGeometry r = parse_rig(
+      R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lr": 0.3, "width": 640, "height": 480})",
+      "rig.json");
+  EXPECT_NO_THROW(r.check_image(640, 480, "rig.json"));
+  try {
+    r.check_image(320, 240, "rig.json");
+    FAIL() << "a 320x240 image passed a 640x480 rig";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the rig is for 640x480 images, these are 320x240"),
+              std::string::npos)
+        << e.what();
+  }
+  // Without a size, the principal point must still fall inside the images.
+  const RigGeometry no_size = parse_rig(
+      R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lr": 0.3, "cx": 500, "cy": 100})",
+      "rig.json");
+  EXPECT_THROW(no_size.check_image(320, 240, "rig.json"), Error);
+  EXPECT_NO_THROW(no_size.check_image(640, 240, "rig.json"));
 }
 
 }  // namespace
