@@ -47,8 +47,4 @@ CLI::Validator above(double lo) {
                       fmt::format("> {:g}", lo));
 }
 
-CLI::Validator finite() {
-  return number_check([](double) { return true; }, "finite", "finite");
-}
-
 }  // namespace tristereo::app

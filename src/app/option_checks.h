@@ -10,6 +10,5 @@ namespace tristereo::app {
 CLI::Validator between(double lo, double hi);  // lo <= v <= hi
 CLI::Validator at_least(double lo);            // v >= lo
 CLI::Validator above(double lo);               // v > lo
-CLI::Validator finite();                       // any finite number
 
 }  // namespace tristereo::app

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -20,12 +21,10 @@ std::string size_string(const cv::Mat& m) {
 // by a little padding.
 bool truncated_jpeg(const std::vector<uint8_t>& bytes) {
   if (bytes.size() < 4 || bytes[0] != 0xFF || bytes[1] != 0xD8 || bytes[2] != 0xFF) return false;
-  const size_t tail = std::min<size_t>(bytes.size() - 2, 4096);
-  for (size_t i = bytes.size() - 2; i + tail >= bytes.size(); --i) {
-    if (bytes[i] == 0xFF && bytes[i + 1] == 0xD9) return false;
-    if (i == 0) break;
-  }
-  return true;
+  const uint8_t end_of_image[] = {0xFF, 0xD9};
+  const auto tail = bytes.end() - static_cast<std::ptrdiff_t>(std::min<size_t>(bytes.size(), 4098));
+  return std::search(tail, bytes.end(), std::begin(end_of_image), std::end(end_of_image)) ==
+         bytes.end();
 }
 
 }  // namespace
