@@ -15,6 +15,7 @@
 
 namespace tristereo {
 class Predictor;
+struct PredictorSettings;
 }  // namespace tristereo
 
 namespace tristereo::app {
@@ -59,30 +60,22 @@ void add_pair_network(Predictor& predictor, const NetworkOptions& options);
 // --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.
 CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what);
 
-// --min-confidence C (in [0, 1], `what` its help) and --confidence-radius R (> 0).
-void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
-                            const std::string& what);
+// --min-confidence C (in [0, 1], `what` its help).
+void add_min_confidence_option(CLI::App& cmd, double& min_confidence, const std::string& what);
 
-// The network's edge refinement: --refine-radius R (0: off), --refine-sigma S and
-// --refine-min-confidence C (defaults those of WeightedMedianOptions; checked where the
-// predictor takes them).
-void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& options);
-// The upscaling of views with small disparities: --upscale-target T
-// (Predictor::set_upscale_target).
-void add_upscale_option(CLI::App& cmd, double& target);
-// The network's estimate: --estimate-radius R (Predictor::set_estimate_radius).
-void add_estimate_option(CLI::App& cmd, double& radius);
-// tri-sgm's values where they agree with the network's: --matcher-agreement PX
-// (Predictor::set_matcher_agreement).
-void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement);
-
-// The network's guiding hints: --hints none|tri-sgm|`other` (its help text's end) and
-// --hint-min-confidence C (HintOptions).
-void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
-                      const std::string& other);
-// --hints as the predictor takes it: a value other than none and tri-sgm names the sample's own
-// hints (a file, or eval's ground-truth sample).
-HintOptions hint_options(const std::string& hints, double min_confidence);
+// Every PredictorSettings as an option (checked as read, and again where the predictor takes
+// them): --confidence-radius, the edge refinement (--refine-radius, --refine-sigma,
+// --refine-min-confidence), --upscale-target, --estimate-radius, the agreement with tri-sgm
+// (--matcher-agreement, --matcher-trust), and the guiding hints: --hints none|tri-sgm|`other`
+// (its help text's end; the source is set from it by predictor_settings) and
+// --hint-min-confidence.
+void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::string& hints,
+                           const std::string& other);
+// What --hints names: none, tri-sgm, or (any other value) the sample's own hints (a file, or
+// eval's ground-truth sample).
+HintSource hint_source(const std::string& hints);
+// The settings as the command line gave them, with the hint source --hints names.
+PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints);
 
 // tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
 // --gradient-weight, --gradient-cap

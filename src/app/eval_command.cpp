@@ -42,16 +42,11 @@ struct EvalOptions {
   std::string out;  // per-image rows, error maps, colourised predictions
   int64_t samples = 0;
   std::string precision = "auto";
-  bool pair_mode = false;     // feed R as M: the binocular deployment of trinocular data
-  double resize = 1;          // views and ground truth resized: a rig with other disparities
-  double min_confidence = 0;  // score only pixels at least this confident (net, tri-sgm)
-  double confidence_radius = Predictor::kDefaultConfidenceRadius;
-  WeightedMedianOptions refinement;  // of the network's disparity
-  double upscale_target = Predictor::kDefaultUpscaleTarget;
-  double estimate_radius = Predictor::kDefaultEstimateRadius;
-  MatcherAgreement agreement;
-  std::string hints = "none";  // none | tri-sgm | ground-truth (sampled at hint_density)
-  double hint_min_confidence = HintOptions{}.min_confidence;
+  bool pair_mode = false;       // feed R as M: the binocular deployment of trinocular data
+  double resize = 1;            // views and ground truth resized: a rig with other disparities
+  double min_confidence = 0;    // score only pixels at least this confident (net, tri-sgm)
+  PredictorSettings predictor;  // the network's (hint source from `hints`)
+  std::string hints = "none";   // none | tri-sgm | ground-truth (sampled at hint_density)
   double hint_density = 0.05;
   double matcher_range = 0;  // the classical matchers' range; 0: from the ground truth
   TriSgmOptions tri_sgm;     // its tunable settings; views, ratio, range and fill set per sample
@@ -164,15 +159,10 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       NetworkOptions network = o.network;
       if (network.weights.empty()) network.weights = bundled_weights_path();
       spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
-      auto predictor = std::make_shared<Predictor>(make_network(network), precision);
-      add_pair_network(*predictor, o.network);
-      predictor->set_confidence_radius(o.confidence_radius);
-      predictor->set_refinement(o.refinement);
-      predictor->set_upscale_target(o.upscale_target);
-      predictor->set_matcher_agreement(o.agreement);
-      predictor->set_estimate_radius(o.estimate_radius);
       if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
-      predictor->set_hints(hint_options(o.hints, o.hint_min_confidence));
+      auto predictor = std::make_shared<Predictor>(make_network(network), precision,
+                                                   predictor_settings(o.predictor, o.hints));
+      add_pair_network(*predictor, o.network);
       maxdisp = static_cast<double>(predictor->net().config().maxdisp);
       methods.emplace_back(
           "net",
@@ -408,16 +398,12 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
       ->check(between(kMinRescale, kMaxRescale))
       ->capture_default_str();
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
-  add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
-                         "net and tri-sgm: score only their pixels at least this confident "
-                         "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
-                         "labels");
-  add_refinement_options(*cmd, o->refinement);
-  add_upscale_option(*cmd, o->upscale_target);
-  add_estimate_option(*cmd, o->estimate_radius);
-  add_agreement_option(*cmd, o->agreement);
-  add_hint_options(*cmd, o->hints, o->hint_min_confidence,
-                   ", or ground-truth (a random share of its pixels, --hint-density)");
+  add_min_confidence_option(*cmd, o->min_confidence,
+                            "net and tri-sgm: score only their pixels at least this confident "
+                            "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
+                            "labels");
+  add_predictor_options(*cmd, o->predictor, o->hints,
+                        ", or ground-truth (a random share of its pixels, --hint-density)");
   cmd->add_option("--hint-density", o->hint_density,
                   "net with --hints ground-truth: the share of the ground-truth pixels given as "
                   "hints (what a LiDAR of that density would buy)")

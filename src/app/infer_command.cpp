@@ -43,14 +43,9 @@ struct InferOptions {
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
   OutputOptions outputs;
   bool verbose = false;
-  double min_confidence = 0;  // pixels below it are written as 0 (unknown)
-  double confidence_radius = Predictor::kDefaultConfidenceRadius;
-  WeightedMedianOptions refinement;  // of the network's disparity
-  double upscale_target = Predictor::kDefaultUpscaleTarget;
-  double estimate_radius = Predictor::kDefaultEstimateRadius;
-  MatcherAgreement agreement;
-  std::string hints = "none";  // none | tri-sgm | a file
-  double hint_min_confidence = HintOptions{}.min_confidence;
+  double min_confidence = 0;    // pixels below it are written as 0 (unknown)
+  PredictorSettings predictor;  // the network's (hint source from `hints`)
+  std::string hints = "none";   // none | tri-sgm | a file
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -58,16 +53,15 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }
 
 // The network a run uses: --weights or the bundled ones, with the rig's baseline ratio.
-Predictor make_predictor(NetworkOptions options, const RigGeometry* rig,
-                         const std::string& precision) {
-  const NetworkOptions named = options;
+Predictor make_predictor(const InferOptions& o, const RigGeometry* rig) {
+  NetworkOptions options = o.network;
   if (options.weights.empty()) options.weights = bundled_weights_path();
-  TriStereoNet net = make_network(options);
-  if (rig) net->set_ratio(rig->ratio());  // the weights do not depend on the ratio
-  const Precision p = parse_precision(precision);
-  spdlog::debug("precision {}{}", precision_name(p), precision == "auto" ? " (auto)" : "");
-  Predictor predictor(net, p);
-  add_pair_network(predictor, named);
+  const Precision p = parse_precision(o.precision);
+  spdlog::debug("precision {}{}", precision_name(p), o.precision == "auto" ? " (auto)" : "");
+  // The weights do not depend on the ratio.
+  Predictor predictor(make_network(options), p, predictor_settings(o.predictor, o.hints),
+                      rig ? rig->ratio() : 0);
+  add_pair_network(predictor, o.network);
   return predictor;
 }
 
@@ -92,13 +86,7 @@ struct Matcher {
 };
 
 Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
-  auto predictor = std::make_shared<Predictor>(make_predictor(o.network, rig, o.precision));
-  predictor->set_confidence_radius(o.confidence_radius);
-  predictor->set_refinement(o.refinement);
-  predictor->set_upscale_target(o.upscale_target);
-  predictor->set_matcher_agreement(o.agreement);
-  predictor->set_estimate_radius(o.estimate_radius);
-  predictor->set_hints(hint_options(o.hints, o.hint_min_confidence));
+  auto predictor = std::make_shared<Predictor>(make_predictor(o, rig));
   const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
   return {[predictor](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
             return predictor->predict(s, t, confidence);
@@ -239,8 +227,7 @@ void run_infer(const InferOptions& o) {
   if (o.method != "net" && o.hints != "none") {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
-  const bool hint_file =
-      o.method == "net" && hint_options(o.hints, 0).source == HintSource::kSample;
+  const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;
   if (!o.list.empty()) {
     if (hint_file) throw Error("infer: --hints FILE is for one sample, not --list");
     DatasetOptions d;
@@ -377,18 +364,15 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "pair always uses its one pair")
       ->capture_default_str();
   add_tri_sgm_options(*cmd, o->tri_sgm);
-  add_confidence_options(*cmd, o->min_confidence, o->confidence_radius,
-                         "write pixels less confident than this (confidence.pfm, in [0, 1]) as "
-                         "0 = unknown: in disparity.png (KITTI convention), black in the colour "
-                         "map, left out of depth.pfm and points.ply; metrics then cover the kept "
-                         "pixels");
-  add_refinement_options(*cmd, o->refinement);
-  add_upscale_option(*cmd, o->upscale_target);
-  add_estimate_option(*cmd, o->estimate_radius);
-  add_agreement_option(*cmd, o->agreement);
-  add_hint_options(*cmd, o->hints, o->hint_min_confidence,
-                   ", or a disparity file on the Left view (PFM, or 16-bit PNG x256; 0 = no "
-                   "hint), as a LiDAR projected into it");
+  add_min_confidence_option(
+      *cmd, o->min_confidence,
+      "write pixels less confident than this (confidence.pfm, in [0, 1]) as "
+      "0 = unknown: in disparity.png (KITTI convention), black in the colour "
+      "map, left out of depth.pfm and points.ply; metrics then cover the kept "
+      "pixels");
+  add_predictor_options(*cmd, o->predictor, o->hints,
+                        ", or a disparity file on the Left view (PFM, or 16-bit PNG x256; 0 = no "
+                        "hint), as a LiDAR projected into it");
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");
   cmd->add_option("--gt-scale", o->gt_scale, "divisor of an 8-bit ground truth (Middlebury)")
       ->check(above(0));

@@ -66,9 +66,13 @@ CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const s
       ->check(CLI::IsMember({"fp32", "bf16", "auto"}));
 }
 
-void add_confidence_options(CLI::App& cmd, double& min_confidence, double& radius,
-                            const std::string& what) {
+void add_min_confidence_option(CLI::App& cmd, double& min_confidence, const std::string& what) {
   cmd.add_option("--min-confidence", min_confidence, what)->check(between(0.0, 1.0));
+}
+
+namespace {
+
+void add_confidence_radius_option(CLI::App& cmd, double& radius) {
   cmd.add_option("--confidence-radius", radius,
                  "net: the confidence is the probability mass within this many px of the "
                  "estimate")
@@ -130,13 +134,6 @@ void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
       ->check(between(0.0, 1.0));
 }
 
-HintOptions hint_options(const std::string& hints, double min_confidence) {
-  HintOptions h;
-  h.min_confidence = min_confidence;
-  h.source = hints == "none" || hints == "tri-sgm" ? parse_hint_source(hints) : HintSource::kSample;
-  return h;
-}
-
 void add_upscale_option(CLI::App& cmd, double& target) {
   cmd.add_option("--upscale-target", target,
                  "net: where a first estimate's 99th-percentile disparity is below this share of "
@@ -144,6 +141,27 @@ void add_upscale_option(CLI::App& cmd, double& target) {
                  "4x) and the network runs again; 0: off")
       ->capture_default_str()
       ->check(between(0.0, 1.0));
+}
+
+}  // namespace
+
+void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::string& hints,
+                           const std::string& other) {
+  add_confidence_radius_option(cmd, settings.confidence_radius);
+  add_refinement_options(cmd, settings.refinement);
+  add_upscale_option(cmd, settings.upscale_target);
+  add_estimate_option(cmd, settings.estimate_radius);
+  add_agreement_option(cmd, settings.agreement);
+  add_hint_options(cmd, hints, settings.hints.min_confidence, other);
+}
+
+HintSource hint_source(const std::string& hints) {
+  return hints == "none" || hints == "tri-sgm" ? parse_hint_source(hints) : HintSource::kSample;
+}
+
+PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints) {
+  settings.hints.source = hint_source(hints);
+  return settings;
 }
 
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {

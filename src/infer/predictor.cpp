@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -13,11 +15,45 @@
 
 namespace tristereo {
 
-Predictor::Predictor(TriStereoNet net, Precision precision)
-    : Predictor(net, precision, net->config().ratio) {}
+void PredictorSettings::validate() const {
+  // Named as the fields (and the Python module's arguments) are.
+  if (!(confidence_radius > 0)) {
+    throw Error(fmt::format("confidence_radius must be positive, not {}", confidence_radius));
+  }
+  if (!(estimate_radius >= 0)) {
+    throw Error(
+        fmt::format("estimate_radius must be 0 (off) or positive, not {}", estimate_radius));
+  }
+  if (!(upscale_target == 0 || (upscale_target > 0 && upscale_target <= 1))) {
+    throw Error(fmt::format("upscale_target must be 0 (off) or in (0, 1], not {}", upscale_target));
+  }
+  refinement.validate();
+  agreement.validate();
+  hints.validate();
+}
 
-Predictor::Predictor(TriStereoNet net, Precision precision, double triple_ratio)
-    : net_(std::move(net)), precision_(precision), ratio_(triple_ratio) {}
+PredictorSettings PredictorSettings::network_alone(const HintOptions& hints) {
+  PredictorSettings s;
+  s.estimate_radius = 0;
+  s.refinement = WeightedMedianOptions::off();
+  s.upscale_target = 0;
+  s.agreement = MatcherAgreement{0};
+  s.hints = hints;
+  return s;
+}
+
+Predictor::Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings,
+                     double triple_ratio)
+    : net_(std::move(net)),
+      precision_(precision),
+      ratio_(triple_ratio > 0 ? triple_ratio : net_->config().ratio) {
+  set_settings(settings);
+}
+
+void Predictor::set_settings(const PredictorSettings& settings) {
+  settings.validate();
+  settings_ = settings;
+}
 
 void Predictor::set_pair_network(TriStereoNet pair) {
   if (pair->config().maxdisp != net_->config().maxdisp) {
@@ -27,39 +63,8 @@ void Predictor::set_pair_network(TriStereoNet pair) {
   pair_net_ = std::move(pair);
 }
 
-void Predictor::set_confidence_radius(double radius) {
-  if (!(radius > 0)) throw Error("the confidence radius must be positive");
-  confidence_radius_ = radius;
-}
-
-void Predictor::set_estimate_radius(double radius) {
-  if (!(radius >= 0)) throw Error("the estimate radius must be 0 (off) or positive");
-  estimate_radius_ = radius;
-}
-
-void Predictor::set_refinement(const WeightedMedianOptions& refinement) {
-  refinement.validate();
-  refinement_ = refinement;
-}
-
-void Predictor::check_upscale_target(double target) {
-  if (!(target == 0 || (target > 0 && target <= 1))) {
-    throw Error("the upscale target must be 0 (off) or in (0, 1]");
-  }
-}
-
-void Predictor::set_matcher_agreement(const MatcherAgreement& agreement) {
-  agreement.validate();
-  agreement_ = agreement;
-}
-
-void Predictor::set_hints(const HintOptions& hints) {
-  hints.validate();
-  hints_ = hints;
-}
-
 cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) const {
-  switch (hints_.source) {
+  switch (settings_.hints.source) {
     case HintSource::kNone:
       return {};
     case HintSource::kSample:
@@ -70,15 +75,10 @@ cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) con
       return sample.hints;
     case HintSource::kTriSgm:
       return tri_sgm_hints(sample, sample.binocular ? 1.0 : ratio_,
-                           static_cast<int>(net_->config().maxdisp), hints_.min_confidence,
+                           static_cast<int>(net_->config().maxdisp), settings_.hints.min_confidence,
                            at::get_num_threads(), matcher);
   }
   return {};
-}
-
-void Predictor::set_upscale_target(double target) {
-  check_upscale_target(target);
-  upscale_target_ = target;
 }
 
 cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat& hints,
@@ -94,22 +94,23 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.
   if (confidence) {
-    const auto p = net.predict_with_confidence(b.left, b.middle, b.right,
-                                               confidence_radius_ * scale, estimate_radius_, h);
+    const auto p =
+        net.predict_with_confidence(b.left, b.middle, b.right, settings_.confidence_radius * scale,
+                                    settings_.estimate_radius, h);
     *confidence = tensor_to_mat(p.confidence[0]);
     return tensor_to_mat(p.disparity[0]);
   }
-  return tensor_to_mat(net.predict(b.left, b.middle, b.right, estimate_radius_, h)[0]);
+  return tensor_to_mat(net.predict(b.left, b.middle, b.right, settings_.estimate_radius, h)[0]);
 }
 
 double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const {
-  if (upscale_target_ == 0) return 1;
+  if (settings_.upscale_target == 0) return 1;
   std::vector<float> d(disparity.begin<float>(), disparity.end<float>());
   auto p99 = d.begin() + static_cast<std::ptrdiff_t>(d.size() * 99 / 100);
   std::nth_element(d.begin(), p99, d.end());
   const double maxdisp = static_cast<double>(net_->config().maxdisp);
-  double f =
-      std::min(upscale_target_ * maxdisp / std::max(1.0, static_cast<double>(*p99)), kMaxUpscale);
+  double f = std::min(settings_.upscale_target * maxdisp / std::max(1.0, static_cast<double>(*p99)),
+                      kMaxUpscale);
   f = std::min(f, std::sqrt(kMaxUpscaledPixels / size.area()));
   // In steps of 1/8, so that estimates a hair apart (a uint8 and a float copy of one image) give
   // the same factor and the same upscaled size.
@@ -123,7 +124,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   double prepare = 0;
   // The refinement takes its sources by the confidence, whether or not the caller wants it.
   cv::Mat own_confidence;
-  if (!confidence && refinement_.enabled() && refinement_.min_confidence > 0) {
+  if (!confidence && settings_.refinement.enabled() && settings_.refinement.min_confidence > 0) {
     confidence = &own_confidence;
   }
   TriSgmResult matcher;
@@ -144,15 +145,15 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   }
   const auto t1 = clock::now();
   // The confidence stays that of the network's own estimate.
-  if (refinement_.enabled()) {
-    out =
-        weighted_median_refine(out, sample.left, refinement_, confidence ? *confidence : cv::Mat());
+  if (settings_.refinement.enabled()) {
+    out = weighted_median_refine(out, sample.left, settings_.refinement,
+                                 confidence ? *confidence : cv::Mat());
   }
-  if (agreement_.enabled()) {
+  if (settings_.agreement.enabled()) {
     out = matcher.disparity.empty()
-              ? agree_with_matcher(sample, out, sample.binocular ? 1.0 : ratio_, agreement_,
-                                   at::get_num_threads())
-              : take_agreeing(out, matcher.disparity, agreement_, matcher.confidence);
+              ? agree_with_matcher(sample, out, sample.binocular ? 1.0 : ratio_,
+                                   settings_.agreement, at::get_num_threads())
+              : take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence);
   }
   const auto t2 = clock::now();
   if (times) {

@@ -184,24 +184,22 @@ class PythonPredictor {
                   int refine_radius, double refine_min_confidence, double upscale_target,
                   const std::optional<std::string>& pair_weights, double estimate_radius,
                   double matcher_agreement, double matcher_trust, const std::string& hints,
-                  double hint_min_confidence)
+                  double hint_min_confidence, double confidence_radius, double refine_sigma)
       : weights_(weights ? *weights : app::bundled_weights_path()),
         pair_weights_(app::pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
-        precision_(parse_precision(precision)),
-        upscale_target_(upscale_target),
-        estimate_radius_(estimate_radius) {
+        precision_(parse_precision(precision)) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
-    refinement_.radius = refine_radius;
-    refinement_.min_confidence = refine_min_confidence;
-    refinement_.validate();
-    Predictor::check_upscale_target(upscale_target);
-    if (!(estimate_radius >= 0)) throw py::value_error("estimate_radius must be >= 0");
-    agreement_.max_difference = matcher_agreement;
-    agreement_.trust_confidence = matcher_trust;
-    agreement_.validate();
-    hints_.source = parse_hint_source(hints);
-    hints_.min_confidence = hint_min_confidence;
-    hints_.validate();
+    settings_.confidence_radius = confidence_radius;
+    settings_.estimate_radius = estimate_radius;
+    settings_.refinement.radius = refine_radius;
+    settings_.refinement.sigma = refine_sigma;
+    settings_.refinement.min_confidence = refine_min_confidence;
+    settings_.upscale_target = upscale_target;
+    settings_.agreement.max_difference = matcher_agreement;
+    settings_.agreement.trust_confidence = matcher_trust;
+    settings_.hints.source = parse_hint_source(hints);
+    settings_.hints.min_confidence = hint_min_confidence;
+    settings_.validate();
     at::set_num_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
@@ -226,11 +224,11 @@ class PythonPredictor {
     s.middle = middle ? view_from_array(*middle, "middle") : s.right;
     check_same_size(s.left, "left", s.right, "right");
     check_same_size(s.left, "left", s.middle, "middle");
-    HintOptions hint_options = hints_;
+    PredictorSettings settings = settings_;
     if (hints) {
       s.hints = map_from_array(*hints, "hints");
       check_same_size(s.left, "left", s.hints, "hints");
-      hint_options.source = HintSource::kSample;
+      settings.hints.source = HintSource::kSample;
     }
     std::optional<RigGeometry> geometry;
     if (!rig.is_none()) geometry = rig_from_object(rig);
@@ -239,12 +237,7 @@ class PythonPredictor {
     {
       py::gil_scoped_release release;
       const std::lock_guard<std::mutex> lock(mutex_);
-      Predictor predictor(net_, precision_, geometry ? geometry->ratio() : net_->config().ratio);
-      predictor.set_refinement(refinement_);
-      predictor.set_upscale_target(upscale_target_);
-      predictor.set_estimate_radius(estimate_radius_);
-      predictor.set_matcher_agreement(agreement_);
-      predictor.set_hints(hint_options);
+      Predictor predictor(net_, precision_, settings, geometry ? geometry->ratio() : 0);
       if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
       disparity = predictor.predict(s, nullptr, &confidence);
     }
@@ -264,10 +257,7 @@ class PythonPredictor {
  private:
   std::string weights_, pair_weights_;  // pair: "" = the main weights
   Precision precision_;
-  WeightedMedianOptions refinement_;  // of every prediction
-  double upscale_target_, estimate_radius_;
-  MatcherAgreement agreement_;
-  HintOptions hints_;
+  PredictorSettings settings_;  // of every prediction
   TriStereoNet net_{nullptr}, pair_net_{nullptr};
   std::mutex mutex_;
 };
@@ -324,18 +314,20 @@ PYBIND11_MODULE(tristereo, m) {
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
                     std::optional<int64_t>, const std::string&, int, double, double,
                     const std::optional<std::string>&, double, double, double, const std::string&,
-                    double>(),
+                    double, double, double>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
            py::arg("refine_radius") = WeightedMedianOptions{}.radius,
            py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
-           py::arg("upscale_target") = Predictor::kDefaultUpscaleTarget,
+           py::arg("upscale_target") = PredictorSettings::kDefaultUpscaleTarget,
            py::arg("pair_weights") = py::none(),
-           py::arg("estimate_radius") = Predictor::kDefaultEstimateRadius,
+           py::arg("estimate_radius") = PredictorSettings::kDefaultEstimateRadius,
            py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
            py::arg("matcher_trust") = MatcherAgreement{}.trust_confidence,
            py::arg("hints") = hint_source_name(HintOptions{}.source),
            py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
+           py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
+           py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
            "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
            "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
            "weighted median under the left view that sharpens the disparity's edges (0: off), as "
@@ -353,7 +345,10 @@ PYBIND11_MODULE(tristereo, m) {
            "this confidence take its value (0: off), as --matcher-trust; hints: what guides the "
            "network's cost "
            "volumes, none or tri-sgm (its pixels of at least hint_min_confidence), as tristereo "
-           "infer --hints; predict's hints array overrides it")
+           "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "
+           "is the probability mass within this many px of the estimate, as "
+           "--confidence-radius; refine_sigma: the colour difference (8-bit levels) at which a "
+           "neighbour's weight in the refinement falls to e^-1/2, as --refine-sigma")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

@@ -249,12 +249,9 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
   // the edge refinement, the upscaling of small disparities, the matcher's agreement and the
   // estimate near the mode (the soft-argmin it trains), so that the score is the network's own and
   // comparable across runs.
-  Predictor predictor(net_, config_.precision, config_.model.ratio);
-  predictor.set_refinement(WeightedMedianOptions::off());
-  predictor.set_upscale_target(0);
-  predictor.set_matcher_agreement(MatcherAgreement{0});
-  predictor.set_estimate_radius(0);
-  predictor.set_hints(config_.validation_hints);
+  Predictor predictor(net_, config_.precision,
+                      PredictorSettings::network_alone(config_.validation_hints),
+                      config_.model.ratio);
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
   MetricSums sums;
   for (int64_t i = rank; i < n; i += world) {

@@ -19,6 +19,24 @@
 namespace tristereo {
 namespace {
 
+// The network's own output (the estimate near the mode kept): no refinement, no upscaling, no
+// agreement with tri-sgm.
+PredictorSettings unrefined() {
+  PredictorSettings s;
+  s.refinement = WeightedMedianOptions::off();
+  s.upscale_target = 0;
+  s.agreement = MatcherAgreement{0};
+  return s;
+}
+
+// The predictor's settings with the change `f` makes.
+template <class F>
+void change(Predictor& predictor, F f) {
+  PredictorSettings s = predictor.settings();
+  f(s);
+  predictor.set_settings(s);
+}
+
 // The binocular deployment of a triple: the right image fed as middle.
 Sample stereo_pair(Sample s) {
   s.middle = s.right;
@@ -96,11 +114,7 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   torch::manual_seed(4);
   TriStereoNet net(c), same(c);
   load_state_dict(*same, module_state_dict(*net));
-  Predictor predictor(net, Precision::kFp32);
-  // The network's own output, compared below.
-  predictor.set_refinement(WeightedMedianOptions::off());
-  predictor.set_upscale_target(0);
-  predictor.set_matcher_agreement(MatcherAgreement{0});
+  Predictor predictor(net, Precision::kFp32, unrefined());  // compared with the network's own
   SynthOptions o;
   o.height = 32;
   o.width = 64;
@@ -131,10 +145,7 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   TriStereoNet net(c), pair_net(c), same(c), same_pair(c);
   load_state_dict(*same, module_state_dict(*net));
   load_state_dict(*same_pair, module_state_dict(*pair_net));
-  Predictor predictor(net, Precision::kFp32);
-  predictor.set_refinement(WeightedMedianOptions::off());
-  predictor.set_upscale_target(0);
-  predictor.set_matcher_agreement(MatcherAgreement{0});
+  Predictor predictor(net, Precision::kFp32, unrefined());
   EXPECT_FALSE(predictor.has_pair_network());
   predictor.set_pair_network(pair_net);
   EXPECT_TRUE(predictor.has_pair_network());
@@ -175,12 +186,9 @@ Sample small_scene() {
 TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
   TriStereoNet net = real_weights();
   const Sample s = small_scene();
-  Predictor refined(net, Precision::kFp32);
-  refined.set_upscale_target(0);
-  refined.set_matcher_agreement(MatcherAgreement{0});
-  ASSERT_TRUE(refined.refinement().enabled());
-  ASSERT_GT(refined.refinement().min_confidence, 0);
-  refined.set_refinement(WeightedMedianOptions::off());
+  ASSERT_TRUE(PredictorSettings{}.refinement.enabled());
+  ASSERT_GT(PredictorSettings{}.refinement.min_confidence, 0);
+  Predictor refined(net, Precision::kFp32, unrefined());
   cv::Mat confidence;
   const cv::Mat raw = refined.predict(s, nullptr, &confidence);
   // The median's sources are the pixels of confidence >= min_confidence: here the median
@@ -189,7 +197,7 @@ TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   WeightedMedianOptions median;
   median.min_confidence = sorted[sorted.size() / 2];
-  refined.set_refinement(median);
+  change(refined, [&](PredictorSettings& p) { p.refinement = median; });
   const cv::Mat got = refined.predict(s);  // computes the confidence it was not asked for
   const cv::Mat want = weighted_median_refine(raw, s.left, median, confidence);
   EXPECT_GT(cv::norm(want, raw, cv::NORM_INF), 1e-3);  // the refinement changes it: can fail
@@ -197,7 +205,7 @@ TEST(Predictor, RefinesTheNetworksDisparityUnderTheLeftViewByDefault) {
   EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0);
   WeightedMedianOptions bad;
   bad.radius = -1;
-  EXPECT_THROW(refined.set_refinement(bad), Error);
+  EXPECT_THROW(change(refined, [&](PredictorSettings& p) { p.refinement = bad; }), Error);
 }
 
 TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
@@ -205,19 +213,20 @@ TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
   const Sample triple = small_scene();
   const Sample pair = stereo_pair(triple);
   Predictor predictor(net, Precision::kFp32);
-  ASSERT_TRUE(predictor.matcher_agreement().enabled());
+  ASSERT_TRUE(predictor.settings().agreement.enabled());
   for (const Sample& s : {triple, pair}) {
     const cv::Mat got = predictor.predict(s);
-    predictor.set_matcher_agreement(MatcherAgreement{0});
+    change(predictor, [](PredictorSettings& p) { p.agreement = MatcherAgreement{0}; });
     const cv::Mat network = predictor.predict(s);
-    predictor.set_matcher_agreement(MatcherAgreement{});
+    change(predictor, [](PredictorSettings& p) { p.agreement = MatcherAgreement{}; });
     // By hand: tri-sgm on both pairs at the network's ratio, on the wide pair of a stereo pair.
     const cv::Mat want = agree_with_matcher(s, network, s.binocular ? 1.0 : 2.0, MatcherAgreement{},
                                             at::get_num_threads());
     EXPECT_GT(cv::norm(got, network, cv::NORM_INF), 1e-3) << s.binocular;  // the test can fail
     EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0) << s.binocular;
   }
-  EXPECT_THROW(predictor.set_matcher_agreement(MatcherAgreement{-1}), Error);
+  EXPECT_THROW(change(predictor, [](PredictorSettings& p) { p.agreement = MatcherAgreement{-1}; }),
+               Error);
 }
 
 // A plain grey wall (the network has nothing to match: its estimate is wrong) with hints on a
@@ -235,12 +244,13 @@ TEST(Predictor, HintsOfAKnownPlaneMoveAWrongEstimateOntoIt) {
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 128; ++x)
       if (rng.uniform(0.0, 1.0) < 0.1) s.hints.at<float>(y, x) = plane;
-  Predictor predictor(net, Precision::kFp32);
-  predictor.set_matcher_agreement(MatcherAgreement{0});
-  predictor.set_upscale_target(0);
+  PredictorSettings settings;
+  settings.agreement = MatcherAgreement{0};
+  settings.upscale_target = 0;
+  Predictor predictor(net, Precision::kFp32, settings);
   auto error = [&](const cv::Mat& d) { return cv::mean(cv::abs(d - plane))[0]; };
   const double alone = error(predictor.predict(s));
-  predictor.set_hints({HintSource::kSample, 0.5});
+  change(predictor, [](PredictorSettings& p) { p.hints = {HintSource::kSample, 0.5}; });
   const double guided = error(predictor.predict(s));
   EXPECT_GT(alone, 8.0);  // the wall fools the network alone: the test can fail
   EXPECT_LT(guided, 2.0) << "alone " << alone;
@@ -250,7 +260,11 @@ TEST(Predictor, HintsOfAKnownPlaneMoveAWrongEstimateOntoIt) {
   EXPECT_THROW(predictor.predict(none), Error);
   none.hints = cv::Mat::zeros(10, 10, CV_32F);
   EXPECT_THROW(predictor.predict(none), Error);
-  EXPECT_THROW(predictor.set_hints({HintSource::kTriSgm, 1.5}), Error);
+  EXPECT_THROW(change(predictor,
+                      [](PredictorSettings& p) {
+                        p.hints = {HintSource::kTriSgm, 1.5};
+                      }),
+               Error);
 }
 
 // --hints tri-sgm is the network guided by tri-sgm's confident pixels over its range, computed
@@ -260,17 +274,18 @@ TEST(Predictor, TriSgmHintsAreItsConfidentPixelsAndTheAgreementReusesThem) {
   const Sample triple = small_scene();
   const Sample pair = stereo_pair(triple);
   for (const Sample& s : {triple, pair}) {
-    Predictor by_source(net, Precision::kFp32), by_hand(net, Precision::kFp32);
-    by_source.set_upscale_target(0);  // one network run each: the test's time
-    by_hand.set_upscale_target(0);
-    by_source.set_hints({HintSource::kTriSgm, 0.5});
-    by_hand.set_hints({HintSource::kSample, 0.5});
+    PredictorSettings from_source, from_hand;
+    from_source.upscale_target = from_hand.upscale_target = 0;  // one network run each
+    from_source.hints = {HintSource::kTriSgm, 0.5};
+    from_hand.hints = {HintSource::kSample, 0.5};
+    from_hand.agreement = MatcherAgreement{0};
+    Predictor by_source(net, Precision::kFp32, from_source),
+        by_hand(net, Precision::kFp32, from_hand);
     TriSgmResult matcher;
     Sample with = s;
     with.hints =
         tri_sgm_hints(s, s.binocular ? 1.0 : 2.0, 128, 0.5, at::get_num_threads(), &matcher);
     ASSERT_GT(cv::countNonZero(with.hints), 0);
-    by_hand.set_matcher_agreement(MatcherAgreement{0});
     const cv::Mat network = by_hand.predict(with);
     EXPECT_EQ(
         cv::norm(by_source.predict(s),
@@ -285,10 +300,7 @@ TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   TriStereoNet net = real_weights();
   const double maxdisp = static_cast<double>(net->config().maxdisp);
   const Sample s = small_scene();
-  Predictor predictor(net, Precision::kFp32);
-  predictor.set_refinement(WeightedMedianOptions::off());
-  predictor.set_upscale_target(0);
-  predictor.set_matcher_agreement(MatcherAgreement{0});
+  Predictor predictor(net, Precision::kFp32, unrefined());
   PredictTimes t;
   const cv::Mat raw = predictor.predict(s, &t);
   EXPECT_EQ(t.upscale, 1);
@@ -298,7 +310,7 @@ TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   const double p99 = d[d.size() * 99 / 100];
   const double target = 1.7 * p99 / maxdisp;
   ASSERT_LE(target, 1.0);
-  predictor.set_upscale_target(target);
+  change(predictor, [&](PredictorSettings& p) { p.upscale_target = target; });
   const cv::Mat got = predictor.predict(s, &t);
   EXPECT_EQ(t.upscale, 1.625);
   // By hand: the views resized, the network on them, its disparity resized back and divided.
@@ -306,7 +318,7 @@ TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   for (cv::Mat* v : {&big.left, &big.middle, &big.right}) {
     cv::resize(*v, *v, cv::Size(), t.upscale, t.upscale, cv::INTER_CUBIC);
   }
-  predictor.set_upscale_target(0);
+  change(predictor, [&](PredictorSettings& p) { p.upscale_target = 0; });
   cv::Mat want;
   cv::resize(predictor.predict(big), want, s.left.size(), 0, 0, cv::INTER_AREA);
   want /= t.upscale;
@@ -314,25 +326,25 @@ TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   EXPECT_GT(cv::norm(got, raw, cv::NORM_INF), 1e-2);  // it ran again: the test can fail
   // The confidence radius is in the sample's pixels: radius x factor on the upscaled views.
   cv::Mat got_confidence, want_confidence, unscaled_confidence;
-  predictor.set_upscale_target(target);
+  change(predictor, [&](PredictorSettings& p) { p.upscale_target = target; });
   predictor.predict(s, nullptr, &got_confidence);
-  predictor.set_upscale_target(0);
-  const double radius = predictor.confidence_radius();
+  change(predictor, [&](PredictorSettings& p) { p.upscale_target = 0; });
+  const double radius = predictor.settings().confidence_radius;
   for (auto [r, out] :
        {std::pair{radius * t.upscale, &want_confidence}, std::pair{radius, &unscaled_confidence}}) {
-    predictor.set_confidence_radius(r);
+    change(predictor, [&](PredictorSettings& p) { p.confidence_radius = r; });
     predictor.predict(big, nullptr, out);
     cv::resize(*out, *out, s.left.size(), 0, 0, cv::INTER_AREA);
   }
-  predictor.set_confidence_radius(radius);
+  change(predictor, [&](PredictorSettings& p) { p.confidence_radius = radius; });
   EXPECT_LT(cv::norm(got_confidence, want_confidence, cv::NORM_INF), 1e-5);
   EXPECT_GT(cv::norm(got_confidence, unscaled_confidence, cv::NORM_INF), 1e-3);
   // Below 1.25x it does not.
-  predictor.set_upscale_target(1.2 * p99 / maxdisp);
+  change(predictor, [&](PredictorSettings& p) { p.upscale_target = 1.2 * p99 / maxdisp; });
   EXPECT_EQ(cv::norm(predictor.predict(s, &t), raw, cv::NORM_INF), 0);
   EXPECT_EQ(t.upscale, 1);
-  EXPECT_THROW(predictor.set_upscale_target(-0.1), Error);
-  EXPECT_THROW(predictor.set_upscale_target(1.5), Error);
+  EXPECT_THROW(change(predictor, [](PredictorSettings& p) { p.upscale_target = -0.1; }), Error);
+  EXPECT_THROW(change(predictor, [](PredictorSettings& p) { p.upscale_target = 1.5; }), Error);
 }
 
 }  // namespace

@@ -148,8 +148,8 @@ rm = mean.predict(views['left'], views['middle'], views['right'])
 check(float(np.abs(rm.disparity - tristereo.read_pfm(os.path.join(out0, 'disparity.pfm'))).max())
       <= 1e-4, 'estimate_radius=0: as infer')
 check(float(np.abs(rm.disparity - rr0.disparity).max()) > 1e-2, 'the estimate near the mode differs')
-check(raises(ValueError, 'estimate_radius', lambda: tristereo.Predictor(estimate_radius=-1)),
-      'bad estimate_radius: ValueError')
+check(raises(tristereo.Error, 'estimate_radius', lambda: tristereo.Predictor(estimate_radius=-1)),
+      'bad estimate_radius: tristereo.Error')
 # hints: an array on the left view guides the network as tristereo infer --hints FILE does.
 hints = np.zeros((152, 216), np.float32)
 hints[::4, ::4] = 20.0
