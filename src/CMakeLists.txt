@@ -113,12 +113,15 @@ tristereo_library(tristereo_infer
     infer/matcher_agreement.cpp
     infer/guide_hints.cpp
     infer/predictor.cpp
+    infer/bundled_data.cpp
   DEPS tristereo_data tristereo_model tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)
+# Where the bundled weights and samples are when the tool or module runs from its build tree; an
+# installed one finds them in <prefix>/share/tristereo (infer/bundled_data.h: data_root).
+target_compile_definitions(tristereo_infer PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(tristereo
   app/main.cpp
-  app/data_root.cpp
   app/option_checks.cpp
   app/profile_command.cpp
   app/export_command.cpp
@@ -131,10 +134,7 @@ add_executable(tristereo
 target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
   CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
-# Where the bundled weights and samples are when the tool runs from its build tree; an installed
-# tool finds them in <prefix>/share/tristereo (app/main.cpp: data_root).
-target_compile_definitions(tristereo PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             TRISTEREO_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(tristereo PRIVATE TRISTEREO_VERSION="${PROJECT_VERSION}")
 install(TARGETS tristereo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
               ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real_pair.pt
@@ -151,13 +151,12 @@ tristereo_use_torch_pch(tristereo)
 
 # `import tristereo` (pybind11, for Debian's /usr/bin/python3): build/python/tristereo*.so, installed
 # into <prefix>/lib/python3.X/dist-packages (on Debian's path for the default /usr/local).
-pybind11_add_module(tristereo_python MODULE NO_EXTRAS python/tristereo_module.cpp app/data_root.cpp)
+pybind11_add_module(tristereo_python MODULE NO_EXTRAS python/tristereo_module.cpp)
 set_target_properties(tristereo_python PROPERTIES OUTPUT_NAME tristereo
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(tristereo_python PRIVATE tristereo_infer tristereo_io tristereo_calib)
 target_include_directories(tristereo_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(tristereo_python PRIVATE ${TRISTEREO_WARNINGS})
-target_compile_definitions(tristereo_python PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tristereo_use_torch_pch(tristereo_python)
 install(TARGETS tristereo_python LIBRARY DESTINATION
         lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)

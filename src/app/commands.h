@@ -5,10 +5,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "app/data_root.h"
 #include "app/option_checks.h"
 #include "classical/tri_sgm.h"
 #include "classical/weighted_median.h"
+#include "infer/bundled_data.h"
 #include "infer/guide_hints.h"
 #include "infer/matcher_agreement.h"
 #include "model/tristereo_net.h"
@@ -39,7 +39,8 @@ struct NetworkOptions {
   CLI::Option* maxdisp_option = nullptr;
   CLI::Option* ratio_option = nullptr;
 
-  // --pair-weights (eval, infer): what runs stereo pairs (pair_weights_for in data_root.h).
+  // --pair-weights (eval, infer): what runs stereo pairs (pair_weights_for in
+  // infer/bundled_data.h).
   std::string pair_weights;
 
   void add_to(CLI::App& cmd, bool weights_required);

@@ -11,13 +11,13 @@
 #include <optional>
 #include <string>
 
-#include "app/data_root.h"
 #include "calib/calibration.h"
 #include "core/error.h"
 #include "core/rig.h"
 #include "data/batch.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
+#include "infer/bundled_data.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
 #include "io/state_dict.h"
@@ -185,8 +185,8 @@ class PythonPredictor {
                   const std::optional<std::string>& pair_weights, double estimate_radius,
                   double matcher_agreement, double matcher_trust, const std::string& hints,
                   double hint_min_confidence, double confidence_radius, double refine_sigma)
-      : weights_(weights ? *weights : app::bundled_weights_path()),
-        pair_weights_(app::pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
+      : weights_(weights ? *weights : bundled_weights_path()),
+        pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
     settings_.confidence_radius = confidence_radius;

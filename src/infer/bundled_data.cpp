@@ -1,4 +1,4 @@
-#include "app/data_root.h"
+#include "infer/bundled_data.h"
 
 #include <dlfcn.h>
 
@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 
-namespace tristereo::app {
+namespace tristereo {
 
 namespace fs = std::filesystem;
 
@@ -51,4 +51,4 @@ std::string pair_weights_for(const std::string& weights, const std::string& pair
   return weights.empty() ? bundled_pair_weights_path() : "";
 }
 
-}  // namespace tristereo::app
+}  // namespace tristereo

@@ -1,10 +1,10 @@
 #pragma once
 
-// Where tristereo's data lie for the command line and the Python module alike.
+// Where tristereo's bundled data lie, for the command line and the Python module alike.
 
 #include <string>
 
-namespace tristereo::app {
+namespace tristereo {
 
 // Where data/ (bundled weights, demo and sample data), python/ and bench/ lie: <prefix>/share/
 // tristereo of an installed tool or module (`cmake --install`; the prefix may be moved), else
@@ -23,4 +23,4 @@ std::string bundled_pair_weights_path();
 // weights a user names (fine-tuned on a rig) serve both deployments.
 std::string pair_weights_for(const std::string& weights, const std::string& pair_weights);
 
-}  // namespace tristereo::app
+}  // namespace tristereo
