@@ -120,8 +120,15 @@ tristereo_use_torch_pch(tristereo_infer)
 # installed one finds them in <prefix>/share/tristereo (infer/bundled_data.h: data_root).
 target_compile_definitions(tristereo_infer PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The commit --version names, written at every build (only when it changed).
+add_custom_target(tristereo_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUT=${PROJECT_BINARY_DIR}/generated/git_commit.h -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/git_commit.h)
+
 add_executable(tristereo
   app/main.cpp
+  app/version.cpp
   app/option_checks.cpp
   app/profile_command.cpp
   app/export_command.cpp
@@ -135,6 +142,8 @@ target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristere
   CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo PRIVATE TRISTEREO_VERSION="${PROJECT_VERSION}")
+target_include_directories(tristereo PRIVATE ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(tristereo tristereo_git_commit)
 install(TARGETS tristereo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
               ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real_pair.pt

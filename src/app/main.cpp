@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "app/commands.h"
+#include "app/version.h"
 #include "core/allocator.h"
 #include "core/error.h"
 #include "core/variant.h"
@@ -274,7 +275,7 @@ int main(int argc, char** argv) {
       ->check(app::between(1, app::GlobalOptions::kMaxThreads));
   app.add_flag("-v,--verbose", global.verbose, "more output");
 
-  app.set_version_flag("--version", std::string("tristereo ") + TRISTEREO_VERSION);
+  app.set_version_flag("--version", app::version_text());
 
   // In the order a user meets them: --help lists them so.
   std::function<void()> run;

@@ -230,12 +230,17 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void shifted_distanc
 
 // The one dispatch point of the census distances: AVX-512's vector popcount (Ice Lake, Zen 4)
 // counts eight at once, which the compiler's target clones (GCC 12) cannot ask for.
-void shifted_distances(const uint64_t* left, const uint64_t* other, const RowTerms& lt,
-                       const RowTerms& ot, const TermWeights& tw, int w, int shift, int16_t* out) {
+bool has_vector_popcount() {
   static const bool vpopcnt = __builtin_cpu_supports("avx512vpopcntdq") &&
                               __builtin_cpu_supports("avx512bw") &&
                               __builtin_cpu_supports("avx512vl");
-  if (vpopcnt) return shifted_distances_vpopcnt(left, other, lt, ot, tw, w, shift, out);
+  return vpopcnt;
+}
+
+void shifted_distances(const uint64_t* left, const uint64_t* other, const RowTerms& lt,
+                       const RowTerms& ot, const TermWeights& tw, int w, int shift, int16_t* out) {
+  if (has_vector_popcount())
+    return shifted_distances_vpopcnt(left, other, lt, ot, tw, w, shift, out);
   shifted_distances_clones(left, other, lt, ot, tw, w, shift, out);
 }
 
@@ -721,6 +726,11 @@ TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& 
       tri_sgm_images(left, o.views == TriSgmViews::kWide ? cv::Mat() : middle, right);
   const Volume<uint8_t> cost = tri_sgm_cost(im, o);
   return tri_sgm_select(tri_sgm_aggregate(cost, im.left, o), im.left, o);
+}
+
+const char* tri_sgm_census_kernel() {
+  if (has_vector_popcount()) return "AVX-512 VPOPCNTDQ";
+  return __builtin_cpu_supports("avx2") ? "AVX2" : "x86-64";
 }
 
 }  // namespace tristereo

@@ -192,4 +192,8 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& aggregated, const cv::Mat& l
 TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
                      const TriSgmOptions& options);
 
+// The census-distance kernel this CPU runs (the dispatch point's choice): "AVX-512 VPOPCNTDQ",
+// "AVX2" (the compiler's clone) or "x86-64".
+const char* tri_sgm_census_kernel();
+
 }  // namespace tristereo

@@ -90,17 +90,18 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat
                     : map_to_tensor(scale_hints(hints, scale, sample.size())).unsqueeze(0);
   *prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   TriStereoNetImpl& net = sample.binocular && has_pair_network() ? *pair_net_ : *net_;
-  net.set_ratio(sample.binocular ? 1.0 : ratio_);
+  const double ratio = sample.binocular ? 1.0 : ratio_;
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.
   if (confidence) {
     const auto p =
         net.predict_with_confidence(b.left, b.middle, b.right, settings_.confidence_radius * scale,
-                                    settings_.estimate_radius, h);
+                                    settings_.estimate_radius, h, ratio);
     *confidence = tensor_to_mat(p.confidence[0]);
     return tensor_to_mat(p.disparity[0]);
   }
-  return tensor_to_mat(net.predict(b.left, b.middle, b.right, settings_.estimate_radius, h)[0]);
+  return tensor_to_mat(
+      net.predict(b.left, b.middle, b.right, settings_.estimate_radius, h, ratio)[0]);
 }
 
 double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const {

@@ -37,7 +37,6 @@ void ModelConfig::validate() const {
 TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
     : config_(config), variant_(parse_variant(config.variant)) {
   config_.validate();
-  alignment_ = natural_spline_matrix(levels(), config_.ratio);
 
   feature_extraction_ = register_module("feature_extraction", FeatureExtraction());
   const bool cost_fusion = variant_.level == FusionLevel::kCost;
@@ -66,7 +65,21 @@ TriStereoNetImpl::TriStereoNetImpl(const ModelConfig& config)
 void TriStereoNetImpl::reconfigure(const ModelConfig& c) {
   c.validate();
   config_ = c;
-  alignment_ = natural_spline_matrix(levels(), c.ratio);
+  const std::lock_guard<std::mutex> lock(alignments_mutex_);
+  alignments_.clear();  // their depth is the levels'
+}
+
+torch::Tensor TriStereoNetImpl::alignment(double ratio) const {
+  if (ratio == 0) ratio = config_.ratio;
+  if (!(ratio >= 1 && ratio <= ModelConfig::kMaxRatio)) {
+    throw Error(
+        fmt::format("TriStereoNet: ratio (b_LR / b_LM) must be between 1 and {:g}, got {:g}",
+                    ModelConfig::kMaxRatio, ratio));
+  }
+  const std::lock_guard<std::mutex> lock(alignments_mutex_);
+  torch::Tensor& m = alignments_[ratio];
+  if (!m.defined()) m = natural_spline_matrix(levels(), ratio);
+  return m;
 }
 
 void TriStereoNetImpl::set_ratio(double ratio) {
@@ -94,20 +107,20 @@ torch::Tensor TriStereoNetImpl::pre_hourglass(torch::Tensor volume) {
 }
 
 torch::Tensor TriStereoNetImpl::narrow_volume(const torch::Tensor& left_feat,
-                                              const torch::Tensor& middle_feat) {
+                                              const torch::Tensor& middle_feat, double ratio) {
   // Level d of the wide volume sees the narrow pair at d / r.
   return align_disparity_axis(
       groupwise_correlation_volume(left_feat, middle_feat, levels(), config_.groups, kernel_path()),
-      alignment_, kernel_path());
+      alignment(ratio), kernel_path());
 }
 
 std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
                                                      const torch::Tensor& middle,
                                                      const torch::Tensor& right,
-                                                     const torch::Tensor& hints) {
+                                                     const torch::Tensor& hints, double ratio) {
   const int64_t height = left.size(2), width = left.size(3);
   std::vector<torch::Tensor> disparities;
-  for (const torch::Tensor& cost : head_costs(left, middle, right, hints)) {
+  for (const torch::Tensor& cost : head_costs(left, middle, right, hints, ratio)) {
     disparities.push_back(regress_disparity(cost, config_.maxdisp, height, width, kernel_path()));
   }
   return disparities;
@@ -116,7 +129,7 @@ std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
 std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& left,
                                                         const torch::Tensor& middle,
                                                         const torch::Tensor& right,
-                                                        const torch::Tensor& hints) {
+                                                        const torch::Tensor& hints, double ratio) {
   const int64_t height = left.size(2), width = left.size(3);
   if (height % 16 != 0 || width % 16 != 0) {
     throw Error("TriStereoNet::forward: image size " + std::to_string(height) + "x" +
@@ -131,7 +144,7 @@ std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& lef
     if (use_middle) f_middle = feature_extraction_->forward(middle);
     if (use_right) f_right = feature_extraction_->forward(right);
   }
-  torch::Tensor narrow = use_middle ? narrow_volume(f_left, f_middle) : torch::Tensor();
+  torch::Tensor narrow = use_middle ? narrow_volume(f_left, f_middle, ratio) : torch::Tensor();
   torch::Tensor wide = use_right ? groupwise_correlation_volume(f_left, f_right, levels(),
                                                                 config_.groups, kernel_path())
                                  : torch::Tensor();
@@ -197,22 +210,20 @@ torch::Tensor normalize_imagenet(const torch::Tensor& images) {
 
 torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::Tensor& middle,
                                         const torch::Tensor& right, double estimate_radius,
-                                        const torch::Tensor& hints) {
-  return run_padded(left, middle, right, 0.0, estimate_radius, hints).disparity;
+                                        const torch::Tensor& hints, double ratio) {
+  return run_padded(left, middle, right, 0.0, estimate_radius, hints, ratio).disparity;
 }
 
 TriStereoNetImpl::Prediction TriStereoNetImpl::predict_with_confidence(
     const torch::Tensor& left, const torch::Tensor& middle, const torch::Tensor& right,
-    double radius, double estimate_radius, const torch::Tensor& hints) {
+    double radius, double estimate_radius, const torch::Tensor& hints, double ratio) {
   if (!(radius > 0)) throw Error("TriStereoNet: the confidence radius must be positive");
-  return run_padded(left, middle, right, radius, estimate_radius, hints);
+  return run_padded(left, middle, right, radius, estimate_radius, hints, ratio);
 }
 
-TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& left,
-                                                          const torch::Tensor& middle,
-                                                          const torch::Tensor& right, double radius,
-                                                          double estimate_radius,
-                                                          const torch::Tensor& hints) {
+TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(
+    const torch::Tensor& left, const torch::Tensor& middle, const torch::Tensor& right,
+    double radius, double estimate_radius, const torch::Tensor& hints, double ratio) {
   if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
   for (const torch::Tensor* view : {&middle, &right}) {
     if (view->sizes() != left.sizes()) {
@@ -230,17 +241,18 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& l
   auto prepare = [&](const torch::Tensor& image) {
     return torch::constant_pad_nd(normalize_imagenet(image), {0, pad_right, pad_top, 0}, 0.0);
   };
+  // Only a module in training is switched (and back): calls in eval mode write nothing to it.
   const bool was_training = is_training();
-  eval();
+  if (was_training) eval();
   torch::Tensor cost;
   {
     std::optional<InputStatisticsScope> own_statistics;
     if (batch_norm_statistics_ == BatchNormStatistics::kInput) own_statistics.emplace(*this);
     const torch::Tensor padded_hints =
         hints.defined() ? torch::constant_pad_nd(hints, {0, pad_right, pad_top, 0}, 0.0) : hints;
-    cost = head_costs(prepare(left), prepare(middle), prepare(right), padded_hints).back();
+    cost = head_costs(prepare(left), prepare(middle), prepare(right), padded_hints, ratio).back();
   }
-  train(was_training);
+  if (was_training) train();
   auto crop = [&](const torch::Tensor& t) {
     return t.narrow(1, pad_top, height).narrow(2, 0, width);
   };

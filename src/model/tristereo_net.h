@@ -1,5 +1,7 @@
 #pragma once
 
+#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -42,21 +44,25 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   // Training mode: {deep-supervision output (classif0), final output (classif1)};
   // eval mode: {final output}. Binocular variants ignore the view they do not use. `hints`
   // (optional, B x H x W wide-scale px, 0 = none) guide both cost volumes (guide_volume); the
-  // paper's network is the one without.
+  // paper's network is the one without. `ratio`: the views' baseline ratio b_LR / b_LM in
+  // [1, ModelConfig::kMaxRatio] (1: a stereo pair, M := R); 0: the config's. Geometry is an
+  // argument, not state: one network serves triples and pairs at once.
   std::vector<torch::Tensor> forward(const torch::Tensor& left, const torch::Tensor& middle,
-                                     const torch::Tensor& right, const torch::Tensor& hints = {});
+                                     const torch::Tensor& right, const torch::Tensor& hints = {},
+                                     double ratio = 0);
 
   // Inference on [0, 1] RGB images of any size: normalises, pads top and right to multiples of
   // 16, runs the final head without autograd and crops back. Returns B x H x W: the soft-argmin
   // as trained, or with `estimate_radius` > 0 disparity_near_mode's estimate. `hints` as forward's
-  // (B x H x W at the images' size; padded here).
+  // (B x H x W at the images' size; padded here), `ratio` as forward's.
   torch::Tensor predict(const torch::Tensor& left, const torch::Tensor& middle,
                         const torch::Tensor& right, double estimate_radius = 0,
-                        const torch::Tensor& hints = {});
+                        const torch::Tensor& hints = {}, double ratio = 0);
 
-  // The binocular deployment: a stereo pair, the right image fed in place of the middle one.
+  // The binocular deployment: a stereo pair, the right image fed in place of the middle one,
+  // at ratio 1.
   torch::Tensor predict_pair(const torch::Tensor& left, const torch::Tensor& right) {
-    return predict(left, right, right);
+    return predict(left, right, right, 0, {}, 1.0);
   }
 
   // predict, and how sure the network is of each pixel: the probability mass of its disparity
@@ -68,11 +74,14 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   };
   Prediction predict_with_confidence(const torch::Tensor& left, const torch::Tensor& middle,
                                      const torch::Tensor& right, double radius,
-                                     double estimate_radius = 0, const torch::Tensor& hints = {});
+                                     double estimate_radius = 0, const torch::Tensor& hints = {},
+                                     double ratio = 0);
 
   const ModelConfig& config() const { return config_; }
-  // The rig's baseline ratio r = b_LR / b_LM: only the spline alignment depends on it, so the
-  // same weights serve any r >= 1 (r = 1 is the binocular deployment, M := R).
+  // The rig's baseline ratio r = b_LR / b_LM that calls without one run at (and checkpoints
+  // record): only the spline alignment depends on it, so the same weights serve any r >= 1
+  // (r = 1 is the binocular deployment, M := R). Configuration, set before use: a call's own
+  // geometry is forward's `ratio`.
   void set_ratio(double ratio);
   // The disparity range (a multiple of 16): only the cost-volume depth, the spline alignment and
   // the regression depend on it, so weights trained at one maxdisp run at another.
@@ -87,23 +96,30 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   int64_t levels() const { return config_.maxdisp / 4; }
 
  private:
-  void reconfigure(const ModelConfig& config);  // validates; rebuilds the alignment matrix
+  void reconfigure(const ModelConfig& config);  // validates; drops the alignment matrices
+  // The D x D spline matrix of `ratio` (0: the config's), built once per ratio and kept.
+  torch::Tensor alignment(double ratio) const;
   torch::Tensor pre_hourglass(torch::Tensor volume);
-  torch::Tensor narrow_volume(const torch::Tensor& left_feat, const torch::Tensor& middle_feat);
+  torch::Tensor narrow_volume(const torch::Tensor& left_feat, const torch::Tensor& middle_feat,
+                              double ratio);
   // The classifiers' costs (B x 1 x maxdisp/4 x H/4 x W/4): {classif1} in eval mode,
   // {classif0, classif1} in training; forward regresses them.
   std::vector<torch::Tensor> head_costs(const torch::Tensor& left, const torch::Tensor& middle,
-                                        const torch::Tensor& right, const torch::Tensor& hints);
+                                        const torch::Tensor& right, const torch::Tensor& hints,
+                                        double ratio);
   // predict's padding and checks around head_costs, in eval mode without autograd; `radius`
   // > 0 adds the confidence, `estimate_radius` > 0 estimates near the mode.
   Prediction run_padded(const torch::Tensor& left, const torch::Tensor& middle,
                         const torch::Tensor& right, double radius, double estimate_radius,
-                        const torch::Tensor& hints);
+                        const torch::Tensor& hints, double ratio);
 
   ModelConfig config_;
   BatchNormStatistics batch_norm_statistics_ = BatchNormStatistics::kRunning;
   Variant variant_;
-  torch::Tensor alignment_;  // D x D spline matrix; not a parameter or buffer (not saved)
+  // Spline matrices by ratio; not parameters or buffers (not saved). Calls on other threads may
+  // add one at once.
+  mutable std::map<double, torch::Tensor> alignments_;
+  mutable std::mutex alignments_mutex_;
 
   FeatureExtraction feature_extraction_{nullptr};
   ReLUChain3d dres0_{nullptr}, dres1_{nullptr};

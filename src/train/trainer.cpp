@@ -307,9 +307,6 @@ void plot_curves(const std::string& dir) {
 
 void Trainer::save(const std::string& name, const TrainPosition& resume_at) {
   if (!impl_->leader) return;
-  // The weights' own ratio, not the one the last pair step or pair validation left (ratio 1):
-  // a checkpoint names the geometry its triples were trained at.
-  net_->set_ratio(config_.model.ratio);
   write_training_checkpoint((fs::path(config_.output) / name).string(), *net_, *impl_->optimizer,
                             resume_at, impl_->best_epe, impl_->average.get());
 }
@@ -536,14 +533,14 @@ double Trainer::train_step(const StageConfig& st, const Dataset& data,
     bool pair = false;
     const Batch b = micro_batch(data, st, config_.model, order, epoch_seed, first_slot, pair);
     // The binocular deployment (M := R) has equal baselines: the identity alignment.
-    net_->set_ratio(pair ? 1.0 : config_.model.ratio);
+    const double ratio = pair ? 1.0 : config_.model.ratio;
     LossConfig loss = st.loss;
     if (pair) loss.ratio = 1.0;
     std::vector<torch::Tensor> outputs;
     {
       PrecisionScope scope(config_.precision);
       outputs = net_->forward(normalize_imagenet(b.left), normalize_imagenet(b.middle),
-                              normalize_imagenet(b.right), b.hints);
+                              normalize_imagenet(b.right), b.hints, ratio);
     }
     for (auto& o : outputs) o = o.to(torch::kFloat32);
     last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, loss);

@@ -131,6 +131,8 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   const cv::Mat r2 = tensor_to_mat(same->predict(b.left, b.middle, b.right)[0]);
   EXPECT_LT(cv::norm(p, r1, cv::NORM_INF), 1e-5);
   EXPECT_GT(cv::norm(p, r2, cv::NORM_INF), 1e-3);  // the ratio matters, so the test can fail
+  cv::Mat confidence;                              // the path that computes the confidence too
+  EXPECT_LT(cv::norm(predictor.predict(pair, nullptr, &confidence), r1, cv::NORM_INF), 1e-5);
   // A triple afterwards runs at the network's ratio again.
   Sample triple = pair;
   triple.binocular = false;

@@ -135,10 +135,10 @@ TEST(TriStereoNet, PredictPadsTopRightAndCropsBack) {
   EXPECT_TRUE(torch::equal(disp, full.narrow(1, 14, 50).narrow(2, 0, 70)));
 }
 
-TEST(TriStereoNet, BinocularDeploymentFeedsRightAsMiddle) {
+TEST(TriStereoNet, BinocularDeploymentFeedsRightAsMiddleAtRatioOne) {
   TriStereoNet net = small_net(kDefaultVariant);
   const auto l = images(64, 64, 1), r = images(64, 64, 3);
-  EXPECT_TRUE(torch::equal(net->predict_pair(l, r), net->predict(l, r, r)));
+  EXPECT_TRUE(torch::equal(net->predict_pair(l, r), net->predict(l, r, r, 0, {}, 1.0)));
 }
 
 TEST(TriStereoNet, BinocularVariantsIgnoreTheUnusedView) {
@@ -161,6 +161,21 @@ TEST(TriStereoNet, BaselineRatioChangesTheAlignment) {
   load_state_dict(*r3, module_state_dict(*r2));
   const auto l = images(32, 64, 1), m = images(32, 64, 2), r = images(32, 64, 3);
   EXPECT_FALSE(torch::equal(r2->predict(l, m, r), r3->predict(l, m, r)));
+  // A call's own ratio is that network's, and leaves the network's as it was; so do calls
+  // interleaved at other ratios (each ratio's matrix is kept apart).
+  const torch::Tensor at3 = r3->predict(l, m, r);
+  EXPECT_TRUE(torch::equal(r2->predict(l, m, r, 0, {}, 3.0), at3));
+  EXPECT_DOUBLE_EQ(r2->config().ratio, 2.0);
+  EXPECT_TRUE(torch::equal(r2->predict(l, m, r), r3->predict(l, m, r, 0, {}, 2.0)));
+  EXPECT_TRUE(torch::equal(r2->predict(l, m, r, 0, {}, 3.0), at3));
+  r2->eval();
+  r3->eval();
+  torch::NoGradGuard no_grad;
+  const auto n = [](const torch::Tensor& x) { return normalize_imagenet(x); };
+  EXPECT_TRUE(
+      torch::equal(r2->forward(n(l), n(m), n(r), {}, 3.0)[0], r3->forward(n(l), n(m), n(r))[0]));
+  EXPECT_THROW(r2->predict(l, m, r, 0, {}, 0.5), Error);
+  EXPECT_THROW(r2->predict(l, m, r, 0, {}, ModelConfig::kMaxRatio + 1), Error);
 }
 
 TEST(TriStereoNet, RejectsBadConfigAndInputs) {
