@@ -5,6 +5,7 @@ add_executable(tristereo_tests
   core/file_util_test.cpp
   core/rig_test.cpp
   core/process_test.cpp
+  core/bounded_queue_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
   model/guided_volume_test.cpp

@@ -8,12 +8,19 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include <sys/resource.h>
 
 #include "app/commands.h"
 #include "calib/calibration.h"
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
+#include "core/bounded_queue.h"
 #include "core/error.h"
+#include "core/file_util.h"
 #include "core/progress.h"
 #include "core/rig.h"
 #include "data/batch.h"
@@ -38,6 +45,8 @@ struct InferOptions {
   TriSgmOptions tri_sgm;  // --method tri-sgm's tunable settings
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
+  std::string frames;  // a rig's recorded frames: frames/left, [middle,] right
+  std::string json;    // a stream's frame rate and memory
   std::string rig_path, calib_path, out, precision = "auto";
   std::string gt;
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
@@ -152,42 +161,64 @@ Matcher make_matcher(const InferOptions& o, const RigGeometry* rig) {
   throw Error("infer: --method '" + o.method + "': expected net, sgbm or tri-sgm");
 }
 
-void process(Matcher& matcher, const Sample& sample, const std::string& dir, const RigGeometry* rig,
-             const InferOptions& o, const DisparityMap* gt) {
+// One sample's prediction, before it is written.
+struct Prediction {
+  Sample sample;
+  std::string dir;  // where its outputs go
+  cv::Mat disparity, confidence;
+  PredictTimes times;
+};
+
+Prediction predict_sample(Matcher& matcher, Sample sample, std::string dir, const RigGeometry* rig,
+                          const InferOptions& o) {
   if (rig) {
     const std::string& named = o.rig_path.empty() ? o.calib_path : o.rig_path;
     rig->check_image(sample.left.cols, sample.left.rows, named.empty() ? "the rig" : named);
   }
-  PredictTimes t;
-  cv::Mat confidence;
-  cv::Mat disparity = matcher.predict(sample, &t, &confidence);
+  Prediction p;
+  p.disparity = matcher.predict(sample, &p.times, &p.confidence);
   if (o.min_confidence > 0) {
-    if (confidence.empty()) {
+    if (p.confidence.empty()) {
       throw Error("infer: --min-confidence needs a method with a confidence (net, tri-sgm)");
     }
-    disparity.setTo(0, confidence < o.min_confidence);
+    p.disparity.setTo(0, p.confidence < o.min_confidence);
   }
+  p.sample = std::move(sample);
+  p.dir = std::move(dir);
+  return p;
+}
+
+// Its files (and with ground truth its metrics and error map); the stage times with -v.
+void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometry* rig,
+                   const InferOptions& o, const DisparityMap* gt) {
   const auto w0 = std::chrono::steady_clock::now();
   OutputOptions outputs = o.outputs;
   if (outputs.color_max <= 0) outputs.color_max = matcher.maxdisp;
-  const auto files = write_prediction(dir, sample.left, disparity, rig, outputs);
-  if (!confidence.empty() && outputs.pfm) {
-    write_pfm((fs::path(dir) / "confidence.pfm").string(), confidence);
+  const Sample& sample = p.sample;
+  write_prediction(p.dir, sample.left, p.disparity, rig, outputs);
+  if (!p.confidence.empty() && outputs.pfm) {
+    write_pfm((fs::path(p.dir) / "confidence.pfm").string(), p.confidence);
   }
   if (gt) {
     check_same_size(sample.left, "the left image", gt->value, "the ground truth");
     DisparityMap scored = *gt;
-    if (o.min_confidence > 0) scored.valid = ((gt->valid != 0) & (disparity > 0)) / 255;
-    report_metrics(disparity, scored, matcher.maxdisp, sample.id);
-    write_png((fs::path(dir) / "error.png").string(), error_map(disparity, *gt));
+    if (o.min_confidence > 0) scored.valid = ((gt->valid != 0) & (p.disparity > 0)) / 255;
+    report_metrics(p.disparity, scored, matcher.maxdisp, sample.id);
+    write_png((fs::path(p.dir) / "error.png").string(), error_map(p.disparity, *gt));
   }
   if (o.verbose) {
+    const PredictTimes& t = p.times;
     spdlog::info(
         "{}: {}x{}, prepare {:.3f} s, {} {:.3f} s (views upscaled {:.2f}x), refine {:.3f} s, "
         "write {:.3f} s",
         sample.id, sample.left.cols, sample.left.rows, t.prepare, matcher.name, t.network,
         t.upscale, t.refine, seconds_since(w0));
   }
+}
+
+void process(Matcher& matcher, const Sample& sample, const std::string& dir, const RigGeometry* rig,
+             const InferOptions& o, const DisparityMap* gt) {
+  write_outputs(predict_sample(matcher, sample, dir, rig, o), matcher, rig, o, gt);
 }
 
 // The sample in the calibration's rectified frame, where the outputs are written.
@@ -197,6 +228,94 @@ Sample rectified(const Rectifier* rectifier, Sample s) {
   s.right = rectifier->rectify(s.right, 2);
   s.middle = s.binocular ? s.right : rectifier->rectify(s.middle, 1);
   return s;
+}
+
+// Peak resident memory of this process so far, in MB.
+double peak_memory_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux counts in KB
+}
+
+struct StreamStats {
+  int64_t frames = 0;
+  double seconds = 0, compute_seconds = 0, peak_memory_mb = 0;
+};
+
+// A dataset's samples through one process with the weights loaded once: the next sample is read
+// (and rectified) while this one is computed and the previous one written, each stage on a
+// thread of its own with at most two samples waiting between stages, so memory stays flat. The
+// outputs are those of the samples run one by one: the stages only overlap.
+StreamStats run_stream(Matcher& matcher, const Dataset& data, const Rectifier* rectifier,
+                       const RigGeometry* rig, const InferOptions& o) {
+  BoundedQueue<Sample> read(2);
+  BoundedQueue<Prediction> predicted(2);
+  std::exception_ptr compute_error, read_error, write_error;
+  ProgressBar bar("infer", static_cast<int64_t>(data.size()), "frames");
+  std::thread reader([&] {
+    try {
+      for (size_t i = 0; i < data.size(); ++i) {
+        if (!read.push(rectified(rectifier, data.get(i)))) break;
+      }
+    } catch (...) {
+      read_error = std::current_exception();
+    }
+    read.close();
+  });
+  std::thread writer([&] {
+    try {
+      while (std::optional<Prediction> p = predicted.pop()) {
+        write_outputs(*p, matcher, rig, o, nullptr);
+        bar.advance(1, p->sample.id);
+      }
+    } catch (...) {
+      write_error = std::current_exception();
+      predicted.close();  // the other stages stop at their next step
+      read.close();
+    }
+  });
+  StreamStats stats;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    while (std::optional<Sample> s = read.pop()) {
+      const auto c0 = std::chrono::steady_clock::now();
+      const std::string dir = (fs::path(o.out) / s->id).string();
+      Prediction p = predict_sample(matcher, std::move(*s), dir, rig, o);
+      stats.compute_seconds += seconds_since(c0);
+      if (!predicted.push(std::move(p))) break;
+      ++stats.frames;
+    }
+  } catch (...) {
+    compute_error = std::current_exception();
+    read.close();
+  }
+  predicted.close();
+  writer.join();
+  reader.join();
+  for (const std::exception_ptr& e : {compute_error, read_error, write_error}) {
+    if (e) std::rethrow_exception(e);
+  }
+  bar.finish();
+  stats.seconds = seconds_since(t0);
+  stats.peak_memory_mb = peak_memory_mb();
+  return stats;
+}
+
+void report_stream(const StreamStats& st, const Matcher& matcher, const InferOptions& o) {
+  const double fps = st.seconds > 0 ? static_cast<double>(st.frames) / st.seconds : 0;
+  const double per_frame = st.frames > 0 ? st.compute_seconds / static_cast<double>(st.frames) : 0;
+  spdlog::info(
+      "{} frames in {:.2f} s: {:.2f} frames/s ({} {:.3f} s a frame), peak memory {:.0f} MB; "
+      "results under {}",
+      st.frames, st.seconds, fps, matcher.name, per_frame, st.peak_memory_mb, o.out);
+  if (o.json.empty()) return;
+  nlohmann::ordered_json j = {{"method", matcher.name},
+                              {"frames", st.frames},
+                              {"seconds", st.seconds},
+                              {"frames_per_second", fps},
+                              {"compute_seconds_per_frame", per_frame},
+                              {"peak_memory_mb", st.peak_memory_mb}};
+  write_file_atomically(o.json, j.dump(2) + "\n");
 }
 
 void run_infer(const InferOptions& o) {
@@ -228,25 +347,22 @@ void run_infer(const InferOptions& o) {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
   const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;
-  if (!o.list.empty()) {
-    if (hint_file) throw Error("infer: --hints FILE is for one sample, not --list");
+  if (!o.list.empty() || !o.frames.empty()) {
+    if (!o.list.empty() && !o.frames.empty())
+      throw Error("infer: give --list or --frames, not both");
+    if (hint_file) throw Error("infer: --hints FILE is for one sample, not a stream");
     DatasetOptions d;
     d.kind = o.dataset;
     d.root = o.root;
     d.list = o.list;
-    const auto data = make_dataset(d);
-    ProgressBar bar("infer", static_cast<int64_t>(data->size()), "samples");
-    for (size_t i = 0; i < data->size(); ++i) {
-      const Sample s = rectified(rectifier.get(), data->get(i));
-      process(matcher, s, (fs::path(o.out) / s.id).string(), rig.get(), o, nullptr);
-      bar.advance(1, s.id);
-    }
-    bar.finish();
-    spdlog::info("wrote {} results under {}", data->size(), o.out);
+    const auto data = o.frames.empty() ? make_dataset(d) : make_frames_dataset(o.frames);
+    report_stream(run_stream(matcher, *data, rectifier.get(), rig.get(), o), matcher, o);
     return;
   }
   if (o.left.empty() || o.right.empty()) {
-    throw Error("infer: give --left and --right (and --middle for a triple), or --list and --root");
+    throw Error(
+        "infer: give --left and --right (and --middle for a triple), or --list and --root, or "
+        "--frames");
   }
   const auto t0 = std::chrono::steady_clock::now();
   Sample s;
@@ -338,6 +454,14 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--middle", o->middle, "Middle image (leave out for a stereo pair)");
   cmd->add_option("--right", o->right, "Right image");
   cmd->add_option("--list", o->list, "list file of samples (paths relative to --root)");
+  cmd->add_option("--frames", o->frames,
+                  "a rig's recorded frames: DIR/left, DIR/middle and DIR/right with one image per "
+                  "frame under the same name (no middle/: stereo pairs), run as one stream (the "
+                  "weights loaded once; reading, computing and writing overlapped) into "
+                  "--out/<name>; prints the frame rate");
+  cmd->add_option("--json", o->json,
+                  "with --list or --frames: write the frames, seconds, frames per second and "
+                  "peak memory to this JSON file");
   cmd->add_option("--root", o->root, "data root of --list");
   cmd->add_option("--dataset", o->dataset, "layout of --list lines: carla, kitti, eisats")
       ->capture_default_str();

@@ -239,6 +239,41 @@ std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std:
   return std::make_unique<FileDataset>("folder", std::move(files));
 }
 
+std::unique_ptr<Dataset> make_frames_dataset(const std::string& root) {
+  const fs::path left = fs::path(root) / "left", middle = fs::path(root) / "middle",
+                 right = fs::path(root) / "right";
+  for (const fs::path& dir : {left, right}) {
+    if (!fs::is_directory(dir)) {
+      throw Error(dir.string() + ": no such folder (frames: " + root +
+                  "/left, [middle,] right with one image per frame under the same name)");
+    }
+  }
+  const bool binocular = !fs::exists(middle);
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(left)) {
+    if (entry.is_regular_file()) names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  if (names.empty()) throw Error(left.string() + ": no frames");
+  std::vector<SampleFiles> files;
+  for (const std::string& name : names) {
+    SampleFiles f;
+    f.id = fs::path(name).stem().string();
+    f.origin = (left / name).string();
+    f.left = (left / name).string();
+    f.right = (right / name).string();
+    f.middle = binocular ? f.right : (middle / name).string();
+    f.binocular = binocular;
+    for (const std::string* other : {&f.middle, &f.right}) {
+      if (!fs::is_regular_file(*other)) {
+        throw Error(*other + ": missing (the frame " + f.left + " has no image of that name)");
+      }
+    }
+    files.push_back(std::move(f));
+  }
+  return std::make_unique<FileDataset>("frames", std::move(files));
+}
+
 std::unique_ptr<Dataset> make_dataset(const DatasetOptions& o) {
   auto need_list = [&] {
     if (o.list.empty()) throw Error(o.kind + " dataset needs a list file (--list)");
@@ -255,9 +290,10 @@ std::unique_ptr<Dataset> make_dataset(const DatasetOptions& o) {
                                          o.middlebury_scale);
   }
   if (o.kind == "folder") return make_folder_dataset(o.root, o.pattern, o.view_tokens);
+  if (o.kind == "frames") return make_frames_dataset(o.root);
   throw Error("unknown dataset '" + o.kind +
               "'; known: carla, eisats, kitti, middlebury, middlebury_views, "
-              "folder");
+              "folder, frames");
 }
 
 }  // namespace tristereo

@@ -23,7 +23,7 @@ class Dataset {
 };
 
 struct DatasetOptions {
-  std::string kind;  // carla | eisats | kitti | middlebury | middlebury_views | folder
+  std::string kind;  // carla | eisats | kitti | middlebury | middlebury_views | folder | frames
   std::string root;
   std::string list;  // list file (carla, eisats, kitti; optional for middlebury)
   // middlebury, middlebury_views: set folders relative to root (in place of a list file).
@@ -56,5 +56,10 @@ std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const 
 // Every triple in `root` whose names match `pattern` with the view tokens substituted.
 std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std::string& pattern,
                                              const std::vector<std::string>& view_tokens);
+
+// A camera rig's recorded frames: root/left/, root/middle/ and root/right/ holding one image per
+// frame under the same file name (a stereo pair: no middle/), in file-name order; no ground
+// truth. A name in left/ missing from another view's folder is an error naming both.
+std::unique_ptr<Dataset> make_frames_dataset(const std::string& root);
 
 }  // namespace tristereo

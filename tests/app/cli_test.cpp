@@ -426,6 +426,68 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// A rig's frames as one stream: the same files as each frame run by itself, for triples (the
+// network) and pairs (tri-sgm); its frame rate in the JSON; a missing view named.
+TEST(Cli, AStreamOfFramesWritesWhatTheFramesGiveOneByOne) {
+  namespace fs = std::filesystem;
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
+                        " --count 3 --height 48 --width 96 --seed 4",
+                    dir)
+                .status,
+            0);
+  ASSERT_EQ(run_cli("export --format checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir)
+                .status,
+            0);
+  const std::vector<std::string> ids = {"000000", "000001", "000002"};
+  for (const char* view : {"left", "middle", "right"}) {
+    const std::string from = std::string(1, static_cast<char>(std::toupper(view[0]))) + (view + 1);
+    fs::create_directories(dir.file(std::string("f/") + view));
+    for (const std::string& id : ids) {
+      fs::copy_file(dir.file("s/" + from + "/" + id + ".png"),
+                    dir.file(std::string("f/") + view + "/" + id + ".png"));
+    }
+  }
+  auto same_files = [&](const std::string& a, const std::string& b) {
+    size_t n = 0;
+    for (const auto& e : fs::directory_iterator(a)) {
+      const std::string other = (fs::path(b) / e.path().filename()).string();
+      EXPECT_EQ(testing::read_text(e.path().string()), testing::read_text(other)) << other;
+      ++n;
+    }
+    return n;
+  };
+  for (const std::string method : {"net", "tri-sgm"}) {
+    if (method == "tri-sgm") fs::remove_all(dir.file("f/middle"));  // stereo pairs
+    const std::string common =
+        " --weights " + dir.file("w.pt") + " --method " + method + " --maxdisp 32";
+    Result r = run_cli("infer" + common + " --frames " + dir.file("f") + " --out " +
+                           dir.file("stream_" + method) + " --json " + dir.file("stats.json"),
+                       dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("frames/s"), std::string::npos) << r.output;
+    const nlohmann::json stats = nlohmann::json::parse(testing::read_text(dir.file("stats.json")));
+    EXPECT_EQ(stats["frames"], 3);
+    EXPECT_GT(stats["frames_per_second"].get<double>(), 0);
+    EXPECT_GT(stats["peak_memory_mb"].get<double>(), 0);
+    for (const std::string& id : ids) {
+      std::string views = " --left " + dir.file("f/left/" + id + ".png") + " --right " +
+                          dir.file("f/right/" + id + ".png");
+      if (method == "net") views += " --middle " + dir.file("f/middle/" + id + ".png");
+      const std::string one = dir.file("one_" + method + "/" + id);
+      r = run_cli("infer" + common + views + " --out " + one, dir);
+      ASSERT_EQ(r.status, 0) << r.output;
+      EXPECT_GE(same_files(one, dir.file("stream_" + method + "/" + id)), 3u) << method << id;
+    }
+  }
+  fs::remove(dir.file("f/right/000001.png"));
+  const Result r = run_cli("infer --method tri-sgm --maxdisp 32 --frames " + dir.file("f") +
+                               " --out " + dir.file("broken"),
+                           dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("f/right/000001.png: missing"), std::string::npos) << r.output;
+}
+
 TEST(Cli, HintsFromAFileOrTriSgmGuideTheNetworkAndBadOnesAreNamed) {
   testing::TempDir dir;
   ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
@@ -123,6 +124,54 @@ TEST(Datasets, EisatsAndFolderLayouts) {
   EXPECT_EQ(f->get(0).id, "img_00_c0");
   EXPECT_THROW(make_folder_dataset(dir.path().string(), "*_{view}.png", {"a", "b", "c"}), Error);
   EXPECT_THROW(make_folder_dataset(dir.path().string(), "no_placeholder", {"a", "b", "c"}), Error);
+}
+
+// A rig's recorded frames: the views by folder, frames by file name in order; no middle/ makes
+// stereo pairs; a frame without its other views is an error naming the file.
+TEST(Datasets, FramesOfARigByFolderAndName) {
+  namespace fs = std::filesystem;
+  testing::TempDir dir;
+  std::map<std::string, cv::Mat> written;
+  for (const char* view : {"left", "middle", "right"}) {
+    fs::create_directories(dir.file(std::string("f/") + view));
+    for (const char* name : {"b.png", "a.png"}) {
+      cv::Mat image(6, 8, CV_8UC3);
+      cv::randu(image, 0, 256);
+      const std::string path = dir.file(std::string("f/") + view + "/" + name);
+      cv::imwrite(path, image);
+      written[path] = image;
+    }
+  }
+  auto frames = make_frames_dataset(dir.file("f"));
+  ASSERT_EQ(frames->size(), 2u);
+  const Sample a = frames->get(0);
+  EXPECT_EQ(a.id, "a");
+  EXPECT_FALSE(a.binocular);
+  EXPECT_FALSE(a.has_ground_truth());
+  for (auto [view, name] :
+       {std::pair{&a.left, "left"}, std::pair{&a.middle, "middle"}, std::pair{&a.right, "right"}}) {
+    EXPECT_EQ(
+        cv::norm(*view, read_image(dir.file(std::string("f/") + name + "/a.png")), cv::NORM_INF), 0)
+        << name;
+  }
+  EXPECT_EQ(frames->get(1).id, "b");
+  fs::remove_all(dir.file("f/middle"));
+  const Sample pair = make_frames_dataset(dir.file("f"))->get(1);
+  EXPECT_TRUE(pair.binocular);
+  EXPECT_EQ(pair.middle.data, pair.right.data);
+  fs::remove(dir.file("f/right/b.png"));
+  EXPECT_THROW(
+      {
+        try {
+          make_frames_dataset(dir.file("f"));
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find("right/b.png: missing"), std::string::npos)
+              << e.what();
+          throw;
+        }
+      },
+      Error);
+  EXPECT_THROW(make_frames_dataset(dir.file("nothing")), Error);
 }
 
 TEST(Datasets, CropsCutEveryViewAndTheGroundTruthAlike) {
