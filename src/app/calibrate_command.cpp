@@ -102,7 +102,7 @@ void write_rectified(const Rectifier& rectifier, const std::string& left, const 
     if (inputs[v].empty()) continue;
     const cv::Mat out = rectifier.rectify(read_image_as_stored(inputs[v]), v);
     const std::string path = (dir / names[v]).string();
-    if (!cv::imwrite(path, out)) throw Error(path + ": cannot write image");
+    write_image_as_stored(path, out);
   }
 }
 

@@ -195,16 +195,22 @@ void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometr
   OutputOptions outputs = o.outputs;
   if (outputs.color_max <= 0) outputs.color_max = matcher.maxdisp;
   const Sample& sample = p.sample;
-  write_prediction(p.dir, sample.left, p.disparity, rig, outputs);
+  std::vector<std::string> written =
+      write_prediction(p.dir, sample.left, p.disparity, rig, outputs);
   if (!p.confidence.empty() && outputs.pfm) {
-    write_pfm((fs::path(p.dir) / "confidence.pfm").string(), p.confidence);
+    written.push_back((fs::path(p.dir) / "confidence.pfm").string());
+    write_pfm(written.back(), p.confidence);
   }
   if (gt) {
     check_same_size(sample.left, "the left image", gt->value, "the ground truth");
     DisparityMap scored = *gt;
     if (o.min_confidence > 0) scored.valid = ((gt->valid != 0) & (p.disparity > 0)) / 255;
     report_metrics(p.disparity, scored, matcher.maxdisp, sample.id);
-    write_png((fs::path(p.dir) / "error.png").string(), error_map(p.disparity, *gt));
+    written.push_back((fs::path(p.dir) / "error.png").string());
+    write_png(written.back(), error_map(p.disparity, *gt));
+  }
+  for (const std::string& f : remove_stale_outputs(p.dir, written)) {
+    spdlog::debug("removed {}, an earlier run's output this run does not write", f);
   }
   if (o.verbose) {
     const PredictTimes& t = p.times;

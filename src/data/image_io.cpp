@@ -94,6 +94,19 @@ void write_png(const std::string& path, const cv::Mat& image) {
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 
+void write_image_as_stored(const std::string& path, const cv::Mat& image) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::vector<uint8_t> bytes;
+  bool encoded = false;
+  try {
+    encoded = !ext.empty() && cv::imencode(ext, image, bytes);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": cannot encode the image as '" + ext + "' (" + e.err + ")");
+  }
+  if (!encoded) throw Error(path + ": cannot encode the image as '" + ext + "'");
+  write_file_atomically(path, bytes.data(), bytes.size());
+}
+
 void check_same_size(const cv::Mat& a, const std::string& a_name, const cv::Mat& b,
                      const std::string& b_name) {
   if (a.size() != b.size()) {

@@ -21,6 +21,9 @@ cv::Mat read_image_as_stored(const std::string& path);
 
 // Writes an RGB image (CV_32FC3 in [0, 1], or CV_8UC3 RGB) or a grey one as 8-bit PNG, atomically.
 void write_png(const std::string& path, const cv::Mat& image);
+// Writes pixels as read_image_as_stored gives them (8 or 16 bit, OpenCV's channel order) in the
+// format the extension names, atomically: whole or absent, never half written.
+void write_image_as_stored(const std::string& path, const cv::Mat& image);
 
 // Views given together must share one size; throws Error naming both files otherwise.
 void check_same_size(const cv::Mat& a, const std::string& a_name, const cv::Mat& b,

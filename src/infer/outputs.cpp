@@ -8,6 +8,7 @@
 #include "data/pfm.h"
 #include "infer/color_map.h"
 
+#include <algorithm>
 #include <filesystem>
 
 namespace tristereo {
@@ -83,6 +84,26 @@ std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat&
     if (o.ply) write_point_cloud_ply(file("points.ply"), disparity, left, *rig, o.max_depth);
   }
   return written;
+}
+
+std::vector<std::string> remove_stale_outputs(const std::string& dir,
+                                              const std::vector<std::string>& written) {
+  static const char* const kOutputs[] = {"disparity.pfm", "disparity.png", "disparity_color.png",
+                                         "depth.pfm",     "points.ply",    "confidence.pfm",
+                                         "error.png"};
+  std::vector<std::string> removed;
+  for (const char* name : kOutputs) {
+    const std::filesystem::path path = std::filesystem::path(dir) / name;
+    const bool kept = std::find(written.begin(), written.end(), path.string()) != written.end();
+    std::error_code ec;
+    if (kept || !std::filesystem::exists(path, ec)) continue;
+    if (!std::filesystem::remove(path, ec) || ec) {
+      throw Error(path.string() + ": cannot remove the earlier run's output (" + ec.message() +
+                  ")");
+    }
+    removed.push_back(path.string());
+  }
+  return removed;
 }
 
 }  // namespace tristereo

@@ -34,4 +34,11 @@ std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat&
                                           const cv::Mat& disparity, const RigGeometry* rig,
                                           const OutputOptions& options);
 
+// The files a prediction may leave in its folder: write_prediction's, confidence.pfm, error.png.
+// Those of them that `written` does not hold are removed from `dir`, so that a run into the
+// folder of an earlier one leaves none of that run's outputs beside its own (other files are
+// left alone). Returns the files removed.
+std::vector<std::string> remove_stale_outputs(const std::string& dir,
+                                              const std::vector<std::string>& written);
+
 }  // namespace tristereo

@@ -115,5 +115,22 @@ TEST(ImageIo, WritesEightBitPngRoundTrip) {
   EXPECT_NEAR(cv::norm(back, img, cv::NORM_INF), 0, 0.5 / 255 + 1e-6);
 }
 
+// Pixels as stored go back out as they came in (16-bit, 4 channels), through a temporary name.
+TEST(ImageIo, WritesImagesAsStoredWholeInTheFormatTheExtensionNames) {
+  testing::TempDir dir;
+  cv::Mat deep(5, 7, CV_16UC4);
+  cv::randu(deep, 0, 65536);
+  write_image_as_stored(dir.file("deep.png"), deep);
+  EXPECT_EQ(cv::norm(read_image_as_stored(dir.file("deep.png")), deep, cv::NORM_INF), 0);
+  cv::Mat grey(5, 7, CV_8UC1, cv::Scalar(9));
+  write_image_as_stored(dir.file("grey.pgm"), grey);
+  EXPECT_EQ(cv::norm(read_image_as_stored(dir.file("grey.pgm")), grey, cv::NORM_INF), 0);
+  EXPECT_THROW(write_image_as_stored(dir.file("no_extension"), grey), Error);
+  EXPECT_THROW(write_image_as_stored(dir.file("x.unknown"), grey), Error);
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += !e.is_directory();
+  EXPECT_EQ(files, 2u);  // no temporary left behind
+}
+
 }  // namespace
 }  // namespace tristereo

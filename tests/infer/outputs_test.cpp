@@ -70,6 +70,20 @@ TEST(Outputs, WritePredictionWritesWhatIsAsked) {
   files = write_prediction(dir.file("b"), left, d, nullptr, o);
   EXPECT_EQ(files.size(), 2u);
   EXPECT_FALSE(std::filesystem::exists(dir.file("b/depth.pfm")));
+  // A second run into "a" without a rig and without the PNG: the first run's depth, points and
+  // PNG go, what it writes stays, and a file of the user's is left alone.
+  std::ofstream(dir.file("a/notes.txt")) << "mine";
+  o = OutputOptions{};
+  o.png = false;
+  files = write_prediction(dir.file("a"), left, d, nullptr, o);
+  const std::vector<std::string> removed = remove_stale_outputs(dir.file("a"), files);
+  EXPECT_EQ(removed.size(), 3u);
+  for (const char* gone : {"a/depth.pfm", "a/points.ply", "a/disparity.png"}) {
+    EXPECT_FALSE(std::filesystem::exists(dir.file(gone))) << gone;
+  }
+  for (const char* kept : {"a/disparity.pfm", "a/disparity_color.png", "a/notes.txt"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.file(kept))) << kept;
+  }
 }
 
 }  // namespace
