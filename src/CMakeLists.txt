@@ -114,6 +114,7 @@ tristereo_library(tristereo_infer
     infer/guide_hints.cpp
     infer/predictor.cpp
     infer/bundled_data.cpp
+    infer/memory_estimate.cpp
   DEPS tristereo_data tristereo_model tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)
 # Where the bundled weights and samples are when the tool or module runs from its build tree; an

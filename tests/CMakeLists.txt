@@ -35,6 +35,7 @@ add_executable(tristereo_tests
   data/synthetic_test.cpp
   infer/color_map_test.cpp
   infer/outputs_test.cpp
+  infer/memory_estimate_test.cpp
   infer/matcher_agreement_test.cpp
   infer/predictor_test.cpp
   loss/losses_test.cpp

@@ -68,8 +68,8 @@ void add_min_confidence_option(CLI::App& cmd, double& min_confidence, const std:
 // them): --confidence-radius, the edge refinement (--refine-radius, --refine-sigma,
 // --refine-min-confidence), --upscale-target, --estimate-radius, the agreement with tri-sgm
 // (--matcher-agreement, --matcher-trust), and the guiding hints: --hints none|tri-sgm|`other`
-// (its help text's end; the source is set from it by predictor_settings) and
-// --hint-min-confidence.
+// (its help text's end; the source is set from it by predictor_settings),
+// --hint-min-confidence, and --max-memory (which infer's classical matchers keep within too).
 void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::string& hints,
                            const std::string& other);
 // What --hints names: none, tri-sgm, or (any other value) the sample's own hints (a file, or

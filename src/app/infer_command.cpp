@@ -12,8 +12,6 @@
 #include <optional>
 #include <thread>
 
-#include <sys/resource.h>
-
 #include "app/commands.h"
 #include "calib/calibration.h"
 #include "classical/sgbm.h"
@@ -28,6 +26,7 @@
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/color_map.h"
+#include "infer/memory_estimate.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
@@ -114,14 +113,28 @@ void check_range_fits(double maxdisp, const cv::Mat& left, const std::string& me
   }
 }
 
+// A classical matcher's estimated peak against the run's budget, before it allocates; kept in
+// the times for -v.
+void check_matcher_memory(double estimate, const std::string& method, const Sample& s,
+                          double max_memory_mb, PredictTimes* t) {
+  check_memory(estimate, memory_budget_bytes(max_memory_mb),
+               fmt::format("--method {} on {}x{}", method, s.left.cols, s.left.rows),
+               "give a lower --maxdisp or smaller images");
+  if (t) t->memory_estimate = estimate;
+}
+
 // OpenCV StereoSGBM on one pair, searching the wide range [0, --maxdisp).
 Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
   SgbmOptions so;
   so.pair = parse_sgbm_pair(o.sgbm_pair);
   so.ratio = rig ? rig->ratio() : o.network.config.ratio;
   const double maxdisp = static_cast<double>(o.network.config.maxdisp);
-  return {[so, maxdisp](const Sample& s, PredictTimes* t, cv::Mat*) {
+  const double max_memory_mb = o.predictor.max_memory_mb;
+  return {[so, maxdisp, max_memory_mb](const Sample& s, PredictTimes* t, cv::Mat*) {
             check_range_fits(maxdisp, s.left, "sgbm");
+            check_matcher_memory(
+                sgbm_peak_bytes(s.left.size().area(), static_cast<int64_t>(maxdisp)), "sgbm", s,
+                max_memory_mb, t);
             SgbmOptions p = so;
             const bool narrow = p.pair == SgbmPair::kNarrow && !s.binocular;
             p.num_disparities = narrow ? 16 * static_cast<int>(std::ceil(maxdisp / p.ratio / 16))
@@ -143,8 +156,11 @@ Matcher tri_sgm_matcher(const InferOptions& o, const RigGeometry* rig) {
   to.fill = o.fill;
   to.threads = std::max(1, at::get_num_threads());
   to.validate();
-  return {[to](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
+  const double max_memory_mb = o.predictor.max_memory_mb;
+  return {[to, max_memory_mb](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
             check_range_fits(to.maxdisp, s.left, "tri-sgm");
+            check_matcher_memory(tri_sgm_peak_bytes(s.left.size().area(), to.maxdisp), "tri-sgm", s,
+                                 max_memory_mb, t);
             const auto t0 = std::chrono::steady_clock::now();
             TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
             if (t) t->network = t->total = seconds_since(t0);
@@ -216,9 +232,13 @@ void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometr
     const PredictTimes& t = p.times;
     spdlog::info(
         "{}: {}x{}, prepare {:.3f} s, {} {:.3f} s (views upscaled {:.2f}x), refine {:.3f} s, "
-        "write {:.3f} s",
+        "write {:.3f} s; memory: {} peak {:.0f} MB so far",
         sample.id, sample.left.cols, sample.left.rows, t.prepare, matcher.name, t.network,
-        t.upscale, t.refine, seconds_since(w0));
+        t.upscale, t.refine, seconds_since(w0),
+        t.memory_estimate > 0
+            ? fmt::format("estimated {:.0f} MB,", t.memory_estimate / (1024.0 * 1024.0))
+            : std::string(),
+        peak_resident_bytes() / (1024.0 * 1024.0));
   }
 }
 
@@ -234,13 +254,6 @@ Sample rectified(const Rectifier* rectifier, Sample s) {
   s.right = rectifier->rectify(s.right, 2);
   s.middle = s.binocular ? s.right : rectifier->rectify(s.middle, 1);
   return s;
-}
-
-// Peak resident memory of this process so far, in MB.
-double peak_memory_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux counts in KB
 }
 
 struct StreamStats {
@@ -303,7 +316,7 @@ StreamStats run_stream(Matcher& matcher, const Dataset& data, const Rectifier* r
   }
   bar.finish();
   stats.seconds = seconds_since(t0);
-  stats.peak_memory_mb = peak_memory_mb();
+  stats.peak_memory_mb = peak_resident_bytes() / (1024.0 * 1024.0);
   return stats;
 }
 

@@ -154,6 +154,11 @@ void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::stri
   add_estimate_option(cmd, settings.estimate_radius);
   add_agreement_option(cmd, settings.agreement);
   add_hint_options(cmd, hints, settings.hints.min_confidence, other);
+  cmd.add_option("--max-memory", settings.max_memory_mb,
+                 "MB a prediction keeps within (default: what the machine has free, or the "
+                 "cgroup's limit): a method whose estimated peak exceeds it is refused before it "
+                 "allocates, naming the estimate, and the network's upscaling is held to what fits")
+      ->check(at_least(0.0));
 }
 
 HintSource hint_source(const std::string& hints) {

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "data/batch.h"
+#include "infer/memory_estimate.h"
 
 namespace tristereo {
 
@@ -26,6 +27,10 @@ void PredictorSettings::validate() const {
   }
   if (!(upscale_target == 0 || (upscale_target > 0 && upscale_target <= 1))) {
     throw Error(fmt::format("upscale_target must be 0 (off) or in (0, 1], not {}", upscale_target));
+  }
+  if (!(max_memory_mb >= 0)) {
+    throw Error(fmt::format("max_memory_mb must be 0 (what the machine has) or positive, not {}",
+                            max_memory_mb));
   }
   refinement.validate();
   agreement.validate();
@@ -104,7 +109,7 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat
       net.predict(b.left, b.middle, b.right, settings_.estimate_radius, h, ratio)[0]);
 }
 
-double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const {
+double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const {
   if (settings_.upscale_target == 0) return 1;
   std::vector<float> d(disparity.begin<float>(), disparity.end<float>());
   auto p99 = d.begin() + static_cast<std::ptrdiff_t>(d.size() * 99 / 100);
@@ -116,6 +121,11 @@ double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size) const 
   // In steps of 1/8, so that estimates a hair apart (a uint8 and a float copy of one image) give
   // the same factor and the same upscaled size.
   f = std::floor(f * 8) / 8;
+  // No larger than a run that fits the memory budget.
+  while (budget > 0 && f >= kMinUpscale &&
+         network_peak_bytes(f * f * size.area(), net_->config().maxdisp) > budget) {
+    f -= 0.125;
+  }
   return f >= kMinUpscale ? f : 1;
 }
 
@@ -128,11 +138,17 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   if (!confidence && settings_.refinement.enabled() && settings_.refinement.min_confidence > 0) {
     confidence = &own_confidence;
   }
+  const double budget = memory_budget_bytes(settings_.max_memory_mb);
+  const double first = network_peak_bytes(sample.left.size().area(), net_->config().maxdisp);
+  check_memory(first, budget,
+               fmt::format("the network on {}x{} at maxdisp {}", sample.left.cols, sample.left.rows,
+                           net_->config().maxdisp),
+               "give a lower --maxdisp or smaller images, or run --method tri-sgm");
   TriSgmResult matcher;
   const cv::Mat hints = sample_hints(sample, &matcher);
   prepare += std::chrono::duration<double>(clock::now() - t0).count();
   cv::Mat out = run_network(sample, 1.0, hints, confidence, &prepare);
-  const double f = upscale_factor(out, sample.left.size());
+  const double f = upscale_factor(out, sample.left.size(), budget);
   if (f > 1) {
     Sample big = sample;
     for (cv::Mat* view : {&big.left, &big.middle, &big.right}) {
@@ -163,6 +179,9 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     times->refine = std::chrono::duration<double>(t2 - t1).count();
     times->total = std::chrono::duration<double>(t2 - t0).count();
     times->upscale = f;
+    times->memory_estimate =
+        f > 1 ? network_peak_bytes(f * f * sample.left.size().area(), net_->config().maxdisp)
+              : first;
   }
   return out;
 }

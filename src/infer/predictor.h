@@ -18,6 +18,7 @@ namespace tristereo {
 struct PredictTimes {
   double prepare = 0, network = 0, refine = 0, total = 0;
   double upscale = 1;
+  double memory_estimate = 0;  // bytes at the peak of the largest network run, estimated
 };
 
 // Every setting of a prediction besides the networks and their precision: the one struct that
@@ -58,6 +59,10 @@ struct PredictorSettings {
   // the sample's views over the network's range, or the sample's own `hints` (an error where it
   // has none). Where tri-sgm gave the hints, the agreement reuses its disparity.
   HintOptions hints;
+  // The memory a prediction keeps within (MB; 0: what the machine has free, or its cgroup's
+  // limit): a run whose estimate (memory_estimate.h) exceeds it is refused before allocating, and
+  // the upscaling is held to a factor whose run fits.
+  double max_memory_mb = 0;
 
   void validate() const;  // throws Error naming the setting
   // The network alone, as the trainer validates it: no refinement, no upscaling, no agreement,
@@ -109,7 +114,7 @@ class Predictor {
   // The hints of `sample` under settings_.hints (empty: none); `matcher` receives tri-sgm's result
   // where it made them.
   cv::Mat sample_hints(const Sample& sample, TriSgmResult* matcher) const;
-  double upscale_factor(const cv::Mat& disparity, cv::Size size) const;
+  double upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const;
 
  public:
   static constexpr double kMinUpscale = 1.25, kMaxUpscale = 4.0, kMaxUpscaledPixels = 4e6;

@@ -184,7 +184,8 @@ class PythonPredictor {
                   int refine_radius, double refine_min_confidence, double upscale_target,
                   const std::optional<std::string>& pair_weights, double estimate_radius,
                   double matcher_agreement, double matcher_trust, const std::string& hints,
-                  double hint_min_confidence, double confidence_radius, double refine_sigma)
+                  double hint_min_confidence, double confidence_radius, double refine_sigma,
+                  double max_memory_mb)
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
@@ -199,6 +200,7 @@ class PythonPredictor {
     settings_.agreement.trust_confidence = matcher_trust;
     settings_.hints.source = parse_hint_source(hints);
     settings_.hints.min_confidence = hint_min_confidence;
+    settings_.max_memory_mb = max_memory_mb;
     settings_.validate();
     at::set_num_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
@@ -311,44 +313,47 @@ PYBIND11_MODULE(tristereo, m) {
 
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
-      .def(py::init<const std::optional<std::string>&, const std::string&, int,
-                    std::optional<int64_t>, const std::string&, int, double, double,
-                    const std::optional<std::string>&, double, double, double, const std::string&,
-                    double, double, double>(),
-           py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
-           py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
-           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
-           py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
-           py::arg("upscale_target") = PredictorSettings::kDefaultUpscaleTarget,
-           py::arg("pair_weights") = py::none(),
-           py::arg("estimate_radius") = PredictorSettings::kDefaultEstimateRadius,
-           py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
-           py::arg("matcher_trust") = MatcherAgreement{}.trust_confidence,
-           py::arg("hints") = hint_source_name(HintOptions{}.source),
-           py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
-           py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
-           py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
-           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
-           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
-           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
-           "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
-           "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
-           "disparities upscaled "
-           "and run again (0: off), as tristereo infer --upscale-target; pair_weights: what runs "
-           "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
-           "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
-           "network's distribution within this many px of its most probable disparity (0: over "
-           "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
-           "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
-           "off), as tristereo infer --matcher-agreement; matcher_trust: tri-sgm's pixels of at "
-           "least "
-           "this confidence take its value (0: off), as --matcher-trust; hints: what guides the "
-           "network's cost "
-           "volumes, none or tri-sgm (its pixels of at least hint_min_confidence), as tristereo "
-           "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "
-           "is the probability mass within this many px of the estimate, as "
-           "--confidence-radius; refine_sigma: the colour difference (8-bit levels) at which a "
-           "neighbour's weight in the refinement falls to e^-1/2, as --refine-sigma")
+      .def(
+          py::init<const std::optional<std::string>&, const std::string&, int,
+                   std::optional<int64_t>, const std::string&, int, double, double,
+                   const std::optional<std::string>&, double, double, double, const std::string&,
+                   double, double, double, double>(),
+          py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
+          py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
+          py::arg("refine_radius") = WeightedMedianOptions{}.radius,
+          py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
+          py::arg("upscale_target") = PredictorSettings::kDefaultUpscaleTarget,
+          py::arg("pair_weights") = py::none(),
+          py::arg("estimate_radius") = PredictorSettings::kDefaultEstimateRadius,
+          py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
+          py::arg("matcher_trust") = MatcherAgreement{}.trust_confidence,
+          py::arg("hints") = hint_source_name(HintOptions{}.source),
+          py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
+          py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
+          py::arg("refine_sigma") = WeightedMedianOptions{}.sigma, py::arg("max_memory_mb") = 0.0,
+          "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
+          "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
+          "weighted median under the left view that sharpens the disparity's edges (0: off), as "
+          "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
+          "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
+          "disparities upscaled "
+          "and run again (0: off), as tristereo infer --upscale-target; pair_weights: what runs "
+          "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
+          "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
+          "network's distribution within this many px of its most probable disparity (0: over "
+          "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
+          "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
+          "off), as tristereo infer --matcher-agreement; matcher_trust: tri-sgm's pixels of at "
+          "least "
+          "this confidence take its value (0: off), as --matcher-trust; hints: what guides the "
+          "network's cost "
+          "volumes, none or tri-sgm (its pixels of at least hint_min_confidence), as tristereo "
+          "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "
+          "is the probability mass within this many px of the estimate, as "
+          "--confidence-radius; refine_sigma: the colour difference (8-bit levels) at which a "
+          "neighbour's weight in the refinement falls to e^-1/2, as --refine-sigma; max_memory_mb: "
+          "a prediction whose estimated peak exceeds it is refused before allocating (0: what "
+          "the machine has free), as --max-memory")
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

@@ -329,6 +329,18 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   r = run_cli("--help", dir);
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.output.find("profile"), std::string::npos);
+  // More memory than --max-memory allows: refused before the work, with the estimate.
+  const std::string tsukuba = testing::source_path("data/samples/middlebury2001/tsukuba/");
+  for (const std::string method : {"net", "tri-sgm", "sgbm"}) {
+    r = run_cli("infer --max-memory 100 --method " + method + " --maxdisp 128 --left " + tsukuba +
+                    "scene1.row3.col3.png --right " + tsukuba + "scene1.row3.col5.png --out " +
+                    dir.file("mem"),
+                dir);
+    EXPECT_NE(r.status, 0) << method;
+    EXPECT_NE(r.output.find("on 384x288"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("needs about"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("mem/disparity.pfm"))) << method;
+  }
   r = run_cli("infr --left x", dir);  // a misspelt command is named, with the real ones
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("unknown command 'infr': the commands are demo, infer, eval"),

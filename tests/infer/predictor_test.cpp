@@ -341,6 +341,17 @@ TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   change(predictor, [&](PredictorSettings& p) { p.confidence_radius = radius; });
   EXPECT_LT(cv::norm(got_confidence, want_confidence, cv::NORM_INF), 1e-5);
   EXPECT_GT(cv::norm(got_confidence, unscaled_confidence, cv::NORM_INF), 1e-3);
+  // Held to what fits a memory budget (memory_estimate.h): 318 MB takes 1.25x of this 48 x 96
+  // scene (1.625x would need 329 MB), 310 MB not even its first run (311 MB): refused, named.
+  change(predictor, [&](PredictorSettings& p) {
+    p.upscale_target = target;
+    p.max_memory_mb = 318;
+  });
+  predictor.predict(s, &t);
+  EXPECT_EQ(t.upscale, 1.25);
+  change(predictor, [](PredictorSettings& p) { p.max_memory_mb = 310; });
+  EXPECT_THROW(predictor.predict(s), Error);
+  change(predictor, [](PredictorSettings& p) { p.max_memory_mb = 0; });
   // Below 1.25x it does not.
   change(predictor, [&](PredictorSettings& p) { p.upscale_target = 1.2 * p99 / maxdisp; });
   EXPECT_EQ(cv::norm(predictor.predict(s, &t), raw, cv::NORM_INF), 0);

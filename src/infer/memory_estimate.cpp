@@ -1,0 +1,102 @@
+#include "infer/memory_estimate.h"
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace tristereo {
+
+namespace {
+
+constexpr double kMB = 1024.0 * 1024.0;
+
+// Resident memory of this process now (VmRSS), in bytes; 0 where unreadable.
+double resident_bytes() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  double kb = 0;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    if (fields >> key && key == "VmRSS:" && fields >> kb) return kb * 1024.0;
+  }
+  return 0;
+}
+
+double mem_available_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    if (fields >> key && key == "MemAvailable:" && fields >> kb) return kb * 1024.0;
+  }
+  return 0;
+}
+
+// cgroup v2's memory.max (then v1's limit); 0 where there is none.
+double cgroup_limit_bytes() {
+  for (const char* path :
+       {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    std::ifstream in(path);
+    std::string value;
+    if (!(in >> value) || value == "max") continue;
+    try {
+      const double bytes = std::stod(value);
+      if (bytes > 0 && bytes < 1e18) return bytes;  // v1 writes a huge number for "none"
+    } catch (const std::exception&) {
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+// Fitted to peak resident memory (fp32, 2 threads): measured 443, 1,053 and 3,225 MB
+// at 320x240, 640x480 and 1280x960 (maxdisp 128) and 1,626 MB at 640x480, maxdisp 256.
+double network_peak_bytes(double pixels, int64_t maxdisp) {
+  return 300 * kMB + pixels * (600.0 + 14.6 * static_cast<double>(maxdisp));
+}
+
+// Measured 226, 383 and 1,010 MB at the same sizes (maxdisp 128), 572 MB at maxdisp 256.
+double tri_sgm_peak_bytes(double pixels, int64_t maxdisp) {
+  return 175 * kMB + pixels * (70.0 + 4.8 * static_cast<double>(maxdisp));
+}
+
+// Measured 314 MB at 640x480, maxdisp 256.
+double sgbm_peak_bytes(double pixels, int64_t maxdisp) {
+  return 175 * kMB + pixels * (20.0 + 2.0 * static_cast<double>(maxdisp));
+}
+
+double available_memory_bytes() {
+  const double system = mem_available_bytes();
+  const double own = system > 0 ? system + resident_bytes() : 0;
+  const double limit = cgroup_limit_bytes();
+  if (own > 0 && limit > 0) return std::min(own, limit);
+  return std::max(own, limit);
+}
+
+double memory_budget_bytes(double max_memory_mb) {
+  return max_memory_mb > 0 ? max_memory_mb * kMB : available_memory_bytes();
+}
+
+void check_memory(double estimate, double budget, const std::string& what,
+                  const std::string& remedy) {
+  if (budget <= 0 || estimate <= budget) return;
+  throw Error(fmt::format(
+      "{} needs about {:.1f} GB at its peak, more than the {:.1f} GB this process may use "
+      "(--max-memory, or what the machine has free); {}",
+      what, estimate / (1024 * kMB), budget / (1024 * kMB), remedy));
+}
+
+double peak_resident_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) * 1024.0;  // Linux counts in KB
+}
+
+}  // namespace tristereo

@@ -1,0 +1,36 @@
+#pragma once
+
+// A prediction's peak memory, known before it is spent: estimates from the image size and the
+// disparity range, fitted to the peak resident memory of `tristereo infer` (fp32, 2 threads) at
+// 320x240, 640x480 and 1280x960 and at maxdisp 128 and 256 (docs/speed.md, "Memory"), and what
+// this process may use.
+
+#include <cstdint>
+#include <string>
+
+namespace tristereo {
+
+// Bytes at the peak of one run of the network on `pixels` (H x W of the Left view) at `maxdisp`,
+// the process's own libraries and weights included: the cost volumes and hourglass at a quarter
+// of the resolution and the full-resolution regression grow with H x W x maxdisp.
+double network_peak_bytes(double pixels, int64_t maxdisp);
+// The same for tri-sgm (its matching cost and aggregation, D x H x W) and OpenCV's SGBM.
+double tri_sgm_peak_bytes(double pixels, int64_t maxdisp);
+double sgbm_peak_bytes(double pixels, int64_t maxdisp);
+
+// What this process may hold: the lower of the memory the system has available (MemAvailable,
+// plus what this process holds already) and its cgroup's limit; 0 where neither can be read.
+double available_memory_bytes();
+
+// The budget a run keeps within: `max_memory_mb` where given (> 0), else available_memory_bytes().
+double memory_budget_bytes(double max_memory_mb);
+
+// Throws Error, before anything is allocated, where `estimate` exceeds `budget` (> 0): "`what`
+// needs about N GB at its peak, more than the M GB this process may use; `remedy`".
+void check_memory(double estimate, double budget, const std::string& what,
+                  const std::string& remedy);
+
+// This process's peak resident memory so far.
+double peak_resident_bytes();
+
+}  // namespace tristereo
