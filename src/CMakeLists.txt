@@ -127,6 +127,13 @@ add_custom_target(tristereo_git_commit
           -DOUT=${PROJECT_BINARY_DIR}/generated/git_commit.h -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/git_commit.h)
 
+# Evaluation beside inference: what `eval` reports (the HTML page); above metrics and infer.
+tristereo_library(tristereo_eval
+  SOURCES
+    eval/html_report.cpp
+  DEPS tristereo_metrics tristereo_core ${OpenCV_LIBS})
+target_include_directories(tristereo_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 add_executable(tristereo
   app/main.cpp
   app/version.cpp
@@ -140,6 +147,7 @@ add_executable(tristereo
   app/bench_command.cpp
   app/calibrate_command.cpp)
 target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
+  tristereo_eval
   CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo PRIVATE TRISTEREO_VERSION="${PROJECT_VERSION}")

@@ -38,6 +38,7 @@ add_executable(tristereo_tests
   infer/memory_estimate_test.cpp
   infer/matcher_agreement_test.cpp
   infer/predictor_test.cpp
+  eval/html_report_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
   metrics/sparsification_test.cpp
@@ -47,6 +48,7 @@ add_executable(tristereo_tests
   train/weight_average_test.cpp
 )
 target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
+  tristereo_eval
   GTest::gtest nlohmann_json::nlohmann_json)
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})

@@ -23,6 +23,7 @@
 #include "data/datasets.h"
 #include "data/hint_sampling.h"
 #include "data/image_io.h"
+#include "eval/html_report.h"
 #include "infer/color_map.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
@@ -39,7 +40,8 @@ struct EvalOptions {
   DatasetOptions dataset;
   std::vector<std::string> methods = {"net"};
   std::string json;
-  std::string out;  // per-image rows, error maps, colourised predictions
+  std::string out;     // per-image rows, error maps, colourised predictions
+  std::string report;  // one HTML page of them
   int64_t samples = 0;
   std::string precision = "auto";
   bool pair_mode = false;       // feed R as M: the binocular deployment of trinocular data
@@ -254,6 +256,22 @@ void print_method(const Method& m, nlohmann::ordered_json& j) {
   j[m.name] = out;
 }
 
+// --report: the page of html_report, its means over images those --json gives as mean/img.
+void write_report(const EvalOptions& o, const std::vector<Method>& methods,
+                  std::vector<ReportImage> images) {
+  std::vector<ReportMethod> summary;
+  for (const Method& m : methods) {
+    ReportMethod r{m.name, mean_over_samples(m.per_sample), {}};
+    if (m.pool && m.pool->pixels() > 0) r.sparsification = m.pool->curve();
+    summary.push_back(std::move(r));
+  }
+  ReportOptions ro;
+  ro.title = fmt::format("tristereo eval: {} ({} images{})", o.dataset.kind, images.size(),
+                         o.pair_mode ? ", pair mode" : "");
+  write_file_atomically(o.report, html_report(summary, std::move(images), ro));
+  spdlog::info("wrote {}", o.report);
+}
+
 void run_eval(const EvalOptions& o) {
   const auto data = make_dataset(o.dataset);
   const int64_t n = o.samples > 0 ? std::min<int64_t>(o.samples, data->size())
@@ -265,6 +283,7 @@ void run_eval(const EvalOptions& o) {
       make_methods(o, o.pair_mode || data->test_view(0).binocular, maxdisp);
   if (!o.out.empty()) fs::create_directories(o.out);
   std::string csv = "method,id,pixels,epe,d1,px1,mre,pxre1,bad2,gross\n";
+  std::vector<ReportImage> report;  // with --report: every image's views and metrics
   {
     ProgressBar bar("eval " + o.dataset.kind, n, "samples");
     for (int64_t i = 0; i < n; ++i) {
@@ -293,6 +312,7 @@ void run_eval(const EvalOptions& o) {
             s.id, maxdisp));
       }
       std::string shown;
+      ReportImage image{s.id, s.left, {}};
       for (Method& m : methods) {
         cv::Mat confidence;
         const auto t0 = std::chrono::steady_clock::now();
@@ -323,14 +343,19 @@ void run_eval(const EvalOptions& o) {
         csv += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f}\n", m.name,
                            s.id, f.pixels, f.epe, f.d1, f.px1, f.mre, f.pxre1, f.bad2, f.gross);
         shown += fmt::format(" {} {:.2f}", m.name, f.epe);
-        if (!o.out.empty()) {
-          const std::string stem = s.id + (m.name == "net" ? "" : "_" + m.name);
-          write_png((fs::path(o.out) / (stem + "_error.png")).string(), error_map(p, s.disparity));
-          DisparityMap d{p, cv::Mat(p.size(), CV_8U, cv::Scalar(1))};
-          write_png((fs::path(o.out) / (stem + "_disparity.png")).string(),
-                    colorize_disparity_with_legend(d, maxdisp));
+        if (!o.out.empty() || !o.report.empty()) {
+          const DisparityMap d{p, cv::Mat(p.size(), CV_8U, cv::Scalar(1))};
+          ReportMethodImage view{m.name, colorize_disparity_with_legend(d, maxdisp),
+                                 error_map(p, s.disparity), f};
+          if (!o.out.empty()) {
+            const std::string stem = s.id + (m.name == "net" ? "" : "_" + m.name);
+            write_png((fs::path(o.out) / (stem + "_error.png")).string(), view.error);
+            write_png((fs::path(o.out) / (stem + "_disparity.png")).string(), view.disparity);
+          }
+          if (!o.report.empty()) image.methods.push_back(std::move(view));
         }
       }
+      if (!o.report.empty()) report.push_back(std::move(image));
       bar.advance(1, s.id + " EPE" + shown);
     }
   }
@@ -358,6 +383,7 @@ void run_eval(const EvalOptions& o) {
   j["resize"] = o.resize;
   if (!o.json.empty()) write_file_atomically(o.json, j.dump(2) + "\n");
   if (!o.out.empty()) write_file_atomically((fs::path(o.out) / "per_image.csv").string(), csv);
+  if (!o.report.empty()) write_report(o, methods, std::move(report));
 }
 
 }  // namespace
@@ -387,6 +413,10 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--json", o->json, "write the metrics (overall, per range, per image) here");
   cmd->add_option("--out", o->out,
                   "folder for per_image.csv, KITTI-style error maps and colourised predictions");
+  cmd->add_option("--report", o->report,
+                  "one self-contained HTML page: per image (worst first) the Left view and each "
+                  "method's colourised disparity and error map with its metrics, the summary "
+                  "table and the sparsification curves");
   cmd->add_option("--samples", o->samples, "evaluate only the first N samples")->check(at_least(1));
   cmd->add_flag("--pair-mode", o->pair_mode,
                 "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "

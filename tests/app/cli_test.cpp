@@ -606,11 +606,25 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
                 .status,
             0);
   Result r = run_cli("eval --dataset middlebury --root " + tsukuba + " --weights " +
-                         dir.file("w.pt") + " --method net sgbm --json " + dir.file("m.json"),
+                         dir.file("w.pt") + " --method net sgbm --json " + dir.file("m.json") +
+                         " --report " + dir.file("report.html"),
                      dir);
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream in(dir.file("m.json"));
   const auto j = nlohmann::json::parse(in);
+  // The report's summary rows are the JSON's means over images, and it embeds every view.
+  const std::string page = testing::read_text(dir.file("report.html"));
+  for (const char* method : {"net", "sgbm_wide", "sgbm_narrow"}) {
+    const std::string row = fmt::format("<tr class=\"method\"><td>{}</td><td>{:.3f}</td>", method,
+                                        j[method]["mean/img"]["epe"].get<double>());
+    EXPECT_NE(page.find(row), std::string::npos) << row;
+  }
+  size_t images = 0;
+  for (size_t at = page.find("<img src=\"data:image/png;base64,"); at != std::string::npos;
+       at = page.find("<img src=\"data:image/png;base64,", at + 1)) {
+    ++images;
+  }
+  EXPECT_EQ(images, 1u + 2 * 3);  // Tsukuba's Left view, disparity and error per method
   // One pixel set for all methods (the weights' maxdisp 32 bounds it), SGBM's pairs both there.
   const int64_t pixels = j["net"]["all"]["pixels"].get<int64_t>();
   EXPECT_GT(pixels, 50000);
