@@ -12,6 +12,7 @@ packages=(
   pybind11-dev python3-dev     # `import tristereo`
   python3-torch python3-numpy   # cross-checks in tests (Debian's /usr/bin/python3)
   python3-onnx python3-pil      # `export --format onnx` (onnx.checker) and its test
+  chromium                      # eval --report rendered in a browser by its test
   clang-format
 )
 missing=()

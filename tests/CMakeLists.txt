@@ -87,3 +87,9 @@ set_tests_properties(python_module PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSI
 add_test(NAME validation_curve_script
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/validation_curve_check.py
                  ${PROJECT_SOURCE_DIR})
+
+# eval --report rendered by headless Chromium: every embedded image decodes (skipped without it).
+add_test(NAME report_in_browser
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_in_browser.sh $<TARGET_FILE:tristereo>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser)
+set_tests_properties(report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

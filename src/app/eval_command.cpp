@@ -266,8 +266,7 @@ void write_report(const EvalOptions& o, const std::vector<Method>& methods,
     summary.push_back(std::move(r));
   }
   ReportOptions ro;
-  ro.title = fmt::format("tristereo eval: {} ({} images{})", o.dataset.kind, images.size(),
-                         o.pair_mode ? ", pair mode" : "");
+  ro.title = fmt::format("tristereo eval: {}{}", o.dataset.kind, o.pair_mode ? ", pair mode" : "");
   write_file_atomically(o.report, html_report(summary, std::move(images), ro));
   spdlog::info("wrote {}", o.report);
 }

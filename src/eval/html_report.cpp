@@ -130,9 +130,9 @@ std::string html_report(const std::vector<ReportMethod>& methods, std::vector<Re
       "td,th{{border:1px solid #ccc;padding:2px 8px;text-align:right}}"
       "td:first-child,th:first-child{{text-align:left}}figure{{display:inline-block;margin:4px}}"
       "figcaption{{font-size:12px}}.image{{border-top:1px solid #aaa;margin-top:12px}}"
-      "</style></head><body>\n<h1>{0}</h1>\n<h2>Mean over {1} images</h2>\n"
+      "</style></head><body>\n<h1>{0}</h1>\n<h2>Mean over {1} image{3}</h2>\n"
       "<table id=\"summary\">{2}",
-      escape(o.title), images.size(), header);
+      escape(o.title), images.size(), header, images.size() == 1 ? "" : "s");
   for (const ReportMethod& m : methods) {
     page +=
         "<tr class=\"method\"><td>" + escape(m.name) + "</td>" + metrics_cells(m.mean) + "</tr>";
@@ -153,18 +153,27 @@ std::string html_report(const std::vector<ReportMethod>& methods, std::vector<Re
     for (const ReportMethodImage& m : im.methods) {
       page += "<tr><td>" + escape(m.method) + "</td>" + metrics_cells(m.metrics) + "</tr>";
     }
-    page += "</table>\n<figure><img src=\"" + png_data_uri(im.left, o.max_width) +
-            "\" alt=\"left\"><figcaption>Left view</figcaption></figure>\n";
-    for (const ReportMethodImage& m : im.methods) {
+    page += "</table>\n<div><figure><img src=\"" + png_data_uri(im.left, o.max_width) +
+            "\" alt=\"left\"><figcaption>Left view</figcaption></figure></div>\n";
+    for (const ReportMethodImage& m : im.methods) {  // one row a method
+      page += "<div>";
       for (const auto& [image, what] :
            {std::pair{&m.disparity, "disparity"}, std::pair{&m.error, "error"}}) {
         page += "<figure><img src=\"" + png_data_uri(*image, o.max_width) + "\" alt=\"" +
                 escape(m.method) + " " + what + "\"><figcaption>" + escape(m.method) + ": " + what +
-                "</figcaption></figure>\n";
+                "</figcaption></figure>";
       }
+      page += "</div>\n";
     }
     page += "</div>\n";
   }
+  // Once loaded, the page counts its images that decoded and those that did not (a browser's
+  // check that none is broken: tests/scripts/report_in_browser.sh).
+  page +=
+      "<script>window.addEventListener('load', () => { const i = [...document.images]; "
+      "document.body.dataset.loadedImages = i.filter(x => x.naturalWidth > 0).length; "
+      "document.body.dataset.brokenImages = i.filter(x => x.naturalWidth == 0).length; });"
+      "</script>\n";
   return page + "</body></html>\n";
 }
 
