@@ -10,6 +10,12 @@ docs/training.md, "A learned last stage (2026-12-17)".
   last_stage_study.py train DIR OUT a small dilated network that mixes tri-sgm's filled disparity
                                     with the network's (and a residual of at most RESIDUAL px),
                                     trained on the training sets' candidates, scored on both splits
+  last_stage_study.py fills DIR     tri-sgm's holes filled from its nearest kept values along the
+                                    row (and column), the one nearest the network's value, or the
+                                    network's where none is within T px
+  last_stage_study.py hint_blocks DIR  tri-sgm's confident pixels as hints pooled to the cost
+                                    volume's 4 x 4 blocks (mean, median, nearest the centre):
+                                    how far each block's hint lies from the ground truth
 
 Environment: TRISTEREO (the binary, default build/tristereo), DATA (../shared/data), WEIGHTS and
 PAIR_WEIGHTS (the network's; default the bundled ones), STEPS (1200), WIDTH (16), RESIDUAL (2).
@@ -192,9 +198,95 @@ def train(cand, out):
             show('tri-sgm filled', rows[:, 1])
 
 
+def nearest_kept(d, kept, axis, reverse):
+    """Each pixel's nearest kept value before it along `axis` (after it with `reverse`); 0: none."""
+    a, k = (d, kept) if axis == 1 else (d.T, kept.T)
+    if reverse:
+        a, k = a[:, ::-1], k[:, ::-1]
+    idx = np.maximum.accumulate(np.where(k, np.arange(a.shape[1])[None], -1), axis=1)
+    out = np.where(idx >= 0, np.take_along_axis(a, np.maximum(idx, 0), 1), 0)
+    if reverse:
+        out = out[:, ::-1]
+    return out if axis == 1 else out.T
+
+
+def fills(cand):
+    for mode in MODES:
+        for split, sets in (('training', TRAIN), ('validation', VAL)):
+            out = {}
+            for s in sets:
+                r = load(cand, s, mode)
+                gt, net, sgm = r['gt'], r['net'], r['sgm']
+                kept = sgm > 0
+                rows = [nearest_kept(sgm, kept, 1, rev) for rev in (False, True)]
+                cols = [nearest_kept(sgm, kept, 0, rev) for rev in (False, True)]
+
+                def nearest_net(cands):
+                    c = np.stack([np.where(x > 0, x, 1e6) for x in cands])
+                    i = np.argmin(np.abs(c - net[None]), 0)
+                    return np.take_along_axis(c, i[None], 0)[0]
+                c = {'network': net, 'tri-sgm filled': r['fill'],
+                     'kept, else the network': np.where(kept, sgm, net)}
+                for name, cands in (('row', rows), ('row and column', rows + cols)):
+                    p = nearest_net(cands)
+                    c[f'{name} value nearest the network'] = np.where(kept, sgm, p)
+                    for t in (4, 8):
+                        c[f'{name}, network beyond {t} px'] = np.where(
+                            kept, sgm, np.where(np.abs(p - net) > t, net, p))
+                for k, v in c.items():
+                    out.setdefault(k, []).append(metrics(v, gt))
+            print(f'== {mode} {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
+            for k, v in out.items():
+                show(k, v)
+
+
+def hint_blocks(cand, factor=4):
+    def blocks(a):
+        h, w = a.shape[0] // factor * factor, a.shape[1] // factor * factor
+        return a[:h, :w].reshape(h // factor, factor, w // factor, factor).transpose(
+            0, 2, 1, 3).reshape(h // factor, w // factor, factor * factor)
+    yy, xx = np.meshgrid(np.arange(factor), np.arange(factor), indexing='ij')
+    order = np.argsort(((yy - 1.5) ** 2 + (xx - 1.5) ** 2).ravel(), kind='stable')
+    centre = [5, 6, 9, 10]  # the block's central 2 x 2
+    for split, sets in (('training', TRAIN), ('validation', VAL)):
+        for threshold in (0.5, 0.8):
+            rows = {}
+            for s in sets:
+                r = load(cand, s, 'tri')
+                gt, sgm = r['gt'], r['sgm']
+                h = np.where((sgm > 0) & (r['sgm_c'] >= threshold), sgm, 0)
+                m = (h > 0) & (gt > 0)
+                rows.setdefault('hinted pixels %, of them > 2 px off %', []).append(
+                    [100 * m.mean(), 100 * (np.abs(h[m] - gt[m]) > 2).mean()])
+                hb, gb = blocks(h), blocks(gt)
+                v = hb > 0
+                n = v.sum(-1)
+                g = gb[..., centre]
+                gv = (g > 0).sum(-1)
+                truth = np.where(gv > 0, (g * (g > 0)).sum(-1) / np.maximum(gv, 1), 0)
+                sel = (n > 0) & (truth > 0)
+                hbo = hb[..., order]
+                values = {
+                    'mean': (hb * v).sum(-1) / np.maximum(n, 1),
+                    'median': np.nanmedian(np.where(v, hb, np.nan)[sel], -1),
+                    'nearest the centre': np.take_along_axis(
+                        hbo, np.argmax(hbo > 0, -1)[..., None], -1)[..., 0]}
+                for name, val in values.items():
+                    e = np.abs((val[sel] if val.ndim == 2 else val) - truth[sel])
+                    rows.setdefault(f'{name}: blocks > 4 px, > 8 px off %', []).append(
+                        [100 * (e > 4).mean(), 100 * (e > 8).mean()])
+                spread = np.where(v, hb, -1e9).max(-1) - np.where(v, hb, 1e9).min(-1)
+                rows.setdefault('blocks whose hints span > 4 px %', []).append(
+                    [100 * ((n > 0) & (spread > 4)).sum() / max((n > 0).sum(), 1), 0])
+            print(f'== {split}, tri-sgm confidence >= {threshold}')
+            for k, v in rows.items():
+                print(f'{k:44s}', ' '.join(f'{x:7.3f}' for x in np.mean(v, 0)))
+
+
 if __name__ == '__main__':
-    if len(sys.argv) < 3 or sys.argv[1] not in ('dump', 'rules', 'train'):
+    if len(sys.argv) < 3 or sys.argv[1] not in ('dump', 'rules', 'train', 'fills', 'hint_blocks'):
         sys.exit(__doc__)
     {'dump': lambda: dump(sys.argv[2]), 'rules': lambda: rules(sys.argv[2]),
+     'fills': lambda: fills(sys.argv[2]), 'hint_blocks': lambda: hint_blocks(sys.argv[2]),
      'train': lambda: train(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else 'last_stage.pt')
      }[sys.argv[1]]()
