@@ -77,7 +77,11 @@ TEST(Predictor, TheMostConfidentHalfOfHeldOutSyntheticPixelsHasFarLessError) {
   // The weights trained on synthetic street scenes, on held-out ones (seed 9999).
   TriStereoNet net = load_network(testing::source_path("data/weights/tristereo_small_cpu.pt"),
                                   ModelConfig{}, LoadOptions{});
-  Predictor predictor(net, native_precision());  // as --precision auto runs it
+  // As --precision auto runs it, without the upscaled second run (a fourth of the test's time;
+  // the confidence is the network's own either way).
+  PredictorSettings settings;
+  settings.upscale_target = 0;
+  Predictor predictor(net, native_precision(), settings);
   SynthOptions o;
   o.height = 128;
   o.width = 256;
@@ -101,9 +105,10 @@ TEST(Predictor, TheMostConfidentHalfOfHeldOutSyntheticPixelsHasFarLessError) {
     curves.push_back(sparsification_curve(errors, conf));
   }
   const SparsificationCurve c = SparsificationCurve::mean(curves);
-  // Measured 2.79 px for the most confident half against 4.77 px for all (0.58): the issue's
-  // target of half is not met by this measure on these scenes (on the real validation sets the
-  // bundled weights reach 0.70 against 3.51 px); the bound keeps what it does achieve.
+  // Measured 1.90 px for the most confident half against 3.33 px for all (0.57; with the
+  // upscaled run 2.79 against 4.77): the target of half is not met by this measure on
+  // these scenes (on the real validation sets the bundled weights reach 0.70 against 3.51 px);
+  // the bound keeps what it does achieve.
   EXPECT_LE(c.epe[4], 0.65 * c.epe[9]) << "50 %: " << c.epe[4] << " px, all: " << c.epe[9];
   EXPECT_LT(c.area, c.epe[9]);
 }
@@ -214,7 +219,9 @@ TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
   TriStereoNet net = real_weights();
   const Sample triple = small_scene();
   const Sample pair = stereo_pair(triple);
-  Predictor predictor(net, Precision::kFp32);
+  PredictorSettings settings;  // the default agreement, without the upscaled runs (test time)
+  settings.upscale_target = 0;
+  Predictor predictor(net, Precision::kFp32, settings);
   ASSERT_TRUE(predictor.settings().agreement.enabled());
   for (const Sample& s : {triple, pair}) {
     const cv::Mat got = predictor.predict(s);
