@@ -15,25 +15,14 @@ namespace {
 
 constexpr double kMB = 1024.0 * 1024.0;
 
-// Resident memory of this process now (VmRSS), in bytes; 0 where unreadable.
-double resident_bytes() {
-  std::ifstream in("/proc/self/status");
+// A "Key: N kB" line of a /proc file, in bytes; 0 where unreadable.
+double proc_kb_field(const char* path, const std::string& name) {
+  std::ifstream in(path);
   std::string key;
   double kb = 0;
   for (std::string line; std::getline(in, line);) {
     std::istringstream fields(line);
-    if (fields >> key && key == "VmRSS:" && fields >> kb) return kb * 1024.0;
-  }
-  return 0;
-}
-
-double mem_available_bytes() {
-  std::ifstream in("/proc/meminfo");
-  std::string key;
-  double kb = 0;
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream fields(line);
-    if (fields >> key && key == "MemAvailable:" && fields >> kb) return kb * 1024.0;
+    if (fields >> key && key == name && fields >> kb) return kb * 1024.0;
   }
   return 0;
 }
@@ -73,8 +62,9 @@ double sgbm_peak_bytes(double pixels, int64_t maxdisp) {
 }
 
 double available_memory_bytes() {
-  const double system = mem_available_bytes();
-  const double own = system > 0 ? system + resident_bytes() : 0;
+  const double system = proc_kb_field("/proc/meminfo", "MemAvailable:");
+  // What this process holds already (VmRSS) is its to use again.
+  const double own = system > 0 ? system + proc_kb_field("/proc/self/status", "VmRSS:") : 0;
   const double limit = cgroup_limit_bytes();
   if (own > 0 && limit > 0) return std::min(own, limit);
   return std::max(own, limit);

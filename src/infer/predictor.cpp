@@ -129,7 +129,11 @@ double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size, double
   return f >= kMinUpscale ? f : 1;
 }
 
-cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence) {
+cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence,
+                           const std::function<void()>& between_stages) {
+  const auto stage_done = [&] {
+    if (between_stages) between_stages();
+  };
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double prepare = 0;
@@ -147,7 +151,9 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   TriSgmResult matcher;
   const cv::Mat hints = sample_hints(sample, &matcher);
   prepare += std::chrono::duration<double>(clock::now() - t0).count();
+  stage_done();
   cv::Mat out = run_network(sample, 1.0, hints, confidence, &prepare);
+  stage_done();
   const double f = upscale_factor(out, sample.left.size(), budget);
   if (f > 1) {
     Sample big = sample;
@@ -159,12 +165,14 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
                cv::INTER_AREA);
     out /= f;
     if (confidence) cv::resize(*confidence, *confidence, out.size(), 0, 0, cv::INTER_AREA);
+    stage_done();
   }
   const auto t1 = clock::now();
   // The confidence stays that of the network's own estimate.
   if (settings_.refinement.enabled()) {
     out = weighted_median_refine(out, sample.left, settings_.refinement,
                                  confidence ? *confidence : cv::Mat());
+    stage_done();
   }
   if (settings_.agreement.enabled()) {
     out = matcher.disparity.empty()

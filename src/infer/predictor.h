@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -89,8 +90,10 @@ class Predictor {
 
   // With `confidence`, also the network's confidence per pixel (CV_32FC1 in [0, 1]: the
   // probability mass within confidence_radius px of the sample's scale of the estimate).
+  // `between_stages` (optional) runs between the stages (hints, each network run, refinement,
+  // agreement): an exception it throws ends the prediction there (Python's Ctrl-C).
   cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr,
-                  cv::Mat* confidence = nullptr);
+                  cv::Mat* confidence = nullptr, const std::function<void()>& between_stages = {});
   TriStereoNetImpl& net() { return *net_; }
   // Binocular samples (the right image fed as middle) run on `pair` from then on: weights trained
   // for that deployment alone; triples keep the network given at construction. Its maxdisp must

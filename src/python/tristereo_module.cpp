@@ -2,6 +2,7 @@
 // on numpy arrays. The network runs without the GIL; tristereo's errors are tristereo.Error
 // (a RuntimeError) with the command line's messages.
 
+#include <fmt/format.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -54,6 +55,20 @@ cv::Mat view_from_array(const py::array& array, const char* name) {
   if (h < 1 || w < 1) throw py::value_error(std::string(name) + ": empty image");
   // The header shares the array's memory; the array outlives the prediction (it is an argument).
   cv::Mat wrapped(h, w, array.ndim() == 2 ? CV_32FC1 : CV_32FC3, const_cast<float*>(floats.data()));
+  if (scale == 1.0) {  // float pixels: finite and in [0, 1], as documented
+    cv::Point bad;
+    if (!cv::checkRange(wrapped, true, &bad)) {
+      throw py::value_error(
+          fmt::format("{}: pixel (x {}, y {}) is not a finite number", name, bad.x, bad.y));
+    }
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(wrapped.reshape(1), &lo, &hi);
+    if (lo < -1e-3 || hi > 1 + 1e-3) {
+      throw py::value_error(fmt::format(
+          "{}: float pixels must lie in [0, 1], these span {:g} .. {:g}{}", name, lo, hi,
+          hi > 1.5 && hi <= 255.5 ? " (8-bit values? divide by 255, or pass uint8)" : ""));
+    }
+  }
   cv::Mat view;
   if (array.ndim() == 2) {
     cv::Mat three[] = {wrapped, wrapped, wrapped};
@@ -241,7 +256,11 @@ class PythonPredictor {
       const std::lock_guard<std::mutex> lock(mutex_);
       Predictor predictor(net_, precision_, settings, geometry ? geometry->ratio() : 0);
       if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
-      disparity = predictor.predict(s, nullptr, &confidence);
+      // Ctrl-C ends the prediction at the next stage (the signal is Python's to handle).
+      disparity = predictor.predict(s, nullptr, &confidence, [] {
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      });
     }
     PythonPrediction p;
     p.disparity = array_from_map(disparity);

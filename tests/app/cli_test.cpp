@@ -396,16 +396,23 @@ TEST(Cli, NumbersOutsideTheirRangeOrNotFiniteAreErrorsInWords) {
 namespace tristereo {
 namespace {
 
-TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
-  testing::TempDir dir;
-  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
-                        " --count 1 --height 48 --width 96 --seed 2",
+// `count` synthetic 48 x 96 triples in dir/s (seed `seed`) and fresh fp16 weights of maxdisp 32
+// in dir/w.pt: inputs small enough for many runs of the tool.
+void synth_and_weights(const testing::TempDir& dir, int count, int seed) {
+  ASSERT_EQ(run_cli(fmt::format("synth --no-preview --out {} --count {} --height 48 --width 96 "
+                                "--seed {}",
+                                dir.file("s"), count, seed),
                     dir)
                 .status,
             0);
   ASSERT_EQ(run_cli("export --format checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir)
                 .status,
             0);
+}
+
+TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
+  testing::TempDir dir;
+  synth_and_weights(dir, 1, 2);
   const std::string views = " --left " + dir.file("s/Left/000000.png") + " --middle " +
                             dir.file("s/Middle/000000.png") + " --right " +
                             dir.file("s/Right/000000.png");
@@ -443,14 +450,7 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
 TEST(Cli, AStreamOfFramesWritesWhatTheFramesGiveOneByOne) {
   namespace fs = std::filesystem;
   testing::TempDir dir;
-  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
-                        " --count 3 --height 48 --width 96 --seed 4",
-                    dir)
-                .status,
-            0);
-  ASSERT_EQ(run_cli("export --format checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir)
-                .status,
-            0);
+  synth_and_weights(dir, 3, 4);
   const std::vector<std::string> ids = {"000000", "000001", "000002"};
   for (const char* view : {"left", "middle", "right"}) {
     const std::string from = std::string(1, static_cast<char>(std::toupper(view[0]))) + (view + 1);

@@ -8,9 +8,12 @@ Run by CTest: module_check.py TRISTEREO_BINARY MODULE_DIR SOURCE_DIR WORK_DIR.
 - the GIL is released while the network runs: another Python thread keeps running;
 - read_pfm / write_pfm round trip; metrics on maps whose answer is known by construction;
 - calibrate / Calibration / Rectifier on chessboards rendered here by ideal pinholes: the
-  baselines recovered, the rig of `tristereo calibrate`, the image of `tristereo rectify`.
+  baselines recovered, the rig of `tristereo calibrate`, the image of `tristereo rectify`;
+- float pixels outside [0, 1] or not finite are refused, naming them; Ctrl-C (SIGINT) ends a
+  prediction at its next stage.
 """
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -92,6 +95,14 @@ check(rr.depth is not None and np.allclose(rr.depth, expected, rtol=1e-4), 'rig:
 check(raises(ValueError, 'H x W x 3', lambda: p.predict(np.zeros((8, 8, 5), np.uint8),
                                                       right=np.zeros((8, 8, 5), np.uint8))),
       'five channels: ValueError')
+wide = np.full((32, 32, 3), 200.0, np.float32)  # 8-bit values passed as float
+check(raises(ValueError, 'divide by 255', lambda: p.predict(wide, right=wide)),
+      'float pixels beyond [0, 1]: ValueError naming the span')
+nan = np.full((32, 32, 3), 0.5, np.float32)
+nan[3, 7, 1] = np.nan
+check(raises(ValueError, 'pixel (x 7, y 3) is not a finite number',
+             lambda: p.predict(nan, right=np.full((32, 32, 3), 0.5, np.float32))),
+      'a NaN pixel: ValueError naming it')
 check(raises(TypeError, 'uint8, uint16 or float', lambda: p.predict(
     np.zeros((32, 32), np.int32), right=np.zeros((32, 32), np.int32))), 'int32: TypeError')
 check(raises(tristereo.Error, 'differ', lambda: p.predict(
@@ -272,6 +283,26 @@ check(rectified.dtype == np.uint8 and rectified.shape == (240, 320) and
 check(raises(tristereo.Error, 'matched by order', lambda: tristereo.calibrate(
     calib_views['left'], calib_views['middle'], calib_views['right'][:-1], square=0.03)),
       'calibrate: unmatched counts raise with the reason')
+
+# Ctrl-C ends a prediction at its next stage, not when it is done: the default upscaling makes
+# the second network run (on views upscaled about 4x) most of the time, and a SIGINT during the
+# first one ends it there.
+q = tristereo.Predictor(precision='fp32', threads=2)
+t0 = time.time()
+q.predict(views['left'], views['middle'], views['right'])
+whole = time.time() - t0
+timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT))
+timer.start()
+t0 = time.time()
+try:
+    q.predict(views['left'], views['middle'], views['right'])
+    interrupted = False
+except KeyboardInterrupt:
+    interrupted = True
+took = time.time() - t0
+timer.join()
+check(interrupted and took < 0.5 * whole,
+      f'Ctrl-C: KeyboardInterrupt after {took:.2f} s of a {whole:.2f} s prediction')
 
 if failures:
     sys.exit(f'{len(failures)} failed')
