@@ -93,3 +93,10 @@ add_test(NAME report_in_browser
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_in_browser.sh $<TARGET_FILE:tristereo>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser)
 set_tests_properties(report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The hostile-input battery (scripts/hostile_inputs.sh): every case an error naming its problem
+# or a sound result; no crash, kill or shell.
+add_test(NAME hostile_inputs
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/hostile_inputs.sh $<TARGET_FILE:tristereo>
+                 ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs)
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300)

@@ -74,10 +74,16 @@ Predictor make_predictor(const InferOptions& o, const RigGeometry* rig) {
 }
 
 DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt, double maxdisp,
-                                const std::string& name) {
+                                const std::string& name, const std::string& gt_name) {
   const torch::Tensor p = map_to_tensor(disparity), g = map_to_tensor(gt.value),
                       v = map_to_tensor(gt.valid);
   const DisparityMetrics m = finalize(measure_disparity(p, g, v, maxdisp).all);
+  if (m.pixels == 0) {  // its metrics would read 0 px over 0 pixels
+    throw Error(fmt::format(
+        "{}: no ground-truth pixel with 0 < d < {:g} to score (an empty or unreadable disparity "
+        "file, a wrong --gt-scale, or --min-confidence keeping none)",
+        gt_name, maxdisp));
+  }
   std::cout << fmt::format(
       "{}: EPE {:.3f} px, D1 {:.2f} %, px-1 {:.2f} %, MRE {:.4f}, "
       "px-re-1 {:.2f} % over {} ground-truth pixels\n",
@@ -211,6 +217,13 @@ void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometr
   OutputOptions outputs = o.outputs;
   if (outputs.color_max <= 0) outputs.color_max = matcher.maxdisp;
   const Sample& sample = p.sample;
+  if (gt) {  // scored first: a ground truth with nothing to score is an error before any file
+    check_same_size(sample.left, "the left image", gt->value, "the ground truth");
+    DisparityMap scored = *gt;
+    if (o.min_confidence > 0) scored.valid = ((gt->valid != 0) & (p.disparity > 0)) / 255;
+    report_metrics(p.disparity, scored, matcher.maxdisp, sample.id,
+                   o.gt.empty() ? "the ground truth" : o.gt);
+  }
   std::vector<std::string> written =
       write_prediction(p.dir, sample.left, p.disparity, rig, outputs);
   if (!p.confidence.empty() && outputs.pfm) {
@@ -218,10 +231,6 @@ void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometr
     write_pfm(written.back(), p.confidence);
   }
   if (gt) {
-    check_same_size(sample.left, "the left image", gt->value, "the ground truth");
-    DisparityMap scored = *gt;
-    if (o.min_confidence > 0) scored.valid = ((gt->valid != 0) & (p.disparity > 0)) / 255;
-    report_metrics(p.disparity, scored, matcher.maxdisp, sample.id);
     written.push_back((fs::path(p.dir) / "error.png").string());
     write_png(written.back(), error_map(p.disparity, *gt));
   }

@@ -142,6 +142,12 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   if (!confidence && settings_.refinement.enabled() && settings_.refinement.min_confidence > 0) {
     confidence = &own_confidence;
   }
+  if (sample.left.cols < kMinSide || sample.left.rows < kMinSide) {
+    throw Error(fmt::format(
+        "sample '{}': {}x{} views are below the network's smallest, {}x{} (its coarsest cost "
+        "cell); use larger views or --method tri-sgm",
+        sample.id, sample.left.cols, sample.left.rows, kMinSide, kMinSide));
+  }
   const double budget = memory_budget_bytes(settings_.max_memory_mb);
   const double first = network_peak_bytes(sample.left.size().area(), net_->config().maxdisp);
   check_memory(first, budget,

@@ -121,6 +121,9 @@ class Predictor {
 
  public:
   static constexpr double kMinUpscale = 1.25, kMaxUpscale = 4.0, kMaxUpscaledPixels = 4e6;
+  // Views smaller than this (either side, px) are refused: the hourglass's coarsest cell is 16
+  // px, so below it the network sees less than one cell and returns a confident guess.
+  static constexpr int kMinSide = 16;
 };
 
 }  // namespace tristereo

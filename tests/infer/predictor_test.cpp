@@ -176,6 +176,23 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   EXPECT_THROW(predictor.set_pair_network(TriStereoNet(other)), Error);
 }
 
+// Views below the network's coarsest cell (16 px) are refused, not guessed at.
+TEST(Predictor, ViewsBelowTheCoarsestCellAreRefused) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  Predictor predictor(TriStereoNet(c), Precision::kFp32, unrefined());
+  Sample s;
+  s.id = "tiny";
+  for (const cv::Size size : {cv::Size(7, 5), cv::Size(64, 15), cv::Size(1, 1)}) {
+    s.left = cv::Mat(size, CV_32FC3, cv::Scalar::all(0.5));
+    s.middle = s.right = s.left;
+    EXPECT_THROW(predictor.predict(s), Error) << size;
+  }
+  s.left = cv::Mat(16, 32, CV_32FC3, cv::Scalar::all(0.5));
+  s.middle = s.right = s.left;
+  EXPECT_EQ(predictor.predict(s).size(), cv::Size(32, 16));
+}
+
 // The bundled triple weights (trained: a random network's disparity is too smooth for its
 // confidence to matter, and sits near its maxdisp) and a small synthetic scene.
 TriStereoNet real_weights() {

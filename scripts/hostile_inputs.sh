@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# Hostile and broken inputs, as a tester would try them: every case must end in an error that
+# names the problem (a non-zero exit, the message matched) or in a sound result, and none in a
+# crash, a kill, a command run from a path or a silent nonsense result. Run by CTest.
+#
+#   scripts/hostile_inputs.sh [TRISTEREO [WORK_DIR]]   (default build/tristereo, a temp folder)
+#
+# Each case prints "ok" or "FAIL" with what happened; the exit status is the number of failures.
+set -uo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+tool=$(realpath "${1:-$root/build/tristereo}")
+work=${2:-$(mktemp -d)}
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+python=/usr/bin/python3
+t=$root/data/samples/middlebury2001/tsukuba
+L=$t/scene1.row3.col3.png M=$t/scene1.row3.col4.png R=$t/scene1.row3.col5.png
+failures=0
+
+# expect NAME PATTERN COMMAND...: an error (exit status 1 to 127: the tool's 1, the option
+# parser's own codes) with PATTERN (grep -E) in the output; "ok" as the pattern: exit status 0.
+# A signal (status above 128: a crash or a kill) is always a failure.
+expect() {
+  local name=$1 pattern=$2
+  shift 2
+  "$@" >out.txt 2>&1
+  local rc=$?
+  if [ "$pattern" = ok ] && [ $rc = 0 ]; then
+    echo "ok   $name"
+  elif [ "$pattern" != ok ] && [ $rc -ge 1 ] && [ $rc -le 127 ] && grep -qE -- "$pattern" out.txt; then
+    echo "ok   $name: $(grep -E -- "$pattern" out.txt | head -1 | cut -c1-150)"
+  else
+    echo "FAIL $name (exit $rc): $(tail -2 out.txt | tr '\n' ' ' | cut -c1-300)"
+    failures=$((failures + 1))
+  fi
+}
+
+# --- Inputs made here: weights, images, files -------------------------------------------------
+"$tool" export --format state-dict --maxdisp 32 --out sd.pt >/dev/null 2>&1
+$python - <<'PY'
+import io, zipfile
+import numpy as np
+import torch
+from PIL import Image
+sd = torch.load('sd.pt')
+first = next(iter(sd))
+nan = dict(sd)
+nan[first] = sd[first].clone().fill_(float('nan'))
+torch.save(nan, 'nan.pt')
+torch.save({k: v.to(torch.int64) if v.is_floating_point() else v for k, v in sd.items()}, 'int.pt')
+# A pickle that nests a list 100,000 deep (the reader must bound its recursion), in torch.save's
+# zip layout.
+deep = b'\x80\x02' + b'(]' * 100000 + b'a' * 99999 + b'.'
+with zipfile.ZipFile('deep.pt', 'w') as z:
+    z.writestr('archive/data.pkl', deep)
+    z.writestr('archive/version', '3\n')
+rng = np.random.default_rng(1)
+for name, (w, h) in (('tiny', (7, 5)), ('small', (64, 48))):
+    for v in 'lmr':
+        Image.fromarray(rng.integers(0, 255, (h, w, 3), np.uint8)).save(f'{name}_{v}.png')
+buf = io.BytesIO()
+Image.open('small_l.png').save(buf, 'JPEG')
+open('truncated.jpg', 'wb').write(buf.getvalue()[:len(buf.getvalue()) // 2])
+PY
+: >empty.png
+mkdir -p folder.png
+printf 'Pf\n4 2\n-1.0\n' >trailing.pfm && head -c 32 /dev/zero >>trailing.pfm && printf 'junk' >>trailing.pfm
+printf 'Pf\n384 288\n-1.0\n' >zero_gt.pfm && head -c $((384 * 288 * 4)) /dev/zero >>zero_gt.pfm
+echo '{"focal_px": 300, "cx": 32, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 0.2, "colour": 1}' >unknown_key.json
+echo '{"focal_px": 300, "cx": 1e6, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 0.2}' >far_cx.json
+echo '{"focal_px": 300, "cx": 32, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 0.2, "width": 640, "height": 480}' >other_size.json
+small=(--left small_l.png --middle small_m.png --right small_r.png)
+tsukuba=(--left "$L" --middle "$M" --right "$R")
+
+# --- No shell: paths are paths ------------------------------------------------------------------
+expect "a path with \$(...) and quotes is a path" ok \
+  "$tool" infer --method tri-sgm --maxdisp 32 "${small[@]}" --out "it's \$(touch pwned)"
+[ -e pwned ] && { echo "FAIL a command ran from a path"; failures=$((failures + 1)); }
+
+# --- Weights ------------------------------------------------------------------------------------
+expect "NaN weights" "nan.pt: '.*' holds NaN or infinite" "$tool" infer --weights nan.pt "${small[@]}" --out o
+expect "int64 weights" "int.pt: '.*' holds Long values" "$tool" infer --weights int.pt "${small[@]}" --out o
+expect "a pickle nested 100,000 deep" "deep.pt" "$tool" infer --weights deep.pt "${small[@]}" --out o
+expect "missing weights" "missing.pt" "$tool" infer --weights missing.pt "${small[@]}" --out o
+
+# --- Images -------------------------------------------------------------------------------------
+expect "a truncated JPEG" "truncated.jpg" "$tool" infer --method tri-sgm --maxdisp 32 --left truncated.jpg --right small_r.png --out o
+expect "an empty image file" "empty.png" "$tool" infer --left empty.png --right small_r.png --out o
+expect "a folder as an image" "folder.png.*folder" "$tool" infer --left folder.png --right small_r.png --out o
+expect "/dev/null as an image" "/dev/null" "$tool" infer --left /dev/null --right small_r.png --out o
+expect "views of different sizes" "differ in size" "$tool" infer --left small_l.png --right "$R" --out o
+expect "7x5 views for the network" "below the network's smallest" "$tool" infer --left tiny_l.png --middle tiny_m.png --right tiny_r.png --out o
+expect "7x5 views for tri-sgm" "7 px wide" "$tool" infer --method tri-sgm --left tiny_l.png --right tiny_r.png --out o
+
+# --- Numbers ------------------------------------------------------------------------------------
+expect "--ratio 1e9" "--ratio: must be between" "$tool" infer --ratio 1e9 "${small[@]}" --out o
+expect "--min-confidence nan" "--min-confidence" "$tool" infer --min-confidence nan "${small[@]}" --out o
+expect "--color-max -5" "--color-max" "$tool" infer --color-max -5 "${small[@]}" --out o
+expect "--max-depth -1" "--max-depth" "$tool" infer --max-depth -1 "${small[@]}" --out o
+expect "--threads 1000" "--threads: must be between 1 and 256" "$tool" --threads 1000 infer "${small[@]}" --out o
+expect "--maxdisp 100000" "--maxdisp" "$tool" infer --maxdisp 100000 "${small[@]}" --out o
+expect "sgbm searching beyond the width" "searches 48 px of disparity, but the images are 7 px wide" \
+  "$tool" infer --method sgbm --maxdisp 48 --left tiny_l.png --right tiny_r.png --out o
+expect "train --max-steps -5" "--max-steps" "$tool" train --config "$root/configs/smoke.json" --max-steps -5
+expect "eval --samples 0" "--samples" "$tool" eval --dataset middlebury --root "$t/.." --samples 0
+
+# --- Memory -------------------------------------------------------------------------------------
+expect "more memory than --max-memory" "needs about .* GB at its peak" "$tool" infer --max-memory 100 "${tsukuba[@]}" --out o
+
+# --- Rig and ground truth -----------------------------------------------------------------------
+expect "a rig key nobody reads" "colour" "$tool" infer --rig unknown_key.json "${small[@]}" --out o
+expect "a principal point outside the image" "cx" "$tool" infer --rig far_cx.json "${small[@]}" --out o
+expect "a rig of another image size" "640" "$tool" infer --rig other_size.json "${small[@]}" --out o
+expect "a PFM with trailing bytes" "trailing.pfm" "$tool" infer --method tri-sgm --maxdisp 32 "${small[@]}" --gt trailing.pfm --out o
+expect "ground truth without a valid pixel" "zero_gt.pfm: no ground-truth pixel" \
+  "$tool" infer --method tri-sgm --maxdisp 64 "${tsukuba[@]}" --gt zero_gt.pfm --out o
+
+# --- Outputs ------------------------------------------------------------------------------------
+expect "every output turned off" "every output is turned off" "$tool" infer --no-pfm --no-png --no-color "${small[@]}" --out o
+mkdir -p again && touch again/points.ply again/depth.pfm
+expect "a run into an earlier run's folder" ok "$tool" infer --method tri-sgm --maxdisp 32 "${small[@]}" --out again
+[ -e again/points.ply ] && { echo "FAIL the earlier run's points.ply is still there"; failures=$((failures + 1)); }
+("$tool" infer --method tri-sgm --maxdisp 32 "${small[@]}" --out shared >shared1.txt 2>&1) &
+("$tool" infer --method tri-sgm --maxdisp 32 "${small[@]}" --out shared >shared2.txt 2>&1) &
+if wait %1 && wait %2; then
+  echo "ok   two runs into one folder at once"
+else
+  echo "FAIL two runs into one folder at once: $(cat shared1.txt shared2.txt | tail -2)"
+  failures=$((failures + 1))
+fi
+
+# --- Commands -----------------------------------------------------------------------------------
+expect "a misspelt command" "unknown command 'infr'" "$tool" infr --left x
+
+echo "$failures failure(s)"
+exit "$failures"
