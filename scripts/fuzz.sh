@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
-#   scripts/fuzz.sh [SECONDS per target, default 60]
+#   scripts/fuzz.sh [SECONDS per target, default 60] [TARGET...]   (default: every target)
 # Targets: the PFM reader, list files, rig descriptions, the torch.save pickle interpreter, the
 # training-recipe parser. Crashes are written to
 # build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
+shift || true
+wanted=" $* "  # the targets to run; all where none is named
 if ! command -v clang++ >/dev/null || ! dpkg-query -W libclang-rt-14-dev >/dev/null 2>&1; then
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev
@@ -20,13 +22,15 @@ max_len=4096
 run_target() {
   local name=$1 corpus=$2
   shift 2
+  [ "$wanted" = "  " ] || [[ "$wanted" == *" $name "* ]] || return 0
   clang++ "${flags[@]}" "fuzz/${name}_fuzzer.cpp" "$@" -o "build-fuzz/${name}_fuzzer" \
     $(pkg-config --libs opencv4) -lfmt "${extra_libs[@]}"
   rm -rf "build-fuzz/corpus-${corpus}"
   mkdir -p "build-fuzz/corpus-${corpus}"
   cp "fuzz/corpus/${corpus}/"* "build-fuzz/corpus-${corpus}/"
-  (cd build-fuzz && "./${name}_fuzzer" -max_total_time="$seconds" -max_len="$max_len" -timeout=5 \
-    "corpus-${corpus}")
+  # A small stack (1 MiB), so that unbounded recursion on deep nesting is found as a crash.
+  (cd build-fuzz && ulimit -s 1024 && "./${name}_fuzzer" -max_total_time="$seconds" \
+    -max_len="$max_len" -timeout=5 "corpus-${corpus}")
   echo "fuzz: ${name} parser ran ${seconds}s without a crash"
 }
 run_target pfm pfm src/data/pfm.cpp src/core/file_util.cpp

@@ -49,10 +49,14 @@ torch.save(nan, 'nan.pt')
 torch.save({k: v.to(torch.int64) if v.is_floating_point() else v for k, v in sd.items()}, 'int.pt')
 # A pickle that nests a list 100,000 deep (the reader must bound its recursion), in torch.save's
 # zip layout.
-deep = b'\x80\x02' + b'(]' * 100000 + b'a' * 99999 + b'.'
-with zipfile.ZipFile('deep.pt', 'w') as z:
-    z.writestr('archive/data.pkl', deep)
-    z.writestr('archive/version', '3\n')
+deep = b'\x80\x02' + b']' * 100000 + b'a' * 99999 + b'.'
+# Tuples nested 200,000 deep left on the stack below the None that STOP returns: releasing them
+# crashed the tool (a recursion as deep as the nesting) until the reader emptied them one by one.
+dropped = b'\x80\x02' + b'(' * 200000 + b't' * 200000 + b'N.'
+for name, pickle in (('deep.pt', deep), ('dropped.pt', dropped)):
+    with zipfile.ZipFile(name, 'w') as z:
+        z.writestr('archive/data.pkl', pickle)
+        z.writestr('archive/version', '3\n')
 rng = np.random.default_rng(1)
 for name, (w, h) in (('tiny', (7, 5)), ('small', (64, 48))):
     for v in 'lmr':
@@ -79,7 +83,8 @@ expect "a path with \$(...) and quotes is a path" ok \
 # --- Weights ------------------------------------------------------------------------------------
 expect "NaN weights" "nan.pt: '.*' holds NaN or infinite" "$tool" infer --weights nan.pt "${small[@]}" --out o
 expect "int64 weights" "int.pt: '.*' holds Long values" "$tool" infer --weights int.pt "${small[@]}" --out o
-expect "a pickle nested 100,000 deep" "deep.pt" "$tool" infer --weights deep.pt "${small[@]}" --out o
+expect "a pickle nested 100,000 deep" "deep.pt: malformed pickle \\(nested more than 1000" "$tool" infer --weights deep.pt "${small[@]}" --out o
+expect "a deep structure left below the result" "dropped.pt" "$tool" infer --weights dropped.pt "${small[@]}" --out o
 expect "missing weights" "missing.pt" "$tool" infer --weights missing.pt "${small[@]}" --out o
 
 # --- Images -------------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -150,11 +151,13 @@ class Unpickler {
     kFrozenSet = 0x91,
   };
 
-  // Pickles can build reference cycles (a list that holds itself), which shared_ptr would leak:
-  // after a failure every container built is emptied.
+  // Every container the result does not hold (after a failure, all of them) is emptied before
+  // it is released: pickles can build reference cycles (a list that holds itself), which
+  // shared_ptr would leak, and structures nested thousands of levels deep and then dropped,
+  // whose release would recurse as deep and overflow the stack (found by the fuzzer).
   ~Unpickler() {
-    if (finished_) return;
     for (const PyValuePtr& v : created_) {
+      if (kept_.count(v.get()) != 0) continue;
       v->items.clear();
       v->dict.clear();
     }
@@ -165,7 +168,6 @@ class Unpickler {
   PyValuePtr run() {
     PyValuePtr result = interpret();
     check_acyclic(result);
-    finished_ = true;
     return result;
   }
 
@@ -179,7 +181,8 @@ class Unpickler {
   // one nested deeper than kMaxDepth (a state dict is a few levels deep), which would overflow
   // the stack of whatever walks it recursively, its destructor first.
   static constexpr size_t kMaxDepth = 1000;
-  void check_acyclic(const PyValuePtr& root) const {
+  // Fills kept_ with what `root` holds.
+  void check_acyclic(const PyValuePtr& root) {
     std::unordered_map<const PyValue*, int> state;  // 1: on the current path, 2: done
     std::vector<std::pair<const PyValue*, size_t>> path{{root.get(), 0}};
     state[root.get()] = 1;
@@ -189,6 +192,9 @@ class Unpickler {
       if (k == n_items + 2 * v->dict.size()) {
         state[v] = 2;
         path.pop_back();
+        if (path.empty()) {
+          for (const auto& visited : state) kept_.insert(visited.first);
+        }
         continue;
       }
       const auto& entry = k < n_items              ? v->items[k]
@@ -575,7 +581,7 @@ class Unpickler {
   std::unordered_map<int64_t, PyValuePtr> memo_;
   std::unordered_map<std::string, torch::Tensor> storages_;
   std::vector<PyValuePtr> created_;
-  bool finished_ = false;
+  std::unordered_set<const PyValue*> kept_;  // what the result holds (check_acyclic)
 };
 
 }  // namespace

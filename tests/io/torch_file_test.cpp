@@ -251,6 +251,17 @@ TEST(TorchFile, APickleNestedBeyondAThousandLevelsIsAnError) {
   EXPECT_TRUE(v->items.empty());
 }
 
+// Found by fuzz/torch_file_fuzzer.cpp under a small stack: tuples nested 200,000 deep (MARK
+// 200,000 times, then TUPLE as often) left below None on the stack, which STOP returns. The
+// result is sound, but releasing the chain left behind recursed as deep as it was nested.
+TEST(TorchFile, ADeepStructureDroppedInAValidPickleIsReleasedFlat) {
+  const TorchRecordReader none = [](const std::string&, std::vector<uint8_t>&) { return false; };
+  const size_t depth = 200000;
+  const std::string pickle = "\x80\x02" + std::string(depth, '(') + std::string(depth, 't') + "N.";
+  const PyValuePtr v = unpickle_torch_file(pickle.data(), pickle.size(), none, "dropped.pt");
+  EXPECT_EQ(v->kind, PyValue::Kind::kNone);
+}
+
 // Found by fuzz/torch_file_fuzzer.cpp: an empty storage (torch.zeros(0), a 0-byte record) was
 // copied from a null pointer. The pickle of torch.save({'empty': torch.zeros(0), 'w':
 // torch.ones(2)}), with its two records.
