@@ -280,7 +280,7 @@ int main(int argc, char** argv) {
       ->check(app::between(1, app::GlobalOptions::kMaxThreads));
   app.add_flag("-v,--verbose", global.verbose, "more output");
 
-  app.set_version_flag("--version", app::version_text());
+  app.set_version_flag("--version", app::version_text);  // computed only when asked
 
   // In the order a user meets them: --help lists them so.
   std::function<void()> run;

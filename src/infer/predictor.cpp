@@ -79,9 +79,8 @@ cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) con
       }
       return sample.hints;
     case HintSource::kTriSgm:
-      return tri_sgm_hints(sample, sample.binocular ? 1.0 : ratio_,
-                           static_cast<int>(net_->config().maxdisp), settings_.hints.min_confidence,
-                           at::get_num_threads(), matcher);
+      return tri_sgm_hints(sample, ratio_of(sample), static_cast<int>(net_->config().maxdisp),
+                           settings_.hints.min_confidence, at::get_num_threads(), matcher);
   }
   return {};
 }
@@ -95,7 +94,7 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat
                     : map_to_tensor(scale_hints(hints, scale, sample.size())).unsqueeze(0);
   *prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   TriStereoNetImpl& net = sample.binocular && has_pair_network() ? *pair_net_ : *net_;
-  const double ratio = sample.binocular ? 1.0 : ratio_;
+  const double ratio = ratio_of(sample);
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.
   if (confidence) {
@@ -182,8 +181,8 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   }
   if (settings_.agreement.enabled()) {
     out = matcher.disparity.empty()
-              ? agree_with_matcher(sample, out, sample.binocular ? 1.0 : ratio_,
-                                   settings_.agreement, at::get_num_threads())
+              ? agree_with_matcher(sample, out, ratio_of(sample), settings_.agreement,
+                                   at::get_num_threads())
               : take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence);
   }
   const auto t2 = clock::now();

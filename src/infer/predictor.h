@@ -118,6 +118,9 @@ class Predictor {
   // where it made them.
   cv::Mat sample_hints(const Sample& sample, TriSgmResult* matcher) const;
   double upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const;
+  // The baseline ratio `sample` runs at: 1 for a stereo pair (both "baselines" the same), the
+  // triple ratio otherwise.
+  double ratio_of(const Sample& sample) const { return sample.binocular ? 1.0 : ratio_; }
 
  public:
   static constexpr double kMinUpscale = 1.25, kMaxUpscale = 4.0, kMaxUpscaledPixels = 4e6;

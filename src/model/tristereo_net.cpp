@@ -28,6 +28,10 @@ void ModelConfig::validate() const {
   if (groups <= 0 || FeatureExtractionImpl::kChannels % groups != 0) {
     throw Error("groups must divide the 320 feature channels, got " + std::to_string(groups));
   }
+  check_ratio(ratio);
+}
+
+void ModelConfig::check_ratio(double ratio) {
   if (!(ratio >= 1 && ratio <= kMaxRatio)) {
     throw Error(
         fmt::format("ratio (b_LR / b_LM) must be between 1 and {:g}, got {:g}", kMaxRatio, ratio));
@@ -71,11 +75,7 @@ void TriStereoNetImpl::reconfigure(const ModelConfig& c) {
 
 torch::Tensor TriStereoNetImpl::alignment(double ratio) const {
   if (ratio == 0) ratio = config_.ratio;
-  if (!(ratio >= 1 && ratio <= ModelConfig::kMaxRatio)) {
-    throw Error(
-        fmt::format("TriStereoNet: ratio (b_LR / b_LM) must be between 1 and {:g}, got {:g}",
-                    ModelConfig::kMaxRatio, ratio));
-  }
+  ModelConfig::check_ratio(ratio);
   const std::lock_guard<std::mutex> lock(alignments_mutex_);
   torch::Tensor& m = alignments_[ratio];
   if (!m.defined()) m = natural_spline_matrix(levels(), ratio);

@@ -32,6 +32,8 @@ struct ModelConfig {
 
   // Throws Error naming the bad field.
   void validate() const;
+  // Throws Error unless 1 <= ratio <= kMaxRatio (the config's, or one call's geometry).
+  static void check_ratio(double ratio);
 };
 
 // TriStereoNet (docs/design.md §2) and its variants. Inputs are ImageNet-normalised B x 3 x H x W

@@ -349,7 +349,8 @@ PYBIND11_MODULE(tristereo, m) {
           py::arg("hints") = hint_source_name(HintOptions{}.source),
           py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
           py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
-          py::arg("refine_sigma") = WeightedMedianOptions{}.sigma, py::arg("max_memory_mb") = 0.0,
+          py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
+          py::arg("max_memory_mb") = PredictorSettings{}.max_memory_mb,
           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
