@@ -115,6 +115,7 @@ tristereo_library(tristereo_infer
     infer/predictor.cpp
     infer/bundled_data.cpp
     infer/memory_estimate.cpp
+    infer/disparity_method.cpp
   DEPS tristereo_data tristereo_model tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)
 # Where the bundled weights and samples are when the tool or module runs from its build tree; an

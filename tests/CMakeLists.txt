@@ -38,6 +38,7 @@ add_executable(tristereo_tests
   infer/memory_estimate_test.cpp
   infer/matcher_agreement_test.cpp
   infer/predictor_test.cpp
+  infer/disparity_method_test.cpp
   eval/html_report_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp

@@ -25,6 +25,7 @@
 #include "data/image_io.h"
 #include "eval/html_report.h"
 #include "infer/color_map.h"
+#include "infer/disparity_method.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
 #include "metrics/sparsification.h"
@@ -61,16 +62,13 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
 
 // One way of computing disparity and what it scored.
 struct Method {
-  // Disparity of a sample; and its confidence where `confidence` is not null and the method has
-  // one.
-  using Predict = std::function<cv::Mat(const Sample&, cv::Mat* confidence)>;
-  Method(std::string n, Predict p, bool with_confidence = false)
-      : name(std::move(n)),
-        predict(std::move(p)),
-        has_confidence(with_confidence),
-        pool(with_confidence ? std::make_unique<PooledSparsification>() : nullptr) {}
+  explicit Method(std::unique_ptr<DisparityMethod> m)
+      : method(std::move(m)),
+        name(method->name()),
+        has_confidence(method->has_confidence()),
+        pool(has_confidence ? std::make_unique<PooledSparsification>() : nullptr) {}
+  std::unique_ptr<DisparityMethod> method;
   std::string name;
-  Predict predict;
   bool has_confidence = false;                 // then the sparsification curve is measured
   std::vector<SparsificationCurve> curves;     // per image
   std::unique_ptr<PooledSparsification> pool;  // all images' pixels as one ranking
@@ -99,41 +97,6 @@ DisparityMetrics mean_over_samples(const std::vector<DisparityMetrics>& v) {
   return mean;
 }
 
-// The largest ground-truth disparity of a sample: the classical matchers' search range comes
-// from it (the next multiple of 16 above 1.1 times it), as the README's baseline settings say.
-double largest_true_disparity(const Sample& s) {
-  double lo = 0, hi = 0;
-  cv::minMaxLoc(s.disparity.value, &lo, &hi, nullptr, nullptr, s.disparity.valid);
-  return hi;
-}
-
-// A range of whole multiples of 16 covering `range` px.
-int multiple_of_16(double range) { return static_cast<int>(std::ceil(range / 16)) * 16; }
-
-cv::Mat sgbm_for_eval(const Sample& s, SgbmPair pair, double ratio, double range) {
-  const double hi = largest_true_disparity(s);
-  const double share = pair == SgbmPair::kNarrow ? 1 / ratio : 1.0;
-  SgbmOptions so;
-  so.pair = pair;
-  so.ratio = ratio;
-  so.num_disparities = range > 0 ? multiple_of_16(range * share) : sgbm_num_disparities(hi * share);
-  return sgbm_disparity(s.left, s.narrow_view(), s.right, so);
-}
-
-// tri-sgm over the same range, holes filled the same way as SGBM's; with `min_confidence` > 0
-// unfilled (the caller keeps the pixels at least that confident: the proxy labels' view).
-cv::Mat tri_sgm_for_eval(const Sample& s, TriSgmOptions to, TriSgmViews views, double ratio,
-                         double range, double min_confidence, cv::Mat* confidence) {
-  to.views = views;
-  to.ratio = ratio;
-  to.maxdisp = range > 0 ? multiple_of_16(range) : sgbm_num_disparities(largest_true_disparity(s));
-  to.fill = min_confidence <= 0;
-  to.threads = std::max(1, at::get_num_threads());
-  TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
-  if (confidence) *confidence = r.confidence;
-  return r.disparity;
-}
-
 // One image's curve, and its pixels into the pool: its scored pixels with 0 < d_gt < maxdisp.
 void add_image_curve(const cv::Mat& p, const cv::Mat& confidence, const DisparityMap& gt,
                      const cv::Mat& scored, double maxdisp,
@@ -152,57 +115,48 @@ void add_image_curve(const cv::Mat& p, const cv::Mat& confidence, const Disparit
                                   : sparsification_curve(errors, confidences));
 }
 
-// The methods to evaluate; `maxdisp` becomes the network's when one is evaluated.
+// The methods to evaluate (sgbm on both pairs and tri-sgm on each pair alone too, for triples:
+// what the third view adds, measured); `maxdisp` becomes the network's when one is evaluated.
 std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& maxdisp) {
+  MethodSettings base;
+  base.ratio = o.network.config.ratio;
+  base.range = o.matcher_range;
+  base.tri_sgm = o.tri_sgm;
+  base.tri_sgm.fill = o.min_confidence <= 0;  // unfilled: the caller keeps the confident pixels
+  auto network = [&o] {
+    const Precision precision = parse_precision(o.precision);
+    NetworkOptions network = o.network;
+    if (network.weights.empty()) network.weights = bundled_weights_path();
+    spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
+    if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
+    auto predictor = std::make_shared<Predictor>(make_network(network), precision,
+                                                 predictor_settings(o.predictor, o.hints));
+    add_pair_network(*predictor, o.network);
+    return predictor;
+  };
   std::vector<Method> methods;
+  auto add = [&](MethodSettings m) { methods.emplace_back(make_disparity_method(m, network)); };
   for (const std::string& name : o.methods) {
-    if (name == "net") {
-      const Precision precision = parse_precision(o.precision);
-      NetworkOptions network = o.network;
-      if (network.weights.empty()) network.weights = bundled_weights_path();
-      spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
-      if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
-      auto predictor = std::make_shared<Predictor>(make_network(network), precision,
-                                                   predictor_settings(o.predictor, o.hints));
-      add_pair_network(*predictor, o.network);
-      maxdisp = static_cast<double>(predictor->net().config().maxdisp);
-      methods.emplace_back(
-          "net",
-          [predictor](const Sample& s, cv::Mat* c) { return predictor->predict(s, nullptr, c); },
-          true);
-    } else if (name == "sgbm") {
-      const double r = o.network.config.ratio, range = o.matcher_range;
-      methods.emplace_back("sgbm_wide", [r, range](const Sample& s, cv::Mat*) {
-        return sgbm_for_eval(s, SgbmPair::kWide, r, range);
-      });
-      if (!binocular) {
-        methods.emplace_back("sgbm_narrow", [r, range](const Sample& s, cv::Mat*) {
-          return sgbm_for_eval(s, SgbmPair::kNarrow, r, range);
-        });
+    MethodSettings m = base;
+    m.method = name;
+    if (name == "sgbm") {
+      for (SgbmPair pair : binocular ? std::vector<SgbmPair>{SgbmPair::kWide}
+                                     : std::vector<SgbmPair>{SgbmPair::kWide, SgbmPair::kNarrow}) {
+        m.sgbm_pair = pair;
+        add(m);
       }
     } else if (name == "tri-sgm") {
-      // Trinocular, and each pair alone: what the third view adds, measured.
-      const double r = o.network.config.ratio;
-      const std::vector<std::pair<std::string, TriSgmViews>> variants =
-          binocular
-              ? std::vector<std::pair<std::string, TriSgmViews>>{{"tri_sgm", TriSgmViews::kWide}}
-              : std::vector<std::pair<std::string, TriSgmViews>>{
-                    {"tri_sgm", TriSgmViews::kBoth},
-                    {"tri_sgm_wide", TriSgmViews::kWide},
-                    {"tri_sgm_narrow", TriSgmViews::kNarrow}};
-      const double c = o.min_confidence;
-      o.tri_sgm.validate();
-      for (const auto& [label, views] : variants) {
-        const TriSgmViews v = views;
-        methods.emplace_back(
-            label,
-            [t = o.tri_sgm, v, r, c, range = o.matcher_range](const Sample& s, cv::Mat* conf) {
-              return tri_sgm_for_eval(s, t, v, r, range, c, conf);
-            },
-            true);
+      // A stereo pair's tri-sgm is its wide pair's.
+      for (TriSgmViews views :
+           binocular ? std::vector<TriSgmViews>{TriSgmViews::kBoth}
+                     : std::vector<TriSgmViews>{TriSgmViews::kBoth, TriSgmViews::kWide,
+                                                TriSgmViews::kNarrow}) {
+        m.tri_sgm.views = views;
+        add(m);
       }
     } else {
-      throw Error("eval: --method '" + name + "': expected net, sgbm or tri-sgm");
+      add(m);
+      if (name == "net") maxdisp = methods.back().method->maxdisp();
     }
   }
   for (Method& m : methods) m.sparse = o.min_confidence > 0 && m.has_confidence;
@@ -315,7 +269,7 @@ void run_eval(const EvalOptions& o) {
       for (Method& m : methods) {
         cv::Mat confidence;
         const auto t0 = std::chrono::steady_clock::now();
-        cv::Mat p = m.predict(s, m.has_confidence ? &confidence : nullptr);
+        cv::Mat p = m.method->predict(s, nullptr, m.has_confidence ? &confidence : nullptr);
         m.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (m.sparse) p.setTo(0, confidence < o.min_confidence);
         // A new mask for a sparse method (assigning an expression to a header that shares the

@@ -26,6 +26,7 @@
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/color_map.h"
+#include "infer/disparity_method.h"
 #include "infer/memory_estimate.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
@@ -91,96 +92,20 @@ DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt
   return m;
 }
 
-// What computes the disparity: the network or the classical baseline, and its range.
-struct Matcher {
-  // Disparity; and a confidence map where the method has one.
-  std::function<cv::Mat(const Sample&, PredictTimes*, cv::Mat* confidence)> predict;
-  double maxdisp = 0;
-  std::string name;
-};
-
-Matcher network_matcher(const InferOptions& o, const RigGeometry* rig) {
-  auto predictor = std::make_shared<Predictor>(make_predictor(o, rig));
-  const double maxdisp = static_cast<double>(predictor->net().config().maxdisp);
-  return {[predictor](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
-            return predictor->predict(s, t, confidence);
-          },
-          maxdisp, "network"};
-}
-
-// A classical matcher compares each pixel with the ones up to maxdisp to its left: on an image
-// no wider than that, no pixel has a full range and every one comes out unknown.
-void check_range_fits(double maxdisp, const cv::Mat& left, const std::string& method) {
-  if (maxdisp >= left.cols) {
-    throw Error(
-        fmt::format("infer: --method {} searches {:g} px of disparity, but the images are "
-                    "{} px wide: give a --maxdisp below the width",
-                    method, maxdisp, left.cols));
-  }
-}
-
-// A classical matcher's estimated peak against the run's budget, before it allocates; kept in
-// the times for -v.
-void check_matcher_memory(double estimate, const std::string& method, const Sample& s,
-                          double max_memory_mb, PredictTimes* t) {
-  check_memory(estimate, memory_budget_bytes(max_memory_mb),
-               fmt::format("--method {} on {}x{}", method, s.left.cols, s.left.rows),
-               "give a lower --maxdisp or smaller images");
-  if (t) t->memory_estimate = estimate;
-}
-
-// OpenCV StereoSGBM on one pair, searching the wide range [0, --maxdisp).
-Matcher sgbm_matcher(const InferOptions& o, const RigGeometry* rig) {
-  SgbmOptions so;
-  so.pair = parse_sgbm_pair(o.sgbm_pair);
-  so.ratio = rig ? rig->ratio() : o.network.config.ratio;
-  const double maxdisp = static_cast<double>(o.network.config.maxdisp);
-  const double max_memory_mb = o.predictor.max_memory_mb;
-  return {[so, maxdisp, max_memory_mb](const Sample& s, PredictTimes* t, cv::Mat*) {
-            check_range_fits(maxdisp, s.left, "sgbm");
-            check_matcher_memory(
-                sgbm_peak_bytes(s.left.size().area(), static_cast<int64_t>(maxdisp)), "sgbm", s,
-                max_memory_mb, t);
-            SgbmOptions p = so;
-            const bool narrow = p.pair == SgbmPair::kNarrow && !s.binocular;
-            p.num_disparities = narrow ? 16 * static_cast<int>(std::ceil(maxdisp / p.ratio / 16))
-                                       : static_cast<int>(maxdisp);
-            const auto t0 = std::chrono::steady_clock::now();
-            cv::Mat d = sgbm_disparity(s.left, s.narrow_view(), s.right, p);
-            if (t) t->network = t->total = seconds_since(t0);
-            return d;
-          },
-          maxdisp, std::string("SGBM ") + sgbm_pair_name(so.pair) + " pair"};
-}
-
-// Multi-baseline SGM over [0, --maxdisp), with its confidence map.
-Matcher tri_sgm_matcher(const InferOptions& o, const RigGeometry* rig) {
-  TriSgmOptions to = o.tri_sgm;
-  to.views = parse_tri_sgm_views(o.views);
-  to.ratio = rig ? rig->ratio() : o.network.config.ratio;
-  to.maxdisp = static_cast<int>(o.network.config.maxdisp);
-  to.fill = o.fill;
-  to.threads = std::max(1, at::get_num_threads());
-  to.validate();
-  const double max_memory_mb = o.predictor.max_memory_mb;
-  return {[to, max_memory_mb](const Sample& s, PredictTimes* t, cv::Mat* confidence) {
-            check_range_fits(to.maxdisp, s.left, "tri-sgm");
-            check_matcher_memory(tri_sgm_peak_bytes(s.left.size().area(), to.maxdisp), "tri-sgm", s,
-                                 max_memory_mb, t);
-            const auto t0 = std::chrono::steady_clock::now();
-            TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, to);
-            if (t) t->network = t->total = seconds_since(t0);
-            if (confidence) *confidence = r.confidence;
-            return r.disparity;
-          },
-          static_cast<double>(to.maxdisp), "tri-sgm"};
-}
-
-Matcher make_matcher(const InferOptions& o, const RigGeometry* rig) {
-  if (o.method == "net") return network_matcher(o, rig);
-  if (o.method == "sgbm") return sgbm_matcher(o, rig);
-  if (o.method == "tri-sgm") return tri_sgm_matcher(o, rig);
-  throw Error("infer: --method '" + o.method + "': expected net, sgbm or tri-sgm");
+// The network a run uses (--weights or the bundled ones, with the rig's ratio), or the
+// classical matcher --method names over [0, --maxdisp).
+std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeometry* rig) {
+  MethodSettings m;
+  m.method = o.method;
+  m.ratio = rig ? rig->ratio() : o.network.config.ratio;
+  m.range = static_cast<double>(o.network.config.maxdisp);
+  m.sgbm_pair = parse_sgbm_pair(o.sgbm_pair);
+  m.tri_sgm = o.tri_sgm;
+  m.tri_sgm.views = parse_tri_sgm_views(o.views);
+  m.tri_sgm.fill = o.fill;
+  m.max_memory_mb = o.predictor.max_memory_mb;
+  return make_disparity_method(m,
+                               [&] { return std::make_shared<Predictor>(make_predictor(o, rig)); });
 }
 
 // One sample's prediction, before it is written.
@@ -191,14 +116,14 @@ struct Prediction {
   PredictTimes times;
 };
 
-Prediction predict_sample(Matcher& matcher, Sample sample, std::string dir, const RigGeometry* rig,
-                          const InferOptions& o) {
+Prediction predict_sample(DisparityMethod& method, Sample sample, std::string dir,
+                          const RigGeometry* rig, const InferOptions& o) {
   if (rig) {
     const std::string& named = o.rig_path.empty() ? o.calib_path : o.rig_path;
     rig->check_image(sample.left.cols, sample.left.rows, named.empty() ? "the rig" : named);
   }
   Prediction p;
-  p.disparity = matcher.predict(sample, &p.times, &p.confidence);
+  p.disparity = method.predict(sample, &p.times, &p.confidence);
   if (o.min_confidence > 0) {
     if (p.confidence.empty()) {
       throw Error("infer: --min-confidence needs a method with a confidence (net, tri-sgm)");
@@ -211,17 +136,17 @@ Prediction predict_sample(Matcher& matcher, Sample sample, std::string dir, cons
 }
 
 // Its files (and with ground truth its metrics and error map); the stage times with -v.
-void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometry* rig,
+void write_outputs(const Prediction& p, const DisparityMethod& method, const RigGeometry* rig,
                    const InferOptions& o, const DisparityMap* gt) {
   const auto w0 = std::chrono::steady_clock::now();
   OutputOptions outputs = o.outputs;
-  if (outputs.color_max <= 0) outputs.color_max = matcher.maxdisp;
+  if (outputs.color_max <= 0) outputs.color_max = method.maxdisp();
   const Sample& sample = p.sample;
   if (gt) {  // scored first: a ground truth with nothing to score is an error before any file
     check_same_size(sample.left, "the left image", gt->value, "the ground truth");
     DisparityMap scored = *gt;
     if (o.min_confidence > 0) scored.valid = ((gt->valid != 0) & (p.disparity > 0)) / 255;
-    report_metrics(p.disparity, scored, matcher.maxdisp, sample.id,
+    report_metrics(p.disparity, scored, method.maxdisp(), sample.id,
                    o.gt.empty() ? "the ground truth" : o.gt);
   }
   std::vector<std::string> written =
@@ -242,7 +167,7 @@ void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometr
     spdlog::info(
         "{}: {}x{}, prepare {:.3f} s, {} {:.3f} s (views upscaled {:.2f}x), refine {:.3f} s, "
         "write {:.3f} s; memory: {} peak {:.0f} MB so far",
-        sample.id, sample.left.cols, sample.left.rows, t.prepare, matcher.name, t.network,
+        sample.id, sample.left.cols, sample.left.rows, t.prepare, method.label(), t.network,
         t.upscale, t.refine, seconds_since(w0),
         t.memory_estimate > 0
             ? fmt::format("estimated {:.0f} MB,", t.memory_estimate / (1024.0 * 1024.0))
@@ -251,9 +176,9 @@ void write_outputs(const Prediction& p, const Matcher& matcher, const RigGeometr
   }
 }
 
-void process(Matcher& matcher, const Sample& sample, const std::string& dir, const RigGeometry* rig,
-             const InferOptions& o, const DisparityMap* gt) {
-  write_outputs(predict_sample(matcher, sample, dir, rig, o), matcher, rig, o, gt);
+void process(DisparityMethod& method, const Sample& sample, const std::string& dir,
+             const RigGeometry* rig, const InferOptions& o, const DisparityMap* gt) {
+  write_outputs(predict_sample(method, sample, dir, rig, o), method, rig, o, gt);
 }
 
 // The sample in the calibration's rectified frame, where the outputs are written.
@@ -274,7 +199,7 @@ struct StreamStats {
 // (and rectified) while this one is computed and the previous one written, each stage on a
 // thread of its own with at most two samples waiting between stages, so memory stays flat. The
 // outputs are those of the samples run one by one: the stages only overlap.
-StreamStats run_stream(Matcher& matcher, const Dataset& data, const Rectifier* rectifier,
+StreamStats run_stream(DisparityMethod& method, const Dataset& data, const Rectifier* rectifier,
                        const RigGeometry* rig, const InferOptions& o) {
   BoundedQueue<Sample> read(2);
   BoundedQueue<Prediction> predicted(2);
@@ -293,7 +218,7 @@ StreamStats run_stream(Matcher& matcher, const Dataset& data, const Rectifier* r
   std::thread writer([&] {
     try {
       while (std::optional<Prediction> p = predicted.pop()) {
-        write_outputs(*p, matcher, rig, o, nullptr);
+        write_outputs(*p, method, rig, o, nullptr);
         bar.advance(1, p->sample.id);
       }
     } catch (...) {
@@ -308,7 +233,7 @@ StreamStats run_stream(Matcher& matcher, const Dataset& data, const Rectifier* r
     while (std::optional<Sample> s = read.pop()) {
       const auto c0 = std::chrono::steady_clock::now();
       const std::string dir = (fs::path(o.out) / s->id).string();
-      Prediction p = predict_sample(matcher, std::move(*s), dir, rig, o);
+      Prediction p = predict_sample(method, std::move(*s), dir, rig, o);
       stats.compute_seconds += seconds_since(c0);
       if (!predicted.push(std::move(p))) break;
       ++stats.frames;
@@ -329,15 +254,15 @@ StreamStats run_stream(Matcher& matcher, const Dataset& data, const Rectifier* r
   return stats;
 }
 
-void report_stream(const StreamStats& st, const Matcher& matcher, const InferOptions& o) {
+void report_stream(const StreamStats& st, const DisparityMethod& method, const InferOptions& o) {
   const double fps = st.seconds > 0 ? static_cast<double>(st.frames) / st.seconds : 0;
   const double per_frame = st.frames > 0 ? st.compute_seconds / static_cast<double>(st.frames) : 0;
   spdlog::info(
       "{} frames in {:.2f} s: {:.2f} frames/s ({} {:.3f} s a frame), peak memory {:.0f} MB; "
       "results under {}",
-      st.frames, st.seconds, fps, matcher.name, per_frame, st.peak_memory_mb, o.out);
+      st.frames, st.seconds, fps, method.label(), per_frame, st.peak_memory_mb, o.out);
   if (o.json.empty()) return;
-  nlohmann::ordered_json j = {{"method", matcher.name},
+  nlohmann::ordered_json j = {{"method", method.label()},
                               {"frames", st.frames},
                               {"seconds", st.seconds},
                               {"frames_per_second", fps},
@@ -370,7 +295,7 @@ void run_infer(const InferOptions& o) {
     throw Error(fmt::format("--ratio {} contradicts {}, whose ratio is {}", o.network.config.ratio,
                             geometry, rig->ratio()));
   }
-  Matcher matcher = make_matcher(o, rig.get());
+  const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
   if (o.method != "net" && o.hints != "none") {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
@@ -384,7 +309,7 @@ void run_infer(const InferOptions& o) {
     d.root = o.root;
     d.list = o.list;
     const auto data = o.frames.empty() ? make_dataset(d) : make_frames_dataset(o.frames);
-    report_stream(run_stream(matcher, *data, rectifier.get(), rig.get(), o), matcher, o);
+    report_stream(run_stream(*method, *data, rectifier.get(), rig.get(), o), *method, o);
     return;
   }
   if (o.left.empty() || o.right.empty()) {
@@ -415,7 +340,7 @@ void run_infer(const InferOptions& o) {
   // Hints lie on the Left view the network sees: the rectified one where --calib is given.
   if (hint_file) s.hints = read_hints(o.hints, s.size());
   if (o.verbose) spdlog::info("read inputs in {:.3f} s", seconds_since(t0));
-  process(matcher, s, o.out, rig.get(), o, gt.get());
+  process(*method, s, o.out, rig.get(), o, gt.get());
   spdlog::info("wrote {} ({}{})", o.out, s.binocular ? "binocular deployment, " : "",
                rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
 }
@@ -449,8 +374,8 @@ void run_demo(const DemoOptions& o) {
   io.verbose = true;
   const std::string synth_dir = data_root() + "/data/demo/synthetic";
   const RigGeometry synth_rig = read_rig(synth_dir + "/rig.json");
-  Matcher matcher = network_matcher(io, &synth_rig);
-  spdlog::info("weights {} (maxdisp {})", bundled_weights_path(), matcher.maxdisp);
+  const std::unique_ptr<DisparityMethod> method = make_method(io, &synth_rig);
+  spdlog::info("weights {} (maxdisp {})", bundled_weights_path(), method->maxdisp());
 
   Sample synth;
   synth.id = "synthetic";
@@ -458,12 +383,12 @@ void run_demo(const DemoOptions& o) {
   synth.middle = read_image(synth_dir + "/middle.png");
   synth.right = read_image(synth_dir + "/right.png");
   const DisparityMap synth_gt = read_disparity(synth_dir + "/disparity.pfm");
-  process(matcher, synth, (fs::path(o.out) / "synthetic").string(), &synth_rig, io, &synth_gt);
+  process(*method, synth, (fs::path(o.out) / "synthetic").string(), &synth_rig, io, &synth_gt);
 
   // Middlebury 2005 Art, half size: L view1, M view3, R view5, d_LR = disp1 / 2.
   const auto mb = make_middlebury_dataset(data_root() + "/data/samples/middlebury2005", "", 2.0);
   const Sample art = mb->get(0);
-  process(matcher, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io, &art.disparity);
+  process(*method, art, (fs::path(o.out) / "middlebury_art").string(), nullptr, io, &art.disparity);
   std::cout << fmt::format(
       "demo outputs in {}/synthetic (disparity, colour map, error map, depth, point cloud) and "
       "{}/middlebury_art; {:.1f} s in all\n",

@@ -24,6 +24,17 @@ TriSgmViews parse_tri_sgm_views(const std::string& name) {
   throw Error("tri-sgm views '" + name + "': expected both, wide or narrow");
 }
 
+const char* tri_sgm_views_name(TriSgmViews views) {
+  switch (views) {
+    case TriSgmViews::kWide:
+      return "wide";
+    case TriSgmViews::kNarrow:
+      return "narrow";
+    default:
+      return "both";
+  }
+}
+
 void TriSgmOptions::validate() const {
   auto fail = [](const std::string& what) { throw Error("tri-sgm: " + what); };
   if (maxdisp < 2 || maxdisp > 1024) fail("maxdisp must be in 2..1024");

@@ -25,6 +25,7 @@ enum class TriSgmViews {
 };
 // "both" | "wide" | "narrow"; throws Error naming the value otherwise.
 TriSgmViews parse_tri_sgm_views(const std::string& name);
+const char* tri_sgm_views_name(TriSgmViews views);
 
 enum class TriSgmKernel { kReference, kFast };
 

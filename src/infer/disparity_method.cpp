@@ -1,0 +1,154 @@
+#include "infer/disparity_method.h"
+
+#include <ATen/Parallel.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "infer/memory_estimate.h"
+
+namespace tristereo {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The largest ground-truth disparity of a sample.
+double largest_true_disparity(const Sample& s) {
+  if (!s.has_ground_truth()) {
+    throw Error(s.id +
+                ": a classical matcher's range from the ground truth, but the sample has "
+                "none: give a range");
+  }
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(s.disparity.value, &lo, &hi, nullptr, nullptr, s.disparity.valid);
+  return hi;
+}
+
+// A classical matcher compares each pixel with the ones up to its range to its left: on an image
+// no wider than that, no pixel has a full range and every one comes out unknown. Its estimated
+// peak is checked against the budget before it allocates, and kept in the times for -v.
+void check_classical(const std::string& method, int range, double estimate, const Sample& s,
+                     double max_memory_mb, PredictTimes* t) {
+  if (range >= s.left.cols) {
+    throw Error(fmt::format(
+        "--method {} searches {} px of disparity, but the images are {} px wide: give a "
+        "--maxdisp below the width",
+        method, range, s.left.cols));
+  }
+  check_memory(estimate, memory_budget_bytes(max_memory_mb),
+               fmt::format("--method {} on {}x{}", method, s.left.cols, s.left.rows),
+               "give a lower --maxdisp or smaller images");
+  if (t) t->memory_estimate = estimate;
+}
+
+class NetworkMethod : public DisparityMethod {
+ public:
+  explicit NetworkMethod(std::shared_ptr<Predictor> predictor)
+      : DisparityMethod("net", "network", static_cast<double>(predictor->net().config().maxdisp),
+                        true),
+        predictor_(std::move(predictor)) {}
+  cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
+    return predictor_->predict(s, t, confidence);
+  }
+
+ private:
+  std::shared_ptr<Predictor> predictor_;
+};
+
+// OpenCV StereoSGBM on one pair, its holes filled along the rows.
+class SgbmMethod : public DisparityMethod {
+ public:
+  explicit SgbmMethod(const MethodSettings& m)
+      : DisparityMethod(std::string("sgbm_") + sgbm_pair_name(m.sgbm_pair),
+                        std::string("SGBM ") + sgbm_pair_name(m.sgbm_pair) + " pair", m.range,
+                        false),
+        settings_(m) {}
+  cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat*) override {
+    SgbmOptions o;
+    o.pair = settings_.sgbm_pair;
+    o.ratio = settings_.ratio;
+    // A stereo pair's one pair is the wide one, whichever was asked for.
+    const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
+    const int wide = classical_range(s, settings_.range);
+    check_classical("sgbm", wide, sgbm_peak_bytes(s.left.size().area(), wide), s,
+                    settings_.max_memory_mb, t);
+    o.num_disparities = classical_range(s, settings_.range, narrow ? 1 / o.ratio : 1.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    cv::Mat d = sgbm_disparity(s.left, s.narrow_view(), s.right, o);
+    if (t) t->network = t->total = seconds_since(t0);
+    return d;
+  }
+
+ private:
+  MethodSettings settings_;
+};
+
+// Multi-baseline SGM on the views settings.tri_sgm.views names, with its confidence.
+class TriSgmMethod : public DisparityMethod {
+ public:
+  explicit TriSgmMethod(const MethodSettings& m)
+      : DisparityMethod(std::string("tri_sgm") + view_suffix(m.tri_sgm.views), "tri-sgm", m.range,
+                        true),
+        settings_(m) {}
+  cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
+    TriSgmOptions o = settings_.tri_sgm;
+    o.ratio = settings_.ratio;
+    o.maxdisp = classical_range(s, settings_.range);
+    o.threads = std::max(1, at::get_num_threads());
+    check_classical("tri-sgm", o.maxdisp, tri_sgm_peak_bytes(s.left.size().area(), o.maxdisp), s,
+                    settings_.max_memory_mb, t);
+    const auto t0 = std::chrono::steady_clock::now();
+    TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, o);
+    if (t) t->network = t->total = seconds_since(t0);
+    if (confidence) *confidence = r.confidence;
+    return r.disparity;
+  }
+
+ private:
+  static std::string view_suffix(TriSgmViews v) {
+    return v == TriSgmViews::kBoth ? "" : std::string("_") + tri_sgm_views_name(v);
+  }
+  MethodSettings settings_;
+};
+
+}  // namespace
+
+void MethodSettings::validate() const {
+  if (method != "net" && method != "sgbm" && method != "tri-sgm") {
+    throw Error("--method '" + method + "': expected net, sgbm or tri-sgm");
+  }
+  if (!(ratio >= 1 && ratio <= 16)) {
+    throw Error(fmt::format("method: the ratio must be in [1, 16], got {}", ratio));
+  }
+  if (!(range >= 0 && range <= 1024)) {
+    throw Error(fmt::format("method: the range must be in [0, 1024] px, got {}", range));
+  }
+  if (!(max_memory_mb >= 0)) {
+    throw Error(fmt::format("method: the memory budget must be >= 0 MB, got {}", max_memory_mb));
+  }
+  if (method == "tri-sgm") tri_sgm.validate();
+}
+
+int classical_range(const Sample& sample, double range, double share) {
+  if (range > 0) return static_cast<int>(std::ceil(range * share / 16)) * 16;
+  return sgbm_num_disparities(largest_true_disparity(sample) * share);
+}
+
+std::unique_ptr<DisparityMethod> network_method(std::shared_ptr<Predictor> predictor) {
+  return std::make_unique<NetworkMethod>(std::move(predictor));
+}
+
+std::unique_ptr<DisparityMethod> make_disparity_method(
+    const MethodSettings& settings, const std::function<std::shared_ptr<Predictor>()>& network) {
+  settings.validate();
+  if (settings.method == "net") return network_method(network());
+  if (settings.method == "sgbm") return std::make_unique<SgbmMethod>(settings);
+  return std::make_unique<TriSgmMethod>(settings);
+}
+
+}  // namespace tristereo

@@ -1,0 +1,75 @@
+#pragma once
+
+// One seam for every way the tool turns a sample's views into a disparity: the network (a
+// Predictor), OpenCV's StereoSGBM and tri-sgm. `infer`, `eval` and `bench` choose a method here,
+// by name, from one settings struct; what each method needs besides (the network's weights) is
+// handed in, so that this layer knows no command line.
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "classical/sgbm.h"
+#include "classical/tri_sgm.h"
+#include "data/sample.h"
+#include "infer/predictor.h"
+
+namespace tristereo {
+
+// What a method is asked for: the names `--method` takes, and their settings.
+struct MethodSettings {
+  std::string method = "net";  // net | sgbm | tri-sgm
+  double ratio = 2.0;          // b_LR / b_LM of the rig the samples come from (classical methods)
+  // The classical methods' search on the wide scale: [0, range) px (rounded up to 16); 0: from
+  // each sample's ground truth (the next multiple of 16 above 1.1 times its largest disparity, the
+  // baseline's settings in every accuracy table).
+  double range = 0;
+  SgbmPair sgbm_pair = SgbmPair::kNarrow;
+  TriSgmOptions tri_sgm;  // views, fill and penalties; its ratio, maxdisp and threads set from here
+  double max_memory_mb = 0;  // classical methods' budget (memory_budget_bytes); the network's is
+                             // its PredictorSettings'
+
+  void validate() const;  // throws Error naming the bad field
+};
+
+class DisparityMethod {
+ public:
+  DisparityMethod(std::string name, std::string label, double maxdisp, bool has_confidence)
+      : name_(std::move(name)),
+        label_(std::move(label)),
+        maxdisp_(maxdisp),
+        has_confidence_(has_confidence) {}
+  virtual ~DisparityMethod() = default;
+
+  // The Left view's disparity (CV_32FC1, wide-scale px, 0 = unknown); its confidence into
+  // `confidence` where not null and has_confidence(); stage times and the estimated peak memory
+  // into `times` where not null.
+  virtual cv::Mat predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence) = 0;
+
+  const std::string& name() const { return name_; }    // short: net, sgbm_narrow, tri_sgm_wide
+  const std::string& label() const { return label_; }  // for people: "SGBM narrow pair"
+  double maxdisp() const { return maxdisp_; }          // the range searched; 0: each sample's own
+  bool has_confidence() const { return has_confidence_; }
+
+ private:
+  std::string name_, label_;
+  double maxdisp_;
+  bool has_confidence_;
+};
+
+// The network behind `predictor`, shared (its networks serve one prediction at a time).
+std::unique_ptr<DisparityMethod> network_method(std::shared_ptr<Predictor> predictor);
+
+// The method settings.method names: net from `network` (called only then), sgbm on
+// settings.sgbm_pair, tri-sgm on settings.tri_sgm.views; an unknown name is an Error naming it.
+std::unique_ptr<DisparityMethod> make_disparity_method(
+    const MethodSettings& settings, const std::function<std::shared_ptr<Predictor>()>& network);
+
+// The search range of a classical method on `sample`: settings' range rounded up to 16, or
+// (range 0) from its ground truth; `share` scales the range to the matched pair (1 / ratio for
+// the narrow pair).
+int classical_range(const Sample& sample, double range, double share = 1.0);
+
+}  // namespace tristereo

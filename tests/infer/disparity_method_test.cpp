@@ -1,0 +1,133 @@
+#include "infer/disparity_method.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "slanted_plane.h"
+
+namespace tristereo {
+namespace {
+
+// A plane at 6 + 0.02 x px on the wide scale, ratio 2, with its ground truth.
+Sample plane_sample(bool binocular) {
+  const testing::SlantedPlane plane(48, 96, 6.0, 0.02, 5);
+  Sample s;
+  s.id = "plane";
+  s.left = plane.view(0);
+  s.right = plane.view(1);
+  s.middle = binocular ? s.right : plane.view(0.5);
+  s.binocular = binocular;
+  s.disparity.value = cv::Mat(s.left.size(), CV_32F);
+  for (int x = 0; x < s.left.cols; ++x) {
+    s.disparity.value.col(x).setTo(plane.disparity(x));
+  }
+  s.disparity.valid = cv::Mat(s.left.size(), CV_8U, cv::Scalar(1));
+  return s;
+}
+
+std::unique_ptr<DisparityMethod> classical(MethodSettings m) {
+  return make_disparity_method(m, []() -> std::shared_ptr<Predictor> {
+    ADD_FAILURE() << "a classical method built the network";
+    return nullptr;
+  });
+}
+
+TEST(DisparityMethod, RangeIsTheGivenOneRoundedUpOrTheGroundTruthsBaselineRange) {
+  const Sample s = plane_sample(false);
+  EXPECT_EQ(classical_range(s, 40), 48);
+  EXPECT_EQ(classical_range(s, 64, 0.5), 32);
+  EXPECT_EQ(classical_range(s, 66, 0.5), 48);
+  // The largest true disparity, 6 + 0.02 * 95 = 7.9, by the baseline's rule.
+  EXPECT_EQ(classical_range(s, 0), sgbm_num_disparities(7.9));
+  Sample no_truth = s;
+  no_truth.disparity = DisparityMap{};
+  EXPECT_THROW(classical_range(no_truth, 0), Error);
+}
+
+TEST(DisparityMethod, SgbmIsOpenCvsOnThePairItNamesOverTheRange) {
+  MethodSettings m;
+  m.method = "sgbm";
+  m.range = 32;
+  for (SgbmPair pair : {SgbmPair::kWide, SgbmPair::kNarrow}) {
+    m.sgbm_pair = pair;
+    const auto method = classical(m);
+    EXPECT_EQ(method->name(), std::string("sgbm_") + sgbm_pair_name(pair));
+    EXPECT_FALSE(method->has_confidence());
+    EXPECT_EQ(method->maxdisp(), 32);
+    const Sample s = plane_sample(false);
+    SgbmOptions o;
+    o.pair = pair;
+    o.ratio = 2;
+    o.num_disparities = pair == SgbmPair::kNarrow ? 16 : 32;
+    PredictTimes t;
+    const cv::Mat d = method->predict(s, &t, nullptr);
+    EXPECT_EQ(cv::norm(d, sgbm_disparity(s.left, s.middle, s.right, o), cv::NORM_INF), 0);
+    EXPECT_GT(t.memory_estimate, 0);
+  }
+}
+
+TEST(DisparityMethod, TriSgmNamesItsViewsGivesConfidenceAndTakesAPairsWidePair) {
+  MethodSettings m;
+  m.method = "tri-sgm";
+  m.range = 32;
+  m.tri_sgm.fill = true;
+  const Sample triple = plane_sample(false), pair = plane_sample(true);
+  for (TriSgmViews v : {TriSgmViews::kBoth, TriSgmViews::kWide, TriSgmViews::kNarrow}) {
+    m.tri_sgm.views = v;
+    const auto method = classical(m);
+    EXPECT_EQ(method->name(), v == TriSgmViews::kBoth
+                                  ? "tri_sgm"
+                                  : std::string("tri_sgm_") + tri_sgm_views_name(v));
+    EXPECT_TRUE(method->has_confidence());
+    cv::Mat confidence;
+    const cv::Mat d = method->predict(triple, nullptr, &confidence);
+    TriSgmOptions o = m.tri_sgm;
+    o.maxdisp = 32;
+    o.ratio = 2;
+    o.threads = 1;
+    const TriSgmResult r = tri_sgm(triple.left, triple.middle, triple.right, o);
+    EXPECT_EQ(cv::norm(d, r.disparity, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(confidence, r.confidence, cv::NORM_INF), 0);
+  }
+  // On a pair, every view setting is the wide pair's matching.
+  m.tri_sgm.views = TriSgmViews::kBoth;
+  const cv::Mat both = classical(m)->predict(pair, nullptr, nullptr);
+  m.tri_sgm.views = TriSgmViews::kWide;
+  EXPECT_EQ(cv::norm(both, classical(m)->predict(pair, nullptr, nullptr), cv::NORM_INF), 0);
+  // On the plane it is right within a pixel away from the left border.
+  const cv::Rect inner(40, 8, 48, 32);
+  EXPECT_LT(cv::norm(both(inner), pair.disparity.value(inner), cv::NORM_INF), 1.0);
+}
+
+TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
+  MethodSettings m;
+  m.method = "sgbm";
+  m.range = 96;
+  try {
+    classical(m)->predict(plane_sample(false), nullptr, nullptr);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("96 px of disparity, but the images are 96 px wide"),
+              std::string::npos)
+        << e.what();
+  }
+  m.range = 32;
+  m.max_memory_mb = 1;  // below any estimate
+  EXPECT_THROW(classical(m)->predict(plane_sample(false), nullptr, nullptr), Error);
+  m.method = "census";
+  try {
+    classical(m);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'census'"), std::string::npos) << e.what();
+  }
+  m.method = "sgbm";
+  m.range = -1;
+  EXPECT_THROW(classical(m), Error);
+  m.range = 32;
+  m.ratio = 0.5;
+  EXPECT_THROW(classical(m), Error);
+}
+
+}  // namespace
+}  // namespace tristereo
