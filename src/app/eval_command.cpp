@@ -242,10 +242,7 @@ void run_eval(const EvalOptions& o) {
     for (int64_t i = 0; i < n; ++i) {
       Sample s = data->test_view(static_cast<size_t>(i));
       if (!s.has_ground_truth()) throw Error(s.id + ": no ground truth to evaluate against");
-      if (o.pair_mode) {
-        s.middle = s.right;
-        s.binocular = true;
-      }
+      if (o.pair_mode) s.make_pair();
       if (o.resize != 1) s = rescale(s, o.resize);
       if (o.hints == "ground-truth") {
         // The same hints for every run of one sample: seeded by its index.

@@ -324,8 +324,7 @@ void run_infer(const InferOptions& o) {
   s.right = read_image(o.right);
   check_same_size(s.left, o.left, s.right, o.right);
   if (o.middle.empty()) {
-    s.middle = s.right;  // binocular deployment
-    s.binocular = true;
+    s.make_pair();
   } else {
     s.middle = read_image(o.middle);
     check_same_size(s.left, o.left, s.middle, o.middle);

@@ -227,7 +227,11 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
 namespace {
 
 TriStereoNet load_named_network(const NetworkOptions& options) {
-  if (options.weights.empty()) return TriStereoNet(options.config);
+  if (options.weights.empty()) {
+    TriStereoNet fresh(options.config);
+    fresh->eval();  // as load_network's: for inference
+    return fresh;
+  }
   LoadReport report;
   TriStereoNet net =
       load_network(options.weights, options.config, LoadOptions{options.partial}, &report);

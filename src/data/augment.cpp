@@ -28,12 +28,11 @@ Sample rescale(const Sample& s, double factor) {
                       std::max(1, static_cast<int>(std::lround(s.size().height * factor))));
   Sample out;
   out.id = s.id;
-  out.binocular = s.binocular;
   const int interp = factor < 1 ? cv::INTER_AREA : cv::INTER_LINEAR;
   cv::resize(s.left, out.left, size, 0, 0, interp);
   cv::resize(s.right, out.right, size, 0, 0, interp);
   if (s.binocular) {
-    out.middle = out.right;
+    out.make_pair();
   } else {
     cv::resize(s.middle, out.middle, size, 0, 0, interp);
   }
@@ -126,7 +125,7 @@ Sample training_view(const Sample& sample, const AugmentOptions& o, int height, 
       if (s.binocular && v == &s.middle) continue;
       *v = apply_photometric(*v, o.asymmetric ? draw_photometric(o, rng) : shared, rng);
     }
-    if (s.binocular) s.middle = s.right;
+    if (s.binocular) s.make_pair();
   }
   if (o.vertical_shift > 0) {
     s.right = shift_vertically(s.right, uniform(rng, -o.vertical_shift, o.vertical_shift));
@@ -137,7 +136,7 @@ Sample training_view(const Sample& sample, const AugmentOptions& o, int height, 
   if (o.occlusion > 0 && uniform(rng, 0, 1) < o.occlusion) {
     const bool in_middle = !s.binocular && uniform(rng, 0, 1) < 0.5;
     occlude(in_middle ? s.middle : s.right, rng);
-    if (s.binocular) s.middle = s.right;
+    if (s.binocular) s.make_pair();
   }
   return s;
 }

@@ -30,12 +30,11 @@ Sample load(const SampleFiles& f) {
   try {
     Sample s;
     s.id = f.id;
-    s.binocular = f.binocular;
     s.left = read_image(f.left, f.scaling);
     s.right = read_image(f.right, f.scaling);
     check_same_size(s.left, f.left, s.right, f.right);
     if (f.binocular) {
-      s.middle = s.right;
+      s.make_pair();
     } else {
       s.middle = read_image(f.middle, f.scaling);
       check_same_size(s.left, f.left, s.middle, f.middle);

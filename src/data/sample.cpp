@@ -9,8 +9,8 @@ Sample Sample::crop(const cv::Rect& w) const {
   out.id = id;
   out.binocular = binocular;
   out.left = left(w).clone();
-  out.middle = middle(w).clone();
   out.right = right(w).clone();
+  out.middle = binocular ? out.right : middle(w).clone();
   if (!disparity.empty()) out.disparity = disparity.crop(w);
   if (!hints.empty()) out.hints = hints(w).clone();
   return out;

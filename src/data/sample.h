@@ -21,6 +21,12 @@ struct Sample {
   // A stereo pair (KITTI): `middle` holds the right image, the binocular deployment.
   bool binocular = false;
 
+  // The sample as a stereo pair, the binocular deployment: Right stands in for Middle (also to
+  // keep a pair one after its Right view changed).
+  void make_pair() {
+    middle = right;
+    binocular = true;
+  }
   // The narrow pair's second view, empty for a stereo pair (the classical matchers' input).
   cv::Mat narrow_view() const { return binocular ? cv::Mat() : middle; }
   bool has_ground_truth() const { return !disparity.empty(); }

@@ -165,7 +165,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     for (cv::Mat* view : {&big.left, &big.middle, &big.right}) {
       cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
     }
-    if (sample.middle.data == sample.right.data) big.middle = big.right;  // a stereo pair
+    if (sample.binocular) big.make_pair();
     cv::resize(run_network(big, f, hints, confidence, &prepare), out, sample.left.size(), 0, 0,
                cv::INTER_AREA);
     out /= f;

@@ -211,6 +211,9 @@ TriStereoNet load_network(const std::string& path, const ModelConfig& fallback,
   TriStereoNet net(file.config.value_or(fallback));
   LoadReport r = load_state_dict(*net, file.state, options, path);
   if (report) *report = std::move(r);
+  // For inference until a trainer says otherwise: predict then switches nothing in it, so that
+  // threads may share it.
+  net->eval();
   return net;
 }
 

@@ -71,7 +71,7 @@ c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state, bool h
 void write_state_dict(const std::string& path, const StateDict& state, bool half = false);
 
 // Builds the network a weights file describes (its config, or `fallback` for plain PyTorch
-// files) and loads the weights into it.
+// files) and loads the weights into it, in eval mode (inference: predict switches nothing).
 TriStereoNet load_network(const std::string& path, const ModelConfig& fallback,
                           const LoadOptions& options = {}, LoadReport* report = nullptr);
 

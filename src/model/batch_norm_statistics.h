@@ -22,25 +22,21 @@ enum class BatchNormStatistics {
 BatchNormStatistics parse_batch_norm_statistics(const std::string& name);  // running | input
 const char* batch_norm_statistics_name(BatchNormStatistics s);
 
-// While alive, every batch norm under `net` normalises by the statistics of its own input
-// instead of its running statistics, which stay as they were (momentum 0 meanwhile); modes,
-// momentum and num_batches_tracked are restored when it ends.
+// While alive, every batch norm of the network's blocks (ConvBn2d, ConvBn3d, DeconvBn3d) that
+// this thread runs in inference normalises by the statistics of its own input instead of the
+// running ones, which are neither read nor written. The flag is the thread's own and nothing in
+// the network changes, so that other threads' predictions with the same network are unaffected.
 class InputStatisticsScope {
  public:
-  explicit InputStatisticsScope(torch::nn::Module& net);
+  InputStatisticsScope();
   ~InputStatisticsScope();
   InputStatisticsScope(const InputStatisticsScope&) = delete;
   InputStatisticsScope& operator=(const InputStatisticsScope&) = delete;
 
+  static bool active();  // on this thread
+
  private:
-  struct Layer {
-    torch::nn::Module* module;
-    c10::optional<double>* momentum;
-    c10::optional<double> previous_momentum;
-    torch::Tensor num_batches_tracked, count_before;
-    bool was_training;
-  };
-  std::vector<Layer> layers_;
+  bool previous_;
 };
 
 }  // namespace tristereo

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "model/batch_norm_statistics.h"
 #include "model/mac_counter.h"
 #include "model/planar_conv.h"
 #include "model/volume_planes.h"
@@ -76,19 +77,38 @@ torch::Tensor conv3d_fast(const torch::Tensor& x, const torch::Tensor& weight,
 
 namespace {
 
-// Training-mode batch norm of a channels-last-3d volume, run on its channels-last planes
-// (same statistics: over N, D, H, W), where LibTorch has vectorised channels-last kernels.
-// Follows torch::nn::BatchNorm's update of num_batches_tracked and the running statistics.
+// Whether a batch norm normalises by its input's own statistics: in training, and in inference
+// under an InputStatisticsScope (then it cannot be folded into the convolution).
+template <typename BatchNorm>
+bool by_own_statistics(const BatchNorm& bn) {
+  return bn->is_training() || InputStatisticsScope::active();
+}
+
+// A block's batch norm: the module's own in training (it updates the running statistics) and in
+// inference on them; under an InputStatisticsScope the input's statistics, the module untouched.
+template <typename BatchNorm>
+torch::Tensor run_batch_norm(BatchNorm& bn, const torch::Tensor& x) {
+  if (bn->is_training() || !InputStatisticsScope::active()) return bn->forward(x);
+  return torch::batch_norm(x, bn->weight, bn->bias, {}, {}, /*training=*/true, 0.0,
+                           bn->options.eps(), at::globalContext().userEnabledCuDNN());
+}
+
+// Batch norm by its own statistics of a channels-last-3d volume, run on its channels-last
+// planes (same statistics: over N, D, H, W), where LibTorch has vectorised channels-last
+// kernels. In training it follows torch::nn::BatchNorm's update of num_batches_tracked and the
+// running statistics; under an InputStatisticsScope it leaves them alone.
 torch::Tensor planar_batch_norm(nn::BatchNorm3d& bn, const torch::Tensor& volume) {
   const auto& o = bn->options;
+  const bool training = bn->is_training();
   double momentum = o.momentum() ? *o.momentum() : 0.0;
-  if (bn->is_training() && o.track_running_stats() && bn->num_batches_tracked.defined()) {
+  if (training && o.track_running_stats() && bn->num_batches_tracked.defined()) {
     bn->num_batches_tracked += 1;
     if (!o.momentum()) momentum = 1.0 / bn->num_batches_tracked.item<double>();
   }
   torch::Tensor y = torch::batch_norm(
-      volume_as_planes(volume), bn->weight, bn->bias, bn->running_mean, bn->running_var,
-      bn->is_training() || !o.track_running_stats(), momentum, o.eps(), /*cudnn_enabled=*/false);
+      volume_as_planes(volume), bn->weight, bn->bias, training ? bn->running_mean : torch::Tensor(),
+      training ? bn->running_var : torch::Tensor(),
+      /*training=*/true, training ? momentum : 0.0, o.eps(), /*cudnn_enabled=*/false);
   return planes_as_volume(y, volume.size(0));
 }
 
@@ -120,12 +140,11 @@ torch::Tensor ConvBn2dImpl::forward(const torch::Tensor& x) {
 }
 
 torch::Tensor ConvBn2dImpl::forward_reference(const torch::Tensor& x) {
-  return bn_->forward(conv_->forward(x));
+  return run_batch_norm(bn_, conv_->forward(x));
 }
 
 torch::Tensor ConvBn2dImpl::forward_fast(const torch::Tensor& x) {
-  // Batch norm on its input's own statistics (training, InputStatisticsScope) cannot be folded.
-  if (bn_->is_training()) return forward_reference(x);
+  if (by_own_statistics(bn_)) return forward_reference(x);
   // Inference: batch norm folded into the convolution's weight and bias (one pass, not two).
   const FoldedBatchNorm f = fold_batch_norm(bn_);
   const ConvOptions& o = options_;
@@ -143,11 +162,11 @@ torch::Tensor ConvBn3dImpl::forward(const torch::Tensor& x) {
 }
 
 torch::Tensor ConvBn3dImpl::forward_reference(const torch::Tensor& x) {
-  return bn_->forward(conv_->forward(x));
+  return run_batch_norm(bn_, conv_->forward(x));
 }
 
 torch::Tensor ConvBn3dImpl::forward_fast(const torch::Tensor& x) {
-  if (bn_->is_training())
+  if (by_own_statistics(bn_))
     return planar_batch_norm(bn_, conv3d_fast(x, conv_->weight, {}, options_));
   const FoldedBatchNorm f = fold_batch_norm(bn_);
   return conv3d_fast(x, conv_->weight * f.scale.view({-1, 1, 1, 1, 1}), f.shift, options_);
@@ -187,11 +206,11 @@ torch::Tensor DeconvBn3dImpl::forward(const torch::Tensor& x) {
 }
 
 torch::Tensor DeconvBn3dImpl::forward_reference(const torch::Tensor& x) {
-  return bn_->forward(deconv_->forward(x));
+  return run_batch_norm(bn_, deconv_->forward(x));
 }
 
 torch::Tensor DeconvBn3dImpl::forward_fast(const torch::Tensor& x) {
-  if (bn_->is_training()) {
+  if (by_own_statistics(bn_)) {
     return planar_batch_norm(bn_, planar_conv_transpose3d(x, deconv_->weight, {}));
   }
   const FoldedBatchNorm f = fold_batch_norm(bn_);

@@ -247,7 +247,7 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(
   torch::Tensor cost;
   {
     std::optional<InputStatisticsScope> own_statistics;
-    if (batch_norm_statistics_ == BatchNormStatistics::kInput) own_statistics.emplace(*this);
+    if (batch_norm_statistics_ == BatchNormStatistics::kInput) own_statistics.emplace();
     const torch::Tensor padded_hints =
         hints.defined() ? torch::constant_pad_nd(hints, {0, pad_right, pad_top, 0}, 0.0) : hints;
     cost = head_costs(prepare(left), prepare(middle), prepare(right), padded_hints, ratio).back();

@@ -8,7 +8,6 @@
 #include <pybind11/stl.h>
 
 #include <cstring>
-#include <mutex>
 #include <optional>
 #include <string>
 
@@ -191,7 +190,8 @@ py::tuple calibrate(const std::vector<py::array>& left, const std::vector<py::ar
   return py::make_tuple(c, rep);
 }
 
-// One network, its precision; predictions one at a time (the network's ratio is set per call).
+// One network, its precision and settings; predictions from any number of threads at once (the
+// geometry and the batch-norm statistics are each call's own, nothing in the network changes).
 class PythonPredictor {
  public:
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
@@ -237,8 +237,11 @@ class PythonPredictor {
     s.id = "python";
     s.left = view_from_array(left, "left");
     s.right = view_from_array(right, "right");
-    s.binocular = !middle.has_value();
-    s.middle = middle ? view_from_array(*middle, "middle") : s.right;
+    if (middle) {
+      s.middle = view_from_array(*middle, "middle");
+    } else {
+      s.make_pair();
+    }
     check_same_size(s.left, "left", s.right, "right");
     check_same_size(s.left, "left", s.middle, "middle");
     PredictorSettings settings = settings_;
@@ -253,7 +256,6 @@ class PythonPredictor {
     cv::Mat disparity, confidence;
     {
       py::gil_scoped_release release;
-      const std::lock_guard<std::mutex> lock(mutex_);
       Predictor predictor(net_, precision_, settings, geometry ? geometry->ratio() : 0);
       if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
       // Ctrl-C ends the prediction at the next stage (the signal is Python's to handle).
@@ -280,7 +282,6 @@ class PythonPredictor {
   Precision precision_;
   PredictorSettings settings_;  // of every prediction
   TriStereoNet net_{nullptr}, pair_net_{nullptr};
-  std::mutex mutex_;
 };
 
 py::dict metrics(const py::array& prediction, const py::array& ground_truth,

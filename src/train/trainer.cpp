@@ -83,10 +83,7 @@ Batch micro_batch(const Dataset& data, const StageConfig& st, const ModelConfig&
     pair = std::uniform_real_distribution<double>(0, 1)(rng) < st.pair_share;
   }
   if (pair) {
-    for (Sample& s : samples) {
-      s.middle = s.right;
-      s.binocular = true;
-    }
+    for (Sample& s : samples) s.make_pair();
   }
   if (st.hints.enabled()) {
     std::mt19937_64 rng(mix_seed(mix_seed(epoch_seed, 0x41175), static_cast<uint64_t>(first_slot)));
@@ -257,10 +254,7 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
   for (int64_t i = rank; i < n; i += world) {
     Sample s = impl_->validation->test_view(static_cast<size_t>(i));
     if (!s.has_ground_truth()) throw Error("validation dataset has no ground truth");
-    if (pair) {
-      s.middle = s.right;
-      s.binocular = true;
-    }
+    if (pair) s.make_pair();
     if (resize != 1) s = rescale(s, resize);
     sums.add(measure_disparity(map_to_tensor(predictor.predict(s)),
                                map_to_tensor(s.disparity.value), map_to_tensor(s.disparity.valid),

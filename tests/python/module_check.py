@@ -5,7 +5,8 @@ Run by CTest: module_check.py TRISTEREO_BINARY MODULE_DIR SOURCE_DIR WORK_DIR.
   (fp32, the same threads), for a triple and for a pair; uint8 and float input agree; a rig
   gives depth = f * b_LR / d;
 - bad input raises (wrong shape, dtype, mismatched sizes: tristereo.Error with the CLI's text);
-- the GIL is released while the network runs: another Python thread keeps running;
+- the GIL is released while the network runs: another Python thread keeps running, and two
+  threads predict with one Predictor at once, each result the one it has alone;
 - read_pfm / write_pfm round trip; metrics on maps whose answer is known by construction;
 - calibrate / Calibration / Rectifier on chessboards rendered here by ideal pinholes: the
   baselines recovered, the rig of `tristereo calibrate`, the image of `tristereo rectify`;
@@ -185,16 +186,26 @@ check(raises(tristereo.Error, 'missing.pt', lambda: tristereo.Predictor(weights=
 check(raises(tristereo.Error, 'fp16', lambda: tristereo.Predictor(precision='fp16')),
       'bad precision: tristereo.Error')
 
-# The GIL: a Python thread counts while another predicts.
-count = 0
-worker = threading.Thread(target=lambda: p.predict(views['left'], views['middle'],
-                                                   views['right']))
-worker.start()
+# The GIL is released and one Predictor serves two threads at once (a triple and a pair, as
+# computed one after the other above), while this thread keeps counting.
+count, results = 0, {}
+workers = [threading.Thread(target=lambda: results.__setitem__('triple', p.predict(
+               views['left'], views['middle'], views['right']))),
+           threading.Thread(target=lambda: results.__setitem__('pair', p.predict(
+               views['left'], right=views['right'])))]
+for w in workers:
+    w.start()
 time.sleep(0.05)
-while worker.is_alive():
+while any(w.is_alive() for w in workers):
     count += 1
-worker.join()
-check(count > 10000, f'another thread ran during the prediction ({count} loop turns)')
+for w in workers:
+    w.join()
+check(count > 10000, f'another thread ran during the predictions ({count} loop turns)')
+check('triple' in results and np.array_equal(results['triple'].disparity, r.disparity) and
+      np.array_equal(results['triple'].confidence, r.confidence),
+      'two threads at once: the triple as predicted alone')
+check('pair' in results and np.array_equal(results['pair'].disparity, rp.disparity),
+      'two threads at once: the pair as predicted alone')
 
 pfm = os.path.join(work, 'x.pfm')
 m = np.arange(12, dtype=np.float32).reshape(3, 4) - 2.5
