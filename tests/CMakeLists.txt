@@ -93,11 +93,19 @@ add_test(NAME validation_curve_script
 add_test(NAME report_in_browser
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_in_browser.sh $<TARGET_FILE:tristereo>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser)
-set_tests_properties(report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                     ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
 # The hostile-input battery (scripts/hostile_inputs.sh): every case an error naming its problem
 # or a sound result; no crash, kill or shell.
 add_test(NAME hostile_inputs
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/hostile_inputs.sh $<TARGET_FILE:tristereo>
                  ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs)
-set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300)
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+
+# The longest tests start first (CTest runs the costliest first where it has no timings of its
+# own yet, as on a clean clone), so that no long test is left running alone at the end of -j2.
+set_tests_properties(installed_demo PROPERTIES COST 80 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+set_tests_properties(export_onnx_torchscript PROPERTIES COST 60)
+set_tests_properties(python_module PROPERTIES COST 45)
+set_tests_properties(hostile_inputs PROPERTIES COST 30)

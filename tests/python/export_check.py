@@ -1,9 +1,9 @@
 """`tristereo export --format onnx|torchscript` against `tristereo infer`, on a real triple.
 
 Crops Tsukuba (L/M/R = col3/4/5) to a size that is not a multiple of 16 (the graph pads), runs
-`tristereo infer --precision fp32` on it, exports the bundled network as ONNX (trinocular and
-pair mode: checked by onnx.checker inside the export, run by ONNX Runtime through
-onnxruntime-node) and as TorchScript (run by torch.jit.load), and requires max |diff| <= 1e-3 px
+`tristereo infer --precision fp32` on it, exports the bundled network as ONNX (trinocular:
+checked by onnx.checker inside the export, run by ONNX Runtime through onnxruntime-node) and as
+TorchScript (trinocular and pair mode, run by torch.jit.load), and requires max |diff| <= 1e-3 px
 for triples (pair mode: the tolerances below).
 Run by CTest: export_check.py TRISTEREO_BINARY SOURCE_DIR WORK_DIR.
 """
@@ -115,8 +115,11 @@ def main():
 
     failures = []
     inferred = {}  # one `tristereo infer` per mode
-    for fmt, mode, runner in (('onnx', 'trinocular', onnx_runtime), ('onnx', 'pair', onnx_runtime),
-                              ('torchscript', 'trinocular', torchscript)):
+    # ONNX's conversion is the same for both modes (a pair is the same graph fed R as M, at ratio
+    # 1), and costs about 25 s a graph on 2 cores: ONNX for the triple, TorchScript for both.
+    for fmt, mode, runner in (('onnx', 'trinocular', onnx_runtime),
+                              ('torchscript', 'trinocular', torchscript),
+                              ('torchscript', 'pair', torchscript)):
         if mode not in inferred:
             inferred[mode] = infer(mode)
         ours = inferred[mode]

@@ -75,7 +75,9 @@ p = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0)
 check(p.maxdisp == 128 and p.variant == 'pre_hg_ga', f'bundled weights {p.weights}')
 
 cli_disparity, cli_confidence = infer('left', 'middle', 'right')
+t0 = time.time()
 r = p.predict(views['left'], views['middle'], views['right'])
+one_pass = time.time() - t0  # one network run, refined
 check(r.disparity.dtype == np.float32 and r.disparity.shape == (152, 216), 'float32 H x W')
 diff = float(np.abs(r.disparity - cli_disparity).max())
 check(diff <= 1e-4, f'triple: max |diff| to tristereo infer {diff:.1e} px')
@@ -295,13 +297,10 @@ check(raises(tristereo.Error, 'matched by order', lambda: tristereo.calibrate(
     calib_views['left'], calib_views['middle'], calib_views['right'][:-1], square=0.03)),
       'calibrate: unmatched counts raise with the reason')
 
-# Ctrl-C ends a prediction at its next stage, not when it is done: the default upscaling makes
-# the second network run (on views upscaled about 4x) most of the time, and a SIGINT during the
-# first one ends it there.
+# Ctrl-C ends a prediction at its next stage, not when it is done: with the default upscaling
+# this crop's prediction runs the network a second time on views upscaled about 4x (ten times the
+# one-pass prediction above), and a SIGINT during the first run ends it there.
 q = tristereo.Predictor(precision='fp32', threads=2)
-t0 = time.time()
-q.predict(views['left'], views['middle'], views['right'])
-whole = time.time() - t0
 timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT))
 timer.start()
 t0 = time.time()
@@ -312,8 +311,8 @@ except KeyboardInterrupt:
     interrupted = True
 took = time.time() - t0
 timer.join()
-check(interrupted and took < 0.5 * whole,
-      f'Ctrl-C: KeyboardInterrupt after {took:.2f} s of a {whole:.2f} s prediction')
+check(interrupted and took < 2 * one_pass,
+      f'Ctrl-C: KeyboardInterrupt after {took:.2f} s (a one-pass prediction: {one_pass:.2f} s)')
 
 if failures:
     sys.exit(f'{len(failures)} failed')
