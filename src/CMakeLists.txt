@@ -94,18 +94,6 @@ tristereo_library(tristereo_metrics
   DEPS tristereo_core torch)
 tristereo_use_torch_pch(tristereo_metrics)
 
-tristereo_library(tristereo_train
-  SOURCES
-    train/training_hints.cpp
-    train/train_config.cpp
-    train/distributed.cpp
-    train/trainer.cpp
-    train/run_log.cpp
-    train/weight_average.cpp
-  DEPS tristereo_infer tristereo_data tristereo_model tristereo_io tristereo_loss tristereo_metrics
-       spdlog::spdlog)
-tristereo_use_torch_pch(tristereo_train)
-
 tristereo_library(tristereo_infer
   SOURCES
     infer/color_map.cpp
@@ -122,18 +110,34 @@ tristereo_use_torch_pch(tristereo_infer)
 # installed one finds them in <prefix>/share/tristereo (infer/bundled_data.h: data_root).
 target_compile_definitions(tristereo_infer PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Evaluation: every method on a dataset's samples, scored on the same pixels, and the HTML page
+# `eval --report` writes; above infer (its methods), below train (its validation) and app.
+tristereo_library(tristereo_eval
+  SOURCES
+    eval/html_report.cpp
+    eval/evaluation.cpp
+  DEPS tristereo_infer tristereo_data tristereo_metrics tristereo_core ${OpenCV_LIBS})
+target_include_directories(tristereo_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+tristereo_use_torch_pch(tristereo_eval)
+
+tristereo_library(tristereo_train
+  SOURCES
+    train/training_hints.cpp
+    train/train_config.cpp
+    train/distributed.cpp
+    train/trainer.cpp
+    train/run_log.cpp
+    train/weight_average.cpp
+  DEPS tristereo_eval tristereo_infer tristereo_data tristereo_model tristereo_io tristereo_loss
+       tristereo_metrics spdlog::spdlog)
+tristereo_use_torch_pch(tristereo_train)
+
 # The commit --version names, written at every build (only when it changed).
 add_custom_target(tristereo_git_commit
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DOUT=${PROJECT_BINARY_DIR}/generated/git_commit.h -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/git_commit.h)
 
-# Evaluation beside inference: what `eval` reports (the HTML page); above metrics and infer.
-tristereo_library(tristereo_eval
-  SOURCES
-    eval/html_report.cpp
-  DEPS tristereo_metrics tristereo_core ${OpenCV_LIBS})
-target_include_directories(tristereo_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(tristereo
   app/main.cpp

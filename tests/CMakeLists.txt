@@ -40,6 +40,7 @@ add_executable(tristereo_tests
   infer/predictor_test.cpp
   infer/disparity_method_test.cpp
   eval/html_report_test.cpp
+  eval/evaluation_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
   metrics/sparsification_test.cpp

@@ -3,8 +3,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -19,16 +17,14 @@
 #include "core/file_util.h"
 #include "core/progress.h"
 #include "data/augment.h"
-#include "data/batch.h"
 #include "data/datasets.h"
-#include "data/hint_sampling.h"
 #include "data/image_io.h"
+#include "eval/evaluation.h"
 #include "eval/html_report.h"
 #include "infer/color_map.h"
 #include "infer/disparity_method.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
-#include "metrics/sparsification.h"
 
 namespace fs = std::filesystem;
 
@@ -60,69 +56,15 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
           {"pxre1", m.pxre1}, {"bad2", m.bad2}, {"gross", m.gross}, {"pixels", m.pixels}};
 }
 
-// One way of computing disparity and what it scored.
-struct Method {
-  explicit Method(std::unique_ptr<DisparityMethod> m)
-      : method(std::move(m)),
-        name(method->name()),
-        has_confidence(method->has_confidence()),
-        pool(has_confidence ? std::make_unique<PooledSparsification>() : nullptr) {}
-  std::unique_ptr<DisparityMethod> method;
-  std::string name;
-  bool has_confidence = false;                 // then the sparsification curve is measured
-  std::vector<SparsificationCurve> curves;     // per image
-  std::unique_ptr<PooledSparsification> pool;  // all images' pixels as one ranking
-  bool sparse = false;    // 0 = no estimate: scored on its estimates only, with their share
-  int64_t gt_pixels = 0;  // pixels with ground truth in range (the share's denominator)
-  MetricBreakdown total;
-  std::vector<DisparityMetrics> per_sample;
-  double seconds = 0;  // in predict, all samples
-  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-};
-
-// The mean over samples (each image weighs the same), as benchmark tables of sets report.
-DisparityMetrics mean_over_samples(const std::vector<DisparityMetrics>& v) {
-  DisparityMetrics mean;
-  const double n = static_cast<double>(std::max<size_t>(v.size(), 1));
-  for (const DisparityMetrics& f : v) {
-    mean.pixels += f.pixels;
-    mean.epe += f.epe / n;
-    mean.d1 += f.d1 / n;
-    mean.px1 += f.px1 / n;
-    mean.mre += f.mre / n;
-    mean.pxre1 += f.pxre1 / n;
-    mean.bad2 += f.bad2 / n;
-    mean.gross += f.gross / n;
-  }
-  return mean;
-}
-
-// One image's curve, and its pixels into the pool: its scored pixels with 0 < d_gt < maxdisp.
-void add_image_curve(const cv::Mat& p, const cv::Mat& confidence, const DisparityMap& gt,
-                     const cv::Mat& scored, double maxdisp,
-                     std::vector<SparsificationCurve>& curves, PooledSparsification& pool) {
-  std::vector<float> errors, confidences;
-  for (int y = 0; y < p.rows; ++y) {
-    for (int x = 0; x < p.cols; ++x) {
-      const float d = gt.value.at<float>(y, x);
-      if (!scored.at<uint8_t>(y, x) || !(d > 0 && d < maxdisp)) continue;
-      errors.push_back(std::abs(p.at<float>(y, x) - d));
-      confidences.push_back(confidence.at<float>(y, x));
-    }
-  }
-  pool.add(errors, confidences);
-  curves.push_back(errors.empty() ? sparsification_curve({0.f}, {0.f})
-                                  : sparsification_curve(errors, confidences));
-}
-
 // The methods to evaluate (sgbm on both pairs and tri-sgm on each pair alone too, for triples:
 // what the third view adds, measured); `maxdisp` becomes the network's when one is evaluated.
-std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& maxdisp) {
+std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o, bool binocular,
+                                                           double& maxdisp) {
   MethodSettings base;
   base.ratio = o.network.config.ratio;
   base.range = o.matcher_range;
   base.tri_sgm = o.tri_sgm;
-  base.tri_sgm.fill = o.min_confidence <= 0;  // unfilled: the caller keeps the confident pixels
+  base.tri_sgm.fill = o.min_confidence <= 0;  // unfilled: the confident pixels are scored
   auto network = [&o] {
     const Precision precision = parse_precision(o.precision);
     NetworkOptions network = o.network;
@@ -134,8 +76,8 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
     add_pair_network(*predictor, o.network);
     return predictor;
   };
-  std::vector<Method> methods;
-  auto add = [&](MethodSettings m) { methods.emplace_back(make_disparity_method(m, network)); };
+  std::vector<std::unique_ptr<DisparityMethod>> methods;
+  auto add = [&](const MethodSettings& m) { methods.push_back(make_disparity_method(m, network)); };
   for (const std::string& name : o.methods) {
     MethodSettings m = base;
     m.method = name;
@@ -156,10 +98,9 @@ std::vector<Method> make_methods(const EvalOptions& o, bool binocular, double& m
       }
     } else {
       add(m);
-      if (name == "net") maxdisp = methods.back().method->maxdisp();
+      if (name == "net") maxdisp = methods.back()->maxdisp();
     }
   }
-  for (Method& m : methods) m.sparse = o.min_confidence > 0 && m.has_confidence;
   return methods;
 }
 
@@ -177,7 +118,7 @@ nlohmann::ordered_json print_sparsification(const SparsificationCurve& c, const 
   return {{"area", c.area}, {"oracle_area", c.oracle_area}, {"curve", curve}};
 }
 
-void print_method(const Method& m, nlohmann::ordered_json& j) {
+void print_method(const MethodScore& m, nlohmann::ordered_json& j) {
   const double per_image =
       m.seconds / static_cast<double>(std::max<size_t>(1, m.per_sample.size()));
   std::cout << fmt::format("\n{}\n{:<9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9} {:>8} {:>8}\n", m.name,
@@ -192,7 +133,7 @@ void print_method(const Method& m, nlohmann::ordered_json& j) {
   };
   print("all", finalize(m.total.all));
   for (int r = 0; r < 3; ++r) print(range_name(r), finalize(m.total.ranges[r]));
-  print("mean/img", mean_over_samples(m.per_sample));
+  print("mean/img", m.mean_over_samples());
   std::cout << fmt::format("{:.2f} s per image (in this process, the method's work)\n", per_image);
   out["seconds_per_image"] = per_image;
   if (!m.curves.empty()) {
@@ -206,16 +147,22 @@ void print_method(const Method& m, nlohmann::ordered_json& j) {
     std::cout << fmt::format("estimates on {:.2f} % of the pixels with ground truth\n", kept);
     out["kept_percent"] = kept;
   }
-  out["samples"] = m.rows;
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < m.per_sample.size(); ++i) {
+    nlohmann::ordered_json row = metrics_json(m.per_sample[i]);
+    row["id"] = m.ids[i];
+    rows.push_back(row);
+  }
+  out["samples"] = rows;
   j[m.name] = out;
 }
 
 // --report: the page of html_report, its means over images those --json gives as mean/img.
-void write_report(const EvalOptions& o, const std::vector<Method>& methods,
+void write_report(const EvalOptions& o, const std::vector<MethodScore>& scores,
                   std::vector<ReportImage> images) {
   std::vector<ReportMethod> summary;
-  for (const Method& m : methods) {
-    ReportMethod r{m.name, mean_over_samples(m.per_sample), {}};
+  for (const MethodScore& m : scores) {
+    ReportMethod r{m.name, m.mean_over_samples(), {}};
     if (m.pool && m.pool->pixels() > 0) r.sparsification = m.pool->curve();
     summary.push_back(std::move(r));
   }
@@ -225,6 +172,54 @@ void write_report(const EvalOptions& o, const std::vector<Method>& methods,
   spdlog::info("wrote {}", o.report);
 }
 
+// Each sample's files and page entry as it is scored (--out, --report), and its progress.
+class SampleWriter {
+ public:
+  SampleWriter(const EvalOptions& o, const std::vector<std::unique_ptr<DisparityMethod>>& methods,
+               double maxdisp, int64_t samples)
+      : o_(o), maxdisp_(maxdisp), bar_("eval " + o.dataset.kind, samples, "samples") {
+    for (const auto& m : methods) names_.push_back(m->name());
+    if (!o.out.empty()) fs::create_directories(o.out);
+  }
+  void operator()(const Sample& s, const std::vector<SampleResult>& results) {
+    std::string shown;
+    ReportImage image{s.id, s.left, {}};
+    for (size_t k = 0; k < results.size(); ++k) {
+      const std::string& name = names_[k];
+      const DisparityMetrics& f = results[k].metrics;
+      csv_ += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f}\n", name, s.id,
+                          f.pixels, f.epe, f.d1, f.px1, f.mre, f.pxre1, f.bad2, f.gross);
+      shown += fmt::format(" {} {:.2f}", name, f.epe);
+      if (o_.out.empty() && o_.report.empty()) continue;
+      const cv::Mat& p = results[k].disparity;
+      const DisparityMap d{p, cv::Mat(p.size(), CV_8U, cv::Scalar(1))};
+      ReportMethodImage view{name, colorize_disparity_with_legend(d, maxdisp_),
+                             error_map(p, s.disparity), f};
+      if (!o_.out.empty()) {
+        const std::string stem = s.id + (name == "net" ? "" : "_" + name);
+        write_png((fs::path(o_.out) / (stem + "_error.png")).string(), view.error);
+        write_png((fs::path(o_.out) / (stem + "_disparity.png")).string(), view.disparity);
+      }
+      if (!o_.report.empty()) image.methods.push_back(std::move(view));
+    }
+    if (!o_.report.empty()) report_.push_back(std::move(image));
+    bar_.advance(1, s.id + " EPE" + shown);
+  }
+  void finish() {
+    bar_.finish();
+    if (!o_.out.empty()) write_file_atomically((fs::path(o_.out) / "per_image.csv").string(), csv_);
+  }
+  std::vector<ReportImage>& report() { return report_; }
+
+ private:
+  const EvalOptions& o_;
+  double maxdisp_;
+  std::vector<std::string> names_;
+  std::string csv_ = "method,id,pixels,epe,d1,px1,mre,pxre1,bad2,gross\n";
+  std::vector<ReportImage> report_;  // with --report: every image's views and metrics
+  ProgressBar bar_;
+};
+
 void run_eval(const EvalOptions& o) {
   const auto data = make_dataset(o.dataset);
   const int64_t n = o.samples > 0 ? std::min<int64_t>(o.samples, data->size())
@@ -232,93 +227,28 @@ void run_eval(const EvalOptions& o) {
   if (n == 0) throw Error("eval: the dataset is empty");
   // Metrics over 0 < d_gt < maxdisp: the weights' maxdisp, or --maxdisp without a network.
   double maxdisp = static_cast<double>(o.network.config.maxdisp);
-  std::vector<Method> methods =
-      make_methods(o, o.pair_mode || data->test_view(0).binocular, maxdisp);
-  if (!o.out.empty()) fs::create_directories(o.out);
-  std::string csv = "method,id,pixels,epe,d1,px1,mre,pxre1,bad2,gross\n";
-  std::vector<ReportImage> report;  // with --report: every image's views and metrics
-  {
-    ProgressBar bar("eval " + o.dataset.kind, n, "samples");
-    for (int64_t i = 0; i < n; ++i) {
-      Sample s = data->test_view(static_cast<size_t>(i));
-      if (!s.has_ground_truth()) throw Error(s.id + ": no ground truth to evaluate against");
-      if (o.pair_mode) s.make_pair();
-      if (o.resize != 1) s = rescale(s, o.resize);
-      if (o.hints == "ground-truth") {
-        // The same hints for every run of one sample: seeded by its index.
-        std::mt19937_64 rng(static_cast<uint64_t>(i) + 1);
-        HintSampling hs;
-        hs.density = o.hint_density;
-        hs.maxdisp = maxdisp;
-        s.hints = sample_hints(s.disparity, hs, rng);
-      }
-      const cv::Mat scorable =
-          (s.disparity.valid != 0) & (s.disparity.value > 0) & (s.disparity.value < maxdisp);
-      if (cv::countNonZero(scorable) == 0) {
-        // Its metrics would read 0 px over 0 pixels, and pull the mean over images down.
-        throw Error(fmt::format(
-            "{}: no ground-truth pixel with 0 < d < {} (an empty or unreadable disparity file, "
-            "or a wrong --middlebury-scale)",
-            s.id, maxdisp));
-      }
-      std::string shown;
-      ReportImage image{s.id, s.left, {}};
-      for (Method& m : methods) {
-        cv::Mat confidence;
-        const auto t0 = std::chrono::steady_clock::now();
-        cv::Mat p = m.method->predict(s, nullptr, m.has_confidence ? &confidence : nullptr);
-        m.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (m.sparse) p.setTo(0, confidence < o.min_confidence);
-        // A new mask for a sparse method (assigning an expression to a header that shares the
-        // ground truth's buffer would overwrite it).
-        cv::Mat scored;
-        if (m.sparse) {
-          const cv::Mat in_range = (s.disparity.value > 0) & (s.disparity.value < maxdisp);
-          m.gt_pixels += cv::countNonZero((s.disparity.valid != 0) & in_range);
-          scored = ((s.disparity.valid != 0) & (p > 0)) / 255;
-        } else {
-          scored = s.disparity.valid;
-        }
-        const MetricBreakdown b = measure_disparity(
-            map_to_tensor(p), map_to_tensor(s.disparity.value), map_to_tensor(scored), maxdisp);
-        m.total.add(b);
-        if (m.has_confidence) {
-          add_image_curve(p, confidence, s.disparity, scored, maxdisp, m.curves, *m.pool);
-        }
-        const DisparityMetrics f = finalize(b.all);
-        m.per_sample.push_back(f);
-        nlohmann::ordered_json row = metrics_json(f);
-        row["id"] = s.id;
-        m.rows.push_back(row);
-        csv += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f}\n", m.name,
-                           s.id, f.pixels, f.epe, f.d1, f.px1, f.mre, f.pxre1, f.bad2, f.gross);
-        shown += fmt::format(" {} {:.2f}", m.name, f.epe);
-        if (!o.out.empty() || !o.report.empty()) {
-          const DisparityMap d{p, cv::Mat(p.size(), CV_8U, cv::Scalar(1))};
-          ReportMethodImage view{m.name, colorize_disparity_with_legend(d, maxdisp),
-                                 error_map(p, s.disparity), f};
-          if (!o.out.empty()) {
-            const std::string stem = s.id + (m.name == "net" ? "" : "_" + m.name);
-            write_png((fs::path(o.out) / (stem + "_error.png")).string(), view.error);
-            write_png((fs::path(o.out) / (stem + "_disparity.png")).string(), view.disparity);
-          }
-          if (!o.report.empty()) image.methods.push_back(std::move(view));
-        }
-      }
-      if (!o.report.empty()) report.push_back(std::move(image));
-      bar.advance(1, s.id + " EPE" + shown);
-    }
-  }
+  const auto methods = make_methods(o, o.pair_mode || data->test_view(0).binocular, maxdisp);
+  EvaluationOptions eo;
+  eo.samples = o.samples;
+  eo.pair_mode = o.pair_mode;
+  eo.resize = o.resize;
+  eo.min_confidence = o.min_confidence;
+  eo.hint_density = o.hints == "ground-truth" ? o.hint_density : 0;
+  eo.maxdisp = maxdisp;
+  SampleWriter writer(o, methods, maxdisp, n);
+  const std::vector<MethodScore> scores =
+      evaluate(*data, methods, eo,
+               [&](const Sample& s, const std::vector<SampleResult>& r) { writer(s, r); });
+  writer.finish();
   std::cout << fmt::format("{} ({} samples{}), metrics over 0 < d_gt < {}\n", o.dataset.kind, n,
                            o.resize != 1 ? fmt::format(", resized x{}", o.resize) : "", maxdisp);
   nlohmann::ordered_json j;
-  for (const Method& m : methods) print_method(m, j);
-  if (methods.size() > 1) {
-    const Method* best = nullptr;
-    for (const Method& m : methods) {
+  for (const MethodScore& m : scores) print_method(m, j);
+  if (scores.size() > 1) {
+    const MethodScore* best = nullptr;
+    for (const MethodScore& m : scores) {
       if (m.name.rfind("sgbm", 0) != 0) continue;
-      if (!best || mean_over_samples(m.per_sample).epe < mean_over_samples(best->per_sample).epe)
-        best = &m;
+      if (!best || m.mean_over_samples().epe < best->mean_over_samples().epe) best = &m;
     }
     if (best) {
       std::cout << fmt::format("\nSGBM's better pair by mean EPE: {}\n", best->name);
@@ -332,8 +262,7 @@ void run_eval(const EvalOptions& o) {
       maxdisp, maxdisp);
   j["resize"] = o.resize;
   if (!o.json.empty()) write_file_atomically(o.json, j.dump(2) + "\n");
-  if (!o.out.empty()) write_file_atomically((fs::path(o.out) / "per_image.csv").string(), csv);
-  if (!o.report.empty()) write_report(o, methods, std::move(report));
+  if (!o.report.empty()) write_report(o, scores, std::move(writer.report()));
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "core/seed.h"
 #include "data/augment.h"
 #include "data/batch.h"
+#include "eval/evaluation.h"
 #include "infer/predictor.h"
 #include "io/state_dict.h"
 #include "io/torch_file.h"
@@ -246,32 +247,34 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
   // the edge refinement, the upscaling of small disparities, the matcher's agreement and the
   // estimate near the mode (the soft-argmin it trains), so that the score is the network's own and
   // comparable across runs.
-  Predictor predictor(net_, config_.precision,
-                      PredictorSettings::network_alone(config_.validation_hints),
-                      config_.model.ratio);
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
-  MetricSums sums;
-  for (int64_t i = rank; i < n; i += world) {
-    Sample s = impl_->validation->test_view(static_cast<size_t>(i));
-    if (!s.has_ground_truth()) throw Error("validation dataset has no ground truth");
-    if (pair) s.make_pair();
-    if (resize != 1) s = rescale(s, resize);
-    sums.add(measure_disparity(map_to_tensor(predictor.predict(s)),
-                               map_to_tensor(s.disparity.value), map_to_tensor(s.disparity.valid),
-                               static_cast<double>(config_.model.maxdisp))
-                 .all);
-  }
+  std::vector<std::unique_ptr<DisparityMethod>> network;
+  network.push_back(network_method(std::make_shared<Predictor>(
+      net_, config_.precision, PredictorSettings::network_alone(config_.validation_hints),
+      config_.model.ratio)));
+  EvaluationOptions eo;
+  eo.samples = n;
+  eo.first = rank;  // each rank its share
+  eo.stride = world;
+  eo.pair_mode = pair;
+  eo.resize = resize;
+  eo.maxdisp = static_cast<double>(config_.model.maxdisp);
+  eo.sparsification = false;
+  MetricSums sums = evaluate(*impl_->validation, network, eo).front().total.all;
   if (impl_->parallel) {
     const std::vector<double> all = impl_->parallel->sum(
         {static_cast<double>(sums.pixels), sums.abs_error, sums.rel_error,
          static_cast<double>(sums.d1_outliers), static_cast<double>(sums.px1_outliers),
-         static_cast<double>(sums.rel1_outliers)});
+         static_cast<double>(sums.rel1_outliers), static_cast<double>(sums.bad2_outliers),
+         static_cast<double>(sums.gross_outliers)});
     sums.pixels = static_cast<int64_t>(all[0]);
     sums.abs_error = all[1];
     sums.rel_error = all[2];
     sums.d1_outliers = static_cast<int64_t>(all[3]);
     sums.px1_outliers = static_cast<int64_t>(all[4]);
     sums.rel1_outliers = static_cast<int64_t>(all[5]);
+    sums.bad2_outliers = static_cast<int64_t>(all[6]);
+    sums.gross_outliers = static_cast<int64_t>(all[7]);
   }
   return finalize(sums);
 }
