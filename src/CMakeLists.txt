@@ -46,6 +46,9 @@ tristereo_library(tristereo_classical
   SOURCES
     classical/sgbm.cpp
     classical/tri_sgm.cpp
+    classical/tri_sgm_cost.cpp
+    classical/tri_sgm_aggregate.cpp
+    classical/tri_sgm_select.cpp
     classical/weighted_median.cpp
     classical/window_range.cpp
   DEPS tristereo_core ${OpenCV_LIBS})

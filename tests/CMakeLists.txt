@@ -23,6 +23,9 @@ add_executable(tristereo_tests
   calib/calibration_test.cpp
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp
+  classical/tri_sgm_cost_test.cpp
+  classical/tri_sgm_aggregate_test.cpp
+  classical/tri_sgm_select_test.cpp
   classical/weighted_median_test.cpp
   classical/window_range_test.cpp
   data/pfm_test.cpp
