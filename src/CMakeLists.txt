@@ -129,6 +129,8 @@ tristereo_library(tristereo_train
     train/train_config.cpp
     train/distributed.cpp
     train/trainer.cpp
+    train/training_checkpoint.cpp
+    train/micro_batch.cpp
     train/run_log.cpp
     train/weight_average.cpp
   DEPS tristereo_eval tristereo_infer tristereo_data tristereo_model tristereo_io tristereo_loss

@@ -48,6 +48,8 @@ add_executable(tristereo_tests
   metrics/disparity_metrics_test.cpp
   metrics/sparsification_test.cpp
   train/trainer_test.cpp
+  train/training_checkpoint_test.cpp
+  train/micro_batch_test.cpp
   train/run_log_test.cpp
   train/train_config_test.cpp
   train/weight_average_test.cpp

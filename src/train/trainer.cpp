@@ -25,6 +25,7 @@
 #include "io/state_dict.h"
 #include "io/torch_file.h"
 #include "model/precision.h"
+#include "train/micro_batch.h"
 #include "train/run_log.h"
 
 namespace fs = std::filesystem;
@@ -36,11 +37,6 @@ namespace {
 std::atomic<bool> g_stop_requested{false};
 void request_stop(int) { g_stop_requested = true; }
 
-// LibTorch's Adam finds a parameter's state under this key; checkpoints store it by name.
-std::string state_key(const torch::Tensor& p) {
-  return c10::guts::to_string(p.unsafeGetTensorImpl());
-}
-
 double stage_lr(const StageConfig& s, int64_t epoch) {
   double lr = s.lr;
   for (int m : s.milestones) {
@@ -49,124 +45,7 @@ double stage_lr(const StageConfig& s, int64_t epoch) {
   return lr;
 }
 
-// Sample `index` as the stage trains on it: augmented and cropped (the crop must fit).
-Sample training_sample(const Dataset& data, size_t index, const StageConfig& st,
-                       std::mt19937_64& rng) {
-  const Sample s = data.get(index);
-  if (s.size().height < st.crop_height || s.size().width < st.crop_width) {
-    throw Error("stage '" + st.name + "': sample '" + s.id + "' (" +
-                std::to_string(s.size().width) + "x" + std::to_string(s.size().height) +
-                ") is smaller than the crop " + std::to_string(st.crop_width) + "x" +
-                std::to_string(st.crop_height));
-  }
-  if (st.supervised && !s.has_ground_truth()) {
-    throw Error("stage '" + st.name + "' is supervised but sample '" + s.id +
-                "' has no ground truth (label it with \"proxy_labels\" or train it "
-                "self_supervised)");
-  }
-  return training_view(s, st.augment, st.crop_height, st.crop_width, rng);
-}
-
-// The micro-batch of `batch` samples from `first_slot` of the epoch's order. With probability
-// st.pair_share it trains the binocular deployment: every sample's right view fed as middle.
-Batch micro_batch(const Dataset& data, const StageConfig& st, const ModelConfig& model,
-                  const std::vector<int64_t>& order, uint64_t epoch_seed, int64_t first_slot,
-                  bool& pair) {
-  std::vector<Sample> samples;
-  for (int k = 0; k < st.batch; ++k) {
-    const int64_t slot = first_slot + k;
-    std::mt19937_64 crop_rng(mix_seed(epoch_seed, static_cast<uint64_t>(slot)));
-    samples.push_back(training_sample(data, static_cast<size_t>(order[slot]), st, crop_rng));
-  }
-  pair = false;
-  if (st.pair_share > 0) {
-    std::mt19937_64 rng(mix_seed(mix_seed(epoch_seed, 0x9a17), static_cast<uint64_t>(first_slot)));
-    pair = std::uniform_real_distribution<double>(0, 1)(rng) < st.pair_share;
-  }
-  if (pair) {
-    for (Sample& s : samples) s.make_pair();
-  }
-  if (st.hints.enabled()) {
-    std::mt19937_64 rng(mix_seed(mix_seed(epoch_seed, 0x41175), static_cast<uint64_t>(first_slot)));
-    const bool guided = std::uniform_real_distribution<double>(0, 1)(rng) < st.hints.share;
-    for (Sample& s : samples) {
-      s.hints =
-          training_hints(s, st.hints, guided, model.ratio, static_cast<int>(model.maxdisp), rng);
-    }
-  }
-  return make_batch(samples);
-}
-
 }  // namespace
-
-void write_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
-                               torch::optim::Adam& optimizer, const TrainPosition& pos,
-                               double best_epe, WeightAverage* average) {
-  // The dicts alias the parameters: the trained ones are cloned before the average swaps in.
-  StateDict trained;
-  if (average) {
-    for (const auto& [k, t] : module_state_dict(net)) trained.emplace_back(k, t.detach().clone());
-  }
-  WeightAverage::Scope averaged(average);
-  c10::impl::GenericDict root = checkpoint_dict(net);
-  if (average) root.insert(std::string("training_model"), tensor_dict(trained));
-  c10::Dict<std::string, torch::Tensor> opt;
-  for (const auto& p : net.named_parameters()) {
-    auto it = optimizer.state().find(state_key(p.value()));
-    if (it == optimizer.state().end()) continue;
-    auto& s = static_cast<torch::optim::AdamParamState&>(*it->second);
-    opt.insert(p.key() + ".step", torch::tensor(s.step(), torch::kInt64));
-    opt.insert(p.key() + ".exp_avg", s.exp_avg().detach().clone());
-    opt.insert(p.key() + ".exp_avg_sq", s.exp_avg_sq().detach().clone());
-  }
-  c10::Dict<std::string, int64_t> position;
-  position.insert("round", pos.round);
-  position.insert("stage", pos.stage);
-  position.insert("epoch", pos.epoch);
-  position.insert("batch", pos.batch);
-  position.insert("step", pos.step);
-  root.insert(std::string("optimizer"), opt);
-  root.insert(std::string("position"), position);
-  root.insert(std::string("best_validation_epe"), best_epe);
-  write_torch_file(path, root);
-}
-
-void read_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
-                              torch::optim::Adam& optimizer, TrainPosition& pos, double& best_epe,
-                              WeightAverage* average) {
-  const PyValuePtr root = read_torch_file(path);
-  const WeightsFile weights = read_weights(*root, path);
-  if (weights.config && weights.config->variant != net.config().variant) {
-    throw Error(path + ": checkpoint is variant " + weights.config->variant +
-                ", the config trains " + net.config().variant);
-  }
-  load_state_dict(net, weights.state, {}, path);
-  if (average) average->reset();
-  if (const auto trained = root->get("training_model")) {
-    load_state_dict(net, read_tensor_dict(*trained, path), {}, path + " (training_model)");
-  }
-  const PyValuePtr opt = root->get("optimizer"), position = root->get("position");
-  if (!opt || !position) throw Error(path + ": not a training checkpoint (no optimizer state)");
-  for (const auto& p : net.named_parameters()) {
-    const auto step = opt->get(p.key() + ".step"), m = opt->get(p.key() + ".exp_avg"),
-               v = opt->get(p.key() + ".exp_avg_sq");
-    if (!step || !m || !v) continue;
-    auto state = std::make_unique<torch::optim::AdamParamState>();
-    state->step(step->tensor.item<int64_t>());
-    state->exp_avg(m->tensor.clone());
-    state->exp_avg_sq(v->tensor.clone());
-    optimizer.state()[state_key(p.value())] = std::move(state);
-  }
-  auto field = [&](const char* key) {
-    const auto v = position->get(key);
-    if (!v || v->kind != PyValue::Kind::kInt) throw Error(path + ": position lacks " + key);
-    return v->i;
-  };
-  pos = {field("round"), field("stage"), field("epoch"), field("batch"), field("step")};
-  if (const auto b = root->get("best_validation_epe"); b && b->kind == PyValue::Kind::kFloat) {
-    best_epe = b->f;
-  }
-}
 
 struct Trainer::Impl {
   std::unique_ptr<torch::optim::Adam> optimizer;

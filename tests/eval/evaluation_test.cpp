@@ -4,37 +4,12 @@
 
 #include "core/error.h"
 #include "data/batch.h"
-#include "slanted_plane.h"
+#include "plane_dataset.h"
 
 namespace tristereo {
 namespace {
 
-// Slanted planes (disparity 6 + 0.02 x + i, ratio 2) with their ground truth, in memory.
-class Planes : public Dataset {
- public:
-  explicit Planes(size_t n, bool truth_in_range = true) : n_(n), in_range_(truth_in_range) {}
-  size_t size() const override { return n_; }
-  std::string kind() const override { return "planes"; }
-  Sample get(size_t i) const override {
-    const testing::SlantedPlane plane(48, 96, 6.0 + static_cast<double>(i), 0.02,
-                                      static_cast<int>(i) + 1);
-    Sample s;
-    s.id = "plane" + std::to_string(i);
-    s.left = plane.view(0);
-    s.middle = plane.view(0.5);
-    s.right = plane.view(1);
-    s.disparity.value = cv::Mat(s.left.size(), CV_32F);
-    for (int x = 0; x < s.left.cols; ++x) {
-      s.disparity.value.col(x).setTo(in_range_ ? plane.disparity(x) : 500.0);
-    }
-    s.disparity.valid = cv::Mat(s.left.size(), CV_8U, cv::Scalar(1));
-    return s;
-  }
-
- private:
-  size_t n_;
-  bool in_range_;
-};
+using Planes = testing::PlaneDataset;
 
 std::vector<std::unique_ptr<DisparityMethod>> classical_methods() {
   std::vector<std::unique_ptr<DisparityMethod>> methods;
