@@ -9,6 +9,10 @@
 
 namespace tristereo {
 
+// The baseline ratio r = b_LR / b_LM a sample runs at: 1 for a stereo pair (its one baseline
+// serves as both, the identity alignment), else the rig's. The one place this is decided.
+inline double run_ratio(bool binocular, double rig_ratio) { return binocular ? 1.0 : rig_ratio; }
+
 // One trinocular sample: views CV_32FC3 RGB in [0, 1] of one size, Left the reference, and the
 // Left view's disparity on the wide (LR) scale when ground truth exists.
 struct Sample {
@@ -27,6 +31,7 @@ struct Sample {
     middle = right;
     binocular = true;
   }
+  double ratio(double rig_ratio) const { return run_ratio(binocular, rig_ratio); }
   // The narrow pair's second view, empty for a stereo pair (the classical matchers' input).
   cv::Mat narrow_view() const { return binocular ? cv::Mat() : middle; }
   bool has_ground_truth() const { return !disparity.empty(); }

@@ -120,7 +120,7 @@ class Predictor {
   double upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const;
   // The baseline ratio `sample` runs at: 1 for a stereo pair (both "baselines" the same), the
   // triple ratio otherwise.
-  double ratio_of(const Sample& sample) const { return sample.binocular ? 1.0 : ratio_; }
+  double ratio_of(const Sample& sample) const { return sample.ratio(ratio_); }
 
  public:
   static constexpr double kMinUpscale = 1.25, kMaxUpscale = 4.0, kMaxUpscaledPixels = 4e6;

@@ -408,10 +408,9 @@ double Trainer::train_step(const StageConfig& st, const Dataset& data,
         position_.batch * global + (static_cast<int64_t>(a) * world + rank) * st.batch;
     bool pair = false;
     const Batch b = micro_batch(data, st, config_.model, order, epoch_seed, first_slot, pair);
-    // The binocular deployment (M := R) has equal baselines: the identity alignment.
-    const double ratio = pair ? 1.0 : config_.model.ratio;
+    const double ratio = run_ratio(pair, config_.model.ratio);
     LossConfig loss = st.loss;
-    if (pair) loss.ratio = 1.0;
+    if (pair) loss.ratio = ratio;
     std::vector<torch::Tensor> outputs;
     {
       PrecisionScope scope(config_.precision);

@@ -31,7 +31,7 @@ cv::Mat training_hints(const Sample& sample, const HintTraining& h, bool guided,
   if (!guided) return {};
   std::uniform_real_distribution<double> u(0, 1);
   if (u(rng) < h.tri_sgm_share) {
-    return tri_sgm_hints(sample, sample.binocular ? 1.0 : ratio, maxdisp, h.min_confidence,
+    return tri_sgm_hints(sample, sample.ratio(ratio), maxdisp, h.min_confidence,
                          at::get_num_threads());
   }
   if (!sample.has_ground_truth()) throw Error(sample.id + ": guided steps need labels");
