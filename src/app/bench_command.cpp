@@ -16,6 +16,7 @@
 #include "app/commands.h"
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/process.h"
@@ -92,7 +93,7 @@ double time_runs(int runs, Step step, std::vector<std::pair<std::string, double>
     StageTimer timer;
     const auto t0 = std::chrono::steady_clock::now();
     step();
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double s = seconds_since(t0);
     if (i == 0) continue;
     totals.push_back(s);
     if (i == 1 && stages) *stages = timer.seconds();
@@ -109,7 +110,7 @@ std::vector<std::vector<double>> time_interleaved(int runs,
     for (size_t k = 0; k < steps.size(); ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       steps[k]();
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double s = seconds_since(t0);
       if (i > 0) times[k].push_back(s);
     }
   }

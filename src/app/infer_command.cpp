@@ -17,6 +17,7 @@
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
 #include "core/bounded_queue.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
@@ -56,10 +57,6 @@ struct InferOptions {
   PredictorSettings predictor;  // the network's (hint source from `hints`)
   std::string hints = "none";   // none | tri-sgm | a file
 };
-
-double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 // The network a run uses: --weights or the bundled ones, with the rig's baseline ratio.
 Predictor make_predictor(const InferOptions& o, const RigGeometry* rig) {

@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "app/commands.h"
+#include "core/clock.h"
 #include "data/disparity_io.h"
 #include "data/image_io.h"
 #include "data/synthetic/generator.h"
@@ -42,7 +43,7 @@ void run_synth(SynthCommandOptions o, int threads) {
   const auto start = std::chrono::steady_clock::now();
   write_synthetic_dataset(o.synth, o.out, o.count);
   if (o.preview) write_preview(o.out);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double s = seconds_since(start);
   const RigGeometry rig = o.synth.rig();
   spdlog::info(
       "wrote {} samples ({}x{}) to {} in {:.1f} s ({:.2f} samples/s); focal {:.1f} px, "

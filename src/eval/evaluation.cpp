@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "data/augment.h"
 #include "data/batch.h"
@@ -64,7 +65,7 @@ SampleResult score_sample(DisparityMethod& method, const Sample& s, const Evalua
   cv::Mat confidence;
   const auto t0 = std::chrono::steady_clock::now();
   cv::Mat p = method.predict(s, nullptr, score.has_confidence ? &confidence : nullptr);
-  score.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  score.seconds += seconds_since(t0);
   // A new mask for a sparse method (assigning an expression to a header that shares the ground
   // truth's buffer would overwrite it).
   cv::Mat scored;

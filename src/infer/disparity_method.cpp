@@ -6,16 +6,13 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "infer/memory_estimate.h"
 
 namespace tristereo {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 // The largest ground-truth disparity of a sample.
 double largest_true_disparity(const Sample& s) {

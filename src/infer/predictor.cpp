@@ -10,6 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "data/batch.h"
 #include "infer/memory_estimate.h"
@@ -92,7 +93,7 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat
   const torch::Tensor h =
       hints.empty() ? torch::Tensor()
                     : map_to_tensor(scale_hints(hints, scale, sample.size())).unsqueeze(0);
-  *prepare += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  *prepare += seconds_since(t0);
   TriStereoNetImpl& net = sample.binocular && has_pair_network() ? *pair_net_ : *net_;
   const double ratio = ratio_of(sample);
   PrecisionScope scope(precision_);
@@ -155,7 +156,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
                "give a lower --maxdisp or smaller images, or run --method tri-sgm");
   TriSgmResult matcher;
   const cv::Mat hints = sample_hints(sample, &matcher);
-  prepare += std::chrono::duration<double>(clock::now() - t0).count();
+  prepare += seconds_since(t0);
   stage_done();
   cv::Mat out = run_network(sample, 1.0, hints, confidence, &prepare);
   stage_done();
