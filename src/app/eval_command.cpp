@@ -222,9 +222,7 @@ class SampleWriter {
 
 void run_eval(const EvalOptions& o) {
   const auto data = make_dataset(o.dataset);
-  const int64_t n = o.samples > 0 ? std::min<int64_t>(o.samples, data->size())
-                                  : static_cast<int64_t>(data->size());
-  if (n == 0) throw Error("eval: the dataset is empty");
+  const int64_t n = evaluated_samples(*data, o.samples);
   // Metrics over 0 < d_gt < maxdisp: the weights' maxdisp, or --maxdisp without a network.
   double maxdisp = static_cast<double>(o.network.config.maxdisp);
   const auto methods = make_methods(o, o.pair_mode || data->test_view(0).binocular, maxdisp);

@@ -106,6 +106,13 @@ void EvaluationOptions::validate() const {
   if (!(maxdisp > 0)) throw Error(fmt::format("evaluation: maxdisp must be > 0, got {}", maxdisp));
 }
 
+int64_t evaluated_samples(const Dataset& data, int64_t samples) {
+  const int64_t n =
+      samples > 0 ? std::min<int64_t>(samples, data.size()) : static_cast<int64_t>(data.size());
+  if (n == 0) throw Error("eval: the dataset is empty");
+  return n;
+}
+
 DisparityMetrics mean_over_samples(const std::vector<DisparityMetrics>& v) {
   DisparityMetrics mean;
   const double n = static_cast<double>(std::max<size_t>(v.size(), 1));
@@ -130,9 +137,7 @@ std::vector<MethodScore> evaluate(const Dataset& data,
                                   const std::vector<std::unique_ptr<DisparityMethod>>& methods,
                                   const EvaluationOptions& o, const SampleCallback& on_sample) {
   o.validate();
-  const int64_t n =
-      o.samples > 0 ? std::min<int64_t>(o.samples, data.size()) : static_cast<int64_t>(data.size());
-  if (n == 0) throw Error("eval: the dataset is empty");
+  const int64_t n = evaluated_samples(data, o.samples);
   std::vector<MethodScore> scores;
   for (const auto& m : methods) {
     MethodScore s;

@@ -71,6 +71,10 @@ std::vector<MethodScore> evaluate(const Dataset& data,
                                   const EvaluationOptions& options,
                                   const SampleCallback& on_sample = {});
 
+// How many of the dataset's samples an evaluation reads: the first `samples` (0: all); throws
+// Error where the dataset is empty.
+int64_t evaluated_samples(const Dataset& data, int64_t samples);
+
 // The mean over samples of per-sample metrics (their pixel counts summed).
 DisparityMetrics mean_over_samples(const std::vector<DisparityMetrics>& metrics);
 
