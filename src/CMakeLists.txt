@@ -107,7 +107,8 @@ tristereo_library(tristereo_infer
     infer/bundled_data.cpp
     infer/memory_estimate.cpp
     infer/disparity_method.cpp
-  DEPS tristereo_data tristereo_model tristereo_metrics)
+    infer/network_loading.cpp
+  DEPS tristereo_data tristereo_model tristereo_io tristereo_metrics)
 tristereo_use_torch_pch(tristereo_infer)
 # Where the bundled weights and samples are when the tool or module runs from its build tree; an
 # installed one finds them in <prefix>/share/tristereo (infer/bundled_data.h: data_root).
@@ -189,3 +190,43 @@ tristereo_use_torch_pch(tristereo_python)
 install(TARGETS tristereo_python LIBRARY DESTINATION
         lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
 set_target_properties(tristereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The ROS 1 node (ros/): built where Debian's ROS packages are installed (scripts/setup.sh
+# installs them); the rest of the tool needs none of it. cv_bridge is linked alone: its
+# pkg-config file names every OpenCV module, which the node would then load at start-up.
+option(TRISTEREO_WITH_ROS "Build tristereo_node where ROS 1 (roscpp, cv_bridge) is installed" ON)
+set(TRISTEREO_ROS_FOUND OFF)
+if(TRISTEREO_WITH_ROS)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(ROSCPP QUIET IMPORTED_TARGET roscpp)
+  endif()
+  find_library(CV_BRIDGE_LIBRARY cv_bridge)
+  find_path(STEREO_MSGS_INCLUDE stereo_msgs/DisparityImage.h)
+  if(ROSCPP_FOUND AND CV_BRIDGE_LIBRARY AND STEREO_MSGS_INCLUDE)
+    set(TRISTEREO_ROS_FOUND ON)
+  endif()
+endif()
+set(TRISTEREO_ROS_FOUND ${TRISTEREO_ROS_FOUND} PARENT_SCOPE)
+if(TRISTEREO_ROS_FOUND)
+  message(STATUS "ROS 1 found: building tristereo_node")
+  tristereo_library(tristereo_ros
+    SOURCES
+      ros/ros_messages.cpp
+      ros/trinocular_node.cpp
+    DEPS tristereo_infer tristereo_calib PkgConfig::ROSCPP ${CV_BRIDGE_LIBRARY})
+  tristereo_use_torch_pch(tristereo_ros)
+  add_executable(tristereo_node ros/tristereo_node.cpp)
+  target_link_libraries(tristereo_node PRIVATE tristereo_ros)
+  target_compile_options(tristereo_node PRIVATE ${TRISTEREO_WARNINGS})
+  install(TARGETS tristereo_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # <prefix>/share/tristereo/ros is a ROS package (on ROS_PACKAGE_PATH: `roslaunch tristereo
+  # tristereo.launch`); roslaunch looks for the node inside it, so a relative link leads there.
+  install(FILES ${PROJECT_SOURCE_DIR}/ros/package.xml ${PROJECT_SOURCE_DIR}/ros/tristereo.launch
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/ros)
+  install(CODE "execute_process(COMMAND \${CMAKE_COMMAND} -E create_symlink
+                  ../../../${CMAKE_INSTALL_BINDIR}/tristereo_node
+                  \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/tristereo/ros/tristereo_node)")
+else()
+  message(STATUS "ROS 1 (roscpp, cv_bridge, stereo_msgs) not found: tristereo_node not built")
+endif()

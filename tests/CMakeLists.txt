@@ -6,6 +6,7 @@ add_executable(tristereo_tests
   core/rig_test.cpp
   core/process_test.cpp
   core/bounded_queue_test.cpp
+  core/stamp_matcher_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
   model/guided_volume_test.cpp
@@ -57,6 +58,10 @@ add_executable(tristereo_tests
 target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
   tristereo_eval
   GTest::gtest nlohmann_json::nlohmann_json)
+if(TRISTEREO_ROS_FOUND)  # the node's messages, where ROS is installed (no running graph needed)
+  target_sources(tristereo_tests PRIVATE ros/ros_messages_test.cpp)
+  target_link_libraries(tristereo_tests PRIVATE tristereo_ros)
+endif()
 target_include_directories(tristereo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(tristereo_tests PRIVATE ${TRISTEREO_WARNINGS})
 target_compile_definitions(tristereo_tests PRIVATE
@@ -108,6 +113,21 @@ add_test(NAME hostile_inputs
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/hostile_inputs.sh $<TARGET_FILE:tristereo>
                  ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs)
 set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+
+# tristereo_node in a ROS graph of its own (roscore on 127.0.0.1): rendered triples published with
+# their camera_info, the DisparityImage against `tristereo infer`, the point cloud against the
+# truth, stamps beyond the tolerance not fused. Skipped, with the reason, where ROS is absent.
+if(TRISTEREO_ROS_FOUND)
+  add_test(NAME ros_node
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_check.py
+                   $<TARGET_FILE:tristereo_node> $<TARGET_FILE:tristereo>
+                   ${CMAKE_CURRENT_BINARY_DIR}/ros_node)
+else()
+  add_test(NAME ros_node COMMAND sh -c
+           "echo 'skipped: ROS 1 (roscpp, cv_bridge, stereo_msgs) is not installed: scripts/setup.sh'; exit 77")
+endif()
+set_tests_properties(ros_node PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                     ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
 # The longest tests start first (CTest runs the costliest first where it has no timings of its
 # own yet, as on a clean clone), so that no long test is left running alone at the end of -j2.

@@ -3,7 +3,8 @@
 // A queue of at most `capacity` items between the stages of a pipeline (one thread each side):
 // push waits while it is full, pop while it is empty; close() ends it, after which pop drains
 // what is left and then returns nothing, and push returns false. Memory stays bounded however
-// fast either side runs.
+// fast either side runs. A live source that must not wait (a camera) pushes with push_latest:
+// the oldest waiting item makes room, so the consumer always takes the newest.
 
 #include <condition_variable>
 #include <cstddef>
@@ -26,6 +27,21 @@ class BoundedQueue {
     items_.push_back(std::move(item));
     not_empty_.notify_one();
     return true;
+  }
+
+  // Never waits: where the queue is full its oldest item makes room. Returns the number of items
+  // so discarded (0 or 1); after close() it queues nothing and returns 0.
+  int push_latest(T item) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (closed_) return 0;
+    int discarded = 0;
+    if (items_.size() >= capacity_) {
+      items_.pop_front();
+      discarded = 1;
+    }
+    items_.push_back(std::move(item));
+    not_empty_.notify_one();
+    return discarded;
   }
 
   std::optional<T> pop() {

@@ -18,6 +18,15 @@ struct RigGeometry {
   double depth(double disparity_lr) const {
     return disparity_lr > 0 ? focal_px * baseline_lr / disparity_lr : 0.0;
   }
+  // The point (m) seen at pixel (x, y) with wide-scale disparity d, in the Left camera's frame
+  // (x right, y down, z forward); z is 0 for d <= 0.
+  struct Point {
+    double x, y, z;
+  };
+  Point point(double x, double y, double disparity_lr) const {
+    const double z = depth(disparity_lr);
+    return {(x - cx) * z / focal_px, (y - cy) * z / focal_px, z};
+  }
   // Throws Error naming the bad field and `origin`.
   void validate(const std::string& origin) const;
   // Throws Error where the rig does not describe images of this size: another width and height

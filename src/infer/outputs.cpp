@@ -34,11 +34,10 @@ int64_t write_point_cloud_ply(const std::string& path, const cv::Mat& disparity,
     const float* d = disparity.ptr<float>(y);
     const cv::Vec3f* c = left.ptr<cv::Vec3f>(y);
     for (int x = 0; x < disparity.cols; ++x) {
-      const double z = rig.depth(d[x]);
-      if (z <= 0 || z > max_depth) continue;
-      const float p[3] = {static_cast<float>((x - rig.cx) * z / rig.focal_px),
-                          static_cast<float>((y - rig.cy) * z / rig.focal_px),
-                          static_cast<float>(z)};
+      const RigGeometry::Point point = rig.point(x, y, d[x]);
+      if (point.z <= 0 || point.z > max_depth) continue;
+      const float p[3] = {static_cast<float>(point.x), static_cast<float>(point.y),
+                          static_cast<float>(point.z)};
       char rec[15];
       std::memcpy(rec, p, 12);  // x86 and ARM are little-endian, as the header says
       for (int k = 0; k < 3; ++k) {

@@ -18,9 +18,9 @@
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/bundled_data.h"
+#include "infer/network_loading.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
-#include "io/state_dict.h"
 #include "metrics/disparity_metrics.h"
 
 namespace py = pybind11;
@@ -205,6 +205,8 @@ class PythonPredictor {
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
     if (threads < 1) throw py::value_error("threads must be at least 1");
+    if (maxdisp && *maxdisp <= 0)
+      throw py::value_error("maxdisp must be a positive multiple of 16");
     settings_.confidence_radius = confidence_radius;
     settings_.estimate_radius = estimate_radius;
     settings_.refinement.radius = refine_radius;
@@ -220,14 +222,10 @@ class PythonPredictor {
     at::set_num_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
-    auto load = [&](const std::string& path) {
-      TriStereoNet net = load_network(path, ModelConfig{}, LoadOptions{}, nullptr);
-      if (maxdisp) net->set_maxdisp(*maxdisp);
-      net->set_batch_norm_statistics(statistics);
-      return net;
-    };
-    net_ = load(weights_);
-    if (!pair_weights_.empty()) pair_net_ = load(pair_weights_);
+    net_ = load_inference_network(weights_, maxdisp.value_or(0), statistics);
+    if (!pair_weights_.empty()) {
+      pair_net_ = load_inference_network(pair_weights_, maxdisp.value_or(0), statistics);
+    }
   }
 
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,

@@ -48,5 +48,20 @@ TEST(BoundedQueue, ClosingWakesAProducerWaitingOnAFullQueue) {
   EXPECT_FALSE(q.pop().has_value());
 }
 
+TEST(BoundedQueue, PushLatestNeverWaitsAndKeepsTheNewestItems) {
+  BoundedQueue<int> q(1);
+  EXPECT_EQ(q.push_latest(1), 0);
+  EXPECT_EQ(q.push_latest(2), 1);  // 1 made room
+  EXPECT_EQ(q.push_latest(3), 1);
+  EXPECT_EQ(q.pop().value_or(0), 3);
+  BoundedQueue<int> two(2);
+  for (int i = 1; i <= 5; ++i) two.push_latest(i);
+  EXPECT_EQ(two.pop().value_or(0), 4);
+  EXPECT_EQ(two.pop().value_or(0), 5);
+  two.close();
+  EXPECT_EQ(two.push_latest(6), 0);
+  EXPECT_FALSE(two.pop().has_value());
+}
+
 }  // namespace
 }  // namespace tristereo

@@ -23,6 +23,12 @@ TEST(Rig, ReadsTheFieldsAndCentresThePrincipalPointOnTheImage) {
   EXPECT_DOUBLE_EQ(r.ratio(), 3.0);
   EXPECT_DOUBLE_EQ(r.cx, 319.5);
   EXPECT_DOUBLE_EQ(r.depth(40), 400 * 0.3 / 40);
+  // A pixel 100 px right of and 20 px above the principal point, at 3 m: the pinhole's ray.
+  const RigGeometry::Point p = r.point(419.5, 219.5, 40);
+  EXPECT_DOUBLE_EQ(p.z, 3.0);
+  EXPECT_DOUBLE_EQ(p.x, 100 * 3.0 / 400);
+  EXPECT_DOUBLE_EQ(p.y, -20 * 3.0 / 400);
+  EXPECT_EQ(r.point(10, 10, 0).z, 0.0);
 }
 
 TEST(Rig, BadDescriptionsAreErrorsThatNameTheFileAndField) {

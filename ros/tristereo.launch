@@ -1,0 +1,42 @@
+<!-- tristereo_node on a rectified trinocular rig. Name the three cameras' namespaces:
+       roslaunch tristereo tristereo.launch left:=/rig/cam0 middle:=/rig/cam1 right:=/rig/cam2
+     Each camera namespace provides image_rect and camera_info (with its projection P, as
+     image_proc publishes it); with calib:=calib.yaml (from `tristereo calibrate`) image_raw
+     instead, rectified in the node, and no camera_info is needed. Outputs, in the node's
+     namespace: disparity (stereo_msgs/DisparityImage), points2 (sensor_msgs/PointCloud2),
+     depth and confidence (32FC1); /diagnostics carries frame time and dropped frames. -->
+<launch>
+  <arg name="left" default="left"/>
+  <arg name="middle" default="middle"/>
+  <arg name="right" default="right"/>
+  <arg name="method" default="tri-sgm"/>       <!-- net | sgbm | tri-sgm -->
+  <arg name="maxdisp" default="0"/>            <!-- px, multiple of 16; 0: the method's default -->
+  <arg name="min_confidence" default="0"/>
+  <arg name="threads" default="0"/>            <!-- 0: all cores -->
+  <arg name="weights" default=""/>             <!-- "": the bundled weights -->
+  <arg name="pair" default="false"/>           <!-- two cameras: left and right only -->
+  <arg name="slop" default="0.01"/>            <!-- s: stamps farther apart are not fused -->
+  <arg name="calib" default=""/>
+  <arg name="rig" default=""/>
+
+  <node pkg="tristereo" type="tristereo_node" name="tristereo" output="screen">
+    <param name="method" value="$(arg method)"/>
+    <param name="maxdisp" value="$(arg maxdisp)"/>
+    <param name="min_confidence" value="$(arg min_confidence)"/>
+    <param name="threads" value="$(arg threads)"/>
+    <param name="weights" value="$(arg weights)"/>
+    <param name="pair" value="$(arg pair)"/>
+    <param name="slop" value="$(arg slop)"/>
+    <param name="calib" value="$(arg calib)"/>
+    <param name="rig" value="$(arg rig)"/>
+    <remap from="left/image_rect" to="$(arg left)/image_rect"/>
+    <remap from="left/image_raw" to="$(arg left)/image_raw"/>
+    <remap from="left/camera_info" to="$(arg left)/camera_info"/>
+    <remap from="middle/image_rect" to="$(arg middle)/image_rect"/>
+    <remap from="middle/image_raw" to="$(arg middle)/image_raw"/>
+    <remap from="middle/camera_info" to="$(arg middle)/camera_info"/>
+    <remap from="right/image_rect" to="$(arg right)/image_rect"/>
+    <remap from="right/image_raw" to="$(arg right)/image_raw"/>
+    <remap from="right/camera_info" to="$(arg right)/camera_info"/>
+  </node>
+</launch>

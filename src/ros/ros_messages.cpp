@@ -1,0 +1,155 @@
+#include "ros/ros_messages.h"
+
+#include <cv_bridge/cv_bridge.h>
+#include <fmt/format.h>
+#include <sensor_msgs/image_encodings.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "infer/outputs.h"
+
+namespace tristereo::ros_bridge {
+
+namespace enc = sensor_msgs::image_encodings;
+
+namespace {
+
+bool sixteen_bit(const std::string& encoding) {
+  try {
+    return enc::bitDepth(encoding) == 16;
+  } catch (const std::exception&) {
+    return false;  // an encoding cv_bridge does not know: its conversion below names it
+  }
+}
+
+}  // namespace
+
+cv::Mat view_from_message(const sensor_msgs::Image& image, const std::string& topic) {
+  const bool sixteen = sixteen_bit(image.encoding);
+  cv_bridge::CvImagePtr rgb;
+  try {
+    rgb = cv_bridge::toCvCopy(image, sixteen ? enc::RGB16 : enc::RGB8);
+  } catch (const std::exception& e) {
+    throw Error(fmt::format(
+        "{}: an image of encoding '{}' ({}x{}) cannot be read as RGB: {} (expected mono8/16, "
+        "rgb8/16, bgr8/16, with or without alpha, or Bayer)",
+        topic, image.encoding, image.width, image.height, e.what()));
+  }
+  cv::Mat view;
+  rgb->image.convertTo(view, CV_32FC3, sixteen ? 1.0 / 65535.0 : 1.0 / 255.0);
+  return view;
+}
+
+namespace {
+
+// The offset (m) along the rig's line of the camera `info` describes: P = [f 0 cx -f B; ...].
+double line_offset(const sensor_msgs::CameraInfo& info) { return -info.P[3] / info.P[0]; }
+
+}  // namespace
+
+RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
+                                 const sensor_msgs::CameraInfo& middle,
+                                 const sensor_msgs::CameraInfo& right, const std::string& topics) {
+  const sensor_msgs::CameraInfo* infos[3] = {&left, &middle, &right};
+  for (const sensor_msgs::CameraInfo* info : infos) {
+    if (!(info->P[0] > 0) || !std::isfinite(info->P[0])) {
+      throw Error(fmt::format(
+          "{}: a camera_info without a projection (P[0] = {}): the node needs rectified views' "
+          "camera_info (P), or a rig (~rig) or calibration (~calib)",
+          topics, info->P[0]));
+    }
+    if (std::abs(info->P[0] - left.P[0]) > 1e-6 * left.P[0]) {
+      throw Error(fmt::format(
+          "{}: the rectified cameras' focal lengths differ ({} and {} px): not one rectified "
+          "rig",
+          topics, left.P[0], info->P[0]));
+    }
+  }
+  RigGeometry rig;
+  rig.focal_px = left.P[0];
+  rig.cx = left.P[2];
+  rig.cy = left.P[6];
+  rig.width = static_cast<int>(left.width);
+  rig.height = static_cast<int>(left.height);
+  rig.baseline_lm = line_offset(middle) - line_offset(left);
+  rig.baseline_lr = line_offset(right) - line_offset(left);
+  if (!(rig.baseline_lm > 0) || !(rig.baseline_lr > 0)) {
+    throw Error(fmt::format(
+        "{}: the baselines from the projections' P[3] are {} m (Middle) and {} m (Right); each "
+        "must be positive (P[3] = -f B, Right and Middle to the right of Left)",
+        topics, rig.baseline_lm, rig.baseline_lr));
+  }
+  rig.validate(topics);
+  return rig;
+}
+
+stereo_msgs::DisparityImage disparity_message(const cv::Mat& disparity, const RigGeometry& rig,
+                                              double maxdisp, double delta_d,
+                                              const std_msgs::Header& header) {
+  stereo_msgs::DisparityImage m;
+  m.header = header;
+  m.f = static_cast<float>(rig.focal_px);
+  m.T = static_cast<float>(rig.baseline_lr);
+  m.min_disparity = 0;
+  m.max_disparity = static_cast<float>(maxdisp);
+  m.delta_d = static_cast<float>(delta_d);
+  m.valid_window.x_offset = 0;
+  m.valid_window.y_offset = 0;
+  m.valid_window.width = static_cast<uint32_t>(disparity.cols);
+  m.valid_window.height = static_cast<uint32_t>(disparity.rows);
+  cv::Mat published = disparity.clone();
+  published.setTo(m.min_disparity - 1, disparity <= 0);
+  m.image = float_image_message(published, header);
+  return m;
+}
+
+sensor_msgs::Image float_image_message(const cv::Mat& map, const std_msgs::Header& header) {
+  if (map.type() != CV_32FC1) throw Error("float_image_message: a CV_32FC1 map expected");
+  sensor_msgs::Image image;
+  cv_bridge::CvImage(header, enc::TYPE_32FC1, map).toImageMsg(image);
+  return image;
+}
+
+cv::Mat depth_with_nan(const cv::Mat& disparity, const RigGeometry& rig) {
+  cv::Mat depth = depth_from_disparity(disparity, rig);
+  depth.setTo(std::numeric_limits<float>::quiet_NaN(), disparity <= 0);
+  return depth;
+}
+
+sensor_msgs::PointCloud2 point_cloud_message(const cv::Mat& disparity, const cv::Mat& left,
+                                             const RigGeometry& rig, double max_depth,
+                                             const std_msgs::Header& header) {
+  if (left.size() != disparity.size() || left.type() != CV_32FC3) {
+    throw Error("point_cloud_message: the Left view (CV_32FC3) at the disparity's size expected");
+  }
+  sensor_msgs::PointCloud2 cloud;
+  cloud.header = header;
+  cloud.height = static_cast<uint32_t>(disparity.rows);
+  cloud.width = static_cast<uint32_t>(disparity.cols);
+  cloud.is_dense = false;  // unknown pixels are NaN points
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  modifier.setPointCloud2FieldsByString(2, "xyz", "rgb");
+  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+  sensor_msgs::PointCloud2Iterator<uint8_t> r(cloud, "r"), g(cloud, "g"), b(cloud, "b");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < disparity.rows; ++v) {
+    const float* d = disparity.ptr<float>(v);
+    const cv::Vec3f* c = left.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < disparity.cols; ++u, ++x, ++y, ++z, ++r, ++g, ++b) {
+      const RigGeometry::Point p = rig.point(u, v, d[u]);
+      const bool kept = p.z > 0 && p.z <= max_depth;
+      *x = kept ? static_cast<float>(p.x) : nan;
+      *y = kept ? static_cast<float>(p.y) : nan;
+      *z = kept ? static_cast<float>(p.z) : nan;
+      *r = cv::saturate_cast<uint8_t>(c[u][0] * 255.0f + 0.5f);
+      *g = cv::saturate_cast<uint8_t>(c[u][1] * 255.0f + 0.5f);
+      *b = cv::saturate_cast<uint8_t>(c[u][2] * 255.0f + 0.5f);
+    }
+  }
+  return cloud;
+}
+
+}  // namespace tristereo::ros_bridge

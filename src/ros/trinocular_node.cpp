@@ -1,0 +1,281 @@
+#include "ros/trinocular_node.h"
+
+#include <ATen/Parallel.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <fmt/format.h>
+#include <stereo_msgs/DisparityImage.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <thread>
+
+#include "core/clock.h"
+#include "core/error.h"
+#include "data/image_io.h"
+#include "ros/ros_messages.h"
+
+namespace tristereo::ros_bridge {
+
+namespace {
+
+const char* const kCameraNames[3] = {"left", "middle", "right"};
+
+// ~name into `value` where set; a value of another type is an Error naming it.
+template <class T>
+void read_param(const ros::NodeHandle& nh, const std::string& name, T& value) {
+  if (!nh.hasParam(name)) return;
+  if (!nh.getParam(name, value)) {
+    throw Error(
+        fmt::format("parameter {}/{}: not a value of the expected type", nh.getNamespace(), name));
+  }
+}
+
+void check(bool ok, const ros::NodeHandle& nh, const std::string& name, const std::string& what) {
+  if (!ok) throw Error(fmt::format("parameter {}/{}: {}", nh.getNamespace(), name, what));
+}
+
+}  // namespace
+
+NodeSettings read_node_settings(const ros::NodeHandle& nh) {
+  static const std::set<std::string> kKnown = {
+      "method",  "maxdisp",        "views", "fill", "weights", "pair_weights", "precision",
+      "threads", "min_confidence", "slop",  "pair", "calib",   "rig",          "max_depth"};
+  std::vector<std::string> names;
+  nh.getParamNames(names);
+  const std::string prefix = nh.getNamespace() + "/";
+  for (const std::string& n : names) {
+    if (n.rfind(prefix, 0) != 0) continue;
+    const std::string key = n.substr(prefix.size());
+    if (key.find('/') == std::string::npos && kKnown.count(key) == 0) {
+      throw Error(fmt::format("parameter {}: unknown (the node takes {})", n,
+                              "method, maxdisp, views, fill, weights, pair_weights, precision, "
+                              "threads, min_confidence, slop, pair, calib, rig, max_depth"));
+    }
+  }
+  NodeSettings s;
+  int maxdisp = 0;
+  std::string views = "both";
+  read_param(nh, "method", s.method.method);
+  read_param(nh, "maxdisp", maxdisp);
+  read_param(nh, "views", views);
+  read_param(nh, "fill", s.method.tri_sgm.fill);
+  read_param(nh, "weights", s.network.weights);
+  read_param(nh, "pair_weights", s.network.pair_weights);
+  read_param(nh, "precision", s.precision);
+  read_param(nh, "threads", s.threads);
+  read_param(nh, "min_confidence", s.min_confidence);
+  read_param(nh, "slop", s.slop);
+  read_param(nh, "pair", s.pair);
+  read_param(nh, "calib", s.calib);
+  read_param(nh, "rig", s.rig);
+  read_param(nh, "max_depth", s.max_depth);
+  check(maxdisp >= 0 && maxdisp <= 1024 && maxdisp % 16 == 0, nh, "maxdisp",
+        "a multiple of 16 in [0, 1024] px (0: the weights' own; 192 for sgbm and tri-sgm)");
+  // As `infer`: the network runs at its weights' range unless one is given, the classical
+  // methods at ModelConfig's.
+  s.network.maxdisp = maxdisp;
+  s.method.range = maxdisp > 0 ? maxdisp : static_cast<double>(ModelConfig{}.maxdisp);
+  s.method.tri_sgm.views = parse_tri_sgm_views(views);
+  s.method.validate();
+  parse_precision(s.precision);  // an Error naming the value
+  check(s.threads >= 0 && s.threads <= 256, nh, "threads", "in [0, 256] (0: all cores)");
+  check(s.min_confidence >= 0 && s.min_confidence <= 1, nh, "min_confidence", "in [0, 1]");
+  check(s.slop >= 0 && std::isfinite(s.slop), nh, "slop", "seconds, finite and >= 0");
+  check(s.max_depth > 0 && std::isfinite(s.max_depth), nh, "max_depth", "metres, > 0");
+  check(s.calib.empty() || s.rig.empty(), nh, "rig",
+        "give ~calib or ~rig, not both (a calibration holds its rectified rig)");
+  check(s.min_confidence == 0 || s.method.method != "sgbm", nh, "min_confidence",
+        "needs a method with a confidence (net, tri-sgm)");
+  return s;
+}
+
+TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
+    : settings_(std::move(settings)),
+      streams_(settings_.pair ? 2 : 3),
+      camera_(settings_.pair ? std::array<int, 3>{0, 2, -1} : std::array<int, 3>{0, 1, 2}),
+      nh_(nh),
+      matcher_(streams_, settings_.slop) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  at::set_num_threads(settings_.threads > 0 ? settings_.threads : cores);
+  if (!settings_.calib.empty()) {
+    calibration_ = std::make_unique<TrinocularCalibration>(read_calibration(settings_.calib));
+    rectifier_ = std::make_unique<Rectifier>(*calibration_);
+    rig_ = calibration_->rig();
+  } else if (!settings_.rig.empty()) {
+    rig_ = read_rig(settings_.rig);
+  }
+  const std::string kind = rectifier_ ? "image_raw" : "image_rect";
+  for (int s = 0; s < streams_; ++s) {
+    const std::string camera = kCameraNames[camera_[s]];
+    topic_[s] = nh_.resolveName(camera + "/" + kind);
+    image_sub_[s] = nh_.subscribe<sensor_msgs::Image>(
+        camera + "/" + kind, 2,
+        [this, s](const sensor_msgs::ImageConstPtr& image) { on_image(s, image); });
+    if (!rig_) {
+      info_sub_[s] = nh_.subscribe<sensor_msgs::CameraInfo>(
+          camera + "/camera_info", 2, [this, s](const sensor_msgs::CameraInfoConstPtr& info) {
+            const std::lock_guard<std::mutex> lock(match_mutex_);
+            latest_info_[s] = info;
+          });
+    }
+  }
+  disparity_pub_ = nh_.advertise<stereo_msgs::DisparityImage>("disparity", 1);
+  depth_pub_ = nh_.advertise<sensor_msgs::Image>("depth", 1);
+  confidence_pub_ = nh_.advertise<sensor_msgs::Image>("confidence", 1);
+  points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("points2", 1);
+  diagnostics_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 1);
+  // The network is loaded before the first frame where the rig is known already.
+  if (rig_) method_for(rig_->ratio());
+  std::string topics;
+  for (int s = 0; s < streams_; ++s) topics += " " + topic_[s];
+  const std::string& source = !settings_.calib.empty() ? settings_.calib : settings_.rig;
+  ROS_INFO("tristereo_node: method %s on%s, stamps within %g s; geometry from %s",
+           settings_.method.method.c_str(), topics.c_str(), settings_.slop,
+           source.empty() ? "camera_info" : source.c_str());
+  worker_ = std::thread([this] { work(); });
+}
+
+TrinocularNode::~TrinocularNode() {
+  pending_.close();
+  if (worker_.joinable()) worker_.join();
+}
+
+void TrinocularNode::on_image(int stream, const sensor_msgs::ImageConstPtr& image) {
+  FrameSet set;
+  {
+    const std::lock_guard<std::mutex> lock(match_mutex_);
+    std::optional<std::vector<sensor_msgs::ImageConstPtr>> matched =
+        matcher_.add(stream, image->header.stamp.toSec(), image);
+    if (!matched) return;
+    for (int s = 0; s < streams_; ++s) {
+      set.images[s] = (*matched)[s];
+      set.infos[s] = latest_info_[s];
+    }
+  }
+  dropped_busy_ += pending_.push_latest(std::move(set));
+}
+
+void TrinocularNode::work() {
+  while (std::optional<FrameSet> set = pending_.pop()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string error;
+    try {
+      process(*set);
+      ++frames_;
+    } catch (const std::exception& e) {
+      ++failed_;
+      error = e.what();
+      ROS_ERROR_THROTTLE(5, "tristereo_node: %s", e.what());
+    }
+    publish_diagnostics(seconds_since(t0), error);
+  }
+}
+
+RigGeometry TrinocularNode::geometry(const FrameSet& set) const {
+  if (rig_) return *rig_;
+  for (int s = 0; s < streams_; ++s) {
+    if (!set.infos[s]) {
+      throw Error("no camera_info received on " +
+                  nh_.resolveName(std::string(kCameraNames[camera_[s]]) + "/camera_info") +
+                  " yet: the rig's geometry is unknown (or give ~rig or ~calib)");
+    }
+  }
+  const std::string topics = "the camera_info of " + topic_[0] + " ... " + topic_[streams_ - 1];
+  // Stream 1 is Middle's, or a pair's Right, which stands for both.
+  return rig_from_camera_info(*set.infos[0], *set.infos[1], *set.infos[streams_ - 1], topics);
+}
+
+DisparityMethod& TrinocularNode::method_for(double ratio) {
+  if (!method_ || ratio != method_ratio_) {
+    MethodSettings m = settings_.method;
+    m.ratio = ratio;
+    method_ = make_disparity_method(m, [&] {
+      return load_predictor(settings_.network, parse_precision(settings_.precision),
+                            settings_.predictor, ratio);
+    });
+    method_ratio_ = ratio;
+  }
+  return *method_;
+}
+
+void TrinocularNode::process(const FrameSet& set) {
+  auto view = [&](int s) {
+    cv::Mat v = view_from_message(*set.images[s], topic_[s]);
+    if (!rectifier_) return v;
+    if (v.size() != calibration_->image_size) {
+      throw Error(fmt::format("{}: {}x{} images, but {} calibrated {}x{}", topic_[s], v.cols,
+                              v.rows, settings_.calib, calibration_->image_size.width,
+                              calibration_->image_size.height));
+    }
+    return rectifier_->rectify(v, camera_[s]);
+  };
+  Sample sample;
+  sample.id = fmt::format("{:.6f}", set.images[0]->header.stamp.toSec());
+  sample.left = view(0);
+  sample.right = view(streams_ - 1);
+  check_same_size(sample.left, topic_[0], sample.right, topic_[streams_ - 1]);
+  if (settings_.pair) {
+    sample.make_pair();
+  } else {
+    sample.middle = view(1);
+    check_same_size(sample.left, topic_[0], sample.middle, topic_[1]);
+  }
+  const RigGeometry rig = geometry(set);
+  rig.check_image(
+      sample.left.cols, sample.left.rows,
+      rig_ ? (settings_.calib.empty() ? settings_.rig : settings_.calib) : "the camera_info");
+  DisparityMethod& method = method_for(rig.ratio());
+  cv::Mat confidence;
+  cv::Mat disparity = method.predict(sample, nullptr, &confidence);
+  if (settings_.min_confidence > 0) disparity.setTo(0, confidence < settings_.min_confidence);
+
+  const std_msgs::Header& header = set.images[0]->header;
+  const double delta_d = settings_.method.method == "sgbm" ? 1.0 / 16 : 1.0 / 256;
+  disparity_pub_.publish(disparity_message(disparity, rig, method.maxdisp(), delta_d, header));
+  if (depth_pub_.getNumSubscribers() > 0) {
+    depth_pub_.publish(float_image_message(depth_with_nan(disparity, rig), header));
+  }
+  if (confidence_pub_.getNumSubscribers() > 0 && !confidence.empty()) {
+    confidence_pub_.publish(float_image_message(confidence, header));
+  }
+  if (points_pub_.getNumSubscribers() > 0) {
+    points_pub_.publish(
+        point_cloud_message(disparity, sample.left, rig, settings_.max_depth, header));
+  }
+}
+
+void TrinocularNode::publish_diagnostics(double frame_seconds, const std::string& error) {
+  std::vector<int64_t> unmatched;
+  {
+    const std::lock_guard<std::mutex> lock(match_mutex_);
+    unmatched = matcher_.discarded();
+  }
+  diagnostic_msgs::DiagnosticStatus status;
+  status.name = "tristereo_node: " + ros::this_node::getName();
+  status.hardware_id = topic_[0];
+  status.level = error.empty() ? diagnostic_msgs::DiagnosticStatus::OK
+                               : diagnostic_msgs::DiagnosticStatus::ERROR;
+  status.message = error.empty() ? fmt::format("{:.3f} s a set", frame_seconds) : error;
+  auto value = [&](const std::string& key, const std::string& v) {
+    diagnostic_msgs::KeyValue kv;
+    kv.key = key;
+    kv.value = v;
+    status.values.push_back(kv);
+  };
+  value("frame_seconds", fmt::format("{:.4f}", frame_seconds));
+  value("sets_published", std::to_string(frames_.load()));
+  value("sets_failed", std::to_string(failed_.load()));
+  value("sets_dropped_while_busy", std::to_string(dropped_busy_.load()));
+  for (int s = 0; s < streams_; ++s) {
+    value("frames_unmatched_" + std::string(kCameraNames[camera_[s]]),
+          std::to_string(unmatched[s]));
+  }
+  diagnostic_msgs::DiagnosticArray array;
+  array.header.stamp = ros::Time::now();
+  array.status.push_back(status);
+  diagnostics_pub_.publish(array);
+}
+
+}  // namespace tristereo::ros_bridge

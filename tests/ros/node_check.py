@@ -1,0 +1,263 @@
+#!/usr/bin/env python3
+"""tristereo_node in a ROS graph of its own, as a ROS user would check it.
+
+roscore on 127.0.0.1 (a free port, its own ROS_HOME), rendered triples from `tristereo synth`
+published with their camera_info, and three nodes: tri-sgm on the triple, tri-sgm on the pair
+(Left, Right) and the network on the triple. Checks that
+  - each DisparityImage equals `tristereo infer` on the same views (same method, range, threads),
+    its geometry (f, T, range) that of the rig, unknown pixels below min_disparity;
+  - the point cloud's depths are those of the disparity and near the rendered truth (within
+    the method's error);
+  - views whose stamps lie farther apart than the tolerance are not fused, and are counted;
+  - an unknown parameter stops the node with an error naming it.
+
+Usage: node_check.py TRISTEREO_NODE TRISTEREO WORK_DIR
+"""
+
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+from PIL import Image
+
+NODE, TOOL, WORK = sys.argv[1:4]
+shutil.rmtree(WORK, ignore_errors=True)
+os.makedirs(WORK)
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+PORT = free_port()
+os.environ.update(ROS_MASTER_URI=f"http://127.0.0.1:{PORT}", ROS_IP="127.0.0.1",
+                  ROS_HOME=os.path.join(WORK, "ros_home"),
+                  ROS_LOG_DIR=os.path.join(WORK, "ros_log"))
+os.environ.pop("ROS_HOSTNAME", None)
+
+import rosgraph  # noqa: E402  (after the environment that names the master)
+import rospy  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from sensor_msgs.msg import CameraInfo, Image as ImageMsg, PointCloud2  # noqa: E402
+from stereo_msgs.msg import DisparityImage  # noqa: E402
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+
+
+def read_pfm(path):
+    with open(path, "rb") as f:
+        assert f.readline().strip() == b"Pf"
+        w, h = map(int, f.readline().split())
+        scale = float(f.readline())
+        data = np.frombuffer(f.read(), dtype="<f4" if scale < 0 else ">f4")
+    return data.reshape(h, w)[::-1].astype(np.float32)
+
+
+def run(args):
+    subprocess.run([TOOL, "--threads", "1"] + args, check=True, stdout=subprocess.DEVNULL)
+
+
+# The scenes and the reference disparities of the command line.
+SYNTH = os.path.join(WORK, "synth")
+run(["synth", "--out", SYNTH, "--count", "2", "--height", "96", "--width", "192", "--seed", "5",
+     "--no-preview"])
+with open(os.path.join(SYNTH, "rig.json")) as f:
+    RIG = json.load(f)
+VIEWS = {cam: [os.path.join(SYNTH, folder, f"{i:06d}.png") for i in range(2)]
+         for cam, folder in (("left", "Left"), ("middle", "Middle"), ("right", "Right"))}
+MAXDISP = 64
+REFERENCE = {}
+for name, method, pair in (("tri", "tri-sgm", False), ("pair", "tri-sgm", True),
+                           ("net", "net", False)):
+    for i in range(2):
+        out = os.path.join(WORK, f"ref_{name}_{i}")
+        views = ["--left", VIEWS["left"][i], "--right", VIEWS["right"][i]]
+        if not pair:
+            views += ["--middle", VIEWS["middle"][i]]
+        run(["infer", "--method", method, "--maxdisp", str(MAXDISP), "--rig",
+             os.path.join(SYNTH, "rig.json"), "--out", out, "--no-png", "--no-color", "--no-ply",
+             "--no-depth"] + views)
+        REFERENCE[(name, i)] = read_pfm(os.path.join(out, "disparity.pfm"))
+
+logs = open(os.path.join(WORK, "graph.log"), "w")
+procs = []
+
+
+def start(args):
+    p = subprocess.Popen(args, stdout=logs, stderr=subprocess.STDOUT)
+    procs.append(p)
+    return p
+
+
+def stop_all():
+    for p in reversed(procs):
+        if p.poll() is None:
+            p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
+def wait_for(condition, seconds, what):
+    end = time.time() + seconds
+    while time.time() < end:
+        if condition():
+            return True
+        time.sleep(0.05)
+    check(False, f"{what} within {seconds} s")
+    return False
+
+
+try:
+    start(["roscore", "-p", str(PORT)])
+    master = rosgraph.Master("/node_check")
+    wait_for(master.is_online, 30, "roscore starts")
+
+    # An unknown parameter: the node stops with its name.
+    bad = subprocess.run([NODE, "__name:=tristereo_bad", "_methd:=tri-sgm"], capture_output=True,
+                         text=True, timeout=60)
+    check(bad.returncode != 0 and "tristereo_bad/methd: unknown" in bad.stdout + bad.stderr,
+          "an unknown parameter stops the node with its name: " +
+          (bad.stdout + bad.stderr).strip().splitlines()[-1][:160])
+
+    common = ["_maxdisp:=%d" % MAXDISP, "_threads:=1", "_slop:=0.01"]
+    start([NODE, "__name:=tristereo", "_method:=tri-sgm"] + common)
+    start([NODE, "__name:=tristereo_pair", "_method:=tri-sgm", "_pair:=true",
+           "disparity:=/pair/disparity", "points2:=/pair/points2"] + common)
+    start([NODE, "__name:=tristereo_net", "_method:=net", "disparity:=/net/disparity",
+           "points2:=/net/points2"] + common)
+
+    rospy.init_node("node_check", disable_signals=True)
+    received = {"tri": {}, "pair": {}, "net": {}, "points": {}, "diagnostics": {}}
+
+    def keep(kind):
+        return lambda m: received[kind].__setitem__(round(m.header.stamp.to_sec(), 3), m)
+
+    subs = [rospy.Subscriber("/disparity", DisparityImage, keep("tri")),
+            rospy.Subscriber("/pair/disparity", DisparityImage, keep("pair")),
+            rospy.Subscriber("/net/disparity", DisparityImage, keep("net")),
+            rospy.Subscriber("/points2", PointCloud2, keep("points")),
+            rospy.Subscriber("/diagnostics", DiagnosticArray,
+                             lambda m: [received["diagnostics"].__setitem__(s.name, s)
+                                        for s in m.status])]
+    pubs = {cam: (rospy.Publisher(f"/{cam}/image_rect", ImageMsg, queue_size=10),
+                  rospy.Publisher(f"/{cam}/camera_info", CameraInfo, queue_size=10))
+            for cam in ("left", "middle", "right")}
+    wait_for(lambda: all(p.get_num_connections() >= (2 if cam == "middle" else 3)
+                         for cam, pair in pubs.items() for p in pair)
+             and all(s.get_num_connections() >= 1 for s in subs),
+             60, "the nodes subscribe to the cameras and publish")
+
+    offset = {"left": 0.0, "middle": RIG["baseline_lm"], "right": RIG["baseline_lr"]}
+
+    def publish(i, stamps):
+        for cam in ("left", "middle", "right"):
+            pixels = np.asarray(Image.open(VIEWS[cam][i]).convert("RGB"))
+            stamp = rospy.Time.from_sec(stamps[cam])
+            info = CameraInfo()
+            info.header.stamp, info.header.frame_id = stamp, "left_optical"
+            info.height, info.width = pixels.shape[:2]
+            f = RIG["focal_px"]
+            info.P = [f, 0, RIG["cx"], -f * offset[cam], 0, f, RIG["cy"], 0, 0, 0, 1, 0]
+            pubs[cam][1].publish(info)
+            time.sleep(0.05)  # the info first
+            msg = ImageMsg()
+            msg.header.stamp, msg.header.frame_id = stamp, "left_optical"
+            msg.height, msg.width = pixels.shape[:2]
+            msg.encoding, msg.step = "rgb8", pixels.shape[1] * 3
+            msg.data = pixels.tobytes()
+            pubs[cam][0].publish(msg)
+
+    publish(0, {"left": 100.0, "middle": 100.0, "right": 100.0})
+    wait_for(lambda: all(100.0 in received[k] for k in ("tri", "pair", "net", "points")), 120,
+             "the disparities of the first set")
+    # Middle half a second late: not a set (the pair node, which ignores Middle, fuses it).
+    publish(1, {"left": 101.0, "middle": 101.5, "right": 101.0})
+    publish(1, {"left": 102.0, "middle": 102.0, "right": 102.0})
+    wait_for(lambda: 102.0 in received["tri"] and 102.0 in received["points"], 60,
+             "the disparity of the third set")
+    time.sleep(0.5)
+    check(101.0 not in received["tri"] and 101.5 not in received["tri"],
+          "views 0.5 s apart (tolerance 0.01 s) are not fused")
+    check(101.0 in received["pair"], "the pair node fuses Left and Right of the same stamp")
+
+    diag = received["diagnostics"].get("tristereo_node: /tristereo")
+    values = {kv.key: kv.value for kv in diag.values} if diag else {}
+    check(values.get("frames_unmatched_left") == "1" and values.get("frames_unmatched_middle") ==
+          "1" and values.get("frames_unmatched_right") == "1",
+          f"the unfused frames are counted in /diagnostics: {values}")
+
+    # The disparities against the command line's.
+    f, b = RIG["focal_px"], RIG["baseline_lr"]
+    for name in ("tri", "pair", "net"):
+        for i, stamp in ((0, 100.0), (1, 102.0)):
+            m = received[name].get(stamp)
+            if m is None:
+                continue
+            d = np.frombuffer(bytes(m.image.data), dtype="<f4").reshape(m.image.height,
+                                                                         m.image.width)
+            ref = REFERENCE[(name, i)]
+            known = ref > 0
+            diff = float(np.abs(d[known] - ref[known]).max()) if known.any() else 0.0
+            check(m.image.encoding == "32FC1" and d.shape == ref.shape and diff <= 1e-4 and
+                  bool((d[~known] < m.min_disparity).all()),
+                  f"{name} set {i}: the DisparityImage is `tristereo infer`'s (max difference "
+                  f"{diff:.2e} px over {int(known.sum())} known pixels, unknown below "
+                  f"min_disparity)")
+            check(abs(m.f - f) < 1e-3 and abs(m.T - b) < 1e-6 and m.max_disparity == MAXDISP,
+                  f"{name} set {i}: f {m.f:.2f} T {m.T:.4f} range [{m.min_disparity:g}, "
+                  f"{m.max_disparity:g}) are the rig's and the range asked")
+
+    # The point cloud of the third set: its depths are f T / d, and near the rendered truth.
+    cloud = received["points"].get(102.0)
+    disp = received["tri"].get(102.0)
+    if cloud is not None and disp is not None:
+        fields = {fl.name: fl.offset for fl in cloud.fields}
+        raw = np.frombuffer(bytes(cloud.data), dtype=np.uint8).reshape(cloud.height, cloud.width,
+                                                                        cloud.point_step)
+        xyz = [raw[:, :, fields[k]:fields[k] + 4].copy().view("<f4")[:, :, 0] for k in "xyz"]
+        d = np.frombuffer(bytes(disp.image.data), dtype="<f4").reshape(disp.image.height,
+                                                                       disp.image.width)
+        truth = read_pfm(os.path.join(SYNTH, "Disparity", "000001.pfm"))
+        ok = np.isfinite(xyz[2]) & (d > 0) & (truth > 0)
+        z_of_d = f * b / d[ok]
+        check(ok.sum() > 0.5 * d.size and np.allclose(xyz[2][ok], z_of_d, rtol=1e-5),
+              f"the cloud's depths are f T / d of the disparity ({int(ok.sum())} points)")
+        v, u = np.nonzero(ok)
+        check(np.allclose(xyz[0][ok], (u - RIG["cx"]) * z_of_d / f, rtol=1e-4, atol=1e-5) and
+              np.allclose(xyz[1][ok], (v - RIG["cy"]) * z_of_d / f, rtol=1e-4, atol=1e-5),
+              "x and y are the pinhole's rays through each pixel")
+        # Small disparities make relative depth errors large, so the truth is compared where the
+        # method's error is defined: the disparity each point's depth implies, within 2 px for
+        # 90 % of the points (tri-sgm's bad-2 on these scenes is 4-9 %).
+        error = np.abs(f * b / xyz[2][ok] - truth[ok])
+        near = float((error <= 2).mean())
+        check(near >= 0.9, f"{100 * near:.1f} % of the points within 2 px of the rendered "
+                           f"disparity (mean {float(error.mean()):.2f} px)")
+finally:
+    stop_all()
+    logs.close()
+
+if failures:
+    print(f"{len(failures)} check(s) failed; the graph's output is in {WORK}/graph.log")
+    with open(os.path.join(WORK, "graph.log")) as f:
+        print(f.read()[-4000:])
+    sys.exit(1)
+print("all checks passed")
