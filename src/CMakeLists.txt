@@ -194,7 +194,7 @@ set_target_properties(tristereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BI
 # The ROS 1 node (ros/): built where Debian's ROS packages are installed (scripts/setup.sh
 # installs them); the rest of the tool needs none of it. cv_bridge is linked alone: its
 # pkg-config file names every OpenCV module, which the node would then load at start-up.
-option(TRISTEREO_WITH_ROS "Build tristereo_node where ROS 1 (roscpp, cv_bridge) is installed" ON)
+option(TRISTEREO_WITH_ROS "Build tristereo_node and infer --bag where ROS 1 is installed" ON)
 set(TRISTEREO_ROS_FOUND OFF)
 if(TRISTEREO_WITH_ROS)
   find_package(PkgConfig QUIET)
@@ -202,8 +202,32 @@ if(TRISTEREO_WITH_ROS)
     pkg_check_modules(ROSCPP QUIET IMPORTED_TARGET roscpp)
   endif()
   find_library(CV_BRIDGE_LIBRARY cv_bridge)
+  # rosbag_storage and what its inline code calls.
+  set(ROSBAG_LIBRARIES)
+  foreach(lib rosbag_storage console_bridge class_loader rcpputils rcutils ament_index_cpp)
+    find_library(ROSBAG_LIBRARY_${lib} ${lib})
+    list(APPEND ROSBAG_LIBRARIES ${ROSBAG_LIBRARY_${lib}})
+  endforeach()
+  set(ROSBAG_STORAGE_LIBRARY ${ROSBAG_LIBRARY_rosbag_storage})
   find_path(STEREO_MSGS_INCLUDE stereo_msgs/DisparityImage.h)
-  if(ROSCPP_FOUND AND CV_BRIDGE_LIBRARY AND STEREO_MSGS_INCLUDE)
+  # rosbag/bag.h includes pluginlib, whose headers include class_loader, ament_index_cpp,
+  # rcpputils and rcutils: Debian keeps each one folder deeper (/usr/include/NAME/NAME/), where
+  # rosbag's pkg-config file (which names a pluginlib.pc Debian lacks) cannot point.
+  set(ROSBAG_INCLUDES)
+  set(ROSBAG_HEADERS_FOUND ON)
+  foreach(header pluginlib/class_loader.hpp class_loader/class_loader.hpp
+          ament_index_cpp/get_resource.hpp rcpputils/filesystem_helper.hpp
+          rcutils/logging_macros.h)
+    string(REGEX REPLACE "/.*" "" dir ${header})
+    find_path(ROSBAG_INCLUDE_${dir} ${header} PATH_SUFFIXES ${dir})
+    if(ROSBAG_INCLUDE_${dir})
+      list(APPEND ROSBAG_INCLUDES ${ROSBAG_INCLUDE_${dir}})
+    else()
+      set(ROSBAG_HEADERS_FOUND OFF)
+    endif()
+  endforeach()
+  if(ROSCPP_FOUND AND CV_BRIDGE_LIBRARY AND ROSBAG_STORAGE_LIBRARY AND STEREO_MSGS_INCLUDE
+     AND ROSBAG_HEADERS_FOUND)
     set(TRISTEREO_ROS_FOUND ON)
   endif()
 endif()
@@ -214,11 +238,17 @@ if(TRISTEREO_ROS_FOUND)
     SOURCES
       ros/ros_messages.cpp
       ros/trinocular_node.cpp
-    DEPS tristereo_infer tristereo_calib PkgConfig::ROSCPP ${CV_BRIDGE_LIBRARY})
+      ros/bag_frames.cpp
+    DEPS tristereo_infer tristereo_calib PkgConfig::ROSCPP ${CV_BRIDGE_LIBRARY}
+         ${ROSBAG_LIBRARIES})
   tristereo_use_torch_pch(tristereo_ros)
+  target_include_directories(tristereo_ros SYSTEM PUBLIC ${ROSBAG_INCLUDES})
   add_executable(tristereo_node ros/tristereo_node.cpp)
   target_link_libraries(tristereo_node PRIVATE tristereo_ros)
   target_compile_options(tristereo_node PRIVATE ${TRISTEREO_WARNINGS})
+  # `infer --bag`: recorded drives in and out.
+  target_link_libraries(tristereo PRIVATE tristereo_ros)
+  target_compile_definitions(tristereo PRIVATE TRISTEREO_WITH_ROS=1)
   install(TARGETS tristereo_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   # <prefix>/share/tristereo/ros is a ROS package (on ROS_PACKAGE_PATH: `roslaunch tristereo
   # tristereo.launch`); roslaunch looks for the node inside it, so a relative link leads there.
@@ -228,5 +258,6 @@ if(TRISTEREO_ROS_FOUND)
                   ../../../${CMAKE_INSTALL_BINDIR}/tristereo_node
                   \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/tristereo/ros/tristereo_node)")
 else()
-  message(STATUS "ROS 1 (roscpp, cv_bridge, stereo_msgs) not found: tristereo_node not built")
+  message(STATUS "ROS 1 (roscpp, cv_bridge, rosbag, stereo_msgs) not found: tristereo_node and "
+                 "infer --bag not built")
 endif()

@@ -32,6 +32,10 @@
 #include "infer/outputs.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
+#ifdef TRISTEREO_WITH_ROS
+#include "ros/bag_frames.h"
+#include "ros/ros_messages.h"
+#endif
 
 namespace fs = std::filesystem;
 
@@ -47,7 +51,10 @@ struct InferOptions {
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
   std::string frames;  // a rig's recorded frames: frames/left, [middle,] right
-  std::string json;    // a stream's frame rate and memory
+  std::string bag;     // a recorded ROS drive, its image `topics` matched by stamp within `slop`
+  std::vector<std::string> topics;
+  double slop = 0.01;
+  std::string json;  // a stream's frame rate and memory
   std::string rig_path, calib_path, out, precision = "auto";
   std::string gt;
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
@@ -196,8 +203,10 @@ struct StreamStats {
 // (and rectified) while this one is computed and the previous one written, each stage on a
 // thread of its own with at most two samples waiting between stages, so memory stays flat. The
 // outputs are those of the samples run one by one: the stages only overlap.
+// `write` takes each prediction in the order of the dataset (write_outputs where not given).
 StreamStats run_stream(DisparityMethod& method, const Dataset& data, const Rectifier* rectifier,
-                       const RigGeometry* rig, const InferOptions& o) {
+                       const RigGeometry* rig, const InferOptions& o,
+                       const std::function<void(const Prediction&)>& write = {}) {
   BoundedQueue<Sample> read(2);
   BoundedQueue<Prediction> predicted(2);
   std::exception_ptr compute_error, read_error, write_error;
@@ -215,7 +224,11 @@ StreamStats run_stream(DisparityMethod& method, const Dataset& data, const Recti
   std::thread writer([&] {
     try {
       while (std::optional<Prediction> p = predicted.pop()) {
-        write_outputs(*p, method, rig, o, nullptr);
+        if (write) {
+          write(*p);
+        } else {
+          write_outputs(*p, method, rig, o, nullptr);
+        }
         bar.advance(1, p->sample.id);
       }
     } catch (...) {
@@ -268,6 +281,65 @@ void report_stream(const StreamStats& st, const DisparityMethod& method, const I
   write_file_atomically(o.json, j.dump(2) + "\n");
 }
 
+// --ratio, where named, must be the rig's.
+void check_ratio(const InferOptions& o, const RigGeometry* rig) {
+  const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
+  if (rig && o.network.given(o.network.ratio_option) &&
+      std::abs(rig->ratio() - o.network.config.ratio) > 1e-6) {
+    throw Error(fmt::format("--ratio {} contradicts {}, whose ratio is {}", o.network.config.ratio,
+                            geometry.empty() ? "the bag's camera_info" : geometry, rig->ratio()));
+  }
+}
+
+bool writes_bag(const InferOptions& o) {
+  return o.out.size() > 4 && o.out.compare(o.out.size() - 4, 4, ".bag") == 0;
+}
+
+// A recorded ROS drive: its sets through the stream, the rig from --rig, --calib or the bag's
+// camera_info; outputs into --out/<stamp>/, or for an --out ending in .bag the node's messages
+// into a bag of their own, stamped as the views were.
+void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rectifier* rectifier) {
+#ifdef TRISTEREO_WITH_ROS
+  if (!o.list.empty() || !o.frames.empty() || !o.left.empty()) {
+    throw Error("infer: give --bag alone, not with --list, --frames or --left");
+  }
+  const ros_bridge::BagFrames frames(o.bag, o.topics, o.slop);
+  if (!rig && frames.rig()) rig = std::make_unique<RigGeometry>(*frames.rig());
+  check_ratio(o, rig.get());
+  const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
+  std::unique_ptr<ros_bridge::BagWriter> out;
+  std::function<void(const Prediction&)> write;
+  size_t next = 0;
+  if (writes_bag(o)) {
+    if (!rig) {
+      throw Error(o.out +
+                  ": a bag's messages need the rig's geometry: the bag holds no "
+                  "camera_info beside " +
+                  o.topics.front() + "; give --rig or --calib");
+    }
+    out = std::make_unique<ros_bridge::BagWriter>(o.out, "/tristereo");
+    write = [&](const Prediction& p) {
+      out->write(frames.header(next++), p.disparity, p.confidence, p.sample.left, *rig,
+                 method->maxdisp(), ros_bridge::disparity_resolution(o.method),
+                 o.outputs.max_depth);
+    };
+  }
+  report_stream(run_stream(*method, frames, rectifier, rig.get(), o, write), *method, o);
+  if (out) out->close();
+  const std::vector<int64_t>& unmatched = frames.unmatched();
+  for (size_t t = 0; t < unmatched.size(); ++t) {
+    if (unmatched[t] > 0) {
+      spdlog::warn("{}: {} image(s) of {} matched no set within {} s", o.bag, unmatched[t],
+                   o.topics[t], o.slop);
+    }
+  }
+#else
+  throw Error(
+      "infer --bag: this tristereo was built without ROS 1 (scripts/setup.sh installs "
+      "it; then rebuild)");
+#endif
+}
+
 void run_infer(const InferOptions& o) {
   std::unique_ptr<RigGeometry> rig;
   std::unique_ptr<Rectifier> rectifier;
@@ -286,12 +358,11 @@ void run_infer(const InferOptions& o) {
                 (rig ? " --no-depth --no-ply" : "; depth and points need --rig or --calib") +
                 "): nothing would be written");
   }
-  const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
-  if (rig && o.network.given(o.network.ratio_option) &&
-      std::abs(rig->ratio() - o.network.config.ratio) > 1e-6) {
-    throw Error(fmt::format("--ratio {} contradicts {}, whose ratio is {}", o.network.config.ratio,
-                            geometry, rig->ratio()));
+  if (!o.bag.empty()) {
+    run_bag(o, std::move(rig), rectifier.get());
+    return;
   }
+  check_ratio(o, rig.get());
   const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
   if (o.method != "net" && o.hints != "none") {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
@@ -408,6 +479,19 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "frame under the same name (no middle/: stereo pairs), run as one stream (the "
                   "weights loaded once; reading, computing and writing overlapped) into "
                   "--out/<name>; prints the frame rate");
+  cmd->add_option("--bag", o->bag,
+                  "a recorded ROS 1 drive: the --topics' images matched by stamp (within "
+                  "--slop), run as one stream into --out/<stamp>/, or into a bag of the node's "
+                  "messages where --out ends in .bag; the rig from --rig, --calib or the bag's "
+                  "camera_info")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--topics", o->topics,
+                  "with --bag: the Left, Middle and Right image topics (two: a stereo pair)")
+      ->expected(2, 3);
+  cmd->add_option("--slop", o->slop,
+                  "with --bag: the largest spread of stamps (s) fused into one set")
+      ->capture_default_str()
+      ->check(between(0.0, 3600.0));
   cmd->add_option("--json", o->json,
                   "with --list or --frames: write the frames, seconds, frames per second and "
                   "peak memory to this JSON file");

@@ -24,9 +24,13 @@ std::vector<uint8_t> read_file_bytes(const std::string& path) {
   return bytes;
 }
 
-void write_file_atomically(const std::string& path, const void* data, size_t size) {
+std::string temporary_path(const std::string& path) {
   // One name per process: two runs writing into one folder do not rename each other's files.
-  const std::string temp = path + ".tmp" + std::to_string(::getpid());
+  return path + ".tmp" + std::to_string(::getpid());
+}
+
+void write_file_atomically(const std::string& path, const void* data, size_t size) {
+  const std::string temp = temporary_path(path);
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(path + ": cannot write (cannot create " + temp + ")");

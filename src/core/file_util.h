@@ -9,7 +9,10 @@ namespace tristereo {
 // The whole file; throws Error naming it when it cannot be opened or read.
 std::vector<uint8_t> read_file_bytes(const std::string& path);
 
-// Writes to "<path>.tmp<pid>" beside it, then renames over `path`: a reader never sees a
+// Where a file is written before it is renamed to `path`: "<path>.tmp<pid>" beside it.
+std::string temporary_path(const std::string& path);
+
+// Writes to temporary_path(path), then renames over `path`: a reader never sees a
 // half-written file, and an interrupted write leaves the previous file intact.
 void write_file_atomically(const std::string& path, const void* data, size_t size);
 inline void write_file_atomically(const std::string& path, const std::string& bytes) {

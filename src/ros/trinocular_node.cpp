@@ -232,8 +232,8 @@ void TrinocularNode::process(const FrameSet& set) {
   if (settings_.min_confidence > 0) disparity.setTo(0, confidence < settings_.min_confidence);
 
   const std_msgs::Header& header = set.images[0]->header;
-  const double delta_d = settings_.method.method == "sgbm" ? 1.0 / 16 : 1.0 / 256;
-  disparity_pub_.publish(disparity_message(disparity, rig, method.maxdisp(), delta_d, header));
+  disparity_pub_.publish(disparity_message(disparity, rig, method.maxdisp(),
+                                           disparity_resolution(settings_.method.method), header));
   if (depth_pub_.getNumSubscribers() > 0) {
     depth_pub_.publish(float_image_message(depth_with_nan(disparity, rig), header));
   }

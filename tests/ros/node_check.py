@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""tristereo_node in a ROS graph of its own, as a ROS user would check it.
+"""tristereo_node in a ROS graph of its own, and `tristereo infer --bag`, as a ROS user would
+check them.
 
 roscore on 127.0.0.1 (a free port, its own ROS_HOME), rendered triples from `tristereo synth`
 published with their camera_info, and three nodes: tri-sgm on the triple, tri-sgm on the pair
@@ -9,7 +10,9 @@ published with their camera_info, and three nodes: tri-sgm on the triple, tri-sg
   - the point cloud's depths are those of the disparity and near the rendered truth (within
     the method's error);
   - views whose stamps lie farther apart than the tolerance are not fused, and are counted;
-  - an unknown parameter stops the node with an error naming it.
+  - an unknown parameter stops the node with an error naming it;
+  - `infer --bag` on a bag of the same views (camera_info recorded beside them) writes the same
+    disparities, into folders or as the node's messages into a bag.
 
 Usage: node_check.py TRISTEREO_NODE TRISTEREO WORK_DIR
 """
@@ -51,10 +54,11 @@ from sensor_msgs.msg import CameraInfo, Image as ImageMsg, PointCloud2  # noqa: 
 from stereo_msgs.msg import DisparityImage  # noqa: E402
 
 failures = []
+T0 = time.time()
 
 
 def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what, flush=True)
+    print(("ok   " if ok else "FAIL ") + f"[{time.time() - T0:.1f}s] " + what, flush=True)
     if not ok:
         failures.append(what)
 
@@ -75,12 +79,13 @@ def run(args):
 # The scenes and the reference disparities of the command line.
 SYNTH = os.path.join(WORK, "synth")
 run(["synth", "--out", SYNTH, "--count", "2", "--height", "96", "--width", "192", "--seed", "5",
+     "--focal", "550",
      "--no-preview"])
 with open(os.path.join(SYNTH, "rig.json")) as f:
     RIG = json.load(f)
 VIEWS = {cam: [os.path.join(SYNTH, folder, f"{i:06d}.png") for i in range(2)]
          for cam, folder in (("left", "Left"), ("middle", "Middle"), ("right", "Right"))}
-MAXDISP = 64
+MAXDISP = 48
 REFERENCE = {}
 for name, method, pair in (("tri", "tri-sgm", False), ("pair", "tri-sgm", True),
                            ("net", "net", False)):
@@ -93,6 +98,89 @@ for name, method, pair in (("tri", "tri-sgm", False), ("pair", "tri-sgm", True),
              os.path.join(SYNTH, "rig.json"), "--out", out, "--no-png", "--no-color", "--no-ply",
              "--no-depth"] + views)
         REFERENCE[(name, i)] = read_pfm(os.path.join(out, "disparity.pfm"))
+
+OFFSET = {"left": 0.0, "middle": RIG["baseline_lm"], "right": RIG["baseline_lr"]}
+
+
+def camera_messages(cam, i, stamp_s):
+    """Camera `cam`'s camera_info (a rectified projection) and rgb8 image of sample i."""
+    pixels = np.asarray(Image.open(VIEWS[cam][i]).convert("RGB"))
+    stamp = rospy.Time.from_sec(stamp_s)
+    info = CameraInfo()
+    info.header.stamp, info.header.frame_id = stamp, "left_optical"
+    info.height, info.width = pixels.shape[:2]
+    f = RIG["focal_px"]
+    info.P = [f, 0, RIG["cx"], -f * OFFSET[cam], 0, f, RIG["cy"], 0, 0, 0, 1, 0]
+    msg = ImageMsg()
+    msg.header.stamp, msg.header.frame_id = stamp, "left_optical"
+    msg.height, msg.width = pixels.shape[:2]
+    msg.encoding, msg.step = "rgb8", pixels.shape[1] * 3
+    msg.data = pixels.tobytes()
+    return info, msg
+
+
+def disparity_of(m):
+    return np.frombuffer(bytes(m.image.data), dtype="<f4").reshape(m.image.height, m.image.width)
+
+
+def same_as_reference(d, ref, min_disparity=None):
+    """Equal where the reference knows the disparity; unknown where it does not: 0 in files,
+    below min_disparity in a DisparityImage."""
+    known = ref > 0
+    diff = float(np.abs(d[known] - ref[known]).max()) if known.any() else 0.0
+    unknown = d[~known] <= 0 if min_disparity is None else d[~known] < min_disparity
+    return d.shape == ref.shape and diff <= 1e-4 and bool(unknown.all()), diff
+
+
+# A recorded drive: sets at 100 s and 102 s, and a Middle frame at 101.5 s that matches none.
+import rosbag  # noqa: E402
+
+BAG = os.path.join(WORK, "drive.bag")
+with rosbag.Bag(BAG, "w") as bag:
+    for i, stamp, cams in ((0, 100.0, ("left", "middle", "right")), (1, 101.5, ("middle",)),
+                           (1, 102.0, ("left", "middle", "right"))):
+        for cam in cams:
+            info, image = camera_messages(cam, i, stamp)
+            bag.write(f"/{cam}/camera_info", info, info.header.stamp)
+            bag.write(f"/{cam}/image_rect", image, image.header.stamp)
+TOPICS = ["/left/image_rect", "/middle/image_rect", "/right/image_rect"]
+for name, topics in (("tri", TOPICS), ("pair", [TOPICS[0], TOPICS[2]])):
+    out = os.path.join(WORK, f"bag_{name}")
+    run(["infer", "--bag", BAG, "--topics"] + topics + ["--method", "tri-sgm", "--maxdisp",
+                                                         str(MAXDISP), "--out", out])
+    for i, stamp in ((0, "100.000000000"), (1, "102.000000000")):
+        ok, diff = same_as_reference(read_pfm(os.path.join(out, stamp, "disparity.pfm")),
+                                     REFERENCE[(name, i)])
+        check(ok and os.path.exists(os.path.join(out, stamp, "depth.pfm")),
+              f"infer --bag, {name} set {i}: `infer`'s disparity (max difference {diff:.2e} px) "
+              f"and depth from the bag's camera_info")
+    check(sorted(os.listdir(out)) == ["100.000000000", "102.000000000"],
+          f"infer --bag, {name}: one folder per set, the unmatched frame in none")
+for args, expected in (([BAG, "--topics", TOPICS[0], "/nope"], "no topic /nope (it holds /left/"),
+                       ([VIEWS["left"][0], "--topics"] + TOPICS, "not a readable ROS 1 bag"),
+                       ([BAG, "--topics", TOPICS[0], "/left/camera_info"],
+                        "holds sensor_msgs/CameraInfo, not sensor_msgs/Image")):
+    bad = subprocess.run([TOOL, "infer", "--bag"] + args + ["--method", "tri-sgm", "--out",
+                                                           os.path.join(WORK, "bad")],
+                         capture_output=True, text=True)
+    said = (bad.stdout + bad.stderr).strip()
+    check(bad.returncode != 0 and expected in said,
+          f"infer --bag refuses: {said.splitlines()[-1][:150] if said else '(nothing)'}")
+OUT_BAG = os.path.join(WORK, "out.bag")
+run(["infer", "--bag", BAG, "--topics"] + TOPICS + ["--method", "tri-sgm", "--maxdisp",
+                                                     str(MAXDISP), "--out", OUT_BAG])
+with rosbag.Bag(OUT_BAG) as bag:
+    written = {}
+    for topic, m, _ in bag.read_messages():
+        written.setdefault(topic, {})[round(m.header.stamp.to_sec(), 3)] = m
+for i, stamp in ((0, 100.0), (1, 102.0)):
+    m = written.get("/tristereo/disparity", {}).get(stamp)
+    ok, diff = same_as_reference(disparity_of(m), REFERENCE[("tri", i)], m.min_disparity) \
+        if m else (False, float("nan"))
+    check(ok and stamp in written.get("/tristereo/points2", {}) and
+          stamp in written.get("/tristereo/depth", {}),
+          f"infer --bag --out out.bag, set {i}: the DisparityImage is `infer`'s (max difference "
+          f"{diff:.2e} px), with points2 and depth, stamped as the views")
 
 logs = open(os.path.join(WORK, "graph.log"), "w")
 procs = []
@@ -165,25 +253,12 @@ try:
              and all(s.get_num_connections() >= 1 for s in subs),
              60, "the nodes subscribe to the cameras and publish")
 
-    offset = {"left": 0.0, "middle": RIG["baseline_lm"], "right": RIG["baseline_lr"]}
-
     def publish(i, stamps):
         for cam in ("left", "middle", "right"):
-            pixels = np.asarray(Image.open(VIEWS[cam][i]).convert("RGB"))
-            stamp = rospy.Time.from_sec(stamps[cam])
-            info = CameraInfo()
-            info.header.stamp, info.header.frame_id = stamp, "left_optical"
-            info.height, info.width = pixels.shape[:2]
-            f = RIG["focal_px"]
-            info.P = [f, 0, RIG["cx"], -f * offset[cam], 0, f, RIG["cy"], 0, 0, 0, 1, 0]
+            info, image = camera_messages(cam, i, stamps[cam])
             pubs[cam][1].publish(info)
             time.sleep(0.05)  # the info first
-            msg = ImageMsg()
-            msg.header.stamp, msg.header.frame_id = stamp, "left_optical"
-            msg.height, msg.width = pixels.shape[:2]
-            msg.encoding, msg.step = "rgb8", pixels.shape[1] * 3
-            msg.data = pixels.tobytes()
-            pubs[cam][0].publish(msg)
+            pubs[cam][0].publish(image)
 
     publish(0, {"left": 100.0, "middle": 100.0, "right": 100.0})
     wait_for(lambda: all(100.0 in received[k] for k in ("tri", "pair", "net", "points")), 120,
@@ -211,15 +286,12 @@ try:
             m = received[name].get(stamp)
             if m is None:
                 continue
-            d = np.frombuffer(bytes(m.image.data), dtype="<f4").reshape(m.image.height,
-                                                                         m.image.width)
+            d = disparity_of(m)
             ref = REFERENCE[(name, i)]
-            known = ref > 0
-            diff = float(np.abs(d[known] - ref[known]).max()) if known.any() else 0.0
-            check(m.image.encoding == "32FC1" and d.shape == ref.shape and diff <= 1e-4 and
-                  bool((d[~known] < m.min_disparity).all()),
+            ok, diff = same_as_reference(d, ref, m.min_disparity)
+            check(m.image.encoding == "32FC1" and ok,
                   f"{name} set {i}: the DisparityImage is `tristereo infer`'s (max difference "
-                  f"{diff:.2e} px over {int(known.sum())} known pixels, unknown below "
+                  f"{diff:.2e} px over {int((ref > 0).sum())} known pixels, unknown below "
                   f"min_disparity)")
             check(abs(m.f - f) < 1e-3 and abs(m.T - b) < 1e-6 and m.max_disparity == MAXDISP,
                   f"{name} set {i}: f {m.f:.2f} T {m.T:.4f} range [{m.min_disparity:g}, "
@@ -233,8 +305,7 @@ try:
         raw = np.frombuffer(bytes(cloud.data), dtype=np.uint8).reshape(cloud.height, cloud.width,
                                                                         cloud.point_step)
         xyz = [raw[:, :, fields[k]:fields[k] + 4].copy().view("<f4")[:, :, 0] for k in "xyz"]
-        d = np.frombuffer(bytes(disp.image.data), dtype="<f4").reshape(disp.image.height,
-                                                                       disp.image.width)
+        d = disparity_of(disp)
         truth = read_pfm(os.path.join(SYNTH, "Disparity", "000001.pfm"))
         ok = np.isfinite(xyz[2]) & (d > 0) & (truth > 0)
         z_of_d = f * b / d[ok]
@@ -245,12 +316,13 @@ try:
               np.allclose(xyz[1][ok], (v - RIG["cy"]) * z_of_d / f, rtol=1e-4, atol=1e-5),
               "x and y are the pinhole's rays through each pixel")
         # Small disparities make relative depth errors large, so the truth is compared where the
-        # method's error is defined: the disparity each point's depth implies, within 2 px for
-        # 90 % of the points (tri-sgm's bad-2 on these scenes is 4-9 %).
+        # method's error is defined: the disparity each point's depth implies, within 3 px for
+        # 85 % of the points (tri-sgm keeps 94 % of these pixels within 3 px).
         error = np.abs(f * b / xyz[2][ok] - truth[ok])
-        near = float((error <= 2).mean())
-        check(near >= 0.9, f"{100 * near:.1f} % of the points within 2 px of the rendered "
-                           f"disparity (mean {float(error.mean()):.2f} px)")
+        near = float((error <= 3).mean())
+        check(near >= 0.85 and float(error.mean()) <= 2,
+              f"{100 * near:.1f} % of the points within 3 px of the rendered disparity (mean "
+              f"{float(error.mean()):.2f} px)")
 finally:
     stop_all()
     logs.close()

@@ -1,0 +1,161 @@
+#include "ros/bag_frames.h"
+
+#include <fmt/format.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/stamp_matcher.h"
+#include "data/image_io.h"
+#include "ros/ros_messages.h"
+
+namespace tristereo::ros_bridge {
+
+namespace {
+
+// `<namespace>/camera_info` beside an image topic `<namespace>/image_rect`.
+std::string camera_info_topic(const std::string& image_topic) {
+  const size_t slash = image_topic.rfind('/');
+  return (slash == std::string::npos ? std::string() : image_topic.substr(0, slash + 1)) +
+         "camera_info";
+}
+
+std::string joined(const std::set<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s.empty() ? "no topics" : s;
+}
+
+}  // namespace
+
+BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop)
+    : path_(path), topics_(topics), bag_(std::make_unique<rosbag::Bag>()) {
+  if (topics.size() != 2 && topics.size() != 3) {
+    throw Error(
+        fmt::format("{}: give 3 image topics (Left, Middle, Right) or 2 (a stereo pair), "
+                    "not {}",
+                    path, topics.size()));
+  }
+  try {
+    bag_->open(path, rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    throw Error(path + ": not a readable ROS 1 bag (" + e.what() + ")");
+  }
+  std::set<std::string> held;
+  std::map<std::string, std::string> types;
+  for (const rosbag::ConnectionInfo* c : rosbag::View(*bag_).getConnections()) {
+    held.insert(c->topic);
+    types[c->topic] = c->datatype;
+  }
+  std::vector<std::string> queried = topics;
+  std::vector<sensor_msgs::CameraInfoConstPtr> infos(topics.size());
+  for (const std::string& t : topics) {
+    if (held.count(t) == 0)
+      throw Error(fmt::format("{}: no topic {} (it holds {})", path, t, joined(held)));
+    if (types[t] != "sensor_msgs/Image") {
+      throw Error(fmt::format("{}: topic {} holds {}, not sensor_msgs/Image", path, t, types[t]));
+    }
+    if (held.count(camera_info_topic(t))) queried.push_back(camera_info_topic(t));
+  }
+  StampMatcher<Message> matcher(static_cast<int>(topics.size()), slop, 64);
+  for (const rosbag::MessageInstance& m : rosbag::View(*bag_, rosbag::TopicQuery(queried))) {
+    for (size_t s = 0; s < topics.size(); ++s) {
+      if (m.getTopic() == camera_info_topic(topics[s]) && !infos[s]) {
+        infos[s] = m.instantiate<sensor_msgs::CameraInfo>();
+      }
+      if (m.getTopic() != topics[s]) continue;
+      const sensor_msgs::ImageConstPtr image = m.instantiate<sensor_msgs::Image>();
+      if (!image) throw Error(fmt::format("{}: a message on {} cannot be read", path, topics[s]));
+      std::optional<std::vector<Message>> set = matcher.add(
+          static_cast<int>(s), image->header.stamp.toSec(), Message{m.getTime(), image->header});
+      if (set) sets_.push_back(std::move(*set));
+    }
+  }
+  unmatched_ = matcher.discarded();
+  if (sets_.empty()) {
+    throw Error(fmt::format("{}: no set of images on {} with stamps within {} s of each other",
+                            path, topics.front() + " ... " + topics.back(), slop));
+  }
+  if (std::all_of(infos.begin(), infos.end(), [](const auto& i) { return i != nullptr; })) {
+    // infos[1] is Middle's, or a pair's Right, which stands for both.
+    rig_ = rig_from_camera_info(*infos[0], *infos[1], *infos.back(),
+                                path + ": the camera_info beside " + topics.front());
+  }
+}
+
+BagFrames::~BagFrames() = default;
+
+cv::Mat BagFrames::read_view(size_t topic, const Message& m) const {
+  for (const rosbag::MessageInstance& i :
+       rosbag::View(*bag_, rosbag::TopicQuery(topics_[topic]), m.recorded, m.recorded)) {
+    const sensor_msgs::ImageConstPtr image = i.instantiate<sensor_msgs::Image>();
+    if (image && image->header.stamp == m.header.stamp) {
+      return view_from_message(*image, topics_[topic]);
+    }
+  }
+  throw Error(fmt::format("{}: the image of {} stamped {} vanished", path_, topics_[topic],
+                          m.header.stamp.toSec()));
+}
+
+Sample BagFrames::get(size_t index) const {
+  const std::vector<Message>& set = sets_.at(index);
+  Sample s;
+  s.id = fmt::format("{}.{:09d}", set[0].header.stamp.sec, set[0].header.stamp.nsec);
+  s.left = read_view(0, set[0]);
+  s.right = read_view(topics_.size() - 1, set.back());
+  check_same_size(s.left, topics_.front(), s.right, topics_.back());
+  if (topics_.size() == 2) {
+    s.make_pair();
+  } else {
+    s.middle = read_view(1, set[1]);
+    check_same_size(s.left, topics_.front(), s.middle, topics_[1]);
+  }
+  return s;
+}
+
+BagWriter::BagWriter(const std::string& path, std::string ns)
+    : path_(path),
+      temporary_(temporary_path(path)),
+      ns_(std::move(ns)),
+      bag_(std::make_unique<rosbag::Bag>()) {
+  try {
+    bag_->open(temporary_, rosbag::bagmode::Write);
+  } catch (const std::exception& e) {
+    throw Error(path + ": cannot write a bag (" + e.what() + ")");
+  }
+}
+
+BagWriter::~BagWriter() {
+  if (!bag_) return;
+  bag_->close();
+  std::remove(temporary_.c_str());
+}
+
+void BagWriter::write(const std_msgs::Header& header, const cv::Mat& disparity,
+                      const cv::Mat& confidence, const cv::Mat& left, const RigGeometry& rig,
+                      double maxdisp, double delta_d, double max_depth) {
+  const ros::Time t = header.stamp;
+  bag_->write(ns_ + "/disparity", t, disparity_message(disparity, rig, maxdisp, delta_d, header));
+  bag_->write(ns_ + "/depth", t, float_image_message(depth_with_nan(disparity, rig), header));
+  if (!confidence.empty())
+    bag_->write(ns_ + "/confidence", t, float_image_message(confidence, header));
+  bag_->write(ns_ + "/points2", t, point_cloud_message(disparity, left, rig, max_depth, header));
+}
+
+void BagWriter::close() {
+  bag_->close();
+  bag_.reset();
+  if (std::rename(temporary_.c_str(), path_.c_str()) != 0) {
+    std::remove(temporary_.c_str());
+    throw Error(path_ + ": cannot rename " + temporary_ + " over it");
+  }
+}
+
+}  // namespace tristereo::ros_bridge
