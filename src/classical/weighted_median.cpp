@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -103,6 +104,12 @@ cv::Mat weighted_median_refine(const cv::Mat& disparity, const cv::Mat& guide,
                               : known;
   cv::Mat out;
   {
+    // ximgproc's filter keeps scratch state in static variables (its colour clustering's table,
+    // its necklace table's cursors): two filters at once, as two threads predicting with one
+    // Python Predictor, changed each other's output (up to 16 px on thousands of pixels of a
+    // Tsukuba crop, in 2 of 14 runs). One filter runs at a time in a process.
+    static std::mutex one_at_a_time;
+    const std::lock_guard<std::mutex> lock(one_at_a_time);
     FixedRngState fixed;
     cv::ximgproc::weightedMedianFilter(guide8, disparity, out, o.radius, o.sigma,
                                        cv::ximgproc::WMF_EXP, sources / 255);  // a 0-1 mask

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -120,6 +121,33 @@ TEST(WeightedMedian, GivesTheSameResultOnEveryCallAndLeavesTheCallersRngAlone) {
   const cv::Mat second = weighted_median_refine(d, g, o);
   EXPECT_EQ(cv::norm(first, second, cv::NORM_INF), 0);
   EXPECT_EQ(cv::theRNG().state, 987654321u);
+}
+
+TEST(WeightedMedian, FiltersOnTwoThreadsAtOnceGiveEachTheResultItGivesAlone) {
+  // OpenCV's filter keeps scratch state in static variables: two filters at once (two threads
+  // predicting with one Python Predictor) changed each other's output.
+  const int h = 48, w = 64;
+  cv::Mat d(h, w, CV_32F), g(h, w, CV_8UC3), g2(h, w, CV_8UC3);
+  cv::RNG rng(12);
+  rng.fill(d, cv::RNG::UNIFORM, 1.0, 60.0);
+  rng.fill(g, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(g2, cv::RNG::UNIFORM, 0, 256);
+  WeightedMedianOptions o;
+  o.radius = 5;
+  const cv::Mat alone[2] = {weighted_median_refine(d, g, o), weighted_median_refine(d, g2, o)};
+  double worst[2] = {0, 0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 20; ++i) {
+        const cv::Mat again = weighted_median_refine(d, t == 0 ? g : g2, o);
+        worst[t] = std::max(worst[t], cv::norm(again, alone[t], cv::NORM_INF));
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(worst[0], 0);
+  EXPECT_EQ(worst[1], 0);
 }
 
 TEST(WeightedMedian, OffIsACopyAndBadInputIsRefused) {
