@@ -13,8 +13,8 @@ packages=(
   python3-torch python3-numpy   # cross-checks in tests (Debian's /usr/bin/python3)
   python3-onnx python3-pil      # `export --format onnx` (onnx.checker) and its test
   chromium                      # eval --report rendered in a browser by its test
-  ros-core-dev libcv-bridge-dev rosout          # ROS 1: tristereo_node (roscpp, messages)
-  python3-rospy python3-rostest python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs
+  ros-core-dev libcv-bridge-dev pluginlib-dev rosout  # ROS 1: tristereo_node, infer --bag
+  python3-rospy python3-rosbag python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs
   clang-format
 )
 missing=()
