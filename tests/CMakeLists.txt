@@ -135,3 +135,4 @@ set_tests_properties(installed_demo PROPERTIES COST 80 ENVIRONMENT "OMP_WAIT_POL
 set_tests_properties(export_onnx_torchscript PROPERTIES COST 60)
 set_tests_properties(python_module PROPERTIES COST 45)
 set_tests_properties(hostile_inputs PROPERTIES COST 30)
+set_tests_properties(ros_node PROPERTIES COST 35)

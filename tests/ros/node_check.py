@@ -3,13 +3,15 @@
 check them.
 
 roscore on 127.0.0.1 (a free port, its own ROS_HOME), rendered triples from `tristereo synth`
-published with their camera_info, and three nodes: tri-sgm on the triple, tri-sgm on the pair
-(Left, Right) and the network on the triple. Checks that
+published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm on the pair
+(Left, Right), the network on the triple, tri-sgm on raw views with a calibration. Checks that
   - each DisparityImage equals `tristereo infer` on the same views (same method, range, threads),
     its geometry (f, T, range) that of the rig, unknown pixels below min_disparity;
   - the point cloud's depths are those of the disparity and near the rendered truth (within
     the method's error);
   - views whose stamps lie farther apart than the tolerance are not fused, and are counted;
+  - raw views rectified in the node (~calib) give what `infer --calib` gives;
+  - sets that come faster than the network: the newest is computed, the rest dropped, counted;
   - an unknown parameter stops the node with an error naming it;
   - `infer --bag` on a bag of the same views (camera_info recorded beside them) writes the same
     disparities, into folders or as the node's messages into a bag.
@@ -100,6 +102,39 @@ for name, method, pair in (("tri", "tri-sgm", False), ("pair", "tri-sgm", True),
         REFERENCE[(name, i)] = read_pfm(os.path.join(out, "disparity.pfm"))
 
 OFFSET = {"left": 0.0, "middle": RIG["baseline_lm"], "right": RIG["baseline_lr"]}
+
+
+def opencv_matrix(name, rows, cols, values):
+    data = ", ".join(repr(float(v)) for v in values)
+    return (f"{name}: !!opencv-matrix\n   rows: {rows}\n   cols: {cols}\n   dt: d\n"
+            f"   data: [ {data} ]\n")
+
+
+# A calibration whose rectification is the identity (the rendered views are rectified already):
+# the node's raw path (~calib, image_raw) must give what `infer --calib` gives.
+CALIB = os.path.join(WORK, "calib.yaml")
+with open(CALIB, "w") as f:
+    fx, cx, cy = RIG["focal_px"], RIG["cx"], RIG["cy"]
+    K = [fx, 0, cx, 0, fx, cy, 0, 0, 1]
+    text = "%YAML:1.0\n---\n"
+    text += f"image_width: {RIG['width']}\nimage_height: {RIG['height']}\n"
+    for k, cam in ((1, "left"), (2, "middle"), (3, "right")):
+        text += opencv_matrix(f"K{k}", 3, 3, K) + opencv_matrix(f"D{k}", 1, 5, [0] * 5)
+        text += opencv_matrix(f"R{k}", 3, 3, [1, 0, 0, 0, 1, 0, 0, 0, 1])
+        text += opencv_matrix(f"P{k}", 3, 4, [fx, 0, cx, -fx * OFFSET[cam], 0, fx, cy, 0, 0, 0, 1, 0])
+    for name, t in (("12", RIG["baseline_lm"]), ("13", RIG["baseline_lr"])):
+        text += opencv_matrix(f"R{name}", 3, 3, [1, 0, 0, 0, 1, 0, 0, 0, 1])
+        text += opencv_matrix(f"T{name}", 3, 1, [-t, 0, 0])
+    text += opencv_matrix("Q", 4, 4, [1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, fx,
+                                      0, 0, 1 / RIG["baseline_lr"], 0])
+    text += f"ratio: {RIG['baseline_lr'] / RIG['baseline_lm']}\nviews: 0\n"
+    text += "".join(f"{k}: 0.\n" for k in ("rms_camera1", "rms_camera2", "rms_camera3",
+                                             "rms_stereo_12", "rms_stereo_13"))
+    f.write(text)
+run(["infer", "--method", "tri-sgm", "--maxdisp", str(MAXDISP), "--calib", CALIB, "--out",
+     os.path.join(WORK, "ref_raw_0"), "--no-png", "--no-color", "--no-ply", "--no-depth",
+     "--left", VIEWS["left"][0], "--middle", VIEWS["middle"][0], "--right", VIEWS["right"][0]])
+REFERENCE[("raw", 0)] = read_pfm(os.path.join(WORK, "ref_raw_0", "disparity.pfm"))
 
 
 def camera_messages(cam, i, stamp_s):
@@ -231,9 +266,11 @@ try:
            "disparity:=/pair/disparity", "points2:=/pair/points2"] + common)
     start([NODE, "__name:=tristereo_net", "_method:=net", "disparity:=/net/disparity",
            "points2:=/net/points2"] + common)
+    start([NODE, "__name:=tristereo_raw", "_method:=tri-sgm", "_calib:=" + CALIB,
+           "disparity:=/raw/disparity", "points2:=/raw/points2"] + common)
 
     rospy.init_node("node_check", disable_signals=True)
-    received = {"tri": {}, "pair": {}, "net": {}, "points": {}, "diagnostics": {}}
+    received = {"tri": {}, "pair": {}, "net": {}, "raw": {}, "points": {}, "diagnostics": {}}
 
     def keep(kind):
         return lambda m: received[kind].__setitem__(round(m.header.stamp.to_sec(), 3), m)
@@ -241,15 +278,19 @@ try:
     subs = [rospy.Subscriber("/disparity", DisparityImage, keep("tri")),
             rospy.Subscriber("/pair/disparity", DisparityImage, keep("pair")),
             rospy.Subscriber("/net/disparity", DisparityImage, keep("net")),
+            rospy.Subscriber("/raw/disparity", DisparityImage, keep("raw")),
             rospy.Subscriber("/points2", PointCloud2, keep("points")),
             rospy.Subscriber("/diagnostics", DiagnosticArray,
                              lambda m: [received["diagnostics"].__setitem__(s.name, s)
                                         for s in m.status])]
     pubs = {cam: (rospy.Publisher(f"/{cam}/image_rect", ImageMsg, queue_size=10),
-                  rospy.Publisher(f"/{cam}/camera_info", CameraInfo, queue_size=10))
+                  rospy.Publisher(f"/{cam}/camera_info", CameraInfo, queue_size=10),
+                  rospy.Publisher(f"/{cam}/image_raw", ImageMsg, queue_size=10))
             for cam in ("left", "middle", "right")}
+    # image_rect and camera_info: three nodes on Left and Right, two on Middle; image_raw: one.
     wait_for(lambda: all(p.get_num_connections() >= (2 if cam == "middle" else 3)
-                         for cam, pair in pubs.items() for p in pair)
+                         for cam, pair in pubs.items() for p in pair[:2])
+             and all(pair[2].get_num_connections() >= 1 for pair in pubs.values())
              and all(s.get_num_connections() >= 1 for s in subs),
              60, "the nodes subscribe to the cameras and publish")
 
@@ -259,9 +300,11 @@ try:
             pubs[cam][1].publish(info)
             time.sleep(0.05)  # the info first
             pubs[cam][0].publish(image)
+            pubs[cam][2].publish(image)
 
     publish(0, {"left": 100.0, "middle": 100.0, "right": 100.0})
-    wait_for(lambda: all(100.0 in received[k] for k in ("tri", "pair", "net", "points")), 120,
+    wait_for(lambda: all(100.0 in received[k] for k in ("tri", "pair", "net", "raw", "points")),
+             120,
              "the disparities of the first set")
     # Middle half a second late: not a set (the pair node, which ignores Middle, fuses it).
     publish(1, {"left": 101.0, "middle": 101.5, "right": 101.0})
@@ -281,10 +324,10 @@ try:
 
     # The disparities against the command line's.
     f, b = RIG["focal_px"], RIG["baseline_lr"]
-    for name in ("tri", "pair", "net"):
+    for name in ("tri", "pair", "net", "raw"):
         for i, stamp in ((0, 100.0), (1, 102.0)):
             m = received[name].get(stamp)
-            if m is None:
+            if m is None or (name, i) not in REFERENCE:
                 continue
             d = disparity_of(m)
             ref = REFERENCE[(name, i)]
@@ -296,6 +339,20 @@ try:
             check(abs(m.f - f) < 1e-3 and abs(m.T - b) < 1e-6 and m.max_disparity == MAXDISP,
                   f"{name} set {i}: f {m.f:.2f} T {m.T:.4f} range [{m.min_disparity:g}, "
                   f"{m.max_disparity:g}) are the rig's and the range asked")
+
+    # Sets faster than the network: the node computes the newest and drops the ones between.
+    burst = [round(103.0 + 0.1 * k, 3) for k in range(6)]
+    for stamp in burst:
+        publish(0, {"left": stamp, "middle": stamp, "right": stamp})
+    wait_for(lambda: burst[-1] in received["net"], 60, "the network's disparity of the newest set")
+    time.sleep(0.3)
+    done = [t for t in burst if t in received["net"]]
+    diag = received["diagnostics"].get("tristereo_node: /tristereo_net")
+    values = {kv.key: kv.value for kv in diag.values} if diag else {}
+    dropped = int(values.get("sets_dropped_while_busy", "0"))
+    check(burst[-1] in done and len(done) < len(burst) and dropped == len(burst) - len(done),
+          f"6 sets 0.15 s apart to the network: {len(done)} computed, the newest among them, "
+          f"{dropped} dropped while busy and counted")
 
     # The point cloud of the third set: its depths are f T / d, and near the rendered truth.
     cloud = received["points"].get(102.0)

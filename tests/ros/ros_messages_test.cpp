@@ -172,6 +172,12 @@ TEST(RosMessages, ImagesOfEachCommonEncodingBecomeRgbViewsInZeroToOne) {
       message([&] { view_from_message(image("nonsense", grey), "/middle/image_rect"); });
   EXPECT_NE(e.find("/middle/image_rect"), std::string::npos) << e;
   EXPECT_NE(e.find("'nonsense'"), std::string::npos) << e;
+  // A message whose data does not fill its rows (a truncated or forged message).
+  sensor_msgs::Image short_rows = image("mono8", grey);
+  short_rows.data.resize(3);
+  const std::string t = message([&] { view_from_message(short_rows, "/left/image_rect"); });
+  EXPECT_NE(t.find("/left/image_rect"), std::string::npos) << t;
+  EXPECT_NE(t.find("wrongly formed"), std::string::npos) << t;
 }
 
 }  // namespace
