@@ -39,7 +39,7 @@ tristereo_library(tristereo_io
   DEPS tristereo_model)
 tristereo_use_torch_pch(tristereo_io)
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d ximgproc)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d ximgproc videoio)
 # Classical matchers (OpenCV's SGBM, tri-sgm) and the edge-aware refinement of disparity maps:
 # beside the model, below data, which labels training samples with them; no LibTorch.
 tristereo_library(tristereo_classical
@@ -70,6 +70,7 @@ tristereo_library(tristereo_data
     data/list_file.cpp
     data/sample.cpp
     data/datasets.cpp
+    data/video_frames.cpp
     data/middlebury_views.cpp
     data/proxy_labels.cpp
     data/hint_sampling.cpp

@@ -32,6 +32,7 @@ add_executable(tristereo_tests
   data/pfm_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp
+  data/video_frames_test.cpp
   data/middlebury_views_test.cpp
   data/proxy_labels_test.cpp
   data/hint_sampling_test.cpp

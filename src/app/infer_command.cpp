@@ -26,6 +26,7 @@
 #include "data/datasets.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
+#include "data/video_frames.h"
 #include "infer/color_map.h"
 #include "infer/disparity_method.h"
 #include "infer/memory_estimate.h"
@@ -50,8 +51,9 @@ struct InferOptions {
   TriSgmOptions tri_sgm;  // --method tri-sgm's tunable settings
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
-  std::string frames;  // a rig's recorded frames: frames/left, [middle,] right
-  std::string bag;     // a recorded ROS drive, its image `topics` matched by stamp within `slop`
+  std::string frames;              // a rig's recorded frames: frames/left, [middle,] right
+  std::vector<std::string> video;  // or its videos: Left, [Middle,] Right
+  std::string bag;  // a recorded ROS drive, its image `topics` matched by stamp within `slop`
   std::vector<std::string> topics;
   double slop = 0.01;
   std::string json;  // a stream's frame rate and memory
@@ -281,6 +283,27 @@ void report_stream(const StreamStats& st, const DisparityMethod& method, const I
   write_file_atomically(o.json, j.dump(2) + "\n");
 }
 
+// The samples of --list, --frames or --video.
+std::unique_ptr<Dataset> open_stream(const InferOptions& o) {
+  if (!o.frames.empty()) return make_frames_dataset(o.frames);
+  if (o.video.empty()) {
+    DatasetOptions d;
+    d.kind = o.dataset;
+    d.root = o.root;
+    d.list = o.list;
+    return make_dataset(d);
+  }
+  std::vector<int64_t> counts;
+  std::unique_ptr<Dataset> videos = make_video_dataset(o.video, &counts);
+  for (size_t v = 0; v < counts.size(); ++v) {
+    if (counts[v] != static_cast<int64_t>(videos->size())) {
+      spdlog::warn("{} holds {} frames, the shortest video {}: its last {} are not run", o.video[v],
+                   counts[v], videos->size(), counts[v] - static_cast<int64_t>(videos->size()));
+    }
+  }
+  return videos;
+}
+
 // --ratio, where named, must be the rig's.
 void check_ratio(const InferOptions& o, const RigGeometry* rig) {
   const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
@@ -300,8 +323,8 @@ bool writes_bag(const InferOptions& o) {
 // into a bag of their own, stamped as the views were.
 void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rectifier* rectifier) {
 #ifdef TRISTEREO_WITH_ROS
-  if (!o.list.empty() || !o.frames.empty() || !o.left.empty()) {
-    throw Error("infer: give --bag alone, not with --list, --frames or --left");
+  if (!o.list.empty() || !o.frames.empty() || !o.video.empty() || !o.left.empty()) {
+    throw Error("infer: give --bag alone, not with --list, --frames, --video or --left");
   }
   const ros_bridge::BagFrames frames(o.bag, o.topics, o.slop);
   if (!rig && frames.rig()) rig = std::make_unique<RigGeometry>(*frames.rig());
@@ -368,22 +391,18 @@ void run_infer(const InferOptions& o) {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
   const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;
-  if (!o.list.empty() || !o.frames.empty()) {
-    if (!o.list.empty() && !o.frames.empty())
-      throw Error("infer: give --list or --frames, not both");
+  const int streams = static_cast<int>(!o.list.empty()) + static_cast<int>(!o.frames.empty()) +
+                      static_cast<int>(!o.video.empty());
+  if (streams > 0) {
+    if (streams > 1) throw Error("infer: give one of --list, --frames and --video");
     if (hint_file) throw Error("infer: --hints FILE is for one sample, not a stream");
-    DatasetOptions d;
-    d.kind = o.dataset;
-    d.root = o.root;
-    d.list = o.list;
-    const auto data = o.frames.empty() ? make_dataset(d) : make_frames_dataset(o.frames);
-    report_stream(run_stream(*method, *data, rectifier.get(), rig.get(), o), *method, o);
+    report_stream(run_stream(*method, *open_stream(o), rectifier.get(), rig.get(), o), *method, o);
     return;
   }
   if (o.left.empty() || o.right.empty()) {
     throw Error(
         "infer: give --left and --right (and --middle for a triple), or --list and --root, or "
-        "--frames");
+        "--frames, --video or --bag");
   }
   const auto t0 = std::chrono::steady_clock::now();
   Sample s;
@@ -479,6 +498,11 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "frame under the same name (no middle/: stereo pairs), run as one stream (the "
                   "weights loaded once; reading, computing and writing overlapped) into "
                   "--out/<name>; prints the frame rate");
+  cmd->add_option("--video", o->video,
+                  "a rig's recorded videos, Left Middle Right (two: a stereo pair; any format "
+                  "OpenCV decodes), frame k of each a sample, run as one stream into "
+                  "--out/frame_<k>")
+      ->expected(2, 3);
   cmd->add_option("--bag", o->bag,
                   "a recorded ROS 1 drive: the --topics' images matched by stamp (within "
                   "--slop), run as one stream into --out/<stamp>/, or into a bag of the node's "

@@ -62,8 +62,7 @@ cv::Mat read_image_as_stored(const std::string& path) {
   return raw;
 }
 
-cv::Mat read_image(const std::string& path, PixelScaling scaling) {
-  const cv::Mat raw = read_image_as_stored(path);
+cv::Mat view_from_pixels(const cv::Mat& raw, PixelScaling scaling) {
   const int channels = raw.channels();
   cv::Mat grey_or_bgr = raw;
   if (channels == 4) cv::cvtColor(raw, grey_or_bgr, cv::COLOR_BGRA2BGR);
@@ -78,6 +77,10 @@ cv::Mat read_image(const std::string& path, PixelScaling scaling) {
   cv::Mat rgb;
   cv::cvtColor(scaled, rgb, scaled.channels() == 1 ? cv::COLOR_GRAY2RGB : cv::COLOR_BGR2RGB);
   return rgb;
+}
+
+cv::Mat read_image(const std::string& path, PixelScaling scaling) {
+  return view_from_pixels(read_image_as_stored(path), scaling);
 }
 
 void write_png(const std::string& path, const cv::Mat& image) {

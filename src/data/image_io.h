@@ -16,6 +16,9 @@ enum class PixelScaling {
 // CV_32FC3 image in RGB order with values in [0, 1]; grey is replicated to the three channels.
 // Throws Error naming the file: missing, unreadable or truncated, unsupported depth or channels.
 cv::Mat read_image(const std::string& path, PixelScaling scaling = PixelScaling::kFullRange);
+// The view of pixels as read_image_as_stored gives them (8 or 16 bit, grey, BGR or BGRA): a
+// decoded video frame, an image read elsewhere.
+cv::Mat view_from_pixels(const cv::Mat& raw, PixelScaling scaling = PixelScaling::kFullRange);
 // The same checks, the pixels as stored: 8 or 16 bit, grey, BGR or BGRA (OpenCV's order).
 cv::Mat read_image_as_stored(const std::string& path);
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "calib/calib_test_util.h"
 #include "calib/calibration.h"
@@ -498,6 +500,52 @@ TEST(Cli, AStreamOfFramesWritesWhatTheFramesGiveOneByOne) {
                            dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("f/right/000001.png: missing"), std::string::npos) << r.output;
+}
+
+TEST(Cli, AVideoStreamGivesWhatItsDecodedFramesGiveAsFrames) {
+  namespace fs = std::filesystem;
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
+                        " --count 2 --height 48 --width 96 --seed 6",
+                    dir)
+                .status,
+            0);
+  // One MJPG video per camera from the rendered views; the frames it decodes, as --frames.
+  std::string videos;
+  for (const char* view : {"Left", "Middle", "Right"}) {
+    const std::string video = dir.file(std::string(view) + ".avi");
+    cv::VideoWriter out(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(96, 48));
+    ASSERT_TRUE(out.isOpened());
+    for (const char* id : {"000000", "000001"}) {
+      out.write(cv::imread(dir.file("s/" + std::string(view) + "/" + id + ".png")));
+    }
+    out.release();
+    videos += " " + video;
+    std::string folder = view;
+    folder[0] = static_cast<char>(std::tolower(folder[0]));
+    fs::create_directories(dir.file("f/" + folder));
+    cv::VideoCapture in(video);
+    cv::Mat frame;
+    for (int k = 0; in.read(frame); ++k) {
+      cv::imwrite(dir.file(fmt::format("f/{}/frame_{:06d}.png", folder, k)), frame);
+    }
+  }
+  const std::string common = " --method tri-sgm --maxdisp 32 --no-png --no-color";
+  Result r = run_cli("infer" + common + " --video" + videos + " --out " + dir.file("v"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("2 frames"), std::string::npos) << r.output;
+  r = run_cli("infer" + common + " --frames " + dir.file("f") + " --out " + dir.file("p"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* id : {"frame_000000", "frame_000001"}) {
+    EXPECT_EQ(testing::read_text(dir.file(std::string("v/") + id + "/disparity.pfm")),
+              testing::read_text(dir.file(std::string("p/") + id + "/disparity.pfm")))
+        << id;
+  }
+  r = run_cli("infer" + common + " --video " + dir.file("Left.avi") + " " + dir.file("nope.avi") +
+                  " --out " + dir.file("x"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("nope.avi: no such file"), std::string::npos) << r.output;
 }
 
 TEST(Cli, HintsFromAFileOrTriSgmGuideTheNetworkAndBadOnesAreNamed) {
