@@ -1,4 +1,3 @@
-include(GoogleTest)
 add_executable(tristereo_tests
   test_main.cpp
   core/variant_test.cpp
@@ -69,10 +68,21 @@ target_compile_definitions(tristereo_tests PRIVATE
   TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TRISTEREO_BINARY="$<TARGET_FILE:tristereo>")
 tristereo_use_torch_pch(tristereo_tests)
-# Passive OpenMP waiting: tests run two at a time on two cores, where spinning threads of one
-# process starve the other (calibration took 20 s instead of 0.2 s under such load).
-gtest_discover_tests(tristereo_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+# One CTest test per GoogleTest suite (tests/gtest_suites.cmake: a process per case paid
+# LibTorch's start-up 230 times). Passive OpenMP waiting: tests run two at a time on two cores,
+# where spinning threads of one process starve the other (calibration took 20 s instead of 0.2 s
+# under such load).
+set(TRISTEREO_SUITES ${CMAKE_CURRENT_BINARY_DIR}/tristereo_tests_suites.cmake)
+add_custom_command(TARGET tristereo_tests POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:tristereo_tests> -DOUT=${TRISTEREO_SUITES}
+          -DENV=OMP_WAIT_POLICY=PASSIVE -P ${CMAKE_CURRENT_SOURCE_DIR}/gtest_suites.cmake
+  VERBATIM)
+# Until the test binary is built, one test says so (as gtest_discover_tests does).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tristereo_tests_include.cmake
+     "if(EXISTS [=[${TRISTEREO_SUITES}]=])\n  include([=[${TRISTEREO_SUITES}]=])\nelse()\n"
+     "  add_test(tristereo_tests_NOT_BUILT tristereo_tests_NOT_BUILT)\nendif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+             ${CMAKE_CURRENT_BINARY_DIR}/tristereo_tests_include.cmake)
 add_dependencies(tristereo_tests tristereo)
 
 # The installed, relocated tool (cmake --install, prefix moved, demo run from it).
