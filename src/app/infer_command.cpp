@@ -314,9 +314,11 @@ void check_ratio(const InferOptions& o, const RigGeometry* rig) {
   }
 }
 
+#ifdef TRISTEREO_WITH_ROS
 bool writes_bag(const InferOptions& o) {
   return o.out.size() > 4 && o.out.compare(o.out.size() - 4, 4, ".bag") == 0;
 }
+#endif
 
 // A recorded ROS drive: its sets through the stream, the rig from --rig, --calib or the bag's
 // camera_info; outputs into --out/<stamp>/, or for an --out ending in .bag the node's messages
