@@ -54,20 +54,21 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
     held.insert(c->topic);
     types[c->topic] = c->datatype;
   }
-  std::vector<std::string> queried = topics;
+  std::vector<std::string> queried = topics, info_topics;
   std::vector<sensor_msgs::CameraInfoConstPtr> infos(topics.size());
   for (const std::string& t : topics) {
+    info_topics.push_back(camera_info_topic(t));
     if (held.count(t) == 0)
       throw Error(fmt::format("{}: no topic {} (it holds {})", path, t, joined(held)));
     if (types[t] != "sensor_msgs/Image") {
       throw Error(fmt::format("{}: topic {} holds {}, not sensor_msgs/Image", path, t, types[t]));
     }
-    if (held.count(camera_info_topic(t))) queried.push_back(camera_info_topic(t));
+    if (held.count(info_topics.back())) queried.push_back(info_topics.back());
   }
   StampMatcher<Message> matcher(static_cast<int>(topics.size()), slop, 64);
   for (const rosbag::MessageInstance& m : rosbag::View(*bag_, rosbag::TopicQuery(queried))) {
     for (size_t s = 0; s < topics.size(); ++s) {
-      if (m.getTopic() == camera_info_topic(topics[s]) && !infos[s]) {
+      if (m.getTopic() == info_topics[s] && !infos[s]) {
         infos[s] = m.instantiate<sensor_msgs::CameraInfo>();
       }
       if (m.getTopic() != topics[s]) continue;

@@ -3,6 +3,7 @@
 #include <ATen/Parallel.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <stereo_msgs/DisparityImage.h>
 
 #include <algorithm>
@@ -49,9 +50,8 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
     if (n.rfind(prefix, 0) != 0) continue;
     const std::string key = n.substr(prefix.size());
     if (key.find('/') == std::string::npos && kKnown.count(key) == 0) {
-      throw Error(fmt::format("parameter {}: unknown (the node takes {})", n,
-                              "method, maxdisp, views, fill, weights, pair_weights, precision, "
-                              "threads, min_confidence, slop, pair, calib, rig, max_depth"));
+      throw Error(
+          fmt::format("parameter {}: unknown (the node takes {})", n, fmt::join(kKnown, ", ")));
     }
   }
   NodeSettings s;
@@ -130,10 +130,12 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
   if (rig_) method_for(rig_->ratio());
   std::string topics;
   for (int s = 0; s < streams_; ++s) topics += " " + topic_[s];
-  const std::string& source = !settings_.calib.empty() ? settings_.calib : settings_.rig;
+  geometry_source_ = !settings_.calib.empty() ? settings_.calib
+                     : !settings_.rig.empty() ? settings_.rig
+                                              : "the camera_info";
   ROS_INFO("tristereo_node: method %s on%s, stamps within %g s; geometry from %s",
            settings_.method.method.c_str(), topics.c_str(), settings_.slop,
-           source.empty() ? "camera_info" : source.c_str());
+           geometry_source_.c_str());
   worker_ = std::thread([this] { work(); });
 }
 
@@ -223,9 +225,7 @@ void TrinocularNode::process(const FrameSet& set) {
     check_same_size(sample.left, topic_[0], sample.middle, topic_[1]);
   }
   const RigGeometry rig = geometry(set);
-  rig.check_image(
-      sample.left.cols, sample.left.rows,
-      rig_ ? (settings_.calib.empty() ? settings_.rig : settings_.calib) : "the camera_info");
+  rig.check_image(sample.left.cols, sample.left.rows, geometry_source_);
   DisparityMethod& method = method_for(rig.ratio());
   cv::Mat confidence;
   cv::Mat disparity = method.predict(sample, nullptr, &confidence);

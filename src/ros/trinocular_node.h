@@ -71,6 +71,7 @@ class TrinocularNode {
   std::unique_ptr<TrinocularCalibration> calibration_;
   std::unique_ptr<Rectifier> rectifier_;
   std::optional<RigGeometry> rig_;  // from ~rig or ~calib; else each set's camera_info
+  std::string geometry_source_;     // ~calib, ~rig or "the camera_info", for messages
 
   ros::NodeHandle nh_;
   std::array<ros::Subscriber, kMaxStreams> image_sub_, info_sub_;
