@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """What a user waits for: each method's whole process for one image, against the same process
 fed a stream of frames (weights and buffers loaded once), on a KITTI-size stereo pair and a
 640x480 triple.
@@ -8,8 +8,10 @@ fed a stream of frames (weights and buffers loaded once), on a KITTI-size stereo
 
 For each input and method: the median wall time of `tristereo infer` on one image (the whole
 process: loading, the first call's set-up, the work, writing), the frame rate of `infer --frames`
-over --frames frames and its compute time per frame (from its --json), and their ratio (what a
-single image costs beyond the warm work), every method over the same range (--maxdisp, the
+over --frames frames and its compute time per frame (from its --json), their ratio (what a
+single image costs beyond the warm work), and the median round trip of a request to `infer
+--stdin` after its first (what a robot process that sends a frame and waits for its reply
+waits: reading, the work, writing), every method over the same range (--maxdisp, the
 bundled weights' 128 by default). Prints a Markdown table. The inputs are the bundled
 samples: KITTI 2015 000000 (1242x375 pair) and Middlebury Art resized to 640x480 (a triple).
 Needs python3 with PIL (Debian's python3-pil); the machine should be otherwise idle.
@@ -65,6 +67,24 @@ def run(cmd):
     return took
 
 
+def served(cmd, views, count):
+    """Median seconds from writing a request to reading its reply, over requests 2..count+1."""
+    p = subprocess.Popen(cmd + ['--stdin'], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                         stderr=subprocess.DEVNULL, text=True)
+    trips = []
+    for i in range(count + 1):
+        t0 = time.monotonic()
+        p.stdin.write(json.dumps(dict(views, id=f'{i:04d}')) + '\n')
+        p.stdin.flush()
+        reply = json.loads(p.stdout.readline() or '{"error": "no reply"}')
+        if 'error' in reply:
+            sys.exit(f'request {i} failed: {reply["error"]}: {" ".join(cmd)}')
+        trips.append(time.monotonic() - t0)
+    p.stdin.close()
+    p.wait()
+    return statistics.median(trips[1:])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     p.add_argument('--binary', default=os.path.join(ROOT, 'build', 'tristereo'))
@@ -93,16 +113,18 @@ def main():
                 with open(stats) as f:
                     s = json.load(f)
                 warm = s['compute_seconds_per_frame']
+                trip = served(base + ['--out', os.path.join(work, 'served')], views, a.frames)
                 rows.append(f'| {name} | {method} | {wall:.2f} | {warm:.2f} | {wall / warm:.2f} | '
-                            f'{s["frames_per_second"]:.2f} |')
+                            f'{s["frames_per_second"]:.2f} | {trip:.2f} |')
                 report.append({'input': name, 'method': method, 'single_image_s': wall,
                                'stream_compute_s_per_frame': warm,
                                'stream_frames_per_second': s['frames_per_second'],
-                               'stream_frames': s['frames'], 'threads': a.threads,
+                               'stream_frames': s['frames'], 'request_round_trip_s': trip,
+                               'threads': a.threads,
                                'maxdisp': a.maxdisp})
                 print(rows[-1], flush=True)
     print('\n| input | method | one image, whole process (s) | stream: compute per frame (s) | '
-          'ratio | stream frames/s |\n|---|---|---|---|---|---|')
+          'ratio | stream frames/s | request round trip (s) |\n|---|---|---|---|---|---|---|')
     print('\n'.join(rows))
     if a.json:
         with open(a.json, 'w') as f:

@@ -70,6 +70,7 @@ tristereo_library(tristereo_data
     data/list_file.cpp
     data/sample.cpp
     data/datasets.cpp
+    data/frame_requests.cpp
     data/video_frames.cpp
     data/middlebury_views.cpp
     data/proxy_labels.cpp

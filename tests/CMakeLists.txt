@@ -5,6 +5,7 @@ add_executable(tristereo_tests
   core/rig_test.cpp
   core/process_test.cpp
   core/bounded_queue_test.cpp
+  core/pipeline_test.cpp
   core/stamp_matcher_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
@@ -31,6 +32,7 @@ add_executable(tristereo_tests
   data/pfm_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp
+  data/frame_requests_test.cpp
   data/video_frames_test.cpp
   data/middlebury_views_test.cpp
   data/proxy_labels_test.cpp

@@ -20,6 +20,9 @@ struct PredictorSettings;
 
 namespace tristereo::app {
 
+// How every log line reads: "info: …", the level coloured on a terminal.
+inline constexpr const char* kLogPattern = "%^%l%$: %v";
+
 // Options every subcommand shares.
 struct GlobalOptions {
   int threads = 0;  // 0: all cores

@@ -1,6 +1,7 @@
 // `tristereo infer` and `tristereo demo`.
 
 #include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -16,14 +17,15 @@
 #include "calib/calibration.h"
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
-#include "core/bounded_queue.h"
 #include "core/clock.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/pipeline.h"
 #include "core/progress.h"
 #include "core/rig.h"
 #include "data/batch.h"
 #include "data/datasets.h"
+#include "data/frame_requests.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "data/video_frames.h"
@@ -56,7 +58,8 @@ struct InferOptions {
   std::string bag;  // a recorded ROS drive, its image `topics` matched by stamp within `slop`
   std::vector<std::string> topics;
   double slop = 0.01;
-  std::string json;  // a stream's frame rate and memory
+  bool stdin_requests = false;  // frames requested on standard input, answered on its output
+  std::string json;             // a stream's frame rate and memory
   std::string rig_path, calib_path, out, precision = "auto";
   std::string gt;
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
@@ -120,6 +123,9 @@ struct Prediction {
   std::string dir;  // where its outputs go
   cv::Mat disparity, confidence;
   PredictTimes times;
+  double seconds = 0;  // its computation's
+  int64_t line = 0;    // of a request stream (--stdin): the request's line
+  std::string error;   // of a request stream: why this frame has no outputs
 };
 
 Prediction predict_sample(DisparityMethod& method, Sample sample, std::string dir,
@@ -141,9 +147,10 @@ Prediction predict_sample(DisparityMethod& method, Sample sample, std::string di
   return p;
 }
 
-// Its files (and with ground truth its metrics and error map); the stage times with -v.
-void write_outputs(const Prediction& p, const DisparityMethod& method, const RigGeometry* rig,
-                   const InferOptions& o, const DisparityMap* gt) {
+// Its files (and with ground truth its metrics and error map), returned; the stage times with -v.
+std::vector<std::string> write_outputs(const Prediction& p, const DisparityMethod& method,
+                                       const RigGeometry* rig, const InferOptions& o,
+                                       const DisparityMap* gt) {
   const auto w0 = std::chrono::steady_clock::now();
   OutputOptions outputs = o.outputs;
   if (outputs.color_max <= 0) outputs.color_max = method.maxdisp();
@@ -180,6 +187,7 @@ void write_outputs(const Prediction& p, const DisparityMethod& method, const Rig
             : std::string(),
         peak_resident_bytes() / (1024.0 * 1024.0));
   }
+  return written;
 }
 
 void process(DisparityMethod& method, const Sample& sample, const std::string& dir,
@@ -197,70 +205,87 @@ Sample rectified(const Rectifier* rectifier, Sample s) {
 }
 
 struct StreamStats {
-  int64_t frames = 0;
+  int64_t frames = 0, failed = 0;  // failed: requests answered with an error (--stdin)
   double seconds = 0, compute_seconds = 0, peak_memory_mb = 0;
 };
 
-// A dataset's samples through one process with the weights loaded once: the next sample is read
-// (and rectified) while this one is computed and the previous one written, each stage on a
-// thread of its own with at most two samples waiting between stages, so memory stays flat. The
-// outputs are those of the samples run one by one: the stages only overlap.
-// `write` takes each prediction in the order of the dataset (write_outputs where not given).
-StreamStats run_stream(DisparityMethod& method, const Dataset& data, const Rectifier* rectifier,
-                       const RigGeometry* rig, const InferOptions& o,
-                       const std::function<void(const Prediction&)>& write = {}) {
-  BoundedQueue<Sample> read(2);
-  BoundedQueue<Prediction> predicted(2);
-  std::exception_ptr compute_error, read_error, write_error;
-  ProgressBar bar("infer", static_cast<int64_t>(data.size()), "frames");
-  std::thread reader([&] {
-    try {
-      for (size_t i = 0; i < data.size(); ++i) {
-        if (!read.push(rectified(rectifier, data.get(i)))) break;
-      }
-    } catch (...) {
-      read_error = std::current_exception();
-    }
-    read.close();
-  });
-  std::thread writer([&] {
-    try {
-      while (std::optional<Prediction> p = predicted.pop()) {
-        if (write) {
-          write(*p);
-        } else {
-          write_outputs(*p, method, rig, o, nullptr);
-        }
-        bar.advance(1, p->sample.id);
-      }
-    } catch (...) {
-      write_error = std::current_exception();
-      predicted.close();  // the other stages stop at their next step
-      read.close();
-    }
-  });
-  StreamStats stats;
-  const auto t0 = std::chrono::steady_clock::now();
+// A frame as a stream's source gives it.
+struct StreamFrame {
+  Sample sample;      // its id set even where it could not be read
+  int64_t line = 0;   // of a request stream: the request's line
+  std::string error;  // of a request stream: why it could not be read (the stream goes on)
+};
+using FrameSource = std::function<std::optional<StreamFrame>()>;
+
+FrameSource dataset_source(const Dataset& data) {
+  auto next = std::make_shared<size_t>(0);
+  return [&data, next]() -> std::optional<StreamFrame> {
+    if (*next >= data.size()) return std::nullopt;
+    return StreamFrame{data.get((*next)++), 0, ""};
+  };
+}
+
+// Runs `f`; where a frame's errors stay with it (a request stream), the message of what it
+// throws goes into `error` instead.
+template <class F>
+void into_error(bool keep_going, std::string& error, F&& f) {
+  if (!keep_going) return f();
   try {
-    while (std::optional<Sample> s = read.pop()) {
-      const auto c0 = std::chrono::steady_clock::now();
-      const std::string dir = (fs::path(o.out) / s->id).string();
-      Prediction p = predict_sample(method, std::move(*s), dir, rig, o);
-      stats.compute_seconds += seconds_since(c0);
-      if (!predicted.push(std::move(p))) break;
-      ++stats.frames;
+    f();
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+}
+
+// A stream's frames through one process with the weights loaded once: the next frame is read
+// (and rectified) while this one is computed and the previous one written (core/pipeline.h), so
+// memory stays flat, and the outputs are those of the frames run one by one. `write` takes each
+// prediction in the stream's order (write_outputs where not given). `total` frames drive a
+// progress bar (none where unknown, < 0). With `keep_going` a frame that fails carries its error
+// to `write` and the stream goes on; otherwise the first error ends it.
+StreamStats run_stream(DisparityMethod& method, const FrameSource& source, int64_t total,
+                       const Rectifier* rectifier, const RigGeometry* rig, const InferOptions& o,
+                       const std::function<void(const Prediction&)>& write = {},
+                       bool keep_going = false) {
+  std::optional<ProgressBar> bar;
+  if (total >= 0) bar.emplace("infer", total, "frames");
+  StreamStats stats;
+  PipelineStages<StreamFrame, Prediction> stages;
+  stages.read = [&]() {
+    std::optional<StreamFrame> f = source();
+    if (f && f->error.empty()) {
+      into_error(keep_going, f->error,
+                 [&] { f->sample = rectified(rectifier, std::move(f->sample)); });
     }
-  } catch (...) {
-    compute_error = std::current_exception();
-    read.close();
-  }
-  predicted.close();
-  writer.join();
-  reader.join();
-  for (const std::exception_ptr& e : {compute_error, read_error, write_error}) {
-    if (e) std::rethrow_exception(e);
-  }
-  bar.finish();
+    return f;
+  };
+  stages.compute = [&](StreamFrame f) {
+    Prediction p;
+    p.sample.id = f.sample.id;
+    p.error = f.error;
+    const auto c0 = std::chrono::steady_clock::now();
+    if (p.error.empty()) {
+      const std::string dir = (fs::path(o.out) / f.sample.id).string();
+      into_error(keep_going, p.error,
+                 [&] { p = predict_sample(method, std::move(f.sample), dir, rig, o); });
+    }
+    p.seconds = seconds_since(c0);
+    p.line = f.line;
+    stats.compute_seconds += p.seconds;
+    ++(p.error.empty() ? stats.frames : stats.failed);
+    return p;
+  };
+  stages.write = [&](Prediction p) {
+    if (write) {
+      write(p);
+    } else {
+      write_outputs(p, method, rig, o, nullptr);
+    }
+    if (bar) bar->advance(1, p.sample.id);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  run_pipeline(stages);
+  if (bar) bar->finish();
   stats.seconds = seconds_since(t0);
   stats.peak_memory_mb = peak_resident_bytes() / (1024.0 * 1024.0);
   return stats;
@@ -276,11 +301,80 @@ void report_stream(const StreamStats& st, const DisparityMethod& method, const I
   if (o.json.empty()) return;
   nlohmann::ordered_json j = {{"method", method.label()},
                               {"frames", st.frames},
+                              {"failed", st.failed},
                               {"seconds", st.seconds},
                               {"frames_per_second", fps},
                               {"compute_seconds_per_frame", per_frame},
                               {"peak_memory_mb", st.peak_memory_mb}};
   write_file_atomically(o.json, j.dump(2) + "\n");
+}
+
+// The frames requested on `in` (data/frame_requests.h), each read as its line arrives; a line
+// that cannot be parsed or read becomes a frame with its error.
+FrameSource request_source(std::istream& in, const std::string& name) {
+  auto line = std::make_shared<int64_t>(0), index = std::make_shared<int64_t>(0);
+  return [&in, name, line, index]() -> std::optional<StreamFrame> {
+    for (std::string text; std::getline(in, text);) {
+      StreamFrame f;
+      f.line = ++*line;
+      f.sample.id = fmt::format("{:06d}", *index);
+      try {
+        const std::optional<FrameRequest> r = parse_frame_request(text, name, *line, *index);
+        if (!r) continue;
+        f.sample.id = r->id;
+        f.sample = read_views(r->id, r->left, r->middle, r->right);
+      } catch (const std::exception& e) {
+        f.error = e.what();
+      }
+      ++*index;
+      return f;
+    }
+    return std::nullopt;
+  };
+}
+
+// One JSON line on standard output a request, in their order, once its files are written:
+// {"line", "id", "out", "files", "seconds"} or {"line", "id", "error"}.
+void reply(const Prediction& p, const DisparityMethod& method, const RigGeometry* rig,
+           const InferOptions& o) {
+  nlohmann::ordered_json j = {{"line", p.line}, {"id", p.sample.id}};
+  std::string error = p.error;
+  if (error.empty()) {
+    into_error(true, error, [&] {
+      j["files"] = write_outputs(p, method, rig, o, nullptr);
+      j["out"] = p.dir;
+      j["seconds"] = p.seconds;
+    });
+  }
+  if (!error.empty()) j = {{"line", p.line}, {"id", p.sample.id}, {"error", error}};
+  std::cout << j.dump() << std::endl;  // flushed: the requester waits for it
+}
+
+// --stdin: a robot process's requests served until their end, the weights loaded once; standard
+// output carries the replies alone (the log goes to standard error). A request that fails is
+// answered with its error and the rest are served; the run then ends in an error counting them.
+// The log on standard error from here on, its level kept (standard output carries replies).
+void log_to_stderr() {
+  const std::shared_ptr<spdlog::logger> log = spdlog::default_logger();
+  log->sinks().clear();
+  log->sinks().push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
+  log->set_pattern(kLogPattern);
+}
+
+void run_requests(DisparityMethod& method, const Rectifier* rectifier, const RigGeometry* rig,
+                  const InferOptions& o) {
+  spdlog::info(
+      "infer --stdin: {} serving requests, one frame a line (LEFT [MIDDLE] RIGHT or a "
+      "JSON object); replies on standard output",
+      method.label());
+  const StreamStats stats = run_stream(
+      method, request_source(std::cin, "stdin"), -1, rectifier, rig, o,
+      [&](const Prediction& p) { reply(p, method, rig, o); }, true);
+  report_stream(stats, method, o);
+  if (stats.failed > 0) {
+    throw Error(fmt::format("infer --stdin: {} of {} requests failed (their replies say why)",
+                            stats.failed, stats.failed + stats.frames));
+  }
 }
 
 // The samples of --list, --frames or --video.
@@ -349,7 +443,9 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
                  o.outputs.max_depth);
     };
   }
-  report_stream(run_stream(*method, frames, rectifier, rig.get(), o, write), *method, o);
+  report_stream(run_stream(*method, dataset_source(frames), static_cast<int64_t>(frames.size()),
+                           rectifier, rig.get(), o, write),
+                *method, o);
   if (out) out->close();
   const std::vector<int64_t>& unmatched = frames.unmatched();
   for (size_t t = 0; t < unmatched.size(); ++t) {
@@ -394,11 +490,19 @@ void run_infer(const InferOptions& o) {
   }
   const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;
   const int streams = static_cast<int>(!o.list.empty()) + static_cast<int>(!o.frames.empty()) +
-                      static_cast<int>(!o.video.empty());
-  if (streams > 0) {
-    if (streams > 1) throw Error("infer: give one of --list, --frames and --video");
+                      static_cast<int>(!o.video.empty()) + static_cast<int>(o.stdin_requests);
+  if (streams > 1) throw Error("infer: give one of --list, --frames, --video and --stdin");
+  if (streams > 0 && !o.stdin_requests) {
     if (hint_file) throw Error("infer: --hints FILE is for one sample, not a stream");
-    report_stream(run_stream(*method, *open_stream(o), rectifier.get(), rig.get(), o), *method, o);
+    const std::unique_ptr<Dataset> data = open_stream(o);
+    report_stream(run_stream(*method, dataset_source(*data), static_cast<int64_t>(data->size()),
+                             rectifier.get(), rig.get(), o),
+                  *method, o);
+    return;
+  }
+  if (o.stdin_requests) {
+    if (hint_file) throw Error("infer: --hints FILE is for one sample, not a stream");
+    run_requests(*method, rectifier.get(), rig.get(), o);
     return;
   }
   if (o.left.empty() || o.right.empty()) {
@@ -407,17 +511,7 @@ void run_infer(const InferOptions& o) {
         "--frames, --video or --bag");
   }
   const auto t0 = std::chrono::steady_clock::now();
-  Sample s;
-  s.id = fs::path(o.left).stem().string();
-  s.left = read_image(o.left);
-  s.right = read_image(o.right);
-  check_same_size(s.left, o.left, s.right, o.right);
-  if (o.middle.empty()) {
-    s.make_pair();
-  } else {
-    s.middle = read_image(o.middle);
-    check_same_size(s.left, o.left, s.middle, o.middle);
-  }
+  Sample s = read_views(fs::path(o.left).stem().string(), o.left, o.middle, o.right);
   std::unique_ptr<DisparityMap> gt;
   if (!o.gt.empty()) {
     gt = std::make_unique<DisparityMap>(
@@ -518,9 +612,16 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "with --bag: the largest spread of stamps (s) fused into one set")
       ->capture_default_str()
       ->check(between(0.0, 3600.0));
+  cmd->add_flag("--stdin", o->stdin_requests,
+                "serve frames requested on standard input until it ends, one a line: LEFT "
+                "[MIDDLE] RIGHT image paths (tab-separated where a path holds a space) or a JSON "
+                "object {\"left\", \"middle\", \"right\", \"id\"}; each answered, once its "
+                "files are written under --out/<id> (default: the frame's index), by a JSON line "
+                "on standard output (\"files\", or \"error\" and the rest served); the log goes "
+                "to standard error");
   cmd->add_option("--json", o->json,
-                  "with --list or --frames: write the frames, seconds, frames per second and "
-                  "peak memory to this JSON file");
+                  "with a stream (--list, --frames, --video, --bag, --stdin): write the frames, "
+                  "seconds, frames per second and peak memory to this JSON file");
   cmd->add_option("--root", o->root, "data root of --list");
   cmd->add_option("--dataset", o->dataset, "layout of --list lines: carla, kitti, eisats")
       ->capture_default_str();
@@ -564,7 +665,10 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   add_output_flags(cmd, *o);
   cmd->callback([o, &run, &app] {
     o->verbose = app.get_option("--verbose")->as<bool>();
-    run = [o] { run_infer(*o); };
+    run = [o] {
+      if (o->stdin_requests) log_to_stderr();  // before the first line: the weights' loading
+      run_infer(*o);
+    };
   });
 }
 

@@ -318,7 +318,7 @@ int main(int argc, char** argv) {
     }
     return app.exit(e);
   }
-  spdlog::set_pattern("%^%l%$: %v");
+  spdlog::set_pattern(app::kLogPattern);
   spdlog::set_level(global.verbose ? spdlog::level::debug : spdlog::level::info);
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   at::set_num_threads(global.threads > 0 ? global.threads : cores);

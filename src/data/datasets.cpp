@@ -26,19 +26,29 @@ struct SampleFiles {
   double disparity_scale = 1.0;
 };
 
+}  // namespace
+
+Sample read_views(const std::string& id, const std::string& left, const std::string& middle,
+                  const std::string& right, PixelScaling scaling) {
+  Sample s;
+  s.id = id;
+  s.left = read_image(left, scaling);
+  s.right = read_image(right, scaling);
+  check_same_size(s.left, left, s.right, right);
+  if (middle.empty()) {
+    s.make_pair();
+  } else {
+    s.middle = read_image(middle, scaling);
+    check_same_size(s.left, left, s.middle, middle);
+  }
+  return s;
+}
+
+namespace {
+
 Sample load(const SampleFiles& f) {
   try {
-    Sample s;
-    s.id = f.id;
-    s.left = read_image(f.left, f.scaling);
-    s.right = read_image(f.right, f.scaling);
-    check_same_size(s.left, f.left, s.right, f.right);
-    if (f.binocular) {
-      s.make_pair();
-    } else {
-      s.middle = read_image(f.middle, f.scaling);
-      check_same_size(s.left, f.left, s.middle, f.middle);
-    }
+    Sample s = read_views(f.id, f.left, f.binocular ? std::string() : f.middle, f.right, f.scaling);
     if (!f.disparity.empty()) {
       s.disparity = read_disparity(f.disparity, f.encoding, f.disparity_scale);
       check_same_size(s.left, f.left, s.disparity.value, f.disparity);

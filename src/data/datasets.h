@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "data/image_io.h"
 #include "data/sample.h"
 
 namespace tristereo {
@@ -37,6 +38,11 @@ struct DatasetOptions {
   std::string pattern = "*_{view}.png";
   std::vector<std::string> view_tokens = {"left", "middle", "right"};
 };
+
+// One sample's views read from their files: a triple, or (`middle` empty) a stereo pair; views of
+// different sizes are an Error naming both files.
+Sample read_views(const std::string& id, const std::string& left, const std::string& middle,
+                  const std::string& right, PixelScaling scaling = PixelScaling::kFullRange);
 
 // Builds the dataset `options.kind` names; throws Error listing the kinds otherwise.
 std::unique_ptr<Dataset> make_dataset(const DatasetOptions& options);

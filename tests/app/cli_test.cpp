@@ -502,6 +502,73 @@ TEST(Cli, AStreamOfFramesWritesWhatTheFramesGiveOneByOne) {
   EXPECT_NE(r.output.find("f/right/000001.png: missing"), std::string::npos) << r.output;
 }
 
+// Requests on standard input: each answered by one JSON line on standard output, in order, with
+// the files a run of that frame alone writes; a request that fails is answered with its error and
+// the rest are served; the exit status then counts the failures.
+TEST(Cli, RequestsOnStandardInputAreAnsweredOneALineAndABadOneDoesNotStopTheRest) {
+  testing::TempDir dir;
+  synth_and_weights(dir, 3, 5);
+  auto views = [&](const std::string& id, bool middle) {
+    return dir.file("s/Left/" + id + ".png") + " " +
+           (middle ? dir.file("s/Middle/" + id + ".png") + " " : "") +
+           dir.file("s/Right/" + id + ".png");
+  };
+  const nlohmann::json by_json = {{"left", dir.file("s/Left/000001.png")},
+                                  {"middle", dir.file("s/Middle/000001.png")},
+                                  {"right", dir.file("s/Right/000001.png")},
+                                  {"id", "cam_b"}};
+  std::ofstream(dir.file("requests.txt")) << views("000000", true) << "\n\n# a comment\n"
+                                          << by_json.dump() << "\n"
+                                          << dir.file("nope.png") << " a b\nonly_one.png\n"
+                                          << views("000002", false) << "\n";
+  const std::string common = " --weights " + dir.file("w.pt") + " --maxdisp 32";
+  const int status = std::system((std::string(TRISTEREO_BINARY) + " infer" + common +
+                                  " --stdin --out " + dir.file("served") + " --json " +
+                                  dir.file("stats.json") + " <" + dir.file("requests.txt") + " >" +
+                                  dir.file("replies.txt") + " 2>" + dir.file("log.txt"))
+                                     .c_str());
+  const std::string log = testing::read_text(dir.file("log.txt"));
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << log;
+  EXPECT_NE(log.find("2 of 5 requests failed"), std::string::npos) << log;
+  std::vector<nlohmann::json> replies;
+  std::stringstream lines(testing::read_text(dir.file("replies.txt")));
+  for (std::string line; std::getline(lines, line);) replies.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(replies.size(), 5u) << log;
+  const std::vector<int> line_numbers = {1, 4, 5, 6, 7};
+  const std::vector<std::string> ids = {"000000", "cam_b", "000002", "000003", "000004"};
+  for (size_t k = 0; k < replies.size(); ++k) {
+    EXPECT_EQ(replies[k]["line"], line_numbers[k]) << replies[k];
+    EXPECT_EQ(replies[k]["id"], ids[k]) << replies[k];
+    EXPECT_EQ(replies[k].contains("error"), k == 2 || k == 3) << replies[k];
+  }
+  EXPECT_NE(replies[2]["error"].get<std::string>().find("nope.png"), std::string::npos);
+  EXPECT_NE(replies[3]["error"].get<std::string>().find("stdin:6: 1 path(s)"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(testing::read_text(dir.file("stats.json")))["failed"], 2);
+  // Each served frame's files are those of the frame run alone.
+  const std::vector<std::pair<std::string, std::string>> alone = {
+      {"000000", views("000000", true)},
+      {"cam_b", views("000001", true)},
+      {"000004", views("000002", false)}};
+  for (size_t k = 0; k < alone.size(); ++k) {
+    std::stringstream in(alone[k].second);
+    std::string l, m, r;
+    in >> l >> m >> r;
+    const std::string args = r.empty() ? " --left " + l + " --right " + m
+                                       : " --left " + l + " --middle " + m + " --right " + r;
+    const Result one = run_cli("infer" + common + args + " --out " + dir.file("one"), dir);
+    ASSERT_EQ(one.status, 0) << one.output;
+    const nlohmann::json& reply = replies[k == 2 ? 4 : k];
+    EXPECT_GE(reply["files"].size(), 3u) << reply;
+    for (const auto& file : reply["files"]) {
+      const std::string name = std::filesystem::path(file.get<std::string>()).filename();
+      EXPECT_EQ(testing::read_text(file.get<std::string>()),
+                testing::read_text(dir.file("one/" + name)))
+          << file;
+    }
+  }
+}
+
 TEST(Cli, AVideoStreamGivesWhatItsDecodedFramesGiveAsFrames) {
   namespace fs = std::filesystem;
   testing::TempDir dir;
