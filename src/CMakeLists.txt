@@ -96,6 +96,7 @@ tristereo_library(tristereo_metrics
   SOURCES
     metrics/disparity_metrics.cpp
     metrics/sparsification.cpp
+    metrics/temporal_flicker.cpp
   DEPS tristereo_core torch)
 tristereo_use_torch_pch(tristereo_metrics)
 

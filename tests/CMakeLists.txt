@@ -50,6 +50,7 @@ add_executable(tristereo_tests
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
   metrics/sparsification_test.cpp
+  metrics/temporal_flicker_test.cpp
   train/trainer_test.cpp
   train/training_checkpoint_test.cpp
   train/micro_batch_test.cpp

@@ -85,6 +85,9 @@ PredictorSettings predictor_settings(PredictorSettings settings, const std::stri
 // --gradient-weight, --gradient-cap
 // (defaults those of TriSgmOptions; checked by TriSgmOptions::validate where the matcher is made).
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& options);
+// --seed-range: a stream's classical searches after its first frame over the range the previous
+// frame needed (MethodSettings::seed_range).
+CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range);
 
 // Each subcommand registers itself and sets `run` to what it does when chosen.
 void add_profile_command(CLI::App& app, std::function<void()>& run);

@@ -42,6 +42,8 @@ struct EvalOptions {
   int64_t samples = 0;
   std::string precision = "auto";
   bool pair_mode = false;       // feed R as M: the binocular deployment of trinocular data
+  bool sequence = false;        // the samples are a sequence's frames: flicker
+  bool seed_range = false;      // with sequence: classical ranges from the previous frame
   double resize = 1;            // views and ground truth resized: a rig with other disparities
   double min_confidence = 0;    // score only pixels at least this confident (net, tri-sgm)
   PredictorSettings predictor;  // the network's (hint source from `hints`)
@@ -81,6 +83,7 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
   for (const std::string& name : o.methods) {
     MethodSettings m = base;
     m.method = name;
+    m.seed_range = o.seed_range && name != "net";  // the network searches its whole range
     if (name == "sgbm") {
       for (SgbmPair pair : binocular ? std::vector<SgbmPair>{SgbmPair::kWide}
                                      : std::vector<SgbmPair>{SgbmPair::kWide, SgbmPair::kNarrow}) {
@@ -141,6 +144,14 @@ void print_method(const MethodScore& m, nlohmann::ordered_json& j) {
   }
   if (m.pool && m.pool->pixels() > 0) {
     out["sparsification_all"] = print_sparsification(m.pool->curve(), "all pixels");
+  }
+  if (m.flicker.pixels > 0) {
+    const Flicker f = finalize(m.flicker);
+    std::cout << fmt::format(
+        "flicker {:.3f} px, {:.2f} % of the pixels by more than 1 px ({} "
+        "pixel pairs of consecutive frames)\n",
+        f.mean, f.over_1px, f.pixels);
+    out["flicker"] = {{"mean", f.mean}, {"over_1px", f.over_1px}, {"pixels", f.pixels}};
   }
   if (m.sparse) {
     const double kept = 100.0 * m.total.all.pixels / std::max<double>(1.0, m.gt_pixels);
@@ -229,6 +240,7 @@ void run_eval(const EvalOptions& o) {
   EvaluationOptions eo;
   eo.samples = o.samples;
   eo.pair_mode = o.pair_mode;
+  eo.sequence = o.sequence;
   eo.resize = o.resize;
   eo.min_confidence = o.min_confidence;
   eo.hint_density = o.hints == "ground-truth" ? o.hint_density : 0;
@@ -298,6 +310,11 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_flag("--pair-mode", o->pair_mode,
                 "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
                 "deployment, to measure what the middle view adds");
+  cmd->add_flag("--sequence", o->sequence,
+                "the samples are a sequence's frames in order (synth --sequence): also each "
+                "method's flicker, the mean change of its error at a pixel from one frame to the "
+                "next");
+  add_seed_range_flag(*cmd, o->seed_range)->needs("--sequence");
   cmd->add_option("--resize", o->resize,
                   "resize the views and the ground truth (disparities with them) by this factor "
                   "before every method: e.g. 0.5 measures a rig whose disparities are half as "

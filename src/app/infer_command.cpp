@@ -59,6 +59,7 @@ struct InferOptions {
   std::vector<std::string> topics;
   double slop = 0.01;
   bool stdin_requests = false;  // frames requested on standard input, answered on its output
+  bool seed_range = false;      // a stream's classical ranges from the previous frame
   std::string json;             // a stream's frame rate and memory
   std::string rig_path, calib_path, out, precision = "auto";
   std::string gt;
@@ -113,6 +114,7 @@ std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeo
   m.tri_sgm.views = parse_tri_sgm_views(o.views);
   m.tri_sgm.fill = o.fill;
   m.max_memory_mb = o.predictor.max_memory_mb;
+  m.seed_range = o.seed_range;
   return make_disparity_method(m,
                                [&] { return std::make_shared<Predictor>(make_predictor(o, rig)); });
 }
@@ -505,6 +507,7 @@ void run_infer(const InferOptions& o) {
     run_requests(*method, rectifier.get(), rig.get(), o);
     return;
   }
+  if (o.seed_range) throw Error("infer: --seed-range is for a stream's frames, not one sample");
   if (o.left.empty() || o.right.empty()) {
     throw Error(
         "infer: give --left and --right (and --middle for a triple), or --list and --root, or "
@@ -648,6 +651,7 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
                   "pair always uses its one pair")
       ->capture_default_str();
   add_tri_sgm_options(*cmd, o->tri_sgm);
+  add_seed_range_flag(*cmd, o->seed_range);
   add_min_confidence_option(
       *cmd, o->min_confidence,
       "write pixels less confident than this (confidence.pfm, in [0, 1]) as "

@@ -170,6 +170,14 @@ PredictorSettings predictor_settings(PredictorSettings settings, const std::stri
   return settings;
 }
 
+CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range) {
+  return cmd.add_flag("--seed-range", seed_range,
+                      "sgbm and tri-sgm on a stream: each frame after the first searches 1.2 "
+                      "times the 99.5th percentile of the previous frame's disparities plus 8 px "
+                      "(rounded up to 16, at least 32, at most --maxdisp) instead of the whole "
+                      "range; a scene that comes nearer widens it again");
+}
+
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
   cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")

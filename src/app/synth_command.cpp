@@ -93,6 +93,17 @@ void add_synth_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--split", o->synth.split, "fraction of samples listed in train.txt")
       ->capture_default_str()
       ->check(between(0, 1));
+  CLI::Option* sequence =
+      cmd->add_flag("--sequence", o->synth.sequence,
+                    "one scene seen frame after frame: every sample the first one's scene, the "
+                    "rig moved --step metres forward a frame (a drive; the frames' order is the "
+                    "files' order)");
+  cmd->add_option("--step", o->synth.step,
+                  "with --sequence: metres the rig moves forward a frame (0: standing still, "
+                  "only the sensor noise changes)")
+      ->capture_default_str()
+      ->check(between(0, 10))
+      ->needs(sequence);
   cmd->add_flag("!--no-preview", o->preview,
                 "do not write preview.png (first sample: L, M, R and colourised disparity)");
   cmd->callback([o, &run, &app] {

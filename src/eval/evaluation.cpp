@@ -59,9 +59,10 @@ void add_image_curve(const cv::Mat& p, const cv::Mat& confidence, const Disparit
                                         : sparsification_curve(errors, confidences));
 }
 
-// Runs one method on a prepared sample and adds its score.
+// Runs one method on a prepared sample and adds its score; in a sequence its flicker against
+// `previous_error` (the previous frame's, undefined before the first), which it then replaces.
 SampleResult score_sample(DisparityMethod& method, const Sample& s, const EvaluationOptions& o,
-                          MethodScore& score) {
+                          MethodScore& score, torch::Tensor& previous_error) {
   cv::Mat confidence;
   const auto t0 = std::chrono::steady_clock::now();
   cv::Mat p = method.predict(s, nullptr, score.has_confidence ? &confidence : nullptr);
@@ -80,6 +81,12 @@ SampleResult score_sample(DisparityMethod& method, const Sample& s, const Evalua
   const MetricBreakdown b = measure_disparity(map_to_tensor(p), map_to_tensor(s.disparity.value),
                                               map_to_tensor(scored), o.maxdisp);
   score.total.add(b);
+  if (o.sequence) {
+    const torch::Tensor error = scored_error(map_to_tensor(p), map_to_tensor(s.disparity.value),
+                                             map_to_tensor(scored), o.maxdisp);
+    if (previous_error.defined()) score.flicker.add(measure_flicker(previous_error, error));
+    previous_error = error;
+  }
   if (score.pool) add_image_curve(p, confidence, s.disparity, scored, o.maxdisp, score);
   SampleResult r{p, finalize(b.all)};
   score.ids.push_back(s.id);
@@ -147,11 +154,12 @@ std::vector<MethodScore> evaluate(const Dataset& data,
     if (s.has_confidence && o.sparsification) s.pool = std::make_shared<PooledSparsification>();
     scores.push_back(std::move(s));
   }
+  std::vector<torch::Tensor> previous_errors(methods.size());  // a sequence's previous frame
   for (int64_t i = o.first; i < n; i += o.stride) {
     const Sample s = prepared(data, i, o);
     std::vector<SampleResult> results;
     for (size_t k = 0; k < methods.size(); ++k) {
-      results.push_back(score_sample(*methods[k], s, o, scores[k]));
+      results.push_back(score_sample(*methods[k], s, o, scores[k], previous_errors[k]));
     }
     if (on_sample) on_sample(s, results);
   }

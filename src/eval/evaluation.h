@@ -17,6 +17,7 @@
 #include "infer/disparity_method.h"
 #include "metrics/disparity_metrics.h"
 #include "metrics/sparsification.h"
+#include "metrics/temporal_flicker.h"
 
 namespace tristereo {
 
@@ -36,6 +37,9 @@ struct EvaluationOptions {
   // The sparsification curves of the methods with a confidence; false: their confidence is not
   // asked for (less work, as a trainer's validation wants).
   bool sparsification = true;
+  // The samples are a sequence's frames, in order: each method's flicker between consecutive
+  // frames (metrics/temporal_flicker.h).
+  bool sequence = false;
 
   void validate() const;  // throws Error naming the bad field
 };
@@ -52,6 +56,7 @@ struct MethodScore {
   std::vector<SparsificationCurve> curves;     // per sample, with a confidence
   std::shared_ptr<PooledSparsification> pool;  // all samples' pixels as one ranking
   double seconds = 0;                          // in predict, all samples
+  FlickerSums flicker;                         // sequence: over all consecutive frames
 
   DisparityMetrics mean_over_samples() const;  // each image weighs the same
 };

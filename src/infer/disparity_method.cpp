@@ -3,8 +3,10 @@
 #include <ATen/Parallel.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "core/clock.h"
 #include "core/error.h"
@@ -71,18 +73,21 @@ class SgbmMethod : public DisparityMethod {
     o.ratio = settings_.ratio;
     // A stereo pair's one pair is the wide one, whichever was asked for.
     const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
-    const int wide = classical_range(s, settings_.range);
-    check_classical("sgbm", wide, sgbm_peak_bytes(s.left.size().area(), wide), s,
+    const int full = classical_range(s, settings_.range);
+    check_classical("sgbm", full, sgbm_peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
-    o.num_disparities = classical_range(s, settings_.range, narrow ? 1 / o.ratio : 1.0);
+    const int wide = previous_.empty() ? full : seeded_range(previous_, full);
+    o.num_disparities = classical_range(s, wide, narrow ? 1 / o.ratio : 1.0);
     const auto t0 = std::chrono::steady_clock::now();
     cv::Mat d = sgbm_disparity(s.left, s.narrow_view(), s.right, o);
     if (t) t->network = t->total = seconds_since(t0);
+    if (settings_.seed_range) previous_ = d.clone();
     return d;
   }
 
  private:
   MethodSettings settings_;
+  cv::Mat previous_;  // seed_range: the previous frame's disparity
 };
 
 // Multi-baseline SGM on the views settings.tri_sgm.views names, with its confidence.
@@ -95,14 +100,17 @@ class TriSgmMethod : public DisparityMethod {
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
     TriSgmOptions o = settings_.tri_sgm;
     o.ratio = settings_.ratio;
-    o.maxdisp = classical_range(s, settings_.range);
+    const int full = classical_range(s, settings_.range);
     o.threads = std::max(1, at::get_num_threads());
-    check_classical("tri-sgm", o.maxdisp, tri_sgm_peak_bytes(s.left.size().area(), o.maxdisp), s,
+    // The whole range's memory, so that a stream that widens its range later still fits.
+    check_classical("tri-sgm", full, tri_sgm_peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
+    o.maxdisp = previous_.empty() ? full : seeded_range(previous_, full);
     const auto t0 = std::chrono::steady_clock::now();
     TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, o);
     if (t) t->network = t->total = seconds_since(t0);
     if (confidence) *confidence = r.confidence;
+    if (settings_.seed_range) previous_ = r.disparity.clone();
     return r.disparity;
   }
 
@@ -111,6 +119,7 @@ class TriSgmMethod : public DisparityMethod {
     return v == TriSgmViews::kBoth ? "" : std::string("_") + tri_sgm_views_name(v);
   }
   MethodSettings settings_;
+  cv::Mat previous_;  // seed_range: the previous frame's disparity
 };
 
 }  // namespace
@@ -128,12 +137,32 @@ void MethodSettings::validate() const {
   if (!(max_memory_mb >= 0)) {
     throw Error(fmt::format("method: the memory budget must be >= 0 MB, got {}", max_memory_mb));
   }
+  if (seed_range && method == "net") {
+    throw Error("--seed-range is for the classical methods (sgbm, tri-sgm), not net");
+  }
   if (method == "tri-sgm") tri_sgm.validate();
 }
 
 int classical_range(const Sample& sample, double range, double share) {
   if (range > 0) return static_cast<int>(std::ceil(range * share / 16)) * 16;
   return sgbm_num_disparities(largest_true_disparity(sample) * share);
+}
+
+int seeded_range(const cv::Mat& previous, int full) {
+  CV_Assert(previous.type() == CV_32FC1);
+  std::vector<float> known;
+  known.reserve(previous.total());
+  for (int y = 0; y < previous.rows; ++y) {
+    const float* d = previous.ptr<float>(y);
+    for (int x = 0; x < previous.cols; ++x) {
+      if (d[x] > 0) known.push_back(d[x]);
+    }
+  }
+  if (known.empty()) return full;
+  const auto q = known.begin() + static_cast<std::ptrdiff_t>(0.995 * (known.size() - 1));
+  std::nth_element(known.begin(), q, known.end());
+  const int range = static_cast<int>(std::ceil((1.2 * *q + 8) / 16)) * 16;
+  return std::clamp(range, std::min(32, full), full);
 }
 
 std::unique_ptr<DisparityMethod> network_method(std::shared_ptr<Predictor> predictor) {

@@ -30,6 +30,9 @@ struct MethodSettings {
   TriSgmOptions tri_sgm;  // views, fill and penalties; its ratio, maxdisp and threads set from here
   double max_memory_mb = 0;  // classical methods' budget (memory_budget_bytes); the network's is
                              // its PredictorSettings'
+  // The samples are a stream's frames in order: each classical search after the first covers
+  // what the previous frame needed (seeded_range), not the whole range.
+  bool seed_range = false;
 
   void validate() const;  // throws Error naming the bad field
 };
@@ -71,5 +74,11 @@ std::unique_ptr<DisparityMethod> make_disparity_method(
 // (range 0) from its ground truth; `share` scales the range to the matched pair (1 / ratio for
 // the narrow pair).
 int classical_range(const Sample& sample, double range, double share = 1.0);
+
+// The range a stream's next frame searches after `previous` (its disparities, 0 = unknown): 1.2
+// times their 99.5th percentile plus 8 px, rounded up to 16, at least 32 and at most `full`;
+// `full` where `previous` holds no disparity. A scene that comes nearer than the range piles its
+// disparities at the range's end, and the next frame's range is wider.
+int seeded_range(const cv::Mat& previous, int full);
 
 }  // namespace tristereo

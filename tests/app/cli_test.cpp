@@ -569,6 +569,46 @@ TEST(Cli, RequestsOnStandardInputAreAnsweredOneALineAndABadOneDoesNotStopTheRest
   }
 }
 
+// A rendered drive: eval --sequence reports each method's flicker (none without --sequence), and
+// --seed-range is taken by a sequence's evaluation and a stream, refused for one sample.
+TEST(Cli, ASequenceIsScoredForFlickerAndAStreamMaySeedItsRange) {
+  testing::TempDir dir;
+  ASSERT_EQ(
+      run_cli("synth --no-preview --out " + dir.file("s") +
+                  " --count 3 --height 48 --width 96 --seed 4 --split 0 --sequence --step 0.3",
+              dir)
+          .status,
+      0);
+  const std::string eval = "eval --dataset carla --root " + dir.file("s") + " --list " +
+                           dir.file("s/test.txt") + " --method tri-sgm --matcher-range 32";
+  Result r = run_cli(eval + " --sequence --seed-range --json " + dir.file("seq.json"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("flicker "), std::string::npos) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(testing::read_text(dir.file("seq.json")));
+  EXPECT_GT(j["tri_sgm"]["flicker"]["pixels"].get<int64_t>(), 1000);
+  EXPECT_GE(j["tri_sgm"]["flicker"]["mean"].get<double>(), 0);
+  r = run_cli(eval + " --json " + dir.file("plain.json"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(
+      nlohmann::json::parse(testing::read_text(dir.file("plain.json")))["tri_sgm"].contains(
+          "flicker"));
+  r = run_cli(eval + " --seed-range", dir);  // a range seeded by samples that are no sequence
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--seed-range requires --sequence"), std::string::npos) << r.output;
+  const std::string views = " --left " + dir.file("s/Left/000000.png") + " --middle " +
+                            dir.file("s/Middle/000000.png") + " --right " +
+                            dir.file("s/Right/000000.png");
+  r = run_cli(
+      "infer --method tri-sgm --maxdisp 32 --seed-range" + views + " --out " + dir.file("one"),
+      dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("--seed-range is for a stream's frames"), std::string::npos) << r.output;
+  r = run_cli("infer --method tri-sgm --maxdisp 32 --seed-range --list " + dir.file("s/test.txt") +
+                  " --root " + dir.file("s") + " --out " + dir.file("stream"),
+              dir);
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
 TEST(Cli, AVideoStreamGivesWhatItsDecodedFramesGiveAsFrames) {
   namespace fs = std::filesystem;
   testing::TempDir dir;

@@ -58,6 +58,39 @@ TEST(Synthetic, GroundTruthWarpsRightAndMiddleOntoLeftOnVisiblePixels) {
   EXPECT_GT(w.right, 0.005);
 }
 
+// A sequence: frame 0 is the independent sample 0; later frames see the same scene from a rig
+// moved forward, their ground truth and occlusion still exact; standing still, only the noise
+// changes.
+TEST(Synthetic, ASequenceIsOneSceneSeenByARigMovingForward) {
+  SynthOptions o = small_options();
+  o.focal = 300;
+  o.noise_sigma = 0;
+  o.camera_variation = false;
+  const SyntheticSample single = render_synthetic_sample(o, 0, 2);
+  o.sequence = true;
+  o.step = 2;
+  const SyntheticSample f0 = render_synthetic_sample(o, 0, 2),
+                        f2 = render_synthetic_sample(o, 2, 2);
+  EXPECT_EQ(cv::norm(f0.sample.left, single.sample.left, cv::NORM_INF), 0);
+  const WarpResiduals w = warp_residuals(f2, o.ratio);
+  EXPECT_LT(w.right, 0.012);
+  EXPECT_LT(w.middle, 0.012);
+  const cv::Mat both = (f0.sample.disparity.valid != 0) & (f2.sample.disparity.valid != 0);
+  ASSERT_GT(cv::countNonZero(both), o.width * o.height / 4);
+  // Four metres nearer: objects' disparities grow; the ground's rows keep theirs.
+  EXPECT_GT(cv::mean(f2.sample.disparity.value, both)[0],
+            cv::mean(f0.sample.disparity.value, both)[0] + 0.2);
+  o.step = 0;
+  o.noise_sigma = 0.01;
+  const SyntheticSample still0 = render_synthetic_sample(o, 0, 2),
+                        still1 = render_synthetic_sample(o, 1, 2);
+  EXPECT_EQ(cv::norm(still0.sample.disparity.value, still1.sample.disparity.value, cv::NORM_INF),
+            0);
+  EXPECT_GT(cv::norm(still0.sample.left, still1.sample.left, cv::NORM_INF), 0);
+  o.step = -1;
+  EXPECT_THROW(o.validate(), Error);
+}
+
 TEST(Synthetic, ObjectAndRoomScenesHaveExactGroundTruthEverywhereAndNoSky) {
   SynthOptions o = small_options();
   o.focal = 300;

@@ -129,5 +129,43 @@ TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
   EXPECT_THROW(classical(m), Error);
 }
 
+TEST(DisparityMethod, ASeededRangeCoversThePreviousFramesDisparitiesWithAMargin) {
+  cv::Mat d(50, 40, CV_32F);
+  for (int y = 0; y < d.rows; ++y) {
+    for (int x = 0; x < d.cols; ++x) d.at<float>(y, x) = static_cast<float>(x + 1);  // 1..40
+  }
+  EXPECT_EQ(seeded_range(d, 128), 64);  // 1.2 * 40 + 8 = 56
+  d.at<float>(0, 0) = 120;              // one outlier in 2,000: beyond the 99.5th percentile
+  EXPECT_EQ(seeded_range(d, 128), 64);
+  EXPECT_EQ(seeded_range(cv::Mat::zeros(8, 8, CV_32F), 128), 128);  // nothing known: all of it
+  EXPECT_EQ(seeded_range(cv::Mat(8, 8, CV_32F, cv::Scalar(5)), 128), 32);     // at least 32
+  EXPECT_EQ(seeded_range(cv::Mat(8, 8, CV_32F, cv::Scalar(127)), 128), 128);  // at most all
+  EXPECT_EQ(seeded_range(cv::Mat(8, 8, CV_32F, cv::Scalar(100)), 256), 128);  // widened: 128
+}
+
+// A seeded method's first frame searches the whole range, the next ones what the previous
+// frame needed (the plane's 6-8 px: 32), as an unseeded method over that range would.
+TEST(DisparityMethod, ASeededStreamSearchesThePreviousFramesRangeAfterItsFirst) {
+  const Sample s = plane_sample(false);
+  for (const char* name : {"tri-sgm", "sgbm"}) {
+    MethodSettings m;
+    m.method = name;
+    m.range = 64;
+    const cv::Mat whole = classical(m)->predict(s, nullptr, nullptr);
+    m.range = 32;
+    const cv::Mat narrow = classical(m)->predict(s, nullptr, nullptr);
+    ASSERT_GT(cv::norm(whole, narrow, cv::NORM_INF), 0) << name << ": the ranges give the same";
+    m.range = 64;
+    m.seed_range = true;
+    const auto seeded = classical(m);
+    EXPECT_EQ(cv::norm(seeded->predict(s, nullptr, nullptr), whole, cv::NORM_INF), 0) << name;
+    EXPECT_EQ(cv::norm(seeded->predict(s, nullptr, nullptr), narrow, cv::NORM_INF), 0) << name;
+    EXPECT_EQ(seeded->maxdisp(), 64);  // what its colour maps and scores span
+  }
+  MethodSettings net;
+  net.seed_range = true;
+  EXPECT_THROW(net.validate(), Error);
+}
+
 }  // namespace
 }  // namespace tristereo

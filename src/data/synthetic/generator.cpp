@@ -57,6 +57,7 @@ Vec3 sky(const Scene& scene, const Vec3& dir) {
 
 struct CameraView {
   double x;        // camera centre on the baseline
+  double z;        // and along the optical axis (a sequence's frame)
   cv::Mat colour;  // CV_32FC3
   cv::Mat object;  // CV_32S, primary hit id (-2 sky, -1 ground)
   cv::Mat depth;   // CV_64F, primary hit z
@@ -70,7 +71,7 @@ void render_camera(const Scene& scene, const RayTracer& tracer, const SynthOptio
   view.colour.create(h, w, CV_32FC3);
   view.object.create(h, w, CV_32S);
   view.depth.create(h, w, CV_64F);
-  const Vec3 origin{view.x, 0, 0};
+  const Vec3 origin{view.x, 0, view.z};
   auto ray_colour = [&](double u, double v, int* object, double* depth) {
     const Vec3 dir{(u - rig.cx) / rig.focal_px, (v - rig.cy) / rig.focal_px, 1.0};
     Hit hit;
@@ -167,6 +168,7 @@ void SynthOptions::validate() const {
   if (supersample < 1 || supersample > 8) throw Error("synth: --supersample must be 1..8");
   if (!(split >= 0 && split <= 1)) throw Error("synth: --split must be in [0, 1]");
   if (noise_sigma < 0) throw Error("synth: --noise must not be negative");
+  if (!(step >= 0 && step <= 10)) throw Error("synth: --step must be in [0, 10] metres a frame");
   if (family != "street" && family != "objects" && family != "room" && family != "mixed") {
     throw Error("synth: --family '" + family + "': expected street, objects, room or mixed");
   }
@@ -189,14 +191,16 @@ synth::SceneFamily scene_family(const std::string& family, std::mt19937_64& rng)
 SyntheticSample render_synthetic_sample(const SynthOptions& o, int64_t index, int threads) {
   o.validate();
   const RigGeometry rig = o.rig();
-  std::mt19937_64 rng(mix_seed(o.seed, static_cast<uint64_t>(index)));
+  // A sequence's frames share the first sample's scene and rig; the rig moves along z.
+  std::mt19937_64 rng(mix_seed(o.seed, static_cast<uint64_t>(o.sequence ? 0 : index)));
+  const double z0 = o.sequence ? o.step * static_cast<double>(index) : 0.0;
   const double fov = 2 * std::atan(0.5 * o.width / rig.focal_px);
   const synth::SceneFamily family = scene_family(o.family, rng);
   const Scene scene = synth::generate_scene(rng, fov, family);
   const RayTracer tracer(scene);
 
   CameraView views[3] = {
-      {0.0, {}, {}, {}}, {rig.baseline_lm, {}, {}, {}}, {rig.baseline_lr, {}, {}, {}}};
+      {0.0, z0, {}, {}, {}}, {rig.baseline_lm, z0, {}, {}, {}}, {rig.baseline_lr, z0, {}, {}, {}}};
   for (CameraView& v : views) render_camera(scene, tracer, o, rig, v, threads);
 
   SyntheticSample out;
@@ -214,12 +218,12 @@ SyntheticSample render_synthetic_sample(const SynthOptions& o, int64_t index, in
       const double d = rig.focal_px * rig.baseline_lr / z;
       gt.value.at<float>(y, x) = static_cast<float>(d);
       gt.valid.at<uint8_t>(y, x) = 1;
-      const Vec3 p{(x - rig.cx) / rig.focal_px * z, (y - rig.cy) / rig.focal_px * z, z};
+      const Vec3 p{(x - rig.cx) / rig.focal_px * z, (y - rig.cy) / rig.focal_px * z, z + z0};
       for (int k = 1; k < 3; ++k) {
         const double shift = rig.focal_px * views[k].x / z;
         bool hidden = x - shift < -0.5;  // outside the other view
         if (!hidden) {
-          const Vec3 c{views[k].x, 0, 0};
+          const Vec3 c{views[k].x, 0, z0};
           Hit hit;
           hidden = tracer.trace(c, p - c, hit, 1e-9, 1.0 - 1e-5);
         }
@@ -300,6 +304,7 @@ void write_synthetic_dataset(const SynthOptions& o, const std::string& out, int6
   j["supersample"] = o.supersample;
   j["noise_sigma"] = o.noise_sigma;
   j["camera_variation"] = o.camera_variation;
+  if (o.sequence) j["sequence_step_m"] = o.step;
   j["disparity"] = "Disparity/*.pfm: float32, Left view, wide (LR) scale, 0 = sky (invalid)";
   j["occlusion"] = "Occlusion/*.png: 255 = Left pixel not visible in Middle or Right";
   write_file_atomically((fs::path(out) / "synth.json").string(), j.dump(2) + "\n");

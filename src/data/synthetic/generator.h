@@ -30,6 +30,11 @@ struct SynthOptions {
   // Scene family: street (driving), objects (shapes in front of a wall, FlyingThings-like),
   // room (interiors), or mixed (each sample one of the three, a third each).
   std::string family = "street";
+  // A sequence: every sample is the first one's scene, seen by the same rig moved `step` metres
+  // forward a frame (0: standing still, only the sensor noise changes), so that frames follow
+  // each other as a drive's do.
+  bool sequence = false;
+  double step = 0.1;
 
   RigGeometry rig() const;
   void validate() const;  // throws Error naming the bad option
