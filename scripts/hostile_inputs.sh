@@ -74,6 +74,52 @@ echo '{"focal_px": 300, "cx": 1e6, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 
 echo '{"focal_px": 300, "cx": 32, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 0.2, "width": 640, "height": 480}' >other_size.json
 small=(--left small_l.png --middle small_m.png --right small_r.png)
 tsukuba=(--left "$L" --middle "$M" --right "$R")
+# A calibration of the 64x48 views (identity rectification, baselines 0.1 and 0.2 m), one with a
+# NaN in K1 and one whose K1 is 2x2.
+$python - <<'PY'
+def matrix(name, rows, cols, data):
+    values = ', '.join(data)
+    return f'{name}: !!opencv-matrix\n   rows: {rows}\n   cols: {cols}\n   dt: d\n   data: [ {values} ]\n'
+def calibration(k1, k1_size=(3, 3)):
+    k = ['300.', '0.', '32.', '0.', '300.', '24.', '0.', '0.', '1.']
+    eye = ['1.', '0.', '0.', '0.', '1.', '0.', '0.', '0.', '1.']
+    text = '%YAML:1.0\n---\nimage_width: 64\nimage_height: 48\n'
+    for v in '123':
+        text += matrix('K' + v, *k1_size, k1) if v == '1' else matrix('K' + v, 3, 3, k)
+        text += matrix('D' + v, 1, 5, ['0.'] * 5)
+    text += matrix('R12', 3, 3, eye) + matrix('T12', 3, 1, ['-0.1', '0.', '0.'])
+    text += matrix('R13', 3, 3, eye) + matrix('T13', 3, 1, ['-0.2', '0.', '0.'])
+    for v in '123':
+        text += matrix('R' + v, 3, 3, eye)
+    for v, tx in zip('123', ('0.', '-30.', '-60.')):
+        text += matrix('P' + v, 3, 4, ['300.', '0.', '32.', tx, '0.', '300.', '24.', '0.', '0.', '0.', '1.', '0.'])
+    text += matrix('Q', 4, 4, ['1.', '0.', '0.', '-32.', '0.', '1.', '0.', '-24.', '0.', '0.', '0.', '300.', '0.', '0.', '5.', '0.'])
+    text += 'ratio: 2.\nviews: 10\nrms_camera1: 0.1\nrms_camera2: 0.1\nrms_camera3: 0.1\n'
+    return text + 'rms_stereo_12: 0.1\nrms_stereo_13: 0.1\n'
+k = ['300.', '0.', '32.', '0.', '300.', '24.', '0.', '0.', '1.']
+open('calib.yaml', 'w').write(calibration(k))
+open('calib_nan.yaml', 'w').write(calibration(['.Nan'] + k[1:]))
+open('calib_2x2.yaml', 'w').write(calibration(['300.', '0.', '0.', '300.'], (2, 2)))
+PY
+# Training data whose ground truth is all NaN, and recipes with a number out of range.
+"$tool" synth --no-preview --out nan_gt --count 2 --height 64 --width 128 --seed 3 >/dev/null 2>&1
+$python - <<'PY'
+import glob
+import json
+import numpy as np
+for p in glob.glob('nan_gt/Disparity/*.pfm'):
+    head = open(p, 'rb').read().split(b'\n', 3)[:3]
+    w, h = map(int, head[1].split())
+    open(p, 'wb').write(b'\n'.join(head) + b'\n' + np.full((h, w), np.nan, '<f4').tobytes())
+stage = {'name': 'nan', 'kind': 'supervised', 'epochs': 1, 'lr': 0.001, 'crop': [64, 128],
+         'batch': 1, 'max_steps_per_epoch': 2,
+         'dataset': {'kind': 'carla', 'root': 'nan_gt', 'list': 'nan_gt/train.txt'}}
+recipe = {'output': 'nan_run', 'variant': 'pre_hg_ga', 'maxdisp': 64, 'seed': 1,
+          'checkpoint_every': 5, 'log_every': 1, 'stages': [stage]}
+json.dump(recipe, open('nan_gt.json', 'w'))
+json.dump(dict(recipe, stages=[dict(stage, lr=1e300)]), open('huge_lr.json', 'w'))
+json.dump(dict(recipe, checkpoint_every=0), open('no_checkpoints.json', 'w'))
+PY
 
 # --- No shell: paths are paths ------------------------------------------------------------------
 expect "a path with \$(...) and quotes is a path" ok \
@@ -118,6 +164,14 @@ expect "a rig of another image size" "640" "$tool" infer --rig other_size.json "
 expect "a PFM with trailing bytes" "trailing.pfm" "$tool" infer --method tri-sgm --maxdisp 32 "${small[@]}" --gt trailing.pfm --out o
 expect "ground truth without a valid pixel" "zero_gt.pfm: no ground-truth pixel" \
   "$tool" infer --method tri-sgm --maxdisp 64 "${tsukuba[@]}" --gt zero_gt.pfm --out o
+
+# --- Calibration and training data -------------------------------------------------------------
+expect "a calibration" ok "$tool" infer --method tri-sgm --maxdisp 32 --calib calib.yaml "${small[@]}" --out o_calib
+expect "a NaN in calib.yaml's K1" "calib_nan.yaml: 'K1' holds NaN" "$tool" infer --calib calib_nan.yaml "${small[@]}" --out o
+expect "calib.yaml's K1 of the wrong size" "calib_2x2.yaml: 'K1' is 2x2, expected 3x3" "$tool" rectify --calib calib_2x2.yaml "${small[@]}" --out o
+expect "training on all-NaN ground truth" "stage 'nan': no ground-truth pixel" "$tool" --threads 1 train --config nan_gt.json
+expect "a recipe's lr 1e300" "huge_lr.json.*lr" "$tool" train --config huge_lr.json
+expect "checkpoint_every 0" "no_checkpoints.json.*checkpoint_every" "$tool" train --config no_checkpoints.json
 
 # --- Outputs ------------------------------------------------------------------------------------
 expect "every output turned off" "every output is turned off" "$tool" infer --no-pfm --no-png --no-color "${small[@]}" --out o

@@ -27,7 +27,10 @@ LossTerms training_loss(const std::vector<torch::Tensor>& outputs, const torch::
   const size_t offset = c.output_weights.size() - outputs.size();
   LossTerms terms;
   torch::Tensor supervised_mask;
-  if (c.lambda_d > 0) supervised_mask = valid & (disparity > 0) & (disparity < c.maxdisp);
+  if (c.lambda_d > 0) {
+    supervised_mask = valid & (disparity > 0) & (disparity < c.maxdisp);
+    terms.supervised_pixels = supervised_mask.sum().item<int64_t>();
+  }
   for (size_t i = 0; i < outputs.size(); ++i) {
     const torch::Tensor& d = outputs[i];
     torch::Tensor total = torch::zeros({}, d.options());

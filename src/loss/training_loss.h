@@ -28,6 +28,7 @@ struct LossConfig {
 struct LossTerms {
   torch::Tensor total;
   double disparity = 0, photometric = 0, smoothness = 0;  // of the final output, for logs
+  int64_t supervised_pixels = 0;  // ground-truth pixels the disparity term saw (0 < d < maxdisp)
 };
 
 // images: [0, 1] B x 3 x H x W; disparity/valid undefined when lambda_d = 0.

@@ -358,10 +358,13 @@ bool Trainer::run_epoch(const StageConfig& st, const Dataset& data, int64_t step
   auto window_start = std::chrono::steady_clock::now();
   double window_loss = 0;
   int64_t window_steps = 0;
+  int64_t truth_pixels = 0, batches = 0;  // what the disparity term saw in this epoch
   for (; position_.batch < steps; ++position_.batch) {
     LossTerms last;
     const double loss = train_step(st, data, order, epoch_seed, last);
     ++position_.step;
+    truth_pixels += last.supervised_pixels;
+    ++batches;
     window_loss += loss;
     ++window_steps;
     if (bar) bar->advance(1, fmt::format("loss {:.4f} lr {:.2g}", loss, lr));
@@ -383,6 +386,7 @@ bool Trainer::run_epoch(const StageConfig& st, const Dataset& data, int64_t step
     if (stop || (config_.checkpoint_every > 0 && position_.step % config_.checkpoint_every == 0)) {
       save("checkpoint_last.pt", position_.after_batch());
     }
+    if (stop && !g_stop_requested) check_supervised(st, truth_pixels, batches);
     if (stop) {
       if (bar) bar->finish();
       spdlog::info("stopped at step {}; resume with --resume {}", position_.step,
@@ -391,7 +395,16 @@ bool Trainer::run_epoch(const StageConfig& st, const Dataset& data, int64_t step
       return false;
     }
   }
+  check_supervised(st, truth_pixels, batches);
   return true;
+}
+
+void Trainer::check_supervised(const StageConfig& st, int64_t truth_pixels, int64_t batches) const {
+  if (st.loss.lambda_d <= 0 || truth_pixels > 0 || batches == 0) return;
+  throw Error(fmt::format(
+      "stage '{}': no ground-truth pixel with 0 < d < {:g} in {} batch(es): its disparity files "
+      "hold none (empty, invalid, NaN or beyond maxdisp), so the disparity term learns nothing",
+      st.name, st.loss.maxdisp, batches));
 }
 
 double Trainer::train_step(const StageConfig& st, const Dataset& data,

@@ -46,6 +46,9 @@ class Trainer {
   // run -> run_stage -> run_epoch -> train_step; false: stopped (SIGINT/SIGTERM, max_steps).
   bool run_stage();
   bool run_epoch(const StageConfig& stage, const Dataset& data, int64_t steps, ProgressBar* bar);
+  // An epoch (or a run stopped by --max-steps) whose disparity term saw no ground-truth pixel
+  // is an Error naming the stage: its data has nothing to learn from.
+  void check_supervised(const StageConfig& stage, int64_t truth_pixels, int64_t batches) const;
   // One optimizer step over `accumulation` micro-batches; returns their mean loss, `last` the
   // terms of the last micro-batch.
   double train_step(const StageConfig& stage, const Dataset& data,
