@@ -18,6 +18,7 @@
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/bundled_data.h"
+#include "infer/disparity_method.h"
 #include "infer/network_loading.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
@@ -111,9 +112,45 @@ RigGeometry rig_from_object(const py::object& rig) {
 }
 
 struct PythonPrediction {
-  py::array_t<float> disparity, confidence;
+  py::array_t<float> disparity;
+  py::object confidence = py::none();  // None for a method without one (sgbm)
   py::object depth = py::none();
 };
+
+// The sample of a prediction's views: a triple, or (no middle) a stereo pair.
+Sample sample_from_arrays(const py::array& left, const std::optional<py::array>& middle,
+                          const py::array& right) {
+  Sample s;
+  s.id = "python";
+  s.left = view_from_array(left, "left");
+  s.right = view_from_array(right, "right");
+  if (middle) {
+    s.middle = view_from_array(*middle, "middle");
+  } else {
+    s.make_pair();
+  }
+  check_same_size(s.left, "left", s.right, "right");
+  check_same_size(s.left, "left", s.middle, "middle");
+  return s;
+}
+
+// The rig of a call (None: none), checked against its images.
+std::optional<RigGeometry> call_rig(const py::object& rig, const Sample& s) {
+  std::optional<RigGeometry> geometry;
+  if (!rig.is_none()) geometry = rig_from_object(rig);
+  if (geometry) geometry->check_image(s.left.cols, s.left.rows, "rig");
+  return geometry;
+}
+
+// What a prediction returns: its maps, and with a rig its depth.
+PythonPrediction prediction_of(const cv::Mat& disparity, const cv::Mat& confidence,
+                               const std::optional<RigGeometry>& geometry) {
+  PythonPrediction p;
+  p.disparity = array_from_map(disparity);
+  if (!confidence.empty()) p.confidence = array_from_map(confidence);
+  if (geometry) p.depth = array_from_map(depth_from_disparity(disparity, *geometry));
+  return p;
+}
 
 // An image as stored (8 or 16 bit, grey or three channels; channel order kept) for the
 // calibration and rectification, which work on pixels as they are.
@@ -231,26 +268,14 @@ class PythonPredictor {
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
                            const py::array& right, const py::object& rig,
                            const std::optional<py::array>& hints) {
-    Sample s;
-    s.id = "python";
-    s.left = view_from_array(left, "left");
-    s.right = view_from_array(right, "right");
-    if (middle) {
-      s.middle = view_from_array(*middle, "middle");
-    } else {
-      s.make_pair();
-    }
-    check_same_size(s.left, "left", s.right, "right");
-    check_same_size(s.left, "left", s.middle, "middle");
+    Sample s = sample_from_arrays(left, middle, right);
     PredictorSettings settings = settings_;
     if (hints) {
       s.hints = map_from_array(*hints, "hints");
       check_same_size(s.left, "left", s.hints, "hints");
       settings.hints.source = HintSource::kSample;
     }
-    std::optional<RigGeometry> geometry;
-    if (!rig.is_none()) geometry = rig_from_object(rig);
-    if (geometry) geometry->check_image(s.left.cols, s.left.rows, "rig");
+    const std::optional<RigGeometry> geometry = call_rig(rig, s);
     cv::Mat disparity, confidence;
     {
       py::gil_scoped_release release;
@@ -262,11 +287,7 @@ class PythonPredictor {
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
       });
     }
-    PythonPrediction p;
-    p.disparity = array_from_map(disparity);
-    p.confidence = array_from_map(confidence);
-    if (geometry) p.depth = array_from_map(depth_from_disparity(disparity, *geometry));
-    return p;
+    return prediction_of(disparity, confidence, geometry);
   }
 
   const std::string& weights() const { return weights_; }
@@ -280,6 +301,52 @@ class PythonPredictor {
   Precision precision_;
   PredictorSettings settings_;  // of every prediction
   TriStereoNet net_{nullptr}, pair_net_{nullptr};
+};
+
+// A classical matcher as `tristereo infer --method` runs it: one MethodSettings through the one
+// seam (make_disparity_method). Calls may run from several threads at once.
+class PythonMatcher {
+ public:
+  PythonMatcher(const std::string& method, int maxdisp, double ratio, const std::string& views,
+                bool fill, const std::string& pair, int threads, double max_memory_mb) {
+    if (method == "net") {
+      throw py::value_error("Matcher: method 'net' is the network: use tristereo.Predictor");
+    }
+    if (threads < 1) throw py::value_error("threads must be at least 1");
+    if (maxdisp < 16) throw py::value_error("maxdisp must be at least 16 (wide-scale px)");
+    settings_.method = method;
+    settings_.range = maxdisp;
+    settings_.ratio = ratio;
+    settings_.tri_sgm.views = parse_tri_sgm_views(views);
+    settings_.tri_sgm.fill = fill;
+    settings_.sgbm_pair = parse_sgbm_pair(pair);
+    settings_.max_memory_mb = max_memory_mb;
+    settings_.validate();
+    at::set_num_threads(threads);
+  }
+
+  PythonPrediction match(const py::array& left, const std::optional<py::array>& middle,
+                         const py::array& right, const py::object& rig) {
+    const Sample s = sample_from_arrays(left, middle, right);
+    const std::optional<RigGeometry> geometry = call_rig(rig, s);
+    MethodSettings settings = settings_;
+    if (geometry) settings.ratio = geometry->ratio();
+    cv::Mat disparity, confidence;
+    {
+      py::gil_scoped_release release;
+      const std::unique_ptr<DisparityMethod> method = make_disparity_method(
+          settings, []() -> std::shared_ptr<Predictor> { return nullptr; });  // never asked
+      disparity = method->predict(s, nullptr, method->has_confidence() ? &confidence : nullptr);
+    }
+    return prediction_of(disparity, confidence, geometry);
+  }
+
+  const std::string& method() const { return settings_.method; }
+  int maxdisp() const { return static_cast<int>(settings_.range); }
+  double ratio() const { return settings_.ratio; }
+
+ private:
+  MethodSettings settings_;
 };
 
 py::dict metrics(const py::array& prediction, const py::array& ground_truth,
@@ -322,9 +389,10 @@ PYBIND11_MODULE(tristereo, m) {
     }
   });
 
-  py::class_<PythonPrediction>(m, "Prediction",
-                               "disparity (wide scale, px), confidence in [0, 1], depth (m, "
-                               "with a rig; else None): float32 H x W arrays")
+  py::class_<PythonPrediction>(
+      m, "Prediction",
+      "disparity (wide scale, px), confidence in [0, 1] (None for sgbm), depth (m, "
+      "with a rig; else None): float32 H x W arrays")
       .def_readonly("disparity", &PythonPrediction::disparity)
       .def_readonly("confidence", &PythonPrediction::confidence)
       .def_readonly("depth", &PythonPrediction::depth);
@@ -385,6 +453,29 @@ PYBIND11_MODULE(tristereo, m) {
       .def_property_readonly("maxdisp", &PythonPredictor::maxdisp)
       .def_property_readonly("ratio", &PythonPredictor::ratio)
       .def_property_readonly("variant", &PythonPredictor::variant);
+
+  py::class_<PythonMatcher>(m, "Matcher",
+                            "a classical matcher, as tristereo infer --method runs it: tri-sgm "
+                            "(multi-baseline semi-global matching of all three views, with a "
+                            "confidence) or sgbm (OpenCV's StereoSGBM on one pair)")
+      .def(py::init<const std::string&, int, double, const std::string&, bool, const std::string&,
+                    int, double>(),
+           py::arg("method") = "tri-sgm", py::arg("maxdisp") = 128, py::arg("ratio") = 2.0,
+           py::arg("views") = "both", py::arg("fill") = false, py::arg("pair") = "narrow",
+           py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
+           "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
+           "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
+           "or narrow; fill (tri-sgm): fill holes along rows (else 0 = unknown); pair (sgbm): "
+           "narrow or wide; max_memory_mb: refuse a call whose estimated peak exceeds it (0: what "
+           "the machine has free)")
+      .def("match", &PythonMatcher::match, py::arg("left"), py::arg("middle") = py::none(),
+           py::arg("right"), py::arg("rig") = py::none(),
+           "images as Predictor.predict takes them; without middle, a stereo pair (its one pair). "
+           "rig: dict or rig.json path (gives the ratio and depth). Returns a Prediction "
+           "(confidence None for sgbm). Runs without the GIL.")
+      .def_property_readonly("method", &PythonMatcher::method)
+      .def_property_readonly("maxdisp", &PythonMatcher::maxdisp)
+      .def_property_readonly("ratio", &PythonMatcher::ratio);
 
   py::class_<TrinocularCalibration>(m, "Calibration",
                                     "a trinocular rig's calibration and collinear rectification "

@@ -297,6 +297,38 @@ check(raises(tristereo.Error, 'matched by order', lambda: tristereo.calibrate(
     calib_views['left'], calib_views['middle'], calib_views['right'][:-1], square=0.03)),
       'calibrate: unmatched counts raise with the reason')
 
+# The classical matchers: what tristereo infer --method writes, for a triple (tri-sgm, with its
+# confidence) and a pair (sgbm, none), and their errors.
+def infer_classical(method, names, *extra):
+    out = os.path.join(work, f'infer_{method}_' + '_'.join(names))
+    args = [tristereo_binary, '--threads', '2', 'infer', '--method', method, '--maxdisp', '48',
+            '--out', out, *extra]
+    for n in names:
+        args += [f'--{n}', paths[n]]
+    subprocess.run(args, check=True, capture_output=True)
+    return out
+
+
+tri = tristereo.Matcher('tri-sgm', maxdisp=48)
+rt = tri.match(views['left'], views['middle'], views['right'])
+out_tri = infer_classical('tri-sgm', ('left', 'middle', 'right'))
+check(np.array_equal(rt.disparity, tristereo.read_pfm(os.path.join(out_tri, 'disparity.pfm'))) and
+      np.array_equal(rt.confidence, tristereo.read_pfm(os.path.join(out_tri, 'confidence.pfm'))),
+      'Matcher tri-sgm: infer --method tri-sgm\'s disparity and confidence')
+check(rt.disparity.std() > 0.5 and rt.depth is None, 'Matcher: a map that varies; no rig, no depth')
+sg = tristereo.Matcher('sgbm', maxdisp=48, pair='wide')
+rs = sg.match(views['left'], right=views['right'], rig=rig)
+out_sg = infer_classical('sgbm', ('left', 'right'), '--pair', 'wide')
+check(np.array_equal(rs.disparity, tristereo.read_pfm(os.path.join(out_sg, 'disparity.pfm'))) and
+      rs.confidence is None and rs.depth is not None,
+      'Matcher sgbm on a pair: infer --method sgbm\'s disparity, no confidence, a depth')
+check(raises(tristereo.Error, "'census'", lambda: tristereo.Matcher('census')),
+      'Matcher: an unknown method names it')
+check(raises(ValueError, 'tristereo.Predictor', lambda: tristereo.Matcher('net')),
+      'Matcher: the network is the Predictor')
+check(raises(tristereo.Error, 'views', lambda: tristereo.Matcher(views='all')),
+      'Matcher: bad views name the setting')
+
 # Ctrl-C ends a prediction at its next stage, not when it is done: with the default upscaling
 # this crop's prediction runs the network a second time on views upscaled about 4x (ten times the
 # one-pass prediction above), and a SIGINT during the first run ends it there.
