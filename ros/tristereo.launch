@@ -10,7 +10,7 @@
   <arg name="middle" default="middle"/>
   <arg name="right" default="right"/>
   <arg name="method" default="tri-sgm"/>       <!-- net | sgbm | tri-sgm -->
-  <arg name="maxdisp" default="0"/>            <!-- px, multiple of 16; 0: the method's default -->
+  <arg name="maxdisp" default="0"/>            <!-- px, multiple of 16; 0: 128, the bundled weights' own (net: its weights' own) -->
   <arg name="min_confidence" default="0"/>
   <arg name="threads" default="0"/>            <!-- 0: all cores -->
   <arg name="weights" default=""/>             <!-- "": the bundled weights -->

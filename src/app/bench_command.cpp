@@ -17,6 +17,7 @@
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
 #include "core/clock.h"
+#include "core/disparity_range.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/process.h"
@@ -42,7 +43,7 @@ struct BenchOptions {
   bool python = true;
   bool network = true;
   std::vector<std::string> matcher_sizes;  // classical matchers on a real triple, resized
-  int matcher_maxdisp = 128;
+  int matcher_maxdisp = kDefaultMaxdisp;
   std::string json;
 };
 

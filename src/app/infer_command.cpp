@@ -18,6 +18,7 @@
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
 #include "core/clock.h"
+#include "core/disparity_range.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/pipeline.h"
@@ -108,7 +109,10 @@ std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeo
   MethodSettings m;
   m.method = o.method;
   m.ratio = rig ? rig->ratio() : o.network.config.ratio;
-  m.range = static_cast<double>(o.network.config.maxdisp);
+  // The classical methods' range: --maxdisp, else the one default (the bundled weights' own).
+  m.range = o.network.given(o.network.maxdisp_option)
+                ? static_cast<double>(o.network.config.maxdisp)
+                : kDefaultMaxdisp;
   m.sgbm_pair = parse_sgbm_pair(o.sgbm_pair);
   m.tri_sgm = o.tri_sgm;
   m.tri_sgm.views = parse_tri_sgm_views(o.views);

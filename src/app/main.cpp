@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "app/version.h"
 #include "core/allocator.h"
+#include "core/disparity_range.h"
 #include "core/error.h"
 #include "core/variant.h"
 #include "infer/predictor.h"
@@ -31,11 +32,14 @@ void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
       cmd.add_option("--variant", config.variant,
                      "network variant (weights that name theirs must match): " + variants)
           ->capture_default_str();
-  maxdisp_option = cmd.add_option("--maxdisp", config.maxdisp,
-                                  "maximum disparity, wide-baseline pixels, a multiple of 16 "
-                                  "(default: the weights' own; the same weights run any)")
-                       ->capture_default_str()
-                       ->check(between(16, ModelConfig::kMaxMaxdisp));
+  maxdisp_option =
+      cmd.add_option("--maxdisp", config.maxdisp,
+                     "maximum disparity, wide-baseline pixels, a multiple of 16 " +
+                         fmt::format("(default: the weights' own, {0} for the "
+                                     "bundled ones; the classical methods {0}; the same "
+                                     "weights run any)",
+                                     kDefaultMaxdisp))
+          ->check(between(16, ModelConfig::kMaxMaxdisp));
   ratio_option = cmd.add_option("--ratio", config.ratio,
                                 "baseline ratio r = b_LR / b_LM >= 1 (default: the rig's, else "
                                 "the weights' own; the same weights run any)")

@@ -16,6 +16,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/disparity_range.h"
+
 namespace tristereo {
 
 enum class TriSgmViews {
@@ -30,8 +32,8 @@ const char* tri_sgm_views_name(TriSgmViews views);
 enum class TriSgmKernel { kReference, kFast };
 
 struct TriSgmOptions {
-  int maxdisp = 128;   // wide-scale disparities 0 .. maxdisp - 1
-  double ratio = 2.0;  // r = b_LR / b_LM >= 1
+  int maxdisp = kDefaultMaxdisp;  // wide-scale disparities 0 .. maxdisp - 1
+  double ratio = 2.0;             // r = b_LR / b_LM >= 1
   TriSgmViews views = TriSgmViews::kBoth;
   // Pair costs are 9 x 7 census Hamming distances (0..63); the matching cost is their sum (or
   // twice the one pair's), 0..126.

@@ -20,7 +20,7 @@ namespace tristereo {
 
 struct ModelConfig {
   std::string variant = kDefaultVariant;
-  int64_t maxdisp = 192;  // on the wide (LR) scale; divisible by 16
+  int64_t maxdisp = 192;  // on the wide (LR) scale; divisible by 16; the paper's
   double ratio = 2.0;     // r = b_LR / b_LM
   int64_t groups = 40;    // group-wise correlation groups
 

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "calib/calibration.h"
+#include "core/disparity_range.h"
 #include "core/error.h"
 #include "core/rig.h"
 #include "data/batch.h"
@@ -460,9 +461,9 @@ PYBIND11_MODULE(tristereo, m) {
                             "confidence) or sgbm (OpenCV's StereoSGBM on one pair)")
       .def(py::init<const std::string&, int, double, const std::string&, bool, const std::string&,
                     int, double>(),
-           py::arg("method") = "tri-sgm", py::arg("maxdisp") = 128, py::arg("ratio") = 2.0,
-           py::arg("views") = "both", py::arg("fill") = false, py::arg("pair") = "narrow",
-           py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
+           py::arg("method") = "tri-sgm", py::arg("maxdisp") = kDefaultMaxdisp,
+           py::arg("ratio") = 2.0, py::arg("views") = "both", py::arg("fill") = false,
+           py::arg("pair") = "narrow", py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
            "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
            "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
            "or narrow; fill (tri-sgm): fill holes along rows (else 0 = unknown); pair (sgbm): "

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "core/clock.h"
+#include "core/disparity_range.h"
 #include "core/error.h"
 #include "data/image_io.h"
 #include "ros/ros_messages.h"
@@ -76,7 +77,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   // As `infer`: the network runs at its weights' range unless one is given, the classical
   // methods at ModelConfig's.
   s.network.maxdisp = maxdisp;
-  s.method.range = maxdisp > 0 ? maxdisp : static_cast<double>(ModelConfig{}.maxdisp);
+  s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
   s.method.tri_sgm.views = parse_tri_sgm_views(views);
   s.method.validate();
   parse_precision(s.precision);  // an Error naming the value

@@ -8,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/disparity_range.h"
 #include "core/error.h"
 #include "data/batch.h"
 #include "data/synthetic/generator.h"
@@ -198,6 +199,17 @@ TEST(Predictor, ViewsBelowTheCoarsestCellAreRefused) {
 TriStereoNet real_weights() {
   return load_network(testing::source_path("data/weights/tristereo_real.pt"), ModelConfig{},
                       LoadOptions{});
+}
+
+// The one default range is the bundled weights' own, so that every method searches the same
+// disparities by default.
+TEST(Predictor, TheBundledWeightsSearchTheDefaultRange) {
+  EXPECT_EQ(real_weights()->config().maxdisp, kDefaultMaxdisp);
+  EXPECT_EQ(load_network(testing::source_path("data/weights/tristereo_real_pair.pt"), ModelConfig{},
+                         LoadOptions{})
+                ->config()
+                .maxdisp,
+            kDefaultMaxdisp);
 }
 
 Sample small_scene() {
