@@ -78,7 +78,8 @@ tristereo_use_torch_pch(tristereo_tests)
 set(TRISTEREO_SUITES ${CMAKE_CURRENT_BINARY_DIR}/tristereo_tests_suites.cmake)
 add_custom_command(TARGET tristereo_tests POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:tristereo_tests> -DOUT=${TRISTEREO_SUITES}
-          -DENV=OMP_WAIT_POLICY=PASSIVE -P ${CMAKE_CURRENT_SOURCE_DIR}/gtest_suites.cmake
+          -DENV=OMP_WAIT_POLICY=PASSIVE -DSHARDS=Cli=3
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/gtest_suites.cmake
   VERBATIM)
 # Until the test binary is built, one test says so (as gtest_discover_tests does).
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tristereo_tests_include.cmake
