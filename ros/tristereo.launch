@@ -11,6 +11,7 @@
   <arg name="right" default="right"/>
   <arg name="method" default="tri-sgm"/>       <!-- net | sgbm | tri-sgm -->
   <arg name="maxdisp" default="0"/>            <!-- px, multiple of 16; 0: 128, the bundled weights' own (net: its weights' own) -->
+  <arg name="seed_range" default="false"/>     <!-- sgbm, tri-sgm: search what the last set needed -->
   <arg name="min_confidence" default="0"/>
   <arg name="threads" default="0"/>            <!-- 0: all cores -->
   <arg name="weights" default=""/>             <!-- "": the bundled weights -->
@@ -22,6 +23,7 @@
   <node pkg="tristereo" type="tristereo_node" name="tristereo" output="screen">
     <param name="method" value="$(arg method)"/>
     <param name="maxdisp" value="$(arg maxdisp)"/>
+    <param name="seed_range" value="$(arg seed_range)"/>
     <param name="min_confidence" value="$(arg min_confidence)"/>
     <param name="threads" value="$(arg threads)"/>
     <param name="weights" value="$(arg weights)"/>

@@ -42,8 +42,9 @@ void check(bool ok, const ros::NodeHandle& nh, const std::string& name, const st
 
 NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   static const std::set<std::string> kKnown = {
-      "method",  "maxdisp",        "views", "fill", "weights", "pair_weights", "precision",
-      "threads", "min_confidence", "slop",  "pair", "calib",   "rig",          "max_depth"};
+      "method",       "maxdisp",   "views",   "fill",           "weights",
+      "pair_weights", "precision", "threads", "min_confidence", "slop",
+      "pair",         "calib",     "rig",     "max_depth",      "seed_range"};
   std::vector<std::string> names;
   nh.getParamNames(names);
   const std::string prefix = nh.getNamespace() + "/";
@@ -62,6 +63,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   read_param(nh, "maxdisp", maxdisp);
   read_param(nh, "views", views);
   read_param(nh, "fill", s.method.tri_sgm.fill);
+  read_param(nh, "seed_range", s.method.seed_range);
   read_param(nh, "weights", s.network.weights);
   read_param(nh, "pair_weights", s.network.pair_weights);
   read_param(nh, "precision", s.precision);
@@ -73,9 +75,11 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   read_param(nh, "rig", s.rig);
   read_param(nh, "max_depth", s.max_depth);
   check(maxdisp >= 0 && maxdisp <= 1024 && maxdisp % 16 == 0, nh, "maxdisp",
-        "a multiple of 16 in [0, 1024] px (0: the weights' own; 192 for sgbm and tri-sgm)");
+        fmt::format("a multiple of 16 in [0, 1024] px (0: the weights' own; {} for sgbm and "
+                    "tri-sgm)",
+                    kDefaultMaxdisp));
   // As `infer`: the network runs at its weights' range unless one is given, the classical
-  // methods at ModelConfig's.
+  // methods at the one default range.
   s.network.maxdisp = maxdisp;
   s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
   s.method.tri_sgm.views = parse_tri_sgm_views(views);
