@@ -370,6 +370,8 @@ py::dict metrics(const py::array& prediction, const py::array& ground_truth,
   d["px1"] = m.px1;
   d["mre"] = m.mre;
   d["pxre1"] = m.pxre1;
+  d["bad2"] = m.bad2;
+  d["gross"] = m.gross;
   return d;
 }
 
@@ -541,7 +543,8 @@ PYBIND11_MODULE(tristereo, m) {
       },
       py::arg("path"), py::arg("map"), "writes a float32 H x W array as a one-channel PFM file");
   m.def("metrics", &metrics, py::arg("prediction"), py::arg("ground_truth"),
-        py::arg("valid") = py::none(), py::arg("maxdisp") = 192.0,
-        "EPE, D1 (%), px-1 (%), MRE, px-re-1 (%) over valid pixels with 0 < d_gt < maxdisp, as "
-        "tristereo eval");
+        py::arg("valid") = py::none(), py::arg("maxdisp") = static_cast<double>(kDefaultMaxdisp),
+        "EPE, D1 (%), px-1 (%), MRE, px-re-1 (%), bad-2 (%) and gross (%, errors over 20 px: "
+        "blobs of another surface) over valid pixels with 0 < d_gt < maxdisp, as tristereo "
+        "eval");
 }

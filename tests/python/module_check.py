@@ -217,11 +217,13 @@ check(np.array_equal(tristereo.read_pfm(pfm), m), 'PFM round trip')
 gt = np.full((10, 10), 20.0, np.float32)
 pred = gt + 1.0
 pred[:, :5] += 3.0  # half the pixels 4 px off: D1 outliers (> 3 px and > 5 %)
+pred[9, 9] = 50.0  # one 30 px off: a blob of another surface
 valid = np.ones_like(gt)
 valid[0, :] = 0  # one row without ground truth
 mt = tristereo.metrics(pred, gt, valid, maxdisp=128)
-check(mt['pixels'] == 90 and abs(mt['epe'] - 2.5) < 1e-6 and abs(mt['d1'] - 50.0) < 1e-6 and
-      abs(mt['px1'] - 100.0) < 1e-6 and abs(mt['mre'] - 0.125) < 1e-6,
+check(mt['pixels'] == 90 and abs(mt['epe'] - (45 * 4 + 44 * 1 + 30) / 90) < 1e-6 and
+      abs(mt['d1'] - 100 * 46 / 90) < 1e-6 and abs(mt['px1'] - 100.0) < 1e-6 and
+      abs(mt['bad2'] - 100 * 46 / 90) < 1e-6 and abs(mt['gross'] - 100 / 90) < 1e-6,
       f'metrics by construction: {mt}')
 
 
