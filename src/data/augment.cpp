@@ -17,8 +17,8 @@ void AugmentOptions::validate() const {
     if (!(x >= 0 && x < 1)) fail("gain, gamma and color must be in [0, 1)");
   }
   if (!(noise >= 0 && noise < 0.5)) fail("noise must be in [0, 0.5)");
-  for (double p : {blur, occlusion}) {
-    if (!(p >= 0 && p <= 1)) fail("blur and occlusion are probabilities, in [0, 1]");
+  for (double p : {blur, occlusion, blank_crops}) {
+    if (!(p >= 0 && p <= 1)) fail("blur, occlusion and blank_crops are probabilities, in [0, 1]");
   }
   if (!(vertical_shift >= 0 && vertical_shift <= 8)) fail("vertical_shift must be in [0, 8] px");
 }
@@ -43,6 +43,38 @@ Sample rescale(const Sample& s, double factor) {
     out.disparity.value *= dx;
   }
   return out;
+}
+
+cv::Mat blank_pixels(const Sample& sample) {
+  cv::Mat grey;
+  cv::cvtColor(sample.left, grey, cv::COLOR_RGB2GRAY);
+  cv::Mat gx, gy, magnitude;
+  // Central differences, as in a 3-tap derivative without smoothing.
+  cv::Sobel(grey, gx, CV_32F, 1, 0, 1, 0.5);
+  cv::Sobel(grey, gy, CV_32F, 0, 1, 1, 0.5);
+  cv::magnitude(gx, gy, magnitude);
+  cv::blur(magnitude, magnitude, cv::Size(9, 9), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  cv::Mat blank = (magnitude < AugmentOptions::kBlankGradient) / 255;  // 0 or 1
+  if (sample.has_ground_truth()) blank &= sample.disparity.valid;
+  return blank;
+}
+
+cv::Rect window_with_most(const cv::Mat& mask, int count, int height, int width,
+                          std::mt19937_64& rng) {
+  cv::Mat sums;
+  cv::integral(mask, sums, CV_32S);
+  cv::Rect best;
+  int most = -1;
+  for (int i = 0; i < count; ++i) {
+    const cv::Rect w = random_window(mask.size(), height, width, rng);
+    const int n = sums.at<int>(w.y + w.height, w.x + w.width) - sums.at<int>(w.y, w.x + w.width) -
+                  sums.at<int>(w.y + w.height, w.x) + sums.at<int>(w.y, w.x);
+    if (n > most) {
+      most = n;
+      best = w;
+    }
+  }
+  return best;
 }
 
 namespace {
@@ -103,6 +135,16 @@ void occlude(cv::Mat& view, std::mt19937_64& rng) {
   view(cv::Rect(x, y, w, h)).setTo(cv::mean(view));
 }
 
+// The training window of `s`: random, or with probability o.blank_crops the blankest of
+// several (no draw is spent on the choice when blank_crops is 0).
+cv::Rect training_window(const Sample& s, const AugmentOptions& o, int height, int width,
+                         std::mt19937_64& rng) {
+  if (o.blank_crops > 0 && uniform(rng, 0, 1) < o.blank_crops) {
+    return window_with_most(blank_pixels(s), AugmentOptions::kBlankCandidates, height, width, rng);
+  }
+  return random_window(s.size(), height, width, rng);
+}
+
 }  // namespace
 
 Sample training_view(const Sample& sample, const AugmentOptions& o, int height, int width,
@@ -115,9 +157,9 @@ Sample training_view(const Sample& sample, const AugmentOptions& o, int height, 
     const double lo = std::max(o.scale_min, fit), hi = std::max(o.scale_max, lo);
     const double factor = std::exp(uniform(rng, std::log(lo), std::log(hi)));
     const Sample scaled = rescale(sample, factor);
-    s = scaled.crop(random_window(scaled.size(), height, width, rng));
+    s = scaled.crop(training_window(scaled, o, height, width, rng));
   } else {
-    s = sample.crop(random_window(sample.size(), height, width, rng));
+    s = sample.crop(training_window(sample, o, height, width, rng));
   }
   if (o.photometric()) {
     const Photometric shared = draw_photometric(o, rng);

@@ -23,6 +23,16 @@ struct AugmentOptions {
   bool asymmetric = true;
   double vertical_shift = 0;  // largest |dy| (px) of M and R: imperfect rectification
   double occlusion = 0;       // probability of an occluding patch in M or R (not in L)
+  // Probability that the window is, of kBlankCandidates random ones, the one with the most
+  // blank pixels with ground truth (blank_pixels): blank walls are where the network fails on
+  // scenes it has not seen, and uniform crops rarely hold one.
+  double blank_crops = 0;
+
+  static constexpr int kBlankCandidates = 8;
+  // Blank: the Left view's mean grey gradient over a 9 x 9 box below this ([0, 1] units per
+  // pixel; about 1.3 grey levels). On the training sets' view1 it marks 58 % of Midd2, 33 % of
+  // Wood2, 1 % of Cloth3.
+  static constexpr double kBlankGradient = 0.005;
 
   bool photometric() const { return gain > 0 || gamma > 0 || color > 0 || noise > 0 || blur > 0; }
   // Throws Error naming the bad field.
@@ -34,6 +44,15 @@ struct AugmentOptions {
 // `sample.crop(random_window(...))` with the same draws from `rng`.
 Sample training_view(const Sample& sample, const AugmentOptions& options, int height, int width,
                      std::mt19937_64& rng);
+
+// 1 where `sample`'s Left view is blank (AugmentOptions::kBlankGradient) and the ground truth
+// is valid, else 0 (CV_8U, the sample's size).
+cv::Mat blank_pixels(const Sample& sample);
+
+// The window of `count` random height x width ones (random_window's draws) that holds the
+// most pixels of `mask` (the first on ties).
+cv::Rect window_with_most(const cv::Mat& mask, int count, int height, int width,
+                          std::mt19937_64& rng);
 
 // The factors commands and recipes may ask `rescale` for (eval --resize, validation.resize).
 inline constexpr double kMinRescale = 0.05, kMaxRescale = 8.0;

@@ -218,7 +218,7 @@ LossConfig read_loss(const Reader& r, bool supervised, const ModelConfig& model)
 
 AugmentOptions read_augment(const Reader& r) {
   r.only({"scale", "gain", "gamma", "color", "noise", "blur", "asymmetric", "vertical_shift",
-          "occlusion"});
+          "occlusion", "blank_crops"});
   AugmentOptions a;
   const auto scale = r.get<std::vector<double>>("scale", {a.scale_min, a.scale_max});
   if (scale.size() != 2) throw Error(r.source() + ": " + r.where("scale") + " must be [min, max]");
@@ -232,6 +232,7 @@ AugmentOptions read_augment(const Reader& r) {
   a.asymmetric = r.get<bool>("asymmetric", a.asymmetric);
   a.vertical_shift = r.get<double>("vertical_shift", a.vertical_shift);
   a.occlusion = r.get<double>("occlusion", a.occlusion);
+  a.blank_crops = r.get<double>("blank_crops", a.blank_crops);
   try {
     a.validate();
   } catch (const Error& e) {

@@ -75,6 +75,69 @@ TEST(Augment, OcclusionAndShiftNeverTouchTheLeftView) {
   }
 }
 
+// 64 x 256: random texture in columns [0, 128), one flat grey in [128, 256); ground truth
+// valid everywhere but the top row.
+Sample half_blank() {
+  Sample s;
+  s.left = cv::Mat(64, 256, CV_32FC3, cv::Scalar::all(0.5));
+  cv::RNG rng(7);
+  cv::Mat texture = s.left.colRange(0, 128);
+  rng.fill(texture, cv::RNG::UNIFORM, 0.0, 1.0);
+  s.middle = s.left.clone();
+  s.right = s.left.clone();
+  s.disparity.value = cv::Mat(64, 256, CV_32F, cv::Scalar(4));
+  s.disparity.valid = cv::Mat(64, 256, CV_8U, cv::Scalar(1));
+  s.disparity.valid.row(0).setTo(0);
+  return s;
+}
+
+TEST(Augment, BlankPixelsAreTheFlatOnesWithGroundTruth) {
+  const cv::Mat blank = blank_pixels(half_blank());
+  ASSERT_EQ(blank.type(), CV_8U);
+  EXPECT_EQ(cv::countNonZero(blank.colRange(0, 120)), 0);                   // textured
+  EXPECT_EQ(cv::countNonZero(blank(cv::Rect(136, 1, 120, 63))), 120 * 63);  // flat, valid
+  EXPECT_EQ(cv::countNonZero(blank.row(0)), 0);                             // no ground truth
+  double hi;
+  cv::minMaxLoc(blank, nullptr, &hi);
+  EXPECT_EQ(hi, 1.0);
+}
+
+TEST(Augment, TheChosenWindowHoldsTheMostOfTheMaskAmongTheSameDraws) {
+  const cv::Mat mask = blank_pixels(half_blank());
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    std::mt19937_64 a(seed), b(seed);
+    const cv::Rect chosen = window_with_most(mask, 5, 32, 48, a);
+    int most = -1;
+    for (int i = 0; i < 5; ++i) {  // the same windows, counted pixel by pixel
+      const cv::Rect w = random_window(mask.size(), 32, 48, b);
+      int n = 0;
+      for (int y = w.y; y < w.y + w.height; ++y) {
+        for (int x = w.x; x < w.x + w.width; ++x) n += mask.at<uint8_t>(y, x);
+      }
+      most = std::max(most, n);
+    }
+    EXPECT_EQ(cv::countNonZero(mask(chosen)), most) << "seed " << seed;
+  }
+}
+
+TEST(Augment, BlankCropsFavourTheBlankHalf) {
+  const Sample s = half_blank();
+  auto blank_share = [&](double p) {
+    AugmentOptions o;
+    o.blank_crops = p;
+    double share = 0;
+    for (uint64_t seed = 0; seed < 40; ++seed) {
+      std::mt19937_64 rng(seed);
+      const Sample v = training_view(s, o, 64, 64, rng);
+      share += cv::mean(blank_pixels(v))[0] / 40;
+    }
+    return share;
+  };
+  const double uniform = blank_share(0), favoured = blank_share(1);
+  EXPECT_LT(uniform, 0.7);
+  EXPECT_GT(favoured, 0.85);
+}
+
 TEST(Augment, NonsenseOptionsAreRefused) {
   AugmentOptions o;
   o.scale_min = 2;
@@ -85,6 +148,9 @@ TEST(Augment, NonsenseOptionsAreRefused) {
   EXPECT_THROW(o.validate(), Error);
   o = {};
   o.gain = -0.1;
+  EXPECT_THROW(o.validate(), Error);
+  o = {};
+  o.blank_crops = 1.5;
   EXPECT_THROW(o.validate(), Error);
 }
 
