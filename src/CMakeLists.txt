@@ -159,6 +159,7 @@ add_executable(tristereo
   app/eval_command.cpp
   app/infer_command.cpp
   app/bench_command.cpp
+  app/process_bench.cpp
   app/calibrate_command.cpp)
 target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
   tristereo_eval

@@ -14,6 +14,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include "app/commands.h"
+#include "app/process_bench.h"
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
 #include "core/clock.h"
@@ -44,6 +45,8 @@ struct BenchOptions {
   bool network = true;
   std::vector<std::string> matcher_sizes;  // classical matchers on a real triple, resized
   int matcher_maxdisp = kDefaultMaxdisp;
+  std::vector<std::string> process_methods;  // --processes: whole processes of these methods
+  int frames = 8;
   std::string json;
 };
 
@@ -191,6 +194,15 @@ void run_bench(const BenchOptions& o) {
       "tristereo bench: {} threads, {} kernels, {} batch-norm statistics, median of {} runs\n",
       at::get_num_threads(), o.kernels, o.batch_norm, o.runs);
   if (!o.matcher_sizes.empty()) report["matchers"] = bench_matchers(o);
+  if (!o.process_methods.empty()) {
+    ProcessBenchOptions p;
+    p.methods = o.process_methods;
+    p.runs = o.runs;
+    p.frames = o.frames;
+    p.maxdisp = o.matcher_maxdisp;
+    p.threads = std::max(1, at::get_num_threads());
+    report["processes"] = bench_processes(p);
+  }
   nlohmann::ordered_json forward = nlohmann::ordered_json::array();
   for (const std::string& size : o.network ? o.sizes : std::vector<std::string>{}) {
     const auto [h, w] = parse_size(size);
@@ -287,8 +299,10 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--train-sizes", o->train_sizes, "training-step sizes (e.g. 128x256 256x512)");
   cmd->add_option("--train-maxdisp", o->train_maxdisp, "maxdisp of the training steps")
       ->capture_default_str();
-  cmd->add_option("--runs", o->runs, "timed runs per case (after one warm-up)")
-      ->capture_default_str();
+  cmd->add_option("--runs", o->runs,
+                  "timed runs per case (after one warm-up; --processes: processes per case)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--precision", o->precisions,
                   "ours in fp32 and/or bf16 (autocast); the Python reference is fp32")
       ->capture_default_str()
@@ -310,8 +324,19 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
                   "(Middlebury Art, resized): SGBM narrow and wide pair against tri-sgm, run in "
                   "turn in each of --runs rounds; tri-sgm's ratio is the median of the rounds'");
   cmd->add_option("--matcher-maxdisp", o->matcher_maxdisp,
-                  "wide-scale disparity range of the matchers")
-      ->capture_default_str();
+                  "wide-scale disparity range of the matchers (and of every method --processes "
+                  "runs)")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 1024));
+  cmd->add_option("--processes", o->process_methods,
+                  "methods to time as whole `tristereo infer` processes on a KITTI-size pair and "
+                  "a 640x480 triple (the bundled samples): one image a process (median of --runs), "
+                  "a stream of --frames frames (frames/s, compute per frame, peak memory) and a "
+                  "request's round trip to infer --stdin; run it on an otherwise idle machine")
+      ->check(CLI::IsMember({"net", "tri-sgm", "sgbm"}));
+  cmd->add_option("--frames", o->frames, "frames of each stream and requests of --processes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
   cmd->add_option("--json", o->json, "write the figures here");
   cmd->callback([o, &run] { run = [o] { run_bench(*o); }; });
 }

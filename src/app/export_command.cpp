@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/file_util.h"
 #include "core/process.h"
 #include "io/state_dict.h"
 
@@ -34,26 +35,13 @@ struct ExportOptions {
 
 bool deployable(const std::string& format) { return format == "onnx" || format == "torchscript"; }
 
-// A folder of its own under the system's temporary one, removed when this ends.
-struct ScratchDir {
-  fs::path path;
-  ScratchDir() {
-    std::string pattern = (fs::temp_directory_path() / "tristereo_export_XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw Error("export: cannot create a temporary folder");
-    path = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
 void export_deployable(const ExportOptions& o, TriStereoNetImpl& net) {
   if (o.height < 1 || o.width < 1) {
     throw Error("export --format " + o.format + ": --height and --width (pixels) are required");
   }
-  const ScratchDir scratch;
-  const fs::path weights = scratch.path / "state_dict.pt", log = scratch.path / "python.log";
+  const ScratchDir scratch("tristereo_export_");
+  const fs::path weights = fs::path(scratch.path) / "state_dict.pt",
+                 log = fs::path(scratch.path) / "python.log";
   write_state_dict(weights.string(), module_state_dict(net), /*half=*/false);
   const ModelConfig& c = net.config();
   // No shell between us and Python: the paths are arguments as they are.

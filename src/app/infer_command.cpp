@@ -277,7 +277,8 @@ StreamStats run_stream(DisparityMethod& method, const FrameSource& source, int64
     }
     p.seconds = seconds_since(c0);
     p.line = f.line;
-    stats.compute_seconds += p.seconds;
+    // Per served frame: a failed request's time is not a frame's.
+    if (p.error.empty()) stats.compute_seconds += p.seconds;
     ++(p.error.empty() ? stats.frames : stats.failed);
     return p;
   };
@@ -356,9 +357,6 @@ void reply(const Prediction& p, const DisparityMethod& method, const RigGeometry
   std::cout << j.dump() << std::endl;  // flushed: the requester waits for it
 }
 
-// --stdin: a robot process's requests served until their end, the weights loaded once; standard
-// output carries the replies alone (the log goes to standard error). A request that fails is
-// answered with its error and the rest are served; the run then ends in an error counting them.
 // The log on standard error from here on, its level kept (standard output carries replies).
 void log_to_stderr() {
   const std::shared_ptr<spdlog::logger> log = spdlog::default_logger();
@@ -367,6 +365,9 @@ void log_to_stderr() {
   log->set_pattern(kLogPattern);
 }
 
+// --stdin: a robot process's requests served until their end, the weights loaded once; standard
+// output carries the replies alone (the log goes to standard error). A request that fails is
+// answered with its error and the rest are served; the run then ends in an error counting them.
 void run_requests(DisparityMethod& method, const Rectifier* rectifier, const RigGeometry* rig,
                   const InferOptions& o) {
   spdlog::info(

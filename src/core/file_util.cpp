@@ -4,7 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -27,6 +31,19 @@ std::vector<uint8_t> read_file_bytes(const std::string& path) {
 std::string temporary_path(const std::string& path) {
   // One name per process: two runs writing into one folder do not rename each other's files.
   return path + ".tmp" + std::to_string(::getpid());
+}
+
+ScratchDir::ScratchDir(const std::string& prefix) {
+  std::string pattern = (std::filesystem::temp_directory_path() / (prefix + "XXXXXX")).string();
+  if (!mkdtemp(pattern.data())) {
+    throw Error("cannot create a temporary folder " + pattern + ": " + std::strerror(errno));
+  }
+  path = pattern;
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
 }
 
 void write_file_atomically(const std::string& path, const void* data, size_t size) {

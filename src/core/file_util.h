@@ -19,6 +19,16 @@ inline void write_file_atomically(const std::string& path, const std::string& by
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 
+// A folder of its own under the system's temporary one ("<tmp>/<prefix>XXXXXX"), removed with
+// what it holds when this ends; throws Error where it cannot be created.
+struct ScratchDir {
+  std::string path;
+  explicit ScratchDir(const std::string& prefix);
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir();
+};
+
 // The files a shell pattern ("calib/left_*.png") names, sorted; throws Error naming the pattern
 // when none match.
 std::vector<std::string> glob_files(const std::string& pattern);

@@ -59,6 +59,21 @@ class NetworkMethod : public DisparityMethod {
   std::shared_ptr<Predictor> predictor_;
 };
 
+// A stream's search range (MethodSettings::seed_range): the whole range until a frame has been
+// matched, then what the last one needed; without seeding, always the whole range.
+class RangeSeed {
+ public:
+  explicit RangeSeed(bool enabled) : enabled_(enabled) {}
+  int range(int full) const { return previous_.empty() ? full : seeded_range(previous_, full); }
+  void remember(const cv::Mat& disparity) {
+    if (enabled_) previous_ = disparity.clone();
+  }
+
+ private:
+  bool enabled_;
+  cv::Mat previous_;  // the last frame's disparity
+};
+
 // OpenCV StereoSGBM on one pair, its holes filled along the rows.
 class SgbmMethod : public DisparityMethod {
  public:
@@ -66,7 +81,8 @@ class SgbmMethod : public DisparityMethod {
       : DisparityMethod(std::string("sgbm_") + sgbm_pair_name(m.sgbm_pair),
                         std::string("SGBM ") + sgbm_pair_name(m.sgbm_pair) + " pair", m.range,
                         false),
-        settings_(m) {}
+        settings_(m),
+        seed_(m.seed_range) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat*) override {
     SgbmOptions o;
     o.pair = settings_.sgbm_pair;
@@ -76,18 +92,18 @@ class SgbmMethod : public DisparityMethod {
     const int full = classical_range(s, settings_.range);
     check_classical("sgbm", full, sgbm_peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
-    const int wide = previous_.empty() ? full : seeded_range(previous_, full);
+    const int wide = seed_.range(full);
     o.num_disparities = classical_range(s, wide, narrow ? 1 / o.ratio : 1.0);
     const auto t0 = std::chrono::steady_clock::now();
     cv::Mat d = sgbm_disparity(s.left, s.narrow_view(), s.right, o);
     if (t) t->network = t->total = seconds_since(t0);
-    if (settings_.seed_range) previous_ = d.clone();
+    seed_.remember(d);
     return d;
   }
 
  private:
   MethodSettings settings_;
-  cv::Mat previous_;  // seed_range: the previous frame's disparity
+  RangeSeed seed_;
 };
 
 // Multi-baseline SGM on the views settings.tri_sgm.views names, with its confidence.
@@ -96,7 +112,8 @@ class TriSgmMethod : public DisparityMethod {
   explicit TriSgmMethod(const MethodSettings& m)
       : DisparityMethod(std::string("tri_sgm") + view_suffix(m.tri_sgm.views), "tri-sgm", m.range,
                         true),
-        settings_(m) {}
+        settings_(m),
+        seed_(m.seed_range) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
     TriSgmOptions o = settings_.tri_sgm;
     o.ratio = settings_.ratio;
@@ -105,12 +122,12 @@ class TriSgmMethod : public DisparityMethod {
     // The whole range's memory, so that a stream that widens its range later still fits.
     check_classical("tri-sgm", full, tri_sgm_peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
-    o.maxdisp = previous_.empty() ? full : seeded_range(previous_, full);
+    o.maxdisp = seed_.range(full);
     const auto t0 = std::chrono::steady_clock::now();
     TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, o);
     if (t) t->network = t->total = seconds_since(t0);
     if (confidence) *confidence = r.confidence;
-    if (settings_.seed_range) previous_ = r.disparity.clone();
+    seed_.remember(r.disparity);
     return r.disparity;
   }
 
@@ -119,7 +136,7 @@ class TriSgmMethod : public DisparityMethod {
     return v == TriSgmViews::kBoth ? "" : std::string("_") + tri_sgm_views_name(v);
   }
   MethodSettings settings_;
-  cv::Mat previous_;  // seed_range: the previous frame's disparity
+  RangeSeed seed_;
 };
 
 }  // namespace

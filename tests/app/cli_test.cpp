@@ -571,6 +571,34 @@ TEST(Cli, RequestsOnStandardInputAreAnsweredOneALineAndABadOneDoesNotStopTheRest
 
 // A rendered drive: eval --sequence reports each method's flicker (none without --sequence), and
 // --seed-range is taken by a sequence's evaluation and a stream, refused for one sample.
+// bench --processes: this binary as whole infer processes, a stream and a served request, per
+// input and method, in its JSON.
+TEST(Cli, BenchTimesWholeProcessesAStreamAndRequests) {
+  testing::TempDir dir;
+  const Result r = run_cli(
+      "--threads 2 bench --no-network --no-python --processes sgbm --runs 1 --frames 2 --json " +
+          dir.file("bench.json"),
+      dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(testing::read_text(dir.file("bench.json")));
+  ASSERT_EQ(j["processes"].size(), 2u) << r.output;
+  EXPECT_EQ(j["processes"][0]["input"], "KITTI pair 1242x375");
+  EXPECT_EQ(j["processes"][1]["input"], "triple 640x480");
+  for (const auto& e : j["processes"]) {
+    EXPECT_EQ(e["method"], "sgbm");
+    EXPECT_EQ(e["stream_frames"], 2);
+    EXPECT_EQ(e["maxdisp"], 128);
+    // A process pays its start on top of a frame's work; a request does not.
+    EXPECT_GT(e["single_image_s"].get<double>(), e["stream_compute_s_per_frame"].get<double>());
+    EXPECT_GT(e["request_round_trip_s"].get<double>(), 0);
+    EXPECT_GT(e["stream_peak_memory_mb"].get<double>(), 10);
+  }
+  EXPECT_NE(r.output.find("| triple 640x480 | sgbm |"), std::string::npos) << r.output;
+  const Result bad = run_cli("bench --no-network --no-python --processes nonsense", dir);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("nonsense"), std::string::npos) << bad.output;
+}
+
 TEST(Cli, ASequenceIsScoredForFlickerAndAStreamMaySeedItsRange) {
   testing::TempDir dir;
   ASSERT_EQ(

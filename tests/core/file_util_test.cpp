@@ -4,6 +4,7 @@
 
 #include <iterator>
 
+#include <filesystem>
 #include <fstream>
 
 #include "core/error.h"
@@ -37,6 +38,19 @@ TEST(FileUtil, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
                           std::filesystem::directory_iterator{}),
             1);
+}
+
+TEST(FileUtil, AScratchFolderIsItsOwnAndGoesWithWhatItHolds) {
+  std::string path;
+  {
+    const ScratchDir a("tristereo_test_"), b("tristereo_test_");
+    path = a.path;
+    EXPECT_NE(a.path, b.path);
+    EXPECT_TRUE(std::filesystem::is_directory(a.path));
+    std::filesystem::create_directories(a.path + "/deeper");
+    write_file_atomically(a.path + "/deeper/file.txt", std::string("x"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/error.h"
 #include "test_util.h"
 
 namespace tristereo {
@@ -38,6 +39,32 @@ TEST(Process, ExitStatusWorkingFolderAndMissingPrograms) {
   EXPECT_EQ(run_process_capture({"no-such-program-tristereo"}, out), -1);
   EXPECT_TRUE(program_on_path("sh"));
   EXPECT_FALSE(program_on_path("no-such-program-tristereo"));
+}
+
+TEST(Process, AChildAnswersLineByLineAndItsEndIsSeen) {
+  // `sed` answers each line as it comes (-u: unbuffered), as infer --stdin does.
+  ChildProcess child({"sed", "-u", "s/^/echo: /"});
+  for (const std::string line : {"one", "it's $(two)", ""}) {
+    child.write_line(line);
+    EXPECT_EQ(child.read_line(), "echo: " + line);
+  }
+  EXPECT_EQ(child.wait(), 0);
+  EXPECT_EQ(child.read_line(), std::nullopt);
+  EXPECT_EQ(child.wait(), 0);
+
+  ChildProcess done({"sh", "-c", "echo last; exit 4"});
+  EXPECT_EQ(done.read_line(), "last");
+  EXPECT_EQ(done.read_line(), std::nullopt);
+  // Its input is gone once it has exited: an error here, not a SIGPIPE that ends the tests.
+  while (true) {
+    try {
+      done.write_line("more");
+    } catch (const Error&) {
+      break;
+    }
+  }
+  EXPECT_EQ(done.wait(), 4);
+  EXPECT_THROW(ChildProcess({"no-such-program-tristereo"}), Error);
 }
 
 }  // namespace
