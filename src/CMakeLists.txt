@@ -5,6 +5,7 @@ tristereo_library(tristereo_core
     core/file_util.cpp
     core/progress.cpp
     core/process.cpp
+    core/threads.cpp
     core/rig.cpp
   DEPS fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 
@@ -76,14 +77,19 @@ tristereo_library(tristereo_data
     data/proxy_labels.cpp
     data/hint_sampling.cpp
     data/augment.cpp
-    data/batch.cpp
     data/synthetic/scene.cpp
     data/synthetic/texture.cpp
     data/synthetic/ray_tracer.cpp
     data/synthetic/generator.cpp
-  DEPS tristereo_core tristereo_classical torch ${OpenCV_LIBS})
-tristereo_use_torch_pch(tristereo_data)
+  DEPS tristereo_core tristereo_classical ${OpenCV_LIBS})
 target_include_directories(tristereo_data SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# Samples as tensors (the network's and the metrics' input): the one data file with LibTorch.
+tristereo_library(tristereo_batch
+  SOURCES
+    data/batch.cpp
+  DEPS tristereo_data torch)
+tristereo_use_torch_pch(tristereo_batch)
 
 tristereo_library(tristereo_loss
   SOURCES
@@ -100,22 +106,30 @@ tristereo_library(tristereo_metrics
   DEPS tristereo_core torch)
 tristereo_use_torch_pch(tristereo_metrics)
 
-tristereo_library(tristereo_infer
+# Inference without the network: the disparity methods' seam and the classical ones, the outputs,
+# the bundled data's place; no LibTorch (the classical front end links this, not tristereo_infer).
+tristereo_library(tristereo_methods
   SOURCES
     infer/color_map.cpp
     infer/outputs.cpp
     infer/matcher_agreement.cpp
     infer/guide_hints.cpp
-    infer/predictor.cpp
     infer/bundled_data.cpp
     infer/memory_estimate.cpp
     infer/disparity_method.cpp
-    infer/network_loading.cpp
-  DEPS tristereo_data tristereo_model tristereo_io tristereo_metrics)
-tristereo_use_torch_pch(tristereo_infer)
+  DEPS tristereo_data tristereo_classical tristereo_core)
 # Where the bundled weights and samples are when the tool or module runs from its build tree; an
 # installed one finds them in <prefix>/share/tristereo (infer/bundled_data.h: data_root).
-target_compile_definitions(tristereo_infer PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(tristereo_methods PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The network as a method: the Predictor and the weights' loading.
+tristereo_library(tristereo_infer
+  SOURCES
+    infer/predictor.cpp
+    infer/network_method.cpp
+    infer/network_loading.cpp
+  DEPS tristereo_methods tristereo_batch tristereo_model tristereo_io tristereo_metrics)
+tristereo_use_torch_pch(tristereo_infer)
 
 # Evaluation: every method on a dataset's samples, scored on the same pixels, and the HTML page
 # `eval --report` writes; above infer (its methods), below train (its validation) and app.
@@ -137,7 +151,8 @@ tristereo_library(tristereo_train
     train/micro_batch.cpp
     train/run_log.cpp
     train/weight_average.cpp
-  DEPS tristereo_eval tristereo_infer tristereo_data tristereo_model tristereo_io tristereo_loss
+  DEPS tristereo_eval tristereo_infer tristereo_batch tristereo_data tristereo_model tristereo_io
+       tristereo_loss
        tristereo_metrics spdlog::spdlog)
 tristereo_use_torch_pch(tristereo_train)
 
@@ -148,8 +163,12 @@ add_custom_target(tristereo_git_commit
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/git_commit.h)
 
 
-add_executable(tristereo
+# The full tool: every command. Users run it through the front end below, which hands it every
+# command line that needs LibTorch (app/hand_over.h).
+add_executable(tristereo_full
   app/main.cpp
+  app/command_line.cpp
+  app/options.cpp
   app/version.cpp
   app/option_checks.cpp
   app/profile_command.cpp
@@ -161,13 +180,34 @@ add_executable(tristereo
   app/bench_command.cpp
   app/process_bench.cpp
   app/calibrate_command.cpp)
-target_link_libraries(tristereo PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
-  tristereo_eval
+target_link_libraries(tristereo_full PRIVATE tristereo_infer tristereo_train tristereo_io
+  tristereo_calib tristereo_eval
   CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
+target_compile_options(tristereo_full PRIVATE ${TRISTEREO_WARNINGS})
+target_compile_definitions(tristereo_full PRIVATE TRISTEREO_VERSION="${PROJECT_VERSION}")
+target_include_directories(tristereo_full PRIVATE ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(tristereo_full tristereo_git_commit)
+set_target_properties(tristereo_full PROPERTIES OUTPUT_NAME tristereo-full
+                      RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+install(TARGETS tristereo_full RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# `tristereo`, the classical front end: infer's classical methods without loading LibTorch (its
+# start-up costs half a second); what needs the network, the metrics or ROS is handed to
+# tristereo-full beside it. It links no library that links LibTorch, so that a reference to it is
+# a link error here.
+add_executable(tristereo
+  app/front_main.cpp
+  app/command_line.cpp
+  app/options.cpp
+  app/option_checks.cpp
+  app/infer_command.cpp)
+target_link_libraries(tristereo PRIVATE tristereo_methods tristereo_calib
+  CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
+# Nor OpenCV's video decoding (ffmpeg, GStreamer: --video is handed over): dropped unreferenced.
+target_link_options(tristereo PRIVATE -Wl,--as-needed)
 target_compile_options(tristereo PRIVATE ${TRISTEREO_WARNINGS})
-target_compile_definitions(tristereo PRIVATE TRISTEREO_VERSION="${PROJECT_VERSION}")
-target_include_directories(tristereo PRIVATE ${PROJECT_BINARY_DIR}/generated)
-add_dependencies(tristereo tristereo_git_commit)
+target_compile_definitions(tristereo PRIVATE TRISTEREO_CLASSICAL_FRONT=1)
+add_dependencies(tristereo tristereo_full)
 install(TARGETS tristereo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
               ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real_pair.pt
@@ -180,7 +220,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/python/tristereo_reference.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/python)
 install(FILES ${PROJECT_SOURCE_DIR}/bench/python_reference_bench.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/bench)
-tristereo_use_torch_pch(tristereo)
+tristereo_use_torch_pch(tristereo_full)
 
 # `import tristereo` (pybind11, for Debian's /usr/bin/python3): build/python/tristereo*.so, installed
 # into <prefix>/lib/python3.X/dist-packages (on Debian's path for the default /usr/local).
@@ -250,9 +290,9 @@ if(TRISTEREO_ROS_FOUND)
   add_executable(tristereo_node ros/tristereo_node.cpp)
   target_link_libraries(tristereo_node PRIVATE tristereo_ros)
   target_compile_options(tristereo_node PRIVATE ${TRISTEREO_WARNINGS})
-  # `infer --bag`: recorded drives in and out.
-  target_link_libraries(tristereo PRIVATE tristereo_ros)
-  target_compile_definitions(tristereo PRIVATE TRISTEREO_WITH_ROS=1)
+  # `infer --bag`: recorded drives in and out (the full tool's).
+  target_link_libraries(tristereo_full PRIVATE tristereo_ros)
+  target_compile_definitions(tristereo_full PRIVATE TRISTEREO_WITH_ROS=1)
   install(TARGETS tristereo_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   # <prefix>/share/tristereo/ros is a ROS package (on ROS_PACKAGE_PATH: `roslaunch tristereo
   # tristereo.launch`); roslaunch looks for the node inside it, so a relative link leads there.

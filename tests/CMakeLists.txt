@@ -95,6 +95,12 @@ add_test(NAME installed_demo
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed_demo
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/installed_demo_test.cmake)
 
+# The classical front end (`tristereo`) against the full tool (`tristereo-full`).
+add_test(NAME front_end
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/front_end_check.sh $<TARGET_FILE:tristereo>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/front_end)
+set_tests_properties(front_end PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+
 # ONNX (run by ONNX Runtime) and TorchScript exports against `tristereo infer` on a real triple.
 add_test(NAME export_onnx_torchscript
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/export_check.py

@@ -22,11 +22,13 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/process.h"
+#include "core/threads.h"
 #include "data/datasets.h"
 #include "loss/losses.h"
 #include "model/kernel_path.h"
 #include "model/precision.h"
 #include "model/stage_timer.h"
+#include "model/tristereo_net.h"
 
 namespace tristereo::app {
 
@@ -158,7 +160,7 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     wide.num_disparities = o.matcher_maxdisp;
     TriSgmOptions tri;
     tri.maxdisp = o.matcher_maxdisp;
-    tri.threads = std::max(1, at::get_num_threads());
+    tri.threads = tool_threads();
     const auto times =
         time_interleaved(o.runs, {[&] { sgbm_disparity(s.left, s.narrow_view(), s.right, narrow); },
                                   [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, wide); },
@@ -200,7 +202,7 @@ void run_bench(const BenchOptions& o) {
     p.runs = o.runs;
     p.frames = o.frames;
     p.maxdisp = o.matcher_maxdisp;
-    p.threads = std::max(1, at::get_num_threads());
+    p.threads = tool_threads();
     report["processes"] = bench_processes(p);
   }
   nlohmann::ordered_json forward = nlohmann::ordered_json::array();

@@ -11,11 +11,12 @@
 #include "infer/bundled_data.h"
 #include "infer/guide_hints.h"
 #include "infer/matcher_agreement.h"
-#include "model/tristereo_net.h"
+#include "model/model_config.h"
 
 namespace tristereo {
 class Predictor;
 struct PredictorSettings;
+class TriStereoNet;  // model/tristereo_net.h: the commands that build one include it
 }  // namespace tristereo
 
 namespace tristereo::app {

@@ -23,8 +23,10 @@
 #include "eval/html_report.h"
 #include "infer/color_map.h"
 #include "infer/disparity_method.h"
+#include "infer/network_method.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
+#include "model/tristereo_net.h"
 
 namespace fs = std::filesystem;
 
@@ -76,7 +78,7 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
     auto predictor = std::make_shared<Predictor>(make_network(network), precision,
                                                  predictor_settings(o.predictor, o.hints));
     add_pair_network(*predictor, o.network);
-    return predictor;
+    return network_method(predictor);
   };
   std::vector<std::unique_ptr<DisparityMethod>> methods;
   auto add = [&](const MethodSettings& m) { methods.push_back(make_disparity_method(m, network)); };

@@ -15,6 +15,7 @@
 #include "core/file_util.h"
 #include "core/process.h"
 #include "io/state_dict.h"
+#include "model/tristereo_net.h"
 
 namespace tristereo::app {
 

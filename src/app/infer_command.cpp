@@ -1,4 +1,5 @@
-// `tristereo infer` and `tristereo demo`.
+// `tristereo infer` and `tristereo demo`; compiled twice: into the full tool, and with
+// TRISTEREO_CLASSICAL_FRONT into the classical front end (app/hand_over.h), without LibTorch.
 
 #include <fmt/format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -14,6 +15,7 @@
 #include <thread>
 
 #include "app/commands.h"
+#include "app/hand_over.h"
 #include "calib/calibration.h"
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
@@ -24,18 +26,23 @@
 #include "core/pipeline.h"
 #include "core/progress.h"
 #include "core/rig.h"
-#include "data/batch.h"
 #include "data/datasets.h"
 #include "data/frame_requests.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
-#include "data/video_frames.h"
 #include "infer/color_map.h"
 #include "infer/disparity_method.h"
 #include "infer/memory_estimate.h"
 #include "infer/outputs.h"
+#include "infer/predictor_settings.h"
+#ifndef TRISTEREO_CLASSICAL_FRONT  // the full tool's: the network, the metrics, videos
+#include "data/video_frames.h"
+#include "data/batch.h"
+#include "infer/network_method.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
+#include "model/precision.h"
+#endif
 #ifdef TRISTEREO_WITH_ROS
 #include "ros/bag_frames.h"
 #include "ros/ros_messages.h"
@@ -72,21 +79,23 @@ struct InferOptions {
   std::string hints = "none";   // none | tri-sgm | a file
 };
 
+#ifndef TRISTEREO_CLASSICAL_FRONT
 // The network a run uses: --weights or the bundled ones, with the rig's baseline ratio.
-Predictor make_predictor(const InferOptions& o, const RigGeometry* rig) {
+std::unique_ptr<DisparityMethod> make_network_method(const InferOptions& o,
+                                                     const RigGeometry* rig) {
   NetworkOptions options = o.network;
   if (options.weights.empty()) options.weights = bundled_weights_path();
   const Precision p = parse_precision(o.precision);
   spdlog::debug("precision {}{}", precision_name(p), o.precision == "auto" ? " (auto)" : "");
   // The weights do not depend on the ratio.
-  Predictor predictor(make_network(options), p, predictor_settings(o.predictor, o.hints),
-                      rig ? rig->ratio() : 0);
-  add_pair_network(predictor, o.network);
-  return predictor;
+  auto predictor = std::make_shared<Predictor>(
+      make_network(options), p, predictor_settings(o.predictor, o.hints), rig ? rig->ratio() : 0);
+  add_pair_network(*predictor, o.network);
+  return network_method(predictor);
 }
 
-DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt, double maxdisp,
-                                const std::string& name, const std::string& gt_name) {
+void report_metrics(const cv::Mat& disparity, const DisparityMap& gt, double maxdisp,
+                    const std::string& name, const std::string& gt_name) {
   const torch::Tensor p = map_to_tensor(disparity), g = map_to_tensor(gt.value),
                       v = map_to_tensor(gt.valid);
   const DisparityMetrics m = finalize(measure_disparity(p, g, v, maxdisp).all);
@@ -100,8 +109,29 @@ DisparityMetrics report_metrics(const cv::Mat& disparity, const DisparityMap& gt
       "{}: EPE {:.3f} px, D1 {:.2f} %, px-1 {:.2f} %, MRE {:.4f}, "
       "px-re-1 {:.2f} % over {} ground-truth pixels\n",
       name, m.epe, m.d1, m.px1, m.mre, m.pxre1, m.pixels);
-  return m;
 }
+#else
+// The classical front end has neither the network nor the metrics (LibTorch), nor ROS nor video
+// decoding: it hands the command line to the full tool (app/hand_over.h), before any work where
+// run_infer asks this.
+std::string needs_full_tool(const InferOptions& o) {
+  if (o.method == "net") return "--method net";
+  if (!o.gt.empty()) return "--gt (the metrics)";
+  if (!o.bag.empty()) return "--bag";
+  // OpenCV's video decoding loads ffmpeg and GStreamer: a tenth of a second of every start-up.
+  if (!o.video.empty()) return "--video";
+  return "";
+}
+
+std::unique_ptr<DisparityMethod> make_network_method(const InferOptions&, const RigGeometry*) {
+  hand_over_to_full_tool("--method net");
+}
+
+void report_metrics(const cv::Mat&, const DisparityMap&, double, const std::string&,
+                    const std::string&) {
+  hand_over_to_full_tool("--gt (the metrics)");
+}
+#endif
 
 // The network a run uses (--weights or the bundled ones, with the rig's ratio), or the
 // classical matcher --method names over [0, --maxdisp).
@@ -119,8 +149,7 @@ std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeo
   m.tri_sgm.fill = o.fill;
   m.max_memory_mb = o.predictor.max_memory_mb;
   m.seed_range = o.seed_range;
-  return make_disparity_method(m,
-                               [&] { return std::make_shared<Predictor>(make_predictor(o, rig)); });
+  return make_disparity_method(m, [&] { return make_network_method(o, rig); });
 }
 
 // One sample's prediction, before it is written.
@@ -394,6 +423,9 @@ std::unique_ptr<Dataset> open_stream(const InferOptions& o) {
     d.list = o.list;
     return make_dataset(d);
   }
+#ifdef TRISTEREO_CLASSICAL_FRONT  // --video is handed over before (needs_full_tool)
+  hand_over_to_full_tool("--video");
+#else
   std::vector<int64_t> counts;
   std::unique_ptr<Dataset> videos = make_video_dataset(o.video, &counts);
   for (size_t v = 0; v < counts.size(); ++v) {
@@ -403,6 +435,7 @@ std::unique_ptr<Dataset> open_stream(const InferOptions& o) {
     }
   }
   return videos;
+#endif
 }
 
 // --ratio, where named, must be the rig's.
@@ -469,6 +502,9 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
 }
 
 void run_infer(const InferOptions& o) {
+#ifdef TRISTEREO_CLASSICAL_FRONT
+  if (const std::string why = needs_full_tool(o); !why.empty()) hand_over_to_full_tool(why);
+#endif
   std::unique_ptr<RigGeometry> rig;
   std::unique_ptr<Rectifier> rectifier;
   if (!o.rig_path.empty() && !o.calib_path.empty()) {

@@ -1,4 +1,5 @@
-// The `tristereo` command line (docs/design.md §7).
+// The full tool's command line (docs/design.md §7): every command. The `tristereo` executable
+// a user runs is the classical front end (app/front_main.cpp), which hands it what needs LibTorch.
 
 #include <spdlog/spdlog.h>
 
@@ -7,234 +8,19 @@
 
 #include <filesystem>
 
+#include "app/command_line.h"
 #include "app/commands.h"
 #include "app/version.h"
 #include "core/allocator.h"
 #include "core/disparity_range.h"
 #include "core/error.h"
+#include "core/threads.h"
 #include "core/variant.h"
 #include "infer/predictor.h"
 #include "io/state_dict.h"
+#include "model/tristereo_net.h"
 
 namespace tristereo::app {
-
-void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
-  auto* w = cmd.add_option("--weights", weights,
-                           "weights: a tristereo checkpoint or a torch.save file (a dict of "
-                           "tensors, or one under 'model'/'state_dict'; 'module.' prefixes ok)");
-  if (weights_required)
-    w->required()->check(CLI::ExistingFile);
-  else
-    w->check(CLI::ExistingFile);
-  std::string variants;
-  for (const auto& v : variant_names()) variants += (variants.empty() ? "" : ", ") + v;
-  variant_option =
-      cmd.add_option("--variant", config.variant,
-                     "network variant (weights that name theirs must match): " + variants)
-          ->capture_default_str();
-  maxdisp_option =
-      cmd.add_option("--maxdisp", config.maxdisp,
-                     "maximum disparity, wide-baseline pixels, a multiple of 16 " +
-                         fmt::format("(default: the weights' own, {0} for the "
-                                     "bundled ones; the classical methods {0}; the same "
-                                     "weights run any)",
-                                     kDefaultMaxdisp))
-          ->check(between(16, ModelConfig::kMaxMaxdisp));
-  ratio_option = cmd.add_option("--ratio", config.ratio,
-                                "baseline ratio r = b_LR / b_LM >= 1 (default: the rig's, else "
-                                "the weights' own; the same weights run any)")
-                     ->capture_default_str()
-                     ->check(between(1, ModelConfig::kMaxRatio));
-  cmd.add_option("--batch-norm", batch_norm,
-                 "batch-norm statistics at inference: input (each image's own, as the bundled "
-                 "weights were trained with batch 1) or running (the weights' running averages)")
-      ->check(CLI::IsMember({"input", "running"}))
-      ->capture_default_str();
-  cmd.add_flag("--partial", partial,
-               "load the weights that match and report the rest, instead of refusing");
-}
-
-void NetworkOptions::add_pair_weights_to(CLI::App& cmd) {
-  cmd.add_option("--pair-weights", pair_weights,
-                 "weights that run stereo pairs (R fed as M; 'none': --weights for them too); "
-                 "default: the bundled pair weights (data/weights/tristereo_real_pair.pt) when "
-                 "--weights is not given, else --weights")
-      ->check(CLI::ExistingFile | CLI::IsMember({"none"}));
-}
-
-CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what) {
-  return cmd
-      .add_option("--precision", precision,
-                  "fp32, bf16 (oneDNN autocast, fp32 weights) or auto: bf16 where the CPU has "
-                  "native bf16 (AVX512-BF16/AMX), else fp32" +
-                      what)
-      ->check(CLI::IsMember({"fp32", "bf16", "auto"}));
-}
-
-void add_min_confidence_option(CLI::App& cmd, double& min_confidence, const std::string& what) {
-  cmd.add_option("--min-confidence", min_confidence, what)->check(between(0.0, 1.0));
-}
-
-namespace {
-
-void add_confidence_radius_option(CLI::App& cmd, double& radius) {
-  cmd.add_option("--confidence-radius", radius,
-                 "net: the confidence is the probability mass within this many px of the "
-                 "estimate")
-      ->capture_default_str()
-      ->check(above(0));
-}
-
-void add_refinement_options(CLI::App& cmd, WeightedMedianOptions& o) {
-  cmd.add_option("--refine-radius", o.radius,
-                 "net: radius (px) of the weighted median, guided by the Left view, that moves the "
-                 "disparity's edges to the image's colour edges; 0: the network's output as it is")
-      ->capture_default_str()
-      ->check(between(0, WeightedMedianOptions::kMaxRadius));
-  cmd.add_option("--refine-sigma", o.sigma,
-                 "net: colour difference (8-bit levels) at which a neighbour's weight in that "
-                 "median falls to e^-1/2")
-      ->capture_default_str()
-      ->check(between(WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma));
-  cmd.add_option("--refine-min-confidence", o.min_confidence,
-                 "net: only the pixels of at least this confidence count in that median's "
-                 "windows (the others take their values from sure neighbours); 0: all pixels")
-      ->capture_default_str()
-      ->check(between(0.0, 1.0));
-}
-
-void add_estimate_option(CLI::App& cmd, double& radius) {
-  cmd.add_option("--estimate-radius", radius,
-                 "net: the disparity is the mean of the network's distribution within this many "
-                 "px of its most probable disparity (on the stronger side of a depth edge rather "
-                 "than between the two); 0: the mean over all disparities, as trained")
-      ->capture_default_str()
-      ->check(between(0.0, 1024.0));
-}
-
-void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
-  cmd.add_option("--matcher-agreement", agreement.max_difference,
-                 "net: where tri-sgm's disparity lies within this many px of the network's, the "
-                 "pixel takes tri-sgm's (the network picks the surface, the matching of the "
-                 "images the sub-pixel value on it); 0: the network's value everywhere")
-      ->capture_default_str()
-      ->check(between(0.0, MatcherAgreement::kMaxDifference));
-  cmd.add_option("--matcher-trust", agreement.trust_confidence,
-                 "net: tri-sgm's pixels of at least this confidence take its value whatever the "
-                 "network's (with --matcher-agreement above 0); 0: off")
-      ->capture_default_str()
-      ->check(between(0.0, 1.0));
-}
-
-void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
-                      const std::string& other) {
-  cmd.add_option("--hints", hints,
-                 "net: sparse disparities that guide the network's cost volumes: none (the "
-                 "paper's network), tri-sgm (its pixels of at least --hint-min-confidence)" +
-                     other)
-      ->capture_default_str();
-  cmd.add_option("--hint-min-confidence", min_confidence,
-                 "net with --hints tri-sgm: tri-sgm's pixels of at least this confidence guide")
-      ->capture_default_str()
-      ->check(between(0.0, 1.0));
-}
-
-void add_upscale_option(CLI::App& cmd, double& target) {
-  cmd.add_option("--upscale-target", target,
-                 "net: where a first estimate's 99th-percentile disparity is below this share of "
-                 "maxdisp (by 1.25x or more), the views are upscaled to bring it there (at most "
-                 "4x) and the network runs again; 0: off")
-      ->capture_default_str()
-      ->check(between(0.0, 1.0));
-}
-
-}  // namespace
-
-void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::string& hints,
-                           const std::string& other) {
-  add_confidence_radius_option(cmd, settings.confidence_radius);
-  add_refinement_options(cmd, settings.refinement);
-  add_upscale_option(cmd, settings.upscale_target);
-  add_estimate_option(cmd, settings.estimate_radius);
-  add_agreement_option(cmd, settings.agreement);
-  add_hint_options(cmd, hints, settings.hints.min_confidence, other);
-  cmd.add_option("--max-memory", settings.max_memory_mb,
-                 "MB a prediction keeps within (default: what the machine has free, or the "
-                 "cgroup's limit): a method whose estimated peak exceeds it is refused before it "
-                 "allocates, naming the estimate, and the network's upscaling is held to what fits")
-      ->check(at_least(0.0));
-}
-
-HintSource hint_source(const std::string& hints) {
-  return hints == "none" || hints == "tri-sgm" ? parse_hint_source(hints) : HintSource::kSample;
-}
-
-PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints) {
-  settings.hints.source = hint_source(hints);
-  return settings;
-}
-
-CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range) {
-  return cmd.add_flag("--seed-range", seed_range,
-                      "sgbm and tri-sgm on a stream: each frame after the first searches 1.2 "
-                      "times the 99.5th percentile of the previous frame's disparities plus 8 px "
-                      "(rounded up to 16, at least 32, at most --maxdisp) instead of the whole "
-                      "range; a scene that comes nearer widens it again");
-}
-
-void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
-  const std::string group = "tri-sgm";
-  cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")
-      ->capture_default_str()
-      ->check(between(0, 2000))
-      ->group(group);
-  cmd.add_option("--tri-sgm-p2", o.p2, "tri-sgm: penalty of a larger step (less across edges)")
-      ->capture_default_str()
-      ->check(between(0, 2000))
-      ->group(group);
-  cmd.add_option("--intensity-weight", o.intensity_weight,
-                 "tri-sgm: weight of the intensity (Birchfield-Tomasi) term beside census; 0: "
-                 "census alone (robust to exposure differences between the cameras)")
-      ->capture_default_str()
-      ->check(between(0.0, 16.0))
-      ->group(group);
-  cmd.add_option("--intensity-cap", o.intensity_cap,
-                 "tri-sgm: grey levels at which the intensity term is truncated")
-      ->capture_default_str()
-      ->check(between(1, 255))
-      ->group(group);
-  cmd.add_option("--gradient-weight", o.gradient_weight,
-                 "tri-sgm: weight of the same term on the horizontal gradient (Sobel, clipped to "
-                 "+-63); 0: off")
-      ->capture_default_str()
-      ->check(between(0.0, 16.0))
-      ->group(group);
-  cmd.add_option("--gradient-cap", o.gradient_cap,
-                 "tri-sgm: gradient levels at which the gradient term is truncated")
-      ->capture_default_str()
-      ->check(between(1, 255))
-      ->group(group);
-  cmd.add_option("--tri-sgm-median", o.median,
-                 "tri-sgm: side of the median filter of the disparities (before the speckle "
-                 "filter): odd, 3..15 weighted, 3 or 5 plain (--tri-sgm-median-sigma 0); 0: off")
-      ->capture_default_str()
-      ->check(CLI::IsMember({0, 3, 5, 7, 9, 11, 13, 15}))
-      ->group(group);
-  cmd.add_option("--tri-sgm-median-sigma", o.median_sigma,
-                 "tri-sgm: grey difference at which a neighbour's weight in that median falls to "
-                 "e^-1/2 (the median moves depth edges to the Left image's edges); 0: a plain "
-                 "median")
-      ->capture_default_str()
-      ->check(between(0.0, WeightedMedianOptions::kMaxSigma))
-      ->group(group);
-  cmd.add_option("--tri-sgm-median-span", o.median_span,
-                 "tri-sgm: the weighted median only where a window's disparities span more than "
-                 "this (px: depth edges, outliers), the plain 3x3 median elsewhere; 0: weighted "
-                 "everywhere")
-      ->capture_default_str()
-      ->check(between(0.0, 1024.0))
-      ->group(group);
-}
 
 namespace {
 
@@ -287,64 +73,26 @@ void add_pair_network(Predictor& predictor, const NetworkOptions& options) {
 int main(int argc, char** argv) {
   using namespace tristereo;
   keep_freed_memory_for_reuse();
-  CLI::App app{
-      "tristereo: dense disparity, depth and 3D points from a trinocular multi-baseline rig "
-      "(TriStereoNet)"};
-  app.require_subcommand(1);
-  app::GlobalOptions global;
-  app.add_option("--threads", global.threads, "CPU threads (default: all cores)")
-      ->check(app::between(1, app::GlobalOptions::kMaxThreads));
-  app.add_flag("-v,--verbose", global.verbose, "more output");
-
-  app.set_version_flag("--version", app::version_text);  // computed only when asked
-
+  app::CommandLine line;
+  line.app.set_version_flag("--version", app::version_text);  // computed only when asked
   // In the order a user meets them: --help lists them so.
-  std::function<void()> run;
-  app::add_demo_command(app, run);
-  app::add_infer_command(app, run);
-  app::add_eval_command(app, run);
-  app::add_calibrate_command(app, run);
-  app::add_rectify_command(app, run);
-  app::add_train_command(app, run);
-  app::add_synth_command(app, run);
-  app::add_bench_command(app, run);
-  app::add_profile_command(app, run);
-  app::add_export_command(app, run);
-
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // A misspelt command reaches CLI11 as a stray argument ("A subcommand is required"): say
-    // which word was not a command, and what the commands are.
-    if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && app.get_subcommands().empty()) {
-      for (const std::string& word : app.remaining()) {
-        if (word.empty() || word[0] == '-') continue;
-        std::string names;
-        for (const CLI::App* c : app.get_subcommands({})) {
-          names += (names.empty() ? "" : ", ") + c->get_name();
-        }
-        std::cerr << "unknown command '" << word << "': the commands are " << names
-                  << " (tristereo --help)\n";
-        return 2;
-      }
+  app::add_demo_command(line.app, line.run);
+  app::add_infer_command(line.app, line.run);
+  app::add_eval_command(line.app, line.run);
+  app::add_calibrate_command(line.app, line.run);
+  app::add_rectify_command(line.app, line.run);
+  app::add_train_command(line.app, line.run);
+  app::add_synth_command(line.app, line.run);
+  app::add_bench_command(line.app, line.run);
+  app::add_profile_command(line.app, line.run);
+  app::add_export_command(line.app, line.run);
+  if (const std::optional<int> status = app::parse_command_line(line, argc, argv)) return *status;
+  at::set_num_threads(tool_threads());
+  return app::run_command([&] {
+    try {
+      line.run();
+    } catch (const c10::Error& e) {  // LibTorch's message without its C++ backtrace
+      throw Error(e.what_without_backtrace());
     }
-    return app.exit(e);
-  }
-  spdlog::set_pattern(app::kLogPattern);
-  spdlog::set_level(global.verbose ? spdlog::level::debug : spdlog::level::info);
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  at::set_num_threads(global.threads > 0 ? global.threads : cores);
-  try {
-    run();
-  } catch (const Error& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  } catch (const c10::Error& e) {
-    spdlog::error("{}", e.what_without_backtrace());
-    return 1;
-  } catch (const std::exception& e) {  // std::filesystem, OpenCV, allocation: still an error line
-    spdlog::error("{}", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

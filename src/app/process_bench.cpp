@@ -117,7 +117,10 @@ nlohmann::ordered_json bench_processes(const ProcessBenchOptions& o) {
   if (o.runs < 1 || o.frames < 1)
     throw Error("bench --processes: --runs and --frames must be >= 1");
   const ScratchDir scratch("tristereo_bench_");
-  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  // The `tristereo` a user runs (the front end beside the full tool), else this executable.
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  const fs::path front = exe.parent_path() / "tristereo";
+  const std::string self = fs::exists(front) ? front.string() : exe.string();
   const std::string log = scratch.path + "/process.log";
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
   std::cout << "| input | method | one image, whole process (s) | stream: compute per frame (s) "

@@ -20,7 +20,8 @@ struct ProcessBenchOptions {
 };
 
 // For a KITTI-size stereo pair (the bundled KITTI 2015 000000, 1242x375) and a 640x480 triple
-// (the bundled Art, resized) and each method, this executable run as `infer`: the median wall
+// (the bundled Art, resized) and each method, `tristereo infer` (the front end beside this
+// executable, app/hand_over.h): the median wall
 // time of one image as its own process (loading, first-call set-up, the work, writing); the
 // frame rate, compute time per frame and peak memory of `infer --frames` over `frames` copies;
 // and the median round trip of a request to `infer --stdin` after its first. Prints a table;

@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "model/profile.h"
+#include "model/tristereo_net.h"
 
 namespace tristereo::app {
 

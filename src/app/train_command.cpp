@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "app/commands.h"
+#include "model/tristereo_net.h"
 #include "train/trainer.h"
 
 namespace tristereo::app {

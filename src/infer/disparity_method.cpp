@@ -1,6 +1,5 @@
 #include "infer/disparity_method.h"
 
-#include <ATen/Parallel.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -10,6 +9,7 @@
 
 #include "core/clock.h"
 #include "core/error.h"
+#include "core/threads.h"
 #include "infer/memory_estimate.h"
 
 namespace tristereo {
@@ -44,20 +44,6 @@ void check_classical(const std::string& method, int range, double estimate, cons
                "give a lower --maxdisp or smaller images");
   if (t) t->memory_estimate = estimate;
 }
-
-class NetworkMethod : public DisparityMethod {
- public:
-  explicit NetworkMethod(std::shared_ptr<Predictor> predictor)
-      : DisparityMethod("net", "network", static_cast<double>(predictor->net().config().maxdisp),
-                        true),
-        predictor_(std::move(predictor)) {}
-  cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
-    return predictor_->predict(s, t, confidence);
-  }
-
- private:
-  std::shared_ptr<Predictor> predictor_;
-};
 
 // A stream's search range (MethodSettings::seed_range): the whole range until a frame has been
 // matched, then what the last one needed; without seeding, always the whole range.
@@ -118,7 +104,7 @@ class TriSgmMethod : public DisparityMethod {
     TriSgmOptions o = settings_.tri_sgm;
     o.ratio = settings_.ratio;
     const int full = classical_range(s, settings_.range);
-    o.threads = std::max(1, at::get_num_threads());
+    o.threads = tool_threads();
     // The whole range's memory, so that a stream that widens its range later still fits.
     check_classical("tri-sgm", full, tri_sgm_peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
@@ -182,14 +168,11 @@ int seeded_range(const cv::Mat& previous, int full) {
   return std::clamp(range, std::min(32, full), full);
 }
 
-std::unique_ptr<DisparityMethod> network_method(std::shared_ptr<Predictor> predictor) {
-  return std::make_unique<NetworkMethod>(std::move(predictor));
-}
-
 std::unique_ptr<DisparityMethod> make_disparity_method(
-    const MethodSettings& settings, const std::function<std::shared_ptr<Predictor>()>& network) {
+    const MethodSettings& settings,
+    const std::function<std::unique_ptr<DisparityMethod>()>& network) {
   settings.validate();
-  if (settings.method == "net") return network_method(network());
+  if (settings.method == "net") return network();
   if (settings.method == "sgbm") return std::make_unique<SgbmMethod>(settings);
   return std::make_unique<TriSgmMethod>(settings);
 }

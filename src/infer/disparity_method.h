@@ -1,9 +1,9 @@
 #pragma once
 
 // One seam for every way the tool turns a sample's views into a disparity: the network (a
-// Predictor), OpenCV's StereoSGBM and tri-sgm. `infer`, `eval` and `bench` choose a method here,
-// by name, from one settings struct; what each method needs besides (the network's weights) is
-// handed in, so that this layer knows no command line.
+// Predictor, infer/network_method.h), OpenCV's StereoSGBM and tri-sgm. `infer`, `eval` and `bench`
+// choose a method here, by name, from one settings struct; what each method needs besides (the
+// network's weights) is handed in, so that this layer knows no command line.
 
 #include <functional>
 #include <memory>
@@ -14,7 +14,7 @@
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
 #include "data/sample.h"
-#include "infer/predictor.h"
+#include "infer/predict_times.h"
 
 namespace tristereo {
 
@@ -62,13 +62,12 @@ class DisparityMethod {
   bool has_confidence_;
 };
 
-// The network behind `predictor`, shared (its networks serve one prediction at a time).
-std::unique_ptr<DisparityMethod> network_method(std::shared_ptr<Predictor> predictor);
-
-// The method settings.method names: net from `network` (called only then), sgbm on
-// settings.sgbm_pair, tri-sgm on settings.tri_sgm.views; an unknown name is an Error naming it.
+// The method settings.method names: net from `network` (called only then: network_method in
+// infer/network_method.h; this layer does not link LibTorch), sgbm on settings.sgbm_pair, tri-sgm
+// on settings.tri_sgm.views (on tool_threads() threads); an unknown name is an Error naming it.
 std::unique_ptr<DisparityMethod> make_disparity_method(
-    const MethodSettings& settings, const std::function<std::shared_ptr<Predictor>()>& network);
+    const MethodSettings& settings,
+    const std::function<std::unique_ptr<DisparityMethod>()>& network);
 
 // The search range of a classical method on `sample`: settings' range rounded up to 16, or
 // (range 0) from its ground truth; `share` scales the range to the matched pair (1 / ratio for

@@ -12,6 +12,7 @@
 
 #include "core/clock.h"
 #include "core/error.h"
+#include "core/threads.h"
 #include "data/batch.h"
 #include "infer/memory_estimate.h"
 
@@ -81,7 +82,7 @@ cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) con
       return sample.hints;
     case HintSource::kTriSgm:
       return tri_sgm_hints(sample, ratio_of(sample), static_cast<int>(net_->config().maxdisp),
-                           settings_.hints.min_confidence, at::get_num_threads(), matcher);
+                           settings_.hints.min_confidence, tool_threads(), matcher);
   }
   return {};
 }
@@ -181,10 +182,10 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     stage_done();
   }
   if (settings_.agreement.enabled()) {
-    out = matcher.disparity.empty()
-              ? agree_with_matcher(sample, out, ratio_of(sample), settings_.agreement,
-                                   at::get_num_threads())
-              : take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence);
+    out =
+        matcher.disparity.empty()
+            ? agree_with_matcher(sample, out, ratio_of(sample), settings_.agreement, tool_threads())
+            : take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence);
   }
   const auto t2 = clock::now();
   if (times) {

@@ -15,12 +15,14 @@
 #include "core/disparity_range.h"
 #include "core/error.h"
 #include "core/rig.h"
+#include "core/threads.h"
 #include "data/batch.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/bundled_data.h"
 #include "infer/disparity_method.h"
 #include "infer/network_loading.h"
+#include "infer/network_method.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
@@ -258,6 +260,7 @@ class PythonPredictor {
     settings_.max_memory_mb = max_memory_mb;
     settings_.validate();
     at::set_num_threads(threads);
+    set_tool_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
     net_ = load_inference_network(weights_, maxdisp.value_or(0), statistics);
@@ -324,6 +327,7 @@ class PythonMatcher {
     settings_.max_memory_mb = max_memory_mb;
     settings_.validate();
     at::set_num_threads(threads);
+    set_tool_threads(threads);
   }
 
   PythonPrediction match(const py::array& left, const std::optional<py::array>& middle,
@@ -336,7 +340,7 @@ class PythonMatcher {
     {
       py::gil_scoped_release release;
       const std::unique_ptr<DisparityMethod> method = make_disparity_method(
-          settings, []() -> std::shared_ptr<Predictor> { return nullptr; });  // never asked
+          settings, []() -> std::unique_ptr<DisparityMethod> { return nullptr; });  // never asked
       disparity = method->predict(s, nullptr, method->has_confidence() ? &confidence : nullptr);
     }
     return prediction_of(disparity, confidence, geometry);

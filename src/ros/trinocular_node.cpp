@@ -15,6 +15,7 @@
 #include "core/clock.h"
 #include "core/disparity_range.h"
 #include "core/error.h"
+#include "core/threads.h"
 #include "data/image_io.h"
 #include "ros/ros_messages.h"
 
@@ -104,6 +105,7 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
       matcher_(streams_, settings_.slop) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   at::set_num_threads(settings_.threads > 0 ? settings_.threads : cores);
+  set_tool_threads(settings_.threads);
   if (!settings_.calib.empty()) {
     calibration_ = std::make_unique<TrinocularCalibration>(read_calibration(settings_.calib));
     rectifier_ = std::make_unique<Rectifier>(*calibration_);
@@ -199,8 +201,8 @@ DisparityMethod& TrinocularNode::method_for(double ratio) {
     MethodSettings m = settings_.method;
     m.ratio = ratio;
     method_ = make_disparity_method(m, [&] {
-      return load_predictor(settings_.network, parse_precision(settings_.precision),
-                            settings_.predictor, ratio);
+      return network_method(load_predictor(settings_.network, parse_precision(settings_.precision),
+                                           settings_.predictor, ratio));
     });
     method_ratio_ = ratio;
   }

@@ -23,6 +23,7 @@
 #include "core/stamp_matcher.h"
 #include "infer/disparity_method.h"
 #include "infer/network_loading.h"
+#include "infer/network_method.h"
 
 namespace tristereo::ros_bridge {
 

@@ -21,6 +21,7 @@
 #include "data/augment.h"
 #include "data/batch.h"
 #include "eval/evaluation.h"
+#include "infer/network_method.h"
 #include "infer/predictor.h"
 #include "io/state_dict.h"
 #include "io/torch_file.h"

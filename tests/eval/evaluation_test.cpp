@@ -13,7 +13,7 @@ using Planes = testing::PlaneDataset;
 
 std::vector<std::unique_ptr<DisparityMethod>> classical_methods() {
   std::vector<std::unique_ptr<DisparityMethod>> methods;
-  auto none = []() -> std::shared_ptr<Predictor> { return nullptr; };
+  auto none = []() -> std::unique_ptr<DisparityMethod> { return nullptr; };
   MethodSettings m;
   m.range = 32;
   m.method = "sgbm";

@@ -26,7 +26,7 @@ Sample plane_sample(bool binocular) {
 }
 
 std::unique_ptr<DisparityMethod> classical(MethodSettings m) {
-  return make_disparity_method(m, []() -> std::shared_ptr<Predictor> {
+  return make_disparity_method(m, []() -> std::unique_ptr<DisparityMethod> {
     ADD_FAILURE() << "a classical method built the network";
     return nullptr;
   });

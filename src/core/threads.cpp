@@ -1,0 +1,24 @@
+#include "core/threads.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
+namespace tristereo {
+
+namespace {
+
+std::atomic<int> g_threads{0};  // 0: not set
+
+int all_cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+}  // namespace
+
+void set_tool_threads(int n) { g_threads = n > 0 ? n : all_cores(); }
+
+int tool_threads() {
+  const int n = g_threads;
+  return n > 0 ? n : all_cores();
+}
+
+}  // namespace tristereo

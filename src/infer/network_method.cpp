@@ -1,0 +1,27 @@
+#include "infer/network_method.h"
+
+namespace tristereo {
+
+namespace {
+
+class NetworkMethod : public DisparityMethod {
+ public:
+  explicit NetworkMethod(std::shared_ptr<Predictor> predictor)
+      : DisparityMethod("net", "network", static_cast<double>(predictor->net().config().maxdisp),
+                        true),
+        predictor_(std::move(predictor)) {}
+  cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
+    return predictor_->predict(s, t, confidence);
+  }
+
+ private:
+  std::shared_ptr<Predictor> predictor_;
+};
+
+}  // namespace
+
+std::unique_ptr<DisparityMethod> network_method(std::shared_ptr<Predictor> predictor) {
+  return std::make_unique<NetworkMethod>(std::move(predictor));
+}
+
+}  // namespace tristereo
