@@ -13,6 +13,11 @@ docs/training.md, "A learned last stage (2026-12-17)".
   last_stage_study.py fills DIR     tri-sgm's holes filled from its nearest kept values along the
                                     row (and column), the one nearest the network's value, or the
                                     network's where none is within T px
+  last_stage_study.py holes DIR     tri-sgm's holes split by their neighbours along the row: an
+                                    occlusion (the right one nearer by more than 1 px) filled
+                                    from the left, the others the network's (where it is
+                                    confident, where the hole is wide, where it lies between the
+                                    neighbours' values), else filled; per image with --per-image
   last_stage_study.py hint_blocks DIR  tri-sgm's confident pixels as hints pooled to the cost
                                     volume's 4 x 4 blocks (mean, median, nearest the centre):
                                     how far each block's hint lies from the ground truth
@@ -240,6 +245,45 @@ def fills(cand):
                 show(k, v)
 
 
+def holes(cand, per_image=False):
+    for mode in MODES:
+        for split, sets in (('training', TRAIN), ('validation', VAL)):
+            out = {}
+            for s in sets:
+                r = load(cand, s, mode)
+                gt, net, sgm, fill = r['gt'], r['net'], r['sgm'], r['fill']
+                kept = sgm > 0
+                left, right = (nearest_kept(sgm, kept, 1, rev) for rev in (False, True))
+                start = left == 0  # a row's start, out of the Right view: an occlusion
+                right = np.where(right > 0, right, left)
+                idx = np.arange(sgm.shape[1])[None].repeat(sgm.shape[0], 0).astype(np.float32)
+                xl, xr = (nearest_kept(np.where(kept, idx + 1, 0), kept, 1, rev) for rev in
+                          (False, True))
+                width = np.where((xl > 0) & (xr > 0), xr - xl, 1e6)
+                hole = ~kept
+                occlusion = hole & (start | (right > left + 1))
+                other = hole & ~occlusion
+                between = (net >= np.minimum(left, right) - 1) & (net <= np.maximum(left, right) + 1)
+                c = {'tri-sgm filled': fill, 'kept, else the network': np.where(kept, sgm, net),
+                     'occlusions filled, else the network': np.where(hole & ~occlusion, net, fill)}
+                for t in (0.3, 0.6):
+                    c[f'.. else the network where conf >= {t}'] = np.where(
+                        other & (r['net_c'] >= t), net, fill)
+                for w in (4, 16):
+                    c[f'.. else the network in holes >= {w} px'] = np.where(
+                        other & (width >= w), net, fill)
+                c['.. else the network within 1 px of [l, r]'] = np.where(other & between, net, fill)
+                for k, v in c.items():
+                    out.setdefault(k, []).append(metrics(v, gt))
+                if per_image and split == 'validation':
+                    a, b = metrics(fill, gt), metrics(c['.. else the network within 1 px of [l, r]'], gt)
+                    print(f'{mode} {os.path.basename(s):12s} >20 px %: tri-sgm filled {a[3]:.3f}, '
+                          f'bounded holes {b[3]:.3f}')
+            print(f'== {mode} {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
+            for k, v in out.items():
+                show(k, v)
+
+
 def hint_blocks(cand, factor=4):
     def blocks(a):
         h, w = a.shape[0] // factor * factor, a.shape[1] // factor * factor
@@ -284,9 +328,11 @@ def hint_blocks(cand, factor=4):
 
 
 if __name__ == '__main__':
-    if len(sys.argv) < 3 or sys.argv[1] not in ('dump', 'rules', 'train', 'fills', 'hint_blocks'):
+    if len(sys.argv) < 3 or sys.argv[1] not in ('dump', 'rules', 'train', 'fills', 'holes',
+                                                'hint_blocks'):
         sys.exit(__doc__)
     {'dump': lambda: dump(sys.argv[2]), 'rules': lambda: rules(sys.argv[2]),
      'fills': lambda: fills(sys.argv[2]), 'hint_blocks': lambda: hint_blocks(sys.argv[2]),
+     'holes': lambda: holes(sys.argv[2], '--per-image' in sys.argv),
      'train': lambda: train(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else 'last_stage.pt')
      }[sys.argv[1]]()

@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <map>
+
 #include "app/commands.h"
 #include "core/disparity_range.h"
 #include "core/variant.h"
@@ -116,6 +118,15 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
                  "network's (with --matcher-agreement above 0); 0: off")
       ->capture_default_str()
       ->check(between(0.0, 1.0));
+  const std::map<std::string, MatcherHoles> holes = {{"network", MatcherHoles::kNetwork},
+                                                     {"bounded", MatcherHoles::kBounded}};
+  cmd.add_option("--matcher-holes", agreement.holes,
+                 "net: what tri-sgm's holes take (with --matcher-agreement above 0): bounded (the "
+                 "default: an occlusion, where the hole's right neighbour along the row is nearer "
+                 "than its left one by more than the bound, the left one's value; elsewhere the "
+                 "network's where it lies within the bound of its two neighbours' values, else the "
+                 "left one's) or network (the network's value)")
+      ->transform(CLI::CheckedTransformer(holes));
 }
 
 void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,

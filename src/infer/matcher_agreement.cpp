@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -22,14 +23,58 @@ void MatcherAgreement::validate() const {
   }
 }
 
-TriSgmOptions agreement_matcher_options(const Sample& sample, const cv::Mat& network, double ratio,
-                                        const MatcherAgreement& agreement, int threads) {
-  double largest = 0;
-  cv::minMaxLoc(network, nullptr, &largest);
+MatcherHoles parse_matcher_holes(const std::string& name) {
+  if (name == "network") return MatcherHoles::kNetwork;
+  if (name == "bounded") return MatcherHoles::kBounded;
+  throw Error("--matcher-holes '" + name + "': expected network or bounded");
+}
+
+std::string matcher_holes_name(MatcherHoles holes) {
+  return holes == MatcherHoles::kNetwork ? "network" : "bounded";
+}
+
+namespace {
+
+// MatcherHoles::kBounded on `out` (the network's values in the matcher's holes), row by row.
+void bound_holes(const cv::Mat& matcher, double bound, cv::Mat& out) {
+  std::vector<float> right(static_cast<size_t>(matcher.cols));
+  for (int y = 0; y < matcher.rows; ++y) {
+    const float* m = matcher.ptr<float>(y);
+    float* o = out.ptr<float>(y);
+    float next = 0;  // the nearest kept value to the right (0: none)
+    for (int x = matcher.cols - 1; x >= 0; --x) {
+      if (m[x] > 0) next = m[x];
+      right[static_cast<size_t>(x)] = next;
+    }
+    float last = 0;  // to the left
+    for (int x = 0; x < matcher.cols; ++x) {
+      if (m[x] > 0) {
+        last = m[x];
+        continue;
+      }
+      const float r = right[static_cast<size_t>(x)] > 0 ? right[static_cast<size_t>(x)] : last;
+      if (r <= 0) continue;  // no kept value in the row: the network's
+      const float l = last;
+      // The row's start (no kept value to its left) lies outside the Right view: an occlusion,
+      // which tri-sgm's fill gives its right neighbour's value.
+      if (l <= 0) {
+        o[x] = r;
+        continue;
+      }
+      const bool occlusion = r > l + bound;
+      const bool inside = o[x] >= std::min(l, r) - bound && o[x] <= std::max(l, r) + bound;
+      if (occlusion || !inside) o[x] = l;
+    }
+  }
+}
+
+}  // namespace
+
+TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, double ratio,
+                                        int threads) {
   TriSgmOptions o;
-  // Disparities the network could agree with, no more: the cost volume grows with the range.
-  const int needed = static_cast<int>(std::ceil(largest + agreement.max_difference)) + 1;
-  o.maxdisp = std::clamp((needed + 15) / 16 * 16, 16, 1024);
+  const int below_width = std::max(16, (sample.left.cols - 1) / 16 * 16);
+  o.maxdisp = std::clamp((maxdisp + 15) / 16 * 16, 16, std::min(1024, below_width));
   o.ratio = ratio;
   o.views = sample.binocular ? TriSgmViews::kWide : TriSgmViews::kBoth;
   o.threads = threads;
@@ -51,14 +96,17 @@ cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
     take |= (matcher > 0) & (confidence >= agreement.trust_confidence);
   }
   matcher.copyTo(out, take);
+  if (agreement.enabled() && agreement.holes == MatcherHoles::kBounded) {
+    bound_holes(matcher, agreement.max_difference, out);
+  }
   return out;
 }
 
-cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, double ratio,
+cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int maxdisp, double ratio,
                            const MatcherAgreement& agreement, int threads) {
   agreement.validate();
   if (!agreement.enabled()) return network.clone();
-  const TriSgmOptions o = agreement_matcher_options(sample, network, ratio, agreement, threads);
+  const TriSgmOptions o = agreement_matcher_options(sample, maxdisp, ratio, threads);
   const TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
   return take_agreeing(network, r.disparity, agreement, r.confidence);
 }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <string>
+
 #include <opencv2/core.hpp>
 
 #include "classical/tri_sgm.h"
@@ -7,13 +9,26 @@
 
 namespace tristereo {
 
+// What tri-sgm's holes (no kept value) take in the agreement step.
+enum class MatcherHoles {
+  kNetwork,  // the network's value
+  // Bounded by the hole's neighbours along the row, its nearest kept values to the left (l) and
+  // right (r): where r > l + the bound, an occlusion (the background left of a nearer surface,
+  // which the Right view does not see), l; elsewhere the network's value where it lies within
+  // the bound of [min(l, r), max(l, r)], else l (tri-sgm's own fill); a row's start, which the
+  // Right view does not see, r. The network then shapes a hole between the surfaces around it
+  // but paints no surface there that neither side has.
+  kBounded,
+};
+MatcherHoles parse_matcher_holes(const std::string& name);  // network | bounded; Error otherwise
+std::string matcher_holes_name(MatcherHoles holes);
+
 // The network decides which surface a pixel lies on, the matching of the images where on it:
 // wherever tri-sgm's disparity (valid, unfilled) lies within `max_difference` px of the
 // network's, the pixel takes tri-sgm's value. The network's sub-pixel errors are its weakness on
 // real images (a quarter-resolution cost volume: its errors below 1 px average 0.35 px on
-// Tsukuba, tri-sgm's 0.19, docs/training.md); its gross errors are fewer than the matcher's
-// where the matcher has none to check (holes, occlusions, untextured walls), so those pixels and
-// every disagreement beyond the bound keep the network's value.
+// Tsukuba, tri-sgm's 0.19, docs/training.md). Where the matcher has no value (holes, occlusions,
+// untextured walls) `holes` decides.
 struct MatcherAgreement {
   // Wide-scale px; 0: off. 1 px keeps the network's every decision above the sub-pixel level
   // (on the 13 training sets: EPE 1.132 -> 1.074 px, D1 5.90 -> 5.92 %; wider bounds lower the
@@ -28,24 +43,32 @@ struct MatcherAgreement {
   // 2.209 / 10.65); on the 13 training sets, which the network was trained on, 0.3 had the lowest
   // EPE (docs/training.md, "A learned last stage"). 0.01 takes nearly every pixel tri-sgm keeps.
   double trust_confidence = 0.01;
+  // On the validation sets (docs/training.md, "tri-sgm's holes bounded by their neighbours"),
+  // kBounded against kNetwork: triples EPE 1.005 / D1 3.81 % against 1.169 / 5.10, pairs 1.551 /
+  // 7.14 against 2.207 / 10.62; tri-sgm's filled output 1.027 / 3.88 and 1.597 / 7.34.
+  MatcherHoles holes = MatcherHoles::kBounded;
 
   // A bound of 0 turns the whole step off, the trusted pixels with it: the network's own output.
   bool enabled() const { return max_difference > 0; }
   void validate() const;  // throws Error naming the bound
 };
 
-// tri-sgm's options for checking the `network` disparity of `sample`: both pairs of a triple at
-// `ratio`, the wide pair of a stereo pair; the range just above the network's largest disparity.
-TriSgmOptions agreement_matcher_options(const Sample& sample, const cv::Mat& network, double ratio,
-                                        const MatcherAgreement& agreement, int threads);
+// tri-sgm's options for checking a network's disparity of `sample`: both pairs of a triple at
+// `ratio`, the wide pair of a stereo pair; over the network's range `maxdisp` (what `--method
+// tri-sgm` searches beside it), held below the image's width. (A range cut to just above the
+// network's largest estimate changed tri-sgm's holes: with kBounded, Lampshade2's EPE 0.83 ->
+// 0.94 px, docs/training.md.)
+TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, double ratio,
+                                        int threads);
 
 // `network` (CV_32FC1) with `matcher`'s value where that is valid (> 0) and within the bound, and
-// where its `confidence` (CV_32FC1; needed with trust_confidence > 0) reaches trust_confidence.
+// where its `confidence` (CV_32FC1; needed with trust_confidence > 0) reaches trust_confidence;
+// the matcher's holes as `holes` says (with the step enabled).
 cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
                       const MatcherAgreement& agreement, const cv::Mat& confidence = {});
 
-// Both: tri-sgm on the sample's views, then take_agreeing.
-cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, double ratio,
+// Both: tri-sgm on the sample's views over [0, maxdisp), then take_agreeing.
+cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int maxdisp, double ratio,
                            const MatcherAgreement& agreement, int threads);
 
 }  // namespace tristereo

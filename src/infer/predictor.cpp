@@ -182,10 +182,10 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     stage_done();
   }
   if (settings_.agreement.enabled()) {
-    out =
-        matcher.disparity.empty()
-            ? agree_with_matcher(sample, out, ratio_of(sample), settings_.agreement, tool_threads())
-            : take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence);
+    out = matcher.disparity.empty()
+              ? agree_with_matcher(sample, out, static_cast<int>(net_->config().maxdisp),
+                                   ratio_of(sample), settings_.agreement, tool_threads())
+              : take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence);
   }
   const auto t2 = clock::now();
   if (times) {

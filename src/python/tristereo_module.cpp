@@ -240,7 +240,7 @@ class PythonPredictor {
                   const std::optional<std::string>& pair_weights, double estimate_radius,
                   double matcher_agreement, double matcher_trust, const std::string& hints,
                   double hint_min_confidence, double confidence_radius, double refine_sigma,
-                  double max_memory_mb)
+                  double max_memory_mb, const std::string& matcher_holes)
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
@@ -255,6 +255,7 @@ class PythonPredictor {
     settings_.upscale_target = upscale_target;
     settings_.agreement.max_difference = matcher_agreement;
     settings_.agreement.trust_confidence = matcher_trust;
+    settings_.agreement.holes = parse_matcher_holes(matcher_holes);
     settings_.hints.source = parse_hint_source(hints);
     settings_.hints.min_confidence = hint_min_confidence;
     settings_.max_memory_mb = max_memory_mb;
@@ -410,7 +411,7 @@ PYBIND11_MODULE(tristereo, m) {
           py::init<const std::optional<std::string>&, const std::string&, int,
                    std::optional<int64_t>, const std::string&, int, double, double,
                    const std::optional<std::string>&, double, double, double, const std::string&,
-                   double, double, double, double>(),
+                   double, double, double, double, const std::string&>(),
           py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
           py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
@@ -425,6 +426,7 @@ PYBIND11_MODULE(tristereo, m) {
           py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
           py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
           py::arg("max_memory_mb") = PredictorSettings{}.max_memory_mb,
+          py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
@@ -439,7 +441,8 @@ PYBIND11_MODULE(tristereo, m) {
           "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
           "off), as tristereo infer --matcher-agreement; matcher_trust: tri-sgm's pixels of at "
           "least "
-          "this confidence take its value (0: off), as --matcher-trust; hints: what guides the "
+          "this confidence take its value (0: off), as --matcher-trust; matcher_holes: what "
+          "tri-sgm's holes take, bounded or network, as --matcher-holes; hints: what guides the "
           "network's cost "
           "volumes, none or tri-sgm (its pixels of at least hint_min_confidence), as tristereo "
           "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "

@@ -21,19 +21,52 @@ TEST(MatcherAgreement, TakesTheMatchersValueOnlyWhereValidAndWithinTheBound) {
     matcher.at<float>(y, 2) = 11.5f;
     matcher.at<float>(y, 3) = 9.0f;
   }
-  // The bound alone (no trusted pixels).
-  const cv::Mat out = take_agreeing(network, matcher, MatcherAgreement{1.0, 0.0});
+  // The bound alone (no trusted pixels), holes the network's.
+  const MatcherHoles holes = MatcherHoles::kNetwork;
+  const cv::Mat out = take_agreeing(network, matcher, MatcherAgreement{1.0, 0.0, holes});
   for (int y = 0; y < 2; ++y) {
     EXPECT_FLOAT_EQ(out.at<float>(y, 0), 10.4f);
     EXPECT_FLOAT_EQ(out.at<float>(y, 1), 0.6f);
     EXPECT_FLOAT_EQ(out.at<float>(y, 2), 10.0f);
     EXPECT_FLOAT_EQ(out.at<float>(y, 3), 9.0f);
   }
-  EXPECT_FLOAT_EQ(take_agreeing(network, matcher, MatcherAgreement{2.0, 0.0}).at<float>(0, 2),
-                  11.5f);
+  EXPECT_FLOAT_EQ(
+      take_agreeing(network, matcher, MatcherAgreement{2.0, 0.0, holes}).at<float>(0, 2), 11.5f);
   EXPECT_EQ(cv::norm(take_agreeing(network, matcher, MatcherAgreement{0}), network, cv::NORM_INF),
             0);
   EXPECT_EQ(network.at<float>(0, 0), 10.0f);  // the input is left as it is
+}
+
+// kBounded, row by row (matcher 0 = a hole; the network's value in brackets where it matters):
+//   occlusion: 5 [18] [19] 20  -> 5, 5 (a nearer surface to its right: the background)
+//   span:      8 [6.5] [30] 5  -> 6.5 (inside [5 - 1, 8 + 1]), 8 (outside: tri-sgm's fill)
+//   start:     [3] [9.5] 9 9   -> 9, 9 (the row's start, out of the Right view: filled)
+//   no value:  all holes       -> the network's
+TEST(MatcherAgreement,
+     BoundedHolesKeepTheNetworkBetweenTheirNeighboursAndTheBackgroundInOcclusions) {
+  const cv::Mat network = (cv::Mat_<float>(4, 4) << 5, 18, 19, 20,  //
+                           8, 6.5f, 30, 5,                          //
+                           3, 9.5f, 9, 9,                           //
+                           1, 2, 3, 4);
+  const cv::Mat matcher = (cv::Mat_<float>(4, 4) << 5, 0, 0, 20,  //
+                           8, 0, 0, 5,                            //
+                           0, 0, 9, 9,                            //
+                           0, 0, 0, 0);
+  const cv::Mat want = (cv::Mat_<float>(4, 4) << 5, 5, 5, 20,  //
+                        8, 6.5f, 8, 5,                         //
+                        9, 9, 9, 9,                            //
+                        1, 2, 3, 4);
+  MatcherAgreement a;  // the default: bounded, 1 px
+  a.trust_confidence = 0;
+  EXPECT_EQ(a.holes, MatcherHoles::kBounded);
+  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a), want, cv::NORM_INF), 0);
+  // The step off leaves the holes alone too.
+  a.max_difference = 0;
+  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a), network, cv::NORM_INF), 0);
+  EXPECT_EQ(parse_matcher_holes(matcher_holes_name(MatcherHoles::kNetwork)),
+            MatcherHoles::kNetwork);
+  EXPECT_EQ(parse_matcher_holes("bounded"), MatcherHoles::kBounded);
+  EXPECT_THROW(parse_matcher_holes("fill"), Error);
 }
 
 TEST(MatcherAgreement, TrustedPixelsTakeTheMatchersValueWhateverTheNetworks) {
@@ -44,6 +77,7 @@ TEST(MatcherAgreement, TrustedPixelsTakeTheMatchersValueWhateverTheNetworks) {
   const cv::Mat confidence = (cv::Mat_<float>(1, 4) << 0.9f, 0.5f, 0.2f, 1.0f);
   MatcherAgreement a;
   a.trust_confidence = 0.5;
+  a.holes = MatcherHoles::kNetwork;
   const cv::Mat out = take_agreeing(network, matcher, a, confidence);
   EXPECT_FLOAT_EQ(out.at<float>(0, 0), 30.f);
   EXPECT_FLOAT_EQ(out.at<float>(0, 1), 30.f);  // at the threshold
@@ -76,8 +110,10 @@ TEST(MatcherAgreement, TheMatcherFixesTheFractionAndKeepsTheNetworksGrossErrors)
     for (int x = 0; x < w; ++x)
       network.at<float>(y, x) =
           static_cast<float>(plane.disparity(x) + (gross.contains({x, y}) ? 6.0 : 0.45));
-  // The bound alone: the trusted pixels would take the matcher's value in the block too.
-  const cv::Mat out = agree_with_matcher(s, network, 2.0, MatcherAgreement{1.0, 0.0}, 2);
+  // The bound alone: the trusted pixels would take the matcher's value in the block too; its
+  // holes the network's.
+  const cv::Mat out = agree_with_matcher(s, network, 32, 2.0,
+                                         MatcherAgreement{1.0, 0.0, MatcherHoles::kNetwork}, 2);
   double before = 0, after = 0;
   int n = 0;
   for (int y = 8; y < h - 8; ++y)
@@ -94,21 +130,18 @@ TEST(MatcherAgreement, TheMatcherFixesTheFractionAndKeepsTheNetworksGrossErrors)
   EXPECT_LT(after / n, 0.25) << "mean error " << after / n;  // tri-sgm's sub-pixel precision
 }
 
-TEST(MatcherAgreement, RangeJustAboveTheNetworksAndTheWidePairForStereoPairs) {
-  cv::Mat network(4, 4, CV_32F, cv::Scalar(3.0f));
-  network.at<float>(1, 2) = 37.2f;
+TEST(MatcherAgreement, TheNetworksRangeBelowTheWidthAndTheWidePairForStereoPairs) {
   Sample s;
-  s.left = s.right = s.middle = cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(0));
-  TriSgmOptions o = agreement_matcher_options(s, network, 2.5, MatcherAgreement{1.0}, 3);
-  EXPECT_EQ(o.maxdisp, 48);  // 37.2 + 1 px of agreement, rounded up to 16
+  s.left = s.right = s.middle = cv::Mat(4, 200, CV_8UC3, cv::Scalar::all(0));
+  TriSgmOptions o = agreement_matcher_options(s, 128, 2.5, 3);
+  EXPECT_EQ(o.maxdisp, 128);
   EXPECT_EQ(o.ratio, 2.5);
   EXPECT_EQ(o.views, TriSgmViews::kBoth);
   EXPECT_EQ(o.threads, 3);
-  network.at<float>(1, 2) = 46.5f;  // 46.5 + 1 + the level above it: 49 levels
-  EXPECT_EQ(agreement_matcher_options(s, network, 2, MatcherAgreement{1.0}, 1).maxdisp, 64);
+  EXPECT_EQ(agreement_matcher_options(s, 100, 2, 1).maxdisp, 112);  // rounded up to 16
+  EXPECT_EQ(agreement_matcher_options(s, 256, 2, 1).maxdisp, 192);  // below the 200 px width
   s.binocular = true;
-  EXPECT_EQ(agreement_matcher_options(s, network, 1, MatcherAgreement{1.0}, 1).views,
-            TriSgmViews::kWide);
+  EXPECT_EQ(agreement_matcher_options(s, 128, 1, 1).views, TriSgmViews::kWide);
 }
 
 TEST(MatcherAgreement, BadBoundsAreRefusedByName) {

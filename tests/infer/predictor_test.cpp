@@ -258,8 +258,9 @@ TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
     const cv::Mat network = predictor.predict(s);
     change(predictor, [](PredictorSettings& p) { p.agreement = MatcherAgreement{}; });
     // By hand: tri-sgm on both pairs at the network's ratio, on the wide pair of a stereo pair.
-    const cv::Mat want = agree_with_matcher(s, network, s.binocular ? 1.0 : 2.0, MatcherAgreement{},
-                                            at::get_num_threads());
+    const cv::Mat want =
+        agree_with_matcher(s, network, static_cast<int>(net->config().maxdisp),
+                           s.binocular ? 1.0 : 2.0, MatcherAgreement{}, at::get_num_threads());
     EXPECT_GT(cv::norm(got, network, cv::NORM_INF), 1e-3) << s.binocular;  // the test can fail
     EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0) << s.binocular;
   }
