@@ -127,15 +127,27 @@ cli_raw = tristereo.read_pfm(os.path.join(out, 'disparity.pfm'))
 check(float(np.abs(rr0.disparity - cli_raw).max()) <= 1e-4, 'refine_radius=0: as infer')
 check(float(np.abs(rr0.disparity - r.disparity).max()) > 1e-2, 'the refinement changes it')
 # tri-sgm's agreement (on by default) moves values by at most its bound, 1 px, where its trusted
-# pixels do not take them whatever the network's.
+# pixels do not take them whatever the network's and its holes keep the network's value.
 unmatched = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0,
                                matcher_agreement=0)
 ru = unmatched.predict(views['left'], views['middle'], views['right'])
-untrusted = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0)
-moved = np.abs(ru.disparity - untrusted.predict(views['left'], views['middle'],
-                                                views['right']).disparity)
+untrusted = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
+                                matcher_holes='network')
+rn = untrusted.predict(views['left'], views['middle'], views['right'])
+moved = np.abs(ru.disparity - rn.disparity)
 check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
       f'matcher_agreement: moves some values, by at most 1 px ({moved.max():.3f})')
+# The bounded holes (the default) change tri-sgm's holes alone: the same tri-sgm (the network's
+# range, 128, both pairs) through the Matcher marks them.
+bounded = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0)
+changed = np.abs(bounded.predict(views['left'], views['middle'], views['right']).disparity -
+                 rn.disparity) > 1e-6
+holes = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2).match(
+    views['left'], views['middle'], views['right']).disparity == 0
+check(changed.any() and not (changed & ~holes).any(),
+      f'matcher_holes=bounded: changes {int(changed.sum())} pixels, all in tri-sgm\'s holes')
+check(raises(tristereo.Error, 'matcher-holes', lambda: tristereo.Predictor(matcher_holes='fill')),
+      'matcher_holes: a bad rule is named')
 check(raises(tristereo.Error, 'matcher agreement',
              lambda: tristereo.Predictor(matcher_agreement=-1)),
       'bad matcher_agreement: tristereo.Error')
