@@ -6,7 +6,8 @@ packages=(
   libtorch-dev libgloo-dev  # LibTorch (CPU, oneDNN, c10d) and the Gloo headers c10d needs
   libopenblas0-openmp     # LibTorch's BLAS, in place of netlib's unoptimised reference BLAS
   gnuplot-nox             # training curves
-  libopencv-dev           # image codecs, colour maps, StereoSGBM
+  libopencv-dev           # colour maps, StereoSGBM, calibration
+  libpng-dev libjpeg-dev  # the image codecs (data/image_codec)
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev     # `import tristereo`

@@ -41,6 +41,11 @@ tristereo_library(tristereo_io
 tristereo_use_torch_pch(tristereo_io)
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d ximgproc videoio)
+# The image codecs (data/image_codec): libpng and libjpeg, not OpenCV's imgcodecs (GDAL and 140
+# libraries at start-up); the tests read with imgcodecs as the independent truth.
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(ZLIB REQUIRED)
 # Classical matchers (OpenCV's SGBM, tri-sgm) and the edge-aware refinement of disparity maps:
 # beside the model, below data, which labels training samples with them; no LibTorch.
 tristereo_library(tristereo_classical
@@ -51,6 +56,7 @@ tristereo_library(tristereo_classical
     classical/tri_sgm_aggregate.cpp
     classical/tri_sgm_select.cpp
     classical/weighted_median.cpp
+    classical/weighted_median_filter.cpp
     classical/window_range.cpp
   DEPS tristereo_core ${OpenCV_LIBS})
 target_include_directories(tristereo_classical SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -66,6 +72,7 @@ target_include_directories(tristereo_calib SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 tristereo_library(tristereo_data
   SOURCES
     data/pfm.cpp
+    data/image_codec.cpp
     data/image_io.cpp
     data/disparity_io.cpp
     data/list_file.cpp
@@ -81,7 +88,7 @@ tristereo_library(tristereo_data
     data/synthetic/texture.cpp
     data/synthetic/ray_tracer.cpp
     data/synthetic/generator.cpp
-  DEPS tristereo_core tristereo_classical ${OpenCV_LIBS})
+  DEPS tristereo_core tristereo_classical ${OpenCV_LIBS} PNG::PNG JPEG::JPEG ZLIB::ZLIB)
 target_include_directories(tristereo_data SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # Samples as tensors (the network's and the metrics' input): the one data file with LibTorch.

@@ -7,6 +7,7 @@ add_executable(tristereo_tests
   core/bounded_queue_test.cpp
   core/pipeline_test.cpp
   core/stamp_matcher_test.cpp
+  core/allocator_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
   model/guided_volume_test.cpp
@@ -30,6 +31,7 @@ add_executable(tristereo_tests
   classical/weighted_median_test.cpp
   classical/window_range_test.cpp
   data/pfm_test.cpp
+  data/image_codec_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp
   data/frame_requests_test.cpp

@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <iostream>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "app/commands.h"
 #include "calib/calibration.h"

@@ -59,9 +59,13 @@ void hand_over_to_full_tool(const std::string& why) {
 int main(int argc, char** argv) {
   using namespace tristereo;
   app::keep_command_line(argc, argv);
+  // Huge pages (core/allocator.h): glibc reads its tunables only at start-up, so the full tool
+  // inherits them and this process starts again with them (where that fails, it goes on without).
+  const bool restart = ask_for_huge_pages();
   if (!app::front_command(argc, argv)) {
     return app::run_command([] { app::hand_over_to_full_tool("this command"); });
   }
+  if (restart) execv("/proc/self/exe", argv);
   keep_freed_memory_for_reuse();
   app::CommandLine line;
   app::add_infer_command(line.app, line.run);

@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/clock.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/process.h"
+#include "data/image_io.h"
 #include "infer/bundled_data.h"
 
 namespace tristereo::app {
@@ -40,12 +40,11 @@ std::vector<Input> inputs(const std::string& dir) {
   for (const auto& [view, name] : std::vector<std::pair<std::string, std::string>>{
            {"left", "view1"}, {"middle", "view3"}, {"right", "view5"}}) {
     const std::string from = samples + "/middlebury2005/Art/" + name + ".png";
-    const cv::Mat image = cv::imread(from, cv::IMREAD_COLOR);
-    if (image.empty()) throw Error(from + ": cannot read the bundled sample");
+    const cv::Mat image = read_image_as_stored(from);
     cv::Mat resized;
     cv::resize(image, resized, cv::Size(640, 480), 0, 0, cv::INTER_CUBIC);
     const std::string to = dir + "/art640_" + view + ".png";
-    if (!cv::imwrite(to, resized)) throw Error(to + ": cannot write");
+    write_image_as_stored(to, resized);
     triple.views[view] = to;
   }
   return {pair, triple};

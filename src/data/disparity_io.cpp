@@ -2,10 +2,10 @@
 
 #include <cmath>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "data/image_codec.h"
 #include "data/pfm.h"
 
 namespace tristereo {
@@ -22,8 +22,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 cv::Mat decode_integer_map(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw Error(path + ": no such disparity file");
   const std::vector<uint8_t> bytes = read_file_bytes(path);
-  cv::Mat raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw Error(path + ": cannot decode disparity image (truncated or corrupt)");
+  const cv::Mat raw = decode_image(bytes, path);
   if (raw.channels() != 1) {
     throw Error(path + ": disparity image has " + std::to_string(raw.channels()) +
                 " channels, expected 1");
@@ -101,8 +100,7 @@ void write_disparity_kitti_png(const std::string& path, const DisparityMap& disp
   cv::Mat out;
   scaled.convertTo(out, CV_16U);  // rounds and saturates
   if (!disparity.valid.empty()) out.setTo(0, disparity.valid == 0);
-  std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", out, bytes)) throw Error(path + ": PNG encoding failed");
+  const std::vector<uint8_t> bytes = encode_image(out, ".png", path);
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <iterator>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "data/image_codec.h"
 
 namespace tristereo {
 
@@ -41,25 +41,7 @@ cv::Mat read_image_as_stored(const std::string& path) {
   if (truncated_jpeg(bytes)) {
     throw Error(path + ": a JPEG cut short (no end-of-image marker): its lower rows are missing");
   }
-  cv::Mat raw;
-  try {
-    raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw Error(path + ": cannot decode image (" + e.msg + ")");
-  }
-  if (raw.empty()) {
-    throw Error(path + ": cannot decode image (truncated, corrupt or not an image format " +
-                "tristereo reads: PNG, PGM/PPM, JPEG)");
-  }
-  if (raw.depth() != CV_8U && raw.depth() != CV_16U) {
-    throw Error(path + ": unsupported pixel depth (expected 8- or 16-bit integers)");
-  }
-  const int channels = raw.channels();
-  if (channels != 1 && channels != 3 && channels != 4) {
-    throw Error(path + ": " + std::to_string(channels) +
-                " channels; expected grey (1), RGB (3) or RGBA (4)");
-  }
-  return raw;
+  return decode_image(bytes, path);
 }
 
 cv::Mat view_from_pixels(const cv::Mat& raw, PixelScaling scaling) {
@@ -92,21 +74,13 @@ void write_png(const std::string& path, const cv::Mat& image) {
   }
   cv::Mat out = eight;
   if (eight.channels() == 3) cv::cvtColor(eight, out, cv::COLOR_RGB2BGR);
-  std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", out, bytes)) throw Error(path + ": PNG encoding failed");
+  const std::vector<uint8_t> bytes = encode_image(out, ".png", path);
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 void write_image_as_stored(const std::string& path, const cv::Mat& image) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  std::vector<uint8_t> bytes;
-  bool encoded = false;
-  try {
-    encoded = !ext.empty() && cv::imencode(ext, image, bytes);
-  } catch (const cv::Exception& e) {
-    throw Error(path + ": cannot encode the image as '" + ext + "' (" + e.err + ")");
-  }
-  if (!encoded) throw Error(path + ": cannot encode the image as '" + ext + "'");
+  const std::vector<uint8_t> bytes =
+      encode_image(image, std::filesystem::path(path).extension().string(), path);
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 

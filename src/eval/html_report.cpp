@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "data/image_codec.h"
 
 namespace tristereo {
 
@@ -109,9 +109,7 @@ std::string png_data_uri(const cv::Mat& rgb, int max_width) {
   }
   cv::Mat bgr = eight;
   if (eight.channels() == 3) cv::cvtColor(eight, bgr, cv::COLOR_RGB2BGR);
-  std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", bgr, bytes)) throw Error("report: PNG encoding failed");
-  return "data:image/png;base64," + base64(bytes);
+  return "data:image/png;base64," + base64(encode_image(bgr, ".png", "report"));
 }
 
 std::string html_report(const std::vector<ReportMethod>& methods, std::vector<ReportImage> images,

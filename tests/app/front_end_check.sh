@@ -13,6 +13,11 @@ if ldd "$front" | grep -E 'libtorch|libc10' >/dev/null; then
   fail "$front loads LibTorch: $(ldd "$front" | grep -E 'libtorch|libc10' | tr '\n' ' ')"
 fi
 
+# Nor OpenCV's codecs, which load GDAL and 140 libraries (data/image_codec.h).
+if ldd "$front" | grep -E 'libopencv_imgcodecs|libgdal' >/dev/null; then
+  fail "$front loads OpenCV's codecs: $(ldd "$front" | grep -E 'imgcodecs|gdal' | tr '\n' ' ')"
+fi
+
 # The same options, the same help (the usage line names the program that runs).
 diff <("$front" infer --help | grep -v '^Usage:') <("$full" infer --help | grep -v '^Usage:') >/dev/null ||
   fail "infer --help differs between $front and $full"
@@ -39,4 +44,4 @@ status=$?
 set -e
 [ "$status" -ne 0 ] || fail "a missing full tool did not fail"
 grep -q "tristereo-full cannot be run" <<<"$out" || fail "a missing full tool was not named: $out"
-echo "front end: no LibTorch, the same infer options and files, the rest handed over"
+echo "front end: no LibTorch nor OpenCV codecs, the same infer options and files, the rest handed over"
