@@ -103,31 +103,44 @@ def show(label, rows):
     print(f'{label:28s}', ' '.join(f'{v:7.3f}' for v in np.mean(rows, 0)))
 
 
-def rules(cand):
+def compare(cand, candidates, on_image=None):
+    """Per mode and split, the mean metrics of the maps `candidates(r)` gives (a dict, name:
+    disparity) over the images; `on_image(mode, split, set, r, maps)` sees each image's."""
     for mode in MODES:
         for split, sets in (('training', TRAIN), ('validation', VAL)):
             out = {}
             for s in sets:
                 r = load(cand, s, mode)
-                gt, net, sgm, sc = r['gt'], r['net'], r['sgm'], r['sgm_c']
-                valid = sgm > 0
-                agree = valid & (np.abs(sgm - net) <= 1)
-                c = {'network': net, 'tri-sgm filled': r['fill']}
-                for t in (0.0, 0.3, 0.5):  # the default pipeline's agreement step at trust t
-                    c[f'agreement, trust {t}'] = np.where(agree | (valid & (sc >= t)), sgm, net)
-                base = c['agreement, trust 0.3']
-                for t in (0.4, 0.6):  # the network unsure: tri-sgm filled
-                    c[f'+ filled where conf < {t}'] = np.where(r['net_c'] < t, r['fill'], base)
-                e_net = np.abs(net - gt)
-                c['oracle (unfilled, network)'] = np.where(valid & (np.abs(sgm - gt) < e_net),
-                                                           sgm, net)
-                c['oracle (filled, network)'] = np.where(np.abs(r['fill'] - gt) < e_net,
-                                                         r['fill'], net)
+                c = candidates(r)
                 for k, v in c.items():
-                    out.setdefault(k, []).append(metrics(v, gt))
+                    out.setdefault(k, []).append(metrics(v, r['gt']))
+                if on_image:
+                    on_image(mode, split, s, r, c)
             print(f'== {mode} {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
             for k, v in out.items():
                 show(k, v)
+
+
+def rules_candidates(r):
+    gt, net, sgm, sc = r['gt'], r['net'], r['sgm'], r['sgm_c']
+    valid = sgm > 0
+    agree = valid & (np.abs(sgm - net) <= 1)
+    c = {'network': net, 'tri-sgm filled': r['fill']}
+    for t in (0.0, 0.3, 0.5):  # the default pipeline's agreement step at trust t
+        c[f'agreement, trust {t}'] = np.where(agree | (valid & (sc >= t)), sgm, net)
+    base = c['agreement, trust 0.3']
+    for t in (0.4, 0.6):  # the network unsure: tri-sgm filled
+        c[f'+ filled where conf < {t}'] = np.where(r['net_c'] < t, r['fill'], base)
+    e_net = np.abs(net - gt)
+    c['oracle (unfilled, network)'] = np.where(valid & (np.abs(sgm - gt) < e_net),
+                                               sgm, net)
+    c['oracle (filled, network)'] = np.where(np.abs(r['fill'] - gt) < e_net,
+                                             r['fill'], net)
+    return c
+
+
+def rules(cand):
+    compare(cand, rules_candidates)
 
 
 class LastStage(nn.Module):
@@ -215,73 +228,66 @@ def nearest_kept(d, kept, axis, reverse):
     return out if axis == 1 else out.T
 
 
-def fills(cand):
-    for mode in MODES:
-        for split, sets in (('training', TRAIN), ('validation', VAL)):
-            out = {}
-            for s in sets:
-                r = load(cand, s, mode)
-                gt, net, sgm = r['gt'], r['net'], r['sgm']
-                kept = sgm > 0
-                rows = [nearest_kept(sgm, kept, 1, rev) for rev in (False, True)]
-                cols = [nearest_kept(sgm, kept, 0, rev) for rev in (False, True)]
+def fills_candidates(r):
+    net, sgm = r['net'], r['sgm']
+    kept = sgm > 0
+    rows = [nearest_kept(sgm, kept, 1, rev) for rev in (False, True)]
+    cols = [nearest_kept(sgm, kept, 0, rev) for rev in (False, True)]
 
-                def nearest_net(cands):
-                    c = np.stack([np.where(x > 0, x, 1e6) for x in cands])
-                    i = np.argmin(np.abs(c - net[None]), 0)
-                    return np.take_along_axis(c, i[None], 0)[0]
-                c = {'network': net, 'tri-sgm filled': r['fill'],
-                     'kept, else the network': np.where(kept, sgm, net)}
-                for name, cands in (('row', rows), ('row and column', rows + cols)):
-                    p = nearest_net(cands)
-                    c[f'{name} value nearest the network'] = np.where(kept, sgm, p)
-                    for t in (4, 8):
-                        c[f'{name}, network beyond {t} px'] = np.where(
-                            kept, sgm, np.where(np.abs(p - net) > t, net, p))
-                for k, v in c.items():
-                    out.setdefault(k, []).append(metrics(v, gt))
-            print(f'== {mode} {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
-            for k, v in out.items():
-                show(k, v)
+    def nearest_net(cands):
+        c = np.stack([np.where(x > 0, x, 1e6) for x in cands])
+        i = np.argmin(np.abs(c - net[None]), 0)
+        return np.take_along_axis(c, i[None], 0)[0]
+    c = {'network': net, 'tri-sgm filled': r['fill'],
+         'kept, else the network': np.where(kept, sgm, net)}
+    for name, cands in (('row', rows), ('row and column', rows + cols)):
+        p = nearest_net(cands)
+        c[f'{name} value nearest the network'] = np.where(kept, sgm, p)
+        for t in (4, 8):
+            c[f'{name}, network beyond {t} px'] = np.where(
+                kept, sgm, np.where(np.abs(p - net) > t, net, p))
+    return c
+
+
+def fills(cand):
+    compare(cand, fills_candidates)
+
+
+def holes_candidates(r):
+    net, sgm, fill = r['net'], r['sgm'], r['fill']
+    kept = sgm > 0
+    left, right = (nearest_kept(sgm, kept, 1, rev) for rev in (False, True))
+    start = left == 0  # a row's start, out of the Right view: an occlusion
+    right = np.where(right > 0, right, left)
+    idx = np.arange(sgm.shape[1])[None].repeat(sgm.shape[0], 0).astype(np.float32)
+    xl, xr = (nearest_kept(np.where(kept, idx + 1, 0), kept, 1, rev) for rev in
+              (False, True))
+    width = np.where((xl > 0) & (xr > 0), xr - xl, 1e6)
+    hole = ~kept
+    occlusion = hole & (start | (right > left + 1))
+    other = hole & ~occlusion
+    between = (net >= np.minimum(left, right) - 1) & (net <= np.maximum(left, right) + 1)
+    c = {'tri-sgm filled': fill, 'kept, else the network': np.where(kept, sgm, net),
+         'occlusions filled, else the network': np.where(hole & ~occlusion, net, fill)}
+    for t in (0.3, 0.6):
+        c[f'.. else the network where conf >= {t}'] = np.where(
+            other & (r['net_c'] >= t), net, fill)
+    for w in (4, 16):
+        c[f'.. else the network in holes >= {w} px'] = np.where(
+            other & (width >= w), net, fill)
+    c['.. else the network within 1 px of [l, r]'] = np.where(other & between, net, fill)
+    return c
 
 
 def holes(cand, per_image=False):
-    for mode in MODES:
-        for split, sets in (('training', TRAIN), ('validation', VAL)):
-            out = {}
-            for s in sets:
-                r = load(cand, s, mode)
-                gt, net, sgm, fill = r['gt'], r['net'], r['sgm'], r['fill']
-                kept = sgm > 0
-                left, right = (nearest_kept(sgm, kept, 1, rev) for rev in (False, True))
-                start = left == 0  # a row's start, out of the Right view: an occlusion
-                right = np.where(right > 0, right, left)
-                idx = np.arange(sgm.shape[1])[None].repeat(sgm.shape[0], 0).astype(np.float32)
-                xl, xr = (nearest_kept(np.where(kept, idx + 1, 0), kept, 1, rev) for rev in
-                          (False, True))
-                width = np.where((xl > 0) & (xr > 0), xr - xl, 1e6)
-                hole = ~kept
-                occlusion = hole & (start | (right > left + 1))
-                other = hole & ~occlusion
-                between = (net >= np.minimum(left, right) - 1) & (net <= np.maximum(left, right) + 1)
-                c = {'tri-sgm filled': fill, 'kept, else the network': np.where(kept, sgm, net),
-                     'occlusions filled, else the network': np.where(hole & ~occlusion, net, fill)}
-                for t in (0.3, 0.6):
-                    c[f'.. else the network where conf >= {t}'] = np.where(
-                        other & (r['net_c'] >= t), net, fill)
-                for w in (4, 16):
-                    c[f'.. else the network in holes >= {w} px'] = np.where(
-                        other & (width >= w), net, fill)
-                c['.. else the network within 1 px of [l, r]'] = np.where(other & between, net, fill)
-                for k, v in c.items():
-                    out.setdefault(k, []).append(metrics(v, gt))
-                if per_image and split == 'validation':
-                    a, b = metrics(fill, gt), metrics(c['.. else the network within 1 px of [l, r]'], gt)
-                    print(f'{mode} {os.path.basename(s):12s} >20 px %: tri-sgm filled {a[3]:.3f}, '
-                          f'bounded holes {b[3]:.3f}')
-            print(f'== {mode} {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
-            for k, v in out.items():
-                show(k, v)
+    def show_image(mode, split, s, r, c):
+        if split == 'validation':
+            bounded = c['.. else the network within 1 px of [l, r]']
+            a, b = metrics(r['fill'], r['gt']), metrics(bounded, r['gt'])
+            print(f'{mode} {os.path.basename(s):12s} >20 px %: tri-sgm filled {a[3]:.3f}, '
+                  f'bounded holes {b[3]:.3f}')
+
+    compare(cand, holes_candidates, show_image if per_image else None)
 
 
 def hint_blocks(cand, factor=4):
