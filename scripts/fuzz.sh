@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
 #   scripts/fuzz.sh [SECONDS per target, default 60] [TARGET...]   (default: every target)
-# Targets: the PFM reader, list files, rig descriptions, the torch.save pickle interpreter, the
+# Targets: the PFM reader, the image decoders, list files, rig descriptions, the torch.save pickle interpreter, the
 # training-recipe parser. Crashes are written to
 # build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
@@ -36,6 +36,9 @@ run_target() {
 run_target pfm pfm src/data/pfm.cpp src/core/file_util.cpp
 run_target list_file list src/data/list_file.cpp
 run_target rig rig src/core/rig.cpp src/core/file_util.cpp
+extra_libs=(-lpng -ljpeg)
+run_target image_codec image src/data/image_codec.cpp
+extra_libs=()
 # LibTorch itself is not instrumented: coverage and checks are those of our interpreter.
 flags+=(-isystem /usr/include/torch/csrc/api/include)
 extra_libs=(-ltorch -ltorch_cpu -lc10)

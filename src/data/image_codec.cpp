@@ -21,6 +21,8 @@ namespace tristereo {
 
 namespace {
 
+constexpr int64_t kMaxCompression = 2048;  // decoded bytes per file byte (check_size)
+
 // libpng and libjpeg report errors by longjmp; the functions that call setjmp below hold only
 // trivially destructible locals (skipping a destructor would be undefined), and what outlives
 // an error lives in their callers.
@@ -28,11 +30,21 @@ struct ImageShape {
   int rows = 0, cols = 0, channels = 0, depth = CV_8U;
 };
 
-void check_size(const ImageShape& s, const std::string& name) {
+// A header may promise any size; what a file of `file_bytes` can hold is bounded (deflate packs at
+// most 1032:1; a JPEG of real content far less), so that a few bytes cannot make the reader
+// allocate gigabytes.
+void check_size(const ImageShape& s, const std::string& name, size_t file_bytes) {
   if (s.rows <= 0 || s.cols <= 0) throw Error(name + ": an image of no pixels");
-  if (int64_t{s.rows} * s.cols > kMaxImagePixels) {
-    throw Error(name + ": " + std::to_string(s.cols) + "x" + std::to_string(s.rows) +
-                " pixels, more than the " + std::to_string(kMaxImagePixels) + " tristereo reads");
+  const int64_t pixels = int64_t{s.rows} * s.cols;
+  const std::string size = std::to_string(s.cols) + "x" + std::to_string(s.rows);
+  if (pixels > kMaxImagePixels) {
+    throw Error(name + ": " + size + " pixels, more than the " + std::to_string(kMaxImagePixels) +
+                " tristereo reads");
+  }
+  const int64_t raw = pixels * s.channels * (s.depth == CV_16U ? 2 : 1);
+  if (raw > kMaxCompression * static_cast<int64_t>(file_bytes) + (int64_t{1} << 20)) {
+    throw Error(name + ": its header says " + size + " pixels, more than its " +
+                std::to_string(file_bytes) + " bytes can hold (truncated or crafted)");
   }
 }
 
@@ -123,7 +135,7 @@ cv::Mat decode_png(const std::vector<uint8_t>& bytes, const std::string& name) {
   ImageShape s;
   if (!png_read_shape(r.png, r.info, &s))
     throw Error(name + ": cannot decode the PNG (" + io.message + ")");
-  check_size(s, name);
+  check_size(s, name, bytes.size());
   if (s.channels != 1 && s.channels != 3 && s.channels != 4) {
     throw Error(name + ": a PNG of " + std::to_string(s.channels) + " channels");
   }
@@ -242,7 +254,7 @@ cv::Mat decode_jpeg(const std::vector<uint8_t>& bytes, const std::string& name) 
   if (!jpeg_read_shape(&r, &bytes, &s)) {
     throw Error(name + ": cannot decode the JPEG (" + r.errors.message + ")");
   }
-  check_size(s, name);
+  check_size(s, name, bytes.size());
   cv::Mat image(s.rows, s.cols, CV_MAKETYPE(CV_8U, s.channels));
   std::vector<uint8_t*> rows = row_pointers(image);
   if (!jpeg_read_rows(&r, rows.data())) {
@@ -335,7 +347,7 @@ cv::Mat decode_pnm(const std::vector<uint8_t>& bytes, const std::string& name) {
   ImageShape s{static_cast<int>(std::min<int64_t>(rows, 1 << 30)),
                static_cast<int>(std::min<int64_t>(cols, 1 << 30)), bytes[1] == '5' ? 1 : 3,
                maxval > 255 ? CV_16U : CV_8U};
-  check_size(s, name);
+  check_size(s, name, bytes.size());
   const size_t sample = s.depth == CV_16U ? 2 : 1;
   const size_t row_bytes = static_cast<size_t>(s.cols) * static_cast<size_t>(s.channels) * sample;
   if (bytes.size() - at < row_bytes * static_cast<size_t>(s.rows)) {

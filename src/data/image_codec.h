@@ -16,7 +16,8 @@ namespace tristereo {
 // The pixels as stored: CV_8U or CV_16U with 1 channel (grey; a grey PNG's alpha dropped), 3 (BGR)
 // or 4 (BGRA: a colour PNG's alpha or transparent colour); a palette is expanded, grey below 8
 // bit widened to 8, no gamma applied. Throws Error, its message starting with `name`: not one of
-// the formats, truncated or corrupt, larger than kMaxImagePixels.
+// the formats, truncated or corrupt, larger than kMaxImagePixels
+// or than its bytes can hold.
 cv::Mat decode_image(const std::vector<uint8_t>& bytes, const std::string& name);
 
 // `image` (CV_8U or CV_16U; grey, BGR or BGRA) encoded in the format `extension` names

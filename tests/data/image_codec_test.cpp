@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -182,6 +183,15 @@ TEST(ImageCodec, DamagedAndHostileFilesAreErrorsNamingTheFile) {
       EXPECT_TRUE(e == "no error" || e.rfind("x.img: ", 0) == 0) << e;
     }
   }
+  // A small PNG whose header (its CRC made right) says 12000x12000: refused before allocating.
+  std::vector<uint8_t> bomb = encode_image(image, ".png", "w");
+  for (int i = 0; i < 4; ++i) {
+    bomb[16 + i] = bomb[20 + i] = static_cast<uint8_t>(12000u >> (24 - 8 * i));  // big-endian
+  }
+  const uLong crc = crc32(0, bomb.data() + 12, 17);  // the chunk's type and data
+  for (int i = 0; i < 4; ++i) bomb[29 + i] = static_cast<uint8_t>(crc >> (24 - 8 * i));
+  const std::string claimed = error_of(bomb);
+  EXPECT_NE(claimed.find("says 12000x12000 pixels, more than its"), std::string::npos) << claimed;
   const std::string huge = "P5\n100000 100000\n255\n";
   EXPECT_NE(error_of({huge.begin(), huge.end()}).find("more than the"), std::string::npos);
   const std::string short_pnm = "P6\n4 4\n255\nabc";
