@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <iostream>
 
-
 #include "app/commands.h"
 #include "calib/calibration.h"
 #include "core/error.h"

@@ -149,7 +149,8 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
       ->check(between(13, 17))
       ->capture_default_str();
   cmd->add_flag("--fp16", options->half,
-                "state-dict/checkpoint: store floating tensors as float16 (half the size)");
+                "state-dict/checkpoint: store floating tensors as float16 (half the size; a "
+                "tensor with values beyond float16's range stays float32)");
   cmd->add_option("--seed", options->seed,
                   "state-dict/checkpoint without --weights: seed of a freshly initialised network")
       ->capture_default_str();

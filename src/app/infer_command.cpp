@@ -36,8 +36,8 @@
 #include "infer/outputs.h"
 #include "infer/predictor_settings.h"
 #ifndef TRISTEREO_CLASSICAL_FRONT  // the full tool's: the network, the metrics, videos
-#include "data/video_frames.h"
 #include "data/batch.h"
+#include "data/video_frames.h"
 #include "infer/network_method.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
@@ -74,9 +74,9 @@ struct InferOptions {
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
   OutputOptions outputs;
   bool verbose = false;
-  double min_confidence = 0;    // pixels below it are written as 0 (unknown)
-  PredictorSettings predictor;  // the network's (hint source from `hints`)
-  std::string hints = "none";   // none | tri-sgm | a file
+  double min_confidence = 0;          // pixels below it are written as 0 (unknown)
+  PredictorSettings predictor;        // the network's (hint source from `hints`)
+  std::string hints = kDefaultHints;  // auto | none | tri-sgm | a file
 };
 
 #ifndef TRISTEREO_CLASSICAL_FRONT
@@ -528,7 +528,7 @@ void run_infer(const InferOptions& o) {
   }
   check_ratio(o, rig.get());
   const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
-  if (o.method != "net" && o.hints != "none") {
+  if (o.method != "net" && o.hints != "none" && o.hints != kDefaultHints) {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
   const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;

@@ -133,7 +133,9 @@ void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
                       const std::string& other) {
   cmd.add_option("--hints", hints,
                  "net: sparse disparities that guide the network's cost volumes: none (the "
-                 "paper's network), tri-sgm (its pixels of at least --hint-min-confidence)" +
+                 "paper's network), tri-sgm (its pixels of at least --hint-min-confidence), auto "
+                 "(tri-sgm's for a triple, none for a stereo pair: how the bundled weights were "
+                 "trained)" +
                      other)
       ->capture_default_str();
   cmd.add_option("--hint-min-confidence", min_confidence,
@@ -169,7 +171,8 @@ void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::stri
 }
 
 HintSource hint_source(const std::string& hints) {
-  return hints == "none" || hints == "tri-sgm" ? parse_hint_source(hints) : HintSource::kSample;
+  return hints == "none" || hints == "tri-sgm" || hints == "auto" ? parse_hint_source(hints)
+                                                                  : HintSource::kSample;
 }
 
 PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints) {

@@ -19,7 +19,8 @@ void HintOptions::validate() const {
 HintSource parse_hint_source(const std::string& name) {
   if (name == "none") return HintSource::kNone;
   if (name == "tri-sgm") return HintSource::kTriSgm;
-  throw Error("hints: unknown source '" + name + "' (none, tri-sgm, or a disparity file)");
+  if (name == "auto") return HintSource::kAuto;
+  throw Error("hints: unknown source '" + name + "' (auto, none, tri-sgm, or a disparity file)");
 }
 
 std::string hint_source_name(HintSource source) {
@@ -30,6 +31,8 @@ std::string hint_source_name(HintSource source) {
       return "tri-sgm";
     case HintSource::kSample:
       return "file";
+    case HintSource::kAuto:
+      return "auto";
   }
   return "?";
 }

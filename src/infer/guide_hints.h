@@ -11,8 +11,14 @@ namespace tristereo {
 
 // Where the network's guiding hints (guide_volume) come from: none (the paper's network),
 // tri-sgm's confident pixels on the sample's own views, or the sample's `hints` (a sparse file:
-// a LiDAR projected into the Left view, a user's own matcher).
-enum class HintSource { kNone, kTriSgm, kSample };
+// a LiDAR projected into the Left view, a user's own matcher); auto: tri-sgm's for a triple and
+// none for a stereo pair, as the bundled weights were trained (the triple's with tri-sgm's
+// hints, the pair's without; docs/training.md, run 19).
+enum class HintSource { kNone, kTriSgm, kSample, kAuto };
+
+// The command line's and the Python module's default source (the library's HintOptions keep
+// none: the network as given).
+inline constexpr const char* kDefaultHints = "auto";
 
 struct HintOptions {
   HintSource source = HintSource::kNone;
@@ -23,7 +29,7 @@ struct HintOptions {
   void validate() const;  // throws Error naming the bad value
 };
 
-// "none" | "tri-sgm"; anything else is an error naming it (a file is the CLI's to read).
+// "none" | "tri-sgm" | "auto"; anything else is an error naming it (a file is the CLI's to read).
 HintSource parse_hint_source(const std::string& name);
 std::string hint_source_name(HintSource source);
 

@@ -421,7 +421,7 @@ PYBIND11_MODULE(tristereo, m) {
           py::arg("estimate_radius") = PredictorSettings::kDefaultEstimateRadius,
           py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
           py::arg("matcher_trust") = MatcherAgreement{}.trust_confidence,
-          py::arg("hints") = hint_source_name(HintOptions{}.source),
+          py::arg("hints") = std::string(kDefaultHints),
           py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
           py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
           py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
@@ -444,7 +444,8 @@ PYBIND11_MODULE(tristereo, m) {
           "this confidence take its value (0: off), as --matcher-trust; matcher_holes: what "
           "tri-sgm's holes take, bounded or network, as --matcher-holes; hints: what guides the "
           "network's cost "
-          "volumes, none or tri-sgm (its pixels of at least hint_min_confidence), as tristereo "
+          "volumes, auto (tri-sgm's for a triple, none for a pair), none or tri-sgm (its pixels of "
+          "at least hint_min_confidence), as tristereo "
           "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "
           "is the probability mass within this many px of the estimate, as "
           "--confidence-radius; refine_sigma: the colour difference (8-bit levels) at which a "

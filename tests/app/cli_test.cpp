@@ -700,7 +700,7 @@ TEST(Cli, HintsFromAFileOrTriSgmGuideTheNetworkAndBadOnesAreNamed) {
   for (int y = 0; y < truth.rows; y += 5) truth.row(y).copyTo(hints.row(y));
   write_pfm(dir.file("hints.pfm"), hints);
   write_pfm(dir.file("small.pfm"), cv::Mat::zeros(10, 10, CV_32F));
-  Result r = run_cli("infer" + views + " --out " + dir.file("none"), dir);
+  Result r = run_cli("infer" + views + " --hints none --out " + dir.file("none"), dir);
   ASSERT_EQ(r.status, 0) << r.output;
   r = run_cli("infer" + views + " --hints " + dir.file("hints.pfm") + " --out " + dir.file("f"),
               dir);

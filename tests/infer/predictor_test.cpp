@@ -335,6 +335,30 @@ TEST(Predictor, TriSgmHintsAreItsConfidentPixelsAndTheAgreementReusesThem) {
   }
 }
 
+// --hints auto (the command line's default): tri-sgm's hints for a triple, none for a pair.
+TEST(Predictor, AutoHintsAreTriSgmsForATripleAndNoneForAPair) {
+  TriStereoNet net = real_weights();
+  const Sample triple = small_scene();
+  const Sample pair = stereo_pair(triple);
+  auto predicted = [&](const Sample& s, HintSource source) {
+    PredictorSettings settings;
+    settings.upscale_target = 0;
+    settings.hints = {source, 0.5};
+    return Predictor(net, Precision::kFp32, settings).predict(s);
+  };
+  EXPECT_EQ(parse_hint_source("auto"), HintSource::kAuto);
+  EXPECT_EQ(cv::norm(predicted(triple, HintSource::kAuto), predicted(triple, HintSource::kTriSgm),
+                     cv::NORM_INF),
+            0);
+  EXPECT_EQ(cv::norm(predicted(pair, HintSource::kAuto), predicted(pair, HintSource::kNone),
+                     cv::NORM_INF),
+            0);
+  // The two differ on the triple: the test can fail.
+  EXPECT_GT(cv::norm(predicted(triple, HintSource::kTriSgm), predicted(triple, HintSource::kNone),
+                     cv::NORM_INF),
+            0);
+}
+
 TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   TriStereoNet net = real_weights();
   const double maxdisp = static_cast<double>(net->config().maxdisp);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iterator>
 
 #include <cmath>
@@ -16,6 +17,34 @@
 
 namespace tristereo {
 namespace {
+
+// fp16 checkpoints: what float16 holds is stored so; a tensor beyond its range stays float32,
+// never infinite (the loader refuses those).
+TEST(StateDict, HalfCheckpointsKeepWhatHalfCannotHoldInFloat) {
+  testing::TempDir dir;
+  ModelConfig c;
+  c.maxdisp = 48;
+  torch::manual_seed(3);
+  TriStereoNet net(c);
+  const auto state = module_state_dict(*net);
+  auto var = std::find_if(state.begin(), state.end(), [](const auto& kv) {
+    return kv.first.find("running_var") != std::string::npos;
+  });
+  ASSERT_NE(var, state.end());
+  {
+    torch::NoGradGuard no_grad;
+    var->second.fill_(214061.5);
+  }
+  write_checkpoint(dir.file("half.pt"), *net, /*half=*/true);
+  TriStereoNet back = load_network(dir.file("half.pt"), ModelConfig{}, {}, nullptr);
+  for (const auto& [key, tensor] : module_state_dict(*back)) {
+    if (key == var->first) {
+      EXPECT_TRUE(torch::equal(tensor, var->second)) << key;
+    } else if (tensor.is_floating_point()) {
+      EXPECT_TRUE(torch::isfinite(tensor).all().item<bool>()) << key;
+    }
+  }
+}
 
 TEST(StateDict, CheckpointKeepsConfigAndWeights) {
   testing::TempDir dir;

@@ -72,9 +72,10 @@ def main():
         out = os.path.join(work, f'infer_{mode}')
         # The exported graph is the network: compared without infer's edge refinement, its
         # upscaling of small disparities, its estimate near the mode (the graph's is the
-        # soft-argmin) and tri-sgm's agreement.
+        # soft-argmin), tri-sgm's agreement and its hints.
         args = [tristereo, '--threads', '2', 'infer', '--precision', 'fp32', '--refine-radius', '0',
                 '--upscale-target', '0', '--estimate-radius', '0', '--matcher-agreement', '0',
+                '--hints', 'none',
                 '--out', out, '--left', os.path.join(work, 'left.png'),
                 '--right', os.path.join(work, 'right.png')]
         if mode == 'trinocular':

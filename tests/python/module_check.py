@@ -110,15 +110,18 @@ check(raises(TypeError, 'uint8, uint16 or float', lambda: p.predict(
     np.zeros((32, 32), np.int32), right=np.zeros((32, 32), np.int32))), 'int32: TypeError')
 check(raises(tristereo.Error, 'differ', lambda: p.predict(
     views['left'], views['middle'], views['right'][:100])), 'sizes differ: tristereo.Error')
-# refine_radius=0, upscale_target=0, matcher_agreement=0: the network's output as it is, as
-# tristereo infer --refine-radius 0 --upscale-target 0 --matcher-agreement 0 (this crop's
+# refine_radius=0, upscale_target=0, matcher_agreement=0, hints='none': the network's output as it
+# is, as tristereo infer --refine-radius 0 --upscale-target 0 --matcher-agreement 0 --hints none
+# (tri-sgm's hints, the default for a triple, quantise the views to 8-bit grey, where float views
+# a rounding apart from uint8 ones can differ by a level; this crop's
 # disparities would be upscaled 3.5x, which grows the float-input difference below from 4e-5 to
 # 5e-4 px).
 raw = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0, upscale_target=0,
-                          matcher_agreement=0)
+                          matcher_agreement=0, hints='none')
 out = os.path.join(work, 'infer_raw')
 subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out,
-                '--refine-radius', '0', '--upscale-target', '0', '--matcher-agreement', '0']
+                '--refine-radius', '0', '--upscale-target', '0', '--matcher-agreement', '0',
+                '--hints', 'none']
                + [a for n in ('left', 'middle', 'right')
                                            for a in (f'--{n}', paths[n])],
                check=True, capture_output=True)
