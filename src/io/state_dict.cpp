@@ -178,8 +178,10 @@ c10::Dict<std::string, torch::Tensor> tensor_dict(const StateDict& state, bool h
     torch::Tensor t = tensor.detach().contiguous().cpu();
     // A tensor fp16 cannot hold (a batch norm's running variance after guided training reached
     // 214,000; fp16 ends at 65,504) stays float32 rather than become infinite.
-    const bool fits = t.numel() == 0 || t.abs().max().item<double>() <= 65504.0;
-    if (half && t.is_floating_point() && fits) t = t.to(torch::kHalf);
+    if (half && t.is_floating_point() &&
+        (t.numel() == 0 || t.abs().max().item<double>() <= 65504.0)) {
+      t = t.to(torch::kHalf);
+    }
     dict.insert(key, t);
   }
   return dict;
