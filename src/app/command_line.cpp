@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "core/error.h"
@@ -53,6 +55,14 @@ int run_command(const std::function<void()>& run) {
     return 1;
   }
   return 0;
+}
+
+void exit_now(int status) {
+  spdlog::shutdown();
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  std::_Exit(status);
 }
 
 }  // namespace tristereo::app

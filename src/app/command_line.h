@@ -30,4 +30,9 @@ std::optional<int> parse_command_line(CommandLine& line, int argc, char** argv);
 // Runs `run`: 0, or 1 with the error of what it threw as one log line.
 int run_command(const std::function<void()>& run);
 
+// Ends the process with `status` once the log and the standard streams are flushed, without the
+// static destructors: LibTorch's deregister each of its operators, about 0.08 s of a single
+// image's run. Every file a command writes is closed when the command returns.
+[[noreturn]] void exit_now(int status);
+
 }  // namespace tristereo::app

@@ -65,7 +65,7 @@ void add_pair_network(Predictor& predictor, const NetworkOptions& options) {
   pair.weights = pair_weights_for(options.weights, options.pair_weights);
   if (pair.weights.empty()) return;
   spdlog::info("stereo pairs: {}", pair.weights);
-  predictor.set_pair_network(make_network(pair));
+  predictor.set_pair_network_loader([pair] { return make_network(pair); });
 }
 
 }  // namespace tristereo::app
@@ -86,13 +86,15 @@ int main(int argc, char** argv) {
   app::add_bench_command(line.app, line.run);
   app::add_profile_command(line.app, line.run);
   app::add_export_command(line.app, line.run);
-  if (const std::optional<int> status = app::parse_command_line(line, argc, argv)) return *status;
+  if (const std::optional<int> status = app::parse_command_line(line, argc, argv)) {
+    app::exit_now(*status);
+  }
   at::set_num_threads(tool_threads());
-  return app::run_command([&] {
+  app::exit_now(app::run_command([&] {
     try {
       line.run();
     } catch (const c10::Error& e) {  // LibTorch's message without its C++ backtrace
       throw Error(e.what_without_backtrace());
     }
-  });
+  }));
 }

@@ -21,7 +21,8 @@ std::shared_ptr<Predictor> load_predictor(const NetworkFiles& files, Precision p
                                   precision, settings, triple_ratio);
   const std::string pair = pair_weights_for(files.weights, files.pair_weights);
   if (!pair.empty()) {
-    predictor->set_pair_network(load_inference_network(pair, files.maxdisp, files.statistics));
+    predictor->set_pair_network_loader(
+        [pair, files] { return load_inference_network(pair, files.maxdisp, files.statistics); });
   }
   return predictor;
 }

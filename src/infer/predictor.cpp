@@ -62,12 +62,31 @@ void Predictor::set_settings(const PredictorSettings& settings) {
   settings_ = settings;
 }
 
-void Predictor::set_pair_network(TriStereoNet pair) {
-  if (pair->config().maxdisp != net_->config().maxdisp) {
-    throw Error("the pair network's maxdisp (" + std::to_string(pair->config().maxdisp) +
+void Predictor::check_pair_network(const TriStereoNetImpl& pair) const {
+  if (pair.config().maxdisp != net_->config().maxdisp) {
+    throw Error("the pair network's maxdisp (" + std::to_string(pair.config().maxdisp) +
                 ") differs from the network's (" + std::to_string(net_->config().maxdisp) + ")");
   }
-  pair_net_ = std::move(pair);
+}
+
+void Predictor::set_pair_network(TriStereoNet pair) {
+  check_pair_network(*pair);
+  set_pair_network_loader([pair] { return pair; });
+}
+
+void Predictor::set_pair_network_loader(std::function<TriStereoNet()> load) {
+  pair_ = std::make_shared<PairNetwork>();
+  pair_->load = std::move(load);
+}
+
+TriStereoNetImpl& Predictor::network_for(const Sample& sample) {
+  if (!sample.binocular || !pair_) return *net_;
+  std::call_once(pair_->loaded, [this] {
+    TriStereoNet pair = pair_->load();
+    check_pair_network(*pair);
+    pair_->net = std::move(pair);
+  });
+  return *pair_->net;
 }
 
 cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) const {
@@ -98,7 +117,7 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat
       hints.empty() ? torch::Tensor()
                     : map_to_tensor(scale_hints(hints, scale, sample.size())).unsqueeze(0);
   *prepare += seconds_since(t0);
-  TriStereoNetImpl& net = sample.binocular && has_pair_network() ? *pair_net_ : *net_;
+  TriStereoNetImpl& net = network_for(sample);
   const double ratio = ratio_of(sample);
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -44,13 +46,21 @@ class Predictor {
   // for that deployment alone; triples keep the network given at construction. Its maxdisp must
   // be the same (errors otherwise).
   void set_pair_network(TriStereoNet pair);
-  bool has_pair_network() const { return !pair_net_.is_empty(); }
+  // The same, `load` run when the first binocular sample comes (once, whichever thread asks), so
+  // that triples never pay for reading the pair weights.
+  void set_pair_network_loader(std::function<TriStereoNet()> load);
+  bool has_pair_network() const { return static_cast<bool>(pair_); }
   void set_settings(const PredictorSettings& settings);  // validated here
   const PredictorSettings& settings() const { return settings_; }
 
  private:
   TriStereoNet net_;
-  TriStereoNet pair_net_{nullptr};
+  struct PairNetwork {
+    std::function<TriStereoNet()> load;
+    std::once_flag loaded;
+    TriStereoNet net{nullptr};
+  };
+  std::shared_ptr<PairNetwork> pair_;  // null: pairs run on net_
   Precision precision_;
   double ratio_;  // of triples
   PredictorSettings settings_;
@@ -62,6 +72,10 @@ class Predictor {
   // The hints of `sample` under settings_.hints (empty: none); `matcher` receives tri-sgm's result
   // where it made them.
   cv::Mat sample_hints(const Sample& sample, TriSgmResult* matcher) const;
+  // The network `sample` runs on: the pair network for a binocular sample where there is one
+  // (loaded here the first time), net_ otherwise.
+  TriStereoNetImpl& network_for(const Sample& sample);
+  void check_pair_network(const TriStereoNetImpl& pair) const;  // the same maxdisp, else Error
   double upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const;
   // The baseline ratio `sample` runs at: 1 for a stereo pair (both "baselines" the same), the
   // triple ratio otherwise.

@@ -177,6 +177,39 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   EXPECT_THROW(predictor.set_pair_network(TriStereoNet(other)), Error);
 }
 
+// A pair network given as a loader is loaded by the first stereo pair, once: triples never read
+// the pair weights; a loader whose maxdisp differs fails that pair, not the set-up.
+TEST(Predictor, APairNetworkLoaderRunsOnTheFirstPairOnly) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(6);
+  TriStereoNet net(c), pair_net(c);
+  Predictor predictor(net, Precision::kFp32, unrefined());
+  int loads = 0;
+  predictor.set_pair_network_loader([&] {
+    ++loads;
+    return pair_net;
+  });
+  EXPECT_TRUE(predictor.has_pair_network());
+  SynthOptions o;
+  o.height = 32;
+  o.width = 64;
+  const Sample triple = render_synthetic_sample(o, 0, 2).sample;
+  const Sample pair = stereo_pair(triple);
+  predictor.predict(triple);
+  EXPECT_EQ(loads, 0);
+  const cv::Mat first = predictor.predict(pair);
+  EXPECT_LT(cv::norm(predictor.predict(pair), first, cv::NORM_INF), 1e-6);
+  EXPECT_EQ(loads, 1);
+
+  ModelConfig other = c;
+  other.maxdisp = 48;
+  Predictor wrong(net, Precision::kFp32, unrefined());
+  wrong.set_pair_network_loader([&] { return TriStereoNet(other); });
+  wrong.predict(triple);
+  EXPECT_THROW(wrong.predict(pair), Error);
+}
+
 // Views below the network's coarsest cell (16 px) are refused, not guessed at.
 TEST(Predictor, ViewsBelowTheCoarsestCellAreRefused) {
   ModelConfig c;
