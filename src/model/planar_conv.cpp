@@ -1,5 +1,10 @@
 #include "model/planar_conv.h"
 
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <vector>
+
 #include "model/volume_planes.h"
 
 namespace tristereo {
@@ -38,6 +43,88 @@ torch::Tensor by_depth_blocks(int64_t count, int64_t scale, bool autograd, Block
   return out;
 }
 
+// One output row of the depthwise 3x3x3 convolution on channels-last-3d memory: out[x][c] =
+// bias[c] + the sum over the row's taps (the in-bounds (depth, height) neighbours, `rows`) and
+// x - 1, x, x + 1 of w[tap][c] * in[x'][c]; sums in float (double for double volumes). kC > 0:
+// the channels known when compiled (guided addition's 32), which keeps the sums in registers.
+template <int64_t kC, typename T, typename Acc>
+inline __attribute__((always_inline)) void depthwise_row(const T* const* rows, const int* taps,
+                                                         int count, const Acc* w, const Acc* bias,
+                                                         int64_t width, int64_t c, Acc* acc,
+                                                         T* out) {
+  if constexpr (kC > 0) c = kC;
+  for (int64_t x = 0; x < width; ++x) {
+    Acc local[kC > 0 ? kC : 1];
+    Acc* __restrict a = kC > 0 ? local : acc;
+    for (int64_t k = 0; k < c; ++k) a[k] = bias[k];
+    const int lo = x > 0 ? -1 : 0, hi = x + 1 < width ? 1 : 0;
+    for (int i = 0; i < count; ++i) {
+      for (int e = lo; e <= hi; ++e) {
+        const T* __restrict in = rows[i] + (x + e) * c;
+        const Acc* __restrict wk = w + (taps[i] * 3 + e + 1) * c;
+        for (int64_t k = 0; k < c; ++k) a[k] += wk[k] * static_cast<Acc>(in[k]);
+      }
+    }
+    for (int64_t k = 0; k < c; ++k) out[x * c + k] = static_cast<T>(a[k]);
+  }
+}
+
+#define TRISTEREO_DEPTHWISE_ROW(T, Acc)                                                \
+  __attribute__((target_clones("avx512f", "avx2", "default"))) void depthwise_row_of(  \
+      const T* const* rows, const int* taps, int count, const Acc* w, const Acc* bias, \
+      int64_t width, int64_t c, Acc* acc, T* out) {                                    \
+    if (c == 32) {                                                                     \
+      depthwise_row<32>(rows, taps, count, w, bias, width, c, acc, out);               \
+    } else {                                                                           \
+      depthwise_row<0>(rows, taps, count, w, bias, width, c, acc, out);                \
+    }                                                                                  \
+  }
+TRISTEREO_DEPTHWISE_ROW(float, float)
+TRISTEREO_DEPTHWISE_ROW(at::BFloat16, float)
+TRISTEREO_DEPTHWISE_ROW(double, double)
+#undef TRISTEREO_DEPTHWISE_ROW
+
+// The depthwise convolution at inference, row by row on the tool's threads, into a fresh
+// channels-last-3d volume (against the stacked taps of the planar form: 3x the input written and
+// read again by a grouped 2D convolution).
+template <typename T, typename Acc>
+torch::Tensor depthwise_by_rows(const torch::Tensor& volume, const torch::Tensor& weight,
+                                const torch::Tensor& bias) {
+  const torch::Tensor v = volume.contiguous(at::MemoryFormat::ChannelsLast3d);
+  const int64_t n = v.size(0), c = v.size(1), depth = v.size(2), height = v.size(3),
+                width = v.size(4);
+  const auto acc_type = c10::CppTypeToScalarType<Acc>::value;
+  // [tap][c], tap = (dd * 3 + dh) * 3 + dw over offsets -1, 0, 1.
+  const torch::Tensor w = weight.to(acc_type).view({c, 27}).t().contiguous();
+  const torch::Tensor b =
+      bias.defined() ? bias.to(acc_type).contiguous() : torch::zeros({c}, w.options());
+  torch::Tensor out =
+      torch::empty_like(v, v.options().memory_format(at::MemoryFormat::ChannelsLast3d));
+  const T* in = v.data_ptr<T>();
+  T* o = out.data_ptr<T>();
+  const Acc* wp = w.data_ptr<Acc>();
+  const Acc* bp = b.data_ptr<Acc>();
+  const int64_t row = width * c, plane = height * row, image = depth * plane;
+  at::parallel_for(0, n * depth * height, 1, [&](int64_t begin, int64_t end) {
+    std::vector<Acc> acc(static_cast<size_t>(c));
+    for (int64_t r = begin; r < end; ++r) {
+      const int64_t i = r / (depth * height), d = r / height % depth, y = r % height;
+      const T* rows[9];
+      int taps[9], count = 0;
+      for (int dd = -1; dd <= 1; ++dd) {
+        for (int dh = -1; dh <= 1; ++dh) {
+          if (d + dd < 0 || d + dd >= depth || y + dh < 0 || y + dh >= height) continue;
+          rows[count] = in + i * image + (d + dd) * plane + (y + dh) * row;
+          taps[count++] = (dd + 1) * 3 + dh + 1;
+        }
+      }
+      depthwise_row_of(rows, taps, count, wp, bp, width, c, acc.data(),
+                       o + i * image + d * plane + y * row);
+    }
+  });
+  return out;
+}
+
 }  // namespace
 
 torch::Tensor planar_conv3d(const torch::Tensor& volume, const torch::Tensor& weight,
@@ -66,6 +153,19 @@ torch::Tensor planar_pointwise_conv3d(const torch::Tensor& volume, const torch::
 
 torch::Tensor planar_depthwise_conv3d(const torch::Tensor& volume, const torch::Tensor& weight,
                                       const torch::Tensor& bias) {
+  const bool autograd = needs_autograd(volume, weight, bias);
+  if (!autograd && volume.device().is_cpu()) {
+    switch (volume.scalar_type()) {
+      case at::kFloat:
+        return depthwise_by_rows<float, float>(volume, weight, bias);
+      case at::kBFloat16:
+        return depthwise_by_rows<at::BFloat16, float>(volume, weight, bias);
+      case at::kDouble:
+        return depthwise_by_rows<double, double>(volume, weight, bias);
+      default:
+        break;
+    }
+  }
   const int64_t n = volume.size(0), c = volume.size(1), depth = volume.size(2);
   // Group c sees channels [3c, 3c+3): its three depth taps, matching weight [c][0][t].
   const torch::Tensor w2 = channels_last(weight.view({c, 3, 3, 3}));
@@ -74,7 +174,7 @@ torch::Tensor planar_depthwise_conv3d(const torch::Tensor& volume, const torch::
         gather_depth_taps(volume, {-1, 0, 1}, 1, k, TapOrder::kChannelMajor, d0);
     return planes_as_volume(torch::conv2d(taps, w2, bias, 1, 1, 1, c), n);
   };
-  return by_depth_blocks(depth, 1, needs_autograd(volume, weight, bias), block);
+  return by_depth_blocks(depth, 1, autograd, block);
 }
 
 torch::Tensor planar_conv_transpose3d(const torch::Tensor& volume, const torch::Tensor& weight,

@@ -44,6 +44,58 @@ INSTANTIATE_TEST_SUITE_P(BothHalves, CostVolumeOnPath,
                            return std::string(kernel_path_name(info.param));
                          });
 
+// The row kernel (inference: no gradient asked for) in float and bf16, channels-last features
+// as the network's, the paper's 40 groups of 8 channels (the unrolled sums) and 3 of 4, against
+// the operators' volume in double on the same values.
+TEST(CostVolume, TheRowKernelMatchesTheOperatorsInDouble) {
+  torch::manual_seed(2);
+  for (const auto& [channels, groups] : {std::pair<int64_t, int64_t>{320, 40}, {12, 3}}) {
+    for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+      const auto features = [&] {
+        return torch::randn({2, channels, 3, 11})
+            .to(type)
+            .contiguous(at::MemoryFormat::ChannelsLast);
+      };
+      const torch::Tensor ref = features(), tgt = features();
+      const torch::Tensor fast =
+          groupwise_correlation_volume(ref, tgt, 7, groups, KernelPath::kFast);
+      EXPECT_EQ(fast.scalar_type(), type);
+      EXPECT_TRUE(fast.is_contiguous(at::MemoryFormat::ChannelsLast3d));
+      const torch::Tensor exact = groupwise_correlation_volume(
+          ref.to(torch::kFloat64), tgt.to(torch::kFloat64), 7, groups, KernelPath::kReference);
+      // bf16 outputs are rounded to 8 bits of mantissa; float's sums differ in the last bits.
+      const double rel = type == torch::kBFloat16 ? 1.0 / 256 : 1e-6;
+      const torch::Tensor err = (fast.to(torch::kFloat64) - exact).abs();
+      EXPECT_TRUE((err <= exact.abs() * rel + 1e-6).all().item<bool>())
+          << channels << " channels, " << c10::toString(type) << ": max error "
+          << err.max().item<double>();
+    }
+  }
+}
+
+// Where a gradient is asked for (training), the operators build it, with the same values.
+TEST(CostVolume, GradientsRunThroughTheOperators) {
+  torch::manual_seed(3);
+  torch::Tensor ref = torch::randn({1, 16, 2, 9}).requires_grad_();
+  torch::Tensor tgt = torch::randn({1, 16, 2, 9}).requires_grad_();
+  const torch::Tensor vol = groupwise_correlation_volume(ref, tgt, 5, 4, KernelPath::kFast);
+  ASSERT_TRUE(vol.requires_grad());
+  torch::Tensor without;
+  {
+    torch::NoGradGuard no_grad;
+    without = groupwise_correlation_volume(ref, tgt, 5, 4, KernelPath::kFast);
+  }
+  EXPECT_LT((vol - without).abs().max().item<float>(), 1e-6);
+  vol.sum().backward();
+  // d(sum)/d ref[c][y][x] = the mean's share of the target values it met: sum over levels of
+  // tgt[c][y][x - d] / 4.
+  torch::Tensor expected = torch::zeros_like(ref);
+  for (int64_t d = 0; d < 5; ++d) {
+    expected.narrow(3, d, 9 - d) += tgt.detach().narrow(3, 0, 9 - d) / 4;
+  }
+  EXPECT_LT((ref.grad() - expected).abs().max().item<float>(), 1e-5);
+}
+
 TEST(CostVolume, LevelsBeyondWidthAreZero) {
   torch::Tensor f = torch::ones({1, 8, 2, 3});
   torch::Tensor vol = groupwise_correlation_volume(f, f, 5, 2, KernelPath::kFast);

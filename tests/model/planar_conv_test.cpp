@@ -106,6 +106,32 @@ TEST(PlanarConv, InferenceByDepthBlocksEqualsConv3d) {
   EXPECT_LT((ours - t).abs().max().item<double>(), 1e-10);
 }
 
+// At inference the depthwise convolution runs row by row in the volume's own type: float and
+// bf16 (sums in float), 32 channels (guided addition's, the unrolled rows) and 5, channels-last-3d
+// volumes as the network's, against conv3d in double on the same values.
+TEST(PlanarConv, InferenceDepthwiseRowsMatchConv3dInDouble) {
+  torch::manual_seed(7);
+  torch::NoGradGuard no_grad;
+  for (const int64_t c : {32, 5}) {
+    for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+      const auto x =
+          torch::randn({2, c, 4, 3, 6}).to(type).contiguous(at::MemoryFormat::ChannelsLast3d);
+      const auto w = torch::randn({c, 1, 3, 3, 3});
+      const auto b = torch::randn({c});
+      const torch::Tensor ours = planar_depthwise_conv3d(x, w, b);
+      EXPECT_EQ(ours.scalar_type(), type);
+      EXPECT_TRUE(ours.is_contiguous(at::MemoryFormat::ChannelsLast3d));
+      const torch::Tensor exact = torch::conv3d(x.to(torch::kFloat64), w.to(torch::kFloat64),
+                                                b.to(torch::kFloat64), 1, 1, 1, c);
+      const double rel = type == torch::kBFloat16 ? 1.0 / 256 : 1e-6;
+      const torch::Tensor err = (ours.to(torch::kFloat64) - exact).abs();
+      EXPECT_TRUE((err <= exact.abs() * rel + 1e-5).all().item<bool>())
+          << c << " channels, " << c10::toString(type) << ": max error "
+          << err.max().item<double>();
+    }
+  }
+}
+
 TEST(VolumePlanes, GatherDepthTapsReadsNeighboursAndZeroPads) {
   const auto v = torch::arange(2 * 1 * 4 * 1 * 1, torch::kFloat64).view({2, 1, 4, 1, 1});
   // Stride 2, taps -1, 0, +1: output depth d reads 2d-1, 2d, 2d+1.
