@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/threads.h"
 #include "data/batch.h"
+#include "infer/matcher_agreement.h"
 #include "infer/memory_estimate.h"
 
 namespace tristereo {
@@ -179,11 +180,26 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
                "give a lower --maxdisp or smaller images, or run --method tri-sgm");
   TriSgmResult matcher;
   const cv::Mat hints = sample_hints(sample, &matcher);
+  // The agreement's tri-sgm before the network where the hints did not run it: its disparity
+  // decides the upscaling, so that the network runs once.
+  if (matcher.disparity.empty() && settings_.agreement.enabled() && settings_.upscale_target > 0) {
+    matcher = tri_sgm(sample.left, sample.narrow_view(), sample.right,
+                      agreement_matcher_options(sample, static_cast<int>(net_->config().maxdisp),
+                                                ratio_of(sample), tool_threads()));
+  }
   prepare += seconds_since(t0);
   stage_done();
-  cv::Mat out = run_network(sample, 1.0, hints, confidence, &prepare);
-  stage_done();
-  const double f = upscale_factor(out, sample.left.size(), budget);
+  // The factor from tri-sgm's disparity where it ran (the 99th percentile of both agreed to the
+  // factor's 1/8 on 35 of 39 training views at 0.35, 0.5 and 1x: docs/pipeline.md), else from
+  // the network's own first estimate, which a factor above 1 then runs again.
+  const bool from_matcher = !matcher.disparity.empty();
+  double f = from_matcher ? upscale_factor(matcher.disparity, sample.left.size(), budget) : 1;
+  cv::Mat out;
+  if (f == 1) {
+    out = run_network(sample, 1.0, hints, confidence, &prepare);
+    stage_done();
+    if (!from_matcher) f = upscale_factor(out, sample.left.size(), budget);
+  }
   if (f > 1) {
     Sample big = sample;
     for (cv::Mat* view : {&big.left, &big.middle, &big.right}) {

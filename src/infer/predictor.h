@@ -22,7 +22,9 @@ namespace tristereo {
 // optional bf16 autocast (oneDNN). Returns the Left view's wide-scale disparity (CV_32FC1).
 // A binocular sample (the right image fed as middle) runs with ratio 1, since both "baselines"
 // are then the same; triples with the predictor's triple ratio. Then, as its PredictorSettings
-// say: views whose disparities use little of the network's range are upscaled and run again
+// say: views whose disparities use little of the network's range are upscaled (decided on
+// tri-sgm's disparity where the hints or the agreement run it, before the network, which then
+// runs once; else on the network's first estimate, and the network runs again)
 // (the network was trained on disparities up to about its maxdisp, at a quarter of the
 // resolution in its cost volume, and small images with small disparities, Tsukuba's 384 x 288
 // or the validation sets resized, get a few cost-volume cells per object); the disparity is

@@ -454,5 +454,40 @@ TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
   EXPECT_THROW(change(predictor, [](PredictorSettings& p) { p.upscale_target = 1.5; }), Error);
 }
 
+// Where tri-sgm runs before the network (its hints here), its disparity decides the upscaling:
+// the network runs once, on the upscaled views, as by hand.
+TEST(Predictor, TriSgmsDisparityDecidesTheUpscalingAndTheNetworkRunsOnce) {
+  TriStereoNet net = real_weights();
+  const double maxdisp = static_cast<double>(net->config().maxdisp);
+  const Sample s = small_scene();
+  TriSgmResult matcher;
+  const cv::Mat hints = tri_sgm_hints(s, 2.0, 128, 0.5, at::get_num_threads(), &matcher);
+  std::vector<float> d(matcher.disparity.begin<float>(), matcher.disparity.end<float>());
+  std::sort(d.begin(), d.end());
+  const double target = 1.7 * d[d.size() * 99 / 100] / maxdisp;  // 1.7x, rounded to 1.625x
+  ASSERT_LE(target, 1.0);
+  PredictorSettings settings = unrefined();
+  settings.hints = {HintSource::kTriSgm, 0.5};
+  settings.upscale_target = target;
+  Predictor predictor(net, Precision::kFp32, settings);
+  PredictTimes t;
+  int stages = 0;
+  const cv::Mat got = predictor.predict(s, &t, nullptr, [&] { ++stages; });
+  EXPECT_EQ(t.upscale, 1.625);
+  EXPECT_EQ(stages, 2);  // the hints, one network run
+  Sample big = s;
+  for (cv::Mat* v : {&big.left, &big.middle, &big.right}) {
+    cv::resize(*v, *v, cv::Size(), t.upscale, t.upscale, cv::INTER_CUBIC);
+  }
+  big.hints = scale_hints(hints, t.upscale, big.left.size());
+  PredictorSettings by_hand = unrefined();
+  by_hand.hints = {HintSource::kSample, 0.5};
+  cv::Mat want;
+  cv::resize(Predictor(net, Precision::kFp32, by_hand).predict(big), want, s.left.size(), 0, 0,
+             cv::INTER_AREA);
+  want /= t.upscale;
+  EXPECT_LT(cv::norm(got, want, cv::NORM_INF), 1e-5);
+}
+
 }  // namespace
 }  // namespace tristereo
