@@ -38,6 +38,14 @@ void change(Predictor& predictor, F f) {
   predictor.set_settings(s);
 }
 
+// A 32 x 64 synthetic triple (the pair networks' tests).
+Sample tiny_scene() {
+  SynthOptions o;
+  o.height = 32;
+  o.width = 64;
+  return render_synthetic_sample(o, 0, 2).sample;
+}
+
 // The binocular deployment of a triple: the right image fed as middle.
 Sample stereo_pair(Sample s) {
   s.middle = s.right;
@@ -157,10 +165,7 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   EXPECT_FALSE(predictor.has_pair_network());
   predictor.set_pair_network(pair_net);
   EXPECT_TRUE(predictor.has_pair_network());
-  SynthOptions o;
-  o.height = 32;
-  o.width = 64;
-  const Sample triple = render_synthetic_sample(o, 0, 2).sample;
+  const Sample triple = tiny_scene();
   const Sample pair = stereo_pair(triple);
   auto by_hand = [](TriStereoNet& n, const Sample& s, double ratio) {
     n->eval();
@@ -191,10 +196,7 @@ TEST(Predictor, APairNetworkLoaderRunsOnTheFirstPairOnly) {
     return pair_net;
   });
   EXPECT_TRUE(predictor.has_pair_network());
-  SynthOptions o;
-  o.height = 32;
-  o.width = 64;
-  const Sample triple = render_synthetic_sample(o, 0, 2).sample;
+  const Sample triple = tiny_scene();
   const Sample pair = stereo_pair(triple);
   predictor.predict(triple);
   EXPECT_EQ(loads, 0);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "model/model_test_util.h"
 
 namespace tristereo {
 namespace {
@@ -63,12 +64,7 @@ TEST(CostVolume, TheRowKernelMatchesTheOperatorsInDouble) {
       EXPECT_TRUE(fast.is_contiguous(at::MemoryFormat::ChannelsLast3d));
       const torch::Tensor exact = groupwise_correlation_volume(
           ref.to(torch::kFloat64), tgt.to(torch::kFloat64), 7, groups, KernelPath::kReference);
-      // bf16 outputs are rounded to 8 bits of mantissa; float's sums differ in the last bits.
-      const double rel = type == torch::kBFloat16 ? 1.0 / 256 : 1e-6;
-      const torch::Tensor err = (fast.to(torch::kFloat64) - exact).abs();
-      EXPECT_TRUE((err <= exact.abs() * rel + 1e-6).all().item<bool>())
-          << channels << " channels, " << c10::toString(type) << ": max error "
-          << err.max().item<double>();
+      EXPECT_TRUE(testing::within_rounding(fast, exact, 1e-6)) << channels << " channels";
     }
   }
 }

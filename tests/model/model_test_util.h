@@ -1,11 +1,24 @@
 #pragma once
 
+#include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include "io/state_dict.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo::testing {
+
+// Whether `ours` (a float or bf16 kernel's output) lies within its type's rounding of `exact`
+// (double): 2^-8 of the value for bf16's 8-bit mantissa, 1e-6 for float, plus `floor`; the
+// message names the largest error.
+inline ::testing::AssertionResult within_rounding(const torch::Tensor& ours,
+                                                  const torch::Tensor& exact, double floor) {
+  const double rel = ours.scalar_type() == torch::kBFloat16 ? 1.0 / 256 : 1e-6;
+  const torch::Tensor err = (ours.to(torch::kFloat64) - exact).abs();
+  if ((err <= exact.abs() * rel + floor).all().item<bool>()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << c10::toString(ours.scalar_type()) << ": max error " << err.max().item<double>();
+}
 
 // Gives every batch norm non-trivial statistics and affine terms, and sharpens the final
 // classifier (by `sharpen`) so that disparities vary strongly across pixels: makes comparisons

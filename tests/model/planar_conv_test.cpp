@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "model/model_test_util.h"
 #include "model/volume_planes.h"
 
 namespace tristereo {
@@ -123,11 +124,7 @@ TEST(PlanarConv, InferenceDepthwiseRowsMatchConv3dInDouble) {
       EXPECT_TRUE(ours.is_contiguous(at::MemoryFormat::ChannelsLast3d));
       const torch::Tensor exact = torch::conv3d(x.to(torch::kFloat64), w.to(torch::kFloat64),
                                                 b.to(torch::kFloat64), 1, 1, 1, c);
-      const double rel = type == torch::kBFloat16 ? 1.0 / 256 : 1e-6;
-      const torch::Tensor err = (ours.to(torch::kFloat64) - exact).abs();
-      EXPECT_TRUE((err <= exact.abs() * rel + 1e-5).all().item<bool>())
-          << c << " channels, " << c10::toString(type) << ": max error "
-          << err.max().item<double>();
+      EXPECT_TRUE(testing::within_rounding(ours, exact, 1e-5)) << c << " channels";
     }
   }
 }
