@@ -148,7 +148,8 @@ void add_upscale_option(CLI::App& cmd, double& target) {
   cmd.add_option("--upscale-target", target,
                  "net: where a first estimate's 99th-percentile disparity is below this share of "
                  "maxdisp (by 1.25x or more), the views are upscaled to bring it there (at most "
-                 "4x) and the network runs again; 0: off")
+                 "4x); the estimate is tri-sgm's where the hints or the agreement run it (the "
+                 "network then runs once), else the network's own (it then runs again); 0: off")
       ->capture_default_str()
       ->check(between(0.0, 1.0));
 }

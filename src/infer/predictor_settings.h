@@ -34,7 +34,8 @@ struct PredictorSettings {
   // The weighted median under the Left view (on by default; its windows count only the pixels
   // of confidence >= its min_confidence).
   WeightedMedianOptions refinement;
-  // Where a first estimate's 99th percentile p leaves target * maxdisp / p >= kMinUpscale, the
+  // Where a first estimate's 99th percentile p (tri-sgm's disparity where the hints or the
+  // agreement run it, else the network's own) leaves target * maxdisp / p >= kMinUpscale, the
   // views are resized by that factor (rounded down to 1/8; at most kMaxUpscale and
   // kMaxUpscaledPixels), the network runs on them and its disparity is resized back (area) and
   // divided by the factor (the confidence resized with it); the refinement then runs at the
