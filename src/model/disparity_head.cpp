@@ -111,24 +111,50 @@ torch::Tensor regress_disparity_fast(const torch::Tensor& cost, int64_t maxdisp,
 
 namespace {
 
-// A value per pixel of the upsampled distribution, without autograd, in float32 (float64 for
-// float64 costs) also under bf16 autocast: `of(prob, p, n)` gives pixels p .. p + n - 1's from
-// their probabilities (n x maxdisp), one block at a time. B x height x width, float32.
+// Values per pixel of the upsampled distribution, without autograd, in float32 (float64 for
+// float64 costs) also under bf16 autocast: `of(prob, p, n)` gives pixels p .. p + n - 1's
+// `values` values (n x values, or n where one) from their probabilities (n x maxdisp), one block
+// at a time. B x height x width (x values where more than one), float32.
 template <typename Of>
 torch::Tensor per_pixel_of_distribution(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
-                                        int64_t width, const Of& of) {
+                                        int64_t width, const Of& of, int64_t values = 1) {
   torch::NoGradGuard no_grad;
   c10::impl::ExcludeDispatchKeyGuard no_autocast(c10::DispatchKey::AutocastCPU);
   const torch::Tensor pixels = upsampled_pixels(cost, height, width);
   const torch::Tensor up_t =
       linear_upsampling_matrix(cost.size(2), maxdisp).to(pixels.options()).t();
-  torch::Tensor out = torch::empty({pixels.size(0)}, pixels.options());
+  torch::Tensor out = torch::empty({pixels.size(0), values}, pixels.options());
   for (int64_t p = 0; p < pixels.size(0); p += kBlock) {
     const int64_t n = std::min(kBlock, pixels.size(0) - p);
     const torch::Tensor prob = torch::softmax(pixels.narrow(0, p, n).mm(up_t), 1);
-    out.narrow(0, p, n).copy_(of(prob, p, n));
+    out.narrow(0, p, n).copy_(of(prob, p, n).view({n, values}));
   }
-  return out.view({cost.size(0), height, width}).to(torch::kFloat32);
+  out = out.view({cost.size(0), height, width, values}).to(torch::kFloat32);
+  return values == 1 ? out.squeeze(3) : out;
+}
+
+// The probability mass of `prob` (n x maxdisp) within `radius` of `d` (n x 1).
+torch::Tensor mass_within(const torch::Tensor& prob, const torch::Tensor& d, double radius) {
+  const torch::Tensor levels = torch::arange(prob.size(1), prob.options()).unsqueeze(0);
+  return (prob * ((levels - d).abs() <= radius)).sum(1);
+}
+
+// The mean of `prob` (n x maxdisp) within `reach` levels of its most probable one: n x 1.
+torch::Tensor mean_near_mode(const torch::Tensor& prob, int64_t reach) {
+  const int64_t maxdisp = prob.size(1);
+  // The levels within reach of an integer mode, gathered rather than masked, so that the pass
+  // over all levels is the softmax's and the argmax's only.
+  const torch::Tensor offsets =
+      torch::arange(-reach, reach + 1, prob.options().dtype(torch::kLong)).unsqueeze(0);
+  const torch::Tensor level = prob.argmax(1, /*keepdim=*/true) + offsets;
+  const torch::Tensor inside = (level >= 0) & (level < maxdisp);
+  const torch::Tensor near = prob.gather(1, level.clamp(0, maxdisp - 1)) * inside;
+  // The mode's own mass is in `near`, so the sum is never 0.
+  return (near * level.to(prob.dtype())).sum(1, /*keepdim=*/true) / near.sum(1, true);
+}
+
+int64_t reach_of(double radius, int64_t maxdisp) {
+  return std::min(static_cast<int64_t>(std::floor(radius)), maxdisp - 1);
 }
 
 }  // namespace
@@ -136,32 +162,40 @@ torch::Tensor per_pixel_of_distribution(const torch::Tensor& cost, int64_t maxdi
 torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
                                    int64_t maxdisp, double radius) {
   const auto dtype = cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
-  const torch::Tensor levels = torch::arange(maxdisp, cost.options().dtype(dtype)).unsqueeze(0);
   const torch::Tensor d = disparity.to(dtype).reshape({-1, 1});
-  return per_pixel_of_distribution(
-      cost, maxdisp, disparity.size(1), disparity.size(2),
-      [&](const torch::Tensor& prob, int64_t p, int64_t n) {
-        return (prob * ((levels - d.narrow(0, p, n)).abs() <= radius)).sum(1);
-      });
+  return per_pixel_of_distribution(cost, maxdisp, disparity.size(1), disparity.size(2),
+                                   [&](const torch::Tensor& prob, int64_t p, int64_t n) {
+                                     return mass_within(prob, d.narrow(0, p, n), radius);
+                                   });
 }
 
 torch::Tensor disparity_near_mode(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                   int64_t width, double radius) {
   StageScope scope("regression");  // in the regression's place: the profile's stages stay
   MacCounter::record_other(cost.size(0) * maxdisp * height * width);
-  // The levels within the radius of an integer mode: mode + [-floor(r), floor(r)], gathered
-  // rather than masked, so that the pass over all levels is the softmax's and the argmax's only.
-  const int64_t reach = std::min(static_cast<int64_t>(std::floor(radius)), maxdisp - 1);
-  const torch::Tensor offsets =
-      torch::arange(-reach, reach + 1, cost.options().dtype(torch::kLong)).unsqueeze(0);
+  const int64_t reach = reach_of(radius, maxdisp);
   return per_pixel_of_distribution(
-      cost, maxdisp, height, width, [&](const torch::Tensor& prob, int64_t, int64_t) {
-        const torch::Tensor level = prob.argmax(1, /*keepdim=*/true) + offsets;
-        const torch::Tensor inside = (level >= 0) & (level < maxdisp);
-        const torch::Tensor near = prob.gather(1, level.clamp(0, maxdisp - 1)) * inside;
-        // The mode's own mass is in `near`, so the sum is never 0.
-        return (near * level.to(prob.dtype())).sum(1) / near.sum(1);
-      });
+      cost, maxdisp, height, width,
+      [&](const torch::Tensor& prob, int64_t, int64_t) { return mean_near_mode(prob, reach); });
+}
+
+std::pair<torch::Tensor, torch::Tensor> disparity_near_mode_with_confidence(
+    const torch::Tensor& cost, int64_t maxdisp, int64_t height, int64_t width,
+    double estimate_radius, double confidence_radius) {
+  StageScope scope("regression");
+  MacCounter::record_other(cost.size(0) * maxdisp * height * width);
+  const int64_t reach = reach_of(estimate_radius, maxdisp);
+  const torch::Tensor both = per_pixel_of_distribution(
+      cost, maxdisp, height, width,
+      [&](const torch::Tensor& prob, int64_t, int64_t) {
+        const torch::Tensor d = mean_near_mode(prob, reach);
+        // The confidence of the estimate as the caller gets it (float32), as
+        // disparity_confidence would compute it from that.
+        const torch::Tensor as_returned = d.to(torch::kFloat32).to(prob.dtype());
+        return torch::cat({d, mass_within(prob, as_returned, confidence_radius).unsqueeze(1)}, 1);
+      },
+      2);
+  return {both.select(3, 0).contiguous(), both.select(3, 1).contiguous()};
 }
 
 torch::Tensor regress_disparity(const torch::Tensor& cost, int64_t maxdisp, int64_t height,

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <utility>
+
 #include <torch/torch.h>
 
 #include "model/layers.h"
@@ -46,6 +48,12 @@ torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tenso
 // head; no autograd. B x H x W.
 torch::Tensor disparity_near_mode(const torch::Tensor& cost, int64_t maxdisp, int64_t height,
                                   int64_t width, double radius);
+
+// Both in one pass over the distribution: disparity_near_mode(estimate_radius) and
+// disparity_confidence(confidence_radius) of that estimate, each as those give it.
+std::pair<torch::Tensor, torch::Tensor> disparity_near_mode_with_confidence(
+    const torch::Tensor& cost, int64_t maxdisp, int64_t height, int64_t width,
+    double estimate_radius, double confidence_radius);
 
 // The maxdisp x levels matrix of 1D linear upsampling with align_corners false (torch's
 // F.interpolate): row k holds the weights of output level k on the input levels.

@@ -258,6 +258,13 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(
   };
   const int64_t h = height + pad_top, w = width + pad_right;
   Prediction p;
+  if (estimate_radius > 0 && radius > 0) {  // one pass over the distribution for both
+    const auto [disparity, confidence] =
+        disparity_near_mode_with_confidence(cost, config_.maxdisp, h, w, estimate_radius, radius);
+    p.disparity = crop(disparity);
+    p.confidence = crop(confidence);
+    return p;
+  }
   const torch::Tensor disparity =
       estimate_radius > 0 ? disparity_near_mode(cost, config_.maxdisp, h, w, estimate_radius)
                           : regress_disparity(cost, config_.maxdisp, h, w, kernel_path());

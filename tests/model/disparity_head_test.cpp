@@ -92,6 +92,22 @@ TEST(DisparityHead, EstimateNearTheModeIsTheWindowedMeanOfTheDistribution) {
   EXPECT_LT(near, 6.5);
 }
 
+// The one-pass estimate and confidence are the two functions' own, bit for bit in float32 (the
+// same softmax of the same blocks) and in float64.
+TEST(DisparityHead, NearModeWithConfidenceInOnePassEqualsTheTwo) {
+  torch::manual_seed(8);
+  const int64_t maxdisp = 32, height = 12, width = 20;
+  for (const auto type : {torch::kFloat32, torch::kFloat64}) {
+    const torch::Tensor cost = (3 * torch::randn({2, 1, maxdisp / 4, 3, 5})).to(type);
+    const auto [disparity, confidence] =
+        disparity_near_mode_with_confidence(cost, maxdisp, height, width, 8.0, 2.5);
+    const torch::Tensor want = disparity_near_mode(cost, maxdisp, height, width, 8.0);
+    EXPECT_TRUE(torch::equal(disparity, want)) << c10::toString(type);
+    EXPECT_TRUE(torch::equal(confidence, disparity_confidence(cost, want, maxdisp, 2.5)))
+        << c10::toString(type);
+  }
+}
+
 TEST(DisparityHead, PredictionWithConfidenceKeepsTheDisparityBitForBit) {
   ModelConfig c;
   c.maxdisp = 32;
