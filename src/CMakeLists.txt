@@ -7,6 +7,7 @@ tristereo_library(tristereo_core
     core/process.cpp
     core/threads.cpp
     core/rig.cpp
+    core/interruption.cpp
   DEPS fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 
 tristereo_library(tristereo_model

@@ -8,6 +8,7 @@ add_executable(tristereo_tests
   core/pipeline_test.cpp
   core/stamp_matcher_test.cpp
   core/allocator_test.cpp
+  core/interruption_test.cpp
   model/spline_alignment_test.cpp
   model/cost_volume_test.cpp
   model/guided_volume_test.cpp

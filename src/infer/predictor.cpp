@@ -12,6 +12,7 @@
 
 #include "core/clock.h"
 #include "core/error.h"
+#include "core/interruption.h"
 #include "core/threads.h"
 #include "data/batch.h"
 #include "infer/matcher_agreement.h"
@@ -158,6 +159,8 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   const auto stage_done = [&] {
     if (between_stages) between_stages();
   };
+  // The same check before each of the network's layers: one upscaled run can take minutes.
+  InterruptionScope interruptible(between_stages);
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double prepare = 0;

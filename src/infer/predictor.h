@@ -40,7 +40,8 @@ class Predictor {
   // With `confidence`, also the network's confidence per pixel (CV_32FC1 in [0, 1]: the
   // probability mass within confidence_radius px of the sample's scale of the estimate).
   // `between_stages` (optional) runs between the stages (hints, each network run, refinement,
-  // agreement): an exception it throws ends the prediction there (Python's Ctrl-C).
+  // agreement) and before each of the network's layers (core/interruption.h): an exception it
+  // throws ends the prediction there (Python's Ctrl-C).
   cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr,
                   cv::Mat* confidence = nullptr, const std::function<void()>& between_stages = {});
   TriStereoNetImpl& net() { return *net_; }

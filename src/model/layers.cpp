@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/interruption.h"
 #include "model/batch_norm_statistics.h"
 #include "model/mac_counter.h"
 #include "model/planar_conv.h"
@@ -121,6 +122,7 @@ namespace {
 template <typename ConvBnImpl>
 torch::Tensor conv_bn_forward(ConvBnImpl& block, const torch::Tensor& weight,
                               const torch::Tensor& x) {
+  check_interruption();  // before each layer: a caller's Ctrl-C waits for one layer at most
   torch::Tensor y = block.kernel_path() == KernelPath::kReference ? block.forward_reference(x)
                                                                   : block.forward_fast(x);
   MacCounter::record_conv(weight, y);

@@ -473,10 +473,14 @@ TEST(Predictor, TriSgmsDisparityDecidesTheUpscalingAndTheNetworkRunsOnce) {
   settings.upscale_target = target;
   Predictor predictor(net, Precision::kFp32, settings);
   PredictTimes t;
-  int stages = 0;
-  const cv::Mat got = predictor.predict(s, &t, nullptr, [&] { ++stages; });
+  // The calls between stages and before each layer: as many as without upscaling, one run.
+  int checks = 0, one_run = 0;
+  const cv::Mat got = predictor.predict(s, &t, nullptr, [&] { ++checks; });
   EXPECT_EQ(t.upscale, 1.625);
-  EXPECT_EQ(stages, 2);  // the hints, one network run
+  change(predictor, [](PredictorSettings& p) { p.upscale_target = 0; });
+  predictor.predict(s, nullptr, nullptr, [&] { ++one_run; });
+  EXPECT_GT(one_run, 2);  // the hints, the network's layers, its run
+  EXPECT_EQ(checks, one_run);
   Sample big = s;
   for (cv::Mat* v : {&big.left, &big.middle, &big.right}) {
     cv::resize(*v, *v, cv::Size(), t.upscale, t.upscale, cv::INTER_CUBIC);

@@ -11,7 +11,7 @@ Run by CTest: module_check.py TRISTEREO_BINARY MODULE_DIR SOURCE_DIR WORK_DIR.
 - calibrate / Calibration / Rectifier on chessboards rendered here by ideal pinholes: the
   baselines recovered, the rig of `tristereo calibrate`, the image of `tristereo rectify`;
 - float pixels outside [0, 1] or not finite are refused, naming them; Ctrl-C (SIGINT) ends a
-  prediction at its next stage.
+  prediction at its next stage or network layer.
 """
 import os
 import signal
@@ -346,9 +346,9 @@ check(raises(ValueError, 'tristereo.Predictor', lambda: tristereo.Matcher('net')
 check(raises(tristereo.Error, 'views', lambda: tristereo.Matcher(views='all')),
       'Matcher: bad views name the setting')
 
-# Ctrl-C ends a prediction at its next stage, not when it is done: with the default upscaling
-# this crop's prediction runs the network a second time on views upscaled about 4x (ten times the
-# one-pass prediction above), and a SIGINT during the first run ends it there.
+# Ctrl-C ends a prediction at its next stage or network layer, not when it is done: with the
+# default upscaling this crop's prediction runs the network on views upscaled about 4x (ten times
+# the one-pass prediction above), and a SIGINT early in it ends it within a layer.
 q = tristereo.Predictor(precision='fp32', threads=2)
 timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT))
 timer.start()
