@@ -154,6 +154,49 @@ double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size, double
   return f >= kMinUpscale ? f : 1;
 }
 
+double Predictor::check_size_and_memory(const Sample& sample, double budget) const {
+  if (sample.left.cols < kMinSide || sample.left.rows < kMinSide) {
+    throw Error(fmt::format(
+        "sample '{}': {}x{} views are below the network's smallest, {}x{} (its coarsest cost "
+        "cell); use larger views or --method tri-sgm",
+        sample.id, sample.left.cols, sample.left.rows, kMinSide, kMinSide));
+  }
+  const double first = network_peak_bytes(sample.left.size().area(), net_->config().maxdisp);
+  check_memory(first, budget,
+               fmt::format("the network on {}x{} at maxdisp {}", sample.left.cols, sample.left.rows,
+                           net_->config().maxdisp),
+               "give a lower --maxdisp or smaller images, or run --method tri-sgm");
+  return first;
+}
+
+TriSgmResult Predictor::matcher_before_network(const Sample& sample, cv::Mat* hints) const {
+  TriSgmResult matcher;
+  *hints = sample_hints(sample, &matcher);
+  // The agreement's tri-sgm before the network where the hints did not run it: its disparity
+  // decides the upscaling, so that the network runs once.
+  if (matcher.disparity.empty() && settings_.agreement.enabled() && settings_.upscale_target > 0) {
+    matcher = tri_sgm(sample.left, sample.narrow_view(), sample.right,
+                      agreement_matcher_options(sample, static_cast<int>(net_->config().maxdisp),
+                                                ratio_of(sample), tool_threads()));
+  }
+  return matcher;
+}
+
+cv::Mat Predictor::run_upscaled(const Sample& sample, double f, const cv::Mat& hints,
+                                cv::Mat* confidence, double* prepare) {
+  Sample big = sample;
+  for (cv::Mat* view : {&big.left, &big.middle, &big.right}) {
+    cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
+  }
+  if (sample.binocular) big.make_pair();
+  cv::Mat out;
+  cv::resize(run_network(big, f, hints, confidence, prepare), out, sample.left.size(), 0, 0,
+             cv::INTER_AREA);
+  out /= f;
+  if (confidence) cv::resize(*confidence, *confidence, out.size(), 0, 0, cv::INTER_AREA);
+  return out;
+}
+
 cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence,
                            const std::function<void()>& between_stages) {
   const auto stage_done = [&] {
@@ -169,27 +212,10 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   if (!confidence && settings_.refinement.enabled() && settings_.refinement.min_confidence > 0) {
     confidence = &own_confidence;
   }
-  if (sample.left.cols < kMinSide || sample.left.rows < kMinSide) {
-    throw Error(fmt::format(
-        "sample '{}': {}x{} views are below the network's smallest, {}x{} (its coarsest cost "
-        "cell); use larger views or --method tri-sgm",
-        sample.id, sample.left.cols, sample.left.rows, kMinSide, kMinSide));
-  }
   const double budget = memory_budget_bytes(settings_.max_memory_mb);
-  const double first = network_peak_bytes(sample.left.size().area(), net_->config().maxdisp);
-  check_memory(first, budget,
-               fmt::format("the network on {}x{} at maxdisp {}", sample.left.cols, sample.left.rows,
-                           net_->config().maxdisp),
-               "give a lower --maxdisp or smaller images, or run --method tri-sgm");
-  TriSgmResult matcher;
-  const cv::Mat hints = sample_hints(sample, &matcher);
-  // The agreement's tri-sgm before the network where the hints did not run it: its disparity
-  // decides the upscaling, so that the network runs once.
-  if (matcher.disparity.empty() && settings_.agreement.enabled() && settings_.upscale_target > 0) {
-    matcher = tri_sgm(sample.left, sample.narrow_view(), sample.right,
-                      agreement_matcher_options(sample, static_cast<int>(net_->config().maxdisp),
-                                                ratio_of(sample), tool_threads()));
-  }
+  const double first = check_size_and_memory(sample, budget);
+  cv::Mat hints;
+  const TriSgmResult matcher = matcher_before_network(sample, &hints);
   prepare += seconds_since(t0);
   stage_done();
   // The factor from tri-sgm's disparity where it ran (the 99th percentile of both agreed to the
@@ -204,15 +230,7 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     if (!from_matcher) f = upscale_factor(out, sample.left.size(), budget);
   }
   if (f > 1) {
-    Sample big = sample;
-    for (cv::Mat* view : {&big.left, &big.middle, &big.right}) {
-      cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
-    }
-    if (sample.binocular) big.make_pair();
-    cv::resize(run_network(big, f, hints, confidence, &prepare), out, sample.left.size(), 0, 0,
-               cv::INTER_AREA);
-    out /= f;
-    if (confidence) cv::resize(*confidence, *confidence, out.size(), 0, 0, cv::INTER_AREA);
+    out = run_upscaled(sample, f, hints, confidence, &prepare);
     stage_done();
   }
   const auto t1 = clock::now();
@@ -223,17 +241,16 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     stage_done();
   }
   if (settings_.agreement.enabled()) {
-    out = matcher.disparity.empty()
-              ? agree_with_matcher(sample, out, static_cast<int>(net_->config().maxdisp),
-                                   ratio_of(sample), settings_.agreement, tool_threads())
-              : take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence);
+    out = from_matcher
+              ? take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence)
+              : agree_with_matcher(sample, out, static_cast<int>(net_->config().maxdisp),
+                                   ratio_of(sample), settings_.agreement, tool_threads());
   }
-  const auto t2 = clock::now();
   if (times) {
     times->prepare = prepare;
     times->network = std::chrono::duration<double>(t1 - t0).count() - prepare;
-    times->refine = std::chrono::duration<double>(t2 - t1).count();
-    times->total = std::chrono::duration<double>(t2 - t0).count();
+    times->refine = seconds_since(t1);
+    times->total = seconds_since(t0);
     times->upscale = f;
     times->memory_estimate =
         f > 1 ? network_peak_bytes(f * f * sample.left.size().area(), net_->config().maxdisp)

@@ -80,6 +80,16 @@ class Predictor {
   TriStereoNetImpl& network_for(const Sample& sample);
   void check_pair_network(const TriStereoNetImpl& pair) const;  // the same maxdisp, else Error
   double upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const;
+  // Refuses views below kMinSide and a first run beyond `budget` (Error naming them); returns
+  // that run's estimated peak bytes.
+  double check_size_and_memory(const Sample& sample, double budget) const;
+  // The hints (into `hints`) and tri-sgm's result where the hints or the agreement need it, run
+  // before the network (empty where neither does).
+  TriSgmResult matcher_before_network(const Sample& sample, cv::Mat* hints) const;
+  // The network on `sample`'s views upscaled by f, its disparity (and confidence) resized back
+  // and its disparity divided by f.
+  cv::Mat run_upscaled(const Sample& sample, double f, const cv::Mat& hints, cv::Mat* confidence,
+                       double* prepare);
   // The baseline ratio `sample` runs at: 1 for a stereo pair (both "baselines" the same), the
   // triple ratio otherwise.
   double ratio_of(const Sample& sample) const { return sample.ratio(ratio_); }
