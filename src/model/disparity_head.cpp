@@ -84,13 +84,19 @@ class UpsampledSoftArgmin : public torch::autograd::Function<UpsampledSoftArgmin
   }
 };
 
+// The type the upsampled distribution is computed in: float32 (float64 for float64 costs), also
+// under bf16 autocast.
+torch::ScalarType distribution_type(const torch::Tensor& cost) {
+  return cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
+}
+
 // B x 1 x levels x h x w costs bilinearly upsampled in (h, w): (B * height * width) x levels,
-// in float32 (float64 for float64 costs) also under bf16 autocast.
+// in the distribution's type.
 torch::Tensor upsampled_pixels(const torch::Tensor& cost, int64_t height, int64_t width) {
   const int64_t levels = cost.size(2);
-  const auto dtype = cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
   // Levels as channels, channels-last: the bilinear result is B x H x W x levels in memory.
-  const torch::Tensor c = cost.squeeze(1).to(dtype).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor c =
+      cost.squeeze(1).to(distribution_type(cost)).contiguous(at::MemoryFormat::ChannelsLast);
   const torch::Tensor hw = F::interpolate(c, F::InterpolateFuncOptions()
                                                  .size(std::vector<int64_t>{height, width})
                                                  .mode(torch::kBilinear)
@@ -133,19 +139,30 @@ torch::Tensor per_pixel_of_distribution(const torch::Tensor& cost, int64_t maxdi
   return values == 1 ? out.squeeze(3) : out;
 }
 
+// The levels 0 .. maxdisp - 1 as a 1 x maxdisp row in the distribution's type, made once for all
+// blocks.
+torch::Tensor distribution_levels(const torch::Tensor& cost, int64_t maxdisp) {
+  return torch::arange(maxdisp, cost.options().dtype(distribution_type(cost))).unsqueeze(0);
+}
+
 // The probability mass of `prob` (n x maxdisp) within `radius` of `d` (n x 1).
-torch::Tensor mass_within(const torch::Tensor& prob, const torch::Tensor& d, double radius) {
-  const torch::Tensor levels = torch::arange(prob.size(1), prob.options()).unsqueeze(0);
+torch::Tensor mass_within(const torch::Tensor& prob, const torch::Tensor& levels,
+                          const torch::Tensor& d, double radius) {
   return (prob * ((levels - d).abs() <= radius)).sum(1);
 }
 
-// The mean of `prob` (n x maxdisp) within `reach` levels of its most probable one: n x 1.
-torch::Tensor mean_near_mode(const torch::Tensor& prob, int64_t reach) {
+// The offsets -floor(r) .. floor(r) of the levels within `radius` of an integer mode (1 x k,
+// long), made once for all blocks.
+torch::Tensor mode_offsets(const torch::Tensor& cost, double radius, int64_t maxdisp) {
+  const int64_t reach = std::min(static_cast<int64_t>(std::floor(radius)), maxdisp - 1);
+  return torch::arange(-reach, reach + 1, cost.options().dtype(torch::kLong)).unsqueeze(0);
+}
+
+// The mean of `prob` (n x maxdisp) over the levels at `offsets` from its most probable one:
+// n x 1. Gathered rather than masked, so that the pass over all levels is the softmax's and the
+// argmax's only.
+torch::Tensor mean_near_mode(const torch::Tensor& prob, const torch::Tensor& offsets) {
   const int64_t maxdisp = prob.size(1);
-  // The levels within reach of an integer mode, gathered rather than masked, so that the pass
-  // over all levels is the softmax's and the argmax's only.
-  const torch::Tensor offsets =
-      torch::arange(-reach, reach + 1, prob.options().dtype(torch::kLong)).unsqueeze(0);
   const torch::Tensor level = prob.argmax(1, /*keepdim=*/true) + offsets;
   const torch::Tensor inside = (level >= 0) & (level < maxdisp);
   const torch::Tensor near = prob.gather(1, level.clamp(0, maxdisp - 1)) * inside;
@@ -153,19 +170,15 @@ torch::Tensor mean_near_mode(const torch::Tensor& prob, int64_t reach) {
   return (near * level.to(prob.dtype())).sum(1, /*keepdim=*/true) / near.sum(1, true);
 }
 
-int64_t reach_of(double radius, int64_t maxdisp) {
-  return std::min(static_cast<int64_t>(std::floor(radius)), maxdisp - 1);
-}
-
 }  // namespace
 
 torch::Tensor disparity_confidence(const torch::Tensor& cost, const torch::Tensor& disparity,
                                    int64_t maxdisp, double radius) {
-  const auto dtype = cost.scalar_type() == torch::kFloat64 ? torch::kFloat64 : torch::kFloat32;
-  const torch::Tensor d = disparity.to(dtype).reshape({-1, 1});
+  const torch::Tensor levels = distribution_levels(cost, maxdisp);
+  const torch::Tensor d = disparity.to(levels.scalar_type()).reshape({-1, 1});
   return per_pixel_of_distribution(cost, maxdisp, disparity.size(1), disparity.size(2),
                                    [&](const torch::Tensor& prob, int64_t p, int64_t n) {
-                                     return mass_within(prob, d.narrow(0, p, n), radius);
+                                     return mass_within(prob, levels, d.narrow(0, p, n), radius);
                                    });
 }
 
@@ -173,10 +186,10 @@ torch::Tensor disparity_near_mode(const torch::Tensor& cost, int64_t maxdisp, in
                                   int64_t width, double radius) {
   StageScope scope("regression");  // in the regression's place: the profile's stages stay
   MacCounter::record_other(cost.size(0) * maxdisp * height * width);
-  const int64_t reach = reach_of(radius, maxdisp);
+  const torch::Tensor offsets = mode_offsets(cost, radius, maxdisp);
   return per_pixel_of_distribution(
       cost, maxdisp, height, width,
-      [&](const torch::Tensor& prob, int64_t, int64_t) { return mean_near_mode(prob, reach); });
+      [&](const torch::Tensor& prob, int64_t, int64_t) { return mean_near_mode(prob, offsets); });
 }
 
 std::pair<torch::Tensor, torch::Tensor> disparity_near_mode_with_confidence(
@@ -184,15 +197,17 @@ std::pair<torch::Tensor, torch::Tensor> disparity_near_mode_with_confidence(
     double estimate_radius, double confidence_radius) {
   StageScope scope("regression");
   MacCounter::record_other(cost.size(0) * maxdisp * height * width);
-  const int64_t reach = reach_of(estimate_radius, maxdisp);
+  const torch::Tensor offsets = mode_offsets(cost, estimate_radius, maxdisp);
+  const torch::Tensor levels = distribution_levels(cost, maxdisp);
   const torch::Tensor both = per_pixel_of_distribution(
       cost, maxdisp, height, width,
       [&](const torch::Tensor& prob, int64_t, int64_t) {
-        const torch::Tensor d = mean_near_mode(prob, reach);
+        const torch::Tensor d = mean_near_mode(prob, offsets);
         // The confidence of the estimate as the caller gets it (float32), as
         // disparity_confidence would compute it from that.
         const torch::Tensor as_returned = d.to(torch::kFloat32).to(prob.dtype());
-        return torch::cat({d, mass_within(prob, as_returned, confidence_radius).unsqueeze(1)}, 1);
+        const torch::Tensor mass = mass_within(prob, levels, as_returned, confidence_radius);
+        return torch::cat({d, mass.unsqueeze(1)}, 1);
       },
       2);
   return {both.select(3, 0).contiguous(), both.select(3, 1).contiguous()};
