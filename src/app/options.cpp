@@ -172,8 +172,7 @@ void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::stri
 }
 
 HintSource hint_source(const std::string& hints) {
-  return hints == "none" || hints == "tri-sgm" || hints == "auto" ? parse_hint_source(hints)
-                                                                  : HintSource::kSample;
+  return named_hint_source(hints).value_or(HintSource::kSample);
 }
 
 PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints) {

@@ -16,10 +16,15 @@ void HintOptions::validate() const {
   }
 }
 
-HintSource parse_hint_source(const std::string& name) {
+std::optional<HintSource> named_hint_source(const std::string& name) {
   if (name == "none") return HintSource::kNone;
   if (name == "tri-sgm") return HintSource::kTriSgm;
   if (name == "auto") return HintSource::kAuto;
+  return std::nullopt;
+}
+
+HintSource parse_hint_source(const std::string& name) {
+  if (const std::optional<HintSource> source = named_hint_source(name)) return *source;
   throw Error("hints: unknown source '" + name + "' (auto, none, tri-sgm, or a disparity file)");
 }
 

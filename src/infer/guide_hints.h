@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -29,7 +30,9 @@ struct HintOptions {
   void validate() const;  // throws Error naming the bad value
 };
 
-// "none" | "tri-sgm" | "auto"; anything else is an error naming it (a file is the CLI's to read).
+// The source "none" | "tri-sgm" | "auto" names; nullopt for any other string (a file's path).
+std::optional<HintSource> named_hint_source(const std::string& name);
+// The same, anything else an error naming it (a file is the CLI's to read).
 HintSource parse_hint_source(const std::string& name);
 std::string hint_source_name(HintSource source);
 
