@@ -51,6 +51,7 @@ find_package(ZLIB REQUIRED)
 # beside the model, below data, which labels training samples with them; no LibTorch.
 tristereo_library(tristereo_classical
   SOURCES
+    classical/hole_fill.cpp
     classical/sgbm.cpp
     classical/tri_sgm.cpp
     classical/tri_sgm_cost.cpp

@@ -24,6 +24,7 @@ add_executable(tristereo_tests
   io/state_dict_test.cpp
   app/cli_test.cpp
   calib/calibration_test.cpp
+  classical/hole_fill_test.cpp
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp
   classical/tri_sgm_cost_test.cpp

@@ -298,7 +298,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
          "net (the network; --weights, default the bundled ones), sgbm (OpenCV "
          "StereoSGBM on the wide pair and on the narrow pair x r), tri-sgm (multi-baseline "
          "SGM on both pairs, and on each pair alone); SGBM and tri-sgm take their range "
-         "from the ground truth and fill holes along rows; several methods are "
+         "from the ground truth and fill holes along rows by the background; several methods are "
          "evaluated on the same pixels")
       ->capture_default_str();
   cmd->add_option("--json", o->json, "write the metrics (overall, per range, per image) here");

@@ -685,8 +685,10 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--views", o->views,
                   "with --method tri-sgm: both (trinocular), wide (L-R) or narrow (L-M) pair")
       ->capture_default_str();
-  cmd->add_flag("--fill", o->fill,
-                "with --method tri-sgm: fill invalid pixels along rows (else 0 = unknown)");
+  cmd->add_flag(
+      "--fill", o->fill,
+      "with --method tri-sgm: fill holes along rows by the background, the farther of their two "
+      "neighbours (else 0 = unknown)");
   cmd->add_option("--pair", o->sgbm_pair,
                   "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
                   "pair always uses its one pair")

@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "classical/hole_fill.h"
 #include "core/error.h"
 
 namespace tristereo {
@@ -32,30 +33,6 @@ cv::Mat to_8bit(const cv::Mat& rgb) {
 
 }  // namespace
 
-void fill_invalid_along_rows(cv::Mat& d) {
-  CV_Assert(d.type() == CV_32FC1);
-  for (int y = 0; y < d.rows; ++y) {
-    float* row = d.ptr<float>(y);
-    float last = 0;
-    for (int x = 0; x < d.cols; ++x) {
-      if (row[x] > 0) {
-        last = row[x];
-      } else {
-        row[x] = last;
-      }
-    }
-    // A row start without valid pixels to its left: the first valid value to the right.
-    float next = 0;
-    for (int x = d.cols - 1; x >= 0; --x) {
-      if (row[x] > 0) {
-        next = row[x];
-      } else {
-        row[x] = next;
-      }
-    }
-  }
-}
-
 cv::Mat sgbm_disparity(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
                        const SgbmOptions& o) {
   if (o.num_disparities <= 0 || o.num_disparities % 16 != 0) {
@@ -73,7 +50,7 @@ cv::Mat sgbm_disparity(const cv::Mat& left, const cv::Mat& middle, const cv::Mat
   cv::Mat d;
   raw.convertTo(d, CV_32F, 1.0 / 16.0);              // fixed point, 4 fractional bits
   cv::threshold(d, d, 0.0, 0.0, cv::THRESH_TOZERO);  // unmatched (-1) and 0 -> unknown
-  if (o.fill) fill_invalid_along_rows(d);
+  if (o.fill) fill_holes_with_background(d);
   if (narrow) d *= o.ratio;
   return d;
 }

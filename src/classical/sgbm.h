@@ -22,7 +22,7 @@ struct SgbmOptions {
   SgbmPair pair = SgbmPair::kNarrow;
   double ratio = 2.0;       // r = b_LR / b_LM, for the narrow pair
   int num_disparities = 0;  // of the matched pair, a multiple of 16 (sgbm_num_disparities)
-  bool fill = true;         // invalid pixels take the nearest valid value along the row
+  bool fill = true;         // holes filled by the background (fill_holes_with_background)
 };
 
 // The next multiple of 16 above 1.1 x `largest` (the largest disparity of the matched pair).
@@ -34,9 +34,5 @@ int sgbm_num_disparities(double largest);
 // disp12MaxDiff 1, pre-filter cap 63. Without `fill`, unmatched pixels are 0 (unknown).
 cv::Mat sgbm_disparity(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
                        const SgbmOptions& options);
-
-// Fills each invalid pixel (value <= 0) with the nearest valid value to its left on the row, or
-// to its right where the row has none on the left (the usual background-favouring fill).
-void fill_invalid_along_rows(cv::Mat& disparity);
 
 }  // namespace tristereo

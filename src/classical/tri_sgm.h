@@ -73,7 +73,7 @@ struct TriSgmOptions {
   double median_span = 0.0;    // px; 0: the weighted median everywhere
   int speckle_window = 100;    // pixels; 0: off
   double speckle_range = 2.0;  // px
-  bool fill = false;           // fill invalid pixels along rows (else 0 = unknown)
+  bool fill = false;           // holes filled by the background (else 0 = unknown)
   int threads = 2;
   TriSgmKernel kernel = TriSgmKernel::kFast;
 

@@ -11,7 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "classical/sgbm.h"
+#include "classical/hole_fill.h"
 #include "classical/weighted_median.h"
 #include "classical/window_range.h"
 #include "core/error.h"
@@ -157,7 +157,7 @@ TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
     r.disparity.setTo(0, removed);
     r.confidence.setTo(0, removed);
   }
-  if (o.fill) fill_invalid_along_rows(r.disparity);
+  if (o.fill) fill_holes_with_background(r.disparity);
   return r;
 }
 

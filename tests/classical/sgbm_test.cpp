@@ -25,15 +25,6 @@ TEST(Sgbm, NumberOfDisparitiesIsTheNextMultipleOf16AboveTenPercentMore) {
   EXPECT_EQ(sgbm_num_disparities(120), 144);  // 132
 }
 
-TEST(Sgbm, FillTakesTheNearestValidValueToTheLeftElseToTheRight) {
-  cv::Mat d = (cv::Mat_<float>(2, 6) << 0, 0, 5, 0, 0, 7,  //
-               3, 0, 0, 0, 0, 0);
-  fill_invalid_along_rows(d);
-  const cv::Mat want = (cv::Mat_<float>(2, 6) << 5, 5, 5, 5, 5, 7,  //
-                        3, 3, 3, 3, 3, 3);
-  EXPECT_EQ(cv::norm(d, want, cv::NORM_INF), 0);
-}
-
 TEST(Sgbm, TsukubaBothPairsMatchTheGroundTruthOnTheWideScale) {
   const Sample s =
       make_middlebury_dataset(testing::source_path("data/samples/middlebury2001"), "", 2.0)->get(0);
