@@ -18,12 +18,16 @@ docs/training.md, "A learned last stage (2026-12-17)".
                                     from the left, the others the network's (where it is
                                     confident, where the hole is wide, where it lies between the
                                     neighbours' values), else filled; per image with --per-image
+  last_stage_study.py veto DIR      tri-sgm's holes filled by the background (the farther of the
+                                    two nearest kept values along the row), and tri-sgm's pixels
+                                    dropped into holes where the network contradicts them by more
+                                    than T px, its confidence at least C and tri-sgm's below C2
   last_stage_study.py hint_blocks DIR  tri-sgm's confident pixels as hints pooled to the cost
                                     volume's 4 x 4 blocks (mean, median, nearest the centre):
                                     how far each block's hint lies from the ground truth
 
 Environment: TRISTEREO (the binary, default build/tristereo), DATA (../shared/data), WEIGHTS and
-PAIR_WEIGHTS (the network's; default the bundled ones), STEPS (1200), WIDTH (16), RESIDUAL (2).
+PAIR_WEIGHTS (the network's; default the bundled ones), PRECISION (the network's, fp32), STEPS (1200), WIDTH (16), RESIDUAL (2).
 Needs /usr/bin/python3 with torch, numpy and PIL, and the built `tristereo` module (build/python).
 """
 import os
@@ -66,7 +70,8 @@ def dump(out):
             views = ['--left', f'{DATA}/{s}/view1.png', '--right', f'{DATA}/{s}/view5.png']
             if mode == 'tri':
                 views += ['--middle', f'{DATA}/{s}/view3.png']
-            runs = {'net': ['--method', 'net', '--matcher-agreement', '0', '--precision', 'fp32'] +
+            precision = os.environ.get('PRECISION', 'fp32')
+            runs = {'net': ['--method', 'net', '--matcher-agreement', '0', '--precision', precision] +
                     weights,
                     'sgm': ['--method', 'tri-sgm', '--maxdisp', str(MAXDISP)],
                     'fill': ['--method', 'tri-sgm', '--fill', '--maxdisp', str(MAXDISP)]}
@@ -290,6 +295,32 @@ def holes(cand, per_image=False):
     compare(cand, holes_candidates, show_image if per_image else None)
 
 
+def background(sgm):
+    """tri-sgm's holes filled as tristereo fills them (fill_holes_with_background): the smaller of
+    the nearest kept values left and right along the row, a row's ends their one neighbour."""
+    kept = sgm > 0
+    left, right = (nearest_kept(sgm, kept, 1, rev) for rev in (False, True))
+    both = (left > 0) & (right > 0)
+    return np.where(kept, sgm, np.where(both, np.minimum(left, right), np.maximum(left, right)))
+
+
+def veto_candidates(r):
+    net, sgm, nc, sc = r['net'], r['sgm'], r['net_c'], r['sgm_c']
+    left, right = (nearest_kept(sgm, sgm > 0, 1, rev) for rev in (False, True))
+    c = {'tri-sgm, left fill (before)': np.where(sgm > 0, sgm, np.where(left > 0, left, right)),
+         'tri-sgm, background fill': background(sgm)}
+    for t in (4, 8, 12, 16, 24):
+        for cn in (0.3, 0.5, 0.8):
+            for cs in (0.3, 0.5, 0.7):
+                vetoed = (sgm > 0) & (np.abs(net - sgm) > t) & (nc >= cn) & (sc < cs)
+                c[f'veto {t} px, net >= {cn}, sgm < {cs}'] = background(np.where(vetoed, 0, sgm))
+    return c
+
+
+def veto(cand):
+    compare(cand, veto_candidates)
+
+
 def hint_blocks(cand, factor=4):
     def blocks(a):
         h, w = a.shape[0] // factor * factor, a.shape[1] // factor * factor
@@ -334,11 +365,12 @@ def hint_blocks(cand, factor=4):
 
 
 if __name__ == '__main__':
-    if len(sys.argv) < 3 or sys.argv[1] not in ('dump', 'rules', 'train', 'fills', 'holes',
+    if len(sys.argv) < 3 or sys.argv[1] not in ('dump', 'rules', 'train', 'fills', 'holes', 'veto',
                                                 'hint_blocks'):
         sys.exit(__doc__)
     {'dump': lambda: dump(sys.argv[2]), 'rules': lambda: rules(sys.argv[2]),
      'fills': lambda: fills(sys.argv[2]), 'hint_blocks': lambda: hint_blocks(sys.argv[2]),
      'holes': lambda: holes(sys.argv[2], '--per-image' in sys.argv),
+     'veto': lambda: veto(sys.argv[2]),
      'train': lambda: train(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else 'last_stage.pt')
      }[sys.argv[1]]()

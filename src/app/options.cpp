@@ -119,14 +119,26 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
       ->capture_default_str()
       ->check(between(0.0, 1.0));
   const std::map<std::string, MatcherHoles> holes = {{"network", MatcherHoles::kNetwork},
-                                                     {"bounded", MatcherHoles::kBounded}};
+                                                     {"bounded", MatcherHoles::kBounded},
+                                                     {"background", MatcherHoles::kBackground}};
   cmd.add_option("--matcher-holes", agreement.holes,
-                 "net: what tri-sgm's holes take (with --matcher-agreement above 0): bounded (the "
-                 "default: an occlusion, where the hole's right neighbour along the row is nearer "
-                 "than its left one by more than the bound, the left one's value; elsewhere the "
-                 "network's where it lies within the bound of its two neighbours' values, else the "
-                 "left one's) or network (the network's value)")
+                 "net: what tri-sgm's holes take (with --matcher-agreement above 0): background "
+                 "(the default: as every method fills them, the farther of the hole's two "
+                 "neighbours along the row), bounded (an occlusion, where the right neighbour is "
+                 "nearer than the left one by more than the bound, the left one's value; elsewhere "
+                 "the network's where it lies within the bound of the two neighbours' values, else "
+                 "the left one's) or network (the network's value)")
       ->transform(CLI::CheckedTransformer(holes));
+  cmd.add_option("--matcher-veto", agreement.veto_difference,
+                 "net: tri-sgm's pixels that the network contradicts by more than this many px, "
+                 "where the network's confidence reaches --matcher-veto-confidence and tri-sgm's "
+                 "stays below it, become holes (with --matcher-agreement above 0); 0: off")
+      ->capture_default_str()
+      ->check(between(0.0, MatcherAgreement::kMaxVeto));
+  cmd.add_option("--matcher-veto-confidence", agreement.veto_confidence,
+                 "net: the confidence of that veto (the network's at least, tri-sgm's below)")
+      ->capture_default_str()
+      ->check(above(0.0) & between(0.0, 1.0));
 }
 
 void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "classical/hole_fill.h"
 #include "core/error.h"
 
 namespace tristereo {
@@ -21,16 +22,35 @@ void MatcherAgreement::validate() const {
                     "got {}",
                     trust_confidence));
   }
+  if (!(veto_difference >= 0 && veto_difference <= kMaxVeto)) {
+    throw Error(
+        fmt::format("matcher agreement: the veto's difference must be in [0, {}] px (0: "
+                    "off), got {}",
+                    kMaxVeto, veto_difference));
+  }
+  if (!(veto_confidence > 0 && veto_confidence <= 1)) {
+    throw Error(fmt::format("matcher agreement: the veto's confidence must be in (0, 1], got {}",
+                            veto_confidence));
+  }
 }
 
 MatcherHoles parse_matcher_holes(const std::string& name) {
   if (name == "network") return MatcherHoles::kNetwork;
   if (name == "bounded") return MatcherHoles::kBounded;
-  throw Error("--matcher-holes '" + name + "': expected network or bounded");
+  if (name == "background") return MatcherHoles::kBackground;
+  throw Error("--matcher-holes '" + name + "': expected network, bounded or background");
 }
 
 std::string matcher_holes_name(MatcherHoles holes) {
-  return holes == MatcherHoles::kNetwork ? "network" : "bounded";
+  switch (holes) {
+    case MatcherHoles::kNetwork:
+      return "network";
+    case MatcherHoles::kBounded:
+      return "bounded";
+    case MatcherHoles::kBackground:
+      break;
+  }
+  return "background";
 }
 
 namespace {
@@ -68,6 +88,25 @@ void bound_holes(const cv::Mat& matcher, double bound, cv::Mat& out) {
   }
 }
 
+// `matcher` without the pixels the network vetoes (MatcherAgreement::veto_difference).
+cv::Mat without_vetoed(const cv::Mat& network, const cv::Mat& matcher, const cv::Mat& confidence,
+                       const cv::Mat& network_confidence, const MatcherAgreement& a) {
+  if (confidence.size() != matcher.size() || network_confidence.size() != matcher.size() ||
+      confidence.type() != CV_32FC1 || network_confidence.type() != CV_32FC1) {
+    throw Error(
+        "matcher agreement: the veto needs the confidences of tri-sgm and of the network, of the "
+        "disparity's size");
+  }
+  cv::Mat difference;
+  cv::absdiff(network, matcher, difference);
+  const cv::Mat vetoed = (matcher > 0) & (difference > a.veto_difference) &
+                         (network_confidence >= a.veto_confidence) &
+                         (confidence < a.veto_confidence);
+  cv::Mat out = matcher.clone();
+  out.setTo(0, vetoed);
+  return out;
+}
+
 }  // namespace
 
 TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, double ratio,
@@ -81,11 +120,15 @@ TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, doubl
   return o;
 }
 
-cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
-                      const MatcherAgreement& agreement, const cv::Mat& confidence) {
+cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher_in,
+                      const MatcherAgreement& agreement, const cv::Mat& confidence,
+                      const cv::Mat& network_confidence) {
   agreement.validate();
-  CV_Assert(network.type() == CV_32FC1 && matcher.type() == CV_32FC1 &&
-            network.size() == matcher.size());
+  CV_Assert(network.type() == CV_32FC1 && matcher_in.type() == CV_32FC1 &&
+            network.size() == matcher_in.size());
+  const cv::Mat matcher = agreement.vetoes() ? without_vetoed(network, matcher_in, confidence,
+                                                              network_confidence, agreement)
+                                             : matcher_in;
   // A bound of 0 copies only values equal to the network's: the network's output as it is.
   cv::Mat out = network.clone();
   cv::Mat difference;
@@ -96,19 +139,25 @@ cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
     take |= (matcher > 0) & (confidence >= agreement.trust_confidence);
   }
   matcher.copyTo(out, take);
-  if (agreement.enabled() && agreement.holes == MatcherHoles::kBounded) {
+  if (!agreement.enabled()) return out;
+  if (agreement.holes == MatcherHoles::kBounded)
     bound_holes(matcher, agreement.max_difference, out);
+  if (agreement.holes == MatcherHoles::kBackground) {
+    cv::Mat filled = matcher.clone();
+    fill_holes_with_background(filled);
+    filled.copyTo(out, (matcher <= 0) & (filled > 0));  // rows without kept values: the network's
   }
   return out;
 }
 
 cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int maxdisp, double ratio,
-                           const MatcherAgreement& agreement, int threads) {
+                           const MatcherAgreement& agreement, int threads,
+                           const cv::Mat& network_confidence) {
   agreement.validate();
   if (!agreement.enabled()) return network.clone();
   const TriSgmOptions o = agreement_matcher_options(sample, maxdisp, ratio, threads);
   const TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
-  return take_agreeing(network, r.disparity, agreement, r.confidence);
+  return take_agreeing(network, r.disparity, agreement, r.confidence, network_confidence);
 }
 
 }  // namespace tristereo

@@ -15,12 +15,20 @@ enum class MatcherHoles {
   // Bounded by the hole's neighbours along the row, its nearest kept values to the left (l) and
   // right (r): where r > l + the bound, an occlusion (the background left of a nearer surface,
   // which the Right view does not see), l; elsewhere the network's value where it lies within
-  // the bound of [min(l, r), max(l, r)], else l (tri-sgm's own fill); a row's start, which the
-  // Right view does not see, r. The network then shapes a hole between the surfaces around it
-  // but paints no surface there that neither side has.
+  // the bound of [min(l, r), max(l, r)], else l; a row's start, which the Right view does not
+  // see, r. The network then shapes a hole between the surfaces around it but paints no surface
+  // there that neither side has. (Against kNetwork on the validation sets, EPE / D1 %: triples
+  // 1.005 / 3.81 against 1.169 / 5.10, pairs 1.551 / 7.14 against 2.207 / 10.62.)
   kBounded,
+  // The background's, as every method fills its holes (fill_holes_with_background: the farther
+  // of l and r); a row without kept values the network's. Better than kBounded on the validation
+  // and the training sets, triples and pairs: the network's value in tri-sgm's holes was worse
+  // than the background's at every confidence (docs/training.md, "The network as tri-sgm's
+  // check").
+  kBackground,
 };
-MatcherHoles parse_matcher_holes(const std::string& name);  // network | bounded; Error otherwise
+// network | bounded | background; Error otherwise
+MatcherHoles parse_matcher_holes(const std::string& name);
 std::string matcher_holes_name(MatcherHoles holes);
 
 // The network decides which surface a pixel lies on, the matching of the images where on it:
@@ -43,14 +51,24 @@ struct MatcherAgreement {
   // 2.209 / 10.65); on the 13 training sets, which the network was trained on, 0.3 had the lowest
   // EPE (docs/training.md, "A learned last stage"). 0.01 takes nearly every pixel tri-sgm keeps.
   double trust_confidence = 0.01;
-  // On the validation sets (docs/training.md, "tri-sgm's holes bounded by their neighbours"),
-  // kBounded against kNetwork: triples EPE 1.005 / D1 3.81 % against 1.169 / 5.10, pairs 1.551 /
-  // 7.14 against 2.207 / 10.62; tri-sgm's filled output 1.027 / 3.88 and 1.597 / 7.34.
-  MatcherHoles holes = MatcherHoles::kBounded;
+  MatcherHoles holes = MatcherHoles::kBackground;
+  // The network's check on tri-sgm: where the network's confidence reaches `veto_confidence`,
+  // tri-sgm's stays below it and the two differ by more than `veto_difference` px, tri-sgm's
+  // value is dropped before the rest of the step, a hole like its own. On the validation sets
+  // (with kBackground holes, triples / pairs, EPE): 0.968 / 1.505 px without it, 0.930 / 1.404
+  // with 12 px and 0.5; the same on the training sets 1.208 / 1.694 and 1.059 / 1.603, a plateau
+  // from 8 to 16 px and 0.3 to 0.5 (docs/training.md, "The network as tri-sgm's check"). Where
+  // the matcher is unsure and the network sure of another surface, the matcher is more often
+  // wrong; the network's own value there is worse than the background's all the same.
+  double veto_difference = 12.0;  // wide-scale px; 0: off
+  double veto_confidence = 0.5;
+  static constexpr double kMaxVeto = 1024.0;
 
-  // A bound of 0 turns the whole step off, the trusted pixels with it: the network's own output.
+  // A bound of 0 turns the whole step off, the trusted pixels and the veto with it: the
+  // network's own output.
   bool enabled() const { return max_difference > 0; }
-  void validate() const;  // throws Error naming the bound
+  bool vetoes() const { return enabled() && veto_difference > 0; }
+  void validate() const;  // throws Error naming the setting
 };
 
 // tri-sgm's options for checking a network's disparity of `sample`: both pairs of a triple at
@@ -61,14 +79,17 @@ struct MatcherAgreement {
 TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, double ratio,
                                         int threads);
 
-// `network` (CV_32FC1) with `matcher`'s value where that is valid (> 0) and within the bound, and
-// where its `confidence` (CV_32FC1; needed with trust_confidence > 0) reaches trust_confidence;
-// the matcher's holes as `holes` says (with the step enabled).
+// `network` (CV_32FC1) with `matcher`'s value where that is valid (> 0), not vetoed, and within
+// the bound or of a `confidence` (CV_32FC1; needed with trust_confidence > 0 or the veto) that
+// reaches trust_confidence; the matcher's holes, the vetoed pixels among them, as `holes` says
+// (with the step enabled). `network_confidence` (CV_32FC1) is needed with the veto.
 cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
-                      const MatcherAgreement& agreement, const cv::Mat& confidence = {});
+                      const MatcherAgreement& agreement, const cv::Mat& confidence = {},
+                      const cv::Mat& network_confidence = {});
 
 // Both: tri-sgm on the sample's views over [0, maxdisp), then take_agreeing.
 cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int maxdisp, double ratio,
-                           const MatcherAgreement& agreement, int threads);
+                           const MatcherAgreement& agreement, int threads,
+                           const cv::Mat& network_confidence = {});
 
 }  // namespace tristereo

@@ -207,9 +207,11 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double prepare = 0;
-  // The refinement takes its sources by the confidence, whether or not the caller wants it.
+  // The refinement takes its sources by the confidence and the agreement's veto needs it, whether
+  // or not the caller wants it.
   cv::Mat own_confidence;
-  if (!confidence && settings_.refinement.enabled() && settings_.refinement.min_confidence > 0) {
+  if (!confidence && ((settings_.refinement.enabled() && settings_.refinement.min_confidence > 0) ||
+                      settings_.agreement.vetoes())) {
     confidence = &own_confidence;
   }
   const double budget = memory_budget_bytes(settings_.max_memory_mb);
@@ -241,10 +243,12 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
     stage_done();
   }
   if (settings_.agreement.enabled()) {
-    out = from_matcher
-              ? take_agreeing(out, matcher.disparity, settings_.agreement, matcher.confidence)
-              : agree_with_matcher(sample, out, static_cast<int>(net_->config().maxdisp),
-                                   ratio_of(sample), settings_.agreement, tool_threads());
+    const cv::Mat network_confidence = confidence ? *confidence : cv::Mat();
+    out = from_matcher ? take_agreeing(out, matcher.disparity, settings_.agreement,
+                                       matcher.confidence, network_confidence)
+                       : agree_with_matcher(sample, out, static_cast<int>(net_->config().maxdisp),
+                                            ratio_of(sample), settings_.agreement, tool_threads(),
+                                            network_confidence);
   }
   if (times) {
     times->prepare = prepare;

@@ -240,7 +240,8 @@ class PythonPredictor {
                   const std::optional<std::string>& pair_weights, double estimate_radius,
                   double matcher_agreement, double matcher_trust, const std::string& hints,
                   double hint_min_confidence, double confidence_radius, double refine_sigma,
-                  double max_memory_mb, const std::string& matcher_holes)
+                  double max_memory_mb, const std::string& matcher_holes, double matcher_veto,
+                  double matcher_veto_confidence)
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
@@ -256,6 +257,8 @@ class PythonPredictor {
     settings_.agreement.max_difference = matcher_agreement;
     settings_.agreement.trust_confidence = matcher_trust;
     settings_.agreement.holes = parse_matcher_holes(matcher_holes);
+    settings_.agreement.veto_difference = matcher_veto;
+    settings_.agreement.veto_confidence = matcher_veto_confidence;
     settings_.hints.source = parse_hint_source(hints);
     settings_.hints.min_confidence = hint_min_confidence;
     settings_.max_memory_mb = max_memory_mb;
@@ -411,7 +414,7 @@ PYBIND11_MODULE(tristereo, m) {
           py::init<const std::optional<std::string>&, const std::string&, int,
                    std::optional<int64_t>, const std::string&, int, double, double,
                    const std::optional<std::string>&, double, double, double, const std::string&,
-                   double, double, double, double, const std::string&>(),
+                   double, double, double, double, const std::string&, double, double>(),
           py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
           py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
@@ -427,6 +430,8 @@ PYBIND11_MODULE(tristereo, m) {
           py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
           py::arg("max_memory_mb") = PredictorSettings{}.max_memory_mb,
           py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
+          py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
+          py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
@@ -442,7 +447,10 @@ PYBIND11_MODULE(tristereo, m) {
           "off), as tristereo infer --matcher-agreement; matcher_trust: tri-sgm's pixels of at "
           "least "
           "this confidence take its value (0: off), as --matcher-trust; matcher_holes: what "
-          "tri-sgm's holes take, bounded or network, as --matcher-holes; hints: what guides the "
+          "tri-sgm's holes take, background, bounded or network, as --matcher-holes; matcher_veto, "
+          "matcher_veto_confidence: tri-sgm's pixels that the sure network contradicts by more "
+          "than this many px become holes (0: off), as --matcher-veto and "
+          "--matcher-veto-confidence; hints: what guides the "
           "network's cost "
           "volumes, auto (tri-sgm's for a triple, none for a pair), none or tri-sgm (its pixels of "
           "at least hint_min_confidence), as tristereo "
@@ -476,7 +484,8 @@ PYBIND11_MODULE(tristereo, m) {
            py::arg("pair") = "narrow", py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
            "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
            "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
-           "or narrow; fill (tri-sgm): fill holes along rows (else 0 = unknown); pair (sgbm): "
+           "or narrow; fill (tri-sgm): fill holes along rows by the background (else 0 = unknown); "
+           "pair (sgbm): "
            "narrow or wide; max_memory_mb: refuse a call whose estimated peak exceeds it (0: what "
            "the machine has free)")
       .def("match", &PythonMatcher::match, py::arg("left"), py::arg("middle") = py::none(),

@@ -23,7 +23,7 @@ TEST(MatcherAgreement, TakesTheMatchersValueOnlyWhereValidAndWithinTheBound) {
   }
   // The bound alone (no trusted pixels), holes the network's.
   const MatcherHoles holes = MatcherHoles::kNetwork;
-  const cv::Mat out = take_agreeing(network, matcher, MatcherAgreement{1.0, 0.0, holes});
+  const cv::Mat out = take_agreeing(network, matcher, MatcherAgreement{1.0, 0.0, holes, 0});
   for (int y = 0; y < 2; ++y) {
     EXPECT_FLOAT_EQ(out.at<float>(y, 0), 10.4f);
     EXPECT_FLOAT_EQ(out.at<float>(y, 1), 0.6f);
@@ -31,7 +31,7 @@ TEST(MatcherAgreement, TakesTheMatchersValueOnlyWhereValidAndWithinTheBound) {
     EXPECT_FLOAT_EQ(out.at<float>(y, 3), 9.0f);
   }
   EXPECT_FLOAT_EQ(
-      take_agreeing(network, matcher, MatcherAgreement{2.0, 0.0, holes}).at<float>(0, 2), 11.5f);
+      take_agreeing(network, matcher, MatcherAgreement{2.0, 0.0, holes, 0}).at<float>(0, 2), 11.5f);
   EXPECT_EQ(cv::norm(take_agreeing(network, matcher, MatcherAgreement{0}), network, cv::NORM_INF),
             0);
   EXPECT_EQ(network.at<float>(0, 0), 10.0f);  // the input is left as it is
@@ -56,9 +56,10 @@ TEST(MatcherAgreement,
                         8, 6.5f, 8, 5,                         //
                         9, 9, 9, 9,                            //
                         1, 2, 3, 4);
-  MatcherAgreement a;  // the default: bounded, 1 px
+  MatcherAgreement a;
   a.trust_confidence = 0;
-  EXPECT_EQ(a.holes, MatcherHoles::kBounded);
+  a.veto_difference = 0;
+  a.holes = MatcherHoles::kBounded;
   EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a), want, cv::NORM_INF), 0);
   // The step off leaves the holes alone too.
   a.max_difference = 0;
@@ -66,7 +67,56 @@ TEST(MatcherAgreement,
   EXPECT_EQ(parse_matcher_holes(matcher_holes_name(MatcherHoles::kNetwork)),
             MatcherHoles::kNetwork);
   EXPECT_EQ(parse_matcher_holes("bounded"), MatcherHoles::kBounded);
+  EXPECT_EQ(parse_matcher_holes("background"), MatcherHoles::kBackground);
   EXPECT_THROW(parse_matcher_holes("fill"), Error);
+}
+
+// kBackground (the default), the same rows: every hole the farther of its two neighbours, a row's
+// start its one neighbour, a row without kept values the network's.
+TEST(MatcherAgreement, BackgroundHolesTakeTheFartherNeighbourAsEveryMethodFillsThem) {
+  const cv::Mat network = (cv::Mat_<float>(4, 4) << 5, 18, 19, 20,  //
+                           8, 6.5f, 30, 5,                          //
+                           3, 9.5f, 9, 9,                           //
+                           1, 2, 3, 4);
+  const cv::Mat matcher = (cv::Mat_<float>(4, 4) << 5, 0, 0, 20,  //
+                           8, 0, 0, 5,                            //
+                           0, 0, 9, 9,                            //
+                           0, 0, 0, 0);
+  const cv::Mat want = (cv::Mat_<float>(4, 4) << 5, 5, 5, 20,  //
+                        8, 5, 5, 5,                            //
+                        9, 9, 9, 9,                            //
+                        1, 2, 3, 4);
+  MatcherAgreement a;
+  EXPECT_EQ(a.holes, MatcherHoles::kBackground);
+  a.trust_confidence = 0;
+  a.veto_difference = 0;
+  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a), want, cv::NORM_INF), 0);
+}
+
+// The veto: tri-sgm's value 30 against the network's 10 at (tri-sgm's confidence, the network's)
+// = (0.2, 0.9) vetoed, (0.6, 0.9) tri-sgm sure, (0.2, 0.3) the network unsure; 10.5, within
+// 12 px of the network, at (0.2, 0.9) kept. A vetoed pixel is a hole: the background of its
+// neighbours, 4 and 30.
+TEST(MatcherAgreement, TheSureNetworkVetoesTheUnsureMatchersFarValuesIntoHoles) {
+  const cv::Mat network = (cv::Mat_<float>(1, 6) << 4, 10, 10, 10, 10, 8);
+  const cv::Mat matcher = (cv::Mat_<float>(1, 6) << 4, 30, 30, 30, 10.5f, 8);
+  const cv::Mat confidence = (cv::Mat_<float>(1, 6) << 0.9f, 0.2f, 0.6f, 0.2f, 0.2f, 0.9f);
+  const cv::Mat network_confidence = (cv::Mat_<float>(1, 6) << 0.9f, 0.9f, 0.9f, 0.3f, 0.9f, 0.9f);
+  MatcherAgreement a;  // the default: a veto beyond 12 px at confidence 0.5
+  const cv::Mat out = take_agreeing(network, matcher, a, confidence, network_confidence);
+  const cv::Mat want = (cv::Mat_<float>(1, 6) << 4, 4, 30, 30, 10.5f, 8);
+  EXPECT_EQ(cv::norm(out, want, cv::NORM_INF), 0) << out;
+  // Without the network's confidence the veto cannot run, and says so.
+  EXPECT_THROW(take_agreeing(network, matcher, a, confidence), Error);
+  // Off: tri-sgm's trusted values stand.
+  a.veto_difference = 0;
+  const cv::Mat kept = (cv::Mat_<float>(1, 6) << 4, 30, 30, 30, 10.5f, 8);
+  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a, confidence), kept, cv::NORM_INF), 0);
+  a.veto_difference = -1;
+  EXPECT_THROW(a.validate(), Error);
+  a.veto_difference = 12;
+  a.veto_confidence = 0;
+  EXPECT_THROW(a.validate(), Error);
 }
 
 TEST(MatcherAgreement, TrustedPixelsTakeTheMatchersValueWhateverTheNetworks) {
@@ -78,6 +128,7 @@ TEST(MatcherAgreement, TrustedPixelsTakeTheMatchersValueWhateverTheNetworks) {
   MatcherAgreement a;
   a.trust_confidence = 0.5;
   a.holes = MatcherHoles::kNetwork;
+  a.veto_difference = 0;
   const cv::Mat out = take_agreeing(network, matcher, a, confidence);
   EXPECT_FLOAT_EQ(out.at<float>(0, 0), 30.f);
   EXPECT_FLOAT_EQ(out.at<float>(0, 1), 30.f);  // at the threshold
@@ -113,7 +164,7 @@ TEST(MatcherAgreement, TheMatcherFixesTheFractionAndKeepsTheNetworksGrossErrors)
   // The bound alone: the trusted pixels would take the matcher's value in the block too; its
   // holes the network's.
   const cv::Mat out = agree_with_matcher(s, network, 32, 2.0,
-                                         MatcherAgreement{1.0, 0.0, MatcherHoles::kNetwork}, 2);
+                                         MatcherAgreement{1.0, 0.0, MatcherHoles::kNetwork, 0}, 2);
   double before = 0, after = 0;
   int n = 0;
   for (int y = 8; y < h - 8; ++y)

@@ -290,12 +290,13 @@ TEST(Predictor, TakesTriSgmsValuesWhereTheyAgreeByDefault) {
   for (const Sample& s : {triple, pair}) {
     const cv::Mat got = predictor.predict(s);
     change(predictor, [](PredictorSettings& p) { p.agreement = MatcherAgreement{0}; });
-    const cv::Mat network = predictor.predict(s);
+    cv::Mat confidence;  // the network's, which the veto reads
+    const cv::Mat network = predictor.predict(s, nullptr, &confidence);
     change(predictor, [](PredictorSettings& p) { p.agreement = MatcherAgreement{}; });
     // By hand: tri-sgm on both pairs at the network's ratio, on the wide pair of a stereo pair.
-    const cv::Mat want =
-        agree_with_matcher(s, network, static_cast<int>(net->config().maxdisp),
-                           s.binocular ? 1.0 : 2.0, MatcherAgreement{}, at::get_num_threads());
+    const cv::Mat want = agree_with_matcher(s, network, static_cast<int>(net->config().maxdisp),
+                                            s.binocular ? 1.0 : 2.0, MatcherAgreement{},
+                                            at::get_num_threads(), confidence);
     EXPECT_GT(cv::norm(got, network, cv::NORM_INF), 1e-3) << s.binocular;  // the test can fail
     EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0) << s.binocular;
   }
@@ -360,12 +361,13 @@ TEST(Predictor, TriSgmHintsAreItsConfidentPixelsAndTheAgreementReusesThem) {
     with.hints =
         tri_sgm_hints(s, s.binocular ? 1.0 : 2.0, 128, 0.5, at::get_num_threads(), &matcher);
     ASSERT_GT(cv::countNonZero(with.hints), 0);
-    const cv::Mat network = by_hand.predict(with);
-    EXPECT_EQ(
-        cv::norm(by_source.predict(s),
-                 take_agreeing(network, matcher.disparity, MatcherAgreement{}, matcher.confidence),
-                 cv::NORM_INF),
-        0)
+    cv::Mat confidence;
+    const cv::Mat network = by_hand.predict(with, nullptr, &confidence);
+    EXPECT_EQ(cv::norm(by_source.predict(s),
+                       take_agreeing(network, matcher.disparity, MatcherAgreement{},
+                                     matcher.confidence, confidence),
+                       cv::NORM_INF),
+              0)
         << s.binocular;
   }
 }

@@ -130,25 +130,36 @@ cli_raw = tristereo.read_pfm(os.path.join(out, 'disparity.pfm'))
 check(float(np.abs(rr0.disparity - cli_raw).max()) <= 1e-4, 'refine_radius=0: as infer')
 check(float(np.abs(rr0.disparity - r.disparity).max()) > 1e-2, 'the refinement changes it')
 # tri-sgm's agreement (on by default) moves values by at most its bound, 1 px, where its trusted
-# pixels do not take them whatever the network's and its holes keep the network's value.
+# pixels do not take them whatever the network's, its holes keep the network's value and the
+# network vetoes nothing.
 unmatched = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0,
                                matcher_agreement=0)
 ru = unmatched.predict(views['left'], views['middle'], views['right'])
 untrusted = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
-                                matcher_holes='network')
+                                matcher_holes='network', matcher_veto=0)
 rn = untrusted.predict(views['left'], views['middle'], views['right'])
 moved = np.abs(ru.disparity - rn.disparity)
 check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
       f'matcher_agreement: moves some values, by at most 1 px ({moved.max():.3f})')
-# The bounded holes (the default) change tri-sgm's holes alone: the same tri-sgm (the network's
-# range, 128, both pairs) through the Matcher marks them.
-bounded = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0)
-changed = np.abs(bounded.predict(views['left'], views['middle'], views['right']).disparity -
-                 rn.disparity) > 1e-6
+# The background holes (the default) change tri-sgm's holes alone, to the farther of their
+# neighbours: the same tri-sgm (the network's range, 128, both pairs) through the Matcher marks
+# them, and its filled output has those values.
+background = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
+                                 matcher_veto=0)
+rb = background.predict(views['left'], views['middle'], views['right']).disparity
+changed = np.abs(rb - rn.disparity) > 1e-6
 holes = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2).match(
     views['left'], views['middle'], views['right']).disparity == 0
-check(changed.any() and not (changed & ~holes).any(),
-      f'matcher_holes=bounded: changes {int(changed.sum())} pixels, all in tri-sgm\'s holes')
+filled = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2, fill=True).match(
+    views['left'], views['middle'], views['right']).disparity
+check(changed.any() and not (changed & ~holes).any() and
+      float(np.abs(rb - filled)[holes & (filled > 0)].max()) <= 1e-6,
+      f'matcher_holes=background: changes {int(changed.sum())} pixels, all in tri-sgm\'s holes, '
+      'to its fill')
+# The veto (on by default) changes some of tri-sgm's kept pixels.
+vetoing = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0)
+rv = vetoing.predict(views['left'], views['middle'], views['right']).disparity
+check(float(np.abs(rv - rb).max()) > 1e-2, 'matcher_veto: changes some pixels')
 check(raises(tristereo.Error, 'matcher-holes', lambda: tristereo.Predictor(matcher_holes='fill')),
       'matcher_holes: a bad rule is named')
 check(raises(tristereo.Error, 'matcher agreement',
