@@ -37,33 +37,45 @@ TEST(MatcherAgreement, TakesTheMatchersValueOnlyWhereValidAndWithinTheBound) {
   EXPECT_EQ(network.at<float>(0, 0), 10.0f);  // the input is left as it is
 }
 
-// kBounded, row by row (matcher 0 = a hole; the network's value in brackets where it matters):
-//   occlusion: 5 [18] [19] 20  -> 5, 5 (a nearer surface to its right: the background)
-//   span:      8 [6.5] [30] 5  -> 6.5 (inside [5 - 1, 8 + 1]), 8 (outside: tri-sgm's fill)
-//   start:     [3] [9.5] 9 9   -> 9, 9 (the row's start, out of the Right view: filled)
-//   no value:  all holes       -> the network's
+// Holes row by row (matcher 0 = a hole; the network's value in brackets where it matters):
+//   occlusion: 5 [18] [19] 20
+//   span:      8 [6.5] [30] 5
+//   start:     [3] [9.5] 9 9
+//   no value:  all holes
+struct HoleRows {
+  cv::Mat network = (cv::Mat_<float>(4, 4) << 5, 18, 19, 20,  //
+                     8, 6.5f, 30, 5,                          //
+                     3, 9.5f, 9, 9,                           //
+                     1, 2, 3, 4);
+  cv::Mat matcher = (cv::Mat_<float>(4, 4) << 5, 0, 0, 20,  //
+                     8, 0, 0, 5,                            //
+                     0, 0, 9, 9,                            //
+                     0, 0, 0, 0);
+  // Only the holes' rule: no trusted pixels, no veto.
+  static MatcherAgreement agreement(MatcherHoles holes) {
+    MatcherAgreement a;
+    a.trust_confidence = 0;
+    a.veto_difference = 0;
+    a.holes = holes;
+    return a;
+  }
+};
+
+// kBounded: the occlusion 5, 5 (a nearer surface to its right: the background); the span 6.5
+// (inside [5 - 1, 8 + 1]), 8 (outside: the left neighbour); the start 9, 9 (out of the Right
+// view: filled); no value: the network's.
 TEST(MatcherAgreement,
      BoundedHolesKeepTheNetworkBetweenTheirNeighboursAndTheBackgroundInOcclusions) {
-  const cv::Mat network = (cv::Mat_<float>(4, 4) << 5, 18, 19, 20,  //
-                           8, 6.5f, 30, 5,                          //
-                           3, 9.5f, 9, 9,                           //
-                           1, 2, 3, 4);
-  const cv::Mat matcher = (cv::Mat_<float>(4, 4) << 5, 0, 0, 20,  //
-                           8, 0, 0, 5,                            //
-                           0, 0, 9, 9,                            //
-                           0, 0, 0, 0);
+  const HoleRows rows;
   const cv::Mat want = (cv::Mat_<float>(4, 4) << 5, 5, 5, 20,  //
                         8, 6.5f, 8, 5,                         //
                         9, 9, 9, 9,                            //
                         1, 2, 3, 4);
-  MatcherAgreement a;
-  a.trust_confidence = 0;
-  a.veto_difference = 0;
-  a.holes = MatcherHoles::kBounded;
-  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a), want, cv::NORM_INF), 0);
+  MatcherAgreement a = HoleRows::agreement(MatcherHoles::kBounded);
+  EXPECT_EQ(cv::norm(take_agreeing(rows.network, rows.matcher, a), want, cv::NORM_INF), 0);
   // The step off leaves the holes alone too.
   a.max_difference = 0;
-  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a), network, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(take_agreeing(rows.network, rows.matcher, a), rows.network, cv::NORM_INF), 0);
   EXPECT_EQ(parse_matcher_holes(matcher_holes_name(MatcherHoles::kNetwork)),
             MatcherHoles::kNetwork);
   EXPECT_EQ(parse_matcher_holes("bounded"), MatcherHoles::kBounded);
@@ -71,26 +83,19 @@ TEST(MatcherAgreement,
   EXPECT_THROW(parse_matcher_holes("fill"), Error);
 }
 
-// kBackground (the default), the same rows: every hole the farther of its two neighbours, a row's
-// start its one neighbour, a row without kept values the network's.
+// kBackground (the default): every hole the farther of its two neighbours (the span 5, 5), a
+// row's start its one neighbour, a row without kept values the network's.
 TEST(MatcherAgreement, BackgroundHolesTakeTheFartherNeighbourAsEveryMethodFillsThem) {
-  const cv::Mat network = (cv::Mat_<float>(4, 4) << 5, 18, 19, 20,  //
-                           8, 6.5f, 30, 5,                          //
-                           3, 9.5f, 9, 9,                           //
-                           1, 2, 3, 4);
-  const cv::Mat matcher = (cv::Mat_<float>(4, 4) << 5, 0, 0, 20,  //
-                           8, 0, 0, 5,                            //
-                           0, 0, 9, 9,                            //
-                           0, 0, 0, 0);
+  const HoleRows rows;
   const cv::Mat want = (cv::Mat_<float>(4, 4) << 5, 5, 5, 20,  //
                         8, 5, 5, 5,                            //
                         9, 9, 9, 9,                            //
                         1, 2, 3, 4);
-  MatcherAgreement a;
-  EXPECT_EQ(a.holes, MatcherHoles::kBackground);
-  a.trust_confidence = 0;
-  a.veto_difference = 0;
-  EXPECT_EQ(cv::norm(take_agreeing(network, matcher, a), want, cv::NORM_INF), 0);
+  EXPECT_EQ(MatcherAgreement{}.holes, MatcherHoles::kBackground);
+  EXPECT_EQ(cv::norm(take_agreeing(rows.network, rows.matcher,
+                                   HoleRows::agreement(MatcherHoles::kBackground)),
+                     want, cv::NORM_INF),
+            0);
 }
 
 // The veto: tri-sgm's value 30 against the network's 10 at (tri-sgm's confidence, the network's)
