@@ -49,7 +49,7 @@ struct EvalOptions {
   double resize = 1;            // views and ground truth resized: a rig with other disparities
   double min_confidence = 0;    // score only pixels at least this confident (net, tri-sgm)
   PredictorSettings predictor;  // the network's (hint source from `hints`)
-  std::string hints = kDefaultHints;  // auto | none | tri-sgm | ground-truth (at hint_density)
+  std::string hints = kDefaultHints;  // tri-sgm | none | ground-truth (at hint_density)
   double hint_density = 0.05;
   double matcher_range = 0;  // the classical matchers' range; 0: from the ground truth
   TriSgmOptions tri_sgm;     // its tunable settings; views, ratio, range and fill set per sample

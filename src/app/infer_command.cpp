@@ -76,7 +76,8 @@ struct InferOptions {
   bool verbose = false;
   double min_confidence = 0;          // pixels below it are written as 0 (unknown)
   PredictorSettings predictor;        // the network's (hint source from `hints`)
-  std::string hints = kDefaultHints;  // auto | none | tri-sgm | a file
+  std::string hints = kDefaultHints;  // tri-sgm | none | a file
+  bool hints_given = false;           // on the command line (a classical method refuses them)
 };
 
 #ifndef TRISTEREO_CLASSICAL_FRONT
@@ -528,7 +529,7 @@ void run_infer(const InferOptions& o) {
   }
   check_ratio(o, rig.get());
   const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
-  if (o.method != "net" && o.hints != "none" && o.hints != kDefaultHints) {
+  if (o.method != "net" && o.hints_given && o.hints != "none") {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
   const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;
@@ -710,8 +711,9 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
   o->network.add_to(*cmd, /*weights_required=*/false);
   o->network.add_pair_weights_to(*cmd);
   add_output_flags(cmd, *o);
-  cmd->callback([o, &run, &app] {
+  cmd->callback([o, cmd, &run, &app] {
     o->verbose = app.get_option("--verbose")->as<bool>();
+    o->hints_given = cmd->count("--hints") > 0;
     run = [o] {
       if (o->stdin_requests) log_to_stderr();  // before the first line: the weights' loading
       run_infer(*o);

@@ -145,9 +145,8 @@ void add_hint_options(CLI::App& cmd, std::string& hints, double& min_confidence,
                       const std::string& other) {
   cmd.add_option("--hints", hints,
                  "net: sparse disparities that guide the network's cost volumes: none (the "
-                 "paper's network), tri-sgm (its pixels of at least --hint-min-confidence), auto "
-                 "(tri-sgm's for a triple, none for a stereo pair: how the bundled weights were "
-                 "trained)" +
+                 "paper's network), tri-sgm (its pixels of at least --hint-min-confidence: how "
+                 "the bundled weights, triple and pair, were trained; auto names it too)" +
                      other)
       ->capture_default_str();
   cmd.add_option("--hint-min-confidence", min_confidence,

@@ -19,13 +19,13 @@ void HintOptions::validate() const {
 std::optional<HintSource> named_hint_source(const std::string& name) {
   if (name == "none") return HintSource::kNone;
   if (name == "tri-sgm") return HintSource::kTriSgm;
-  if (name == "auto") return HintSource::kAuto;
+  if (name == "auto") return HintSource::kTriSgm;  // what the bundled weights were trained with
   return std::nullopt;
 }
 
 HintSource parse_hint_source(const std::string& name) {
   if (const std::optional<HintSource> source = named_hint_source(name)) return *source;
-  throw Error("hints: unknown source '" + name + "' (auto, none, tri-sgm, or a disparity file)");
+  throw Error("hints: unknown source '" + name + "' (tri-sgm, none, or a disparity file)");
 }
 
 std::string hint_source_name(HintSource source) {
@@ -36,8 +36,6 @@ std::string hint_source_name(HintSource source) {
       return "tri-sgm";
     case HintSource::kSample:
       return "file";
-    case HintSource::kAuto:
-      return "auto";
   }
   return "?";
 }

@@ -12,14 +12,14 @@ namespace tristereo {
 
 // Where the network's guiding hints (guide_volume) come from: none (the paper's network),
 // tri-sgm's confident pixels on the sample's own views, or the sample's `hints` (a sparse file:
-// a LiDAR projected into the Left view, a user's own matcher); auto: tri-sgm's for a triple and
-// none for a stereo pair, as the bundled weights were trained (the triple's with tri-sgm's
-// hints, the pair's without; docs/training.md, run 19).
-enum class HintSource { kNone, kTriSgm, kSample, kAuto };
+// a LiDAR projected into the Left view, a user's own matcher). The bundled triple and pair
+// weights were both trained with tri-sgm's hints (docs/training.md, runs 19 and 21).
+enum class HintSource { kNone, kTriSgm, kSample };
 
 // The command line's and the Python module's default source (the library's HintOptions keep
-// none: the network as given).
-inline constexpr const char* kDefaultHints = "auto";
+// none: the network as given). "auto", the default while the pair weights were trained without
+// hints (tri-sgm's for a triple, none for a pair), now names tri-sgm's for both.
+inline constexpr const char* kDefaultHints = "tri-sgm";
 
 struct HintOptions {
   HintSource source = HintSource::kNone;

@@ -101,9 +101,6 @@ cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) con
         throw Error("sample '" + sample.id + "': hints must be one float per Left pixel");
       }
       return sample.hints;
-    case HintSource::kAuto:
-      if (sample.binocular) return {};
-      [[fallthrough]];
     case HintSource::kTriSgm:
       return tri_sgm_hints(sample, ratio_of(sample), static_cast<int>(net_->config().maxdisp),
                            settings_.hints.min_confidence, tool_threads(), matcher);

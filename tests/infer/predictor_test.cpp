@@ -372,8 +372,9 @@ TEST(Predictor, TriSgmHintsAreItsConfidentPixelsAndTheAgreementReusesThem) {
   }
 }
 
-// --hints auto (the command line's default): tri-sgm's hints for a triple, none for a pair.
-TEST(Predictor, AutoHintsAreTriSgmsForATripleAndNoneForAPair) {
+// The command line's default hints are tri-sgm's, for a triple and a pair alike ("auto" names
+// them too: the bundled weights of both were trained with them).
+TEST(Predictor, DefaultHintsAreTriSgmsForATripleAndForAPair) {
   TriStereoNet net = real_weights();
   const Sample triple = small_scene();
   const Sample pair = stereo_pair(triple);
@@ -383,17 +384,15 @@ TEST(Predictor, AutoHintsAreTriSgmsForATripleAndNoneForAPair) {
     settings.hints = {source, 0.5};
     return Predictor(net, Precision::kFp32, settings).predict(s);
   };
-  EXPECT_EQ(parse_hint_source("auto"), HintSource::kAuto);
-  EXPECT_EQ(cv::norm(predicted(triple, HintSource::kAuto), predicted(triple, HintSource::kTriSgm),
-                     cv::NORM_INF),
-            0);
-  EXPECT_EQ(cv::norm(predicted(pair, HintSource::kAuto), predicted(pair, HintSource::kNone),
-                     cv::NORM_INF),
-            0);
-  // The two differ on the triple: the test can fail.
-  EXPECT_GT(cv::norm(predicted(triple, HintSource::kTriSgm), predicted(triple, HintSource::kNone),
-                     cv::NORM_INF),
-            0);
+  EXPECT_EQ(parse_hint_source(kDefaultHints), HintSource::kTriSgm);
+  EXPECT_EQ(parse_hint_source("auto"), HintSource::kTriSgm);
+  // Hints change both: the test can fail.
+  for (const Sample& s : {triple, pair}) {
+    EXPECT_GT(
+        cv::norm(predicted(s, HintSource::kTriSgm), predicted(s, HintSource::kNone), cv::NORM_INF),
+        0)
+        << s.binocular;
+  }
 }
 
 TEST(Predictor, UpscalesViewsWhoseDisparitiesUseLittleOfTheRangeAndRunsAgain) {
