@@ -118,9 +118,8 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement) {
                  "network's (with --matcher-agreement above 0); 0: off")
       ->capture_default_str()
       ->check(between(0.0, 1.0));
-  const std::map<std::string, MatcherHoles> holes = {{"network", MatcherHoles::kNetwork},
-                                                     {"bounded", MatcherHoles::kBounded},
-                                                     {"background", MatcherHoles::kBackground}};
+  std::map<std::string, MatcherHoles> holes;
+  for (const MatcherHoles h : kMatcherHoles) holes[matcher_holes_name(h)] = h;
   cmd.add_option("--matcher-holes", agreement.holes,
                  "net: what tri-sgm's holes take (with --matcher-agreement above 0): background "
                  "(the default: as every method fills them, the farther of the hole's two "

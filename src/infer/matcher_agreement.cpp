@@ -35,9 +35,9 @@ void MatcherAgreement::validate() const {
 }
 
 MatcherHoles parse_matcher_holes(const std::string& name) {
-  if (name == "network") return MatcherHoles::kNetwork;
-  if (name == "bounded") return MatcherHoles::kBounded;
-  if (name == "background") return MatcherHoles::kBackground;
+  for (const MatcherHoles holes : kMatcherHoles) {
+    if (matcher_holes_name(holes) == name) return holes;
+  }
   throw Error("--matcher-holes '" + name + "': expected network, bounded or background");
 }
 
@@ -48,9 +48,9 @@ std::string matcher_holes_name(MatcherHoles holes) {
     case MatcherHoles::kBounded:
       return "bounded";
     case MatcherHoles::kBackground:
-      break;
+      return "background";
   }
-  return "background";
+  return "?";
 }
 
 namespace {
@@ -88,8 +88,9 @@ void bound_holes(const cv::Mat& matcher, double bound, cv::Mat& out) {
   }
 }
 
-// `matcher` without the pixels the network vetoes (MatcherAgreement::veto_difference).
-cv::Mat without_vetoed(const cv::Mat& network, const cv::Mat& matcher, const cv::Mat& confidence,
+// `matcher` without the pixels the network vetoes (MatcherAgreement::veto_difference);
+// `difference` is |network - matcher|.
+cv::Mat without_vetoed(const cv::Mat& matcher, const cv::Mat& difference, const cv::Mat& confidence,
                        const cv::Mat& network_confidence, const MatcherAgreement& a) {
   if (confidence.size() != matcher.size() || network_confidence.size() != matcher.size() ||
       confidence.type() != CV_32FC1 || network_confidence.type() != CV_32FC1) {
@@ -97,8 +98,6 @@ cv::Mat without_vetoed(const cv::Mat& network, const cv::Mat& matcher, const cv:
         "matcher agreement: the veto needs the confidences of tri-sgm and of the network, of the "
         "disparity's size");
   }
-  cv::Mat difference;
-  cv::absdiff(network, matcher, difference);
   const cv::Mat vetoed = (matcher > 0) & (difference > a.veto_difference) &
                          (network_confidence >= a.veto_confidence) &
                          (confidence < a.veto_confidence);
@@ -126,13 +125,14 @@ cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher_in,
   agreement.validate();
   CV_Assert(network.type() == CV_32FC1 && matcher_in.type() == CV_32FC1 &&
             network.size() == matcher_in.size());
-  const cv::Mat matcher = agreement.vetoes() ? without_vetoed(network, matcher_in, confidence,
+  // One difference serves the veto and the bound: a vetoed pixel is a hole, which the bound skips.
+  cv::Mat difference;
+  cv::absdiff(network, matcher_in, difference);
+  const cv::Mat matcher = agreement.vetoes() ? without_vetoed(matcher_in, difference, confidence,
                                                               network_confidence, agreement)
                                              : matcher_in;
   // A bound of 0 copies only values equal to the network's: the network's output as it is.
   cv::Mat out = network.clone();
-  cv::Mat difference;
-  cv::absdiff(network, matcher, difference);
   cv::Mat take = (matcher > 0) & (difference <= agreement.max_difference);
   if (agreement.enabled() && agreement.trust_confidence > 0) {
     CV_Assert(confidence.type() == CV_32FC1 && confidence.size() == matcher.size());

@@ -27,7 +27,10 @@ enum class MatcherHoles {
   // check").
   kBackground,
 };
-// network | bounded | background; Error otherwise
+// Every rule, for the command line's and Python's lists of names.
+inline constexpr MatcherHoles kMatcherHoles[] = {MatcherHoles::kNetwork, MatcherHoles::kBounded,
+                                                 MatcherHoles::kBackground};
+// The rule matcher_holes_name gives `name` (network | bounded | background); Error otherwise.
 MatcherHoles parse_matcher_holes(const std::string& name);
 std::string matcher_holes_name(MatcherHoles holes);
 
