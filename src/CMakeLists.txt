@@ -122,6 +122,7 @@ tristereo_library(tristereo_methods
     infer/color_map.cpp
     infer/outputs.cpp
     infer/matcher_agreement.cpp
+    infer/veto_model.cpp
     infer/guide_hints.cpp
     infer/bundled_data.cpp
     infer/memory_estimate.cpp
@@ -220,6 +221,7 @@ add_dependencies(tristereo tristereo_full)
 install(TARGETS tristereo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
               ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real_pair.pt
+              ${PROJECT_SOURCE_DIR}/data/weights/veto_triple.json
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data/weights)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/demo ${PROJECT_SOURCE_DIR}/data/samples
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data)

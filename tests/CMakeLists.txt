@@ -47,6 +47,7 @@ add_executable(tristereo_tests
   infer/outputs_test.cpp
   infer/memory_estimate_test.cpp
   infer/matcher_agreement_test.cpp
+  infer/veto_model_test.cpp
   infer/predictor_test.cpp
   infer/disparity_method_test.cpp
   eval/html_report_test.cpp

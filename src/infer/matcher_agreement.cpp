@@ -88,15 +88,23 @@ void bound_holes(const cv::Mat& matcher, double bound, cv::Mat& out) {
   }
 }
 
-// `matcher` without the pixels the network vetoes (MatcherAgreement::veto_difference);
-// `difference` is |network - matcher|.
+// `matcher` without the pixels the network vetoes (the model where there is one, else the rule
+// of MatcherAgreement::veto_difference); `difference` is |network - matcher|.
 cv::Mat without_vetoed(const cv::Mat& matcher, const cv::Mat& difference, const cv::Mat& confidence,
-                       const cv::Mat& network_confidence, const MatcherAgreement& a) {
+                       const cv::Mat& network_confidence, const cv::Mat& network,
+                       const cv::Mat& left, const MatcherAgreement& a) {
   if (confidence.size() != matcher.size() || network_confidence.size() != matcher.size() ||
       confidence.type() != CV_32FC1 || network_confidence.type() != CV_32FC1) {
     throw Error(
         "matcher agreement: the veto needs the confidences of tri-sgm and of the network, of the "
         "disparity's size");
+  }
+  if (a.veto_model) {
+    if (left.size() != matcher.size() || left.type() != CV_32FC3) {
+      throw Error("matcher agreement: the veto model needs the Left view, of the disparity's size");
+    }
+    return without_learned_vetoed(*a.veto_model, left, matcher, confidence, network,
+                                  network_confidence);
   }
   const cv::Mat vetoed = (matcher > 0) & (difference > a.veto_difference) &
                          (network_confidence >= a.veto_confidence) &
@@ -121,16 +129,17 @@ TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, doubl
 
 cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher_in,
                       const MatcherAgreement& agreement, const cv::Mat& confidence,
-                      const cv::Mat& network_confidence) {
+                      const cv::Mat& network_confidence, const cv::Mat& left) {
   agreement.validate();
   CV_Assert(network.type() == CV_32FC1 && matcher_in.type() == CV_32FC1 &&
             network.size() == matcher_in.size());
   // One difference serves the veto and the bound: a vetoed pixel is a hole, which the bound skips.
   cv::Mat difference;
   cv::absdiff(network, matcher_in, difference);
-  const cv::Mat matcher = agreement.vetoes() ? without_vetoed(matcher_in, difference, confidence,
-                                                              network_confidence, agreement)
-                                             : matcher_in;
+  const cv::Mat matcher = agreement.vetoes()
+                              ? without_vetoed(matcher_in, difference, confidence,
+                                               network_confidence, network, left, agreement)
+                              : matcher_in;
   // A bound of 0 copies only values equal to the network's: the network's output as it is.
   cv::Mat out = network.clone();
   cv::Mat take = (matcher > 0) & (difference <= agreement.max_difference);
@@ -150,6 +159,11 @@ cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher_in,
   return out;
 }
 
+MatcherAgreement agreement_for(const Sample& sample, MatcherAgreement agreement) {
+  if (sample.binocular) agreement.veto_model.reset();
+  return agreement;
+}
+
 cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int maxdisp, double ratio,
                            const MatcherAgreement& agreement, int threads,
                            const cv::Mat& network_confidence) {
@@ -157,7 +171,8 @@ cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int max
   if (!agreement.enabled()) return network.clone();
   const TriSgmOptions o = agreement_matcher_options(sample, maxdisp, ratio, threads);
   const TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
-  return take_agreeing(network, r.disparity, agreement, r.confidence, network_confidence);
+  return take_agreeing(network, r.disparity, agreement_for(sample, agreement), r.confidence,
+                       network_confidence, sample.left);
 }
 
 }  // namespace tristereo

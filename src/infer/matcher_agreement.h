@@ -1,11 +1,13 @@
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include <opencv2/core.hpp>
 
 #include "classical/tri_sgm.h"
 #include "data/sample.h"
+#include "infer/veto_model.h"
 
 namespace tristereo {
 
@@ -66,11 +68,15 @@ struct MatcherAgreement {
   double veto_difference = 12.0;  // wide-scale px; 0: off
   double veto_confidence = 0.5;
   static constexpr double kMaxVeto = 1024.0;
+  // Where set, the learned veto decides a triple's pixels instead of the hand rule above
+  // (veto_model.h; the command line and Python load the bundled model by default); a stereo
+  // pair keeps the hand rule (agreement_for).
+  std::shared_ptr<const VetoModel> veto_model = nullptr;
 
   // A bound of 0 turns the whole step off, the trusted pixels and the veto with it: the
   // network's own output.
   bool enabled() const { return max_difference > 0; }
-  bool vetoes() const { return enabled() && veto_difference > 0; }
+  bool vetoes() const { return enabled() && (veto_difference > 0 || veto_model); }
   void validate() const;  // throws Error naming the setting
 };
 
@@ -82,15 +88,21 @@ struct MatcherAgreement {
 TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, double ratio,
                                         int threads);
 
+// The agreement `sample` takes: a stereo pair's without the veto model, which was trained on
+// triples and on pairs did no better than the hand rule (docs/training.md, "A learned veto").
+MatcherAgreement agreement_for(const Sample& sample, MatcherAgreement agreement);
+
 // `network` (CV_32FC1) with `matcher`'s value where that is valid (> 0), not vetoed, and within
 // the bound or of a `confidence` (CV_32FC1; needed with trust_confidence > 0 or the veto) that
 // reaches trust_confidence; the matcher's holes, the vetoed pixels among them, as `holes` says
-// (with the step enabled). `network_confidence` (CV_32FC1) is needed with the veto.
+// (with the step enabled). `network_confidence` (CV_32FC1) is needed with the veto, the Left
+// view `left` (CV_32FC3) with the veto model.
 cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher,
                       const MatcherAgreement& agreement, const cv::Mat& confidence = {},
-                      const cv::Mat& network_confidence = {});
+                      const cv::Mat& network_confidence = {}, const cv::Mat& left = {});
 
-// Both: tri-sgm on the sample's views over [0, maxdisp), then take_agreeing.
+// Both: tri-sgm on the sample's views over [0, maxdisp), then take_agreeing with
+// agreement_for(sample, agreement).
 cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int maxdisp, double ratio,
                            const MatcherAgreement& agreement, int threads,
                            const cv::Mat& network_confidence = {});

@@ -241,11 +241,12 @@ cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* c
   }
   if (settings_.agreement.enabled()) {
     const cv::Mat network_confidence = confidence ? *confidence : cv::Mat();
-    out = from_matcher ? take_agreeing(out, matcher.disparity, settings_.agreement,
-                                       matcher.confidence, network_confidence)
-                       : agree_with_matcher(sample, out, static_cast<int>(net_->config().maxdisp),
-                                            ratio_of(sample), settings_.agreement, tool_threads(),
-                                            network_confidence);
+    out = from_matcher
+              ? take_agreeing(out, matcher.disparity, agreement_for(sample, settings_.agreement),
+                              matcher.confidence, network_confidence, sample.left)
+              : agree_with_matcher(sample, out, static_cast<int>(net_->config().maxdisp),
+                                   ratio_of(sample), settings_.agreement, tool_threads(),
+                                   network_confidence);
   }
   if (times) {
     times->prepare = prepare;

@@ -241,7 +241,7 @@ class PythonPredictor {
                   double matcher_agreement, double matcher_trust, const std::string& hints,
                   double hint_min_confidence, double confidence_radius, double refine_sigma,
                   double max_memory_mb, const std::string& matcher_holes, double matcher_veto,
-                  double matcher_veto_confidence)
+                  double matcher_veto_confidence, const std::string& matcher_veto_model)
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
@@ -259,6 +259,7 @@ class PythonPredictor {
     settings_.agreement.holes = parse_matcher_holes(matcher_holes);
     settings_.agreement.veto_difference = matcher_veto;
     settings_.agreement.veto_confidence = matcher_veto_confidence;
+    settings_.agreement.veto_model = named_veto_model(matcher_veto_model);
     settings_.hints.source = parse_hint_source(hints);
     settings_.hints.min_confidence = hint_min_confidence;
     settings_.max_memory_mb = max_memory_mb;
@@ -414,7 +415,8 @@ PYBIND11_MODULE(tristereo, m) {
           py::init<const std::optional<std::string>&, const std::string&, int,
                    std::optional<int64_t>, const std::string&, int, double, double,
                    const std::optional<std::string>&, double, double, double, const std::string&,
-                   double, double, double, double, const std::string&, double, double>(),
+                   double, double, double, double, const std::string&, double, double,
+                   const std::string&>(),
           py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
           py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
@@ -432,6 +434,7 @@ PYBIND11_MODULE(tristereo, m) {
           py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
           py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
           py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
+          py::arg("matcher_veto_model") = std::string("bundled"),
           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
@@ -450,7 +453,9 @@ PYBIND11_MODULE(tristereo, m) {
           "tri-sgm's holes take, background, bounded or network, as --matcher-holes; matcher_veto, "
           "matcher_veto_confidence: tri-sgm's pixels that the sure network contradicts by more "
           "than this many px become holes (0: off), as --matcher-veto and "
-          "--matcher-veto-confidence; hints: what guides the "
+          "--matcher-veto-confidence; matcher_veto_model: the learned veto that decides a "
+          "triple's pixels instead, bundled, a model file or none (the rule), as "
+          "--matcher-veto-model; hints: what guides the "
           "network's cost "
           "volumes, tri-sgm (the default, as the bundled weights were trained: its pixels of "
           "at least hint_min_confidence) or none, as tristereo "

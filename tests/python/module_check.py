@@ -136,7 +136,8 @@ unmatched = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0,
                                matcher_agreement=0)
 ru = unmatched.predict(views['left'], views['middle'], views['right'])
 untrusted = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
-                                matcher_holes='network', matcher_veto=0)
+                                matcher_holes='network', matcher_veto=0,
+                                matcher_veto_model='none')
 rn = untrusted.predict(views['left'], views['middle'], views['right'])
 moved = np.abs(ru.disparity - rn.disparity)
 check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
@@ -145,7 +146,7 @@ check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
 # neighbours: the same tri-sgm (the network's range, 128, both pairs) through the Matcher marks
 # them, and its filled output has those values.
 background = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
-                                 matcher_veto=0)
+                                 matcher_veto=0, matcher_veto_model='none')
 rb = background.predict(views['left'], views['middle'], views['right']).disparity
 changed = np.abs(rb - rn.disparity) > 1e-6
 holes = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2).match(
@@ -156,10 +157,19 @@ check(changed.any() and not (changed & ~holes).any() and
       float(np.abs(rb - filled)[holes & (filled > 0)].max()) <= 1e-6,
       f'matcher_holes=background: changes {int(changed.sum())} pixels, all in tri-sgm\'s holes, '
       'to its fill')
-# The veto (on by default) changes some of tri-sgm's kept pixels.
+# The veto (on by default: the learned model on a triple) changes some of tri-sgm's kept pixels,
+# the hand rule (matcher_veto_model='none') others.
 vetoing = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0)
 rv = vetoing.predict(views['left'], views['middle'], views['right']).disparity
-check(float(np.abs(rv - rb).max()) > 1e-2, 'matcher_veto: changes some pixels')
+check(float(np.abs(rv - rb).max()) > 1e-2, 'matcher_veto_model: changes some pixels')
+ruled = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
+                            matcher_veto_model='none')
+rh = ruled.predict(views['left'], views['middle'], views['right']).disparity
+check(float(np.abs(rh - rb).max()) > 1e-2 and float(np.abs(rh - rv).max()) > 1e-2,
+      'matcher_veto: the rule changes pixels, others than the model')
+check(raises(tristereo.Error, 'nowhere.json',
+             lambda: tristereo.Predictor(matcher_veto_model='/nowhere.json')),
+      'matcher_veto_model: a missing file is named')
 check(raises(tristereo.Error, 'matcher-holes', lambda: tristereo.Predictor(matcher_holes='fill')),
       'matcher_holes: a bad rule is named')
 check(raises(tristereo.Error, 'matcher agreement',
