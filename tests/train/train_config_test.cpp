@@ -209,12 +209,17 @@ TEST(TrainConfig, HeldOutSetsNeverEnterTraining) {
   EXPECT_EQ(message("{" + stage + "}"), "no error");
 }
 
-void expect_held_out_sets_untouched(const TrainConfig& c) {
+// `sets` training sets (the 13, or a k-fold trunk's share of them), none of them the validation
+// or test sets or another that the recipe holds out.
+void expect_held_out_sets_untouched(const TrainConfig& c, size_t sets) {
   std::vector<std::string> training;
   for (const StageConfig& st : c.stages) {
     for (const std::string& n : st.dataset.set_names()) training.push_back(n);
   }
-  EXPECT_EQ(training.size(), 13u);
+  EXPECT_EQ(training.size(), sets);
+  for (const std::string& held : c.held_out) {
+    for (const std::string& t : training) EXPECT_EQ(t.find(held), std::string::npos) << held;
+  }
   const std::vector<std::string> validation = c.validation.set_names();
   EXPECT_GE(validation.size(), 3u);
   for (const char* held : {"Art", "Dolls", "Baby3", "Lampshade2", "tsukuba"}) {
@@ -226,13 +231,17 @@ void expect_held_out_sets_untouched(const TrainConfig& c) {
 }
 
 TEST(TrainConfig, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
-  // Every recipe of the campaign (configs/bundled_real*.json), the ones added later too.
+  // Every recipe of the campaign (configs/bundled_real*.json, the k-fold trunks' kfold_*.json),
+  // the ones added later too.
   int recipes = 0;
   for (const auto& entry : std::filesystem::directory_iterator(testing::source_path("configs"))) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("bundled_real", 0) != 0 || entry.path().extension() != ".json") continue;
+    const bool fold = name.rfind("kfold_", 0) == 0;
+    if ((!fold && name.rfind("bundled_real", 0) != 0) || entry.path().extension() != ".json") {
+      continue;
+    }
     SCOPED_TRACE(name);
-    expect_held_out_sets_untouched(read_train_config(entry.path().string()));
+    expect_held_out_sets_untouched(read_train_config(entry.path().string()), fold ? 7u : 13u);
     ++recipes;
   }
   EXPECT_GE(recipes, 7);
