@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
 #   scripts/fuzz.sh [SECONDS per target, default 60] [TARGET...]   (default: every target)
-# Targets: the PFM reader, the image decoders, list files, rig descriptions, the torch.save pickle interpreter, the
-# training-recipe parser. Crashes are written to
+# Targets: the PFM reader, the image decoders, list files, rig descriptions, veto models, the torch.save
+# pickle interpreter, the training-recipe parser. Crashes are written to
 # build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,6 +36,9 @@ run_target() {
 run_target pfm pfm src/data/pfm.cpp src/core/file_util.cpp
 run_target list_file list src/data/list_file.cpp
 run_target rig rig src/core/rig.cpp src/core/file_util.cpp
+# The veto model: its parser and perceptron, with the bundled data's lookup and the threads.
+run_target veto_model veto_model src/infer/veto_model.cpp src/infer/bundled_data.cpp \
+  src/core/threads.cpp -DTRISTEREO_SOURCE_DIR=\"$PWD\" -ldl
 extra_libs=(-lpng -ljpeg)
 run_target image_codec image src/data/image_codec.cpp
 extra_libs=()

@@ -19,6 +19,8 @@ namespace {
 
 constexpr int kMaxLayers = 16;
 constexpr int kMaxWidth = 4096;
+// A trained perceptron's entries lie far below this; beyond it lie values float cannot hold.
+constexpr double kMaxEntry = 1e6;
 
 // One layer's weight (rows of equal length) or bias (one row) as CV_32FC1; Error naming `what`.
 cv::Mat parse_matrix(const nlohmann::json& j, bool rows, const std::string& what) {
@@ -37,8 +39,9 @@ cv::Mat parse_matrix(const nlohmann::json& j, bool rows, const std::string& what
     }
     for (size_t c = 0; c < cols; ++c) {
       const auto& v = wrapped[r][c];
-      if (!v.is_number() || !std::isfinite(v.get<double>())) {
-        fail("entry [" + std::to_string(r) + "][" + std::to_string(c) + "] is not a finite number");
+      if (!v.is_number() || !(std::abs(v.get<double>()) <= kMaxEntry)) {
+        fail("entry [" + std::to_string(r) + "][" + std::to_string(c) +
+             "] is not a number of magnitude at most 1e6");
       }
       m.at<float>(static_cast<int>(r), static_cast<int>(c)) = v.get<float>();
     }

@@ -229,7 +229,10 @@ TEST(VetoModel, AModelFileIsCheckedFieldByFieldAndTheBundledOneReads) {
   expect_refused(model_json(5), "layer 0: expected a weight of 12 inputs");
   j = model_json();
   j["layers"][0]["weight"][0][2] = "x";
-  expect_refused(j, "layer 0 weight: entry [0][2] is not a finite number");
+  expect_refused(j, "layer 0 weight: entry [0][2] is not a number");
+  j = model_json();
+  j["layers"][0]["bias"][0] = 1e300;  // beyond float: inf
+  expect_refused(j, "layer 0 bias: entry [0][0] is not a number of magnitude at most 1e6");
   j = model_json();
   j["layers"][0]["bias"] = {0.1, 0.2};
   expect_refused(j, "layer 0: expected a weight");
