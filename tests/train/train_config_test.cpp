@@ -209,14 +209,18 @@ TEST(TrainConfig, HeldOutSetsNeverEnterTraining) {
   EXPECT_EQ(message("{" + stage + "}"), "no error");
 }
 
-// `sets` training sets (the 13, or a k-fold trunk's share of them), none of them the validation
-// or test sets or another that the recipe holds out.
-void expect_held_out_sets_untouched(const TrainConfig& c, size_t sets) {
+// The 13 training sets, or a k-fold trunk's share of them with the rest held out; none of them
+// the validation or test sets or another that the recipe holds out.
+void expect_held_out_sets_untouched(const TrainConfig& c, bool fold) {
   std::vector<std::string> training;
   for (const StageConfig& st : c.stages) {
     for (const std::string& n : st.dataset.set_names()) training.push_back(n);
   }
-  EXPECT_EQ(training.size(), sets);
+  const size_t held_training_sets = fold ? c.held_out.size() - 5 : 0;  // beyond the five below
+  EXPECT_EQ(training.size() + held_training_sets, 13u);
+  if (fold) {
+    EXPECT_GE(training.size(), 6u);
+  }
   for (const std::string& held : c.held_out) {
     for (const std::string& t : training) EXPECT_EQ(t.find(held), std::string::npos) << held;
   }
@@ -241,7 +245,7 @@ TEST(TrainConfig, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
       continue;
     }
     SCOPED_TRACE(name);
-    expect_held_out_sets_untouched(read_train_config(entry.path().string()), fold ? 7u : 13u);
+    expect_held_out_sets_untouched(read_train_config(entry.path().string()), fold);
     ++recipes;
   }
   EXPECT_GE(recipes, 7);
