@@ -37,7 +37,7 @@ run_target pfm pfm src/data/pfm.cpp src/core/file_util.cpp
 run_target list_file list src/data/list_file.cpp
 run_target rig rig src/core/rig.cpp src/core/file_util.cpp
 # The veto model: its parser and perceptron, with the bundled data's lookup and the threads.
-run_target veto_model veto_model src/infer/veto_model.cpp src/infer/bundled_data.cpp \
+run_target veto_model veto_model src/infer/veto_model.cpp src/infer/bundled_data.cpp src/core/file_util.cpp \
   src/core/threads.cpp -DTRISTEREO_SOURCE_DIR=\"$PWD\" -ldl
 extra_libs=(-lpng -ljpeg)
 run_target image_codec image src/data/image_codec.cpp

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/file_util.h"
 #include "core/parallel.h"
 #include "core/threads.h"
 #include "infer/bundled_data.h"
@@ -156,11 +156,9 @@ VetoModel parse_veto_model(const std::string& text, const std::string& path) {
 }
 
 std::shared_ptr<const VetoModel> read_veto_model(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the veto model");
-  std::stringstream text;
-  text << in.rdbuf();
-  return std::make_shared<const VetoModel>(parse_veto_model(text.str(), path));
+  const std::vector<uint8_t> bytes = read_file_bytes(path);
+  return std::make_shared<const VetoModel>(
+      parse_veto_model(std::string(bytes.begin(), bytes.end()), path));
 }
 
 std::shared_ptr<const VetoModel> named_veto_model(const std::string& name) {
