@@ -18,8 +18,7 @@ void fill_holes_with_background(cv::Mat& disparity) {
       while (end < disparity.cols && !(row[end] > 0)) ++end;
       const float left = x > 0 ? row[x - 1] : 0;
       const float right = end < disparity.cols ? row[end] : 0;
-      const float value = left > 0 && right > 0 ? std::min(left, right) : std::max(left, right);
-      std::fill(row + x, row + end, value > 0 ? value : 0.0f);
+      std::fill(row + x, row + end, background_between(left, right));
       x = end;
     }
   }

@@ -3,6 +3,8 @@
 // The one fill of a disparity map's holes that every method shares (SGBM, tri-sgm and the
 // default pipeline's agreement step), so that a comparison of methods fills them the same way.
 
+#include <algorithm>
+
 #include <opencv2/core.hpp>
 
 namespace tristereo {
@@ -16,5 +18,12 @@ namespace tristereo {
 // neighbour's value everywhere; docs/training.md, "The network as tri-sgm's check, and holes by
 // the background".)
 void fill_holes_with_background(cv::Mat& disparity);
+
+// The value a hole takes between its nearest kept values `left` and `right` along the row (<= 0:
+// none): the smaller where both are kept, else the one kept, else 0.
+inline float background_between(float left, float right) {
+  const float value = left > 0 && right > 0 ? std::min(left, right) : std::max(left, right);
+  return value > 0 ? value : 0.0f;
+}
 
 }  // namespace tristereo

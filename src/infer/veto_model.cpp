@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "classical/hole_fill.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/parallel.h"
@@ -72,7 +73,7 @@ cv::Mat dropped_values(const cv::Mat& matcher) {
     float* o = out.ptr<float>(y);
     for (int x = 0; x < matcher.cols; ++x) {
       const float r = right[static_cast<size_t>(x)];
-      o[x] = last > 0 && r > 0 ? std::min(last, r) : std::max(last, r);
+      o[x] = background_between(last, r);
       if (m[x] > 0) last = m[x];
     }
   }
