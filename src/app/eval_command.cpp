@@ -51,9 +51,9 @@ struct EvalOptions {
   PredictorSettings predictor;  // the network's (hint source from `hints`)
   std::string hints = kDefaultHints;  // tri-sgm | none | ground-truth (at hint_density)
   double hint_density = 0.05;
-  std::string veto_model = "bundled";  // none | bundled | a file
-  double matcher_range = 0;            // the classical matchers' range; 0: from the ground truth
-  TriSgmOptions tri_sgm;  // its tunable settings; views, ratio, range and fill set per sample
+  std::string veto_model = kDefaultVetoModel;  // none | bundled | a file
+  double matcher_range = 0;  // the classical matchers' range; 0: from the ground truth
+  TriSgmOptions tri_sgm;     // its tunable settings; views, ratio, range and fill set per sample
 };
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {

@@ -74,11 +74,11 @@ struct InferOptions {
   double gt_scale = 0;  // 0: by file type (PFM, KITTI PNG)
   OutputOptions outputs;
   bool verbose = false;
-  double min_confidence = 0;           // pixels below it are written as 0 (unknown)
-  PredictorSettings predictor;         // the network's (hint source from `hints`)
-  std::string hints = kDefaultHints;   // tri-sgm | none | a file
-  bool hints_given = false;            // on the command line (a classical method refuses them)
-  std::string veto_model = "bundled";  // none | bundled | a file
+  double min_confidence = 0;          // pixels below it are written as 0 (unknown)
+  PredictorSettings predictor;        // the network's (hint source from `hints`)
+  std::string hints = kDefaultHints;  // tri-sgm | none | a file
+  bool hints_given = false;           // on the command line (a classical method refuses them)
+  std::string veto_model = kDefaultVetoModel;  // none | bundled | a file
 };
 
 #ifndef TRISTEREO_CLASSICAL_FRONT

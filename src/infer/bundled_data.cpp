@@ -45,6 +45,8 @@ std::string bundled_pair_weights_path() {
   return fs::exists(path) ? path : "";
 }
 
+std::string bundled_veto_model_path() { return data_root() + "/data/weights/veto_triple.json"; }
+
 std::string pair_weights_for(const std::string& weights, const std::string& pair_weights) {
   if (pair_weights == "none") return "";
   if (!pair_weights.empty()) return pair_weights;

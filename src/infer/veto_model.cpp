@@ -164,7 +164,7 @@ std::shared_ptr<const VetoModel> read_veto_model(const std::string& path) {
 
 std::shared_ptr<const VetoModel> named_veto_model(const std::string& name) {
   if (name == "none") return nullptr;
-  return read_veto_model(name == "bundled" ? data_root() + "/data/weights/veto_triple.json" : name);
+  return read_veto_model(name == "bundled" ? bundled_veto_model_path() : name);
 }
 
 cv::Mat veto_features(const cv::Mat& left, const cv::Mat& matcher,

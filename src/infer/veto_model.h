@@ -48,9 +48,11 @@ struct VetoModel {
 VetoModel parse_veto_model(const std::string& text, const std::string& path);
 // The same from the file; throws Error naming it where it cannot be read.
 std::shared_ptr<const VetoModel> read_veto_model(const std::string& path);
-// What --matcher-veto-model names: none (nullptr: the hand veto), bundled (data/weights/
-// veto_triple.json) or a file.
+// What --matcher-veto-model names: none (nullptr: the hand veto), bundled
+// (bundled_veto_model_path()) or a file.
 std::shared_ptr<const VetoModel> named_veto_model(const std::string& name);
+// The command line's, Python's and the ROS node's default.
+inline constexpr const char* kDefaultVetoModel = "bundled";
 
 // The features of every pixel, row by row (rows x cols by kVetoFeatureCount, CV_32FC1), from the
 // Left view (CV_32FC3 in [0, 1]), tri-sgm's disparity (holes <= 0) and confidence and the

@@ -434,7 +434,7 @@ PYBIND11_MODULE(tristereo, m) {
           py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
           py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
           py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
-          py::arg("matcher_veto_model") = std::string("bundled"),
+          py::arg("matcher_veto_model") = std::string(kDefaultVetoModel),
           "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
           "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
           "weighted median under the left view that sharpens the disparity's edges (0: off), as "
