@@ -27,7 +27,12 @@ docs/training.md, "A learned last stage (2026-12-17)".
                                     how far each block's hint lies from the ground truth
 
 Environment: TRISTEREO (the binary, default build/tristereo), DATA (../shared/data), WEIGHTS and
-PAIR_WEIGHTS (the network's; default the bundled ones), PRECISION (the network's, fp32), STEPS (1200), WIDTH (16), RESIDUAL (2).
+PAIR_WEIGHTS (the network's; default the bundled ones), PRECISION (the network's, fp32), HINTS
+(the network's, `infer --hints`; default auto), STEPS (1200), WIDTH (16), RESIDUAL (2);
+for dump, SETS, MODES and TRIPLES (space-separated: which sets, e.g. one k-fold trunk's held-out
+fold; which of tri and pair; which of the supervised view triples 135 123 531 543, as the trainer's
+middlebury_views has them, the mirrored 531 and 543 flipped to read left to right; default all
+sets and modes, 135 alone). A triple other than 135 is the set `Set@triple` to `load`.
 Needs /usr/bin/python3 with torch, numpy and PIL, and the built `tristereo` module (build/python).
 """
 import os
@@ -53,6 +58,40 @@ TRAIN = ('middlebury2005/Books middlebury2005/Laundry middlebury2005/Moebius '
 VAL = 'middlebury2005/Art middlebury2005/Dolls middlebury2006/Baby3 middlebury2006/Lampshade2'.split()
 MODES = ('tri', 'pair')
 MAXDISP = 128
+# The supervised view triples (src/data/middlebury_views.h): Left, Middle, Right, the
+# ground truth's view and its divisor to the triple's wide pixels (half size: 2; 1 -> 3 is half
+# of 1 -> 5), and whether all are mirrored so that the Left view reads left to right.
+TRIPLES = {'135': (1, 3, 5, 1, 2, False), '123': (1, 2, 3, 1, 4, False),
+           '531': (5, 3, 1, 5, 2, True), '543': (5, 4, 3, 5, 4, True)}
+
+
+def split_set(s):
+    """'middlebury2005/Books@531' -> ('middlebury2005/Books', '531'); no suffix: 135."""
+    name, _, triple = s.partition('@')
+    if triple and triple not in TRIPLES:
+        sys.exit(f'{s}: unknown triple {triple} (known: {" ".join(TRIPLES)})')
+    return name, triple or '135'
+
+
+def view(s, i, mirrored):
+    img = Image.open(f'{DATA}/{s}/view{i}.png').convert('RGB')
+    return img.transpose(Image.FLIP_LEFT_RIGHT) if mirrored else img
+
+
+def triple_views(out, s, triple, mode):
+    """The infer arguments of a set's triple (or its Left-Right pair); mirrored views are
+    written once under out/views."""
+    left, middle, right, _, _, mirrored = TRIPLES[triple]
+    paths = {}
+    for key, i in (('left', left), ('middle', middle), ('right', right)):
+        paths[key] = f'{DATA}/{s}/view{i}.png'
+        if mirrored:
+            paths[key] = os.path.join(out, 'views', f'{os.path.basename(s)}@{triple}', f'{key}.png')
+            if not os.path.exists(paths[key]):
+                os.makedirs(os.path.dirname(paths[key]), exist_ok=True)
+                view(s, i, True).save(paths[key])
+    args = ['--left', paths['left'], '--right', paths['right']]
+    return args + (['--middle', paths['middle']] if mode == 'tri' else [])
 
 
 def dump(out):
@@ -62,32 +101,42 @@ def dump(out):
         weights = ['--weights', os.environ['WEIGHTS'], '--pair-weights',
                    os.environ.get('PAIR_WEIGHTS', 'none')]
     quiet = ['--no-png', '--no-color', '--no-depth', '--no-ply']
-    for s in TRAIN + VAL:
-        for mode in MODES:
-            d = os.path.join(out, mode, os.path.basename(s))
-            if os.path.exists(os.path.join(d, 'done')):
-                continue
-            views = ['--left', f'{DATA}/{s}/view1.png', '--right', f'{DATA}/{s}/view5.png']
-            if mode == 'tri':
-                views += ['--middle', f'{DATA}/{s}/view3.png']
-            precision = os.environ.get('PRECISION', 'fp32')
-            runs = {'net': ['--method', 'net', '--matcher-agreement', '0', '--precision', precision] +
-                    weights,
-                    'sgm': ['--method', 'tri-sgm', '--maxdisp', str(MAXDISP)],
-                    'fill': ['--method', 'tri-sgm', '--fill', '--maxdisp', str(MAXDISP)]}
-            for name, args in runs.items():
-                subprocess.run([tool, '--threads', '2', 'infer', '--out', os.path.join(d, name)] +
-                               views + args + quiet, check=True, capture_output=True)
-            open(os.path.join(d, 'done'), 'w').close()
-            print('done', mode, s, flush=True)
+    sets = os.environ['SETS'].split() if 'SETS' in os.environ else TRAIN + VAL
+    modes = os.environ['MODES'].split() if 'MODES' in os.environ else MODES
+    triples = os.environ.get('TRIPLES', '135').split()
+    unknown = ([x for x in sets if x not in TRAIN + VAL] + [m for m in modes if m not in MODES] +
+               [t for t in triples if t not in TRIPLES])
+    if unknown:
+        sys.exit(f'SETS/MODES/TRIPLES: unknown {" ".join(unknown)} (sets are '
+                 f'{" ".join(TRAIN + VAL)}; modes {" ".join(MODES)}; triples {" ".join(TRIPLES)})')
+    for s, mode, triple in ((s, m, t) for s in sets for m in modes for t in triples):
+        suffix = '' if triple == '135' else '@' + triple
+        d = os.path.join(out, mode, os.path.basename(s) + suffix)
+        if os.path.exists(os.path.join(d, 'done')):
+            continue
+        views = triple_views(out, s, triple, mode)
+        precision = os.environ.get('PRECISION', 'fp32')
+        runs = {'net': ['--method', 'net', '--matcher-agreement', '0', '--precision', precision,
+                        '--hints', os.environ.get('HINTS', 'auto')] + weights,
+                'sgm': ['--method', 'tri-sgm', '--maxdisp', str(MAXDISP)],
+                'fill': ['--method', 'tri-sgm', '--fill', '--maxdisp', str(MAXDISP)]}
+        for name, args in runs.items():
+            subprocess.run([tool, '--threads', '2', 'infer', '--out', os.path.join(d, name)] +
+                           views + args + quiet, check=True, capture_output=True)
+        open(os.path.join(d, 'done'), 'w').close()
+        print('done', mode, s + suffix, flush=True)
 
 
 def load(cand, s, mode):
     d = os.path.join(cand, mode, os.path.basename(s))
     if not os.path.exists(os.path.join(d, 'done')):
         sys.exit(f'{d}: no candidates (run dump first)')
-    r = {'gt': np.asarray(Image.open(f'{DATA}/{s}/disp1.png'), np.float32) / 2,  # half size
-         'left': np.asarray(Image.open(f'{DATA}/{s}/view1.png').convert('RGB'), np.float32) / 255}
+    name, triple = split_set(s)
+    left, _, _, truth, divisor, mirrored = TRIPLES[triple]
+    gt = Image.open(f'{DATA}/{name}/disp{truth}.png')
+    r = {'gt': np.asarray(gt.transpose(Image.FLIP_LEFT_RIGHT) if mirrored else gt,
+                          np.float32) / divisor,
+         'left': np.asarray(view(name, left, mirrored), np.float32) / 255}
     for k in ('net', 'sgm', 'fill'):
         r[k] = tristereo.read_pfm(os.path.join(d, k, 'disparity.pfm'))
         c = os.path.join(d, k, 'confidence.pfm')

@@ -6,10 +6,15 @@ learned veto".
   train_veto.py CAND OUT.json   CAND from `last_stage_study.py dump CAND`; OUT the model file
                                 that `tristereo infer --matcher-veto-model` reads
 
+It trains on the training triples CAND holds (all 13, or those a k-fold folder links in: each
+set's candidates from the trunk that did not train on it) and scores the validation triples of
+VAL_CAND (default CAND: the candidates of the network users run). TRIPLES (default 135) adds
+the training sets' other view triples that CAND holds (`last_stage_study.py dump` with TRIPLES).
+
 A small perceptron on each pixel tri-sgm keeps gives the probability that tri-sgm's value is
 wrong by more than 3 px; where it exceeds the model's threshold the pixel becomes a hole, which
 the background fill closes. The features are those of veto_model.cpp, in its order (a change on
-one side is a change on both). Environment: STEPS (8000), SEED (0).
+one side is a change on both). Environment: STEPS (8000), SEED (0), VAL_CAND (CAND), TRIPLES.
 """
 import json
 import os
@@ -69,7 +74,13 @@ def main(cand, out):
     torch.manual_seed(int(os.environ.get('SEED', 0)))
     steps = int(os.environ.get('STEPS', 8000))
     xs, ys = [], []
-    for s in S.TRAIN:
+    suffixes = ['' if t == '135' else '@' + t for t in os.environ.get('TRIPLES', '135').split()]
+    train = [s + x for s in S.TRAIN for x in suffixes
+             if os.path.isdir(os.path.join(cand, 'tri', os.path.basename(s) + x))]
+    if not train:
+        sys.exit(f'{cand}: no training triples\' candidates (run last_stage_study.py dump first)')
+    print(f'training on {len(train)} triples: {" ".join(os.path.basename(s) for s in train)}')
+    for s in train:
         r = S.load(cand, s, 'tri')
         gt, sgm = r['gt'], r['sgm']
         use = ((gt > 0) & (gt < 192) & (sgm > 0)).ravel()
@@ -98,10 +109,11 @@ def main(cand, out):
                    'threshold': 0.5, 'layers': layers}, f)
     print('wrote', out)
     model.eval()
-    for split, sets in (('training', S.TRAIN), ('validation', S.VAL)):
+    for split, sets, source in (('training', train, cand),
+                                ('validation', S.VAL, os.environ.get('VAL_CAND', cand))):
         rows = {}
         for s in sets:
-            r = S.load(cand, s, 'tri')
+            r = S.load(source, s, 'tri')
             sgm, f = r['sgm'], features(r)
             with torch.no_grad():
                 p = torch.sigmoid(model(torch.from_numpy(f.reshape(-1, len(FEATURES))))[:, 0])
