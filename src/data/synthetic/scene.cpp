@@ -195,10 +195,8 @@ Scene generate_room(std::mt19937_64& rng, double fov) {
   return scene;
 }
 
-Scene generate_street(std::mt19937_64& rng, double fov) {
-  Scene scene;
-  Builder b(rng, scene);
-  GroundLayout& g = scene.ground;
+// The road, its markings, pavements and verges (drawn by the ray tracer, not as boxes).
+void street_ground(Builder& b, GroundLayout& g) {
   g.height = b.uniform(1.3, 1.8);
   g.road_half = b.uniform(3.2, 5.5);
   g.road_center = b.uniform(-0.4, 0.4) * g.road_half;
@@ -221,18 +219,26 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
     const Vec3 dark = b.tint({0.15, 0.3, 0.1}, 0.08), light = b.tint({0.25, 0.45, 0.15}, 0.1);
     g.grass = b.material(Pattern::kNoise, light, dark, scale);
   }
+}
 
-  const double y0 = g.height;  // ground level (y grows downwards)
-  const double kerb_x[2] = {g.road_center - g.road_half, g.road_center + g.road_half};
+// Where a street's objects stand: the ground's height (y grows downwards) and the kerbs' x.
+struct StreetFrame {
+  double y0;
+  double kerb_x[2];
+};
+
+void street_kerbs(Builder& b, const StreetFrame& f) {
   const int kerb_mat = b.material(Pattern::kNoise, {0.6, 0.6, 0.58}, {0.45, 0.45, 0.44}, 0.15);
   const double kerb_h = b.uniform(0.1, 0.18);
   for (int side = 0; side < 2; ++side) {
     const double sign = side == 0 ? -1 : 1;
-    b.box({kerb_x[side] + sign * 0.15, y0 - kerb_h / 2, 150.0}, {0.15, kerb_h / 2, 150.0}, 0,
+    b.box({f.kerb_x[side] + sign * 0.15, f.y0 - kerb_h / 2, 150.0}, {0.15, kerb_h / 2, 150.0}, 0,
           kerb_mat);
   }
+}
 
-  // Buildings along both sides, from near to far, then a far backdrop.
+// Buildings along both sides, from near to far, then a far backdrop.
+void street_buildings(Builder& b, const GroundLayout& g, const StreetFrame& f, double fov) {
   for (int side = 0; side < 2; ++side) {
     const double sign = side == 0 ? -1 : 1;
     double z = b.uniform(-2.0, 8.0);
@@ -242,7 +248,7 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
         const double setback = b.uniform(0.0, 4.0);
         const double depth = b.uniform(6.0, 16.0);
         const double height = b.uniform(4.0, 35.0);
-        const double x_face = kerb_x[side] + sign * (0.3 + g.pavement + setback);
+        const double x_face = f.kerb_x[side] + sign * (0.3 + g.pavement + setback);
         const Vec3 wall = b.colour(0.25, 0.85);
         int mat = 0;
         if (b.chance(0.6)) {
@@ -252,7 +258,7 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
         } else {
           mat = b.random_material(0.2, 2.0);
         }
-        b.box({x_face + sign * depth / 2, y0 - height / 2, z + length / 2},
+        b.box({x_face + sign * depth / 2, f.y0 - height / 2, z + length / 2},
               {depth / 2, height / 2, length / 2}, 0, mat);
       }
       z += length + b.uniform(0.0, 6.0);
@@ -265,10 +271,12 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
     const double w = b.uniform(20.0, 80.0), h = b.uniform(15.0, 60.0);
     const int mat = b.random_material(1, 6);
     const double half_depth = b.uniform(5.0, 20.0);
-    b.box({x, y0 - h / 2, z}, {w / 2, h / 2, half_depth}, 0, mat);
+    b.box({x, f.y0 - h / 2, z}, {w / 2, h / 2, half_depth}, 0, mat);
   }
+}
 
-  // Vehicles on the road: body, cabin and a dark underbody, turned a little.
+// Vehicles on the road: body, cabin and a dark underbody, turned a little.
+void street_vehicles(Builder& b, const GroundLayout& g, const StreetFrame& f) {
   const int vehicles = b.integer(2, 8);
   for (int i = 0; i < vehicles; ++i) {
     const double z = b.uniform(4.0, 90.0);
@@ -281,50 +289,58 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
                                    : b.material(Pattern::kNoise, paint, b.tint(paint, 0.08), 0.3);
     const int glass = b.material(Pattern::kNoise, {0.15, 0.18, 0.22}, {0.3, 0.35, 0.4}, 0.2);
     const int tyre = b.material(Pattern::kFlat, {0.06, 0.06, 0.06}, {0.06, 0.06, 0.06}, 1.0);
-    b.box({x, y0 - 0.2, z}, {wid / 2 - 0.1, 0.2, len / 2 - 0.3}, yaw, tyre);
-    b.box({x, y0 - 0.4 - body_h / 2, z}, {wid / 2, body_h / 2, len / 2}, yaw, body);
-    b.box({x, y0 - 0.4 - body_h - cabin_h / 2, z - 0.1}, {wid / 2 - 0.15, cabin_h / 2, len / 4},
+    b.box({x, f.y0 - 0.2, z}, {wid / 2 - 0.1, 0.2, len / 2 - 0.3}, yaw, tyre);
+    b.box({x, f.y0 - 0.4 - body_h / 2, z}, {wid / 2, body_h / 2, len / 2}, yaw, body);
+    b.box({x, f.y0 - 0.4 - body_h - cabin_h / 2, z - 0.1}, {wid / 2 - 0.15, cabin_h / 2, len / 4},
           yaw, glass);
   }
+}
 
-  // Poles (thin), some carrying signs; trees; clutter on the pavements.
+// Poles (thin) on the pavements, some carrying signs.
+void street_poles(Builder& b, const StreetFrame& f) {
   const int poles = b.integer(3, 10);
   const int pole_mat = b.material(Pattern::kNoise, {0.5, 0.5, 0.52}, {0.35, 0.35, 0.36}, 0.2);
   for (int i = 0; i < poles; ++i) {
     const int side = b.integer(0, 1);
     const double sign = side == 0 ? -1 : 1;
-    const double x = kerb_x[side] + sign * b.uniform(0.4, 1.0);
+    const double x = f.kerb_x[side] + sign * b.uniform(0.4, 1.0);
     const double z = b.uniform(3.0, 80.0);
     const double r = b.uniform(0.03, 0.12), h = b.uniform(2.5, 7.0);
-    b.cylinder(x, z, r, y0 - h, y0, pole_mat);
+    b.cylinder(x, z, r, f.y0 - h, f.y0, pole_mat);
     if (b.chance(0.6)) {
       const double s = b.uniform(0.25, 0.45);
       const Vec3 sign_colour = b.chance(0.5) ? Vec3{0.8, 0.1, 0.1} : Vec3{0.1, 0.25, 0.75};
       const int mat = b.chance(0.5)
                           ? b.material(Pattern::kStripes, sign_colour, {0.95, 0.95, 0.95}, s / 2)
                           : b.material(Pattern::kFlat, sign_colour, sign_colour, 1.0);
-      b.box({x, y0 - h + s, z - r - 0.03}, {s, s, 0.02}, b.uniform(-0.3, 0.3), mat);
+      b.box({x, f.y0 - h + s, z - r - 0.03}, {s, s, 0.02}, b.uniform(-0.3, 0.3), mat);
     }
   }
+}
+
+void street_trees(Builder& b, const GroundLayout& g, const StreetFrame& f) {
   const int trees = b.integer(0, 8);
   const int bark = b.material(Pattern::kStripes, {0.35, 0.25, 0.15}, {0.25, 0.17, 0.1}, 0.08);
   for (int i = 0; i < trees; ++i) {
     const int side = b.integer(0, 1);
     const double sign = side == 0 ? -1 : 1;
-    const double x = kerb_x[side] + sign * b.uniform(0.8, g.pavement);
+    const double x = f.kerb_x[side] + sign * b.uniform(0.8, g.pavement);
     const double z = b.uniform(4.0, 100.0);
     const double trunk = b.uniform(1.8, 3.5), crown = b.uniform(1.0, 2.5);
-    b.cylinder(x, z, b.uniform(0.12, 0.3), y0 - trunk, y0, bark);
+    b.cylinder(x, z, b.uniform(0.12, 0.3), f.y0 - trunk, f.y0, bark);
     const double scale = b.uniform(0.1, 0.4);
     const Vec3 dark = b.tint({0.08, 0.25, 0.06}, 0.05), light = b.tint({0.2, 0.45, 0.15}, 0.1);
     const int leaves = b.material(Pattern::kNoise, light, dark, scale);
-    b.sphere({x, y0 - trunk - crown * 0.8, z}, crown, leaves);
+    b.sphere({x, f.y0 - trunk - crown * 0.8, z}, crown, leaves);
   }
+}
+
+void street_clutter(Builder& b, const GroundLayout& g, const StreetFrame& f) {
   const int clutter = b.integer(2, 8);
   for (int i = 0; i < clutter; ++i) {
     const int side = b.integer(0, 1);
     const double sign = side == 0 ? -1 : 1;
-    const double x = kerb_x[side] + sign * b.uniform(0.4, g.pavement);
+    const double x = f.kerb_x[side] + sign * b.uniform(0.4, g.pavement);
     const double s = b.uniform(0.2, 0.8);
     // One draw per statement (the order of draws inside an argument list is the compiler's);
     // the order is the one GCC used before, so that the same seed renders the same scenes.
@@ -332,9 +348,12 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
     const double yaw = b.uniform(-1, 1);
     const double sx = s * b.uniform(0.5, 1.5);
     const double z = b.uniform(2.0, 60.0);
-    b.box({x, y0 - s, z}, {sx, s, s}, yaw, mat);
+    b.box({x, f.y0 - s, z}, {sx, s, s}, yaw, mat);
   }
-  // Something close in most scenes, so that disparities reach the top of the range.
+}
+
+// Something close in most scenes, so that disparities reach the top of the range.
+void street_near(Builder& b, const StreetFrame& f, double fov) {
   const int near = b.integer(0, 2);
   for (int i = 0; i < near; ++i) {
     const double z = b.uniform(1.0, 4.0);
@@ -345,15 +364,30 @@ Scene generate_street(std::mt19937_64& rng, double fov) {
       const double yaw = b.uniform(-1, 1);
       const double hy = b.uniform(0.2, 1.2);
       const double lift = b.uniform(0.3, 1.2);
-      b.box({x, y0 - lift, z + s}, {s, hy, s}, yaw, mat);
+      b.box({x, f.y0 - lift, z + s}, {s, hy, s}, yaw, mat);
     } else {
       const int mat = b.random_material(0.02, 0.2);
       const double top = b.uniform(1.5, 4.0);
       const double radius = b.uniform(0.03, 0.1);
-      b.cylinder(x, z, radius, y0 - top, y0, mat);
+      b.cylinder(x, z, radius, f.y0 - top, f.y0, mat);
     }
   }
+}
 
+// A street in the order of its draws (the same seed renders the same scene).
+Scene generate_street(std::mt19937_64& rng, double fov) {
+  Scene scene;
+  Builder b(rng, scene);
+  GroundLayout& g = scene.ground;
+  street_ground(b, g);
+  const StreetFrame f{g.height, {g.road_center - g.road_half, g.road_center + g.road_half}};
+  street_kerbs(b, f);
+  street_buildings(b, g, f, fov);
+  street_vehicles(b, g, f);
+  street_poles(b, f);
+  street_trees(b, g, f);
+  street_clutter(b, g, f);
+  street_near(b, f, fov);
   random_lighting(b, rng, scene);
   return scene;
 }
