@@ -185,28 +185,12 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
   return out;
 }
 
-void run_bench(const BenchOptions& o) {
-  const KernelPath path = parse_kernel_path(o.kernels);
-  nlohmann::ordered_json report;
-  report["threads"] = at::get_num_threads();
-  report["kernels"] = o.kernels;
-  report["batch_norm"] = o.batch_norm;
-  const BatchNormStatistics statistics = parse_batch_norm_statistics(o.batch_norm);
-  std::cout << fmt::format(
-      "tristereo bench: {} threads, {} kernels, {} batch-norm statistics, median of {} runs\n",
-      at::get_num_threads(), o.kernels, o.batch_norm, o.runs);
-  if (!o.matcher_sizes.empty()) report["matchers"] = bench_matchers(o);
-  if (!o.process_methods.empty()) {
-    ProcessBenchOptions p;
-    p.methods = o.process_methods;
-    p.runs = o.runs;
-    p.frames = o.frames;
-    p.maxdisp = o.matcher_maxdisp;
-    p.threads = tool_threads();
-    report["processes"] = bench_processes(p);
-  }
+// The network's forward at each of o.sizes and precisions, random weights and views, with its
+// stages' times (and the Python reference's where asked).
+nlohmann::ordered_json bench_forward(const BenchOptions& o, KernelPath path,
+                                     BatchNormStatistics statistics) {
   nlohmann::ordered_json forward = nlohmann::ordered_json::array();
-  for (const std::string& size : o.network ? o.sizes : std::vector<std::string>{}) {
+  for (const std::string& size : o.sizes) {
     const auto [h, w] = parse_size(size);
     ModelConfig c;
     c.maxdisp = o.maxdisp;
@@ -242,9 +226,13 @@ void run_bench(const BenchOptions& o) {
     std::cout << std::flush;  // progress also when piped to a file
     forward.push_back(entry);
   }
-  report["forward"] = forward;
+  return forward;
+}
+
+// One training step (forward, Huber on both heads, Adam) at each of o.train_sizes and precisions.
+nlohmann::ordered_json bench_training(const BenchOptions& o, KernelPath path) {
   nlohmann::ordered_json training = nlohmann::ordered_json::array();
-  for (const std::string& size : o.network ? o.train_sizes : std::vector<std::string>{}) {
+  for (const std::string& size : o.train_sizes) {
     const auto [h, w] = parse_size(size);
     nlohmann::ordered_json entry{{"size", size}, {"maxdisp", o.train_maxdisp}};
     for (const auto& precision : o.precisions) {
@@ -283,7 +271,32 @@ void run_bench(const BenchOptions& o) {
     std::cout << std::flush;
     training.push_back(entry);
   }
-  report["training"] = training;
+  return training;
+}
+
+void run_bench(const BenchOptions& o) {
+  const KernelPath path = parse_kernel_path(o.kernels);
+  nlohmann::ordered_json report;
+  report["threads"] = at::get_num_threads();
+  report["kernels"] = o.kernels;
+  report["batch_norm"] = o.batch_norm;
+  const BatchNormStatistics statistics = parse_batch_norm_statistics(o.batch_norm);
+  std::cout << fmt::format(
+      "tristereo bench: {} threads, {} kernels, {} batch-norm statistics, median of {} runs\n",
+      at::get_num_threads(), o.kernels, o.batch_norm, o.runs);
+  if (!o.matcher_sizes.empty()) report["matchers"] = bench_matchers(o);
+  if (!o.process_methods.empty()) {
+    ProcessBenchOptions p;
+    p.methods = o.process_methods;
+    p.runs = o.runs;
+    p.frames = o.frames;
+    p.maxdisp = o.matcher_maxdisp;
+    p.threads = tool_threads();
+    report["processes"] = bench_processes(p);
+  }
+  report["forward"] =
+      o.network ? bench_forward(o, path, statistics) : nlohmann::ordered_json::array();
+  report["training"] = o.network ? bench_training(o, path) : nlohmann::ordered_json::array();
   if (!o.json.empty()) write_file_atomically(o.json, report.dump(2) + "\n");
 }
 
