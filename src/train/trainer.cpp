@@ -188,78 +188,100 @@ void Trainer::save(const std::string& name, const TrainPosition& resume_at) {
                             resume_at, impl_->best_epe, impl_->average.get());
 }
 
-void Trainer::validate_and_log(const std::string& stage, const TrainPosition& resume_at) {
-  // The trained weights too, so that the log shows what the average buys.
-  DisparityMetrics trained, trained_pair;
-  if (impl_->average) {
-    trained = validate(false);
-    if (config_.validation_pair) trained_pair = validate(true);
-  }
-  DisparityMetrics m, p;
+namespace {
+
+// One validation: the averaged weights' figures (the only weights' without averaging), and the
+// trained ones' where averaging, so that the log shows what the average buys.
+struct ValidationRound {
+  DisparityMetrics triple, pair;
   std::vector<DisparityMetrics> resized;
-  {
-    WeightAverage::Scope averaged(impl_->average.get());
-    m = validate(false);
-    if (config_.validation_pair) p = validate(true);
-    for (double f : config_.validation_resize) resized.push_back(validate(false, f));
+  bool averaged = false;
+  DisparityMetrics trained, trained_pair;
+  std::vector<double> epes;  // the validated EPEs: trinocular; pair; each resize
+  double score = 0;          // what selects best.pt
+};
+
+// The selection score: the mean of the validated EPEs, or the one the recipe selects by.
+void score_validation(const TrainConfig& c, ValidationRound& v) {
+  v.epes = {v.triple.epe};
+  if (c.validation_pair) v.epes.push_back(v.pair.epe);
+  for (const DisparityMetrics& r : v.resized) v.epes.push_back(r.epe);
+  v.score = std::accumulate(v.epes.begin(), v.epes.end(), 0.0) / static_cast<double>(v.epes.size());
+  if (c.validation_select == ValidationSelect::kTrinocular) v.score = v.triple.epe;
+  if (c.validation_select == ValidationSelect::kPair) v.score = v.pair.epe;
+}
+
+// The run log's line for a validation.
+nlohmann::ordered_json validation_record(const TrainConfig& c, const ValidationRound& v,
+                                         const TrainPosition& at, const std::string& stage) {
+  const DisparityMetrics& m = v.triple;
+  nlohmann::ordered_json j{{"type", "validation"}, {"step", at.step},   {"round", at.round},
+                           {"stage", stage},       {"epoch", at.epoch}, {"epe", m.epe},
+                           {"d1", m.d1},           {"px1", m.px1},      {"mre", m.mre},
+                           {"pxre1", m.pxre1},     {"pixels", m.pixels}};
+  if (c.validation_pair) {
+    j["pair_epe"] = v.pair.epe;
+    j["pair_d1"] = v.pair.d1;
   }
-  if (!impl_->leader) return;
-  // The selection score: the mean of the validated EPEs (trinocular; pair; each resize), or the
-  // one the recipe selects by.
-  std::vector<double> epes{m.epe};
-  if (config_.validation_pair) epes.push_back(p.epe);
-  for (const DisparityMetrics& r : resized) epes.push_back(r.epe);
-  double score = std::accumulate(epes.begin(), epes.end(), 0.0) / static_cast<double>(epes.size());
-  if (config_.validation_select == ValidationSelect::kTrinocular) score = m.epe;
-  if (config_.validation_select == ValidationSelect::kPair) score = p.epe;
-  const bool best = score < impl_->best_epe;
-  if (best) impl_->best_epe = score;
-  nlohmann::ordered_json j{{"type", "validation"},
-                           {"step", position_.step},
-                           {"round", position_.round},
-                           {"stage", stage},
-                           {"epoch", position_.epoch},
-                           {"epe", m.epe},
-                           {"d1", m.d1},
-                           {"px1", m.px1},
-                           {"mre", m.mre},
-                           {"pxre1", m.pxre1},
-                           {"pixels", m.pixels}};
-  if (config_.validation_pair) {
-    j["pair_epe"] = p.epe;
-    j["pair_d1"] = p.d1;
-  }
-  if (!resized.empty()) {
+  if (!v.resized.empty()) {
     nlohmann::ordered_json list = nlohmann::ordered_json::array();
-    for (size_t i = 0; i < resized.size(); ++i) {
-      list.push_back({{"factor", config_.validation_resize[i]},
-                      {"epe", resized[i].epe},
-                      {"d1", resized[i].d1}});
+    for (size_t i = 0; i < v.resized.size(); ++i) {
+      list.push_back(
+          {{"factor", c.validation_resize[i]}, {"epe", v.resized[i].epe}, {"d1", v.resized[i].d1}});
     }
     j["resized"] = list;
   }
-  if (epes.size() > 1) j["score"] = score;
-  if (impl_->average) {
-    j["trained_epe"] = trained.epe;
-    j["trained_d1"] = trained.d1;
-    if (config_.validation_pair) j["trained_pair_epe"] = trained_pair.epe;
+  if (v.epes.size() > 1) j["score"] = v.score;
+  if (v.averaged) {
+    j["trained_epe"] = v.trained.epe;
+    j["trained_d1"] = v.trained.d1;
+    if (c.validation_pair) j["trained_pair_epe"] = v.trained_pair.epe;
   }
-  impl_->log << j.dump() << "\n" << std::flush;
-  impl_->val_tsv << position_.step << "\t" << m.epe << "\t" << m.d1 << "\n" << std::flush;
-  if (best) save("best.pt", resume_at);
+  return j;
+}
+
+// The console's lines for a validation.
+void print_validation(const TrainConfig& c, const ValidationRound& v, const std::string& stage,
+                      int64_t step, bool best) {
   std::string more;
-  if (config_.validation_pair) more += fmt::format("; pair {:.3f} px, {:.2f} %", p.epe, p.d1);
-  for (size_t i = 0; i < resized.size(); ++i) {
-    more += fmt::format("; x{} {:.3f} px, {:.2f} %", config_.validation_resize[i], resized[i].epe,
-                        resized[i].d1);
+  if (c.validation_pair) more += fmt::format("; pair {:.3f} px, {:.2f} %", v.pair.epe, v.pair.d1);
+  for (size_t i = 0; i < v.resized.size(); ++i) {
+    more += fmt::format("; x{} {:.3f} px, {:.2f} %", c.validation_resize[i], v.resized[i].epe,
+                        v.resized[i].d1);
   }
-  spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}{}", stage, position_.step,
-               m.epe, m.d1, more, best ? " (best)" : "");
-  if (impl_->average) {
+  spdlog::info("{} step {}: validation EPE {:.3f} px, D1 {:.2f} %{}{}", stage, step, v.triple.epe,
+               v.triple.d1, more, best ? " (best)" : "");
+  if (v.averaged) {
     spdlog::info("  (averaged weights; the trained ones: EPE {:.3f} px, D1 {:.2f} %{})",
-                 trained.epe, trained.d1,
-                 config_.validation_pair ? fmt::format("; pair {:.3f} px", trained_pair.epe) : "");
+                 v.trained.epe, v.trained.d1,
+                 c.validation_pair ? fmt::format("; pair {:.3f} px", v.trained_pair.epe) : "");
   }
+}
+
+}  // namespace
+
+void Trainer::validate_and_log(const std::string& stage, const TrainPosition& resume_at) {
+  ValidationRound v;
+  v.averaged = impl_->average != nullptr;
+  if (v.averaged) {
+    v.trained = validate(false);
+    if (config_.validation_pair) v.trained_pair = validate(true);
+  }
+  {
+    WeightAverage::Scope averaged(impl_->average.get());
+    v.triple = validate(false);
+    if (config_.validation_pair) v.pair = validate(true);
+    for (double f : config_.validation_resize) v.resized.push_back(validate(false, f));
+  }
+  if (!impl_->leader) return;
+  score_validation(config_, v);
+  const bool best = v.score < impl_->best_epe;
+  if (best) impl_->best_epe = v.score;
+  impl_->log << validation_record(config_, v, position_, stage).dump() << "\n" << std::flush;
+  impl_->val_tsv << position_.step << "\t" << v.triple.epe << "\t" << v.triple.d1 << "\n"
+                 << std::flush;
+  if (best) save("best.pt", resume_at);
+  print_validation(config_, v, stage, position_.step, best);
   plot_curves(config_.output);
 }
 
