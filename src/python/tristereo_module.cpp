@@ -384,14 +384,8 @@ py::dict metrics(const py::array& prediction, const py::array& ground_truth,
   return d;
 }
 
-}  // namespace
-}  // namespace tristereo
-
-PYBIND11_MODULE(tristereo, m) {
-  using namespace tristereo;
-  m.doc() =
-      "tristereo: dense disparity, depth and confidence from a trinocular (or binocular) rig with "
-      "TriStereoNet";
+// tristereo::Error as tristereo.Error (a RuntimeError).
+void bind_errors(py::module_& m) {
   static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -400,7 +394,10 @@ PYBIND11_MODULE(tristereo, m) {
       error(e.what());
     }
   });
+}
 
+// Prediction: what Predictor.predict and Matcher.match return.
+void bind_prediction(py::module_& m) {
   py::class_<PythonPrediction>(
       m, "Prediction",
       "disparity (wide scale, px), confidence in [0, 1] (None for sgbm), depth (m, "
@@ -408,7 +405,10 @@ PYBIND11_MODULE(tristereo, m) {
       .def_readonly("disparity", &PythonPrediction::disparity)
       .def_readonly("confidence", &PythonPrediction::confidence)
       .def_readonly("depth", &PythonPrediction::depth);
+}
 
+// Predictor: the network's pipeline, as tristereo infer runs it.
+void bind_predictor(py::module_& m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(
@@ -477,7 +477,10 @@ PYBIND11_MODULE(tristereo, m) {
       .def_property_readonly("maxdisp", &PythonPredictor::maxdisp)
       .def_property_readonly("ratio", &PythonPredictor::ratio)
       .def_property_readonly("variant", &PythonPredictor::variant);
+}
 
+// Matcher: the classical matchers, as tristereo infer --method runs them.
+void bind_matcher(py::module_& m) {
   py::class_<PythonMatcher>(m, "Matcher",
                             "a classical matcher, as tristereo infer --method runs it: tri-sgm "
                             "(multi-baseline semi-global matching of all three views, with a "
@@ -501,7 +504,10 @@ PYBIND11_MODULE(tristereo, m) {
       .def_property_readonly("method", &PythonMatcher::method)
       .def_property_readonly("maxdisp", &PythonMatcher::maxdisp)
       .def_property_readonly("ratio", &PythonMatcher::ratio);
+}
 
+// Calibration, Rectifier and calibrate: a rig's calibration and rectification.
+void bind_calibration(py::module_& m) {
   py::class_<TrinocularCalibration>(m, "Calibration",
                                     "a trinocular rig's calibration and collinear rectification "
                                     "(tristereo calibrate's calib.yaml)")
@@ -554,7 +560,10 @@ PYBIND11_MODULE(tristereo, m) {
         "calibrates a trinocular rig from chessboard images seen at the same moments (lists of "
         "arrays, matched by order; board = inner corners (columns, rows), square in metres), as "
         "tristereo calibrate: returns (Calibration, report dict)");
+}
 
+// read_pfm, write_pfm and metrics.
+void bind_files_and_metrics(py::module_& m) {
   m.def(
       "read_pfm", [](const std::string& path) { return array_from_map(read_pfm(path)); },
       py::arg("path"), "a one-channel PFM file as a float32 H x W array");
@@ -569,4 +578,20 @@ PYBIND11_MODULE(tristereo, m) {
         "EPE, D1 (%), px-1 (%), MRE, px-re-1 (%), bad-2 (%) and gross (%, errors over 20 px: "
         "blobs of another surface) over valid pixels with 0 < d_gt < maxdisp, as tristereo "
         "eval");
+}
+
+}  // namespace
+}  // namespace tristereo
+
+PYBIND11_MODULE(tristereo, m) {
+  using namespace tristereo;
+  m.doc() =
+      "tristereo: dense disparity, depth and confidence from a trinocular (or binocular) rig with "
+      "TriStereoNet";
+  bind_errors(m);
+  bind_prediction(m);
+  bind_predictor(m);
+  bind_matcher(m);
+  bind_calibration(m);
+  bind_files_and_metrics(m);
 }
