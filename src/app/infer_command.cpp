@@ -624,6 +624,84 @@ void run_demo(const DemoOptions& o) {
       o.out, o.out, seconds_since(start));
 }
 
+// What infer reads: one sample's views, a list, a rig's frames, videos or bag, or requests on
+// standard input.
+void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
+  cmd.add_option("--left", o.left, "Left (reference) image");
+  cmd.add_option("--middle", o.middle, "Middle image (leave out for a stereo pair)");
+  cmd.add_option("--right", o.right, "Right image");
+  cmd.add_option("--list", o.list, "list file of samples (paths relative to --root)");
+  cmd.add_option("--frames", o.frames,
+                 "a rig's recorded frames: DIR/left, DIR/middle and DIR/right with one image per "
+                 "frame under the same name (no middle/: stereo pairs), run as one stream (the "
+                 "weights loaded once; reading, computing and writing overlapped) into "
+                 "--out/<name>; prints the frame rate");
+  cmd.add_option("--video", o.video,
+                 "a rig's recorded videos, Left Middle Right (two: a stereo pair; any format "
+                 "OpenCV decodes), frame k of each a sample, run as one stream into "
+                 "--out/frame_<k>")
+      ->expected(2, 3);
+  cmd.add_option("--bag", o.bag,
+                 "a recorded ROS 1 drive: the --topics' images matched by stamp (within "
+                 "--slop), run as one stream into --out/<stamp>/, or into a bag of the node's "
+                 "messages where --out ends in .bag; the rig from --rig, --calib or the bag's "
+                 "camera_info")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--topics", o.topics,
+                 "with --bag: the Left, Middle and Right image topics (two: a stereo pair)")
+      ->expected(2, 3);
+  cmd.add_option("--slop", o.slop,
+                 "with --bag: the largest spread of stamps (s) fused into one set")
+      ->capture_default_str()
+      ->check(between(0.0, 3600.0));
+  cmd.add_flag("--stdin", o.stdin_requests,
+               "serve frames requested on standard input until it ends, one a line: LEFT "
+               "[MIDDLE] RIGHT image paths (tab-separated where a path holds a space) or a JSON "
+               "object {\"left\", \"middle\", \"right\", \"id\"}; each answered, once its "
+               "files are written under --out/<id> (default: the frame's index), by a JSON line "
+               "on standard output (\"files\", or \"error\" and the rest served); the log goes "
+               "to standard error");
+  cmd.add_option("--json", o.json,
+                 "with a stream (--list, --frames, --video, --bag, --stdin): write the frames, "
+                 "seconds, frames per second and peak memory to this JSON file");
+  cmd.add_option("--root", o.root, "data root of --list");
+  cmd.add_option("--dataset", o.dataset, "layout of --list lines: carla, kitti, eisats")
+      ->capture_default_str();
+}
+
+// The rig: a description (ratio, depth, points) or a calibration that rectifies raw views.
+void add_infer_rig(CLI::App& cmd, InferOptions& o) {
+  cmd.add_option("--rig", o.rig_path,
+                 "rig description JSON (focal_px, cx, cy, baseline_lm, baseline_lr): gives the "
+                 "ratio, depth.pfm and points.ply");
+  cmd.add_option("--calib", o.calib_path,
+                 "calibration from tristereo calibrate: raw views are rectified on the fly, "
+                 "the outputs are in the rectified Left view, depth and points in metres")
+      ->check(CLI::ExistingFile);
+}
+
+// Which method, and the classical ones' settings.
+void add_infer_method(CLI::App& cmd, InferOptions& o) {
+  cmd.add_option("--method", o.method,
+                 "net (TriStereoNet), sgbm (OpenCV StereoSGBM on one pair) or tri-sgm "
+                 "(multi-baseline semi-global matching of all three views, writes "
+                 "confidence.pfm); the classical ones search [0, --maxdisp) on the wide scale")
+      ->capture_default_str();
+  cmd.add_option("--views", o.views,
+                 "with --method tri-sgm: both (trinocular), wide (L-R) or narrow (L-M) pair")
+      ->capture_default_str();
+  cmd.add_flag(
+      "--fill", o.fill,
+      "with --method tri-sgm: fill holes along rows by the background, the farther of their two "
+      "neighbours (else 0 = unknown)");
+  cmd.add_option("--pair", o.sgbm_pair,
+                 "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
+                 "pair always uses its one pair")
+      ->capture_default_str();
+  add_tri_sgm_options(cmd, o.tri_sgm);
+  add_seed_range_flag(cmd, o.seed_range);
+}
+
 }  // namespace
 
 void add_infer_command(CLI::App& app, std::function<void()>& run) {
@@ -632,72 +710,10 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
       "infer",
       "disparity (and with --rig depth and a point cloud) for a triple, a stereo pair "
       "(binocular deployment) or a list of samples");
-  cmd->add_option("--left", o->left, "Left (reference) image");
-  cmd->add_option("--middle", o->middle, "Middle image (leave out for a stereo pair)");
-  cmd->add_option("--right", o->right, "Right image");
-  cmd->add_option("--list", o->list, "list file of samples (paths relative to --root)");
-  cmd->add_option("--frames", o->frames,
-                  "a rig's recorded frames: DIR/left, DIR/middle and DIR/right with one image per "
-                  "frame under the same name (no middle/: stereo pairs), run as one stream (the "
-                  "weights loaded once; reading, computing and writing overlapped) into "
-                  "--out/<name>; prints the frame rate");
-  cmd->add_option("--video", o->video,
-                  "a rig's recorded videos, Left Middle Right (two: a stereo pair; any format "
-                  "OpenCV decodes), frame k of each a sample, run as one stream into "
-                  "--out/frame_<k>")
-      ->expected(2, 3);
-  cmd->add_option("--bag", o->bag,
-                  "a recorded ROS 1 drive: the --topics' images matched by stamp (within "
-                  "--slop), run as one stream into --out/<stamp>/, or into a bag of the node's "
-                  "messages where --out ends in .bag; the rig from --rig, --calib or the bag's "
-                  "camera_info")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--topics", o->topics,
-                  "with --bag: the Left, Middle and Right image topics (two: a stereo pair)")
-      ->expected(2, 3);
-  cmd->add_option("--slop", o->slop,
-                  "with --bag: the largest spread of stamps (s) fused into one set")
-      ->capture_default_str()
-      ->check(between(0.0, 3600.0));
-  cmd->add_flag("--stdin", o->stdin_requests,
-                "serve frames requested on standard input until it ends, one a line: LEFT "
-                "[MIDDLE] RIGHT image paths (tab-separated where a path holds a space) or a JSON "
-                "object {\"left\", \"middle\", \"right\", \"id\"}; each answered, once its "
-                "files are written under --out/<id> (default: the frame's index), by a JSON line "
-                "on standard output (\"files\", or \"error\" and the rest served); the log goes "
-                "to standard error");
-  cmd->add_option("--json", o->json,
-                  "with a stream (--list, --frames, --video, --bag, --stdin): write the frames, "
-                  "seconds, frames per second and peak memory to this JSON file");
-  cmd->add_option("--root", o->root, "data root of --list");
-  cmd->add_option("--dataset", o->dataset, "layout of --list lines: carla, kitti, eisats")
-      ->capture_default_str();
-  cmd->add_option("--rig", o->rig_path,
-                  "rig description JSON (focal_px, cx, cy, baseline_lm, baseline_lr): gives the "
-                  "ratio, depth.pfm and points.ply");
-  cmd->add_option("--calib", o->calib_path,
-                  "calibration from tristereo calibrate: raw views are rectified on the fly, "
-                  "the outputs are in the rectified Left view, depth and points in metres")
-      ->check(CLI::ExistingFile);
+  add_infer_inputs(*cmd, *o);
+  add_infer_rig(*cmd, *o);
   cmd->add_option("--out", o->out, "output folder")->required();
-  cmd->add_option("--method", o->method,
-                  "net (TriStereoNet), sgbm (OpenCV StereoSGBM on one pair) or tri-sgm "
-                  "(multi-baseline semi-global matching of all three views, writes "
-                  "confidence.pfm); the classical ones search [0, --maxdisp) on the wide scale")
-      ->capture_default_str();
-  cmd->add_option("--views", o->views,
-                  "with --method tri-sgm: both (trinocular), wide (L-R) or narrow (L-M) pair")
-      ->capture_default_str();
-  cmd->add_flag(
-      "--fill", o->fill,
-      "with --method tri-sgm: fill holes along rows by the background, the farther of their two "
-      "neighbours (else 0 = unknown)");
-  cmd->add_option("--pair", o->sgbm_pair,
-                  "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
-                  "pair always uses its one pair")
-      ->capture_default_str();
-  add_tri_sgm_options(*cmd, o->tri_sgm);
-  add_seed_range_flag(*cmd, o->seed_range);
+  add_infer_method(*cmd, *o);
   add_min_confidence_option(
       *cmd, o->min_confidence,
       "write pixels less confident than this (confidence.pfm, in [0, 1]) as "
