@@ -414,7 +414,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
   }
   if (j.contains("validation")) {
     const Reader v = r.child("validation");
-    v.only({"dataset", "samples", "every", "batch_norm", "pair", "resize", "select", "hints"});
+    v.only({"dataset", "samples", "every", "batch_norm", "pair", "resize", "select", "hints",
+            "unguided"});
     c.validate = true;
     c.validation = read_dataset(v.child("dataset"), base, c.model.ratio);
     if (c.validation.proxy) {
@@ -427,6 +428,10 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
       c.validation_hints.source = parse_hint_source(v.get<std::string>("hints", "none"));
     } catch (const Error& e) {
       throw Error(source + ": " + v.where("hints") + ": " + e.what());
+    }
+    c.validation_unguided = v.get<bool>("unguided", false);
+    if (c.validation_unguided && !c.validation_hints.enabled()) {
+      throw Error(source + ": " + v.where("unguided") + " needs \"hints\": \"tri-sgm\"");
     }
     c.validation_select = read_validation_select(v, c.validation_pair);
     try {

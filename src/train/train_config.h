@@ -98,6 +98,10 @@ struct TrainConfig {
   // The hints the validated network gets ("hints": none | tri-sgm): a guided network is chosen
   // as users run it.
   HintOptions validation_hints;
+  // With guided validation, also the network without hints ("unguided": true), as `--hints none`
+  // runs it; its EPE counts in the selection mean like the others, so that the chosen weights
+  // keep the paper's network sound (a guided run can come to lean on its hints).
+  bool validation_unguided = false;
   // Middlebury set names no training stage may read (the validation sets are added to them).
   std::vector<std::string> held_out;
 };

@@ -118,7 +118,7 @@ void Trainer::init_weights() {
   if (lo.partial) spdlog::info("{}", report.summary());
 }
 
-DisparityMetrics Trainer::validate(bool pair, double resize) {
+DisparityMetrics Trainer::validate(bool pair, double resize, bool unguided) {
   if (!impl_->validation) return {};
   const int64_t n = std::min<int64_t>(config_.validation_samples,
                                       static_cast<int64_t>(impl_->validation->size()));
@@ -130,7 +130,8 @@ DisparityMetrics Trainer::validate(bool pair, double resize) {
   net_->set_batch_norm_statistics(config_.validation_batch_norm);
   std::vector<std::unique_ptr<DisparityMethod>> network;
   network.push_back(network_method(std::make_shared<Predictor>(
-      net_, config_.precision, PredictorSettings::network_alone(config_.validation_hints),
+      net_, config_.precision,
+      PredictorSettings::network_alone(unguided ? HintOptions{} : config_.validation_hints),
       config_.model.ratio)));
   EvaluationOptions eo;
   eo.samples = n;
@@ -193,11 +194,11 @@ namespace {
 // One validation: the averaged weights' figures (the only weights' without averaging), and the
 // trained ones' where averaging, so that the log shows what the average buys.
 struct ValidationRound {
-  DisparityMetrics triple, pair;
+  DisparityMetrics triple, pair, unguided;
   std::vector<DisparityMetrics> resized;
   bool averaged = false;
   DisparityMetrics trained, trained_pair;
-  std::vector<double> epes;  // the validated EPEs: trinocular; pair; each resize
+  std::vector<double> epes;  // the validated EPEs: trinocular; pair; unguided; each resize
   double score = 0;          // what selects best.pt
 };
 
@@ -205,6 +206,7 @@ struct ValidationRound {
 void score_validation(const TrainConfig& c, ValidationRound& v) {
   v.epes = {v.triple.epe};
   if (c.validation_pair) v.epes.push_back(v.pair.epe);
+  if (c.validation_unguided) v.epes.push_back(v.unguided.epe);
   for (const DisparityMetrics& r : v.resized) v.epes.push_back(r.epe);
   v.score = std::accumulate(v.epes.begin(), v.epes.end(), 0.0) / static_cast<double>(v.epes.size());
   if (c.validation_select == ValidationSelect::kTrinocular) v.score = v.triple.epe;
@@ -222,6 +224,10 @@ nlohmann::ordered_json validation_record(const TrainConfig& c, const ValidationR
   if (c.validation_pair) {
     j["pair_epe"] = v.pair.epe;
     j["pair_d1"] = v.pair.d1;
+  }
+  if (c.validation_unguided) {
+    j["unguided_epe"] = v.unguided.epe;
+    j["unguided_d1"] = v.unguided.d1;
   }
   if (!v.resized.empty()) {
     nlohmann::ordered_json list = nlohmann::ordered_json::array();
@@ -245,6 +251,9 @@ void print_validation(const TrainConfig& c, const ValidationRound& v, const std:
                       int64_t step, bool best) {
   std::string more;
   if (c.validation_pair) more += fmt::format("; pair {:.3f} px, {:.2f} %", v.pair.epe, v.pair.d1);
+  if (c.validation_unguided) {
+    more += fmt::format("; unguided {:.3f} px, {:.2f} %", v.unguided.epe, v.unguided.d1);
+  }
   for (size_t i = 0; i < v.resized.size(); ++i) {
     more += fmt::format("; x{} {:.3f} px, {:.2f} %", c.validation_resize[i], v.resized[i].epe,
                         v.resized[i].d1);
@@ -271,6 +280,7 @@ void Trainer::validate_and_log(const std::string& stage, const TrainPosition& re
     WeightAverage::Scope averaged(impl_->average.get());
     v.triple = validate(false);
     if (config_.validation_pair) v.pair = validate(true);
+    if (config_.validation_unguided) v.unguided = validate(false, 1, true);
     for (double f : config_.validation_resize) v.resized.push_back(validate(false, f));
   }
   if (!impl_->leader) return;

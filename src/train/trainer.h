@@ -38,8 +38,9 @@ class Trainer {
   TriStereoNetImpl& net() { return *net_; }
   const TrainPosition& position() const { return position_; }
   // Mean metrics of the current weights on the validation set; `pair`: R fed as M; `resize`:
-  // views and ground truth resized by this factor first.
-  DisparityMetrics validate(bool pair = false, double resize = 1);
+  // views and ground truth resized by this factor first; `unguided`: without the validation's
+  // hints.
+  DisparityMetrics validate(bool pair = false, double resize = 1, bool unguided = false);
 
  private:
   void init_weights();

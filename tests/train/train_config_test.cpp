@@ -164,6 +164,24 @@ TEST(TrainConfig, GuidedStagesReadTheirHintsAndNameBadOnes) {
     EXPECT_NE(m.find("stages[0].hints"), std::string::npos) << bad << ": " << m;
   }
   EXPECT_NE(message("{}", "lidar").find("validation.hints"), std::string::npos);
+  EXPECT_FALSE(c.validation_unguided);
+  // "unguided": the network without hints validated beside the guided one; only with hints.
+  auto unguided = [](const std::string& hints) {
+    return parse_train_config(R"({"stages": [{"dataset": {"kind": "synthetic", "count": 2}}],
+        "validation": {"dataset": {"kind": "synthetic", "count": 2}, "unguided": true,
+                       "hints": ")" +
+                                  hints + R"("}})",
+                              "c.json", ".");
+  };
+  EXPECT_TRUE(unguided("tri-sgm").validation_unguided);
+  try {
+    unguided("none");
+    ADD_FAILURE() << "unguided validation without hints was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("validation.unguided needs \"hints\": \"tri-sgm\""),
+              std::string::npos)
+        << e.what();
+  }
   // Hints sample the labels: a self-supervised stage has none.
   EXPECT_THROW(parse_train_config(R"({"stages": [{"kind": "self_supervised",
                                       "dataset": {"kind": "synthetic", "count": 2},

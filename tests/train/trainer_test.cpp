@@ -222,6 +222,44 @@ TEST(Trainer, InitLoadsTheGivenWeightsAndValidationRunsEveryNSteps) {
   }
 }
 
+// "unguided": true validates the network without hints beside the guided one; the score is
+// the mean of both, and the unguided figure is the network's with no hints given.
+TEST(Trainer, UnguidedValidationScoresTheNetworkWithoutHintsToo) {
+  testing::TempDir dir;
+  const std::string json = R"({"output": ")" + dir.file("run") + R"(", "maxdisp": 32,
+    "stages": [{"dataset": {"kind": "synthetic", "count": 2, "height": 32, "width": 64,
+                "seed": 8}, "epochs": 1, "crop": [32, 64], "hints": {"share": 0.5}}],
+    "validation": {"dataset": {"kind": "synthetic", "count": 1, "height": 32, "width": 64,
+                   "seed": 9}, "samples": 1, "every": 1, "hints": "tri-sgm",
+                   "unguided": true}})";
+  TrainerOptions o;
+  o.progress = false;
+  Trainer t(parse_train_config(json, "u.json", dir.path().string()), o);
+  ASSERT_TRUE(t.run());
+  std::ifstream log(dir.file("run/log.jsonl"));
+  int validations = 0;
+  for (std::string line; std::getline(log, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] != "validation") continue;
+    ++validations;
+    ASSERT_TRUE(j.contains("unguided_epe")) << line;
+    EXPECT_DOUBLE_EQ(j["score"].get<double>(),
+                     (j["epe"].get<double>() + j["unguided_epe"].get<double>()) / 2)
+        << line;
+  }
+  EXPECT_EQ(validations, 2);
+  // The unguided figure is the one of a validation that gives no hints.
+  TrainConfig plain = parse_train_config(json, "u.json", dir.path().string());
+  plain.validation_hints = HintOptions{};
+  plain.validation_unguided = false;
+  plain.output = dir.file("plain");
+  Trainer p(plain, o);
+  load_state_dict(p.net(), module_state_dict(t.net()));
+  EXPECT_EQ(p.validate().epe, t.validate(false, 1, true).epe);
+  // and differs from the guided one: tri-sgm gives this sample hints.
+  EXPECT_NE(t.validate().epe, t.validate(false, 1, true).epe);
+}
+
 // "select": "pair" keeps as best.pt the checkpoint of the lowest pair EPE alone.
 TEST(Trainer, ValidationSelectPairPicksBestByThePairEpe) {
   testing::TempDir dir;
