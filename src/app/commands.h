@@ -42,6 +42,7 @@ struct NetworkOptions {
   CLI::Option* variant_option = nullptr;
   CLI::Option* maxdisp_option = nullptr;
   CLI::Option* ratio_option = nullptr;
+  bool ratio_set = false;  // config.ratio set by the command from other options (eval's views)
 
   // --pair-weights (eval, infer): what runs stereo pairs (pair_weights_for in
   // infer/bundled_data.h).
@@ -50,6 +51,7 @@ struct NetworkOptions {
   void add_to(CLI::App& cmd, bool weights_required);
   void add_pair_weights_to(CLI::App& cmd);
   bool given(const CLI::Option* option) const { return option && option->count() > 0; }
+  bool ratio_named() const { return given(ratio_option) || ratio_set; }
 };
 
 // Builds the network: from --weights when given (the file's own config, with --maxdisp and

@@ -54,7 +54,25 @@ struct EvalOptions {
   std::string veto_model = kDefaultVetoModel;  // none | bundled | a file
   double matcher_range = 0;  // the classical matchers' range; 0: from the ground truth
   TriSgmOptions tri_sgm;     // its tunable settings; views, ratio, range and fill set per sample
+  std::string middlebury_views;  // --middlebury-views L,M,R: another rig's triple of a set
 };
+
+// --middlebury-views sets the dataset's views and the rig's ratio; a --ratio that contradicts
+// them is an error.
+void apply_middlebury_views(EvalOptions& o) {
+  if (o.middlebury_views.empty()) return;
+  if (o.dataset.kind != "middlebury") {
+    throw Error("--middlebury-views is for --dataset middlebury, not " + o.dataset.kind);
+  }
+  o.dataset.middlebury_views = parse_middlebury_views(o.middlebury_views);
+  const double ratio = middlebury_views_ratio(o.dataset.middlebury_views);
+  if (o.network.given(o.network.ratio_option) && std::abs(o.network.config.ratio - ratio) > 1e-6) {
+    throw Error(fmt::format("--ratio {} contradicts --middlebury-views {}, whose ratio is {}",
+                            o.network.config.ratio, o.middlebury_views, ratio));
+  }
+  o.network.config.ratio = ratio;
+  o.network.ratio_set = true;
+}
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
   return {{"epe", m.epe},     {"d1", m.d1},     {"px1", m.px1},     {"mre", m.mre},
@@ -292,6 +310,10 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "divisor of Middlebury 8-bit disparities (half size: 2)")
       ->capture_default_str()
       ->check(above(0));
+  cmd->add_option("--middlebury-views", o->middlebury_views,
+                  "middlebury 2005/2006 sets: the views taken as Left, Middle, Right, e.g. 1,2,5 "
+                  "(view1 and two to its right; default 1,3,5): a rig of another baseline ratio "
+                  "(here 4), which --ratio is set to");
   o->network.add_to(*cmd, /*weights_required=*/false);
   o->network.add_pair_weights_to(*cmd);
   cmd->add_option(
@@ -342,7 +364,12 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "comparison at the same range")
       ->check(between(0.0, 1024.0));
   add_tri_sgm_options(*cmd, o->tri_sgm);
-  cmd->callback([o, &run] { run = [o] { run_eval(*o); }; });
+  cmd->callback([o, &run] {
+    run = [o] {
+      apply_middlebury_views(*o);
+      run_eval(*o);
+    };
+  });
 }
 
 }  // namespace tristereo::app

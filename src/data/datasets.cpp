@@ -1,8 +1,11 @@
 #include "data/datasets.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <regex>
+#include <sstream>
 
 #include "core/error.h"
 #include "data/image_io.h"
@@ -135,9 +138,29 @@ std::unique_ptr<Dataset> make_kitti_dataset(const std::string& root, const std::
   return std::make_unique<FileDataset>("kitti", std::move(files));
 }
 
+MiddleburyViews parse_middlebury_views(const std::string& text) {
+  MiddleburyViews v;
+  char c1 = 0, c2 = 0;
+  std::istringstream in(text);
+  in >> v.left >> c1 >> v.middle >> c2 >> v.right;
+  if (!in || c1 != ',' || c2 != ',' || in.peek() != EOF || v.left != 1 || v.middle <= 1 ||
+      v.right <= v.middle || v.right > 6) {
+    throw Error(
+        fmt::format("middlebury views '{}': expected 1,M,R with 1 < M < R <= 6 (the "
+                    "ground truth is view1's; e.g. 1,3,5 or 1,2,5)",
+                    text));
+  }
+  return v;
+}
+
+double middlebury_views_ratio(const MiddleburyViews& v) {
+  return static_cast<double>(v.right - v.left) / (v.middle - v.left);
+}
+
 std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const std::string& list,
                                                  double scale,
-                                                 const std::vector<std::string>& named_sets) {
+                                                 const std::vector<std::string>& named_sets,
+                                                 const MiddleburyViews& views) {
   if (!list.empty() && !named_sets.empty()) {
     throw Error(root + ": give the Middlebury sets as a list file or as names, not both");
   }
@@ -160,6 +183,11 @@ std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const 
     f.origin = dir;
     f.encoding = DisparityEncoding::kScaled;
     if (fs::exists(join(dir, "truedisp.row3.col3.pgm"))) {
+      if (!(views == MiddleburyViews{})) {
+        throw Error(dir +
+                    ": Tsukuba has one triple (col3, col4, col5); other views are for the "
+                    "2005/2006 sets");
+      }
       // Tsukuba: grey = 16 x disparity to the next view; L col3, M col4, R col5.
       f.left = join(dir, "scene1.row3.col3.png");
       f.middle = join(dir, "scene1.row3.col4.png");
@@ -167,11 +195,12 @@ std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const 
       f.disparity = join(dir, "truedisp.row3.col3.pgm");
       f.disparity_scale = 8.0;
     } else if (fs::exists(join(dir, "view1.png"))) {
-      f.left = join(dir, "view1.png");
-      f.middle = join(dir, "view3.png");
-      f.right = join(dir, "view5.png");
+      f.left = join(dir, fmt::format("view{}.png", views.left));
+      f.middle = join(dir, fmt::format("view{}.png", views.middle));
+      f.right = join(dir, fmt::format("view{}.png", views.right));
       if (fs::exists(join(dir, "disp1.png"))) f.disparity = join(dir, "disp1.png");
-      f.disparity_scale = scale;
+      // disp1 is view1 -> view5, four spacings; the Left-Right pair spans right - left.
+      f.disparity_scale = scale * 4.0 / (views.right - views.left);
     } else {
       if (!named) continue;  // an unrelated folder while scanning
       throw Error(dir + ": not a Middlebury set (expected view1.png.. or the Tsukuba files)");
@@ -291,7 +320,7 @@ std::unique_ptr<Dataset> make_dataset(const DatasetOptions& o) {
   if (o.kind == "eisats") return need_list(), make_eisats_dataset(o.root, o.list);
   if (o.kind == "kitti") return need_list(), make_kitti_dataset(o.root, o.list);
   if (o.kind == "middlebury") {
-    return make_middlebury_dataset(o.root, o.list, o.middlebury_scale, o.sets);
+    return make_middlebury_dataset(o.root, o.list, o.middlebury_scale, o.sets, o.middlebury_views);
   }
   if (o.kind == "middlebury_views") {
     if (!o.list.empty()) throw Error("middlebury_views dataset: name the sets, not a list file");

@@ -23,6 +23,20 @@ class Dataset {
   virtual std::string kind() const = 0;
 };
 
+// Which of a 2005/2006 set's seven views (view0..view6) are the Left, Middle and Right images.
+// The ground truth, disp1, is view1's: Left is view1 and 1 < middle < right <= 6.
+struct MiddleburyViews {
+  int left = 1, middle = 3, right = 5;
+  bool operator==(const MiddleburyViews& o) const {
+    return left == o.left && middle == o.middle && right == o.right;
+  }
+};
+
+// "1,2,5" -> {1, 2, 5}; an Error naming the value and what is expected otherwise.
+MiddleburyViews parse_middlebury_views(const std::string& text);
+// The rig's baseline ratio b_LR / b_LM: the views are equally spaced (1,3,5: 2; 1,2,5: 4).
+double middlebury_views_ratio(const MiddleburyViews& views);
+
 struct DatasetOptions {
   std::string kind;  // carla | eisats | kitti | middlebury | middlebury_views | folder | frames
   std::string root;
@@ -34,6 +48,9 @@ struct DatasetOptions {
   // middlebury: divisor of the stored 8-bit disparity, giving wide-scale pixels (half-size
   // 2005 sets: 2); ignored for the Tsukuba layout, whose divisor is 8.
   double middlebury_scale = 2.0;
+  // middlebury: the 2005/2006 views taken as Left, Middle and Right (view1 with two to its
+  // right, whose spacing gives the ratio: middlebury_views_ratio).
+  MiddleburyViews middlebury_views;
   // folder: a file-name pattern with "{view}" and optional "*", and the three view tokens.
   std::string pattern = "*_{view}.png";
   std::vector<std::string> view_tokens = {"left", "middle", "right"};
@@ -53,12 +70,14 @@ std::unique_ptr<Dataset> make_carla_dataset(const std::string& root, const std::
 std::unique_ptr<Dataset> make_eisats_dataset(const std::string& root, const std::string& list);
 // KITTI 2015: "image_2/.. image_3/.. [disp_occ_0/..]", binocular.
 std::unique_ptr<Dataset> make_kitti_dataset(const std::string& root, const std::string& list);
-// Middlebury sets under `root` (each a folder): 2005/2006 (view1/view3/view5 + disp1) or the
-// 2001 Tsukuba layout. `list`: one set folder per line; `sets` the same as a vector; both empty:
-// every set folder under root.
+// Middlebury sets under `root` (each a folder): 2005/2006 (`views`, by default view1/view3/view5,
+// with disp1 scaled to the Left-Right pair) or the 2001 Tsukuba layout (its one triple:
+// other views are an Error naming the set). `list`: one set folder per line; `sets` the same as a
+// vector; both empty: every set folder under root.
 std::unique_ptr<Dataset> make_middlebury_dataset(const std::string& root, const std::string& list,
                                                  double scale,
-                                                 const std::vector<std::string>& sets = {});
+                                                 const std::vector<std::string>& sets = {},
+                                                 const MiddleburyViews& views = {});
 // Every triple in `root` whose names match `pattern` with the view tokens substituted.
 std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std::string& pattern,
                                              const std::vector<std::string>& view_tokens);

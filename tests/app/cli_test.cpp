@@ -369,6 +369,14 @@ TEST(Cli, NumbersOutsideTheirRangeOrNotFiniteAreErrorsInWords) {
        "--samples: must be at least 1, not 0"},
       {"train --config " + testing::source_path("configs/small_cpu.json") + " --max-steps -5",
        "--max-steps: must be at least 1, not -5"},
+      // Other views of a Middlebury set: a rig whose ratio they give, which --ratio must match.
+      {"eval --dataset middlebury --root " + tsukuba + " --middlebury-views 1,5,3",
+       "middlebury views '1,5,3': expected 1,M,R with 1 < M < R <= 6"},
+      {"eval --dataset middlebury --root " + tsukuba + " --middlebury-views 1,2,5 --ratio 2",
+       "--ratio 2 contradicts --middlebury-views 1,2,5, whose ratio is 4"},
+      {"eval --dataset middlebury --root " + testing::source_path("data/samples/middlebury2001") +
+           " --middlebury-views 1,2,5",
+       "Tsukuba has one triple (col3, col4, col5)"},
       // A range the images cannot hold: every pixel would come out unknown.
       {pair + "--method sgbm --maxdisp 384", "384 px of disparity, but the images are 384 px wide"},
       {pair + "--method tri-sgm --maxdisp 512", "512 px of disparity, but the images are 384"},

@@ -46,6 +46,41 @@ TEST(Datasets, EveryMiddlebury2005SetOfTheSharedData) {
     testing::expect_ground_truth_explains_views(mb->get(i), 2.0, true);
 }
 
+// The warp with the ground truth as scaled for the views beats it scaled by a quarter more or
+// less: the scale is the views' spacing, not only roughly right.
+double warp_error(const Sample& s, const cv::Mat& view, double factor) {
+  return testing::mean_abs_difference(
+      s.left, testing::warp_to_left(view, s.disparity.value, factor), s.disparity.valid);
+}
+
+TEST(Datasets, MiddleburyViewsOfAnotherRigScaleTheGroundTruthByTheirSpacing) {
+  EXPECT_EQ(middlebury_views_ratio(parse_middlebury_views("1,2,5")), 4.0);
+  EXPECT_EQ(middlebury_views_ratio(parse_middlebury_views("1,3,4")), 1.5);
+  for (const char* bad : {"1,3", "2,3,5", "1,5,3", "1,3,7", "1,3,5x", "1;3;5", ""}) {
+    EXPECT_THROW(parse_middlebury_views(bad), Error) << bad;
+  }
+  EXPECT_THROW(make_middlebury_dataset(samples("middlebury2001"), "", 2.0, {}, {1, 2, 5}), Error);
+
+  const std::string root = testing::source_path("../shared/data/middlebury2005");
+  if (!std::filesystem::is_directory(root + "/Art")) GTEST_SKIP() << root << "/Art is not here";
+  const Sample base = make_middlebury_dataset(root, "", 2.0, {"Art"})->get(0);
+  for (const MiddleburyViews& v :
+       {MiddleburyViews{1, 2, 5}, MiddleburyViews{1, 3, 6}, MiddleburyViews{1, 2, 4}}) {
+    const Sample s = make_middlebury_dataset(root, "", 2.0, {"Art"}, v)->get(0);
+    const double r = middlebury_views_ratio(v);
+    // The wide pair spans (right - 1) of the four spacings of disp1.
+    EXPECT_NEAR(cv::norm(s.disparity.value * 4.0 / (v.right - 1), base.disparity.value,
+                         cv::NORM_INF, base.disparity.valid),
+                0, 1e-4);
+    testing::expect_ground_truth_explains_views(s, r, true);
+    for (const auto& [view, factor] : {std::pair{s.right, 1.0}, std::pair{s.middle, 1.0 / r}}) {
+      const double right = warp_error(s, view, factor);
+      EXPECT_LT(right, warp_error(s, view, 1.25 * factor)) << v.middle << v.right;
+      EXPECT_LT(right, warp_error(s, view, 0.8 * factor)) << v.middle << v.right;
+    }
+  }
+}
+
 TEST(Datasets, KittiBinocularFromItsListFile) {
   auto kitti = make_kitti_dataset(samples("kitti2015/training"),
                                   samples("kitti2015/training/kitti_sample.txt"));

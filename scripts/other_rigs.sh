@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The validation sets seen by rigs of other baseline ratios: each 2005/2006 set's view1 with two
+# views to its right (`eval --middlebury-views`, the ratio from their spacing), the network as
+# users run it (WEIGHTS, default the bundled weights), without hints (NOHINTS=1), tri-sgm and
+# SGBM's pairs at the network's range (RANGE, 128), holes filled alike. VIEWS: the triples
+# (default every ratio the seven views give, and 1,3,5, the rig the weights were trained for).
+# Prints a Markdown table (EPE, D1, bad-2, share of errors over 20 px); JSON stays in $OUT
+# (default /tmp/other_rigs). Needs ../shared/data.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=./build/tristereo
+data=${TRISTEREO_SHARED_DATA:-../shared/data}
+out=${OUT:-/tmp/other_rigs}
+weights=()
+[ -n "${WEIGHTS:-}" ] && weights=(--weights "$WEIGHTS")
+mkdir -p "$out"
+printf "middlebury2005/Art\nmiddlebury2005/Dolls\nmiddlebury2006/Baby3\nmiddlebury2006/Lampshade2\n" \
+  >"$out/validation_sets.txt"
+views=${VIEWS:-1,3,5 1,3,4 1,4,6 1,3,6 1,2,4 1,2,5 1,2,6}
+for v in $views; do
+  name=views_${v//,/}
+  [ -f "$out/$name.json" ] || $bin eval "${weights[@]}" --dataset middlebury --root "$data" \
+    --list "$out/validation_sets.txt" --middlebury-views "$v" --method net sgbm tri-sgm \
+    --matcher-range "${RANGE:-128}" --json "$out/$name.json" >"$out/$name.txt"
+  if [ -n "${NOHINTS:-}" ] && [ ! -f "$out/${name}_nohints.json" ]; then
+    $bin eval "${weights[@]}" --dataset middlebury --root "$data" --list "$out/validation_sets.txt" \
+      --middlebury-views "$v" --method net --hints none --json "$out/${name}_nohints.json" \
+      >"$out/${name}_nohints.txt"
+  fi
+done
+
+/usr/bin/python3 - "$out" $views <<'PY'
+import json, os, sys
+out, views = sys.argv[1], sys.argv[2:]
+print("| views (L,M,R) | ratio | method | EPE px | D1 % | bad-2 % | > 20 px % |")
+print("|---|---:|---|---:|---:|---:|---:|")
+for v in views:
+    l, m, r = map(int, v.split(","))
+    name = "views_" + v.replace(",", "")
+    j = json.load(open(f"{out}/{name}.json"))
+    path = f"{out}/{name}_nohints.json"
+    n = json.load(open(path)) if os.path.exists(path) else {}
+    sgbm = j.get("sgbm_best", "sgbm_wide")
+    label, ratio = v, f"{(r - l) / (m - l):g}"
+    for method, src, key in (("**tristereo** (default)", j, "net"), ("network without hints", n, "net"),
+                             ("tri-sgm", j, "tri_sgm"), (f"SGBM ({sgbm[5:]} pair)", j, sgbm)):
+        if key not in src:
+            continue
+        s = src[key]["mean/img"]
+        print(f"| {label} | {ratio} | {method} | {s['epe']:.3f} | {s['d1']:.2f} | {s['bad2']:.2f} | "
+              f"{s['gross']:.2f} |")
+        label, ratio = "", ""
+PY
