@@ -3,7 +3,9 @@
 # views to its right (`eval --middlebury-views`, the ratio from their spacing), the network as
 # users run it (WEIGHTS, default the bundled weights), without hints (NOHINTS=1), tri-sgm and
 # SGBM's pairs at the network's range (RANGE, 128), holes filled alike. VIEWS: the triples
-# (default every ratio the seven views give, and 1,3,5, the rig the weights were trained for).
+# (default every ratio the seven views give, and 1,3,5, the rig the weights were trained for);
+# PAIRS: the stereo pairs (view1 and view R, `--pair-mode`; default R = 3 4 5 6, baselines of
+# two to five view spacings).
 # Prints a Markdown table (EPE, D1, bad-2, share of errors over 20 px); JSON stays in $OUT
 # (default /tmp/other_rigs). Needs ../shared/data.
 set -euo pipefail
@@ -28,20 +30,30 @@ for v in $views; do
       >"$out/${name}_nohints.txt"
   fi
 done
+pairs=${PAIRS:-3 4 5 6}
+for p in $pairs; do
+  [ -f "$out/pair_1$p.json" ] || $bin eval "${weights[@]}" --dataset middlebury --root "$data" \
+    --list "$out/validation_sets.txt" --middlebury-views "1,2,$p" --pair-mode --method net sgbm \
+    tri-sgm --matcher-range "${RANGE:-128}" --json "$out/pair_1$p.json" >"$out/pair_1$p.txt"
+done
 
-/usr/bin/python3 - "$out" $views <<'PY'
+/usr/bin/python3 - "$out" $views -- $pairs <<'PY'
 import json, os, sys
-out, views = sys.argv[1], sys.argv[2:]
-print("| views (L,M,R) | ratio | method | EPE px | D1 % | bad-2 % | > 20 px % |")
+out, args = sys.argv[1], sys.argv[2:]
+views, pairs = args[:args.index("--")], args[args.index("--") + 1:]
+print("| views (L,M,R or L,R) | ratio | method | EPE px | D1 % | bad-2 % | > 20 px % |")
 print("|---|---:|---|---:|---:|---:|---:|")
-for v in views:
-    l, m, r = map(int, v.split(","))
-    name = "views_" + v.replace(",", "")
+rows = [("views_" + v.replace(",", ""), v, v.split(",")) for v in views]
+rows += [(f"pair_1{p}", f"1,{p} (pair)", None) for p in pairs]
+for name, label, lmr in rows:
     j = json.load(open(f"{out}/{name}.json"))
     path = f"{out}/{name}_nohints.json"
     n = json.load(open(path)) if os.path.exists(path) else {}
     sgbm = j.get("sgbm_best", "sgbm_wide")
-    label, ratio = v, f"{(r - l) / (m - l):g}"
+    ratio = "1"
+    if lmr:
+        l, m, r = map(int, lmr)
+        ratio = f"{(r - l) / (m - l):g}"
     for method, src, key in (("**tristereo** (default)", j, "net"), ("network without hints", n, "net"),
                              ("tri-sgm", j, "tri_sgm"), (f"SGBM ({sgbm[5:]} pair)", j, sgbm)):
         if key not in src:
