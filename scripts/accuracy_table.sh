@@ -8,16 +8,8 @@
 # Needs ../shared/data (the Middlebury and KITTI sets).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=./build/tristereo
-data=${TRISTEREO_SHARED_DATA:-../shared/data}
 out=${OUT:-/tmp/accuracy}
-weights=()
-[ -n "${WEIGHTS:-}" ] && weights=(--weights "$WEIGHTS")
-# Stereo pairs' weights (--pair-weights; by default the bundled pair weights without WEIGHTS).
-[ -n "${PAIR_WEIGHTS:-}" ] && weights+=(--pair-weights "$PAIR_WEIGHTS")
-mkdir -p "$out"
-printf "middlebury2005/Art\nmiddlebury2005/Dolls\nmiddlebury2006/Baby3\nmiddlebury2006/Lampshade2\n" \
-  >"$out/validation_sets.txt"
+. scripts/eval_setup.sh
 [ -d "$out/synthetic" ] || $bin synth --out "$out/synthetic" --count 20 --seed 9999 --height 160 \
   --width 320 --split 0 --family mixed --no-preview >/dev/null
 

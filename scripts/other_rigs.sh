@@ -10,14 +10,8 @@
 # (default /tmp/other_rigs). Needs ../shared/data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=./build/tristereo
-data=${TRISTEREO_SHARED_DATA:-../shared/data}
 out=${OUT:-/tmp/other_rigs}
-weights=()
-[ -n "${WEIGHTS:-}" ] && weights=(--weights "$WEIGHTS")
-mkdir -p "$out"
-printf "middlebury2005/Art\nmiddlebury2005/Dolls\nmiddlebury2006/Baby3\nmiddlebury2006/Lampshade2\n" \
-  >"$out/validation_sets.txt"
+. scripts/eval_setup.sh
 views=${VIEWS:-1,3,5 1,3,4 1,4,6 1,3,6 1,2,4 1,2,5 1,2,6}
 for v in $views; do
   name=views_${v//,/}
