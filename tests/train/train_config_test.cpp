@@ -253,13 +253,13 @@ void expect_held_out_sets_untouched(const TrainConfig& c, bool fold) {
 }
 
 TEST(TrainConfig, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
-  // Every recipe of the campaign (configs/bundled_real*.json, the full trunk's full_*.json, the
+  // Every recipe of the campaign (configs/bundled_*.json, the full trunk's full_*.json, the
   // k-fold trunks' kfold_*.json), the ones added later too.
   int recipes = 0;
   for (const auto& entry : std::filesystem::directory_iterator(testing::source_path("configs"))) {
     const std::string name = entry.path().filename().string();
     const bool fold = name.rfind("kfold_", 0) == 0;
-    const bool campaign = fold || name.rfind("bundled_real", 0) == 0 || name.rfind("full_", 0) == 0;
+    const bool campaign = fold || name.rfind("bundled_", 0) == 0 || name.rfind("full_", 0) == 0;
     if (!campaign || entry.path().extension() != ".json") {
       continue;
     }
@@ -267,7 +267,7 @@ TEST(TrainConfig, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
     expect_held_out_sets_untouched(read_train_config(entry.path().string()), fold);
     ++recipes;
   }
-  EXPECT_GE(recipes, 8);
+  EXPECT_GE(recipes, 25);
 }
 
 }  // namespace
