@@ -296,24 +296,59 @@ void run_eval(const EvalOptions& o) {
   if (!o.report.empty()) write_report(o, scores, std::move(writer.report()));
 }
 
+// --dataset, --root, --list and the Middlebury layout: what is read.
+void add_eval_data_options(CLI::App& cmd, EvalOptions& o) {
+  cmd.add_option("--dataset", o.dataset.kind, "carla | kitti | middlebury | eisats | folder")
+      ->required();
+  cmd.add_option("--root", o.dataset.root, "data root")->required();
+  cmd.add_option("--list", o.dataset.list, "list file (middlebury: optional)");
+  cmd.add_option("--middlebury-scale", o.dataset.middlebury_scale,
+                 "divisor of Middlebury 8-bit disparities (half size: 2)")
+      ->capture_default_str()
+      ->check(above(0));
+  cmd.add_option("--middlebury-views", o.middlebury_views,
+                 "middlebury 2005/2006 sets: the views taken as Left, Middle, Right, e.g. 1,2,5 "
+                 "(view1 and two to its right; default 1,3,5): a rig of another baseline ratio "
+                 "(here 4), which --ratio is set to");
+}
+
+// --json, --out, --report: what is written.
+void add_eval_output_options(CLI::App& cmd, EvalOptions& o) {
+  cmd.add_option("--json", o.json, "write the metrics (overall, per range, per image) here");
+  cmd.add_option("--out", o.out,
+                 "folder for per_image.csv, KITTI-style error maps and colourised predictions");
+  cmd.add_option("--report", o.report,
+                 "one self-contained HTML page: per image (worst first) the Left view and each "
+                 "method's colourised disparity and error map with its metrics, the summary "
+                 "table and the sparsification curves");
+}
+
+// Which samples, and how they are fed: --samples, --pair-mode, --sequence (--seed-range), --resize.
+void add_eval_sample_options(CLI::App& cmd, EvalOptions& o) {
+  cmd.add_option("--samples", o.samples, "evaluate only the first N samples")->check(at_least(1));
+  cmd.add_flag("--pair-mode", o.pair_mode,
+               "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
+               "deployment, to measure what the middle view adds");
+  cmd.add_flag("--sequence", o.sequence,
+               "the samples are a sequence's frames in order (synth --sequence): also each "
+               "method's flicker, the mean change of its error at a pixel from one frame to the "
+               "next");
+  add_seed_range_flag(cmd, o.seed_range)->needs("--sequence");
+  cmd.add_option("--resize", o.resize,
+                 "resize the views and the ground truth (disparities with them) by this factor "
+                 "before every method: e.g. 0.5 measures a rig whose disparities are half as "
+                 "large")
+      ->check(between(kMinRescale, kMaxRescale))
+      ->capture_default_str();
+}
+
 }  // namespace
 
 void add_eval_command(CLI::App& app, std::function<void()>& run) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "EPE, D1, px-1, MRE, px-re-1 overall and per depth range on a dataset");
-  cmd->add_option("--dataset", o->dataset.kind, "carla | kitti | middlebury | eisats | folder")
-      ->required();
-  cmd->add_option("--root", o->dataset.root, "data root")->required();
-  cmd->add_option("--list", o->dataset.list, "list file (middlebury: optional)");
-  cmd->add_option("--middlebury-scale", o->dataset.middlebury_scale,
-                  "divisor of Middlebury 8-bit disparities (half size: 2)")
-      ->capture_default_str()
-      ->check(above(0));
-  cmd->add_option("--middlebury-views", o->middlebury_views,
-                  "middlebury 2005/2006 sets: the views taken as Left, Middle, Right, e.g. 1,2,5 "
-                  "(view1 and two to its right; default 1,3,5): a rig of another baseline ratio "
-                  "(here 4), which --ratio is set to");
+  add_eval_data_options(*cmd, *o);
   o->network.add_to(*cmd, /*weights_required=*/false);
   o->network.add_pair_weights_to(*cmd);
   cmd->add_option(
@@ -324,28 +359,8 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
          "from the ground truth and fill holes along rows by the background; several methods are "
          "evaluated on the same pixels")
       ->capture_default_str();
-  cmd->add_option("--json", o->json, "write the metrics (overall, per range, per image) here");
-  cmd->add_option("--out", o->out,
-                  "folder for per_image.csv, KITTI-style error maps and colourised predictions");
-  cmd->add_option("--report", o->report,
-                  "one self-contained HTML page: per image (worst first) the Left view and each "
-                  "method's colourised disparity and error map with its metrics, the summary "
-                  "table and the sparsification curves");
-  cmd->add_option("--samples", o->samples, "evaluate only the first N samples")->check(at_least(1));
-  cmd->add_flag("--pair-mode", o->pair_mode,
-                "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
-                "deployment, to measure what the middle view adds");
-  cmd->add_flag("--sequence", o->sequence,
-                "the samples are a sequence's frames in order (synth --sequence): also each "
-                "method's flicker, the mean change of its error at a pixel from one frame to the "
-                "next");
-  add_seed_range_flag(*cmd, o->seed_range)->needs("--sequence");
-  cmd->add_option("--resize", o->resize,
-                  "resize the views and the ground truth (disparities with them) by this factor "
-                  "before every method: e.g. 0.5 measures a rig whose disparities are half as "
-                  "large")
-      ->check(between(kMinRescale, kMaxRescale))
-      ->capture_default_str();
+  add_eval_output_options(*cmd, *o);
+  add_eval_sample_options(*cmd, *o);
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();
   add_min_confidence_option(*cmd, o->min_confidence,
                             "net and tri-sgm: score only their pixels at least this confident "
