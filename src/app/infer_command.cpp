@@ -504,12 +504,10 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
 #endif
 }
 
-void run_infer(const InferOptions& o) {
-#ifdef TRISTEREO_CLASSICAL_FRONT
-  if (const std::string why = needs_full_tool(o); !why.empty()) hand_over_to_full_tool(why);
-#endif
-  std::unique_ptr<RigGeometry> rig;
-  std::unique_ptr<Rectifier> rectifier;
+// --rig or --calib (not both): the rig's geometry, and the calibration's rectifier; with every
+// output turned off there is nothing to write, an error.
+void read_geometry(const InferOptions& o, std::unique_ptr<RigGeometry>& rig,
+                   std::unique_ptr<Rectifier>& rectifier) {
   if (!o.rig_path.empty() && !o.calib_path.empty()) {
     throw Error("infer: give --rig or --calib, not both (a calibration holds its rectified rig)");
   }
@@ -525,6 +523,42 @@ void run_infer(const InferOptions& o) {
                 (rig ? " --no-depth --no-ply" : "; depth and points need --rig or --calib") +
                 "): nothing would be written");
   }
+}
+
+// One sample from --left, --middle, --right (with --gt and --hints FILE), rectified where a
+// calibration is given, into --out.
+void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeometry* rig,
+                    const Rectifier* rectifier, bool hint_file) {
+  if (o.seed_range) throw Error("infer: --seed-range is for a stream's frames, not one sample");
+  if (o.left.empty() || o.right.empty()) {
+    throw Error(
+        "infer: give --left and --right (and --middle for a triple), or --list and --root, or "
+        "--frames, --video or --bag");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Sample s = read_views(fs::path(o.left).stem().string(), o.left, o.middle, o.right);
+  std::unique_ptr<DisparityMap> gt;
+  if (!o.gt.empty()) {
+    gt = std::make_unique<DisparityMap>(
+        o.gt_scale > 0 ? read_disparity(o.gt, DisparityEncoding::kScaled, o.gt_scale)
+                       : read_disparity(o.gt));
+  }
+  s = rectified(rectifier, std::move(s));
+  // Hints lie on the Left view the network sees: the rectified one where --calib is given.
+  if (hint_file) s.hints = read_hints(o.hints, s.size());
+  if (o.verbose) spdlog::info("read inputs in {:.3f} s", seconds_since(t0));
+  process(method, s, o.out, rig, o, gt.get());
+  spdlog::info("wrote {} ({}{})", o.out, s.binocular ? "binocular deployment, " : "",
+               rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
+}
+
+void run_infer(const InferOptions& o) {
+#ifdef TRISTEREO_CLASSICAL_FRONT
+  if (const std::string why = needs_full_tool(o); !why.empty()) hand_over_to_full_tool(why);
+#endif
+  std::unique_ptr<RigGeometry> rig;
+  std::unique_ptr<Rectifier> rectifier;
+  read_geometry(o, rig, rectifier);
   if (!o.bag.empty()) {
     run_bag(o, std::move(rig), rectifier.get());
     return;
@@ -551,27 +585,7 @@ void run_infer(const InferOptions& o) {
     run_requests(*method, rectifier.get(), rig.get(), o);
     return;
   }
-  if (o.seed_range) throw Error("infer: --seed-range is for a stream's frames, not one sample");
-  if (o.left.empty() || o.right.empty()) {
-    throw Error(
-        "infer: give --left and --right (and --middle for a triple), or --list and --root, or "
-        "--frames, --video or --bag");
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  Sample s = read_views(fs::path(o.left).stem().string(), o.left, o.middle, o.right);
-  std::unique_ptr<DisparityMap> gt;
-  if (!o.gt.empty()) {
-    gt = std::make_unique<DisparityMap>(
-        o.gt_scale > 0 ? read_disparity(o.gt, DisparityEncoding::kScaled, o.gt_scale)
-                       : read_disparity(o.gt));
-  }
-  s = rectified(rectifier.get(), std::move(s));
-  // Hints lie on the Left view the network sees: the rectified one where --calib is given.
-  if (hint_file) s.hints = read_hints(o.hints, s.size());
-  if (o.verbose) spdlog::info("read inputs in {:.3f} s", seconds_since(t0));
-  process(*method, s, o.out, rig.get(), o, gt.get());
-  spdlog::info("wrote {} ({}{})", o.out, s.binocular ? "binocular deployment, " : "",
-               rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
+  run_one_sample(o, *method, rig.get(), rectifier.get(), hint_file);
 }
 
 void add_output_flags(CLI::App* cmd, InferOptions& o) {
