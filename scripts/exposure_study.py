@@ -9,8 +9,9 @@ pixels: docs/pipeline.md, "Cameras exposed differently".
                           with --pair-mode (OUT/<variant>[_pair].json), and prints a Markdown table
                           (EPE, D1, bad-2, share of errors > 20 px)
 
-VARIANTS (space-separated names of the table below; default all), WEIGHTS (the network's; default
-the bundled ones), DATA (../shared/data), TRISTEREO (build/tristereo).
+VARIANTS (space-separated names of the table below; default all), WEIGHTS and PAIR_WEIGHTS (the
+networks for triples and for pairs; default the bundled ones), DATA (../shared/data), TRISTEREO
+(build/tristereo).
 """
 import json
 import os
@@ -59,6 +60,8 @@ def evaluate(out, name, pair):
     listing = os.path.join(out, 'sets.txt')
     open(listing, 'w').write('\n'.join(SETS) + '\n')
     weights = ['--weights', os.environ['WEIGHTS']] if 'WEIGHTS' in os.environ else []
+    if 'PAIR_WEIGHTS' in os.environ:
+        weights += ['--pair-weights', os.environ['PAIR_WEIGHTS']]
     subprocess.run([tool, '--threads', '2', 'eval', '--dataset', 'middlebury', '--root',
                     os.path.join(out, name), '--list', listing, '--method', 'net', 'sgbm',
                     'tri-sgm', '--matcher-range', '128', '--json', j] + weights +
