@@ -9,7 +9,8 @@ pixels: docs/pipeline.md, "Cameras exposed differently".
                           with --pair-mode (OUT/<variant>[_pair].json), and prints a Markdown table
                           (EPE, D1, bad-2, share of errors > 20 px)
 
-VARIANTS (space-separated names of the table below; default all), WEIGHTS and PAIR_WEIGHTS (the
+VARIANTS (space-separated names of the table below; default all), MODES (tri pair: which of
+triples and pairs), WEIGHTS and PAIR_WEIGHTS (the
 networks for triples and for pairs; default the bundled ones), DATA (../shared/data), TRISTEREO
 (build/tristereo).
 """
@@ -72,20 +73,26 @@ def evaluate(out, name, pair):
 
 def main(out):
     names = os.environ.get('VARIANTS', ' '.join(VARIANTS)).split()
-    unknown = [n for n in names if n not in VARIANTS]
+    modes = os.environ.get('MODES', 'tri pair').split()
+    unknown = [n for n in names if n not in VARIANTS] + [m for m in modes if m not in ('tri', 'pair')]
     if unknown:
-        sys.exit(f'VARIANTS: unknown {" ".join(unknown)} (known: {" ".join(VARIANTS)})')
+        sys.exit(f'VARIANTS/MODES: unknown {" ".join(unknown)} (variants: {" ".join(VARIANTS)}; '
+                 'modes: tri pair)')
     print('| Middle and Right views | method | triples: EPE px / D1 % / bad-2 % / > 20 px % | '
           'pairs (Left, Right) |')
     print('|---|---|---|---|')
     for name in names:
         write_variant(out, name)
-        runs = [evaluate(out, name, pair) for pair in (False, True)]
+        runs = [evaluate(out, name, pair) if mode in modes else None
+                for mode, pair in (('tri', False), ('pair', True))]
         label = VARIANTS[name][0]
         for method, key in (('**tristereo** (default)', 'net'), ('tri-sgm', 'tri_sgm'),
                             ('SGBM, its better pair', 'sgbm')):
             cells = []
             for j in runs:
+                if j is None:
+                    cells.append('–')
+                    continue
                 m = j[j.get('sgbm_best', 'sgbm_wide') if key == 'sgbm' else key]['mean/img']
                 cells.append(f"{m['epe']:.3f} / {m['d1']:.2f} / {m['bad2']:.2f} / {m['gross']:.2f}")
             print(f'| {label} | {method} | {cells[0]} | {cells[1]} |', flush=True)
