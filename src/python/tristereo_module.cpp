@@ -408,63 +408,65 @@ void bind_prediction(py::module_& m) {
 }
 
 // Predictor: the network's pipeline, as tristereo infer runs it.
+// Predictor(...)'s arguments, as its docstring: each the infer option it stands for.
+constexpr const char* kPredictorArguments =
+    "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
+    "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
+    "weighted median under the left view that sharpens the disparity's edges (0: off), as "
+    "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
+    "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
+    "disparities upscaled (decided on tri-sgm's disparity where it runs; 0: off), as "
+    "tristereo infer --upscale-target; pair_weights: what runs "
+    "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
+    "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
+    "network's distribution within this many px of its most probable disparity (0: over "
+    "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
+    "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
+    "off), as tristereo infer --matcher-agreement; matcher_trust: tri-sgm's pixels of at "
+    "least "
+    "this confidence take its value (0: off), as --matcher-trust; matcher_holes: what "
+    "tri-sgm's holes take, background, bounded or network, as --matcher-holes; matcher_veto, "
+    "matcher_veto_confidence: tri-sgm's pixels that the sure network contradicts by more "
+    "than this many px become holes (0: off), as --matcher-veto and "
+    "--matcher-veto-confidence; matcher_veto_model: the learned veto that decides a "
+    "triple's pixels instead, bundled, a model file or none (the rule), as "
+    "--matcher-veto-model; hints: what guides the "
+    "network's cost "
+    "volumes, tri-sgm (the default, as the bundled weights were trained: its pixels of "
+    "at least hint_min_confidence) or none, as tristereo "
+    "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "
+    "is the probability mass within this many px of the estimate, as "
+    "--confidence-radius; refine_sigma: the colour difference (8-bit levels) at which a "
+    "neighbour's weight in the refinement falls to e^-1/2, as --refine-sigma; max_memory_mb: "
+    "a prediction whose estimated peak exceeds it is refused before allocating (0: what "
+    "the machine has free), as --max-memory";
+
 void bind_predictor(py::module_& m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
-      .def(
-          py::init<const std::optional<std::string>&, const std::string&, int,
-                   std::optional<int64_t>, const std::string&, int, double, double,
-                   const std::optional<std::string>&, double, double, double, const std::string&,
-                   double, double, double, double, const std::string&, double, double,
-                   const std::string&>(),
-          py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
-          py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
-          py::arg("refine_radius") = WeightedMedianOptions{}.radius,
-          py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
-          py::arg("upscale_target") = PredictorSettings::kDefaultUpscaleTarget,
-          py::arg("pair_weights") = py::none(),
-          py::arg("estimate_radius") = PredictorSettings::kDefaultEstimateRadius,
-          py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
-          py::arg("matcher_trust") = MatcherAgreement{}.trust_confidence,
-          py::arg("hints") = std::string(kDefaultHints),
-          py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
-          py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
-          py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
-          py::arg("max_memory_mb") = PredictorSettings{}.max_memory_mb,
-          py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
-          py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
-          py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
-          py::arg("matcher_veto_model") = std::string(kDefaultVetoModel),
-          "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
-          "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
-          "weighted median under the left view that sharpens the disparity's edges (0: off), as "
-          "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
-          "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
-          "disparities upscaled (decided on tri-sgm's disparity where it runs; 0: off), as "
-          "tristereo infer --upscale-target; pair_weights: what runs "
-          "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
-          "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
-          "network's distribution within this many px of its most probable disparity (0: over "
-          "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
-          "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
-          "off), as tristereo infer --matcher-agreement; matcher_trust: tri-sgm's pixels of at "
-          "least "
-          "this confidence take its value (0: off), as --matcher-trust; matcher_holes: what "
-          "tri-sgm's holes take, background, bounded or network, as --matcher-holes; matcher_veto, "
-          "matcher_veto_confidence: tri-sgm's pixels that the sure network contradicts by more "
-          "than this many px become holes (0: off), as --matcher-veto and "
-          "--matcher-veto-confidence; matcher_veto_model: the learned veto that decides a "
-          "triple's pixels instead, bundled, a model file or none (the rule), as "
-          "--matcher-veto-model; hints: what guides the "
-          "network's cost "
-          "volumes, tri-sgm (the default, as the bundled weights were trained: its pixels of "
-          "at least hint_min_confidence) or none, as tristereo "
-          "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "
-          "is the probability mass within this many px of the estimate, as "
-          "--confidence-radius; refine_sigma: the colour difference (8-bit levels) at which a "
-          "neighbour's weight in the refinement falls to e^-1/2, as --refine-sigma; max_memory_mb: "
-          "a prediction whose estimated peak exceeds it is refused before allocating (0: what "
-          "the machine has free), as --max-memory")
+      .def(py::init<const std::optional<std::string>&, const std::string&, int,
+                    std::optional<int64_t>, const std::string&, int, double, double,
+                    const std::optional<std::string>&, double, double, double, const std::string&,
+                    double, double, double, double, const std::string&, double, double,
+                    const std::string&>(),
+           py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
+           py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
+           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
+           py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
+           py::arg("upscale_target") = PredictorSettings::kDefaultUpscaleTarget,
+           py::arg("pair_weights") = py::none(),
+           py::arg("estimate_radius") = PredictorSettings::kDefaultEstimateRadius,
+           py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
+           py::arg("matcher_trust") = MatcherAgreement{}.trust_confidence,
+           py::arg("hints") = std::string(kDefaultHints),
+           py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
+           py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
+           py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
+           py::arg("max_memory_mb") = PredictorSettings{}.max_memory_mb,
+           py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
+           py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
+           py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
+           py::arg("matcher_veto_model") = std::string(kDefaultVetoModel), kPredictorArguments)
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "
