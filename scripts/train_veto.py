@@ -14,7 +14,8 @@ the training sets' other view triples that CAND holds (`last_stage_study.py dump
 A small perceptron on each pixel tri-sgm keeps gives the probability that tri-sgm's value is
 wrong by more than 3 px; where it exceeds the model's threshold the pixel becomes a hole, which
 the background fill closes. The features are those of veto_model.cpp, in its order (a change on
-one side is a change on both). Environment: STEPS (8000), SEED (0), VAL_CAND (CAND), TRIPLES.
+one side is a change on both). Environment: STEPS (8000), SEED (0), VAL_CAND (CAND), TRIPLES,
+MODE (tri; pair: the stereo pairs' candidates, each view triple's Left and Right).
 """
 import json
 import os
@@ -75,13 +76,16 @@ def main(cand, out):
     steps = int(os.environ.get('STEPS', 8000))
     xs, ys = [], []
     suffixes = ['' if t == '135' else '@' + t for t in os.environ.get('TRIPLES', '135').split()]
+    mode = os.environ.get('MODE', 'tri')
+    if mode not in S.MODES:
+        sys.exit(f'MODE: {mode}, expected one of {" ".join(S.MODES)}')
     train = [s + x for s in S.TRAIN for x in suffixes
-             if os.path.isdir(os.path.join(cand, 'tri', os.path.basename(s) + x))]
+             if os.path.isdir(os.path.join(cand, mode, os.path.basename(s) + x))]
     if not train:
         sys.exit(f'{cand}: no training triples\' candidates (run last_stage_study.py dump first)')
     print(f'training on {len(train)} triples: {" ".join(os.path.basename(s) for s in train)}')
     for s in train:
-        r = S.load(cand, s, 'tri')
+        r = S.load(cand, s, mode)
         gt, sgm = r['gt'], r['sgm']
         use = ((gt > 0) & (gt < 192) & (sgm > 0)).ravel()
         xs.append(features(r).reshape(-1, len(FEATURES))[use])
@@ -113,7 +117,7 @@ def main(cand, out):
                                 ('validation', S.VAL, os.environ.get('VAL_CAND', cand))):
         rows = {}
         for s in sets:
-            r = S.load(source, s, 'tri')
+            r = S.load(source, s, mode)
             sgm, f = r['sgm'], features(r)
             with torch.no_grad():
                 p = torch.sigmoid(model(torch.from_numpy(f.reshape(-1, len(FEATURES))))[:, 0])
@@ -126,7 +130,8 @@ def main(cand, out):
                                                                     sgm))}
             for k, v in maps.items():
                 rows.setdefault(k, []).append(S.metrics(v, r['gt']))
-        print(f'== triples, {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
+        label = 'triples' if mode == 'tri' else 'pairs'
+        print(f'== {label}, {split} ({len(sets)} images): EPE, D1 %, bad-2 %, >20 px %')
         for k, v in rows.items():
             S.show(k, v)
 
