@@ -42,7 +42,6 @@ struct NetworkOptions {
   CLI::Option* variant_option = nullptr;
   CLI::Option* maxdisp_option = nullptr;
   CLI::Option* ratio_option = nullptr;
-  bool ratio_set = false;  // config.ratio set by the command from other options (eval's views)
 
   // --pair-weights (eval, infer): what runs stereo pairs (pair_weights_for in
   // infer/bundled_data.h).
@@ -51,7 +50,9 @@ struct NetworkOptions {
   void add_to(CLI::App& cmd, bool weights_required);
   void add_pair_weights_to(CLI::App& cmd);
   bool given(const CLI::Option* option) const { return option && option->count() > 0; }
-  bool ratio_named() const { return given(ratio_option) || ratio_set; }
+  // A --ratio named on the command line must be `ratio`, the rig's that `source` gives (a rig
+  // file, a calibration, eval's views): an Error naming both otherwise.
+  void check_ratio_matches(double ratio, const std::string& source) const;
 };
 
 // Builds the network: from --weights when given (the file's own config, with --maxdisp and

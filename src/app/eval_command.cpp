@@ -57,21 +57,22 @@ struct EvalOptions {
   std::string middlebury_views;  // --middlebury-views L,M,R: another rig's triple of a set
 };
 
-// --middlebury-views sets the dataset's views and the rig's ratio; a --ratio that contradicts
-// them is an error.
+// --middlebury-views: the dataset's views, whose spacing is the rig's ratio; a --ratio that
+// contradicts it is an error.
 void apply_middlebury_views(EvalOptions& o) {
   if (o.middlebury_views.empty()) return;
   if (o.dataset.kind != "middlebury") {
     throw Error("--middlebury-views is for --dataset middlebury, not " + o.dataset.kind);
   }
   o.dataset.middlebury_views = parse_middlebury_views(o.middlebury_views);
-  const double ratio = middlebury_views_ratio(o.dataset.middlebury_views);
-  if (o.network.given(o.network.ratio_option) && std::abs(o.network.config.ratio - ratio) > 1e-6) {
-    throw Error(fmt::format("--ratio {} contradicts --middlebury-views {}, whose ratio is {}",
-                            o.network.config.ratio, o.middlebury_views, ratio));
-  }
-  o.network.config.ratio = ratio;
-  o.network.ratio_set = true;
+  o.network.check_ratio_matches(middlebury_views_ratio(o.dataset.middlebury_views),
+                                "--middlebury-views " + o.middlebury_views);
+}
+
+// The ratio triples run at: the views' where --middlebury-views names them, else 0 (--ratio or
+// the weights' own, as the network has it).
+double views_ratio(const EvalOptions& o) {
+  return o.middlebury_views.empty() ? 0 : middlebury_views_ratio(o.dataset.middlebury_views);
 }
 
 nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
@@ -84,7 +85,8 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
 std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o, bool binocular,
                                                            double& maxdisp) {
   MethodSettings base;
-  base.ratio = o.network.config.ratio;
+  const double views = views_ratio(o);
+  base.ratio = views > 0 ? views : o.network.config.ratio;
   base.range = o.matcher_range;
   base.tri_sgm = o.tri_sgm;
   base.tri_sgm.fill = o.min_confidence <= 0;  // unfilled: the confident pixels are scored
@@ -95,7 +97,8 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
     spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
     if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
     auto predictor = std::make_shared<Predictor>(
-        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_model));
+        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_model),
+        views_ratio(o));
     add_pair_network(*predictor, o.network);
     return network_method(predictor);
   };

@@ -444,10 +444,9 @@ std::unique_ptr<Dataset> open_stream(const InferOptions& o) {
 // --ratio, where named, must be the rig's.
 void check_ratio(const InferOptions& o, const RigGeometry* rig) {
   const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
-  if (rig && o.network.given(o.network.ratio_option) &&
-      std::abs(rig->ratio() - o.network.config.ratio) > 1e-6) {
-    throw Error(fmt::format("--ratio {} contradicts {}, whose ratio is {}", o.network.config.ratio,
-                            geometry.empty() ? "the bag's camera_info" : geometry, rig->ratio()));
+  if (rig) {
+    o.network.check_ratio_matches(rig->ratio(),
+                                  geometry.empty() ? "the bag's camera_info" : geometry);
   }
 }
 

@@ -48,7 +48,7 @@ TriStereoNet load_named_network(const NetworkOptions& options) {
     spdlog::info("{}: trained at maxdisp {}, run at --maxdisp {}", options.weights, own.maxdisp,
                  options.config.maxdisp);
   }
-  if (options.ratio_named()) net->set_ratio(options.config.ratio);
+  if (options.given(options.ratio_option)) net->set_ratio(options.config.ratio);
   return net;
 }
 

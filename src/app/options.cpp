@@ -3,14 +3,23 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <map>
 
 #include "app/commands.h"
+#include "core/error.h"
 #include "core/disparity_range.h"
 #include "core/variant.h"
 #include "infer/predictor_settings.h"
 
 namespace tristereo::app {
+
+void NetworkOptions::check_ratio_matches(double ratio, const std::string& source) const {
+  if (given(ratio_option) && std::abs(config.ratio - ratio) > 1e-6) {
+    throw Error(
+        fmt::format("--ratio {} contradicts {}, whose ratio is {}", config.ratio, source, ratio));
+  }
+}
 
 void NetworkOptions::add_to(CLI::App& cmd, bool weights_required) {
   auto* w = cmd.add_option("--weights", weights,

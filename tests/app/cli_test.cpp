@@ -607,6 +607,33 @@ TEST(Cli, BenchTimesWholeProcessesAStreamAndRequests) {
   EXPECT_NE(bad.output.find("nonsense"), std::string::npos) << bad.output;
 }
 
+// --middlebury-views 1,2,5 is a rig of ratio 4 for every method: the network and tri-sgm give
+// what they give with --ratio 4 named beside it (without the views' ratio the network would run
+// at the weights' own, 2).
+TEST(Cli, MiddleburyViewsRunEveryMethodAtTheirRatio) {
+  const std::string data = testing::source_path("../shared/data");
+  if (!std::filesystem::is_directory(data + "/middlebury2005/Art")) {
+    GTEST_SKIP() << data << "/middlebury2005/Art is not here";
+  }
+  testing::TempDir dir;
+  std::ofstream(dir.file("sets.txt")) << "middlebury2005/Art\n";
+  const std::string eval = "eval --dataset middlebury --root " + data + " --list " +
+                           dir.file("sets.txt") +
+                           " --middlebury-views 1,2,5 --resize 0.25 --upscale-target 0 --method "
+                           "net tri-sgm --matcher-range 32 --json ";
+  auto scores = [&](const std::string& args, const std::string& json) {
+    const Result r = run_cli(eval + dir.file(json) + args, dir);
+    EXPECT_EQ(r.status, 0) << r.output;
+    const nlohmann::json j = nlohmann::json::parse(testing::read_text(dir.file(json)));
+    return std::pair{j["net"]["mean/img"]["epe"].get<double>(),
+                     j["tri_sgm"]["mean/img"]["epe"].get<double>()};
+  };
+  const auto views = scores("", "views.json");
+  const auto named = scores(" --ratio 4", "named.json");
+  EXPECT_EQ(views.first, named.first);
+  EXPECT_EQ(views.second, named.second);
+}
+
 TEST(Cli, ASequenceIsScoredForFlickerAndAStreamMaySeedItsRange) {
   testing::TempDir dir;
   ASSERT_EQ(
