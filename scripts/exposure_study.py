@@ -59,7 +59,6 @@ def evaluate(out, name, pair):
         return json.load(open(j))
     tool = os.environ.get('TRISTEREO', os.path.join(ROOT, 'build', 'tristereo'))
     listing = os.path.join(out, 'sets.txt')
-    open(listing, 'w').write('\n'.join(SETS) + '\n')
     weights = ['--weights', os.environ['WEIGHTS']] if 'WEIGHTS' in os.environ else []
     if 'PAIR_WEIGHTS' in os.environ:
         weights += ['--pair-weights', os.environ['PAIR_WEIGHTS']]
@@ -78,6 +77,9 @@ def main(out):
     if unknown:
         sys.exit(f'VARIANTS/MODES: unknown {" ".join(unknown)} (variants: {" ".join(VARIANTS)}; '
                  'modes: tri pair)')
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, 'sets.txt'), 'w') as f:
+        f.write('\n'.join(SETS) + '\n')
     print('| Middle and Right views | method | triples: EPE px / D1 % / bad-2 % / > 20 px % | '
           'pairs (Left, Right) |')
     print('|---|---|---|---|')

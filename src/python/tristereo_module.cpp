@@ -407,7 +407,6 @@ void bind_prediction(py::module_& m) {
       .def_readonly("depth", &PythonPrediction::depth);
 }
 
-// Predictor: the network's pipeline, as tristereo infer runs it.
 // Predictor(...)'s arguments, as its docstring: each the infer option it stands for.
 constexpr const char* kPredictorArguments =
     "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
@@ -441,6 +440,7 @@ constexpr const char* kPredictorArguments =
     "a prediction whose estimated peak exceeds it is refused before allocating (0: what "
     "the machine has free), as --max-memory";
 
+// Predictor: the network's pipeline, as tristereo infer runs it.
 void bind_predictor(py::module_& m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
