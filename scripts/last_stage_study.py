@@ -32,7 +32,8 @@ PAIR_WEIGHTS (the network's; default the bundled ones), PRECISION (the network's
 for dump, SETS, MODES and TRIPLES (space-separated: which sets, e.g. one k-fold trunk's held-out
 fold; which of tri and pair; which of the supervised view triples 135 123 531 543, as the trainer's
 middlebury_views has them, the mirrored 531 and 543 flipped to read left to right; default all
-sets and modes, 135 alone). A triple other than 135 is the set `Set@triple` to `load`.
+sets and modes, 135 alone; a triple with xF after it, e.g. 135x0.5, has its views and ground
+truth resized by F in (0, 1]). A triple other than 135 is the set `Set@triple` to `load`.
 Needs /usr/bin/python3 with torch, numpy and PIL, and the built `tristereo` module (build/python).
 """
 import os
@@ -65,31 +66,51 @@ TRIPLES = {'135': (1, 3, 5, 1, 2, False), '123': (1, 2, 3, 1, 4, False),
            '531': (5, 3, 1, 5, 2, True), '543': (5, 4, 3, 5, 4, True)}
 
 
+def parse_triple(t):
+    """'531' -> ('531', 1.0); '135x0.5' -> ('135', 0.5): a supervised view triple, its views
+    and ground truth resized by the factor after it (a rig with smaller disparities)."""
+    triple, _, scale = t.partition('x')
+    try:
+        factor = float(scale) if scale else 1.0
+    except ValueError:
+        factor = 0.0
+    if triple not in TRIPLES or not 0 < factor <= 1:
+        sys.exit(f'{t}: unknown triple (known: {" ".join(TRIPLES)}, each optionally with xF, '
+                 f'F in (0, 1]: the views resized by F)')
+    return triple, factor
+
+
 def split_set(s):
-    """'middlebury2005/Books@531' -> ('middlebury2005/Books', '531'); no suffix: 135."""
+    """'middlebury2005/Books@531x0.5' -> ('middlebury2005/Books', '531', 0.5); no suffix: 135
+    at full size."""
     name, _, triple = s.partition('@')
-    if triple and triple not in TRIPLES:
-        sys.exit(f'{s}: unknown triple {triple} (known: {" ".join(TRIPLES)})')
-    return name, triple or '135'
+    return (name,) + parse_triple(triple or '135')
 
 
-def view(s, i, mirrored):
+def scaled_size(img, factor):
+    """The size tristereo's rescale gives (rounded, at least 1 px)."""
+    return tuple(max(1, round(n * factor)) for n in img.size)
+
+
+def view(s, i, mirrored, factor=1.0):
     img = Image.open(f'{DATA}/{s}/view{i}.png').convert('RGB')
-    return img.transpose(Image.FLIP_LEFT_RIGHT) if mirrored else img
+    img = img.transpose(Image.FLIP_LEFT_RIGHT) if mirrored else img
+    return img if factor == 1 else img.resize(scaled_size(img, factor), Image.BOX)
 
 
 def triple_views(out, s, triple, mode):
     """The infer arguments of a set's triple (or its Left-Right pair); mirrored views are
     written once under out/views."""
-    left, middle, right, _, _, mirrored = TRIPLES[triple]
+    _, base, factor = split_set(f'{s}@{triple}')
+    left, middle, right, _, _, mirrored = TRIPLES[base]
     paths = {}
     for key, i in (('left', left), ('middle', middle), ('right', right)):
         paths[key] = f'{DATA}/{s}/view{i}.png'
-        if mirrored:
+        if mirrored or factor != 1:
             paths[key] = os.path.join(out, 'views', f'{os.path.basename(s)}@{triple}', f'{key}.png')
             if not os.path.exists(paths[key]):
                 os.makedirs(os.path.dirname(paths[key]), exist_ok=True)
-                view(s, i, True).save(paths[key])
+                view(s, i, mirrored, factor).save(paths[key])
     args = ['--left', paths['left'], '--right', paths['right']]
     return args + (['--middle', paths['middle']] if mode == 'tri' else [])
 
@@ -105,7 +126,7 @@ def dump(out):
     modes = os.environ['MODES'].split() if 'MODES' in os.environ else MODES
     triples = os.environ.get('TRIPLES', '135').split()
     unknown = ([x for x in sets if x not in TRAIN + VAL] + [m for m in modes if m not in MODES] +
-               [t for t in triples if t not in TRIPLES])
+               [t for t in triples if not parse_triple(t)])
     if unknown:
         sys.exit(f'SETS/MODES/TRIPLES: unknown {" ".join(unknown)} (sets are '
                  f'{" ".join(TRAIN + VAL)}; modes {" ".join(MODES)}; triples {" ".join(TRIPLES)})')
@@ -131,12 +152,14 @@ def load(cand, s, mode):
     d = os.path.join(cand, mode, os.path.basename(s))
     if not os.path.exists(os.path.join(d, 'done')):
         sys.exit(f'{d}: no candidates (run dump first)')
-    name, triple = split_set(s)
+    name, triple, factor = split_set(s)
     left, _, _, truth, divisor, mirrored = TRIPLES[triple]
     gt = Image.open(f'{DATA}/{name}/disp{truth}.png')
-    r = {'gt': np.asarray(gt.transpose(Image.FLIP_LEFT_RIGHT) if mirrored else gt,
-                          np.float32) / divisor,
-         'left': np.asarray(view(name, left, mirrored), np.float32) / 255}
+    gt = gt.transpose(Image.FLIP_LEFT_RIGHT) if mirrored else gt
+    if factor != 1:  # nearest, as tristereo's rescale resizes the ground truth
+        gt = gt.resize(scaled_size(gt, factor), Image.NEAREST)
+    r = {'gt': np.asarray(gt, np.float32) * factor / divisor,
+         'left': np.asarray(view(name, left, mirrored, factor), np.float32) / 255}
     for k in ('net', 'sgm', 'fill'):
         r[k] = tristereo.read_pfm(os.path.join(d, k, 'disparity.pfm'))
         c = os.path.join(d, k, 'confidence.pfm')

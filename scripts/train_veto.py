@@ -15,7 +15,9 @@ A small perceptron on each pixel tri-sgm keeps gives the probability that tri-sg
 wrong by more than 3 px; where it exceeds the model's threshold the pixel becomes a hole, which
 the background fill closes. The features are those of veto_model.cpp, in its order (a change on
 one side is a change on both). Environment: STEPS (8000), SEED (0), VAL_CAND (CAND), TRIPLES,
-MODE (tri; pair: the stereo pairs' candidates, each view triple's Left and Right).
+MODE (tri; pair: the stereo pairs' candidates, each view triple's Left and Right), VAL_TRIPLES
+(135: which of the validation sets' triples VAL_CAND holds to score, e.g. 135x0.5 resized),
+FEATURES (all: a subset to study, e.g. tri-sgm's own seven without the network's five).
 """
 import json
 import os
@@ -67,7 +69,17 @@ def features(r):
          box(kept, 9), spread / 8, np.clip((mean - sgm) / 8, -4, 4), r['net_c'], net / 128,
          np.clip((net - sgm) / 16, -4, 4), np.minimum(np.abs(net - sgm) / 16, 4),
          np.clip((net - d) / 16, -4, 4)]
-    return np.stack(f, -1).astype(np.float32)
+    return np.stack([f[FEATURES.index(k)] for k in used_features()], -1).astype(np.float32)
+
+
+def used_features():
+    """FEATURES, or the subset the environment's FEATURES names (a study: tristereo reads
+    models of all twelve alone and refuses others, naming the features it expects)."""
+    names = os.environ.get('FEATURES', ' '.join(FEATURES)).split()
+    unknown = [k for k in names if k not in FEATURES]
+    if unknown or not names:
+        sys.exit(f'FEATURES: unknown {" ".join(unknown)} (known: {" ".join(FEATURES)})')
+    return [k for k in FEATURES if k in names]
 
 
 def main(cand, out):
@@ -88,12 +100,12 @@ def main(cand, out):
         r = S.load(cand, s, mode)
         gt, sgm = r['gt'], r['sgm']
         use = ((gt > 0) & (gt < 192) & (sgm > 0)).ravel()
-        xs.append(features(r).reshape(-1, len(FEATURES))[use])
+        xs.append(features(r).reshape(-1, len(used_features()))[use])
         ys.append((np.abs(sgm - gt) > WRONG).ravel()[use].astype(np.float32))
     x, y = torch.from_numpy(np.concatenate(xs)), torch.from_numpy(np.concatenate(ys))
     print(f'{len(x)} kept pixels, {100 * y.mean().item():.2f} % wrong by > {WRONG} px', flush=True)
-    model = nn.Sequential(nn.Linear(len(FEATURES), 32), nn.ReLU(), nn.Linear(32, 32), nn.ReLU(),
-                          nn.Linear(32, 1))
+    model = nn.Sequential(nn.Linear(len(used_features()), 32), nn.ReLU(), nn.Linear(32, 32),
+                          nn.ReLU(), nn.Linear(32, 1))
     opt = torch.optim.Adam(model.parameters(), 1e-3)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, 3e-3, total_steps=steps)
     t0 = time.time()
@@ -109,18 +121,22 @@ def main(cand, out):
     layers = [{'weight': m.weight.tolist(), 'bias': m.bias.tolist()}
               for m in model if isinstance(m, nn.Linear)]
     with open(out, 'w') as f:
-        json.dump({'format': 'tristereo-veto-mlp', 'version': 1, 'features': FEATURES,
+        json.dump({'format': 'tristereo-veto-mlp', 'version': 1, 'features': used_features(),
                    'threshold': 0.5, 'layers': layers}, f)
     print('wrote', out)
     model.eval()
-    for split, sets, source in (('training', train, cand),
-                                ('validation', S.VAL, os.environ.get('VAL_CAND', cand))):
+    val_cand = os.environ.get('VAL_CAND', cand)
+    scored = [('training', train, cand)] + [
+        ('validation' + (f' @{t}' if t != '135' else ''), [s + ('' if t == '135' else '@' + t)
+                                                         for s in S.VAL], val_cand)
+        for t in os.environ.get('VAL_TRIPLES', '135').split()]
+    for split, sets, source in scored:
         rows = {}
         for s in sets:
             r = S.load(source, s, mode)
             sgm, f = r['sgm'], features(r)
             with torch.no_grad():
-                p = torch.sigmoid(model(torch.from_numpy(f.reshape(-1, len(FEATURES))))[:, 0])
+                p = torch.sigmoid(model(torch.from_numpy(f.reshape(-1, f.shape[-1]))))[:, 0]
             p = p.numpy().reshape(sgm.shape)
             hand = (sgm > 0) & (np.abs(r['net'] - sgm) > 12) & (r['net_c'] >= 0.5) & (
                 r['sgm_c'] < 0.5)
