@@ -1,10 +1,16 @@
 #!/usr/bin/python3
 """The learned veto of tri-sgm's pixels (src/infer/veto_model.h): trained on the candidates of
-the 13 training triples, scored on both splits against the hand veto; docs/training.md, "A
-learned veto".
+the 13 training triples (or pairs), scored on both splits against the hand veto; docs/training.md,
+"A learned veto".
 
   train_veto.py CAND OUT.json   CAND from `last_stage_study.py dump CAND`; OUT the model file
-                                that `tristereo infer --matcher-veto-model` reads
+                                that `tristereo infer --matcher-veto-model` (triples) or
+                                `--matcher-pair-veto-model` (pairs, beside the hand rule) reads
+
+The bundled models: `scripts/train_veto.py runs/veto_study/cand data/weights/veto_triple.json`
+and `MODE=pair FEATURES="matcher_confidence matcher dropped_minus_matcher texture kept_share
+matcher_spread local_mean_minus_matcher" scripts/train_veto.py runs/veto_study/cand
+data/weights/veto_pair.json` (CAND from `PRECISION=auto last_stage_study.py dump`).
 
 It trains on the training triples CAND holds (all 13, or those a k-fold folder links in: each
 set's candidates from the trunk that did not train on it) and scores the validation triples of
@@ -17,7 +23,7 @@ the background fill closes. The features are those of veto_model.cpp, in its ord
 one side is a change on both). Environment: STEPS (8000), SEED (0), VAL_CAND (CAND), TRIPLES,
 MODE (tri; pair: the stereo pairs' candidates, each view triple's Left and Right), VAL_TRIPLES
 (135: which of the validation sets' triples VAL_CAND holds to score, e.g. 135x0.5 resized),
-FEATURES (all: a subset to study, e.g. tri-sgm's own seven without the network's five).
+FEATURES (all: a subset in their order, e.g. tri-sgm's own seven without the network's five).
 """
 import json
 import os
@@ -73,8 +79,8 @@ def features(r):
 
 
 def used_features():
-    """FEATURES, or the subset the environment's FEATURES names (a study: tristereo reads
-    models of all twelve alone and refuses others, naming the features it expects)."""
+    """FEATURES, or the subset the environment's FEATURES names (tristereo reads a model of
+    any of them, in FEATURES' order)."""
     names = os.environ.get('FEATURES', ' '.join(FEATURES)).split()
     unknown = [k for k in names if k not in FEATURES]
     if unknown or not names:
@@ -143,7 +149,9 @@ def main(cand, out):
             maps = {'tri-sgm, background fill': S.background(sgm),
                     'hand veto (12 px, 0.5)': S.background(np.where(hand, 0, sgm)),
                     'learned veto (p > 0.5)': S.background(np.where((sgm > 0) & (p > 0.5), 0,
-                                                                    sgm))}
+                                                                    sgm)),
+                    'hand or learned veto': S.background(np.where(hand | ((sgm > 0) & (p > 0.5)),
+                                                                  0, sgm))}
             for k, v in maps.items():
                 rows.setdefault(k, []).append(S.metrics(v, r['gt']))
         label = 'triples' if mode == 'tri' else 'pairs'

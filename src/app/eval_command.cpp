@@ -51,9 +51,9 @@ struct EvalOptions {
   PredictorSettings predictor;  // the network's (hint source from `hints`)
   std::string hints = kDefaultHints;  // tri-sgm | none | ground-truth (at hint_density)
   double hint_density = 0.05;
-  std::string veto_model = kDefaultVetoModel;  // none | bundled | a file
-  double matcher_range = 0;  // the classical matchers' range; 0: from the ground truth
-  TriSgmOptions tri_sgm;     // its tunable settings; views, ratio, range and fill set per sample
+  VetoModelNames veto_models;  // none | bundled | a file, for triples and for pairs
+  double matcher_range = 0;    // the classical matchers' range; 0: from the ground truth
+  TriSgmOptions tri_sgm;       // its tunable settings; views, ratio, range and fill set per sample
   std::string middlebury_views;  // --middlebury-views L,M,R: another rig's triple of a set
 };
 
@@ -97,7 +97,7 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
     spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
     if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
     auto predictor = std::make_shared<Predictor>(
-        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_model),
+        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_models),
         views_ratio(o));
     add_pair_network(*predictor, o.network);
     return network_method(predictor);
@@ -369,7 +369,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                             "net and tri-sgm: score only their pixels at least this confident "
                             "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
                             "labels");
-  add_predictor_options(*cmd, o->predictor, o->hints, o->veto_model,
+  add_predictor_options(*cmd, o->predictor, o->hints, o->veto_models,
                         ", or ground-truth (a random share of its pixels, --hint-density)");
   cmd->add_option("--hint-density", o->hint_density,
                   "net with --hints ground-truth: the share of the ground-truth pixels given as "

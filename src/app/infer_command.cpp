@@ -78,7 +78,7 @@ struct InferOptions {
   PredictorSettings predictor;        // the network's (hint source from `hints`)
   std::string hints = kDefaultHints;  // tri-sgm | none | a file
   bool hints_given = false;           // on the command line (a classical method refuses them)
-  std::string veto_model = kDefaultVetoModel;  // none | bundled | a file
+  VetoModelNames veto_models;         // none | bundled | a file, for triples and for pairs
 };
 
 #ifndef TRISTEREO_CLASSICAL_FRONT
@@ -91,7 +91,7 @@ std::unique_ptr<DisparityMethod> make_network_method(const InferOptions& o,
   spdlog::debug("precision {}{}", precision_name(p), o.precision == "auto" ? " (auto)" : "");
   // The weights do not depend on the ratio.
   auto predictor = std::make_shared<Predictor>(
-      make_network(options), p, predictor_settings(o.predictor, o.hints, o.veto_model),
+      make_network(options), p, predictor_settings(o.predictor, o.hints, o.veto_models),
       rig ? rig->ratio() : 0);
   add_pair_network(*predictor, o.network);
   return network_method(predictor);
@@ -733,7 +733,7 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
       "0 = unknown: in disparity.png (KITTI convention), black in the colour "
       "map, left out of depth.pfm and points.ply; metrics then cover the kept "
       "pixels");
-  add_predictor_options(*cmd, o->predictor, o->hints, o->veto_model,
+  add_predictor_options(*cmd, o->predictor, o->hints, o->veto_models,
                         ", or a disparity file on the Left view (PFM, or 16-bit PNG x256; 0 = no "
                         "hint), as a LiDAR projected into it");
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");

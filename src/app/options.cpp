@@ -115,7 +115,7 @@ void add_estimate_option(CLI::App& cmd, double& radius) {
       ->check(between(0.0, 1024.0));
 }
 
-void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement, std::string& veto_model) {
+void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement, VetoModelNames& veto_models) {
   cmd.add_option("--matcher-agreement", agreement.max_difference,
                  "net: where tri-sgm's disparity lies within this many px of the network's, the "
                  "pixel takes tri-sgm's (the network picks the surface, the matching of the "
@@ -147,11 +147,17 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement, std::strin
                  "net: the confidence of that veto (the network's at least, tri-sgm's below)")
       ->capture_default_str()
       ->check(above(0.0) & between(0.0, 1.0));
-  cmd.add_option("--matcher-veto-model", veto_model,
+  cmd.add_option("--matcher-veto-model", veto_models.triple,
                  "net: the learned veto that decides a triple's pixels instead of that rule "
                  "(with --matcher-agreement above 0): bundled (trained on the bundled network's "
                  "triples), a model file (scripts/train_veto.py) or none (the rule); stereo pairs "
-                 "keep the rule")
+                 "keep the rule, beside --matcher-pair-veto-model")
+      ->capture_default_str();
+  cmd.add_option("--matcher-pair-veto-model", veto_models.pair,
+                 "net: the learned check of a stereo pair's tri-sgm pixels beside that rule (a "
+                 "pixel either drops becomes a hole; with --matcher-agreement above 0): bundled "
+                 "(on tri-sgm's own evidence, trained on the training sets' pairs), a model file "
+                 "(scripts/train_veto.py MODE=pair) or none (the rule alone)")
       ->capture_default_str();
 }
 
@@ -182,12 +188,12 @@ void add_upscale_option(CLI::App& cmd, double& target) {
 }  // namespace
 
 void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::string& hints,
-                           std::string& veto_model, const std::string& other) {
+                           VetoModelNames& veto_models, const std::string& other) {
   add_confidence_radius_option(cmd, settings.confidence_radius);
   add_refinement_options(cmd, settings.refinement);
   add_upscale_option(cmd, settings.upscale_target);
   add_estimate_option(cmd, settings.estimate_radius);
-  add_agreement_option(cmd, settings.agreement, veto_model);
+  add_agreement_option(cmd, settings.agreement, veto_models);
   add_hint_options(cmd, hints, settings.hints.min_confidence, other);
   cmd.add_option("--max-memory", settings.max_memory_mb,
                  "MB a prediction keeps within (default: what the machine has free, or the "
@@ -201,9 +207,10 @@ HintSource hint_source(const std::string& hints) {
 }
 
 PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints,
-                                     const std::string& veto_model) {
+                                     const VetoModelNames& veto_models) {
   settings.hints.source = hint_source(hints);
-  settings.agreement.veto_model = named_veto_model(veto_model);
+  settings.agreement.veto_model = named_veto_model(veto_models.triple);
+  settings.agreement.pair_veto_model = named_pair_veto_model(veto_models.pair);
   return settings;
 }
 

@@ -46,6 +46,7 @@ std::string bundled_pair_weights_path() {
 }
 
 std::string bundled_veto_model_path() { return data_root() + "/data/weights/veto_triple.json"; }
+std::string bundled_pair_veto_model_path() { return data_root() + "/data/weights/veto_pair.json"; }
 
 std::string pair_weights_for(const std::string& weights, const std::string& pair_weights) {
   if (pair_weights == "none") return "";

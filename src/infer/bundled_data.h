@@ -20,6 +20,8 @@ std::string bundled_pair_weights_path();
 
 // The bundled veto model for triples (data/weights/veto_triple.json, infer/veto_model.h).
 std::string bundled_veto_model_path();
+// The bundled check of stereo pairs beside the hand veto (data/weights/veto_pair.json).
+std::string bundled_pair_veto_model_path();
 
 // The weights that run stereo pairs ("": the main weights): `pair_weights` as named ("none": the
 // main weights); unnamed, the bundled pair weights where no main `weights` were named, since

@@ -89,7 +89,8 @@ void bound_holes(const cv::Mat& matcher, double bound, cv::Mat& out) {
 }
 
 // `matcher` without the pixels the network vetoes (the model where there is one, else the rule
-// of MatcherAgreement::veto_difference); `difference` is |network - matcher|.
+// of MatcherAgreement::veto_difference, and beside the rule the pairs' model where there is
+// one); `difference` is |network - matcher|.
 cv::Mat without_vetoed(const cv::Mat& matcher, const cv::Mat& difference, const cv::Mat& confidence,
                        const cv::Mat& network_confidence, const cv::Mat& network,
                        const cv::Mat& left, const MatcherAgreement& a) {
@@ -99,16 +100,23 @@ cv::Mat without_vetoed(const cv::Mat& matcher, const cv::Mat& difference, const 
         "matcher agreement: the veto needs the confidences of tri-sgm and of the network, of the "
         "disparity's size");
   }
+  if ((a.veto_model || a.pair_veto_model) &&
+      (left.size() != matcher.size() || left.type() != CV_32FC3)) {
+    throw Error("matcher agreement: the veto model needs the Left view, of the disparity's size");
+  }
   if (a.veto_model) {
-    if (left.size() != matcher.size() || left.type() != CV_32FC3) {
-      throw Error("matcher agreement: the veto model needs the Left view, of the disparity's size");
-    }
     return without_learned_vetoed(*a.veto_model, left, matcher, confidence, network,
                                   network_confidence);
   }
-  const cv::Mat vetoed = (matcher > 0) & (difference > a.veto_difference) &
-                         (network_confidence >= a.veto_confidence) &
-                         (confidence < a.veto_confidence);
+  cv::Mat vetoed = cv::Mat::zeros(matcher.size(), CV_8UC1);
+  if (a.veto_difference > 0) {  // 0: the rule off
+    vetoed = (matcher > 0) & (difference > a.veto_difference) &
+             (network_confidence >= a.veto_confidence) & (confidence < a.veto_confidence);
+  }
+  if (a.pair_veto_model) {
+    vetoed |=
+        learned_vetoed(*a.pair_veto_model, left, matcher, confidence, network, network_confidence);
+  }
   cv::Mat out = matcher.clone();
   out.setTo(0, vetoed);
   return out;
@@ -160,7 +168,7 @@ cv::Mat take_agreeing(const cv::Mat& network, const cv::Mat& matcher_in,
 }
 
 MatcherAgreement agreement_for(const Sample& sample, MatcherAgreement agreement) {
-  if (sample.binocular) agreement.veto_model.reset();
+  (sample.binocular ? agreement.veto_model : agreement.pair_veto_model).reset();
   return agreement;
 }
 

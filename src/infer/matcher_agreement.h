@@ -72,11 +72,18 @@ struct MatcherAgreement {
   // (veto_model.h; the command line and Python load the bundled model by default); a stereo
   // pair keeps the hand rule (agreement_for).
   std::shared_ptr<const VetoModel> veto_model = nullptr;
+  // Where set, a stereo pair's pixels are checked by this model beside the hand rule: a pixel
+  // that either drops becomes a hole. The bundled one reads tri-sgm's own evidence alone (no
+  // network input): on the validation pairs, EPE / D1 % 1.372 / 6.54 against the rule's 1.390 /
+  // 6.63, where a model of all twelve inputs, alone or beside the rule, lost (docs/training.md).
+  std::shared_ptr<const VetoModel> pair_veto_model = nullptr;
 
   // A bound of 0 turns the whole step off, the trusted pixels and the veto with it: the
   // network's own output.
   bool enabled() const { return max_difference > 0; }
-  bool vetoes() const { return enabled() && (veto_difference > 0 || veto_model); }
+  bool vetoes() const {
+    return enabled() && (veto_difference > 0 || veto_model || pair_veto_model);
+  }
   void validate() const;  // throws Error naming the setting
 };
 
@@ -89,7 +96,8 @@ TriSgmOptions agreement_matcher_options(const Sample& sample, int maxdisp, doubl
                                         int threads);
 
 // The agreement `sample` takes: a stereo pair's without the veto model, which was trained on
-// triples and on pairs did no better than the hand rule (docs/training.md, "A learned veto").
+// triples and on pairs did no better than the hand rule (docs/training.md, "A learned veto"),
+// a triple's without the pairs' model.
 MatcherAgreement agreement_for(const Sample& sample, MatcherAgreement agreement);
 
 // `network` (CV_32FC1) with `matcher`'s value where that is valid (> 0), not vetoed, and within

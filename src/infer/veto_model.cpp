@@ -93,6 +93,37 @@ cv::Mat forward_difference(const cv::Mat& grey, bool dx) {
 
 float clip(float v, float bound) { return std::clamp(v, -bound, bound); }
 
+// A model file's 'features': names of kVetoFeatures in its order, all of them (empty indices) or
+// some; Error naming `path` and the tool's list otherwise.
+std::vector<int> parse_features(const nlohmann::json& features, const std::string& path) {
+  std::vector<int> indices;
+  bool ok = features.is_array() && !features.empty();
+  for (size_t i = 0; ok && i < features.size(); ++i) {
+    const auto* begin = std::begin(kVetoFeatures);
+    const auto* at = std::find_if(begin, std::end(kVetoFeatures), [&](const char* name) {
+      return features[i].is_string() && features[i] == name;
+    });
+    const int index = static_cast<int>(at - begin);
+    ok = index < kVetoFeatureCount && (indices.empty() || index > indices.back());
+    indices.push_back(index);
+  }
+  if (!ok) {
+    std::string names;
+    for (const char* f : kVetoFeatures) names += (names.empty() ? "" : ", ") + std::string(f);
+    throw Error(path + ": 'features' must list this tool's, or some of them, in order: " + names);
+  }
+  if (static_cast<int>(indices.size()) == kVetoFeatureCount) indices.clear();
+  return indices;
+}
+
+// The columns of `features` the model reads (all: `features` itself).
+cv::Mat model_inputs(const VetoModel& model, const cv::Mat& features) {
+  if (model.inputs.empty()) return features;
+  cv::Mat out(features.rows, model.input_count(), CV_32FC1);
+  for (int c = 0; c < out.cols; ++c) features.col(model.inputs[size_t(c)]).copyTo(out.col(c));
+  return out;
+}
+
 }  // namespace
 
 VetoModel parse_veto_model(const std::string& text, const std::string& path) {
@@ -114,15 +145,8 @@ VetoModel parse_veto_model(const std::string& text, const std::string& path) {
       j["version"] != 1) {
     throw Error(path + ": not a veto model (expected format \"tristereo-veto-mlp\", version 1)");
   }
-  const auto& features = j.contains("features") ? j["features"] : nlohmann::json();
-  bool same = features.is_array() && features.size() == kVetoFeatureCount;
-  for (int i = 0; same && i < kVetoFeatureCount; ++i) same = features[i] == kVetoFeatures[i];
-  if (!same) {
-    std::string names;
-    for (const char* f : kVetoFeatures) names += (names.empty() ? "" : ", ") + std::string(f);
-    throw Error(path + ": 'features' must list this tool's, in order: " + names);
-  }
   VetoModel model;
+  model.inputs = parse_features(j.contains("features") ? j["features"] : nlohmann::json(), path);
   if (!j.contains("threshold") || !j["threshold"].is_number() ||
       !(j["threshold"].get<double>() > 0 && j["threshold"].get<double>() < 1)) {
     throw Error(path + ": 'threshold' must be a number in (0, 1)");
@@ -133,7 +157,7 @@ VetoModel parse_veto_model(const std::string& text, const std::string& path) {
     throw Error(path + ": 'layers' must be an array of 1 to " + std::to_string(kMaxLayers) +
                 " layers");
   }
-  int inputs = kVetoFeatureCount;
+  int inputs = model.input_count();
   for (size_t i = 0; i < layers.size(); ++i) {
     const std::string what = path + ": layer " + std::to_string(i);
     const auto& l = layers[i];
@@ -165,6 +189,11 @@ std::shared_ptr<const VetoModel> read_veto_model(const std::string& path) {
 std::shared_ptr<const VetoModel> named_veto_model(const std::string& name) {
   if (name == "none") return nullptr;
   return read_veto_model(name == "bundled" ? bundled_veto_model_path() : name);
+}
+
+std::shared_ptr<const VetoModel> named_pair_veto_model(const std::string& name) {
+  if (name == "none") return nullptr;
+  return read_veto_model(name == "bundled" ? bundled_pair_veto_model_path() : name);
 }
 
 cv::Mat veto_features(const cv::Mat& left, const cv::Mat& matcher,
@@ -221,7 +250,7 @@ cv::Mat veto_probability(const VetoModel& model, const cv::Mat& features) {
   parallel_for((features.rows + kBlock - 1) / kBlock, tool_threads(), [&](int64_t b) {
     const cv::Range rows(static_cast<int>(b) * kBlock,
                          std::min(features.rows, static_cast<int>(b + 1) * kBlock));
-    cv::Mat h = features.rowRange(rows);
+    cv::Mat h = model_inputs(model, features.rowRange(rows));
     for (size_t i = 0; i < model.layers.size(); ++i) {
       const VetoModel::Layer& l = model.layers[i];
       cv::Mat next;
@@ -236,14 +265,21 @@ cv::Mat veto_probability(const VetoModel& model, const cv::Mat& features) {
   return out;
 }
 
-cv::Mat without_learned_vetoed(const VetoModel& model, const cv::Mat& left, const cv::Mat& matcher,
-                               const cv::Mat& matcher_confidence, const cv::Mat& network,
-                               const cv::Mat& network_confidence) {
+cv::Mat learned_vetoed(const VetoModel& model, const cv::Mat& left, const cv::Mat& matcher,
+                       const cv::Mat& matcher_confidence, const cv::Mat& network,
+                       const cv::Mat& network_confidence) {
   const cv::Mat p = veto_probability(model, veto_features(left, matcher, matcher_confidence,
                                                           network, network_confidence))
                         .reshape(1, matcher.rows);
+  return (matcher > 0) & (p > model.threshold);
+}
+
+cv::Mat without_learned_vetoed(const VetoModel& model, const cv::Mat& left, const cv::Mat& matcher,
+                               const cv::Mat& matcher_confidence, const cv::Mat& network,
+                               const cv::Mat& network_confidence) {
   cv::Mat out = matcher.clone();
-  out.setTo(0, (matcher > 0) & (p > model.threshold));
+  out.setTo(0,
+            learned_vetoed(model, left, matcher, matcher_confidence, network, network_confidence));
   return out;
 }
 

@@ -6,7 +6,9 @@
 // threshold the pixel becomes a hole, which the background fill closes. It replaces the hand
 // veto (MatcherAgreement::veto_difference) for triples: on the validation triples, EPE / D1 %
 // 0.930 / 3.54 with the hand veto, 0.868 / 3.24 with the bundled model; on pairs it was no better
-// than the hand rule (docs/training.md, "A learned veto"). scripts/train_veto.py trains it.
+// than the hand rule (docs/training.md, "A learned veto"), and stereo pairs take a model of
+// tri-sgm's own seven inputs beside the rule instead (MatcherAgreement::pair_veto_model).
+// scripts/train_veto.py trains both.
 
 #include <memory>
 #include <string>
@@ -16,7 +18,8 @@
 
 namespace tristereo {
 
-// The features, in the model's input order; a model file names them and must name these.
+// The features, in the model's input order; a model file names those it reads: all of them, or
+// some in this order (the first seven are tri-sgm's own evidence, the last five the network's).
 inline constexpr const char* kVetoFeatures[] = {
     "matcher_confidence",        // tri-sgm's
     "matcher",                   // tri-sgm's disparity / 128
@@ -35,12 +38,17 @@ inline constexpr int kVetoFeatureCount = sizeof(kVetoFeatures) / sizeof(kVetoFea
 
 struct VetoModel {
   // Fully connected layers, ReLU between them, a logistic output: weight out x in, bias 1 x out
-  // (CV_32FC1); the first takes kVetoFeatureCount inputs, the last gives one.
+  // (CV_32FC1); the first takes one input per entry of `inputs`, the last gives one.
   struct Layer {
     cv::Mat weight, bias;
   };
   std::vector<Layer> layers;
   double threshold = 0.5;  // in (0, 1): a pixel whose probability exceeds it is vetoed
+  // The indices in kVetoFeatures of the features it reads, increasing; empty: all of them.
+  std::vector<int> inputs;
+  int input_count() const {
+    return inputs.empty() ? kVetoFeatureCount : static_cast<int>(inputs.size());
+  }
 };
 
 // A model file (JSON: format "tristereo-veto-mlp", version 1, features, threshold, layers of
@@ -51,7 +59,10 @@ std::shared_ptr<const VetoModel> read_veto_model(const std::string& path);
 // What --matcher-veto-model names: none (nullptr: the hand veto), bundled
 // (bundled_veto_model_path()) or a file.
 std::shared_ptr<const VetoModel> named_veto_model(const std::string& name);
-// The command line's, Python's and the ROS node's default.
+// What --matcher-pair-veto-model names: none (nullptr: the hand veto alone), bundled
+// (bundled_pair_veto_model_path()) or a file.
+std::shared_ptr<const VetoModel> named_pair_veto_model(const std::string& name);
+// The command line's, Python's and the ROS node's default, for both.
 inline constexpr const char* kDefaultVetoModel = "bundled";
 
 // The features of every pixel, row by row (rows x cols by kVetoFeatureCount, CV_32FC1), from the
@@ -61,9 +72,14 @@ cv::Mat veto_features(const cv::Mat& left, const cv::Mat& matcher,
                       const cv::Mat& matcher_confidence, const cv::Mat& network,
                       const cv::Mat& network_confidence);
 
-// The model's probability for each row of `features` (a column, CV_32FC1).
+// The model's probability for each row of `features` (all kVetoFeatureCount of them; a column,
+// CV_32FC1).
 cv::Mat veto_probability(const VetoModel& model, const cv::Mat& features);
 
+// The pixels the model vetoes among those tri-sgm keeps (CV_8UC1, 255 where vetoed).
+cv::Mat learned_vetoed(const VetoModel& model, const cv::Mat& left, const cv::Mat& matcher,
+                       const cv::Mat& matcher_confidence, const cv::Mat& network,
+                       const cv::Mat& network_confidence);
 // `matcher` with the pixels the model vetoes set to 0, holes like its own.
 cv::Mat without_learned_vetoed(const VetoModel& model, const cv::Mat& left, const cv::Mat& matcher,
                                const cv::Mat& matcher_confidence, const cv::Mat& network,

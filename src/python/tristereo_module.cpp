@@ -241,7 +241,8 @@ class PythonPredictor {
                   double matcher_agreement, double matcher_trust, const std::string& hints,
                   double hint_min_confidence, double confidence_radius, double refine_sigma,
                   double max_memory_mb, const std::string& matcher_holes, double matcher_veto,
-                  double matcher_veto_confidence, const std::string& matcher_veto_model)
+                  double matcher_veto_confidence, const std::string& matcher_veto_model,
+                  const std::string& matcher_pair_veto_model)
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
@@ -260,6 +261,7 @@ class PythonPredictor {
     settings_.agreement.veto_difference = matcher_veto;
     settings_.agreement.veto_confidence = matcher_veto_confidence;
     settings_.agreement.veto_model = named_veto_model(matcher_veto_model);
+    settings_.agreement.pair_veto_model = named_pair_veto_model(matcher_pair_veto_model);
     settings_.hints.source = parse_hint_source(hints);
     settings_.hints.min_confidence = hint_min_confidence;
     settings_.max_memory_mb = max_memory_mb;
@@ -429,7 +431,9 @@ constexpr const char* kPredictorArguments =
     "than this many px become holes (0: off), as --matcher-veto and "
     "--matcher-veto-confidence; matcher_veto_model: the learned veto that decides a "
     "triple's pixels instead, bundled, a model file or none (the rule), as "
-    "--matcher-veto-model; hints: what guides the "
+    "--matcher-veto-model; matcher_pair_veto_model: the learned check of a stereo pair's "
+    "pixels beside the rule, bundled, a model file or none, as --matcher-pair-veto-model; "
+    "hints: what guides the "
     "network's cost "
     "volumes, tri-sgm (the default, as the bundled weights were trained: its pixels of "
     "at least hint_min_confidence) or none, as tristereo "
@@ -448,7 +452,7 @@ void bind_predictor(py::module_& m) {
                     std::optional<int64_t>, const std::string&, int, double, double,
                     const std::optional<std::string>&, double, double, double, const std::string&,
                     double, double, double, double, const std::string&, double, double,
-                    const std::string&>(),
+                    const std::string&, const std::string&>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
            py::arg("refine_radius") = WeightedMedianOptions{}.radius,
@@ -466,7 +470,8 @@ void bind_predictor(py::module_& m) {
            py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
            py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
            py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
-           py::arg("matcher_veto_model") = std::string(kDefaultVetoModel), kPredictorArguments)
+           py::arg("matcher_veto_model") = std::string(kDefaultVetoModel),
+           py::arg("matcher_pair_veto_model") = std::string(kDefaultVetoModel), kPredictorArguments)
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

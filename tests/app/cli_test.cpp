@@ -343,6 +343,16 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
     EXPECT_NE(r.output.find("needs about"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(dir.file("mem/disparity.pfm"))) << method;
   }
+  // A veto model that is not there, for triples or for pairs: named before the work.
+  for (const std::string option : {"--matcher-veto-model", "--matcher-pair-veto-model"}) {
+    r = run_cli("infer " + option + " /nonexistent_veto.json --left " + tsukuba +
+                    "scene1.row3.col3.png --right " + tsukuba + "scene1.row3.col5.png --out " +
+                    dir.file("veto"),
+                dir);
+    EXPECT_NE(r.status, 0) << option;
+    EXPECT_NE(r.output.find("/nonexistent_veto.json"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("veto/disparity.pfm"))) << option;
+  }
   r = run_cli("infr --left x", dir);  // a misspelt command is named, with the real ones
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("unknown command 'infr': the commands are demo, infer, eval"),

@@ -189,10 +189,64 @@ TEST(VetoModel, VetoedPixelsBecomeHolesAndOnlyTriplesTakeTheModel) {
   EXPECT_EQ(agreement_for(pair, a).veto_model, nullptr);
 }
 
-// A valid model file's JSON with one layer of `inputs` inputs.
-nlohmann::json model_json(int inputs = kVetoFeatureCount) {
+TEST(VetoModel, AModelOfSomeFeaturesReadsThoseAsOneOfAllWithTheOthersWeighedZero) {
+  const Inputs in = random_inputs(11, 17, 5);
+  VetoModel some = random_model({3, 6, 1}, 8);
+  some.inputs = {0, 4, 9};  // matcher_confidence, kept_share, network_minus_matcher
+  VetoModel all = some;
+  all.layers[0].weight = cv::Mat::zeros(6, kVetoFeatureCount, CV_32FC1);
+  for (int c = 0; c < 3; ++c) {
+    some.layers[0].weight.col(c).copyTo(all.layers[0].weight.col(some.inputs[size_t(c)]));
+  }
+  all.inputs.clear();
+  const cv::Mat f =
+      veto_features(in.left, in.matcher, in.matcher_confidence, in.network, in.network_confidence);
+  EXPECT_LT(cv::norm(veto_probability(some, f), veto_probability(all, f), cv::NORM_INF), 1e-6);
+}
+
+// A one-layer model on tri-sgm's disparity alone: p > 0.5 where it exceeds 64 px.
+VetoModel far_matcher_model() {
+  VetoModel model;
+  model.inputs = {1};  // matcher (/ 128)
+  model.layers.push_back(
+      {cv::Mat(1, 1, CV_32FC1, cv::Scalar(100.f)), cv::Mat(1, 1, CV_32FC1, cv::Scalar(-50.f))});
+  return model;
+}
+
+TEST(VetoModel, APairsModelVetoesBesideTheRuleAndTriplesIgnoreIt) {
+  // One row, the network 40 and sure everywhere; tri-sgm 35 (unsure, 5 px off: kept), 10 (unsure,
+  // 30 px off: the rule's), 70 (sure: not the rule's, but beyond the model's 64 px), 38.
+  const cv::Mat network(1, 4, CV_32FC1, cv::Scalar(40.f)),
+      network_confidence(1, 4, CV_32FC1, cv::Scalar(0.9f)),
+      matcher = (cv::Mat_<float>(1, 4) << 35.f, 10.f, 70.f, 38.f),
+      confidence = (cv::Mat_<float>(1, 4) << 0.2f, 0.2f, 0.9f, 0.9f),
+      left(1, 4, CV_32FC3, cv::Scalar::all(0.5));
+  // Holes take the network's value, so that a vetoed pixel reads 40.
+  MatcherAgreement a{1.0, 0.01, MatcherHoles::kNetwork, 12};
+  a.pair_veto_model = std::make_shared<const VetoModel>(far_matcher_model());
+  Sample triple, pair;
+  pair.binocular = true;
+  const auto take = [&](const MatcherAgreement& agreement) {
+    return take_agreeing(network, matcher, agreement, confidence, network_confidence, left);
+  };
+  const cv::Mat both = (cv::Mat_<float>(1, 4) << 35.f, 40.f, 40.f, 38.f);
+  EXPECT_EQ(cv::norm(take(agreement_for(pair, a)), both, cv::NORM_INF), 0);
+  const cv::Mat rule = (cv::Mat_<float>(1, 4) << 35.f, 40.f, 70.f, 38.f);
+  EXPECT_EQ(agreement_for(triple, a).pair_veto_model, nullptr);
+  EXPECT_EQ(cv::norm(take(agreement_for(triple, a)), rule, cv::NORM_INF), 0);
+  // With the rule off (0) the model alone decides.
+  MatcherAgreement model_alone = a;
+  model_alone.veto_difference = 0;
+  const cv::Mat model = (cv::Mat_<float>(1, 4) << 35.f, 10.f, 40.f, 38.f);
+  EXPECT_EQ(cv::norm(take(agreement_for(pair, model_alone)), model, cv::NORM_INF), 0);
+  EXPECT_THROW(take_agreeing(network, matcher, a, confidence, network_confidence), Error);
+}
+
+// A valid model file's JSON with one layer of `inputs` inputs, reading `names` (all: empty).
+nlohmann::json model_json(int inputs = kVetoFeatureCount, std::vector<std::string> names = {}) {
   nlohmann::json features = nlohmann::json::array();
-  for (const char* f : kVetoFeatures) features.push_back(f);
+  if (names.empty()) names.assign(std::begin(kVetoFeatures), std::end(kVetoFeatures));
+  for (const std::string& f : names) features.push_back(f);
   return {{"format", "tristereo-veto-mlp"},
           {"version", 1},
           {"features", features},
@@ -245,7 +299,28 @@ TEST(VetoModel, AModelFileIsCheckedFieldByFieldAndTheBundledOneReads) {
   const auto bundled = named_veto_model("bundled");
   ASSERT_NE(bundled, nullptr);
   EXPECT_EQ(bundled->layers.size(), 3u);
+  EXPECT_TRUE(bundled->inputs.empty());
   EXPECT_EQ(named_veto_model("none"), nullptr);
+}
+
+TEST(VetoModel, AModelFileMayNameSomeFeaturesInTheToolsOrder) {
+  const VetoModel m = parse_veto_model(model_json(2, {"matcher", "network"}).dump(), "m.json");
+  EXPECT_EQ(m.inputs, (std::vector<int>{1, 8}));
+  EXPECT_EQ(m.input_count(), 2);
+  expect_refused(model_json(12, {"matcher", "network"}), "layer 0: expected a weight of 2 inputs");
+  expect_refused(model_json(2, {"network", "matcher"}), "or some of them, in order");
+  expect_refused(model_json(2, {"matcher", "matcher"}), "or some of them, in order");
+  expect_refused(model_json(1, {"disparity"}), "or some of them, in order");
+  nlohmann::json j = model_json();
+  j["features"] = nlohmann::json::array();
+  expect_refused(j, "'features' must list");
+
+  // The bundled pairs' model reads tri-sgm's own evidence, none of the network's.
+  const auto pair = named_pair_veto_model("bundled");
+  ASSERT_NE(pair, nullptr);
+  ASSERT_FALSE(pair->inputs.empty());
+  EXPECT_LT(pair->inputs.back(), 7);
+  EXPECT_EQ(named_pair_veto_model("none"), nullptr);
 }
 
 }  // namespace

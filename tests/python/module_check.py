@@ -170,6 +170,16 @@ check(float(np.abs(rh - rb).max()) > 1e-2 and float(np.abs(rh - rv).max()) > 1e-
 check(raises(tristereo.Error, 'nowhere.json',
              lambda: tristereo.Predictor(matcher_veto_model='/nowhere.json')),
       'matcher_veto_model: a missing file is named')
+# A stereo pair's pixels: the rule and, beside it, the pairs' model (on by default).
+pair_vetoed = vetoing.predict(views['left'], right=views['right']).disparity
+pair_ruled = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
+                                 matcher_pair_veto_model='none').predict(
+                                     views['left'], right=views['right']).disparity
+check(float(np.abs(pair_vetoed - pair_ruled).max()) > 1e-2,
+      'matcher_pair_veto_model: changes pixels of a pair')
+check(raises(tristereo.Error, 'nowhere_pair.json',
+             lambda: tristereo.Predictor(matcher_pair_veto_model='/nowhere_pair.json')),
+      'matcher_pair_veto_model: a missing file is named')
 check(raises(tristereo.Error, 'matcher-holes', lambda: tristereo.Predictor(matcher_holes='fill')),
       'matcher_holes: a bad rule is named')
 check(raises(tristereo.Error, 'matcher agreement',
