@@ -75,7 +75,7 @@ void add_min_confidence_option(CLI::App& cmd, double& min_confidence, const std:
 // bundled or a model file (infer/veto_model.h).
 struct VetoModelNames {
   std::string triple = kDefaultVetoModel;
-  std::string pair = kDefaultVetoModel;
+  std::string pair = kDefaultPairVetoModel;
 };
 
 // Every PredictorSettings as an option (checked as read, and again where the predictor takes

@@ -74,8 +74,9 @@ struct MatcherAgreement {
   std::shared_ptr<const VetoModel> veto_model = nullptr;
   // Where set, a stereo pair's pixels are checked by this model beside the hand rule: a pixel
   // that either drops becomes a hole. The bundled one reads tri-sgm's own evidence alone (no
-  // network input): on the validation pairs, EPE / D1 % 1.372 / 6.54 against the rule's 1.390 /
-  // 6.63, where a model of all twelve inputs, alone or beside the rule, lost (docs/training.md).
+  // network input): on the validation pairs as users run them, EPE / D1 % 1.373 / 6.54 against
+  // the rule's 1.392 / 6.64, but on rendered street pairs and KITTI its EPE is higher, so the
+  // command line leaves it off by default (docs/training.md, "A learned veto").
   std::shared_ptr<const VetoModel> pair_veto_model = nullptr;
 
   // A bound of 0 turns the whole step off, the trusted pixels and the veto with it: the

@@ -62,8 +62,11 @@ std::shared_ptr<const VetoModel> named_veto_model(const std::string& name);
 // What --matcher-pair-veto-model names: none (nullptr: the hand veto alone), bundled
 // (bundled_pair_veto_model_path()) or a file.
 std::shared_ptr<const VetoModel> named_pair_veto_model(const std::string& name);
-// The command line's, Python's and the ROS node's default, for both.
+// The command line's, Python's and the ROS node's defaults: the bundled model for triples, the
+// rule alone for pairs (the pairs' model gained on the Middlebury validation pairs and lost on
+// rendered street scenes and KITTI: docs/training.md, "A learned veto").
 inline constexpr const char* kDefaultVetoModel = "bundled";
+inline constexpr const char* kDefaultPairVetoModel = "none";
 
 // The features of every pixel, row by row (rows x cols by kVetoFeatureCount, CV_32FC1), from the
 // Left view (CV_32FC3 in [0, 1]), tri-sgm's disparity (holes <= 0) and confidence and the

@@ -431,8 +431,9 @@ constexpr const char* kPredictorArguments =
     "than this many px become holes (0: off), as --matcher-veto and "
     "--matcher-veto-confidence; matcher_veto_model: the learned veto that decides a "
     "triple's pixels instead, bundled, a model file or none (the rule), as "
-    "--matcher-veto-model; matcher_pair_veto_model: the learned check of a stereo pair's "
-    "pixels beside the rule, bundled, a model file or none, as --matcher-pair-veto-model; "
+    "--matcher-veto-model; matcher_pair_veto_model: a learned check of a stereo pair's "
+    "pixels beside the rule, none (the default), bundled or a model file, as "
+    "--matcher-pair-veto-model; "
     "hints: what guides the "
     "network's cost "
     "volumes, tri-sgm (the default, as the bundled weights were trained: its pixels of "
@@ -471,7 +472,8 @@ void bind_predictor(py::module_& m) {
            py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
            py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
            py::arg("matcher_veto_model") = std::string(kDefaultVetoModel),
-           py::arg("matcher_pair_veto_model") = std::string(kDefaultVetoModel), kPredictorArguments)
+           py::arg("matcher_pair_veto_model") = std::string(kDefaultPairVetoModel),
+           kPredictorArguments)
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "

@@ -60,7 +60,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   NodeSettings s;
   s.predictor.hints.source = parse_hint_source(kDefaultHints);  // as infer's
   s.predictor.agreement.veto_model = named_veto_model(kDefaultVetoModel);
-  s.predictor.agreement.pair_veto_model = named_pair_veto_model(kDefaultVetoModel);
+  s.predictor.agreement.pair_veto_model = named_pair_veto_model(kDefaultPairVetoModel);
   int maxdisp = 0;
   std::string views = "both";
   read_param(nh, "method", s.method.method);

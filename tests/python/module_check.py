@@ -170,11 +170,11 @@ check(float(np.abs(rh - rb).max()) > 1e-2 and float(np.abs(rh - rv).max()) > 1e-
 check(raises(tristereo.Error, 'nowhere.json',
              lambda: tristereo.Predictor(matcher_veto_model='/nowhere.json')),
       'matcher_veto_model: a missing file is named')
-# A stereo pair's pixels: the rule and, beside it, the pairs' model (on by default).
-pair_vetoed = vetoing.predict(views['left'], right=views['right']).disparity
-pair_ruled = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
-                                 matcher_pair_veto_model='none').predict(
-                                     views['left'], right=views['right']).disparity
+# A stereo pair's pixels: the rule (the default) and, beside it, the pairs' model.
+pair_ruled = vetoing.predict(views['left'], right=views['right']).disparity
+pair_vetoed = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
+                                  matcher_pair_veto_model='bundled').predict(
+                                      views['left'], right=views['right']).disparity
 check(float(np.abs(pair_vetoed - pair_ruled).max()) > 1e-2,
       'matcher_pair_veto_model: changes pixels of a pair')
 check(raises(tristereo.Error, 'nowhere_pair.json',
