@@ -331,27 +331,22 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   r = run_cli("--help", dir);
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.output.find("profile"), std::string::npos);
-  // More memory than --max-memory allows: refused before the work, with the estimate.
+  // Refused before the work, naming the cause: more memory than --max-memory allows (with the
+  // estimate), a veto model that is not there (for triples or for pairs).
   const std::string tsukuba = testing::source_path("data/samples/middlebury2001/tsukuba/");
-  for (const std::string method : {"net", "tri-sgm", "sgbm"}) {
-    r = run_cli("infer --max-memory 100 --method " + method + " --maxdisp 128 --left " + tsukuba +
-                    "scene1.row3.col3.png --right " + tsukuba + "scene1.row3.col5.png --out " +
-                    dir.file("mem"),
-                dir);
-    EXPECT_NE(r.status, 0) << method;
-    EXPECT_NE(r.output.find("on 384x288"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("needs about"), std::string::npos) << r.output;
-    EXPECT_FALSE(std::filesystem::exists(dir.file("mem/disparity.pfm"))) << method;
-  }
-  // A veto model that is not there, for triples or for pairs: named before the work.
-  for (const std::string option : {"--matcher-veto-model", "--matcher-pair-veto-model"}) {
-    r = run_cli("infer " + option + " /nonexistent_veto.json --left " + tsukuba +
-                    "scene1.row3.col3.png --right " + tsukuba + "scene1.row3.col5.png --out " +
-                    dir.file("veto"),
-                dir);
-    EXPECT_NE(r.status, 0) << option;
-    EXPECT_NE(r.output.find("/nonexistent_veto.json"), std::string::npos) << r.output;
-    EXPECT_FALSE(std::filesystem::exists(dir.file("veto/disparity.pfm"))) << option;
+  const std::string views = " --left " + tsukuba + "scene1.row3.col3.png --right " + tsukuba +
+                            "scene1.row3.col5.png --out " + dir.file("refused");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> refused = {
+      {"--max-memory 100 --method net --maxdisp 128", {"on 384x288", "needs about"}},
+      {"--max-memory 100 --method tri-sgm --maxdisp 128", {"on 384x288", "needs about"}},
+      {"--max-memory 100 --method sgbm --maxdisp 128", {"on 384x288", "needs about"}},
+      {"--matcher-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}},
+      {"--matcher-pair-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}}};
+  for (const auto& [arguments, says] : refused) {
+    r = run_cli("infer " + arguments + views, dir);
+    EXPECT_NE(r.status, 0) << arguments;
+    for (const std::string& s : says) EXPECT_NE(r.output.find(s), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("refused/disparity.pfm"))) << arguments;
   }
   r = run_cli("infr --left x", dir);  // a misspelt command is named, with the real ones
   EXPECT_NE(r.status, 0);
