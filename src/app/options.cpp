@@ -154,11 +154,11 @@ void add_agreement_option(CLI::App& cmd, MatcherAgreement& agreement, VetoModelN
                  "keep the rule, beside --matcher-pair-veto-model")
       ->capture_default_str();
   cmd.add_option("--matcher-pair-veto-model", veto_models.pair,
-                 "net: a learned check of a stereo pair's tri-sgm pixels beside that rule (a "
-                 "pixel either drops becomes a hole; with --matcher-agreement above 0): none (the "
-                 "rule alone), bundled (on tri-sgm's own evidence, trained on the training sets' "
-                 "pairs: better on indoor scenes like them, worse on street scenes) or a model "
-                 "file (scripts/train_veto.py MODE=pair)")
+                 "net: a learned check of a stereo pair's tri-sgm pixels beside --matcher-veto's "
+                 "rule (a pixel either drops becomes a hole; with --matcher-agreement above 0): "
+                 "none (the rule alone), bundled (on tri-sgm's own evidence, trained on the "
+                 "training sets' pairs: better on indoor scenes like them, worse on street "
+                 "scenes) or a model file (scripts/train_veto.py MODE=pair)")
       ->capture_default_str();
 }
 
