@@ -101,7 +101,7 @@ def view(s, i, mirrored, factor=1.0):
 def triple_views(out, s, triple, mode):
     """The infer arguments of a set's triple (or its Left-Right pair); mirrored views are
     written once under out/views."""
-    _, base, factor = split_set(f'{s}@{triple}')
+    base, factor = parse_triple(triple)
     left, middle, right, _, _, mirrored = TRIPLES[base]
     paths = {}
     for key, i in (('left', left), ('middle', middle), ('right', right)):
@@ -125,11 +125,12 @@ def dump(out):
     sets = os.environ['SETS'].split() if 'SETS' in os.environ else TRAIN + VAL
     modes = os.environ['MODES'].split() if 'MODES' in os.environ else MODES
     triples = os.environ.get('TRIPLES', '135').split()
-    unknown = ([x for x in sets if x not in TRAIN + VAL] + [m for m in modes if m not in MODES] +
-               [t for t in triples if not parse_triple(t)])
+    for t in triples:
+        parse_triple(t)  # exits naming an unknown triple
+    unknown = [x for x in sets if x not in TRAIN + VAL] + [m for m in modes if m not in MODES]
     if unknown:
-        sys.exit(f'SETS/MODES/TRIPLES: unknown {" ".join(unknown)} (sets are '
-                 f'{" ".join(TRAIN + VAL)}; modes {" ".join(MODES)}; triples {" ".join(TRIPLES)})')
+        sys.exit(f'SETS/MODES: unknown {" ".join(unknown)} (sets are {" ".join(TRAIN + VAL)}; '
+                 f'modes {" ".join(MODES)})')
     for s, mode, triple in ((s, m, t) for s in sets for m in modes for t in triples):
         suffix = '' if triple == '135' else '@' + triple
         d = os.path.join(out, mode, os.path.basename(s) + suffix)

@@ -186,14 +186,22 @@ std::shared_ptr<const VetoModel> read_veto_model(const std::string& path) {
       parse_veto_model(std::string(bytes.begin(), bytes.end()), path));
 }
 
-std::shared_ptr<const VetoModel> named_veto_model(const std::string& name) {
+namespace {
+
+// none (nullptr), bundled (the file at `bundled`) or a model file.
+std::shared_ptr<const VetoModel> named_model(const std::string& name, const std::string& bundled) {
   if (name == "none") return nullptr;
-  return read_veto_model(name == "bundled" ? bundled_veto_model_path() : name);
+  return read_veto_model(name == "bundled" ? bundled : name);
+}
+
+}  // namespace
+
+std::shared_ptr<const VetoModel> named_veto_model(const std::string& name) {
+  return named_model(name, bundled_veto_model_path());
 }
 
 std::shared_ptr<const VetoModel> named_pair_veto_model(const std::string& name) {
-  if (name == "none") return nullptr;
-  return read_veto_model(name == "bundled" ? bundled_pair_veto_model_path() : name);
+  return named_model(name, bundled_pair_veto_model_path());
 }
 
 cv::Mat veto_features(const cv::Mat& left, const cv::Mat& matcher,
