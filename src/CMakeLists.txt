@@ -54,6 +54,7 @@ tristereo_library(tristereo_classical
     classical/hole_fill.cpp
     classical/sgbm.cpp
     classical/tri_sgm.cpp
+    classical/cost_network.cpp
     classical/tri_sgm_cost.cpp
     classical/tri_sgm_aggregate.cpp
     classical/tri_sgm_select.cpp
@@ -122,7 +123,9 @@ tristereo_library(tristereo_methods
     infer/color_map.cpp
     infer/outputs.cpp
     infer/matcher_agreement.cpp
+    infer/json_matrix.cpp
     infer/veto_model.cpp
+    infer/cost_network_file.cpp
     infer/guide_hints.cpp
     infer/bundled_data.cpp
     infer/memory_estimate.cpp

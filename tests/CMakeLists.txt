@@ -27,6 +27,7 @@ add_executable(tristereo_tests
   classical/hole_fill_test.cpp
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp
+  classical/cost_network_test.cpp
   classical/tri_sgm_cost_test.cpp
   classical/tri_sgm_aggregate_test.cpp
   classical/tri_sgm_select_test.cpp
@@ -48,6 +49,7 @@ add_executable(tristereo_tests
   infer/memory_estimate_test.cpp
   infer/matcher_agreement_test.cpp
   infer/veto_model_test.cpp
+  infer/cost_network_file_test.cpp
   infer/predictor_test.cpp
   infer/disparity_method_test.cpp
   eval/html_report_test.cpp

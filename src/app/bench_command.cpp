@@ -24,6 +24,8 @@
 #include "core/process.h"
 #include "core/threads.h"
 #include "data/datasets.h"
+#include "infer/bundled_data.h"
+#include "infer/cost_network_file.h"
 #include "loss/losses.h"
 #include "model/kernel_path.h"
 #include "model/precision.h"
@@ -161,26 +163,36 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     TriSgmOptions tri;
     tri.maxdisp = o.matcher_maxdisp;
     tri.threads = tool_threads();
+    tri.cost = TriSgmCost::kCensus;
+    // The learned cost beside census, with the bundled network.
+    TriSgmOptions learned = tri;
+    learned.cost = TriSgmCost::kLearned;
+    learned.cost_network = named_cost_network("bundled");
     const auto times =
         time_interleaved(o.runs, {[&] { sgbm_disparity(s.left, s.narrow_view(), s.right, narrow); },
                                   [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, wide); },
-                                  [&] { tri_sgm(s.left, s.middle, s.right, tri); }});
-    const double t_narrow = median(times[0]), t_wide = median(times[1]), t_tri = median(times[2]);
+                                  [&] { tri_sgm(s.left, s.middle, s.right, tri); },
+                                  [&] { tri_sgm(s.left, s.middle, s.right, learned); }});
+    const double t_narrow = median(times[0]), t_wide = median(times[1]), t_tri = median(times[2]),
+                 t_learned = median(times[3]);
     // The ratio of each round's two times (run side by side), the median over the rounds.
     std::vector<double> ratios;
     for (size_t i = 0; i < times[0].size(); ++i) ratios.push_back(times[2][i] / times[0][i]);
     const double ratio = median(ratios);
     std::cout << fmt::format(
         "matchers {} maxdisp {}: SGBM narrow {:.3f} s, SGBM wide {:.3f} s, tri-sgm {:.3f} s "
-        "({} threads; {:.2f}x SGBM narrow)\n",
-        size, o.matcher_maxdisp, t_narrow, t_wide, t_tri, tri.threads, ratio);
+        "({} threads; {:.2f}x SGBM narrow), tri-sgm learned cost {:.3f} s ({:.2f}x census)\n",
+        size, o.matcher_maxdisp, t_narrow, t_wide, t_tri, tri.threads, ratio, t_learned,
+        t_learned / t_tri);
     out.push_back({{"size", size},
                    {"maxdisp", o.matcher_maxdisp},
                    {"sgbm_narrow_s", t_narrow},
                    {"sgbm_wide_s", t_wide},
                    {"tri_sgm_s", t_tri},
                    {"tri_sgm_threads", tri.threads},
-                   {"tri_sgm_over_sgbm_narrow", ratio}});
+                   {"tri_sgm_over_sgbm_narrow", ratio},
+                   {"tri_sgm_learned_s", t_learned},
+                   {"learned_over_census", t_learned / t_tri}});
   }
   return out;
 }

@@ -7,9 +7,10 @@
 #include <map>
 
 #include "app/commands.h"
-#include "core/error.h"
 #include "core/disparity_range.h"
+#include "core/error.h"
 #include "core/variant.h"
+#include "infer/cost_network_file.h"
 #include "infer/predictor_settings.h"
 
 namespace tristereo::app {
@@ -225,6 +226,41 @@ CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range) {
 
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
+  // --cost-model is read before --cost (CLI11 runs the callbacks in this order), so that --cost
+  // learned loads the bundled network only where no other was named.
+  cmd.add_option_function<std::string>(
+         "--cost-model",
+         [&o](const std::string& name) { o.cost_network = named_cost_network(name); },
+         "tri-sgm: the learned cost's network (with --cost learned): bundled "
+         "(data/weights/cost_network.json) or a file of scripts/train_matching_cost.py")
+      ->default_str("bundled")
+      ->group(group);
+  cmd.add_option_function<std::string>(
+         "--cost",
+         [&o](const std::string& name) {
+           o.cost = parse_tri_sgm_cost(name);
+           if (o.cost == TriSgmCost::kLearned && !o.cost_network) {
+             o.cost_network = named_cost_network("bundled");
+           }
+         },
+         "tri-sgm: each pair's matching cost: census (9x7 census distances) or learned (the "
+         "similarity of a small network's features of both views, trained on patches of the "
+         "Middlebury multi-view sets: docs/tri_sgm.md)")
+      ->default_str(tri_sgm_cost_name(o.cost))
+      ->check(CLI::IsMember({"census", "learned"}))
+      ->group(group);
+  cmd.add_option("--learned-scale", o.learned_scale,
+                 "tri-sgm: the learned pair cost is this times (1 - similarity), at most 63 (the "
+                 "census distances' scale)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1000.0))
+      ->group(group);
+  cmd.add_option("--census-weight", o.census_weight,
+                 "tri-sgm: with --cost learned, the census distance times this is added to the "
+                 "learned cost (a mix of both; 0: the learned cost alone)")
+      ->capture_default_str()
+      ->check(between(0.0, 16.0))
+      ->group(group);
   cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")
       ->capture_default_str()
       ->check(between(0, 2000))

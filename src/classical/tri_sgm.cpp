@@ -30,10 +30,23 @@ const char* tri_sgm_views_name(TriSgmViews views) {
   }
 }
 
+TriSgmCost parse_tri_sgm_cost(const std::string& name) {
+  if (name == "census") return TriSgmCost::kCensus;
+  if (name == "learned") return TriSgmCost::kLearned;
+  throw Error("tri-sgm cost '" + name + "': expected census or learned");
+}
+
+const char* tri_sgm_cost_name(TriSgmCost cost) {
+  return cost == TriSgmCost::kLearned ? "learned" : "census";
+}
+
 void TriSgmOptions::validate() const {
   auto fail = [](const std::string& what) { throw Error("tri-sgm: " + what); };
   if (maxdisp < 2 || maxdisp > 1024) fail("maxdisp must be in 2..1024");
   if (!(ratio >= 1)) fail("the baseline ratio must be at least 1");
+  if (cost == TriSgmCost::kLearned && !cost_network) fail("the learned cost needs its network");
+  if (!(learned_scale > 0 && learned_scale <= 1000)) fail("learned_scale must be in (0, 1000]");
+  if (!(census_weight >= 0 && census_weight <= 16)) fail("census_weight must be in [0, 16]");
   if (p1 < 0 || p2 < p1 || p2 > 2000) fail("need 0 <= P1 <= P2 <= 2000");
   if (p2_gradient < 1) fail("p2_gradient must be positive");
   if (occlusion_penalty < 0) fail("the occlusion penalty must not be negative");

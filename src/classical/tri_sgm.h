@@ -16,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "classical/cost_network.h"
 #include "core/disparity_range.h"
 
 namespace tristereo {
@@ -31,12 +32,23 @@ const char* tri_sgm_views_name(TriSgmViews views);
 
 enum class TriSgmKernel { kReference, kFast };
 
+// What a pair's cost is: the census distance, or the learned one (classical/cost_network.h).
+enum class TriSgmCost { kCensus, kLearned };
+// "census" | "learned"; throws Error naming the value otherwise.
+TriSgmCost parse_tri_sgm_cost(const std::string& name);
+const char* tri_sgm_cost_name(TriSgmCost cost);
+
 struct TriSgmOptions {
   int maxdisp = kDefaultMaxdisp;  // wide-scale disparities 0 .. maxdisp - 1
   double ratio = 2.0;             // r = b_LR / b_LM >= 1
   TriSgmViews views = TriSgmViews::kBoth;
-  // Pair costs are 9 x 7 census Hamming distances (0..63); the matching cost is their sum (or
-  // twice the one pair's), 0..126.
+  // Pair costs are 9 x 7 census Hamming distances (0..63), or the learned cost on the same
+  // scale; the matching cost is their sum (or twice the one pair's), 0..126.
+  TriSgmCost cost = TriSgmCost::kCensus;
+  std::shared_ptr<const CostNetwork> cost_network;  // the learned cost's network (kLearned)
+  double learned_scale = 32;  // the learned pair cost: scale * (1 - similarity), at most 63
+  // The learned cost may add the census distance times this (1/16 steps, the sum capped at 63).
+  double census_weight = 0;
   int occlusion_penalty = 8;  // a pair whose cost exceeds the other's by more counts as occluded
   // An intensity term added to each pair's census distance (the sum capped at 63): weight times
   // the Birchfield-Tomasi dissimilarity of the grey values, truncated at intensity_cap. Census

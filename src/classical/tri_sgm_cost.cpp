@@ -1,8 +1,9 @@
 #include "classical/tri_sgm.h"
 
-// tri-sgm's matching cost: the grey and census images, the Birchfield-Tomasi intensity and
-// gradient terms, the narrow pair's costs interpolated onto the wide axis and combined with the
-// wide pair's, row by row; the census distances' one CPU dispatch point.
+// tri-sgm's matching cost: the grey and census images (or the learned features), the
+// Birchfield-Tomasi intensity and gradient terms, the narrow pair's costs interpolated onto the
+// wide axis and combined with the wide pair's, row by row; the census distances' one CPU dispatch
+// point.
 
 #include <algorithm>
 #include <cmath>
@@ -158,6 +159,18 @@ inline __attribute__((always_inline)) void add_term(const BtRow& a, const BtRow&
   }
 }
 
+// The terms that are on, added to out[x] for x >= start.
+inline __attribute__((always_inline)) void add_terms(const RowTerms& lt, const RowTerms& ot,
+                                                     const TermWeights& tw, int start, int w,
+                                                     int shift, int16_t* __restrict out) {
+  if (tw.intensity16 > 0) {
+    add_term(lt.intensity, ot.intensity, tw.intensity16, tw.intensity_cap, start, w, shift, out);
+  }
+  if (tw.gradient16 > 0) {
+    add_term(lt.gradient, ot.gradient, tw.gradient16, tw.gradient_cap, start, w, shift, out);
+  }
+}
+
 // Row-wise (shift-major) layout, so that every inner loop runs over contiguous x:
 // out[x] = pair cost of L(x) against the other view at x - shift (1000 where that leaves the
 // image): the census distance, plus the terms that are on.
@@ -169,12 +182,7 @@ inline __attribute__((always_inline)) void shifted_distances_body(
   for (int x = start; x < w; ++x) {
     out[x] = static_cast<int16_t>(__builtin_popcountll(left[x] ^ other[x - shift]));
   }
-  if (tw.intensity16 > 0) {
-    add_term(lt.intensity, ot.intensity, tw.intensity16, tw.intensity_cap, start, w, shift, out);
-  }
-  if (tw.gradient16 > 0) {
-    add_term(lt.gradient, ot.gradient, tw.gradient16, tw.gradient_cap, start, w, shift, out);
-  }
+  add_terms(lt, ot, tw, start, w, shift, out);
 }
 
 __attribute__((target("arch=x86-64-v4,avx512vpopcntdq"))) void shifted_distances_vpopcnt(
@@ -203,6 +211,35 @@ void shifted_distances(const uint64_t* left, const uint64_t* other, const RowTer
   if (has_vector_popcount())
     return shifted_distances_vpopcnt(left, other, lt, ot, tw, w, shift, out);
   shifted_distances_clones(left, other, lt, ot, tw, w, shift, out);
+}
+
+// The learned cost's row (shifted_distances' layout): learned_pair_cost of the similarity of
+// the Left features at x and the other view's at x - shift (1000 where that leaves the image),
+// plus the terms that are on. `sim` is w floats of scratch.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
+learned_distances(const float* __restrict left, const float* __restrict other, int channels,
+                  float scale, const RowTerms& lt, const RowTerms& ot, const TermWeights& tw, int w,
+                  int shift, float* __restrict sim, int16_t* __restrict out) {
+  const int start = std::min(shift, w);
+  for (int x = 0; x < start; ++x) out[x] = 1000;
+  std::fill(sim + start, sim + w, 0.0f);
+  for (int c = 0; c < channels; ++c) {
+    const float* __restrict a = left + size_t(c) * w;
+    const float* __restrict b = other + size_t(c) * w - shift;
+    for (int x = start; x < w; ++x) sim[x] += a[x] * b[x];
+  }
+  for (int x = start; x < w; ++x) out[x] = static_cast<int16_t>(learned_pair_cost(sim[x], scale));
+  add_terms(lt, ot, tw, start, w, shift, out);
+}
+
+// The census distance weighted (1/16) onto the learned cost (TriSgmOptions::census_weight).
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void add_census(
+    const uint64_t* __restrict left, const uint64_t* __restrict other, int weight16, int w,
+    int shift, int16_t* __restrict out) {
+  for (int x = std::min(shift, w); x < w; ++x) {
+    out[x] = static_cast<int16_t>(
+        pair_cost(out[x], __builtin_popcountll(left[x] ^ other[x - shift]), weight16, 63));
+  }
 }
 
 // combine_pair_costs at one d for a whole row, the narrow distances at shifts k0 - 1 .. k0 + 2
@@ -271,9 +308,20 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
   if (im.right.size() != im.left.size() || (narrow && im.middle.size() != im.left.size())) {
     throw Error("tri-sgm: the views differ in size");
   }
-  const CensusImage cl = census_transform(im.left);
-  const CensusImage cr = wide ? census_transform(im.right) : CensusImage{};
-  const CensusImage cm = narrow ? census_transform(im.middle) : CensusImage{};
+  // Each view's census, or its learned features.
+  const bool learned = o.cost == TriSgmCost::kLearned;
+  const int census16 = learned ? static_cast<int>(std::lround(16 * o.census_weight)) : 16;
+  const auto census = [&](const cv::Mat& v, bool used) {
+    return used && census16 > 0 ? census_transform(v) : CensusImage{};
+  };
+  const auto features = [&](const cv::Mat& v, bool used) {
+    return used && learned ? cost_features(*o.cost_network, v, o.threads) : CostFeatures{};
+  };
+  const CensusImage cl = census(im.left, true), cr = census(im.right, wide),
+                    cm = census(im.middle, narrow);
+  const CostFeatures fl = features(im.left, true), fr = features(im.right, wide),
+                     fm = features(im.middle, narrow);
+  const float scale = static_cast<float>(o.learned_scale);
   // The narrow pair at d / r: integer shift k0 and interpolation weight (1/256) per d.
   std::vector<int> k0(dn), frac(dn);
   for (int d = 0; d < dn; ++d) {
@@ -297,7 +345,21 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
   const std::vector<int16_t> outside(w, 1000);
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
-    const uint64_t* l = &cl.bits[size_t(y) * w];
+    std::vector<float> sim(learned ? w : 0);
+    // One pair's costs at a whole shift: census or learned, the terms added.
+    const auto distances = [&](const CensusImage& co, const CostFeatures& fo, const RowTerms& lt,
+                               const RowTerms& ot, int shift, int16_t* out) {
+      if (learned) {
+        learned_distances(fl.row(y), fo.row(y), fl.channels, scale, lt, ot, tw, w, shift,
+                          sim.data(), out);
+        if (census16 > 0) {
+          add_census(&cl.bits[size_t(y) * w], &co.bits[size_t(y) * w], census16, w, shift, out);
+        }
+      } else {
+        shifted_distances(&cl.bits[size_t(y) * w], &co.bits[size_t(y) * w], lt, ot, tw, w, shift,
+                          out);
+      }
+    };
     // The terms' intervals, only where they are on.
     const auto row_terms = [&](const cv::Mat& view, const cv::Mat& grad) {
       RowTerms t{BtRow(nullptr, 0), BtRow(nullptr, 0)};
@@ -311,13 +373,13 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
     if (narrow) {
       const RowTerms mt = row_terms(im.middle, gm);
       for (int k = 0; k < shifts; ++k) {
-        shifted_distances(l, &cm.bits[size_t(y) * w], lt, mt, tw, w, k, &hn[size_t(k) * w]);
+        distances(cm, fm, lt, mt, k, &hn[size_t(k) * w]);
       }
     }
     const RowTerms rt =
         wide ? row_terms(im.right, gr) : RowTerms{BtRow(nullptr, 0), BtRow(nullptr, 0)};
     for (int d = 0; d < dn; ++d) {
-      if (wide) shifted_distances(l, &cr.bits[size_t(y) * w], lt, rt, tw, w, d, hw.data());
+      if (wide) distances(cr, fr, lt, rt, d, hw.data());
       const int16_t* rows4[4];
       for (int i = 0; i < 4; ++i) {
         const int k = std::max(0, k0[d] - 1 + i);

@@ -48,6 +48,8 @@ std::string bundled_pair_weights_path() {
 std::string bundled_veto_model_path() { return data_root() + "/data/weights/veto_triple.json"; }
 std::string bundled_pair_veto_model_path() { return data_root() + "/data/weights/veto_pair.json"; }
 
+std::string bundled_cost_network_path() { return data_root() + "/data/weights/cost_network.json"; }
+
 std::string pair_weights_for(const std::string& weights, const std::string& pair_weights) {
   if (pair_weights == "none") return "";
   if (!pair_weights.empty()) return pair_weights;

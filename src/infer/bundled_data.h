@@ -22,6 +22,9 @@ std::string bundled_pair_weights_path();
 std::string bundled_veto_model_path();
 // The bundled check of stereo pairs beside the hand veto (data/weights/veto_pair.json).
 std::string bundled_pair_veto_model_path();
+// The bundled learned matching cost of tri-sgm (data/weights/cost_network.json,
+// classical/cost_network.h).
+std::string bundled_cost_network_path();
 
 // The weights that run stereo pairs ("": the main weights): `pair_weights` as named ("none": the
 // main weights); unnamed, the bundled pair weights where no main `weights` were named, since

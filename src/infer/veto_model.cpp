@@ -13,42 +13,13 @@
 #include "core/parallel.h"
 #include "core/threads.h"
 #include "infer/bundled_data.h"
+#include "infer/json_matrix.h"
 
 namespace tristereo {
 
 namespace {
 
 constexpr int kMaxLayers = 16;
-constexpr int kMaxWidth = 4096;
-// A trained perceptron's entries lie far below this; beyond it lie values float cannot hold.
-constexpr double kMaxEntry = 1e6;
-
-// One layer's weight (rows of equal length) or bias (one row) as CV_32FC1; Error naming `what`.
-cv::Mat parse_matrix(const nlohmann::json& j, bool rows, const std::string& what) {
-  const auto fail = [&](const std::string& why) { throw Error(what + ": " + why); };
-  if (!j.is_array() || j.empty() || j.size() > kMaxWidth) {
-    fail("expected a non-empty array of at most " + std::to_string(kMaxWidth) + " entries");
-  }
-  const nlohmann::json wrapped = rows ? j : nlohmann::json::array({j});
-  const size_t cols = wrapped[0].is_array() ? wrapped[0].size() : 0;
-  if (cols == 0 || cols > kMaxWidth)
-    fail("expected rows of 1 to " + std::to_string(kMaxWidth) + " numbers");
-  cv::Mat m(static_cast<int>(wrapped.size()), static_cast<int>(cols), CV_32FC1);
-  for (size_t r = 0; r < wrapped.size(); ++r) {
-    if (!wrapped[r].is_array() || wrapped[r].size() != cols) {
-      fail("row " + std::to_string(r) + " does not have " + std::to_string(cols) + " entries");
-    }
-    for (size_t c = 0; c < cols; ++c) {
-      const auto& v = wrapped[r][c];
-      if (!v.is_number() || !(std::abs(v.get<double>()) <= kMaxEntry)) {
-        fail("entry [" + std::to_string(r) + "][" + std::to_string(c) +
-             "] is not a number of magnitude at most 1e6");
-      }
-      m.at<float>(static_cast<int>(r), static_cast<int>(c)) = v.get<float>();
-    }
-  }
-  return m;
-}
 
 // The k x k mean, borders replicated (train_veto.py's box).
 cv::Mat box(const cv::Mat& a, int k) {
@@ -164,8 +135,8 @@ VetoModel parse_veto_model(const std::string& text, const std::string& path) {
     if (!l.is_object() || !l.contains("weight") || !l.contains("bias") || l.size() != 2) {
       throw Error(what + ": expected an object of 'weight' and 'bias'");
     }
-    VetoModel::Layer layer{parse_matrix(l["weight"], true, what + " weight"),
-                           parse_matrix(l["bias"], false, what + " bias")};
+    VetoModel::Layer layer{parse_json_matrix(l["weight"], true, what + " weight"),
+                           parse_json_matrix(l["bias"], false, what + " bias")};
     if (layer.weight.cols != inputs || layer.bias.cols != layer.weight.rows) {
       throw Error(what + ": expected a weight of " + std::to_string(inputs) +
                   " inputs and a bias of its outputs, got " + std::to_string(layer.weight.rows) +

@@ -20,6 +20,7 @@
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/bundled_data.h"
+#include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
 #include "infer/network_loading.h"
 #include "infer/network_method.h"
@@ -319,7 +320,8 @@ class PythonPredictor {
 class PythonMatcher {
  public:
   PythonMatcher(const std::string& method, int maxdisp, double ratio, const std::string& views,
-                bool fill, const std::string& pair, int threads, double max_memory_mb) {
+                bool fill, const std::string& pair, int threads, double max_memory_mb,
+                const std::string& cost, const std::string& cost_model) {
     if (method == "net") {
       throw py::value_error("Matcher: method 'net' is the network: use tristereo.Predictor");
     }
@@ -330,6 +332,10 @@ class PythonMatcher {
     settings_.ratio = ratio;
     settings_.tri_sgm.views = parse_tri_sgm_views(views);
     settings_.tri_sgm.fill = fill;
+    settings_.tri_sgm.cost = parse_tri_sgm_cost(cost);
+    if (settings_.tri_sgm.cost == TriSgmCost::kLearned) {
+      settings_.tri_sgm.cost_network = named_cost_network(cost_model);
+    }
     settings_.sgbm_pair = parse_sgbm_pair(pair);
     settings_.max_memory_mb = max_memory_mb;
     settings_.validate();
@@ -495,16 +501,19 @@ void bind_matcher(py::module_& m) {
                             "(multi-baseline semi-global matching of all three views, with a "
                             "confidence) or sgbm (OpenCV's StereoSGBM on one pair)")
       .def(py::init<const std::string&, int, double, const std::string&, bool, const std::string&,
-                    int, double>(),
+                    int, double, const std::string&, const std::string&>(),
            py::arg("method") = "tri-sgm", py::arg("maxdisp") = kDefaultMaxdisp,
            py::arg("ratio") = 2.0, py::arg("views") = "both", py::arg("fill") = false,
            py::arg("pair") = "narrow", py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
+           py::arg("cost") = tri_sgm_cost_name(TriSgmOptions{}.cost),
+           py::arg("cost_model") = "bundled",
            "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
            "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
            "or narrow; fill (tri-sgm): fill holes along rows by the background (else 0 = unknown); "
            "pair (sgbm): "
            "narrow or wide; max_memory_mb: refuse a call whose estimated peak exceeds it (0: what "
-           "the machine has free)")
+           "the machine has free); cost (tri-sgm): census or learned (a small network's "
+           "features, cost_model: bundled or a file of scripts/train_matching_cost.py)")
       .def("match", &PythonMatcher::match, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images as Predictor.predict takes them; without middle, a stereo pair (its one pair). "

@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/threads.h"
 #include "data/image_io.h"
+#include "infer/cost_network_file.h"
 #include "ros/ros_messages.h"
 
 namespace tristereo::ros_bridge {
@@ -43,9 +44,9 @@ void check(bool ok, const ros::NodeHandle& nh, const std::string& name, const st
 
 NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   static const std::set<std::string> kKnown = {
-      "method",       "maxdisp",   "views",   "fill",           "weights",
-      "pair_weights", "precision", "threads", "min_confidence", "slop",
-      "pair",         "calib",     "rig",     "max_depth",      "seed_range"};
+      "method",    "maxdisp",   "views",          "fill", "weights",   "pair_weights",
+      "precision", "threads",   "min_confidence", "slop", "pair",      "calib",
+      "rig",       "max_depth", "seed_range",     "cost", "cost_model"};
   std::vector<std::string> names;
   nh.getParamNames(names);
   const std::string prefix = nh.getNamespace() + "/";
@@ -62,11 +63,14 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.predictor.agreement.veto_model = named_veto_model(kDefaultVetoModel);
   s.predictor.agreement.pair_veto_model = named_pair_veto_model(kDefaultPairVetoModel);
   int maxdisp = 0;
-  std::string views = "both";
+  std::string views = "both", cost = tri_sgm_cost_name(s.method.tri_sgm.cost),
+              cost_model = "bundled";
   read_param(nh, "method", s.method.method);
   read_param(nh, "maxdisp", maxdisp);
   read_param(nh, "views", views);
   read_param(nh, "fill", s.method.tri_sgm.fill);
+  read_param(nh, "cost", cost);
+  read_param(nh, "cost_model", cost_model);
   read_param(nh, "seed_range", s.method.seed_range);
   read_param(nh, "weights", s.network.weights);
   read_param(nh, "pair_weights", s.network.pair_weights);
@@ -87,6 +91,10 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.network.maxdisp = maxdisp;
   s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
   s.method.tri_sgm.views = parse_tri_sgm_views(views);
+  s.method.tri_sgm.cost = parse_tri_sgm_cost(cost);
+  if (s.method.tri_sgm.cost == TriSgmCost::kLearned) {
+    s.method.tri_sgm.cost_network = named_cost_network(cost_model);
+  }
   s.method.validate();
   parse_precision(s.precision);  // an Error naming the value
   check(s.threads >= 0 && s.threads <= 256, nh, "threads", "in [0, 256] (0: all cores)");

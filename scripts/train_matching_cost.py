@@ -1,0 +1,266 @@
+#!/usr/bin/python3
+"""Trains tri-sgm's learned matching cost (src/classical/cost_network.h): a small siamese feature
+network on grey patches, MC-CNN-fast's recipe (Zbontar & LeCun, JMLR 2016) on the Middlebury
+multi-view sets: every view of a set against its two references (view1 with disp1, view5 with
+disp5) gives a labelled pair at six baselines.
+
+  train_matching_cost.py OUT.json [HELD_OUT ...]
+
+trains on the 17 Middlebury 2005/2006 sets less those named HELD_OUT (scene names, e.g. Art
+Dolls), scores the held-out ones (patch accuracy, and the share of pixels whose best disparity
+over a whole row window is within 1 px) and writes OUT.json, the file `tristereo eval|infer
+--cost learned --cost-model OUT.json` reads. Each step: a batch of Left patches, each with a
+positive (the other view at the true disparity, jittered by < 0.5 px) and a negative (1.5 to 8
+px away, either side); hinge loss max(0, margin + s(neg) - s(pos)) on the cosine similarity s of
+the normalised features. The other view's patch is resampled at sub-pixel positions and
+augmented (gain, gamma, offset, noise, blur, a small rotation) so that the cost learns what real
+rigs differ by. Progress every 500 steps; Ctrl-C writes the model so far.
+
+Environment: STEPS (20000), BATCH (256), CHANNELS (16), LAYERS (4), LR (0.002), SEED (0),
+THREADS (2), DATA (../shared/data).
+"""
+import json
+import math
+import os
+import signal
+import sys
+import time
+
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+from PIL import Image
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DATA = os.environ.get('DATA', os.path.join(ROOT, '..', 'shared', 'data'))
+SETS = ['middlebury2005/' + s for s in 'Art Books Dolls Laundry Moebius Reindeer'.split()] + [
+    'middlebury2006/' + s for s in
+    'Baby2 Baby3 Bowling2 Cloth2 Cloth3 Cloth4 Lampshade2 Midd2 Monopoly Rocks2 Wood2'.split()]
+MARGIN = 0.2
+NEG_LOW, NEG_HIGH, POS_JITTER = 1.5, 8.0, 0.4
+FORMAT = 'tristereo-cost-network'
+
+
+def env(name, default, kind=int):
+    try:
+        return kind(os.environ.get(name, default))
+    except ValueError:
+        sys.exit(f'{name}={os.environ[name]}: expected a {kind.__name__}')
+
+
+def grey(path):
+    """The grey image as tri-sgm sees it (OpenCV's RGB -> grey weights, rounded to 8 bit)."""
+    rgb = np.asarray(Image.open(path).convert('RGB'), dtype=np.float64)
+    return np.round(rgb @ np.array([0.299, 0.587, 0.114])).clip(0, 255).astype(np.float32)
+
+
+def standardised(g):
+    """The network's input: the grey image less its mean, over its deviation (cost_network.h)."""
+    return (g - g.mean()) / max(float(g.std()), 1.0)
+
+
+class Features(nn.Module):
+    """3 x 3 convolutions, ReLU between them (none after the last), unit-length outputs."""
+
+    def __init__(self, channels, layers):
+        super().__init__()
+        sizes = [1] + [channels] * layers
+        self.convs = nn.ModuleList(nn.Conv2d(a, b, 3) for a, b in zip(sizes, sizes[1:]))
+
+    def forward(self, x):
+        for i, conv in enumerate(self.convs):
+            x = conv(x)
+            if i + 1 < len(self.convs):
+                x = F.relu(x)
+        return F.normalize(x, dim=1)
+
+
+class Scene:
+    """One set's standardised views and its references' ground truth (view px per view step)."""
+
+    def __init__(self, name):
+        self.name = name
+        self.views = [standardised(grey(f'{DATA}/{name}/view{k}.png')) for k in range(7)]
+        # d(view1 -> view5) = disp / 2 at this size: a quarter of that per view step.
+        self.refs = []
+        for ref in (1, 5):
+            d = np.asarray(Image.open(f'{DATA}/{name}/disp{ref}.png'), dtype=np.float32) / 8
+            ys, xs = np.nonzero(d > 0)
+            self.refs.append((ref, d, ys, xs))
+
+
+def bilinear(img, ys, xs):
+    """img at float positions (rows ys, columns xs), borders replicated."""
+    h, w = img.shape
+    xs = np.clip(xs, 0, w - 1.001)
+    ys = np.clip(ys, 0, h - 1.001)
+    x0, y0 = np.floor(xs).astype(np.int64), np.floor(ys).astype(np.int64)
+    fx, fy = xs - x0, ys - y0
+    top = img[y0, x0] * (1 - fx) + img[y0, x0 + 1] * fx
+    bottom = img[y0 + 1, x0] * (1 - fx) + img[y0 + 1, x0 + 1] * fx
+    return top * (1 - fy) + bottom * fy
+
+
+def augment(p, rng):
+    """What two real cameras differ by, on the other view's patches (N x k x k, standardised)."""
+    n = len(p)
+    gain = np.exp(rng.uniform(-0.25, 0.25, (n, 1, 1)))
+    gamma = np.exp(rng.uniform(-0.2, 0.2, (n, 1, 1)))
+    p = np.sign(p) * np.abs(p) ** gamma * gain + rng.uniform(-0.3, 0.3, (n, 1, 1))
+    blur = rng.random(n) < 0.3
+    if blur.any():
+        q = p[blur]
+        q[:, 1:-1, 1:-1] = 0.5 * q[:, 1:-1, 1:-1] + 0.125 * (
+            q[:, :-2, 1:-1] + q[:, 2:, 1:-1] + q[:, 1:-1, :-2] + q[:, 1:-1, 2:])
+        p[blur] = q
+    return p + rng.normal(0, 1, (n, 1, 1)) * rng.uniform(0, 0.08, (n, 1, 1)) * rng.normal(
+        0, 1, p.shape)
+
+
+class Sampler:
+    def __init__(self, scenes, k, rng):
+        self.scenes, self.k, self.rng = scenes, k, rng
+        r = k // 2
+        self.dy, self.dx = [a.ravel().astype(np.float32) for a in np.mgrid[-r:r + 1, -r:r + 1]]
+
+    def batch(self, n, train=True):
+        rng, k = self.rng, self.k
+        left, pos, neg = [], [], []
+        per = np.bincount(rng.integers(0, len(self.scenes), n), minlength=len(self.scenes))
+        for scene, m in zip(self.scenes, per):
+            if m == 0:
+                continue
+            ref, d, ys, xs = scene.refs[rng.integers(0, 2)]
+            others = [v for v in range(7) if v != ref]
+            other = rng.choice(others, m)
+            i = rng.integers(0, len(ys), m)
+            y, x = ys[i].astype(np.float32), xs[i].astype(np.float32)
+            steps = (other - ref).astype(np.float32)
+            shift = steps * d[ys[i], xs[i]]  # the other view at x - shift
+            far = np.abs(steps)[:, None]
+            # A small rotation between the views (about the patch centre), in training only.
+            angle = rng.uniform(-0.03, 0.03, (m, 1)) if train else np.zeros((m, 1), np.float32)
+            px = np.cos(angle) * self.dx - np.sin(angle) * self.dy
+            py = np.sin(angle) * self.dx + np.cos(angle) * self.dy
+            jitter = rng.uniform(-POS_JITTER, POS_JITTER, (m, 1)) * train
+            off = rng.uniform(NEG_LOW, NEG_HIGH, (m, 1)) * rng.choice([-1.0, 1.0], (m, 1))
+            # The negative's distance in the pair's own pixels grows with its baseline too.
+            off = off * np.maximum(1.0, far / 4)
+            cy, cx = y[:, None], (x - shift)[:, None]
+            lv = scene.views[ref]
+            left.append(bilinear(lv, y[:, None] + self.dy, x[:, None] + self.dx))
+            for out, extra in ((pos, jitter), (neg, off)):
+                vals = np.empty((m, k * k), np.float32)
+                for v in np.unique(other):
+                    sel = other == v
+                    vals[sel] = bilinear(scene.views[v], cy[sel] + py[sel],
+                                         cx[sel] + extra[sel] + px[sel])
+                out.append(vals)
+        shape = (-1, k, k)
+        left = np.concatenate(left).reshape(shape)
+        pos, neg = np.concatenate(pos).reshape(shape), np.concatenate(neg).reshape(shape)
+        if train:
+            pos, neg = augment(pos, rng), augment(neg, rng)
+        t = lambda a: torch.from_numpy(np.ascontiguousarray(a, dtype=np.float32))[:, None]
+        return t(left), t(pos), t(neg)
+
+
+def row_accuracy(net, scenes, rows_per_scene=6, seed=1):
+    """Share of labelled pixels whose best integer shift over the reference pair (view1 against
+    view5, the whole range) is within 1 px of the truth, on whole rows of held-out scenes."""
+    rng = np.random.default_rng(seed)
+    good = total = 0
+    with torch.no_grad():
+        for s in scenes:
+            d = s.refs[0][1] * 4  # view1 -> view5
+            for y in rng.integers(10, d.shape[0] - 10, rows_per_scene):
+                band = lambda v: torch.from_numpy(
+                    np.pad(s.views[v][y - 4:y + 5], ((0, 0), (4, 4)), mode='edge'))[None, None]
+                fl, fr = net(band(1))[0, :, 0], net(band(5))[0, :, 0]  # C x W
+                w = fl.shape[1]
+                best = np.full(w, -1)
+                score = np.full(w, -np.inf)
+                for sh in range(128):
+                    sim = np.full(w, -np.inf)
+                    sim[sh:] = (fl[:, sh:] * fr[:, :w - sh]).sum(0).numpy()
+                    better = sim > score
+                    score[better], best[better] = sim[better], sh
+                valid = d[y] > 0
+                good += int((np.abs(best - d[y]) <= 1)[valid].sum())
+                total += int(valid.sum())
+    return good / max(total, 1)
+
+
+def save(net, path, meta):
+    layers = [{'weight': c.weight.detach().double().reshape(c.out_channels, -1).tolist(),
+               'bias': c.bias.detach().double().tolist()} for c in net.convs]
+    tmp = path + '.tmp'
+    with open(tmp, 'w') as f:
+        json.dump({'format': FORMAT, 'version': 1, 'kernel': 3, 'input': 'standardised grey',
+                   'training': meta, 'layers': layers}, f)
+    os.replace(tmp, path)
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    out, held = sys.argv[1], set(sys.argv[2:])
+    known = {s.split('/')[1] for s in SETS}
+    if held - known:
+        sys.exit(f'unknown held-out sets: {" ".join(sorted(held - known))} (known: '
+                 f'{" ".join(sorted(known))})')
+    steps, batch = env('STEPS', 20000), env('BATCH', 256)
+    channels, layers = env('CHANNELS', 16), env('LAYERS', 4)
+    lr, seed = env('LR', 0.002, float), env('SEED', 0)
+    torch.set_num_threads(env('THREADS', 2))
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    train = [Scene(s) for s in SETS if s.split('/')[1] not in held]
+    val = [Scene(s) for s in SETS if s.split('/')[1] in held]
+    net = Features(channels, layers)
+    k = 2 * layers + 1
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=lr, total_steps=steps,
+                                                pct_start=0.05)
+    sampler = Sampler(train, k, rng)
+    val_batches = [Sampler(val, k, np.random.default_rng(7)).batch(2048, train=False)
+                   for _ in range(2)] if val else []
+    meta = {'sets': [s.name for s in train], 'held_out': sorted(held), 'steps': 0,
+            'channels': channels, 'layers': layers, 'batch': batch, 'lr': lr, 'seed': seed}
+    stop = []
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    start, run = time.time(), 0.0
+    for step in range(1, steps + 1):
+        left, pos, neg = sampler.batch(batch)
+        fl, fp, fn = (net(x).flatten(1) for x in (left, pos, neg))
+        sp, sn = (fl * fp).sum(1), (fl * fn).sum(1)
+        loss = F.relu(MARGIN + sn - sp).mean()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        sched.step()
+        run = 0.98 * run + 0.02 * loss.item() if step > 1 else loss.item()
+        meta['steps'] = step
+        if step % 500 == 0 or step == steps or stop:
+            line = f'step {step}/{steps} loss {run:.4f} ({time.time() - start:.0f} s)'
+            if val_batches:
+                with torch.no_grad():
+                    acc = np.mean([float(((net(l).flatten(1) * net(p).flatten(1)).sum(1) >
+                                          (net(l).flatten(1) * net(n).flatten(1)).sum(1))
+                                         .float().mean()) for l, p, n in val_batches])
+                line += f' held-out pair accuracy {acc:.4f}'
+            print(line, flush=True)
+            save(net, out, meta)
+        if stop:
+            break
+    if val:
+        meta['held_out_row_accuracy'] = row_accuracy(net, val)
+        print(f'held-out row accuracy (within 1 px): {meta["held_out_row_accuracy"]:.4f}')
+    meta['seconds'] = round(time.time() - start)
+    save(net, out, meta)
+    print(f'wrote {out}')
+
+
+if __name__ == '__main__':
+    main()

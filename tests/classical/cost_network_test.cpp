@@ -1,0 +1,154 @@
+#include "classical/cost_network.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "classical/tri_sgm.h"
+#include "random_grey.h"
+#include "test_util.h"
+
+namespace tristereo {
+namespace {
+
+using testing::random_grey;
+
+// A network of random weights: 1 -> c -> ... -> c, `layers` 3 x 3 convolutions.
+CostNetwork random_network(int layers, int channels, int seed) {
+  cv::RNG rng(seed);
+  CostNetwork n;
+  int inputs = 1;
+  for (int i = 0; i < layers; ++i) {
+    CostNetwork::Layer l{cv::Mat(channels, inputs * 9, CV_32F), cv::Mat(1, channels, CV_32F)};
+    rng.fill(l.weight, cv::RNG::NORMAL, 0, 1.0 / std::sqrt(inputs * 9.0));
+    rng.fill(l.bias, cv::RNG::NORMAL, 0, 0.1);
+    n.layers.push_back(l);
+    inputs = channels;
+  }
+  return n;
+}
+
+// A smooth random texture (random grey blurred), so that features vary and matter.
+cv::Mat texture(int h, int w, int seed) {
+  cv::Mat g = random_grey(h, w, seed), out;
+  cv::GaussianBlur(g, out, cv::Size(5, 5), 1.0);
+  cv::normalize(out, out, 0, 255, cv::NORM_MINMAX);
+  return out;
+}
+
+TEST(CostNetwork, FastKernelEqualsTheReference) {
+  // 6 channels: one block of four and two single ones.
+  const CostNetwork n = random_network(3, 6, 1);
+  const cv::Mat g = texture(17, 41, 2);
+  const CostFeatures fast = cost_features(n, g, 2, CostNetworkKernel::kFast);
+  const CostFeatures ref = cost_features(n, g, 1, CostNetworkKernel::kReference);
+  ASSERT_EQ(fast.data.size(), size_t(17) * 41 * 6);
+  ASSERT_EQ(ref.data.size(), fast.data.size());
+  double worst = 0;
+  for (size_t i = 0; i < ref.data.size(); ++i)
+    worst = std::max(worst, double(std::abs(fast.data[i] - ref.data[i])));
+  EXPECT_LT(worst, 1e-5);
+  // Unit length at every pixel.
+  for (int y = 0; y < 17; y += 4)
+    for (int x = 0; x < 41; x += 5) {
+      double s = 0;
+      for (int c = 0; c < 6; ++c) s += std::pow(fast.row(y)[c * 41 + x], 2);
+      EXPECT_NEAR(s, 1.0, 1e-5);
+    }
+}
+
+TEST(CostNetwork, StandardisedInputIgnoresGainAndOffset) {
+  const CostNetwork n = random_network(2, 4, 3);
+  cv::Mat g, brighter;
+  texture(12, 20, 4).convertTo(g, CV_8U, 0.47);  // 0 .. 120
+  g.convertTo(brighter, CV_8U, 2, 10);           // exact: 10 .. 250, no clipping
+  const CostFeatures a = cost_features(n, g, 1), b = cost_features(n, brighter, 1);
+  double worst = 0;
+  for (size_t i = 0; i < a.data.size(); ++i)
+    worst = std::max(worst, double(std::abs(a.data[i] - b.data[i])));
+  EXPECT_LT(worst, 1e-4);
+}
+
+TEST(CostNetwork, MismatchedLayersAreAnErrorNamingTheLayer) {
+  CostNetwork n = random_network(2, 4, 5);
+  n.layers[1].weight = cv::Mat(4, 5 * 9, CV_32F, cv::Scalar(0));
+  try {
+    n.validate();
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("layer 1"), std::string::npos) << e.what();
+  }
+}
+
+// The learned cost from its definition, in double: twice (the wide pair alone) the rounded
+// scale * (1 - <f_L(x), f_R(x - d)>), at most 63, 126 where x - d leaves the image.
+TEST(CostNetwork, LearnedCostEqualsANaiveLoopOverTheFeatures) {
+  const CostNetwork n = random_network(2, 8, 6);
+  const cv::Mat l = texture(9, 40, 7), r = texture(9, 40, 8);
+  TriSgmOptions o;
+  o.maxdisp = 12;
+  o.views = TriSgmViews::kWide;
+  o.cost = TriSgmCost::kLearned;
+  o.cost_network = std::make_shared<const CostNetwork>(n);
+  o.gradient_weight = 0;
+  o.learned_scale = 20;
+  const Volume<uint8_t> cost = tri_sgm_cost({l, cv::Mat(), r}, o);
+  const CostFeatures fl = cost_features(n, l, 1, CostNetworkKernel::kReference),
+                     fr = cost_features(n, r, 1, CostNetworkKernel::kReference);
+  int exact = 0, total = 0;
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 40; ++x)
+      for (int d = 0; d < 12; ++d) {
+        int expected = 126;
+        if (x - d >= 0) {
+          double s = 0;
+          for (int c = 0; c < 8; ++c)
+            s += double(fl.row(y)[c * 40 + x]) * double(fr.row(y)[c * 40 + x - d]);
+          expected = 2 * static_cast<int>(std::min(63.0, std::floor(20 * (1 - s) + 0.5)));
+        }
+        const int got = cost.at(y, x)[d];
+        ASSERT_LE(std::abs(got - expected), 2) << y << " " << x << " " << d;
+        exact += got == expected;
+        ++total;
+      }
+  EXPECT_GE(exact, total - 3);  // float sums may round the other way at a half
+}
+
+// The features equal those of the training script's network (PyTorch's convolutions) on the
+// same weights: the file format and the layers mean the same on both sides.
+TEST(CostNetwork, FeaturesEqualPyTorchsOnTheSameWeights) {
+  TRISTEREO_REQUIRE_PYTHON_TORCH();
+  testing::TempDir dir;
+  const CostNetwork n = random_network(3, 5, 9);
+  nlohmann::json layers = nlohmann::json::array();
+  for (const auto& l : n.layers) {
+    nlohmann::json w = nlohmann::json::array();
+    for (int o = 0; o < l.weight.rows; ++o)
+      w.push_back(
+          std::vector<float>(l.weight.ptr<float>(o), l.weight.ptr<float>(o) + l.weight.cols));
+    layers.push_back(
+        {{"weight", w},
+         {"bias", std::vector<float>(l.bias.ptr<float>(0), l.bias.ptr<float>(0) + l.bias.cols)}});
+  }
+  std::ofstream(dir.file("net.json")) << nlohmann::json{{"format", "tristereo-cost-network"},
+                                                        {"version", 1},
+                                                        {"kernel", 3},
+                                                        {"input", "standardised grey"},
+                                                        {"layers", layers}};
+  const cv::Mat g = texture(23, 31, 10);
+  cv::imwrite(dir.file("grey.png"), g);
+  const CostFeatures f = cost_features(n, g, 2);
+  std::ofstream(dir.file("features.f32"), std::ios::binary)
+      .write(reinterpret_cast<const char*>(f.data.data()), f.data.size() * sizeof(float));
+  EXPECT_EQ(testing::run_python(testing::source_path("tests/python/cost_network_check.py") + " " +
+                                dir.path().string()),
+            0);
+}
+
+}  // namespace
+}  // namespace tristereo
