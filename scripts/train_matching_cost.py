@@ -16,8 +16,11 @@ the normalised features. The other view's patch is resampled at sub-pixel positi
 augmented (gain, gamma, offset, noise, blur, a small rotation) so that the cost learns what real
 rigs differ by. Progress every 500 steps; Ctrl-C writes the model so far.
 
+With RENDERED=DIR (a `tristereo synth` folder) it trains on that folder's train.txt samples
+instead (Left against Middle and Right) and holds out its test.txt samples.
+
 Environment: STEPS (20000), BATCH (256), CHANNELS (16), LAYERS (4), LR (0.002), SEED (0),
-THREADS (2), DATA (../shared/data).
+THREADS (2), DATA (../shared/data), RENDERED.
 """
 import json
 import math
@@ -77,17 +80,54 @@ class Features(nn.Module):
 
 
 class Scene:
-    """One set's standardised views and its references' ground truth (view px per view step)."""
+    """One set's standardised views and its references: (reference view, ground truth, its
+    labelled pixels, and for each other view the factor of the ground truth that is its shift:
+    the other view matches the reference's x at x - factor * d)."""
 
-    def __init__(self, name):
-        self.name = name
-        self.views = [standardised(grey(f'{DATA}/{name}/view{k}.png')) for k in range(7)]
-        # d(view1 -> view5) = disp / 2 at this size: a quarter of that per view step.
-        self.refs = []
-        for ref in (1, 5):
-            d = np.asarray(Image.open(f'{DATA}/{name}/disp{ref}.png'), dtype=np.float32) / 8
-            ys, xs = np.nonzero(d > 0)
-            self.refs.append((ref, d, ys, xs))
+    def __init__(self, name, views, refs):
+        self.name, self.views = name, [standardised(v) for v in views]
+        self.refs = [(ref, d, *np.nonzero(d > 0), others) for ref, d, others in refs]
+
+
+def middlebury_scene(name):
+    """A Middlebury multi-view set: view1 (disp1) and view5 (disp5) against every other view."""
+    views = [grey(f'{DATA}/{name}/view{k}.png') for k in range(7)]
+    # d(view1 -> view5) = disp / 2 at this size: a quarter of that per view step.
+    refs = []
+    for ref in (1, 5):
+        d = np.asarray(Image.open(f'{DATA}/{name}/disp{ref}.png'), dtype=np.float32) / 8
+        refs.append((ref, d, {k: float(k - ref) for k in range(7) if k != ref}))
+    return Scene(name, views, refs)
+
+
+def read_pfm(path):
+    with open(path, 'rb') as f:
+        kind = f.readline().strip()
+        w, h = map(int, f.readline().split())
+        scale = float(f.readline())
+        a = np.fromfile(f, dtype='<f4' if scale < 0 else '>f4')
+    if kind != b'Pf' or a.size != w * h:
+        sys.exit(f'{path}: not a one-channel PFM of {w}x{h}')
+    return np.flipud(a.reshape(h, w)).astype(np.float32)
+
+
+def rendered_scenes(root, split):
+    """The samples `split` (train.txt or test.txt) of a `tristereo synth` folder: Left against
+    Middle (d / ratio) and Right (d), occluded pixels left out."""
+    ratio = json.load(open(os.path.join(root, 'rig.json')))
+    ratio = ratio['baseline_lr'] / ratio['baseline_lm']
+    scenes = []
+    for line in open(os.path.join(root, split)):
+        if not line.strip():
+            continue
+        left, middle, right, disp = line.split()[:4]
+        d = read_pfm(os.path.join(root, disp))
+        occluded = os.path.join(root, disp.replace('Disparity', 'Occlusion').replace('.pfm', '.png'))
+        if os.path.exists(occluded):
+            d = np.where(np.asarray(Image.open(occluded)) > 0, 0, d).astype(np.float32)
+        views = [grey(os.path.join(root, v)) for v in (left, middle, right)]
+        scenes.append(Scene(left, views, [(0, d, {1: 1 / ratio, 2: 1.0})]))
+    return scenes
 
 
 def bilinear(img, ys, xs):
@@ -131,12 +171,11 @@ class Sampler:
         for scene, m in zip(self.scenes, per):
             if m == 0:
                 continue
-            ref, d, ys, xs = scene.refs[rng.integers(0, 2)]
-            others = [v for v in range(7) if v != ref]
-            other = rng.choice(others, m)
+            ref, d, ys, xs, factors = scene.refs[rng.integers(0, len(scene.refs))]
+            other = rng.choice(list(factors), m)
             i = rng.integers(0, len(ys), m)
             y, x = ys[i].astype(np.float32), xs[i].astype(np.float32)
-            steps = (other - ref).astype(np.float32)
+            steps = np.array([factors[v] for v in other], np.float32)
             shift = steps * d[ys[i], xs[i]]  # the other view at x - shift
             far = np.abs(steps)[:, None]
             # A small rotation between the views (about the patch centre), in training only.
@@ -166,30 +205,45 @@ class Sampler:
         return t(left), t(pos), t(neg)
 
 
+def census(g):
+    """The 9 x 7 census of a grey band (rows y-3 .. y+3 of the view, columns padded by 4): the
+    centre row's bits, W x 62 booleans (a neighbour darker than the centre)."""
+    c = g[3, 4:-4]
+    w = len(c)
+    return np.stack([g[3 + dy, 4 + dx:4 + dx + w] < c for dy in range(-3, 4) for dx in range(-4, 5)
+                     if dy or dx], axis=1)
+
+
 def row_accuracy(net, scenes, rows_per_scene=6, seed=1):
-    """Share of labelled pixels whose best integer shift over the reference pair (view1 against
-    view5, the whole range) is within 1 px of the truth, on whole rows of held-out scenes."""
+    """On whole rows of held-out scenes, the share of labelled pixels whose best whole shift
+    (winner takes all, no aggregation) of the reference against its farthest view is within
+    1 px of the truth: for the learned features, and for census distances on the same pixels."""
     rng = np.random.default_rng(seed)
-    good = total = 0
+    good = {'learned': 0, 'census': 0}
+    total = 0
     with torch.no_grad():
         for s in scenes:
-            d = s.refs[0][1] * 4  # view1 -> view5
-            for y in rng.integers(10, d.shape[0] - 10, rows_per_scene):
-                band = lambda v: torch.from_numpy(
-                    np.pad(s.views[v][y - 4:y + 5], ((0, 0), (4, 4)), mode='edge'))[None, None]
-                fl, fr = net(band(1))[0, :, 0], net(band(5))[0, :, 0]  # C x W
+            ref, d, _, _, factors = s.refs[0]
+            other = max(factors, key=lambda v: factors[v])
+            d = d * factors[other]
+            shifts = min(128, int(np.ceil(d.max())) + 8, d.shape[1] - 1)
+            for y in rng.integers(4, d.shape[0] - 4, rows_per_scene):
+                band = lambda v: np.pad(s.views[v], ((4, 4), (4, 4)), mode='edge')[y:y + 9]
+                t = lambda a: torch.from_numpy(a)[None, None]
+                fl, fo = net(t(band(ref)))[0, :, 0].numpy(), net(t(band(other)))[0, :, 0].numpy()
+                cl, co = census(band(ref)[1:-1]), census(band(other)[1:-1])
                 w = fl.shape[1]
-                best = np.full(w, -1)
-                score = np.full(w, -np.inf)
-                for sh in range(128):
-                    sim = np.full(w, -np.inf)
-                    sim[sh:] = (fl[:, sh:] * fr[:, :w - sh]).sum(0).numpy()
-                    better = sim > score
-                    score[better], best[better] = sim[better], sh
-                valid = d[y] > 0
-                good += int((np.abs(best - d[y]) <= 1)[valid].sum())
-                total += int(valid.sum())
-    return good / max(total, 1)
+                for kind, cost in (('learned', lambda sh: -(fl[:, sh:] * fo[:, :w - sh]).sum(0)),
+                                   ('census', lambda sh: (cl[sh:] != co[:w - sh]).sum(1))):
+                    best, score = np.full(w, -1), np.full(w, np.inf)
+                    for sh in range(shifts):
+                        c = np.full(w, np.inf)
+                        c[sh:] = cost(sh)
+                        better = c < score
+                        score[better], best[better] = c[better], sh
+                    good[kind] += int((np.abs(best - d[y]) <= 1)[d[y] > 0].sum())
+                total += int((d[y] > 0).sum())
+    return {k: v / max(total, 1) for k, v in good.items()}
 
 
 def save(net, path, meta):
@@ -216,8 +270,12 @@ def main():
     torch.set_num_threads(env('THREADS', 2))
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    train = [Scene(s) for s in SETS if s.split('/')[1] not in held]
-    val = [Scene(s) for s in SETS if s.split('/')[1] in held]
+    rendered = os.environ.get('RENDERED')
+    if rendered:  # a `tristereo synth` folder: its train.txt samples, test.txt held out
+        train, val = rendered_scenes(rendered, 'train.txt'), rendered_scenes(rendered, 'test.txt')
+    else:
+        train = [middlebury_scene(s) for s in SETS if s.split('/')[1] not in held]
+        val = [middlebury_scene(s) for s in SETS if s.split('/')[1] in held]
     net = Features(channels, layers)
     k = 2 * layers + 1
     opt = torch.optim.Adam(net.parameters(), lr=lr)
@@ -226,7 +284,7 @@ def main():
     sampler = Sampler(train, k, rng)
     val_batches = [Sampler(val, k, np.random.default_rng(7)).batch(2048, train=False)
                    for _ in range(2)] if val else []
-    meta = {'sets': [s.name for s in train], 'held_out': sorted(held), 'steps': 0,
+    meta = {'sets': [s.name for s in train], 'first_loss': None, 'held_out': sorted(held), 'steps': 0,
             'channels': channels, 'layers': layers, 'batch': batch, 'lr': lr, 'seed': seed}
     stop = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
@@ -241,8 +299,11 @@ def main():
         opt.step()
         sched.step()
         run = 0.98 * run + 0.02 * loss.item() if step > 1 else loss.item()
+        if step == 1:
+            meta['first_loss'] = loss.item()
         meta['steps'] = step
         if step % 500 == 0 or step == steps or stop:
+            meta['loss'] = run
             line = f'step {step}/{steps} loss {run:.4f} ({time.time() - start:.0f} s)'
             if val_batches:
                 with torch.no_grad():
@@ -255,8 +316,11 @@ def main():
         if stop:
             break
     if val:
-        meta['held_out_row_accuracy'] = row_accuracy(net, val)
-        print(f'held-out row accuracy (within 1 px): {meta["held_out_row_accuracy"]:.4f}')
+        acc = row_accuracy(net, val)
+        meta['held_out_row_accuracy'], meta['held_out_census_row_accuracy'] = acc['learned'], acc[
+            'census']
+        print(f'held-out row accuracy (best shift within 1 px): learned {acc["learned"]:.4f}, '
+              f'census {acc["census"]:.4f}')
     meta['seconds'] = round(time.time() - start)
     save(net, out, meta)
     print(f'wrote {out}')

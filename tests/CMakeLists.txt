@@ -128,6 +128,13 @@ add_test(NAME validation_curve_script
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/validation_curve_check.py
                  ${PROJECT_SOURCE_DIR})
 
+# scripts/train_matching_cost.py on rendered scenes: the loss falls, the held-out matching beats
+# census's, and the tool runs the file it writes.
+add_test(NAME matching_cost_training
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/matching_cost_training_check.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tristereo>)
+set_tests_properties(matching_cost_training PROPERTIES TIMEOUT 300)
+
 # eval --report rendered by headless Chromium: every embedded image decodes (skipped without it).
 add_test(NAME report_in_browser
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/report_in_browser.sh $<TARGET_FILE:tristereo>

@@ -22,6 +22,7 @@
 #include "eval/evaluation.h"
 #include "eval/html_report.h"
 #include "infer/color_map.h"
+#include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
 #include "infer/network_method.h"
 #include "infer/predictor.h"
@@ -53,7 +54,8 @@ struct EvalOptions {
   double hint_density = 0.05;
   VetoModelNames veto_models;  // none | bundled | a file, for triples and for pairs
   double matcher_range = 0;    // the classical matchers' range; 0: from the ground truth
-  TriSgmOptions tri_sgm;       // its tunable settings; views, ratio, range and fill set per sample
+  // Its tunable settings; views, ratio, range and fill set per sample.
+  TriSgmOptions tri_sgm = front_end_tri_sgm_options();
   std::string middlebury_views;  // --middlebury-views L,M,R: another rig's triple of a set
 };
 

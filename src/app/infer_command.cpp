@@ -31,6 +31,7 @@
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/color_map.h"
+#include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
 #include "infer/memory_estimate.h"
 #include "infer/outputs.h"
@@ -58,7 +59,7 @@ struct InferOptions {
   NetworkOptions network;
   std::string method = "net", sgbm_pair = "narrow", views = "both";
   bool fill = false;
-  TriSgmOptions tri_sgm;  // --method tri-sgm's tunable settings
+  TriSgmOptions tri_sgm = front_end_tri_sgm_options();  // --method tri-sgm's tunable settings
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
   std::string frames;              // a rig's recorded frames: frames/left, [middle,] right

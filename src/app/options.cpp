@@ -226,28 +226,21 @@ CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range) {
 
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
-  // --cost-model is read before --cost (CLI11 runs the callbacks in this order), so that --cost
-  // learned loads the bundled network only where no other was named.
+  cmd.add_option_function<std::string>(
+         "--cost", [&o](const std::string& name) { o.cost = parse_tri_sgm_cost(name); },
+         "tri-sgm: each pair's matching cost: auto (learned where both pairs of a triple are "
+         "matched, census for a stereo pair: each where it won under cross-validation), census "
+         "(9x7 census distances) or learned (the similarity of a small network's features of "
+         "both views, trained on patches of the Middlebury multi-view sets: docs/tri_sgm.md)")
+      ->default_str(tri_sgm_cost_name(o.cost))
+      ->check(CLI::IsMember({"census", "learned", "auto"}))
+      ->group(group);
   cmd.add_option_function<std::string>(
          "--cost-model",
          [&o](const std::string& name) { o.cost_network = named_cost_network(name); },
-         "tri-sgm: the learned cost's network (with --cost learned): bundled "
-         "(data/weights/cost_network.json) or a file of scripts/train_matching_cost.py")
+         "tri-sgm: the learned cost's network: bundled (data/weights/cost_network.json) or a "
+         "file of scripts/train_matching_cost.py")
       ->default_str("bundled")
-      ->group(group);
-  cmd.add_option_function<std::string>(
-         "--cost",
-         [&o](const std::string& name) {
-           o.cost = parse_tri_sgm_cost(name);
-           if (o.cost == TriSgmCost::kLearned && !o.cost_network) {
-             o.cost_network = named_cost_network("bundled");
-           }
-         },
-         "tri-sgm: each pair's matching cost: census (9x7 census distances) or learned (the "
-         "similarity of a small network's features of both views, trained on patches of the "
-         "Middlebury multi-view sets: docs/tri_sgm.md)")
-      ->default_str(tri_sgm_cost_name(o.cost))
-      ->check(CLI::IsMember({"census", "learned"}))
       ->group(group);
   cmd.add_option("--learned-scale", o.learned_scale,
                  "tri-sgm: the learned pair cost is this times (1 - similarity), at most 63 (the "

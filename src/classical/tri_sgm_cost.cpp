@@ -309,7 +309,7 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
     throw Error("tri-sgm: the views differ in size");
   }
   // Each view's census, or its learned features.
-  const bool learned = o.cost == TriSgmCost::kLearned;
+  const bool learned = effective_tri_sgm_cost(o.cost, o.views) == TriSgmCost::kLearned;
   const int census16 = learned ? static_cast<int>(std::lround(16 * o.census_weight)) : 16;
   const auto census = [&](const cv::Mat& v, bool used) {
     return used && census16 > 0 ? census_transform(v) : CensusImage{};

@@ -10,6 +10,7 @@
 #include "core/clock.h"
 #include "core/error.h"
 #include "core/threads.h"
+#include "infer/cost_network_file.h"
 #include "infer/memory_estimate.h"
 
 namespace tristereo {
@@ -106,7 +107,10 @@ class TriSgmMethod : public DisparityMethod {
     const int full = classical_range(s, settings_.range);
     o.threads = tool_threads();
     // The whole range's memory, so that a stream that widens its range later still fits.
-    check_classical("tri-sgm", full, tri_sgm_peak_bytes(s.left.size().area(), full), s,
+    const TriSgmViews views = s.binocular ? TriSgmViews::kWide : o.views;
+    const bool learned = effective_tri_sgm_cost(o.cost, views) == TriSgmCost::kLearned;
+    const int channels = learned ? o.cost_network->channels() : 0;
+    check_classical("tri-sgm", full, tri_sgm_peak_bytes(s.left.size().area(), full, channels), s,
                     settings_.max_memory_mb, t);
     o.maxdisp = seed_.range(full);
     const auto t0 = std::chrono::steady_clock::now();
@@ -171,10 +175,12 @@ int seeded_range(const cv::Mat& previous, int full) {
 std::unique_ptr<DisparityMethod> make_disparity_method(
     const MethodSettings& settings,
     const std::function<std::unique_ptr<DisparityMethod>()>& network) {
-  settings.validate();
-  if (settings.method == "net") return network();
-  if (settings.method == "sgbm") return std::make_unique<SgbmMethod>(settings);
-  return std::make_unique<TriSgmMethod>(settings);
+  MethodSettings m = settings;
+  if (m.method == "tri-sgm") m.tri_sgm = with_cost_network(m.tri_sgm);
+  m.validate();
+  if (m.method == "net") return network();
+  if (m.method == "sgbm") return std::make_unique<SgbmMethod>(m);
+  return std::make_unique<TriSgmMethod>(m);
 }
 
 }  // namespace tristereo

@@ -52,8 +52,11 @@ double network_peak_bytes(double pixels, int64_t maxdisp) {
 }
 
 // Measured 226, 383 and 1,010 MB at the same sizes (maxdisp 128), 572 MB at maxdisp 256.
-double tri_sgm_peak_bytes(double pixels, int64_t maxdisp) {
-  return 175 * kMB + pixels * (70.0 + 4.8 * static_cast<double>(maxdisp));
+double tri_sgm_peak_bytes(double pixels, int64_t maxdisp, int learned_channels) {
+  // The learned cost's floats: three views' features and the two planes of a layer's input and
+  // output while they are computed.
+  return 175 * kMB + pixels * (70.0 + 4.8 * static_cast<double>(maxdisp) +
+                               4.0 * 5 * static_cast<double>(learned_channels));
 }
 
 // Measured 314 MB at 640x480, maxdisp 256.

@@ -14,8 +14,9 @@ namespace tristereo {
 // the process's own libraries and weights included: the cost volumes and hourglass at a quarter
 // of the resolution and the full-resolution regression grow with H x W x maxdisp.
 double network_peak_bytes(double pixels, int64_t maxdisp);
-// The same for tri-sgm (its matching cost and aggregation, D x H x W) and OpenCV's SGBM.
-double tri_sgm_peak_bytes(double pixels, int64_t maxdisp);
+// The same for tri-sgm (its matching cost and aggregation, D x H x W; with the learned cost,
+// `learned_channels` features per pixel of each view beside them) and OpenCV's SGBM.
+double tri_sgm_peak_bytes(double pixels, int64_t maxdisp, int learned_channels = 0);
 double sgbm_peak_bytes(double pixels, int64_t maxdisp);
 
 // What this process may hold: the lower of the memory the system has available (MemAvailable,

@@ -333,7 +333,7 @@ class PythonMatcher {
     settings_.tri_sgm.views = parse_tri_sgm_views(views);
     settings_.tri_sgm.fill = fill;
     settings_.tri_sgm.cost = parse_tri_sgm_cost(cost);
-    if (settings_.tri_sgm.cost == TriSgmCost::kLearned) {
+    if (method == "tri-sgm" && settings_.tri_sgm.cost != TriSgmCost::kCensus) {
       settings_.tri_sgm.cost_network = named_cost_network(cost_model);
     }
     settings_.sgbm_pair = parse_sgbm_pair(pair);
@@ -505,15 +505,15 @@ void bind_matcher(py::module_& m) {
            py::arg("method") = "tri-sgm", py::arg("maxdisp") = kDefaultMaxdisp,
            py::arg("ratio") = 2.0, py::arg("views") = "both", py::arg("fill") = false,
            py::arg("pair") = "narrow", py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
-           py::arg("cost") = tri_sgm_cost_name(TriSgmOptions{}.cost),
-           py::arg("cost_model") = "bundled",
+           py::arg("cost") = kDefaultTriSgmCost, py::arg("cost_model") = "bundled",
            "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
            "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
            "or narrow; fill (tri-sgm): fill holes along rows by the background (else 0 = unknown); "
            "pair (sgbm): "
            "narrow or wide; max_memory_mb: refuse a call whose estimated peak exceeds it (0: what "
-           "the machine has free); cost (tri-sgm): census or learned (a small network's "
-           "features, cost_model: bundled or a file of scripts/train_matching_cost.py)")
+           "the machine has free); cost (tri-sgm): auto (learned for triples, census "
+           "for pairs), census or learned (a small network's features; cost_model: bundled or a "
+           "file of scripts/train_matching_cost.py)")
       .def("match", &PythonMatcher::match, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images as Predictor.predict takes them; without middle, a stereo pair (its one pair). "

@@ -63,8 +63,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.predictor.agreement.veto_model = named_veto_model(kDefaultVetoModel);
   s.predictor.agreement.pair_veto_model = named_pair_veto_model(kDefaultPairVetoModel);
   int maxdisp = 0;
-  std::string views = "both", cost = tri_sgm_cost_name(s.method.tri_sgm.cost),
-              cost_model = "bundled";
+  std::string views = "both", cost = kDefaultTriSgmCost, cost_model = "bundled";
   read_param(nh, "method", s.method.method);
   read_param(nh, "maxdisp", maxdisp);
   read_param(nh, "views", views);
@@ -92,7 +91,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
   s.method.tri_sgm.views = parse_tri_sgm_views(views);
   s.method.tri_sgm.cost = parse_tri_sgm_cost(cost);
-  if (s.method.tri_sgm.cost == TriSgmCost::kLearned) {
+  if (s.method.method == "tri-sgm" && s.method.tri_sgm.cost != TriSgmCost::kCensus) {
     s.method.tri_sgm.cost_network = named_cost_network(cost_model);
   }
   s.method.validate();

@@ -332,7 +332,7 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.output.find("profile"), std::string::npos);
   // Refused before the work, naming the cause: more memory than --max-memory allows (with the
-  // estimate), a veto model that is not there (for triples or for pairs).
+  // estimate), a veto model or a cost network that is not there, a cost of no name.
   const std::string tsukuba = testing::source_path("data/samples/middlebury2001/tsukuba/");
   const std::string views = " --left " + tsukuba + "scene1.row3.col3.png --right " + tsukuba +
                             "scene1.row3.col5.png --out " + dir.file("refused");
@@ -341,7 +341,10 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
       {"--max-memory 100 --method tri-sgm --maxdisp 128", {"on 384x288", "needs about"}},
       {"--max-memory 100 --method sgbm --maxdisp 128", {"on 384x288", "needs about"}},
       {"--matcher-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}},
-      {"--matcher-pair-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}}};
+      {"--matcher-pair-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}},
+      {"--method tri-sgm --cost learned --cost-model /nonexistent_cost.json",
+       {"/nonexistent_cost.json"}},
+      {"--method tri-sgm --cost sift", {"--cost", "sift"}}};
   for (const auto& [arguments, says] : refused) {
     r = run_cli("infer " + arguments + views, dir);
     EXPECT_NE(r.status, 0) << arguments;

@@ -86,37 +86,72 @@ TEST(CostNetwork, MismatchedLayersAreAnErrorNamingTheLayer) {
 }
 
 // The learned cost from its definition, in double: twice (the wide pair alone) the rounded
-// scale * (1 - <f_L(x), f_R(x - d)>), at most 63, 126 where x - d leaves the image.
+// scale * (1 - <f_L(x), f_R(x - d)>), plus the census distance weighted by census_weight, at most
+// 63; 126 where x - d leaves the image.
 TEST(CostNetwork, LearnedCostEqualsANaiveLoopOverTheFeatures) {
   const CostNetwork n = random_network(2, 8, 6);
   const cv::Mat l = texture(9, 40, 7), r = texture(9, 40, 8);
-  TriSgmOptions o;
-  o.maxdisp = 12;
-  o.views = TriSgmViews::kWide;
-  o.cost = TriSgmCost::kLearned;
-  o.cost_network = std::make_shared<const CostNetwork>(n);
-  o.gradient_weight = 0;
-  o.learned_scale = 20;
-  const Volume<uint8_t> cost = tri_sgm_cost({l, cv::Mat(), r}, o);
   const CostFeatures fl = cost_features(n, l, 1, CostNetworkKernel::kReference),
                      fr = cost_features(n, r, 1, CostNetworkKernel::kReference);
-  int exact = 0, total = 0;
-  for (int y = 0; y < 9; ++y)
-    for (int x = 0; x < 40; ++x)
-      for (int d = 0; d < 12; ++d) {
-        int expected = 126;
-        if (x - d >= 0) {
-          double s = 0;
-          for (int c = 0; c < 8; ++c)
-            s += double(fl.row(y)[c * 40 + x]) * double(fr.row(y)[c * 40 + x - d]);
-          expected = 2 * static_cast<int>(std::min(63.0, std::floor(20 * (1 - s) + 0.5)));
+  const CensusImage cl = census_transform(l), cr = census_transform(r);
+  for (const double census_weight : {0.0, 0.5}) {
+    TriSgmOptions o;
+    o.maxdisp = 12;
+    o.views = TriSgmViews::kWide;
+    o.cost = TriSgmCost::kLearned;
+    o.cost_network = std::make_shared<const CostNetwork>(n);
+    o.gradient_weight = 0;
+    o.learned_scale = 20;
+    o.census_weight = census_weight;
+    const Volume<uint8_t> cost = tri_sgm_cost({l, cv::Mat(), r}, o);
+    int exact = 0, total = 0;
+    for (int y = 0; y < 9; ++y)
+      for (int x = 0; x < 40; ++x)
+        for (int d = 0; d < 12; ++d) {
+          int expected = 126;
+          if (x - d >= 0) {
+            double s = 0;
+            for (int c = 0; c < 8; ++c)
+              s += double(fl.row(y)[c * 40 + x]) * double(fr.row(y)[c * 40 + x - d]);
+            const double hamming = __builtin_popcountll(cl.at(y, x) ^ cr.at(y, x - d));
+            const double learned = std::floor(20 * (1 - s) + 0.5);
+            expected = 2 * static_cast<int>(
+                               std::min(63.0, learned + std::floor(census_weight * hamming + 0.5)));
+          }
+          const int got = cost.at(y, x)[d];
+          ASSERT_LE(std::abs(got - expected), 2) << y << " " << x << " " << d;
+          exact += got == expected;
+          ++total;
         }
-        const int got = cost.at(y, x)[d];
-        ASSERT_LE(std::abs(got - expected), 2) << y << " " << x << " " << d;
-        exact += got == expected;
-        ++total;
-      }
-  EXPECT_GE(exact, total - 3);  // float sums may round the other way at a half
+    EXPECT_GE(exact, total - 3) << census_weight;  // float sums may round the other way at a half
+  }
+}
+
+// auto: the learned cost where both pairs are matched, census where one pair is.
+TEST(CostNetwork, AutoIsLearnedForTriplesAndCensusForPairs) {
+  cv::Mat views[3];
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat grey = texture(24, 64, 11 + i), rgb;
+    cv::cvtColor(grey, rgb, cv::COLOR_GRAY2RGB);
+    rgb.convertTo(views[i], CV_32FC3, 1 / 255.0);
+  }
+  TriSgmOptions o;
+  o.maxdisp = 16;
+  o.cost_network = std::make_shared<const CostNetwork>(random_network(2, 4, 12));
+  const auto run = [&](TriSgmCost cost, const cv::Mat& middle) {
+    TriSgmOptions c = o;
+    c.cost = cost;
+    return tri_sgm(views[0], middle, views[2], c).disparity;
+  };
+  const auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return cv::norm(a, b, cv::NORM_INF) == 0;
+  };
+  EXPECT_TRUE(same(run(TriSgmCost::kAuto, views[1]), run(TriSgmCost::kLearned, views[1])));
+  EXPECT_FALSE(same(run(TriSgmCost::kAuto, views[1]), run(TriSgmCost::kCensus, views[1])));
+  EXPECT_TRUE(same(run(TriSgmCost::kAuto, cv::Mat()), run(TriSgmCost::kCensus, cv::Mat())));
+  EXPECT_FALSE(same(run(TriSgmCost::kAuto, cv::Mat()), run(TriSgmCost::kLearned, cv::Mat())));
+  EXPECT_EQ(parse_tri_sgm_cost(tri_sgm_cost_name(TriSgmCost::kAuto)), TriSgmCost::kAuto);
+  EXPECT_THROW(parse_tri_sgm_cost("sift"), std::exception);
 }
 
 // The features equal those of the training script's network (PyTorch's convolutions) on the

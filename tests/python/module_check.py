@@ -143,15 +143,15 @@ moved = np.abs(ru.disparity - rn.disparity)
 check(moved.max() > 1e-2 and moved.max() <= 1 + 1e-4,
       f'matcher_agreement: moves some values, by at most 1 px ({moved.max():.3f})')
 # The background holes (the default) change tri-sgm's holes alone, to the farther of their
-# neighbours: the same tri-sgm (the network's range, 128, both pairs) through the Matcher marks
-# them, and its filled output has those values.
+# neighbours: the same tri-sgm (the network's range, 128, both pairs, census as the network's
+# check runs it) through the Matcher marks them, and its filled output has those values.
 background = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, matcher_trust=0,
                                  matcher_veto=0, matcher_veto_model='none')
 rb = background.predict(views['left'], views['middle'], views['right']).disparity
 changed = np.abs(rb - rn.disparity) > 1e-6
-holes = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2).match(
+holes = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2, cost='census').match(
     views['left'], views['middle'], views['right']).disparity == 0
-filled = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2, fill=True).match(
+filled = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2, fill=True, cost='census').match(
     views['left'], views['middle'], views['right']).disparity
 check(changed.any() and not (changed & ~holes).any() and
       float(np.abs(rb - filled)[holes & (filled > 0)].max()) <= 1e-6,
@@ -364,6 +364,19 @@ check(np.array_equal(rt.disparity, tristereo.read_pfm(os.path.join(out_tri, 'dis
       np.array_equal(rt.confidence, tristereo.read_pfm(os.path.join(out_tri, 'confidence.pfm'))),
       'Matcher tri-sgm: infer --method tri-sgm\'s disparity and confidence')
 check(rt.disparity.std() > 0.5 and rt.depth is None, 'Matcher: a map that varies; no rig, no depth')
+learned = tristereo.Matcher('tri-sgm', maxdisp=48, cost='learned').match(
+    views['left'], views['middle'], views['right'])
+out_learned = infer_classical('tri-sgm', ('left', 'middle', 'right'), '--cost', 'learned')
+census = tristereo.Matcher('tri-sgm', maxdisp=48, cost='census').match(
+    views['left'], views['middle'], views['right'])
+check(np.array_equal(learned.disparity,
+                     tristereo.read_pfm(os.path.join(out_learned, 'disparity.pfm'))) and
+      np.array_equal(learned.disparity, rt.disparity) and
+      not np.array_equal(learned.disparity, census.disparity),
+      'Matcher tri-sgm cost=learned: infer --cost learned\'s disparity, the default (auto) on a '
+      'triple, not census\'s')
+check(raises(tristereo.Error, "'sift'", lambda: tristereo.Matcher(cost='sift')),
+      'Matcher: an unknown cost names it')
 sg = tristereo.Matcher('sgbm', maxdisp=48, pair='wide')
 rs = sg.match(views['left'], right=views['right'], rig=rig)
 out_sg = infer_classical('sgbm', ('left', 'right'), '--pair', 'wide')
