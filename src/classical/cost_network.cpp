@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -67,48 +68,97 @@ Planes conv_reference(const Planes& in, const CostNetwork::Layer& l, bool relu) 
   return out;
 }
 
-// Up to four output channels of one output row: each input row is read once for all of them
-// and the loops over x are contiguous, so that they vectorise.
-template <int kBlock>
-inline __attribute__((always_inline)) void conv_row_block(const Planes& in,
-                                                          const CostNetwork::Layer& l, int o0,
-                                                          int y, bool relu, Planes& out) {
-  const int w = out.width;
-  float* acc[kBlock];
-  for (int j = 0; j < kBlock; ++j) {
-    acc[j] = out.row(o0 + j, y);
-    std::fill(acc[j], acc[j] + w, l.bias.at<float>(0, o0 + j));
-  }
+// kOut output channels over kTile columns of one output row: the accumulators stay in vector
+// registers, and each input value loaded serves kOut multiply-adds. `w` holds the block's
+// weights tap-major (w[t * kOut + j]: tap t = input * 9 + row * 3 + column, output o0 + j).
+constexpr int kTile = 16;
+using Tile = float __attribute__((vector_size(kTile * sizeof(float))));
+template <int kOut>
+inline __attribute__((always_inline)) void conv_tile(const Planes& in, const float* __restrict w,
+                                                     const float* bias, int y, int x0, bool relu,
+                                                     float* const* out_rows) {
+  Tile acc[kOut];
+  for (int j = 0; j < kOut; ++j) acc[j] = Tile{} + bias[j];
   for (int i = 0; i < in.channels; ++i)
     for (int ky = 0; ky < 3; ++ky) {
-      const float* r = in.row(i, y + ky);
-      for (int kx = 0; kx < 3; ++kx) {
-        float k[kBlock];
-        for (int j = 0; j < kBlock; ++j) k[j] = l.weight.at<float>(o0 + j, i * 9 + ky * 3 + kx);
-        const float* __restrict src = r + kx;
-        for (int j = 0; j < kBlock; ++j) {
-          float* __restrict a = acc[j];
-          const float kj = k[j];
-          for (int x = 0; x < w; ++x) a[x] += kj * src[x];
-        }
+      const float* r = in.row(i, y + ky) + x0;
+      for (int kx = 0; kx < 3; ++kx, w += kOut) {
+        Tile v;
+        std::memcpy(&v, r + kx, sizeof v);  // unaligned
+        for (int j = 0; j < kOut; ++j) acc[j] += w[j] * v;
       }
     }
-  if (relu)
-    for (int j = 0; j < kBlock; ++j)
-      for (int x = 0; x < w; ++x) acc[j][x] = std::max(acc[j][x], 0.0f);
+  for (int j = 0; j < kOut; ++j) {
+    if (relu) acc[j] = acc[j] > 0 ? acc[j] : Tile{};
+    std::memcpy(out_rows[j] + x0, &acc[j], sizeof(Tile));
+  }
 }
 
+// One output row's channels o0 .. o0 + kOut - 1, tile by tile (the last tile ends at the row's
+// end, overlapping the one before where the width is no multiple of kTile; rows narrower than a
+// tile take the scalar loop).
+template <int kOut>
+inline __attribute__((always_inline)) void conv_row_block(const Planes& in,
+                                                          const std::vector<float>& w,
+                                                          const float* bias, int o0, int y,
+                                                          bool relu, Planes& out) {
+  float* rows[kOut];
+  for (int j = 0; j < kOut; ++j) rows[j] = out.row(o0 + j, y);
+  const int width = out.width;
+  if (width < kTile) {
+    for (int j = 0; j < kOut; ++j)
+      for (int x = 0; x < width; ++x) {
+        float s = bias[j];
+        for (int t = 0; t < in.channels * 9; ++t)
+          s += w[size_t(t) * kOut + j] * in.row(t / 9, y + t % 9 / 3)[x + t % 3];
+        rows[j][x] = relu ? std::max(s, 0.0f) : s;
+      }
+    return;
+  }
+  for (int x0 = 0;; x0 += kTile) {
+    x0 = std::min(x0, width - kTile);
+    conv_tile<kOut>(in, w.data(), bias, y, x0, relu, rows);
+    if (x0 == width - kTile) break;
+  }
+}
+
+// A layer's weights for the fast kernel: blocks of 8 output channels (then 4, then 1), each
+// tap-major.
+struct BlockedWeights {
+  struct Block {
+    int first, size;
+    std::vector<float> weight, bias;
+  };
+  std::vector<Block> blocks;
+  explicit BlockedWeights(const CostNetwork::Layer& l) {
+    const int taps = l.inputs() * 9;
+    for (int o = 0; o < l.outputs();) {
+      const int n = l.outputs() - o >= 8 ? 8 : l.outputs() - o >= 4 ? 4 : 1;
+      Block b{o, n, std::vector<float>(size_t(taps) * n), std::vector<float>(n)};
+      for (int j = 0; j < n; ++j) {
+        b.bias[j] = l.bias.at<float>(0, o + j);
+        for (int t = 0; t < taps; ++t) b.weight[size_t(t) * n + j] = l.weight.at<float>(o + j, t);
+      }
+      blocks.push_back(std::move(b));
+      o += n;
+    }
+  }
+};
+
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void conv_row(
-    const Planes& in, const CostNetwork::Layer& l, int y, bool relu, Planes& out) {
-  int o = 0;
-  for (; o + 4 <= out.channels; o += 4) conv_row_block<4>(in, l, o, y, relu, out);
-  for (; o < out.channels; ++o) conv_row_block<1>(in, l, o, y, relu, out);
+    const Planes& in, const BlockedWeights& bw, int y, bool relu, Planes& out) {
+  for (const auto& b : bw.blocks) {
+    if (b.size == 8) conv_row_block<8>(in, b.weight, b.bias.data(), b.first, y, relu, out);
+    if (b.size == 4) conv_row_block<4>(in, b.weight, b.bias.data(), b.first, y, relu, out);
+    if (b.size == 1) conv_row_block<1>(in, b.weight, b.bias.data(), b.first, y, relu, out);
+  }
 }
 
 Planes conv_fast(const Planes& in, const CostNetwork::Layer& l, bool relu, int threads) {
   Planes out(l.outputs(), in.height - 2, in.width - 2);
+  const BlockedWeights bw(l);
   parallel_for(out.height, threads,
-               [&](int64_t y) { conv_row(in, l, static_cast<int>(y), relu, out); });
+               [&](int64_t y) { conv_row(in, bw, static_cast<int>(y), relu, out); });
   return out;
 }
 

@@ -7,7 +7,7 @@
 // aggregation, selection and filters stay tri-sgm's. scripts/train_matching_cost.py trains it.
 //
 // One dispatch point between the reference (plain loops in double, the oracle) and the fast
-// kernel (rows of floats, four output channels at a time): CostNetworkKernel.
+// kernel (tiles of 16 columns by 8 output channels in vector registers): CostNetworkKernel.
 
 #include <vector>
 
