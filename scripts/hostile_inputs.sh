@@ -127,11 +127,11 @@ expect "a path with \$(...) and quotes is a path" ok \
 [ -e pwned ] && { echo "FAIL a command ran from a path"; failures=$((failures + 1)); }
 
 # --- Weights ------------------------------------------------------------------------------------
-expect "NaN weights" "nan.pt: '.*' holds NaN or infinite" "$tool" infer --weights nan.pt "${small[@]}" --out o
-expect "int64 weights" "int.pt: '.*' holds Long values" "$tool" infer --weights int.pt "${small[@]}" --out o
-expect "a pickle nested 100,000 deep" "deep.pt: malformed pickle \\(nested more than 1000" "$tool" infer --weights deep.pt "${small[@]}" --out o
-expect "a deep structure left below the result" "dropped.pt" "$tool" infer --weights dropped.pt "${small[@]}" --out o
-expect "missing weights" "missing.pt" "$tool" infer --weights missing.pt "${small[@]}" --out o
+expect "NaN weights" "nan.pt: '.*' holds NaN or infinite" "$tool" infer --method net --weights nan.pt "${small[@]}" --out o
+expect "int64 weights" "int.pt: '.*' holds Long values" "$tool" infer --method net --weights int.pt "${small[@]}" --out o
+expect "a pickle nested 100,000 deep" "deep.pt: malformed pickle \\(nested more than 1000" "$tool" infer --method net --weights deep.pt "${small[@]}" --out o
+expect "a deep structure left below the result" "dropped.pt" "$tool" infer --method net --weights dropped.pt "${small[@]}" --out o
+expect "missing weights" "missing.pt" "$tool" infer --method net --weights missing.pt "${small[@]}" --out o
 
 # --- Images -------------------------------------------------------------------------------------
 expect "a truncated JPEG" "truncated.jpg" "$tool" infer --method tri-sgm --maxdisp 32 --left truncated.jpg --right small_r.png --out o
@@ -139,7 +139,7 @@ expect "an empty image file" "empty.png" "$tool" infer --left empty.png --right 
 expect "a folder as an image" "folder.png.*folder" "$tool" infer --left folder.png --right small_r.png --out o
 expect "/dev/null as an image" "/dev/null" "$tool" infer --left /dev/null --right small_r.png --out o
 expect "views of different sizes" "differ in size" "$tool" infer --left small_l.png --right "$R" --out o
-expect "7x5 views for the network" "below the network's smallest" "$tool" infer --left tiny_l.png --middle tiny_m.png --right tiny_r.png --out o
+expect "7x5 views for the network" "below the network's smallest" "$tool" infer --method net --left tiny_l.png --middle tiny_m.png --right tiny_r.png --out o
 expect "7x5 views for tri-sgm" "7 px wide" "$tool" infer --method tri-sgm --left tiny_l.png --right tiny_r.png --out o
 
 # --- Numbers ------------------------------------------------------------------------------------

@@ -226,6 +226,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real.pt
               ${PROJECT_SOURCE_DIR}/data/weights/tristereo_real_pair.pt
               ${PROJECT_SOURCE_DIR}/data/weights/veto_triple.json
               ${PROJECT_SOURCE_DIR}/data/weights/veto_pair.json
+              ${PROJECT_SOURCE_DIR}/data/weights/cost_network.json
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data/weights)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/demo ${PROJECT_SOURCE_DIR}/data/samples
         DESTINATION ${CMAKE_INSTALL_DATADIR}/tristereo/data)

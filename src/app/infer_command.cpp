@@ -57,8 +57,8 @@ namespace {
 
 struct InferOptions {
   NetworkOptions network;
-  std::string method = "net", sgbm_pair = "narrow", views = "both";
-  bool fill = false;
+  std::string method = kDefaultMethod, sgbm_pair = "narrow", views = "both";
+  bool fill = true;  // tri-sgm's holes filled: a dense map, as the network's
   TriSgmOptions tri_sgm = front_end_tri_sgm_options();  // --method tri-sgm's tunable settings
   std::string left, middle, right;
   std::string list, root, dataset = "carla";
@@ -568,6 +568,10 @@ void run_infer(const InferOptions& o) {
   if (o.method != "net" && o.hints_given && o.hints != "none") {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
+  if (o.method != "net" && (!o.network.weights.empty() || !o.network.pair_weights.empty())) {
+    throw Error("infer: --weights and --pair-weights are the network's: add --method net (the "
+                "default method is " + std::string(kDefaultMethod) + ")");
+  }
   const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;
   const int streams = static_cast<int>(!o.list.empty()) + static_cast<int>(!o.frames.empty()) +
                       static_cast<int>(!o.video.empty()) + static_cast<int>(o.stdin_requests);
@@ -618,7 +622,8 @@ void run_demo(const DemoOptions& o) {
   const std::string synth_dir = data_root() + "/data/demo/synthetic";
   const RigGeometry synth_rig = read_rig(synth_dir + "/rig.json");
   const std::unique_ptr<DisparityMethod> method = make_method(io, &synth_rig);
-  spdlog::info("weights {} (maxdisp {})", bundled_weights_path(), method->maxdisp());
+  spdlog::info("method {} (cost {}, maxdisp {}; learned cost {})", method->label(),
+               tri_sgm_cost_name(io.tri_sgm.cost), method->maxdisp(), bundled_cost_network_path());
 
   Sample synth;
   synth.id = "synthetic";
@@ -697,17 +702,19 @@ void add_infer_rig(CLI::App& cmd, InferOptions& o) {
 // Which method, and the classical ones' settings.
 void add_infer_method(CLI::App& cmd, InferOptions& o) {
   cmd.add_option("--method", o.method,
-                 "net (TriStereoNet), sgbm (OpenCV StereoSGBM on one pair) or tri-sgm "
-                 "(multi-baseline semi-global matching of all three views, writes "
-                 "confidence.pfm); the classical ones search [0, --maxdisp) on the wide scale")
+                 "tri-sgm (multi-baseline semi-global matching of all three views on a learned "
+                 "cost, writes confidence.pfm; the default, which won under cross-validation), "
+                 "net (TriStereoNet checked by tri-sgm) or sgbm (OpenCV StereoSGBM on one pair); "
+                 "the classical ones search [0, --maxdisp) on the wide scale")
       ->capture_default_str();
   cmd.add_option("--views", o.views,
                  "with --method tri-sgm: both (trinocular), wide (L-R) or narrow (L-M) pair")
       ->capture_default_str();
-  cmd.add_flag(
-      "--fill", o.fill,
-      "with --method tri-sgm: fill holes along rows by the background, the farther of their two "
-      "neighbours (else 0 = unknown)");
+  cmd.add_flag("--fill,!--no-fill", o.fill,
+               "with --method tri-sgm: fill holes along rows by the background, the farther of "
+               "their two neighbours (the default; --no-fill: 0 = unknown; confidence.pfm is 0 "
+               "at the filled pixels either way)")
+      ->capture_default_str();
   cmd.add_option("--pair", o.sgbm_pair,
                  "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
                  "pair always uses its one pair")

@@ -18,9 +18,16 @@
 
 namespace tristereo {
 
+// The method `infer`, the ROS node and the demo run unless told: tri-sgm (its cost auto: learned
+// for triples, census for pairs). Under cross-validation by scene over the 17 Middlebury sets it
+// beat census tri-sgm; the network checked by tri-sgm could not be cross-validated (its weights
+// trained on 13 of the sets and its checks were chosen on the other four), and on real scenes
+// none of this was made on it lost to tri-sgm, 18 times slower (docs/pipeline.md).
+inline constexpr const char* kDefaultMethod = "tri-sgm";
+
 // What a method is asked for: the names `--method` takes, and their settings.
 struct MethodSettings {
-  std::string method = "net";  // net | sgbm | tri-sgm
+  std::string method = kDefaultMethod;  // net | sgbm | tri-sgm
   double ratio = 2.0;          // b_LR / b_LM of the rig the samples come from (classical methods)
   // The classical methods' search on the wide scale: [0, range) px (rounded up to 16); 0: from
   // each sample's ground truth (the next multiple of 16 above 1.1 times its largest disparity, the

@@ -503,12 +503,14 @@ void bind_matcher(py::module_& m) {
       .def(py::init<const std::string&, int, double, const std::string&, bool, const std::string&,
                     int, double, const std::string&, const std::string&>(),
            py::arg("method") = "tri-sgm", py::arg("maxdisp") = kDefaultMaxdisp,
-           py::arg("ratio") = 2.0, py::arg("views") = "both", py::arg("fill") = false,
+           py::arg("ratio") = 2.0, py::arg("views") = "both", py::arg("fill") = true,
            py::arg("pair") = "narrow", py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
            py::arg("cost") = kDefaultTriSgmCost, py::arg("cost_model") = "bundled",
            "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
            "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
-           "or narrow; fill (tri-sgm): fill holes along rows by the background (else 0 = unknown); "
+           "or narrow; fill (tri-sgm): fill holes along rows by the background (the default, as "
+           "infer's; "
+           "False: 0 = unknown); "
            "pair (sgbm): "
            "narrow or wide; max_memory_mb: refuse a call whose estimated peak exceeds it (0: what "
            "the machine has free); cost (tri-sgm): auto (learned for triples, census "

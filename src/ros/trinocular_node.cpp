@@ -67,6 +67,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   read_param(nh, "method", s.method.method);
   read_param(nh, "maxdisp", maxdisp);
   read_param(nh, "views", views);
+  s.method.tri_sgm.fill = true;  // as infer's: a dense map, the filled pixels' confidence 0
   read_param(nh, "fill", s.method.tri_sgm.fill);
   read_param(nh, "cost", cost);
   read_param(nh, "cost_model", cost_model);

@@ -129,8 +129,8 @@ TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
   ASSERT_EQ(run_cli("export --format checkpoint --fp16 --maxdisp 32 --out " + dir.file("w.pt"), dir)
                 .status,
             0);
-  r = run_cli("infer --weights " + dir.file("w.pt") + " --calib " + dir.file("out/calib.yaml") +
-                  raw + " --out " + dir.file("o"),
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + " --calib " +
+                  dir.file("out/calib.yaml") + raw + " --out " + dir.file("o"),
               dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir.file("o/depth.pfm"))) << r.output;
@@ -292,10 +292,10 @@ TEST(Cli, WeightsRunAtTheRangeAndRatioTheCommandLineNames) {
                     dir)
                 .status,
             0);
-  r = run_cli("infer --weights " + dir.file("c.pt") + " --ratio 3 --rig " + dir.file("s/rig.json") +
-                  " --left " + dir.file("s/Left/000000.png") + " --middle " +
-                  dir.file("s/Middle/000000.png") + " --right " + dir.file("s/Right/000000.png") +
-                  " --out " + dir.file("o"),
+  r = run_cli("infer --method net --weights " + dir.file("c.pt") + " --ratio 3 --rig " +
+                  dir.file("s/rig.json") + " --left " + dir.file("s/Left/000000.png") +
+                  " --middle " + dir.file("s/Middle/000000.png") + " --right " +
+                  dir.file("s/Right/000000.png") + " --out " + dir.file("o"),
               dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("contradicts"), std::string::npos) << r.output;
@@ -340,8 +340,10 @@ TEST(Cli, BadInputIsAClearErrorWithNonZeroExit) {
       {"--max-memory 100 --method net --maxdisp 128", {"on 384x288", "needs about"}},
       {"--max-memory 100 --method tri-sgm --maxdisp 128", {"on 384x288", "needs about"}},
       {"--max-memory 100 --method sgbm --maxdisp 128", {"on 384x288", "needs about"}},
-      {"--matcher-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}},
-      {"--matcher-pair-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}},
+      {"--method net --matcher-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}},
+      {"--method net --matcher-pair-veto-model /nonexistent_veto.json", {"/nonexistent_veto.json"}},
+      {"--weights " + testing::source_path("data/weights/tristereo_real.pt"),
+       {"--weights", "add --method net"}},
       {"--method tri-sgm --cost learned --cost-model /nonexistent_cost.json",
        {"/nonexistent_cost.json"}},
       {"--method tri-sgm --cost sift", {"--cost", "sift"}}};
@@ -434,7 +436,7 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
   const std::string views = " --left " + dir.file("s/Left/000000.png") + " --middle " +
                             dir.file("s/Middle/000000.png") + " --right " +
                             dir.file("s/Right/000000.png");
-  Result r = run_cli("-v infer --weights " + dir.file("w.pt") + views + " --rig " +
+  Result r = run_cli("-v infer --method net --weights " + dir.file("w.pt") + views + " --rig " +
                          dir.file("s/rig.json") + " --gt " + dir.file("s/Disparity/000000.pfm") +
                          " --out " + dir.file("o"),
                      dir);
@@ -445,20 +447,23 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
                         "points.ply", "error.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("o/") + f))) << f;
   }
-  r = run_cli("infer --weights " + dir.file("w.pt") + " --left " + dir.file("s/Left/000000.png") +
-                  " --right " + dir.file("s/Right/000000.png") + " --out " + dir.file("pair"),
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + " --left " +
+                  dir.file("s/Left/000000.png") + " --right " + dir.file("s/Right/000000.png") +
+                  " --out " + dir.file("pair"),
               dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("binocular"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.file("pair/points.ply")));  // no rig
-  r = run_cli("infer --weights " + dir.file("w.pt") + " --left " + dir.file("s/Left/000000.png") +
-                  " --right " + testing::source_path("docs/sample/synthetic_preview.png") +
-                  " --out " + dir.file("bad"),
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + " --left " +
+                  dir.file("s/Left/000000.png") + " --right " +
+                  testing::source_path("docs/sample/synthetic_preview.png") + " --out " +
+                  dir.file("bad"),
               dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("differ in size"), std::string::npos) << r.output;
-  r = run_cli("infer --weights " + dir.file("w.pt") + " --list " + dir.file("s/train.txt") +
-                  " --root " + dir.file("s") + " --out " + dir.file("many"),
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + " --list " +
+                  dir.file("s/train.txt") + " --root " + dir.file("s") + " --out " +
+                  dir.file("many"),
               dir);
   EXPECT_EQ(r.status, 0) << r.output;
 }
@@ -489,8 +494,8 @@ TEST(Cli, AStreamOfFramesWritesWhatTheFramesGiveOneByOne) {
   };
   for (const std::string method : {"net", "tri-sgm"}) {
     if (method == "tri-sgm") fs::remove_all(dir.file("f/middle"));  // stereo pairs
-    const std::string common =
-        " --weights " + dir.file("w.pt") + " --method " + method + " --maxdisp 32";
+    const std::string common = (method == "net" ? " --weights " + dir.file("w.pt") : "") +
+                               " --method " + method + " --maxdisp 32";
     Result r = run_cli("infer" + common + " --frames " + dir.file("f") + " --out " +
                            dir.file("stream_" + method) + " --json " + dir.file("stats.json"),
                        dir);
@@ -537,7 +542,7 @@ TEST(Cli, RequestsOnStandardInputAreAnsweredOneALineAndABadOneDoesNotStopTheRest
                                           << by_json.dump() << "\n"
                                           << dir.file("nope.png") << " a b\nonly_one.png\n"
                                           << views("000002", false) << "\n";
-  const std::string common = " --weights " + dir.file("w.pt") + " --maxdisp 32";
+  const std::string common = " --method net --weights " + dir.file("w.pt") + " --maxdisp 32";
   const int status = std::system((std::string(TRISTEREO_BINARY) + " infer" + common +
                                   " --stdin --out " + dir.file("served") + " --json " +
                                   dir.file("stats.json") + " <" + dir.file("requests.txt") + " >" +
@@ -736,7 +741,8 @@ TEST(Cli, HintsFromAFileOrTriSgmGuideTheNetworkAndBadOnesAreNamed) {
   const std::string views = " --left " + dir.file("s/Left/000000.png") + " --middle " +
                             dir.file("s/Middle/000000.png") + " --right " +
                             dir.file("s/Right/000000.png") +
-                            " --matcher-agreement 0 --upscale-target 0 --no-ply --no-color";
+                            " --method net --matcher-agreement 0 --upscale-target 0 --no-ply "
+                            "--no-color";
   // A LiDAR-like file: the truth on every fifth row.
   cv::Mat truth = read_pfm(dir.file("s/Disparity/000000.pfm"));
   cv::Mat hints = cv::Mat::zeros(truth.size(), CV_32F);
@@ -758,11 +764,12 @@ TEST(Cli, HintsFromAFileOrTriSgmGuideTheNetworkAndBadOnesAreNamed) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("small.pfm: hints of 10x10 for a Left view of 96x48"), std::string::npos)
       << r.output;
-  r = run_cli("infer --method sgbm" + views + " --hints tri-sgm --out " + dir.file("b"), dir);
+  const std::string sgbm = views.substr(0, views.find(" --method net"));
+  r = run_cli("infer --method sgbm" + sgbm + " --hints tri-sgm --out " + dir.file("b"), dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--hints guides the network"), std::string::npos) << r.output;
-  r = run_cli("infer --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + " --hints " +
-                  dir.file("hints.pfm") + " --out " + dir.file("b"),
+  r = run_cli("infer --method net --list " + dir.file("s/train.txt") + " --root " + dir.file("s") +
+                  " --hints " + dir.file("hints.pfm") + " --out " + dir.file("b"),
               dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--hints FILE is for one sample"), std::string::npos) << r.output;
@@ -802,7 +809,7 @@ TEST(Cli, PairWeightsRunTheStereoPairsAndNotTheTriples) {
   const std::string right = " --right " + dir.file("s/Right/000000.png");
   const std::string middle = " --middle " + dir.file("s/Middle/000000.png");
   auto infer = [&](const std::string& args, const std::string& out) {
-    const Result r = run_cli("infer " + args + " --out " + dir.file(out), dir);
+    const Result r = run_cli("infer --method net " + args + " --out " + dir.file(out), dir);
     EXPECT_EQ(r.status, 0) << r.output;
     return read_pfm(dir.file(out + "/disparity.pfm"));
   };
@@ -818,9 +825,9 @@ TEST(Cli, PairWeightsRunTheStereoPairsAndNotTheTriples) {
   EXPECT_EQ(cv::norm(infer("--pair-weights none --weights " + dir.file("w.pt") + left + right, "f"),
                      pair_w, cv::NORM_INF),
             0);
-  const Result r = run_cli(
-      "infer --pair-weights " + dir.file("missing.pt") + left + right + " --out " + dir.file("g"),
-      dir);
+  const Result r = run_cli("infer --method net --pair-weights " + dir.file("missing.pt") + left +
+                               right + " --out " + dir.file("g"),
+                           dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--pair-weights"), std::string::npos) << r.output;
 }
@@ -909,8 +916,8 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("o/disparity.pfm")));
   EXPECT_NE(r.output.find("EPE"), std::string::npos) << r.output;
   // The network writes its confidence too; --min-confidence writes the rest as unknown (0).
-  r = run_cli("infer --weights " + dir.file("w.pt") + views + " --min-confidence 0.99 --out " +
-                  dir.file("n"),
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + views +
+                  " --min-confidence 0.99 --out " + dir.file("n"),
               dir);
   ASSERT_EQ(r.status, 0) << r.output;
   const cv::Mat conf = read_pfm(dir.file("n/confidence.pfm"));
@@ -919,12 +926,14 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   EXPECT_EQ(cv::countNonZero((conf < 0.99) & (disp != 0)), 0);
   // The network's disparity is refined by default: --refine-radius 0 gives the network's own
   // output, another disparity with the same confidence; a radius out of range is refused.
-  ASSERT_EQ(run_cli("infer --weights " + dir.file("w.pt") + views + " --out " + dir.file("r1"), dir)
+  ASSERT_EQ(run_cli("infer --method net --weights " + dir.file("w.pt") + views + " --out " +
+                        dir.file("r1"),
+                    dir)
                 .status,
             0);
-  r = run_cli(
-      "infer --weights " + dir.file("w.pt") + views + " --refine-radius 0 --out " + dir.file("r0"),
-      dir);
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + views +
+                  " --refine-radius 0 --out " + dir.file("r0"),
+              dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_GT(cv::norm(read_pfm(dir.file("r0/disparity.pfm")), read_pfm(dir.file("r1/disparity.pfm")),
                      cv::NORM_L1),
@@ -932,13 +941,13 @@ TEST(Cli, EvalAndInferRunTheClassicalMatchersOnTheSamePixelsAsTheNetwork) {
   EXPECT_EQ(cv::norm(read_pfm(dir.file("r0/confidence.pfm")),
                      read_pfm(dir.file("r1/confidence.pfm")), cv::NORM_INF),
             0);
-  r = run_cli("infer --weights " + dir.file("w.pt") + views + " --refine-radius -1 --out " +
-                  dir.file("bad"),
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + views +
+                  " --refine-radius -1 --out " + dir.file("bad"),
               dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--refine-radius"), std::string::npos) << r.output;
-  r = run_cli("infer --weights " + dir.file("w.pt") + views + " --matcher-agreement 20 --out " +
-                  dir.file("bad"),
+  r = run_cli("infer --method net --weights " + dir.file("w.pt") + views +
+                  " --matcher-agreement 20 --out " + dir.file("bad"),
               dir);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("--matcher-agreement"), std::string::npos) << r.output;

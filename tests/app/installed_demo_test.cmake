@@ -16,13 +16,23 @@ execute_process(COMMAND ${WORK}/moved/bin/tristereo --threads 2 demo --out ${WOR
 if(NOT status EQUAL 0)
   message(FATAL_ERROR "the installed demo failed (${status}):\n${out}\n${err}")
 endif()
-string(FIND "${out}${err}" "${WORK}/moved/share/tristereo/data/weights/tristereo_real.pt" at)
+string(FIND "${out}${err}" "${WORK}/moved/share/tristereo/data/weights/cost_network.json" at)
 if(at EQUAL -1)
-  message(FATAL_ERROR "the installed demo did not use the moved prefix's weights:\n${out}\n${err}")
+  message(FATAL_ERROR "the installed demo did not use the moved prefix's learned cost:\n${out}\n${err}")
+endif()
+# The network, run from the moved prefix, finds its weights and pair weights there.
+execute_process(COMMAND ${WORK}/moved/bin/tristereo --threads 2 -v infer --method net
+                        --left ${WORK}/moved/share/tristereo/data/demo/synthetic/left.png
+                        --right ${WORK}/moved/share/tristereo/data/demo/synthetic/right.png
+                        --out ${WORK}/net
+                WORKING_DIRECTORY ${WORK}
+                RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "the installed network failed (${status}):\n${out}\n${err}")
 endif()
 string(FIND "${out}${err}" "${WORK}/moved/share/tristereo/data/weights/tristereo_real_pair.pt" at)
 if(at EQUAL -1)
-  message(FATAL_ERROR "the installed demo did not load the moved prefix's pair weights:\n${out}\n${err}")
+  message(FATAL_ERROR "the installed network did not load the moved prefix's pair weights:\n${out}\n${err}")
 endif()
 # The installed Python module finds the same weights.
 file(GLOB module_dir LIST_DIRECTORIES true ${WORK}/moved/lib/python3*/dist-packages)

@@ -163,6 +163,7 @@ TEST(DisparityMethod, ASeededStreamSearchesThePreviousFramesRangeAfterItsFirst) 
     EXPECT_EQ(seeded->maxdisp(), 64);  // what its colour maps and scores span
   }
   MethodSettings net;
+  net.method = "net";
   net.seed_range = true;
   EXPECT_THROW(net.validate(), Error);
 }

@@ -73,7 +73,7 @@ def main():
         # The exported graph is the network: compared without infer's edge refinement, its
         # upscaling of small disparities, its estimate near the mode (the graph's is the
         # soft-argmin), tri-sgm's agreement and its hints.
-        args = [tristereo, '--threads', '2', 'infer', '--precision', 'fp32', '--refine-radius', '0',
+        args = [tristereo, '--threads', '2', 'infer', '--method', 'net', '--precision', 'fp32', '--refine-radius', '0',
                 '--upscale-target', '0', '--estimate-radius', '0', '--matcher-agreement', '0',
                 '--hints', 'none',
                 '--out', out, '--left', os.path.join(work, 'left.png'),

@@ -60,7 +60,7 @@ for name, col in (('left', 3), ('middle', 4), ('right', 5)):
 
 def infer(*names):
     out = os.path.join(work, 'infer_' + '_'.join(names))
-    args = [tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out,
+    args = [tristereo_binary, '--threads', '2', 'infer', '--method', 'net', '--precision', 'fp32', '--out', out,
             '--upscale-target', '0']
     for n in names:
         args += [f'--{n}', paths[n]]
@@ -119,7 +119,7 @@ check(raises(tristereo.Error, 'differ', lambda: p.predict(
 raw = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0, upscale_target=0,
                           matcher_agreement=0, hints='none')
 out = os.path.join(work, 'infer_raw')
-subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out,
+subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--method', 'net', '--precision', 'fp32', '--out', out,
                 '--refine-radius', '0', '--upscale-target', '0', '--matcher-agreement', '0',
                 '--hints', 'none']
                + [a for n in ('left', 'middle', 'right')
@@ -149,7 +149,7 @@ background = tristereo.Predictor(precision='fp32', threads=2, upscale_target=0, 
                                  matcher_veto=0, matcher_veto_model='none')
 rb = background.predict(views['left'], views['middle'], views['right']).disparity
 changed = np.abs(rb - rn.disparity) > 1e-6
-holes = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2, cost='census').match(
+holes = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2, cost='census', fill=False).match(
     views['left'], views['middle'], views['right']).disparity == 0
 filled = tristereo.Matcher('tri-sgm', maxdisp=128, threads=2, fill=True, cost='census').match(
     views['left'], views['middle'], views['right']).disparity
@@ -200,7 +200,7 @@ check(raises(tristereo.Error, 'upscale', lambda: tristereo.Predictor(upscale_tar
 mean = tristereo.Predictor(precision='fp32', threads=2, refine_radius=0, upscale_target=0,
                            estimate_radius=0)
 out0 = os.path.join(work, 'infer_mean')
-subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', out0,
+subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--method', 'net', '--precision', 'fp32', '--out', out0,
                 '--refine-radius', '0', '--upscale-target', '0', '--estimate-radius', '0']
                + [a for n in ('left', 'middle', 'right') for a in (f'--{n}', paths[n])],
                check=True, capture_output=True)
@@ -216,7 +216,7 @@ hints[::4, ::4] = 20.0
 hints_path = os.path.join(work, 'hints.pfm')
 tristereo.write_pfm(hints_path, hints)
 outh = os.path.join(work, 'infer_hints')
-subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--precision', 'fp32', '--out', outh,
+subprocess.run([tristereo_binary, '--threads', '2', 'infer', '--method', 'net', '--precision', 'fp32', '--out', outh,
                 '--refine-radius', '0', '--upscale-target', '0', '--matcher-agreement', '0',
                 '--hints', hints_path]
                + [a for n in ('left', 'middle', 'right') for a in (f'--{n}', paths[n])],
