@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The README's accuracy table: the network as users run it (WEIGHTS, default the bundled weights;
-# PAIR_WEIGHTS for stereo pairs), the network without hints, the SGBM baseline's pairs and tri-sgm
-# on the held-out sets, every row measured by `tristereo eval` on the same pixels, the classical
+# The README's accuracy table: tri-sgm as users run it (the default: its cost auto, learned for
+# triples and census for pairs), the network checked by tri-sgm (--method net; WEIGHTS, default the
+# bundled weights; PAIR_WEIGHTS for stereo pairs), the network without hints, the SGBM baseline's
+# pairs on the held-out sets, every row measured by `tristereo eval` on the same pixels, the classical
 # matchers at the network's range (RANGE, default 128) with their holes filled. Prints a Markdown
-# table (EPE, D1, bad-2, seconds per image); the eval JSON files stay in $OUT (default
+# table (EPE, D1, bad-2, the share over 20 px, seconds per image); the eval JSON files stay in $OUT (default
 # /tmp/accuracy).
 # Needs ../shared/data (the Middlebury and KITTI sets).
 set -euo pipefail
@@ -42,18 +43,20 @@ rows = [("synthetic", "20 held-out synthetic scenes, mixed families (320×160, s
         ("kitti", "KITTI 2015 000000, pair mode")]
 def cells(j, m):
     if m not in j:
-        return ["–"] * 4
+        return ["–"] * 5
     r = j[m]["mean/img"]
-    return [f"{r['epe']:.2f}", f"{r['d1']:.2f}", f"{r['bad2']:.2f}", f"{j[m]['seconds_per_image']:.1f}"]
-print("| set | method | EPE px | D1 % | bad-2 % | s / image |")
-print("|---|---|---:|---:|---:|---:|")
+    return [f"{r['epe']:.2f}", f"{r['d1']:.2f}", f"{r['bad2']:.2f}", f"{r['gross']:.2f}",
+            f"{j[m]['seconds_per_image']:.2f}"]
+print("| set | method | EPE px | D1 % | bad-2 % | > 20 px % | s / image |")
+print("|---|---|---:|---:|---:|---:|---:|")
 for key, label in rows:
     j = json.load(open(f"{out}/{key}.json"))
     nohints = f"{out}/{key}_nohints.json"
     n = json.load(open(nohints)) if os.path.exists(nohints) else {}
     sgbm = j.get("sgbm_best", "sgbm_wide")
-    for name, src, m in (("**tristereo** (default)", j, "net"), ("network without hints", n, "net"),
-                         ("tri-sgm", j, "tri_sgm"), (f"SGBM ({sgbm[5:]} pair)", j, sgbm)):
+    for name, src, m in (("**tri-sgm** (default)", j, "tri_sgm"),
+                         ("network checked by tri-sgm (`--method net`)", j, "net"),
+                         ("network without hints", n, "net"), (f"SGBM ({sgbm[5:]} pair)", j, sgbm)):
         if m not in src:
             continue
         print("| " + " | ".join([label, name, *cells(src, m)]) + " |")

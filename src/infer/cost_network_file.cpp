@@ -37,13 +37,7 @@ void check_fields(const nlohmann::json& j, const std::string& path) {
 }  // namespace
 
 CostNetwork parse_cost_network(const std::string& text, const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!j.is_object()) throw Error(path + ": a cost network is a JSON object");
+  const nlohmann::json j = parse_json_object(text, path, "a cost network");
   check_fields(j, path);
   const auto& layers = j.contains("layers") ? j["layers"] : nlohmann::json();
   if (!layers.is_array() || layers.empty() || layers.size() > kMaxLayers) {

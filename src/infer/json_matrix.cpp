@@ -42,4 +42,16 @@ cv::Mat parse_json_matrix(const nlohmann::json& j, bool rows, const std::string&
   return m;
 }
 
+nlohmann::json parse_json_object(const std::string& text, const std::string& path,
+                                 const std::string& kind) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw Error(path + ": " + kind + " is a JSON object");
+  return j;
+}
+
 }  // namespace tristereo

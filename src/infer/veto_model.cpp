@@ -98,13 +98,7 @@ cv::Mat model_inputs(const VetoModel& model, const cv::Mat& features) {
 }  // namespace
 
 VetoModel parse_veto_model(const std::string& text, const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!j.is_object()) throw Error(path + ": a veto model is a JSON object");
+  const nlohmann::json j = parse_json_object(text, path, "a veto model");
   for (const auto& [key, value] : j.items()) {
     if (key != "format" && key != "version" && key != "features" && key != "threshold" &&
         key != "layers") {
