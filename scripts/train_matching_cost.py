@@ -20,7 +20,8 @@ With RENDERED=DIR (a `tristereo synth` folder) it trains on that folder's train.
 instead (Left against Middle and Right) and holds out its test.txt samples.
 
 Environment: STEPS (20000), BATCH (256), CHANNELS (16), LAYERS (4), LR (0.002), SEED (0),
-THREADS (2), DATA (../shared/data), RENDERED.
+THREADS (2), DATA (../shared/data), RENDERED, POS_JITTER (0.4 px), NEG_LOW and NEG_HIGH (1.5, 8
+px).
 """
 import json
 import math
@@ -41,7 +42,6 @@ SETS = ['middlebury2005/' + s for s in 'Art Books Dolls Laundry Moebius Reindeer
     'middlebury2006/' + s for s in
     'Baby2 Baby3 Bowling2 Cloth2 Cloth3 Cloth4 Lampshade2 Midd2 Monopoly Rocks2 Wood2'.split()]
 MARGIN = 0.2
-NEG_LOW, NEG_HIGH, POS_JITTER = 1.5, 8.0, 0.4
 FORMAT = 'tristereo-cost-network'
 
 
@@ -50,6 +50,12 @@ def env(name, default, kind=int):
         return kind(os.environ.get(name, default))
     except ValueError:
         sys.exit(f'{name}={os.environ[name]}: expected a {kind.__name__}')
+
+
+# The positive's jitter and the negative's distance (px of the pair, before the longest
+# baselines' scaling).
+POS_JITTER = env('POS_JITTER', 0.4, float)
+NEG_LOW, NEG_HIGH = env('NEG_LOW', 1.5, float), env('NEG_HIGH', 8.0, float)
 
 
 def grey(path):
@@ -285,7 +291,8 @@ def main():
     val_batches = [Sampler(val, k, np.random.default_rng(7)).batch(2048, train=False)
                    for _ in range(2)] if val else []
     meta = {'sets': [s.name for s in train], 'first_loss': None, 'held_out': sorted(held), 'steps': 0,
-            'channels': channels, 'layers': layers, 'batch': batch, 'lr': lr, 'seed': seed}
+            'channels': channels, 'layers': layers, 'batch': batch, 'lr': lr, 'seed': seed,
+            'pos_jitter': POS_JITTER, 'neg': [NEG_LOW, NEG_HIGH]}
     stop = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     start, run = time.time(), 0.0

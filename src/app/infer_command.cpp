@@ -569,8 +569,10 @@ void run_infer(const InferOptions& o) {
     throw Error("infer: --hints guides the network; --method " + o.method + " takes none");
   }
   if (o.method != "net" && (!o.network.weights.empty() || !o.network.pair_weights.empty())) {
-    throw Error("infer: --weights and --pair-weights are the network's: add --method net (the "
-                "default method is " + std::string(kDefaultMethod) + ")");
+    throw Error(
+        "infer: --weights and --pair-weights are the network's: add --method net (the "
+        "default method is " +
+        std::string(kDefaultMethod) + ")");
   }
   const bool hint_file = o.method == "net" && hint_source(o.hints) == HintSource::kSample;
   const int streams = static_cast<int>(!o.list.empty()) + static_cast<int>(!o.frames.empty()) +
@@ -713,8 +715,7 @@ void add_infer_method(CLI::App& cmd, InferOptions& o) {
   cmd.add_flag("--fill,!--no-fill", o.fill,
                "with --method tri-sgm: fill holes along rows by the background, the farther of "
                "their two neighbours (the default; --no-fill: 0 = unknown; confidence.pfm is 0 "
-               "at the filled pixels either way)")
-      ->capture_default_str();
+               "at the filled pixels either way)");
   cmd.add_option("--pair", o.sgbm_pair,
                  "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
                  "pair always uses its one pair")

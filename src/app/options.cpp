@@ -249,8 +249,9 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
       ->check(CLI::Range(0.001, 1000.0))
       ->group(group);
   cmd.add_option("--census-weight", o.census_weight,
-                 "tri-sgm: with --cost learned, the census distance times this is added to the "
-                 "learned cost (a mix of both; 0: the learned cost alone)")
+                 "tri-sgm: where the learned cost runs (--cost learned, or auto on a triple), the "
+                 "census distance times this is added to it (a mix of both; 0: the learned cost "
+                 "alone)")
       ->capture_default_str()
       ->check(between(0.0, 16.0))
       ->group(group);
