@@ -228,12 +228,12 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
   cmd.add_option_function<std::string>(
          "--cost", [&o](const std::string& name) { o.cost = parse_tri_sgm_cost(name); },
-         "tri-sgm: each pair's matching cost: auto (learned where both pairs of a triple are "
-         "matched, census for a stereo pair: each where it won under cross-validation), census "
-         "(9x7 census distances) or learned (the similarity of a small network's features of "
-         "both views, trained on patches of the Middlebury multi-view sets: docs/tri_sgm.md)")
+         "tri-sgm: each pair's matching cost: learned (the similarity of a small network's "
+         "features of both views, trained on patches of the Middlebury multi-view sets, beside "
+         "the census distance: it won under cross-validation, docs/tri_sgm.md) or census (9x7 "
+         "census distances alone)")
       ->default_str(tri_sgm_cost_name(o.cost))
-      ->check(CLI::IsMember({"census", "learned", "auto"}))
+      ->check(CLI::IsMember({"census", "learned"}))
       ->group(group);
   cmd.add_option_function<std::string>(
          "--cost-model",
@@ -243,15 +243,26 @@ void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
       ->default_str("bundled")
       ->group(group);
   cmd.add_option("--learned-scale", o.learned_scale,
-                 "tri-sgm: the learned pair cost is this times (1 - similarity), at most 63 (the "
-                 "census distances' scale)")
+                 "tri-sgm, where both pairs of a triple are matched: the learned pair cost is this "
+                 "times (1 - similarity), at most 63 (the census distances' scale)")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 1000.0))
       ->group(group);
-  cmd.add_option("--census-weight", o.census_weight,
-                 "tri-sgm: where the learned cost runs (--cost learned, or auto on a triple), the "
-                 "census distance times this is added to it (a mix of both; 0: the learned cost "
-                 "alone)")
+  cmd.add_option(
+         "--census-weight", o.census_weight,
+         "tri-sgm, where both pairs of a triple are matched: the census distance times this "
+         "is added to the learned cost (0: the learned cost alone)")
+      ->capture_default_str()
+      ->check(between(0.0, 16.0))
+      ->group(group);
+  cmd.add_option("--pair-learned-scale", o.pair_learned_scale,
+                 "tri-sgm: --learned-scale where one pair is matched (a stereo pair, --views wide "
+                 "or narrow)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1000.0))
+      ->group(group);
+  cmd.add_option("--pair-census-weight", o.pair_census_weight,
+                 "tri-sgm: --census-weight where one pair is matched")
       ->capture_default_str()
       ->check(between(0.0, 16.0))
       ->group(group);

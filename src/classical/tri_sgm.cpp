@@ -33,33 +33,24 @@ const char* tri_sgm_views_name(TriSgmViews views) {
 TriSgmCost parse_tri_sgm_cost(const std::string& name) {
   if (name == "census") return TriSgmCost::kCensus;
   if (name == "learned") return TriSgmCost::kLearned;
-  if (name == "auto") return TriSgmCost::kAuto;
-  throw Error("tri-sgm cost '" + name + "': expected census, learned or auto");
+  throw Error("tri-sgm cost '" + name + "': expected census or learned");
 }
 
 const char* tri_sgm_cost_name(TriSgmCost cost) {
-  switch (cost) {
-    case TriSgmCost::kLearned:
-      return "learned";
-    case TriSgmCost::kAuto:
-      return "auto";
-    default:
-      return "census";
-  }
-}
-
-TriSgmCost effective_tri_sgm_cost(TriSgmCost cost, TriSgmViews views) {
-  if (cost != TriSgmCost::kAuto) return cost;
-  return views == TriSgmViews::kBoth ? TriSgmCost::kLearned : TriSgmCost::kCensus;
+  return cost == TriSgmCost::kLearned ? "learned" : "census";
 }
 
 void TriSgmOptions::validate() const {
   auto fail = [](const std::string& what) { throw Error("tri-sgm: " + what); };
   if (maxdisp < 2 || maxdisp > 1024) fail("maxdisp must be in 2..1024");
   if (!(ratio >= 1)) fail("the baseline ratio must be at least 1");
-  if (cost != TriSgmCost::kCensus && !cost_network) fail("the learned cost needs its network");
-  if (!(learned_scale > 0 && learned_scale <= 1000)) fail("learned_scale must be in (0, 1000]");
-  if (!(census_weight >= 0 && census_weight <= 16)) fail("census_weight must be in [0, 16]");
+  if (cost == TriSgmCost::kLearned && !cost_network) fail("the learned cost needs its network");
+  for (const double s : {learned_scale, pair_learned_scale}) {
+    if (!(s > 0 && s <= 1000)) fail("learned_scale and pair_learned_scale must be in (0, 1000]");
+  }
+  for (const double w : {census_weight, pair_census_weight}) {
+    if (!(w >= 0 && w <= 16)) fail("census_weight and pair_census_weight must be in [0, 16]");
+  }
   if (p1 < 0 || p2 < p1 || p2 > 2000) fail("need 0 <= P1 <= P2 <= 2000");
   if (p2_gradient < 1) fail("p2_gradient must be positive");
   if (occlusion_penalty < 0) fail("the occlusion penalty must not be negative");
@@ -90,7 +81,6 @@ TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& 
   TriSgmOptions o = options;
   // A stereo pair has no narrow view.
   if (middle.empty() || middle.data == right.data) o.views = TriSgmViews::kWide;
-  o.cost = effective_tri_sgm_cost(o.cost, o.views);
   const TriSgmImages im =
       tri_sgm_images(left, o.views == TriSgmViews::kWide ? cv::Mat() : middle, right);
   const Volume<uint8_t> cost = tri_sgm_cost(im, o);

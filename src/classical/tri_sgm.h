@@ -32,17 +32,11 @@ const char* tri_sgm_views_name(TriSgmViews views);
 
 enum class TriSgmKernel { kReference, kFast };
 
-// What a pair's cost is: the census distance, the learned one (classical/cost_network.h), or
-// auto: the learned one where both pairs of a triple are matched, census where one pair is (a
-// stereo pair, or a triple's one pair). Under cross-validation by scene over the 17 Middlebury
-// sets the learned cost won for triples (EPE 1.047 against 1.151 px, D1 4.06 against 4.57 %) and
-// lost for pairs (1.863 against 1.649; docs/tri_sgm.md).
-enum class TriSgmCost { kCensus, kLearned, kAuto };
-// "census" | "learned" | "auto"; throws Error naming the value otherwise.
+// What a pair's cost is: the census distance, or the learned one (classical/cost_network.h).
+enum class TriSgmCost { kCensus, kLearned };
+// "census" | "learned"; throws Error naming the value otherwise.
 TriSgmCost parse_tri_sgm_cost(const std::string& name);
 const char* tri_sgm_cost_name(TriSgmCost cost);
-// The cost `cost` gives where `views` are matched: census or learned.
-TriSgmCost effective_tri_sgm_cost(TriSgmCost cost, TriSgmViews views);
 
 struct TriSgmOptions {
   int maxdisp = kDefaultMaxdisp;  // wide-scale disparities 0 .. maxdisp - 1
@@ -51,7 +45,7 @@ struct TriSgmOptions {
   // Pair costs are 9 x 7 census Hamming distances (0..63), or the learned cost on the same
   // scale; the matching cost is their sum (or twice the one pair's), 0..126.
   TriSgmCost cost = TriSgmCost::kCensus;
-  std::shared_ptr<const CostNetwork> cost_network;  // the learned cost's network (kLearned, kAuto)
+  std::shared_ptr<const CostNetwork> cost_network;  // the learned cost's network (kLearned)
   // The learned pair cost: scale * (1 - similarity), plus census_weight times the census
   // distance (1/16 steps; 0: the learned cost alone), the gradient term as for census, the sum
   // capped at 63. Chosen on the 13 training sets with the penalties kept (docs/tri_sgm.md): scale
@@ -59,6 +53,18 @@ struct TriSgmOptions {
   // learned cost alone (without the gradient term) and 1.208 / 4.83 for census.
   double learned_scale = 32;
   double census_weight = 0.5;
+  // The same where one pair is matched (a stereo pair, or views kWide or kNarrow), chosen by
+  // cross-validation by scene over the 17 Middlebury sets: the triples' settings lost to census
+  // as pairs (1.863 px / 8.19 % against 1.649 / 7.70), a small learned share on the whole census
+  // distance won (1.631 / 7.64; docs/tri_sgm.md).
+  double pair_learned_scale = 8;
+  double pair_census_weight = 1;
+  double scale_for(TriSgmViews v) const {
+    return v == TriSgmViews::kBoth ? learned_scale : pair_learned_scale;
+  }
+  double census_weight_for(TriSgmViews v) const {
+    return v == TriSgmViews::kBoth ? census_weight : pair_census_weight;
+  }
   int occlusion_penalty = 8;  // a pair whose cost exceeds the other's by more counts as occluded
   // An intensity term added to each pair's census distance (the sum capped at 63): weight times
   // the Birchfield-Tomasi dissimilarity of the grey values, truncated at intensity_cap. Census

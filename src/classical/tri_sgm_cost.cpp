@@ -309,8 +309,9 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
     throw Error("tri-sgm: the views differ in size");
   }
   // Each view's census, or its learned features.
-  const bool learned = effective_tri_sgm_cost(o.cost, o.views) == TriSgmCost::kLearned;
-  const int census16 = learned ? static_cast<int>(std::lround(16 * o.census_weight)) : 16;
+  const bool learned = o.cost == TriSgmCost::kLearned;
+  const int census16 =
+      learned ? static_cast<int>(std::lround(16 * o.census_weight_for(o.views))) : 16;
   const auto census = [&](const cv::Mat& v, bool used) {
     return used && census16 > 0 ? census_transform(v) : CensusImage{};
   };
@@ -321,7 +322,7 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
                     cm = census(im.middle, narrow);
   const CostFeatures fl = features(im.left, true), fr = features(im.right, wide),
                      fm = features(im.middle, narrow);
-  const float scale = static_cast<float>(o.learned_scale);
+  const float scale = static_cast<float>(o.scale_for(o.views));
   // The narrow pair at d / r: integer shift k0 and interpolation weight (1/256) per d.
   std::vector<int> k0(dn), frac(dn);
   for (int d = 0; d < dn; ++d) {

@@ -79,7 +79,7 @@ TriSgmOptions front_end_tri_sgm_options() {
 }
 
 TriSgmOptions with_cost_network(TriSgmOptions o) {
-  if (o.cost != TriSgmCost::kCensus && !o.cost_network)
+  if (o.cost == TriSgmCost::kLearned && !o.cost_network)
     o.cost_network = named_cost_network("bundled");
   return o;
 }

@@ -19,11 +19,12 @@ CostNetwork parse_cost_network(const std::string& text, const std::string& path)
 std::shared_ptr<const CostNetwork> read_cost_network(const std::string& path);
 // What --cost-model names: bundled (bundled_cost_network_path()) or a file.
 std::shared_ptr<const CostNetwork> named_cost_network(const std::string& name);
-// The command line's, Python's and the ROS node's default cost: auto (TriSgmCost::kAuto).
-inline constexpr const char* kDefaultTriSgmCost = "auto";
+// The command line's, Python's and the ROS node's default cost: the learned one (it beat census
+// under cross-validation by scene, as triples and as pairs: docs/tri_sgm.md).
+inline constexpr const char* kDefaultTriSgmCost = "learned";
 // tri-sgm's options as the front ends start from them: the defaults with kDefaultTriSgmCost.
 TriSgmOptions front_end_tri_sgm_options();
-// `o` with the bundled network where its learned (or auto) cost names none (a default that asks for
+// `o` with the bundled network where its learned cost names none (a default that asks for
 // the learned cost, as every front end's does, leaves the network to the one seam that loads it).
 TriSgmOptions with_cost_network(TriSgmOptions o);
 

@@ -107,9 +107,7 @@ class TriSgmMethod : public DisparityMethod {
     const int full = classical_range(s, settings_.range);
     o.threads = tool_threads();
     // The whole range's memory, so that a stream that widens its range later still fits.
-    const TriSgmViews views = s.binocular ? TriSgmViews::kWide : o.views;
-    const bool learned = effective_tri_sgm_cost(o.cost, views) == TriSgmCost::kLearned;
-    const int channels = learned ? o.cost_network->channels() : 0;
+    const int channels = o.cost == TriSgmCost::kLearned ? o.cost_network->channels() : 0;
     check_classical("tri-sgm", full, tri_sgm_peak_bytes(s.left.size().area(), full, channels), s,
                     settings_.max_memory_mb, t);
     o.maxdisp = seed_.range(full);

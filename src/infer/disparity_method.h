@@ -28,7 +28,7 @@ inline constexpr const char* kDefaultMethod = "tri-sgm";
 // What a method is asked for: the names `--method` takes, and their settings.
 struct MethodSettings {
   std::string method = kDefaultMethod;  // net | sgbm | tri-sgm
-  double ratio = 2.0;          // b_LR / b_LM of the rig the samples come from (classical methods)
+  double ratio = 2.0;  // b_LR / b_LM of the rig the samples come from (classical methods)
   // The classical methods' search on the wide scale: [0, range) px (rounded up to 16); 0: from
   // each sample's ground truth (the next multiple of 16 above 1.1 times its largest disparity, the
   // baseline's settings in every accuracy table).

@@ -513,9 +513,9 @@ void bind_matcher(py::module_& m) {
            "False: 0 = unknown); "
            "pair (sgbm): "
            "narrow or wide; max_memory_mb: refuse a call whose estimated peak exceeds it (0: what "
-           "the machine has free); cost (tri-sgm): auto (learned for triples, census "
-           "for pairs), census or learned (a small network's features; cost_model: bundled or a "
-           "file of scripts/train_matching_cost.py)")
+           "the machine has free); cost (tri-sgm): learned (a small network's features "
+           "beside census; cost_model: bundled or a file of scripts/train_matching_cost.py) or "
+           "census")
       .def("match", &PythonMatcher::match, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(),
            "images as Predictor.predict takes them; without middle, a stereo pair (its one pair). "

@@ -86,8 +86,8 @@ TEST(CostNetwork, MismatchedLayersAreAnErrorNamingTheLayer) {
 }
 
 // The learned cost from its definition, in double: twice (the wide pair alone) the rounded
-// scale * (1 - <f_L(x), f_R(x - d)>), plus the census distance weighted by census_weight, at most
-// 63; 126 where x - d leaves the image.
+// scale * (1 - <f_L(x), f_R(x - d)>), plus the census distance weighted by the census weight, at
+// most 63; 126 where x - d leaves the image. One pair is matched: the pair settings hold.
 TEST(CostNetwork, LearnedCostEqualsANaiveLoopOverTheFeatures) {
   const CostNetwork n = random_network(2, 8, 6);
   const cv::Mat l = texture(9, 40, 7), r = texture(9, 40, 8);
@@ -101,8 +101,10 @@ TEST(CostNetwork, LearnedCostEqualsANaiveLoopOverTheFeatures) {
     o.cost = TriSgmCost::kLearned;
     o.cost_network = std::make_shared<const CostNetwork>(n);
     o.gradient_weight = 0;
-    o.learned_scale = 20;
-    o.census_weight = census_weight;
+    o.pair_learned_scale = 20;
+    o.pair_census_weight = census_weight;
+    o.learned_scale = 50;  // the triples' settings, not read here
+    o.census_weight = 2;
     const Volume<uint8_t> cost = tri_sgm_cost({l, cv::Mat(), r}, o);
     int exact = 0, total = 0;
     for (int y = 0; y < 9; ++y)
@@ -127,8 +129,9 @@ TEST(CostNetwork, LearnedCostEqualsANaiveLoopOverTheFeatures) {
   }
 }
 
-// auto: the learned cost where both pairs are matched, census where one pair is.
-TEST(CostNetwork, AutoIsLearnedForTriplesAndCensusForPairs) {
+// Where both pairs are matched the triples' learned settings hold, where one pair is the pairs';
+// the learned cost differs from census either way.
+TEST(CostNetwork, TriplesAndPairsTakeTheirOwnLearnedSettings) {
   cv::Mat views[3];
   for (int i = 0; i < 3; ++i) {
     cv::Mat grey = texture(24, 64, 11 + i), rgb;
@@ -137,21 +140,28 @@ TEST(CostNetwork, AutoIsLearnedForTriplesAndCensusForPairs) {
   }
   TriSgmOptions o;
   o.maxdisp = 16;
+  o.cost = TriSgmCost::kLearned;
   o.cost_network = std::make_shared<const CostNetwork>(random_network(2, 4, 12));
-  const auto run = [&](TriSgmCost cost, const cv::Mat& middle) {
-    TriSgmOptions c = o;
-    c.cost = cost;
+  const auto run = [&](const TriSgmOptions& c, const cv::Mat& middle) {
     return tri_sgm(views[0], middle, views[2], c).disparity;
   };
   const auto same = [](const cv::Mat& a, const cv::Mat& b) {
     return cv::norm(a, b, cv::NORM_INF) == 0;
   };
-  EXPECT_TRUE(same(run(TriSgmCost::kAuto, views[1]), run(TriSgmCost::kLearned, views[1])));
-  EXPECT_FALSE(same(run(TriSgmCost::kAuto, views[1]), run(TriSgmCost::kCensus, views[1])));
-  EXPECT_TRUE(same(run(TriSgmCost::kAuto, cv::Mat()), run(TriSgmCost::kCensus, cv::Mat())));
-  EXPECT_FALSE(same(run(TriSgmCost::kAuto, cv::Mat()), run(TriSgmCost::kLearned, cv::Mat())));
-  EXPECT_EQ(parse_tri_sgm_cost(tri_sgm_cost_name(TriSgmCost::kAuto)), TriSgmCost::kAuto);
-  EXPECT_THROW(parse_tri_sgm_cost("sift"), std::exception);
+  TriSgmOptions pair_changed = o, triple_changed = o, census = o;
+  pair_changed.pair_learned_scale = 40;
+  pair_changed.pair_census_weight = 0;
+  triple_changed.learned_scale = 8;
+  triple_changed.census_weight = 1;
+  census.cost = TriSgmCost::kCensus;
+  EXPECT_TRUE(same(run(o, views[1]), run(pair_changed, views[1])));
+  EXPECT_FALSE(same(run(o, views[1]), run(triple_changed, views[1])));
+  EXPECT_FALSE(same(run(o, views[1]), run(census, views[1])));
+  EXPECT_TRUE(same(run(o, cv::Mat()), run(triple_changed, cv::Mat())));
+  EXPECT_FALSE(same(run(o, cv::Mat()), run(pair_changed, cv::Mat())));
+  EXPECT_FALSE(same(run(o, cv::Mat()), run(census, cv::Mat())));
+  EXPECT_EQ(parse_tri_sgm_cost(tri_sgm_cost_name(TriSgmCost::kLearned)), TriSgmCost::kLearned);
+  EXPECT_THROW(parse_tri_sgm_cost("auto"), std::exception);
 }
 
 // The features equal those of the training script's network (PyTorch's convolutions) on the

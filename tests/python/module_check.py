@@ -373,8 +373,8 @@ check(np.array_equal(learned.disparity,
                      tristereo.read_pfm(os.path.join(out_learned, 'disparity.pfm'))) and
       np.array_equal(learned.disparity, rt.disparity) and
       not np.array_equal(learned.disparity, census.disparity),
-      'Matcher tri-sgm cost=learned: infer --cost learned\'s disparity, the default (auto) on a '
-      'triple, not census\'s')
+      'Matcher tri-sgm cost=learned: infer --cost learned\'s disparity, the default, not '
+      'census\'s')
 check(raises(tristereo.Error, "'sift'", lambda: tristereo.Matcher(cost='sift')),
       'Matcher: an unknown cost names it')
 sg = tristereo.Matcher('sgbm', maxdisp=48, pair='wide')
