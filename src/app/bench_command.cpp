@@ -167,7 +167,7 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     // The learned cost beside census, with the bundled network.
     TriSgmOptions learned = tri;
     learned.cost = TriSgmCost::kLearned;
-    learned.cost_network = named_cost_network("bundled");
+    learned = with_cost_network(learned);
     const auto times =
         time_interleaved(o.runs, {[&] { sgbm_disparity(s.left, s.narrow_view(), s.right, narrow); },
                                   [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, wide); },

@@ -78,9 +78,8 @@ TriSgmOptions front_end_tri_sgm_options() {
   return o;
 }
 
-TriSgmOptions with_cost_network(TriSgmOptions o) {
-  if (o.cost == TriSgmCost::kLearned && !o.cost_network)
-    o.cost_network = named_cost_network("bundled");
+TriSgmOptions with_cost_network(TriSgmOptions o, const std::string& model) {
+  if (o.cost == TriSgmCost::kLearned && !o.cost_network) o.cost_network = named_cost_network(model);
   return o;
 }
 

@@ -24,8 +24,10 @@ std::shared_ptr<const CostNetwork> named_cost_network(const std::string& name);
 inline constexpr const char* kDefaultTriSgmCost = "learned";
 // tri-sgm's options as the front ends start from them: the defaults with kDefaultTriSgmCost.
 TriSgmOptions front_end_tri_sgm_options();
-// `o` with the bundled network where its learned cost names none (a default that asks for
-// the learned cost, as every front end's does, leaves the network to the one seam that loads it).
-TriSgmOptions with_cost_network(TriSgmOptions o);
+// `o` with the network `model` names (bundled or a file: named_cost_network) where its learned
+// cost has none; census options come back as they are. make_disparity_method calls it, so a
+// default that asks for the learned cost leaves the bundled network to that one seam; the Python
+// module and the node call it where they are built, so that a bad `cost_model` is refused there.
+TriSgmOptions with_cost_network(TriSgmOptions o, const std::string& model = "bundled");
 
 }  // namespace tristereo

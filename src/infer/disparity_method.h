@@ -18,11 +18,12 @@
 
 namespace tristereo {
 
-// The method `infer`, the ROS node and the demo run unless told: tri-sgm (its cost auto: learned
-// for triples, census for pairs). Under cross-validation by scene over the 17 Middlebury sets it
-// beat census tri-sgm; the network checked by tri-sgm could not be cross-validated (its weights
-// trained on 13 of the sets and its checks were chosen on the other four), and on real scenes
-// none of this was made on it lost to tri-sgm, 18 times slower (docs/pipeline.md).
+// The method `infer`, the ROS node and the demo run unless told: tri-sgm on the learned cost
+// (infer/cost_network_file.h, kDefaultTriSgmCost). Under cross-validation by scene over the 17
+// Middlebury sets it beat census tri-sgm as triples and as pairs; the network checked by tri-sgm
+// could not be cross-validated (its weights trained on 13 of the sets and its checks were chosen on
+// the other four), and on real scenes none of this was made on it lost to tri-sgm, 18 times slower
+// (docs/pipeline.md).
 inline constexpr const char* kDefaultMethod = "tri-sgm";
 
 // What a method is asked for: the names `--method` takes, and their settings.

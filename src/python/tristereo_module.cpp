@@ -333,9 +333,7 @@ class PythonMatcher {
     settings_.tri_sgm.views = parse_tri_sgm_views(views);
     settings_.tri_sgm.fill = fill;
     settings_.tri_sgm.cost = parse_tri_sgm_cost(cost);
-    if (method == "tri-sgm" && settings_.tri_sgm.cost != TriSgmCost::kCensus) {
-      settings_.tri_sgm.cost_network = named_cost_network(cost_model);
-    }
+    if (method == "tri-sgm") settings_.tri_sgm = with_cost_network(settings_.tri_sgm, cost_model);
     settings_.sgbm_pair = parse_sgbm_pair(pair);
     settings_.max_memory_mb = max_memory_mb;
     settings_.validate();

@@ -92,8 +92,8 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
   s.method.tri_sgm.views = parse_tri_sgm_views(views);
   s.method.tri_sgm.cost = parse_tri_sgm_cost(cost);
-  if (s.method.method == "tri-sgm" && s.method.tri_sgm.cost != TriSgmCost::kCensus) {
-    s.method.tri_sgm.cost_network = named_cost_network(cost_model);
+  if (s.method.method == "tri-sgm") {
+    s.method.tri_sgm = with_cost_network(s.method.tri_sgm, cost_model);
   }
   s.method.validate();
   parse_precision(s.precision);  // an Error naming the value
