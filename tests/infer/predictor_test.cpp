@@ -115,7 +115,7 @@ TEST(Predictor, TheMostConfidentHalfOfHeldOutSyntheticPixelsHasFarLessError) {
   }
   const SparsificationCurve c = SparsificationCurve::mean(curves);
   // Measured 1.90 px for the most confident half against 3.33 px for all (0.57; with the
-  // upscaled run 2.79 against 4.77): the target of half is not met by this measure on
+  // upscaled run 2.79 against 4.77): the target of half is not met by this measure on
   // these scenes (on the real validation sets the bundled weights reach 0.70 against 3.51 px);
   // the bound keeps what it does achieve.
   EXPECT_LE(c.epe[4], 0.65 * c.epe[9]) << "50 %: " << c.epe[4] << " px, all: " << c.epe[9];

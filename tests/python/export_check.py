@@ -17,7 +17,7 @@ import torch
 from PIL import Image
 
 HEIGHT, WIDTH = 136, 200
-# Max |diff|, px: the issue's 1e-3 for a triple. Pair mode (the same volume twice) amplifies the
+# Max |diff|, px: the export's bound of 1e-3 for a triple. Pair mode (the same volume twice) amplifies the
 # runtimes' different float summation orders at a few pixels by the padded top-right corner:
 # 1.6e-3 (run 5's weights) and 5.2e-3 (run 6's) measured at most, 14 of 27,200 pixels above 1e-3,
 # median 1.4e-5; run 11's weights: 5.4e-3, 39 of 27,200 above 1e-3, 99.9th percentile 1.4e-3.
