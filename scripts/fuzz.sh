@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
 #   scripts/fuzz.sh [SECONDS per target, default 60] [TARGET...]   (default: every target)
-# Targets: the PFM reader, the image decoders, list files, rig descriptions, veto models, the torch.save
-# pickle interpreter, the training-recipe parser. Crashes are written to
+# Targets: the PFM reader, the image decoders, list files, rig descriptions, calibrations, the
+# request line of infer --stdin, veto models, the torch.save pickle interpreter, the
+# training-recipe parser. Crashes are written to
 # build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,12 +34,19 @@ run_target() {
     -max_len="$max_len" -timeout=5 "corpus-${corpus}")
   echo "fuzz: ${name} parser ran ${seconds}s without a crash"
 }
-run_target pfm pfm src/data/pfm.cpp src/core/file_util.cpp
-run_target list_file list src/data/list_file.cpp
-run_target rig rig src/core/rig.cpp src/core/file_util.cpp
+files=(src/core/file_util.cpp src/core/output_target.cpp)
+run_target pfm pfm src/data/pfm.cpp "${files[@]}"
+run_target list_file list src/data/list_file.cpp "${files[@]}"
+run_target rig rig src/core/rig.cpp src/core/json_text.cpp src/core/image_limits.cpp "${files[@]}"
+run_target frame_request request src/data/frame_requests.cpp src/core/json_text.cpp
+# The calibration reader, with OpenCV's FileStorage parser under it (not instrumented).
+run_target calibration calibration src/calib/calibration.cpp src/core/rig.cpp src/core/json_text.cpp \
+  src/core/image_limits.cpp \
+  "${files[@]}"
 # The veto model: its parser and perceptron, with the bundled data's lookup and the threads.
-run_target veto_model veto_model src/infer/veto_model.cpp src/infer/bundled_data.cpp src/core/file_util.cpp \
-  src/core/threads.cpp -DTRISTEREO_SOURCE_DIR=\"$PWD\" -ldl
+run_target veto_model veto_model src/infer/veto_model.cpp src/infer/json_matrix.cpp \
+  src/infer/bundled_data.cpp src/core/json_text.cpp "${files[@]}" src/core/threads.cpp \
+  -DTRISTEREO_SOURCE_DIR=\"$PWD\" -ldl
 extra_libs=(-lpng -ljpeg)
 run_target image_codec image src/data/image_codec.cpp
 extra_libs=()
@@ -46,7 +54,7 @@ extra_libs=()
 flags+=(-isystem /usr/include/torch/csrc/api/include)
 extra_libs=(-ltorch -ltorch_cpu -lc10)
 max_len=16384
-run_target torch_file torch_pickle src/io/torch_file.cpp src/core/file_util.cpp
+run_target torch_file torch_pickle src/io/torch_file.cpp "${files[@]}"
 # The recipe parser, instrumented, over the built layers it reads into (not instrumented).
 [ -f build/src/libtristereo_data.a ] || ./scripts/build.sh tristereo
 layers=(train infer io data classical loss metrics model core)

@@ -187,6 +187,137 @@ else
   failures=$((failures + 1))
 fi
 
+# --- What is not ours to replace --------------------------------------------------------------
+# unchanged NAME PATH: PATH is still what it was before the case (its type and, for a file, its
+# bytes).
+mkdir -p frames/left frames/right
+cp small_l.png frames/left/a.png && cp small_r.png frames/right/a.png
+: >frames/left/.a.png.swp && echo notes >frames/left/notes.txt && echo x >frames/left/.DS_Store
+mkfifo fifo.json && mkdir -p folder.json
+made_device=0
+mknod null.json c 1 3 2>/dev/null && made_device=1
+stamp() { stat -c '%F %s %Y' "$1"; md5sum <"$1" 2>/dev/null | cut -c1-32; }
+unchanged() {
+  if [ "$(stamp "$2")" = "$3" ]; then echo "ok   $1: $2 unchanged"; else
+    echo "FAIL $1: $2 was changed"; failures=$((failures + 1)); fi
+}
+expect "frames beside dotfiles and notes" ok "$tool" infer --method tri-sgm --maxdisp 32 --frames frames --out o_frames
+before=$(stat -c '%F' fifo.json)
+expect "--json a FIFO" "fifo.json: exists and is a FIFO" "$tool" infer --method tri-sgm --maxdisp 32 --frames frames --out o_frames --json fifo.json
+[ "$(stat -c '%F' fifo.json)" = "$before" ] || { echo "FAIL fifo.json was replaced"; failures=$((failures + 1)); }
+expect "--json a folder" "folder.json: exists and is a folder" "$tool" infer --method tri-sgm --maxdisp 32 --frames frames --out o_frames --json folder.json
+if [ $made_device = 1 ]; then
+  expect "--json a character device" "null.json: exists and is a character device" "$tool" infer --method tri-sgm --maxdisp 32 --frames frames --out o_frames --json null.json
+  [ -c null.json ] || { echo "FAIL null.json is no longer a device"; failures=$((failures + 1)); }
+fi
+expect "export --out a FIFO" "fifo.json: exists and is a FIFO" "$tool" export --format state-dict --maxdisp 32 --out fifo.json
+was=$(stamp frames/left/a.png)
+expect "--json onto an input frame" "frames/left/a.png: is one of this run's inputs" "$tool" infer --method tri-sgm --maxdisp 32 --frames frames --out o_frames --json frames/left/a.png
+unchanged "--json onto an input frame" frames/left/a.png "$was"
+ln -sf frames/left/a.png link_to_input.png
+expect "--json through a link to an input" "link_to_input.png: is one of this run's inputs \\(through a link" "$tool" infer --method tri-sgm --maxdisp 32 --frames frames --out o_frames --json link_to_input.png
+mkdir -p out_over && cp small_l.png out_over/disparity.png && was=$(stamp out_over/disparity.png)
+expect "an output named as the left view" "out_over/disparity.png: is one of this run's inputs" "$tool" infer --method tri-sgm --maxdisp 32 --left out_over/disparity.png --right small_r.png --out out_over
+unchanged "an output named as the left view" out_over/disparity.png "$was"
+: >a_file
+expect "--stdin --out a file, before any request" "a_file: cannot create the output folder" "$tool" infer --stdin --out a_file </dev/null
+expect "--json for one sample" "--json reports a stream's frame rate" "$tool" infer "${small[@]}" --out o --json o.json
+: >not_a.bag
+if "$tool" infer --bag not_a.bag --topics /a /b --out o 2>&1 | grep -q "built without ROS"; then
+  echo "skip bags: this tristereo was built without ROS 1"
+else
+  $python - <<'PY'
+import rosbag, rospy
+from sensor_msgs.msg import Image
+from PIL import Image as PilImage
+import numpy as np
+with rosbag.Bag('drive.bag', 'w') as bag:
+    for k in range(2):
+        for topic, name in (('/l', 'small_l.png'), ('/m', 'small_m.png'), ('/r', 'small_r.png')):
+            pixels = np.asarray(PilImage.open(name).convert('RGB'))
+            m = Image(height=pixels.shape[0], width=pixels.shape[1], encoding='rgb8', step=pixels.shape[1] * 3, data=pixels.tobytes())
+            m.header.stamp = rospy.Time(10 + k)
+            bag.write(topic, m, m.header.stamp)
+PY
+  echo '{"focal_px": 300, "cx": 32, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 0.2}' >rig64.json
+  was=$(stamp drive.bag)
+  expect "--bag's output onto the bag" "drive.bag: is one of this run's inputs" "$tool" infer --method tri-sgm --maxdisp 32 --bag drive.bag --topics /l /m /r --rig rig64.json --out drive.bag
+  ln -sf drive.bag drive_link.bag
+  expect "--bag's output through a link to the bag" "drive_link.bag: is one of this run's inputs" "$tool" infer --method tri-sgm --maxdisp 32 --bag drive.bag --topics /l /m /r --rig rig64.json --out drive_link.bag
+  unchanged "--bag's output onto the bag" drive.bag "$was"
+  expect "--topics /l /l /r" "the topic /l is given twice" "$tool" infer --bag drive.bag --topics /l /l /r --rig rig64.json --out o_bag
+  expect "a bag into a bag" ok "$tool" infer --method tri-sgm --maxdisp 32 --bag drive.bag --topics /l /m /r --rig rig64.json --out out.bag
+fi
+
+# --- Sizes within every library's limits ---------------------------------------------------------
+$python - <<'PY'
+import numpy as np
+from PIL import Image
+rng = np.random.default_rng(2)
+for w in (32767, 32768):
+    for v in 'lmr':
+        Image.fromarray(rng.integers(0, 255, (7, w), np.uint8)).save(f'wide{w}_{v}.png')
+PY
+wide() { echo --left "wide$1_l.png" --middle "wide$1_m.png" --right "wide$1_r.png"; }
+expect "7x32767 views, tri-sgm (at OpenCV's 16-bit limit)" ok "$tool" infer --method tri-sgm $(wide 32767) --out o_wide
+expect "7x32768 views, tri-sgm" "32768x7 pixels; each side must lie in \\[1, 32767\\]" "$tool" infer --method tri-sgm $(wide 32768) --out o
+expect "7x32768 views, sgbm" "each side must lie in \\[1, 32767\\]" "$tool" infer --method sgbm $(wide 32768) --out o
+expect "7x32768 views, the network" "each side must lie in \\[1, 32767\\]" "$tool" infer --method net $(wide 32768) --out o
+
+# --- Python as strict as the command line ---------------------------------------------------------
+pymodule=$(dirname "$tool")/python
+if [ -d "$pymodule" ]; then
+  pycase() {  # NAME PATTERN CODE: CODE run by Debian's python with the module
+    expect "$1" "$2" env PYTHONPATH="$pymodule" $python -c "import numpy as np, resource, tristereo; $3"
+  }
+  pycase "Matcher threads=10**6" "threads: must be between 1 and 256" "tristereo.Matcher('tri-sgm', 128, threads=10**6)"
+  pycase "Matcher('net')" "expected tri-sgm or sgbm \\(the network is tristereo.Predictor\\)" "tristereo.Matcher('net')"
+  pycase "a 30000^2 view under a 4 GB address limit" "Matcher.match on 30000x30000 needs about" \
+    "resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30)); z = np.zeros((30000, 30000), np.uint8); tristereo.Matcher('tri-sgm', 128).match(z, z, z)"
+  pycase "a NaN in a rig dict" "rig: 'focal_px' is nan" \
+    "z = np.zeros((48, 64), np.uint8); tristereo.Matcher('tri-sgm', 32).match(z, z, z, rig=dict(focal_px=float('nan'), cx=1, cy=1, baseline_lm=0.1, baseline_lr=0.2))"
+fi
+
+# --- A server outlives bad requests ---------------------------------------------------------------
+printf '%s %s %s\n' small_l.png small_m.png small_r.png >requests.txt
+printf 'caf\xe9.png small_r.png\n' >>requests.txt
+printf 'small_l.png\0.png small_r.png\n' >>requests.txt
+printf '{"left": "small_l.png", "right": "small_r.png", "id": "x"}\n{"left": "small_l.png", "right": "small_r.png", "id": "x"}\n' >>requests.txt
+printf '%s %s\n' small_l.png small_r.png >>requests.txt
+"$tool" infer --method tri-sgm --maxdisp 32 --stdin --out o_served <requests.txt >replies.txt 2>served.log
+replies=$($python -c "import json, sys; print(sum(1 for l in open('replies.txt', encoding='utf-8') if 'line' in json.loads(l)))" 2>&1)
+if [ "$replies" = 6 ] && grep -q "byte 0xE9" replies.txt && grep -q "a NUL byte at column 12" replies.txt &&
+  grep -q 'id \\"x\\" was served already' replies.txt && grep -q "3 of 6 requests failed" served.log; then
+  echo "ok   --stdin: bytes not UTF-8, a NUL and an id served twice answered with errors, the rest served"
+else
+  echo "FAIL --stdin bad requests: $replies replies; $(tail -c 600 replies.txt; tail -2 served.log)"
+  failures=$((failures + 1))
+fi
+
+# --- Calibrations and rigs of nonsense ------------------------------------------------------------
+$python - <<'PY'
+text = open('calib.yaml').read()
+open('calib_focal_huge.yaml', 'w').write(text.replace('data: [ 300., 0., 32., 0., 300., 24.', 'data: [ 1e300, 0., 32., 0., 300., 24.', 1))
+open('calib_focal_zero.yaml', 'w').write(text.replace('data: [ 300., 0., 32., 0., 300., 24.', 'data: [ 0., 0., 32., 0., 300., 24.', 1))
+eye = 'data: [ 1., 0., 0., 0., 1., 0., 0., 0., 1. ]'
+open('calib_rotation_zero.yaml', 'w').write(text.replace(eye, 'data: [ 0., 0., 0., 0., 0., 0., 0., 0., 0. ]', 1))
+open('calib_twice.yaml', 'w').write(text + 'ratio: 3.\n')
+open('calib_huge_size.yaml', 'w').write(text.replace('image_width: 64', 'image_width: 2000000000'))
+PY
+expect "a focal length of 1e300" "calib_focal_huge.yaml: 'K1' has a focal length of 1e\\+300" "$tool" infer --calib calib_focal_huge.yaml "${small[@]}" --out o
+expect "a focal length of 0" "calib_focal_zero.yaml: 'K1' has a focal length of 0" "$tool" rectify --calib calib_focal_zero.yaml "${small[@]}" --out o
+expect "a rotation of zeros" "calib_rotation_zero.yaml: 'R12' is not a rotation" "$tool" infer --calib calib_rotation_zero.yaml "${small[@]}" --out o
+expect "a calibration entry given twice" "calib_twice.yaml: 'ratio' is given twice" "$tool" infer --calib calib_twice.yaml "${small[@]}" --out o
+expect "rectify with a 2e9-pixel image size" "calib_huge_size.yaml: image_width x image_height: 2000000000x48" "$tool" rectify --calib calib_huge_size.yaml "${small[@]}" --out o
+echo '{"focal_px": 300, "cx": 32, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 0.2, "focal_px": 30}' >rig_twice.json
+expect "a rig key given twice" "rig_twice.json: the key \"focal_px\" is given twice" "$tool" infer --rig rig_twice.json "${small[@]}" --out o
+
+# --- Numbers and names, as a careless script writes them --------------------------------------------
+expect "--maxdisp 0x10" "--maxdisp: '0x10' is not a decimal number" "$tool" infer --maxdisp 0x10 "${small[@]}" --out o
+expect "synth --count 010" "--count: '010' is not a decimal number" "$tool" synth --out o_synth --count 010
+expect "--min-confidence 1e-400" "--min-confidence: '1e-400' is too small to hold" "$tool" infer --min-confidence 1e-400 "${small[@]}" --out o
+expect "--video /dev/zero" "/dev/zero: a character device, not a video file" "$tool" infer --video /dev/zero /dev/zero --out o
+
 # --- Commands -----------------------------------------------------------------------------------
 expect "a misspelt command" "unknown command 'infr'" "$tool" infr --left x
 

@@ -3,6 +3,9 @@ tristereo_library(tristereo_core
     core/variant.cpp
     core/allocator.cpp
     core/file_util.cpp
+    core/output_target.cpp
+    core/json_text.cpp
+    core/image_limits.cpp
     core/progress.cpp
     core/process.cpp
     core/threads.cpp

@@ -2,6 +2,9 @@ add_executable(tristereo_tests
   test_main.cpp
   core/variant_test.cpp
   core/file_util_test.cpp
+  core/output_target_test.cpp
+  core/json_text_test.cpp
+  core/image_limits_test.cpp
   core/rig_test.cpp
   core/process_test.cpp
   core/bounded_queue_test.cpp
@@ -164,6 +167,15 @@ endif()
 set_tests_properties(ros_node PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                      ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
+# Soak and load in brief (scripts/soak.py; docs/reliability.md has the long run's figures): the
+# node fed twice as fast as it keeps up, bad sets among the good, for 15 s; 200 requests of which
+# a tenth are bad; a 200-frame stream. Every reply present, the processes alive, memory flat.
+add_test(NAME soak
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/soak.py ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/soak --node-seconds 15 --requests 200 --frames 200
+                 --node-size 320x240 --check)
+set_tests_properties(soak PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+
 # The longest tests start first (CTest runs the costliest first where it has no timings of its
 # own yet, as on a clean clone), so that no long test is left running alone at the end of -j2.
 set_tests_properties(installed_demo PROPERTIES COST 80 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
@@ -171,3 +183,4 @@ set_tests_properties(export_onnx_torchscript PROPERTIES COST 60)
 set_tests_properties(python_module PROPERTIES COST 45)
 set_tests_properties(hostile_inputs PROPERTIES COST 30)
 set_tests_properties(ros_node PROPERTIES COST 35)
+set_tests_properties(soak PROPERTIES COST 40)

@@ -6,7 +6,9 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "app/option_checks.h"
 #include "core/error.h"
+#include "core/output_target.h"
 #include "core/threads.h"
 
 namespace tristereo::app {
@@ -16,12 +18,13 @@ CommandLine::CommandLine()
           "(TriStereoNet)") {
   app.require_subcommand(1);
   app.add_option("--threads", global.threads, "CPU threads (default: all cores)")
-      ->check(between(1, GlobalOptions::kMaxThreads));
+      ->check(between(1, kMaxThreads));
   app.add_flag("-v,--verbose", global.verbose, "more output");
 }
 
 std::optional<int> parse_command_line(CommandLine& line, int argc, char** argv) {
   CLI::App& app = line.app;
+  decimal_numbers_only(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -49,6 +52,7 @@ std::optional<int> parse_command_line(CommandLine& line, int argc, char** argv) 
 
 int run_command(const std::function<void()>& run) {
   try {
+    const InputScope run_inputs;  // what the command reads, no output of it may replace
     run();
   } catch (const std::exception& e) {  // Error, std::filesystem, OpenCV, allocation: one line
     spdlog::error("{}", e.what());

@@ -27,8 +27,6 @@ inline constexpr const char* kLogPattern = "%^%l%$: %v";
 // Options every subcommand shares.
 struct GlobalOptions {
   int threads = 0;  // 0: all cores
-  // More threads than this is a typing error: each one slows the next on any CPU sold today.
-  static constexpr int kMaxThreads = 256;
   bool verbose = false;
 };
 

@@ -15,6 +15,7 @@
 #include "classical/tri_sgm.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_target.h"
 #include "core/progress.h"
 #include "data/augment.h"
 #include "data/datasets.h"
@@ -258,6 +259,10 @@ class SampleWriter {
 };
 
 void run_eval(const EvalOptions& o) {
+  // Refused now, not after the evaluation.
+  for (const std::string* file : {&o.json, &o.report}) {
+    if (!file->empty()) output_target(*file);
+  }
   const auto data = make_dataset(o.dataset);
   const int64_t n = evaluated_samples(*data, o.samples);
   // Metrics over 0 < d_gt < maxdisp: the weights' maxdisp, or --maxdisp without a network.

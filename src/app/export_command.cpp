@@ -13,6 +13,7 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_target.h"
 #include "core/process.h"
 #include "io/state_dict.h"
 #include "model/tristereo_net.h"
@@ -42,7 +43,9 @@ void export_deployable(const ExportOptions& o, TriStereoNetImpl& net) {
   }
   const ScratchDir scratch("tristereo_export_");
   const fs::path weights = fs::path(scratch.path) / "state_dict.pt",
-                 log = fs::path(scratch.path) / "python.log";
+                 log = fs::path(scratch.path) / "python.log",
+                 // Python writes beside its log; the file is then written whole to --out.
+      graph = fs::path(scratch.path) / ("graph" + fs::path(o.out).extension().string());
   write_state_dict(weights.string(), module_state_dict(net), /*half=*/false);
   const ModelConfig& c = net.config();
   // No shell between us and Python: the paths are arguments as they are.
@@ -71,7 +74,7 @@ void export_deployable(const ExportOptions& o, TriStereoNetImpl& net) {
                                          "--threads",
                                          std::to_string(at::get_num_threads()),
                                          "--out",
-                                         fs::absolute(o.out).string()};
+                                         graph.string()};
   spdlog::info("tracing the network for {} ({}x{}, {}; about a minute)", o.format, o.height,
                o.width, o.mode);
   const int status = run_process(argv, {log.string(), ""});
@@ -87,12 +90,15 @@ void export_deployable(const ExportOptions& o, TriStereoNetImpl& net) {
                                   (o.format == "onnx" ? " and python3-onnx" : "") + ")") +
                 ":\n" + text);
   }
-  if (!fs::exists(o.out)) {
+  if (!fs::exists(graph)) {
     throw Error("export --format " + o.format + ": Python ended without writing " + o.out);
   }
+  const std::vector<uint8_t> bytes = read_file_bytes(graph.string());
+  write_file_atomically(o.out, bytes.data(), bytes.size());
 }
 
 void run_export(const ExportOptions& o) {
+  output_target(o.out);  // refused before the network is built, not after a minute of tracing
   NetworkOptions network = o.network;
   // A pair graph, like infer's stereo pairs, takes the bundled pair weights where they exist.
   if (deployable(o.format) && network.weights.empty() && o.mode == "pair") {

@@ -23,6 +23,7 @@
 #include "core/disparity_range.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_target.h"
 #include "core/pipeline.h"
 #include "core/progress.h"
 #include "core/rig.h"
@@ -350,19 +351,27 @@ void report_stream(const StreamStats& st, const DisparityMethod& method, const I
 }
 
 // The frames requested on `in` (data/frame_requests.h), each read as its line arrives; a line
-// that cannot be parsed or read becomes a frame with its error.
+// that cannot be parsed or read, is too long or repeats an id becomes a frame with its error.
 FrameSource request_source(std::istream& in, const std::string& name) {
   auto line = std::make_shared<int64_t>(0), index = std::make_shared<int64_t>(0);
-  return [&in, name, line, index]() -> std::optional<StreamFrame> {
-    for (std::string text; std::getline(in, text);) {
+  auto ids = std::make_shared<RequestIds>();
+  return [&in, name, line, index, ids]() -> std::optional<StreamFrame> {
+    bool too_long = false;
+    while (const std::optional<std::string> text =
+               read_request_line(in, kMaxRequestBytes, &too_long)) {
       StreamFrame f;
       f.line = ++*line;
       f.sample.id = fmt::format("{:06d}", *index);
       try {
-        const std::optional<FrameRequest> r = parse_frame_request(text, name, *line, *index);
+        if (too_long) {
+          throw Error(
+              fmt::format("{}:{}: a line of more than {} bytes", name, *line, kMaxRequestBytes));
+        }
+        const std::optional<FrameRequest> r = parse_frame_request(*text, name, *line, *index);
         if (!r) continue;
         f.sample.id = r->id;
         f.sample = read_views(r->id, r->left, r->middle, r->right);
+        ids->claim(r->id, fmt::format("{}:{}", name, *line), *line);
       } catch (const std::exception& e) {
         f.error = e.what();
       }
@@ -387,7 +396,9 @@ void reply(const Prediction& p, const DisparityMethod& method, const RigGeometry
     });
   }
   if (!error.empty()) j = {{"line", p.line}, {"id", p.sample.id}, {"error", error}};
-  std::cout << j.dump() << std::endl;  // flushed: the requester waits for it
+  // Bytes that are not UTF-8 (a path's, quoted in an error) replaced: a reply is always JSON.
+  std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+            << std::endl;  // flushed: the requester waits for it
 }
 
 // The log on standard error from here on, its level kept (standard output carries replies).
@@ -530,6 +541,11 @@ void read_geometry(const InferOptions& o, std::unique_ptr<RigGeometry>& rig,
 void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeometry* rig,
                     const Rectifier* rectifier, bool hint_file) {
   if (o.seed_range) throw Error("infer: --seed-range is for a stream's frames, not one sample");
+  if (!o.json.empty()) {
+    throw Error(
+        "infer: --json reports a stream's frame rate: give it with --list, --frames, "
+        "--video, --bag or --stdin, not one sample");
+  }
   if (o.left.empty() || o.right.empty()) {
     throw Error(
         "infer: give --left and --right (and --middle for a triple), or --list and --root, or "
@@ -559,6 +575,7 @@ void run_infer(const InferOptions& o) {
   std::unique_ptr<RigGeometry> rig;
   std::unique_ptr<Rectifier> rectifier;
   read_geometry(o, rig, rectifier);
+  if (!o.json.empty()) output_target(o.json);  // refused now, not after the stream
   if (!o.bag.empty()) {
     run_bag(o, std::move(rig), rectifier.get());
     return;
@@ -578,6 +595,8 @@ void run_infer(const InferOptions& o) {
   const int streams = static_cast<int>(!o.list.empty()) + static_cast<int>(!o.frames.empty()) +
                       static_cast<int>(!o.video.empty()) + static_cast<int>(o.stdin_requests);
   if (streams > 1) throw Error("infer: give one of --list, --frames, --video and --stdin");
+  // A stream's folder checked before its first frame (a server's before its first request).
+  if (streams > 0) make_output_folder(o.out);
   if (streams > 0 && !o.stdin_requests) {
     if (hint_file) throw Error("infer: --hints FILE is for one sample, not a stream");
     const std::unique_ptr<Dataset> data = open_stream(o);

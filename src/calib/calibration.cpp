@@ -1,13 +1,18 @@
 #include "calib/calibration.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/image_limits.h"
+#include "core/output_target.h"
 
 namespace tristereo {
 
@@ -229,12 +234,101 @@ void write_calibration(const std::string& path, const TrinocularCalibration& c) 
   write_file_atomically(path, fs.releaseAndGetString());
 }
 
-TrinocularCalibration read_calibration(const std::string& path) {
+namespace {
+
+// A camera matrix [fx 0 cx; 0 fy cy; 0 0 1] (skew allowed) of a camera that sees `size`.
+void check_camera_matrix(const cv::Mat& K, cv::Size size, const std::string& name,
+                         const std::string& origin) {
+  const double fx = K.at<double>(0, 0), fy = K.at<double>(1, 1), cx = K.at<double>(0, 2),
+               cy = K.at<double>(1, 2);
+  for (const double f : {fx, fy}) {
+    if (!(f > 0 && f <= 1e6)) {
+      throw Error(
+          fmt::format("{}: '{}' has a focal length of {:g} px; expected a positive one up "
+                      "to 1e6",
+                      origin, name, f));
+    }
+  }
+  if (!(cx >= 0 && cx < size.width && cy >= 0 && cy < size.height)) {
+    throw Error(
+        fmt::format("{}: '{}' puts the principal point at ({:g}, {:g}), outside the "
+                    "{}x{} images",
+                    origin, name, cx, cy, size.width, size.height));
+  }
+  if (K.at<double>(1, 0) != 0 || K.at<double>(2, 0) != 0 || K.at<double>(2, 1) != 0 ||
+      K.at<double>(2, 2) != 1) {
+    throw Error(origin + ": '" + name + "' is not a camera matrix (its last row must be 0 0 1)");
+  }
+}
+
+// A rotation: orthonormal with determinant 1 (to the precision a YAML file keeps).
+void check_rotation(const cv::Mat& R, const std::string& name, const std::string& origin) {
+  const double off = cv::norm(R * R.t() - cv::Mat::eye(3, 3, CV_64F), cv::NORM_INF);
+  const double det = cv::determinant(R);
+  if (!(off < 1e-4) || !(std::abs(det - 1) < 1e-4)) {
+    throw Error(
+        fmt::format("{}: '{}' is not a rotation (R R^T differs from I by {:.3g}, "
+                    "det {:.6g}; expected orthonormal with det 1)",
+                    origin, name, off, det));
+  }
+}
+
+}  // namespace
+
+void validate_calibration(const TrinocularCalibration& c, const std::string& origin) {
+  check_image_side(c.image_size.width, c.image_size.height,
+                   origin + ": image_width x image_height");
+  for (int v = 0; v < 3; ++v) {
+    const std::string k = std::to_string(v + 1);
+    check_camera_matrix(c.K[v], c.image_size, "K" + k, origin);
+    check_rotation(c.R[v], "R" + k, origin);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(c.D[v], &lo, &hi);
+    if (!(std::max(-lo, hi) <= 1e6)) {
+      throw Error(
+          fmt::format("{}: 'D{}' holds a distortion coefficient of {:g}; expected "
+                      "magnitudes up to 1e6",
+                      origin, k, std::abs(lo) > std::abs(hi) ? lo : hi));
+    }
+  }
+  check_rotation(c.R12, "R12", origin);
+  check_rotation(c.R13, "R13", origin);
+  for (const auto& [T, name] : {std::pair{&c.T12, "T12"}, std::pair{&c.T13, "T13"}}) {
+    const double b = cv::norm(*T);
+    if (!(b >= 1e-4 && b <= 1e3)) {
+      throw Error(
+          fmt::format("{}: '{}' puts the camera {:g} m from Left; expected a baseline "
+                      "between 0.1 mm and 1 km",
+                      origin, name, b));
+    }
+  }
+  const RigGeometry rig = c.rig();
+  rig.validate(origin);
+  if (!(std::abs(c.ratio - rig.ratio()) <= 1e-3 * rig.ratio())) {
+    throw Error(
+        fmt::format("{}: 'ratio' is {:g}, but P2 and P3 give {:g}", origin, c.ratio, rig.ratio()));
+  }
+}
+
+namespace {
+
+TrinocularCalibration parse_calibration_storage(const std::string& text, const std::string& path) {
+  // From memory OpenCV tells the format by the first bytes; a YAML file without its "%YAML"
+  // line, which it reads by a file's name, is YAML here too.
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  const bool marked =
+      first != std::string::npos && std::string("%<{").find(text[first]) != std::string::npos;
   cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw Error(path + ": cannot open calibration");
-  } catch (const cv::Exception& e) {
-    throw Error(path + ": not an OpenCV FileStorage file (" + e.err + ")");
+  if (first == std::string::npos || !fs.open(marked ? text : "%YAML:1.0\n" + text,
+                                             cv::FileStorage::READ | cv::FileStorage::MEMORY)) {
+    throw Error(path + ": not an OpenCV FileStorage file");
+  }
+  // OpenCV keeps the last of two entries of one name: a file that gives one twice is an error.
+  std::set<std::string> names;
+  for (const cv::FileNode& node : fs.root()) {
+    if (!names.insert(node.name()).second) {
+      throw Error(path + ": '" + node.name() + "' is given twice");
+    }
   }
   auto matrix = [&](const std::string& name, int rows, int cols) {
     cv::Mat m;
@@ -283,14 +377,28 @@ TrinocularCalibration read_calibration(const std::string& path) {
   for (int v = 0; v < 3; ++v) c.camera_rms[v] = number("rms_camera" + std::to_string(v + 1));
   c.stereo_rms[0] = number("rms_stereo_12");
   c.stereo_rms[1] = number("rms_stereo_13");
-  if (c.image_size.width <= 0 || c.image_size.height <= 0) {
-    throw Error(path + ": the image size must be positive");
-  }
-  c.rig().validate(path);
+  validate_calibration(c, path);
   return c;
 }
 
+}  // namespace
+
+TrinocularCalibration read_calibration(const std::string& path) {
+  require_regular_file(path, "calibration file");
+  const std::vector<uint8_t> bytes = read_file_bytes(path);
+  return parse_calibration(std::string(bytes.begin(), bytes.end()), path);
+}
+
+TrinocularCalibration parse_calibration(const std::string& text, const std::string& path) {
+  try {
+    return parse_calibration_storage(text, path);
+  } catch (const cv::Exception& e) {  // OpenCV's parser: a malformed file, or an entry's type
+    throw Error(path + ": not an OpenCV FileStorage calibration (" + e.err + ")");
+  }
+}
+
 Rectifier::Rectifier(const TrinocularCalibration& c) : size_(c.image_size) {
+  check_image_side(size_.width, size_.height, "rectify: the calibration's image size");
   for (int v = 0; v < 3; ++v) {
     cv::initUndistortRectifyMap(c.K[v], c.D[v], c.R[v], c.P[v], size_, CV_32FC1, map_x_[v],
                                 map_y_[v]);

@@ -64,8 +64,18 @@ TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
 // OpenCV FileStorage YAML: K1 D1 K2 D2 K3 D3, R12 T12 R13 T13, R1 R2 R3, P1 P2 P3, Q,
 // image_width, image_height, ratio, rms_camera1..3, rms_stereo_12, rms_stereo_13, views.
 void write_calibration(const std::string& path, const TrinocularCalibration& calibration);
-// Throws Error naming the file and the missing or malformed entry.
+// Throws Error naming the file and the missing or malformed entry, or a value that makes no
+// sense (validate_calibration).
 TrinocularCalibration read_calibration(const std::string& path);
+// The same on a calibration's text (YAML, XML or JSON as OpenCV's FileStorage reads them);
+// `path` names it in errors.
+TrinocularCalibration parse_calibration(const std::string& text, const std::string& path);
+
+// Throws Error naming `origin` and the entry where the calibration makes no sense: an image side
+// outside [1, kMaxImageSide], a focal length that is not positive or over 1e6 px, a principal
+// point outside the image, a rotation that is not orthonormal with determinant 1, a baseline
+// outside 0.1 mm .. 1 km, a ratio that its projections do not give.
+void validate_calibration(const TrinocularCalibration& calibration, const std::string& origin);
 
 // Precomputed maps that take raw views to the rectified frame of the calibration.
 class Rectifier {

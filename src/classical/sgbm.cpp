@@ -7,6 +7,7 @@
 
 #include "classical/hole_fill.h"
 #include "core/error.h"
+#include "core/image_limits.h"
 
 namespace tristereo {
 
@@ -40,6 +41,7 @@ cv::Mat sgbm_disparity(const cv::Mat& left, const cv::Mat& middle, const cv::Mat
                 std::to_string(o.num_disparities));
   }
   if (!(o.ratio >= 1)) throw Error("SGBM: the baseline ratio must be at least 1");
+  check_image_side(left.cols, left.rows, "SGBM");
   const bool narrow = o.pair == SgbmPair::kNarrow && !middle.empty();
   const int block = 5, channels = 3;
   auto sgbm = cv::StereoSGBM::create(0, o.num_disparities, block, 8 * channels * block * block,

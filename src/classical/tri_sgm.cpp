@@ -9,6 +9,7 @@
 
 #include "classical/weighted_median.h"
 #include "core/error.h"
+#include "core/image_limits.h"
 
 namespace tristereo {
 
@@ -78,6 +79,7 @@ void TriSgmOptions::validate() const {
 
 TriSgmResult tri_sgm(const cv::Mat& left, const cv::Mat& middle, const cv::Mat& right,
                      const TriSgmOptions& options) {
+  check_image_side(left.cols, left.rows, "tri-sgm");
   TriSgmOptions o = options;
   // A stereo pair has no narrow view.
   if (middle.empty() || middle.data == right.data) o.views = TriSgmViews::kWide;

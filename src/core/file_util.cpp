@@ -1,6 +1,8 @@
 #include "core/file_util.h"
 
+#include <fcntl.h>
 #include <glob.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,12 +15,14 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/output_target.h"
 
 namespace tristereo {
 
 std::vector<uint8_t> read_file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(path + ": cannot open file");
+  note_input(path);
   const std::streamsize size = in.tellg();
   std::vector<uint8_t> bytes(static_cast<size_t>(size > 0 ? size : 0));
   in.seekg(0);
@@ -26,6 +30,29 @@ std::vector<uint8_t> read_file_bytes(const std::string& path) {
     throw Error(path + ": read failed");
   }
   return bytes;
+}
+
+const char* file_type_name(unsigned mode) {
+  if (S_ISREG(mode)) return "a regular file";
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+void require_regular_file(const std::string& path, const std::string& what) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw Error(path + ": no such " + what +
+                (errno == ENOENT ? "" : std::string(" (") + std::strerror(errno) + ")"));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    const bool vowel = std::string("aeiou").find(what.empty() ? 'x' : what[0]) != std::string::npos;
+    throw Error(path + ": " + file_type_name(st.st_mode) + ", not " + (vowel ? "an " : "a ") +
+                what);
+  }
 }
 
 std::string temporary_path(const std::string& path) {
@@ -46,20 +73,45 @@ ScratchDir::~ScratchDir() {
   std::filesystem::remove_all(path, ec);
 }
 
-void write_file_atomically(const std::string& path, const void* data, size_t size) {
-  const std::string temp = temporary_path(path);
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot write (cannot create " + temp + ")");
-    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(temp.c_str());
-      throw Error(path + ": write failed (disk full?)");
-    }
+namespace {
+
+// The temporary beside `target`, created new (never through a link or over a FIFO left there);
+// a regular file left by an interrupted run of this process's id is replaced.
+int create_temporary(const std::string& path, const std::string& temp) {
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0) return fd;
+    struct stat st {};
+    if (errno != EEXIST || ::lstat(temp.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) break;
+    std::remove(temp.c_str());
   }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+  throw Error(path + ": cannot write (cannot create " + temp + ": " + std::strerror(errno) + ")");
+}
+
+bool write_all(int fd, const char* data, size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data += n;
+    size -= static_cast<size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, const void* data, size_t size) {
+  const std::string target = output_target(path);
+  const std::string temp = temporary_path(target);
+  const int fd = create_temporary(path, temp);
+  const bool written = write_all(fd, static_cast<const char*>(data), size);
+  const int saved = errno;
+  if (::close(fd) != 0 || !written) {
+    std::remove(temp.c_str());
+    throw Error(path + ": write failed (" + std::strerror(written ? errno : saved) + ")");
+  }
+  if (std::rename(temp.c_str(), target.c_str()) != 0) {
     std::remove(temp.c_str());
     throw Error(path + ": cannot rename " + temp + " over it");
   }

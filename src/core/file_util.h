@@ -6,14 +6,25 @@
 
 namespace tristereo {
 
-// The whole file; throws Error naming it when it cannot be opened or read.
+// The whole file, noted as one of the run's inputs (core/output_target.h); throws Error naming
+// it when it cannot be opened or read.
 std::vector<uint8_t> read_file_bytes(const std::string& path);
+
+// What a file of `mode` (stat's st_mode) is, in words: "a folder", "a FIFO", "a character
+// device", ...
+const char* file_type_name(unsigned mode);
+
+// Throws Error where `path` is not a regular file (following links): "PATH: no such WHAT", or
+// "PATH: a folder, not a WHAT"/"an WHAT" (a device, a FIFO, a socket likewise).
+void require_regular_file(const std::string& path, const std::string& what);
 
 // Where a file is written before it is renamed to `path`: "<path>.tmp<pid>" beside it.
 std::string temporary_path(const std::string& path);
 
 // Writes to temporary_path(path), then renames over `path`: a reader never sees a
-// half-written file, and an interrupted write leaves the previous file intact.
+// half-written file, and an interrupted write leaves the previous file intact. A link is
+// written through; a target that is not a regular file, or is one of the run's inputs, is
+// refused (core/output_target.h).
 void write_file_atomically(const std::string& path, const void* data, size_t size);
 inline void write_file_atomically(const std::string& path, const std::string& bytes) {
   write_file_atomically(path, bytes.data(), bytes.size());

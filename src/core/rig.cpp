@@ -1,5 +1,7 @@
 #include "core/rig.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -9,19 +11,24 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/image_limits.h"
+#include "core/json_text.h"
+#include "core/output_target.h"
 
 namespace tristereo {
 
 void RigGeometry::validate(const std::string& origin) const {
-  auto positive = [&](double v, const char* name) {
-    if (!(v > 0) || !std::isfinite(v)) {
-      throw Error(origin + ": rig field '" + name + "' must be a positive number, got " +
-                  std::to_string(v));
+  // Up to a focal length of a million pixels and a baseline of a kilometre: beyond, a typo
+  // (or a unit that is not the one asked for) that would give depths of nonsense.
+  auto positive = [&](double v, const char* name, double largest, const char* unit) {
+    if (!(v > 0) || !std::isfinite(v) || v > largest) {
+      throw Error(origin + ": rig field '" + name + "' must be a positive number up to " +
+                  fmt::format("{:g} {}, got {:g}", largest, unit, v));
     }
   };
-  positive(focal_px, "focal_px");
-  positive(baseline_lm, "baseline_lm");
-  positive(baseline_lr, "baseline_lr");
+  positive(focal_px, "focal_px", 1e6, "px");
+  positive(baseline_lm, "baseline_lm", 1e3, "m");
+  positive(baseline_lr, "baseline_lr", 1e3, "m");
   if (baseline_lr < baseline_lm) {
     throw Error(origin + ": baseline_lr (" + std::to_string(baseline_lr) +
                 ") must be at least baseline_lm (" + std::to_string(baseline_lm) + ")");
@@ -58,18 +65,14 @@ void RigGeometry::check_image(int image_width, int image_height, const std::stri
 RigGeometry read_rig(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open rig description");
+  note_input(path);
   std::stringstream text;
   text << in.rdbuf();
   return parse_rig(text.str(), path);
 }
 
 RigGeometry parse_rig(const std::string& text, const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse errors, and numbers out of range
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = parse_json_text(text, path);
   if (!j.is_object()) throw Error(path + ": a rig description is a JSON object");
   static const char* const kKeys[] = {"focal_px",    "cx",    "cy",    "baseline_lm",
                                       "baseline_lr", "width", "height"};
@@ -95,9 +98,9 @@ RigGeometry parse_rig(const std::string& text, const std::string& path) {
   number("width", w, false);
   number("height", h, false);
   for (const auto& [name, v] : {std::pair<const char*, double>{"width", w}, {"height", h}}) {
-    if (!(v >= 0 && v <= 1e6) || v != std::floor(v)) {
-      throw Error(path + ": rig field '" + name + "' must be a whole number of pixels, got " +
-                  std::to_string(v));
+    if (!(v >= 0 && v <= kMaxImageSide) || v != std::floor(v)) {
+      throw Error(path + ": rig field '" + name + "' must be a whole number of pixels up to " +
+                  std::to_string(kMaxImageSide) + ", got " + fmt::format("{:g}", v));
     }
   }
   rig.width = static_cast<int>(w);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "data/image_codec.h"
 #include "data/image_io.h"
 #include "data/list_file.h"
 #include "data/middlebury_views.h"
@@ -287,12 +288,20 @@ std::unique_ptr<Dataset> make_frames_dataset(const std::string& root) {
     }
   }
   const bool binocular = !fs::exists(middle);
+  // Frames are the images (by extension) in left/; dotfiles (an editor's, a file manager's) and
+  // other files beside them are not frames.
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(left)) {
-    if (entry.is_regular_file()) names.push_back(entry.path().filename().string());
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file() && name[0] != '.' && is_image_file_name(name)) {
+      names.push_back(name);
+    }
   }
   std::sort(names.begin(), names.end());
-  if (names.empty()) throw Error(left.string() + ": no frames");
+  if (names.empty()) {
+    throw Error(left.string() + ": no frames (images named *" + std::string(kImageExtensions) +
+                "; dotfiles are skipped)");
+  }
   std::vector<SampleFiles> files;
   for (const std::string& name : names) {
     SampleFiles f;

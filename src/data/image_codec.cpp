@@ -424,6 +424,16 @@ cv::Mat decode_image(const std::vector<uint8_t>& bytes, const std::string& name)
               ": cannot decode: not an image format tristereo reads (PNG, JPEG, binary PGM/PPM)");
 }
 
+bool is_image_file_name(const std::string& name) {
+  const size_t dot = name.rfind('.');
+  if (dot == std::string::npos) return false;
+  const std::string ext = lower(name.substr(dot));
+  for (const char* known : {".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".pnm"}) {
+    if (ext == known) return true;
+  }
+  return false;
+}
+
 std::vector<uint8_t> encode_image(const cv::Mat& image, const std::string& extension,
                                   const std::string& name) {
   if (image.empty()) throw Error(name + ": no pixels to write");

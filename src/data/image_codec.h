@@ -27,6 +27,11 @@ cv::Mat decode_image(const std::vector<uint8_t>& bytes, const std::string& name)
 std::vector<uint8_t> encode_image(const cv::Mat& image, const std::string& extension,
                                   const std::string& name);
 
+// Whether a file's name ends in the extension of a format decode_image reads (.png, .jpg,
+// .jpeg, .pgm, .ppm, .pnm; any case).
+bool is_image_file_name(const std::string& name);
+inline constexpr const char* kImageExtensions = ".png, .jpg, .jpeg, .pgm, .ppm, .pnm";
+
 // A decoded image's largest size: a crafted header cannot make the reader allocate more.
 constexpr int64_t kMaxImagePixels = int64_t{1} << 28;
 

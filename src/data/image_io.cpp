@@ -30,12 +30,7 @@ bool truncated_jpeg(const std::vector<uint8_t>& bytes) {
 }  // namespace
 
 cv::Mat read_image_as_stored(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (!fs::exists(st)) throw Error(path + ": no such image file");
-  if (fs::is_directory(st)) throw Error(path + ": a folder, not an image file");
-  if (!fs::is_regular_file(st)) throw Error(path + ": not a regular file (a device or a pipe)");
+  require_regular_file(path, "image file");
   const std::vector<uint8_t> bytes = read_file_bytes(path);
   if (bytes.empty()) throw Error(path + ": an empty file (0 bytes), not an image");
   if (truncated_jpeg(bytes)) {

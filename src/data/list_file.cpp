@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/output_target.h"
 
 namespace tristereo {
 
@@ -11,6 +12,7 @@ std::vector<ListEntry> read_list_file(const std::string& path, size_t min_fields
                                       const std::string& layout) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open list file");
+  note_input(path);
   std::stringstream text;
   text << in.rdbuf();
   return parse_list(text.str(), path, min_fields, max_fields, layout);

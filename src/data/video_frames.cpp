@@ -7,6 +7,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "core/error.h"
+#include "core/file_util.h"
+#include "core/output_target.h"
 #include "data/image_io.h"
 
 namespace tristereo {
@@ -25,7 +27,8 @@ class VideoFrames : public Dataset {
     std::vector<int64_t> frames;
     for (size_t v = 0; v < paths.size(); ++v) {
       // Checked first: OpenCV's backends would each print their own failure for a missing file.
-      if (!std::filesystem::is_regular_file(paths[v])) throw Error(paths[v] + ": no such file");
+      require_regular_file(paths[v], "video file");
+      note_input(paths[v]);
       if (!videos_[v].open(paths[v])) {
         throw Error(paths[v] +
                     ": cannot be opened as a video (missing, or a format OpenCV's "

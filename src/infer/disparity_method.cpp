@@ -9,6 +9,7 @@
 
 #include "core/clock.h"
 #include "core/error.h"
+#include "core/image_limits.h"
 #include "core/threads.h"
 #include "infer/cost_network_file.h"
 #include "infer/memory_estimate.h"
@@ -34,6 +35,7 @@ double largest_true_disparity(const Sample& s) {
 // peak is checked against the budget before it allocates, and kept in the times for -v.
 void check_classical(const std::string& method, int range, double estimate, const Sample& s,
                      double max_memory_mb, PredictTimes* t) {
+  check_image_side(s.left.cols, s.left.rows, s.id);
   if (range >= s.left.cols) {
     throw Error(fmt::format(
         "--method {} searches {} px of disparity, but the images are {} px wide: give a "
@@ -77,7 +79,7 @@ class SgbmMethod : public DisparityMethod {
     // A stereo pair's one pair is the wide one, whichever was asked for.
     const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
     const int full = classical_range(s, settings_.range);
-    check_classical("sgbm", full, sgbm_peak_bytes(s.left.size().area(), full), s,
+    check_classical("sgbm", full, settings_.peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
     const int wide = seed_.range(full);
     o.num_disparities = classical_range(s, wide, narrow ? 1 / o.ratio : 1.0);
@@ -107,8 +109,7 @@ class TriSgmMethod : public DisparityMethod {
     const int full = classical_range(s, settings_.range);
     o.threads = tool_threads();
     // The whole range's memory, so that a stream that widens its range later still fits.
-    const int channels = o.cost == TriSgmCost::kLearned ? o.cost_network->channels() : 0;
-    check_classical("tri-sgm", full, tri_sgm_peak_bytes(s.left.size().area(), full, channels), s,
+    check_classical("tri-sgm", full, settings_.peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
     o.maxdisp = seed_.range(full);
     const auto t0 = std::chrono::steady_clock::now();
@@ -146,6 +147,12 @@ void MethodSettings::validate() const {
     throw Error("--seed-range is for the classical methods (sgbm, tri-sgm), not net");
   }
   if (method == "tri-sgm") tri_sgm.validate();
+}
+
+double MethodSettings::peak_bytes(double pixels, int full) const {
+  if (method == "sgbm") return sgbm_peak_bytes(pixels, full);
+  const bool learned = tri_sgm.cost == TriSgmCost::kLearned && tri_sgm.cost_network;
+  return tri_sgm_peak_bytes(pixels, full, learned ? tri_sgm.cost_network->channels() : 0);
 }
 
 int classical_range(const Sample& sample, double range, double share) {

@@ -43,6 +43,9 @@ struct MethodSettings {
   bool seed_range = false;
 
   void validate() const;  // throws Error naming the bad field
+  // A classical method's estimated peak (infer/memory_estimate.h) on `pixels` at a wide-scale
+  // `range`: tri-sgm's with its learned cost's features where it has one.
+  double peak_bytes(double pixels, int range) const;
 };
 
 class DisparityMethod {

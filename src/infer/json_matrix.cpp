@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/json_text.h"
 
 namespace tristereo {
 
@@ -44,12 +45,7 @@ cv::Mat parse_json_matrix(const nlohmann::json& j, bool rows, const std::string&
 
 nlohmann::json parse_json_object(const std::string& text, const std::string& path,
                                  const std::string& kind) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = parse_json_text(text, path);
   if (!j.is_object()) throw Error(path + ": " + kind + " is a JSON object");
   return j;
 }

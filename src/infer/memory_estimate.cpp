@@ -64,13 +64,25 @@ double sgbm_peak_bytes(double pixels, int64_t maxdisp) {
   return 175 * kMB + pixels * (20.0 + 2.0 * static_cast<double>(maxdisp));
 }
 
+// What an address-space limit (ulimit -v) leaves this process: the addresses not yet taken, and
+// what it holds already; 0 where there is no limit.
+double address_space_left_bytes() {
+  rlimit r{};
+  if (getrlimit(RLIMIT_AS, &r) != 0 || r.rlim_cur == RLIM_INFINITY) return 0;
+  const double taken = proc_kb_field("/proc/self/status", "VmSize:");
+  const double left = static_cast<double>(r.rlim_cur) - taken;
+  return std::max(left, 0.0) + proc_kb_field("/proc/self/status", "VmRSS:");
+}
+
 double available_memory_bytes() {
   const double system = proc_kb_field("/proc/meminfo", "MemAvailable:");
   // What this process holds already (VmRSS) is its to use again.
   const double own = system > 0 ? system + proc_kb_field("/proc/self/status", "VmRSS:") : 0;
-  const double limit = cgroup_limit_bytes();
-  if (own > 0 && limit > 0) return std::min(own, limit);
-  return std::max(own, limit);
+  double budget = 0;  // the lowest of the limits that are known
+  for (const double limit : {own, cgroup_limit_bytes(), address_space_left_bytes()}) {
+    if (limit > 0) budget = budget > 0 ? std::min(budget, limit) : limit;
+  }
+  return budget;
 }
 
 double memory_budget_bytes(double max_memory_mb) {
@@ -82,7 +94,7 @@ void check_memory(double estimate, double budget, const std::string& what,
   if (budget <= 0 || estimate <= budget) return;
   throw Error(fmt::format(
       "{} needs about {:.1f} GB at its peak, more than the {:.1f} GB this process may use "
-      "(--max-memory, or what the machine has free); {}",
+      "(--max-memory, in Python max_memory_mb, or what the machine has free); {}",
       what, estimate / (1024 * kMB), budget / (1024 * kMB), remedy));
 }
 

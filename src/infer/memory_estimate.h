@@ -19,8 +19,9 @@ double network_peak_bytes(double pixels, int64_t maxdisp);
 double tri_sgm_peak_bytes(double pixels, int64_t maxdisp, int learned_channels = 0);
 double sgbm_peak_bytes(double pixels, int64_t maxdisp);
 
-// What this process may hold: the lower of the memory the system has available (MemAvailable,
-// plus what this process holds already) and its cgroup's limit; 0 where neither can be read.
+// What this process may hold: the lowest of the memory the system has available (MemAvailable,
+// plus what this process holds already), its cgroup's limit and what an address-space limit
+// (ulimit -v) leaves it; 0 where none can be read.
 double available_memory_bytes();
 
 // The budget a run keeps within: `max_memory_mb` where given (> 0), else available_memory_bytes().

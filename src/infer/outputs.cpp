@@ -1,9 +1,13 @@
 #include "infer/outputs.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_target.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/color_map.h"
@@ -60,12 +64,22 @@ int64_t write_point_cloud_ply(const std::string& path, const cv::Mat& disparity,
   return count;
 }
 
+void make_output_folder(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) {
+    throw Error(dir + ": cannot create the output folder (" +
+                (ec ? ec.message() : "a file of that name is in the way") + ")");
+  }
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+    throw Error(dir + ": the output folder is not writable (" + std::strerror(errno) + ")");
+  }
+}
+
 std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat& left,
                                           const cv::Mat& disparity, const RigGeometry* rig,
                                           const OutputOptions& o) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error(dir + ": cannot create output folder (" + ec.message() + ")");
+  make_output_folder(dir);
   const std::filesystem::path d(dir);
   std::vector<std::string> written;
   // 0 = no estimate (a masked or unmatched pixel): 0 in the PNG, black in the colour map.
@@ -95,7 +109,8 @@ std::vector<std::string> remove_stale_outputs(const std::string& dir,
     const std::filesystem::path path = std::filesystem::path(dir) / name;
     const bool kept = std::find(written.begin(), written.end(), path.string()) != written.end();
     std::error_code ec;
-    if (kept || !std::filesystem::exists(path, ec)) continue;
+    // Only a regular file that is not one of the run's inputs is an earlier output.
+    if (kept || !removable_output(path.string())) continue;
     if (!std::filesystem::remove(path, ec) || ec) {
       throw Error(path.string() + ": cannot remove the earlier run's output (" + ec.message() +
                   ")");

@@ -28,6 +28,10 @@ struct OutputOptions {
   double color_max = 0.0;    // disparity at the top of the colour map; 0: the image's maximum
 };
 
+// `dir` made where it is not (with its parents), and checked to be a folder this process may
+// write into; throws Error naming it otherwise.
+void make_output_folder(const std::string& dir);
+
 // Writes the outputs of one prediction into `dir` (created): disparity.pfm, disparity.png,
 // disparity_color.png and, with a rig, depth.pfm and points.ply. Returns the files written.
 std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat& left,

@@ -12,6 +12,7 @@
 
 #include "core/clock.h"
 #include "core/error.h"
+#include "core/image_limits.h"
 #include "core/interruption.h"
 #include "core/threads.h"
 #include "data/batch.h"
@@ -196,6 +197,7 @@ cv::Mat Predictor::run_upscaled(const Sample& sample, double f, const cv::Mat& h
 
 cv::Mat Predictor::predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence,
                            const std::function<void()>& between_stages) {
+  check_image_side(sample.left.cols, sample.left.rows, sample.id);  // the matcher's limits
   const auto stage_done = [&] {
     if (between_stages) between_stages();
   };

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_target.h"
 
 namespace tristereo {
 
@@ -590,6 +591,7 @@ PyValuePtr read_torch_file(const std::string& path) {
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw Error(path + ": cannot open file");
+    note_input(path);
     char magic[2] = {0, 0};
     probe.read(magic, 2);
     if (magic[0] != 'P' || magic[1] != 'K') {

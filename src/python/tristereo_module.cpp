@@ -7,13 +7,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
+#include <functional>
 #include <optional>
 #include <string>
 
 #include "calib/calibration.h"
 #include "core/disparity_range.h"
 #include "core/error.h"
+#include "core/image_limits.h"
 #include "core/rig.h"
 #include "core/threads.h"
 #include "data/batch.h"
@@ -22,6 +25,7 @@
 #include "infer/bundled_data.h"
 #include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
+#include "infer/memory_estimate.h"
 #include "infer/network_loading.h"
 #include "infer/network_method.h"
 #include "infer/outputs.h"
@@ -36,6 +40,32 @@ namespace {
 // A view as the network takes it (CV_32FC3 RGB in [0, 1]) from an H x W or H x W x 3 array of
 // uint8 (/ 255), uint16 (/ 65535) or float (as is). A C-contiguous float32 H x W x 3 array is
 // used in place; other layouts are converted once.
+// The H x W of an image array, from its shape alone (before any pixel is converted): each side
+// within the matchers' limits (core/image_limits.h).
+cv::Size array_size(const py::array& array, const char* name) {
+  if (array.ndim() < 2) {
+    throw py::value_error(std::string(name) + ": expected an image array, got " +
+                          std::to_string(array.ndim()) + " dimension(s)");
+  }
+  const py::ssize_t h = array.shape(0), w = array.shape(1);
+  if (h < 1 || w < 1) throw py::value_error(std::string(name) + ": empty image");
+  if (h > kMaxImageSide || w > kMaxImageSide) {
+    throw py::value_error(
+        fmt::format("{}: {}x{} pixels; each side must lie in [1, {}] (OpenCV's "
+                    "16-bit pixel coordinates in matching and rectification)",
+                    name, w, h, kMaxImageSide));
+  }
+  return {static_cast<int>(w), static_cast<int>(h)};
+}
+
+// Converting an array of pixels that are not C-contiguous float32 allocates; where that fails
+// pybind11 leaves a Python error (MemoryError) and an empty handle.
+template <class Array>
+Array converted(Array array) {
+  if (!array) throw py::error_already_set();
+  return array;
+}
+
 cv::Mat view_from_array(const py::array& array, const char* name) {
   if (array.ndim() != 2 && !(array.ndim() == 3 && array.shape(2) == 3)) {
     throw py::value_error(std::string(name) + ": expected an H x W or H x W x 3 array, got " +
@@ -44,6 +74,7 @@ cv::Mat view_from_array(const py::array& array, const char* name) {
                                ? " with " + std::to_string(array.shape(2)) + " channels"
                                : std::string()));
   }
+  const cv::Size size = array_size(array, name);
   double scale = 1.0;
   if (py::isinstance<py::array_t<uint8_t>>(array)) {
     scale = 1.0 / 255.0;
@@ -54,9 +85,9 @@ cv::Mat view_from_array(const py::array& array, const char* name) {
     throw py::type_error(std::string(name) + ": expected uint8, uint16 or float pixels, got " +
                          py::str(array.dtype()).cast<std::string>());
   }
-  const auto floats = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array);
-  const int h = static_cast<int>(array.shape(0)), w = static_cast<int>(array.shape(1));
-  if (h < 1 || w < 1) throw py::value_error(std::string(name) + ": empty image");
+  const auto floats =
+      converted(py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array));
+  const int h = size.height, w = size.width;
   // The header shares the array's memory; the array outlives the prediction (it is an argument).
   cv::Mat wrapped(h, w, array.ndim() == 2 ? CV_32FC1 : CV_32FC3, const_cast<float*>(floats.data()));
   if (scale == 1.0) {  // float pixels: finite and in [0, 1], as documented
@@ -97,16 +128,23 @@ py::array_t<float> array_from_map(const cv::Mat& map) {
 
 cv::Mat map_from_array(const py::array& array, const char* name) {
   if (array.ndim() != 2) throw py::value_error(std::string(name) + ": expected an H x W array");
-  const auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array);
-  if (!f) throw py::type_error(std::string(name) + ": expected numbers");
-  return cv::Mat(static_cast<int>(array.shape(0)), static_cast<int>(array.shape(1)), CV_32FC1,
-                 const_cast<float*>(f.data()))
-      .clone();
+  const cv::Size size = array_size(array, name);
+  const auto f =
+      converted(py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array));
+  return cv::Mat(size, CV_32FC1, const_cast<float*>(f.data())).clone();
 }
 
 RigGeometry rig_from_object(const py::object& rig) {
   if (py::isinstance<py::str>(rig)) return read_rig(rig.cast<std::string>());
   if (py::isinstance<py::dict>(rig)) {
+    // JSON has no NaN nor infinity: said here, in the field's name, not as a parse error.
+    for (const auto& [key, value] : rig.cast<py::dict>()) {
+      if (py::isinstance<py::float_>(value) && !std::isfinite(value.cast<double>())) {
+        throw py::value_error(fmt::format("rig: '{}' is {}: expected a finite number",
+                                          py::str(key).cast<std::string>(),
+                                          py::str(value).cast<std::string>()));
+      }
+    }
     const std::string text = py::module_::import("json").attr("dumps")(rig).cast<std::string>();
     return parse_rig(text, "rig");
   }
@@ -121,9 +159,27 @@ struct PythonPrediction {
   py::object depth = py::none();
 };
 
-// The sample of a prediction's views: a triple, or (no middle) a stereo pair.
+// The sample of a prediction's views: a triple, or (no middle) a stereo pair. `peak_bytes` is
+// the method's estimate on the views' pixels: with the conversion of the views (float RGB, and
+// the float array of other pixel types on the way) it must fit `max_memory_mb`
+// (memory_budget_bytes) before any pixel is converted.
 Sample sample_from_arrays(const py::array& left, const std::optional<py::array>& middle,
-                          const py::array& right) {
+                          const py::array& right,
+                          const std::function<double(double pixels)>& peak_bytes,
+                          double max_memory_mb, const char* what) {
+  const cv::Size size = array_size(left, "left");
+  for (const auto& [array, name] :
+       {std::pair{&right, "right"}, std::pair{middle ? &*middle : &left, "middle"}}) {
+    if (array_size(*array, name) != size) {
+      throw Error(fmt::format("left is {}x{}, {} is {}x{}: the views differ in size", size.width,
+                              size.height, name, array->shape(1), array->shape(0)));
+    }
+  }
+  const double pixels = static_cast<double>(size.area()), views = middle ? 3 : 2;
+  check_memory(peak_bytes(pixels) + views * pixels * 3 * 2 * sizeof(float),
+               memory_budget_bytes(max_memory_mb),
+               fmt::format("{} on {}x{}", what, size.width, size.height),
+               "give smaller images or a lower maxdisp");
   Sample s;
   s.id = "python";
   s.left = view_from_array(left, "left");
@@ -133,8 +189,6 @@ Sample sample_from_arrays(const py::array& left, const std::optional<py::array>&
   } else {
     s.make_pair();
   }
-  check_same_size(s.left, "left", s.right, "right");
-  check_same_size(s.left, "left", s.middle, "middle");
   return s;
 }
 
@@ -171,7 +225,7 @@ cv::Mat stored_from_array(const py::array& array, const char* name) {
     throw py::type_error(std::string(name) + ": expected uint8, uint16 or float32 pixels, got " +
                          py::str(array.dtype()).cast<std::string>());
   }
-  const py::array c = py::array::ensure(array, py::array::c_style);
+  const py::array c = converted(py::array::ensure(array, py::array::c_style));
   return cv::Mat(static_cast<int>(c.shape(0)), static_cast<int>(c.shape(1)),
                  CV_MAKETYPE(depth, grey ? 1 : 3), const_cast<void*>(c.data()))
       .clone();
@@ -247,7 +301,7 @@ class PythonPredictor {
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         precision_(parse_precision(precision)) {
-    if (threads < 1) throw py::value_error("threads must be at least 1");
+    check_thread_count(threads, "threads");
     if (maxdisp && *maxdisp <= 0)
       throw py::value_error("maxdisp must be a positive multiple of 16");
     settings_.confidence_radius = confidence_radius;
@@ -280,7 +334,10 @@ class PythonPredictor {
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
                            const py::array& right, const py::object& rig,
                            const std::optional<py::array>& hints) {
-    Sample s = sample_from_arrays(left, middle, right);
+    const int64_t range = maxdisp();
+    Sample s = sample_from_arrays(
+        left, middle, right, [&](double pixels) { return network_peak_bytes(pixels, range); },
+        settings_.max_memory_mb, "Predictor.predict");
     PredictorSettings settings = settings_;
     if (hints) {
       s.hints = map_from_array(*hints, "hints");
@@ -322,10 +379,11 @@ class PythonMatcher {
   PythonMatcher(const std::string& method, int maxdisp, double ratio, const std::string& views,
                 bool fill, const std::string& pair, int threads, double max_memory_mb,
                 const std::string& cost, const std::string& cost_model) {
-    if (method == "net") {
-      throw py::value_error("Matcher: method 'net' is the network: use tristereo.Predictor");
+    if (method != "tri-sgm" && method != "sgbm") {
+      throw py::value_error("Matcher: method '" + method + "': expected tri-sgm or sgbm" +
+                            (method == "net" ? " (the network is tristereo.Predictor)" : ""));
     }
-    if (threads < 1) throw py::value_error("threads must be at least 1");
+    check_thread_count(threads, "threads");
     if (maxdisp < 16) throw py::value_error("maxdisp must be at least 16 (wide-scale px)");
     settings_.method = method;
     settings_.range = maxdisp;
@@ -343,7 +401,10 @@ class PythonMatcher {
 
   PythonPrediction match(const py::array& left, const std::optional<py::array>& middle,
                          const py::array& right, const py::object& rig) {
-    const Sample s = sample_from_arrays(left, middle, right);
+    const int range = static_cast<int>(std::ceil(settings_.range / 16)) * 16;
+    const Sample s = sample_from_arrays(
+        left, middle, right, [&](double pixels) { return settings_.peak_bytes(pixels, range); },
+        settings_.max_memory_mb, "Matcher.match");
     const std::optional<RigGeometry> geometry = call_rig(rig, s);
     MethodSettings settings = settings_;
     if (geometry) settings.ratio = geometry->ratio();

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_target.h"
 #include "core/stamp_matcher.h"
 #include "data/image_io.h"
 #include "ros/ros_messages.h"
@@ -43,11 +44,22 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
                     "not {}",
                     path, topics.size()));
   }
+  for (size_t a = 0; a < topics.size(); ++a) {
+    for (size_t b = a + 1; b < topics.size(); ++b) {
+      if (topics[a] == topics[b]) {
+        throw Error(
+            fmt::format("{}: the topic {} is given twice in --topics: each view needs "
+                        "its own camera's topic",
+                        path, topics[a]));
+      }
+    }
+  }
   try {
     bag_->open(path, rosbag::bagmode::Read);
   } catch (const std::exception& e) {
     throw Error(path + ": not a readable ROS 1 bag (" + e.what() + ")");
   }
+  note_input(path);
   std::set<std::string> held;
   std::map<std::string, std::string> types;
   for (const rosbag::ConnectionInfo* c : rosbag::View(*bag_).getConnections()) {
@@ -122,8 +134,8 @@ Sample BagFrames::get(size_t index) const {
 }
 
 BagWriter::BagWriter(const std::string& path, std::string ns)
-    : path_(path),
-      temporary_(temporary_path(path)),
+    : path_(output_target(path)),
+      temporary_(temporary_path(path_)),
       ns_(std::move(ns)),
       bag_(std::make_unique<rosbag::Bag>()) {
   try {

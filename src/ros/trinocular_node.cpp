@@ -97,7 +97,8 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   }
   s.method.validate();
   parse_precision(s.precision);  // an Error naming the value
-  check(s.threads >= 0 && s.threads <= 256, nh, "threads", "in [0, 256] (0: all cores)");
+  check(s.threads >= 0 && s.threads <= kMaxThreads, nh, "threads",
+        fmt::format("in [0, {}] (0: all cores)", kMaxThreads));
   check(s.min_confidence >= 0 && s.min_confidence <= 1, nh, "min_confidence", "in [0, 1]");
   check(s.slop >= 0 && std::isfinite(s.slop), nh, "slop", "seconds, finite and >= 0");
   check(s.max_depth > 0 && std::isfinite(s.max_depth), nh, "max_depth", "metres, > 0");

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/json_text.h"
 #include "data/augment.h"
 #include "data/list_file.h"
 
@@ -313,12 +314,7 @@ std::vector<std::string> DatasetSpec::set_names() const {
 
 TrainConfig parse_train_config(const std::string& text, const std::string& source,
                                const std::string& base) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse errors, and numbers out of range
-    throw Error(source + ": not valid JSON (" + e.what() + ")");
-  }
+  const json j = parse_json_text(text, source);
   if (!j.is_object()) throw Error(source + ": the config must be a JSON object");
   TrainConfig c;
   c.source = source;

@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_target.h"
 #include "core/process.h"
 #include "core/progress.h"
 #include "core/seed.h"
@@ -100,9 +101,12 @@ Trainer::Trainer(TrainConfig config, TrainerOptions options)
         truncate_log_after((fs::path(config_.output) / name).string(), position_.step);
       }
     }
-    impl_->log.open(fs::path(config_.output) / "log.jsonl", mode);
-    impl_->train_tsv.open(fs::path(config_.output) / "train.tsv", mode);
-    impl_->val_tsv.open(fs::path(config_.output) / "validation.tsv", mode);
+    const auto log_file = [&](const char* name) {
+      return output_target((fs::path(config_.output) / name).string());
+    };
+    impl_->log.open(log_file("log.jsonl"), mode);
+    impl_->train_tsv.open(log_file("train.tsv"), mode);
+    impl_->val_tsv.open(log_file("validation.tsv"), mode);
     if (!impl_->log) throw Error(config_.output + ": cannot write log.jsonl");
   }
 }

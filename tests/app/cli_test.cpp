@@ -590,6 +590,63 @@ TEST(Cli, RequestsOnStandardInputAreAnsweredOneALineAndABadOneDoesNotStopTheRest
   }
 }
 
+// A server outlives bad requests: bytes that are not UTF-8, a NUL, an id served already and a
+// line too long are each answered with an error naming the line, and the requests after them
+// are served; an --out that cannot be a folder is refused before the first request.
+TEST(Cli, RequestsThatAreNotTextOrRepeatAnIdAreAnsweredWithErrorsAndTheServerGoesOn) {
+  testing::TempDir dir;
+  synth_and_weights(dir, 1, 5);
+  const std::string views = dir.file("s/Left/000000.png") + " " + dir.file("s/Right/000000.png");
+  const nlohmann::json named = {{"left", dir.file("s/Left/000000.png")},
+                                {"right", dir.file("s/Right/000000.png")},
+                                {"id", "cam"}};
+  std::ofstream(dir.file("requests.txt")) << views << "\n"
+                                          << dir.file("caf\xE9.png") << " r.png\n"
+                                          << std::string("l.png\0.png r.png", 17) << "\n"
+                                          << named.dump() << "\n"
+                                          << named.dump() << "\n"
+                                          << std::string(70000, 'x') << "\n"
+                                          << views << "\n";
+  const std::string command = std::string(TRISTEREO_BINARY) +
+                              " infer --method sgbm --pair wide --maxdisp 32 --stdin --out ";
+  const int status = std::system((command + dir.file("served") + " <" + dir.file("requests.txt") +
+                                  " >" + dir.file("replies.txt") + " 2>" + dir.file("log.txt"))
+                                     .c_str());
+  const std::string log = testing::read_text(dir.file("log.txt"));
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << log;
+  EXPECT_NE(log.find("4 of 7 requests failed"), std::string::npos) << log;
+  std::vector<nlohmann::json> replies;
+  std::stringstream lines(testing::read_text(dir.file("replies.txt")));
+  for (std::string line; std::getline(lines, line);) replies.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(replies.size(), 7u) << log;
+  const std::vector<std::string> errors = {"",
+                                           "stdin:2: byte 0xE9",
+                                           "stdin:3: a NUL byte at column 6",
+                                           "",
+                                           "stdin:5: id \"cam\" was served already (line 4)",
+                                           "stdin:6: a line of more than 65536 bytes",
+                                           ""};
+  for (size_t k = 0; k < replies.size(); ++k) {
+    EXPECT_EQ(replies[k]["line"], k + 1) << replies[k];
+    if (errors[k].empty()) {
+      EXPECT_FALSE(replies[k].contains("error")) << replies[k];
+    } else {
+      EXPECT_NE(replies[k]["error"].get<std::string>().find(errors[k]), std::string::npos)
+          << replies[k];
+    }
+  }
+  // --out a file: refused before a request is read.
+  std::ofstream(dir.file("a_file")) << "x";
+  const int refused = std::system((command + dir.file("a_file") + " </dev/null >" +
+                                   dir.file("replies2.txt") + " 2>" + dir.file("log2.txt"))
+                                      .c_str());
+  const std::string log2 = testing::read_text(dir.file("log2.txt"));
+  EXPECT_EQ(WEXITSTATUS(refused), 1) << log2;
+  EXPECT_NE(log2.find("a_file: cannot create the output folder"), std::string::npos) << log2;
+  EXPECT_EQ(log2.find("serving requests"), std::string::npos) << log2;
+}
+
 // A rendered drive: eval --sequence reports each method's flicker (none without --sequence), and
 // --seed-range is taken by a sequence's evaluation and a stream, refused for one sample.
 // bench --processes: this binary as whole infer processes, a stream and a served request, per
@@ -728,7 +785,7 @@ TEST(Cli, AVideoStreamGivesWhatItsDecodedFramesGiveAsFrames) {
                   " --out " + dir.file("x"),
               dir);
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("nope.avi: no such file"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nope.avi: no such video file"), std::string::npos) << r.output;
 }
 
 TEST(Cli, HintsFromAFileOrTriSgmGuideTheNetworkAndBadOnesAreNamed) {

@@ -1,8 +1,10 @@
 #include "calib/calibration.h"
 
 #include <gtest/gtest.h>
+#include <fstream>
 
 #include <cmath>
+#include <fstream>
 
 #include <functional>
 
@@ -213,6 +215,62 @@ TEST(Calibration, FilesRoundTripAndBadFilesNameWhatIsWrong) {
   EXPECT_TRUE(spoiled("K1", [](TrinocularCalibration& b) { b.K[0].at<double>(0, 0) = NAN; }));
   EXPECT_TRUE(spoiled("D2", [](TrinocularCalibration& b) { b.D[1].at<double>(0, 1) = NAN; }));
   EXPECT_TRUE(spoiled("ratio", [](TrinocularCalibration& b) { b.ratio = INFINITY; }));
+}
+
+// Values that are numbers but make no sense are refused with the entry named: a rectified view
+// of such a calibration is black, and its depths and points nonsense.
+TEST(Calibration, ACalibrationOfNonsenseIsRefusedNamingTheEntry) {
+  const TrinocularCalibration& c = calibrated().calibration;
+  const std::string path = ::testing::TempDir() + "/calib_nonsense.yaml";
+  auto refusal = [&](auto spoil) -> std::string {
+    TrinocularCalibration bad = c;
+    for (int k = 0; k < 3; ++k) {
+      bad.K[k] = c.K[k].clone();
+      bad.R[k] = c.R[k].clone();
+      bad.P[k] = c.P[k].clone();
+    }
+    bad.R12 = c.R12.clone();
+    bad.T13 = c.T13.clone();
+    spoil(bad);
+    write_calibration(path, bad);
+    try {
+      read_calibration(path);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(refusal([](TrinocularCalibration&) {}), "no error");
+  const std::pair<std::string, std::function<void(TrinocularCalibration&)>> cases[] = {
+      {"'K1' has a focal length of 1e+300",
+       [](TrinocularCalibration& b) { b.K[0].at<double>(0, 0) = 1e300; }},
+      {"'K2' has a focal length of 0",
+       [](TrinocularCalibration& b) { b.K[1].at<double>(1, 1) = 0; }},
+      {"'K3' puts the principal point at",
+       [](TrinocularCalibration& b) { b.K[2].at<double>(0, 2) = -5; }},
+      {"'R1' is not a rotation", [](TrinocularCalibration& b) { b.R[0] = 0.0; }},
+      {"'R12' is not a rotation", [](TrinocularCalibration& b) { b.R12 = -b.R12; }},  // det -1
+      {"'T13' puts the camera 0 m from Left", [](TrinocularCalibration& b) { b.T13 = 0.0; }},
+      {"rig field 'focal_px' must be a positive number up to 1e+06 px",
+       [](TrinocularCalibration& b) { b.P[0].at<double>(0, 0) = 0; }},
+      {"image_width x image_height: 40000x",
+       [](TrinocularCalibration& b) { b.image_size.width = 40000; }},
+      {"'ratio' is 3", [](TrinocularCalibration& b) { b.ratio = 3; }},
+  };
+  for (const auto& [words, spoil] : cases) {
+    const std::string what = refusal(spoil);
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+    EXPECT_NE(what.find(words), std::string::npos) << words << " / " << what;
+  }
+  // An entry given twice: OpenCV would keep the last one.
+  write_calibration(path, c);
+  { std::ofstream(path, std::ios::app) << "ratio: 2.\n"; }
+  try {
+    read_calibration(path);
+    FAIL() << "expected the second 'ratio' to be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'ratio' is given twice"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -59,6 +59,19 @@ TEST(Rig, BadDescriptionsAreErrorsThatNameTheFileAndField) {
                 .find("rig.json: unknown rig field 'focal'"),
             std::string::npos);
   EXPECT_NE(message("[1, 2]").find("a JSON object"), std::string::npos);
+  // A key given twice (the parser would keep the last), and values no rig has.
+  EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lr": 0.2, "cx": 5,
+                        "cy": 5, "focal_px": 300})")
+                .find("rig.json: the key \"focal_px\" is given twice"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"focal_px": 1e300, "baseline_lm": 0.1, "baseline_lr": 0.2, "cx": 5,
+                        "cy": 5})")
+                .find("'focal_px' must be a positive number up to 1e+06 px"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lr": 5000, "cx": 5,
+                        "cy": 5})")
+                .find("'baseline_lr' must be a positive number up to 1000 m"),
+            std::string::npos);
   // A principal point outside the image it gives.
   EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lr": 0.2, "width": 640,
                         "height": 480, "cx": 1e6})")

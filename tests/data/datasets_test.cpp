@@ -177,6 +177,10 @@ TEST(Datasets, FramesOfARigByFolderAndName) {
       written[path] = image;
     }
   }
+  // Beside the frames, what a file manager and a user leave: not frames.
+  for (const char* other : {"f/left/.a.png.swp", "f/left/.DS_Store", "f/left/notes.txt"}) {
+    std::ofstream(dir.file(other)) << "not an image";
+  }
   auto frames = make_frames_dataset(dir.file("f"));
   ASSERT_EQ(frames->size(), 2u);
   const Sample a = frames->get(0);

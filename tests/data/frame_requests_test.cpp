@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
 #include <string>
 
 #include "core/error.h"
@@ -54,7 +55,7 @@ TEST(FrameRequests, BadLinesAreErrorsNamingTheLineAndWhatWasExpected) {
   EXPECT_NE(error_of("only_one.png").find("stdin:7: 1 path(s); expected LEFT [MIDDLE] RIGHT"),
             std::string::npos);
   EXPECT_NE(error_of("a b c d").find("stdin:7: 4 path(s)"), std::string::npos);
-  EXPECT_NE(error_of(R"({"left": "l.png", "right": )").find("stdin:7: not a JSON object"),
+  EXPECT_NE(error_of(R"({"left": "l.png", "right": )").find("stdin:7: not valid JSON"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"left": "l", "rigth": "r"})").find("unknown key \"rigth\""),
             std::string::npos);
@@ -66,6 +67,48 @@ TEST(FrameRequests, BadLinesAreErrorsNamingTheLineAndWhatWasExpected) {
     EXPECT_NE(error_of(line).find("is not one folder name"), std::string::npos) << id;
   }
   EXPECT_EQ(error_of(R"({"left": "l", "right": "r", "id": "ok"})"), "");
+  EXPECT_NE(error_of(R"({"left": "l", "right": "r", "left": "m"})")
+                .find("stdin:7: the key \"left\" is given twice"),
+            std::string::npos);
+}
+
+TEST(FrameRequests, ALineIsUtf8TextWithoutNul) {
+  EXPECT_EQ(error_of("caf\xC3\xA9/l.png caf\xC3\xA9/r.png"), "");  // é, two bytes
+  EXPECT_EQ(error_of("\xF0\x9F\x93\xB7/l.png r.png"), "");         // a four-byte character
+  EXPECT_NE(error_of("caf\xE9/l.png r.png").find("stdin:7: byte 0xE9 at column 4 is not UTF-8"),
+            std::string::npos);
+  EXPECT_NE(error_of("\xC0\xAF/l.png r.png").find("byte 0xC0 at column 1"), std::string::npos)
+      << "an overlong form";
+  EXPECT_NE(error_of("l.png r.png\xE2\x82").find("column 12"), std::string::npos) << "cut short";
+  EXPECT_NE(error_of("\xED\xA0\x80 r.png").find("column 1"), std::string::npos) << "a surrogate";
+  EXPECT_NE(error_of(std::string("l.png\0.png r.png", 17)).find("stdin:7: a NUL byte at column 6"),
+            std::string::npos);
+}
+
+TEST(FrameRequests, ALongLineIsCutAndSaidToBe) {
+  std::istringstream in(std::string(10, 'a') + "\nshort\nlast");
+  bool too_long = false;
+  EXPECT_EQ(read_request_line(in, 4, &too_long), "aaaa");
+  EXPECT_TRUE(too_long);
+  EXPECT_EQ(read_request_line(in, 4, &too_long), "shor");
+  EXPECT_TRUE(too_long);
+  EXPECT_EQ(read_request_line(in, 8, &too_long), "last");
+  EXPECT_FALSE(too_long);
+  EXPECT_FALSE(read_request_line(in, 8, &too_long));
+}
+
+TEST(FrameRequests, AnIdServedTwiceIsRefusedNamingTheFirstLine) {
+  RequestIds ids;
+  ids.claim("cam_a", "stdin:1", 1);
+  ids.claim("000001", "stdin:2", 2);
+  try {
+    ids.claim("cam_a", "stdin:9", 9);
+    FAIL() << "expected the second cam_a to be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stdin:9: id \"cam_a\" was served already (line 1)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

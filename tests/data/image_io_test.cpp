@@ -87,7 +87,8 @@ TEST(ImageIo, BadFilesAreClearErrors) {
   EXPECT_NE(cut.find("cannot decode"), std::string::npos) << cut;
   // Whatever is not an image file says what it is.
   EXPECT_NE(error_of(dir.path().string()).find("a folder, not an image"), std::string::npos);
-  EXPECT_NE(error_of("/dev/null").find("not a regular file"), std::string::npos);
+  EXPECT_NE(error_of("/dev/null").find("/dev/null: a character device, not an image file"),
+            std::string::npos);
   std::ofstream(dir.file("empty.png")).flush();
   EXPECT_NE(error_of(dir.file("empty.png")).find("an empty file"), std::string::npos);
   // A JPEG cut short decodes with grey rows and a warning: an error here. Whole, it reads.

@@ -79,7 +79,7 @@ TEST(VideoFrames, FrameKOfEachVideoIsSampleKToTheShortestVideo) {
     make_video_dataset({videos[0], (dir / "missing.avi").string(), videos[2]});
     ADD_FAILURE() << "a missing video opened";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("missing.avi: no such file"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("missing.avi: no such video file"), std::string::npos)
         << e.what();
   }
   EXPECT_THROW(make_video_dataset({videos[0]}), Error);

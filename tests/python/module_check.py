@@ -383,10 +383,35 @@ out_sg = infer_classical('sgbm', ('left', 'right'), '--pair', 'wide')
 check(np.array_equal(rs.disparity, tristereo.read_pfm(os.path.join(out_sg, 'disparity.pfm'))) and
       rs.confidence is None and rs.depth is not None,
       'Matcher sgbm on a pair: infer --method sgbm\'s disparity, no confidence, a depth')
-check(raises(tristereo.Error, "'census'", lambda: tristereo.Matcher('census')),
-      'Matcher: an unknown method names it')
+check(raises(ValueError, "'census': expected tri-sgm or sgbm", lambda: tristereo.Matcher('census')),
+      'Matcher: an unknown method names it and offers only what the Matcher takes')
 check(raises(ValueError, 'tristereo.Predictor', lambda: tristereo.Matcher('net')),
       'Matcher: the network is the Predictor')
+# As strict as the command line: threads bounded as --threads is, the memory estimate and the
+# size limits before any pixel is converted, a rig's NaN named.
+for threads in (0, 257, 10**6):
+    check(raises(tristereo.Error, 'threads: must be between 1 and 256',
+                 lambda: tristereo.Matcher('tri-sgm', threads=threads)),
+          f'Matcher threads={threads}: refused in the command line\'s bounds')
+    check(raises(tristereo.Error, 'threads: must be between 1 and 256',
+                 lambda: tristereo.Predictor(threads=threads)),
+          f'Predictor threads={threads}: refused in the command line\'s bounds')
+blank = np.zeros((4000, 4000), np.uint8)
+started = time.time()
+check(raises(tristereo.Error, 'Matcher.match on 4000x4000 needs about',
+             lambda: tristereo.Matcher('tri-sgm', max_memory_mb=500).match(blank, blank, blank)) and
+      time.time() - started < 0.5,
+      'Matcher: a call over its memory budget is refused before its views are converted')
+budgeted = tristereo.Predictor(precision='fp32', threads=2, max_memory_mb=500)
+check(raises(tristereo.Error, 'Predictor.predict on 4000x4000 needs about',
+             lambda: budgeted.predict(blank, blank, blank)),
+      'Predictor: a call over its memory budget is refused before its views are converted')
+wide = np.zeros((7, 32768), np.uint8)
+check(raises(ValueError, 'each side must lie in [1, 32767]', lambda: tri.match(wide, wide, wide)),
+      'Matcher: a side past OpenCV\'s 16-bit coordinates is refused, naming the limit')
+check(raises(ValueError, "rig: 'focal_px' is nan", lambda: tri.match(
+    views['left'], views['middle'], views['right'], rig=dict(rig, focal_px=float('nan')))),
+      'Matcher: a NaN in a rig dict is named')
 check(raises(tristereo.Error, 'views', lambda: tristereo.Matcher(views='all')),
       'Matcher: bad views name the setting')
 
