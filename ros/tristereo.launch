@@ -2,7 +2,8 @@
        roslaunch tristereo tristereo.launch left:=/rig/cam0 middle:=/rig/cam1 right:=/rig/cam2
      Each camera namespace provides image_rect and camera_info (with its projection P, as
      image_proc publishes it); with calib:=calib.yaml (from `tristereo calibrate`) image_raw
-     instead, rectified in the node, and no camera_info is needed. Outputs, in the node's
+     instead, rectified in the node, and no camera_info is needed; with transport:=compressed
+     their .../compressed topics (JPEG or PNG, as compressed_image_transport records them). Outputs, in the node's
      namespace: disparity (stereo_msgs/DisparityImage), points2 (sensor_msgs/PointCloud2),
      depth and confidence (32FC1); /diagnostics carries frame time and dropped frames. -->
 <launch>
@@ -19,6 +20,7 @@
   <arg name="slop" default="0.01"/>            <!-- s: stamps farther apart are not fused -->
   <arg name="calib" default=""/>
   <arg name="rig" default=""/>
+  <arg name="transport" default="raw"/>        <!-- raw | compressed: the image topics' .../compressed (JPEG, PNG) -->
 
   <node pkg="tristereo" type="tristereo_node" name="tristereo" output="screen">
     <param name="method" value="$(arg method)"/>
@@ -31,14 +33,21 @@
     <param name="slop" value="$(arg slop)"/>
     <param name="calib" value="$(arg calib)"/>
     <param name="rig" value="$(arg rig)"/>
+    <param name="transport" value="$(arg transport)"/>
     <remap from="left/image_rect" to="$(arg left)/image_rect"/>
     <remap from="left/image_raw" to="$(arg left)/image_raw"/>
+    <remap from="left/image_rect/compressed" to="$(arg left)/image_rect/compressed"/>
+    <remap from="left/image_raw/compressed" to="$(arg left)/image_raw/compressed"/>
     <remap from="left/camera_info" to="$(arg left)/camera_info"/>
     <remap from="middle/image_rect" to="$(arg middle)/image_rect"/>
     <remap from="middle/image_raw" to="$(arg middle)/image_raw"/>
+    <remap from="middle/image_rect/compressed" to="$(arg middle)/image_rect/compressed"/>
+    <remap from="middle/image_raw/compressed" to="$(arg middle)/image_raw/compressed"/>
     <remap from="middle/camera_info" to="$(arg middle)/camera_info"/>
     <remap from="right/image_rect" to="$(arg right)/image_rect"/>
     <remap from="right/image_raw" to="$(arg right)/image_raw"/>
+    <remap from="right/image_rect/compressed" to="$(arg right)/image_rect/compressed"/>
+    <remap from="right/image_raw/compressed" to="$(arg right)/image_raw/compressed"/>
     <remap from="right/camera_info" to="$(arg right)/camera_info"/>
   </node>
 </launch>

@@ -49,8 +49,13 @@ args = parser.parse_args()
 BUILD, OUT = os.path.abspath(args.build), os.path.abspath(args.out)
 TOOL = os.path.join(BUILD, "tristereo")
 NODE = os.path.join(BUILD, "src", "tristereo_node")
+# OUT is emptied only where it is new, empty or an earlier soak's (its marker file in it).
+MARKER = ".soak_output"
+if os.path.exists(OUT) and os.listdir(OUT) and not os.path.exists(os.path.join(OUT, MARKER)):
+    sys.exit(f"soak.py: {OUT} holds files of its own: give a new or empty folder")
 shutil.rmtree(OUT, ignore_errors=True)
 os.makedirs(OUT)
+open(os.path.join(OUT, MARKER), "w").close()
 failures = []
 results = {}
 
@@ -107,7 +112,8 @@ class MemoryLog:
         half = max(1, len(mb) // 2)
         # Flat: the second half of the run holds no more than the first, which has the
         # start-up and the first frames' allocations.
-        return {"start_mb": round(mb[0], 1), "middle_mb": round(mb[half - 1], 1),
+        return {"samples": [[round(t, 1), round(m, 1)] for t, m in self.samples],
+                "start_mb": round(mb[0], 1), "middle_mb": round(mb[half - 1], 1),
                 "end_mb": round(mb[-1], 1), "peak_mb": round(max(mb), 1),
                 "second_half_growth_mb": round(max(mb[half:] or mb) - max(mb[:half]), 1)}
 
@@ -179,8 +185,9 @@ def run_requests():
                            "seconds": round(seconds, 1),
                            "requests_per_second": round(len(replies) / seconds, 1),
                            "exit_status": status, "memory": memory, "size": args.size}
+    shown = {k: v for k, v in memory.items() if k != "samples"}
     say(f"requests: {len(replies)} replies to {args.requests} requests ({errors} errors for "
-        f"{bad} bad ones), in order: {in_order}, {seconds:.1f} s, memory {memory}")
+        f"{bad} bad ones), in order: {in_order}, {seconds:.1f} s, memory {shown}")
     if len(replies) != args.requests or not in_order or errors != bad or status not in (0, 1):
         fail(f"requests: {len(replies)} replies, {errors} errors, exit status {status}")
     check_memory("requests", memory)
@@ -208,9 +215,10 @@ def run_frames():
     figures = json.load(open(stats)) if status == 0 else {}
     results["frames"] = {"frames": args.frames, "exit_status": status, "memory": memory,
                          "size": args.size, **figures}
+    shown = {k: v for k, v in memory.items() if k != "samples"}
     say(f"frames: {figures.get('frames')} of {args.frames} frames, "
         f"{figures.get('frames_per_second', 0):.1f} frames/s, exit status {status}, "
-        f"memory {memory}")
+        f"memory {shown}")
     if status != 0 or figures.get("frames") != args.frames:
         fail(f"frames: exit status {status}, {figures.get('frames')} frames")
     check_memory("frames", memory)
@@ -348,7 +356,8 @@ def run_node():
             "latency_p50_s": round(float(p[0]), 3), "latency_p99_s": round(float(p[1]), 3),
             "diagnostics": diagnostics, "alive": alive, "memory": memory}
         say(f"node: {len(latencies)} disparities for {published} sets sent ({bad} bad), "
-            f"latency p50 {p[0]:.3f} s p99 {p[1]:.3f} s, alive: {alive}, memory {memory}, "
+            f"latency p50 {p[0]:.3f} s p99 {p[1]:.3f} s, alive: {alive}, memory "
+            f"{ {k: v for k, v in memory.items() if k != 'samples'} }, "
             f"diagnostics {diagnostics}")
         if not alive or not latencies:
             fail(f"node: alive {alive}, {len(latencies)} disparities")

@@ -84,6 +84,7 @@ tristereo_library(tristereo_data
     data/list_file.cpp
     data/sample.cpp
     data/datasets.cpp
+    data/shard.cpp
     data/frame_requests.cpp
     data/video_frames.cpp
     data/middlebury_views.cpp
@@ -153,6 +154,7 @@ tristereo_library(tristereo_eval
   SOURCES
     eval/html_report.cpp
     eval/evaluation.cpp
+    eval/score_file.cpp
   DEPS tristereo_infer tristereo_data tristereo_metrics tristereo_core ${OpenCV_LIBS})
 target_include_directories(tristereo_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 tristereo_use_torch_pch(tristereo_eval)

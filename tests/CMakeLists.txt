@@ -40,6 +40,7 @@ add_executable(tristereo_tests
   data/image_codec_test.cpp
   data/image_io_test.cpp
   data/datasets_test.cpp
+  data/shard_test.cpp
   data/frame_requests_test.cpp
   data/video_frames_test.cpp
   data/middlebury_views_test.cpp
@@ -57,6 +58,7 @@ add_executable(tristereo_tests
   infer/disparity_method_test.cpp
   eval/html_report_test.cpp
   eval/evaluation_test.cpp
+  eval/score_file_test.cpp
   loss/losses_test.cpp
   metrics/disparity_metrics_test.cpp
   metrics/sparsification_test.cpp

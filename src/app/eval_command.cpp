@@ -20,8 +20,10 @@
 #include "data/augment.h"
 #include "data/datasets.h"
 #include "data/image_io.h"
+#include "data/shard.h"
 #include "eval/evaluation.h"
 #include "eval/html_report.h"
+#include "eval/score_file.h"
 #include "infer/color_map.h"
 #include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
@@ -57,7 +59,9 @@ struct EvalOptions {
   double matcher_range = 0;    // the classical matchers' range; 0: from the ground truth
   // Its tunable settings; views, ratio, range and fill set per sample.
   TriSgmOptions tri_sgm = front_end_tri_sgm_options();
-  std::string middlebury_views;  // --middlebury-views L,M,R: another rig's triple of a set
+  std::string middlebury_views;    // --middlebury-views L,M,R: another rig's triple of a set
+  std::string shard;               // --shard K/N: the K-th of N parts of the samples
+  std::vector<std::string> merge;  // --merge DIR...: the shards' --out folders, combined
 };
 
 // --middlebury-views: the dataset's views, whose spacing is the rig's ratio; a --ratio that
@@ -210,7 +214,8 @@ void write_report(const EvalOptions& o, const std::vector<MethodScore>& scores,
   spdlog::info("wrote {}", o.report);
 }
 
-// Each sample's files and page entry as it is scored (--out, --report), and its progress.
+// Each sample's files and page entry as it is scored (--out, --report), and its progress; the
+// scores' files are write_scores'.
 class SampleWriter {
  public:
   SampleWriter(const EvalOptions& o, const std::vector<std::unique_ptr<DisparityMethod>>& methods,
@@ -225,8 +230,6 @@ class SampleWriter {
     for (size_t k = 0; k < results.size(); ++k) {
       const std::string& name = names_[k];
       const DisparityMetrics& f = results[k].metrics;
-      csv_ += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f}\n", name, s.id,
-                          f.pixels, f.epe, f.d1, f.px1, f.mre, f.pxre1, f.bad2, f.gross);
       shown += fmt::format(" {} {:.2f}", name, f.epe);
       if (o_.out.empty() && o_.report.empty()) continue;
       const cv::Mat& p = results[k].disparity;
@@ -243,46 +246,25 @@ class SampleWriter {
     if (!o_.report.empty()) report_.push_back(std::move(image));
     bar_.advance(1, s.id + " EPE" + shown);
   }
-  void finish() {
-    bar_.finish();
-    if (!o_.out.empty()) write_file_atomically((fs::path(o_.out) / "per_image.csv").string(), csv_);
-  }
+  void finish() { bar_.finish(); }
   std::vector<ReportImage>& report() { return report_; }
 
  private:
   const EvalOptions& o_;
   double maxdisp_;
   std::vector<std::string> names_;
-  std::string csv_ = "method,id,pixels,epe,d1,px1,mre,pxre1,bad2,gross\n";
   std::vector<ReportImage> report_;  // with --report: every image's views and metrics
   ProgressBar bar_;
 };
 
-void run_eval(const EvalOptions& o) {
-  // Refused now, not after the evaluation.
-  for (const std::string* file : {&o.json, &o.report}) {
-    if (!file->empty()) output_target(*file);
-  }
-  const auto data = make_dataset(o.dataset);
-  const int64_t n = evaluated_samples(*data, o.samples);
-  // Metrics over 0 < d_gt < maxdisp: the weights' maxdisp, or --maxdisp without a network.
-  double maxdisp = static_cast<double>(o.network.config.maxdisp);
-  const auto methods = make_methods(o, o.pair_mode || data->test_view(0).binocular, maxdisp);
-  EvaluationOptions eo;
-  eo.samples = o.samples;
-  eo.pair_mode = o.pair_mode;
-  eo.sequence = o.sequence;
-  eo.resize = o.resize;
-  eo.min_confidence = o.min_confidence;
-  eo.hint_density = o.hints == "ground-truth" ? o.hint_density : 0;
-  eo.maxdisp = maxdisp;
-  SampleWriter writer(o, methods, maxdisp, n);
-  const std::vector<MethodScore> scores =
-      evaluate(*data, methods, eo,
-               [&](const Sample& s, const std::vector<SampleResult>& r) { writer(s, r); });
-  writer.finish();
-  std::cout << fmt::format("{} ({} samples{}), metrics over 0 < d_gt < {}\n", o.dataset.kind, n,
-                           o.resize != 1 ? fmt::format(", resized x{}", o.resize) : "", maxdisp);
+// What eval prints and --json writes of a run's scores: one process's, or merged shards'.
+void report_scores(const ScoredRun& run, const std::string& json_path) {
+  const std::vector<MethodScore>& scores = run.methods;
+  const size_t n = scores.empty() ? 0 : scores.front().ids.size();
+  std::cout << fmt::format(
+      "{} ({} samples{}{}), metrics over 0 < d_gt < {}\n", run.dataset, n,
+      run.resize != 1 ? fmt::format(", resized x{}", run.resize) : "",
+      run.shards > 1 ? fmt::format(", shard {}/{}", run.shard, run.shards) : "", run.maxdisp);
   nlohmann::ordered_json j;
   for (const MethodScore& m : scores) print_method(m, j);
   if (scores.size() > 1) {
@@ -300,17 +282,91 @@ void run_eval(const EvalOptions& o) {
       "pixels with 0 < d_gt < {}; ranges are thirds of [0, {}) in d_gt; mean/img is the mean "
       "over samples; MRE a fraction (mean |e| / d_gt); px-re-1 the percentage of pixels with "
       "|e| / d_gt >= 1",
-      maxdisp, maxdisp);
-  j["resize"] = o.resize;
-  if (!o.json.empty()) write_file_atomically(o.json, j.dump(2) + "\n");
-  if (!o.report.empty()) write_report(o, scores, std::move(writer.report()));
+      run.maxdisp, run.maxdisp);
+  j["resize"] = run.resize;
+  if (run.shards > 1) j["shard"] = fmt::format("{}/{}", run.shard, run.shards);
+  if (!json_path.empty()) write_file_atomically(json_path, j.dump(2) + "\n");
+}
+
+// --out's files of the scores: per_image.csv (a row per sample and method, in sample order)
+// and scores.json (score_file.h), from which eval --merge combines shards.
+void write_scores(const std::string& out, const ScoredRun& run) {
+  std::string csv = "method,id,pixels,epe,d1,px1,mre,pxre1,bad2,gross\n";
+  const size_t n = run.methods.empty() ? 0 : run.methods.front().ids.size();
+  for (size_t i = 0; i < n; ++i) {
+    for (const MethodScore& m : run.methods) {
+      const DisparityMetrics& f = m.per_sample[i];
+      csv += fmt::format("{},{},{},{:.4f},{:.3f},{:.3f},{:.4f},{:.3f},{:.3f},{:.3f}\n", m.name,
+                         m.ids[i], f.pixels, f.epe, f.d1, f.px1, f.mre, f.pxre1, f.bad2, f.gross);
+    }
+  }
+  fs::create_directories(out);
+  write_file_atomically((fs::path(out) / "per_image.csv").string(), csv);
+  write_file_atomically((fs::path(out) / "scores.json").string(), scores_json(run));
+}
+
+void run_eval(const EvalOptions& o) {
+  // Refused now, not after the evaluation.
+  for (const std::string* file : {&o.json, &o.report}) {
+    if (!file->empty()) output_target(*file);
+  }
+  if (o.dataset.kind.empty() || o.dataset.root.empty()) {
+    throw Error("eval: give --dataset and --root (or --merge with the --out folders of shards)");
+  }
+  const Shard shard = o.shard.empty() ? Shard{} : parse_shard(o.shard);
+  const auto whole = make_dataset(o.dataset);
+  evaluated_samples(*whole, o.samples);  // an empty dataset is an error, a shard may be empty
+  const DatasetPart part = shard_of(*whole, shard, static_cast<size_t>(o.samples));
+  const int64_t n = static_cast<int64_t>(part.size());
+  if (n == 0) throw Error(fmt::format("eval --shard {}: this part holds no sample", o.shard));
+  // Metrics over 0 < d_gt < maxdisp: the weights' maxdisp, or --maxdisp without a network.
+  double maxdisp = static_cast<double>(o.network.config.maxdisp);
+  const auto methods = make_methods(o, o.pair_mode || part.test_view(0).binocular, maxdisp);
+  EvaluationOptions eo;
+  eo.samples = 0;  // the part is of the first --samples already
+  eo.pair_mode = o.pair_mode;
+  eo.sequence = o.sequence;
+  eo.resize = o.resize;
+  eo.min_confidence = o.min_confidence;
+  eo.hint_density = o.hints == "ground-truth" ? o.hint_density : 0;
+  eo.maxdisp = maxdisp;
+  SampleWriter writer(o, methods, maxdisp, n);
+  ScoredRun run{o.dataset.kind, shard.index, shard.count, maxdisp,
+                o.resize,       o.pair_mode, o.sequence,  {}};
+  run.methods =
+      evaluate(part, methods, eo,
+               [&](const Sample& s, const std::vector<SampleResult>& r) { writer(s, r); });
+  writer.finish();
+  if (!o.out.empty()) write_scores(o.out, run);
+  report_scores(run, o.json);
+  if (!o.report.empty()) write_report(o, run.methods, std::move(writer.report()));
+}
+
+// eval --merge DIR...: the scores.json of each shard's --out, as one process over all the
+// samples would have scored them.
+void run_merge(const EvalOptions& o) {
+  if (!o.dataset.kind.empty() || !o.dataset.root.empty() || !o.shard.empty() || !o.report.empty()) {
+    throw Error(
+        "eval --merge combines the scores the shards wrote: give it with --json and --out only "
+        "(no --dataset, --root, --shard or --report)");
+  }
+  if (!o.json.empty()) output_target(o.json);
+  std::vector<std::pair<std::string, ScoredRun>> shards;
+  for (const std::string& dir : o.merge) {
+    const std::string file = (fs::path(dir) / "scores.json").string();
+    shards.emplace_back(file,
+                        parse_scores(read_text_file(file, "eval's scores", size_t{1} << 30), file));
+  }
+  const ScoredRun merged = merge_scored_runs(shards);
+  if (!o.out.empty()) write_scores(o.out, merged);
+  report_scores(merged, o.json);
 }
 
 // --dataset, --root, --list and the Middlebury layout: what is read.
 void add_eval_data_options(CLI::App& cmd, EvalOptions& o) {
-  cmd.add_option("--dataset", o.dataset.kind, "carla | kitti | middlebury | eisats | folder")
-      ->required();
-  cmd.add_option("--root", o.dataset.root, "data root")->required();
+  cmd.add_option("--dataset", o.dataset.kind,
+                 "carla | kitti | middlebury | eisats | folder (required, but with --merge)");
+  cmd.add_option("--root", o.dataset.root, "data root (required, but with --merge)");
   cmd.add_option("--list", o.dataset.list, "list file (middlebury: optional)");
   cmd.add_option("--middlebury-scale", o.dataset.middlebury_scale,
                  "divisor of Middlebury 8-bit disparities (half size: 2)")
@@ -326,7 +382,11 @@ void add_eval_data_options(CLI::App& cmd, EvalOptions& o) {
 void add_eval_output_options(CLI::App& cmd, EvalOptions& o) {
   cmd.add_option("--json", o.json, "write the metrics (overall, per range, per image) here");
   cmd.add_option("--out", o.out,
-                 "folder for per_image.csv, KITTI-style error maps and colourised predictions");
+                 "folder for per_image.csv, scores.json (what --merge combines), KITTI-style "
+                 "error maps and colourised predictions");
+  cmd.add_option("--merge", o.merge,
+                 "the --out folders of the N shards of one evaluation (--shard K/N): print and "
+                 "write (--json, --out) the scores one process over all the samples gives");
   cmd.add_option("--report", o.report,
                  "one self-contained HTML page: per image (worst first) the Left view and each "
                  "method's colourised disparity and error map with its metrics, the summary "
@@ -336,6 +396,9 @@ void add_eval_output_options(CLI::App& cmd, EvalOptions& o) {
 // Which samples, and how they are fed: --samples, --pair-mode, --sequence (--seed-range), --resize.
 void add_eval_sample_options(CLI::App& cmd, EvalOptions& o) {
   cmd.add_option("--samples", o.samples, "evaluate only the first N samples")->check(at_least(1));
+  cmd.add_option("--shard", o.shard,
+                 "K/N: evaluate only the K-th of N parts of the (first --samples) samples, a "
+                 "contiguous block, so that N processes each score one");
   cmd.add_flag("--pair-mode", o.pair_mode,
                "evaluate triples as stereo pairs (L, R; R fed as M, ratio 1): the binocular "
                "deployment, to measure what the middle view adds");
@@ -392,7 +455,11 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
   cmd->callback([o, &run] {
     run = [o] {
       apply_middlebury_views(*o);
-      run_eval(*o);
+      if (o->merge.empty()) {
+        run_eval(*o);
+      } else {
+        run_merge(*o);
+      }
     };
   });
 }

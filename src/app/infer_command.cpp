@@ -31,6 +31,7 @@
 #include "data/frame_requests.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
+#include "data/shard.h"
 #include "infer/color_map.h"
 #include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
@@ -70,6 +71,7 @@ struct InferOptions {
   double slop = 0.01;
   bool stdin_requests = false;  // frames requested on standard input, answered on its output
   bool seed_range = false;      // a stream's classical ranges from the previous frame
+  std::string shard;            // --shard K/N: a stream's K-th of N parts (data/shard.h)
   std::string json;             // a stream's frame rate and memory
   std::string rig_path, calib_path, out, precision = "auto";
   std::string gt;
@@ -453,6 +455,11 @@ std::unique_ptr<Dataset> open_stream(const InferOptions& o) {
 #endif
 }
 
+// The stream's part (--shard K/N), the whole stream without one.
+Shard stream_shard(const InferOptions& o) {
+  return o.shard.empty() ? Shard{} : parse_shard(o.shard);
+}
+
 // --ratio, where named, must be the rig's.
 void check_ratio(const InferOptions& o, const RigGeometry* rig) {
   const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
@@ -477,12 +484,13 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
     throw Error("infer: give --bag alone, not with --list, --frames, --video or --left");
   }
   const ros_bridge::BagFrames frames(o.bag, o.topics, o.slop);
+  const DatasetPart part = shard_of(frames, stream_shard(o));
   if (!rig && frames.rig()) rig = std::make_unique<RigGeometry>(*frames.rig());
   check_ratio(o, rig.get());
   const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
   std::unique_ptr<ros_bridge::BagWriter> out;
   std::function<void(const Prediction&)> write;
-  size_t next = 0;
+  size_t next = part.begin();
   if (writes_bag(o)) {
     if (!rig) {
       throw Error(o.out +
@@ -497,7 +505,7 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
                  o.outputs.max_depth);
     };
   }
-  report_stream(run_stream(*method, dataset_source(frames), static_cast<int64_t>(frames.size()),
+  report_stream(run_stream(*method, dataset_source(part), static_cast<int64_t>(part.size()),
                            rectifier, rig.get(), o, write),
                 *method, o);
   if (out) out->close();
@@ -576,6 +584,7 @@ void run_infer(const InferOptions& o) {
   std::unique_ptr<Rectifier> rectifier;
   read_geometry(o, rig, rectifier);
   if (!o.json.empty()) output_target(o.json);  // refused now, not after the stream
+  stream_shard(o);                             // a bad --shard named before any work
   if (!o.bag.empty()) {
     run_bag(o, std::move(rig), rectifier.get());
     return;
@@ -600,10 +609,15 @@ void run_infer(const InferOptions& o) {
   if (streams > 0 && !o.stdin_requests) {
     if (hint_file) throw Error("infer: --hints FILE is for one sample, not a stream");
     const std::unique_ptr<Dataset> data = open_stream(o);
-    report_stream(run_stream(*method, dataset_source(*data), static_cast<int64_t>(data->size()),
+    const DatasetPart part = shard_of(*data, stream_shard(o));
+    report_stream(run_stream(*method, dataset_source(part), static_cast<int64_t>(part.size()),
                              rectifier.get(), rig.get(), o),
                   *method, o);
     return;
+  }
+  if (!o.shard.empty()) {
+    throw Error("infer: --shard splits a stream (--list, --frames, --video, --bag), not " +
+                std::string(o.stdin_requests ? "--stdin's requests" : "one sample"));
   }
   if (o.stdin_requests) {
     if (hint_file) throw Error("infer: --hints FILE is for one sample, not a stream");
@@ -704,6 +718,10 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
   cmd.add_option("--json", o.json,
                  "with a stream (--list, --frames, --video, --bag, --stdin): write the frames, "
                  "seconds, frames per second and peak memory to this JSON file");
+  cmd.add_option("--shard", o.shard,
+                 "K/N: run only the K-th of N parts of a stream (--list, --frames, --video, "
+                 "--bag), a contiguous block of its frames, so that N processes (a Slurm job "
+                 "array, N containers) each run one into its own --out");
   cmd.add_option("--root", o.root, "data root of --list");
   cmd.add_option("--dataset", o.dataset, "layout of --list lines: carla, kitti, eisats")
       ->capture_default_str();

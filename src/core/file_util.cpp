@@ -20,6 +20,11 @@
 namespace tristereo {
 
 std::vector<uint8_t> read_file_bytes(const std::string& path) {
+  // Opening a FIFO would wait for a writer, and a device has no end (/dev/zero).
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw Error(path + ": " + file_type_name(st.st_mode) + ", not a regular file");
+  }
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(path + ": cannot open file");
   note_input(path);
@@ -53,6 +58,27 @@ void require_regular_file(const std::string& path, const std::string& what) {
     throw Error(path + ": " + file_type_name(st.st_mode) + ", not " + (vowel ? "an " : "a ") +
                 what);
   }
+}
+
+std::string read_text_file(const std::string& path, const std::string& what, size_t max_bytes,
+                           bool pipe_ok) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw Error(path + ": cannot open " + what);
+  if (!S_ISREG(st.st_mode) && !(pipe_ok && S_ISFIFO(st.st_mode))) {
+    throw Error(path + ": " + file_type_name(st.st_mode) + ", not " + what);
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open " + what);
+  note_input(path);
+  std::string text;
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<size_t>(in.gcount()));
+    if (text.size() > max_bytes) {
+      throw Error(path + ": " + what + " of more than " + std::to_string(max_bytes >> 20) + " MiB");
+    }
+  }
+  return text;
 }
 
 std::string temporary_path(const std::string& path) {

@@ -10,6 +10,12 @@ namespace tristereo {
 // it when it cannot be opened or read.
 std::vector<uint8_t> read_file_bytes(const std::string& path);
 
+// A text file a user names (a rig description, a recipe, a list, `what` in errors): a regular
+// file, or where `pipe_ok` also a FIFO or pipe (a list another process writes), of at most
+// `max_bytes`; noted as one of the run's inputs. Throws Error naming it otherwise.
+std::string read_text_file(const std::string& path, const std::string& what, size_t max_bytes,
+                           bool pipe_ok = false);
+
 // What a file of `mode` (stat's st_mode) is, in words: "a folder", "a FIFO", "a character
 // device", ...
 const char* file_type_name(unsigned mode);

@@ -4,16 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/image_limits.h"
 #include "core/json_text.h"
-#include "core/output_target.h"
 
 namespace tristereo {
 
@@ -63,12 +60,7 @@ void RigGeometry::check_image(int image_width, int image_height, const std::stri
 }
 
 RigGeometry read_rig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open rig description");
-  note_input(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_rig(text.str(), path);
+  return parse_rig(read_text_file(path, "a rig description", size_t{1} << 20), path);
 }
 
 RigGeometry parse_rig(const std::string& text, const std::string& path) {

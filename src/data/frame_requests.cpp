@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
@@ -46,6 +47,10 @@ FrameRequest from_json(const std::string& line, const std::string& where) {
       throw Error(fmt::format("{}: \"{}\" must be a non-empty string", where, key));
     }
     *field = value.get<std::string>();
+    if (field->find('\0') != std::string::npos) {  // written as \u0000: a path cut short
+      throw Error(
+          fmt::format("{}: \"{}\" holds a NUL (\\u0000; a path cannot hold one)", where, key));
+    }
   }
   if (r.left.empty() || r.right.empty()) throw Error(where + ": needs \"left\" and \"right\"");
   return r;
@@ -96,11 +101,13 @@ void check_text(const std::string& line, const std::string& where) {
 }
 
 void check_id(const std::string& id, const std::string& where) {
-  if (id == "." || id == ".." || id.size() > 255 || id.find('/') != std::string::npos ||
-      id.find('\0') != std::string::npos) {
+  const bool control = std::any_of(id.begin(), id.end(), [](char c) {
+    return static_cast<unsigned char>(c) < 0x20 || c == 0x7F;
+  });
+  if (id == "." || id == ".." || id.size() > 255 || id.find('/') != std::string::npos || control) {
     throw Error(
-        fmt::format("{}: id \"{}\" is not one folder name (no '/', not . or .., at most "
-                    "255 bytes)",
+        fmt::format("{}: id \"{}\" is not one folder name (no '/', no control characters, not "
+                    ". or .., at most 255 bytes)",
                     where, id));
   }
 }

@@ -1,21 +1,17 @@
 #include "data/list_file.h"
 
-#include <fstream>
 #include <sstream>
 
 #include "core/error.h"
-#include "core/output_target.h"
+#include "core/file_util.h"
 
 namespace tristereo {
 
 std::vector<ListEntry> read_list_file(const std::string& path, size_t min_fields, size_t max_fields,
                                       const std::string& layout) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open list file");
-  note_input(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_list(text.str(), path, min_fields, max_fields, layout);
+  // A list may come down a pipe (another process's output), up to 256 MiB: millions of lines.
+  return parse_list(read_text_file(path, "a list file", size_t{256} << 20, /*pipe_ok=*/true), path,
+                    min_fields, max_fields, layout);
 }
 
 std::vector<ListEntry> parse_list(const std::string& text, const std::string& path,

@@ -91,6 +91,7 @@ SampleResult score_sample(DisparityMethod& method, const Sample& s, const Evalua
   SampleResult r{p, finalize(b.all)};
   score.ids.push_back(s.id);
   score.per_sample.push_back(r.metrics);
+  score.sample_sums.push_back(b);
   return r;
 }
 

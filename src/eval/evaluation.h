@@ -53,6 +53,7 @@ struct MethodScore {
   MetricBreakdown total;  // all scored pixels of all samples
   std::vector<std::string> ids;                // per sample
   std::vector<DisparityMetrics> per_sample;    // per sample
+  std::vector<MetricBreakdown> sample_sums;    // per sample: `total` is their sum, in order
   std::vector<SparsificationCurve> curves;     // per sample, with a confidence
   std::shared_ptr<PooledSparsification> pool;  // all samples' pixels as one ranking
   double seconds = 0;                          // in predict, all samples

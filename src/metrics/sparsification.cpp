@@ -1,5 +1,7 @@
 #include "metrics/sparsification.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -135,6 +137,67 @@ void PooledSparsification::add(const std::vector<float>& errors,
     ++error_count_[ei], error_sum_[ei] += e;
   }
   pixels_ += static_cast<int64_t>(errors.size());
+}
+
+void PooledSparsification::add(const PooledSparsification& other) {
+  for (size_t i = 0; i < confidence_count_.size(); ++i) {
+    confidence_count_[i] += other.confidence_count_[i];
+    confidence_sum_[i] += other.confidence_sum_[i];
+  }
+  for (size_t i = 0; i < error_count_.size(); ++i) {
+    error_count_[i] += other.error_count_[i];
+    error_sum_[i] += other.error_sum_[i];
+  }
+  pixels_ += other.pixels_;
+}
+
+namespace {
+
+std::vector<PooledSparsification::Level> nonzero_levels(const std::vector<int64_t>& count,
+                                                        const std::vector<double>& sum) {
+  std::vector<PooledSparsification::Level> levels;
+  for (size_t i = 0; i < count.size(); ++i) {
+    if (count[i] > 0) levels.push_back({static_cast<int64_t>(i), count[i], sum[i]});
+  }
+  return levels;
+}
+
+int64_t fill_levels(const std::vector<PooledSparsification::Level>& levels,
+                    std::vector<int64_t>& count, std::vector<double>& sum, const char* what) {
+  int64_t pixels = 0;
+  for (const PooledSparsification::Level& l : levels) {
+    if (l.index < 0 || l.index >= static_cast<int64_t>(count.size()) || l.count < 0 ||
+        !(l.sum >= 0)) {
+      throw Error(
+          fmt::format("sparsification: a {} level {} ({} pixels, error sum {}) outside "
+                      "the pool's {} levels",
+                      what, l.index, l.count, l.sum, count.size()));
+    }
+    count[static_cast<size_t>(l.index)] += l.count;
+    sum[static_cast<size_t>(l.index)] += l.sum;
+    pixels += l.count;
+  }
+  return pixels;
+}
+
+}  // namespace
+
+std::vector<PooledSparsification::Level> PooledSparsification::confidence_levels() const {
+  return nonzero_levels(confidence_count_, confidence_sum_);
+}
+
+std::vector<PooledSparsification::Level> PooledSparsification::error_levels() const {
+  return nonzero_levels(error_count_, error_sum_);
+}
+
+PooledSparsification PooledSparsification::from_levels(const std::vector<Level>& confidence,
+                                                       const std::vector<Level>& error) {
+  PooledSparsification p;
+  p.pixels_ = fill_levels(confidence, p.confidence_count_, p.confidence_sum_, "confidence");
+  if (fill_levels(error, p.error_count_, p.error_sum_, "error") != p.pixels_) {
+    throw Error("sparsification: the confidence's and the oracle's levels hold different pixels");
+  }
+  return p;
 }
 
 SparsificationCurve PooledSparsification::curve(int steps) const {

@@ -43,7 +43,22 @@ class PooledSparsification {
   PooledSparsification();
   // One image's scored pixels (same length; errors >= 0).
   void add(const std::vector<float>& errors, const std::vector<float>& confidences);
+  // Another pool's pixels (shards of one evaluation, combined).
+  void add(const PooledSparsification& other);
   int64_t pixels() const { return pixels_; }
+
+  // The non-empty levels of the confidence's and the oracle's rankings (a level's pixels and
+  // their error sum), and a pool made of such levels: what a file keeps of a pool.
+  struct Level {
+    int64_t index = 0, count = 0;
+    double sum = 0;
+  };
+  std::vector<Level> confidence_levels() const;
+  std::vector<Level> error_levels() const;
+  // Throws Error where a level lies outside the pool's or the two rankings hold different
+  // pixel counts.
+  static PooledSparsification from_levels(const std::vector<Level>& confidence,
+                                          const std::vector<Level>& error);
   // `steps` equal fractions 1/steps .. 1; throws Error if no pixel was added.
   SparsificationCurve curve(int steps = 10) const;
 

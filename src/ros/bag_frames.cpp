@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "core/error.h"
@@ -21,8 +23,18 @@ namespace tristereo::ros_bridge {
 
 namespace {
 
-// `<namespace>/camera_info` beside an image topic `<namespace>/image_rect`.
-std::string camera_info_topic(const std::string& image_topic) {
+constexpr const char* kImage = "sensor_msgs/Image";
+constexpr const char* kCompressed = "sensor_msgs/CompressedImage";
+
+// `<namespace>/camera_info` beside an image topic `<namespace>/image_rect` (or its
+// `<namespace>/image_rect/compressed`).
+std::string camera_info_topic(std::string image_topic) {
+  const std::string compressed = "/compressed";
+  if (image_topic.size() > compressed.size() &&
+      image_topic.compare(image_topic.size() - compressed.size(), compressed.size(), compressed) ==
+          0) {
+    image_topic.resize(image_topic.size() - compressed.size());
+  }
   const size_t slash = image_topic.rfind('/');
   return (slash == std::string::npos ? std::string() : image_topic.substr(0, slash + 1)) +
          "camera_info";
@@ -32,6 +44,24 @@ std::string joined(const std::set<std::string>& names) {
   std::string s;
   for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
   return s.empty() ? "no topics" : s;
+}
+
+// The header of an image message of either kind; nothing where it is of neither.
+std::optional<std_msgs::Header> image_header(const rosbag::MessageInstance& m) {
+  if (const auto image = m.instantiate<sensor_msgs::Image>()) return image->header;
+  if (const auto image = m.instantiate<sensor_msgs::CompressedImage>()) return image->header;
+  return std::nullopt;
+}
+
+// The view of an image message of either kind stamped `stamp`; nothing where it is not.
+std::optional<cv::Mat> view_stamped(const rosbag::MessageInstance& m, const ros::Time& stamp,
+                                    const std::string& topic) {
+  if (const auto image = m.instantiate<sensor_msgs::Image>()) {
+    if (image->header.stamp == stamp) return view_from_message(*image, topic);
+  } else if (const auto image = m.instantiate<sensor_msgs::CompressedImage>()) {
+    if (image->header.stamp == stamp) return view_from_compressed(*image, topic);
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -72,8 +102,9 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
     info_topics.push_back(camera_info_topic(t));
     if (held.count(t) == 0)
       throw Error(fmt::format("{}: no topic {} (it holds {})", path, t, joined(held)));
-    if (types[t] != "sensor_msgs/Image") {
-      throw Error(fmt::format("{}: topic {} holds {}, not sensor_msgs/Image", path, t, types[t]));
+    if (types[t] != kImage && types[t] != kCompressed) {
+      throw Error(fmt::format("{}: topic {} holds {}, not {} or {}", path, t, types[t], kImage,
+                              kCompressed));
     }
     if (held.count(info_topics.back())) queried.push_back(info_topics.back());
   }
@@ -84,10 +115,10 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
         infos[s] = m.instantiate<sensor_msgs::CameraInfo>();
       }
       if (m.getTopic() != topics[s]) continue;
-      const sensor_msgs::ImageConstPtr image = m.instantiate<sensor_msgs::Image>();
-      if (!image) throw Error(fmt::format("{}: a message on {} cannot be read", path, topics[s]));
-      std::optional<std::vector<Message>> set = matcher.add(
-          static_cast<int>(s), image->header.stamp.toSec(), Message{m.getTime(), image->header});
+      const std::optional<std_msgs::Header> header = image_header(m);
+      if (!header) throw Error(fmt::format("{}: a message on {} cannot be read", path, topics[s]));
+      std::optional<std::vector<Message>> set =
+          matcher.add(static_cast<int>(s), header->stamp.toSec(), Message{m.getTime(), *header});
       if (set) sets_.push_back(std::move(*set));
     }
   }
@@ -108,9 +139,8 @@ BagFrames::~BagFrames() = default;
 cv::Mat BagFrames::read_view(size_t topic, const Message& m) const {
   for (const rosbag::MessageInstance& i :
        rosbag::View(*bag_, rosbag::TopicQuery(topics_[topic]), m.recorded, m.recorded)) {
-    const sensor_msgs::ImageConstPtr image = i.instantiate<sensor_msgs::Image>();
-    if (image && image->header.stamp == m.header.stamp) {
-      return view_from_message(*image, topics_[topic]);
+    if (std::optional<cv::Mat> view = view_stamped(i, m.header.stamp, topics_[topic])) {
+      return *view;
     }
   }
   throw Error(fmt::format("{}: the image of {} stamped {} vanished", path_, topics_[topic],

@@ -23,8 +23,9 @@ namespace tristereo::ros_bridge {
 class BagFrames : public Dataset {
  public:
   // `topics`: Left, Middle, Right image topics, or Left, Right for a stereo pair. Throws Error
-  // naming the file: unreadable, a topic it lacks (with those it holds), a topic that is not
-  // sensor_msgs/Image, no set of stamps within `slop` seconds.
+  // naming the file: unreadable, a topic it lacks (with those it holds), a topic that is neither
+  // sensor_msgs/Image nor sensor_msgs/CompressedImage (the topics may mix both), no set of
+  // stamps within `slop` seconds.
   BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop);
   ~BagFrames() override;
 

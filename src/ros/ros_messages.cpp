@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "data/image_codec.h"
 #include "infer/outputs.h"
 
 namespace tristereo::ros_bridge {
@@ -41,6 +42,28 @@ cv::Mat view_from_message(const sensor_msgs::Image& image, const std::string& to
   cv::Mat view;
   rgb->image.convertTo(view, CV_32FC3, sixteen ? 1.0 / 65535.0 : 1.0 / 255.0);
   return view;
+}
+
+sensor_msgs::ImagePtr image_from_compressed(const sensor_msgs::CompressedImage& image,
+                                            const std::string& topic) {
+  const cv::Mat pixels = decode_image(image.data, topic + ": a compressed image");
+  // What the pixels were before compression: the text before "; " in `format`.
+  const size_t semicolon = image.format.find(';');
+  const std::string before =
+      semicolon == std::string::npos ? "" : image.format.substr(0, semicolon);
+  const bool deep = pixels.depth() == CV_16U;
+  std::string encoding;
+  if (pixels.channels() == 1) {
+    encoding = enc::isBayer(before) ? before : deep ? enc::MONO16 : enc::MONO8;
+  } else {  // the codecs give OpenCV's channel order
+    encoding = pixels.channels() == 4 ? (deep ? enc::BGRA16 : enc::BGRA8)
+                                      : (deep ? enc::BGR16 : enc::BGR8);
+  }
+  return cv_bridge::CvImage(image.header, encoding, pixels).toImageMsg();
+}
+
+cv::Mat view_from_compressed(const sensor_msgs::CompressedImage& image, const std::string& topic) {
+  return view_from_message(*image_from_compressed(image, topic), topic);
 }
 
 namespace {

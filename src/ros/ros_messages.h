@@ -8,6 +8,7 @@
 #include <string>
 
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <stereo_msgs/DisparityImage.h>
@@ -21,6 +22,17 @@ namespace tristereo::ros_bridge {
 // cv_bridge converts to RGB (mono, RGB, BGR with or without alpha, Bayer; 8 or 16 bit). Throws
 // Error naming `topic` and the encoding otherwise.
 cv::Mat view_from_message(const sensor_msgs::Image& image, const std::string& topic);
+
+// The image a compressed image message (`.../compressed`, as compressed_image_transport writes
+// it: JPEG or PNG, 8 or 16 bit) holds, decoded by the tool's own codecs (data/image_codec.h), its
+// header kept. `format` says what the pixels were before compression ("bayer_rggb8; png
+// compressed", "rgb8; jpeg compressed bgr8", or the older "jpeg"/"png"): a one-channel image of
+// a Bayer encoding keeps it (view_from_message debayers), any other is mono, BGR or BGRA by its
+// channels. Throws Error naming `topic`.
+sensor_msgs::ImagePtr image_from_compressed(const sensor_msgs::CompressedImage& image,
+                                            const std::string& topic);
+// view_from_message of that image.
+cv::Mat view_from_compressed(const sensor_msgs::CompressedImage& image, const std::string& topic);
 
 // The rectified rig three camera_infos describe, as stereo_image_proc reads a pair's: Left's
 // projection P gives the focal length and principal point, and each camera's P[3] = -f B its

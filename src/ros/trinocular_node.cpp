@@ -44,9 +44,9 @@ void check(bool ok, const ros::NodeHandle& nh, const std::string& name, const st
 
 NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   static const std::set<std::string> kKnown = {
-      "method",    "maxdisp",   "views",          "fill", "weights",   "pair_weights",
-      "precision", "threads",   "min_confidence", "slop", "pair",      "calib",
-      "rig",       "max_depth", "seed_range",     "cost", "cost_model"};
+      "method",    "maxdisp",   "views",          "fill", "weights",    "pair_weights",
+      "precision", "threads",   "min_confidence", "slop", "pair",       "calib",
+      "rig",       "max_depth", "seed_range",     "cost", "cost_model", "transport"};
   std::vector<std::string> names;
   nh.getParamNames(names);
   const std::string prefix = nh.getNamespace() + "/";
@@ -82,6 +82,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   read_param(nh, "calib", s.calib);
   read_param(nh, "rig", s.rig);
   read_param(nh, "max_depth", s.max_depth);
+  read_param(nh, "transport", s.transport);
   check(maxdisp >= 0 && maxdisp <= 1024 && maxdisp % 16 == 0, nh, "maxdisp",
         fmt::format("a multiple of 16 in [0, 1024] px (0: the weights' own; {} for sgbm and "
                     "tri-sgm)",
@@ -102,6 +103,8 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   check(s.min_confidence >= 0 && s.min_confidence <= 1, nh, "min_confidence", "in [0, 1]");
   check(s.slop >= 0 && std::isfinite(s.slop), nh, "slop", "seconds, finite and >= 0");
   check(s.max_depth > 0 && std::isfinite(s.max_depth), nh, "max_depth", "metres, > 0");
+  check(s.transport == "raw" || s.transport == "compressed", nh, "transport",
+        "raw or compressed, not '" + s.transport + "'");
   check(s.calib.empty() || s.rig.empty(), nh, "rig",
         "give ~calib or ~rig, not both (a calibration holds its rectified rig)");
   check(s.min_confidence == 0 || s.method.method != "sgbm", nh, "min_confidence",
@@ -128,10 +131,25 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
   const std::string kind = rectifier_ ? "image_raw" : "image_rect";
   for (int s = 0; s < streams_; ++s) {
     const std::string camera = kCameraNames[camera_[s]];
-    topic_[s] = nh_.resolveName(camera + "/" + kind);
-    image_sub_[s] = nh_.subscribe<sensor_msgs::Image>(
-        camera + "/" + kind, 2,
-        [this, s](const sensor_msgs::ImageConstPtr& image) { on_image(s, image); });
+    if (settings_.transport == "compressed") {
+      topic_[s] = nh_.resolveName(camera + "/" + kind + "/compressed");
+      // Decoded here into the image it was: the rest of the node reads one kind of message.
+      image_sub_[s] = nh_.subscribe<sensor_msgs::CompressedImage>(
+          camera + "/" + kind + "/compressed", 2,
+          [this, s](const sensor_msgs::CompressedImageConstPtr& image) {
+            try {
+              on_image(s, image_from_compressed(*image, topic_[s]));
+            } catch (const std::exception& e) {
+              ++failed_;
+              ROS_ERROR_THROTTLE(5, "tristereo_node: %s", e.what());
+            }
+          });
+    } else {
+      topic_[s] = nh_.resolveName(camera + "/" + kind);
+      image_sub_[s] = nh_.subscribe<sensor_msgs::Image>(
+          camera + "/" + kind, 2,
+          [this, s](const sensor_msgs::ImageConstPtr& image) { on_image(s, image); });
+    }
     if (!rig_) {
       info_sub_[s] = nh_.subscribe<sensor_msgs::CameraInfo>(
           camera + "/camera_info", 2, [this, s](const sensor_msgs::CameraInfoConstPtr& info) {

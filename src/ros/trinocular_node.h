@@ -38,7 +38,10 @@ struct NodeSettings {
   double slop = 0.01;           // s: the largest spread of stamps fused into one set
   bool pair = false;            // two cameras: left and right topics only
   std::string calib, rig;       // raw views rectified by a calibration; or a rig.json
-  double max_depth = 100;       // m, for the point cloud
+  // "raw": sensor_msgs/Image on image_rect (image_raw with ~calib); "compressed": their
+  // .../compressed topics (sensor_msgs/CompressedImage, JPEG or PNG), decoded by the node.
+  std::string transport = "raw";
+  double max_depth = 100;  // m, for the point cloud
 };
 
 // Reads and checks the parameters under `private_nh`; an unknown name or a nonsense value is an

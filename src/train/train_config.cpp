@@ -4,14 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <type_traits>
 #include <vector>
 
 #include "core/error.h"
+#include "core/file_util.h"
 #include "core/json_text.h"
 #include "data/augment.h"
 #include "data/list_file.h"
@@ -454,11 +453,8 @@ TrainConfig parse_train_config(const std::string& text, const std::string& sourc
 }
 
 TrainConfig read_train_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open training config");
-  std::stringstream s;
-  s << in.rdbuf();
-  return parse_train_config(s.str(), path, std::filesystem::path(path).parent_path().string());
+  return parse_train_config(read_text_file(path, "a training config", size_t{1} << 20), path,
+                            std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace tristereo

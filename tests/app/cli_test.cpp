@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
@@ -740,6 +741,73 @@ TEST(Cli, ASequenceIsScoredForFlickerAndAStreamMaySeedItsRange) {
                   " --root " + dir.file("s") + " --out " + dir.file("stream"),
               dir);
   EXPECT_EQ(r.status, 0) << r.output;
+}
+
+// --shard K/N: the N parts of a stream or an evaluation cover each sample once; eval --merge of
+// the parts' --out folders prints and writes what one process over all the samples gives.
+TEST(Cli, ShardsOfAStreamAndOfAnEvaluationMakeUpTheWholeRun) {
+  namespace fs = std::filesystem;
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --no-preview --out " + dir.file("s") +
+                        " --count 5 --height 48 --width 96 --seed 8 --split 0",
+                    dir)
+                .status,
+            0);
+  const std::string list = " --list " + dir.file("s/test.txt") + " --root " + dir.file("s");
+  std::set<std::string> served;
+  for (int k = 1; k <= 3; ++k) {
+    const std::string out = dir.file("infer_" + std::to_string(k));
+    const Result r = run_cli("infer --method sgbm --maxdisp 32" + list + " --shard " +
+                                 std::to_string(k) + "/3 --out " + out,
+                             dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (const auto& e : fs::directory_iterator(out)) {
+      EXPECT_TRUE(served.insert(e.path().filename().string()).second) << e.path() << " twice";
+    }
+  }
+  EXPECT_EQ(served.size(), 5u);
+  const std::string eval =
+      "eval --dataset carla" + list + " --method tri-sgm sgbm --matcher-range 32";
+  Result r = run_cli(eval + " --json " + dir.file("whole.json"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string dirs;
+  for (int k : {2, 3, 1}) {  // any order
+    const std::string out = dir.file("eval_" + std::to_string(k));
+    r = run_cli(eval + " --shard " + std::to_string(k) + "/3 --out " + out, dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    dirs += " " + out;
+  }
+  r = run_cli(
+      "eval --merge" + dirs + " --json " + dir.file("merged.json") + " --out " + dir.file("merged"),
+      dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  nlohmann::json whole = nlohmann::json::parse(testing::read_text(dir.file("whole.json"))),
+                 merged = nlohmann::json::parse(testing::read_text(dir.file("merged.json")));
+  // The same keys and values, the methods' times apart; the pooled sparsification's level sums
+  // are added in another order (within 1e-12).
+  for (auto* j : {&whole, &merged}) {
+    for (auto& [name, m] : j->items()) {
+      if (m.is_object()) m.erase("seconds_per_image");
+    }
+  }
+  const nlohmann::json diff = nlohmann::json::diff(whole, merged);
+  for (const auto& d : diff) {
+    const std::string path = d["path"];
+    ASSERT_NE(path.find("sparsification_all"), std::string::npos) << d;
+    const double a = whole[nlohmann::json::json_pointer(path)].get<double>();
+    EXPECT_NEAR(d["value"].get<double>(), a, 1e-12 * std::max(1.0, std::abs(a))) << path;
+  }
+  EXPECT_EQ(whole["tri_sgm"]["samples"].size(), 5u);
+  EXPECT_EQ(testing::read_text(dir.file("merged/per_image.csv")).size() > 100, true);
+  // A shard missing or given twice, and a --shard out of range, are errors naming them.
+  r = run_cli("eval --merge " + dir.file("eval_1") + " " + dir.file("eval_3"), dir);
+  EXPECT_NE(r.output.find("shard 2/3 is missing"), std::string::npos) << r.output;
+  r = run_cli("eval --merge " + dir.file("eval_1") + " " + dir.file("eval_1") + " " +
+                  dir.file("eval_2") + " " + dir.file("eval_3"),
+              dir);
+  EXPECT_NE(r.output.find("shard 1 again"), std::string::npos) << r.output;
+  r = run_cli("infer --method sgbm" + list + " --shard 4/3 --out " + dir.file("x"), dir);
+  EXPECT_NE(r.output.find("--shard '4/3': expected K/N"), std::string::npos) << r.output;
 }
 
 TEST(Cli, AVideoStreamGivesWhatItsDecodedFramesGiveAsFrames) {

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <functional>
 #include <iterator>
+#include <thread>
 
 #include <filesystem>
 #include <fstream>
@@ -51,6 +55,42 @@ TEST(FileUtil, AScratchFolderIsItsOwnAndGoesWithWhatItHolds) {
     write_file_atomically(a.path + "/deeper/file.txt", std::string("x"));
   }
   EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+// What a user names as a text file: a regular file of bounded size; a FIFO (which would wait for a
+// writer) or a device (which has no end) is refused at once, a pipe only where asked for.
+TEST(FileUtil, ATextFileIsRegularAndBoundedAndAPipeOnlyWhereAskedFor) {
+  testing::TempDir dir;
+  std::ofstream(dir.file("rig.json")) << "{}";
+  EXPECT_EQ(read_text_file(dir.file("rig.json"), "a rig description", 16), "{}");
+  std::ofstream(dir.file("big.json")) << std::string(100, ' ');
+  auto error_of = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of([&] {
+              read_text_file(dir.file("big.json"), "a rig description", 64);
+            }).find("a rig description of more than"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              read_text_file("/dev/zero", "a rig description", 1 << 20);
+            }).find("/dev/zero: a character device, not a rig description"),
+            std::string::npos);
+  ASSERT_EQ(::mkfifo(dir.file("fifo").c_str(), 0644), 0);
+  EXPECT_NE(error_of([&] {
+              read_text_file(dir.file("fifo"), "a rig description", 1 << 20);
+            }).find("a FIFO, not a rig description"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { read_file_bytes(dir.file("fifo")); }).find("a FIFO, not a regular"),
+            std::string::npos);
+  // A list down a FIFO, from another thread's writer.
+  std::thread writer([&] { std::ofstream(dir.file("fifo")) << "a b c\n"; });
+  EXPECT_EQ(read_text_file(dir.file("fifo"), "a list file", 1 << 20, /*pipe_ok=*/true), "a b c\n");
+  writer.join();
 }
 
 }  // namespace

@@ -83,6 +83,9 @@ TEST(FrameRequests, ALineIsUtf8TextWithoutNul) {
   EXPECT_NE(error_of("\xED\xA0\x80 r.png").find("column 1"), std::string::npos) << "a surrogate";
   EXPECT_NE(error_of(std::string("l.png\0.png r.png", 17)).find("stdin:7: a NUL byte at column 6"),
             std::string::npos);
+  EXPECT_NE(error_of(R"({"left": "l.png\u0000.png", "right": "r.png"})")
+                .find("stdin:7: \"left\" holds a NUL"),
+            std::string::npos);
 }
 
 TEST(FrameRequests, ALongLineIsCutAndSaidToBe) {

@@ -11,6 +11,9 @@ published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm
     the method's error);
   - views whose stamps lie farther apart than the tolerance are not fused, and are counted;
   - raw views rectified in the node (~calib) give what `infer --calib` gives;
+  - compressed topics (~transport compressed; PNG) give what the raw ones give, and bags of PNG,
+    JPEG and Bayer topics run through `infer --bag` (PNG as the raw views, JPEG as its decoded
+    views, Bayer within 0.6 px of the raw views' EPE against the rendered truth);
   - sets that come faster than the network: the newest is computed, the rest dropped, counted;
   - an unknown parameter stops the node with an error naming it;
   - `infer --bag` on a bag of the same views (camera_info recorded beside them) writes the same
@@ -19,6 +22,7 @@ published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm
 Usage: node_check.py TRISTEREO_NODE TRISTEREO WORK_DIR
 """
 
+import io
 import json
 import os
 import shutil
@@ -52,7 +56,7 @@ os.environ.pop("ROS_HOSTNAME", None)
 import rosgraph  # noqa: E402  (after the environment that names the master)
 import rospy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from sensor_msgs.msg import CameraInfo, Image as ImageMsg, PointCloud2  # noqa: E402
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image as ImageMsg, PointCloud2  # noqa: E402
 from stereo_msgs.msg import DisparityImage  # noqa: E402
 
 failures = []
@@ -154,6 +158,33 @@ def camera_messages(cam, i, stamp_s):
     return info, msg
 
 
+def compressed_message(cam, i, stamp_s, kind):
+    """Camera `cam`'s view of sample i as compressed_image_transport publishes it (PNG or JPEG)."""
+    pixels = Image.open(VIEWS[cam][i]).convert("RGB")
+    buffer = io.BytesIO()
+    pixels.save(buffer, "PNG" if kind == "png" else "JPEG", quality=95)
+    msg = CompressedImage()
+    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(stamp_s), "left_optical"
+    msg.format = f"rgb8; {kind} compressed bgr8"
+    msg.data = buffer.getvalue()
+    return msg
+
+
+def bayer_message(cam, i, stamp_s):
+    """Camera `cam`'s view of sample i as a Bayer RGGB sensor's raw image (bayer_rggb8)."""
+    rgb = np.asarray(Image.open(VIEWS[cam][i]).convert("RGB"))
+    mosaic = np.empty(rgb.shape[:2], np.uint8)
+    mosaic[0::2, 0::2] = rgb[0::2, 0::2, 0]
+    mosaic[0::2, 1::2] = rgb[0::2, 1::2, 1]
+    mosaic[1::2, 0::2] = rgb[1::2, 0::2, 1]
+    mosaic[1::2, 1::2] = rgb[1::2, 1::2, 2]
+    msg = ImageMsg()
+    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(stamp_s), "left_optical"
+    msg.height, msg.width = mosaic.shape
+    msg.encoding, msg.step, msg.data = "bayer_rggb8", mosaic.shape[1], mosaic.tobytes()
+    return msg
+
+
 def disparity_of(m):
     return np.frombuffer(bytes(m.image.data), dtype="<f4").reshape(m.image.height, m.image.width)
 
@@ -217,6 +248,59 @@ for i, stamp in ((0, 100.0), (1, 102.0)):
           f"infer --bag --out out.bag, set {i}: the DisparityImage is `infer`'s (max difference "
           f"{diff:.2e} px), with points2 and depth, stamped as the views")
 
+# Compressed and Bayer recordings: PNG topics (and one left raw: the topics may mix kinds) give
+# `infer`'s disparity exactly; JPEG topics (quality 95) give what `infer` gives on the views
+# PIL decodes from the same bytes; Bayer RGGB views, debayered, stay near the raw views' accuracy
+# against the rendered truth (on 2026-12-24: EPE 1.13 and 1.75 px against 0.87 and 1.31).
+def epe_to_truth(d, i):
+    truth = read_pfm(os.path.join(SYNTH, "Disparity", f"{i:06d}.pfm"))
+    return float(np.abs(d[truth > 0] - truth[truth > 0]).mean())
+
+
+for kind in ("png", "jpeg", "bayer"):
+    bag_path = os.path.join(WORK, f"drive_{kind}.bag")
+    with rosbag.Bag(bag_path, "w") as bag:
+        for i, stamp in ((0, 100.0), (1, 102.0)):
+            for cam in ("left", "middle", "right"):
+                info, image = camera_messages(cam, i, stamp)
+                bag.write(f"/{cam}/camera_info", info, info.header.stamp)
+                if kind == "bayer":
+                    bag.write(f"/{cam}/image_raw", bayer_message(cam, i, stamp), info.header.stamp)
+                elif kind == "png" and cam == "left":
+                    bag.write(f"/{cam}/image_rect", image, info.header.stamp)
+                else:
+                    m = compressed_message(cam, i, stamp, kind)
+                    bag.write(f"/{cam}/image_rect/compressed", m, info.header.stamp)
+                    if kind == "jpeg":  # the views PIL decodes from the same bytes
+                        decoded = os.path.join(WORK, f"jpeg_{cam}_{i}.png")
+                        Image.open(io.BytesIO(m.data)).save(decoded)
+    topics = ([f"/{c}/image_raw" for c in ("left", "middle", "right")] if kind == "bayer" else
+              ["/left/image_rect" if kind == "png" else "/left/image_rect/compressed",
+               "/middle/image_rect/compressed", "/right/image_rect/compressed"])
+    out = os.path.join(WORK, f"bag_{kind}")
+    run(["infer", "--bag", bag_path, "--topics"] + topics + ["--method", "tri-sgm", "--maxdisp",
+                                                             str(MAXDISP), "--out", out])
+    for i, stamp in ((0, "100.000000000"), (1, "102.000000000")):
+        d = read_pfm(os.path.join(out, stamp, "disparity.pfm"))
+        if kind == "png":
+            ok, diff = same_as_reference(d, REFERENCE[("tri", i)])
+            check(ok, f"infer --bag on PNG-compressed topics (beside a raw one), set {i}: "
+                      f"`infer`'s disparity (max difference {diff:.2e} px)")
+        elif kind == "jpeg":
+            one = os.path.join(WORK, f"jpeg_ref_{i}")
+            run(["infer", "--method", "tri-sgm", "--maxdisp", str(MAXDISP), "--out", one,
+                 "--no-png", "--no-color", "--no-ply", "--no-depth"] +
+                [a for cam in ("left", "middle", "right")
+                 for a in (f"--{cam}", os.path.join(WORK, f"jpeg_{cam}_{i}.png"))])
+            ok, diff = same_as_reference(d, read_pfm(os.path.join(one, "disparity.pfm")))
+            check(ok, f"infer --bag on JPEG topics, set {i}: `infer`'s disparity on the decoded "
+                      f"views (max difference {diff:.2e} px); EPE {epe_to_truth(d, i):.3f} px "
+                      f"against the raw views' {epe_to_truth(REFERENCE[('tri', i)], i):.3f}")
+        else:
+            bayer, raw = epe_to_truth(d, i), epe_to_truth(REFERENCE[("tri", i)], i)
+            check(bayer <= raw + 0.6, f"infer --bag on Bayer RGGB topics, set {i}: EPE "
+                                      f"{bayer:.3f} px against the raw views' {raw:.3f}")
+
 logs = open(os.path.join(WORK, "graph.log"), "w")
 procs = []
 
@@ -268,9 +352,12 @@ try:
            "points2:=/net/points2"] + common)
     start([NODE, "__name:=tristereo_raw", "_method:=tri-sgm", "_calib:=" + CALIB,
            "disparity:=/raw/disparity", "points2:=/raw/points2"] + common)
+    start([NODE, "__name:=tristereo_compressed", "_method:=tri-sgm", "_transport:=compressed",
+           "disparity:=/compressed/disparity", "points2:=/compressed/points2"] + common)
 
     rospy.init_node("node_check", disable_signals=True)
-    received = {"tri": {}, "pair": {}, "net": {}, "raw": {}, "points": {}, "diagnostics": {}}
+    received = {"tri": {}, "pair": {}, "net": {}, "raw": {}, "compressed": {}, "points": {},
+                "diagnostics": {}}
 
     def keep(kind):
         return lambda m: received[kind].__setitem__(round(m.header.stamp.to_sec(), 3), m)
@@ -279,18 +366,22 @@ try:
             rospy.Subscriber("/pair/disparity", DisparityImage, keep("pair")),
             rospy.Subscriber("/net/disparity", DisparityImage, keep("net")),
             rospy.Subscriber("/raw/disparity", DisparityImage, keep("raw")),
+            rospy.Subscriber("/compressed/disparity", DisparityImage, keep("compressed")),
             rospy.Subscriber("/points2", PointCloud2, keep("points")),
             rospy.Subscriber("/diagnostics", DiagnosticArray,
                              lambda m: [received["diagnostics"].__setitem__(s.name, s)
                                         for s in m.status])]
     pubs = {cam: (rospy.Publisher(f"/{cam}/image_rect", ImageMsg, queue_size=10),
                   rospy.Publisher(f"/{cam}/camera_info", CameraInfo, queue_size=10),
-                  rospy.Publisher(f"/{cam}/image_raw", ImageMsg, queue_size=10))
+                  rospy.Publisher(f"/{cam}/image_raw", ImageMsg, queue_size=10),
+                  rospy.Publisher(f"/{cam}/image_rect/compressed", CompressedImage,
+                                  queue_size=10))
             for cam in ("left", "middle", "right")}
     # image_rect and camera_info: three nodes on Left and Right, two on Middle; image_raw: one.
     wait_for(lambda: all(p.get_num_connections() >= (2 if cam == "middle" else 3)
                          for cam, pair in pubs.items() for p in pair[:2])
              and all(pair[2].get_num_connections() >= 1 for pair in pubs.values())
+             and all(pair[3].get_num_connections() >= 1 for pair in pubs.values())
              and all(s.get_num_connections() >= 1 for s in subs),
              60, "the nodes subscribe to the cameras and publish")
 
@@ -301,9 +392,11 @@ try:
             time.sleep(0.05)  # the info first
             pubs[cam][0].publish(image)
             pubs[cam][2].publish(image)
+            pubs[cam][3].publish(compressed_message(cam, i, stamps[cam], "png"))
 
     publish(0, {"left": 100.0, "middle": 100.0, "right": 100.0})
-    wait_for(lambda: all(100.0 in received[k] for k in ("tri", "pair", "net", "raw", "points")),
+    wait_for(lambda: all(100.0 in received[k]
+                         for k in ("tri", "pair", "net", "raw", "compressed", "points")),
              120,
              "the disparities of the first set")
     # Middle half a second late: not a set (the pair node, which ignores Middle, fuses it).
@@ -324,13 +417,15 @@ try:
 
     # The disparities against the command line's.
     f, b = RIG["focal_px"], RIG["baseline_lr"]
-    for name in ("tri", "pair", "net", "raw"):
+    # The compressed node's PNG views are the raw ones: tri-sgm's disparity.
+    for name, reference in (("tri", "tri"), ("pair", "pair"), ("net", "net"), ("raw", "raw"),
+                            ("compressed", "tri")):
         for i, stamp in ((0, 100.0), (1, 102.0)):
             m = received[name].get(stamp)
-            if m is None or (name, i) not in REFERENCE:
+            if m is None or (reference, i) not in REFERENCE:
                 continue
             d = disparity_of(m)
-            ref = REFERENCE[(name, i)]
+            ref = REFERENCE[(reference, i)]
             ok, diff = same_as_reference(d, ref, m.min_disparity)
             check(m.image.encoding == "32FC1" and ok,
                   f"{name} set {i}: the DisparityImage is `tristereo infer`'s (max difference "

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "data/image_codec.h"
 
 namespace tristereo::ros_bridge {
 namespace {
@@ -178,6 +179,56 @@ TEST(RosMessages, ImagesOfEachCommonEncodingBecomeRgbViewsInZeroToOne) {
   const std::string t = message([&] { view_from_message(short_rows, "/left/image_rect"); });
   EXPECT_NE(t.find("/left/image_rect"), std::string::npos) << t;
   EXPECT_NE(t.find("wrongly formed"), std::string::npos) << t;
+}
+
+sensor_msgs::CompressedImage compressed(const std::string& format, const cv::Mat& pixels,
+                                        const std::string& extension) {
+  sensor_msgs::CompressedImage m;
+  m.header.stamp = ros::Time(7, 5);
+  m.format = format;
+  m.data = encode_image(pixels, extension, "test");
+  return m;
+}
+
+// Compressed topics as compressed_image_transport writes them: the view equals the raw
+// message's (exactly for PNG; for JPEG within its loss), the header kept, Bayer debayered.
+TEST(RosMessages, CompressedImagesBecomeTheViewsOfTheImagesTheyHold) {
+  cv::Mat bgr(24, 32, CV_8UC3);
+  cv::randu(bgr, 0, 256);
+  const cv::Mat raw = view_from_message(image("bgr8", bgr), "/l");
+  const sensor_msgs::CompressedImage png = compressed("bgr8; png compressed bgr8", bgr, ".png");
+  EXPECT_EQ(cv::norm(view_from_compressed(png, "/l"), raw, cv::NORM_INF), 0);
+  EXPECT_EQ(image_from_compressed(png, "/l")->header.stamp, ros::Time(7, 5));
+  EXPECT_EQ(cv::norm(view_from_compressed(compressed("png", bgr, ".png"), "/l"), raw, cv::NORM_INF),
+            0)
+      << "the older format field";
+  // JPEG of a smooth image: within a few levels of 255.
+  cv::Mat smooth(24, 32, CV_8UC3);
+  for (int y = 0; y < smooth.rows; ++y) {
+    for (int x = 0; x < smooth.cols; ++x) smooth.at<cv::Vec3b>(y, x) = cv::Vec3b(4 * x, 8 * y, 100);
+  }
+  const double jpeg =
+      cv::norm(view_from_compressed(compressed("rgb8; jpeg compressed bgr8", smooth, ".jpg"), "/l"),
+               view_from_message(image("bgr8", smooth), "/l"), cv::NORM_INF);
+  EXPECT_LT(jpeg, 8 / 255.0) << jpeg * 255 << " levels";
+  // 16-bit grey in PNG, and a Bayer mosaic in PNG as the raw Bayer message.
+  cv::Mat deep(8, 8, CV_16UC1);
+  cv::randu(deep, 0, 65536);
+  EXPECT_EQ(cv::norm(view_from_compressed(compressed("mono16; png compressed", deep, ".png"), "/l"),
+                     view_from_message(image("mono16", deep), "/l"), cv::NORM_INF),
+            0);
+  cv::Mat mosaic(16, 16, CV_8UC1);
+  cv::randu(mosaic, 0, 256);
+  EXPECT_EQ(cv::norm(view_from_compressed(compressed("bayer_rggb8; png compressed", mosaic, ".png"),
+                                          "/l"),
+                     view_from_message(image("bayer_rggb8", mosaic), "/l"), cv::NORM_INF),
+            0);
+  // Bytes that are no image name the topic.
+  sensor_msgs::CompressedImage broken = png;
+  broken.data.resize(20);
+  const std::string e =
+      message([&] { view_from_compressed(broken, "/middle/image_rect/compressed"); });
+  EXPECT_NE(e.find("/middle/image_rect/compressed: a compressed image"), std::string::npos) << e;
 }
 
 }  // namespace
