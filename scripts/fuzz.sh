@@ -2,7 +2,7 @@
 # Fuzzes the hand-written parsers with libFuzzer (clang + ASan/UBSan) for a bounded time.
 #   scripts/fuzz.sh [SECONDS per target, default 60] [TARGET...]   (default: every target)
 # Targets: the PFM reader, the image decoders, list files, rig descriptions, calibrations, the
-# request line of infer --stdin, veto models, the torch.save pickle interpreter, the
+# request line of infer --stdin, veto models, the learned cost's network files, the torch.save pickle interpreter, the
 # training-recipe parser. Crashes are written to
 # build-fuzz/crash-*; turn each into a unit test beside the parser's own tests.
 set -euo pipefail
@@ -47,6 +47,12 @@ run_target calibration calibration src/calib/calibration.cpp src/core/rig.cpp sr
 run_target veto_model veto_model src/infer/veto_model.cpp src/infer/json_matrix.cpp \
   src/infer/bundled_data.cpp src/core/json_text.cpp "${files[@]}" src/core/threads.cpp \
   -DTRISTEREO_SOURCE_DIR=\"$PWD\" -ldl
+# The learned cost's network file, read by the same JSON model reader, instrumented; tri-sgm's
+# names from the built classical layers (not instrumented).
+[ -f build/src/libtristereo_classical.a ] || ./scripts/build.sh tristereo
+extra_libs=(build/src/libtristereo_classical.a build/src/libtristereo_core.a -ldl)
+run_target cost_network cost_network src/infer/cost_network_file.cpp src/infer/json_matrix.cpp \
+  src/infer/bundled_data.cpp -DTRISTEREO_SOURCE_DIR=\"$PWD\"
 extra_libs=(-lpng -ljpeg)
 run_target image_codec image src/data/image_codec.cpp
 extra_libs=()

@@ -332,7 +332,7 @@ def run_node():
         say(f"node: keeps up with {keep_up:.2f} sets/s alone; publishing at {rate:.2f} sets/s "
             f"for {args.node_seconds:.0f} s")
         latencies.clear()
-        memory = MemoryLog(node.pid, period=5.0)
+        memory = MemoryLog(node.pid, period=5.0 if args.node_seconds >= 120 else 1.0)
         kinds = ["an unknown encoding", "views of different sizes", "1x1 views", "stamped before",
                  "a zero focal length"]
         published = bad = 0

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <deque>
@@ -75,6 +76,16 @@ void note_input(const std::string& path) {
     in.recent.erase(in.order.front());
     in.order.pop_front();
   }
+}
+
+void release_input(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;
+  Inputs& in = inputs();
+  const FileId id{st.st_dev, st.st_ino};
+  std::lock_guard<std::mutex> lock(in.mutex);
+  in.kept.erase(id);
+  if (in.recent.erase(id) > 0) in.order.erase(std::find(in.order.begin(), in.order.end(), id));
 }
 
 std::string output_target(const std::string& path) {

@@ -24,6 +24,10 @@ class InputScope {
 // for the last 65536, so a server's memory stays flat.
 void note_input(const std::string& path);
 
+// `path` is no longer one of the run's inputs: a file the run read and goes on to replace as its
+// own (the checkpoint a training run resumes from, which it writes again).
+void release_input(const std::string& path);
+
 // The file a write to `path` replaces: `path` with its links resolved (a link is written
 // through, not replaced). Throws Error naming `path` where that exists and is not a regular file
 // (a folder, a device, a FIFO, a socket) or is one of the run's inputs.

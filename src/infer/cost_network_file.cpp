@@ -23,7 +23,8 @@ void check_fields(const nlohmann::json& j, const std::string& path) {
                   "' (known: format, version, kernel, input, training, layers)");
     }
   }
-  if (j.value("format", "") != "tristereo-cost-network" || !j.contains("version") ||
+  // Compared as JSON values: a format that is not a string is not ours either (value() threw).
+  if (!j.contains("format") || j["format"] != "tristereo-cost-network" || !j.contains("version") ||
       j["version"] != 1) {
     throw Error(path +
                 ": not a cost network (expected format \"tristereo-cost-network\", version 1)");

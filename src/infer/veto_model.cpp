@@ -106,7 +106,8 @@ VetoModel parse_veto_model(const std::string& text, const std::string& path) {
                   "' (known: format, version, features, threshold, layers)");
     }
   }
-  if (j.value("format", "") != "tristereo-veto-mlp" || !j.contains("version") ||
+  // Compared as JSON values: a format that is not a string is not ours either (value() threw).
+  if (!j.contains("format") || j["format"] != "tristereo-veto-mlp" || !j.contains("version") ||
       j["version"] != 1) {
     throw Error(path + ": not a veto model (expected format \"tristereo-veto-mlp\", version 1)");
   }

@@ -87,6 +87,7 @@ Trainer::Trainer(TrainConfig config, TrainerOptions options)
   if (!options_.resume.empty()) {
     read_training_checkpoint(options_.resume, *net_, *impl_->optimizer, position_, impl_->best_epe,
                              impl_->average.get());
+    release_input(options_.resume);  // its checkpoint_last.pt is the run's own to write again
     spdlog::info("resumed from {} at step {} (round {}, stage {}, epoch {}, batch {})",
                  options_.resume, position_.step, position_.round, position_.stage, position_.epoch,
                  position_.batch);
@@ -115,6 +116,7 @@ Trainer::~Trainer() = default;
 
 void Trainer::init_weights() {
   const WeightsFile w = read_weights(config_.init);
+  release_input(config_.init);  // a run into the folder it starts from replaces its weights
   LoadOptions lo;
   lo.partial = config_.init_partial;
   const LoadReport report = load_state_dict(*net_, w.state, lo, config_.init);

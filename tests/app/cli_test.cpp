@@ -743,6 +743,38 @@ TEST(Cli, ASequenceIsScoredForFlickerAndAStreamMaySeedItsRange) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// A training run resumed from its own checkpoint writes that checkpoint again: the file it read is
+// the run's own to replace, not an input the output guard protects.
+TEST(Cli, ATrainingRunResumesFromItsOwnCheckpointAndWritesItAgain) {
+  testing::TempDir dir;
+  const nlohmann::json recipe = {
+      {"output", dir.file("run")},
+      {"variant", "pre_hg_ga"},
+      {"maxdisp", 32},
+      {"seed", 1},
+      {"checkpoint_every", 1},
+      {"log_every", 1},
+      {"stages",
+       {{{"name", "s"},
+         {"kind", "supervised"},
+         {"dataset", {{"kind", "synthetic"}, {"count", 2}, {"height", 32}, {"width", 64}}},
+         {"epochs", 1},
+         {"lr", 0.001},
+         {"crop", {32, 64}},
+         {"batch", 1},
+         {"max_steps_per_epoch", 2}}}}};
+  std::ofstream(dir.file("recipe.json")) << recipe.dump();
+  Result r =
+      run_cli("--threads 2 train --config " + dir.file("recipe.json") + " --max-steps 1", dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_cli("--threads 2 train --config " + dir.file("recipe.json") + " --resume " +
+                  dir.file("run/checkpoint_last.pt"),
+              dir);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("resumed from"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run/final.pt"))) << r.output;
+}
+
 // --shard K/N: the N parts of a stream or an evaluation cover each sample once; eval --merge of
 // the parts' --out folders prints and writes what one process over all the samples gives.
 TEST(Cli, ShardsOfAStreamAndOfAnEvaluationMakeUpTheWholeRun) {

@@ -89,6 +89,8 @@ TEST(OutputTarget, ARunsInputIsRefusedUnderAnyOfItsNames) {
     EXPECT_FALSE(removable_output(dir.file("input.bag")));
     write_file_atomically(dir.file("other.bag"), std::string("output"));  // not an input
     EXPECT_TRUE(removable_output(dir.file("other.bag")));
+    release_input(dir.file("link.bag"));  // the run's own to replace after all (a checkpoint)
+    write_file_atomically(dir.file("input.bag"), std::string("drive"));
   }
   EXPECT_EQ(text_of(dir.file("input.bag")), "drive");
   // Without a run (a library's caller), nothing read is an input.

@@ -51,6 +51,9 @@ TEST(CostNetworkFile, AFileIsCheckedFieldByField) {
   j["version"] = 2;
   expect_refused(j, "not a cost network");
   j = network_json();
+  j["format"] = 1;  // a number, where value() threw nlohmann's type_error
+  expect_refused(j, "not a cost network");
+  j = network_json();
   j["kernel"] = 5;
   expect_refused(j, "'kernel' must be 3");
   j = network_json();

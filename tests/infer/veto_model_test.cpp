@@ -293,6 +293,11 @@ TEST(VetoModel, AModelFileIsCheckedFieldByFieldAndTheBundledOneReads) {
   j = model_json();
   j["version"] = 2;
   expect_refused(j, "not a veto model");
+  // Found by scripts/fuzz.sh: a format that is a number threw nlohmann's type_error, not an
+  // Error naming the file.
+  j = model_json();
+  j["format"] = 1;
+  expect_refused(j, "not a veto model");
   EXPECT_THROW(parse_veto_model("{", "m.json"), Error);
   EXPECT_THROW(read_veto_model("/nonexistent/veto.json"), Error);
 
