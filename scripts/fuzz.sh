@@ -65,6 +65,7 @@ run_target torch_file torch_pickle src/io/torch_file.cpp "${files[@]}"
 [ -f build/src/libtristereo_data.a ] || ./scripts/build.sh tristereo
 layers=(train infer io data classical loss metrics model core)
 extra_libs=("${layers[@]/#/build/src/libtristereo_}")
-extra_libs=("${extra_libs[@]/%/.a}" -ltorch -ltorch_cpu -lc10 $(pkg-config --libs opencv4) -lfmt)
+extra_libs=("${extra_libs[@]/%/.a}" -ltorch -ltorch_cpu -lc10 $(pkg-config --libs opencv4) -lfmt
+            -lpng -ljpeg -lz)
 max_len=8192
 run_target recipe recipe src/train/train_config.cpp

@@ -312,6 +312,22 @@ void validate_calibration(const TrinocularCalibration& c, const std::string& ori
 
 namespace {
 
+// An opencv-matrix entry's size checked before OpenCV reads it: it allocates rows x cols as the
+// header says, whatever the data holds (a header of 10^8 rows asked for 86 GB; found by fuzz.sh).
+void check_matrix_header(const cv::FileNode& node, const std::string& name, int max_entries,
+                         const std::string& path) {
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!node.isMap() || !rows.isInt() || !cols.isInt() || !data.isSeq()) {
+    throw Error(path + ": '" + name + "' is not an opencv-matrix (rows, cols, dt, data)");
+  }
+  const int64_t r = static_cast<int>(rows), c = static_cast<int>(cols);
+  if (r < 1 || c < 1 || r * c > max_entries || static_cast<int64_t>(data.size()) != r * c) {
+    throw Error(path + ": '" + name + "' is " + std::to_string(r) + "x" + std::to_string(c) +
+                " with " + std::to_string(data.size()) + " values; expected at most " +
+                std::to_string(max_entries) + " entries, all given");
+  }
+}
+
 TrinocularCalibration parse_calibration_storage(const std::string& text, const std::string& path) {
   // From memory OpenCV tells the format by the first bytes; a YAML file without its "%YAML"
   // line, which it reads by a file's name, is YAML here too.
@@ -333,6 +349,7 @@ TrinocularCalibration parse_calibration_storage(const std::string& text, const s
   auto matrix = [&](const std::string& name, int rows, int cols) {
     cv::Mat m;
     if (fs[name].empty()) throw Error(path + ": no '" + name + "'");
+    check_matrix_header(fs[name], name, 64, path);
     fs[name] >> m;
     if (m.rows != rows || m.cols != cols) {
       throw Error(path + ": '" + name + "' is " + std::to_string(m.rows) + "x" +
@@ -359,6 +376,7 @@ TrinocularCalibration parse_calibration_storage(const std::string& text, const s
     c.K[v] = matrix("K" + k, 3, 3);
     cv::Mat d;
     if (fs["D" + k].empty()) throw Error(path + ": no 'D" + k + "'");
+    check_matrix_header(fs["D" + k], "D" + k, 14, path);  // OpenCV's models have up to 14
     fs["D" + k] >> d;
     if (d.empty() || !cv::checkRange(d)) {
       throw Error(path + ": 'D" + k + "' is empty or holds NaN or infinite values");

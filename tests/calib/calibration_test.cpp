@@ -1,11 +1,9 @@
 #include "calib/calibration.h"
 
 #include <gtest/gtest.h>
-#include <fstream>
 
 #include <cmath>
 #include <fstream>
-
 #include <functional>
 
 #include <opencv2/calib3d.hpp>
@@ -13,6 +11,7 @@
 
 #include "calib/calib_test_util.h"
 #include "core/error.h"
+#include "test_util.h"
 
 namespace tristereo {
 namespace {
@@ -261,6 +260,22 @@ TEST(Calibration, ACalibrationOfNonsenseIsRefusedNamingTheEntry) {
     const std::string what = refusal(spoil);
     EXPECT_NE(what.find(path), std::string::npos) << what;
     EXPECT_NE(what.find(words), std::string::npos) << words << " / " << what;
+  }
+  // A matrix header promising more than its data (OpenCV would allocate it first: 86 GB).
+  write_calibration(path, c);
+  {
+    std::string text = testing::read_text(path);
+    const size_t k1 = text.find("K1:");
+    const size_t rows = text.find("rows: 3", k1);
+    text.replace(rows, 7, "rows: 100000000");
+    std::ofstream(path) << text;
+  }
+  try {
+    read_calibration(path);
+    FAIL() << "expected the huge K1 to be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'K1' is 100000000x3 with 9 values"), std::string::npos)
+        << e.what();
   }
   // An entry given twice: OpenCV would keep the last one.
   write_calibration(path, c);
