@@ -63,7 +63,7 @@ max_len=16384
 run_target torch_file torch_pickle src/io/torch_file.cpp "${files[@]}"
 # The recipe parser, instrumented, over the built layers it reads into (not instrumented).
 [ -f build/src/libtristereo_data.a ] || ./scripts/build.sh tristereo
-layers=(train infer io data classical loss metrics model core)
+layers=(train infer methods io data classical loss metrics model core)
 extra_libs=("${layers[@]/#/build/src/libtristereo_}")
 extra_libs=("${extra_libs[@]/%/.a}" -ltorch -ltorch_cpu -lc10 $(pkg-config --libs opencv4) -lfmt
             -lpng -ljpeg -lz)

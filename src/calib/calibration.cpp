@@ -412,6 +412,10 @@ TrinocularCalibration parse_calibration(const std::string& text, const std::stri
     return parse_calibration_storage(text, path);
   } catch (const cv::Exception& e) {  // OpenCV's parser: a malformed file, or an entry's type
     throw Error(path + ": not an OpenCV FileStorage calibration (" + e.err + ")");
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {  // OpenCV's parser on a malformed string (found by fuzz.sh)
+    throw Error(path + ": not an OpenCV FileStorage calibration (" + e.what() + ")");
   }
 }
 
