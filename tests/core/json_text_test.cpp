@@ -32,6 +32,10 @@ TEST(JsonText, TextThatIsNotJsonNamesTheFile) {
   EXPECT_NE(error_of("{").find("file.json: not valid JSON"), std::string::npos);
   EXPECT_NE(error_of("1e999").find("file.json: not valid JSON"), std::string::npos);
   EXPECT_NE(error_of("").find("file.json: not valid JSON"), std::string::npos);
+  EXPECT_NE(error_of(std::string(100000, '[') + std::string(100000, ']'))
+                .find("file.json: nested more than 64 levels deep"),
+            std::string::npos);
+  EXPECT_EQ(error_of(std::string(60, '[') + std::string(60, ']')), "");
 }
 
 }  // namespace
