@@ -8,6 +8,7 @@
 #include <deque>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -28,6 +29,13 @@ struct Inputs {
   std::set<FileId> kept, recent;
   std::deque<FileId> order;  // of `recent`, oldest first
 };
+
+// The file `path` names (links followed); nothing where it does not exist.
+std::optional<FileId> file_id(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+  return FileId{st.st_dev, st.st_ino};
+}
 
 Inputs& inputs() {
   static Inputs i;
@@ -59,10 +67,10 @@ InputScope::~InputScope() {
 }
 
 void note_input(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return;
+  const std::optional<FileId> found = file_id(path);
+  if (!found) return;
+  const FileId id = *found;
   Inputs& in = inputs();
-  const FileId id{st.st_dev, st.st_ino};
   std::lock_guard<std::mutex> lock(in.mutex);
   if (in.runs == 0) return;
   if (in.kept.count(id) > 0 || in.recent.count(id) > 0) return;
@@ -79,10 +87,10 @@ void note_input(const std::string& path) {
 }
 
 void release_input(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return;
+  const std::optional<FileId> found = file_id(path);
+  if (!found) return;
+  const FileId id = *found;
   Inputs& in = inputs();
-  const FileId id{st.st_dev, st.st_ino};
   std::lock_guard<std::mutex> lock(in.mutex);
   in.kept.erase(id);
   if (in.recent.erase(id) > 0) in.order.erase(std::find(in.order.begin(), in.order.end(), id));
