@@ -39,8 +39,9 @@ run_target pfm pfm src/data/pfm.cpp "${files[@]}"
 run_target list_file list src/data/list_file.cpp "${files[@]}"
 run_target rig rig src/core/rig.cpp src/core/json_text.cpp src/core/image_limits.cpp "${files[@]}"
 run_target frame_request request src/data/frame_requests.cpp src/core/json_text.cpp
-# The calibration reader, with OpenCV's FileStorage parser under it (not instrumented).
-run_target calibration calibration src/calib/calibration.cpp src/core/rig.cpp src/core/json_text.cpp \
+# The calibration reader: our own YAML and JSON reading, then the checks of what makes sense.
+run_target calibration calibration src/calib/calibration_file.cpp src/calib/calibration.cpp \
+  src/core/rig.cpp src/core/json_text.cpp \
   src/core/image_limits.cpp \
   "${files[@]}"
 # The veto model: its parser and perceptron, with the bundled data's lookup and the threads.

@@ -167,8 +167,8 @@ expect "ground truth without a valid pixel" "zero_gt.pfm: no ground-truth pixel"
 
 # --- Calibration and training data -------------------------------------------------------------
 expect "a calibration" ok "$tool" infer --method tri-sgm --maxdisp 32 --calib calib.yaml "${small[@]}" --out o_calib
-expect "a NaN in calib.yaml's K1" "calib_nan.yaml: 'K1' holds NaN" "$tool" infer --calib calib_nan.yaml "${small[@]}" --out o
-expect "calib.yaml's K1 of the wrong size" "calib_2x2.yaml: 'K1' is 2x2, expected 3x3" "$tool" rectify --calib calib_2x2.yaml "${small[@]}" --out o
+expect "a NaN in calib.yaml's K1" "calib_nan.yaml:[0-9]*: 'K1' holds NaN" "$tool" infer --calib calib_nan.yaml "${small[@]}" --out o
+expect "calib.yaml's K1 of the wrong size" "calib_2x2.yaml:[0-9]*: 'K1' is 2x2, expected 3x3" "$tool" rectify --calib calib_2x2.yaml "${small[@]}" --out o
 expect "training on all-NaN ground truth" "stage 'nan': no ground-truth pixel" "$tool" --threads 1 train --config nan_gt.json
 expect "a recipe's lr 1e300" "huge_lr.json.*lr" "$tool" train --config huge_lr.json
 expect "checkpoint_every 0" "no_checkpoints.json.*checkpoint_every" "$tool" train --config no_checkpoints.json
@@ -307,7 +307,7 @@ PY
 expect "a focal length of 1e300" "calib_focal_huge.yaml: 'K1' has a focal length of 1e\\+300" "$tool" infer --calib calib_focal_huge.yaml "${small[@]}" --out o
 expect "a focal length of 0" "calib_focal_zero.yaml: 'K1' has a focal length of 0" "$tool" rectify --calib calib_focal_zero.yaml "${small[@]}" --out o
 expect "a rotation of zeros" "calib_rotation_zero.yaml: 'R12' is not a rotation" "$tool" infer --calib calib_rotation_zero.yaml "${small[@]}" --out o
-expect "a calibration entry given twice" "calib_twice.yaml: 'ratio' is given twice" "$tool" infer --calib calib_twice.yaml "${small[@]}" --out o
+expect "a calibration entry given twice" "calib_twice.yaml:[0-9]*: 'ratio' is given twice" "$tool" infer --calib calib_twice.yaml "${small[@]}" --out o
 expect "rectify with a 2e9-pixel image size" "calib_huge_size.yaml: image_width x image_height: 2000000000x48" "$tool" rectify --calib calib_huge_size.yaml "${small[@]}" --out o
 echo '{"focal_px": 300, "cx": 32, "cy": 24, "baseline_lm": 0.1, "baseline_lr": 0.2, "focal_px": 30}' >rig_twice.json
 expect "a rig key given twice" "rig_twice.json: the key \"focal_px\" is given twice" "$tool" infer --rig rig_twice.json "${small[@]}" --out o

@@ -71,6 +71,7 @@ target_include_directories(tristereo_classical SYSTEM PUBLIC ${OpenCV_INCLUDE_DI
 tristereo_library(tristereo_calib
   SOURCES
     calib/chessboard_scene.cpp
+    calib/calibration_file.cpp
     calib/calibration.cpp
   DEPS tristereo_core ${OpenCV_LIBS})
 target_include_directories(tristereo_calib SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

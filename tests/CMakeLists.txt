@@ -26,6 +26,7 @@ add_executable(tristereo_tests
   io/torch_file_test.cpp
   io/state_dict_test.cpp
   app/cli_test.cpp
+  calib/calibration_file_test.cpp
   calib/calibration_test.cpp
   classical/hole_fill_test.cpp
   classical/sgbm_test.cpp

@@ -62,6 +62,11 @@ void run_calibrate(const CalibrateOptions& o) {
   CalibrationOptions co = o.calibration;
   co.board = parse_board(o.board);
   co.validate();
+  if (fs::path(o.out).filename() == "rig.json") {  // before the work: it would be overwritten
+    throw Error("--out " + o.out +
+                ": the rig is written beside the calibration as rig.json; name the "
+                "calibration otherwise (calib.yaml, calib.json)");
+  }
   const std::vector<std::string> files[3] = {glob_files(o.left), glob_files(o.middle),
                                              glob_files(o.right)};
   std::vector<cv::Mat> images[3];
@@ -149,7 +154,10 @@ void add_calibrate_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--max-angle", o->calibration.max_collinearity_degrees,
                   "largest angle between Left->Middle and Left->Right, degrees")
       ->capture_default_str();
-  cmd->add_option("--out", o->out, "calibration file (rig.json is written beside it)")
+  cmd->add_option("--out", o->out,
+                  "calibration file, OpenCV FileStorage YAML (JSON if it ends in .json); rig.json "
+                  "is written "
+                  "beside it")
       ->capture_default_str();
   cmd->callback([o, &run] { run = [o] { run_calibrate(*o); }; });
 }

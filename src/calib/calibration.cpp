@@ -4,11 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
+#include <limits>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "calib/calibration_file.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/image_limits.h"
@@ -220,7 +221,8 @@ std::vector<cv::Point2f> rectify_points(const TrinocularCalibration& c,
 }
 
 void write_calibration(const std::string& path, const TrinocularCalibration& c) {
-  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  cv::FileStorage fs(json ? ".json" : ".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "image_width" << c.image_size.width << "image_height" << c.image_size.height;
   for (int v = 0; v < 3; ++v) {
     fs << "K" + std::to_string(v + 1) << c.K[v] << "D" + std::to_string(v + 1) << c.D[v];
@@ -312,92 +314,76 @@ void validate_calibration(const TrinocularCalibration& c, const std::string& ori
 
 namespace {
 
-// An opencv-matrix entry's size checked before OpenCV reads it: it allocates rows x cols as the
-// header says, whatever the data holds (a header of 10^8 rows asked for 86 GB; found by fuzz.sh).
-void check_matrix_header(const cv::FileNode& node, const std::string& name, int max_entries,
-                         const std::string& path) {
-  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
-  if (!node.isMap() || !rows.isInt() || !cols.isInt() || !data.isSeq()) {
-    throw Error(path + ": '" + name + "' is not an opencv-matrix (rows, cols, dt, data)");
-  }
-  const int64_t r = static_cast<int>(rows), c = static_cast<int>(cols);
-  if (r < 1 || c < 1 || r * c > max_entries || static_cast<int64_t>(data.size()) != r * c) {
-    throw Error(path + ": '" + name + "' is " + std::to_string(r) + "x" + std::to_string(c) +
-                " with " + std::to_string(data.size()) + " values; expected at most " +
-                std::to_string(max_entries) + " entries, all given");
-  }
-}
+// A calibration's entries as numbers and matrices of the sizes it needs; errors name the entry
+// and where the file gives it.
+class EntryReader {
+ public:
+  EntryReader(CalibrationEntries entries, const std::string& path)
+      : entries_(std::move(entries)), path_(path) {}
 
-TrinocularCalibration parse_calibration_storage(const std::string& text, const std::string& path) {
-  // From memory OpenCV tells the format by the first bytes; a YAML file without its "%YAML"
-  // line, which it reads by a file's name, is YAML here too.
-  const size_t first = text.find_first_not_of(" \t\r\n");
-  const bool marked =
-      first != std::string::npos && std::string("%<{").find(text[first]) != std::string::npos;
-  cv::FileStorage fs;
-  if (first == std::string::npos || !fs.open(marked ? text : "%YAML:1.0\n" + text,
-                                             cv::FileStorage::READ | cv::FileStorage::MEMORY)) {
-    throw Error(path + ": not an OpenCV FileStorage file");
-  }
-  // OpenCV keeps the last of two entries of one name: a file that gives one twice is an error.
-  std::set<std::string> names;
-  for (const cv::FileNode& node : fs.root()) {
-    if (!names.insert(node.name()).second) {
-      throw Error(path + ": '" + node.name() + "' is given twice");
-    }
-  }
-  auto matrix = [&](const std::string& name, int rows, int cols) {
-    cv::Mat m;
-    if (fs[name].empty()) throw Error(path + ": no '" + name + "'");
-    check_matrix_header(fs[name], name, 64, path);
-    fs[name] >> m;
+  cv::Mat matrix(const std::string& name, int rows, int cols) const {
+    const FileMatrix& m = file_matrix(name);
     if (m.rows != rows || m.cols != cols) {
-      throw Error(path + ": '" + name + "' is " + std::to_string(m.rows) + "x" +
-                  std::to_string(m.cols) + ", expected " + std::to_string(rows) + "x" +
-                  std::to_string(cols));
+      throw Error(fmt::format("{}: '{}' is {}x{}, expected {}x{}", origin(name), name, m.rows,
+                              m.cols, rows, cols));
     }
-    m.convertTo(m, CV_64F);
-    if (!cv::checkRange(m)) throw Error(path + ": '" + name + "' holds NaN or infinite values");
-    return m;
-  };
-  auto number = [&](const std::string& name) {
-    if (fs[name].empty() || (!fs[name].isReal() && !fs[name].isInt())) {
-      throw Error(path + ": no number '" + name + "'");
-    }
-    const double v = static_cast<double>(fs[name]);
-    if (!std::isfinite(v)) throw Error(path + ": '" + name + "' is not a finite number");
-    return v;
-  };
-  TrinocularCalibration c;
-  c.image_size = {static_cast<int>(number("image_width")),
-                  static_cast<int>(number("image_height"))};
-  for (int v = 0; v < 3; ++v) {
-    const std::string k = std::to_string(v + 1);
-    c.K[v] = matrix("K" + k, 3, 3);
-    cv::Mat d;
-    if (fs["D" + k].empty()) throw Error(path + ": no 'D" + k + "'");
-    check_matrix_header(fs["D" + k], "D" + k, 14, path);  // OpenCV's models have up to 14
-    fs["D" + k] >> d;
-    if (d.empty() || !cv::checkRange(d)) {
-      throw Error(path + ": 'D" + k + "' is empty or holds NaN or infinite values");
-    }
-    c.D[v] = d.reshape(1, 1);
-    c.R[v] = matrix("R" + k, 3, 3);
-    c.P[v] = matrix("P" + k, 3, 4);
+    return finite(m, name);
   }
-  c.R12 = matrix("R12", 3, 3);
-  c.T12 = matrix("T12", 3, 1);
-  c.R13 = matrix("R13", 3, 3);
-  c.T13 = matrix("T13", 3, 1);
-  c.Q = matrix("Q", 4, 4);
-  c.ratio = number("ratio");
-  c.views = static_cast<int>(number("views"));
-  for (int v = 0; v < 3; ++v) c.camera_rms[v] = number("rms_camera" + std::to_string(v + 1));
-  c.stereo_rms[0] = number("rms_stereo_12");
-  c.stereo_rms[1] = number("rms_stereo_13");
-  validate_calibration(c, path);
-  return c;
-}
+  // Distortion: a row or a column of OpenCV's 4 to 14 coefficients, as one row.
+  cv::Mat distortion(const std::string& name) const {
+    const FileMatrix& m = file_matrix(name);
+    const int n = m.rows * m.cols;
+    if ((m.rows != 1 && m.cols != 1) || n < 4 || n > 14) {
+      throw Error(
+          fmt::format("{}: '{}' is {}x{}; expected a row of 4 to 14 distortion "
+                      "coefficients",
+                      origin(name), name, m.rows, m.cols));
+    }
+    return finite(m, name).reshape(1, 1);
+  }
+  double number(const std::string& name) const {
+    const auto it = entries_.numbers.find(name);
+    if (it == entries_.numbers.end()) throw Error(missing(name, "no number"));
+    if (!std::isfinite(it->second)) {
+      throw Error(origin(name) + ": '" + name + "' is not a finite number");
+    }
+    return it->second;
+  }
+  int whole_number(const std::string& name) const {
+    const double v = number(name);
+    if (!(v == std::floor(v) && std::abs(v) <= std::numeric_limits<int>::max())) {
+      throw Error(fmt::format("{}: '{}' is {:g}; expected a whole number", origin(name), name, v));
+    }
+    return static_cast<int>(v);
+  }
+
+ private:
+  std::string origin(const std::string& name) const { return entries_.origins.at(name); }
+  std::string missing(const std::string& name, const std::string& what) const {
+    if (!entries_.origins.count(name)) return path_ + ": " + what + " '" + name + "'";
+    const auto other = entries_.others.find(name);
+    const std::string is = entries_.numbers.count(name)    ? "a number"
+                           : entries_.matrices.count(name) ? "an opencv-matrix"
+                                                           : other->second;
+    return origin(name) + ": '" + name + "' is " + is + "; expected " +
+           (what == "no number" ? "a number" : "an opencv-matrix");
+  }
+  const FileMatrix& file_matrix(const std::string& name) const {
+    const auto it = entries_.matrices.find(name);
+    if (it == entries_.matrices.end()) throw Error(missing(name, "no"));
+    return it->second;
+  }
+  cv::Mat finite(const FileMatrix& m, const std::string& name) const {
+    cv::Mat out = cv::Mat(m.rows, m.cols, CV_64F, const_cast<double*>(m.data.data())).clone();
+    if (!cv::checkRange(out)) {
+      throw Error(origin(name) + ": '" + name + "' holds NaN or infinite values");
+    }
+    return out;
+  }
+
+  CalibrationEntries entries_;
+  std::string path_;
+};
 
 }  // namespace
 
@@ -408,15 +394,28 @@ TrinocularCalibration read_calibration(const std::string& path) {
 }
 
 TrinocularCalibration parse_calibration(const std::string& text, const std::string& path) {
-  try {
-    return parse_calibration_storage(text, path);
-  } catch (const cv::Exception& e) {  // OpenCV's parser: a malformed file, or an entry's type
-    throw Error(path + ": not an OpenCV FileStorage calibration (" + e.err + ")");
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {  // OpenCV's parser on a malformed string (found by fuzz.sh)
-    throw Error(path + ": not an OpenCV FileStorage calibration (" + e.what() + ")");
+  const EntryReader file(parse_calibration_entries(text, path), path);
+  TrinocularCalibration c;
+  c.image_size = {file.whole_number("image_width"), file.whole_number("image_height")};
+  for (int v = 0; v < 3; ++v) {
+    const std::string k = std::to_string(v + 1);
+    c.K[v] = file.matrix("K" + k, 3, 3);
+    c.D[v] = file.distortion("D" + k);
+    c.R[v] = file.matrix("R" + k, 3, 3);
+    c.P[v] = file.matrix("P" + k, 3, 4);
   }
+  c.R12 = file.matrix("R12", 3, 3);
+  c.T12 = file.matrix("T12", 3, 1);
+  c.R13 = file.matrix("R13", 3, 3);
+  c.T13 = file.matrix("T13", 3, 1);
+  c.Q = file.matrix("Q", 4, 4);
+  c.ratio = file.number("ratio");
+  c.views = file.whole_number("views");
+  for (int v = 0; v < 3; ++v) c.camera_rms[v] = file.number("rms_camera" + std::to_string(v + 1));
+  c.stereo_rms[0] = file.number("rms_stereo_12");
+  c.stereo_rms[1] = file.number("rms_stereo_13");
+  validate_calibration(c, path);
+  return c;
 }
 
 Rectifier::Rectifier(const TrinocularCalibration& c) : size_(c.image_size) {

@@ -61,14 +61,15 @@ TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
                                            const CalibrationOptions& options,
                                            CalibrationReport* report = nullptr);
 
-// OpenCV FileStorage YAML: K1 D1 K2 D2 K3 D3, R12 T12 R13 T13, R1 R2 R3, P1 P2 P3, Q,
-// image_width, image_height, ratio, rms_camera1..3, rms_stereo_12, rms_stereo_13, views.
+// OpenCV FileStorage YAML (JSON where `path` ends in .json): K1 D1 K2 D2 K3 D3, R12 T12 R13 T13,
+// R1 R2 R3, P1 P2 P3, Q, image_width, image_height, ratio, rms_camera1..3, rms_stereo_12,
+// rms_stereo_13, views.
 void write_calibration(const std::string& path, const TrinocularCalibration& calibration);
 // Throws Error naming the file and the missing or malformed entry, or a value that makes no
 // sense (validate_calibration).
 TrinocularCalibration read_calibration(const std::string& path);
-// The same on a calibration's text (YAML, XML or JSON as OpenCV's FileStorage reads them);
-// `path` names it in errors.
+// The same on a calibration's text: the YAML or JSON that OpenCV's FileStorage writes, read by
+// calibration_file.h; `path` names it in errors.
 TrinocularCalibration parse_calibration(const std::string& text, const std::string& path);
 
 // Throws Error naming `origin` and the entry where the calibration makes no sense: an image side

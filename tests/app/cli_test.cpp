@@ -106,8 +106,12 @@ std::string render_calibration_views(const testing::TempDir& dir, int count) {
 TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
   testing::TempDir dir;
   const std::string sets = render_calibration_views(dir, 9);
-  Result r = run_cli(
-      "calibrate" + sets + " --board 9x6 --square 0.05 --out " + dir.file("out/calib.yaml"), dir);
+  // A calibration named rig.json would be overwritten by the rig: refused before any work.
+  Result r = run_cli("calibrate" + sets + " --square 0.05 --out " + dir.file("out/rig.json"), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("name the calibration otherwise"), std::string::npos) << r.output;
+  r = run_cli("calibrate" + sets + " --board 9x6 --square 0.05 --out " + dir.file("out/calib.yaml"),
+              dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("9 of 9 image triples used"), std::string::npos) << r.output;
   const size_t ratio_at = r.output.find("ratio r = ");

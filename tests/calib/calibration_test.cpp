@@ -184,6 +184,13 @@ TEST(Calibration, FilesRoundTripAndBadFilesNameWhatIsWrong) {
   }
   EXPECT_DOUBLE_EQ(back.ratio, c.ratio);
   EXPECT_EQ(back.views, c.views);
+  // The same as FileStorage's JSON.
+  write_calibration(path + ".json", c);
+  const TrinocularCalibration json = read_calibration(path + ".json");
+  EXPECT_NE(testing::read_text(path + ".json").find("\"type_id\": \"opencv-matrix\""),
+            std::string::npos);
+  for (int k = 0; k < 3; ++k) EXPECT_LT(cv::norm(json.P[k], c.P[k], cv::NORM_INF), 1e-12);
+  EXPECT_DOUBLE_EQ(json.ratio, c.ratio);
   cv::FileStorage fs(path, cv::FileStorage::WRITE);
   fs << "image_width" << 480 << "image_height" << 360;
   fs.release();
