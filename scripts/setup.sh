@@ -13,6 +13,7 @@ packages=(
   pybind11-dev python3-dev     # `import tristereo`
   python3-torch python3-numpy   # cross-checks in tests (Debian's /usr/bin/python3)
   python3-onnx python3-pil      # `export --format onnx` (onnx.checker) and its test
+  python3-distributed           # python3 -m tristereo_cluster: Dask clusters
   chromium                      # eval --report rendered in a browser by its test
   ros-core-dev libcv-bridge-dev pluginlib-dev rosout  # ROS 1: tristereo_node, infer --bag
   python3-rospy python3-rosbag python3-sensor-msgs python3-stereo-msgs python3-diagnostic-msgs

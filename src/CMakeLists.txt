@@ -255,6 +255,11 @@ target_compile_options(tristereo_python PRIVATE ${TRISTEREO_WARNINGS})
 tristereo_use_torch_pch(tristereo_python)
 install(TARGETS tristereo_python LIBRARY DESTINATION
         lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
+# `python3 -m tristereo_cluster`: the module over a Dask cluster, beside it.
+configure_file(${PROJECT_SOURCE_DIR}/python/tristereo_cluster.py
+               ${PROJECT_BINARY_DIR}/python/tristereo_cluster.py COPYONLY)
+install(FILES ${PROJECT_SOURCE_DIR}/python/tristereo_cluster.py DESTINATION
+        lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
 set_target_properties(tristereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # The ROS 1 node (ros/): built where Debian's ROS packages are installed (scripts/setup.sh

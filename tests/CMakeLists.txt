@@ -129,6 +129,13 @@ add_test(NAME python_module
                  ${CMAKE_CURRENT_BINARY_DIR}/python_module)
 set_tests_properties(python_module PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT 600)
 
+# python/tristereo_cluster.py on a LocalCluster of two worker processes, one of them killed.
+add_test(NAME python_cluster
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/cluster_check.py
+                 $<TARGET_FILE:tristereo> $<TARGET_FILE_DIR:tristereo_python> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/python_cluster)
+set_tests_properties(python_cluster PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT 300)
+
 # scripts/validation_curve.py (a run's validation table) on a log with a known answer.
 add_test(NAME validation_curve_script
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/validation_curve_check.py

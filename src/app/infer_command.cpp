@@ -205,11 +205,7 @@ std::vector<std::string> write_outputs(const Prediction& p, const DisparityMetho
                    o.gt.empty() ? "the ground truth" : o.gt);
   }
   std::vector<std::string> written =
-      write_prediction(p.dir, sample.left, p.disparity, rig, outputs);
-  if (!p.confidence.empty() && outputs.pfm) {
-    written.push_back((fs::path(p.dir) / "confidence.pfm").string());
-    write_pfm(written.back(), p.confidence);
-  }
+      write_prediction(p.dir, sample.left, p.disparity, rig, outputs, p.confidence);
   if (gt) {
     written.push_back((fs::path(p.dir) / "error.png").string());
     write_png(written.back(), error_map(p.disparity, *gt));

@@ -78,7 +78,7 @@ void make_output_folder(const std::string& dir) {
 
 std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat& left,
                                           const cv::Mat& disparity, const RigGeometry* rig,
-                                          const OutputOptions& o) {
+                                          const OutputOptions& o, const cv::Mat& confidence) {
   make_output_folder(dir);
   const std::filesystem::path d(dir);
   std::vector<std::string> written;
@@ -96,6 +96,7 @@ std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat&
     if (o.depth) write_pfm(file("depth.pfm"), depth_from_disparity(disparity, *rig));
     if (o.ply) write_point_cloud_ply(file("points.ply"), disparity, left, *rig, o.max_depth);
   }
+  if (!confidence.empty() && o.pfm) write_pfm(file("confidence.pfm"), confidence);
   return written;
 }
 

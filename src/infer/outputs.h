@@ -33,10 +33,12 @@ struct OutputOptions {
 void make_output_folder(const std::string& dir);
 
 // Writes the outputs of one prediction into `dir` (created): disparity.pfm, disparity.png,
-// disparity_color.png and, with a rig, depth.pfm and points.ply. Returns the files written.
+// disparity_color.png, with a rig depth.pfm and points.ply, and with a `confidence` map
+// confidence.pfm (with the PFMs). Returns the files written.
 std::vector<std::string> write_prediction(const std::string& dir, const cv::Mat& left,
                                           const cv::Mat& disparity, const RigGeometry* rig,
-                                          const OutputOptions& options);
+                                          const OutputOptions& options,
+                                          const cv::Mat& confidence = cv::Mat());
 
 // The files a prediction may leave in its folder: write_prediction's, confidence.pfm, error.png.
 // Those of them that `written` does not hold are removed from `dir`, so that a run into the

@@ -20,6 +20,7 @@
 #include "core/rig.h"
 #include "core/threads.h"
 #include "data/batch.h"
+#include "data/datasets.h"
 #include "data/image_io.h"
 #include "data/pfm.h"
 #include "infer/bundled_data.h"
@@ -426,6 +427,68 @@ class PythonMatcher {
   MethodSettings settings_;
 };
 
+// A dataset as `tristereo infer --list` / `--frames` reads it (data/datasets.h), for a driver that
+// hands its samples out one by one (tristereo_cluster): a sample's views are read when asked for.
+class PythonDataset {
+ public:
+  PythonDataset(const std::string& kind, const std::string& root, const std::string& list) {
+    DatasetOptions d;
+    d.kind = kind;
+    d.root = root;
+    d.list = list;
+    data_ = make_dataset(d);
+  }
+  size_t size() const { return data_->size(); }
+  // id, left, middle (None for a stereo pair), right: float32 H x W x 3 RGB in [0, 1], which
+  // Predictor.predict and Matcher.match take as they are.
+  py::dict sample(size_t index) const {
+    if (index >= data_->size()) {
+      throw py::index_error(fmt::format("sample {} of a dataset of {}", index, data_->size()));
+    }
+    Sample s;
+    {
+      py::gil_scoped_release release;
+      s = data_->get(index);
+    }
+    py::dict d;
+    d["id"] = s.id;
+    d["left"] = array_from_stored(s.left);
+    d["middle"] = s.binocular ? py::object(py::none()) : py::object(array_from_stored(s.middle));
+    d["right"] = array_from_stored(s.right);
+    return d;
+  }
+
+ private:
+  std::unique_ptr<Dataset> data_;
+};
+
+// The files `tristereo infer` writes for a prediction, into `folder`; earlier outputs there
+// that this one does not write are removed, as infer removes them.
+std::vector<std::string> write_outputs(const std::string& folder, const PythonPrediction& p,
+                                       const py::array& left, double maxdisp,
+                                       const py::object& rig) {
+  const cv::Mat view = view_from_array(left, "left");
+  const cv::Mat disparity = map_from_array(p.disparity, "disparity");
+  check_same_size(view, "left", disparity, "disparity");
+  cv::Mat confidence;
+  if (!p.confidence.is_none()) confidence = map_from_array(p.confidence, "confidence");
+  std::optional<RigGeometry> geometry;
+  if (!rig.is_none()) {
+    geometry = rig_from_object(rig);
+    geometry->check_image(view.cols, view.rows, "rig");
+  }
+  if (!(maxdisp > 0 && std::isfinite(maxdisp))) {  // the top of the colour map
+    throw py::value_error(fmt::format("maxdisp: {:g}; expected a positive number", maxdisp));
+  }
+  OutputOptions options;
+  options.color_max = maxdisp;
+  py::gil_scoped_release release;
+  std::vector<std::string> written = write_prediction(
+      folder, view, disparity, geometry ? &*geometry : nullptr, options, confidence);
+  remove_stale_outputs(folder, written);
+  return written;
+}
+
 py::dict metrics(const py::array& prediction, const py::array& ground_truth,
                  const std::optional<py::array>& valid, double maxdisp) {
   const cv::Mat pred = map_from_array(prediction, "prediction");
@@ -643,6 +706,20 @@ void bind_calibration(py::module_& m) {
 
 // read_pfm, write_pfm and metrics.
 void bind_files_and_metrics(py::module_& m) {
+  py::class_<PythonDataset>(m, "Dataset",
+                            "the samples of a dataset as tristereo infer reads them: kind frames "
+                            "(root/left, root/middle, root/right) or a list's layout (carla, "
+                            "kitti, eisats, middlebury, with list relative to root)")
+      .def(py::init<const std::string&, const std::string&, const std::string&>(), py::arg("kind"),
+           py::arg("root"), py::arg("list") = "")
+      .def("__len__", &PythonDataset::size)
+      .def("sample", &PythonDataset::sample, py::arg("index"),
+           "dict of id, left, middle (None for a pair), right: float32 H x W x 3 RGB arrays");
+  m.def("write_outputs", &write_outputs, py::arg("folder"), py::arg("prediction"), py::arg("left"),
+        py::arg("maxdisp"), py::arg("rig") = py::none(),
+        "writes what tristereo infer writes for a prediction into folder (disparity.pfm, .png, "
+        "disparity_color.png up to maxdisp, confidence.pfm, with a rig depth.pfm and "
+        "points.ply); returns the files");
   m.def(
       "read_pfm", [](const std::string& path) { return array_from_map(read_pfm(path)); },
       py::arg("path"), "a one-channel PFM file as a float32 H x W array");
