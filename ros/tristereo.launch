@@ -2,7 +2,9 @@
        roslaunch tristereo tristereo.launch left:=/rig/cam0 middle:=/rig/cam1 right:=/rig/cam2
      Each camera namespace provides image_rect and camera_info (with its projection P, as
      image_proc publishes it); with calib:=calib.yaml (from `tristereo calibrate`) image_raw
-     instead, rectified in the node, and no camera_info is needed; with transport:=compressed
+     instead, rectified in the node, and no camera_info is needed; with raw:=true image_raw
+     rectified by each camera's camera_info (D, K, R, P, as camera_calibration writes them);
+     with transport:=compressed
      their .../compressed topics (JPEG or PNG, as compressed_image_transport records them). Outputs, in the node's
      namespace: disparity (stereo_msgs/DisparityImage), points2 (sensor_msgs/PointCloud2),
      depth and confidence (32FC1); /diagnostics carries frame time and dropped frames. -->
@@ -20,6 +22,7 @@
   <arg name="slop" default="0.01"/>            <!-- s: stamps farther apart are not fused -->
   <arg name="calib" default=""/>
   <arg name="rig" default=""/>
+  <arg name="raw" default="false"/>            <!-- image_raw, rectified by the camera_info -->
   <arg name="transport" default="raw"/>        <!-- raw | compressed: the image topics' .../compressed (JPEG, PNG) -->
 
   <node pkg="tristereo" type="tristereo_node" name="tristereo" output="screen">
@@ -33,6 +36,7 @@
     <param name="slop" value="$(arg slop)"/>
     <param name="calib" value="$(arg calib)"/>
     <param name="rig" value="$(arg rig)"/>
+    <param name="raw" value="$(arg raw)"/>
     <param name="transport" value="$(arg transport)"/>
     <remap from="left/image_rect" to="$(arg left)/image_rect"/>
     <remap from="left/image_raw" to="$(arg left)/image_raw"/>

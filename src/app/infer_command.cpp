@@ -471,6 +471,36 @@ bool writes_bag(const InferOptions& o) {
 }
 #endif
 
+#ifdef TRISTEREO_WITH_ROS
+// The rectification of a bag's raw views (every topic image_raw) by their camera_info, where
+// neither --calib nor --rig says how (with --rig the views are taken as rectified already).
+std::unique_ptr<Rectifier> camera_info_rectification(const InferOptions& o,
+                                                     const ros_bridge::BagFrames& frames,
+                                                     const Rectifier* calibration) {
+  const auto raw = std::count_if(o.topics.begin(), o.topics.end(), ros_bridge::is_raw_image_topic);
+  if (raw == 0 || calibration || !o.rig_path.empty()) return nullptr;
+  if (raw != static_cast<long>(o.topics.size())) {
+    throw Error(o.bag +
+                ": --topics mixes raw (image_raw) and rectified views: give the same kind "
+                "for every camera");
+  }
+  if (!frames.rig()) {
+    throw Error(o.bag + ": the raw views of " + o.topics.front() +
+                " need their cameras' camera_info (D, K, R, P) beside them to be rectified, or "
+                "--calib");
+  }
+  if (!frames.camera_info_has_intrinsics()) {  // K all zero: ROS's "uncalibrated"
+    spdlog::warn(
+        "{}: the camera_info beside {} gives no raw intrinsics (K is 0): its views are "
+        "taken as rectified, the rig from its projections P",
+        o.bag, o.topics.front());
+    return nullptr;
+  }
+  spdlog::info("{}: raw views, rectified by their camera_info (D, K, R, P)", o.bag);
+  return frames.camera_info_rectifier();
+}
+#endif
+
 // A recorded ROS drive: its sets through the stream, the rig from --rig, --calib or the bag's
 // camera_info; outputs into --out/<stamp>/, or for an --out ending in .bag the node's messages
 // into a bag of their own, stamped as the views were.
@@ -481,6 +511,9 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
   }
   const ros_bridge::BagFrames frames(o.bag, o.topics, o.slop);
   const DatasetPart part = shard_of(frames, stream_shard(o));
+  // Raw cameras' views (image_raw) are rectified by --calib, or else by their camera_info.
+  const std::unique_ptr<Rectifier> by_info = camera_info_rectification(o, frames, rectifier);
+  if (by_info) rectifier = by_info.get();
   if (!rig && frames.rig()) rig = std::make_unique<RigGeometry>(*frames.rig());
   check_ratio(o, rig.get());
   const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());

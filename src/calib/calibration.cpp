@@ -426,6 +426,41 @@ Rectifier::Rectifier(const TrinocularCalibration& c) : size_(c.image_size) {
   }
 }
 
+Rectifier::Rectifier(cv::Size size, const ViewRectification (&views)[3], const std::string& origin)
+    : size_(size) {
+  check_image_side(size.width, size.height, origin + ": the image size");
+  for (int v = 0; v < 3; ++v) {
+    const ViewRectification& m = views[v];
+    const std::string name = std::string(kViewNames[v]) + " ";
+    auto shaped = [&](const cv::Mat& a, int rows, int cols, const char* entry) {
+      if (a.rows != rows || a.cols != cols || a.type() != CV_64FC1 || !cv::checkRange(a)) {
+        throw Error(fmt::format("{}: the {}{} is not a finite {}x{} matrix", origin, name, entry,
+                                rows, cols));
+      }
+    };
+    shaped(m.K, 3, 3, "K");
+    shaped(m.R, 3, 3, "R");
+    shaped(m.P, 3, 4, "P");
+    check_camera_matrix(m.K, size, name + "K", origin);
+    check_rotation(m.R, name + "R", origin);
+    if (!(m.P.at<double>(0, 0) > 0 && m.P.at<double>(0, 0) <= 1e6)) {
+      throw Error(
+          fmt::format("{}: the {}P has a focal length of {:g} px; expected a positive "
+                      "one up to 1e6",
+                      origin, name, m.P.at<double>(0, 0)));
+    }
+    const int n = static_cast<int>(m.D.total());
+    if (n != 0 && (n < 4 || n > 14 || m.D.type() != CV_64FC1 ||
+                   !cv::checkRange(m.D, true, nullptr, -1e6, 1e6))) {
+      throw Error(
+          fmt::format("{}: the {}D ({} coefficients) is not 4 to 14 finite distortion "
+                      "coefficients of magnitudes up to 1e6",
+                      origin, name, n));
+    }
+    cv::initUndistortRectifyMap(m.K, m.D, m.R, m.P, size_, CV_32FC1, map_x_[v], map_y_[v]);
+  }
+}
+
 cv::Mat Rectifier::rectify(const cv::Mat& image, int view) const {
   if (image.size() != size_) {
     throw Error("rectify: a " + std::string(kViewNames[view]) + " image of " +

@@ -78,10 +78,20 @@ TrinocularCalibration parse_calibration(const std::string& text, const std::stri
 // outside 0.1 mm .. 1 km, a ratio that its projections do not give.
 void validate_calibration(const TrinocularCalibration& calibration, const std::string& origin);
 
+// One camera's part of a rectification, as a ROS camera_info holds it: the raw camera's
+// intrinsics K (3x3) and distortion D (4 to 14 coefficients, or none), the rotation R (3x3) into
+// the rectified frame and the rectified projection P (3x4).
+struct ViewRectification {
+  cv::Mat K, D, R, P;
+};
+
 // Precomputed maps that take raw views to the rectified frame of the calibration.
 class Rectifier {
  public:
   explicit Rectifier(const TrinocularCalibration& calibration);
+  // From each view's model (Left, Middle, Right) for images of `size`. Throws Error naming
+  // `origin` and the view's entry where one makes no sense, as validate_calibration checks it.
+  Rectifier(cv::Size size, const ViewRectification (&views)[3], const std::string& origin);
   // view: 0 Left, 1 Middle, 2 Right; an image of the calibration's size.
   cv::Mat rectify(const cv::Mat& image, int view) const;
   cv::Size size() const { return size_; }

@@ -97,7 +97,8 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
     types[c->topic] = c->datatype;
   }
   std::vector<std::string> queried = topics, info_topics;
-  std::vector<sensor_msgs::CameraInfoConstPtr> infos(topics.size());
+  std::vector<sensor_msgs::CameraInfoConstPtr>& infos = infos_;
+  infos.resize(topics.size());
   for (const std::string& t : topics) {
     info_topics.push_back(camera_info_topic(t));
     if (held.count(t) == 0)
@@ -135,6 +136,18 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
 }
 
 BagFrames::~BagFrames() = default;
+
+bool BagFrames::camera_info_has_intrinsics() const {
+  return rig_ && std::all_of(infos_.begin(), infos_.end(), [](const auto& i) {
+           return std::any_of(i->K.begin(), i->K.end(), [](double k) { return k != 0; });
+         });
+}
+
+std::unique_ptr<Rectifier> BagFrames::camera_info_rectifier() const {
+  if (!rig_) return nullptr;  // not every topic has its camera_info
+  return rectifier_from_camera_info(*infos_[0], *infos_[1], *infos_.back(),
+                                    path_ + ": the camera_info beside " + topics_.front());
+}
 
 cv::Mat BagFrames::read_view(size_t topic, const Message& m) const {
   for (const rosbag::MessageInstance& i :

@@ -6,6 +6,7 @@
 // written to a bag of their own, stamped as the views were.
 
 #include <rosbag/bag.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <std_msgs/Header.h>
 
 #include <memory>
@@ -15,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "calib/calibration.h"
 #include "core/rig.h"
 #include "data/datasets.h"
 
@@ -39,6 +41,11 @@ class BagFrames : public Dataset {
   // The rig that the first camera_info beside each image topic (`<namespace>/camera_info`)
   // describes; nothing where the bag holds none.
   const std::optional<RigGeometry>& rig() const { return rig_; }
+  // The rectification of raw views that the same camera_infos describe (D, K, R, P:
+  // rectifier_from_camera_info); nothing where the bag holds none.
+  std::unique_ptr<Rectifier> camera_info_rectifier() const;
+  // Whether every camera_info gives its raw camera's K (ROS leaves it 0 for an uncalibrated one).
+  bool camera_info_has_intrinsics() const;
   // Frames of each topic that matched no set.
   const std::vector<int64_t>& unmatched() const { return unmatched_; }
 
@@ -54,6 +61,7 @@ class BagFrames : public Dataset {
   std::unique_ptr<rosbag::Bag> bag_;
   std::vector<std::vector<Message>> sets_;  // per set, per topic
   std::optional<RigGeometry> rig_;
+  std::vector<sensor_msgs::CameraInfoConstPtr> infos_;  // the first beside each topic
   std::vector<int64_t> unmatched_;
 };
 

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/image_limits.h"
 #include "data/image_codec.h"
 #include "infer/outputs.h"
 
@@ -107,6 +108,48 @@ RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
   }
   rig.validate(topics);
   return rig;
+}
+
+bool is_raw_image_topic(const std::string& topic) {
+  for (const std::string end : {"/image_raw", "/image_raw/compressed"}) {
+    if (topic.size() >= end.size() &&
+        topic.compare(topic.size() - end.size(), end.size(), end) == 0)
+      return true;
+  }
+  return topic == "image_raw" || topic == "image_raw/compressed";
+}
+
+std::unique_ptr<Rectifier> rectifier_from_camera_info(const sensor_msgs::CameraInfo& left,
+                                                      const sensor_msgs::CameraInfo& middle,
+                                                      const sensor_msgs::CameraInfo& right,
+                                                      const std::string& topics) {
+  const sensor_msgs::CameraInfo* infos[3] = {&left, &middle, &right};
+  ViewRectification views[3];
+  for (int v = 0; v < 3; ++v) {
+    const sensor_msgs::CameraInfo& info = *infos[v];
+    if (info.width != left.width || info.height != left.height) {
+      throw Error(
+          fmt::format("{}: camera_info of {}x{} and {}x{} images: one rig's cameras "
+                      "share a size",
+                      topics, left.width, left.height, info.width, info.height));
+    }
+    if (!info.D.empty() && info.distortion_model != "plumb_bob" &&
+        info.distortion_model != "rational_polynomial") {
+      throw Error(
+          fmt::format("{}: distortion_model '{}'; the node rectifies plumb_bob and "
+                      "rational_polynomial cameras",
+                      topics, info.distortion_model));
+    }
+    views[v].K = cv::Mat(3, 3, CV_64F, const_cast<double*>(info.K.data())).clone();
+    views[v].R = cv::Mat(3, 3, CV_64F, const_cast<double*>(info.R.data())).clone();
+    if (cv::countNonZero(views[v].R) == 0) views[v].R = cv::Mat::eye(3, 3, CV_64F);
+    views[v].P = cv::Mat(3, 4, CV_64F, const_cast<double*>(info.P.data())).clone();
+    if (!info.D.empty()) views[v].D = cv::Mat(info.D, true).reshape(1, 1);
+  }
+  const int width = static_cast<int>(std::min<uint32_t>(left.width, kMaxImageSide + 1));
+  const int height = static_cast<int>(std::min<uint32_t>(left.height, kMaxImageSide + 1));
+  return std::make_unique<Rectifier>(cv::Size(width, height), views,
+                                     topics + ": the raw cameras' camera_info");
 }
 
 stereo_msgs::DisparityImage disparity_message(const cv::Mat& disparity, const RigGeometry& rig,

@@ -5,6 +5,7 @@
 // (stereo_msgs/DisparityImage as stereo_image_proc publishes it, an organised PointCloud2 of
 // x y z rgb, depth in metres as REP 118 asks). Shared by the node and the rosbag reader.
 
+#include <memory>
 #include <string>
 
 #include <sensor_msgs/CameraInfo.h>
@@ -14,6 +15,7 @@
 #include <stereo_msgs/DisparityImage.h>
 #include <opencv2/core.hpp>
 
+#include "calib/calibration.h"
 #include "core/rig.h"
 
 namespace tristereo::ros_bridge {
@@ -43,6 +45,20 @@ RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
                                  const sensor_msgs::CameraInfo& middle,
                                  const sensor_msgs::CameraInfo& right,
                                  const std::string& topics = "the camera_info topics");
+
+// Whether an image topic carries a camera's raw views (`.../image_raw`, or its `/compressed`),
+// which the camera_info beside it (D, K, R, P) rectifies.
+bool is_raw_image_topic(const std::string& topic);
+
+// The rectification the raw cameras' camera_infos describe, as image_proc applies it: D and K of
+// the raw camera (distortion_model plumb_bob or rational_polynomial; an empty D: none), R into
+// the rectified frame (all zeros: the identity, as hand-written infos leave it), P the rectified
+// projection. For a stereo pair pass the Right's info as `middle` too. Throws Error naming
+// `topics` where an info is of another size or model, or makes no sense.
+std::unique_ptr<Rectifier> rectifier_from_camera_info(const sensor_msgs::CameraInfo& left,
+                                                      const sensor_msgs::CameraInfo& middle,
+                                                      const sensor_msgs::CameraInfo& right,
+                                                      const std::string& topics);
 
 // The wide pair's disparity (CV_32FC1, px, 0 = unknown) as a DisparityImage: f and T of the
 // wide pair, the range [0, maxdisp) searched, unknown pixels below min_disparity (-1), as

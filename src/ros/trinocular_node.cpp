@@ -46,7 +46,8 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   static const std::set<std::string> kKnown = {
       "method",    "maxdisp",   "views",          "fill", "weights",    "pair_weights",
       "precision", "threads",   "min_confidence", "slop", "pair",       "calib",
-      "rig",       "max_depth", "seed_range",     "cost", "cost_model", "transport"};
+      "rig",       "max_depth", "seed_range",     "cost", "cost_model", "transport",
+      "raw"};
   std::vector<std::string> names;
   nh.getParamNames(names);
   const std::string prefix = nh.getNamespace() + "/";
@@ -83,6 +84,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   read_param(nh, "rig", s.rig);
   read_param(nh, "max_depth", s.max_depth);
   read_param(nh, "transport", s.transport);
+  read_param(nh, "raw", s.raw);
   check(maxdisp >= 0 && maxdisp <= 1024 && maxdisp % 16 == 0, nh, "maxdisp",
         fmt::format("a multiple of 16 in [0, 1024] px (0: the weights' own; {} for sgbm and "
                     "tri-sgm)",
@@ -107,6 +109,9 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
         "raw or compressed, not '" + s.transport + "'");
   check(s.calib.empty() || s.rig.empty(), nh, "rig",
         "give ~calib or ~rig, not both (a calibration holds its rectified rig)");
+  check(!s.raw || (s.calib.empty() && s.rig.empty()), nh, "raw",
+        "rectifies image_raw by the camera_info: give it without ~calib and ~rig (~calib "
+        "rectifies image_raw by the calibration)");
   check(s.min_confidence == 0 || s.method.method != "sgbm", nh, "min_confidence",
         "needs a method with a confidence (net, tri-sgm)");
   return s;
@@ -122,13 +127,13 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
   at::set_num_threads(settings_.threads > 0 ? settings_.threads : cores);
   set_tool_threads(settings_.threads);
   if (!settings_.calib.empty()) {
-    calibration_ = std::make_unique<TrinocularCalibration>(read_calibration(settings_.calib));
-    rectifier_ = std::make_unique<Rectifier>(*calibration_);
-    rig_ = calibration_->rig();
+    const TrinocularCalibration calibration = read_calibration(settings_.calib);
+    rectifier_ = std::make_unique<Rectifier>(calibration);
+    rig_ = calibration.rig();
   } else if (!settings_.rig.empty()) {
     rig_ = read_rig(settings_.rig);
   }
-  const std::string kind = rectifier_ ? "image_raw" : "image_rect";
+  const std::string kind = rectifier_ || settings_.raw ? "image_raw" : "image_rect";
   for (int s = 0; s < streams_; ++s) {
     const std::string camera = kCameraNames[camera_[s]];
     if (settings_.transport == "compressed") {
@@ -169,6 +174,7 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
   for (int s = 0; s < streams_; ++s) topics += " " + topic_[s];
   geometry_source_ = !settings_.calib.empty() ? settings_.calib
                      : !settings_.rig.empty() ? settings_.rig
+                     : settings_.raw          ? "the camera_info (D, K, R, P)"
                                               : "the camera_info";
   ROS_INFO("tristereo_node: method %s on%s, stamps within %g s; geometry from %s",
            settings_.method.method.c_str(), topics.c_str(), settings_.slop,
@@ -226,6 +232,27 @@ RigGeometry TrinocularNode::geometry(const FrameSet& set) const {
   return rig_from_camera_info(*set.infos[0], *set.infos[1], *set.infos[streams_ - 1], topics);
 }
 
+// ~calib's rectifier; with ~raw the one of the set's camera_info, rebuilt where it changed.
+const Rectifier* TrinocularNode::rectifier_for(const FrameSet& set) {
+  if (!settings_.raw) return rectifier_.get();
+  geometry(set);  // every camera_info received, an Error naming the missing one otherwise
+  bool same = rectifier_ != nullptr;
+  for (int s = 0; s < streams_; ++s) {
+    const sensor_msgs::CameraInfo& a = *set.infos[s];
+    const sensor_msgs::CameraInfo& b = info_rectified_[s];
+    same = same && a.width == b.width && a.height == b.height && a.D == b.D && a.K == b.K &&
+           a.R == b.R && a.P == b.P && a.distortion_model == b.distortion_model;
+  }
+  if (!same) {
+    const int last = streams_ - 1;  // stream 1 is Middle's, or a pair's Right (both)
+    rectifier_ =
+        rectifier_from_camera_info(*set.infos[0], *set.infos[1], *set.infos[last],
+                                   "the camera_info of " + topic_[0] + " ... " + topic_[last]);
+    for (int s = 0; s < streams_; ++s) info_rectified_[s] = *set.infos[s];
+  }
+  return rectifier_.get();
+}
+
 DisparityMethod& TrinocularNode::method_for(double ratio) {
   if (!method_ || ratio != method_ratio_) {
     MethodSettings m = settings_.method;
@@ -240,15 +267,15 @@ DisparityMethod& TrinocularNode::method_for(double ratio) {
 }
 
 void TrinocularNode::process(const FrameSet& set) {
+  const Rectifier* rectifier = rectifier_for(set);
   auto view = [&](int s) {
     cv::Mat v = view_from_message(*set.images[s], topic_[s]);
-    if (!rectifier_) return v;
-    if (v.size() != calibration_->image_size) {
-      throw Error(fmt::format("{}: {}x{} images, but {} calibrated {}x{}", topic_[s], v.cols,
-                              v.rows, settings_.calib, calibration_->image_size.width,
-                              calibration_->image_size.height));
+    if (!rectifier) return v;
+    if (v.size() != rectifier->size()) {
+      throw Error(fmt::format("{}: {}x{} images, but {} gives {}x{}", topic_[s], v.cols, v.rows,
+                              geometry_source_, rectifier->size().width, rectifier->size().height));
     }
-    return rectifier_->rectify(v, camera_[s]);
+    return rectifier->rectify(v, camera_[s]);
   };
   Sample sample;
   sample.id = fmt::format("{:.6f}", set.images[0]->header.stamp.toSec());

@@ -38,7 +38,8 @@ struct NodeSettings {
   double slop = 0.01;           // s: the largest spread of stamps fused into one set
   bool pair = false;            // two cameras: left and right topics only
   std::string calib, rig;       // raw views rectified by a calibration; or a rig.json
-  // "raw": sensor_msgs/Image on image_rect (image_raw with ~calib); "compressed": their
+  bool raw = false;             // image_raw rectified by the camera_info's D, K, R, P
+  // "raw": sensor_msgs/Image on image_rect (image_raw with ~calib or ~raw); "compressed": their
   // .../compressed topics (sensor_msgs/CompressedImage, JPEG or PNG), decoded by the node.
   std::string transport = "raw";
   double max_depth = 100;  // m, for the point cloud
@@ -65,6 +66,7 @@ class TrinocularNode {
   void work();
   void process(const FrameSet& set);
   RigGeometry geometry(const FrameSet& set) const;
+  const Rectifier* rectifier_for(const FrameSet& set);
   DisparityMethod& method_for(double ratio);
   void publish_diagnostics(double frame_seconds, const std::string& error);
 
@@ -72,8 +74,8 @@ class TrinocularNode {
   int streams_;
   std::array<int, kMaxStreams> camera_;  // stream -> camera index (0 Left, 1 Middle, 2 Right)
   std::array<std::string, kMaxStreams> topic_;
-  std::unique_ptr<TrinocularCalibration> calibration_;
-  std::unique_ptr<Rectifier> rectifier_;
+  std::unique_ptr<Rectifier> rectifier_;  // ~calib's; or (~raw) that of info_rectified_
+  std::array<sensor_msgs::CameraInfo, kMaxStreams> info_rectified_;  // the worker's
   std::optional<RigGeometry> rig_;  // from ~rig or ~calib; else each set's camera_info
   std::string geometry_source_;     // ~calib, ~rig or "the camera_info", for messages
 

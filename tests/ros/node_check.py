@@ -10,7 +10,10 @@ published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm
   - the point cloud's depths are those of the disparity and near the rendered truth (within
     the method's error);
   - views whose stamps lie farther apart than the tolerance are not fused, and are counted;
-  - raw views rectified in the node (~calib) give what `infer --calib` gives;
+  - raw views rectified in the node (~calib) give what `infer --calib` gives, and so do raw
+    distorted views (plumb_bob D, K of their own) rectified by their camera_info, in the node (~raw)
+    and in `infer --bag` on image_raw topics, within 0.5 px of the rectified views' EPE against
+    the rendered truth;
   - compressed topics (~transport compressed; PNG) give what the raw ones give, and bags of PNG,
     JPEG and Bayer topics run through `infer --bag` (PNG as the raw views, JPEG as its decoded
     views, Bayer within 0.6 px of the raw views' EPE against the rendered truth);
@@ -252,8 +255,11 @@ for i, stamp in ((0, 100.0), (1, 102.0)):
 # `infer`'s disparity exactly; JPEG topics (quality 95) give what `infer` gives on the views
 # PIL decodes from the same bytes; Bayer RGGB views, debayered, stay near the raw views' accuracy
 # against the rendered truth (on 2026-12-24: EPE 1.13 and 1.75 px against 0.87 and 1.31).
-def epe_to_truth(d, i):
+def epe_to_truth(d, i, margin=0):
+    """EPE against the rendered truth, `margin` px of the border left out."""
     truth = read_pfm(os.path.join(SYNTH, "Disparity", f"{i:06d}.pfm"))
+    h, w = truth.shape
+    d, truth = d[margin:h - margin, margin:w - margin], truth[margin:h - margin, margin:w - margin]
     return float(np.abs(d[truth > 0] - truth[truth > 0]).mean())
 
 
@@ -300,6 +306,95 @@ for kind in ("png", "jpeg", "bayer"):
             bayer, raw = epe_to_truth(d, i), epe_to_truth(REFERENCE[("tri", i)], i)
             check(bayer <= raw + 0.6, f"infer --bag on Bayer RGGB topics, set {i}: EPE "
                                       f"{bayer:.3f} px against the raw views' {raw:.3f}")
+
+# Raw, distorted cameras: each rendered (rectified) view distorted here through its camera's own
+# K and plumb_bob D (R = I, P the rectified rig's), recorded on image_raw beside the raw cameras'
+# camera_info. `infer --bag` rectifies them by that camera_info: the disparity of `infer --calib`
+# with the same K, D, R, P on the same raw files, and near the rendered truth.
+DISTORTION = {"left": [-0.12, 0.05, 0.001, -0.0008, 0.0],
+              "middle": [-0.10, 0.03, -0.0006, 0.0005, 0.0],
+              "right": [-0.14, 0.06, 0.0009, 0.0004, 0.0]}
+RAW_K = {cam: [RIG["focal_px"] * (1.03 + 0.01 * k), 0, RIG["cx"] + 2.5 - k, 0,
+               RIG["focal_px"] * (1.025 + 0.01 * k), RIG["cy"] - 1.5 + k, 0, 0, 1]
+         for k, cam in enumerate(("left", "middle", "right"))}
+
+
+def distorted(rectified, cam):
+    """The raw camera's image of a rectified view: each raw pixel undistorted (OpenCV's fixed-point
+    iteration), projected by P and the rectified view sampled there (bilinear; black outside)."""
+    k1, k2, p1, p2, k3 = DISTORTION[cam]
+    fx, _, cx, _, fy, cy = RAW_K[cam][:6]
+    h, w = rectified.shape[:2]
+    v, u = np.mgrid[0:h, 0:w].astype(np.float64)
+    xd, yd = (u - cx) / fx, (v - cy) / fy
+    x, y = xd.copy(), yd.copy()
+    for _ in range(30):
+        r2 = x * x + y * y
+        radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 ** 3
+        x = (xd - (2 * p1 * x * y + p2 * (r2 + 2 * x * x))) / radial
+        y = (yd - (p1 * (r2 + 2 * y * y) + 2 * p2 * x * y)) / radial
+    ur, vr = RIG["focal_px"] * x + RIG["cx"], RIG["focal_px"] * y + RIG["cy"]
+    x0, y0 = np.floor(ur).astype(int), np.floor(vr).astype(int)
+    ax, ay = (ur - x0)[..., None], (vr - y0)[..., None]
+    inside = ((x0 >= 0) & (y0 >= 0) & (x0 + 1 < w) & (y0 + 1 < h))[..., None]
+    x0, y0 = np.clip(x0, 0, w - 2), np.clip(y0, 0, h - 2)
+    img = rectified.astype(np.float64)
+    out = ((1 - ax) * (1 - ay) * img[y0, x0] + ax * (1 - ay) * img[y0, x0 + 1] +
+           (1 - ax) * ay * img[y0 + 1, x0] + ax * ay * img[y0 + 1, x0 + 1])
+    return np.clip(np.rint(out * inside), 0, 255).astype(np.uint8)
+
+
+RAW_CALIB = os.path.join(WORK, "calib_distorted.yaml")
+with open(CALIB) as f:
+    text = f.read()
+for k, cam in ((1, "left"), (2, "middle"), (3, "right")):
+    fx = RIG["focal_px"]
+    K = [fx, 0, RIG["cx"], 0, fx, RIG["cy"], 0, 0, 1]
+    text = text.replace(opencv_matrix(f"K{k}", 3, 3, K), opencv_matrix(f"K{k}", 3, 3, RAW_K[cam]))
+    text = text.replace(opencv_matrix(f"D{k}", 1, 5, [0] * 5),
+                        opencv_matrix(f"D{k}", 1, 5, DISTORTION[cam]))
+with open(RAW_CALIB, "w") as f:
+    f.write(text)
+DISTORTED = {(cam, i): distorted(np.asarray(Image.open(VIEWS[cam][i]).convert("RGB")), cam)
+             for cam in ("left", "middle", "right") for i in range(2)}
+
+
+def distorted_messages(cam, i, stamp_s):
+    """The raw camera's camera_info (plumb_bob D, K, R = I, P) and its rgb8 image of sample i."""
+    info, image = camera_messages(cam, i, stamp_s)
+    image.data = DISTORTED[(cam, i)].tobytes()
+    info.distortion_model, info.D, info.K = "plumb_bob", DISTORTION[cam], RAW_K[cam]
+    info.R = [1, 0, 0, 0, 1, 0, 0, 0, 1]
+    return info, image
+
+
+raw_bag = os.path.join(WORK, "drive_distorted.bag")
+with rosbag.Bag(raw_bag, "w") as bag:
+    for i, stamp in ((0, 100.0), (1, 102.0)):
+        for cam in ("left", "middle", "right"):
+            Image.fromarray(DISTORTED[(cam, i)]).save(os.path.join(WORK, f"distorted_{cam}_{i}.png"))
+            info, image = distorted_messages(cam, i, stamp)
+            bag.write(f"/{cam}/camera_info", info, info.header.stamp)
+            bag.write(f"/{cam}/image_raw", image, info.header.stamp)
+out = os.path.join(WORK, "bag_distorted")
+run(["infer", "--bag", raw_bag, "--topics", "/left/image_raw", "/middle/image_raw",
+     "/right/image_raw", "--method", "tri-sgm", "--maxdisp", str(MAXDISP), "--out", out])
+for i, stamp in ((0, "100.000000000"), (1, "102.000000000")):
+    d = read_pfm(os.path.join(out, stamp, "disparity.pfm"))
+    one = os.path.join(WORK, f"distorted_ref_{i}")
+    run(["infer", "--method", "tri-sgm", "--maxdisp", str(MAXDISP), "--calib", RAW_CALIB, "--out",
+         one, "--no-png", "--no-color", "--no-ply", "--no-depth"] +
+        [a for cam in ("left", "middle", "right")
+         for a in (f"--{cam}", os.path.join(WORK, f"distorted_{cam}_{i}.png"))])
+    REFERENCE[("distorted", i)] = read_pfm(os.path.join(one, "disparity.pfm"))
+    ok, diff = same_as_reference(d, REFERENCE[("distorted", i)])
+    # Inside the border that the raw cameras (3-5 % longer focal lengths) do not see.
+    rectified, raw = epe_to_truth(d, i, 8), epe_to_truth(REFERENCE[("tri", i)], i, 8)
+    check(ok, f"infer --bag on distorted image_raw topics, set {i}: `infer --calib`'s disparity "
+              f"on the same raw views (max difference {diff:.2e} px)")
+    check(rectified <= raw + 0.5, f"infer --bag on distorted image_raw topics, set {i}: EPE "
+                                  f"{rectified:.3f} px against the rectified views' {raw:.3f} "
+                                  f"(8 px of the border left out)")
 
 logs = open(os.path.join(WORK, "graph.log"), "w")
 procs = []
@@ -354,10 +449,15 @@ try:
            "disparity:=/raw/disparity", "points2:=/raw/points2"] + common)
     start([NODE, "__name:=tristereo_compressed", "_method:=tri-sgm", "_transport:=compressed",
            "disparity:=/compressed/disparity", "points2:=/compressed/points2"] + common)
+    # Raw, distorted cameras under /dist, rectified by their camera_info (~raw).
+    start([NODE, "__name:=tristereo_distorted", "_method:=tri-sgm", "_raw:=true",
+           "disparity:=/distorted/disparity", "points2:=/distorted/points2"] +
+          [f"{cam}/{topic}:=/dist/{cam}/{topic}" for cam in ("left", "middle", "right")
+           for topic in ("image_raw", "camera_info")] + common)
 
     rospy.init_node("node_check", disable_signals=True)
-    received = {"tri": {}, "pair": {}, "net": {}, "raw": {}, "compressed": {}, "points": {},
-                "diagnostics": {}}
+    received = {"tri": {}, "pair": {}, "net": {}, "raw": {}, "compressed": {}, "distorted": {},
+                "points": {}, "diagnostics": {}}
 
     def keep(kind):
         return lambda m: received[kind].__setitem__(round(m.header.stamp.to_sec(), 3), m)
@@ -367,6 +467,7 @@ try:
             rospy.Subscriber("/net/disparity", DisparityImage, keep("net")),
             rospy.Subscriber("/raw/disparity", DisparityImage, keep("raw")),
             rospy.Subscriber("/compressed/disparity", DisparityImage, keep("compressed")),
+            rospy.Subscriber("/distorted/disparity", DisparityImage, keep("distorted")),
             rospy.Subscriber("/points2", PointCloud2, keep("points")),
             rospy.Subscriber("/diagnostics", DiagnosticArray,
                              lambda m: [received["diagnostics"].__setitem__(s.name, s)
@@ -377,11 +478,15 @@ try:
                   rospy.Publisher(f"/{cam}/image_rect/compressed", CompressedImage,
                                   queue_size=10))
             for cam in ("left", "middle", "right")}
+    dist_pubs = {cam: (rospy.Publisher(f"/dist/{cam}/image_raw", ImageMsg, queue_size=10),
+                       rospy.Publisher(f"/dist/{cam}/camera_info", CameraInfo, queue_size=10))
+                 for cam in ("left", "middle", "right")}
     # image_rect and camera_info: three nodes on Left and Right, two on Middle; image_raw: one.
     wait_for(lambda: all(p.get_num_connections() >= (2 if cam == "middle" else 3)
                          for cam, pair in pubs.items() for p in pair[:2])
              and all(pair[2].get_num_connections() >= 1 for pair in pubs.values())
              and all(pair[3].get_num_connections() >= 1 for pair in pubs.values())
+             and all(p.get_num_connections() >= 1 for pair in dist_pubs.values() for p in pair)
              and all(s.get_num_connections() >= 1 for s in subs),
              60, "the nodes subscribe to the cameras and publish")
 
@@ -393,10 +498,15 @@ try:
             pubs[cam][0].publish(image)
             pubs[cam][2].publish(image)
             pubs[cam][3].publish(compressed_message(cam, i, stamps[cam], "png"))
+            info, image = distorted_messages(cam, i, stamps[cam])
+            dist_pubs[cam][1].publish(info)
+            time.sleep(0.05)
+            dist_pubs[cam][0].publish(image)
 
     publish(0, {"left": 100.0, "middle": 100.0, "right": 100.0})
     wait_for(lambda: all(100.0 in received[k]
-                         for k in ("tri", "pair", "net", "raw", "compressed", "points")),
+                         for k in ("tri", "pair", "net", "raw", "compressed", "distorted",
+                                   "points")),
              120,
              "the disparities of the first set")
     # Middle half a second late: not a set (the pair node, which ignores Middle, fuses it).
@@ -419,7 +529,7 @@ try:
     f, b = RIG["focal_px"], RIG["baseline_lr"]
     # The compressed node's PNG views are the raw ones: tri-sgm's disparity.
     for name, reference in (("tri", "tri"), ("pair", "pair"), ("net", "net"), ("raw", "raw"),
-                            ("compressed", "tri")):
+                            ("compressed", "tri"), ("distorted", "distorted")):
         for i, stamp in ((0, 100.0), (1, 102.0)):
             m = received[name].get(stamp)
             if m is None or (reference, i) not in REFERENCE:
