@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -221,6 +222,58 @@ TEST(Calibration, FilesRoundTripAndBadFilesNameWhatIsWrong) {
   EXPECT_TRUE(spoiled("K1", [](TrinocularCalibration& b) { b.K[0].at<double>(0, 0) = NAN; }));
   EXPECT_TRUE(spoiled("D2", [](TrinocularCalibration& b) { b.D[1].at<double>(0, 1) = NAN; }));
   EXPECT_TRUE(spoiled("ratio", [](TrinocularCalibration& b) { b.ratio = INFINITY; }));
+}
+
+// A rectifier from each view's K, D, R, P (a ROS camera_info's) is the calibration's, and a view
+// whose model makes no sense is refused naming it.
+TEST(Calibration, ARectifierFromViewModelsIsTheCalibrationsAndChecksThem) {
+  const TrinocularCalibration& c = calibrated().calibration;
+  auto views = [&] {
+    std::array<ViewRectification, 3> v;
+    for (int k = 0; k < 3; ++k) {
+      v[k] = {c.K[k].clone(), c.D[k].clone(), c.R[k].clone(), c.P[k].clone()};
+    }
+    return v;
+  };
+  auto make = [&](const std::array<ViewRectification, 3>& v) {
+    const ViewRectification array[3] = {v[0], v[1], v[2]};
+    return Rectifier(c.image_size, array, "infos");
+  };
+  const Rectifier from_views = make(views()), from_calibration(c);
+  for (int k = 0; k < 3; ++k) {
+    const cv::Mat image = calibrated().views.images[k][0];
+    EXPECT_EQ(
+        cv::norm(from_views.rectify(image, k), from_calibration.rectify(image, k), cv::NORM_INF),
+        0);
+  }
+  auto refusal = [&](auto spoil) -> std::string {
+    std::array<ViewRectification, 3> v = views();
+    spoil(v);
+    try {
+      make(v);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(refusal([](std::array<ViewRectification, 3>& v) { v[0].D = cv::Mat(); }),
+            "no error");  // no distortion
+  const std::pair<std::string, std::function<void(std::array<ViewRectification, 3>&)>> cases[] = {
+      {"infos: the left K is not a finite 3x3 matrix",
+       [](std::array<ViewRectification, 3>& v) { v[0].K.at<double>(0, 0) = NAN; }},
+      {"infos: 'middle R' is not a rotation",
+       [](std::array<ViewRectification, 3>& v) { v[1].R = 0.0; }},
+      {"infos: the right D (3 coefficients) is not 4 to 14",
+       [](std::array<ViewRectification, 3>& v) { v[2].D = cv::Mat::zeros(1, 3, CV_64F); }},
+      {"infos: the right P has a focal length of 0",
+       [](std::array<ViewRectification, 3>& v) { v[2].P = 0.0; }},
+      {"infos: 'left K' puts the principal point at",
+       [](std::array<ViewRectification, 3>& v) { v[0].K.at<double>(0, 2) = -1; }},
+  };
+  for (const auto& [words, spoil] : cases) {
+    const std::string what = refusal(spoil);
+    EXPECT_NE(what.find(words), std::string::npos) << words << " / " << what;
+  }
 }
 
 // Values that are numbers but make no sense are refused with the entry named: a rectified view
