@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "app/commands.h"
 #include "classical/sgbm.h"
@@ -200,18 +201,37 @@ void print_method(const MethodScore& m, nlohmann::ordered_json& j) {
 }
 
 // --report: the page of html_report, its means over images those --json gives as mean/img.
-void write_report(const EvalOptions& o, const std::vector<MethodScore>& scores,
-                  std::vector<ReportImage> images) {
+void write_report(const std::string& path, const ScoredRun& run, std::vector<ReportImage> images) {
   std::vector<ReportMethod> summary;
-  for (const MethodScore& m : scores) {
+  for (const MethodScore& m : run.methods) {
     ReportMethod r{m.name, m.mean_over_samples(), {}};
     if (m.pool && m.pool->pixels() > 0) r.sparsification = m.pool->curve();
     summary.push_back(std::move(r));
   }
   ReportOptions ro;
-  ro.title = fmt::format("tristereo eval: {}{}", o.dataset.kind, o.pair_mode ? ", pair mode" : "");
-  write_file_atomically(o.report, html_report(summary, std::move(images), ro));
-  spdlog::info("wrote {}", o.report);
+  ro.title = fmt::format("tristereo eval: {}{}", run.dataset, run.pair_mode ? ", pair mode" : "");
+  write_file_atomically(path, html_report(summary, std::move(images), ro));
+  spdlog::info("wrote {}", path);
+}
+
+// A sample's image in --out, as SampleWriter wrote it (8-bit RGB).
+cv::Mat read_written_image(const fs::path& file) {
+  cv::Mat image = read_image_as_stored(file.string());
+  if (image.channels() == 3) cv::cvtColor(image, image, cv::COLOR_BGR2RGB);
+  return image;
+}
+
+// The page's images of a sample scored by a shard, from the files its --out holds.
+ReportImage written_report_image(const fs::path& out, const ScoredRun& run, size_t sample) {
+  const std::string& id = run.methods.front().ids[sample];
+  ReportImage image{id, read_written_image(out / (id + "_left.png")), {}};
+  for (const MethodScore& m : run.methods) {
+    const std::string stem = id + (m.name == "net" ? "" : "_" + m.name);
+    image.methods.push_back({m.name, read_written_image(out / (stem + "_disparity.png")),
+                             read_written_image(out / (stem + "_error.png")),
+                             m.per_sample[sample]});
+  }
+  return image;
 }
 
 // Each sample's files and page entry as it is scored (--out, --report), and its progress; the
@@ -236,7 +256,8 @@ class SampleWriter {
       const DisparityMap d{p, cv::Mat(p.size(), CV_8U, cv::Scalar(1))};
       ReportMethodImage view{name, colorize_disparity_with_legend(d, maxdisp_),
                              error_map(p, s.disparity), f};
-      if (!o_.out.empty()) {
+      if (!o_.out.empty()) {  // what eval --merge --report builds the page from
+        if (k == 0) write_png((fs::path(o_.out) / (s.id + "_left.png")).string(), s.left);
         const std::string stem = s.id + (name == "net" ? "" : "_" + name);
         write_png((fs::path(o_.out) / (stem + "_error.png")).string(), view.error);
         write_png((fs::path(o_.out) / (stem + "_disparity.png")).string(), view.disparity);
@@ -339,18 +360,20 @@ void run_eval(const EvalOptions& o) {
   writer.finish();
   if (!o.out.empty()) write_scores(o.out, run);
   report_scores(run, o.json);
-  if (!o.report.empty()) write_report(o, run.methods, std::move(writer.report()));
+  if (!o.report.empty()) write_report(o.report, run, std::move(writer.report()));
 }
 
 // eval --merge DIR...: the scores.json of each shard's --out, as one process over all the
 // samples would have scored them.
 void run_merge(const EvalOptions& o) {
-  if (!o.dataset.kind.empty() || !o.dataset.root.empty() || !o.shard.empty() || !o.report.empty()) {
+  if (!o.dataset.kind.empty() || !o.dataset.root.empty() || !o.shard.empty()) {
     throw Error(
-        "eval --merge combines the scores the shards wrote: give it with --json and --out only "
-        "(no --dataset, --root, --shard or --report)");
+        "eval --merge combines the scores and images the shards wrote: give it with --json, "
+        "--report and --out only (no --dataset, --root or --shard)");
   }
-  if (!o.json.empty()) output_target(o.json);
+  for (const std::string* file : {&o.json, &o.report}) {
+    if (!file->empty()) output_target(*file);
+  }
   std::vector<std::pair<std::string, ScoredRun>> shards;
   for (const std::string& dir : o.merge) {
     const std::string file = (fs::path(dir) / "scores.json").string();
@@ -358,8 +381,15 @@ void run_merge(const EvalOptions& o) {
                         parse_scores(read_text_file(file, "eval's scores", size_t{1} << 30), file));
   }
   const ScoredRun merged = merge_scored_runs(shards);
+  std::vector<ReportImage> images;  // read before anything is written: a missing one is an error
+  for (size_t k = 0; k < shards.size() && !o.report.empty(); ++k) {
+    for (size_t i = 0; i < shards[k].second.methods.front().ids.size(); ++i) {
+      images.push_back(written_report_image(o.merge[k], shards[k].second, i));
+    }
+  }
   if (!o.out.empty()) write_scores(o.out, merged);
   report_scores(merged, o.json);
+  if (!o.report.empty()) write_report(o.report, merged, std::move(images));
 }
 
 // --dataset, --root, --list and the Middlebury layout: what is read.
@@ -383,10 +413,12 @@ void add_eval_output_options(CLI::App& cmd, EvalOptions& o) {
   cmd.add_option("--json", o.json, "write the metrics (overall, per range, per image) here");
   cmd.add_option("--out", o.out,
                  "folder for per_image.csv, scores.json (what --merge combines), KITTI-style "
-                 "error maps and colourised predictions");
+                 "error maps, colourised predictions and the Left views (what --merge --report "
+                 "shows)");
   cmd.add_option("--merge", o.merge,
                  "the --out folders of the N shards of one evaluation (--shard K/N): print and "
-                 "write (--json, --out) the scores one process over all the samples gives");
+                 "write (--json, --out, --report) the scores and page one process over all the "
+                 "samples gives");
   cmd.add_option("--report", o.report,
                  "one self-contained HTML page: per image (worst first) the Left view and each "
                  "method's colourised disparity and error map with its metrics, the summary "

@@ -804,7 +804,8 @@ TEST(Cli, ShardsOfAStreamAndOfAnEvaluationMakeUpTheWholeRun) {
   EXPECT_EQ(served.size(), 5u);
   const std::string eval =
       "eval --dataset carla" + list + " --method tri-sgm sgbm --matcher-range 32";
-  Result r = run_cli(eval + " --json " + dir.file("whole.json"), dir);
+  Result r = run_cli(
+      eval + " --json " + dir.file("whole.json") + " --report " + dir.file("whole.html"), dir);
   ASSERT_EQ(r.status, 0) << r.output;
   std::string dirs;
   for (int k : {2, 3, 1}) {  // any order
@@ -813,10 +814,13 @@ TEST(Cli, ShardsOfAStreamAndOfAnEvaluationMakeUpTheWholeRun) {
     ASSERT_EQ(r.status, 0) << r.output;
     dirs += " " + out;
   }
-  r = run_cli(
-      "eval --merge" + dirs + " --json " + dir.file("merged.json") + " --out " + dir.file("merged"),
-      dir);
+  r = run_cli("eval --merge" + dirs + " --json " + dir.file("merged.json") + " --out " +
+                  dir.file("merged") + " --report " + dir.file("merged.html"),
+              dir);
   ASSERT_EQ(r.status, 0) << r.output;
+  // The page one process writes, from the images and scores the shards wrote.
+  EXPECT_EQ(testing::read_text(dir.file("merged.html")),
+            testing::read_text(dir.file("whole.html")));
   nlohmann::json whole = nlohmann::json::parse(testing::read_text(dir.file("whole.json"))),
                  merged = nlohmann::json::parse(testing::read_text(dir.file("merged.json")));
   // The same keys and values, the methods' times apart; the pooled sparsification's level sums
