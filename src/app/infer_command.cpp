@@ -7,9 +7,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
@@ -509,18 +511,30 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
   if (!o.list.empty() || !o.frames.empty() || !o.video.empty() || !o.left.empty()) {
     throw Error("infer: give --bag alone, not with --list, --frames, --video or --left");
   }
-  const ros_bridge::BagFrames frames(o.bag, o.topics, o.slop);
-  const DatasetPart part = shard_of(frames, stream_shard(o));
+  ros_bridge::BagFrames frames(o.bag, o.topics, o.slop, stream_shard(o));
   // Raw cameras' views (image_raw) are rectified by --calib, or else by their camera_info.
   const std::unique_ptr<Rectifier> by_info = camera_info_rectification(o, frames, rectifier);
   if (by_info) rectifier = by_info.get();
   if (!rig && frames.rig()) rig = std::make_unique<RigGeometry>(*frames.rig());
   check_ratio(o, rig.get());
   const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
+  // The bag is read once, in order: each set's Left header is kept from its reading (the
+  // pipeline's reader) to its writing (its writer).
+  std::mutex headers_mutex;
+  std::deque<std_msgs::Header> headers;
+  const bool into_bag = writes_bag(o);
+  const FrameSource source = [&]() -> std::optional<StreamFrame> {
+    std::optional<std::pair<Sample, std_msgs::Header>> set = frames.next();
+    if (!set) return std::nullopt;
+    if (into_bag) {
+      const std::lock_guard<std::mutex> lock(headers_mutex);
+      headers.push_back(set->second);
+    }
+    return StreamFrame{std::move(set->first), 0, ""};
+  };
   std::unique_ptr<ros_bridge::BagWriter> out;
   std::function<void(const Prediction&)> write;
-  size_t next = part.begin();
-  if (writes_bag(o)) {
+  if (into_bag) {
     if (!rig) {
       throw Error(o.out +
                   ": a bag's messages need the rig's geometry: the bag holds no "
@@ -529,13 +543,17 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
     }
     out = std::make_unique<ros_bridge::BagWriter>(o.out, "/tristereo");
     write = [&](const Prediction& p) {
-      out->write(frames.header(next++), p.disparity, p.confidence, p.sample.left, *rig,
-                 method->maxdisp(), ros_bridge::disparity_resolution(o.method),
-                 o.outputs.max_depth);
+      std_msgs::Header header;
+      {
+        const std::lock_guard<std::mutex> lock(headers_mutex);
+        header = headers.front();
+        headers.pop_front();
+      }
+      out->write(header, p.disparity, p.confidence, p.sample.left, *rig, method->maxdisp(),
+                 ros_bridge::disparity_resolution(o.method), o.outputs.max_depth);
     };
   }
-  report_stream(run_stream(*method, dataset_source(part), static_cast<int64_t>(part.size()),
-                           rectifier, rig.get(), o, write),
+  report_stream(run_stream(*method, source, frames.left_frames(), rectifier, rig.get(), o, write),
                 *method, o);
   if (out) out->close();
   const std::vector<int64_t>& unmatched = frames.unmatched();

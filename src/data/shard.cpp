@@ -27,15 +27,20 @@ DatasetPart::DatasetPart(const Dataset& whole, size_t begin, size_t end)
   }
 }
 
-DatasetPart shard_of(const Dataset& whole, Shard s, size_t limit) {
-  const size_t n = limit > 0 ? std::min(limit, whole.size()) : whole.size();
+std::pair<size_t, size_t> shard_range(size_t n, Shard s) {
   // floor(k n / N) without overflow: n = q N + r.
   const auto count = static_cast<size_t>(s.count);
   const auto edge = [&](int64_t k) {
     const auto kk = static_cast<size_t>(k);
     return kk * (n / count) + kk * (n % count) / count;
   };
-  return DatasetPart(whole, edge(s.index - 1), edge(s.index));
+  return {edge(s.index - 1), edge(s.index)};
+}
+
+DatasetPart shard_of(const Dataset& whole, Shard s, size_t limit) {
+  const size_t n = limit > 0 ? std::min(limit, whole.size()) : whole.size();
+  const auto [begin, end] = shard_range(n, s);
+  return DatasetPart(whole, begin, end);
 }
 
 }  // namespace tristereo

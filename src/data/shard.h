@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "data/datasets.h"
 
@@ -38,5 +39,8 @@ class DatasetPart : public Dataset {
 // ranges, flicker) and the N shards cover each sample exactly once, differing in size by at most
 // one. A shard may be empty where N exceeds the samples.
 DatasetPart shard_of(const Dataset& whole, Shard s, size_t limit = 0);
+
+// The same block of indices [begin, end) of n items, for a stream whose items are counted first.
+std::pair<size_t, size_t> shard_range(size_t n, Shard s);
 
 }  // namespace tristereo

@@ -46,28 +46,18 @@ std::string joined(const std::set<std::string>& names) {
   return s.empty() ? "no topics" : s;
 }
 
-// The header of an image message of either kind; nothing where it is of neither.
-std::optional<std_msgs::Header> image_header(const rosbag::MessageInstance& m) {
-  if (const auto image = m.instantiate<sensor_msgs::Image>()) return image->header;
-  if (const auto image = m.instantiate<sensor_msgs::CompressedImage>()) return image->header;
-  return std::nullopt;
-}
-
-// The view of an image message of either kind stamped `stamp`; nothing where it is not.
-std::optional<cv::Mat> view_stamped(const rosbag::MessageInstance& m, const ros::Time& stamp,
-                                    const std::string& topic) {
-  if (const auto image = m.instantiate<sensor_msgs::Image>()) {
-    if (image->header.stamp == stamp) return view_from_message(*image, topic);
-  } else if (const auto image = m.instantiate<sensor_msgs::CompressedImage>()) {
-    if (image->header.stamp == stamp) return view_from_compressed(*image, topic);
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
-BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop)
-    : path_(path), topics_(topics), bag_(std::make_unique<rosbag::Bag>()) {
+struct BagFrames::Message {
+  std_msgs::Header header;
+  sensor_msgs::ImageConstPtr image;  // one of the two
+  sensor_msgs::CompressedImageConstPtr compressed;
+  ros::Time recorded;
+};
+
+BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop,
+                     Shard shard)
+    : path_(path), topics_(topics), slop_(slop), bag_(std::make_unique<rosbag::Bag>()) {
   if (topics.size() != 2 && topics.size() != 3) {
     throw Error(
         fmt::format("{}: give 3 image topics (Left, Middle, Right) or 2 (a stereo pair), "
@@ -96,9 +86,7 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
     held.insert(c->topic);
     types[c->topic] = c->datatype;
   }
-  std::vector<std::string> queried = topics, info_topics;
-  std::vector<sensor_msgs::CameraInfoConstPtr>& infos = infos_;
-  infos.resize(topics.size());
+  std::vector<std::string> info_topics;
   for (const std::string& t : topics) {
     info_topics.push_back(camera_info_topic(t));
     if (held.count(t) == 0)
@@ -107,35 +95,108 @@ BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& to
       throw Error(fmt::format("{}: topic {} holds {}, not {} or {}", path, t, types[t], kImage,
                               kCompressed));
     }
-    if (held.count(info_topics.back())) queried.push_back(info_topics.back());
   }
-  StampMatcher<Message> matcher(static_cast<int>(topics.size()), slop, 64);
-  for (const rosbag::MessageInstance& m : rosbag::View(*bag_, rosbag::TopicQuery(queried))) {
-    for (size_t s = 0; s < topics.size(); ++s) {
-      if (m.getTopic() == info_topics[s] && !infos[s]) {
-        infos[s] = m.instantiate<sensor_msgs::CameraInfo>();
-      }
-      if (m.getTopic() != topics[s]) continue;
-      const std::optional<std_msgs::Header> header = image_header(m);
-      if (!header) throw Error(fmt::format("{}: a message on {} cannot be read", path, topics[s]));
-      std::optional<std::vector<Message>> set =
-          matcher.add(static_cast<int>(s), header->stamp.toSec(), Message{m.getTime(), *header});
-      if (set) sets_.push_back(std::move(*set));
-    }
+  if (std::all_of(info_topics.begin(), info_topics.end(),
+                  [&](const std::string& t) { return held.count(t) > 0; })) {
+    read_camera_info(info_topics);
   }
-  unmatched_ = matcher.discarded();
-  if (sets_.empty()) {
-    throw Error(fmt::format("{}: no set of images on {} with stamps within {} s of each other",
-                            path, topics.front() + " ... " + topics.back(), slop));
+  // The Left frames' recording times come from the bag's index: no message is read for them.
+  std::vector<ros::Time> left;
+  for (const rosbag::MessageInstance& m : rosbag::View(*bag_, rosbag::TopicQuery(topics[0]))) {
+    left.push_back(m.getTime());
   }
-  if (std::all_of(infos.begin(), infos.end(), [](const auto& i) { return i != nullptr; })) {
-    // infos[1] is Middle's, or a pair's Right, which stands for both.
-    rig_ = rig_from_camera_info(*infos[0], *infos[1], *infos.back(),
-                                path + ": the camera_info beside " + topics.front());
-  }
+  const auto [begin, end] = shard_range(left.size(), shard);
+  left_frames_ = static_cast<int64_t>(end - begin);
+  matcher_ = std::make_unique<StampMatcher<std::shared_ptr<const Message>>>(
+      static_cast<int>(topics.size()), slop, 64);
+  if (begin == end) return;  // an empty part
+  first_ = left[begin];
+  last_part_ = end == left.size();
+  if (!last_part_) end_ = left[end];
+  // A part's sets hold the other cameras' frames recorded about when its Left frames were: its
+  // view starts and ends a margin beyond them (the frames of the neighbours' sets in it are read
+  // and their sets left to those parts).
+  const double margin = 2.0 + slop;
+  const ros::Time from =
+      begin == 0 || first_.toSec() <= margin ? ros::TIME_MIN : first_ - ros::Duration(margin);
+  const ros::Time to = last_part_ ? ros::TIME_MAX : end_ + ros::Duration(margin);
+  view_ = std::make_unique<rosbag::View>(*bag_, rosbag::TopicQuery(topics), from, to);
+  at_ = view_->begin();
 }
 
 BagFrames::~BagFrames() = default;
+
+// The first camera_info of each topic: the view stops there, so only the bag's first chunks are
+// read for it.
+void BagFrames::read_camera_info(const std::vector<std::string>& info_topics) {
+  infos_.assign(topics_.size(), nullptr);
+  size_t found = 0;
+  for (const rosbag::MessageInstance& m : rosbag::View(*bag_, rosbag::TopicQuery(info_topics))) {
+    for (size_t s = 0; s < topics_.size(); ++s) {
+      if (m.getTopic() == info_topics[s] && !infos_[s]) {
+        infos_[s] = m.instantiate<sensor_msgs::CameraInfo>();
+        found += infos_[s] != nullptr;
+      }
+    }
+    if (found == topics_.size()) break;
+  }
+  if (found < topics_.size()) return;
+  // infos_[1] is Middle's, or a pair's Right, which stands for both.
+  rig_ = rig_from_camera_info(*infos_[0], *infos_[1], *infos_.back(),
+                              path_ + ": the camera_info beside " + topics_.front());
+}
+
+std::optional<std::pair<Sample, std_msgs::Header>> BagFrames::next() {
+  while (view_ && *at_ != view_->end()) {
+    const rosbag::MessageInstance& m = **at_;
+    const size_t s = static_cast<size_t>(std::find(topics_.begin(), topics_.end(), m.getTopic()) -
+                                         topics_.begin());
+    auto message = std::make_shared<Message>();
+    if ((message->image = m.instantiate<sensor_msgs::Image>())) {
+      message->header = message->image->header;
+    } else if ((message->compressed = m.instantiate<sensor_msgs::CompressedImage>())) {
+      message->header = message->compressed->header;
+    } else {
+      throw Error(fmt::format("{}: a message on {} cannot be read", path_, m.getTopic()));
+    }
+    message->recorded = m.getTime();
+    ++*at_;
+    const std::optional<std::vector<std::shared_ptr<const Message>>> set =
+        matcher_->add(static_cast<int>(s), message->header.stamp.toSec(), message);
+    if (!set) continue;
+    const ros::Time left = set->front()->recorded;
+    if (left < first_ || (!last_part_ && left >= end_)) continue;  // a neighbour part's set
+    ++sets_;
+    return std::make_pair(sample_of(*set), set->front()->header);
+  }
+  if (sets_ == 0 && left_frames_ > 0) {
+    throw Error(fmt::format("{}: no set of images on {} with stamps within {} s of each other",
+                            path_, topics_.front() + " ... " + topics_.back(), slop_));
+  }
+  return std::nullopt;
+}
+
+Sample BagFrames::sample_of(const std::vector<std::shared_ptr<const Message>>& set) const {
+  auto view = [&](size_t topic) {
+    const Message& m = *set[topic];
+    return m.image ? view_from_message(*m.image, topics_[topic])
+                   : view_from_compressed(*m.compressed, topics_[topic]);
+  };
+  Sample s;
+  s.id = fmt::format("{}.{:09d}", set[0]->header.stamp.sec, set[0]->header.stamp.nsec);
+  s.left = view(0);
+  s.right = view(topics_.size() - 1);
+  check_same_size(s.left, topics_.front(), s.right, topics_.back());
+  if (topics_.size() == 2) {
+    s.make_pair();
+  } else {
+    s.middle = view(1);
+    check_same_size(s.left, topics_.front(), s.middle, topics_[1]);
+  }
+  return s;
+}
+
+const std::vector<int64_t>& BagFrames::unmatched() const { return matcher_->discarded(); }
 
 bool BagFrames::camera_info_has_intrinsics() const {
   return rig_ && std::all_of(infos_.begin(), infos_.end(), [](const auto& i) {
@@ -147,33 +208,6 @@ std::unique_ptr<Rectifier> BagFrames::camera_info_rectifier() const {
   if (!rig_) return nullptr;  // not every topic has its camera_info
   return rectifier_from_camera_info(*infos_[0], *infos_[1], *infos_.back(),
                                     path_ + ": the camera_info beside " + topics_.front());
-}
-
-cv::Mat BagFrames::read_view(size_t topic, const Message& m) const {
-  for (const rosbag::MessageInstance& i :
-       rosbag::View(*bag_, rosbag::TopicQuery(topics_[topic]), m.recorded, m.recorded)) {
-    if (std::optional<cv::Mat> view = view_stamped(i, m.header.stamp, topics_[topic])) {
-      return *view;
-    }
-  }
-  throw Error(fmt::format("{}: the image of {} stamped {} vanished", path_, topics_[topic],
-                          m.header.stamp.toSec()));
-}
-
-Sample BagFrames::get(size_t index) const {
-  const std::vector<Message>& set = sets_.at(index);
-  Sample s;
-  s.id = fmt::format("{}.{:09d}", set[0].header.stamp.sec, set[0].header.stamp.nsec);
-  s.left = read_view(0, set[0]);
-  s.right = read_view(topics_.size() - 1, set.back());
-  check_same_size(s.left, topics_.front(), s.right, topics_.back());
-  if (topics_.size() == 2) {
-    s.make_pair();
-  } else {
-    s.middle = read_view(1, set[1]);
-    check_same_size(s.left, topics_.front(), s.middle, topics_[1]);
-  }
-  return s;
 }
 
 BagWriter::BagWriter(const std::string& path, std::string ns)

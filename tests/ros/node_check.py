@@ -20,7 +20,8 @@ published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm
   - sets that come faster than the network: the newest is computed, the rest dropped, counted;
   - an unknown parameter stops the node with an error naming it;
   - `infer --bag` on a bag of the same views (camera_info recorded beside them) writes the same
-    disparities, into folders or as the node's messages into a bag.
+    disparities, into folders or as the node's messages into a bag, and `--shard K/3` gives each
+    set in one part (one part empty).
 
 Usage: node_check.py TRISTEREO_NODE TRISTEREO WORK_DIR
 """
@@ -225,6 +226,20 @@ for name, topics in (("tri", TOPICS), ("pair", [TOPICS[0], TOPICS[2]])):
               f"and depth from the bag's camera_info")
     check(sorted(os.listdir(out)) == ["100.000000000", "102.000000000"],
           f"infer --bag, {name}: one folder per set, the unmatched frame in none")
+# Three shards of the drive's two sets (one part empty): each set once, as the whole run gives it.
+served = []
+for k in (1, 2, 3):
+    out = os.path.join(WORK, f"bag_shard_{k}")
+    run(["infer", "--bag", BAG, "--topics"] + TOPICS + ["--method", "tri-sgm", "--maxdisp",
+                                                         str(MAXDISP), "--shard", f"{k}/3",
+                                                         "--out", out])
+    for stamp in (os.listdir(out) if os.path.isdir(out) else []):
+        same, _ = same_as_reference(read_pfm(os.path.join(out, stamp, "disparity.pfm")),
+                                    read_pfm(os.path.join(WORK, "bag_tri", stamp,
+                                                          "disparity.pfm")))
+        served.append((stamp, same))
+check(sorted(served) == [("100.000000000", True), ("102.000000000", True)],
+      f"infer --bag --shard K/3: each set in one part, as the whole run gives it: {served}")
 for args, expected in (([BAG, "--topics", TOPICS[0], "/nope"], "no topic /nope (it holds /left/"),
                        ([VIEWS["left"][0], "--topics"] + TOPICS, "not a readable ROS 1 bag"),
                        ([BAG, "--topics", TOPICS[0], "/left/camera_info"],
