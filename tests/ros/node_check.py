@@ -14,7 +14,8 @@ published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm
     distorted views (plumb_bob D, K of their own) rectified by their camera_info, in the node (~raw)
     and in `infer --bag` on image_raw topics, within 0.5 px of the rectified views' EPE against
     the rendered truth;
-  - compressed topics (~transport compressed; PNG) give what the raw ones give, and bags of PNG,
+  - compressed topics (~transport compressed; PNG) give what the raw ones give, JPEG topics what
+    `infer` gives on their decoded views, Bayer topics what `infer --bag` gives; and bags of PNG,
     JPEG and Bayer topics run through `infer --bag` (PNG as the raw views, JPEG as its decoded
     views, Bayer within 0.6 px of the raw views' EPE against the rendered truth);
   - sets that come faster than the network: the newest is computed, the rest dropped, counted;
@@ -313,11 +314,13 @@ for kind in ("png", "jpeg", "bayer"):
                  "--no-png", "--no-color", "--no-ply", "--no-depth"] +
                 [a for cam in ("left", "middle", "right")
                  for a in (f"--{cam}", os.path.join(WORK, f"jpeg_{cam}_{i}.png"))])
-            ok, diff = same_as_reference(d, read_pfm(os.path.join(one, "disparity.pfm")))
+            REFERENCE[("jpeg", i)] = read_pfm(os.path.join(one, "disparity.pfm"))
+            ok, diff = same_as_reference(d, REFERENCE[("jpeg", i)])
             check(ok, f"infer --bag on JPEG topics, set {i}: `infer`'s disparity on the decoded "
                       f"views (max difference {diff:.2e} px); EPE {epe_to_truth(d, i):.3f} px "
                       f"against the raw views' {epe_to_truth(REFERENCE[('tri', i)], i):.3f}")
         else:
+            REFERENCE[("bayer", i)] = d  # the node's Bayer topics must give the same
             bayer, raw = epe_to_truth(d, i), epe_to_truth(REFERENCE[("tri", i)], i)
             check(bayer <= raw + 0.6, f"infer --bag on Bayer RGGB topics, set {i}: EPE "
                                       f"{bayer:.3f} px against the raw views' {raw:.3f}")
@@ -464,6 +467,15 @@ try:
            "disparity:=/raw/disparity", "points2:=/raw/points2"] + common)
     start([NODE, "__name:=tristereo_compressed", "_method:=tri-sgm", "_transport:=compressed",
            "disparity:=/compressed/disparity", "points2:=/compressed/points2"] + common)
+    # JPEG topics under /jpeg and Bayer RGGB ones under /bayer, beside the shared camera_info.
+    start([NODE, "__name:=tristereo_jpeg", "_method:=tri-sgm", "_transport:=compressed",
+           "disparity:=/jpeg/disparity", "points2:=/jpeg/points2"] +
+          [f"{cam}/image_rect/compressed:=/jpeg/{cam}/image_rect/compressed"
+           for cam in ("left", "middle", "right")] + common)
+    start([NODE, "__name:=tristereo_bayer", "_method:=tri-sgm", "disparity:=/bayer/disparity",
+           "points2:=/bayer/points2"] +
+          [f"{cam}/image_rect:=/bayer/{cam}/image_rect" for cam in ("left", "middle", "right")] +
+          common)
     # Raw, distorted cameras under /dist, rectified by their camera_info (~raw).
     start([NODE, "__name:=tristereo_distorted", "_method:=tri-sgm", "_raw:=true",
            "disparity:=/distorted/disparity", "points2:=/distorted/points2"] +
@@ -472,7 +484,7 @@ try:
 
     rospy.init_node("node_check", disable_signals=True)
     received = {"tri": {}, "pair": {}, "net": {}, "raw": {}, "compressed": {}, "distorted": {},
-                "points": {}, "diagnostics": {}}
+                "jpeg": {}, "bayer": {}, "points": {}, "diagnostics": {}}
 
     def keep(kind):
         return lambda m: received[kind].__setitem__(round(m.header.stamp.to_sec(), 3), m)
@@ -483,6 +495,8 @@ try:
             rospy.Subscriber("/raw/disparity", DisparityImage, keep("raw")),
             rospy.Subscriber("/compressed/disparity", DisparityImage, keep("compressed")),
             rospy.Subscriber("/distorted/disparity", DisparityImage, keep("distorted")),
+            rospy.Subscriber("/jpeg/disparity", DisparityImage, keep("jpeg")),
+            rospy.Subscriber("/bayer/disparity", DisparityImage, keep("bayer")),
             rospy.Subscriber("/points2", PointCloud2, keep("points")),
             rospy.Subscriber("/diagnostics", DiagnosticArray,
                              lambda m: [received["diagnostics"].__setitem__(s.name, s)
@@ -496,12 +510,20 @@ try:
     dist_pubs = {cam: (rospy.Publisher(f"/dist/{cam}/image_raw", ImageMsg, queue_size=10),
                        rospy.Publisher(f"/dist/{cam}/camera_info", CameraInfo, queue_size=10))
                  for cam in ("left", "middle", "right")}
-    # image_rect and camera_info: three nodes on Left and Right, two on Middle; image_raw: one.
+    kind_pubs = {cam: (rospy.Publisher(f"/jpeg/{cam}/image_rect/compressed", CompressedImage,
+                                       queue_size=10),
+                       rospy.Publisher(f"/bayer/{cam}/image_rect", ImageMsg, queue_size=10))
+                 for cam in ("left", "middle", "right")}
+    # camera_info: six nodes on Left and Right, five on Middle (all but ~calib's, ~raw's and, on
+    # Middle, the pair's); image_rect three and two; image_raw and each kind's topics: one.
     wait_for(lambda: all(p.get_num_connections() >= (2 if cam == "middle" else 3)
                          for cam, pair in pubs.items() for p in pair[:2])
              and all(pair[2].get_num_connections() >= 1 for pair in pubs.values())
              and all(pair[3].get_num_connections() >= 1 for pair in pubs.values())
              and all(p.get_num_connections() >= 1 for pair in dist_pubs.values() for p in pair)
+             and all(p.get_num_connections() >= 1 for pair in kind_pubs.values() for p in pair)
+             and all(pubs[cam][1].get_num_connections() >= (5 if cam == "middle" else 6)
+                     for cam in pubs)
              and all(s.get_num_connections() >= 1 for s in subs),
              60, "the nodes subscribe to the cameras and publish")
 
@@ -513,6 +535,8 @@ try:
             pubs[cam][0].publish(image)
             pubs[cam][2].publish(image)
             pubs[cam][3].publish(compressed_message(cam, i, stamps[cam], "png"))
+            kind_pubs[cam][0].publish(compressed_message(cam, i, stamps[cam], "jpeg"))
+            kind_pubs[cam][1].publish(bayer_message(cam, i, stamps[cam]))
             info, image = distorted_messages(cam, i, stamps[cam])
             dist_pubs[cam][1].publish(info)
             time.sleep(0.05)
@@ -521,7 +545,7 @@ try:
     publish(0, {"left": 100.0, "middle": 100.0, "right": 100.0})
     wait_for(lambda: all(100.0 in received[k]
                          for k in ("tri", "pair", "net", "raw", "compressed", "distorted",
-                                   "points")),
+                                   "jpeg", "bayer", "points")),
              120,
              "the disparities of the first set")
     # Middle half a second late: not a set (the pair node, which ignores Middle, fuses it).
@@ -544,7 +568,8 @@ try:
     f, b = RIG["focal_px"], RIG["baseline_lr"]
     # The compressed node's PNG views are the raw ones: tri-sgm's disparity.
     for name, reference in (("tri", "tri"), ("pair", "pair"), ("net", "net"), ("raw", "raw"),
-                            ("compressed", "tri"), ("distorted", "distorted")):
+                            ("compressed", "tri"), ("distorted", "distorted"), ("jpeg", "jpeg"),
+                            ("bayer", "bayer")):
         for i, stamp in ((0, 100.0), (1, 102.0)):
             m = received[name].get(stamp)
             if m is None or (reference, i) not in REFERENCE:
