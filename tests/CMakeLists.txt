@@ -136,6 +136,11 @@ add_test(NAME python_cluster
                  ${CMAKE_CURRENT_BINARY_DIR}/python_cluster)
 set_tests_properties(python_cluster PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT 300)
 
+# docs/architecture.md names only files and functions that exist, each where it says.
+add_test(NAME architecture_doc
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/architecture_doc_check.py
+                 ${PROJECT_SOURCE_DIR})
+
 # scripts/validation_curve.py (a run's validation table) on a log with a known answer.
 add_test(NAME validation_curve_script
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/validation_curve_check.py
