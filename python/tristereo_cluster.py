@@ -141,6 +141,11 @@ def run(client, dataset, out, method="tri-sgm", rig=None, progress=sys.stderr, *
     unknown = set(dataset) - {"kind", "root", "list"}
     if unknown:
         raise ValueError(f"dataset: unknown key(s) {sorted(unknown)}; expected kind, root, list")
+    # Paths as every worker finds them, whatever its working folder.
+    dataset = {k: (os.path.abspath(v) if k in ("root", "list") and v else v)
+               for k, v in dataset.items()}
+    if isinstance(rig, str):
+        rig = os.path.abspath(rig)
     # Checked here, before any task: the dataset opens and the method takes the settings.
     data, _ = _build(dataset, method, settings)
     total = len(data)
