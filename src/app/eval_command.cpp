@@ -214,6 +214,11 @@ void write_report(const std::string& path, const ScoredRun& run, std::vector<Rep
   spdlog::info("wrote {}", path);
 }
 
+// The stem of a sample's images of one method in --out: ID_METHOD (the network's: ID).
+std::string sample_file_stem(const std::string& id, const std::string& method) {
+  return id + (method == "net" ? "" : "_" + method);
+}
+
 // A sample's image in --out, as SampleWriter wrote it (8-bit RGB).
 cv::Mat read_written_image(const fs::path& file) {
   cv::Mat image = read_image_as_stored(file.string());
@@ -226,7 +231,7 @@ ReportImage written_report_image(const fs::path& out, const ScoredRun& run, size
   const std::string& id = run.methods.front().ids[sample];
   ReportImage image{id, read_written_image(out / (id + "_left.png")), {}};
   for (const MethodScore& m : run.methods) {
-    const std::string stem = id + (m.name == "net" ? "" : "_" + m.name);
+    const std::string stem = sample_file_stem(id, m.name);
     image.methods.push_back({m.name, read_written_image(out / (stem + "_disparity.png")),
                              read_written_image(out / (stem + "_error.png")),
                              m.per_sample[sample]});
@@ -258,7 +263,7 @@ class SampleWriter {
                              error_map(p, s.disparity), f};
       if (!o_.out.empty()) {  // what eval --merge --report builds the page from
         if (k == 0) write_png((fs::path(o_.out) / (s.id + "_left.png")).string(), s.left);
-        const std::string stem = s.id + (name == "net" ? "" : "_" + name);
+        const std::string stem = sample_file_stem(s.id, name);
         write_png((fs::path(o_.out) / (stem + "_error.png")).string(), view.error);
         write_png((fs::path(o_.out) / (stem + "_disparity.png")).string(), view.disparity);
       }

@@ -343,7 +343,7 @@ class EntryReader {
   }
   double number(const std::string& name) const {
     const auto it = entries_.numbers.find(name);
-    if (it == entries_.numbers.end()) throw Error(missing(name, "no number"));
+    if (it == entries_.numbers.end()) throw Error(missing(name, true));
     if (!std::isfinite(it->second)) {
       throw Error(origin(name) + ": '" + name + "' is not a finite number");
     }
@@ -359,18 +359,21 @@ class EntryReader {
 
  private:
   std::string origin(const std::string& name) const { return entries_.origins.at(name); }
-  std::string missing(const std::string& name, const std::string& what) const {
-    if (!entries_.origins.count(name)) return path_ + ": " + what + " '" + name + "'";
+  // Why `name` is not the number (or matrix) asked for: absent, or another kind of entry.
+  std::string missing(const std::string& name, bool number) const {
+    if (!entries_.origins.count(name)) {
+      return path_ + ": " + (number ? "no number" : "no") + " '" + name + "'";
+    }
     const auto other = entries_.others.find(name);
     const std::string is = entries_.numbers.count(name)    ? "a number"
                            : entries_.matrices.count(name) ? "an opencv-matrix"
                                                            : other->second;
     return origin(name) + ": '" + name + "' is " + is + "; expected " +
-           (what == "no number" ? "a number" : "an opencv-matrix");
+           (number ? "a number" : "an opencv-matrix");
   }
   const FileMatrix& file_matrix(const std::string& name) const {
     const auto it = entries_.matrices.find(name);
-    if (it == entries_.matrices.end()) throw Error(missing(name, "no"));
+    if (it == entries_.matrices.end()) throw Error(missing(name, false));
     return it->second;
   }
   cv::Mat finite(const FileMatrix& m, const std::string& name) const {

@@ -193,11 +193,11 @@ Sample sample_from_arrays(const py::array& left, const std::optional<py::array>&
   return s;
 }
 
-// The rig of a call (None: none), checked against its images.
-std::optional<RigGeometry> call_rig(const py::object& rig, const Sample& s) {
+// The rig of a call (None: none), checked against its images' size.
+std::optional<RigGeometry> call_rig(const py::object& rig, cv::Size images) {
   std::optional<RigGeometry> geometry;
   if (!rig.is_none()) geometry = rig_from_object(rig);
-  if (geometry) geometry->check_image(s.left.cols, s.left.rows, "rig");
+  if (geometry) geometry->check_image(images.width, images.height, "rig");
   return geometry;
 }
 
@@ -345,7 +345,7 @@ class PythonPredictor {
       check_same_size(s.left, "left", s.hints, "hints");
       settings.hints.source = HintSource::kSample;
     }
-    const std::optional<RigGeometry> geometry = call_rig(rig, s);
+    const std::optional<RigGeometry> geometry = call_rig(rig, s.left.size());
     cv::Mat disparity, confidence;
     {
       py::gil_scoped_release release;
@@ -406,7 +406,7 @@ class PythonMatcher {
     const Sample s = sample_from_arrays(
         left, middle, right, [&](double pixels) { return settings_.peak_bytes(pixels, range); },
         settings_.max_memory_mb, "Matcher.match");
-    const std::optional<RigGeometry> geometry = call_rig(rig, s);
+    const std::optional<RigGeometry> geometry = call_rig(rig, s.left.size());
     MethodSettings settings = settings_;
     if (geometry) settings.ratio = geometry->ratio();
     cv::Mat disparity, confidence;
@@ -472,11 +472,7 @@ std::vector<std::string> write_outputs(const std::string& folder, const PythonPr
   check_same_size(view, "left", disparity, "disparity");
   cv::Mat confidence;
   if (!p.confidence.is_none()) confidence = map_from_array(p.confidence, "confidence");
-  std::optional<RigGeometry> geometry;
-  if (!rig.is_none()) {
-    geometry = rig_from_object(rig);
-    geometry->check_image(view.cols, view.rows, "rig");
-  }
+  const std::optional<RigGeometry> geometry = call_rig(rig, view.size());
   if (!(maxdisp > 0 && std::isfinite(maxdisp))) {  // the top of the colour map
     throw py::value_error(fmt::format("maxdisp: {:g}; expected a positive number", maxdisp));
   }
