@@ -57,6 +57,7 @@ tristereo_library(tristereo_classical
     classical/hole_fill.cpp
     classical/sgbm.cpp
     classical/tri_sgm.cpp
+    classical/multi_view.cpp
     classical/cost_network.cpp
     classical/tri_sgm_cost.cpp
     classical/tri_sgm_aggregate.cpp

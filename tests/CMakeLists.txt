@@ -31,6 +31,7 @@ add_executable(tristereo_tests
   classical/hole_fill_test.cpp
   classical/sgbm_test.cpp
   classical/tri_sgm_test.cpp
+  classical/multi_view_test.cpp
   classical/cost_network_test.cpp
   classical/tri_sgm_cost_test.cpp
   classical/tri_sgm_aggregate_test.cpp

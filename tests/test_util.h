@@ -10,6 +10,17 @@
 
 namespace tristereo::testing {
 
+// The message of the exception `f` throws ("" where it throws none).
+template <typename F>
+std::string thrown_message(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
 inline std::string source_path(const std::string& rel) {
   return std::string(TRISTEREO_SOURCE_DIR) + "/" + rel;
 }

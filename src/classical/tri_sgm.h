@@ -217,6 +217,11 @@ void tri_sgm_median(cv::Mat& disparity, const cv::Mat& left_grey, const TriSgmOp
 // `left_grey`), speckle filter, confidence.
 TriSgmResult tri_sgm_select(const Volume<uint16_t>& aggregated, const cv::Mat& left_grey,
                             const TriSgmOptions& options);
+// The same with the left-right check's view given by its share of the disparity (the view at
+// x - share * d; 0 < share): tri_sgm_select checks against M (1 / ratio) where M is matched, R
+// (1) otherwise.
+TriSgmResult tri_sgm_select(const Volume<uint16_t>& aggregated, const cv::Mat& left_grey,
+                            const TriSgmOptions& options, double lr_share);
 
 // The whole matcher on RGB views (CV_32FC3 in [0, 1]); a stereo pair: middle empty or the
 // right image itself, and kWide.

@@ -10,6 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "classical/pair_rows.h"
 #include "core/error.h"
 #include "core/parallel.h"
 
@@ -85,19 +86,6 @@ inline BtInterval bt_interval(const uint8_t* r, int x, int w) {
           static_cast<int16_t>(std::max({v, left, right}))};
 }
 
-// A row's intervals, as arrays that the cost kernel reads contiguously; empty for a null row.
-struct BtRow {
-  std::vector<int16_t> value, lo, hi;
-  BtRow(const uint8_t* r, int w) : value(w), lo(w), hi(w) {
-    for (int x = 0; x < w; ++x) {
-      const BtInterval i = bt_interval(r, x, w);
-      value[x] = i.value;
-      lo[x] = i.lo;
-      hi[x] = i.hi;
-    }
-  }
-};
-
 // The distance of a (twice a value) to the interval [lo, hi], symmetric as Birchfield-Tomasi's,
 // halved and rounded.
 inline int bt_distance(int va, int loa, int hia, int vb, int lob, int hib) {
@@ -106,6 +94,15 @@ inline int bt_distance(int va, int loa, int hia, int vb, int lob, int hib) {
 }
 
 }  // namespace
+
+BtRow::BtRow(const uint8_t* r, int w) : value(w), lo(w), hi(w) {
+  for (int x = 0; x < w; ++x) {
+    const BtInterval i = bt_interval(r, x, w);
+    value[x] = i.value;
+    lo[x] = i.lo;
+    hi[x] = i.hi;
+  }
+}
 
 int birchfield_tomasi(const uint8_t* a, int xa, int wa, const uint8_t* b, int xb, int wb) {
   const BtInterval ia = bt_interval(a, xa, wa), ib = bt_interval(b, xb, wb);
@@ -137,15 +134,6 @@ int combine_pair_costs(int wide, int narrow, TriSgmViews views, int occlusion_pe
 }
 
 namespace {
-
-// The Birchfield-Tomasi terms beside census: the grey values' and the horizontal gradient's
-// intervals of one view's row (empty where the term is off), and each term's weight (1/16) and cap.
-struct RowTerms {
-  BtRow intensity, gradient;
-};
-struct TermWeights {
-  int intensity16, intensity_cap, gradient16, gradient_cap;
-};
 
 // out[x] = pair_cost(out[x], BT of a at x and b at x - shift, ...) for x >= start.
 inline __attribute__((always_inline)) void add_term(const BtRow& a, const BtRow& b, int weight16,
@@ -287,7 +275,23 @@ __attribute__((target_clones("avx2", "default"))) void combine_shift(
   }
 }
 
-// rows (dn x w, d-major) into the volume's row (w x dn, d fastest), in cache-sized blocks.
+}  // namespace
+
+void pair_row_costs(const PairRow& p, int shift, float* scratch, int16_t* out) {
+  static const RowTerms kNone{BtRow(nullptr, 0), BtRow(nullptr, 0)};
+  const RowTerms& lt = p.terms_ref ? *p.terms_ref : kNone;
+  const RowTerms& ot = p.terms_other ? *p.terms_other : kNone;
+  if (p.features_ref) {
+    learned_distances(p.features_ref, p.features_other, p.channels, p.scale, lt, ot, p.weights,
+                      p.width, shift, scratch, out);
+    if (p.census_ref && p.census16 > 0) {
+      add_census(p.census_ref, p.census_other, p.census16, p.width, shift, out);
+    }
+  } else {
+    shifted_distances(p.census_ref, p.census_other, lt, ot, p.weights, p.width, shift, out);
+  }
+}
+
 void transpose_into(const uint8_t* rows, int dn, int w, uint8_t* out) {
   constexpr int kBlock = 32;
   for (int x0 = 0; x0 < w; x0 += kBlock) {
@@ -298,8 +302,6 @@ void transpose_into(const uint8_t* rows, int dn, int w, uint8_t* out) {
     }
   }
 }
-
-}  // namespace
 
 Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
   o.validate();
@@ -350,16 +352,23 @@ Volume<uint8_t> tri_sgm_cost(const TriSgmImages& im, const TriSgmOptions& o) {
     // One pair's costs at a whole shift: census or learned, the terms added.
     const auto distances = [&](const CensusImage& co, const CostFeatures& fo, const RowTerms& lt,
                                const RowTerms& ot, int shift, int16_t* out) {
-      if (learned) {
-        learned_distances(fl.row(y), fo.row(y), fl.channels, scale, lt, ot, tw, w, shift,
-                          sim.data(), out);
-        if (census16 > 0) {
-          add_census(&cl.bits[size_t(y) * w], &co.bits[size_t(y) * w], census16, w, shift, out);
-        }
-      } else {
-        shifted_distances(&cl.bits[size_t(y) * w], &co.bits[size_t(y) * w], lt, ot, tw, w, shift,
-                          out);
+      PairRow p;
+      if (census16 > 0) {
+        p.census_ref = &cl.bits[size_t(y) * w];
+        p.census_other = &co.bits[size_t(y) * w];
       }
+      p.census16 = census16;
+      if (learned) {
+        p.features_ref = fl.row(y);
+        p.features_other = fo.row(y);
+        p.channels = fl.channels;
+        p.scale = scale;
+      }
+      p.terms_ref = &lt;
+      p.terms_other = &ot;
+      p.weights = tw;
+      p.width = w;
+      pair_row_costs(p, shift, sim.data(), out);
     };
     // The terms' intervals, only where they are on.
     const auto row_terms = [&](const cv::Mat& view, const cv::Mat& grad) {

@@ -97,11 +97,16 @@ class LrScatter {
 
 TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
                             const TriSgmOptions& o) {
-  const int h = s.height, w = s.width, dn = s.depth;
   // The other view of the left-right check: R (x - d), or M (x - d / r) when M is matched too.
-  const double scale = o.views != TriSgmViews::kWide ? 1.0 / o.ratio : 1.0;
+  return tri_sgm_select(s, left_grey, o, o.views != TriSgmViews::kWide ? 1.0 / o.ratio : 1.0);
+}
+
+TriSgmResult tri_sgm_select(const Volume<uint16_t>& s, const cv::Mat& left_grey,
+                            const TriSgmOptions& o, double lr_share) {
+  CV_Assert(lr_share > 0);
+  const int h = s.height, w = s.width, dn = s.depth;
   std::vector<int> offset(dn);
-  for (int d = 0; d < dn; ++d) offset[d] = static_cast<int>(std::lround(d * scale));
+  for (int d = 0; d < dn; ++d) offset[d] = static_cast<int>(std::lround(d * lr_share));
   TriSgmResult r;
   r.disparity = cv::Mat::zeros(h, w, CV_32F);
   r.confidence = cv::Mat::zeros(h, w, CV_32F);
