@@ -59,13 +59,12 @@ namespace {
 
 constexpr int kOutside = 1000;  // a pair cost where the view's pixel leaves its image
 
-// The best k of m sorted costs: their mean times 2, rounded half up; and a view left out's
-// penalty share, 2 (m - k) penalty / m rounded half up.
+// The best k of m sorted costs: their mean times 2, rounded half up; and the views left out's
+// charge, 2 (m - k) penalty / m rounded half up.
 inline int mean_of_best(int sum, int k) { return (4 * sum + k) / (2 * k); }
 inline int left_out_penalty(int m, int k, int penalty) {
   return (4 * (m - k) * penalty + m) / (2 * m);
 }
-inline int fewest_kept(int m) { return (m + 1) / 2; }
 
 }  // namespace
 
@@ -77,9 +76,7 @@ int combine_view_costs(std::vector<int> costs, int occlusion_penalty) {
   int best = 126, sum = 0;
   for (int k = 1; k <= m; ++k) {
     sum += costs[k - 1];
-    if (k >= fewest_kept(m)) {
-      best = std::min(best, mean_of_best(sum, k) + left_out_penalty(m, k, occlusion_penalty));
-    }
+    best = std::min(best, mean_of_best(sum, k) + left_out_penalty(m, k, occlusion_penalty));
   }
   return best;
 }
@@ -278,7 +275,6 @@ __attribute__((target_clones("avx2", "default"))) void combine_row(int16_t* __re
   for (int k = 1; k <= m; ++k) {
     const int16_t* __restrict c = costs + size_t(k - 1) * w;
     for (int x = 0; x < w; ++x) sum[x] += c[x];
-    if (k < fewest_kept(m)) continue;
     // mean_of_best in float lanes: (4 sum + k) / 2k is exact in float (sums stay far below 2^24),
     // and its floor is the integer quotient's (a non-integer quotient is >= 1 / 2k from one).
     const float kf = static_cast<float>(k), denominator = 2.0f * kf;

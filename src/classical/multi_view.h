@@ -41,9 +41,12 @@ struct MatchedView {
 void check_matched_views(const std::vector<MatchedView>& views, cv::Size size);
 
 // The occlusion-aware rule for m pair costs (each 0..63, or >= 1000 where the view's pixel leaves
-// its image) at one pixel and disparity: the best k of them, k from ceil(m / 2) to m, averaged
+// its image) at one pixel and disparity: the best k of them, for any k from 1 to m, averaged
 // (times 2: the 0..126 scale), each view left out costing 2 * penalty / m; the least such, at
-// most 126. m = 2 is tri-sgm's rule (combine_pair_costs), m = 1 twice the one cost.
+// most 126. m = 2 is tri-sgm's rule (combine_pair_costs), m = 1 twice the one cost. Keeping at
+// least half the views lost on the 13 training sets where every view lies on one side of the
+// reference (views 1, 2, 3, 5 of Middlebury: 2.211 px / 5.17 % against 0.947 / 3.15; a pixel
+// that the nearest view alone sees; docs/multi_view.md).
 int combine_view_costs(std::vector<int> costs, int occlusion_penalty);
 
 // The matching cost over d = 0 .. options.maxdisp - 1 (0..126) of the grey 8-bit reference and

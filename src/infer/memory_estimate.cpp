@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -57,6 +58,16 @@ double tri_sgm_peak_bytes(double pixels, int64_t maxdisp, int learned_channels) 
   // output while they are computed.
   return 175 * kMB + pixels * (70.0 + 4.8 * static_cast<double>(maxdisp) +
                                4.0 * 5 * static_cast<double>(learned_channels));
+}
+
+double multi_view_peak_bytes(double pixels, int64_t maxdisp, const std::vector<double>& shares,
+                             int learned_channels) {
+  double bytes = tri_sgm_peak_bytes(pixels, maxdisp, learned_channels);
+  for (const double s : shares) {
+    bytes += pixels * (std::abs(s) * static_cast<double>(maxdisp) + 3 +
+                       4.0 * 2 * static_cast<double>(learned_channels));
+  }
+  return bytes;
 }
 
 // Measured 314 MB at 640x480, maxdisp 256.

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace tristereo {
 
@@ -18,6 +19,12 @@ double network_peak_bytes(double pixels, int64_t maxdisp);
 // `learned_channels` features per pixel of each view beside them) and OpenCV's SGBM.
 double tri_sgm_peak_bytes(double pixels, int64_t maxdisp, int learned_channels = 0);
 double sgbm_peak_bytes(double pixels, int64_t maxdisp);
+// The same for tri-sgm over any number of views (classical/multi_view.h): tri-sgm's, plus each
+// view's whole-shift costs (a byte per pixel and shift, |share| maxdisp + 3 shifts) and, with the
+// learned cost, its features twice (upright and in its matching frame). Not fitted to a
+// measurement: the added terms are what the matcher allocates.
+double multi_view_peak_bytes(double pixels, int64_t maxdisp, const std::vector<double>& shares,
+                             int learned_channels = 0);
 
 // What this process may hold: the lowest of the memory the system has available (MemAvailable,
 // plus what this process holds already), its cgroup's limit and what an address-space limit

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "calib/calibration.h"
+#include "classical/multi_view.h"
 #include "core/disparity_range.h"
 #include "core/error.h"
 #include "core/image_limits.h"
@@ -419,6 +420,49 @@ class PythonMatcher {
     return prediction_of(disparity, confidence, geometry);
   }
 
+  // The reference against any number of views (multi-view tri-sgm): (image, axis, share) each.
+  PythonPrediction match_views(const py::array& reference, const py::sequence& views) {
+    if (settings_.method != "tri-sgm") {
+      throw py::value_error("Matcher.match_views: only tri-sgm matches more than one pair");
+    }
+    const int range = static_cast<int>(std::ceil(settings_.range / 16)) * 16;
+    const cv::Size size = array_size(reference, "reference");
+    std::vector<double> shares;
+    std::vector<MatchedView> matched;
+    for (size_t i = 0; i < views.size(); ++i) {
+      const std::string name = fmt::format("views[{}]", i);
+      const py::object item = views[i];
+      if (!py::isinstance<py::sequence>(item) || py::len(item) != 3) {
+        throw py::value_error(name + ": expected (image, axis, share)");
+      }
+      const auto view = item.cast<py::sequence>();
+      MatchedView v;
+      v.image = view_from_array(view[0].cast<py::array>(), name.c_str());
+      v.axis = parse_view_axis(view[1].cast<std::string>());
+      v.share = view[2].cast<double>();
+      shares.push_back(v.share);
+      matched.push_back(v);
+    }
+    const TriSgmOptions& t = settings_.tri_sgm;
+    const int channels =
+        t.cost_network && t.cost == TriSgmCost::kLearned ? t.cost_network->channels() : 0;
+    check_memory(multi_view_peak_bytes(size.area(), range, shares, channels),
+                 memory_budget_bytes(settings_.max_memory_mb),
+                 fmt::format("Matcher.match_views on {}x{} with {} views", size.width, size.height,
+                             matched.size()),
+                 "give smaller images, fewer views or a lower maxdisp");
+    const cv::Mat ref = view_from_array(reference, "reference");
+    TriSgmOptions o = t;
+    o.maxdisp = range;
+    o.threads = tool_threads();
+    TriSgmResult r;
+    {
+      py::gil_scoped_release release;
+      r = multi_view_sgm(ref, matched, o);
+    }
+    return prediction_of(r.disparity, r.confidence, std::nullopt);
+  }
+
   const std::string& method() const { return settings_.method; }
   int maxdisp() const { return static_cast<int>(settings_.range); }
   double ratio() const { return settings_.ratio; }
@@ -639,6 +683,13 @@ void bind_matcher(py::module_& m) {
            "images as Predictor.predict takes them; without middle, a stereo pair (its one pair). "
            "rig: dict or rig.json path (gives the ratio and depth). Returns a Prediction "
            "(confidence None for sgbm). Runs without the GIL.")
+      .def("match_views", &PythonMatcher::match_views, py::arg("reference"), py::arg("views"),
+           "tri-sgm of the reference against any number of views, each (image, axis, share): "
+           "axis 'horizontal' or 'vertical', share the view's baseline over the disparity's "
+           "(the reference's pixel p is seen at p - share * d along the axis: > 0 right of or "
+           "below the reference, < 0 left of or above it; a Top camera above the reference has "
+           "a negative vertical share). Disparities on the share-1 baseline's scale. Runs "
+           "without the GIL.")
       .def_property_readonly("method", &PythonMatcher::method)
       .def_property_readonly("maxdisp", &PythonMatcher::maxdisp)
       .def_property_readonly("ratio", &PythonMatcher::ratio);

@@ -70,13 +70,16 @@ TEST(MultiView, TheRuleOfTwoViewsIsTriSgmsAndOneViewIsTwiceItsCost) {
       }
 }
 
-TEST(MultiView, TheRuleKeepsTheBestHalfAndChargesTheViewsLeftOut) {
+TEST(MultiView, TheRuleKeepsTheBestViewsAndChargesTheViewsLeftOut) {
   // Four views, one occluded: the best two (mean 11, times 2) and two left out (2 * 2 * 8 / 4).
   EXPECT_EQ(combine_view_costs({40, 10, 1000, 12}, 8), 22 + 8);
   // All agree: all kept, no charge.
   EXPECT_EQ(combine_view_costs({10, 10, 10, 10}, 8), 20);
   // Three views: at least two kept; the best two beat all three plus nothing left out.
   EXPECT_EQ(combine_view_costs({5, 7, 60}, 6), std::min(2 * 12 / 2 + 4, (4 * 72 + 3) / 6));
+  // One view alone where the others do not see the pixel (all on one side of an edge): 2 * 4
+  // and three left out (2 * 3 * 8 / 4).
+  EXPECT_EQ(combine_view_costs({50, 4, 1000, 60}, 8), 8 + 12);
   // Every view outside: the cap.
   EXPECT_EQ(combine_view_costs({1000, 1000, 1000}, 8), 126);
 }
@@ -104,6 +107,33 @@ TEST(MultiView, AnInlineTripleIsTriSgmsCostExactly) {
       EXPECT_TRUE(equal_volumes(multi_view_cost(l, {triple[0]}, o), tri_sgm_cost({l, {}, r}, o)))
           << learned << " " << ratio;
     }
+}
+
+// Each view's cost alone (twice its pair cost) gives the views' cost by the rule, for two to
+// five views, wherever every view's pixel lies inside its image.
+TEST(MultiView, TheCostOfSeveralViewsIsTheRuleOverEachViewsCost) {
+  const int h = 12, w = 60, dn = 16;
+  const cv::Mat l = texture(h, w, 11);
+  std::vector<MatchedView> all;
+  const double shares[] = {0.25, 1.0, -0.5, 0.75, -1.0};
+  for (int i = 0; i < 5; ++i)
+    all.push_back({texture(h, w, 12 + i), ViewAxis::kHorizontal, shares[i]});
+  TriSgmOptions o;
+  o.maxdisp = dn;
+  std::vector<Volume<uint8_t>> alone;
+  for (const MatchedView& v : all) alone.push_back(multi_view_cost(l, {v}, o));
+  for (int m = 2; m <= 5; ++m) {
+    const std::vector<MatchedView> views(all.begin(), all.begin() + m);
+    const Volume<uint8_t> cost = multi_view_cost(l, views, o);
+    for (int y = 0; y < h; ++y)
+      for (int x = dn + 1; x < w - dn - 1; ++x)
+        for (int d = 0; d < dn; ++d) {
+          std::vector<int> costs;
+          for (int i = 0; i < m; ++i) costs.push_back(alone[i].at(y, x)[d] / 2);
+          ASSERT_EQ(cost.at(y, x)[d], combine_view_costs(costs, o.occlusion_penalty))
+              << m << " views, y " << y << " x " << x << " d " << d;
+        }
+  }
 }
 
 // A view left of the reference is the mirrored problem's view on its right.
