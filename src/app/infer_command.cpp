@@ -65,6 +65,7 @@ struct InferOptions {
   bool fill = true;  // tri-sgm's holes filled: a dense map, as the network's
   TriSgmOptions tri_sgm = front_end_tri_sgm_options();  // --method tri-sgm's tunable settings
   std::string left, middle, right;
+  std::string top;  // an L-shaped rig's Top view, in Middle's place
   std::string list, root, dataset = "carla";
   std::string frames;              // a rig's recorded frames: frames/left, [middle,] right
   std::vector<std::string> video;  // or its videos: Left, [Middle,] Right
@@ -607,7 +608,9 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
         "--frames, --video or --bag");
   }
   const auto t0 = std::chrono::steady_clock::now();
-  Sample s = read_views(fs::path(o.left).stem().string(), o.left, o.middle, o.right);
+  const std::string id = fs::path(o.left).stem().string();
+  Sample s = o.top.empty() ? read_views(id, o.left, o.middle, o.right)
+                           : read_l_shaped_views(id, o.left, o.top, o.right);
   std::unique_ptr<DisparityMap> gt;
   if (!o.gt.empty()) {
     gt = std::make_unique<DisparityMap>(
@@ -623,6 +626,40 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
                rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
 }
 
+// An L-shaped rig's views and rig agree, and it runs where it can: one sample (--left, --top,
+// --right) without a calibration, by a classical method.
+void check_layout(const InferOptions& o, const RigGeometry* rig) {
+  const bool l_shaped_rig = rig && rig->layout == RigLayout::kLShaped;
+  if (o.top.empty()) {
+    if (l_shaped_rig) {
+      throw Error("infer: the rig " + o.rig_path + " is L-shaped: give its Top view with --top");
+    }
+    return;
+  }
+  if (!o.middle.empty()) {
+    throw Error("infer: --top is an L-shaped rig's view, --middle an in-line rig's: give one");
+  }
+  if (rig && !l_shaped_rig) {
+    throw Error("infer: --top needs an L-shaped rig, but " +
+                (o.rig_path.empty() ? o.calib_path : o.rig_path) +
+                " is in line (give \"layout\": \"l-shaped\" and \"baseline_lt\")");
+  }
+  if (!o.calib_path.empty()) {
+    throw Error(
+        "infer: --calib rectifies in-line rigs; give an L-shaped rig's rectified views "
+        "with --rig");
+  }
+  if (o.left.empty() || o.right.empty() || !o.list.empty() || !o.frames.empty() ||
+      !o.video.empty() || !o.bag.empty() || o.stdin_requests) {
+    throw Error("infer: --top runs one sample: give --left, --top and --right");
+  }
+  if (o.method == "net") {
+    throw Error(
+        "infer: the network matches in-line rigs; run an L-shaped rig with --method "
+        "tri-sgm (the default)");
+  }
+}
+
 void run_infer(const InferOptions& o) {
 #ifdef TRISTEREO_CLASSICAL_FRONT
   if (const std::string why = needs_full_tool(o); !why.empty()) hand_over_to_full_tool(why);
@@ -630,6 +667,7 @@ void run_infer(const InferOptions& o) {
   std::unique_ptr<RigGeometry> rig;
   std::unique_ptr<Rectifier> rectifier;
   read_geometry(o, rig, rectifier);
+  check_layout(o, rig.get());
   if (!o.json.empty()) output_target(o.json);  // refused now, not after the stream
   stream_shard(o);                             // a bad --shard named before any work
   if (!o.bag.empty()) {
@@ -731,6 +769,10 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
   cmd.add_option("--left", o.left, "Left (reference) image");
   cmd.add_option("--middle", o.middle, "Middle image (leave out for a stereo pair)");
   cmd.add_option("--right", o.right, "Right image");
+  cmd.add_option("--top", o.top,
+                 "Top image of an L-shaped rig (above Left; in place of --middle): give a --rig "
+                 "with \"layout\": \"l-shaped\" (or --ratio b_LR / b_LT); tri-sgm matches it "
+                 "along columns");
   cmd.add_option("--list", o.list, "list file of samples (paths relative to --root)");
   cmd.add_option("--frames", o.frames,
                  "a rig's recorded frames: DIR/left, DIR/middle and DIR/right with one image per "

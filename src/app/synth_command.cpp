@@ -23,10 +23,10 @@ struct SynthCommandOptions {
 };
 
 // preview.png: the first sample's three views and its colourised disparity, stacked.
-void write_preview(const std::string& out) {
+void write_preview(const std::string& out, RigLayout layout) {
   const std::string dir = out + "/";
   std::vector<cv::Mat> rows;
-  for (const char* view : {"Left", "Middle", "Right"}) {
+  for (const char* view : {"Left", layout == RigLayout::kLShaped ? "Top" : "Middle", "Right"}) {
     rows.push_back(read_image(dir + view + "/000000.png"));
   }
   const DisparityMap d = read_disparity(dir + "Disparity/000000.pfm");
@@ -42,14 +42,14 @@ void run_synth(SynthCommandOptions o, int threads) {
   o.synth.threads = threads;
   const auto start = std::chrono::steady_clock::now();
   write_synthetic_dataset(o.synth, o.out, o.count);
-  if (o.preview) write_preview(o.out);
+  if (o.preview) write_preview(o.out, o.synth.layout);
   const double s = seconds_since(start);
   const RigGeometry rig = o.synth.rig();
   spdlog::info(
       "wrote {} samples ({}x{}) to {} in {:.1f} s ({:.2f} samples/s); focal {:.1f} px, "
-      "b_LR {} m, r {}; lists train.txt/test.txt, rig.json",
+      "b_LR {} m, r {} ({}); lists train.txt/test.txt, rig.json",
       o.count, o.synth.width, o.synth.height, o.out, s, o.count / s, rig.focal_px, rig.baseline_lr,
-      rig.ratio());
+      rig.ratio(), rig_layout_name(rig.layout));
 }
 
 }  // namespace
@@ -71,11 +71,19 @@ void add_synth_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--seed", o->synth.seed, "random seed (same seed: byte-identical files)")
       ->capture_default_str();
   cmd->add_option("--family", o->synth.family,
-                  "scenes: street, objects (shapes in front of a wall), room (interiors) or mixed")
+                  "scenes: street, objects (shapes in front of a wall), room (interiors), shelves "
+                  "(horizontal structure: shelving, railings, blinds) or mixed (street, objects "
+                  "or room)")
       ->capture_default_str();
-  cmd->add_option("--ratio", o->synth.ratio, "baseline ratio r = b_LR / b_LM")
+  cmd->add_option_function<std::string>(
+         "--layout", [o](const std::string& name) { o->synth.layout = parse_rig_layout(name); },
+         "inline (Left, Middle, Right on one row) or l-shaped (Top above Left, Right to its "
+         "right; writes Top/ in Middle/'s place)")
+      ->default_str("inline");
+  cmd->add_option("--ratio", o->synth.ratio,
+                  "baseline ratio r = b_LR / b_LM (in line, >= 1) or b_LR / b_LT (l-shaped, any)")
       ->capture_default_str()
-      ->check(between(1, ModelConfig::kMaxRatio));
+      ->check(between(1.0 / ModelConfig::kMaxRatio, ModelConfig::kMaxRatio));
   cmd->add_option("--baseline", o->synth.baseline, "Left-Right baseline b_LR in metres")
       ->capture_default_str()
       ->check(above(0));

@@ -81,6 +81,11 @@ int combine_view_costs(std::vector<int> costs, int occlusion_penalty) {
   return best;
 }
 
+int combine_axis_costs(int horizontal, int vertical) {
+  if (horizontal < 0 || vertical < 0) return 126;
+  return (horizontal + vertical + 1) >> 1;
+}
+
 namespace {
 
 // How a view's frame is made from the reference's: transposed (a vertical view), then mirrored
@@ -95,8 +100,13 @@ Orientation orientation_of(const MatchedView& v) {
 }
 
 cv::Mat oriented(const cv::Mat& m, Orientation o) {
-  cv::Mat t = m;
-  if (o.transposed) cv::transpose(m, t);
+  // Never into m's own pixels: a square image's transpose would be written in place.
+  cv::Mat t;
+  if (o.transposed) {
+    cv::transpose(m, t);
+  } else {
+    t = m;
+  }
   if (!o.mirrored) return t;
   cv::Mat out;
   cv::flip(t, out, 1);
@@ -286,6 +296,19 @@ __attribute__((target_clones("avx2", "default"))) void combine_row(int16_t* __re
   }
 }
 
+// combine_axis_costs for a whole row: each axis's combined cost, and its best view's cost (the
+// sorted first row: kOutside where every view of the axis leaves its image).
+__attribute__((target_clones("avx2", "default"))) void combine_axes_row(
+    const uint8_t* __restrict horizontal, const int16_t* __restrict best_horizontal,
+    const uint8_t* __restrict vertical, const int16_t* __restrict best_vertical, int w,
+    uint8_t* __restrict out) {
+  for (int x = 0; x < w; ++x) {
+    const bool h = best_horizontal[x] < kOutside, v = best_vertical[x] < kOutside;
+    const int both = (horizontal[x] + vertical[x] + 1) >> 1;
+    out[x] = static_cast<uint8_t>(h && v ? both : 126);
+  }
+}
+
 // The views' whole-shift costs and, per view and d, the shift and fraction to interpolate at.
 struct ViewCosts {
   ShiftCosts costs;
@@ -325,8 +348,16 @@ Volume<uint8_t> multi_view_cost(const cv::Mat& reference, const std::vector<Matc
   const Upright ref = upright_descriptors(reference, census16 > 0, learned, o);
   // The reference's descriptors in each frame a view asks for, made once.
   std::array<std::optional<Descriptors>, 4> ref_in;
+  // The horizontal views first, then the vertical ones: each axis's rows side by side.
+  std::vector<int> order(m);
+  for (int v = 0; v < m; ++v) order[v] = v;
+  std::stable_partition(order.begin(), order.end(),
+                        [&](int v) { return views[v].axis == ViewAxis::kHorizontal; });
+  const int mh = static_cast<int>(std::count_if(
+      views.begin(), views.end(), [](const auto& v) { return v.axis == ViewAxis::kHorizontal; }));
   std::vector<ViewCosts> vc(m);
-  for (int v = 0; v < m; ++v) {
+  for (int i = 0; i < m; ++i) {
+    const int v = order[i];
     CV_Assert(views[v].image.type() == CV_8UC1);
     const Orientation orientation = orientation_of(views[v]);
     auto& r = ref_in[orientation.index()];
@@ -334,18 +365,21 @@ Volume<uint8_t> multi_view_cost(const cv::Mat& reference, const std::vector<Matc
     const Descriptors view =
         oriented_descriptors(upright_descriptors(views[v].image, census16 > 0, learned, o),
                              orientation, tw.gradient16 > 0);
-    vc[v].k0 = sampled_shifts(views[v].share, dn, vc[v].frac);
-    for (const int f : vc[v].frac) vc[v].weights.push_back(cubic_weights(f));
+    ViewCosts& c = vc[i];
+    c.k0 = sampled_shifts(views[v].share, dn, c.frac);
+    for (const int f : c.frac) c.weights.push_back(cubic_weights(f));
     // The cubic reads up to k0 + 2; a shift of the whole row or more leaves it everywhere.
-    const int shifts = std::min(vc[v].k0.back() + 3, r->grey.cols + 1);
-    vc[v].costs = shift_costs(*r, view, orientation, shifts, census16, scale, tw, o.threads);
+    const int shifts = std::min(c.k0.back() + 3, r->grey.cols + 1);
+    c.costs = shift_costs(*r, view, orientation, shifts, census16, scale, tw, o.threads);
   }
   Volume<uint8_t> cost(h, w, dn, /*zeroed=*/false);  // every cell is written below
   parallel_for(h, o.threads, [&](int64_t yy) {
     const int y = static_cast<int>(yy);
     std::vector<int16_t> c(size_t(m) * w);
     std::vector<int32_t> sum(w);
-    std::vector<uint8_t> rows(size_t(dn) * w);
+    const bool two_axes = mh > 0 && mh < m;
+    std::vector<uint8_t> rows(size_t(dn) * w), horizontal(two_axes ? w : 0),
+        vertical(two_axes ? w : 0);
     for (int d = 0; d < dn; ++d) {
       for (int v = 0; v < m; ++v) {
         const ViewCosts& view = vc[v];
@@ -354,7 +388,15 @@ Volume<uint8_t> multi_view_cost(const cv::Mat& reference, const std::vector<Matc
                         view.costs.row(y, k + 1), view.costs.row(y, k + 2), view.frac[d],
                         view.weights[d], w, &c[size_t(v) * w]);
       }
-      combine_row(c.data(), m, w, o.occlusion_penalty, sum.data(), &rows[size_t(d) * w]);
+      uint8_t* out = &rows[size_t(d) * w];
+      if (!two_axes) {
+        combine_row(c.data(), m, w, o.occlusion_penalty, sum.data(), out);
+        continue;
+      }
+      int16_t* cv = &c[size_t(mh) * w];
+      combine_row(c.data(), mh, w, o.occlusion_penalty, sum.data(), horizontal.data());
+      combine_row(cv, m - mh, w, o.occlusion_penalty, sum.data(), vertical.data());
+      combine_axes_row(horizontal.data(), c.data(), vertical.data(), cv, w, out);
     }
     transpose_into(rows.data(), dn, w, cost.at(y, 0));
   });

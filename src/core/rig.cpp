@@ -14,6 +14,16 @@
 
 namespace tristereo {
 
+RigLayout parse_rig_layout(const std::string& name) {
+  if (name == "inline") return RigLayout::kInline;
+  if (name == "l-shaped") return RigLayout::kLShaped;
+  throw Error("rig layout '" + name + "': expected inline or l-shaped");
+}
+
+const char* rig_layout_name(RigLayout layout) {
+  return layout == RigLayout::kLShaped ? "l-shaped" : "inline";
+}
+
 void RigGeometry::validate(const std::string& origin) const {
   // Up to a focal length of a million pixels and a baseline of a kilometre: beyond, a typo
   // (or a unit that is not the one asked for) that would give depths of nonsense.
@@ -24,9 +34,19 @@ void RigGeometry::validate(const std::string& origin) const {
     }
   };
   positive(focal_px, "focal_px", 1e6, "px");
-  positive(baseline_lm, "baseline_lm", 1e3, "m");
   positive(baseline_lr, "baseline_lr", 1e3, "m");
-  if (baseline_lr < baseline_lm) {
+  if (layout == RigLayout::kLShaped) {
+    // Top may stand nearer or farther than Right: any ratio.
+    positive(baseline_lt, "baseline_lt", 1e3, "m");
+  } else {
+    positive(baseline_lm, "baseline_lm", 1e3, "m");
+    if (baseline_lt != 0) {
+      throw Error(origin +
+                  ": rig field 'baseline_lt' (a Top camera's vertical baseline) belongs "
+                  "to an L-shaped rig; give \"layout\": \"l-shaped\" or leave it out");
+    }
+  }
+  if (layout == RigLayout::kInline && baseline_lr < baseline_lm) {
     throw Error(origin + ": baseline_lr (" + std::to_string(baseline_lr) +
                 ") must be at least baseline_lm (" + std::to_string(baseline_lm) + ")");
   }
@@ -66,15 +86,30 @@ RigGeometry read_rig(const std::string& path) {
 RigGeometry parse_rig(const std::string& text, const std::string& path) {
   const nlohmann::json j = parse_json_text(text, path);
   if (!j.is_object()) throw Error(path + ": a rig description is a JSON object");
-  static const char* const kKeys[] = {"focal_px",    "cx",    "cy",    "baseline_lm",
-                                      "baseline_lr", "width", "height"};
+  static const char* const kKeys[] = {"layout",      "focal_px",    "cx",    "cy",    "baseline_lm",
+                                      "baseline_lr", "baseline_lt", "width", "height"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throw Error(path + ": unknown rig field '" + key +
-                  "' (known: focal_px, cx, cy, baseline_lm, baseline_lr, width, height)");
+                  "' (known: layout, focal_px, cx, cy, baseline_lm, baseline_lr, baseline_lt, "
+                  "width, height)");
     }
   }
   RigGeometry rig;
+  if (j.contains("layout")) {
+    if (!j["layout"].is_string()) throw Error(path + ": rig field 'layout' is not a string");
+    try {
+      rig.layout = parse_rig_layout(j["layout"].get<std::string>());
+    } catch (const Error& e) {
+      throw Error(path + ": " + e.what());
+    }
+  }
+  const bool l_shaped = rig.layout == RigLayout::kLShaped;
+  if (l_shaped && j.contains("baseline_lm")) {
+    throw Error(path +
+                ": an L-shaped rig has no Middle camera: 'baseline_lm' belongs to an "
+                "in-line rig (its Top camera's baseline is 'baseline_lt')");
+  }
   auto number = [&](const char* key, double& out, bool required) {
     if (!j.contains(key)) {
       if (required) throw Error(path + ": rig description lacks '" + key + "'");
@@ -84,8 +119,9 @@ RigGeometry parse_rig(const std::string& text, const std::string& path) {
     out = j[key].get<double>();
   };
   number("focal_px", rig.focal_px, true);
-  number("baseline_lm", rig.baseline_lm, true);
+  if (!l_shaped) number("baseline_lm", rig.baseline_lm, true);
   number("baseline_lr", rig.baseline_lr, true);
+  number("baseline_lt", rig.baseline_lt, l_shaped);
   double w = 0, h = 0;
   number("width", w, false);
   number("height", h, false);
@@ -107,11 +143,14 @@ RigGeometry parse_rig(const std::string& text, const std::string& path) {
 
 std::string rig_json(const RigGeometry& rig) {
   nlohmann::ordered_json j;
+  const bool l_shaped = rig.layout == RigLayout::kLShaped;
+  if (l_shaped) j["layout"] = rig_layout_name(rig.layout);
   j["focal_px"] = rig.focal_px;
   j["cx"] = rig.cx;
   j["cy"] = rig.cy;
-  j["baseline_lm"] = rig.baseline_lm;
+  if (!l_shaped) j["baseline_lm"] = rig.baseline_lm;
   j["baseline_lr"] = rig.baseline_lr;
+  if (l_shaped) j["baseline_lt"] = rig.baseline_lt;
   if (rig.width > 0) j["width"] = rig.width;
   if (rig.height > 0) j["height"] = rig.height;
   return j.dump(2) + "\n";

@@ -48,6 +48,18 @@ Sample read_views(const std::string& id, const std::string& left, const std::str
   return s;
 }
 
+Sample read_l_shaped_views(const std::string& id, const std::string& left, const std::string& top,
+                           const std::string& right) {
+  Sample s;
+  s.id = id;
+  s.left = read_image(left);
+  s.right = read_image(right);
+  check_same_size(s.left, left, s.right, right);
+  s.top = read_image(top);
+  check_same_size(s.left, left, s.top, top);
+  return s;
+}
+
 namespace {
 
 Sample load(const SampleFiles& f) {

@@ -60,6 +60,9 @@ struct DatasetOptions {
 // different sizes are an Error naming both files.
 Sample read_views(const std::string& id, const std::string& left, const std::string& middle,
                   const std::string& right, PixelScaling scaling = PixelScaling::kFullRange);
+// An L-shaped rig's views (Top above Left, Right on its row); the same errors.
+Sample read_l_shaped_views(const std::string& id, const std::string& left, const std::string& top,
+                           const std::string& right);
 
 // Builds the dataset `options.kind` names; throws Error listing the kinds otherwise.
 std::unique_ptr<Dataset> make_dataset(const DatasetOptions& options);

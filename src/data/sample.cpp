@@ -10,7 +10,8 @@ Sample Sample::crop(const cv::Rect& w) const {
   out.binocular = binocular;
   out.left = left(w).clone();
   out.right = right(w).clone();
-  out.middle = binocular ? out.right : middle(w).clone();
+  if (!middle.empty()) out.middle = binocular ? out.right : middle(w).clone();
+  if (!top.empty()) out.top = top(w).clone();
   if (!disparity.empty()) out.disparity = disparity.crop(w);
   if (!hints.empty()) out.hints = hints(w).clone();
   return out;

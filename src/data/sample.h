@@ -24,6 +24,8 @@ struct Sample {
   cv::Mat hints;
   // A stereo pair (KITTI): `middle` holds the right image, the binocular deployment.
   bool binocular = false;
+  // An L-shaped rig's Top view (above Left, its baseline b_LR / ratio); `middle` is empty then.
+  cv::Mat top;
 
   // The sample as a stereo pair, the binocular deployment: Right stands in for Middle (also to
   // keep a pair one after its Right view changed).
@@ -35,6 +37,7 @@ struct Sample {
   // The narrow pair's second view, empty for a stereo pair (the classical matchers' input).
   cv::Mat narrow_view() const { return binocular ? cv::Mat() : middle; }
   bool has_ground_truth() const { return !disparity.empty(); }
+  bool l_shaped() const { return !top.empty(); }
   cv::Size size() const { return left.size(); }
 
   // The same window of every view and of the ground truth.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "classical/multi_view.h"
 #include "core/clock.h"
 #include "core/error.h"
 #include "core/image_limits.h"
@@ -78,6 +79,11 @@ class SgbmMethod : public DisparityMethod {
     o.ratio = settings_.ratio;
     // A stereo pair's one pair is the wide one, whichever was asked for.
     const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
+    if (narrow && s.l_shaped()) {
+      throw Error(s.id +
+                  ": SGBM matches along rows: an L-shaped rig's pair for it is the wide "
+                  "one (--pair wide), or run tri-sgm on all three views");
+    }
     const int full = classical_range(s, settings_.range);
     check_classical("sgbm", full, settings_.peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
@@ -113,7 +119,8 @@ class TriSgmMethod : public DisparityMethod {
                     settings_.max_memory_mb, t);
     o.maxdisp = seed_.range(full);
     const auto t0 = std::chrono::steady_clock::now();
-    TriSgmResult r = tri_sgm(s.left, s.narrow_view(), s.right, o);
+    TriSgmResult r = s.l_shaped() ? multi_view_sgm(s.left, l_shaped_views(s, o), o)
+                                  : tri_sgm(s.left, s.narrow_view(), s.right, o);
     if (t) t->network = t->total = seconds_since(t0);
     if (confidence) *confidence = r.confidence;
     seed_.remember(r.disparity);
@@ -121,6 +128,14 @@ class TriSgmMethod : public DisparityMethod {
   }
 
  private:
+  // Right on the row, Top on the column above (at d / ratio: a negative vertical share), as
+  // options.views names them.
+  static std::vector<MatchedView> l_shaped_views(const Sample& s, const TriSgmOptions& o) {
+    std::vector<MatchedView> v;
+    if (o.views != TriSgmViews::kNarrow) v.push_back({s.right, ViewAxis::kHorizontal, 1.0});
+    if (o.views != TriSgmViews::kWide) v.push_back({s.top, ViewAxis::kVertical, -1.0 / o.ratio});
+    return v;
+  }
   static std::string view_suffix(TriSgmViews v) {
     return v == TriSgmViews::kBoth ? "" : std::string("_") + tri_sgm_views_name(v);
   }
@@ -134,8 +149,9 @@ void MethodSettings::validate() const {
   if (method != "net" && method != "sgbm" && method != "tri-sgm") {
     throw Error("--method '" + method + "': expected net, sgbm or tri-sgm");
   }
-  if (!(ratio >= 1 && ratio <= 16)) {
-    throw Error(fmt::format("method: the ratio must be in [1, 16], got {}", ratio));
+  // An L-shaped rig's Top may stand farther than Right: ratios below 1 too.
+  if (!(ratio >= 1.0 / 16 && ratio <= 16)) {
+    throw Error(fmt::format("method: the ratio must be in [1/16, 16], got {}", ratio));
   }
   if (!(range >= 0 && range <= 1024)) {
     throw Error(fmt::format("method: the range must be in [0, 1024] px, got {}", range));

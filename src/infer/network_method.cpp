@@ -1,5 +1,7 @@
 #include "infer/network_method.h"
 
+#include "core/error.h"
+
 namespace tristereo {
 
 namespace {
@@ -11,6 +13,11 @@ class NetworkMethod : public DisparityMethod {
                         true),
         predictor_(std::move(predictor)) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
+    if (s.l_shaped()) {
+      throw Error(s.id +
+                  ": the network matches in-line rigs (Left, Middle, Right); run an "
+                  "L-shaped rig with --method tri-sgm");
+    }
     return predictor_->predict(s, t, confidence);
   }
 

@@ -473,6 +473,51 @@ TEST(Cli, InferWritesOutputsForTriplesAndPairsAndRefusesMismatchedViews) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// The EPE a run with --gt prints.
+double printed_epe(const std::string& output) {
+  const size_t at = output.find("EPE ");
+  return at == std::string::npos ? 1e9 : std::stod(output.substr(at + 4));
+}
+
+// An L-shaped rig rendered with horizontal structure: infer --top runs tri-sgm on its three views
+// and beats its L-R pair; what does not fit the layout is named.
+TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --layout l-shaped --family shelves --count 1 --width 192 --height 144 "
+                    "--baseline 0.1 --seed 3 --no-preview --out " +
+                        dir.file("s"),
+                    dir)
+                .status,
+            0);
+  const std::string left = " --left " + dir.file("s/Left/000000.png"),
+                    top = " --top " + dir.file("s/Top/000000.png"),
+                    right = " --right " + dir.file("s/Right/000000.png"),
+                    rig = " --rig " + dir.file("s/rig.json"),
+                    gt = " --gt " + dir.file("s/Disparity/000000.pfm");
+  const Result l_shaped =
+      run_cli("infer" + left + top + right + rig + gt + " --out " + dir.file("o"), dir);
+  ASSERT_EQ(l_shaped.status, 0) << l_shaped.output;
+  for (const char* f : {"disparity.pfm", "confidence.pfm", "depth.pfm", "points.ply"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("o/") + f))) << f;
+  }
+  const Result pair = run_cli("infer" + left + right + gt + " --out " + dir.file("p"), dir);
+  ASSERT_EQ(pair.status, 0) << pair.output;
+  EXPECT_LT(printed_epe(l_shaped.output), 0.8 * printed_epe(pair.output))
+      << l_shaped.output << pair.output;
+  const auto refused = [&](const std::string& args, const std::string& message) {
+    const Result r = run_cli("infer" + args + " --out " + dir.file("x"), dir);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+  };
+  refused(left + right + rig, "is L-shaped: give its Top view with --top");
+  refused(left + top + " --middle " + dir.file("s/Top/000000.png") + right,
+          "--top is an L-shaped rig's view, --middle an in-line rig's: give one");
+  refused(" --method net" + left + top + right + rig, "the network matches in-line rigs");
+  refused(" --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + top,
+          "--top runs one sample");
+  refused(" --method sgbm" + left + top + right + rig, "(--pair wide)");
+}
+
 // A rig's frames as one stream: the same files as each frame run by itself, for triples (the
 // network) and pairs (tri-sgm); its frame rate in the JSON; a missing view named.
 TEST(Cli, AStreamOfFramesWritesWhatTheFramesGiveOneByOne) {

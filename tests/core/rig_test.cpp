@@ -31,6 +31,45 @@ TEST(Rig, ReadsTheFieldsAndCentresThePrincipalPointOnTheImage) {
   EXPECT_EQ(r.point(10, 10, 0).z, 0.0);
 }
 
+TEST(Rig, AnLShapedRigHasATopCameraAndAnyRatio) {
+  const RigGeometry r = parse_rig(R"({"layout": "l-shaped", "focal_px": 400, "baseline_lt": 0.5,
+                                      "baseline_lr": 0.2, "width": 64, "height": 48})",
+                                  "rig.json");
+  EXPECT_EQ(r.layout, RigLayout::kLShaped);
+  EXPECT_DOUBLE_EQ(r.ratio(), 0.4);  // Top farther than Right
+  EXPECT_DOUBLE_EQ(r.depth(40), 400 * 0.2 / 40);
+  // Written and read back the same.
+  const RigGeometry back = parse_rig(rig_json(r), "back.json");
+  EXPECT_EQ(back.layout, RigLayout::kLShaped);
+  EXPECT_DOUBLE_EQ(back.baseline_lt, 0.5);
+  EXPECT_EQ(rig_json(back), rig_json(r));
+  EXPECT_EQ(rig_json(parse_rig(R"({"focal_px": 4, "baseline_lm": 1, "baseline_lr": 2, "cx": 1,
+                                   "cy": 1})",
+                               "a.json"))
+                .find("layout"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"layout": "l-shaped", "focal_px": 400, "baseline_lr": 0.2, "cx": 1,
+                        "cy": 1})")
+                .find("lacks 'baseline_lt'"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"layout": "l-shaped", "focal_px": 400, "baseline_lt": 0, "baseline_lr": 0.2,
+                        "cx": 1, "cy": 1})")
+                .find("'baseline_lt' must be a positive number"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"layout": "l-shaped", "focal_px": 400, "baseline_lm": 0.1,
+                        "baseline_lt": 0.1, "baseline_lr": 0.2, "cx": 1, "cy": 1})")
+                .find("has no Middle camera"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1, "baseline_lt": 0.1,
+                        "baseline_lr": 0.2, "cx": 1, "cy": 1})")
+                .find("'baseline_lt' (a Top camera's vertical baseline) belongs to an L-shaped"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"layout": "cross", "focal_px": 400, "baseline_lr": 0.2, "cx": 1,
+                        "cy": 1})")
+                .find("rig.json: rig layout 'cross': expected inline or l-shaped"),
+            std::string::npos);
+}
+
 TEST(Rig, BadDescriptionsAreErrorsThatNameTheFileAndField) {
   EXPECT_NE(message("{").find("not valid JSON"), std::string::npos);
   EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1})").find("'baseline_lr'"),

@@ -183,9 +183,55 @@ TEST(Synthetic, WrittenDatasetLoadsWithTheCarlaReader) {
   EXPECT_EQ(cv::norm(on_the_fly->get(4).right, direct.sample.right, cv::NORM_INF), 0);
 }
 
+// An L-shaped rig: Top above Left sees Left's pixel d / r further down (its column), Right as in
+// line; the scenes are the in-line rig's (same seed, same Left view). The shelves family too.
+TEST(Synthetic, AnLShapedRigsTopViewWarpsOntoLeftAlongColumns) {
+  SynthOptions o = small_options();
+  o.focal = 300;
+  o.noise_sigma = 0;
+  o.camera_variation = false;
+  const SyntheticSample in_line = render_synthetic_sample(o, 1, 2);
+  o.layout = RigLayout::kLShaped;
+  for (const double ratio : {2.0, 0.5}) {
+    o.ratio = ratio;
+    for (const char* family : {"street", "shelves"}) {
+      o.family = family;
+      const SyntheticSample s = render_synthetic_sample(o, 1, 2);
+      ASSERT_TRUE(s.sample.l_shaped() && s.sample.middle.empty());
+      if (o.family == "street") {
+        EXPECT_EQ(cv::norm(s.sample.left, in_line.sample.left, cv::NORM_INF), 0);
+      }
+      cv::Mat visible = (s.sample.disparity.valid == 1) & (s.occlusion == 0);
+      ASSERT_GT(cv::countNonZero(visible), o.width * o.height / 3) << family << " " << ratio;
+      visible /= 255;
+      const cv::Mat d = s.sample.disparity.value.t();
+      const cv::Mat left = s.sample.left.t(), top = s.sample.top.t(), v = visible.t();
+      // Along columns: Top's pixel at y + d / r, the transposed image's x - (-1 / r) d.
+      const double warped =
+          testing::mean_abs_difference(left, testing::warp_to_left(top, d, -1 / ratio), v);
+      const double unwarped = testing::mean_abs_difference(
+          left, testing::warp_to_left(top, cv::Mat::zeros(d.size(), CV_32F), 1), v);
+      // Bilinear resampling of the shelves' sharp bands leaves a little more than the street's.
+      EXPECT_LT(warped, 0.015) << family << " " << ratio;
+      EXPECT_LT(warped, 0.25 * unwarped) << family << " " << ratio;
+      EXPECT_LT(testing::mean_abs_difference(
+                    s.sample.left,
+                    testing::warp_to_left(s.sample.right, s.sample.disparity.value, 1), visible),
+                0.015);
+    }
+  }
+}
+
 TEST(Synthetic, BadOptionsAreRefused) {
   SynthOptions o = small_options();
   o.ratio = 0.5;
+  EXPECT_THROW(o.validate(), Error);
+  o.layout = RigLayout::kLShaped;  // Top may stand farther than Right
+  EXPECT_NO_THROW(o.validate());
+  o.ratio = 0;
+  EXPECT_THROW(o.validate(), Error);
+  o = small_options();
+  o.family = "blinds";
   EXPECT_THROW(o.validate(), Error);
   o = small_options();
   o.width = 4;

@@ -375,6 +375,28 @@ check(np.array_equal(learned.disparity,
       not np.array_equal(learned.disparity, census.disparity),
       'Matcher tri-sgm cost=learned: infer --cost learned\'s disparity, the default, not '
       'census\'s')
+# Any number of views: the in-line triple as views is the triple; a vertical view whose image
+# is the triple's transposed gives the transposed map; bad views are named.
+mv = tri.match_views(views['left'], [(views['right'], 'horizontal', 1.0),
+                                     (views['middle'], 'horizontal', 0.5)])
+check(np.array_equal(mv.disparity, rt.disparity) and np.array_equal(mv.confidence, rt.confidence),
+      'Matcher.match_views on (R 1, M 1/2): match\'s disparity and confidence')
+t = lambda a: np.ascontiguousarray(np.transpose(a, (1, 0, 2)))
+unfilled = tristereo.Matcher("tri-sgm", maxdisp=48, fill=False)  # fill works along rows
+rh = unfilled.match(views['left'], views['middle'], views['right'])
+mt = unfilled.match_views(t(views['left']), [(t(views['right']), 'vertical', 1.0),
+                                        (t(views['middle']), 'vertical', 0.5)])
+check(np.array_equal(mt.disparity.T, rh.disparity) and (rh.disparity == 0).any(),
+      'Matcher.match_views: vertical views of the transposed images give the transposed map')
+check(raises(tristereo.Error, 'view 2: its share', lambda: tri.match_views(
+          views['left'], [(views['right'], 'horizontal', 1.0), (views['middle'], 'vertical', 0)])),
+      'Matcher.match_views: a zero share names the view')
+check(raises(tristereo.Error, "axis 'up'", lambda: tri.match_views(
+          views['left'], [(views['right'], 'up', 1.0)])),
+      'Matcher.match_views: an unknown axis names it')
+check(raises(ValueError, 'views[0]: expected (image, axis, share)',
+             lambda: tri.match_views(views['left'], [views['right']])),
+      'Matcher.match_views: a view that is not (image, axis, share) is named')
 check(raises(tristereo.Error, "'sift'", lambda: tristereo.Matcher(cost='sift')),
       'Matcher: an unknown cost names it')
 sg = tristereo.Matcher('sgbm', maxdisp=48, pair='wide')

@@ -56,7 +56,8 @@ Vec3 sky(const Scene& scene, const Vec3& dir) {
 }
 
 struct CameraView {
-  double x;        // camera centre on the baseline
+  double x;        // camera centre on the horizontal baseline
+  double y;        // on the vertical one (a Top camera: negative, y grows downwards)
   double z;        // and along the optical axis (a sequence's frame)
   cv::Mat colour;  // CV_32FC3
   cv::Mat object;  // CV_32S, primary hit id (-2 sky, -1 ground)
@@ -71,7 +72,7 @@ void render_camera(const Scene& scene, const RayTracer& tracer, const SynthOptio
   view.colour.create(h, w, CV_32FC3);
   view.object.create(h, w, CV_32S);
   view.depth.create(h, w, CV_64F);
-  const Vec3 origin{view.x, 0, view.z};
+  const Vec3 origin{view.x, view.y, view.z};
   auto ray_colour = [&](double u, double v, int* object, double* depth) {
     const Vec3 dir{(u - rig.cx) / rig.focal_px, (v - rig.cy) / rig.focal_px, 1.0};
     Hit hit;
@@ -151,8 +152,13 @@ RigGeometry SynthOptions::rig() const {
   r.focal_px = focal > 0 ? focal : 0.5 * width / std::tan(fov_degrees * M_PI / 360.0);
   r.cx = (width - 1) / 2.0;
   r.cy = (height - 1) / 2.0;
+  r.layout = layout;
   r.baseline_lr = baseline;
-  r.baseline_lm = baseline / ratio;
+  if (layout == RigLayout::kLShaped) {
+    r.baseline_lt = baseline / ratio;
+  } else {
+    r.baseline_lm = baseline / ratio;
+  }
   return r;
 }
 
@@ -161,7 +167,10 @@ void SynthOptions::validate() const {
     throw Error("synth: image size must be between 16 and 8192 pixels, got " +
                 std::to_string(width) + "x" + std::to_string(height));
   }
-  if (!(ratio >= 1.0)) throw Error("synth: --ratio must be >= 1 (Middle between Left and Right)");
+  if (layout == RigLayout::kInline && !(ratio >= 1.0)) {
+    throw Error("synth: --ratio must be >= 1 (Middle between Left and Right)");
+  }
+  if (!(ratio > 0 && ratio <= 64)) throw Error("synth: --ratio must be in (0, 64]");
   if (!(baseline > 0)) throw Error("synth: --baseline must be positive (metres)");
   if (focal < 0) throw Error("synth: --focal must be positive (pixels)");
   if (!(fov_degrees > 1 && fov_degrees < 170)) throw Error("synth: --fov must be in (1, 170)");
@@ -169,8 +178,10 @@ void SynthOptions::validate() const {
   if (!(split >= 0 && split <= 1)) throw Error("synth: --split must be in [0, 1]");
   if (noise_sigma < 0) throw Error("synth: --noise must not be negative");
   if (!(step >= 0 && step <= 10)) throw Error("synth: --step must be in [0, 10] metres a frame");
-  if (family != "street" && family != "objects" && family != "room" && family != "mixed") {
-    throw Error("synth: --family '" + family + "': expected street, objects, room or mixed");
+  if (family != "street" && family != "objects" && family != "room" && family != "shelves" &&
+      family != "mixed") {
+    throw Error("synth: --family '" + family +
+                "': expected street, objects, room, shelves or mixed");
   }
 }
 
@@ -179,6 +190,7 @@ namespace {
 synth::SceneFamily scene_family(const std::string& family, std::mt19937_64& rng) {
   if (family == "objects") return synth::SceneFamily::kObjects;
   if (family == "room") return synth::SceneFamily::kRoom;
+  if (family == "shelves") return synth::SceneFamily::kShelves;
   if (family == "mixed") {
     const int k = std::uniform_int_distribution<int>(0, 2)(rng);
     return static_cast<synth::SceneFamily>(k);
@@ -199,8 +211,12 @@ SyntheticSample render_synthetic_sample(const SynthOptions& o, int64_t index, in
   const Scene scene = synth::generate_scene(rng, fov, family);
   const RayTracer tracer(scene);
 
+  // Left, the second camera (Middle on the row, or Top above Left), Right.
+  const bool l_shaped = o.layout == RigLayout::kLShaped;
   CameraView views[3] = {
-      {0.0, z0, {}, {}, {}}, {rig.baseline_lm, z0, {}, {}, {}}, {rig.baseline_lr, z0, {}, {}, {}}};
+      {0.0, 0.0, z0, {}, {}, {}},
+      {l_shaped ? 0.0 : rig.baseline_lm, l_shaped ? -rig.baseline_lt : 0.0, z0, {}, {}, {}},
+      {rig.baseline_lr, 0.0, z0, {}, {}, {}}};
   for (CameraView& v : views) render_camera(scene, tracer, o, rig, v, threads);
 
   SyntheticSample out;
@@ -220,10 +236,11 @@ SyntheticSample render_synthetic_sample(const SynthOptions& o, int64_t index, in
       gt.valid.at<uint8_t>(y, x) = 1;
       const Vec3 p{(x - rig.cx) / rig.focal_px * z, (y - rig.cy) / rig.focal_px * z, z + z0};
       for (int k = 1; k < 3; ++k) {
-        const double shift = rig.focal_px * views[k].x / z;
-        bool hidden = x - shift < -0.5;  // outside the other view
+        // Outside the other view: Middle and Right see the point shifted left, Top down.
+        const double sx = rig.focal_px * views[k].x / z, sy = -rig.focal_px * views[k].y / z;
+        bool hidden = x - sx < -0.5 || y + sy > o.height - 0.5;
         if (!hidden) {
-          const Vec3 c{views[k].x, 0, z0};
+          const Vec3 c{views[k].x, views[k].y, z0};
           Hit hit;
           hidden = tracer.trace(c, p - c, hit, 1e-9, 1.0 - 1e-5);
         }
@@ -233,7 +250,8 @@ SyntheticSample render_synthetic_sample(const SynthOptions& o, int64_t index, in
   });
   // Each camera's own gain, offset and noise.
   std::uniform_real_distribution<double> gain(0.93, 1.07), offset(-0.03, 0.03), tint(-0.01, 0.01);
-  cv::Mat* images[3] = {&out.sample.left, &out.sample.middle, &out.sample.right};
+  cv::Mat* images[3] = {&out.sample.left, l_shaped ? &out.sample.top : &out.sample.middle,
+                        &out.sample.right};
   for (int k = 0; k < 3; ++k) {
     Sensor s;
     const double g = gain(rng), off = offset(rng);
@@ -254,7 +272,8 @@ void write_synthetic_dataset(const SynthOptions& o, const std::string& out, int6
                              bool progress) {
   o.validate();
   if (count <= 0) throw Error("synth: --count must be positive");
-  for (const char* sub : {"Left", "Middle", "Right", "Disparity", "Occlusion"}) {
+  const char* second = o.layout == RigLayout::kLShaped ? "Top" : "Middle";
+  for (const char* sub : {"Left", second, "Right", "Disparity", "Occlusion"}) {
     std::error_code ec;
     fs::create_directories(fs::path(out) / sub, ec);
     if (ec) throw Error(out + ": cannot create " + sub + "/ (" + ec.message() + ")");
@@ -268,7 +287,8 @@ void write_synthetic_dataset(const SynthOptions& o, const std::string& out, int6
     const std::string name = s.sample.id;
     const fs::path root(out);
     write_png((root / "Left" / (name + ".png")).string(), s.sample.left);
-    write_png((root / "Middle" / (name + ".png")).string(), s.sample.middle);
+    write_png((root / second / (name + ".png")).string(),
+              s.sample.l_shaped() ? s.sample.top : s.sample.middle);
     write_png((root / "Right" / (name + ".png")).string(), s.sample.right);
     write_disparity_pfm((root / "Disparity" / (name + ".pfm")).string(), s.sample.disparity);
     cv::Mat mask = s.occlusion * 255;
@@ -284,8 +304,8 @@ void write_synthetic_dataset(const SynthOptions& o, const std::string& out, int6
   std::string train_list, test_list;
   for (int64_t i = 0; i < count; ++i) {
     const std::string n = cv::format("%06lld", static_cast<long long>(i));
-    const std::string line =
-        "Left/" + n + ".png Middle/" + n + ".png Right/" + n + ".png Disparity/" + n + ".pfm\n";
+    const std::string line = "Left/" + n + ".png " + second + "/" + n + ".png Right/" + n +
+                             ".png Disparity/" + n + ".pfm\n";
     (i < train ? train_list : test_list) += line;
   }
   write_file_atomically((fs::path(out) / "train.txt").string(), train_list);
@@ -297,6 +317,7 @@ void write_synthetic_dataset(const SynthOptions& o, const std::string& out, int6
   j["seed"] = o.seed;
   j["height"] = o.height;
   j["width"] = o.width;
+  if (o.layout != RigLayout::kInline) j["layout"] = rig_layout_name(o.layout);
   j["ratio"] = o.ratio;
   j["family"] = o.family;
   j["baseline_lr"] = o.baseline;
@@ -306,7 +327,8 @@ void write_synthetic_dataset(const SynthOptions& o, const std::string& out, int6
   j["camera_variation"] = o.camera_variation;
   if (o.sequence) j["sequence_step_m"] = o.step;
   j["disparity"] = "Disparity/*.pfm: float32, Left view, wide (LR) scale, 0 = sky (invalid)";
-  j["occlusion"] = "Occlusion/*.png: 255 = Left pixel not visible in Middle or Right";
+  j["occlusion"] =
+      std::string("Occlusion/*.png: 255 = Left pixel not visible in ") + second + " or Right";
   write_file_atomically((fs::path(out) / "synth.json").string(), j.dump(2) + "\n");
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 
 // The synthetic trinocular scene generator behind `tristereo synth` (and an in-process dataset
-// that renders on the fly): three rectified pinhole cameras on one line, exact ground truth.
+// that renders on the fly): three rectified pinhole cameras in line or L-shaped, exact ground
+// truth.
 
 #include <cstdint>
 #include <string>
@@ -18,7 +19,10 @@ struct SynthOptions {
   int height = 256;
   int width = 512;
   uint64_t seed = 1;
-  double ratio = 2.0;            // b_LR / b_LM; Middle at b_LR / r
+  // In line: Middle at b_LR / r on Left's row (r >= 1); L-shaped: Top at b_LR / r above Left
+  // (any r > 0), no Middle.
+  RigLayout layout = RigLayout::kInline;
+  double ratio = 2.0;
   double baseline = 0.386;       // b_LR in metres (the paper's rig)
   double focal = 0.0;            // pixels; 0: from the horizontal field of view
   double fov_degrees = 55.0;     // gives ~190 px at 1 m for 512 columns
@@ -28,7 +32,9 @@ struct SynthOptions {
   double split = 0.8;            // fraction of samples in train.txt
   int threads = 0;               // 0: all cores
   // Scene family: street (driving), objects (shapes in front of a wall, FlyingThings-like),
-  // room (interiors), or mixed (each sample one of the three, a third each).
+  // room (interiors), shelves (horizontal structure: shelving, railings, blinds, banded
+  // surfaces, which a horizontal pair cannot match and a vertical one can), or mixed (street,
+  // objects or room, a third each).
   std::string family = "street";
   // A sequence: every sample is the first one's scene, seen by the same rig moved `step` metres
   // forward a frame (0: standing still, only the sensor noise changes), so that frames follow
@@ -41,7 +47,7 @@ struct SynthOptions {
 };
 
 // One rendered sample: the Sample (views + ground truth; sky invalid, value 0) and the
-// occlusion mask (CV_8U, 1 = the Left pixel is not visible in Middle or Right).
+// occlusion mask (CV_8U, 1 = the Left pixel is not visible in Middle (Top) or Right).
 struct SyntheticSample {
   Sample sample;
   cv::Mat occlusion;
@@ -52,7 +58,8 @@ struct SyntheticSample {
 SyntheticSample render_synthetic_sample(const SynthOptions& options, int64_t index,
                                         int threads = 1);
 
-// Writes `count` samples in the CARLA layout under `out`: Left/ Middle/ Right/ (8-bit PNG),
+// Writes `count` samples in the CARLA layout under `out`: Left/ Middle/ Right/ (8-bit PNG; an
+// L-shaped rig's Top/ in Middle's place),
 // Disparity/ (float PFM, wide scale, 0 = sky/invalid), Occlusion/ (PNG, 255 = occluded),
 // train.txt, test.txt, rig.json and synth.json (the options). Shows a progress bar.
 void write_synthetic_dataset(const SynthOptions& options, const std::string& out, int64_t count,

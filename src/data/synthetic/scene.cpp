@@ -195,6 +195,54 @@ Scene generate_room(std::mt19937_64& rng, double fov) {
   return scene;
 }
 
+// Horizontal structure in front of a wall: shelving (long thin boards, plain or banded),
+// railings, banded boxes and blinds, the wall itself often banded. Matched along rows, most of it
+// is ambiguous; along columns it is not.
+Scene generate_shelves(std::mt19937_64& rng, double fov) {
+  Scene scene;
+  Builder b(rng, scene);
+  scene.ground.height = kNoGround;
+  const double t = std::tan(fov / 2);
+  const auto bands = [&](double lo, double hi) {
+    const Vec3 a = b.colour(0.2, 0.9);
+    const Vec3 c = b.tint(a, 0.4);
+    const double scale = b.uniform(lo, hi);
+    return b.material(Pattern::kBands, a, c, scale);
+  };
+  const auto plain = [&] {
+    const Vec3 c = b.colour(0.2, 0.9);
+    return b.material(Pattern::kFlat, c, c, 1.0);
+  };
+  const double wall_z = b.uniform(3.0, 15.0), wall_half = 3.0 * wall_z * t + 5.0;
+  const int wall = b.chance(0.6) ? bands(0.02 * wall_z, 0.08 * wall_z) : plain();
+  b.box({0, 0, wall_z + 0.5}, {wall_half, wall_half, 0.5}, b.uniform(-0.3, 0.3), wall);
+  const int boards = b.integer(4, 12);
+  for (int i = 0; i < boards; ++i) {
+    const double z = std::exp(b.uniform(std::log(1.0), std::log(0.9 * wall_z)));
+    const double half_x = b.uniform(0.3, 1.2) * z * t, half_y = b.uniform(0.004, 0.02) * z;
+    const Vec3 c{b.uniform(-0.8, 0.8) * z * t, b.uniform(-0.7, 0.7) * z * t, z};
+    const int mat = b.chance(0.5) ? plain() : bands(0.2 * half_y, 0.8 * half_y);
+    b.box(c, {half_x, half_y, b.uniform(0.1, 0.3)}, 0, mat);
+  }
+  const int rails = b.integer(1, 4);
+  for (int i = 0; i < rails; ++i) {
+    const double z = b.uniform(0.8, 0.5 * wall_z), half_y = b.uniform(0.01, 0.03);
+    const Vec3 c{b.uniform(-0.3, 0.3) * z * t, b.uniform(-0.5, 0.7) * z * t, z};
+    const int mat = plain();
+    b.box(c, {b.uniform(0.8, 2.0) * z * t, half_y, half_y}, b.uniform(-0.2, 0.2), mat);
+  }
+  const int blocks = b.integer(2, 8);
+  for (int i = 0; i < blocks; ++i) {
+    const double z = b.uniform(1.0, 0.9 * wall_z), s = z * t * b.uniform(0.05, 0.25);
+    const Vec3 c{b.uniform(-0.9, 0.9) * z * t, b.uniform(-0.7, 0.7) * z * t, z};
+    const int mat = bands(0.05 * s, 0.3 * s);
+    b.box(c, {s * b.uniform(0.5, 1.5), s * b.uniform(0.5, 1.5), s * b.uniform(0.3, 1.0)},
+          b.uniform(-0.6, 0.6), mat);
+  }
+  random_lighting(b, rng, scene);
+  return scene;
+}
+
 // The road, its markings, pavements and verges (drawn by the ray tracer, not as boxes).
 void street_ground(Builder& b, GroundLayout& g) {
   g.height = b.uniform(1.3, 1.8);
@@ -400,6 +448,8 @@ Scene generate_scene(std::mt19937_64& rng, double fov, SceneFamily family) {
       return generate_objects(rng, fov);
     case SceneFamily::kRoom:
       return generate_room(rng, fov);
+    case SceneFamily::kShelves:
+      return generate_shelves(rng, fov);
     default:
       return generate_street(rng, fov);
   }

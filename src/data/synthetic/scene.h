@@ -19,6 +19,7 @@ enum class Pattern {
   kBricks,   // brick/paving courses with mortar
   kWindows,  // facade: wall noise with a grid of dark windows
   kChecker,
+  kBands,  // horizontal bands (blinds, courses, shelving): a function of the world's height
 };
 
 struct Material {
@@ -59,8 +60,9 @@ struct Scene {
 
 // What a scene looks like. Streets teach a domain; objects and rooms teach matching itself:
 // shapes of any size, texture and depth in front of a background (FlyingThings-like), and
-// interiors with plain walls, floors and furniture (the untextured surfaces real rooms have).
-enum class SceneFamily { kStreet, kObjects, kRoom };
+// interiors with plain walls, floors and furniture (the untextured surfaces real rooms have);
+// shelves the horizontal structure a horizontal pair cannot match (shelving, railings, blinds).
+enum class SceneFamily { kStreet, kObjects, kRoom, kShelves };
 
 // A random scene; `horizontal_fov` (radians) places the near objects inside the view.
 Scene generate_scene(std::mt19937_64& rng, double horizontal_fov,

@@ -105,6 +105,13 @@ Vec3 albedo(const Material& m, const Vec3& world_p, const Vec3& n, double footpr
       const double t = filtered_pulse(u + 0.3 * value_noise(p * 0.5, m.seed), 0.5, fp);
       return mix(m.colour_a, m.colour_b, t) * (0.9 + 0.2 * fractal_noise(p * 4, m.seed, fp * 4));
     }
+    case Pattern::kBands: {
+      // Bands along the world's y whatever the surface's orientation, of irregular widths (a
+      // noise along y shifts them by up to a band), a faint grain on them.
+      const double u = p.y + value_noise(Vec3{0.0, p.y * 0.35, 0.0}, m.seed);
+      const double t = filtered_pulse(u, 0.5, fp);
+      return mix(m.colour_a, m.colour_b, t) * (0.9 + 0.2 * fractal_noise(p * 4, m.seed, fp * 4));
+    }
     case Pattern::kChecker: {
       double u, v;
       surface_axes(p, n, u, v);
