@@ -136,6 +136,7 @@ tristereo_library(tristereo_methods
     infer/bundled_data.cpp
     infer/memory_estimate.cpp
     infer/disparity_method.cpp
+    infer/sample_matcher.cpp
   DEPS tristereo_data tristereo_classical tristereo_core)
 # Where the bundled weights and samples are when the tool or module runs from its build tree; an
 # installed one finds them in <prefix>/share/tristereo (infer/bundled_data.h: data_root).

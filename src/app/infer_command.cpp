@@ -627,7 +627,7 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
 }
 
 // An L-shaped rig's views and rig agree, and it runs where it can: one sample (--left, --top,
-// --right) without a calibration, by a classical method.
+// --right) without a calibration.
 void check_layout(const InferOptions& o, const RigGeometry* rig) {
   const bool l_shaped_rig = rig && rig->layout == RigLayout::kLShaped;
   if (o.top.empty()) {
@@ -652,11 +652,6 @@ void check_layout(const InferOptions& o, const RigGeometry* rig) {
   if (o.left.empty() || o.right.empty() || !o.list.empty() || !o.frames.empty() ||
       !o.video.empty() || !o.bag.empty() || o.stdin_requests) {
     throw Error("infer: --top runs one sample: give --left, --top and --right");
-  }
-  if (o.method == "net") {
-    throw Error(
-        "infer: the network matches in-line rigs; run an L-shaped rig with --method "
-        "tri-sgm (the default)");
   }
 }
 
@@ -771,7 +766,7 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
   cmd.add_option("--right", o.right, "Right image");
   cmd.add_option("--top", o.top,
                  "Top image of an L-shaped rig (above Left; in place of --middle): give a --rig "
-                 "with \"layout\": \"l-shaped\" (or --ratio b_LR / b_LT); tri-sgm matches it "
+                 "with \"layout\": \"l-shaped\" (or --ratio b_LR / b_LT); its pair is matched "
                  "along columns");
   cmd.add_option("--list", o.list, "list file of samples (paths relative to --root)");
   cmd.add_option("--frames", o.frames,

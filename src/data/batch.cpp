@@ -43,7 +43,8 @@ Batch make_batch(const std::vector<Sample>& samples) {
     if (s.has_ground_truth() != gt) throw Error("make_batch: ground truth in some samples only");
     if (s.hints.empty() == hints) throw Error("make_batch: hints in some samples only");
     l.push_back(image_to_tensor(s.left));
-    m.push_back(image_to_tensor(s.middle));
+    // The second pair's view: Middle, or an L-shaped rig's Top.
+    m.push_back(image_to_tensor(s.l_shaped() ? s.top : s.middle));
     r.push_back(image_to_tensor(s.right));
     if (gt) {
       d.push_back(map_to_tensor(s.disparity.value));

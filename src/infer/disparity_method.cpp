@@ -7,13 +7,13 @@
 #include <cmath>
 #include <vector>
 
-#include "classical/multi_view.h"
 #include "core/clock.h"
 #include "core/error.h"
 #include "core/image_limits.h"
 #include "core/threads.h"
 #include "infer/cost_network_file.h"
 #include "infer/memory_estimate.h"
+#include "infer/sample_matcher.h"
 
 namespace tristereo {
 
@@ -119,8 +119,7 @@ class TriSgmMethod : public DisparityMethod {
                     settings_.max_memory_mb, t);
     o.maxdisp = seed_.range(full);
     const auto t0 = std::chrono::steady_clock::now();
-    TriSgmResult r = s.l_shaped() ? multi_view_sgm(s.left, l_shaped_views(s, o), o)
-                                  : tri_sgm(s.left, s.narrow_view(), s.right, o);
+    TriSgmResult r = tri_sgm_on(s, o);
     if (t) t->network = t->total = seconds_since(t0);
     if (confidence) *confidence = r.confidence;
     seed_.remember(r.disparity);
@@ -128,14 +127,6 @@ class TriSgmMethod : public DisparityMethod {
   }
 
  private:
-  // Right on the row, Top on the column above (at d / ratio: a negative vertical share), as
-  // options.views names them.
-  static std::vector<MatchedView> l_shaped_views(const Sample& s, const TriSgmOptions& o) {
-    std::vector<MatchedView> v;
-    if (o.views != TriSgmViews::kNarrow) v.push_back({s.right, ViewAxis::kHorizontal, 1.0});
-    if (o.views != TriSgmViews::kWide) v.push_back({s.top, ViewAxis::kVertical, -1.0 / o.ratio});
-    return v;
-  }
   static std::string view_suffix(TriSgmViews v) {
     return v == TriSgmViews::kBoth ? "" : std::string("_") + tri_sgm_views_name(v);
   }

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "data/disparity_io.h"
 #include "data/proxy_labels.h"
+#include "infer/sample_matcher.h"
 
 namespace tristereo {
 
@@ -48,8 +49,7 @@ cv::Mat tri_sgm_hints(const Sample& sample, double ratio, int maxdisp, double mi
   o.maxdisp = maxdisp;
   o.ratio = ratio;
   o.threads = threads;
-  TriSgmResult r =
-      tri_sgm(sample.left, sample.narrow_view(), sample.right, o.matcher_options(sample.binocular));
+  TriSgmResult r = tri_sgm_on(sample, o.matcher_options(sample.binocular));
   cv::Mat hints = confident_pixels(r, min_confidence).value;
   if (full) *full = std::move(r);
   return hints;

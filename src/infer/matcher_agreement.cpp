@@ -8,6 +8,7 @@
 
 #include "classical/hole_fill.h"
 #include "core/error.h"
+#include "infer/sample_matcher.h"
 
 namespace tristereo {
 
@@ -178,7 +179,7 @@ cv::Mat agree_with_matcher(const Sample& sample, const cv::Mat& network, int max
   agreement.validate();
   if (!agreement.enabled()) return network.clone();
   const TriSgmOptions o = agreement_matcher_options(sample, maxdisp, ratio, threads);
-  const TriSgmResult r = tri_sgm(sample.left, sample.narrow_view(), sample.right, o);
+  const TriSgmResult r = tri_sgm_on(sample, o);
   return take_agreeing(network, r.disparity, agreement_for(sample, agreement), r.confidence,
                        network_confidence, sample.left);
 }

@@ -1,7 +1,5 @@
 #include "infer/network_method.h"
 
-#include "core/error.h"
-
 namespace tristereo {
 
 namespace {
@@ -13,11 +11,6 @@ class NetworkMethod : public DisparityMethod {
                         true),
         predictor_(std::move(predictor)) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
-    if (s.l_shaped()) {
-      throw Error(s.id +
-                  ": the network matches in-line rigs (Left, Middle, Right); run an "
-                  "L-shaped rig with --method tri-sgm");
-    }
     return predictor_->predict(s, t, confidence);
   }
 

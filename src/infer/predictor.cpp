@@ -18,6 +18,7 @@
 #include "data/batch.h"
 #include "infer/matcher_agreement.h"
 #include "infer/memory_estimate.h"
+#include "infer/sample_matcher.h"
 
 namespace tristereo {
 
@@ -121,15 +122,17 @@ cv::Mat Predictor::run_network(const Sample& sample, double scale, const cv::Mat
   const double ratio = ratio_of(sample);
   PrecisionScope scope(precision_);
   // In eval mode, whatever the net's mode.
+  // An L-shaped rig's Top stands in the batch's middle slot, its volume built along columns.
+  const RigLayout layout = sample.l_shaped() ? RigLayout::kLShaped : RigLayout::kInline;
   if (confidence) {
     const auto p =
         net.predict_with_confidence(b.left, b.middle, b.right, settings_.confidence_radius * scale,
-                                    settings_.estimate_radius, h, ratio);
+                                    settings_.estimate_radius, h, ratio, layout);
     *confidence = tensor_to_mat(p.confidence[0]);
     return tensor_to_mat(p.disparity[0]);
   }
   return tensor_to_mat(
-      net.predict(b.left, b.middle, b.right, settings_.estimate_radius, h, ratio)[0]);
+      net.predict(b.left, b.middle, b.right, settings_.estimate_radius, h, ratio, layout)[0]);
 }
 
 double Predictor::upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const {
@@ -173,9 +176,9 @@ TriSgmResult Predictor::matcher_before_network(const Sample& sample, cv::Mat* hi
   // The agreement's tri-sgm before the network where the hints did not run it: its disparity
   // decides the upscaling, so that the network runs once.
   if (matcher.disparity.empty() && settings_.agreement.enabled() && settings_.upscale_target > 0) {
-    matcher = tri_sgm(sample.left, sample.narrow_view(), sample.right,
-                      agreement_matcher_options(sample, static_cast<int>(net_->config().maxdisp),
-                                                ratio_of(sample), tool_threads()));
+    matcher = tri_sgm_on(sample,
+                         agreement_matcher_options(sample, static_cast<int>(net_->config().maxdisp),
+                                                   ratio_of(sample), tool_threads()));
   }
   return matcher;
 }
@@ -183,8 +186,8 @@ TriSgmResult Predictor::matcher_before_network(const Sample& sample, cv::Mat* hi
 cv::Mat Predictor::run_upscaled(const Sample& sample, double f, const cv::Mat& hints,
                                 cv::Mat* confidence, double* prepare) {
   Sample big = sample;
-  for (cv::Mat* view : {&big.left, &big.middle, &big.right}) {
-    cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
+  for (cv::Mat* view : {&big.left, &big.middle, &big.right, &big.top}) {
+    if (!view->empty()) cv::resize(*view, *view, cv::Size(), f, f, cv::INTER_CUBIC);
   }
   if (sample.binocular) big.make_pair();
   cv::Mat out;

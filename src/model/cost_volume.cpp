@@ -170,4 +170,17 @@ torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch
   return volume;
 }
 
+torch::Tensor vertical_correlation_volume(const torch::Tensor& ref, const torch::Tensor& target,
+                                          int64_t levels, int64_t groups, KernelPath path) {
+  if (ref.dim() != 4 || ref.sizes() != target.sizes()) {
+    throw Error("vertical_correlation_volume: expected two B x C x H x W features of one shape");
+  }
+  const auto turned = [](const torch::Tensor& f) { return f.transpose(2, 3).flip(3); };
+  const torch::Tensor volume =
+      groupwise_correlation_volume(turned(ref), turned(target), levels, groups, path);
+  // B x G x D x W x H back to B x G x D x H x W, in the layout the horizontal volume has.
+  return volume.flip(4).transpose(3, 4).contiguous(
+      path == KernelPath::kFast ? at::MemoryFormat::ChannelsLast3d : at::MemoryFormat::Contiguous);
+}
+
 }  // namespace tristereo

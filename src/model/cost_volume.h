@@ -14,4 +14,11 @@ namespace tristereo {
 torch::Tensor groupwise_correlation_volume(const torch::Tensor& ref, const torch::Tensor& target,
                                            int64_t levels, int64_t groups, KernelPath path);
 
+// The same for a vertical pair whose target camera stands above the reference (an L-shaped rig's
+// Top): the mean of ref(y, x) * target(y + d, x), cells with y + d >= H are 0. As the paper says,
+// both feature maps are turned by 90 degrees (transposed, then mirrored so that the target's
+// match lies at x - d), the horizontal volume is built and turned back.
+torch::Tensor vertical_correlation_volume(const torch::Tensor& ref, const torch::Tensor& target,
+                                          int64_t levels, int64_t groups, KernelPath path);
+
 }  // namespace tristereo

@@ -107,20 +107,25 @@ torch::Tensor TriStereoNetImpl::pre_hourglass(torch::Tensor volume) {
 }
 
 torch::Tensor TriStereoNetImpl::narrow_volume(const torch::Tensor& left_feat,
-                                              const torch::Tensor& middle_feat, double ratio) {
-  // Level d of the wide volume sees the narrow pair at d / r.
-  return align_disparity_axis(
-      groupwise_correlation_volume(left_feat, middle_feat, levels(), config_.groups, kernel_path()),
-      alignment(ratio), kernel_path());
+                                              const torch::Tensor& middle_feat, double ratio,
+                                              RigLayout layout) {
+  // Level d of the wide volume sees the narrow pair at d / r; an L-shaped rig's along columns.
+  const torch::Tensor volume = layout == RigLayout::kLShaped
+                                   ? vertical_correlation_volume(left_feat, middle_feat, levels(),
+                                                                 config_.groups, kernel_path())
+                                   : groupwise_correlation_volume(left_feat, middle_feat, levels(),
+                                                                  config_.groups, kernel_path());
+  return align_disparity_axis(volume, alignment(ratio), kernel_path());
 }
 
 std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
                                                      const torch::Tensor& middle,
                                                      const torch::Tensor& right,
-                                                     const torch::Tensor& hints, double ratio) {
+                                                     const torch::Tensor& hints, double ratio,
+                                                     RigLayout layout) {
   const int64_t height = left.size(2), width = left.size(3);
   std::vector<torch::Tensor> disparities;
-  for (const torch::Tensor& cost : head_costs(left, middle, right, hints, ratio)) {
+  for (const torch::Tensor& cost : head_costs(left, middle, right, hints, ratio, layout)) {
     disparities.push_back(regress_disparity(cost, config_.maxdisp, height, width, kernel_path()));
   }
   return disparities;
@@ -129,7 +134,8 @@ std::vector<torch::Tensor> TriStereoNetImpl::forward(const torch::Tensor& left,
 std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& left,
                                                         const torch::Tensor& middle,
                                                         const torch::Tensor& right,
-                                                        const torch::Tensor& hints, double ratio) {
+                                                        const torch::Tensor& hints, double ratio,
+                                                        RigLayout layout) {
   const int64_t height = left.size(2), width = left.size(3);
   if (height % 16 != 0 || width % 16 != 0) {
     throw Error("TriStereoNet::forward: image size " + std::to_string(height) + "x" +
@@ -144,7 +150,8 @@ std::vector<torch::Tensor> TriStereoNetImpl::head_costs(const torch::Tensor& lef
     if (use_middle) f_middle = feature_extraction_->forward(middle);
     if (use_right) f_right = feature_extraction_->forward(right);
   }
-  torch::Tensor narrow = use_middle ? narrow_volume(f_left, f_middle, ratio) : torch::Tensor();
+  torch::Tensor narrow =
+      use_middle ? narrow_volume(f_left, f_middle, ratio, layout) : torch::Tensor();
   torch::Tensor wide = use_right ? groupwise_correlation_volume(f_left, f_right, levels(),
                                                                 config_.groups, kernel_path())
                                  : torch::Tensor();
@@ -210,20 +217,25 @@ torch::Tensor normalize_imagenet(const torch::Tensor& images) {
 
 torch::Tensor TriStereoNetImpl::predict(const torch::Tensor& left, const torch::Tensor& middle,
                                         const torch::Tensor& right, double estimate_radius,
-                                        const torch::Tensor& hints, double ratio) {
-  return run_padded(left, middle, right, 0.0, estimate_radius, hints, ratio).disparity;
+                                        const torch::Tensor& hints, double ratio,
+                                        RigLayout layout) {
+  return run_padded(left, middle, right, 0.0, estimate_radius, hints, ratio, layout).disparity;
 }
 
 TriStereoNetImpl::Prediction TriStereoNetImpl::predict_with_confidence(
     const torch::Tensor& left, const torch::Tensor& middle, const torch::Tensor& right,
-    double radius, double estimate_radius, const torch::Tensor& hints, double ratio) {
+    double radius, double estimate_radius, const torch::Tensor& hints, double ratio,
+    RigLayout layout) {
   if (!(radius > 0)) throw Error("TriStereoNet: the confidence radius must be positive");
-  return run_padded(left, middle, right, radius, estimate_radius, hints, ratio);
+  return run_padded(left, middle, right, radius, estimate_radius, hints, ratio, layout);
 }
 
-TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(
-    const torch::Tensor& left, const torch::Tensor& middle, const torch::Tensor& right,
-    double radius, double estimate_radius, const torch::Tensor& hints, double ratio) {
+TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(const torch::Tensor& left,
+                                                          const torch::Tensor& middle,
+                                                          const torch::Tensor& right, double radius,
+                                                          double estimate_radius,
+                                                          const torch::Tensor& hints, double ratio,
+                                                          RigLayout layout) {
   if (!(estimate_radius >= 0)) throw Error("TriStereoNet: the estimate radius must be >= 0");
   for (const torch::Tensor* view : {&middle, &right}) {
     if (view->sizes() != left.sizes()) {
@@ -250,7 +262,8 @@ TriStereoNetImpl::Prediction TriStereoNetImpl::run_padded(
     if (batch_norm_statistics_ == BatchNormStatistics::kInput) own_statistics.emplace();
     const torch::Tensor padded_hints =
         hints.defined() ? torch::constant_pad_nd(hints, {0, pad_right, pad_top, 0}, 0.0) : hints;
-    cost = head_costs(prepare(left), prepare(middle), prepare(right), padded_hints, ratio).back();
+    cost = head_costs(prepare(left), prepare(middle), prepare(right), padded_hints, ratio, layout)
+               .back();
   }
   if (was_training) train();
   auto crop = [&](const torch::Tensor& t) {

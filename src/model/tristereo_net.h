@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include "core/rig.h"
 #include "core/variant.h"
 #include "model/batch_norm_statistics.h"
 #include "model/disparity_head.h"
@@ -31,10 +32,13 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   // (optional, B x H x W wide-scale px, 0 = none) guide both cost volumes (guide_volume); the
   // paper's network is the one without. `ratio`: the views' baseline ratio b_LR / b_LM in
   // [1, ModelConfig::kMaxRatio] (1: a stereo pair, M := R); 0: the config's. Geometry is an
-  // argument, not state: one network serves triples and pairs at once.
+  // argument, not state: one network serves triples and pairs at once. `layout` kLShaped: `middle`
+  // is an L-shaped rig's Top view (above Left, at b_LR / ratio), its cost volume built along the
+  // columns (vertical_correlation_volume, the paper's 90-degree turn) and aligned and fused as the
+  // Middle's; the same weights.
   std::vector<torch::Tensor> forward(const torch::Tensor& left, const torch::Tensor& middle,
                                      const torch::Tensor& right, const torch::Tensor& hints = {},
-                                     double ratio = 0);
+                                     double ratio = 0, RigLayout layout = RigLayout::kInline);
 
   // Inference on [0, 1] RGB images of any size: normalises, pads top and right to multiples of
   // 16, runs the final head without autograd and crops back. Returns B x H x W: the soft-argmin
@@ -42,7 +46,8 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   // (B x H x W at the images' size; padded here), `ratio` as forward's.
   torch::Tensor predict(const torch::Tensor& left, const torch::Tensor& middle,
                         const torch::Tensor& right, double estimate_radius = 0,
-                        const torch::Tensor& hints = {}, double ratio = 0);
+                        const torch::Tensor& hints = {}, double ratio = 0,
+                        RigLayout layout = RigLayout::kInline);
 
   // The binocular deployment: a stereo pair, the right image fed in place of the middle one,
   // at ratio 1.
@@ -60,7 +65,7 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   Prediction predict_with_confidence(const torch::Tensor& left, const torch::Tensor& middle,
                                      const torch::Tensor& right, double radius,
                                      double estimate_radius = 0, const torch::Tensor& hints = {},
-                                     double ratio = 0);
+                                     double ratio = 0, RigLayout layout = RigLayout::kInline);
 
   const ModelConfig& config() const { return config_; }
   // The rig's baseline ratio r = b_LR / b_LM that calls without one run at (and checkpoints
@@ -86,17 +91,17 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
   torch::Tensor alignment(double ratio) const;
   torch::Tensor pre_hourglass(torch::Tensor volume);
   torch::Tensor narrow_volume(const torch::Tensor& left_feat, const torch::Tensor& middle_feat,
-                              double ratio);
+                              double ratio, RigLayout layout);
   // The classifiers' costs (B x 1 x maxdisp/4 x H/4 x W/4): {classif1} in eval mode,
   // {classif0, classif1} in training; forward regresses them.
   std::vector<torch::Tensor> head_costs(const torch::Tensor& left, const torch::Tensor& middle,
                                         const torch::Tensor& right, const torch::Tensor& hints,
-                                        double ratio);
+                                        double ratio, RigLayout layout);
   // predict's padding and checks around head_costs, in eval mode without autograd; `radius`
   // > 0 adds the confidence, `estimate_radius` > 0 estimates near the mode.
   Prediction run_padded(const torch::Tensor& left, const torch::Tensor& middle,
                         const torch::Tensor& right, double radius, double estimate_radius,
-                        const torch::Tensor& hints, double ratio);
+                        const torch::Tensor& hints, double ratio, RigLayout layout);
 
   ModelConfig config_;
   BatchNormStatistics batch_norm_statistics_ = BatchNormStatistics::kRunning;

@@ -168,16 +168,22 @@ struct PythonPrediction {
 Sample sample_from_arrays(const py::array& left, const std::optional<py::array>& middle,
                           const py::array& right,
                           const std::function<double(double pixels)>& peak_bytes,
-                          double max_memory_mb, const char* what) {
+                          double max_memory_mb, const char* what,
+                          const std::optional<py::array>& top = std::nullopt) {
+  if (top && middle) {
+    throw py::value_error(std::string(what) +
+                          ": top is an L-shaped rig's view, middle an in-line rig's: give one");
+  }
   const cv::Size size = array_size(left, "left");
   for (const auto& [array, name] :
-       {std::pair{&right, "right"}, std::pair{middle ? &*middle : &left, "middle"}}) {
+       {std::pair{&right, "right"}, std::pair{middle ? &*middle : &left, "middle"},
+        std::pair{top ? &*top : &left, "top"}}) {
     if (array_size(*array, name) != size) {
       throw Error(fmt::format("left is {}x{}, {} is {}x{}: the views differ in size", size.width,
                               size.height, name, array->shape(1), array->shape(0)));
     }
   }
-  const double pixels = static_cast<double>(size.area()), views = middle ? 3 : 2;
+  const double pixels = static_cast<double>(size.area()), views = middle || top ? 3 : 2;
   check_memory(peak_bytes(pixels) + views * pixels * 3 * 2 * sizeof(float),
                memory_budget_bytes(max_memory_mb),
                fmt::format("{} on {}x{}", what, size.width, size.height),
@@ -188,6 +194,8 @@ Sample sample_from_arrays(const py::array& left, const std::optional<py::array>&
   s.right = view_from_array(right, "right");
   if (middle) {
     s.middle = view_from_array(*middle, "middle");
+  } else if (top) {
+    s.top = view_from_array(*top, "top");
   } else {
     s.make_pair();
   }
@@ -335,11 +343,12 @@ class PythonPredictor {
 
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
                            const py::array& right, const py::object& rig,
-                           const std::optional<py::array>& hints) {
+                           const std::optional<py::array>& hints,
+                           const std::optional<py::array>& top) {
     const int64_t range = maxdisp();
     Sample s = sample_from_arrays(
         left, middle, right, [&](double pixels) { return network_peak_bytes(pixels, range); },
-        settings_.max_memory_mb, "Predictor.predict");
+        settings_.max_memory_mb, "Predictor.predict", top);
     PredictorSettings settings = settings_;
     if (hints) {
       s.hints = map_from_array(*hints, "hints");
@@ -402,11 +411,12 @@ class PythonMatcher {
   }
 
   PythonPrediction match(const py::array& left, const std::optional<py::array>& middle,
-                         const py::array& right, const py::object& rig) {
+                         const py::array& right, const py::object& rig,
+                         const std::optional<py::array>& top) {
     const int range = static_cast<int>(std::ceil(settings_.range / 16)) * 16;
     const Sample s = sample_from_arrays(
         left, middle, right, [&](double pixels) { return settings_.peak_bytes(pixels, range); },
-        settings_.max_memory_mb, "Matcher.match");
+        settings_.max_memory_mb, "Matcher.match", top);
     const std::optional<RigGeometry> geometry = call_rig(rig, s.left.size());
     MethodSettings settings = settings_;
     if (geometry) settings.ratio = geometry->ratio();
@@ -644,8 +654,11 @@ void bind_predictor(py::module_& m) {
            kPredictorArguments)
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
+           py::arg("top") = py::none(),
            "images: H x W x 3 (RGB) or H x W arrays of uint8, uint16 or float in [0, 1]; without "
-           "middle, a stereo pair (ratio 1). rig: dict or rig.json path (gives the ratio and "
+           "middle, a stereo pair (ratio 1); top in middle's place: an L-shaped rig's Top view "
+           "(above left, at b_LR / ratio; its pair matched along columns). rig: dict or rig.json "
+           "path (gives the ratio and "
            "depth). hints: an H x W array of sparse disparities on the left view (wide scale, px; "
            "0 = none), e.g. a LiDAR projected into it, that guide the network. Runs without the "
            "GIL.")
@@ -679,8 +692,9 @@ void bind_matcher(py::module_& m) {
            "beside census; cost_model: bundled or a file of scripts/train_matching_cost.py) or "
            "census")
       .def("match", &PythonMatcher::match, py::arg("left"), py::arg("middle") = py::none(),
-           py::arg("right"), py::arg("rig") = py::none(),
-           "images as Predictor.predict takes them; without middle, a stereo pair (its one pair). "
+           py::arg("right"), py::arg("rig") = py::none(), py::arg("top") = py::none(),
+           "images as Predictor.predict takes them; without middle, a stereo pair (its one pair); "
+           "top in middle's place: an L-shaped rig's Top view. "
            "rig: dict or rig.json path (gives the ratio and depth). Returns a Prediction "
            "(confidence None for sgbm). Runs without the GIL.")
       .def("match_views", &PythonMatcher::match_views, py::arg("reference"), py::arg("views"),

@@ -512,7 +512,11 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
   refused(left + right + rig, "is L-shaped: give its Top view with --top");
   refused(left + top + " --middle " + dir.file("s/Top/000000.png") + right,
           "--top is an L-shaped rig's view, --middle an in-line rig's: give one");
-  refused(" --method net" + left + top + right + rig, "the network matches in-line rigs");
+  // The network turns the vertical pair's features by 90 degrees; the same weights.
+  const Result net = run_cli(
+      "infer --method net" + left + top + right + rig + gt + " --out " + dir.file("n"), dir);
+  ASSERT_EQ(net.status, 0) << net.output;
+  EXPECT_LT(printed_epe(net.output), 100) << net.output;
   refused(" --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + top,
           "--top runs one sample");
   refused(" --method sgbm" + left + top + right + rig, "(--pair wide)");

@@ -125,7 +125,7 @@ TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
   m.range = -1;
   EXPECT_THROW(classical(m), Error);
   m.range = 32;
-  m.ratio = 0.5;
+  m.ratio = 0.05;  // below 1 is an L-shaped rig's Top farther than Right, down to 1/16
   EXPECT_THROW(classical(m), Error);
 }
 

@@ -39,6 +39,34 @@ TEST_P(CostVolumeOnPath, MatchesNaiveLoop) {
           }
 }
 
+// An L-shaped rig's vertical pair: the target camera above the reference sees it at y + d.
+TEST_P(CostVolumeOnPath, VerticalVolumeMatchesNaiveLoopAlongColumns) {
+  torch::manual_seed(2);
+  const int64_t b = 1, c = 8, h = 10, w = 5, groups = 2, levels = 7;
+  torch::Tensor ref = torch::randn({b, c, h, w}, torch::kFloat64);
+  torch::Tensor top = torch::randn({b, c, h, w}, torch::kFloat64);
+  torch::Tensor vol = vertical_correlation_volume(ref, top, levels, groups, GetParam());
+  EXPECT_EQ(vol.is_contiguous(at::MemoryFormat::ChannelsLast3d), GetParam() == KernelPath::kFast);
+  ASSERT_EQ(vol.sizes(), (std::vector<int64_t>{b, groups, levels, h, w}));
+  auto r = ref.accessor<double, 4>();
+  auto t = top.accessor<double, 4>();
+  auto v = vol.accessor<double, 5>();
+  const int64_t per = c / groups;
+  for (int64_t g = 0; g < groups; ++g)
+    for (int64_t d = 0; d < levels; ++d)
+      for (int64_t y = 0; y < h; ++y)
+        for (int64_t x = 0; x < w; ++x) {
+          double expected = 0;
+          if (y + d < h) {
+            for (int64_t k = g * per; k < (g + 1) * per; ++k)
+              expected += r[0][k][y][x] * t[0][k][y + d][x];
+            expected /= per;
+          }
+          ASSERT_NEAR(v[0][g][d][y][x], expected, 1e-12)
+              << "g=" << g << " d=" << d << " y=" << y << " x=" << x;
+        }
+}
+
 INSTANTIATE_TEST_SUITE_P(BothHalves, CostVolumeOnPath,
                          ::testing::Values(KernelPath::kReference, KernelPath::kFast),
                          [](const auto& info) {

@@ -388,6 +388,14 @@ mt = unfilled.match_views(t(views['left']), [(t(views['right']), 'vertical', 1.0
                                         (t(views['middle']), 'vertical', 0.5)])
 check(np.array_equal(mt.disparity.T, rh.disparity) and (rh.disparity == 0).any(),
       'Matcher.match_views: vertical views of the transposed images give the transposed map')
+lt = tri.match(views['left'], right=views['right'], top=views['middle'])
+lv = tri.match_views(views['left'], [(views['right'], 'horizontal', 1.0),
+                                     (views['middle'], 'vertical', -0.5)])
+check(np.array_equal(lt.disparity, lv.disparity) and not np.array_equal(lt.disparity, rt.disparity),
+      'Matcher.match(top=...): the L-shaped rig, Top along columns at d / ratio')
+check(raises(ValueError, 'give one', lambda: tri.match(
+          views['left'], views['middle'], views['right'], top=views['middle'])),
+      'Matcher.match: top and middle both given is refused')
 check(raises(tristereo.Error, 'view 2: its share', lambda: tri.match_views(
           views['left'], [(views['right'], 'horizontal', 1.0), (views['middle'], 'vertical', 0)])),
       'Matcher.match_views: a zero share names the view')

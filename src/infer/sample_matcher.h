@@ -1,0 +1,16 @@
+#pragma once
+
+// tri-sgm on a sample's views as its rig stands: the in-line triple (or a stereo pair's one pair),
+// or an L-shaped rig's Right on the row and Top on the column (classical/multi_view.h). The one
+// place the layout decides how the classical matcher sees a sample.
+
+#include "classical/tri_sgm.h"
+#include "data/sample.h"
+
+namespace tristereo {
+
+// options.views names the pairs (both; wide: L-R; narrow: L-M or L-T), options.ratio the second
+// pair's baseline b_LR / b_LM or b_LR / b_LT.
+TriSgmResult tri_sgm_on(const Sample& sample, const TriSgmOptions& options);
+
+}  // namespace tristereo
