@@ -2,14 +2,16 @@
 
     PYTHONPATH=build/python /usr/bin/python3 bench/l_shaped_accuracy.py [--binary build/tristereo]
         [--count 20] [--family shelves] [--seed 7001] [--size 512x384] [--baseline 0.386]
-        [--ratio 2] [--cost learned|census]
+        [--ratio 2] [--cost learned|census] [--network]
 
 Renders the same scenes twice with `tristereo synth` (same seed: the same scenes and noise
 draws), once L-shaped (Top above Left at b_LR / ratio) and once in line (Middle at b_LR / ratio),
 then matches with multi-view tri-sgm: the L-R pair, the vertical L-T pair, the L-shaped triple,
 the in-line L-M pair and the in-line triple, all over the same pixels and range (the next
 multiple of 16 above 1.1 times the largest disparity of the set), holes filled alike. EPE and D1
-over the pixels with ground truth, as tristereo eval measures them.
+over the pixels with ground truth, as tristereo eval measures them. --network adds the bundled
+network (tristereo.Predictor(), as infer --method net runs it) on the L-R pair, the L-shaped and
+the in-line triple.
 """
 import argparse
 import math
@@ -49,6 +51,7 @@ def main():
     parser.add_argument("--ratio", type=float, default=2.0)
     parser.add_argument("--cost", choices=["learned", "census"], default="learned")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--network", action="store_true")
     a = parser.parse_args()
     work = tempfile.mkdtemp(prefix="l_shaped_")
     render(a.binary, os.path.join(work, "l"), "l-shaped", a)
@@ -66,6 +69,17 @@ def main():
         ("in-line L-M pair", lambda v: [(v["M"], "horizontal", s)]),
         ("in-line (L, M, R)", lambda v: [(v["R"], "horizontal", 1.0), (v["M"], "horizontal", s)]),
     ]
+    if a.network:
+        net = tristereo.Predictor(maxdisp=maxdisp, threads=a.threads)
+        rig_l = {"layout": "l-shaped", "focal_px": 1.0, "baseline_lt": a.baseline / a.ratio,
+                 "baseline_lr": a.baseline, "cx": 0, "cy": 0}
+        rig_i = {"focal_px": 1.0, "baseline_lm": a.baseline / a.ratio, "baseline_lr": a.baseline,
+                 "cx": 0, "cy": 0}
+        rigs += [
+            ("network L-R pair", lambda v: net.predict(v["L"], right=v["R"])),
+            ("network L-shaped", lambda v: net.predict(v["L"], right=v["R"], top=v["T"], rig=rig_l)),
+            ("network in-line", lambda v: net.predict(v["L"], v["M"], v["R"], rig=rig_i)),
+        ]
     scores = {name: [] for name, _ in rigs}
     seconds = {name: 0.0 for name, _ in rigs}
     for n, gt in zip(names, truths):
@@ -76,7 +90,7 @@ def main():
         assert np.array_equal(v["L"], read_png(os.path.join(work, "i", "Left", n)))
         for name, views in rigs:
             start = time.monotonic()
-            p = matcher.match_views(v["L"], views(v))
+            p = views(v) if name.startswith("network") else matcher.match_views(v["L"], views(v))
             seconds[name] += time.monotonic() - start
             m = tristereo.metrics(p.disparity, gt, valid=(gt > 0).astype(np.float32),
                                   maxdisp=maxdisp)
