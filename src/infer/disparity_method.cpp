@@ -115,8 +115,10 @@ class TriSgmMethod : public DisparityMethod {
     const int full = classical_range(s, settings_.range);
     o.threads = tool_threads();
     // The whole range's memory, so that a stream that widens its range later still fits.
-    check_classical("tri-sgm", full, settings_.peak_bytes(s.left.size().area(), full), s,
-                    settings_.max_memory_mb, t);
+    check_classical("tri-sgm", full,
+                    settings_.peak_bytes(s.left.size().area(), full,
+                                         s.l_shaped() ? RigLayout::kLShaped : RigLayout::kInline),
+                    s, settings_.max_memory_mb, t);
     o.maxdisp = seed_.range(full);
     const auto t0 = std::chrono::steady_clock::now();
     TriSgmResult r = tri_sgm_on(s, o);
@@ -156,10 +158,15 @@ void MethodSettings::validate() const {
   if (method == "tri-sgm") tri_sgm.validate();
 }
 
-double MethodSettings::peak_bytes(double pixels, int full) const {
+double MethodSettings::peak_bytes(double pixels, int full, RigLayout layout) const {
   if (method == "sgbm") return sgbm_peak_bytes(pixels, full);
   const bool learned = tri_sgm.cost == TriSgmCost::kLearned && tri_sgm.cost_network;
-  return tri_sgm_peak_bytes(pixels, full, learned ? tri_sgm.cost_network->channels() : 0);
+  const int channels = learned ? tri_sgm.cost_network->channels() : 0;
+  // An L-shaped rig's Right and Top through the multi-view matcher (tri_sgm_on).
+  if (layout == RigLayout::kLShaped) {
+    return multi_view_peak_bytes(pixels, full, {1.0, 1.0 / ratio}, channels);
+  }
+  return tri_sgm_peak_bytes(pixels, full, channels);
 }
 
 int classical_range(const Sample& sample, double range, double share) {

@@ -13,6 +13,7 @@
 
 #include "classical/sgbm.h"
 #include "classical/tri_sgm.h"
+#include "core/rig.h"
 #include "data/sample.h"
 #include "infer/predict_times.h"
 
@@ -44,8 +45,9 @@ struct MethodSettings {
 
   void validate() const;  // throws Error naming the bad field
   // A classical method's estimated peak (infer/memory_estimate.h) on `pixels` at a wide-scale
-  // `range`: tri-sgm's with its learned cost's features where it has one.
-  double peak_bytes(double pixels, int range) const;
+  // `range`: tri-sgm's with its learned cost's features where it has one, an L-shaped rig's with
+  // its vertical pair's costs.
+  double peak_bytes(double pixels, int range, RigLayout layout = RigLayout::kInline) const;
 };
 
 class DisparityMethod {

@@ -129,6 +129,16 @@ TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
   EXPECT_THROW(classical(m), Error);
 }
 
+// An L-shaped rig's estimate counts its two pairs' whole-shift costs (a byte per pixel and shift).
+TEST(DisparityMethod, AnLShapedRigsEstimateCountsItsPairsShiftCosts) {
+  MethodSettings m;
+  m.method = "tri-sgm";
+  m.ratio = 2;
+  const double in_line = m.peak_bytes(1e6, 128),
+               l_shaped = m.peak_bytes(1e6, 128, RigLayout::kLShaped);
+  EXPECT_NEAR(l_shaped - in_line, 1e6 * ((128 + 3) + (64 + 3)), 1);
+}
+
 TEST(DisparityMethod, ASeededRangeCoversThePreviousFramesDisparitiesWithAMargin) {
   cv::Mat d(50, 40, CV_32F);
   for (int y = 0; y < d.rows; ++y) {
