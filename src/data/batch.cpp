@@ -42,6 +42,10 @@ Batch make_batch(const std::vector<Sample>& samples) {
     }
     if (s.has_ground_truth() != gt) throw Error("make_batch: ground truth in some samples only");
     if (s.hints.empty() == hints) throw Error("make_batch: hints in some samples only");
+    if (s.l_shaped() != samples.front().l_shaped()) {
+      throw Error("make_batch: samples '" + samples.front().id + "' and '" + s.id +
+                  "' come from rigs of two layouts");
+    }
     l.push_back(image_to_tensor(s.left));
     // The second pair's view: Middle, or an L-shaped rig's Top.
     m.push_back(image_to_tensor(s.l_shaped() ? s.top : s.middle));
@@ -52,7 +56,8 @@ Batch make_batch(const std::vector<Sample>& samples) {
     }
     if (hints) h.push_back(map_to_tensor(s.hints));
   }
-  Batch b{torch::stack(l), torch::stack(m), torch::stack(r), {}, {}, {}};
+  Batch b{
+      torch::stack(l), torch::stack(m), torch::stack(r), samples.front().l_shaped(), {}, {}, {}};
   if (gt) {
     b.disparity = torch::stack(d);
     b.valid = torch::stack(v);

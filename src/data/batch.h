@@ -13,7 +13,8 @@ namespace tristereo {
 // and valid (bool) B x H x W, undefined when the samples have no ground truth; hints B x H x W
 // (Sample::hints), undefined when the samples have none.
 struct Batch {
-  torch::Tensor left, middle, right;
+  torch::Tensor left, middle, right;  // middle: an L-shaped rig's Top where l_shaped
+  bool l_shaped = false;
   torch::Tensor disparity, valid;
   torch::Tensor hints;
   bool has_ground_truth() const { return disparity.defined(); }
@@ -26,7 +27,8 @@ torch::Tensor map_to_tensor(const cv::Mat& map);
 // H x W float tensor -> CV_32FC1 (a copy).
 cv::Mat tensor_to_mat(const torch::Tensor& map);
 
-// All samples must share one size, and all or none have ground truth, and all or none hints.
+// All samples must share one size and layout, and all or none have ground truth, and all or none
+// hints.
 Batch make_batch(const std::vector<Sample>& samples);
 
 }  // namespace tristereo

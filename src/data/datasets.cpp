@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/rig.h"
 #include "data/image_codec.h"
 #include "data/image_io.h"
 #include "data/list_file.h"
@@ -23,8 +24,9 @@ namespace {
 struct SampleFiles {
   std::string id;
   std::string origin;  // "list.txt:12" or the set folder, for error messages
-  std::string left, middle, right, disparity;
+  std::string left, middle, right, disparity;  // middle: an L-shaped rig's Top
   bool binocular = false;
+  bool l_shaped = false;
   PixelScaling scaling = PixelScaling::kFullRange;
   DisparityEncoding encoding = DisparityEncoding::kAuto;
   double disparity_scale = 1.0;
@@ -49,13 +51,13 @@ Sample read_views(const std::string& id, const std::string& left, const std::str
 }
 
 Sample read_l_shaped_views(const std::string& id, const std::string& left, const std::string& top,
-                           const std::string& right) {
+                           const std::string& right, PixelScaling scaling) {
   Sample s;
   s.id = id;
-  s.left = read_image(left);
-  s.right = read_image(right);
+  s.left = read_image(left, scaling);
+  s.right = read_image(right, scaling);
   check_same_size(s.left, left, s.right, right);
-  s.top = read_image(top);
+  s.top = read_image(top, scaling);
   check_same_size(s.left, left, s.top, top);
   return s;
 }
@@ -64,7 +66,9 @@ namespace {
 
 Sample load(const SampleFiles& f) {
   try {
-    Sample s = read_views(f.id, f.left, f.binocular ? std::string() : f.middle, f.right, f.scaling);
+    Sample s = f.l_shaped ? read_l_shaped_views(f.id, f.left, f.middle, f.right, f.scaling)
+                          : read_views(f.id, f.left, f.binocular ? std::string() : f.middle,
+                                       f.right, f.scaling);
     if (!f.disparity.empty()) {
       s.disparity = read_disparity(f.disparity, f.encoding, f.disparity_scale);
       check_same_size(s.left, f.left, s.disparity.value, f.disparity);
@@ -124,9 +128,15 @@ SampleFiles list_line_files(const std::string& root, const std::string& list, co
 }  // namespace
 
 std::unique_ptr<Dataset> make_carla_dataset(const std::string& root, const std::string& list) {
+  // An L-shaped rig's dataset (tristereo synth --layout l-shaped) says so in its rig.json: its
+  // lines' second view is Top.
+  const fs::path rig = fs::path(root) / "rig.json";
+  const bool l_shaped = fs::exists(rig) && read_rig(rig.string()).layout == RigLayout::kLShaped;
   std::vector<SampleFiles> files;
-  for (const ListEntry& e : read_list_file(list, 3, 4, "Left Middle Right [Disparity]")) {
+  for (const ListEntry& e : read_list_file(
+           list, 3, 4, l_shaped ? "Left Top Right [Disparity]" : "Left Middle Right [Disparity]")) {
     files.push_back(list_line_files(root, list, e, 3));
+    files.back().l_shaped = l_shaped;
   }
   return std::make_unique<FileDataset>("carla", std::move(files), cv::Size(960, 512));
 }

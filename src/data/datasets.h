@@ -62,7 +62,8 @@ Sample read_views(const std::string& id, const std::string& left, const std::str
                   const std::string& right, PixelScaling scaling = PixelScaling::kFullRange);
 // An L-shaped rig's views (Top above Left, Right on its row); the same errors.
 Sample read_l_shaped_views(const std::string& id, const std::string& left, const std::string& top,
-                           const std::string& right);
+                           const std::string& right,
+                           PixelScaling scaling = PixelScaling::kFullRange);
 
 // Builds the dataset `options.kind` names; throws Error listing the kinds otherwise.
 std::unique_ptr<Dataset> make_dataset(const DatasetOptions& options);

@@ -460,6 +460,12 @@ double Trainer::train_step(const StageConfig& st, const Dataset& data,
         position_.batch * global + (static_cast<int64_t>(a) * world + rank) * st.batch;
     bool pair = false;
     const Batch b = micro_batch(data, st, config_.model, order, epoch_seed, first_slot, pair);
+    if (b.l_shaped) {
+      // Its losses (the photometric warp of the second view) are the in-line rig's.
+      throw Error(
+          "train: an L-shaped rig's samples: training takes in-line rigs (Left, Middle, "
+          "Right); the network runs L-shaped rigs with in-line weights");
+    }
     const double ratio = run_ratio(pair, config_.model.ratio);
     LossConfig loss = st.loss;
     if (pair) loss.ratio = ratio;

@@ -504,6 +504,19 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
   ASSERT_EQ(pair.status, 0) << pair.output;
   EXPECT_LT(printed_epe(l_shaped.output), 0.8 * printed_epe(pair.output))
       << l_shaped.output << pair.output;
+  // eval reads the dataset as L-shaped (its rig.json): both pairs beat the wide one alone.
+  const Result eval = run_cli("eval --method tri-sgm --ratio 2 --dataset carla --root " +
+                                  dir.file("s") + " --list " + dir.file("s/train.txt"),
+                              dir);
+  ASSERT_EQ(eval.status, 0) << eval.output;
+  const size_t at = eval.output.find("EPE tri_sgm ");
+  ASSERT_NE(at, std::string::npos) << eval.output;
+  std::istringstream scores(eval.output.substr(at + 12));
+  double both = 0, wide = 0;
+  std::string name;
+  scores >> both >> name >> wide;
+  EXPECT_EQ(name, "tri_sgm_wide");
+  EXPECT_LT(both, 0.8 * wide) << eval.output;
   const auto refused = [&](const std::string& args, const std::string& message) {
     const Result r = run_cli("infer" + args + " --out " + dir.file("x"), dir);
     EXPECT_NE(r.status, 0) << args;

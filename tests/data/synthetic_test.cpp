@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "data/batch.h"
 #include "data/data_test_util.h"
 #include "data/datasets.h"
 #include "test_util.h"
@@ -220,6 +221,38 @@ TEST(Synthetic, AnLShapedRigsTopViewWarpsOntoLeftAlongColumns) {
                 0.015);
     }
   }
+}
+
+// A written L-shaped dataset reads back as L-shaped samples (its rig.json says so): Top in the
+// batch's second slot, and a batch of two layouts refused.
+TEST(Synthetic, AnLShapedDatasetReadsBackAsLShapedSamples) {
+  testing::TempDir dir;
+  SynthOptions o = small_options();
+  o.layout = RigLayout::kLShaped;
+  o.split = 1;
+  write_synthetic_dataset(o, dir.file("l"), 1, false);
+  o.layout = RigLayout::kInline;
+  write_synthetic_dataset(o, dir.file("i"), 1, false);
+  const Sample l = make_carla_dataset(dir.file("l"), dir.file("l/train.txt"))->get(0);
+  const Sample i = make_carla_dataset(dir.file("i"), dir.file("i/train.txt"))->get(0);
+  ASSERT_TRUE(l.l_shaped() && l.middle.empty());
+  EXPECT_FALSE(i.l_shaped());
+  EXPECT_EQ(cv::norm(l.left, i.left, cv::NORM_INF), 0);
+  const SyntheticSample rendered = render_synthetic_sample(
+      [&] {
+        SynthOptions r = o;
+        r.layout = RigLayout::kLShaped;
+        return r;
+      }(),
+      0, 1);
+  EXPECT_LT(cv::norm(l.top, rendered.sample.top, cv::NORM_INF), 1.0 / 255 + 1e-6);
+  const Batch b = make_batch({l});
+  EXPECT_TRUE(b.l_shaped);
+  EXPECT_FALSE(make_batch({i}).l_shaped);
+  EXPECT_NE(testing::thrown_message([&] {
+              make_batch({l, i});
+            }).find("two layouts"),
+            std::string::npos);
 }
 
 TEST(Synthetic, BadOptionsAreRefused) {
