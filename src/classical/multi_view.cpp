@@ -328,6 +328,121 @@ std::vector<int> sampled_shifts(double share, int dn, std::vector<int>& frac) {
   return k0;
 }
 
+// What a pair's cost is made of: census and its weight beside the learned cost, the learned
+// cost's scale, the Birchfield-Tomasi terms. The pair's weights where one view is matched, the
+// triple's otherwise.
+struct CostTerms {
+  bool learned;
+  int census16;
+  float scale;
+  TermWeights tw;
+};
+
+CostTerms cost_terms(const TriSgmOptions& o, int views) {
+  const TriSgmViews kind = views == 1 ? TriSgmViews::kWide : TriSgmViews::kBoth;
+  const bool learned = o.cost == TriSgmCost::kLearned;
+  return {learned,
+          learned ? static_cast<int>(std::lround(16 * o.census_weight_for(kind))) : 16,
+          static_cast<float>(o.scale_for(kind)),
+          {static_cast<int>(std::lround(16 * o.intensity_weight)), o.intensity_cap,
+           static_cast<int>(std::lround(16 * o.gradient_weight)), o.gradient_cap}};
+}
+
+// Every view's whole-shift costs, in `order`, with the shifts and fractions each d reads.
+std::vector<ViewCosts> all_view_costs(const cv::Mat& reference,
+                                      const std::vector<MatchedView>& views,
+                                      const std::vector<int>& order, const CostTerms& t,
+                                      const TriSgmOptions& o) {
+  const bool gradient = t.tw.gradient16 > 0;
+  const Upright ref = upright_descriptors(reference, t.census16 > 0, t.learned, o);
+  // The reference's descriptors in each frame a view asks for, made once.
+  std::array<std::optional<Descriptors>, 4> ref_in;
+  std::vector<ViewCosts> vc(order.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    const MatchedView& v = views[order[i]];
+    CV_Assert(v.image.type() == CV_8UC1);
+    const Orientation orientation = orientation_of(v);
+    auto& r = ref_in[orientation.index()];
+    if (!r) r = oriented_descriptors(ref, orientation, gradient);
+    const Descriptors view = oriented_descriptors(
+        upright_descriptors(v.image, t.census16 > 0, t.learned, o), orientation, gradient);
+    ViewCosts& c = vc[i];
+    c.k0 = sampled_shifts(v.share, o.maxdisp, c.frac);
+    for (const int f : c.frac) c.weights.push_back(cubic_weights(f));
+    // The cubic reads up to k0 + 2; a shift of the whole row or more leaves it everywhere.
+    const int shifts = std::min(c.k0.back() + 3, r->grey.cols + 1);
+    c.costs = shift_costs(*r, view, orientation, shifts, t.census16, t.scale, t.tw, o.threads);
+  }
+  return vc;
+}
+
+// Row y's matching cost (w x dn, d fastest) from the views' costs, the first `horizontal` of them
+// on the horizontal axis.
+void combine_views(const std::vector<ViewCosts>& vc, int horizontal, int y, int w, int dn,
+                   int penalty, uint8_t* out) {
+  const int m = static_cast<int>(vc.size());
+  const bool two_axes = horizontal > 0 && horizontal < m;
+  std::vector<int16_t> c(size_t(m) * w);
+  std::vector<int32_t> sum(w);
+  std::vector<uint8_t> rows(size_t(dn) * w), h(two_axes ? w : 0), v(two_axes ? w : 0);
+  for (int d = 0; d < dn; ++d) {
+    for (int i = 0; i < m; ++i) {
+      const ViewCosts& view = vc[i];
+      const int k = view.k0[d];
+      interpolate_row(view.costs.row(y, std::max(0, k - 1)), view.costs.row(y, k),
+                      view.costs.row(y, k + 1), view.costs.row(y, k + 2), view.frac[d],
+                      view.weights[d], w, &c[size_t(i) * w]);
+    }
+    uint8_t* row = &rows[size_t(d) * w];
+    if (!two_axes) {
+      combine_row(c.data(), m, w, penalty, sum.data(), row);
+      continue;
+    }
+    int16_t* vertical = &c[size_t(horizontal) * w];
+    combine_row(c.data(), horizontal, w, penalty, sum.data(), h.data());
+    combine_row(vertical, m - horizontal, w, penalty, sum.data(), v.data());
+    combine_axes_row(h.data(), c.data(), v.data(), vertical, w, row);
+  }
+  transpose_into(rows.data(), dn, w, out);
+}
+
+// The problem turned so that a view lies right of the reference (the left-right check's view):
+// transposed where no view is horizontal, then mirrored where none lies to the right; the grey
+// views in that frame, and the share of the nearest view to the right.
+struct TurnedViews {
+  Orientation whole;
+  std::vector<MatchedView> views;
+  double lr_share = 0;
+};
+
+cv::Mat grey_of(const cv::Mat& m) { return tri_sgm_images(m, cv::Mat(), cv::Mat()).left; }
+
+TurnedViews turned_views(const std::vector<MatchedView>& views) {
+  TurnedViews t;
+  t.whole.transposed = std::none_of(views.begin(), views.end(), [](const MatchedView& v) {
+    return v.axis == ViewAxis::kHorizontal;
+  });
+  for (const MatchedView& v : views) {
+    t.views.push_back({oriented(grey_of(v.image), t.whole),
+                       t.whole.transposed ? ViewAxis::kHorizontal : v.axis, v.share});
+  }
+  t.whole.mirrored = std::none_of(t.views.begin(), t.views.end(), [](const MatchedView& v) {
+    return v.axis == ViewAxis::kHorizontal && v.share > 0;
+  });
+  for (MatchedView& v : t.views) {
+    if (t.whole.mirrored) {
+      cv::Mat mirrored;  // not in place: the grey image may be the caller's own
+      cv::flip(v.image, mirrored, 1);
+      v.image = mirrored;
+      if (v.axis == ViewAxis::kHorizontal) v.share = -v.share;
+    }
+    if (v.axis == ViewAxis::kHorizontal && v.share > 0) {
+      t.lr_share = t.lr_share == 0 ? v.share : std::min(t.lr_share, v.share);
+    }
+  }
+  return t;
+}
+
 }  // namespace
 
 Volume<uint8_t> multi_view_cost(const cv::Mat& reference, const std::vector<MatchedView>& views,
@@ -337,68 +452,19 @@ Volume<uint8_t> multi_view_cost(const cv::Mat& reference, const std::vector<Matc
   checked.validate();
   check_matched_views(views, reference.size());
   CV_Assert(reference.type() == CV_8UC1);
-  const int h = reference.rows, w = reference.cols, dn = o.maxdisp, m = int(views.size());
-  // The pair's weights where one view is matched, the triple's otherwise.
-  const TriSgmViews kind = m == 1 ? TriSgmViews::kWide : TriSgmViews::kBoth;
-  const bool learned = o.cost == TriSgmCost::kLearned;
-  const int census16 = learned ? static_cast<int>(std::lround(16 * o.census_weight_for(kind))) : 16;
-  const float scale = static_cast<float>(o.scale_for(kind));
-  const TermWeights tw{static_cast<int>(std::lround(16 * o.intensity_weight)), o.intensity_cap,
-                       static_cast<int>(std::lround(16 * o.gradient_weight)), o.gradient_cap};
-  const Upright ref = upright_descriptors(reference, census16 > 0, learned, o);
-  // The reference's descriptors in each frame a view asks for, made once.
-  std::array<std::optional<Descriptors>, 4> ref_in;
+  const int h = reference.rows, w = reference.cols, m = static_cast<int>(views.size());
   // The horizontal views first, then the vertical ones: each axis's rows side by side.
   std::vector<int> order(m);
   for (int v = 0; v < m; ++v) order[v] = v;
   std::stable_partition(order.begin(), order.end(),
                         [&](int v) { return views[v].axis == ViewAxis::kHorizontal; });
-  const int mh = static_cast<int>(std::count_if(
+  const int horizontal = static_cast<int>(std::count_if(
       views.begin(), views.end(), [](const auto& v) { return v.axis == ViewAxis::kHorizontal; }));
-  std::vector<ViewCosts> vc(m);
-  for (int i = 0; i < m; ++i) {
-    const int v = order[i];
-    CV_Assert(views[v].image.type() == CV_8UC1);
-    const Orientation orientation = orientation_of(views[v]);
-    auto& r = ref_in[orientation.index()];
-    if (!r) r = oriented_descriptors(ref, orientation, tw.gradient16 > 0);
-    const Descriptors view =
-        oriented_descriptors(upright_descriptors(views[v].image, census16 > 0, learned, o),
-                             orientation, tw.gradient16 > 0);
-    ViewCosts& c = vc[i];
-    c.k0 = sampled_shifts(views[v].share, dn, c.frac);
-    for (const int f : c.frac) c.weights.push_back(cubic_weights(f));
-    // The cubic reads up to k0 + 2; a shift of the whole row or more leaves it everywhere.
-    const int shifts = std::min(c.k0.back() + 3, r->grey.cols + 1);
-    c.costs = shift_costs(*r, view, orientation, shifts, census16, scale, tw, o.threads);
-  }
-  Volume<uint8_t> cost(h, w, dn, /*zeroed=*/false);  // every cell is written below
-  parallel_for(h, o.threads, [&](int64_t yy) {
-    const int y = static_cast<int>(yy);
-    std::vector<int16_t> c(size_t(m) * w);
-    std::vector<int32_t> sum(w);
-    const bool two_axes = mh > 0 && mh < m;
-    std::vector<uint8_t> rows(size_t(dn) * w), horizontal(two_axes ? w : 0),
-        vertical(two_axes ? w : 0);
-    for (int d = 0; d < dn; ++d) {
-      for (int v = 0; v < m; ++v) {
-        const ViewCosts& view = vc[v];
-        const int k = view.k0[d];
-        interpolate_row(view.costs.row(y, std::max(0, k - 1)), view.costs.row(y, k),
-                        view.costs.row(y, k + 1), view.costs.row(y, k + 2), view.frac[d],
-                        view.weights[d], w, &c[size_t(v) * w]);
-      }
-      uint8_t* out = &rows[size_t(d) * w];
-      if (!two_axes) {
-        combine_row(c.data(), m, w, o.occlusion_penalty, sum.data(), out);
-        continue;
-      }
-      int16_t* cv = &c[size_t(mh) * w];
-      combine_row(c.data(), mh, w, o.occlusion_penalty, sum.data(), horizontal.data());
-      combine_row(cv, m - mh, w, o.occlusion_penalty, sum.data(), vertical.data());
-      combine_axes_row(horizontal.data(), c.data(), vertical.data(), cv, w, out);
-    }
-    transpose_into(rows.data(), dn, w, cost.at(y, 0));
+  const std::vector<ViewCosts> vc = all_view_costs(reference, views, order, cost_terms(o, m), o);
+  Volume<uint8_t> cost(h, w, o.maxdisp, /*zeroed=*/false);  // every cell is written below
+  parallel_for(h, o.threads, [&](int64_t y) {
+    combine_views(vc, horizontal, static_cast<int>(y), w, o.maxdisp, o.occlusion_penalty,
+                  cost.at(static_cast<int>(y), 0));
   });
   return cost;
 }
@@ -407,43 +473,16 @@ TriSgmResult multi_view_sgm(const cv::Mat& reference, const std::vector<MatchedV
                             const TriSgmOptions& options) {
   check_image_side(reference.cols, reference.rows, "multi-view tri-sgm");
   check_matched_views(views, reference.size());
-  // The whole problem turned so that a view lies right of the reference (the left-right check's
-  // view): transposed where no view is horizontal, then mirrored where none lies to the right.
-  const auto grey = [](const cv::Mat& m) { return tri_sgm_images(m, cv::Mat(), cv::Mat()).left; };
-  Orientation whole{
-      std::none_of(views.begin(), views.end(),
-                   [](const MatchedView& v) { return v.axis == ViewAxis::kHorizontal; }),
-      false};
-  std::vector<MatchedView> turned;
-  for (const MatchedView& v : views) {
-    const bool swap = whole.transposed;
-    turned.push_back(
-        {oriented(grey(v.image), whole), swap ? ViewAxis::kHorizontal : v.axis, v.share});
-  }
-  whole.mirrored = std::none_of(turned.begin(), turned.end(), [](const MatchedView& v) {
-    return v.axis == ViewAxis::kHorizontal && v.share > 0;
-  });
-  double lr_share = 0;
-  for (MatchedView& v : turned) {
-    if (whole.mirrored) {
-      cv::Mat mirrored;  // not in place: the grey image may be the caller's own
-      cv::flip(v.image, mirrored, 1);
-      v.image = mirrored;
-      if (v.axis == ViewAxis::kHorizontal) v.share = -v.share;
-    }
-    if (v.axis == ViewAxis::kHorizontal && v.share > 0) {
-      lr_share = lr_share == 0 ? v.share : std::min(lr_share, v.share);
-    }
-  }
-  const cv::Mat ref = oriented(grey(reference), whole);
+  const TurnedViews t = turned_views(views);
+  const cv::Mat ref = oriented(grey_of(reference), t.whole);
   TriSgmOptions o = options;
   o.fill = false;  // in the reference's own frame, below
-  TriSgmResult r =
-      tri_sgm_select(tri_sgm_aggregate(multi_view_cost(ref, turned, o), ref, o), ref, o, lr_share);
+  TriSgmResult r = tri_sgm_select(tri_sgm_aggregate(multi_view_cost(ref, t.views, o), ref, o), ref,
+                                  o, t.lr_share);
   // Back into the reference's frame: mirrored back, then transposed back.
   for (cv::Mat* map : {&r.disparity, &r.confidence}) {
-    if (whole.mirrored) cv::flip(*map, *map, 1);
-    if (whole.transposed) *map = map->t();
+    if (t.whole.mirrored) cv::flip(*map, *map, 1);
+    if (t.whole.transposed) *map = map->t();
   }
   if (options.fill) fill_holes_with_background(r.disparity);
   return r;
