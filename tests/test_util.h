@@ -8,14 +8,17 @@
 #include <sstream>
 #include <string>
 
+#include "core/error.h"
+
 namespace tristereo::testing {
 
-// The message of the exception `f` throws ("" where it throws none).
+// The message of the Error `f` throws ("" where it throws none); any other exception goes on, and
+// fails the test: every refusal is an Error, which names the file or value.
 template <typename F>
 std::string thrown_message(F&& f) {
   try {
     f();
-  } catch (const std::exception& e) {
+  } catch (const Error& e) {
     return e.what();
   }
   return "";

@@ -8,17 +8,13 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace tristereo {
 namespace {
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_calibration_entries(text, "c.yaml");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing::thrown_message([&] { parse_calibration_entries(text, "c.yaml"); });
 }
 
 // Matrices of every size and element type a file may hold, values across double's range: what

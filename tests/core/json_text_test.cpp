@@ -5,17 +5,13 @@
 #include <string>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace tristereo {
 namespace {
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_json_text(text, "file.json");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return testing::thrown_message([&] { parse_json_text(text, "file.json"); });
 }
 
 TEST(JsonText, AKeyGivenTwiceInOneObjectIsAnErrorNamingIt) {

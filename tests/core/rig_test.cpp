@@ -3,17 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace tristereo {
 namespace {
 
 std::string message(const std::string& text) {
-  try {
-    parse_rig(text, "rig.json");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing::thrown_message([&] { parse_rig(text, "rig.json"); });
 }
 
 TEST(Rig, ReadsTheFieldsAndCentresThePrincipalPointOnTheImage) {

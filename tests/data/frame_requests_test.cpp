@@ -6,18 +6,14 @@
 #include <string>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace tristereo {
 namespace {
 
 // The message of the Error that parsing `line` throws ("" when it throws none).
 std::string error_of(const std::string& line) {
-  try {
-    parse_frame_request(line, "stdin", 7, 0);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return testing::thrown_message([&] { parse_frame_request(line, "stdin", 7, 0); });
 }
 
 TEST(FrameRequests, PathsSplitOnSpacesOrTabsAndTwoMakeAPair) {

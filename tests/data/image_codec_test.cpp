@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace tristereo {
 namespace {
@@ -28,12 +29,7 @@ double difference(const cv::Mat& a, const cv::Mat& b) {
 }
 
 std::string error_of(const std::vector<uint8_t>& bytes) {
-  try {
-    decode_image(bytes, "x.img");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing::thrown_message([&] { decode_image(bytes, "x.img"); });
 }
 
 TEST(ImageCodec, PngAndPnmAgreeWithOpenCvBothWays) {
@@ -171,7 +167,7 @@ TEST(ImageCodec, DamagedAndHostileFilesAreErrorsNamingTheFile) {
       // PNG needs no more than its image data.
       const bool may_read =
           std::string(ext) == ".jpg" || (std::string(ext) == ".png" && n + 12 >= whole.size());
-      if (!may_read || e != "no error") {
+      if (!may_read || !e.empty()) {
         EXPECT_EQ(e.rfind("x.img: ", 0), 0u) << ext << n << e;
       }
     }
@@ -180,7 +176,7 @@ TEST(ImageCodec, DamagedAndHostileFilesAreErrorsNamingTheFile) {
       std::vector<uint8_t> damaged = whole;
       for (int k = 0; k < 4; ++k) damaged[8 + rng() % (damaged.size() - 8)] = uint8_t(rng());
       const std::string e = error_of(damaged);
-      EXPECT_TRUE(e == "no error" || e.rfind("x.img: ", 0) == 0) << e;
+      EXPECT_TRUE(e.empty() || e.rfind("x.img: ", 0) == 0) << e;
     }
   }
   // A small PNG whose header (its CRC made right) says 12000x12000: refused before allocating.

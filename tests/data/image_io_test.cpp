@@ -13,12 +13,7 @@ namespace tristereo {
 namespace {
 
 std::string error_of(const std::string& path, PixelScaling s = PixelScaling::kFullRange) {
-  try {
-    read_image(path, s);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing::thrown_message([&] { read_image(path, s); });
 }
 
 TEST(ImageIo, ReadsEightAndSixteenBitGreyAndColourAsRgb) {
@@ -93,7 +88,7 @@ TEST(ImageIo, BadFilesAreClearErrors) {
   EXPECT_NE(error_of(dir.file("empty.png")).find("an empty file"), std::string::npos);
   // A JPEG cut short decodes with grey rows and a warning: an error here. Whole, it reads.
   cv::imwrite(dir.file("full.jpg"), noise);
-  EXPECT_EQ(error_of(dir.file("full.jpg")), "no error");
+  EXPECT_EQ(error_of(dir.file("full.jpg")), "");
   std::filesystem::copy_file(dir.file("full.jpg"), dir.file("cut.jpg"));
   std::filesystem::resize_file(dir.file("cut.jpg"),
                                std::filesystem::file_size(dir.file("full.jpg")) * 2 / 3);
