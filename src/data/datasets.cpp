@@ -34,31 +34,44 @@ struct SampleFiles {
 
 }  // namespace
 
-Sample read_views(const std::string& id, const std::string& left, const std::string& middle,
-                  const std::string& right, PixelScaling scaling) {
+namespace {
+
+// Left and Right, which every rig has, of one size.
+Sample read_left_right(const std::string& id, const std::string& left, const std::string& right,
+                       PixelScaling scaling) {
   Sample s;
   s.id = id;
   s.left = read_image(left, scaling);
   s.right = read_image(right, scaling);
   check_same_size(s.left, left, s.right, right);
+  return s;
+}
+
+// A third view, of Left's size.
+cv::Mat read_third_view(const Sample& s, const std::string& left, const std::string& path,
+                        PixelScaling scaling) {
+  cv::Mat view = read_image(path, scaling);
+  check_same_size(s.left, left, view, path);
+  return view;
+}
+
+}  // namespace
+
+Sample read_views(const std::string& id, const std::string& left, const std::string& middle,
+                  const std::string& right, PixelScaling scaling) {
+  Sample s = read_left_right(id, left, right, scaling);
   if (middle.empty()) {
     s.make_pair();
   } else {
-    s.middle = read_image(middle, scaling);
-    check_same_size(s.left, left, s.middle, middle);
+    s.middle = read_third_view(s, left, middle, scaling);
   }
   return s;
 }
 
 Sample read_l_shaped_views(const std::string& id, const std::string& left, const std::string& top,
                            const std::string& right, PixelScaling scaling) {
-  Sample s;
-  s.id = id;
-  s.left = read_image(left, scaling);
-  s.right = read_image(right, scaling);
-  check_same_size(s.left, left, s.right, right);
-  s.top = read_image(top, scaling);
-  check_same_size(s.left, left, s.top, top);
+  Sample s = read_left_right(id, left, right, scaling);
+  s.top = read_third_view(s, left, top, scaling);
   return s;
 }
 
