@@ -33,6 +33,8 @@ Sample rescale(const Sample& s, double factor) {
   cv::resize(s.right, out.right, size, 0, 0, interp);
   if (s.binocular) {
     out.make_pair();
+  } else if (s.l_shaped()) {
+    cv::resize(s.top, out.top, size, 0, 0, interp);
   } else {
     cv::resize(s.middle, out.middle, size, 0, 0, interp);
   }
@@ -118,9 +120,9 @@ cv::Mat apply_photometric(const cv::Mat& view, const Photometric& p, std::mt1993
   return cv::min(cv::max(out, 0.0), 1.0);
 }
 
-// `view` moved down by dy pixels (bilinear, border replicated).
-cv::Mat shift_vertically(const cv::Mat& view, double dy) {
-  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 0, 0, 1, dy);
+// `view` moved right by dx and down by dy pixels (bilinear, border replicated).
+cv::Mat shift_by(const cv::Mat& view, double dx, double dy) {
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
   cv::Mat out;
   cv::warpAffine(view, out, m, view.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   return out;
@@ -163,21 +165,25 @@ Sample training_view(const Sample& sample, const AugmentOptions& o, int height, 
   }
   if (o.photometric()) {
     const Photometric shared = draw_photometric(o, rng);
-    for (cv::Mat* v : {&s.left, &s.middle, &s.right}) {
-      if (s.binocular && v == &s.middle) continue;
+    for (cv::Mat* v : {&s.left, &s.middle, &s.right, &s.top}) {
+      if (v->empty() || (s.binocular && v == &s.middle)) continue;
       *v = apply_photometric(*v, o.asymmetric ? draw_photometric(o, rng) : shared, rng);
     }
     if (s.binocular) s.make_pair();
   }
   if (o.vertical_shift > 0) {
-    s.right = shift_vertically(s.right, uniform(rng, -o.vertical_shift, o.vertical_shift));
-    s.middle = s.binocular
-                   ? s.right
-                   : shift_vertically(s.middle, uniform(rng, -o.vertical_shift, o.vertical_shift));
+    s.right = shift_by(s.right, 0, uniform(rng, -o.vertical_shift, o.vertical_shift));
+    if (s.binocular) {
+      s.middle = s.right;
+    } else if (s.l_shaped()) {  // across the vertical pair's epipolar lines: along rows
+      s.top = shift_by(s.top, uniform(rng, -o.vertical_shift, o.vertical_shift), 0);
+    } else {
+      s.middle = shift_by(s.middle, 0, uniform(rng, -o.vertical_shift, o.vertical_shift));
+    }
   }
   if (o.occlusion > 0 && uniform(rng, 0, 1) < o.occlusion) {
-    const bool in_middle = !s.binocular && uniform(rng, 0, 1) < 0.5;
-    occlude(in_middle ? s.middle : s.right, rng);
+    const bool in_third = !s.binocular && uniform(rng, 0, 1) < 0.5;
+    occlude(in_third ? (s.l_shaped() ? s.top : s.middle) : s.right, rng);
     if (s.binocular) s.make_pair();
   }
   return s;

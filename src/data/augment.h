@@ -21,8 +21,10 @@ struct AugmentOptions {
   // Per view (true, a rig's cameras differ) or one change for all views (false: keeps the
   // photometric loss of self-supervised stages meaningful).
   bool asymmetric = true;
-  double vertical_shift = 0;  // largest |dy| (px) of M and R: imperfect rectification
-  double occlusion = 0;       // probability of an occluding patch in M or R (not in L)
+  // Largest shift (px) of M and R across their epipolar lines, imperfect rectification: |dy| of
+  // M and R, |dx| of an L-shaped rig's Top.
+  double vertical_shift = 0;
+  double occlusion = 0;  // probability of an occluding patch in M (or T) or R (not in L)
   // Probability that the window is, of kBlankCandidates random ones, the one with the most
   // blank pixels with ground truth (blank_pixels): blank walls are where the network fails on
   // scenes it has not seen, and uniform crops rarely hold one.

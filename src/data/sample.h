@@ -28,9 +28,10 @@ struct Sample {
   cv::Mat top;
 
   // The sample as a stereo pair, the binocular deployment: Right stands in for Middle (also to
-  // keep a pair one after its Right view changed).
+  // keep a pair one after its Right view changed); an L-shaped rig's Top is dropped.
   void make_pair() {
     middle = right;
+    top = cv::Mat();
     binocular = true;
   }
   double ratio(double rig_ratio) const { return run_ratio(binocular, rig_ratio); }

@@ -12,23 +12,38 @@ torch::Tensor huber_loss(const torch::Tensor& pred, const torch::Tensor& target,
   return (per_pixel * mask).sum() / mask.sum().clamp_min(1.0);
 }
 
-torch::Tensor warp_by_disparity(const torch::Tensor& image, const torch::Tensor& disparity,
-                                double scale, torch::Tensor* inside) {
+namespace {
+
+// Samples `image` at (x - dx * disparity, y - dy * disparity): one of the two warps below.
+torch::Tensor warp_along(const torch::Tensor& image, const torch::Tensor& disparity, double dx,
+                         double dy, torch::Tensor* inside) {
   const int64_t b = image.size(0), h = image.size(2), w = image.size(3);
   const auto opts = disparity.options();
   const torch::Tensor xs = torch::arange(w, opts).view({1, 1, w}).expand({b, h, w});
   const torch::Tensor ys = torch::arange(h, opts).view({1, h, 1}).expand({b, h, w});
-  const torch::Tensor x_src = xs - scale * disparity;
+  const torch::Tensor x_src = xs - dx * disparity, y_src = ys - dy * disparity;
   // grid_sample with align_corners=true maps -1 and 1 to the first and last pixel centres.
   const torch::Tensor gx = 2.0 * x_src / std::max<int64_t>(w - 1, 1) - 1.0;
-  const torch::Tensor gy = 2.0 * ys / std::max<int64_t>(h - 1, 1) - 1.0;
+  const torch::Tensor gy = 2.0 * y_src / std::max<int64_t>(h - 1, 1) - 1.0;
   const torch::Tensor grid = torch::stack({gx, gy}, 3);
-  if (inside) *inside = (x_src >= 0) & (x_src <= w - 1);
+  if (inside) *inside = (x_src >= 0) & (x_src <= w - 1) & (y_src >= 0) & (y_src <= h - 1);
   return F::grid_sample(image, grid.to(image.dtype()),
                         F::GridSampleFuncOptions()
                             .mode(torch::kBilinear)
                             .padding_mode(torch::kZeros)
                             .align_corners(true));
+}
+
+}  // namespace
+
+torch::Tensor warp_by_disparity(const torch::Tensor& image, const torch::Tensor& disparity,
+                                double scale, torch::Tensor* inside) {
+  return warp_along(image, disparity, scale, 0.0, inside);
+}
+
+torch::Tensor warp_by_vertical_disparity(const torch::Tensor& image, const torch::Tensor& disparity,
+                                         double scale, torch::Tensor* inside) {
+  return warp_along(image, disparity, 0.0, scale, inside);
 }
 
 torch::Tensor ssim_3x3(const torch::Tensor& x, const torch::Tensor& y) {

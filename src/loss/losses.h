@@ -17,6 +17,11 @@ torch::Tensor huber_loss(const torch::Tensor& pred, const torch::Tensor& target,
 torch::Tensor warp_by_disparity(const torch::Tensor& image, const torch::Tensor& disparity,
                                 double scale, torch::Tensor* inside = nullptr);
 
+// The same along columns: `image` sampled at (x, y - scale * disparity), the Left view
+// reconstructed from a view above (scale < 0: an L-shaped rig's Top) or below it.
+torch::Tensor warp_by_vertical_disparity(const torch::Tensor& image, const torch::Tensor& disparity,
+                                         double scale, torch::Tensor* inside = nullptr);
+
 // SSIM over 3 x 3 blocks (mean and variances by 3 x 3 average pooling, reflection padded,
 // C1 = 0.01^2, C2 = 0.03^2), per pixel and channel.
 torch::Tensor ssim_3x3(const torch::Tensor& x, const torch::Tensor& y);

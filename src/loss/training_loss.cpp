@@ -15,7 +15,7 @@ PhotometricViews parse_photometric_views(const std::string& name) {
 LossTerms training_loss(const std::vector<torch::Tensor>& outputs, const torch::Tensor& left,
                         const torch::Tensor& middle, const torch::Tensor& right,
                         const torch::Tensor& disparity, const torch::Tensor& valid,
-                        const LossConfig& c) {
+                        const LossConfig& c, RigLayout layout) {
   if (outputs.size() > c.output_weights.size()) {
     throw Error("training loss: " + std::to_string(outputs.size()) + " outputs but " +
                 std::to_string(c.output_weights.size()) + " output weights");
@@ -43,14 +43,17 @@ LossTerms training_loss(const std::vector<torch::Tensor>& outputs, const torch::
     if (c.lambda_p > 0) {
       torch::Tensor sum = torch::zeros({}, d.options());
       int views = 0;
-      auto add = [&](const torch::Tensor& view, double scale) {
+      auto add = [&](const torch::Tensor& view, double scale, bool vertical) {
         torch::Tensor inside;
-        const torch::Tensor recon = warp_by_disparity(view, d, scale, &inside);
+        const torch::Tensor recon = vertical ? warp_by_vertical_disparity(view, d, scale, &inside)
+                                             : warp_by_disparity(view, d, scale, &inside);
         sum = sum + photometric_loss(left, recon, inside, c.alpha);
         ++views;
       };
-      if (c.views != PhotometricViews::kMiddle) add(right, 1.0);
-      if (c.views != PhotometricViews::kRight) add(middle, 1.0 / c.ratio);
+      if (c.views != PhotometricViews::kMiddle) add(right, 1.0, false);
+      // An L-shaped rig's Top (in `middle`) lies above Left: its match is d / r further down.
+      const bool top = layout == RigLayout::kLShaped;
+      if (c.views != PhotometricViews::kRight) add(middle, (top ? -1.0 : 1.0) / c.ratio, top);
       const torch::Tensor l = sum / views;
       total = total + c.lambda_p * l;
       lp = l.item<double>();

@@ -5,6 +5,8 @@
 
 #include <torch/torch.h>
 
+#include "core/rig.h"
+
 namespace tristereo {
 
 // Which reconstructions the photometric loss uses: warp(I_R, d) and/or warp(I_M, d / r).
@@ -31,10 +33,11 @@ struct LossTerms {
   int64_t supervised_pixels = 0;  // ground-truth pixels the disparity term saw (0 < d < maxdisp)
 };
 
-// images: [0, 1] B x 3 x H x W; disparity/valid undefined when lambda_d = 0.
+// images: [0, 1] B x 3 x H x W; disparity/valid undefined when lambda_d = 0. `middle` holds an
+// L-shaped rig's Top view (`layout` kLShaped), whose photometric warp runs along columns.
 LossTerms training_loss(const std::vector<torch::Tensor>& outputs, const torch::Tensor& left,
                         const torch::Tensor& middle, const torch::Tensor& right,
                         const torch::Tensor& disparity, const torch::Tensor& valid,
-                        const LossConfig& config);
+                        const LossConfig& config, RigLayout layout = RigLayout::kInline);
 
 }  // namespace tristereo

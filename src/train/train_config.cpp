@@ -151,7 +151,8 @@ DatasetSpec read_dataset(const Reader& r, const std::string& base, double ratio)
   DatasetSpec d;
   const std::string kind = r.required<std::string>("kind");
   if (kind == "synthetic") {
-    r.only({"kind", "count", "height", "width", "seed", "ratio", "focal", "family"});
+    r.only({"kind", "count", "height", "width", "seed", "ratio", "focal", "family", "layout",
+            "baseline"});
     d.synthetic = true;
     d.count = r.required<int64_t>("count");
     if (d.count <= 0) throw Error(r.source() + ": " + r.where("count") + " must be positive");
@@ -161,6 +162,14 @@ DatasetSpec read_dataset(const Reader& r, const std::string& base, double ratio)
     d.synth.ratio = r.get<double>("ratio", d.synth.ratio);
     d.synth.focal = r.get<double>("focal", d.synth.focal);
     d.synth.family = r.get<std::string>("family", d.synth.family);
+    d.synth.baseline = r.get<double>("baseline", d.synth.baseline);
+    if (r.has("layout")) {
+      try {
+        d.synth.layout = parse_rig_layout(r.get<std::string>("layout", ""));
+      } catch (const Error& e) {
+        throw Error(r.source() + ": " + r.where("layout") + ": " + e.what());
+      }
+    }
     d.synth.threads = 1;  // the trainer parallelises the network
     try {
       d.synth.validate();

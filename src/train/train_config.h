@@ -22,7 +22,8 @@
 namespace tristereo {
 
 // A dataset as a config names it: a reader (DatasetOptions) or the synthetic generator rendering
-// on the fly (kind "synthetic": count, height, width, seed, ratio).
+// on the fly (kind "synthetic": count, height, width, seed, ratio, focal, family, layout,
+// baseline).
 struct DatasetSpec {
   DatasetOptions files;
   bool synthetic = false;

@@ -460,23 +460,18 @@ double Trainer::train_step(const StageConfig& st, const Dataset& data,
         position_.batch * global + (static_cast<int64_t>(a) * world + rank) * st.batch;
     bool pair = false;
     const Batch b = micro_batch(data, st, config_.model, order, epoch_seed, first_slot, pair);
-    if (b.l_shaped) {
-      // Its losses (the photometric warp of the second view) are the in-line rig's.
-      throw Error(
-          "train: an L-shaped rig's samples: training takes in-line rigs (Left, Middle, "
-          "Right); the network runs L-shaped rigs with in-line weights");
-    }
     const double ratio = run_ratio(pair, config_.model.ratio);
     LossConfig loss = st.loss;
     if (pair) loss.ratio = ratio;
+    const RigLayout layout = b.l_shaped ? RigLayout::kLShaped : RigLayout::kInline;
     std::vector<torch::Tensor> outputs;
     {
       PrecisionScope scope(config_.precision);
       outputs = net_->forward(normalize_imagenet(b.left), normalize_imagenet(b.middle),
-                              normalize_imagenet(b.right), b.hints, ratio);
+                              normalize_imagenet(b.right), b.hints, ratio, layout);
     }
     for (auto& o : outputs) o = o.to(torch::kFloat32);
-    last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, loss);
+    last = training_loss(outputs, b.left, b.middle, b.right, b.disparity, b.valid, loss, layout);
     (last.total / accum).backward();
     step_loss += last.total.item<double>() / accum;
   }

@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "data/data_test_util.h"
 #include "data/datasets.h"
+#include "data/synthetic/generator.h"
 #include "test_util.h"
 
 namespace tristereo {
@@ -73,6 +74,50 @@ TEST(Augment, OcclusionAndShiftNeverTouchTheLeftView) {
     EXPECT_GT(max_abs_difference(v.middle, plain.middle) + max_abs_difference(v.right, plain.right),
               0);
   }
+}
+
+// The mean of each row (or each column, `rows` false): what a shift along the other axis keeps.
+cv::Mat profile(const cv::Mat& view, bool rows) {
+  cv::Mat grey, out;
+  cv::cvtColor(view, grey, cv::COLOR_RGB2GRAY);
+  cv::reduce(grey, out, rows ? 1 : 0, cv::REDUCE_AVG);
+  return out;
+}
+
+TEST(Augment, AnLShapedRigsTopIsRescaledAndShiftedAcrossItsEpipolarLines) {
+  SynthOptions o;
+  o.layout = RigLayout::kLShaped;
+  o.family = "objects";
+  o.height = 96;
+  o.width = 128;
+  const Sample s = render_synthetic_sample(o, 0, 2).sample;
+  const Sample half = rescale(s, 0.5);
+  ASSERT_EQ(half.top.size(), half.left.size());
+  EXPECT_TRUE(half.middle.empty());
+  testing::expect_ground_truth_explains_top(half, o.ratio);
+
+  AugmentOptions shift;
+  shift.vertical_shift = 1.0;
+  for (uint64_t seed = 0; seed < 4; ++seed) {
+    std::mt19937_64 a(seed), b(seed);
+    const Sample v = training_view(s, shift, 64, 96, a);
+    const Sample plain = s.crop(random_window(s.size(), 64, 96, b));
+    EXPECT_EQ(max_abs_difference(v.left, plain.left), 0);
+    // Moved along its rows: each row's mean nearly kept, the columns' means changed.
+    const double along_rows = max_abs_difference(profile(v.top, true), profile(plain.top, true));
+    const double along_columns =
+        max_abs_difference(profile(v.top, false), profile(plain.top, false));
+    EXPECT_LT(along_rows, 0.5 * along_columns) << seed;
+  }
+  AugmentOptions occlude;
+  occlude.occlusion = 1.0;
+  bool top_occluded = false;
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    std::mt19937_64 a(seed), b(seed);
+    const Sample v = training_view(s, occlude, 64, 96, a);
+    top_occluded |= max_abs_difference(v.top, s.crop(random_window(s.size(), 64, 96, b)).top) > 0;
+  }
+  EXPECT_TRUE(top_occluded);
 }
 
 // 64 x 256: random texture in columns [0, 128), one flat grey in [128, 256); ground truth

@@ -52,4 +52,15 @@ inline void expect_ground_truth_explains_views(const Sample& s, double ratio, bo
   }
 }
 
+// The same for an L-shaped rig's Top (above Left, its match d / ratio further down): the rows'
+// warp on the transposed views.
+inline void expect_ground_truth_explains_top(const Sample& s, double ratio) {
+  const cv::Mat d = s.disparity.value.t(), mask = s.disparity.valid.t();
+  const cv::Mat left = s.left.t(), top = s.top.t();
+  const double warped = mean_abs_difference(left, warp_to_left(top, d, -1.0 / ratio), mask);
+  const double unwarped =
+      mean_abs_difference(left, warp_to_left(top, cv::Mat::zeros(d.size(), CV_32F), 1), mask);
+  EXPECT_LT(warped, 0.6 * unwarped) << s.id << ": T warped " << warped << " vs " << unwarped;
+}
+
 }  // namespace tristereo::testing

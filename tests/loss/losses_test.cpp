@@ -37,6 +37,42 @@ TEST(Losses, WarpByIntegerDisparityShiftsExactly) {
                               img.index({Slice(), Slice(), Slice(), Slice(0, 8)})));
 }
 
+TEST(Losses, VerticalWarpShiftsAlongColumns) {
+  const auto img = torch::arange(2 * 3 * 10 * 4, torch::kFloat64).view({2, 3, 10, 4});
+  torch::Tensor inside;
+  // scale -0.5, disparity 4: a view above, its match 2 rows further down.
+  const auto w =
+      warp_by_vertical_disparity(img, torch::full({2, 10, 4}, 4.0, torch::kFloat64), -0.5, &inside);
+  using torch::indexing::Slice;
+  EXPECT_TRUE(torch::allclose(w.index({Slice(), Slice(), Slice(0, 8)}),
+                              img.index({Slice(), Slice(), Slice(2, 10)})));
+  EXPECT_TRUE(inside[0][7][0].item<bool>());
+  EXPECT_FALSE(inside[0][8][0].item<bool>());
+}
+
+TEST(Losses, PhotometricTermOfAnLShapedRigWarpsTopAlongColumns) {
+  // Left is Top moved up by d / r: with the true disparity, the L-shaped warp reconstructs Left
+  // where the in-line warp (along rows) does not.
+  torch::manual_seed(4);
+  const auto top = torch::rand({1, 3, 24, 20});
+  using torch::indexing::Slice;
+  auto left = torch::zeros_like(top);
+  left.index_put_({Slice(), Slice(), Slice(0, 21)}, top.index({Slice(), Slice(), Slice(3, 24)}));
+  const auto d = torch::full({1, 24, 20}, 6.0);  // r = 2: 3 rows
+  LossConfig c;
+  c.lambda_d = 0;
+  c.lambda_p = 1;
+  c.alpha = 0;  // L1 alone: exact where the warp is exact
+  c.views = PhotometricViews::kMiddle;
+  c.ratio = 2;
+  c.output_weights = {1.0};
+  const double l_shaped =
+      training_loss({d}, left, top, left, {}, {}, c, RigLayout::kLShaped).total.item<double>();
+  const double in_line = training_loss({d}, left, top, left, {}, {}, c).total.item<double>();
+  EXPECT_LT(l_shaped, 1e-6);
+  EXPECT_GT(in_line, 0.1);
+}
+
 TEST(Losses, PhotometricAndSmoothnessByConstruction) {
   torch::manual_seed(1);
   const auto img = torch::rand({1, 3, 8, 8}, torch::kFloat64);

@@ -150,6 +150,17 @@ TEST(Trainer, WeightAverageIsWhatCheckpointsHoldAndResumesExactly) {
   EXPECT_GT(average_diff, 1e-6);
 }
 
+// The photometric loss of every logged step of a run's log.jsonl.
+std::vector<double> photometric_losses(const std::string& log_file) {
+  std::ifstream log(log_file);
+  std::vector<double> photometric;
+  for (std::string line; std::getline(log, line);) {
+    const auto at = line.find("\"loss_photometric\":");
+    photometric.push_back(std::stod(line.substr(at + 19)));
+  }
+  return photometric;
+}
+
 TEST(Trainer, SelfSupervisedStageLowersThePhotometricLoss) {
   testing::TempDir dir;
   const std::string json = R"({
@@ -162,12 +173,27 @@ TEST(Trainer, SelfSupervisedStageLowersThePhotometricLoss) {
   o.progress = false;
   Trainer t(parse_train_config(json, "ss.json", dir.path().string()), o);
   ASSERT_TRUE(t.run());
-  std::ifstream log(dir.file("ss/log.jsonl"));
-  std::vector<double> photometric;
-  for (std::string line; std::getline(log, line);) {
-    const auto at = line.find("\"loss_photometric\":");
-    photometric.push_back(std::stod(line.substr(at + 19)));
-  }
+  const std::vector<double> photometric = photometric_losses(dir.file("ss/log.jsonl"));
+  ASSERT_EQ(photometric.size(), 8u);
+  EXPECT_LT(photometric.back(), photometric.front());
+}
+
+TEST(Trainer, AnLShapedRigTrainsOnItsTopViewAlongColumns) {
+  // Self-supervised on Top alone (the network's vertical volume, the loss's column warp).
+  testing::TempDir dir;
+  const std::string json = R"({
+    "output": ")" + dir.file("ls") +
+                           R"(", "maxdisp": 32, "seed": 2, "log_every": 1,
+    "stages": [{"name": "top", "kind": "self_supervised",
+       "dataset": {"kind": "synthetic", "count": 1, "height": 64, "width": 64, "seed": 8,
+                   "layout": "l-shaped", "family": "objects"},
+       "loss": {"photometric_views": "middle"},
+       "epochs": 8, "lr": 0.001, "crop": [64, 64]}]})";
+  TrainerOptions o;
+  o.progress = false;
+  Trainer t(parse_train_config(json, "ls.json", dir.path().string()), o);
+  ASSERT_TRUE(t.run());
+  const std::vector<double> photometric = photometric_losses(dir.file("ls/log.jsonl"));
   ASSERT_EQ(photometric.size(), 8u);
   EXPECT_LT(photometric.back(), photometric.front());
 }
