@@ -72,8 +72,8 @@ void add_synth_command(CLI::App& app, std::function<void()>& run) {
       ->capture_default_str();
   cmd->add_option("--family", o->synth.family,
                   "scenes: street, objects (shapes in front of a wall), room (interiors), shelves "
-                  "(horizontal structure: shelving, railings, blinds) or mixed (street, objects "
-                  "or room)")
+                  "(horizontal structure: shelving, railings, blinds), mixed (street, objects "
+                  "or room) or all (the four)")
       ->capture_default_str();
   cmd->add_option_function<std::string>(
          "--layout", [o](const std::string& name) { o->synth.layout = parse_rig_layout(name); },

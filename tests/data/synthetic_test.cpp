@@ -127,6 +127,34 @@ TEST(Synthetic, ObjectAndRoomScenesHaveExactGroundTruthEverywhereAndNoSky) {
   EXPECT_THROW(o.validate(), Error);
 }
 
+// Mean |vertical| over mean |horizontal| grey gradient of the Left view: above ~1.7 only in
+// shelving scenes (measured over 12 of each family at 96 x 192: shelves 1.79..4.81, the others
+// at most 1.47).
+double vertical_structure(const Sample& s) {
+  cv::Mat grey, gx, gy;
+  cv::cvtColor(s.left, grey, cv::COLOR_RGB2GRAY);
+  cv::Sobel(grey, gx, CV_32F, 1, 0, 1);
+  cv::Sobel(grey, gy, CV_32F, 0, 1, 1);
+  return cv::mean(cv::abs(gy))[0] / cv::mean(cv::abs(gx))[0];
+}
+
+TEST(Synthetic, FamilyAllDrawsShelvesBesideTheMixedOnes) {
+  SynthOptions o = small_options();
+  o.focal = 300;
+  const auto banded = [&](const std::string& family) {
+    o.family = family;
+    int n = 0;
+    for (int64_t i = 0; i < 12; ++i)
+      n += vertical_structure(render_synthetic_sample(o, i, 2).sample) > 1.7;
+    return n;
+  };
+  EXPECT_EQ(banded("shelves"), 12);
+  EXPECT_EQ(banded("mixed"), 0);
+  const int all = banded("all");
+  EXPECT_GT(all, 0);
+  EXPECT_LT(all, 12);
+}
+
 TEST(Synthetic, DisparitiesSpanNearAndFar) {
   SynthOptions o;
   o.height = 128;

@@ -179,9 +179,9 @@ void SynthOptions::validate() const {
   if (noise_sigma < 0) throw Error("synth: --noise must not be negative");
   if (!(step >= 0 && step <= 10)) throw Error("synth: --step must be in [0, 10] metres a frame");
   if (family != "street" && family != "objects" && family != "room" && family != "shelves" &&
-      family != "mixed") {
+      family != "mixed" && family != "all") {
     throw Error("synth: --family '" + family +
-                "': expected street, objects, room, shelves or mixed");
+                "': expected street, objects, room, shelves, mixed or all");
   }
 }
 
@@ -191,8 +191,8 @@ synth::SceneFamily scene_family(const std::string& family, std::mt19937_64& rng)
   if (family == "objects") return synth::SceneFamily::kObjects;
   if (family == "room") return synth::SceneFamily::kRoom;
   if (family == "shelves") return synth::SceneFamily::kShelves;
-  if (family == "mixed") {
-    const int k = std::uniform_int_distribution<int>(0, 2)(rng);
+  if (family == "mixed" || family == "all") {
+    const int k = std::uniform_int_distribution<int>(0, family == "all" ? 3 : 2)(rng);
     return static_cast<synth::SceneFamily>(k);
   }
   return synth::SceneFamily::kStreet;

@@ -33,8 +33,8 @@ struct SynthOptions {
   int threads = 0;               // 0: all cores
   // Scene family: street (driving), objects (shapes in front of a wall, FlyingThings-like),
   // room (interiors), shelves (horizontal structure: shelving, railings, blinds, banded
-  // surfaces, which a horizontal pair cannot match and a vertical one can), or mixed (street,
-  // objects or room, a third each).
+  // surfaces, which a horizontal pair cannot match and a vertical one can), mixed (street,
+  // objects or room, a third each) or all (the four, a quarter each).
   std::string family = "street";
   // A sequence: every sample is the first one's scene, seen by the same rig moved `step` metres
   // forward a frame (0: standing still, only the sensor noise changes), so that frames follow
