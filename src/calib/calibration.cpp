@@ -75,47 +75,48 @@ void CalibrationOptions::validate() const {
 
 RigGeometry TrinocularCalibration::rig() const {
   RigGeometry g;
+  g.layout = layout;
   g.focal_px = P[0].at<double>(0, 0);
   g.cx = P[0].at<double>(0, 2);
   g.cy = P[0].at<double>(1, 2);
-  // Rectified P_k = [f 0 cx f*Tx_k; 0 f cy 0; 0 0 1 0], Tx_k = -baseline for a camera on the
-  // Left's right.
-  g.baseline_lm = -P[1].at<double>(0, 3) / P[1].at<double>(0, 0);
+  // Rectified P_k = [f 0 cx f*Tx_k; 0 f cy f*Ty_k; 0 0 1 0], Tx_k = -baseline for a camera on
+  // the Left's right, Ty_k = +baseline for one above it.
+  if (layout == RigLayout::kLShaped) {
+    g.baseline_lt = P[1].at<double>(1, 3) / P[1].at<double>(1, 1);
+  } else {
+    g.baseline_lm = -P[1].at<double>(0, 3) / P[1].at<double>(0, 0);
+  }
   g.baseline_lr = -P[2].at<double>(0, 3) / P[2].at<double>(0, 0);
   g.width = image_size.width;
   g.height = image_size.height;
   return g;
 }
 
-TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
-                                           const std::vector<cv::Mat>& middle,
-                                           const std::vector<cv::Mat>& right,
-                                           const CalibrationOptions& o, CalibrationReport* report) {
-  o.validate();
-  const std::vector<cv::Mat>* views[3] = {&left, &middle, &right};
-  if (left.size() != middle.size() || left.size() != right.size()) {
-    throw Error("calibration: " + std::to_string(left.size()) + " left, " +
-                std::to_string(middle.size()) + " middle and " + std::to_string(right.size()) +
-                " right images; they are matched by order, so the counts must agree");
-  }
-  if (left.empty()) throw Error("calibration: no images");
-  CalibrationReport r;
-  TrinocularCalibration c;
-  c.image_size = left.front().size();
-  std::vector<std::vector<cv::Point2f>> points[3];
-  for (size_t i = 0; i < left.size(); ++i) {
+namespace {
+
+using Corners = std::vector<std::vector<cv::Point2f>>;  // per used triple, the board's corners
+
+const char* view_name(RigLayout layout, int v) {
+  return v == 1 && layout == RigLayout::kLShaped ? "top" : kViewNames[v];
+}
+
+// The corners of the board in every triple where all three views find it; the others are
+// named in `r.rejected`.
+void find_boards(const std::vector<cv::Mat>* const (&views)[3], const CalibrationOptions& o,
+                 cv::Size size, Corners (&points)[3], CalibrationReport& r) {
+  for (size_t i = 0; i < views[0]->size(); ++i) {
     std::vector<cv::Point2f> found[3];
     std::string missing;
     for (int v = 0; v < 3; ++v) {
       const cv::Mat& image = (*views[v])[i];
-      if (image.size() != c.image_size) {
-        throw Error("calibration: " + std::string(kViewNames[v]) + " image " + std::to_string(i) +
-                    " is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                    ", the first left one " + std::to_string(c.image_size.width) + "x" +
-                    std::to_string(c.image_size.height));
+      if (image.size() != size) {
+        throw Error("calibration: " + std::string(view_name(o.layout, v)) + " image " +
+                    std::to_string(i) + " is " + std::to_string(image.cols) + "x" +
+                    std::to_string(image.rows) + ", the first left one " +
+                    std::to_string(size.width) + "x" + std::to_string(size.height));
       }
       if (!find_board(to_grey(image), o.board, found[v])) {
-        missing += std::string(missing.empty() ? "" : ", ") + kViewNames[v];
+        missing += std::string(missing.empty() ? "" : ", ") + view_name(o.layout, v);
       }
     }
     if (!missing.empty()) {
@@ -125,12 +126,11 @@ TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
     r.used.push_back(static_cast<int>(i));
     for (int v = 0; v < 3; ++v) points[v].push_back(found[v]);
   }
-  c.views = static_cast<int>(r.used.size());
-  if (c.views < o.min_views) {
-    throw Error("calibration: the board was found by all three cameras in " +
-                std::to_string(c.views) + " of " + std::to_string(left.size()) +
-                " image triples; at least " + std::to_string(o.min_views) + " are needed");
-  }
+}
+
+// Each camera's intrinsics, then both pairs' poses with the intrinsics fixed.
+void calibrate_cameras(const Corners (&points)[3], const CalibrationOptions& o,
+                       TrinocularCalibration& c) {
   std::vector<cv::Point3f> board;
   for (int y = 0; y < o.board.height; ++y) {
     for (int x = 0; x < o.board.width; ++x) {
@@ -151,6 +151,14 @@ TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
   c.stereo_rms[1] =
       cv::stereoCalibrate(objects, points[0], points[2], c.K[0], c.D[0], c.K[2], c.D[2],
                           c.image_size, c.R13, c.T13, E, F, cv::CALIB_FIX_INTRINSIC, precise);
+}
+
+// The wide pair defines the rig's line and the rectified frame (stereoRectify, no invalid
+// pixels in L and R); Middle is rotated into the same frame and shares its intrinsics, so that
+// d_LR = r * d_LM holds exactly for a collinear rig. (cv::rectify3Collinear instead fits the
+// third camera its own focal length and principal point, which breaks that relation by about
+// half a pixel on our rendered rig.)
+void rectify_in_line(const CalibrationOptions& o, TrinocularCalibration& c, CalibrationReport& r) {
   const cv::Vec3d to_middle = centre(c.R12, c.T12), to_right = centre(c.R13, c.T13);
   r.angle_degrees = degrees_between(to_middle, to_right);
   if (r.angle_degrees > o.max_collinearity_degrees) {
@@ -165,11 +173,6 @@ TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
                    "Middle (%.4f m): swap the image sets?",
                    cv::norm(to_right), cv::norm(to_middle)));
   }
-  // The wide pair defines the rig's line and the rectified frame (stereoRectify, no invalid
-  // pixels in L and R); Middle is rotated into the same frame and shares its intrinsics, so that
-  // d_LR = r * d_LM holds exactly for a collinear rig. (cv::rectify3Collinear instead fits the
-  // third camera its own focal length and principal point, which breaks that relation by about
-  // half a pixel on our rendered rig.)
   cv::stereoRectify(c.K[0], c.D[0], c.K[2], c.D[2], c.image_size, c.R13, c.T13, c.R[0], c.R[2],
                     c.P[0], c.P[2], c.Q, cv::CALIB_ZERO_DISPARITY, 0.0, c.image_size);
   c.R[1] = c.R[0] * c.R12.t();
@@ -178,37 +181,144 @@ TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
   c.P[1].at<double>(0, 3) = -c.P[0].at<double>(0, 0) * middle_rectified.at<double>(0);
   // Off the line: the part of Middle's position that rectification cannot remove.
   r.middle_off_line_m = std::hypot(middle_rectified.at<double>(1), middle_rectified.at<double>(2));
-  c.ratio = c.rig().ratio();
-  // What the estimated poses leave of vertical disparity is mostly a constant (a pitch error, an
-  // offset from the line at the boards' depth): each of Middle and Right takes the principal
-  // row that puts the corners on Left's rows, which leaves x, and so d_LR = r * d_LM, unchanged.
-  for (int v = 1; v < 3; ++v) {
-    std::vector<double> dy;
-    for (size_t i = 0; i < points[0].size(); ++i) {
-      const auto l = rectify_points(c, points[0][i], 0), o = rectify_points(c, points[v][i], v);
-      for (size_t k = 0; k < l.size(); ++k) dy.push_back(l[k].y - o[k].y);
-    }
-    c.P[v].at<double>(1, 2) += percentile(dy, 0.5);
+}
+
+// Where the centre of `view`'s image lands under rotation R[view] and intrinsics f, (0, 0).
+cv::Point2d rectified_centre(const TrinocularCalibration& c, int view, double f) {
+  const std::vector<cv::Point2f> centre{{0.5f * static_cast<float>(c.image_size.width - 1),
+                                         0.5f * static_cast<float>(c.image_size.height - 1)}};
+  const cv::Mat P = (cv::Mat_<double>(3, 3) << f, 0, 0, 0, f, 0, 0, 0, 1);
+  std::vector<cv::Point2f> out;
+  cv::undistortPoints(centre, out, c.K[view], c.D[view], c.R[view], P);
+  return out[0];
+}
+
+// One rotation for the three: x along Left->Right, y (down) against the part of Left->Top
+// orthogonal to x, so that Left and Right share rows and Left and Top columns; one intrinsic
+// matrix for the three (the mean focal length; the principal point where the image centres land
+// on average: zero disparity at infinity in both directions).
+void rectify_l_shaped(const CalibrationOptions& o, TrinocularCalibration& c, CalibrationReport& r) {
+  const cv::Vec3d to_top = centre(c.R12, c.T12), to_right = centre(c.R13, c.T13);
+  r.angle_degrees = degrees_between(to_top, to_right);
+  if (std::abs(r.angle_degrees - 90) > o.max_collinearity_degrees) {
+    throw Error(cv::format(
+        "calibration: the rig is not L-shaped: Left->Top and Left->Right are %.2f degrees "
+        "apart (a right angle within %.2f)",
+        r.angle_degrees, o.max_collinearity_degrees));
   }
-  const RigGeometry g = c.rig();
-  if (!(g.baseline_lm > 0 && g.baseline_lr > 0)) {
+  const cv::Vec3d ex = cv::normalize(to_right);
+  const cv::Vec3d ey = cv::normalize(-(to_top - to_top.dot(ex) * ex));
+  const cv::Vec3d ez = ex.cross(ey);
+  if (ez[2] <= 0) {
     throw Error(
-        cv::format("calibration: after rectification Middle and Right must lie on Left's "
-                   "right (baselines %.4f and %.4f m): a rig mounted the other way round "
-                   "or vertically",
-                   g.baseline_lm, g.baseline_lr));
+        "calibration: Top must lie above Left (its images upright): it is below it, or the "
+        "Top and Right image sets are swapped");
   }
-  std::vector<double> vertical;
+  const cv::Mat rotation =
+      (cv::Mat_<double>(3, 3) << ex[0], ex[1], ex[2], ey[0], ey[1], ey[2], ez[0], ez[1], ez[2]);
+  c.R[0] = rotation;
+  c.R[1] = rotation * c.R12.t();
+  c.R[2] = rotation * c.R13.t();
+  double f = 0;
+  for (int v = 0; v < 3; ++v) f += (c.K[v].at<double>(0, 0) + c.K[v].at<double>(1, 1)) / 6;
+  cv::Point2d mean_centre;
+  for (int v = 0; v < 3; ++v) mean_centre += rectified_centre(c, v, f) / 3;
+  const double cx = 0.5 * (c.image_size.width - 1) - mean_centre.x,
+               cy = 0.5 * (c.image_size.height - 1) - mean_centre.y;
+  const cv::Mat P0 = (cv::Mat_<double>(3, 4) << f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0);
+  const double b_lr = ex.dot(to_right), b_lt = -ey.dot(to_top);
+  for (int v = 0; v < 3; ++v) c.P[v] = P0.clone();
+  c.P[1].at<double>(1, 3) = f * b_lt;
+  c.P[2].at<double>(0, 3) = -f * b_lr;
+  c.Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, f, 0, 0, 1 / b_lr, 0);
+  r.middle_off_line_m = std::hypot(ex.dot(to_top), ez.dot(to_top));
+}
+
+// The disparity across view v's epipolar lines of every used corner: y_L - y_v (x_L - x_v for
+// an L-shaped rig's Top).
+std::vector<double> cross_disparities(const TrinocularCalibration& c, const Corners (&points)[3],
+                                      int v) {
+  const bool columns = v == 1 && c.layout == RigLayout::kLShaped;
+  std::vector<double> out;
   for (size_t i = 0; i < points[0].size(); ++i) {
-    const auto l = rectify_points(c, points[0][i], 0), m = rectify_points(c, points[1][i], 1),
-               rr = rectify_points(c, points[2][i], 2);
-    for (size_t k = 0; k < l.size(); ++k) {
-      vertical.push_back(std::abs(l[k].y - m[k].y));
-      vertical.push_back(std::abs(l[k].y - rr[k].y));
-    }
+    const auto l = rectify_points(c, points[0][i], 0), o = rectify_points(c, points[v][i], v);
+    for (size_t k = 0; k < l.size(); ++k)
+      out.push_back(columns ? l[k].x - o[k].x : l[k].y - o[k].y);
   }
-  r.vertical_median = percentile(vertical, 0.5);
-  r.vertical_p95 = percentile(vertical, 0.95);
+  return out;
+}
+
+// What the estimated poses leave across the epipolar lines is mostly a constant (a pitch error,
+// an offset from the line at the boards' depth): each of the other two views takes the principal
+// row (Top: column) that puts its corners on Left's rows (columns), which leaves the disparities
+// along the baselines, and so their ratio, unchanged.
+void align_principal_points(TrinocularCalibration& c, const Corners (&points)[3]) {
+  for (int v = 1; v < 3; ++v) {
+    const bool columns = v == 1 && c.layout == RigLayout::kLShaped;
+    c.P[v].at<double>(columns ? 0 : 1, 2) += percentile(cross_disparities(c, points, v), 0.5);
+  }
+}
+
+void measure_alignment(const TrinocularCalibration& c, const Corners (&points)[3],
+                       CalibrationReport& r) {
+  std::vector<double> rows, columns;
+  for (int v = 1; v < 3; ++v) {
+    std::vector<double>& into = v == 1 && c.layout == RigLayout::kLShaped ? columns : rows;
+    for (const double d : cross_disparities(c, points, v)) into.push_back(std::abs(d));
+  }
+  r.vertical_median = percentile(rows, 0.5);
+  r.vertical_p95 = percentile(rows, 0.95);
+  r.column_median = percentile(columns, 0.5);
+  r.column_p95 = percentile(columns, 0.95);
+}
+
+}  // namespace
+
+TrinocularCalibration calibrate_trinocular(const std::vector<cv::Mat>& left,
+                                           const std::vector<cv::Mat>& middle,
+                                           const std::vector<cv::Mat>& right,
+                                           const CalibrationOptions& o, CalibrationReport* report) {
+  o.validate();
+  const char* second = view_name(o.layout, 1);
+  if (left.size() != middle.size() || left.size() != right.size()) {
+    throw Error("calibration: " + std::to_string(left.size()) + " left, " +
+                std::to_string(middle.size()) + " " + second + " and " +
+                std::to_string(right.size()) +
+                " right images; they are matched by order, so the counts must agree");
+  }
+  if (left.empty()) throw Error("calibration: no images");
+  CalibrationReport r;
+  TrinocularCalibration c;
+  c.layout = o.layout;
+  c.image_size = left.front().size();
+  Corners points[3];
+  const std::vector<cv::Mat>* const views[3] = {&left, &middle, &right};
+  find_boards(views, o, c.image_size, points, r);
+  c.views = static_cast<int>(r.used.size());
+  if (c.views < o.min_views) {
+    throw Error("calibration: the board was found by all three cameras in " +
+                std::to_string(c.views) + " of " + std::to_string(left.size()) +
+                " image triples; at least " + std::to_string(o.min_views) + " are needed");
+  }
+  calibrate_cameras(points, o, c);
+  if (o.layout == RigLayout::kLShaped) {
+    rectify_l_shaped(o, c, r);
+  } else {
+    rectify_in_line(o, c, r);
+  }
+  c.ratio = c.rig().ratio();
+  align_principal_points(c, points);
+  const RigGeometry g = c.rig();
+  const bool l_shaped = o.layout == RigLayout::kLShaped;
+  const double b_second = l_shaped ? g.baseline_lt : g.baseline_lm;
+  if (!(b_second > 0 && g.baseline_lr > 0)) {
+    throw Error(
+        cv::format("calibration: after rectification %s must lie %s Left and Right on its right "
+                   "(baselines %.4f and %.4f m): a rig mounted the other way round",
+                   l_shaped ? "Top" : "Middle", l_shaped ? "above" : "on the right of", b_second,
+                   g.baseline_lr));
+  }
+  measure_alignment(c, points, r);
   if (report) *report = r;
   return c;
 }
@@ -224,6 +334,7 @@ void write_calibration(const std::string& path, const TrinocularCalibration& c) 
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   cv::FileStorage fs(json ? ".json" : ".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "image_width" << c.image_size.width << "image_height" << c.image_size.height;
+  fs << "layout" << rig_layout_name(c.layout);
   for (int v = 0; v < 3; ++v) {
     fs << "K" + std::to_string(v + 1) << c.K[v] << "D" + std::to_string(v + 1) << c.D[v];
   }
@@ -349,6 +460,19 @@ class EntryReader {
     }
     return it->second;
   }
+  // A text entry, `fallback` where the file has none (older files lack newer entries).
+  std::string text(const std::string& name, const std::string& fallback) const {
+    if (!entries_.origins.count(name)) return fallback;
+    const auto it = entries_.texts.find(name);
+    if (it == entries_.texts.end()) {
+      throw Error(origin(name) + ": '" + name + "' is not a plain text (e.g. " + fallback + ")");
+    }
+    return it->second;
+  }
+  // Where `name` is given, for the errors of a value read from it.
+  std::string where(const std::string& name) const {
+    return entries_.origins.count(name) ? origin(name) : path_;
+  }
   int whole_number(const std::string& name) const {
     const double v = number(name);
     if (!(v == std::floor(v) && std::abs(v) <= std::numeric_limits<int>::max())) {
@@ -365,8 +489,10 @@ class EntryReader {
       return path_ + ": " + (number ? "no number" : "no") + " '" + name + "'";
     }
     const auto other = entries_.others.find(name);
+    const auto text = entries_.texts.find(name);
     const std::string is = entries_.numbers.count(name)    ? "a number"
                            : entries_.matrices.count(name) ? "an opencv-matrix"
+                           : text != entries_.texts.end()  ? "the text '" + text->second + "'"
                                                            : other->second;
     return origin(name) + ": '" + name + "' is " + is + "; expected " +
            (number ? "a number" : "an opencv-matrix");
@@ -400,6 +526,11 @@ TrinocularCalibration parse_calibration(const std::string& text, const std::stri
   const EntryReader file(parse_calibration_entries(text, path), path);
   TrinocularCalibration c;
   c.image_size = {file.whole_number("image_width"), file.whole_number("image_height")};
+  try {
+    c.layout = parse_rig_layout(file.text("layout", "inline"));
+  } catch (const Error& e) {
+    throw Error(file.where("layout") + ": 'layout': " + e.what());
+  }
   for (int v = 0; v < 3; ++v) {
     const std::string k = std::to_string(v + 1);
     c.K[v] = file.matrix("K" + k, 3, 3);
@@ -421,7 +552,7 @@ TrinocularCalibration parse_calibration(const std::string& text, const std::stri
   return c;
 }
 
-Rectifier::Rectifier(const TrinocularCalibration& c) : size_(c.image_size) {
+Rectifier::Rectifier(const TrinocularCalibration& c) : size_(c.image_size), layout_(c.layout) {
   check_image_side(size_.width, size_.height, "rectify: the calibration's image size");
   for (int v = 0; v < 3; ++v) {
     cv::initUndistortRectifyMap(c.K[v], c.D[v], c.R[v], c.P[v], size_, CV_32FC1, map_x_[v],
@@ -466,7 +597,7 @@ Rectifier::Rectifier(cv::Size size, const ViewRectification (&views)[3], const s
 
 cv::Mat Rectifier::rectify(const cv::Mat& image, int view) const {
   if (image.size() != size_) {
-    throw Error("rectify: a " + std::string(kViewNames[view]) + " image of " +
+    throw Error("rectify: a " + std::string(view_name(layout_, view)) + " image of " +
                 std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                 ", the calibration's size is " + std::to_string(size_.width) + "x" +
                 std::to_string(size_.height));

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -26,6 +27,19 @@ std::string shown(std::string_view s) {
   std::string out;
   for (const char c : s.substr(0, 40)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
   return s.size() > 40 ? out + "..." : out;
+}
+
+// A plain scalar as FileStorage writes text: letters, digits, '-', '_', '.', optionally in double
+// quotes ("l-shaped", inline); anything else (a sequence, a map, a tag) is not one.
+std::optional<std::string> text_of(std::string_view s) {
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+  if (s.empty() || s.size() > 64) return std::nullopt;
+  for (const char c : s) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
+      return std::nullopt;
+    }
+  }
+  return std::string(s);
 }
 
 // A number as FileStorage writes one: "64", "300.", "-1.5e-07", ".Inf", "-.Inf", ".Nan".
@@ -192,6 +206,8 @@ void YamlReader::entry(std::string_view text) {
     matrix_->origin = at();
   } else if (const std::optional<double> v = number_of(value)) {
     entries_.numbers[key] = *v;
+  } else if (const std::optional<std::string> t = text_of(value)) {
+    entries_.texts[key] = *t;
   } else {
     entries_.others[key] =
         value.empty() ? std::string("a nested map or sequence") : "'" + shown(value) + "'";
@@ -325,6 +341,8 @@ CalibrationEntries parse_json(const std::string& text, const std::string& path) 
         m.data.push_back(v.get<double>());
       }
       entries.matrices[key] = std::move(m);
+    } else if (value.is_string()) {
+      entries.texts[key] = value.get<std::string>();
     } else {
       entries.others[key] = std::string("a JSON ") + value.type_name();
     }

@@ -38,6 +38,18 @@ inline std::vector<PinholeCamera> rendered_rig(double right_x = 0.20, double rig
                  {right_x, right_y, 0.0003}, {-0.008, 0.012, -0.006})};
 }
 
+// Left, Top `top_y` m above it (negative y: up) and Right 0.20 m to its right, with the small
+// rotations and offsets of rendered_rig: an L-shaped trinocular head.
+inline std::vector<PinholeCamera> l_shaped_rig(double top_y = -0.10, double top_x = 0.0003) {
+  const cv::Size size(480, 360);
+  return {
+      rig_camera(size, 450, 452, 242, 178, {-0.12, 0.05, 0.001, -0.0005, 0}, {0, 0, 0}, {0, 0, 0}),
+      rig_camera(size, 446, 447, 238, 183, {-0.10, 0.03, -0.0008, 0.0006, 0},
+                 {top_x, top_y, -0.0002}, {0.01, -0.015, 0.005}),
+      rig_camera(size, 454, 455, 245, 176, {-0.14, 0.07, 0.0005, 0.0004, 0},
+                 {0.20, -0.0002, 0.0003}, {-0.008, 0.012, -0.006})};
+}
+
 // `count` board poses that every camera sees whole, with a margin (deterministic in `seed`).
 inline std::vector<BoardPose> board_poses(const std::vector<PinholeCamera>& cams,
                                           const ChessboardSpec& board, int count, uint64_t seed) {

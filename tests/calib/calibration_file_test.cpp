@@ -55,7 +55,7 @@ TEST(CalibrationFile, ReadsWhatOpenCVWritesAsOpenCVReadsIt) {
     }
     EXPECT_EQ(entries.numbers.at("image_width"), 640);
     EXPECT_EQ(entries.numbers.at("ratio"), static_cast<double>(in["ratio"]));
-    EXPECT_EQ(entries.others.count("when"), 1u);
+    EXPECT_EQ(entries.texts.at("when"), "yesterday");
   }
 }
 
@@ -73,6 +73,7 @@ TEST(CalibrationFile, ReadsTheYamlPeopleWrite) {
   EXPECT_EQ(k.data[1], -INFINITY);
   EXPECT_TRUE(std::isnan(k.data[2]));
   EXPECT_EQ(e.others.at("points"), "a nested map or sequence");
+  EXPECT_EQ(e.texts.count("note"), 0u);  // not a plain word: kept as other
   EXPECT_EQ(e.origins.at("K"), "c.yaml:3");
   EXPECT_EQ(e.numbers.at("big"), INFINITY);  // beyond double: infinite, then refused as such
   EXPECT_EQ(e.numbers.at("tiny"), 0.0);

@@ -172,6 +172,153 @@ TEST(Calibration, RefusesWhatIsNotATrinocularCollinearRig) {
   EXPECT_NE(message([&] { symmetric.validate(); }).find("ambiguous"), std::string::npos);
 }
 
+// The rendered L-shaped rig's 14 views (Top above Left, Right to its right) and their calibration.
+const Calibrated& calibrated_l_shaped() {
+  static const Calibrated c = [] {
+    Calibrated r;
+    r.views = render_views(testing::l_shaped_rig(), kBoard, 14, 5);
+    CalibrationOptions o = options_for(kBoard);
+    o.layout = RigLayout::kLShaped;
+    r.calibration =
+        calibrate_trinocular(r.views.images[0], r.views.images[1], r.views.images[2], o, &r.report);
+    return r;
+  }();
+  return c;
+}
+
+TEST(Calibration, RecoversAnLShapedRigAndAlignsRowsAndColumns) {
+  const RenderedViews& v = calibrated_l_shaped().views;
+  const CalibrationReport& report = calibrated_l_shaped().report;
+  const TrinocularCalibration& c = calibrated_l_shaped().calibration;
+  EXPECT_EQ(c.layout, RigLayout::kLShaped);
+  EXPECT_EQ(c.views, 14);
+  const RigGeometry g = c.rig();
+  EXPECT_EQ(g.layout, RigLayout::kLShaped);
+  // The rectified baselines are the centres' distances along the rectified axes.
+  const double lt = -v.cameras[1].centre()[1], lr = v.cameras[2].centre()[0];
+  EXPECT_NEAR(g.baseline_lt, lt, 0.005 * lt);
+  EXPECT_NEAR(g.baseline_lr, lr, 0.005 * lr);
+  EXPECT_NEAR(c.ratio, lr / lt, 0.005 * lr / lt);
+  EXPECT_NEAR(report.angle_degrees, 90, 0.5);
+  EXPECT_LT(report.middle_off_line_m, 0.002);
+  // The corners it found, rectified: rows of Left and Right, columns of Left and Top agree to
+  // their detection noise (camera RMS ~0.1 px).
+  EXPECT_LT(report.vertical_p95, 0.3) << report.vertical_p95;
+  EXPECT_LT(report.column_p95, 0.3) << report.column_p95;
+  // The rectification itself, on the exact corners of boards it has not seen (no detection
+  // noise): rows and columns to 0.2 px at the 95th percentile.
+  std::vector<double> rows, columns;
+  for (const BoardPose& pose : testing::board_poses(v.cameras, kBoard, 6, 31)) {
+    std::vector<cv::Point2f> at[3];
+    for (int k = 0; k < 3; ++k) {
+      at[k] = rectify_points(c, project_corners(v.cameras[k], kBoard, pose), k);
+    }
+    for (size_t p = 0; p < at[0].size(); ++p) {
+      rows.push_back(std::abs(at[0][p].y - at[2][p].y));
+      columns.push_back(std::abs(at[0][p].x - at[1][p].x));
+    }
+  }
+  for (std::vector<double>* d : {&rows, &columns}) {
+    std::sort(d->begin(), d->end());
+    EXPECT_LT((*d)[d->size() * 95 / 100], 0.2) << (d == &rows ? "rows" : "columns");
+  }
+  // One focal length; Top differs from Left by a shift along y alone, Right along x alone.
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(c.P[k].at<double>(0, 0), c.P[0].at<double>(0, 0)) << k;
+    EXPECT_EQ(c.P[k].at<double>(1, 1), c.P[0].at<double>(1, 1)) << k;
+  }
+  EXPECT_EQ(c.P[1].at<double>(0, 3), 0);
+  EXPECT_GT(c.P[1].at<double>(1, 3), 0);
+  EXPECT_EQ(c.P[1].at<double>(1, 2), c.P[0].at<double>(1, 2));  // Top keeps Left's rows' origin
+  EXPECT_EQ(c.P[2].at<double>(0, 2), c.P[0].at<double>(0, 2));  // Right keeps its columns'
+  EXPECT_EQ(c.P[2].at<double>(1, 3), 0);
+}
+
+TEST(Calibration, RectifiedImagesOfAnLShapedRigShareRowsAndColumns) {
+  const TrinocularCalibration& c = calibrated_l_shaped().calibration;
+  const Rectifier rectifier(c);
+  const RenderedViews fresh = render_views(testing::l_shaped_rig(), kBoard, 2, 77);
+  std::vector<double> dy, dx;
+  double bias = 0;
+  int corners_seen = 0;
+  for (int i = 0; i < 2; ++i) {
+    std::vector<cv::Point2f> corners[3];
+    for (int k = 0; k < 3; ++k) {
+      const cv::Mat rectified = rectifier.rectify(fresh.images[k][i], k);
+      ASSERT_TRUE(cv::findChessboardCorners(rectified, cv::Size(9, 6), corners[k])) << k;
+      cv::cornerSubPix(
+          rectified, corners[k], cv::Size(5, 5), cv::Size(-1, -1),
+          cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-5));
+    }
+    for (size_t p = 0; p < corners[0].size(); ++p) {
+      dy.push_back(std::abs(corners[0][p].y - corners[2][p].y));
+      dx.push_back(std::abs(corners[0][p].x - corners[1][p].x));
+      // Top sees the point d / r further down: d_LR = r * d_LT.
+      const double d_lt = corners[1][p].y - corners[0][p].y,
+                   d_lr = corners[0][p].x - corners[2][p].x;
+      bias += d_lr - c.rig().ratio() * d_lt;
+      ++corners_seen;
+    }
+  }
+  // As for the in-line rig: resampled corners carry ~0.2 px of their own noise per view.
+  EXPECT_LT(std::abs(bias / corners_seen), 0.1) << bias / corners_seen;
+  for (std::vector<double>* d : {&dy, &dx}) {
+    std::sort(d->begin(), d->end());
+    EXPECT_LT((*d)[d->size() / 2], 0.15);
+    EXPECT_LT((*d)[d->size() * 95 / 100], 0.5);
+  }
+}
+
+TEST(Calibration, RefusesWhatIsNotAnLShapedRig) {
+  CalibrationOptions o = options_for(kBoard);
+  o.layout = RigLayout::kLShaped;
+  // The in-line rig's Middle as Top: on the L-R line, not at a right angle.
+  const RenderedViews in_line = render_views(testing::rendered_rig(), kBoard, 6, 9);
+  EXPECT_NE(testing::thrown_message([&] {
+              calibrate_trinocular(in_line.images[0], in_line.images[1], in_line.images[2], o);
+            }).find("not L-shaped"),
+            std::string::npos);
+  // Top 10 cm below Left.
+  const RenderedViews below = render_views(testing::l_shaped_rig(0.10), kBoard, 6, 9);
+  EXPECT_NE(testing::thrown_message([&] {
+              calibrate_trinocular(below.images[0], below.images[1], below.images[2], o);
+            }).find("above Left"),
+            std::string::npos);
+  // Top 3 cm off the vertical through Left: 16.7 degrees from a right angle.
+  const RenderedViews slanted = render_views(testing::l_shaped_rig(-0.10, 0.03), kBoard, 6, 9);
+  EXPECT_NE(testing::thrown_message([&] {
+              calibrate_trinocular(slanted.images[0], slanted.images[1], slanted.images[2], o);
+            }).find("not L-shaped"),
+            std::string::npos);
+}
+
+TEST(Calibration, AnLShapedCalibrationRoundTripsWithItsLayout) {
+  const TrinocularCalibration& c = calibrated_l_shaped().calibration;
+  const std::string path = ::testing::TempDir() + "/calib_l_shaped.yaml";
+  for (const std::string& file : {path, path + ".json"}) {
+    write_calibration(file, c);
+    const TrinocularCalibration back = read_calibration(file);
+    EXPECT_EQ(back.layout, RigLayout::kLShaped) << file;
+    for (int k = 0; k < 3; ++k) EXPECT_LT(cv::norm(back.P[k], c.P[k], cv::NORM_INF), 1e-12);
+    EXPECT_DOUBLE_EQ(back.rig().baseline_lt, c.rig().baseline_lt);
+  }
+  // A file without the entry is in line (files written before it); a layout of another name is
+  // refused naming the file and the entry.
+  const auto without_layout = [](const std::string& text, const std::string& instead) {
+    const size_t at = text.find("layout: ");
+    return text.substr(0, at) + instead + text.substr(text.find('\n', at) + 1);
+  };
+  const std::string old = ::testing::TempDir() + "/calib_in_line.yaml";
+  write_calibration(old, calibrated().calibration);
+  ASSERT_NE(testing::read_text(old).find("layout: inline"), std::string::npos);
+  EXPECT_EQ(parse_calibration(without_layout(testing::read_text(old), ""), "old.yaml").layout,
+            RigLayout::kInline);
+  const std::string odd = without_layout(testing::read_text(path), "layout: cross\n");
+  const std::string message = testing::thrown_message([&] { parse_calibration(odd, "odd.yaml"); });
+  EXPECT_NE(message.find("odd.yaml:"), std::string::npos) << message;
+  EXPECT_NE(message.find("'layout'"), std::string::npos) << message;
+}
+
 TEST(Calibration, FilesRoundTripAndBadFilesNameWhatIsWrong) {
   const TrinocularCalibration& c = calibrated().calibration;
   const std::string path = ::testing::TempDir() + "/calib_roundtrip.yaml";
