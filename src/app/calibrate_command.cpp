@@ -32,7 +32,7 @@ cv::Size parse_board(const std::string& text) {
 }
 
 struct CalibrateOptions {
-  std::string left, middle, right, out = "calib.yaml";
+  std::string left, middle, top, right, out = "calib.yaml";
   std::string board = "9x6";
   CalibrationOptions calibration;
 };
@@ -44,31 +44,52 @@ void print_report(const TrinocularCalibration& c, const CalibrationReport& r,
     std::cout << fmt::format("\n  rejected {}: {}", left[static_cast<size_t>(i)], why);
   }
   const RigGeometry g = c.rig();
+  const bool l_shaped = c.layout == RigLayout::kLShaped;
+  const char* second = l_shaped ? "top" : "middle";
+  const char* pair = l_shaped ? "L-T" : "L-M";
   std::cout << fmt::format(
-      "\nreprojection RMS (px): left {:.3f}, middle {:.3f}, right {:.3f}; stereo L-M {:.3f}, "
+      "\nreprojection RMS (px): left {:.3f}, {} {:.3f}, right {:.3f}; stereo {} {:.3f}, "
       "L-R {:.3f}\n"
-      "baselines (rectified): L-M {:.4f} m, L-R {:.4f} m, ratio r = {:.4f}\n"
-      "rectified focal length {:.2f} px, principal point ({:.2f}, {:.2f})\n"
+      "baselines (rectified): {} {:.4f} m, L-R {:.4f} m, ratio r = {:.4f}\n"
+      "rectified focal length {:.2f} px, principal point ({:.2f}, {:.2f})\n",
+      c.camera_rms[0], second, c.camera_rms[1], c.camera_rms[2], pair, c.stereo_rms[0],
+      c.stereo_rms[1], pair, l_shaped ? g.baseline_lt : g.baseline_lm, g.baseline_lr, g.ratio(),
+      g.focal_px, g.cx, g.cy);
+  if (l_shaped) {
+    std::cout << fmt::format(
+        "L shape: Left->Top and Left->Right {:.2f} degrees apart, Top {:.2f} mm off the "
+        "vertical through Left\n"
+        "rectified corners across the epipolar lines: L-R rows median {:.3f} px, 95th "
+        "percentile {:.3f} px; L-T columns median {:.3f} px, 95th percentile {:.3f} px\n",
+        r.angle_degrees, 1000 * r.middle_off_line_m, r.vertical_median, r.vertical_p95,
+        r.column_median, r.column_p95);
+    return;
+  }
+  std::cout << fmt::format(
       "collinearity: Left->Middle and Left->Right {:.2f} degrees apart, Middle {:.2f} mm off "
       "the L-R line\n"
       "rectified vertical disparity of the corners: median {:.3f} px, 95th percentile {:.3f} "
       "px\n",
-      c.camera_rms[0], c.camera_rms[1], c.camera_rms[2], c.stereo_rms[0], c.stereo_rms[1],
-      g.baseline_lm, g.baseline_lr, g.ratio(), g.focal_px, g.cx, g.cy, r.angle_degrees,
-      1000 * r.middle_off_line_m, r.vertical_median, r.vertical_p95);
+      r.angle_degrees, 1000 * r.middle_off_line_m, r.vertical_median, r.vertical_p95);
 }
 
 void run_calibrate(const CalibrateOptions& o) {
   CalibrationOptions co = o.calibration;
   co.board = parse_board(o.board);
+  if (o.middle.empty() == o.top.empty()) {
+    throw Error(
+        "calibrate: give --middle (a rig in line) or --top (an L-shaped rig, Top above Left), "
+        "one of them");
+  }
+  co.layout = o.top.empty() ? RigLayout::kInline : RigLayout::kLShaped;
   co.validate();
   if (fs::path(o.out).filename() == "rig.json") {  // before the work: it would be overwritten
     throw Error("--out " + o.out +
                 ": the rig is written beside the calibration as rig.json; name the "
                 "calibration otherwise (calib.yaml, calib.json)");
   }
-  const std::vector<std::string> files[3] = {glob_files(o.left), glob_files(o.middle),
-                                             glob_files(o.right)};
+  const std::vector<std::string> files[3] = {
+      glob_files(o.left), glob_files(o.top.empty() ? o.middle : o.top), glob_files(o.right)};
   std::vector<cv::Mat> images[3];
   {
     ProgressBar bar("read",
@@ -93,14 +114,16 @@ void run_calibrate(const CalibrateOptions& o) {
 }
 
 struct RectifyOptions {
-  std::string calib, left, middle, right, list, root, out;
+  std::string calib, left, middle, top, right, list, root, out;
 };
 
-void write_rectified(const Rectifier& rectifier, const std::string& left, const std::string& middle,
+// `second`: Middle's image, or an L-shaped rig's Top's.
+void write_rectified(const Rectifier& rectifier, const std::string& left, const std::string& second,
                      const std::string& right, const fs::path& dir) {
   fs::create_directories(dir);
-  const std::string inputs[3] = {left, middle, right};
-  const char* names[3] = {"left.png", "middle.png", "right.png"};
+  const std::string inputs[3] = {left, second, right};
+  const bool l_shaped = rectifier.layout() == RigLayout::kLShaped;
+  const char* names[3] = {"left.png", l_shaped ? "top.png" : "middle.png", "right.png"};
   for (int v = 0; v < 3; ++v) {
     if (inputs[v].empty()) continue;
     const cv::Mat out = rectifier.rectify(read_image_as_stored(inputs[v]), v);
@@ -111,8 +134,15 @@ void write_rectified(const Rectifier& rectifier, const std::string& left, const 
 
 void run_rectify(const RectifyOptions& o) {
   const Rectifier rectifier(read_calibration(o.calib));
+  const bool l_shaped = rectifier.layout() == RigLayout::kLShaped;
+  if (l_shaped ? !o.middle.empty() : !o.top.empty()) {
+    throw Error("rectify: " + o.calib +
+                (l_shaped ? " is an L-shaped rig's: give --top, not --middle"
+                          : " is an in-line rig's: give --middle, not --top"));
+  }
   if (!o.list.empty()) {
-    const auto entries = read_list_file(o.list, 3, 3, "left middle right");
+    const auto entries =
+        read_list_file(o.list, 3, 3, l_shaped ? "left top right" : "left middle right");
     ProgressBar bar("rectify", static_cast<int64_t>(entries.size()), "triples");
     for (const ListEntry& e : entries) {
       auto at = [&](size_t k) { return (fs::path(o.root) / e.fields[k]).string(); };
@@ -123,9 +153,9 @@ void run_rectify(const RectifyOptions& o) {
     return;
   }
   if (o.left.empty() || o.right.empty()) {
-    throw Error("rectify: give --left, --right (and --middle), or --list and --root");
+    throw Error("rectify: give --left, --right (and --middle or --top), or --list and --root");
   }
-  write_rectified(rectifier, o.left, o.middle, o.right, o.out);
+  write_rectified(rectifier, o.left, l_shaped ? o.top : o.middle, o.right, o.out);
   spdlog::info("wrote the rectified views to {}", o.out);
 }
 
@@ -136,11 +166,13 @@ void add_calibrate_command(CLI::App& app, std::function<void()>& run) {
   CLI::App* cmd = app.add_subcommand(
       "calibrate",
       "calibrate a trinocular rig from chessboard images taken by the three cameras at the "
-      "same moments (matched by sorted order), and rectify it collinearly: writes calib.yaml "
-      "(OpenCV FileStorage) and the rectified rig.json beside it");
+      "same moments (matched by sorted order), and rectify it: in line (--middle) Left, Middle "
+      "and Right on rows; L-shaped (--top) Left and Right on rows, Left and Top on columns. "
+      "Writes calib.yaml (OpenCV FileStorage) and the rectified rig.json beside it");
   cmd->add_option("--left", o->left, "Left images, a shell pattern in quotes ('calib/left_*.png')")
       ->required();
-  cmd->add_option("--middle", o->middle, "Middle images, a pattern")->required();
+  cmd->add_option("--middle", o->middle, "Middle images, a pattern (a rig in line)");
+  cmd->add_option("--top", o->top, "Top images, a pattern (an L-shaped rig: Top above Left)");
   cmd->add_option("--right", o->right, "Right images, a pattern")->required();
   cmd->add_option("--board", o->board,
                   "inner corners COLSxROWS (one odd and one even count, e.g. 9x6)")
@@ -152,7 +184,9 @@ void add_calibrate_command(CLI::App& app, std::function<void()>& run) {
                   "image triples in which all three cameras must find the board")
       ->capture_default_str();
   cmd->add_option("--max-angle", o->calibration.max_collinearity_degrees,
-                  "largest angle between Left->Middle and Left->Right, degrees")
+                  "largest departure from the layout, degrees: the angle between Left->Middle "
+                  "and Left->Right; L-shaped, that of Left->Top and Left->Right from a right "
+                  "angle")
       ->capture_default_str();
   cmd->add_option("--out", o->out,
                   "calibration file, OpenCV FileStorage YAML (JSON if it ends in .json); rig.json "
@@ -166,17 +200,18 @@ void add_rectify_command(CLI::App& app, std::function<void()>& run) {
   auto o = std::make_shared<RectifyOptions>();
   CLI::App* cmd =
       app.add_subcommand("rectify",
-                         "take raw views to a calibration's rectified frame (left.png, middle.png, "
-                         "right.png), one triple or a list");
+                         "take raw views to a calibration's rectified frame (left.png, middle.png "
+                         "or top.png, right.png), one triple or a list");
   cmd->add_option("--calib", o->calib, "calibration from tristereo calibrate")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--left", o->left, "Left image");
-  cmd->add_option("--middle", o->middle, "Middle image");
+  cmd->add_option("--middle", o->middle, "Middle image (a calibration in line)");
+  cmd->add_option("--top", o->top, "Top image (an L-shaped calibration)");
   cmd->add_option("--right", o->right, "Right image");
   cmd->add_option("--list", o->list,
-                  "list file, one triple a line: left middle right (relative to --root); each "
-                  "goes to OUT/<left stem>/");
+                  "list file, one triple a line: left middle right (L-shaped: left top right; "
+                  "relative to --root); each goes to OUT/<left stem>/");
   cmd->add_option("--root", o->root, "root of the list's paths");
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->callback([o, &run] { run = [o] { run_rectify(*o); }; });

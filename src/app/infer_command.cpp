@@ -241,7 +241,11 @@ Sample rectified(const Rectifier* rectifier, Sample s) {
   if (!rectifier) return s;
   s.left = rectifier->rectify(s.left, 0);
   s.right = rectifier->rectify(s.right, 2);
-  s.middle = s.binocular ? s.right : rectifier->rectify(s.middle, 1);
+  if (s.l_shaped()) {
+    s.top = rectifier->rectify(s.top, 1);  // an L-shaped calibration's view 1 (check_layout)
+  } else {
+    s.middle = s.binocular ? s.right : rectifier->rectify(s.middle, 1);
+  }
   return s;
 }
 
@@ -626,13 +630,14 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
                rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
 }
 
-// An L-shaped rig's views and rig agree, and it runs where it can: one sample (--left, --top,
-// --right) without a calibration.
+// An L-shaped rig's views and rig (or calibration) agree, and it runs where it can: one sample
+// (--left, --top, --right).
 void check_layout(const InferOptions& o, const RigGeometry* rig) {
   const bool l_shaped_rig = rig && rig->layout == RigLayout::kLShaped;
   if (o.top.empty()) {
     if (l_shaped_rig) {
-      throw Error("infer: the rig " + o.rig_path + " is L-shaped: give its Top view with --top");
+      throw Error("infer: the rig " + (o.rig_path.empty() ? o.calib_path : o.rig_path) +
+                  " is L-shaped: give its Top view with --top");
     }
     return;
   }
@@ -643,11 +648,6 @@ void check_layout(const InferOptions& o, const RigGeometry* rig) {
     throw Error("infer: --top needs an L-shaped rig, but " +
                 (o.rig_path.empty() ? o.calib_path : o.rig_path) +
                 " is in line (give \"layout\": \"l-shaped\" and \"baseline_lt\")");
-  }
-  if (!o.calib_path.empty()) {
-    throw Error(
-        "infer: --calib rectifies in-line rigs; give an L-shaped rig's rectified views "
-        "with --rig");
   }
   if (o.left.empty() || o.right.empty() || !o.list.empty() || !o.frames.empty() ||
       !o.video.empty() || !o.bag.empty() || o.stdin_requests) {

@@ -84,23 +84,35 @@ TEST(Cli, CheckpointCarriesItsVariant) {
   EXPECT_EQ(j["maxdisp"].get<int>(), 32);
 }
 
-// Renders `count` chessboard triples of testing::rendered_rig() into dir/calib/{left,middle,
-// right}_NN.png and returns the --left/--middle/--right patterns that name them.
-std::string render_calibration_views(const testing::TempDir& dir, int count) {
+// The cameras of a rendered rig of `layout` and the name of its second view.
+std::vector<PinholeCamera> rendered_cameras(RigLayout layout) {
+  return layout == RigLayout::kLShaped ? testing::l_shaped_rig() : testing::rendered_rig();
+}
+const char* second_view(RigLayout layout) {
+  return layout == RigLayout::kLShaped ? "top" : "middle";
+}
+
+// Renders `count` chessboard triples of the rendered rig of `layout` into dir/calib/{left,
+// middle (top),right}_NN.png and returns the --left/--middle (--top)/--right patterns that name
+// them.
+std::string render_calibration_views(const testing::TempDir& dir, int count,
+                                     RigLayout layout = RigLayout::kInline) {
   const ChessboardSpec board{9, 6, 0.05};
-  const auto cameras = testing::rendered_rig();
+  const auto cameras = rendered_cameras(layout);
   const auto poses = testing::board_poses(cameras, board, count, 5);
-  const char* names[3] = {"left", "middle", "right"};
+  const char* names[3] = {"left", second_view(layout), "right"};
   std::filesystem::create_directories(dir.file("calib"));
+  std::string patterns;
   for (int v = 0; v < 3; ++v) {
     const ChessboardRenderer renderer(cameras[v], 2);
     for (size_t i = 0; i < poses.size(); ++i) {
       cv::imwrite(dir.file(fmt::format("calib/{}_{:02d}.png", names[v], i)),
                   renderer.render(board, poses[i]));
     }
+    patterns +=
+        fmt::format(" --{} '{}'", names[v], dir.file(fmt::format("calib/{}_*.png", names[v])));
   }
-  return " --left '" + dir.file("calib/left_*.png") + "' --middle '" +
-         dir.file("calib/middle_*.png") + "' --right '" + dir.file("calib/right_*.png") + "'";
+  return patterns;
 }
 
 TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
@@ -155,6 +167,45 @@ TEST(Cli, CalibrateRectifyAndInferOnRawViewsOfARenderedRig) {
   EXPECT_NE(r.output.find("ambiguous"), std::string::npos) << r.output;
 }
 
+TEST(Cli, CalibrateAndRectifyAnLShapedRig) {
+  testing::TempDir dir;
+  const std::string sets = render_calibration_views(dir, 9, RigLayout::kLShaped);
+  Result r =
+      run_cli("calibrate" + sets + " --square 0.05 --out " + dir.file("out/calib.yaml"), dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("baselines (rectified): L-T 0.1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("L-T columns median"), std::string::npos) << r.output;
+  const RigGeometry rig = read_rig(dir.file("out/rig.json"));
+  EXPECT_EQ(rig.layout, RigLayout::kLShaped);
+  EXPECT_NEAR(rig.ratio(), 2.0, 0.01);
+  const std::string raw = " --left " + dir.file("calib/left_00.png") + " --top " +
+                          dir.file("calib/top_00.png") + " --right " +
+                          dir.file("calib/right_00.png");
+  r = run_cli("rectify --calib " + dir.file("out/calib.yaml") + raw + " --out " + dir.file("rect"),
+              dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(cv::imread(dir.file("rect/top.png")).size(), cv::Size(480, 360));
+  // The second view named for the other layout, or both named: refused, saying which to give.
+  r = run_cli("rectify --calib " + dir.file("out/calib.yaml") + " --left " +
+                  dir.file("calib/left_00.png") + " --middle " + dir.file("calib/top_00.png") +
+                  " --right " + dir.file("calib/right_00.png") + " --out " + dir.file("rect2"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("give --top, not --middle"), std::string::npos) << r.output;
+  r = run_cli("calibrate" + sets + " --middle '" + dir.file("calib/top_*.png") +
+                  "' --square 0.05 --out " + dir.file("both.yaml"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("one of them"), std::string::npos) << r.output;
+  r = run_cli("infer --method tri-sgm --calib " + dir.file("out/calib.yaml") + " --left " +
+                  dir.file("calib/left_00.png") + " --middle " + dir.file("calib/top_00.png") +
+                  " --right " + dir.file("calib/right_00.png") + " --out " + dir.file("o"),
+              dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("is L-shaped: give its Top view with --top"), std::string::npos)
+      << r.output;
+}
+
 // Smooth random texture (bilinear value noise on 6 mm and 24 mm grids): nothing repeats, so
 // that matching errors come from the geometry under test, not from ambiguity.
 PlaneTexture noise_texture(uint64_t seed) {
@@ -195,15 +246,16 @@ std::pair<double, double> relative_depth_error(const cv::Mat& depth, const cv::M
 // Raw views (distorted, rotated, off the line) of a textured slanted plane, run through infer
 // --calib, give depth about as good as the same plane rendered by the ideal rectified rig and run
 // with its rig.json: the calibration and the on-the-fly rectification cost little accuracy.
-TEST(Cli, RawViewsThroughInferCalibGiveTheDepthOfRectifiedOnes) {
+void expect_raw_views_give_the_depth_of_rectified_ones(RigLayout layout) {
   testing::TempDir dir;
+  const bool l_shaped = layout == RigLayout::kLShaped;
   const Result calibrated =
-      run_cli("calibrate" + render_calibration_views(dir, 9) + " --board 9x6 --square 0.05 --out " +
-                  dir.file("calib.yaml"),
+      run_cli("calibrate" + render_calibration_views(dir, 9, layout) +
+                  " --board 9x6 --square 0.05 --out " + dir.file("calib.yaml"),
               dir);
   ASSERT_EQ(calibrated.status, 0) << calibrated.output;
   const TrinocularCalibration c = read_calibration(dir.file("calib.yaml"));
-  const auto cameras = testing::rendered_rig();
+  const auto cameras = rendered_cameras(layout);
   BoardPose plane;  // 1.2 m ahead, turned 0.25 rad about y and 0.1 rad about x
   cv::Mat R;
   cv::Rodrigues(cv::Vec3d(0.1, 0.25, 0.0), R);
@@ -211,18 +263,19 @@ TEST(Cli, RawViewsThroughInferCalibGiveTheDepthOfRectifiedOnes) {
   plane.t = {0.1, 0.0, 1.2};
   const PlaneTexture texture = noise_texture(21);
   // The ideal rectified rig: the calibration's rectified Left camera, Middle and Right on its
-  // x axis at their true distances.
+  // x axis at their true distances (an L-shaped rig's Top on its y axis, above).
   const double f = c.P[0].at<double>(0, 0), cx = c.P[0].at<double>(0, 2),
                cy = c.P[0].at<double>(1, 2);
   const cv::Matx33d R1(c.R[0]);
-  const char* names[3] = {"left", "middle", "right"};
+  const char* names[3] = {"left", second_view(layout), "right"};
   std::string raw, rectified;
   for (int v = 0; v < 3; ++v) {
     PinholeCamera ideal;
     ideal.size = cameras[v].size;
     ideal.K = cv::Matx33d(f, 0, cx, 0, f, cy, 0, 0, 1);
     ideal.R = R1;
-    ideal.t = -cv::Vec3d(cv::norm(cameras[v].centre()), 0, 0);
+    const double b = cv::norm(cameras[v].centre());
+    ideal.t = v == 1 && l_shaped ? cv::Vec3d(0, b, 0) : -cv::Vec3d(b, 0, 0);
     cv::imwrite(dir.file(fmt::format("raw_{}.png", names[v])),
                 ChessboardRenderer(cameras[v], 2).render_plane(plane, texture));
     cv::imwrite(dir.file(fmt::format("rect_{}.png", names[v])),
@@ -234,7 +287,7 @@ TEST(Cli, RawViewsThroughInferCalibGiveTheDepthOfRectifiedOnes) {
   ideal_rig.focal_px = f;
   ideal_rig.cx = cx;
   ideal_rig.cy = cy;
-  ideal_rig.baseline_lm = cv::norm(cameras[1].centre());
+  (l_shaped ? ideal_rig.baseline_lt : ideal_rig.baseline_lm) = cv::norm(cameras[1].centre());
   ideal_rig.baseline_lr = cv::norm(cameras[2].centre());
   write_rig(dir.file("ideal_rig.json"), ideal_rig);
   const std::string method = " --method tri-sgm --maxdisp 128 --no-ply";
@@ -256,19 +309,30 @@ TEST(Cli, RawViewsThroughInferCalibGiveTheDepthOfRectifiedOnes) {
       truth.at<float>(y, x) = static_cast<float>(offset / n.dot(ray));
     }
   }
-  const cv::Rect window(100, 20, truth.cols - 120, truth.rows - 40);
+  // Right has no match in the left columns (nor Top in the bottom rows: d / r is about 40 px
+  // there, where the L-shaped cost caps what one axis alone would say, docs/multi_view.md).
+  const cv::Rect window(100, 20, truth.cols - 120, truth.rows - (l_shaped ? 80 : 40));
   const auto [raw_error, raw_share] =
       relative_depth_error(read_pfm(dir.file("from_raw/depth.pfm")), truth, window);
   const auto [rect_error, rect_share] =
       relative_depth_error(read_pfm(dir.file("from_rectified/depth.pfm")), truth, window);
   std::cout << fmt::format(
-      "relative depth error: raw views {:.4f} ({:.0f} % with depth), "
+      "{}: relative depth error: raw views {:.4f} ({:.0f} % with depth), "
       "rectified render {:.4f} ({:.0f} %)\n",
-      raw_error, 100 * raw_share, rect_error, 100 * rect_share);
+      rig_layout_name(layout), raw_error, 100 * raw_share, rect_error, 100 * rect_share);
   EXPECT_GT(rect_share, 0.8);
   EXPECT_GT(raw_share, 0.8);
-  EXPECT_LT(rect_error, 0.02);                     // the matcher works on this scene at all
-  EXPECT_LT(raw_error, 1.5 * rect_error + 0.001);  // measured 0.0025 against 0.0021
+  EXPECT_LT(rect_error, 0.02);  // the matcher works on this scene at all
+  // Measured 0.0019 against 0.0014 in line, 0.0019 against 0.0013 L-shaped.
+  EXPECT_LT(raw_error, 1.5 * rect_error + 0.001);
+}
+
+TEST(Cli, RawViewsThroughInferCalibGiveTheDepthOfRectifiedOnes) {
+  expect_raw_views_give_the_depth_of_rectified_ones(RigLayout::kInline);
+}
+
+TEST(Cli, RawViewsOfAnLShapedRigThroughInferCalibGiveTheDepthOfRectifiedOnes) {
+  expect_raw_views_give_the_depth_of_rectified_ones(RigLayout::kLShaped);
 }
 
 TEST(Cli, WeightsRunAtTheRangeAndRatioTheCommandLineNames) {
