@@ -267,17 +267,25 @@ py::dict rig_dict(const RigGeometry& g) {
   return py::module_::import("json").attr("loads")(rig_json(g));
 }
 
-// calibrate(left, middle, right, ...) on lists of images: (calibration, report).
-py::tuple calibrate(const std::vector<py::array>& left, const std::vector<py::array>& middle,
+// calibrate(left, middle, right, ...) on lists of images (an L-shaped rig: top= instead of
+// middle): (calibration, report).
+py::tuple calibrate(const std::vector<py::array>& left,
+                    const std::optional<std::vector<py::array>>& middle,
                     const std::vector<py::array>& right, std::pair<int, int> board, double square,
-                    int min_views, double max_angle) {
+                    int min_views, double max_angle,
+                    const std::optional<std::vector<py::array>>& top) {
+  if (middle.has_value() == top.has_value()) {
+    throw Error("calibrate: give middle (a rig in line) or top (an L-shaped rig), one of them");
+  }
   CalibrationOptions o;
   o.board = cv::Size(board.first, board.second);
   o.square = square;
   o.min_views = min_views;
   o.max_collinearity_degrees = max_angle;
+  o.layout = top ? RigLayout::kLShaped : RigLayout::kInline;
   o.validate();
-  const std::vector<cv::Mat> l = stored_list(left, "left"), m = stored_list(middle, "middle"),
+  const std::vector<cv::Mat> l = stored_list(left, "left"),
+                             m = top ? stored_list(*top, "top") : stored_list(*middle, "middle"),
                              r = stored_list(right, "right");
   CalibrationReport report;
   TrinocularCalibration c;
@@ -290,6 +298,10 @@ py::tuple calibrate(const std::vector<py::array>& left, const std::vector<py::ar
   rep["rejected"] = report.rejected;
   rep["vertical_median_px"] = report.vertical_median;
   rep["vertical_p95_px"] = report.vertical_p95;
+  if (top) {
+    rep["column_median_px"] = report.column_median;
+    rep["column_p95_px"] = report.column_p95;
+  }
   rep["angle_degrees"] = report.angle_degrees;
   rep["middle_off_line_m"] = report.middle_off_line_m;
   return py::make_tuple(c, rep);
@@ -723,6 +735,9 @@ void bind_calibration(py::module_& m) {
           py::arg("path"))
       .def_readonly("ratio", &TrinocularCalibration::ratio)
       .def_readonly("views", &TrinocularCalibration::views)
+      .def_property_readonly(
+          "layout", [](const TrinocularCalibration& c) { return rig_layout_name(c.layout); },
+          "inline or l-shaped (view 1 is Top)")
       .def_property_readonly("image_size",
                              [](const TrinocularCalibration& c) {
                                return std::make_pair(c.image_size.width, c.image_size.height);
@@ -745,7 +760,7 @@ void bind_calibration(py::module_& m) {
           "rectify",
           [](const Rectifier& r, const py::array& image, int view) {
             if (view < 0 || view > 2)
-              throw py::value_error("view: 0 (left), 1 (middle), 2 (right)");
+              throw py::value_error("view: 0 (left), 1 (middle or top), 2 (right)");
             const cv::Mat raw = stored_from_array(image, "image");
             cv::Mat out;
             {
@@ -755,14 +770,16 @@ void bind_calibration(py::module_& m) {
             return array_from_stored(out);
           },
           py::arg("image"), py::arg("view"),
-          "the rectified image, of the input's type; view 0 left, 1 middle, 2 right");
+          "the rectified image, of the input's type; view 0 left, 1 middle (an L-shaped "
+          "calibration's top), 2 right");
 
-  m.def("calibrate", &calibrate, py::arg("left"), py::arg("middle"), py::arg("right"),
+  m.def("calibrate", &calibrate, py::arg("left"), py::arg("middle") = py::none(), py::arg("right"),
         py::arg("board") = std::make_pair(9, 6), py::arg("square") = 0.03, py::arg("min_views") = 5,
-        py::arg("max_angle") = 3.0,
+        py::arg("max_angle") = 3.0, py::arg("top") = py::none(),
         "calibrates a trinocular rig from chessboard images seen at the same moments (lists of "
         "arrays, matched by order; board = inner corners (columns, rows), square in metres), as "
-        "tristereo calibrate: returns (Calibration, report dict)");
+        "tristereo calibrate: in line (middle=) or L-shaped (top=: Top above Left); returns "
+        "(Calibration, report dict)");
 }
 
 // read_pfm, write_pfm and metrics.

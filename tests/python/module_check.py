@@ -277,14 +277,15 @@ check(mt['pixels'] == 90 and abs(mt['epe'] - (45 * 4 + 44 * 1 + 30) / 90) < 1e-6
 # Calibration from Python: chessboards rendered here (ideal pinholes 0.05 and 0.10 m apart),
 # calibrated by the module and by `tristereo calibrate` on the same files: the same rig, the
 # baselines recovered, and rectified views equal to `tristereo rectify`'s.
-def render_board(centre_x, pose_r, pose_t, cols=9, rows=6, square=0.03, size=(320, 240), f=400.0):
+def render_board(centre_x, pose_r, pose_t, cols=9, rows=6, square=0.03, size=(320, 240), f=400.0,
+                 centre_y=0.0):
     w, h = size
     s = 2  # supersampling
     u = (np.arange(w * s) + 0.5) / s - 0.5
     v = (np.arange(h * s) + 0.5) / s - 0.5
     uu, vv = np.meshgrid(u, v)
     rays = np.stack([(uu - w / 2) / f, (vv - h / 2) / f, np.ones_like(uu)], -1)
-    o = pose_r.T @ (np.array([centre_x, 0.0, 0.0]) - pose_t)
+    o = pose_r.T @ (np.array([centre_x, centre_y, 0.0]) - pose_t)
     d = rays @ pose_r  # = (pose_r.T @ ray) for every ray
     lam = -o[2] / d[..., 2]
     bx, by = o[0] + lam * d[..., 0], o[1] + lam * d[..., 1]
@@ -344,6 +345,22 @@ check(rectified.dtype == np.uint8 and rectified.shape == (240, 320) and
 check(raises(tristereo.Error, 'matched by order', lambda: tristereo.calibrate(
     calib_views['left'], calib_views['middle'], calib_views['right'][:-1], square=0.03)),
       'calibrate: unmatched counts raise with the reason')
+# An L-shaped rig: Top 5 cm above Left (the same boards seen from there), Right 10 cm right.
+rng = np.random.default_rng(4)
+tops = []
+for i in range(8):
+    r = rotation(*rng.uniform(-0.3, 0.3, 2), rng.uniform(-0.15, 0.15))
+    t = np.array([rng.uniform(0.03, 0.07), rng.uniform(-0.02, 0.02), rng.uniform(0.65, 0.8)])
+    tops.append(render_board(0.0, r, t - r @ np.array([0.12, 0.075, 0.0]), centre_y=-0.05))
+l_shaped, l_report = tristereo.calibrate(calib_views['left'], right=calib_views['right'],
+                                         top=tops, board=(9, 6), square=0.03)
+check(l_shaped.layout == 'l-shaped' and abs(l_shaped.rig['baseline_lt'] - 0.05) < 0.0005 and
+      abs(l_shaped.ratio - 2) < 0.01 and l_report['column_p95_px'] < 0.3,
+      f'calibrate(top=...): {l_shaped.layout}, b_LT {l_shaped.rig["baseline_lt"]:.5f} m, ratio '
+      f'{l_shaped.ratio:.4f}, columns p95 {l_report["column_p95_px"]:.3f} px')
+check(calibration.layout == 'inline' and raises(tristereo.Error, 'one of them', lambda: tristereo.calibrate(
+    calib_views['left'], calib_views['middle'], calib_views['right'], top=tops, square=0.03)),
+      'calibrate: middle and top together raise')
 
 # The classical matchers: what tristereo infer --method writes, for a triple (tri-sgm, with its
 # confidence) and a pair (sgbm, none), and their errors.
