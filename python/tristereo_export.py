@@ -8,7 +8,8 @@ The exported graph takes float32 RGB images in [0, 1], N x 3 x H x W (H and W fi
 N dynamic), normalises them, pads top and right to multiples of 16 as `tristereo infer` does,
 and returns `disparity`, N x H x W, on the wide (Left-Right) scale. Trinocular inputs are `left`,
 `middle`, `right`; pair mode takes `left`, `right` and runs with ratio 1 (the right view stands
-in for the middle one).
+in for the middle one); l-shaped mode takes `left`, `top`, `right` (Top above Left, matched
+along columns, at b_LR / b_LT = the ratio).
 """
 import argparse
 import os
@@ -85,7 +86,8 @@ class Deployed(nn.Module):
 def build(args):
     state = torch.load(args.weights, map_location='cpu')
     ratio = 1.0 if args.mode == 'pair' else args.ratio
-    net = ref.TriStereoNet(maxdisp=args.maxdisp, variant=args.variant, ratio=ratio)
+    layout = 'l-shaped' if args.mode == 'l-shaped' else 'inline'
+    net = ref.TriStereoNet(maxdisp=args.maxdisp, variant=args.variant, ratio=ratio, layout=layout)
     net.load_state_dict({k: v.float() for k, v in state.items()}, strict=True)
     net.eval()
     if args.batch_norm == 'input':
@@ -102,7 +104,7 @@ def main():
     p.add_argument('--ratio', type=float, default=2.0)
     p.add_argument('--height', type=int, required=True)
     p.add_argument('--width', type=int, required=True)
-    p.add_argument('--mode', choices=['trinocular', 'pair'], default='trinocular')
+    p.add_argument('--mode', choices=['trinocular', 'pair', 'l-shaped'], default='trinocular')
     p.add_argument('--batch-norm', choices=['input', 'running'], default='input')
     p.add_argument('--format', choices=['onnx', 'torchscript'], required=True)
     p.add_argument('--opset', type=int, default=16)
@@ -114,7 +116,8 @@ def main():
     warnings.filterwarnings('ignore', category=UserWarning)
     warnings.filterwarnings('ignore', category=torch.jit.TracerWarning)
     model = build(args)
-    names = ['left', 'right'] if args.mode == 'pair' else ['left', 'middle', 'right']
+    names = {'pair': ['left', 'right'], 'l-shaped': ['left', 'top', 'right']}.get(
+        args.mode, ['left', 'middle', 'right'])
     example = tuple(torch.rand(1, 3, args.height, args.width) for _ in names)
     with torch.no_grad():
         if args.format == 'torchscript':

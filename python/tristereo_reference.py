@@ -113,6 +113,14 @@ def build_gwc_volume(ref, target, maxdisp, num_groups):
     return volume.contiguous()
 
 
+def vertical_gwc_volume(ref, target, maxdisp, num_groups):
+    """An L-shaped rig's vertical pair (target above ref): both feature maps turned by 90 degrees
+    (transposed, then mirrored, so that the match lies at x - d), the volume built, turned back."""
+    def turned(f):
+        return f.transpose(2, 3).flip(3)
+    return build_gwc_volume(turned(ref), turned(target), maxdisp, num_groups).flip(4).transpose(3, 4)
+
+
 def natural_spline_matrix(n, ratio):
     """Dense solve of the natural cubic spline system, evaluated at d / ratio."""
     a = torch.zeros(n, n, dtype=torch.float64)
@@ -191,9 +199,12 @@ def fuse(method, n, w, ga=None):
 
 
 class TriStereoNet(nn.Module):
-    def __init__(self, maxdisp=192, variant='pre_hg_ga', ratio=2.0, num_groups=40):
+    def __init__(self, maxdisp=192, variant='pre_hg_ga', ratio=2.0, num_groups=40, layout='inline'):
+        """layout 'l-shaped': `middle` is Top, above Left, matched along columns."""
         super().__init__()
-        self.maxdisp, self.num_groups, self.ratio = maxdisp, num_groups, ratio
+        if layout not in ('inline', 'l-shaped'):
+            raise ValueError(f"layout '{layout}': expected inline or l-shaped")
+        self.maxdisp, self.num_groups, self.ratio, self.layout = maxdisp, num_groups, ratio, layout
         self.level, self.method = VARIANTS[variant]
         self.feature_extraction = FeatureExtraction()
         dres0_in = num_groups * (2 if self.method == 'cat' else 1)
@@ -226,8 +237,9 @@ class TriStereoNet(nn.Module):
         narrow = wide = None
         if self.level != 'LR':
             fm = self.feature_extraction(middle)
+            volume = vertical_gwc_volume if self.layout == 'l-shaped' else build_gwc_volume
             narrow = torch.einsum('dk,bgkhw->bgdhw', self.alignment,
-                                  build_gwc_volume(fl, fm, D, self.num_groups))
+                                  volume(fl, fm, D, self.num_groups))
         if self.level != 'LM':
             fr = self.feature_extraction(right)
             wide = build_gwc_volume(fl, fr, D, self.num_groups)

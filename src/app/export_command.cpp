@@ -106,8 +106,8 @@ void run_export(const ExportOptions& o) {
   }
   if (deployable(o.format) && network.weights.empty()) network.weights = bundled_weights_path();
   if (network.weights.empty()) torch::manual_seed(o.seed);
-  if (o.mode == "pair" && !deployable(o.format)) {
-    throw Error("export --mode pair: only for --format onnx or torchscript");
+  if (o.mode != "trinocular" && !deployable(o.format)) {
+    throw Error("export --mode " + o.mode + ": only for --format onnx or torchscript");
   }
   TriStereoNet net = make_network(network);
   if (o.format == "checkpoint") {
@@ -147,9 +147,11 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_option("--width", options->width, "onnx/torchscript: image width (fixed)")
       ->check(above(0));
   cmd->add_option("--mode", options->mode,
-                  "onnx/torchscript: trinocular (inputs left, middle, right) or pair (left, "
-                  "right; ratio 1; without --weights the bundled pair weights, as infer's pairs)")
-      ->check(CLI::IsMember({"trinocular", "pair"}))
+                  "onnx/torchscript: trinocular (inputs left, middle, right), pair (left, "
+                  "right; ratio 1; without --weights the bundled pair weights, as infer's pairs) "
+                  "or l-shaped (left, top, right: Top above Left, matched along columns; the "
+                  "weights' ratio is b_LR / b_LT)")
+      ->check(CLI::IsMember({"trinocular", "pair", "l-shaped"}))
       ->capture_default_str();
   cmd->add_option("--opset", options->opset, "onnx: operator set")
       ->check(between(13, 17))

@@ -29,11 +29,12 @@ TriStereoNet calibrated_net(const std::string& variant) {
   return net;
 }
 
-torch::Tensor predict_with(TriStereoNet& net, KernelPath path, torch::Dtype dtype) {
+torch::Tensor predict_with(TriStereoNet& net, KernelPath path, torch::Dtype dtype,
+                           RigLayout layout = RigLayout::kInline) {
   net->set_kernel_path(path);
   net->to(dtype);
-  torch::Tensor d =
-      net->predict(kTriple.left.to(dtype), kTriple.middle.to(dtype), kTriple.right.to(dtype));
+  torch::Tensor d = net->predict(kTriple.left.to(dtype), kTriple.middle.to(dtype),
+                                 kTriple.right.to(dtype), 0, {}, 0, layout);
   net->to(torch::kFloat32);
   return d.to(torch::kFloat64);
 }
@@ -74,6 +75,21 @@ TEST(KernelPath, FastInferenceIsExactForEveryVariant) {
     const double fast_err = max_abs(predict_with(net, KernelPath::kFast, torch::kFloat32) - exact);
     EXPECT_LT(fast_err, 1e-3 + ref_err) << variant << ": reference's float error " << ref_err;
   }
+}
+
+TEST(KernelPath, FastInferenceIsExactForAnLShapedRig) {
+  TriStereoNet net = calibrated_net(kDefaultVariant);
+  const auto exact =
+      predict_with(net, KernelPath::kReference, torch::kFloat64, RigLayout::kLShaped);
+  ASSERT_GT(exact.std().item<double>(), 1.0);
+  EXPECT_LT(
+      max_abs(predict_with(net, KernelPath::kFast, torch::kFloat64, RigLayout::kLShaped) - exact),
+      1e-8);
+  const double ref_err = max_abs(
+      predict_with(net, KernelPath::kReference, torch::kFloat32, RigLayout::kLShaped) - exact);
+  const double fast_err =
+      max_abs(predict_with(net, KernelPath::kFast, torch::kFloat32, RigLayout::kLShaped) - exact);
+  EXPECT_LT(fast_err, 1e-3 + ref_err) << "reference's float error " << ref_err;
 }
 
 TEST(KernelPath, FastTrainingStepIsExact) {

@@ -51,6 +51,11 @@ TEST(PyTorchParity, EveryVariantMatchesThePythonReference) {
       EXPECT_GT((guided - disp).abs().max().item<double>(), 0.5);  // the hints change it
       cases.insert(std::string("hints"), hints);
       cases.insert(std::string("disp_guided"), guided);
+      // An L-shaped rig: the second view (here the same image) matched along columns.
+      const torch::Tensor l_shaped =
+          net->forward(left, middle, right, {}, ratio, RigLayout::kLShaped)[0];
+      EXPECT_GT((l_shaped - disp).abs().max().item<double>(), 0.5);
+      cases.insert(std::string("disp_l_shaped"), l_shaped);
     }
     write_state_dict(dir.file(variant + ".pt"), module_state_dict(*net));
     names += (names.empty() ? "" : ",") + variant;

@@ -3,7 +3,7 @@
 Crops Tsukuba (L/M/R = col3/4/5) to a size that is not a multiple of 16 (the graph pads), runs
 `tristereo infer --precision fp32` on it, exports the bundled network as ONNX (trinocular:
 checked by onnx.checker inside the export, run by ONNX Runtime through onnxruntime-node) and as
-TorchScript (trinocular and pair mode, run by torch.jit.load), and requires max |diff| <= 1e-3 px
+TorchScript (trinocular, pair and L-shaped mode, run by torch.jit.load), and requires max |diff| <= 1e-3 px
 for triples (pair mode: the tolerances below).
 Run by CTest: export_check.py TRISTEREO_BINARY SOURCE_DIR WORK_DIR.
 """
@@ -22,8 +22,11 @@ HEIGHT, WIDTH = 136, 200
 # 1.6e-3 (run 5's weights) and 5.2e-3 (run 6's) measured at most, 14 of 27,200 pixels above 1e-3,
 # median 1.4e-5; run 11's weights: 5.4e-3, 39 of 27,200 above 1e-3, 99.9th percentile 1.4e-3.
 # It is held to 1e-2 at most, 3e-3 at the 99.9th percentile (1e-3 for triples), 1e-4 at the median.
-TOLERANCE = {'trinocular': 1e-3, 'pair': 1e-2}
-P999_TOLERANCE = {'trinocular': 1e-3, 'pair': 3e-3}
+# An L-shaped rig's turned volume sums in other orders again (the fast kernels are exact in double,
+# tests/model/kernel_path_test.cpp): on the rendered scene 4.4e-3 at most, 3.7e-3 at the 99.9th
+# percentile, median 1.8e-5 (843 of 27,200 above 1e-3); held to 1e-2 and 5e-3.
+TOLERANCE = {'trinocular': 1e-3, 'pair': 1e-2, 'l-shaped': 1e-2}
+P999_TOLERANCE = {'trinocular': 1e-3, 'pair': 3e-3, 'l-shaped': 5e-3}
 MEDIAN_TOLERANCE = 1e-4
 
 
@@ -60,13 +63,25 @@ def main():
     if not os.path.isdir(tsukuba):
         tsukuba = os.path.join(source, 'data', 'samples', 'middlebury2001', 'tsukuba')
     views = {}
-    for name, col in (('left', 3), ('middle', 4), ('right', 5)):
-        image = Image.open(os.path.join(tsukuba, f'scene1.row3.col{col}.png')).convert('RGB')
-        image = image.crop((60, 50, 60 + WIDTH, 50 + HEIGHT))
+
+    def keep(name, image):
         image.save(os.path.join(work, f'{name}.png'))
         array = np.asarray(image, dtype=np.float32) / 255.0
         views[name] = np.ascontiguousarray(array.transpose(2, 0, 1)[None])
         views[name].tofile(os.path.join(work, f'{name}.bin'))
+
+    for name, col in (('left', 3), ('middle', 4), ('right', 5)):
+        image = Image.open(os.path.join(tsukuba, f'scene1.row3.col{col}.png')).convert('RGB')
+        keep(name, image.crop((60, 50, 60 + WIDTH, 50 + HEIGHT)))
+    # An L-shaped rig has no real views here: a rendered one (Top above Left), of the same size.
+    rendered = os.path.join(work, 'l_shaped')
+    run([tristereo, '--threads', '2', 'synth', '--out', rendered, '--count', '1', '--layout',
+         'l-shaped', '--family', 'objects', '--width', str(WIDTH), '--height', str(HEIGHT),
+         '--seed', '3', '--no-preview'])
+    for name, folder in (('l_left', 'Left'), ('l_top', 'Top'), ('l_right', 'Right')):
+        keep(name, Image.open(os.path.join(rendered, folder, '000000.png')).convert('RGB'))
+    inputs = {'trinocular': ['left', 'middle', 'right'], 'pair': ['left', 'right'],
+              'l-shaped': ['l_left', 'l_top', 'l_right']}
 
     def infer(mode):
         out = os.path.join(work, f'infer_{mode}')
@@ -75,11 +90,11 @@ def main():
         # soft-argmin), tri-sgm's agreement and its hints.
         args = [tristereo, '--threads', '2', 'infer', '--method', 'net', '--precision', 'fp32', '--refine-radius', '0',
                 '--upscale-target', '0', '--estimate-radius', '0', '--matcher-agreement', '0',
-                '--hints', 'none',
-                '--out', out, '--left', os.path.join(work, 'left.png'),
-                '--right', os.path.join(work, 'right.png')]
-        if mode == 'trinocular':
-            args += ['--middle', os.path.join(work, 'middle.png')]
+                '--hints', 'none', '--out', out]
+        options = {'trinocular': ['--left', '--middle', '--right'], 'pair': ['--left', '--right'],
+                   'l-shaped': ['--left', '--top', '--right']}[mode]
+        for name, option in zip(inputs[mode], options):
+            args += [option, os.path.join(work, name + '.png')]
         run(args)
         return read_pfm(os.path.join(out, 'disparity.pfm'))
 
@@ -99,7 +114,8 @@ def main():
         out = os.path.join(work, f'ort_{mode}.bin')
         shape = f'1x3x{HEIGHT}x{WIDTH}'
         info = run(['node', os.path.join(source, 'python', 'onnx_runtime_run.js'), model, out] +
-                   [f'{n}={os.path.join(work, n + ".bin")}:{shape}' for n in names],
+                   [f'{n}={os.path.join(work, v + ".bin")}:{shape}'
+                    for n, v in zip(names, inputs[mode])],
                    env=dict(os.environ, NODE_PATH=node_path(source)))
         report = json.loads(info.strip().splitlines()[-1])
         print(f'  onnx runtime: {report["seconds"]:.2f} s')
@@ -109,10 +125,10 @@ def main():
         return np.fromfile(out, dtype=np.float32).reshape(HEIGHT, WIDTH)
 
     def torchscript(model, mode):
-        names = ['left', 'right'] if mode == 'pair' else ['left', 'middle', 'right']
         torch.set_num_threads(2)
         with torch.no_grad():
-            return torch.jit.load(model)(*[torch.from_numpy(views[n]) for n in names])[0].numpy()
+            return torch.jit.load(model)(*[torch.from_numpy(views[n])
+                                           for n in inputs[mode]])[0].numpy()
 
     failures = []
     inferred = {}  # one `tristereo infer` per mode
@@ -120,7 +136,8 @@ def main():
     # 1), and costs about 25 s a graph on 2 cores: ONNX for the triple, TorchScript for both.
     for fmt, mode, runner in (('onnx', 'trinocular', onnx_runtime),
                               ('torchscript', 'trinocular', torchscript),
-                              ('torchscript', 'pair', torchscript)):
+                              ('torchscript', 'pair', torchscript),
+                              ('torchscript', 'l-shaped', torchscript)):
         if mode not in inferred:
             inferred[mode] = infer(mode)
         ours = inferred[mode]

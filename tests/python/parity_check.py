@@ -44,6 +44,19 @@ def main(case_dir, tolerance):
         print(f'pre_hg_ga guided: max |python - c++| = {diff:.3g} px')
         if diff > tolerance:
             return 1
+    if 'disp_l_shaped' in cases:
+        # An L-shaped rig: the same weights, the second view above Left.
+        net = TriStereoNet(maxdisp=int(cases['maxdisp']), variant='pre_hg_ga',
+                           ratio=float(cases['ratio']), layout='l-shaped')
+        net.load_state_dict(torch.load(os.path.join(case_dir, 'pre_hg_ga.pt')), strict=True)
+        net.eval()
+        with torch.no_grad():
+            disp = net(cases['left'], cases['middle'], cases['right'])[0]
+        diff = (disp - cases['disp_l_shaped']).abs().max().item()
+        worst = max(worst, diff)
+        print(f'pre_hg_ga l-shaped: max |python - c++| = {diff:.3g} px')
+        if diff > tolerance:
+            return 1
     print(f'worst difference {worst:.3g} px, tolerance {tolerance}')
     return 0
 
