@@ -7,10 +7,14 @@
      with transport:=compressed
      their .../compressed topics (JPEG or PNG, as compressed_image_transport records them). Outputs, in the node's
      namespace: disparity (stereo_msgs/DisparityImage), points2 (sensor_msgs/PointCloud2),
-     depth and confidence (32FC1); /diagnostics carries frame time and dropped frames. -->
+     depth and confidence (32FC1); /diagnostics carries frame time and dropped frames.
+     An L-shaped rig (Top above Left): layout:=l-shaped top:=/rig/cam3 in place of middle; Top's
+     camera_info P[7] = f B gives its baseline. -->
 <launch>
   <arg name="left" default="left"/>
   <arg name="middle" default="middle"/>
+  <arg name="top" default="top"/>
+  <arg name="layout" default="inline"/>        <!-- inline | l-shaped (top in place of middle) -->
   <arg name="right" default="right"/>
   <arg name="method" default="tri-sgm"/>       <!-- net | sgbm | tri-sgm -->
   <arg name="maxdisp" default="0"/>            <!-- px, multiple of 16; 0: 128, the bundled weights' own (net: its weights' own) -->
@@ -38,6 +42,7 @@
     <param name="rig" value="$(arg rig)"/>
     <param name="raw" value="$(arg raw)"/>
     <param name="transport" value="$(arg transport)"/>
+    <param name="layout" value="$(arg layout)"/>
     <remap from="left/image_rect" to="$(arg left)/image_rect"/>
     <remap from="left/image_raw" to="$(arg left)/image_raw"/>
     <remap from="left/image_rect/compressed" to="$(arg left)/image_rect/compressed"/>
@@ -48,6 +53,11 @@
     <remap from="middle/image_rect/compressed" to="$(arg middle)/image_rect/compressed"/>
     <remap from="middle/image_raw/compressed" to="$(arg middle)/image_raw/compressed"/>
     <remap from="middle/camera_info" to="$(arg middle)/camera_info"/>
+    <remap from="top/image_rect" to="$(arg top)/image_rect"/>
+    <remap from="top/image_raw" to="$(arg top)/image_raw"/>
+    <remap from="top/image_rect/compressed" to="$(arg top)/image_rect/compressed"/>
+    <remap from="top/image_raw/compressed" to="$(arg top)/image_raw/compressed"/>
+    <remap from="top/camera_info" to="$(arg top)/camera_info"/>
     <remap from="right/image_rect" to="$(arg right)/image_rect"/>
     <remap from="right/image_raw" to="$(arg right)/image_raw"/>
     <remap from="right/image_rect/compressed" to="$(arg right)/image_rect/compressed"/>

@@ -71,12 +71,16 @@ namespace {
 
 // The offset (m) along the rig's line of the camera `info` describes: P = [f 0 cx -f B; ...].
 double line_offset(const sensor_msgs::CameraInfo& info) { return -info.P[3] / info.P[0]; }
+// The height (m) above the rectified frame's origin: P = [...; 0 f cy f B; ...] (ROS's P[7] =
+// -fy Ty for a camera at y = Ty, y pointing down).
+double height_offset(const sensor_msgs::CameraInfo& info) { return info.P[7] / info.P[5]; }
 
 }  // namespace
 
 RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
                                  const sensor_msgs::CameraInfo& middle,
-                                 const sensor_msgs::CameraInfo& right, const std::string& topics) {
+                                 const sensor_msgs::CameraInfo& right, const std::string& topics,
+                                 RigLayout layout) {
   const sensor_msgs::CameraInfo* infos[3] = {&left, &middle, &right};
   for (const sensor_msgs::CameraInfo* info : infos) {
     if (!(info->P[0] > 0) || !std::isfinite(info->P[0])) {
@@ -98,8 +102,21 @@ RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
   rig.cy = left.P[6];
   rig.width = static_cast<int>(left.width);
   rig.height = static_cast<int>(left.height);
-  rig.baseline_lm = line_offset(middle) - line_offset(left);
   rig.baseline_lr = line_offset(right) - line_offset(left);
+  if (layout == RigLayout::kLShaped) {
+    rig.layout = layout;
+    rig.baseline_lt = height_offset(middle) - height_offset(left);
+    if (!(rig.baseline_lt > 0) || !(rig.baseline_lr > 0)) {
+      throw Error(fmt::format(
+          "{}: the baselines from the projections are {} m (Top, from P[7]) and {} m (Right, "
+          "from P[3]); each must be positive (P[7] = f B for Top above Left, P[3] = -f B for "
+          "Right to its right)",
+          topics, rig.baseline_lt, rig.baseline_lr));
+    }
+    rig.validate(topics);
+    return rig;
+  }
+  rig.baseline_lm = line_offset(middle) - line_offset(left);
   if (!(rig.baseline_lm > 0) || !(rig.baseline_lr > 0)) {
     throw Error(fmt::format(
         "{}: the baselines from the projections' P[3] are {} m (Middle) and {} m (Right); each "

@@ -39,12 +39,15 @@ cv::Mat view_from_compressed(const sensor_msgs::CompressedImage& image, const st
 // The rectified rig three camera_infos describe, as stereo_image_proc reads a pair's: Left's
 // projection P gives the focal length and principal point, and each camera's P[3] = -f B its
 // offset B (m) along the rig's line; baselines from Left's. For a stereo pair pass the Right's
-// info as `middle` too. Throws Error naming the topic whose info does not fit: another focal
-// length, no offset (an unrectified or mono camera_info), Right not beyond Middle.
+// info as `middle` too. An L-shaped rig (`layout`) passes Top's info as `middle`: its P[7] = f B
+// gives its height B (m) above Left. Throws Error naming the topic whose info does not fit:
+// another focal length, no offset (an unrectified or mono camera_info), Right not beyond Middle,
+// Top not above Left.
 RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
                                  const sensor_msgs::CameraInfo& middle,
                                  const sensor_msgs::CameraInfo& right,
-                                 const std::string& topics = "the camera_info topics");
+                                 const std::string& topics = "the camera_info topics",
+                                 RigLayout layout = RigLayout::kInline);
 
 // Whether an image topic carries a camera's raw views (`.../image_raw`, or its `/compressed`),
 // which the camera_info beside it (D, K, R, P) rectifies.

@@ -47,7 +47,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
       "method",    "maxdisp",   "views",          "fill", "weights",    "pair_weights",
       "precision", "threads",   "min_confidence", "slop", "pair",       "calib",
       "rig",       "max_depth", "seed_range",     "cost", "cost_model", "transport",
-      "raw"};
+      "raw",       "layout"};
   std::vector<std::string> names;
   nh.getParamNames(names);
   const std::string prefix = nh.getNamespace() + "/";
@@ -85,6 +85,11 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   read_param(nh, "max_depth", s.max_depth);
   read_param(nh, "transport", s.transport);
   read_param(nh, "raw", s.raw);
+  std::string layout = "inline";
+  read_param(nh, "layout", layout);
+  check(layout == "inline" || layout == "l-shaped", nh, "layout",
+        "inline or l-shaped, not '" + layout + "'");
+  s.layout = parse_rig_layout(layout);
   check(maxdisp >= 0 && maxdisp <= 1024 && maxdisp % 16 == 0, nh, "maxdisp",
         fmt::format("a multiple of 16 in [0, 1024] px (0: the weights' own; {} for sgbm and "
                     "tri-sgm)",
@@ -133,9 +138,14 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
   } else if (!settings_.rig.empty()) {
     rig_ = read_rig(settings_.rig);
   }
+  if (rig_ && rig_->layout != settings_.layout) {
+    throw Error(fmt::format("{} describes an {} rig, but ~layout is {}",
+                            settings_.calib.empty() ? settings_.rig : settings_.calib,
+                            rig_layout_name(rig_->layout), rig_layout_name(settings_.layout)));
+  }
   const std::string kind = rectifier_ || settings_.raw ? "image_raw" : "image_rect";
   for (int s = 0; s < streams_; ++s) {
-    const std::string camera = kCameraNames[camera_[s]];
+    const std::string camera = camera_name(s);
     if (settings_.transport == "compressed") {
       topic_[s] = nh_.resolveName(camera + "/" + kind + "/compressed");
       // Decoded here into the image it was: the rest of the node reads one kind of message.
@@ -222,14 +232,15 @@ RigGeometry TrinocularNode::geometry(const FrameSet& set) const {
   if (rig_) return *rig_;
   for (int s = 0; s < streams_; ++s) {
     if (!set.infos[s]) {
-      throw Error("no camera_info received on " +
-                  nh_.resolveName(std::string(kCameraNames[camera_[s]]) + "/camera_info") +
+      throw Error("no camera_info received on " + nh_.resolveName(camera_name(s) + "/camera_info") +
                   " yet: the rig's geometry is unknown (or give ~rig or ~calib)");
     }
   }
   const std::string topics = "the camera_info of " + topic_[0] + " ... " + topic_[streams_ - 1];
-  // Stream 1 is Middle's, or a pair's Right, which stands for both.
-  return rig_from_camera_info(*set.infos[0], *set.infos[1], *set.infos[streams_ - 1], topics);
+  // Stream 1 is Middle's (Top's), or a pair's Right, which stands for both.
+  const RigLayout layout = settings_.pair ? RigLayout::kInline : settings_.layout;
+  return rig_from_camera_info(*set.infos[0], *set.infos[1], *set.infos[streams_ - 1], topics,
+                              layout);
 }
 
 // ~calib's rectifier; with ~raw the one of the set's camera_info, rebuilt where it changed.
@@ -251,6 +262,11 @@ const Rectifier* TrinocularNode::rectifier_for(const FrameSet& set) {
     for (int s = 0; s < streams_; ++s) info_rectified_[s] = *set.infos[s];
   }
   return rectifier_.get();
+}
+
+std::string TrinocularNode::camera_name(int stream) const {
+  const int camera = camera_[stream];
+  return camera == 1 && settings_.layout == RigLayout::kLShaped ? "top" : kCameraNames[camera];
 }
 
 DisparityMethod& TrinocularNode::method_for(double ratio) {
@@ -285,8 +301,9 @@ void TrinocularNode::process(const FrameSet& set) {
   if (settings_.pair) {
     sample.make_pair();
   } else {
-    sample.middle = view(1);
-    check_same_size(sample.left, topic_[0], sample.middle, topic_[1]);
+    const cv::Mat second = view(1);
+    check_same_size(sample.left, topic_[0], second, topic_[1]);
+    (settings_.layout == RigLayout::kLShaped ? sample.top : sample.middle) = second;
   }
   const RigGeometry rig = geometry(set);
   rig.check_image(sample.left.cols, sample.left.rows, geometry_source_);

@@ -37,8 +37,11 @@ struct NodeSettings {
   double min_confidence = 0;    // pixels below it are published as unknown
   double slop = 0.01;           // s: the largest spread of stamps fused into one set
   bool pair = false;            // two cameras: left and right topics only
-  std::string calib, rig;       // raw views rectified by a calibration; or a rig.json
-  bool raw = false;             // image_raw rectified by the camera_info's D, K, R, P
+  // ~layout: inline, or l-shaped (a top camera above Left in place of middle; its camera_info's
+  // P[7] gives the vertical baseline).
+  RigLayout layout = RigLayout::kInline;
+  std::string calib, rig;  // raw views rectified by a calibration; or a rig.json
+  bool raw = false;        // image_raw rectified by the camera_info's D, K, R, P
   // "raw": sensor_msgs/Image on image_rect (image_raw with ~calib or ~raw); "compressed": their
   // .../compressed topics (sensor_msgs/CompressedImage, JPEG or PNG), decoded by the node.
   std::string transport = "raw";
@@ -69,10 +72,11 @@ class TrinocularNode {
   const Rectifier* rectifier_for(const FrameSet& set);
   DisparityMethod& method_for(double ratio);
   void publish_diagnostics(double frame_seconds, const std::string& error);
+  std::string camera_name(int stream) const;  // left, middle (top), right
 
   NodeSettings settings_;
   int streams_;
-  std::array<int, kMaxStreams> camera_;  // stream -> camera index (0 Left, 1 Middle, 2 Right)
+  std::array<int, kMaxStreams> camera_;  // stream -> camera (0 Left, 1 Middle or Top, 2 Right)
   std::array<std::string, kMaxStreams> topic_;
   std::unique_ptr<Rectifier> rectifier_;  // ~calib's; or (~raw) that of info_rectified_
   std::array<sensor_msgs::CameraInfo, kMaxStreams> info_rectified_;  // the worker's

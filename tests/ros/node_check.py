@@ -18,6 +18,8 @@ published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm
     `infer` gives on their decoded views, Bayer topics what `infer --bag` gives; and bags of PNG,
     JPEG and Bayer topics run through `infer --bag` (PNG as the raw views, JPEG as its decoded
     views, Bayer within 0.6 px of the raw views' EPE against the rendered truth);
+  - an L-shaped rig's node (~layout l-shaped: top topics, Top's baseline from its camera_info's
+    P[7]) gives what `infer --top` gives;
   - sets that come faster than the network: the newest is computed, the rest dropped, counted;
   - an unknown parameter stops the node with an error naming it;
   - `infer --bag` on a bag of the same views (camera_info recorded beside them) writes the same
@@ -111,6 +113,39 @@ for name, method, pair in (("tri", "tri-sgm", False), ("pair", "tri-sgm", True),
         REFERENCE[(name, i)] = read_pfm(os.path.join(out, "disparity.pfm"))
 
 OFFSET = {"left": 0.0, "middle": RIG["baseline_lm"], "right": RIG["baseline_lr"]}
+
+# An L-shaped rig (Top above Left) of the same focal length and L-R baseline: its node
+# (~layout l-shaped, top topics, Top's camera_info P[7] = f b_LT) against `infer --top`.
+SYNTH_L = os.path.join(WORK, "synth_l_shaped")
+run(["synth", "--out", SYNTH_L, "--count", "2", "--height", "96", "--width", "192", "--seed", "5",
+     "--focal", "550", "--layout", "l-shaped", "--no-preview"])
+with open(os.path.join(SYNTH_L, "rig.json")) as f:
+    RIG_L = json.load(f)
+VIEWS_L = {cam: [os.path.join(SYNTH_L, folder, f"{i:06d}.png") for i in range(2)]
+           for cam, folder in (("left", "Left"), ("top", "Top"), ("right", "Right"))}
+for i in range(2):
+    out = os.path.join(WORK, f"ref_lshaped_{i}")
+    run(["infer", "--method", "tri-sgm", "--maxdisp", str(MAXDISP), "--rig",
+         os.path.join(SYNTH_L, "rig.json"), "--out", out, "--no-png", "--no-color", "--no-ply",
+         "--no-depth", "--left", VIEWS_L["left"][i], "--top", VIEWS_L["top"][i], "--right",
+         VIEWS_L["right"][i]])
+    REFERENCE[("lshaped", i)] = read_pfm(os.path.join(out, "disparity.pfm"))
+
+
+def l_shaped_messages(cam, i, stamp_s):
+    """The L-shaped rig's camera `cam` (left, top, right): its camera_info and rgb8 image."""
+    pixels = np.asarray(Image.open(VIEWS_L[cam][i]).convert("RGB"))
+    info, msg = CameraInfo(), ImageMsg()
+    for m in (info, msg):
+        m.header.stamp, m.header.frame_id = rospy.Time.from_sec(stamp_s), "left_optical"
+        m.height, m.width = pixels.shape[:2]
+    f = RIG_L["focal_px"]
+    tx = -f * RIG_L["baseline_lr"] if cam == "right" else 0.0
+    ty = f * RIG_L["baseline_lt"] if cam == "top" else 0.0
+    info.P = [f, 0, RIG_L["cx"], tx, 0, f, RIG_L["cy"], ty, 0, 0, 1, 0]
+    msg.encoding, msg.step = "rgb8", pixels.shape[1] * 3
+    msg.data = pixels.tobytes()
+    return info, msg
 
 
 def opencv_matrix(name, rows, cols, values):
@@ -482,9 +517,15 @@ try:
           [f"{cam}/{topic}:=/dist/{cam}/{topic}" for cam in ("left", "middle", "right")
            for topic in ("image_raw", "camera_info")] + common)
 
+    # The L-shaped rig's cameras under /ls.
+    start([NODE, "__name:=tristereo_lshaped", "_method:=tri-sgm", "_layout:=l-shaped",
+           "disparity:=/lshaped/disparity", "points2:=/lshaped/points2"] +
+          [f"{cam}/{topic}:=/ls/{cam}/{topic}" for cam in ("left", "top", "right")
+           for topic in ("image_rect", "camera_info")] + common)
+
     rospy.init_node("node_check", disable_signals=True)
     received = {"tri": {}, "pair": {}, "net": {}, "raw": {}, "compressed": {}, "distorted": {},
-                "jpeg": {}, "bayer": {}, "points": {}, "diagnostics": {}}
+                "jpeg": {}, "bayer": {}, "lshaped": {}, "points": {}, "diagnostics": {}}
 
     def keep(kind):
         return lambda m: received[kind].__setitem__(round(m.header.stamp.to_sec(), 3), m)
@@ -497,6 +538,7 @@ try:
             rospy.Subscriber("/distorted/disparity", DisparityImage, keep("distorted")),
             rospy.Subscriber("/jpeg/disparity", DisparityImage, keep("jpeg")),
             rospy.Subscriber("/bayer/disparity", DisparityImage, keep("bayer")),
+            rospy.Subscriber("/lshaped/disparity", DisparityImage, keep("lshaped")),
             rospy.Subscriber("/points2", PointCloud2, keep("points")),
             rospy.Subscriber("/diagnostics", DiagnosticArray,
                              lambda m: [received["diagnostics"].__setitem__(s.name, s)
@@ -514,6 +556,9 @@ try:
                                        queue_size=10),
                        rospy.Publisher(f"/bayer/{cam}/image_rect", ImageMsg, queue_size=10))
                  for cam in ("left", "middle", "right")}
+    l_pubs = {cam: (rospy.Publisher(f"/ls/{cam}/image_rect", ImageMsg, queue_size=10),
+                    rospy.Publisher(f"/ls/{cam}/camera_info", CameraInfo, queue_size=10))
+              for cam in ("left", "top", "right")}
     # camera_info: six nodes on Left and Right, five on Middle (all but ~calib's, ~raw's and, on
     # Middle, the pair's); image_rect three and two; image_raw and each kind's topics: one.
     wait_for(lambda: all(p.get_num_connections() >= (2 if cam == "middle" else 3)
@@ -522,6 +567,7 @@ try:
              and all(pair[3].get_num_connections() >= 1 for pair in pubs.values())
              and all(p.get_num_connections() >= 1 for pair in dist_pubs.values() for p in pair)
              and all(p.get_num_connections() >= 1 for pair in kind_pubs.values() for p in pair)
+             and all(p.get_num_connections() >= 1 for pair in l_pubs.values() for p in pair)
              and all(pubs[cam][1].get_num_connections() >= (5 if cam == "middle" else 6)
                      for cam in pubs)
              and all(s.get_num_connections() >= 1 for s in subs),
@@ -541,11 +587,17 @@ try:
             dist_pubs[cam][1].publish(info)
             time.sleep(0.05)
             dist_pubs[cam][0].publish(image)
+        for cam, stamp in (("left", stamps["left"]), ("top", stamps["middle"]),
+                           ("right", stamps["right"])):
+            info, image = l_shaped_messages(cam, i, stamp)
+            l_pubs[cam][1].publish(info)
+            time.sleep(0.05)
+            l_pubs[cam][0].publish(image)
 
     publish(0, {"left": 100.0, "middle": 100.0, "right": 100.0})
     wait_for(lambda: all(100.0 in received[k]
                          for k in ("tri", "pair", "net", "raw", "compressed", "distorted",
-                                   "jpeg", "bayer", "points")),
+                                   "jpeg", "bayer", "lshaped", "points")),
              120,
              "the disparities of the first set")
     # Middle half a second late: not a set (the pair node, which ignores Middle, fuses it).
@@ -569,7 +621,7 @@ try:
     # The compressed node's PNG views are the raw ones: tri-sgm's disparity.
     for name, reference in (("tri", "tri"), ("pair", "pair"), ("net", "net"), ("raw", "raw"),
                             ("compressed", "tri"), ("distorted", "distorted"), ("jpeg", "jpeg"),
-                            ("bayer", "bayer")):
+                            ("bayer", "bayer"), ("lshaped", "lshaped")):
         for i, stamp in ((0, 100.0), (1, 102.0)):
             m = received[name].get(stamp)
             if m is None or (reference, i) not in REFERENCE:

@@ -54,6 +54,30 @@ TEST(RosMessages, TheRigComesFromTheProjectionsOfTheThreeCameraInfos) {
   EXPECT_NEAR(pair.ratio(), 1.0, 1e-12);
 }
 
+TEST(RosMessages, AnLShapedRigsTopGivesItsBaselineByP7) {
+  sensor_msgs::CameraInfo top = info(500, 320, 240, 0);
+  top.P[7] = 500 * 0.15;  // 0.15 m above Left
+  const RigGeometry rig = rig_from_camera_info(
+      info(500, 320, 240, 0), top, info(500, 320, 240, 0.3), "/rig", RigLayout::kLShaped);
+  EXPECT_EQ(rig.layout, RigLayout::kLShaped);
+  EXPECT_NEAR(rig.baseline_lt, 0.15, 1e-12);
+  EXPECT_NEAR(rig.baseline_lr, 0.3, 1e-12);
+  EXPECT_NEAR(rig.ratio(), 2.0, 1e-9);
+  // Top below Left (P[7] < 0), or a Top on Left's row (no P[7]): refused, naming the topics.
+  top.P[7] = -500 * 0.15;
+  const std::string below = message([&] {
+    rig_from_camera_info(info(500, 320, 240, 0), top, info(500, 320, 240, 0.3), "/rig",
+                         RigLayout::kLShaped);
+  });
+  EXPECT_NE(below.find("/rig: the baselines from the projections"), std::string::npos) << below;
+  EXPECT_NE(below.find("P[7] = f B for Top above Left"), std::string::npos) << below;
+  EXPECT_NE(message([&] {
+              rig_from_camera_info(info(500, 320, 240, 0), info(500, 320, 240, 0.1),
+                                   info(500, 320, 240, 0.3), "/rig", RigLayout::kLShaped);
+            }).find("must be positive"),
+            std::string::npos);
+}
+
 TEST(RosMessages, CameraInfosThatDescribeNoRectifiedRigAreErrorsNamingTheTopics) {
   sensor_msgs::CameraInfo raw = info(500, 320, 240, 0.1);
   raw.P = {};  // a camera_info without a projection
