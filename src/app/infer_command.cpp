@@ -173,12 +173,29 @@ struct Prediction {
   std::string error;   // of a request stream: why this frame has no outputs
 };
 
+// A sample's views are of the rig's layout: a Top view where the rig is L-shaped, none where
+// it is in line (a stereo pair, the L-R pair of either, runs on both).
+void check_sample_layout(const Sample& sample, const RigGeometry* rig, const InferOptions& o) {
+  if (!rig || sample.binocular || (rig->layout == RigLayout::kLShaped) == sample.l_shaped()) {
+    return;
+  }
+  const std::string& named = o.rig_path.empty() ? o.calib_path : o.rig_path;
+  if (rig->layout == RigLayout::kLShaped) {
+    throw Error("infer: the rig " + named + " is L-shaped, but " + sample.id +
+                " has no Top view (give it with --top, a --frames folder with top/, or a "
+                "--list whose root's rig.json is L-shaped)");
+  }
+  throw Error("infer: the rig " + named + " is in line, but " + sample.id +
+              " is an L-shaped rig's (a Top view)");
+}
+
 Prediction predict_sample(DisparityMethod& method, Sample sample, std::string dir,
                           const RigGeometry* rig, const InferOptions& o) {
   if (rig) {
     const std::string& named = o.rig_path.empty() ? o.calib_path : o.rig_path;
     rig->check_image(sample.left.cols, sample.left.rows, named.empty() ? "the rig" : named);
   }
+  check_sample_layout(sample, rig, o);
   Prediction p;
   p.disparity = method.predict(sample, &p.times, &p.confidence);
   if (o.min_confidence > 0) {
@@ -630,17 +647,10 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
                rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
 }
 
-// An L-shaped rig's views and rig (or calibration) agree, and it runs where it can: one sample
-// (--left, --top, --right).
+// --top's sample and the rig (or calibration) agree: one sample (--left, --top, --right).
 void check_layout(const InferOptions& o, const RigGeometry* rig) {
   const bool l_shaped_rig = rig && rig->layout == RigLayout::kLShaped;
-  if (o.top.empty()) {
-    if (l_shaped_rig) {
-      throw Error("infer: the rig " + (o.rig_path.empty() ? o.calib_path : o.rig_path) +
-                  " is L-shaped: give its Top view with --top");
-    }
-    return;
-  }
+  if (o.top.empty()) return;  // a stream's frames are checked one by one (check_sample_layout)
   if (!o.middle.empty()) {
     throw Error("infer: --top is an L-shaped rig's view, --middle an in-line rig's: give one");
   }
@@ -771,7 +781,8 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
   cmd.add_option("--list", o.list, "list file of samples (paths relative to --root)");
   cmd.add_option("--frames", o.frames,
                  "a rig's recorded frames: DIR/left, DIR/middle and DIR/right with one image per "
-                 "frame under the same name (no middle/: stereo pairs), run as one stream (the "
+                 "frame under the same name (no middle/: stereo pairs; top/ in its place: an "
+                 "L-shaped rig), run as one stream (the "
                  "weights loaded once; reading, computing and writing overlapped) into "
                  "--out/<name>; prints the frame rate");
   cmd.add_option("--video", o.video,

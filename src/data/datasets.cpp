@@ -315,14 +315,21 @@ std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std:
 
 std::unique_ptr<Dataset> make_frames_dataset(const std::string& root) {
   const fs::path left = fs::path(root) / "left", middle = fs::path(root) / "middle",
-                 right = fs::path(root) / "right";
+                 top = fs::path(root) / "top", right = fs::path(root) / "right";
   for (const fs::path& dir : {left, right}) {
     if (!fs::is_directory(dir)) {
       throw Error(dir.string() + ": no such folder (frames: " + root +
-                  "/left, [middle,] right with one image per frame under the same name)");
+                  "/left, [middle or top,] right with one image per frame under the same name)");
     }
   }
-  const bool binocular = !fs::exists(middle);
+  // An L-shaped rig's frames hold top/ (above Left) in middle/'s place.
+  const bool l_shaped = fs::exists(top);
+  if (l_shaped && fs::exists(middle)) {
+    throw Error(root +
+                ": holds middle/ and top/: an in-line rig's frames or an L-shaped rig's, "
+                "not both");
+  }
+  const bool binocular = !l_shaped && !fs::exists(middle);
   // Frames are the images (by extension) in left/; dotfiles (an editor's, a file manager's) and
   // other files beside them are not frames.
   std::vector<std::string> names;
@@ -344,8 +351,9 @@ std::unique_ptr<Dataset> make_frames_dataset(const std::string& root) {
     f.origin = (left / name).string();
     f.left = (left / name).string();
     f.right = (right / name).string();
-    f.middle = binocular ? f.right : (middle / name).string();
+    f.middle = binocular ? f.right : ((l_shaped ? top : middle) / name).string();
     f.binocular = binocular;
+    f.l_shaped = l_shaped;
     for (const std::string* other : {&f.middle, &f.right}) {
       if (!fs::is_regular_file(*other)) {
         throw Error(*other + ": missing (the frame " + f.left + " has no image of that name)");

@@ -87,8 +87,9 @@ std::unique_ptr<Dataset> make_folder_dataset(const std::string& root, const std:
                                              const std::vector<std::string>& view_tokens);
 
 // A camera rig's recorded frames: root/left/, root/middle/ and root/right/ holding one image per
-// frame under the same file name (a stereo pair: no middle/), in file-name order; no ground
-// truth. A name in left/ missing from another view's folder is an error naming both.
+// frame under the same file name (a stereo pair: no middle/; an L-shaped rig: top/ in middle/'s
+// place), in file-name order; no ground truth. A name in left/ missing from another view's folder
+// is an error naming both.
 std::unique_ptr<Dataset> make_frames_dataset(const std::string& root);
 
 }  // namespace tristereo

@@ -202,7 +202,7 @@ TEST(Cli, CalibrateAndRectifyAnLShapedRig) {
                   " --right " + dir.file("calib/right_00.png") + " --out " + dir.file("o"),
               dir);
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("is L-shaped: give its Top view with --top"), std::string::npos)
+  EXPECT_NE(r.output.find("is L-shaped, but left_00 has no Top view"), std::string::npos)
       << r.output;
 }
 
@@ -586,7 +586,8 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
     EXPECT_NE(r.status, 0) << args;
     EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
   };
-  refused(left + right + rig, "is L-shaped: give its Top view with --top");
+  refused(left + " --middle " + dir.file("s/Top/000000.png") + right + rig,
+          "is L-shaped, but 000000 has no Top view (give it with --top");
   refused(left + top + " --middle " + dir.file("s/Top/000000.png") + right,
           "--top is an L-shaped rig's view, --middle an in-line rig's: give one");
   // The network turns the vertical pair's features by 90 degrees; the same weights.
@@ -597,6 +598,33 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
   refused(" --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + top,
           "--top runs one sample");
   refused(" --method sgbm" + left + top + right + rig, "(--pair wide)");
+  // Streams: a list whose root's rig.json is L-shaped, and frames with top/, give each frame
+  // the map of the single run.
+  const Result list = run_cli("infer --dataset carla --root " + dir.file("s") + " --list " +
+                                  dir.file("s/train.txt") + rig + " --out " + dir.file("l"),
+                              dir);
+  ASSERT_EQ(list.status, 0) << list.output;
+  const cv::Mat single = read_pfm(dir.file("o/disparity.pfm"));
+  EXPECT_EQ(cv::norm(read_pfm(dir.file("l/000000/disparity.pfm")), single, cv::NORM_INF), 0);
+  for (const char* view : {"left", "top", "right"}) {
+    std::filesystem::create_directories(dir.file(std::string("f/") + view));
+    const std::string folder = view == std::string("left")  ? "Left"
+                               : view == std::string("top") ? "Top"
+                                                            : "Right";
+    std::filesystem::copy_file(dir.file("s/" + folder + "/000000.png"),
+                               dir.file(std::string("f/") + view + "/000000.png"));
+  }
+  const Result frames =
+      run_cli("infer --frames " + dir.file("f") + rig + " --out " + dir.file("fo"), dir);
+  ASSERT_EQ(frames.status, 0) << frames.output;
+  EXPECT_EQ(cv::norm(read_pfm(dir.file("fo/000000/disparity.pfm")), single, cv::NORM_INF), 0);
+  // An in-line rig's frames (middle/) under an L-shaped rig: refused naming the frame.
+  std::filesystem::rename(dir.file("f/top"), dir.file("f/middle"));
+  const Result in_line =
+      run_cli("infer --frames " + dir.file("f") + rig + " --out " + dir.file("fo2"), dir);
+  EXPECT_NE(in_line.status, 0);
+  EXPECT_NE(in_line.output.find("is L-shaped, but 000000 has no Top view"), std::string::npos)
+      << in_line.output;
 }
 
 // A rig's frames as one stream: the same files as each frame run by itself, for triples (the
