@@ -2,7 +2,8 @@
 
     PYTHONPATH=build/python /usr/bin/python3 bench/l_shaped_accuracy.py [--binary build/tristereo]
         [--count 20] [--family shelves] [--seed 7001] [--size 512x384] [--baseline 0.386]
-        [--ratio 2] [--cost learned|census] [--network]
+        [--ratio 2] [--cost learned|census] [--network] [--weights W ...]
+        [--l-shaped-only]
 
 Renders the same scenes twice with `tristereo synth` (same seed: the same scenes and noise
 draws), once L-shaped (Top above Left at b_LR / ratio) and once in line (Middle at b_LR / ratio),
@@ -11,7 +12,8 @@ the in-line L-M pair and the in-line triple, all over the same pixels and range 
 multiple of 16 above 1.1 times the largest disparity of the set), holes filled alike. EPE and D1
 over the pixels with ground truth, as tristereo eval measures them. --network adds the bundled
 network (tristereo.Predictor(), as infer --method net runs it) on the L-R pair, the L-shaped and
-the in-line triple.
+the in-line triple; --weights adds each weights file on the L-shaped triple (its file name in the
+row), the same pipeline; --l-shaped-only keeps the L-shaped triple's rows alone.
 """
 import argparse
 import math
@@ -52,6 +54,10 @@ def main():
     parser.add_argument("--cost", choices=["learned", "census"], default="learned")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--network", action="store_true")
+    parser.add_argument("--weights", nargs="*", default=[],
+                        help="other weights on the L-shaped triple, beside --network's bundled")
+    parser.add_argument("--l-shaped-only", action="store_true",
+                        help="only the L-shaped triple's rows (tri-sgm and the networks)")
     a = parser.parse_args()
     work = tempfile.mkdtemp(prefix="l_shaped_")
     render(a.binary, os.path.join(work, "l"), "l-shaped", a)
@@ -69,10 +75,14 @@ def main():
         ("in-line L-M pair", lambda v: [(v["M"], "horizontal", s)]),
         ("in-line (L, M, R)", lambda v: [(v["R"], "horizontal", 1.0), (v["M"], "horizontal", s)]),
     ]
+    rig_l = {"layout": "l-shaped", "focal_px": 1.0, "baseline_lt": a.baseline / a.ratio,
+             "baseline_lr": a.baseline, "cx": 0, "cy": 0}
+    for w in a.weights:
+        other = tristereo.Predictor(weights=w, maxdisp=maxdisp, threads=a.threads)
+        rigs.append((f"network L-shaped ({os.path.basename(w)})",
+                     lambda v, p=other: p.predict(v["L"], right=v["R"], top=v["T"], rig=rig_l)))
     if a.network:
         net = tristereo.Predictor(maxdisp=maxdisp, threads=a.threads)
-        rig_l = {"layout": "l-shaped", "focal_px": 1.0, "baseline_lt": a.baseline / a.ratio,
-                 "baseline_lr": a.baseline, "cx": 0, "cy": 0}
         rig_i = {"focal_px": 1.0, "baseline_lm": a.baseline / a.ratio, "baseline_lr": a.baseline,
                  "cx": 0, "cy": 0}
         rigs += [
@@ -80,6 +90,8 @@ def main():
             ("network L-shaped", lambda v: net.predict(v["L"], right=v["R"], top=v["T"], rig=rig_l)),
             ("network in-line", lambda v: net.predict(v["L"], v["M"], v["R"], rig=rig_i)),
         ]
+    if a.l_shaped_only:
+        rigs = [(name, views) for name, views in rigs if "L-shaped" in name]
     scores = {name: [] for name, _ in rigs}
     seconds = {name: 0.0 for name, _ in rigs}
     for n, gt in zip(names, truths):
@@ -97,11 +109,12 @@ def main():
             scores[name].append((m["epe"], m["d1"]))
     print(f"{a.count} {a.family} scenes {a.size}, seed {a.seed}, b_LR {a.baseline} m, "
           f"ratio {a.ratio}, range {maxdisp}, cost {a.cost} ({work})")
-    print(f"{'rig':22s} {'EPE':>7s} {'D1 %':>7s} {'s/scene':>8s}")
+    width = max(22, max(len(name) for name, _ in rigs))
+    print(f"{'rig':{width}s} {'EPE':>7s} {'D1 %':>7s} {'s/scene':>8s}")
     for name, _ in rigs:
         e = np.mean([x[0] for x in scores[name]])
         d = np.mean([x[1] for x in scores[name]])
-        print(f"{name:22s} {e:7.3f} {d:7.2f} {seconds[name] / len(names):8.2f}")
+        print(f"{name:{width}s} {e:7.3f} {d:7.2f} {seconds[name] / len(names):8.2f}")
 
 
 if __name__ == "__main__":
