@@ -65,7 +65,8 @@ struct InferOptions {
   bool fill = true;  // tri-sgm's holes filled: a dense map, as the network's
   TriSgmOptions tri_sgm = front_end_tri_sgm_options();  // --method tri-sgm's tunable settings
   std::string left, middle, right;
-  std::string top;  // an L-shaped rig's Top view, in Middle's place
+  std::string top;                     // an L-shaped rig's Top view, in Middle's place
+  std::vector<std::string> rig_views;  // --view: a rig of K views' images, in the rig's order
   std::string list, root, dataset = "carla";
   std::string frames;              // a rig's recorded frames: frames/left, [middle,] right
   std::vector<std::string> video;  // or its videos: Left, [Middle,] Right
@@ -623,15 +624,16 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
         "infer: --json reports a stream's frame rate: give it with --list, --frames, "
         "--video, --bag or --stdin, not one sample");
   }
-  if (o.left.empty() || o.right.empty()) {
+  if (o.left.empty() || (o.right.empty() && o.rig_views.empty())) {
     throw Error(
         "infer: give --left and --right (and --middle for a triple), or --list and --root, or "
         "--frames, --video or --bag");
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::string id = fs::path(o.left).stem().string();
-  Sample s = o.top.empty() ? read_views(id, o.left, o.middle, o.right)
-                           : read_l_shaped_views(id, o.left, o.top, o.right);
+  Sample s = !o.rig_views.empty() ? read_rig_views(id, o.left, o.rig_views, *rig)
+             : o.top.empty()      ? read_views(id, o.left, o.middle, o.right)
+                                  : read_l_shaped_views(id, o.left, o.top, o.right);
   std::unique_ptr<DisparityMap> gt;
   if (!o.gt.empty()) {
     gt = std::make_unique<DisparityMap>(
@@ -647,9 +649,36 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
                rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
 }
 
+// A rig of K views (its rig.json's "views") runs one sample: --left and one --view per view.
+void check_rig_views(const InferOptions& o, const RigGeometry* rig) {
+  const bool rig_has_views = rig && !rig->views.empty();
+  if (o.rig_views.empty()) {
+    if (rig_has_views) {
+      throw Error(
+          fmt::format("infer: the rig {} names {} views beside Left: give their images "
+                      "with --view, one for each in its order",
+                      o.rig_path, rig->views.size()));
+    }
+    return;
+  }
+  if (!rig_has_views) {
+    throw Error(
+        "infer: --view needs a --rig whose \"views\" place each view (e.g. [{\"x\": 0.16}, "
+        "{\"y\": -0.08}]: its centre in metres on Left's row or column)");
+  }
+  if (!o.middle.empty() || !o.top.empty() || !o.right.empty()) {
+    throw Error("infer: --view gives every view beside Left: not with --middle, --top or --right");
+  }
+  if (!o.list.empty() || !o.frames.empty() || !o.video.empty() || !o.bag.empty() ||
+      o.stdin_requests) {
+    throw Error("infer: --view runs one sample: give --left and the --view images");
+  }
+}
+
 // --top's sample and the rig (or calibration) agree: one sample (--left, --top, --right).
 void check_layout(const InferOptions& o, const RigGeometry* rig) {
   const bool l_shaped_rig = rig && rig->layout == RigLayout::kLShaped;
+  check_rig_views(o, rig);
   if (o.top.empty()) return;  // a stream's frames are checked one by one (check_sample_layout)
   if (!o.middle.empty()) {
     throw Error("infer: --top is an L-shaped rig's view, --middle an in-line rig's: give one");
@@ -774,6 +803,10 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
   cmd.add_option("--left", o.left, "Left (reference) image");
   cmd.add_option("--middle", o.middle, "Middle image (leave out for a stereo pair)");
   cmd.add_option("--right", o.right, "Right image");
+  cmd.add_option("--view", o.rig_views,
+                 "an image of a rig of K views (repeat it, in the order of its rig.json's "
+                 "\"views\"; with --left and --rig, instead of --middle/--top/--right): tri-sgm "
+                 "matches every view on its axis");
   cmd.add_option("--top", o.top,
                  "Top image of an L-shaped rig (above Left; in place of --middle): give a --rig "
                  "with \"layout\": \"l-shaped\" (or --ratio b_LR / b_LT); its pair is matched "

@@ -79,6 +79,38 @@ void RigGeometry::check_image(int image_width, int image_height, const std::stri
   }
 }
 
+namespace {
+
+// "views": [{"x": X} or {"y": Y}, ...], each the centre of a camera on one line through Left.
+std::vector<RigView> parse_rig_views(const nlohmann::json& j, const std::string& path) {
+  std::vector<RigView> views;
+  if (!j.contains("views")) return views;
+  if (!j["views"].is_array() || j["views"].empty()) {
+    throw Error(path +
+                ": rig field 'views' must be a non-empty array of {\"x\": m} or "
+                "{\"y\": m} (each view's centre on the horizontal or vertical line through Left)");
+  }
+  for (size_t i = 0; i < j["views"].size(); ++i) {
+    const nlohmann::json& v = j["views"][i];
+    const std::string where = fmt::format("{}: rig field 'views[{}]'", path, i);
+    if (!v.is_object() || v.size() != 1 || !(v.contains("x") || v.contains("y")) ||
+        !v.begin()->is_number()) {
+      throw Error(where +
+                  " must be {\"x\": m} (a view on Left's row, x right) or {\"y\": m} (on "
+                  "its column, y down: above is negative)");
+    }
+    const double at = v.begin()->get<double>();
+    if (!std::isfinite(at) || std::abs(at) < 1e-4 || std::abs(at) > 1e3) {
+      throw Error(where +
+                  fmt::format(" lies {:g} m from Left; expected 0.1 mm to 1 km either way", at));
+    }
+    (v.contains("x") ? views.emplace_back().x : views.emplace_back().y) = at;
+  }
+  return views;
+}
+
+}  // namespace
+
 RigGeometry read_rig(const std::string& path) {
   return parse_rig(read_text_file(path, "a rig description", size_t{1} << 20), path);
 }
@@ -86,13 +118,14 @@ RigGeometry read_rig(const std::string& path) {
 RigGeometry parse_rig(const std::string& text, const std::string& path) {
   const nlohmann::json j = parse_json_text(text, path);
   if (!j.is_object()) throw Error(path + ": a rig description is a JSON object");
-  static const char* const kKeys[] = {"layout",      "focal_px",    "cx",    "cy",    "baseline_lm",
-                                      "baseline_lr", "baseline_lt", "width", "height"};
+  static const char* const kKeys[] = {"layout",      "focal_px",    "cx",          "cy",
+                                      "baseline_lm", "baseline_lr", "baseline_lt", "width",
+                                      "height",      "views"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throw Error(path + ": unknown rig field '" + key +
                   "' (known: layout, focal_px, cx, cy, baseline_lm, baseline_lr, baseline_lt, "
-                  "width, height)");
+                  "width, height, views)");
     }
   }
   RigGeometry rig;
@@ -119,8 +152,11 @@ RigGeometry parse_rig(const std::string& text, const std::string& path) {
     out = j[key].get<double>();
   };
   number("focal_px", rig.focal_px, true);
-  if (!l_shaped) number("baseline_lm", rig.baseline_lm, true);
+  rig.views = parse_rig_views(j, path);
+  if (!l_shaped) number("baseline_lm", rig.baseline_lm, rig.views.empty());
   number("baseline_lr", rig.baseline_lr, true);
+  // A rig of K views places each view itself: without a Middle, the ratio is 1 (unused).
+  if (!rig.views.empty() && !j.contains("baseline_lm")) rig.baseline_lm = rig.baseline_lr;
   number("baseline_lt", rig.baseline_lt, l_shaped);
   double w = 0, h = 0;
   number("width", w, false);
@@ -153,6 +189,14 @@ std::string rig_json(const RigGeometry& rig) {
   if (l_shaped) j["baseline_lt"] = rig.baseline_lt;
   if (rig.width > 0) j["width"] = rig.width;
   if (rig.height > 0) j["height"] = rig.height;
+  if (!rig.views.empty()) {
+    j["views"] = nlohmann::ordered_json::array();
+    for (const RigView& v : rig.views) {
+      nlohmann::ordered_json one;
+      one[v.y != 0 ? "y" : "x"] = v.y != 0 ? v.y : v.x;
+      j["views"].push_back(one);
+    }
+  }
   return j.dump(2) + "\n";
 }
 

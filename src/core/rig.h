@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace tristereo {
 
@@ -15,6 +16,12 @@ const char* rig_layout_name(RigLayout layout);
 // (pixels), Left the reference; in line (Middle and Right on Left's row) or L-shaped (Right on
 // Left's row, Top on Left's column above it). Baselines in metres from Left. The disparity is
 // Left's, in pixels of the L-R baseline, whatever the layout.
+// A matched view of a rig of any number of cameras: its camera's centre in Left's rectified frame
+// (m; x right, y down), on the horizontal (y = 0) or the vertical (x = 0) line through Left.
+struct RigView {
+  double x = 0, y = 0;
+};
+
 struct RigGeometry {
   RigLayout layout = RigLayout::kInline;
   double focal_px = 0.0;
@@ -23,6 +30,10 @@ struct RigGeometry {
   double baseline_lr = 0.386;  // Left - Right (the paper's rig)
   double baseline_lt = 0.0;    // Left - Top (L-shaped)
   int width = 0, height = 0;   // optional image size; 0 = not given
+  // A rig of K views (rig.json "views": [{"x": 0.16}, {"y": -0.08}, ...]): the views matched
+  // beside Left, in the order their images are given (infer --views); the disparity stays in
+  // pixels of baseline_lr. Empty: the layout's Middle (Top) and Right.
+  std::vector<RigView> views;
 
   // b_LR over the second pair's baseline (b_LM in line, b_LT L-shaped): the second pair's
   // disparity is d / ratio. In line ratio >= 1; L-shaped any ratio > 0.

@@ -75,6 +75,28 @@ Sample read_l_shaped_views(const std::string& id, const std::string& left, const
   return s;
 }
 
+Sample read_rig_views(const std::string& id, const std::string& left,
+                      const std::vector<std::string>& views, const RigGeometry& rig,
+                      PixelScaling scaling) {
+  if (views.size() != rig.views.size()) {
+    throw Error(
+        fmt::format("{} images of views for a rig of {} views beside Left: one for each, "
+                    "in the rig's order",
+                    views.size(), rig.views.size()));
+  }
+  Sample s;
+  s.id = id;
+  s.left = read_image(left, scaling);
+  for (size_t i = 0; i < views.size(); ++i) {
+    const RigView& at = rig.views[i];
+    const bool vertical = at.y != 0;
+    s.views.push_back({read_third_view(s, left, views[i], scaling),
+                       vertical ? ViewAxis::kVertical : ViewAxis::kHorizontal,
+                       (vertical ? at.y : at.x) / rig.baseline_lr});
+  }
+  return s;
+}
+
 namespace {
 
 Sample load(const SampleFiles& f) {

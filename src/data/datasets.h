@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rig.h"
 #include "data/image_io.h"
 #include "data/sample.h"
 
@@ -64,6 +65,13 @@ Sample read_views(const std::string& id, const std::string& left, const std::str
 Sample read_l_shaped_views(const std::string& id, const std::string& left, const std::string& top,
                            const std::string& right,
                            PixelScaling scaling = PixelScaling::kFullRange);
+
+// A rig of K views' sample: Left and each of `views`, the images of rig.views in its order, of
+// Left's size; each matched on its axis at its share of the disparity (its offset over
+// baseline_lr). Throws Error naming the count where it is not the rig's.
+Sample read_rig_views(const std::string& id, const std::string& left,
+                      const std::vector<std::string>& views, const RigGeometry& rig,
+                      PixelScaling scaling = PixelScaling::kFullRange);
 
 // Builds the dataset `options.kind` names; throws Error listing the kinds otherwise.
 std::unique_ptr<Dataset> make_dataset(const DatasetOptions& options);

@@ -9,9 +9,11 @@ Sample Sample::crop(const cv::Rect& w) const {
   out.id = id;
   out.binocular = binocular;
   out.left = left(w).clone();
-  out.right = right(w).clone();
+  if (!right.empty()) out.right = right(w).clone();
   if (!middle.empty()) out.middle = binocular ? out.right : middle(w).clone();
   if (!top.empty()) out.top = top(w).clone();
+  out.views = views;
+  for (MatchedView& v : out.views) v.image = v.image(w).clone();
   if (!disparity.empty()) out.disparity = disparity.crop(w);
   if (!hints.empty()) out.hints = hints(w).clone();
   return out;

@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "classical/multi_view.h"
 #include "data/disparity_io.h"
 
 namespace tristereo {
@@ -26,6 +27,9 @@ struct Sample {
   bool binocular = false;
   // An L-shaped rig's Top view (above Left, its baseline b_LR / ratio); `middle` is empty then.
   cv::Mat top;
+  // A rig of K views (infer --views, RigGeometry::views): each view beside Left on its axis at its
+  // share of the disparity, matched by tri-sgm's multi-view rule; middle, top and right empty.
+  std::vector<MatchedView> views;
 
   // The sample as a stereo pair, the binocular deployment: Right stands in for Middle (also to
   // keep a pair one after its Right view changed); an L-shaped rig's Top is dropped.
@@ -39,6 +43,7 @@ struct Sample {
   cv::Mat narrow_view() const { return binocular ? cv::Mat() : middle; }
   bool has_ground_truth() const { return !disparity.empty(); }
   bool l_shaped() const { return !top.empty(); }
+  bool multi_view() const { return !views.empty(); }
   cv::Size size() const { return left.size(); }
 
   // The same window of every view and of the ground truth.

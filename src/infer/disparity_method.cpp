@@ -79,6 +79,8 @@ class SgbmMethod : public DisparityMethod {
     o.ratio = settings_.ratio;
     // A stereo pair's one pair is the wide one, whichever was asked for.
     const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
+    if (s.multi_view())
+      throw Error(s.id + ": SGBM matches one pair; a rig of K views runs tri-sgm");
     if (narrow && s.l_shaped()) {
       throw Error(s.id +
                   ": SGBM matches along rows: an L-shaped rig's pair for it is the wide "
@@ -115,10 +117,13 @@ class TriSgmMethod : public DisparityMethod {
     const int full = classical_range(s, settings_.range);
     o.threads = tool_threads();
     // The whole range's memory, so that a stream that widens its range later still fits.
-    check_classical("tri-sgm", full,
-                    settings_.peak_bytes(s.left.size().area(), full,
-                                         s.l_shaped() ? RigLayout::kLShaped : RigLayout::kInline),
-                    s, settings_.max_memory_mb, t);
+    std::vector<double> shares;
+    for (const MatchedView& v : s.views) shares.push_back(v.share);
+    check_classical(
+        "tri-sgm", full,
+        settings_.peak_bytes(s.left.size().area(), full,
+                             s.l_shaped() ? RigLayout::kLShaped : RigLayout::kInline, shares),
+        s, settings_.max_memory_mb, t);
     o.maxdisp = seed_.range(full);
     const auto t0 = std::chrono::steady_clock::now();
     TriSgmResult r = tri_sgm_on(s, o);
@@ -158,10 +163,12 @@ void MethodSettings::validate() const {
   if (method == "tri-sgm") tri_sgm.validate();
 }
 
-double MethodSettings::peak_bytes(double pixels, int full, RigLayout layout) const {
+double MethodSettings::peak_bytes(double pixels, int full, RigLayout layout,
+                                  const std::vector<double>& shares) const {
   if (method == "sgbm") return sgbm_peak_bytes(pixels, full);
   const bool learned = tri_sgm.cost == TriSgmCost::kLearned && tri_sgm.cost_network;
   const int channels = learned ? tri_sgm.cost_network->channels() : 0;
+  if (!shares.empty()) return multi_view_peak_bytes(pixels, full, shares, channels);
   // An L-shaped rig's Right and Top through the multi-view matcher (tri_sgm_on).
   if (layout == RigLayout::kLShaped) {
     return multi_view_peak_bytes(pixels, full, {1.0, 1.0 / ratio}, channels);

@@ -46,8 +46,9 @@ struct MethodSettings {
   void validate() const;  // throws Error naming the bad field
   // A classical method's estimated peak (infer/memory_estimate.h) on `pixels` at a wide-scale
   // `range`: tri-sgm's with its learned cost's features where it has one, an L-shaped rig's with
-  // its vertical pair's costs.
-  double peak_bytes(double pixels, int range, RigLayout layout = RigLayout::kInline) const;
+  // its vertical pair's costs, a rig of K views' with every view's (their `shares`).
+  double peak_bytes(double pixels, int range, RigLayout layout = RigLayout::kInline,
+                    const std::vector<double>& shares = {}) const;
 };
 
 class DisparityMethod {

@@ -1,5 +1,7 @@
 #include "infer/network_method.h"
 
+#include "core/error.h"
+
 namespace tristereo {
 
 namespace {
@@ -11,6 +13,11 @@ class NetworkMethod : public DisparityMethod {
                         true),
         predictor_(std::move(predictor)) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
+    if (s.multi_view()) {
+      throw Error(s.id +
+                  ": the network matches an in-line or an L-shaped triple; a rig of K views runs "
+                  "tri-sgm");
+    }
     return predictor_->predict(s, t, confidence);
   }
 

@@ -7,6 +7,7 @@
 namespace tristereo {
 
 TriSgmResult tri_sgm_on(const Sample& s, const TriSgmOptions& o) {
+  if (s.multi_view()) return multi_view_sgm(s.left, s.views, o);
   if (!s.l_shaped()) return tri_sgm(s.left, s.narrow_view(), s.right, o);
   // Top above Left sees its pixel d / ratio further down: a negative vertical share.
   std::vector<MatchedView> views;

@@ -543,6 +543,52 @@ double printed_epe(const std::string& output) {
   return at == std::string::npos ? 1e9 : std::stod(output.substr(at + 4));
 }
 
+// A rig of K views: the in-line triple given as two --view images (Right, Middle) is tri-sgm's map
+// of the triple exactly; the views against the rig are checked.
+TEST(Cli, ARigOfKViewsRunsTriSgmOnEveryView) {
+  testing::TempDir dir;
+  ASSERT_EQ(run_cli("synth --count 1 --width 192 --height 96 --seed 4 --no-preview --out " +
+                        dir.file("s"),
+                    dir)
+                .status,
+            0);
+  const RigGeometry rig = read_rig(dir.file("s/rig.json"));
+  RigGeometry k_views = rig;
+  k_views.views = {RigView{rig.baseline_lr, 0}, RigView{rig.baseline_lm, 0}};
+  write_rig(dir.file("views.json"), k_views);
+  const std::string left = " --left " + dir.file("s/Left/000000.png"),
+                    middle = dir.file("s/Middle/000000.png"),
+                    right = dir.file("s/Right/000000.png");
+  const Result triple =
+      run_cli("infer --method tri-sgm" + left + " --middle " + middle + " --right " + right +
+                  " --rig " + dir.file("s/rig.json") + " --out " + dir.file("t"),
+              dir);
+  ASSERT_EQ(triple.status, 0) << triple.output;
+  const Result views =
+      run_cli("infer --method tri-sgm" + left + " --view " + right + " --view " + middle +
+                  " --rig " + dir.file("views.json") + " --out " + dir.file("v"),
+              dir);
+  ASSERT_EQ(views.status, 0) << views.output;
+  EXPECT_EQ(cv::norm(read_pfm(dir.file("v/disparity.pfm")), read_pfm(dir.file("t/disparity.pfm")),
+                     cv::NORM_INF),
+            0);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("v/points.ply")));
+  const auto refused = [&](const std::string& args, const std::string& message) {
+    const Result r = run_cli("infer" + args + " --out " + dir.file("x"), dir);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+  };
+  refused(left + " --view " + right + " --rig " + dir.file("views.json"),
+          "1 images of views for a rig of 2 views");
+  refused(left + " --middle " + middle + " --right " + right + " --rig " + dir.file("views.json"),
+          "names 2 views beside Left: give their images with --view");
+  refused(left + " --view " + right + " --view " + middle + " --rig " + dir.file("s/rig.json"),
+          "--view needs a --rig whose \"views\"");
+  refused(" --method net" + left + " --view " + right + " --view " + middle + " --rig " +
+              dir.file("views.json"),
+          "a rig of K views runs tri-sgm");
+}
+
 // An L-shaped rig rendered with horizontal structure: infer --top runs tri-sgm on its three views
 // and beats its L-R pair; what does not fit the layout is named.
 TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {

@@ -66,6 +66,31 @@ TEST(Rig, AnLShapedRigHasATopCameraAndAnyRatio) {
             std::string::npos);
 }
 
+TEST(Rig, ARigOfKViewsPlacesEachViewOnARowOrAColumnOfLeft) {
+  // Middlebury's seven views with view 3 as Left: four to its right, two to its left, and a
+  // cross's camera above.
+  const RigGeometry r = parse_rig(R"({"focal_px": 400, "baseline_lr": 0.16, "cx": 1, "cy": 1,
+      "views": [{"x": 0.16}, {"x": 0.08}, {"x": -0.08}, {"y": -0.04}]})",
+                                  "rig.json");
+  ASSERT_EQ(r.views.size(), 4u);
+  EXPECT_DOUBLE_EQ(r.views[2].x, -0.08);
+  EXPECT_DOUBLE_EQ(r.views[3].y, -0.04);
+  EXPECT_DOUBLE_EQ(r.views[3].x, 0);
+  EXPECT_DOUBLE_EQ(r.ratio(), 1.0);  // no Middle: the ratio is 1, unused
+  const RigGeometry back = parse_rig(rig_json(r), "back.json");
+  EXPECT_EQ(rig_json(back), rig_json(r));
+  ASSERT_EQ(back.views.size(), 4u);
+  EXPECT_DOUBLE_EQ(back.views[3].y, -0.04);
+  const std::string base = R"({"focal_px": 400, "baseline_lr": 0.16, "cx": 1, "cy": 1, "views": )";
+  EXPECT_NE(message(base + "[]}").find("'views' must be a non-empty array"), std::string::npos);
+  EXPECT_NE(message(base + R"([{"x": 0.1}, {"x": 0.1, "y": 0.1}]})").find("'views[1]' must be"),
+            std::string::npos);
+  EXPECT_NE(message(base + R"([{"z": 0.1}]})").find("'views[0]' must be"), std::string::npos);
+  EXPECT_NE(message(base + R"([{"x": "far"}]})").find("'views[0]' must be"), std::string::npos);
+  EXPECT_NE(message(base + R"([{"y": 0}]})").find("'views[0]' lies 0 m from Left"),
+            std::string::npos);
+}
+
 TEST(Rig, BadDescriptionsAreErrorsThatNameTheFileAndField) {
   EXPECT_NE(message("{").find("not valid JSON"), std::string::npos);
   EXPECT_NE(message(R"({"focal_px": 400, "baseline_lm": 0.1})").find("'baseline_lr'"),
