@@ -642,16 +642,14 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
   ASSERT_EQ(net.status, 0) << net.output;
   EXPECT_LT(printed_epe(net.output), 100) << net.output;
   // The weights fine-tuned on L-shaped rigs beat the in-line ones on this held-out scene
-  // (measured 1.393 against 1.481 px in float32).
-  const std::string fp32 = " --precision fp32 --method net" + left + top + right + rig + gt;
-  const Result in_line_weights = run_cli("infer" + fp32 + " --out " + dir.file("n1"), dir);
+  // (measured 1.391 against 1.483 px in bf16, 1.393 against 1.481 in float32).
   const Result l_shaped_weights = run_cli(
-      "infer" + fp32 + " --weights " + testing::source_path("data/weights/tristereo_l_shaped.pt") +
-          " --out " + dir.file("n2"),
+      "infer --method net" + left + top + right + rig + gt + " --weights " +
+          testing::source_path("data/weights/tristereo_l_shaped.pt") + " --out " + dir.file("n2"),
       dir);
   ASSERT_EQ(l_shaped_weights.status, 0) << l_shaped_weights.output;
-  EXPECT_LT(printed_epe(l_shaped_weights.output), printed_epe(in_line_weights.output))
-      << l_shaped_weights.output << in_line_weights.output;
+  EXPECT_LT(printed_epe(l_shaped_weights.output), printed_epe(net.output))
+      << l_shaped_weights.output << net.output;
   refused(" --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + top,
           "--top runs one sample");
   refused(" --method sgbm" + left + top + right + rig, "(--pair wide)");
