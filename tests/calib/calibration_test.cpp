@@ -43,6 +43,19 @@ CalibrationOptions options_for(const ChessboardSpec& board) {
 
 const ChessboardSpec kBoard{9, 6, 0.05};  // a board that fills much of the view
 
+// The board's corners found again in the rectified views of triple i: -1, or the first view
+// where the board is not found.
+int find_rectified_corners(const Rectifier& rectifier, const RenderedViews& views, int i,
+                           std::vector<cv::Point2f> (&corners)[3]) {
+  for (int k = 0; k < 3; ++k) {
+    const cv::Mat rectified = rectifier.rectify(views.images[k][i], k);
+    if (!cv::findChessboardCorners(rectified, cv::Size(9, 6), corners[k])) return k;
+    cv::cornerSubPix(rectified, corners[k], cv::Size(5, 5), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-5));
+  }
+  return -1;
+}
+
 // The rendered rig's 14 views and their calibration, computed once for the tests that read it.
 struct Calibrated {
   RenderedViews views;
@@ -99,13 +112,7 @@ TEST(Calibration, RectifiedImagesOfANewBoardShareRows) {
   int corners_seen = 0;
   for (int i = 0; i < 2; ++i) {
     std::vector<cv::Point2f> corners[3];
-    for (int k = 0; k < 3; ++k) {
-      const cv::Mat rectified = rectifier.rectify(fresh.images[k][i], k);
-      ASSERT_TRUE(cv::findChessboardCorners(rectified, cv::Size(9, 6), corners[k])) << k;
-      cv::cornerSubPix(
-          rectified, corners[k], cv::Size(5, 5), cv::Size(-1, -1),
-          cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-5));
-    }
+    ASSERT_EQ(find_rectified_corners(rectifier, fresh, i, corners), -1) << "triple " << i;
     for (size_t p = 0; p < corners[0].size(); ++p) {
       dy.push_back(std::abs(corners[0][p].y - corners[1][p].y));
       dy.push_back(std::abs(corners[0][p].y - corners[2][p].y));
@@ -243,13 +250,7 @@ TEST(Calibration, RectifiedImagesOfAnLShapedRigShareRowsAndColumns) {
   int corners_seen = 0;
   for (int i = 0; i < 2; ++i) {
     std::vector<cv::Point2f> corners[3];
-    for (int k = 0; k < 3; ++k) {
-      const cv::Mat rectified = rectifier.rectify(fresh.images[k][i], k);
-      ASSERT_TRUE(cv::findChessboardCorners(rectified, cv::Size(9, 6), corners[k])) << k;
-      cv::cornerSubPix(
-          rectified, corners[k], cv::Size(5, 5), cv::Size(-1, -1),
-          cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 100, 1e-5));
-    }
+    ASSERT_EQ(find_rectified_corners(rectifier, fresh, i, corners), -1) << "triple " << i;
     for (size_t p = 0; p < corners[0].size(); ++p) {
       dy.push_back(std::abs(corners[0][p].y - corners[2][p].y));
       dx.push_back(std::abs(corners[0][p].x - corners[1][p].x));
