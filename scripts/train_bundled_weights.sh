@@ -1,57 +1,130 @@
 #!/usr/bin/env bash
-# Reproduces the bundled weights, data/weights/tristereo_real.pt and tristereo_real_pair.pt (stereo
-# pairs), end to end as docs/training.md logs them, run after run as the campaign ran them (the RUNS
-# list: recipe, seed and steps of each run), the first from scratch, each later one starting from
-# the previous run's best weights; the last two both start from the eighth's. An interrupted run
-# resumes from its checkpoint_last.pt when the script is started again. The best checkpoint by
-# validation EPE of each run is exported in float16.
-# (The earlier synthetic-only weights, tristereo_small_cpu.pt: `tristereo train --config
-# configs/small_cpu.json`, then export runs/small_cpu/best.pt the same way.)
+# Rebuilds every file of data/weights/ from the recipes and scripts that made it, in the order
+# configs/bundled_weights.tsv lists them (its header says what each column means):
+#
+#   scripts/train_bundled_weights.sh [--smoke] [--install] OUT
+#
+# OUT/runs/NAME holds each run, OUT/weights/ the files it ships. A run that is done is skipped and
+# an interrupted network run resumes from its checkpoint_last.pt, so the script can be stopped and
+# started again. At the end each rebuilt file is compared with the shipped one (networks trained
+# on another machine, or resumed in another precision, differ in their last bits; the scripts'
+# models are byte for byte the same on the same candidates); --install then copies them over
+# data/weights/, never without it.
+#
+# About 13 hours on 2 cores of an AMD EPYC with AVX-512 BF16: the in-line network's trunk
+# (run03-run15) 7.1 h, run18 1.5 h (fp32), run19 and run21 0.6 h, run29 1.1 h, run00 1 h, the
+# learned cost 10 min, the veto's candidates 15 min and each veto under a minute.
+# --smoke runs every row for a few steps (network runs 2, scripts 100; candidates of one training
+# and one validation set) into OUT: a check that every recipe, script and hand-over works, in
+# about 10 minutes; its files are not weights to use (--install is refused with it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=./build/tristereo
-
-# recipe:seed:steps of each run of the campaign (docs/training.md). Run 3 of the log is the first
-# entry: 2,200 steps to its best validation (stopped and resumed twice; resuming is exact). Run 5
-# (every triple of the training sets, tri-sgm proxy labels) the second: 1,800 steps to its best;
-# run 6 (the same data at 9e-5, then 2.7e-5) the third: 1,100 steps to its best; run 7 (a quarter
-# of the steps in pair mode, best by the mean of the trinocular and pair EPEs) the fourth: 1,200;
-# run 8 (1.5e-4, the retuned tri-sgm's labels, 15 % pair steps) the fifth: 1,800 (its labels were
-# made before tri-sgm's cubic interpolation; the script's are made with it); run 9 (the same with
-# a moving average of the weights) the sixth: 600 (its labels were made before tri-sgm's gradient
-# term; the script's are made with it); run 11 (crops of 256x512) the seventh: 450 (its labels
-# were made with tri-sgm's 3x3 median; the script's with its weighted median); run 12 (a quarter
-# of the steps in pair mode) the eighth: 600 (labels with the weighted median, as the script's).
-# Then, both from run 12's best: run 14 (rounds of real steps and trinocular synthetic mixed
-# scenes; best by the trinocular EPE) 300 steps for the bundled weights, and run 15 (every step a
-# pair; best by the pair EPE) 600 for the bundled pair weights.
-RUNS=("bundled_real:11:2200" "bundled_real_proxy:12:1800" "bundled_real_finetune:13:1100"
-      "bundled_real_pair:14:1200" "bundled_real_long:15:1800" "bundled_real_ema:16:600"
-      "bundled_real_crop:18:450" "bundled_real_crop2:19:600")
-TRINOCULAR_RUN="bundled_real_mixed_tri:20:300"
-PAIR_RUN="bundled_real_pair_only:22:600"
-run() {  # index, recipe:seed:steps, then the --init arguments of a fresh start; sets $out
-  local k=$1 recipe seed steps
-  IFS=: read -r recipe seed steps <<<"$2"
-  shift 2
-  out=runs/bundled_real_$k
-  local args=(--config "configs/$recipe.json" --seed "$seed" --output "$out" --max-steps "$steps")
-  if [ -f "$out/checkpoint_last.pt" ]; then
-    args+=(--resume "$out/checkpoint_last.pt")
-  else
-    args+=("$@")
-  fi
-  $bin --threads 2 train "${args[@]}"
-  $bin export --weights "$out/best.pt" --format checkpoint --fp16 --out "$out/best_fp16.pt"
-}
-init=()
-for k in "${!RUNS[@]}"; do
-  run "$k" "${RUNS[$k]}" "${init[@]}"
-  init=(--init "$out/best_fp16.pt")
+usage() { echo "usage: $0 [--smoke] [--install] OUT" >&2; exit 2; }
+smoke=0 install=0 out=
+for a in "$@"; do
+  case $a in
+    --smoke) smoke=1 ;;
+    --install) install=1 ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -*) echo "$0: unknown option $a" >&2; usage ;;
+    *) [ -z "$out" ] || usage; out=$a ;;
+  esac
 done
-# From the eighth's best: run 14 (real rounds with trinocular synthetic scenes) gives the bundled
-# weights, run 15 (every step a pair, best by the pair EPE) the bundled pair weights.
-run 8 "$TRINOCULAR_RUN" "${init[@]}"
-cp "$out/best_fp16.pt" data/weights/tristereo_real.pt
-run 9 "$PAIR_RUN" "${init[@]}"
-cp "$out/best_fp16.pt" data/weights/tristereo_real_pair.pt
+[ -n "$out" ] || usage
+if [ "$smoke" = 1 ] && [ "$install" = 1 ]; then
+  echo "$0: --install with --smoke would ship weights of two steps" >&2; exit 2
+fi
+mkdir -p "$out/runs" "$out/weights"
+out=$(cd "$out" && pwd)
+case $out/ in "$(pwd)/data/weights/"*) echo "$0: OUT is inside data/weights/" >&2; exit 2 ;; esac
+bin=${TRISTEREO:-./build/tristereo}
+py=/usr/bin/python3
+manifest=configs/bundled_weights.tsv
+validation="Art Dolls Baby3 Lampshade2"  # the fixed validation sets (docs/training.md)
+
+declare -A weights  # name -> the exported weights of a network row
+weights_of() {      # a row's weights, or an error naming it
+  [ -n "${weights[$1]:-}" ] || { echo "$manifest: '$1' is not an earlier network row" >&2; exit 1; }
+  echo "${weights[$1]}"
+}
+file_for() { [ "$2" = - ] && echo "$out/weights/$1.pt" || echo "$out/weights/$2"; }
+
+network() {  # name source seed steps precision from take ships
+  local name=$1 dir=$out/runs/$1 file
+  file=$(file_for "$1" "$8")
+  weights[$name]=$file
+  [ -f "$dir/done" ] && return
+  local args=(--config "configs/$2.json" --output "$dir" --no-progress)
+  [ "$3" = - ] || args+=(--seed "$3")
+  [ "$5" = - ] || args+=(--precision "$5")
+  args+=(--max-steps "$([ "$smoke" = 1 ] && echo 2 || echo "$4")")
+  if [ -f "$dir/checkpoint_last.pt" ]; then
+    args+=(--resume "$dir/checkpoint_last.pt")
+  elif [ "$6" != - ]; then
+    args+=(--init "$(weights_of "$6")")
+  fi
+  echo "== $name: tristereo train ${args[*]}"
+  $bin --threads 2 train "${args[@]}"
+  local from=$dir/best.pt trained=()
+  # A smoke run stops before its first validation: its last checkpoint stands for best.pt.
+  if [ "$7" = trained ] || [ "$smoke" = 1 ]; then from=$dir/checkpoint_last.pt; fi
+  [ "$7" = trained ] && trained=(--trained)
+  $bin export --weights "$from" "${trained[@]}" --format checkpoint --fp16 --out "$file"
+  touch "$dir/done"
+}
+
+script_env() {  # the env column as VAR=value words
+  [ "$1" = - ] && return
+  local IFS=';'
+  for kv in $1; do echo "${kv//,/ }"; done
+}
+
+run_script() {  # name kind source seed steps precision from env ships
+  local name=$1 kind=$2 dir=$out/runs/$1 file
+  file=$(file_for "$1" "$9")
+  [ -f "$dir/done" ] && return
+  mkdir -p "$dir"
+  local env=() args=()
+  mapfile -t env < <(script_env "$8")
+  env+=(TRISTEREO="$bin")
+  [ "$4" = - ] || env+=(SEED="$4")
+  [ "$6" = - ] || env+=(PRECISION="$6")
+  if [ "$smoke" = 1 ]; then
+    env+=(STEPS=100 SETS="middlebury2005/Books middlebury2005/Art")
+  elif [ "$5" != - ]; then
+    env+=(STEPS="$5")
+  fi
+  case $kind in
+    cost) args=("$file" $validation) ;;
+    candidates)
+      env+=(WEIGHTS="$(weights_of "${7%,*}")" PAIR_WEIGHTS="$(weights_of "${7#*,}")")
+      args=("$dir/cand") ;;
+    veto)
+      [ -f "$out/runs/$7/done" ] || { echo "$manifest: $name needs the candidates row $7" >&2; exit 1; }
+      args=("$out/runs/$7/cand" "$file") ;;
+  esac
+  echo "== $name: ${env[*]} scripts/$3.py ${args[*]}"
+  env "${env[@]}" $py "scripts/$3.py" "${args[@]}" | tee "$dir/log.txt"
+  touch "$dir/done"
+}
+
+while read -r name kind source seed steps precision from take ships env; do
+  case $name in ''|'#'*) continue ;; esac
+  case $kind in
+    network) network "$name" "$source" "$seed" "$steps" "$precision" "$from" "$take" "$ships" ;;
+    cost|candidates|veto)
+      run_script "$name" "$kind" "$source" "$seed" "$steps" "$precision" "$from" "$env" "$ships" ;;
+    *) echo "$manifest: $name: unknown kind '$kind'" >&2; exit 1 ;;
+  esac
+done < "$manifest"
+
+echo "== rebuilt files against data/weights/"
+for f in data/weights/*; do
+  b=$(basename "$f")
+  if [ ! -f "$out/weights/$b" ]; then echo "$b: not rebuilt" >&2; exit 1; fi
+  cmp -s "$f" "$out/weights/$b" && echo "$b: identical" || echo "$b: differs"
+done
+if [ "$install" = 1 ]; then
+  for f in data/weights/*; do cp "$out/weights/$(basename "$f")" "$f"; done
+  echo "installed into data/weights/"
+fi

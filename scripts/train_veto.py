@@ -3,19 +3,19 @@
 the 13 training triples (or pairs), scored on both splits against the hand veto; docs/training.md,
 "A learned veto".
 
-  train_veto.py CAND OUT.json   CAND from `last_stage_study.py dump CAND`; OUT the model file
+  train_veto.py CAND OUT.json   CAND from `scripts/veto_candidates.py CAND`; OUT the model file
                                 that `tristereo infer --matcher-veto-model` (triples) or
                                 `--matcher-pair-veto-model` (pairs, beside the hand rule) reads
 
 The bundled models: `scripts/train_veto.py runs/veto_study/cand data/weights/veto_triple.json`
 and `MODE=pair FEATURES="matcher_confidence matcher dropped_minus_matcher texture kept_share
 matcher_spread local_mean_minus_matcher" scripts/train_veto.py runs/veto_study/cand
-data/weights/veto_pair.json` (CAND from `PRECISION=auto last_stage_study.py dump`).
+data/weights/veto_pair.json` (CAND from `PRECISION=auto scripts/veto_candidates.py CAND`).
 
 It trains on the training triples CAND holds (all 13, or those a k-fold folder links in: each
 set's candidates from the trunk that did not train on it) and scores the validation triples of
 VAL_CAND (default CAND: the candidates of the network users run). TRIPLES (default 135) adds
-the training sets' other view triples that CAND holds (`last_stage_study.py dump` with TRIPLES).
+the training sets' other view triples that CAND holds (`veto_candidates.py` with TRIPLES).
 
 A small perceptron on each pixel tri-sgm keeps gives the probability that tri-sgm's value is
 wrong by more than 3 px; where it exceeds the model's threshold the pixel becomes a hole, which
@@ -23,7 +23,9 @@ the background fill closes. The features are those of veto_model.cpp, in its ord
 one side is a change on both). Environment: STEPS (8000), SEED (0), VAL_CAND (CAND), TRIPLES,
 MODE (tri; pair: the stereo pairs' candidates, each view triple's Left and Right), VAL_TRIPLES
 (135: which of the validation sets' triples VAL_CAND holds to score, e.g. 135x0.5 resized),
-FEATURES (all: a subset in their order, e.g. tri-sgm's own seven without the network's five).
+FEATURES (all: a subset in their order, e.g. tri-sgm's own seven without the network's five),
+SETS (all: the training and validation sets to train on and score, as veto_candidates.py takes
+them).
 """
 import json
 import os
@@ -36,7 +38,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import last_stage_study as S  # noqa: E402
+import veto_candidates as S  # noqa: E402
 
 FEATURES = ['matcher_confidence', 'matcher', 'dropped_minus_matcher', 'texture', 'kept_share',
             'matcher_spread', 'local_mean_minus_matcher', 'network_confidence', 'network',
@@ -97,10 +99,11 @@ def main(cand, out):
     mode = os.environ.get('MODE', 'tri')
     if mode not in S.MODES:
         sys.exit(f'MODE: {mode}, expected one of {" ".join(S.MODES)}')
-    train = [s + x for s in S.TRAIN for x in suffixes
+    sets = S.chosen_sets()
+    train = [s + x for s in S.TRAIN if s in sets for x in suffixes
              if os.path.isdir(os.path.join(cand, mode, os.path.basename(s) + x))]
     if not train:
-        sys.exit(f'{cand}: no training triples\' candidates (run last_stage_study.py dump first)')
+        sys.exit(f'{cand}: no training triples\' candidates (run scripts/veto_candidates.py first)')
     print(f'training on {len(train)} triples: {" ".join(os.path.basename(s) for s in train)}')
     for s in train:
         r = S.load(cand, s, mode)
@@ -134,7 +137,7 @@ def main(cand, out):
     val_cand = os.environ.get('VAL_CAND', cand)
     scored = [('training', train, cand)] + [
         ('validation' + (f' @{t}' if t != '135' else ''), [s + ('' if t == '135' else '@' + t)
-                                                         for s in S.VAL], val_cand)
+                                                         for s in S.VAL if s in sets], val_cand)
         for t in os.environ.get('VAL_TRIPLES', '135').split()]
     for split, sets, source in scored:
         rows = {}

@@ -66,6 +66,7 @@ add_executable(tristereo_tests
   metrics/sparsification_test.cpp
   metrics/temporal_flicker_test.cpp
   train/trainer_test.cpp
+  train/bundled_weights_test.cpp
   train/training_checkpoint_test.cpp
   train/micro_batch_test.cpp
   train/run_log_test.cpp

@@ -17,6 +17,7 @@
 #include "core/process.h"
 #include "io/state_dict.h"
 #include "model/tristereo_net.h"
+#include "train/training_checkpoint.h"
 
 namespace tristereo::app {
 
@@ -29,6 +30,7 @@ struct ExportOptions {
   std::string out;
   std::string format = "state-dict";
   bool half = false;
+  bool trained = false;  // a training checkpoint's trained weights, not its average's
   uint64_t seed = 0;
   int64_t height = 0, width = 0;
   std::string mode = "trinocular";
@@ -110,6 +112,10 @@ void run_export(const ExportOptions& o) {
     throw Error("export --mode " + o.mode + ": only for --format onnx or torchscript");
   }
   TriStereoNet net = make_network(network);
+  if (o.trained) {
+    if (network.weights.empty()) throw Error("export --trained: give the checkpoint (--weights)");
+    load_state_dict(*net, read_trained_weights(network.weights), {}, network.weights);
+  }
   if (o.format == "checkpoint") {
     write_checkpoint(o.out, *net, o.half);
   } else if (o.format == "state-dict") {
@@ -159,6 +165,10 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
   cmd->add_flag("--fp16", options->half,
                 "state-dict/checkpoint: store floating tensors as float16 (half the size; a "
                 "tensor with values beyond float16's range stays float32)");
+  cmd->add_flag("--trained", options->trained,
+                "with a training checkpoint as --weights (best.pt, checkpoint_last.pt): its "
+                "trained weights instead of their moving average (a run without "
+                "\"weight_average\" has only the trained ones)");
   cmd->add_option("--seed", options->seed,
                   "state-dict/checkpoint without --weights: seed of a freshly initialised network")
       ->capture_default_str();

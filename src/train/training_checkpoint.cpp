@@ -84,4 +84,14 @@ void read_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
   }
 }
 
+StateDict read_trained_weights(const std::string& path) {
+  const PyValuePtr root = read_torch_file(path);
+  if (root->kind == PyValue::Kind::kDict) {
+    if (const auto trained = root->get("training_model")) {
+      return read_tensor_dict(*trained, path + " (training_model)");
+    }
+  }
+  return read_weights(*root, path).state;
+}
+
 }  // namespace tristereo

@@ -9,6 +9,7 @@
 
 #include <torch/torch.h>
 
+#include "io/state_dict.h"
 #include "model/tristereo_net.h"
 #include "train/weight_average.h"
 
@@ -51,5 +52,9 @@ void write_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
 void read_training_checkpoint(const std::string& path, TriStereoNetImpl& net,
                               torch::optim::Adam& optimizer, TrainPosition& position,
                               double& best_epe, WeightAverage* average = nullptr);
+
+// The trained weights a training checkpoint holds (its "training_model"; a run without a weight
+// average stores only those, as its "model"). A weights file of another kind gives its weights.
+StateDict read_trained_weights(const std::string& path);
 
 }  // namespace tristereo

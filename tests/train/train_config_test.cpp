@@ -227,18 +227,14 @@ TEST(TrainConfig, HeldOutSetsNeverEnterTraining) {
   EXPECT_EQ(message("{" + stage + "}"), "no error");
 }
 
-// The 13 training sets, or a k-fold trunk's share of them with the rest held out; none of them
-// the validation or test sets or another that the recipe holds out.
-void expect_held_out_sets_untouched(const TrainConfig& c, bool fold) {
+// The 13 training sets; none of them the validation or test sets or another that the recipe
+// holds out.
+void expect_held_out_sets_untouched(const TrainConfig& c) {
   std::vector<std::string> training;
   for (const StageConfig& st : c.stages) {
     for (const std::string& n : st.dataset.set_names()) training.push_back(n);
   }
-  const size_t held_training_sets = fold ? c.held_out.size() - 5 : 0;  // beyond the five below
-  EXPECT_EQ(training.size() + held_training_sets, 13u);
-  if (fold) {
-    EXPECT_GE(training.size(), 6u);
-  }
+  EXPECT_EQ(training.size(), 13u);
   for (const std::string& held : c.held_out) {
     for (const std::string& t : training) EXPECT_EQ(t.find(held), std::string::npos) << held;
   }
@@ -253,21 +249,17 @@ void expect_held_out_sets_untouched(const TrainConfig& c, bool fold) {
 }
 
 TEST(TrainConfig, TheRealMiddleburyRecipesKeepTheirValidationAndTestSetsOut) {
-  // Every recipe of the campaign (configs/bundled_*.json, the full trunk's full_*.json, the
-  // k-fold trunks' kfold_*.json), the ones added later too.
+  // Every real recipe the shipped weights are rebuilt from (configs/bundled_*.json), the ones
+  // added later too.
   int recipes = 0;
   for (const auto& entry : std::filesystem::directory_iterator(testing::source_path("configs"))) {
     const std::string name = entry.path().filename().string();
-    const bool fold = name.rfind("kfold_", 0) == 0;
-    const bool campaign = fold || name.rfind("bundled_", 0) == 0 || name.rfind("full_", 0) == 0;
-    if (!campaign || entry.path().extension() != ".json") {
-      continue;
-    }
+    if (name.rfind("bundled_", 0) != 0 || entry.path().extension() != ".json") continue;
     SCOPED_TRACE(name);
-    expect_held_out_sets_untouched(read_train_config(entry.path().string()), fold);
+    expect_held_out_sets_untouched(read_train_config(entry.path().string()));
     ++recipes;
   }
-  EXPECT_GE(recipes, 25);
+  EXPECT_GE(recipes, 13);
 }
 
 }  // namespace

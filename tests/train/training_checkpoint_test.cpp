@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/error.h"
 #include "io/state_dict.h"
 #include "io/torch_file.h"
 #include "test_util.h"
+#include "train/weight_average.h"
 
 namespace tristereo {
 namespace {
@@ -56,6 +59,42 @@ TEST(TrainingCheckpoint, RoundTripsWeightsAdamStatePositionAndTheBestEpe) {
   one_step(*back, adam2);
   for (size_t i = 0; i < a.size(); ++i) {
     ASSERT_TRUE(torch::equal(a[i].value(), b[i].value())) << a[i].key() << " after a step";
+  }
+}
+
+TEST(TrainingCheckpoint, TrainedWeightsAreTheTrainedOnesNotTheAverage) {
+  torch::manual_seed(4);
+  testing::TempDir dir;
+  TriStereoNet net(small_config());
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-2));
+  WeightAverage average(*net, 0.9);
+  one_step(*net, adam);
+  average.update();
+  write_training_checkpoint(dir.file("c.pt"), *net, adam, TrainPosition{}, 0, &average);
+  const StateDict trained = read_trained_weights(dir.file("c.pt"));
+  const StateDict averaged = read_weights(dir.file("c.pt")).state;
+  const auto params = net->named_parameters();  // the trained ones, outside the Scope
+  int differ = 0;
+  for (const auto& [key, t] : trained) {
+    if (const auto* p = params.find(key)) {
+      ASSERT_TRUE(torch::equal(t, *p)) << key;
+      const auto a = std::find_if(averaged.begin(), averaged.end(),
+                                  [&](const auto& e) { return e.first == key; });
+      ASSERT_NE(a, averaged.end()) << key;
+      differ += !torch::equal(t, a->second);
+    }
+  }
+  EXPECT_GT(differ, 0);  // the average lags the step
+  // A run without an average, and a plain weights file: their weights are the trained ones.
+  write_training_checkpoint(dir.file("plain.pt"), *net, adam, TrainPosition{}, 0);
+  write_checkpoint(dir.file("w.pt"), *net);
+  for (const char* f : {"plain.pt", "w.pt"}) {
+    const StateDict w = read_trained_weights(dir.file(f));
+    for (const auto& [key, t] : w) {
+      if (const auto* p = params.find(key)) {
+        ASSERT_TRUE(torch::equal(t, *p)) << f << " " << key;
+      }
+    }
   }
 }
 

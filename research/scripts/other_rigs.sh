@@ -9,7 +9,7 @@
 # Prints a Markdown table (EPE, D1, bad-2, share of errors over 20 px); JSON stays in $OUT
 # (default /tmp/other_rigs). Needs ../shared/data.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 out=${OUT:-/tmp/other_rigs}
 . scripts/eval_setup.sh
 views=${VIEWS:-1,3,5 1,3,4 1,4,6 1,3,6 1,2,4 1,2,5 1,2,6}

@@ -22,7 +22,7 @@ import sys
 import numpy as np
 from PIL import Image
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.environ.get('DATA', os.path.join(ROOT, '..', 'shared', 'data'))
 SETS = 'middlebury2005/Art middlebury2005/Dolls middlebury2006/Baby3 middlebury2006/Lampshade2'.split()
 # name: (what it is, the change of the Middle view, the change of the Right view), on [0, 1] values
