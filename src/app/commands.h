@@ -51,6 +51,8 @@ struct NetworkOptions {
   // A --ratio named on the command line must be `ratio`, the rig's that `source` gives (a rig
   // file, a calibration, eval's views): an Error naming both otherwise.
   void check_ratio_matches(double ratio, const std::string& source) const;
+  // The rig ratio --ratio gives the samples (Sample::rig_ratio), 0 where it is not named.
+  double rig_ratio() const { return given(ratio_option) ? config.ratio : 0; }
 };
 
 // Builds the network: from --weights when given (the file's own config, with --maxdisp and
@@ -101,7 +103,7 @@ PredictorSettings predictor_settings(PredictorSettings settings, const std::stri
 // (defaults those of TriSgmOptions; checked by TriSgmOptions::validate where the matcher is made).
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& options);
 // --seed-range: a stream's classical searches after its first frame over the range the previous
-// frame needed (MethodSettings::seed_range).
+// frame needed (StreamRangeSeed).
 CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range);
 
 // Each subcommand registers itself and sets `run` to what it does when chosen.

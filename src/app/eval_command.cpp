@@ -78,7 +78,7 @@ void apply_middlebury_views(EvalOptions& o) {
 }
 
 // The ratio triples run at: the views' where --middlebury-views names them, else 0 (--ratio or
-// the weights' own, as the network has it).
+// each method's own).
 double views_ratio(const EvalOptions& o) {
   return o.middlebury_views.empty() ? 0 : middlebury_views_ratio(o.dataset.middlebury_views);
 }
@@ -93,8 +93,6 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
 std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o, bool binocular,
                                                            double& maxdisp) {
   MethodSettings base;
-  const double views = views_ratio(o);
-  base.ratio = views > 0 ? views : o.network.config.ratio;
   base.range = o.matcher_range;
   base.tri_sgm = o.tri_sgm;
   base.tri_sgm.fill = o.min_confidence <= 0;  // unfilled: the confident pixels are scored
@@ -105,8 +103,7 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
     spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
     if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
     auto predictor = std::make_shared<Predictor>(
-        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_models),
-        views_ratio(o));
+        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_models));
     add_pair_network(*predictor, o.network);
     return network_method(predictor);
   };
@@ -115,7 +112,6 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
   for (const std::string& name : o.methods) {
     MethodSettings m = base;
     m.method = name;
-    m.seed_range = o.seed_range && name != "net";  // the network searches its whole range
     if (name == "sgbm") {
       for (SgbmPair pair : binocular ? std::vector<SgbmPair>{SgbmPair::kWide}
                                      : std::vector<SgbmPair>{SgbmPair::kWide, SgbmPair::kNarrow}) {
@@ -352,6 +348,9 @@ void run_eval(const EvalOptions& o) {
   eo.samples = 0;  // the part is of the first --samples already
   eo.pair_mode = o.pair_mode;
   eo.sequence = o.sequence;
+  eo.seed_range = o.seed_range;
+  const double views = views_ratio(o);
+  eo.rig_ratio = views > 0 ? views : o.network.rig_ratio();
   eo.resize = o.resize;
   eo.min_confidence = o.min_confidence;
   eo.hint_density = o.hints == "ground-truth" ? o.hint_density : 0;

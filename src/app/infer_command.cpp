@@ -97,10 +97,9 @@ std::unique_ptr<DisparityMethod> make_network_method(const InferOptions& o,
   if (options.weights.empty()) options.weights = bundled_weights_path();
   const Precision p = parse_precision(o.precision);
   spdlog::debug("precision {}{}", precision_name(p), o.precision == "auto" ? " (auto)" : "");
-  // The weights do not depend on the ratio.
+  // The weights do not depend on the ratio: each sample carries its rig's (predict_sample).
   auto predictor = std::make_shared<Predictor>(
-      make_network(options), p, predictor_settings(o.predictor, o.hints, o.veto_models),
-      rig ? rig->ratio() : 0);
+      make_network(options), p, predictor_settings(o.predictor, o.hints, o.veto_models));
   add_pair_network(*predictor, o.network);
   return network_method(predictor);
 }
@@ -147,9 +146,11 @@ void report_metrics(const cv::Mat&, const DisparityMap&, double, const std::stri
 // The network a run uses (--weights or the bundled ones, with the rig's ratio), or the
 // classical matcher --method names over [0, --maxdisp).
 std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeometry* rig) {
+  if (o.seed_range && o.method == "net") {
+    throw Error("--seed-range is for the classical methods (sgbm, tri-sgm), not net");
+  }
   MethodSettings m;
   m.method = o.method;
-  m.ratio = rig ? rig->ratio() : o.network.config.ratio;
   // The classical methods' range: --maxdisp, else the one default (the bundled weights' own).
   m.range = o.network.given(o.network.maxdisp_option)
                 ? static_cast<double>(o.network.config.maxdisp)
@@ -159,7 +160,6 @@ std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeo
   m.tri_sgm.views = parse_tri_sgm_views(o.views);
   m.tri_sgm.fill = o.fill;
   m.max_memory_mb = o.predictor.max_memory_mb;
-  m.seed_range = o.seed_range;
   return make_disparity_method(m, [&] { return make_network_method(o, rig); });
 }
 
@@ -190,15 +190,21 @@ void check_sample_layout(const Sample& sample, const RigGeometry* rig, const Inf
               " is an L-shaped rig's (a Top view)");
 }
 
+// The method on `sample` at the rig's ratio (else --ratio's, else the method's own); a stream's
+// `seed` (--seed-range) limits its search and takes its disparity.
 Prediction predict_sample(DisparityMethod& method, Sample sample, std::string dir,
-                          const RigGeometry* rig, const InferOptions& o) {
+                          const RigGeometry* rig, const InferOptions& o,
+                          StreamRangeSeed* seed = nullptr) {
   if (rig) {
     const std::string& named = o.rig_path.empty() ? o.calib_path : o.rig_path;
     rig->check_image(sample.left.cols, sample.left.rows, named.empty() ? "the rig" : named);
   }
   check_sample_layout(sample, rig, o);
+  sample.rig_ratio = rig ? rig->ratio() : o.network.rig_ratio();
+  if (seed) seed->limit(sample);
   Prediction p;
   p.disparity = method.predict(sample, &p.times, &p.confidence);
+  if (seed) seed->remember(p.disparity);
   if (o.min_confidence > 0) {
     if (p.confidence.empty()) {
       throw Error("infer: --min-confidence needs a method with a confidence (net, tri-sgm)");
@@ -313,6 +319,8 @@ StreamStats run_stream(DisparityMethod& method, const FrameSource& source, int64
   std::optional<ProgressBar> bar;
   if (total >= 0) bar.emplace("infer", total, "frames");
   StreamStats stats;
+  std::optional<StreamRangeSeed> seed;
+  if (o.seed_range) seed.emplace();
   PipelineStages<StreamFrame, Prediction> stages;
   stages.read = [&]() {
     std::optional<StreamFrame> f = source();
@@ -329,8 +337,9 @@ StreamStats run_stream(DisparityMethod& method, const FrameSource& source, int64
     const auto c0 = std::chrono::steady_clock::now();
     if (p.error.empty()) {
       const std::string dir = (fs::path(o.out) / f.sample.id).string();
-      into_error(keep_going, p.error,
-                 [&] { p = predict_sample(method, std::move(f.sample), dir, rig, o); });
+      into_error(keep_going, p.error, [&] {
+        p = predict_sample(method, std::move(f.sample), dir, rig, o, seed ? &*seed : nullptr);
+      });
     }
     p.seconds = seconds_since(c0);
     p.line = f.line;

@@ -48,7 +48,16 @@ TriStereoNet load_named_network(const NetworkOptions& options) {
     spdlog::info("{}: trained at maxdisp {}, run at --maxdisp {}", options.weights, own.maxdisp,
                  options.config.maxdisp);
   }
-  if (options.given(options.ratio_option)) net->set_ratio(options.config.ratio);
+  if (options.given(options.ratio_option) && options.config.ratio != own.ratio) {
+    // The ratio calls without a rig run at (and a checkpoint written from it records): a
+    // network of that configuration, built with it, holding the file's weights.
+    ModelConfig c = net->config();
+    c.ratio = options.config.ratio;
+    TriStereoNet configured(c);
+    load_state_dict(*configured, module_state_dict(*net), {}, options.weights);
+    configured->eval();
+    return configured;
+  }
   return net;
 }
 

@@ -28,6 +28,8 @@ Sample rescale(const Sample& s, double factor) {
                       std::max(1, static_cast<int>(std::lround(s.size().height * factor))));
   Sample out;
   out.id = s.id;
+  out.rig_ratio = s.rig_ratio;
+  out.search_limit = static_cast<int>(std::ceil(s.search_limit * factor));
   const int interp = factor < 1 ? cv::INTER_AREA : cv::INTER_LINEAR;
   cv::resize(s.left, out.left, size, 0, 0, interp);
   cv::resize(s.right, out.right, size, 0, 0, interp);

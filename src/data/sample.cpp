@@ -8,6 +8,8 @@ Sample Sample::crop(const cv::Rect& w) const {
   Sample out;
   out.id = id;
   out.binocular = binocular;
+  out.rig_ratio = rig_ratio;
+  out.search_limit = search_limit;
   out.left = left(w).clone();
   if (!right.empty()) out.right = right(w).clone();
   if (!middle.empty()) out.middle = binocular ? out.right : middle(w).clone();

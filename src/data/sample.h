@@ -14,6 +14,9 @@ namespace tristereo {
 // serves as both, the identity alignment), else the rig's. The one place this is decided.
 inline double run_ratio(bool binocular, double rig_ratio) { return binocular ? 1.0 : rig_ratio; }
 
+// The rig ratio of a sample that names none: the bundled weights' rig (b_LR = 2 b_LM).
+inline constexpr double kDefaultRigRatio = 2.0;
+
 // One trinocular sample: views CV_32FC3 RGB in [0, 1] of one size, Left the reference, and the
 // Left view's disparity on the wide (LR) scale when ground truth exists.
 struct Sample {
@@ -30,6 +33,12 @@ struct Sample {
   // A rig of K views (infer --views, RigGeometry::views): each view beside Left on its axis at its
   // share of the disparity, matched by tri-sgm's multi-view rule; middle, top and right empty.
   std::vector<MatchedView> views;
+  // The rig's geometry and the call's search travel with the sample, so that one method object
+  // serves samples of any rig and any stream at once. rig_ratio: b_LR / b_LM in line, b_LR / b_LT
+  // for an L-shaped rig (0: not given, see rig_ratio_or). search_limit: the largest wide-scale
+  // disparity worth searching (a stream's next frame, StreamRangeSeed; 0: the method's range).
+  double rig_ratio = 0;
+  int search_limit = 0;
 
   // The sample as a stereo pair, the binocular deployment: Right stands in for Middle (also to
   // keep a pair one after its Right view changed); an L-shaped rig's Top is dropped.
@@ -38,7 +47,10 @@ struct Sample {
     top = cv::Mat();
     binocular = true;
   }
-  double ratio(double rig_ratio) const { return run_ratio(binocular, rig_ratio); }
+  // The rig's ratio, or `fallback` where the sample names none (a network's trained ratio).
+  double rig_ratio_or(double fallback) const { return rig_ratio > 0 ? rig_ratio : fallback; }
+  // The ratio the sample runs at: 1 for a stereo pair, else rig_ratio_or(fallback).
+  double ratio(double fallback) const { return run_ratio(binocular, rig_ratio_or(fallback)); }
   // The narrow pair's second view, empty for a stereo pair (the classical matchers' input).
   cv::Mat narrow_view() const { return binocular ? cv::Mat() : middle; }
   bool has_ground_truth() const { return !disparity.empty(); }

@@ -20,6 +20,7 @@ namespace {
 Sample prepared(const Dataset& data, int64_t index, const EvaluationOptions& o) {
   Sample s = data.test_view(static_cast<size_t>(index));
   if (!s.has_ground_truth()) throw Error(s.id + ": no ground truth to evaluate against");
+  if (s.rig_ratio <= 0) s.rig_ratio = o.rig_ratio;
   if (o.pair_mode) s.make_pair();
   if (o.resize != 1) s = rescale(s, o.resize);
   if (o.hint_density > 0) {
@@ -61,12 +62,21 @@ void add_image_curve(const cv::Mat& p, const cv::Mat& confidence, const Disparit
 
 // Runs one method on a prepared sample and adds its score; in a sequence its flicker against
 // `previous_error` (the previous frame's, undefined before the first), which it then replaces.
-SampleResult score_sample(DisparityMethod& method, const Sample& s, const EvaluationOptions& o,
-                          MethodScore& score, torch::Tensor& previous_error) {
+// With `seed`, the method's search is limited by its previous frame's (seed_range).
+SampleResult score_sample(DisparityMethod& method, const Sample& prepared,
+                          const EvaluationOptions& o, MethodScore& score,
+                          torch::Tensor& previous_error, StreamRangeSeed* seed) {
+  Sample limited;
+  if (seed) {
+    limited = prepared;  // the views are shared, not copied
+    seed->limit(limited);
+  }
+  const Sample& s = seed ? limited : prepared;
   cv::Mat confidence;
   const auto t0 = std::chrono::steady_clock::now();
   cv::Mat p = method.predict(s, nullptr, score.has_confidence ? &confidence : nullptr);
   score.seconds += seconds_since(t0);
+  if (seed) seed->remember(p);
   // A new mask for a sparse method (assigning an expression to a header that shares the ground
   // truth's buffer would overwrite it).
   cv::Mat scored;
@@ -112,6 +122,10 @@ void EvaluationOptions::validate() const {
     throw Error(fmt::format("evaluation: hint_density must be in [0, 1], got {}", hint_density));
   }
   if (!(maxdisp > 0)) throw Error(fmt::format("evaluation: maxdisp must be > 0, got {}", maxdisp));
+  if (!(rig_ratio >= 0)) {
+    throw Error(fmt::format("evaluation: rig_ratio must be >= 0, got {}", rig_ratio));
+  }
+  if (seed_range && !sequence) throw Error("evaluation: seed_range is for a sequence's frames");
 }
 
 int64_t evaluated_samples(const Dataset& data, int64_t samples) {
@@ -156,11 +170,13 @@ std::vector<MethodScore> evaluate(const Dataset& data,
     scores.push_back(std::move(s));
   }
   std::vector<torch::Tensor> previous_errors(methods.size());  // a sequence's previous frame
+  std::vector<StreamRangeSeed> seeds(o.seed_range ? methods.size() : 0);
   for (int64_t i = o.first; i < n; i += o.stride) {
     const Sample s = prepared(data, i, o);
     std::vector<SampleResult> results;
     for (size_t k = 0; k < methods.size(); ++k) {
-      results.push_back(score_sample(*methods[k], s, o, scores[k], previous_errors[k]));
+      results.push_back(score_sample(*methods[k], s, o, scores[k], previous_errors[k],
+                                     o.seed_range ? &seeds[k] : nullptr));
     }
     if (on_sample) on_sample(s, results);
   }

@@ -40,6 +40,11 @@ struct EvaluationOptions {
   // The samples are a sequence's frames, in order: each method's flicker between consecutive
   // frames (metrics/temporal_flicker.h).
   bool sequence = false;
+  // The rig ratio of samples that name none (Sample::rig_ratio; 0: each method's own).
+  double rig_ratio = 0;
+  // A sequence's classical searches each cover what the method's previous frame needed
+  // (StreamRangeSeed; the network searches its whole range whatever the limit).
+  bool seed_range = false;
 
   void validate() const;  // throws Error naming the bad field
 };

@@ -49,20 +49,21 @@ void check_classical(const std::string& method, int range, double estimate, cons
   if (t) t->memory_estimate = estimate;
 }
 
-// A stream's search range (MethodSettings::seed_range): the whole range until a frame has been
-// matched, then what the last one needed; without seeding, always the whole range.
-class RangeSeed {
- public:
-  explicit RangeSeed(bool enabled) : enabled_(enabled) {}
-  int range(int full) const { return previous_.empty() ? full : seeded_range(previous_, full); }
-  void remember(const cv::Mat& disparity) {
-    if (enabled_) previous_ = disparity.clone();
-  }
+// The wide-scale range a sample searches of the method's `full` one: its search limit where it
+// has one (a stream's next frame).
+int searched_range(const Sample& s, int full) {
+  return s.search_limit > 0 ? std::min(full, s.search_limit) : full;
+}
 
- private:
-  bool enabled_;
-  cv::Mat previous_;  // the last frame's disparity
-};
+// The sample's rig ratio (the default rig's where it names none), checked: an L-shaped rig's
+// Top may stand farther than Right, so ratios below 1 too.
+double checked_rig_ratio(const Sample& s) {
+  const double ratio = s.rig_ratio_or(kDefaultRigRatio);
+  if (!(ratio >= 1.0 / 16 && ratio <= 16)) {
+    throw Error(fmt::format("{}: the rig's ratio must be in [1/16, 16], got {}", s.id, ratio));
+  }
+  return ratio;
+}
 
 // OpenCV StereoSGBM on one pair, its holes filled along the rows.
 class SgbmMethod : public DisparityMethod {
@@ -71,12 +72,11 @@ class SgbmMethod : public DisparityMethod {
       : DisparityMethod(std::string("sgbm_") + sgbm_pair_name(m.sgbm_pair),
                         std::string("SGBM ") + sgbm_pair_name(m.sgbm_pair) + " pair", m.range,
                         false),
-        settings_(m),
-        seed_(m.seed_range) {}
+        settings_(m) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat*) override {
     SgbmOptions o;
     o.pair = settings_.sgbm_pair;
-    o.ratio = settings_.ratio;
+    o.ratio = checked_rig_ratio(s);
     // A stereo pair's one pair is the wide one, whichever was asked for.
     const bool narrow = o.pair == SgbmPair::kNarrow && !s.binocular;
     if (s.multi_view())
@@ -89,18 +89,16 @@ class SgbmMethod : public DisparityMethod {
     const int full = classical_range(s, settings_.range);
     check_classical("sgbm", full, settings_.peak_bytes(s.left.size().area(), full), s,
                     settings_.max_memory_mb, t);
-    const int wide = seed_.range(full);
+    const int wide = searched_range(s, full);
     o.num_disparities = classical_range(s, wide, narrow ? 1 / o.ratio : 1.0);
     const auto t0 = std::chrono::steady_clock::now();
     cv::Mat d = sgbm_disparity(s.left, s.narrow_view(), s.right, o);
     if (t) t->network = t->total = seconds_since(t0);
-    seed_.remember(d);
     return d;
   }
 
  private:
-  MethodSettings settings_;
-  RangeSeed seed_;
+  const MethodSettings settings_;
 };
 
 // Multi-baseline SGM on the views settings.tri_sgm.views names, with its confidence.
@@ -109,27 +107,25 @@ class TriSgmMethod : public DisparityMethod {
   explicit TriSgmMethod(const MethodSettings& m)
       : DisparityMethod(std::string("tri_sgm") + view_suffix(m.tri_sgm.views), "tri-sgm", m.range,
                         true),
-        settings_(m),
-        seed_(m.seed_range) {}
+        settings_(m) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
     TriSgmOptions o = settings_.tri_sgm;
-    o.ratio = settings_.ratio;
+    o.ratio = checked_rig_ratio(s);
     const int full = classical_range(s, settings_.range);
     o.threads = tool_threads();
     // The whole range's memory, so that a stream that widens its range later still fits.
     std::vector<double> shares;
     for (const MatchedView& v : s.views) shares.push_back(v.share);
-    check_classical(
-        "tri-sgm", full,
-        settings_.peak_bytes(s.left.size().area(), full,
-                             s.l_shaped() ? RigLayout::kLShaped : RigLayout::kInline, shares),
-        s, settings_.max_memory_mb, t);
-    o.maxdisp = seed_.range(full);
+    check_classical("tri-sgm", full,
+                    settings_.peak_bytes(s.left.size().area(), full,
+                                         s.l_shaped() ? RigLayout::kLShaped : RigLayout::kInline,
+                                         shares, o.ratio),
+                    s, settings_.max_memory_mb, t);
+    o.maxdisp = searched_range(s, full);
     const auto t0 = std::chrono::steady_clock::now();
     TriSgmResult r = tri_sgm_on(s, o);
     if (t) t->network = t->total = seconds_since(t0);
     if (confidence) *confidence = r.confidence;
-    seed_.remember(r.disparity);
     return r.disparity;
   }
 
@@ -137,8 +133,7 @@ class TriSgmMethod : public DisparityMethod {
   static std::string view_suffix(TriSgmViews v) {
     return v == TriSgmViews::kBoth ? "" : std::string("_") + tri_sgm_views_name(v);
   }
-  MethodSettings settings_;
-  RangeSeed seed_;
+  const MethodSettings settings_;
 };
 
 }  // namespace
@@ -147,24 +142,17 @@ void MethodSettings::validate() const {
   if (method != "net" && method != "sgbm" && method != "tri-sgm") {
     throw Error("--method '" + method + "': expected net, sgbm or tri-sgm");
   }
-  // An L-shaped rig's Top may stand farther than Right: ratios below 1 too.
-  if (!(ratio >= 1.0 / 16 && ratio <= 16)) {
-    throw Error(fmt::format("method: the ratio must be in [1/16, 16], got {}", ratio));
-  }
   if (!(range >= 0 && range <= 1024)) {
     throw Error(fmt::format("method: the range must be in [0, 1024] px, got {}", range));
   }
   if (!(max_memory_mb >= 0)) {
     throw Error(fmt::format("method: the memory budget must be >= 0 MB, got {}", max_memory_mb));
   }
-  if (seed_range && method == "net") {
-    throw Error("--seed-range is for the classical methods (sgbm, tri-sgm), not net");
-  }
   if (method == "tri-sgm") tri_sgm.validate();
 }
 
 double MethodSettings::peak_bytes(double pixels, int full, RigLayout layout,
-                                  const std::vector<double>& shares) const {
+                                  const std::vector<double>& shares, double ratio) const {
   if (method == "sgbm") return sgbm_peak_bytes(pixels, full);
   const bool learned = tri_sgm.cost == TriSgmCost::kLearned && tri_sgm.cost_network;
   const int channels = learned ? tri_sgm.cost_network->channels() : 0;
@@ -196,6 +184,11 @@ int seeded_range(const cv::Mat& previous, int full) {
   std::nth_element(known.begin(), q, known.end());
   const int range = static_cast<int>(std::ceil((1.2 * *q + 8) / 16)) * 16;
   return std::clamp(range, std::min(32, full), full);
+}
+
+void StreamRangeSeed::limit(Sample& sample) const {
+  // seeded_range without the method's range, which the method then applies (searched_range).
+  sample.search_limit = previous_.empty() ? 0 : seeded_range(previous_, kUnlimited);
 }
 
 std::unique_ptr<DisparityMethod> make_disparity_method(

@@ -30,7 +30,6 @@ inline constexpr const char* kDefaultMethod = "tri-sgm";
 // What a method is asked for: the names `--method` takes, and their settings.
 struct MethodSettings {
   std::string method = kDefaultMethod;  // net | sgbm | tri-sgm
-  double ratio = 2.0;  // b_LR / b_LM of the rig the samples come from (classical methods)
   // The classical methods' search on the wide scale: [0, range) px (rounded up to 16); 0: from
   // each sample's ground truth (the next multiple of 16 above 1.1 times its largest disparity, the
   // baseline's settings in every accuracy table).
@@ -39,18 +38,19 @@ struct MethodSettings {
   TriSgmOptions tri_sgm;  // views, fill and penalties; its ratio, maxdisp and threads set from here
   double max_memory_mb = 0;  // classical methods' budget (memory_budget_bytes); the network's is
                              // its PredictorSettings'
-  // The samples are a stream's frames in order: each classical search after the first covers
-  // what the previous frame needed (seeded_range), not the whole range.
-  bool seed_range = false;
 
   void validate() const;  // throws Error naming the bad field
   // A classical method's estimated peak (infer/memory_estimate.h) on `pixels` at a wide-scale
   // `range`: tri-sgm's with its learned cost's features where it has one, an L-shaped rig's with
-  // its vertical pair's costs, a rig of K views' with every view's (their `shares`).
+  // its vertical pair's costs (at the rig's `ratio`), a rig of K views' with every view's (their
+  // `shares`).
   double peak_bytes(double pixels, int range, RigLayout layout = RigLayout::kInline,
-                    const std::vector<double>& shares = {}) const;
+                    const std::vector<double>& shares = {}, double ratio = kDefaultRigRatio) const;
 };
 
+// A method object holds its settings and nothing that a call changes: the rig and the search of
+// each call come with the sample (Sample::rig_ratio, Sample::search_limit), so one object serves
+// several threads and rigs at once.
 class DisparityMethod {
  public:
   DisparityMethod(std::string name, std::string label, double maxdisp, bool has_confidence)
@@ -93,5 +93,19 @@ int classical_range(const Sample& sample, double range, double share = 1.0);
 // `full` where `previous` holds no disparity. A scene that comes nearer than the range piles its
 // disparities at the range's end, and the next frame's range is wider.
 int seeded_range(const cv::Mat& previous, int full);
+
+// A stream's search range (infer --seed-range, eval --sequence --seed-range): each classical
+// search after the first covers what the previous frame needed (seeded_range), not the whole
+// range. The stream keeps it, not the method: `limit` sets a frame's Sample::search_limit before
+// the method runs, `remember` takes the disparity it gave.
+class StreamRangeSeed {
+ public:
+  void limit(Sample& sample) const;
+  void remember(const cv::Mat& disparity) { previous_ = disparity.clone(); }
+
+ private:
+  static constexpr int kUnlimited = 1 << 20;
+  cv::Mat previous_;  // the last frame's disparity
+};
 
 }  // namespace tristereo

@@ -14,11 +14,10 @@ TriStereoNet load_inference_network(const std::string& path, int64_t maxdisp,
 }
 
 std::shared_ptr<Predictor> load_predictor(const NetworkFiles& files, Precision precision,
-                                          const PredictorSettings& settings, double triple_ratio) {
+                                          const PredictorSettings& settings) {
   const std::string weights = files.weights.empty() ? bundled_weights_path() : files.weights;
-  auto predictor =
-      std::make_shared<Predictor>(load_inference_network(weights, files.maxdisp, files.statistics),
-                                  precision, settings, triple_ratio);
+  auto predictor = std::make_shared<Predictor>(
+      load_inference_network(weights, files.maxdisp, files.statistics), precision, settings);
   const std::string pair = pair_weights_for(files.weights, files.pair_weights);
   if (!pair.empty()) {
     predictor->set_pair_network_loader(

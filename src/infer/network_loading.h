@@ -27,8 +27,8 @@ struct NetworkFiles {
   BatchNormStatistics statistics = BatchNormStatistics::kInput;
 };
 
-// A Predictor over those networks, running triples at `triple_ratio` (0: the network's own).
+// A Predictor over those networks.
 std::shared_ptr<Predictor> load_predictor(const NetworkFiles& files, Precision precision,
-                                          const PredictorSettings& settings, double triple_ratio);
+                                          const PredictorSettings& settings);
 
 }  // namespace tristereo

@@ -53,11 +53,8 @@ PredictorSettings PredictorSettings::network_alone(const HintOptions& hints) {
   return s;
 }
 
-Predictor::Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings,
-                     double triple_ratio)
-    : net_(std::move(net)),
-      precision_(precision),
-      ratio_(triple_ratio > 0 ? triple_ratio : net_->config().ratio) {
+Predictor::Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings)
+    : net_(std::move(net)), precision_(precision) {
   set_settings(settings);
 }
 

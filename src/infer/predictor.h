@@ -21,7 +21,8 @@ namespace tristereo {
 // Runs a network on samples of any size: tensors in, padding and cropping by the network,
 // optional bf16 autocast (oneDNN). Returns the Left view's wide-scale disparity (CV_32FC1).
 // A binocular sample (the right image fed as middle) runs with ratio 1, since both "baselines"
-// are then the same; triples with the predictor's triple ratio. Then, as its PredictorSettings
+// are then the same; triples at their rig's ratio (Sample::rig_ratio; where they name none, the
+// one the network was trained for). Then, as its PredictorSettings
 // say: views whose disparities use little of the network's range are upscaled (decided on
 // tri-sgm's disparity where the hints or the agreement run it, before the network, which then
 // runs once; else on the network's first estimate, and the network runs again)
@@ -30,12 +31,12 @@ namespace tristereo {
 // or the validation sets resized, get a few cost-volume cells per object); the disparity is
 // refined by the weighted median under the Left view; last, tri-sgm's values replace the
 // network's where the two agree. The one way from a sample to a prediction: inference,
-// evaluation and the trainer's validation.
+// evaluation and the trainer's validation. With its network in eval mode (as the loaders give
+// it) one Predictor serves several threads at once, each sample at its own rig; a network in
+// training is switched to eval and back by each call, one call at a time.
 class Predictor {
  public:
-  // Triples run with `triple_ratio` (0: the network's own).
-  Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings = {},
-            double triple_ratio = 0);
+  Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings = {});
 
   // With `confidence`, also the network's confidence per pixel (CV_32FC1 in [0, 1]: the
   // probability mass within confidence_radius px of the sample's scale of the estimate).
@@ -65,7 +66,6 @@ class Predictor {
   };
   std::shared_ptr<PairNetwork> pair_;  // null: pairs run on net_
   Precision precision_;
-  double ratio_;  // of triples
   PredictorSettings settings_;
 
   // On `sample` upscaled by `scale` (the confidence radius scaled with it), guided by `hints`
@@ -90,9 +90,9 @@ class Predictor {
   // and its disparity divided by f.
   cv::Mat run_upscaled(const Sample& sample, double f, const cv::Mat& hints, cv::Mat* confidence,
                        double* prepare);
-  // The baseline ratio `sample` runs at: 1 for a stereo pair (both "baselines" the same), the
-  // triple ratio otherwise.
-  double ratio_of(const Sample& sample) const { return sample.ratio(ratio_); }
+  // The baseline ratio `sample` runs at: 1 for a stereo pair (both "baselines" the same), its
+  // rig's otherwise (the network's trained one where it names none).
+  double ratio_of(const Sample& sample) const { return sample.ratio(net_->config().ratio); }
 
  public:
   static constexpr double kMinUpscale = 1.25, kMaxUpscale = 4.0, kMaxUpscaledPixels = 4e6;

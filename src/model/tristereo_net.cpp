@@ -82,13 +82,6 @@ torch::Tensor TriStereoNetImpl::alignment(double ratio) const {
   return m;
 }
 
-void TriStereoNetImpl::set_ratio(double ratio) {
-  if (ratio == config_.ratio) return;
-  ModelConfig c = config_;
-  c.ratio = ratio;
-  reconfigure(c);
-}
-
 void TriStereoNetImpl::set_maxdisp(int64_t maxdisp) {
   if (maxdisp == config_.maxdisp) return;
   ModelConfig c = config_;

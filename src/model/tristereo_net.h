@@ -67,12 +67,10 @@ class TriStereoNetImpl : public torch::nn::Module, public DualKernel {
                                      double estimate_radius = 0, const torch::Tensor& hints = {},
                                      double ratio = 0, RigLayout layout = RigLayout::kInline);
 
+  // config().ratio: the rig's baseline ratio r = b_LR / b_LM the weights were trained for, which
+  // calls without one run at (and checkpoints record). Only the spline alignment depends on it,
+  // so the same weights serve any rig: a call's own geometry is forward's `ratio`.
   const ModelConfig& config() const { return config_; }
-  // The rig's baseline ratio r = b_LR / b_LM that calls without one run at (and checkpoints
-  // record): only the spline alignment depends on it, so the same weights serve any r >= 1
-  // (r = 1 is the binocular deployment, M := R). Configuration, set before use: a call's own
-  // geometry is forward's `ratio`.
-  void set_ratio(double ratio);
   // The disparity range (a multiple of 16): only the cost-volume depth, the spline alignment and
   // the regression depend on it, so weights trained at one maxdisp run at another.
   void set_maxdisp(int64_t maxdisp);

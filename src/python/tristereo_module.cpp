@@ -347,9 +347,20 @@ class PythonPredictor {
     set_tool_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
-    net_ = load_inference_network(weights_, maxdisp.value_or(0), statistics);
+    TriStereoNet net = load_inference_network(weights_, maxdisp.value_or(0), statistics);
+    TriStereoNet pair_net{nullptr};
     if (!pair_weights_.empty()) {
-      pair_net_ = load_inference_network(pair_weights_, maxdisp.value_or(0), statistics);
+      pair_net = load_inference_network(pair_weights_, maxdisp.value_or(0), statistics);
+    }
+    // One Predictor for every call (each carries its rig), and one beside it for calls that give
+    // their own hints; both share the networks.
+    PredictorSettings own_hints = settings_;
+    own_hints.hints.source = HintSource::kSample;
+    predictor_ = std::make_unique<Predictor>(net, precision_, settings_);
+    with_hints_ = std::make_unique<Predictor>(net, precision_, own_hints);
+    if (!pair_net.is_empty()) {
+      predictor_->set_pair_network(pair_net);
+      with_hints_->set_pair_network(pair_net);
     }
   }
 
@@ -361,18 +372,16 @@ class PythonPredictor {
     Sample s = sample_from_arrays(
         left, middle, right, [&](double pixels) { return network_peak_bytes(pixels, range); },
         settings_.max_memory_mb, "Predictor.predict", top);
-    PredictorSettings settings = settings_;
     if (hints) {
       s.hints = map_from_array(*hints, "hints");
       check_same_size(s.left, "left", s.hints, "hints");
-      settings.hints.source = HintSource::kSample;
     }
     const std::optional<RigGeometry> geometry = call_rig(rig, s.left.size());
+    if (geometry) s.rig_ratio = geometry->ratio();
+    Predictor& predictor = hints ? *with_hints_ : *predictor_;
     cv::Mat disparity, confidence;
     {
       py::gil_scoped_release release;
-      Predictor predictor(net_, precision_, settings, geometry ? geometry->ratio() : 0);
-      if (!pair_net_.is_empty()) predictor.set_pair_network(pair_net_);
       // Ctrl-C ends the prediction at the next stage (the signal is Python's to handle).
       disparity = predictor.predict(s, nullptr, &confidence, [] {
         py::gil_scoped_acquire gil;
@@ -384,15 +393,15 @@ class PythonPredictor {
 
   const std::string& weights() const { return weights_; }
   const std::string& pair_weights() const { return pair_weights_; }
-  int64_t maxdisp() const { return net_->config().maxdisp; }
-  double ratio() const { return net_->config().ratio; }
-  std::string variant() const { return net_->config().variant; }
+  int64_t maxdisp() const { return predictor_->net().config().maxdisp; }
+  double ratio() const { return predictor_->net().config().ratio; }
+  std::string variant() const { return predictor_->net().config().variant; }
 
  private:
   std::string weights_, pair_weights_;  // pair: "" = the main weights
   Precision precision_;
   PredictorSettings settings_;  // of every prediction
-  TriStereoNet net_{nullptr}, pair_net_{nullptr};
+  std::unique_ptr<Predictor> predictor_, with_hints_;
 };
 
 // A classical matcher as `tristereo infer --method` runs it: one MethodSettings through the one
@@ -401,16 +410,19 @@ class PythonMatcher {
  public:
   PythonMatcher(const std::string& method, int maxdisp, double ratio, const std::string& views,
                 bool fill, const std::string& pair, int threads, double max_memory_mb,
-                const std::string& cost, const std::string& cost_model) {
+                const std::string& cost, const std::string& cost_model)
+      : ratio_(ratio) {
     if (method != "tri-sgm" && method != "sgbm") {
       throw py::value_error("Matcher: method '" + method + "': expected tri-sgm or sgbm" +
                             (method == "net" ? " (the network is tristereo.Predictor)" : ""));
     }
     check_thread_count(threads, "threads");
     if (maxdisp < 16) throw py::value_error("maxdisp must be at least 16 (wide-scale px)");
+    if (!(ratio >= 1.0 / 16 && ratio <= 16)) {
+      throw py::value_error(fmt::format("Matcher: ratio must be in [1/16, 16], got {}", ratio));
+    }
     settings_.method = method;
     settings_.range = maxdisp;
-    settings_.ratio = ratio;
     settings_.tri_sgm.views = parse_tri_sgm_views(views);
     settings_.tri_sgm.fill = fill;
     settings_.tri_sgm.cost = parse_tri_sgm_cost(cost);
@@ -420,24 +432,23 @@ class PythonMatcher {
     settings_.validate();
     at::set_num_threads(threads);
     set_tool_threads(threads);
+    method_ = make_disparity_method(
+        settings_, []() -> std::unique_ptr<DisparityMethod> { return nullptr; });  // never asked
   }
 
   PythonPrediction match(const py::array& left, const std::optional<py::array>& middle,
                          const py::array& right, const py::object& rig,
                          const std::optional<py::array>& top) {
     const int range = static_cast<int>(std::ceil(settings_.range / 16)) * 16;
-    const Sample s = sample_from_arrays(
+    Sample s = sample_from_arrays(
         left, middle, right, [&](double pixels) { return settings_.peak_bytes(pixels, range); },
         settings_.max_memory_mb, "Matcher.match", top);
     const std::optional<RigGeometry> geometry = call_rig(rig, s.left.size());
-    MethodSettings settings = settings_;
-    if (geometry) settings.ratio = geometry->ratio();
+    s.rig_ratio = geometry ? geometry->ratio() : ratio_;
     cv::Mat disparity, confidence;
     {
       py::gil_scoped_release release;
-      const std::unique_ptr<DisparityMethod> method = make_disparity_method(
-          settings, []() -> std::unique_ptr<DisparityMethod> { return nullptr; });  // never asked
-      disparity = method->predict(s, nullptr, method->has_confidence() ? &confidence : nullptr);
+      disparity = method_->predict(s, nullptr, method_->has_confidence() ? &confidence : nullptr);
     }
     return prediction_of(disparity, confidence, geometry);
   }
@@ -487,10 +498,12 @@ class PythonMatcher {
 
   const std::string& method() const { return settings_.method; }
   int maxdisp() const { return static_cast<int>(settings_.range); }
-  double ratio() const { return settings_.ratio; }
+  double ratio() const { return ratio_; }
 
  private:
   MethodSettings settings_;
+  double ratio_;                             // the rig of calls that name none
+  std::unique_ptr<DisparityMethod> method_;  // built once; each call carries its rig
 };
 
 // A dataset as `tristereo infer --list` / `--frames` reads it (data/datasets.h), for a driver that

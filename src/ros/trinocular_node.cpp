@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/threads.h"
 #include "data/image_io.h"
+#include "infer/bundled_data.h"
 #include "infer/cost_network_file.h"
 #include "ros/ros_messages.h"
 
@@ -72,7 +73,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   read_param(nh, "fill", s.method.tri_sgm.fill);
   read_param(nh, "cost", cost);
   read_param(nh, "cost_model", cost_model);
-  read_param(nh, "seed_range", s.method.seed_range);
+  read_param(nh, "seed_range", s.seed_range);
   read_param(nh, "weights", s.network.weights);
   read_param(nh, "pair_weights", s.network.pair_weights);
   read_param(nh, "precision", s.precision);
@@ -104,6 +105,8 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
     s.method.tri_sgm = with_cost_network(s.method.tri_sgm, cost_model);
   }
   s.method.validate();
+  check(!s.seed_range || s.method.method != "net", nh, "seed_range",
+        "for the classical methods (sgbm, tri-sgm), not net");
   parse_precision(s.precision);  // an Error naming the value
   check(s.threads >= 0 && s.threads <= kMaxThreads, nh, "threads",
         fmt::format("in [0, {}] (0: all cores)", kMaxThreads));
@@ -178,8 +181,14 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
   confidence_pub_ = nh_.advertise<sensor_msgs::Image>("confidence", 1);
   points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("points2", 1);
   diagnostics_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 1);
-  // The network is loaded before the first frame where the rig is known already.
-  if (rig_) method_for(rig_->ratio());
+  // The network is loaded before the first frame, once: the weights serve every ratio.
+  method_ = make_disparity_method(settings_.method, [&] {
+    const std::string& weights = settings_.network.weights;
+    ROS_INFO("%s: the network's weights %s", ros::this_node::getName().c_str(),
+             (weights.empty() ? bundled_weights_path() : weights).c_str());
+    return network_method(load_predictor(settings_.network, parse_precision(settings_.precision),
+                                         settings_.predictor));
+  });
   std::string topics;
   for (int s = 0; s < streams_; ++s) topics += " " + topic_[s];
   geometry_source_ = !settings_.calib.empty() ? settings_.calib
@@ -269,19 +278,6 @@ std::string TrinocularNode::camera_name(int stream) const {
   return camera == 1 && settings_.layout == RigLayout::kLShaped ? "top" : kCameraNames[camera];
 }
 
-DisparityMethod& TrinocularNode::method_for(double ratio) {
-  if (!method_ || ratio != method_ratio_) {
-    MethodSettings m = settings_.method;
-    m.ratio = ratio;
-    method_ = make_disparity_method(m, [&] {
-      return network_method(load_predictor(settings_.network, parse_precision(settings_.precision),
-                                           settings_.predictor, ratio));
-    });
-    method_ratio_ = ratio;
-  }
-  return *method_;
-}
-
 void TrinocularNode::process(const FrameSet& set) {
   const Rectifier* rectifier = rectifier_for(set);
   auto view = [&](int s) {
@@ -307,9 +303,12 @@ void TrinocularNode::process(const FrameSet& set) {
   }
   const RigGeometry rig = geometry(set);
   rig.check_image(sample.left.cols, sample.left.rows, geometry_source_);
-  DisparityMethod& method = method_for(rig.ratio());
+  sample.rig_ratio = rig.ratio();
+  if (settings_.seed_range) seed_.limit(sample);
+  DisparityMethod& method = *method_;
   cv::Mat confidence;
   cv::Mat disparity = method.predict(sample, nullptr, &confidence);
+  if (settings_.seed_range) seed_.remember(disparity);
   if (settings_.min_confidence > 0) disparity.setTo(0, confidence < settings_.min_confidence);
 
   const std_msgs::Header& header = set.images[0]->header;

@@ -45,7 +45,8 @@ struct NodeSettings {
   // "raw": sensor_msgs/Image on image_rect (image_raw with ~calib or ~raw); "compressed": their
   // .../compressed topics (sensor_msgs/CompressedImage, JPEG or PNG), decoded by the node.
   std::string transport = "raw";
-  double max_depth = 100;  // m, for the point cloud
+  double max_depth = 100;   // m, for the point cloud
+  bool seed_range = false;  // ~seed_range: each classical search covers what the last frame needed
 };
 
 // Reads and checks the parameters under `private_nh`; an unknown name or a nonsense value is an
@@ -70,7 +71,6 @@ class TrinocularNode {
   void process(const FrameSet& set);
   RigGeometry geometry(const FrameSet& set) const;
   const Rectifier* rectifier_for(const FrameSet& set);
-  DisparityMethod& method_for(double ratio);
   void publish_diagnostics(double frame_seconds, const std::string& error);
   std::string camera_name(int stream) const;  // left, middle (top), right
 
@@ -94,8 +94,10 @@ class TrinocularNode {
   BoundedQueue<FrameSet> pending_{1};  // the newest matched set; an older one is dropped
   std::atomic<int64_t> dropped_busy_{0}, frames_{0}, failed_{0};
 
-  std::unique_ptr<DisparityMethod> method_;  // the worker's, built for method_ratio_
-  double method_ratio_ = 0;
+  // Built once with the node: every frame carries its own rig (Sample::rig_ratio), so a
+  // camera_info that changes the ratio changes no method and loads no weights.
+  std::unique_ptr<DisparityMethod> method_;
+  StreamRangeSeed seed_;  // ~seed_range: the worker's stream
   std::thread worker_;
 };
 

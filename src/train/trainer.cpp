@@ -137,8 +137,7 @@ DisparityMetrics Trainer::validate(bool pair, double resize, bool unguided) {
   std::vector<std::unique_ptr<DisparityMethod>> network;
   network.push_back(network_method(std::make_shared<Predictor>(
       net_, config_.precision,
-      PredictorSettings::network_alone(unguided ? HintOptions{} : config_.validation_hints),
-      config_.model.ratio)));
+      PredictorSettings::network_alone(unguided ? HintOptions{} : config_.validation_hints))));
   EvaluationOptions eo;
   eo.samples = n;
   eo.first = rank;  // each rank its share
@@ -147,6 +146,7 @@ DisparityMetrics Trainer::validate(bool pair, double resize, bool unguided) {
   eo.resize = resize;
   eo.maxdisp = static_cast<double>(config_.model.maxdisp);
   eo.sparsification = false;
+  eo.rig_ratio = config_.model.ratio;  // triples at the recipe's rig
   MetricSums sums = evaluate(*impl_->validation, network, eo).front().total.all;
   if (impl_->parallel) {
     const std::vector<double> all = impl_->parallel->sum(

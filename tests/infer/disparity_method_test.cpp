@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+#include <vector>
+
 #include "core/error.h"
 #include "slanted_plane.h"
 
@@ -9,14 +12,16 @@ namespace tristereo {
 namespace {
 
 // A plane at 6 + 0.02 x px on the wide scale, ratio 2, with its ground truth.
-Sample plane_sample(bool binocular) {
+// A slanted plane seen by an in-line rig of `ratio` (Middle at 1 / ratio of the baseline).
+Sample plane_sample(bool binocular, double ratio = 2) {
   const testing::SlantedPlane plane(48, 96, 6.0, 0.02, 5);
   Sample s;
   s.id = "plane";
   s.left = plane.view(0);
   s.right = plane.view(1);
-  s.middle = binocular ? s.right : plane.view(0.5);
+  s.middle = binocular ? s.right : plane.view(1 / ratio);
   s.binocular = binocular;
+  s.rig_ratio = ratio;
   s.disparity.value = cv::Mat(s.left.size(), CV_32F);
   for (int x = 0; x < s.left.cols; ++x) {
     s.disparity.value.col(x).setTo(plane.disparity(x));
@@ -125,15 +130,22 @@ TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
   m.range = -1;
   EXPECT_THROW(classical(m), Error);
   m.range = 32;
-  m.ratio = 0.05;  // below 1 is an L-shaped rig's Top farther than Right, down to 1/16
-  EXPECT_THROW(classical(m), Error);
+  Sample far_top = plane_sample(false);
+  far_top.rig_ratio = 0.05;  // below 1 is an L-shaped rig's Top farther than Right, down to 1/16
+  try {
+    classical(m)->predict(far_top, nullptr, nullptr);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("plane: the rig's ratio must be in [1/16, 16], got 0.05"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // An L-shaped rig's estimate counts its two pairs' whole-shift costs (a byte per pixel and shift).
 TEST(DisparityMethod, AnLShapedRigsEstimateCountsItsPairsShiftCosts) {
   MethodSettings m;
   m.method = "tri-sgm";
-  m.ratio = 2;
   const double in_line = m.peak_bytes(1e6, 128),
                l_shaped = m.peak_bytes(1e6, 128, RigLayout::kLShaped);
   EXPECT_NEAR(l_shaped - in_line, 1e6 * ((128 + 3) + (64 + 3)), 1);
@@ -153,29 +165,61 @@ TEST(DisparityMethod, ASeededRangeCoversThePreviousFramesDisparitiesWithAMargin)
   EXPECT_EQ(seeded_range(cv::Mat(8, 8, CV_32F, cv::Scalar(100)), 256), 128);  // widened: 128
 }
 
-// A seeded method's first frame searches the whole range, the next ones what the previous
-// frame needed (the plane's 6-8 px: 32), as an unseeded method over that range would.
+// A seeded stream's first frame searches the whole range, the next ones what the previous
+// frame needed (the plane's 6-8 px: 32), as an unseeded method over that range would; the
+// method itself keeps nothing.
 TEST(DisparityMethod, ASeededStreamSearchesThePreviousFramesRangeAfterItsFirst) {
   const Sample s = plane_sample(false);
   for (const char* name : {"tri-sgm", "sgbm"}) {
     MethodSettings m;
     m.method = name;
     m.range = 64;
-    const cv::Mat whole = classical(m)->predict(s, nullptr, nullptr);
+    const auto method = classical(m);
+    const cv::Mat whole = method->predict(s, nullptr, nullptr);
     m.range = 32;
     const cv::Mat narrow = classical(m)->predict(s, nullptr, nullptr);
     ASSERT_GT(cv::norm(whole, narrow, cv::NORM_INF), 0) << name << ": the ranges give the same";
-    m.range = 64;
-    m.seed_range = true;
-    const auto seeded = classical(m);
-    EXPECT_EQ(cv::norm(seeded->predict(s, nullptr, nullptr), whole, cv::NORM_INF), 0) << name;
-    EXPECT_EQ(cv::norm(seeded->predict(s, nullptr, nullptr), narrow, cv::NORM_INF), 0) << name;
-    EXPECT_EQ(seeded->maxdisp(), 64);  // what its colour maps and scores span
+    StreamRangeSeed seed;
+    for (const cv::Mat* expected : {&whole, &narrow, &narrow}) {
+      Sample frame = s;
+      seed.limit(frame);
+      EXPECT_EQ(frame.search_limit, expected == &whole ? 0 : 32) << name;
+      const cv::Mat d = method->predict(frame, nullptr, nullptr);
+      EXPECT_EQ(cv::norm(d, *expected, cv::NORM_INF), 0) << name;
+      seed.remember(d);
+    }
+    EXPECT_EQ(cv::norm(method->predict(s, nullptr, nullptr), whole, cv::NORM_INF), 0) << name;
+    EXPECT_EQ(method->maxdisp(), 64);  // what its colour maps and scores span
   }
-  MethodSettings net;
-  net.method = "net";
-  net.seed_range = true;
-  EXPECT_THROW(net.validate(), Error);
+}
+
+// One method object shared by threads whose samples come from rigs of different ratios: each
+// gets what it gets alone.
+TEST(DisparityMethod, ThreadsOfDifferentRigsShareOneMethod) {
+  std::vector<Sample> samples;
+  for (double ratio : {2.0, 3.0, 4.0, 1.5}) samples.push_back(plane_sample(false, ratio));
+  for (const char* name : {"tri-sgm", "sgbm"}) {
+    MethodSettings m;
+    m.method = name;
+    m.range = 32;
+    const auto method = classical(m);
+    std::vector<cv::Mat> alone, together(samples.size());
+    for (const Sample& s : samples) alone.push_back(method->predict(s, nullptr, nullptr));
+    Sample misread = samples[1];
+    misread.rig_ratio = 2;  // the ratio matters, so that the test can fail
+    ASSERT_GT(cv::norm(method->predict(misread, nullptr, nullptr), alone[1], cv::NORM_INF), 0)
+        << name;
+    std::vector<std::thread> threads;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      threads.emplace_back([&, i] {
+        for (int k = 0; k < 3; ++k) together[i] = method->predict(samples[i], nullptr, nullptr);
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    for (size_t i = 0; i < samples.size(); ++i) {
+      EXPECT_EQ(cv::norm(together[i], alone[i], cv::NORM_INF), 0) << name << " " << i;
+    }
+  }
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <algorithm>
 #include <utility>
 #include <vector>
@@ -138,11 +140,9 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   const cv::Mat p = predictor.predict(pair);
   // Against the same weights run by hand at ratio 1 (the identity alignment) and at ratio 2.
   same->eval();
-  same->set_ratio(1.0);
   const Batch b = make_batch({pair});
-  const cv::Mat r1 = tensor_to_mat(same->predict(b.left, b.middle, b.right)[0]);
-  same->set_ratio(2.0);
-  const cv::Mat r2 = tensor_to_mat(same->predict(b.left, b.middle, b.right)[0]);
+  const cv::Mat r1 = tensor_to_mat(same->predict(b.left, b.middle, b.right, 0, {}, 1.0)[0]);
+  const cv::Mat r2 = tensor_to_mat(same->predict(b.left, b.middle, b.right, 0, {}, 2.0)[0]);
   EXPECT_LT(cv::norm(p, r1, cv::NORM_INF), 1e-5);
   EXPECT_GT(cv::norm(p, r2, cv::NORM_INF), 1e-3);  // the ratio matters, so the test can fail
   cv::Mat confidence;                              // the path that computes the confidence too
@@ -152,6 +152,43 @@ TEST(Predictor, AStereoPairRunsWithRatioOneAndTriplesWithTheNetworksOwn) {
   triple.binocular = false;
   EXPECT_LT(cv::norm(predictor.predict(triple), r2, cv::NORM_INF), 1e-5);
   EXPECT_DOUBLE_EQ(predictor.net().config().ratio, 2.0);
+  // A triple of another rig runs at its own ratio, and the next without one at the network's.
+  const cv::Mat r3 = tensor_to_mat(same->predict(b.left, b.middle, b.right, 0, {}, 3.0)[0]);
+  EXPECT_GT(cv::norm(r3, r2, cv::NORM_INF), 1e-3);
+  Sample other_rig = triple;
+  other_rig.rig_ratio = 3.0;
+  EXPECT_LT(cv::norm(predictor.predict(other_rig), r3, cv::NORM_INF), 1e-5);
+  EXPECT_LT(cv::norm(predictor.predict(triple), r2, cv::NORM_INF), 1e-5);
+}
+
+// One Predictor shared by threads whose samples come from rigs of different ratios: each gets
+// what it gets alone.
+TEST(Predictor, ThreadsOfDifferentRigsShareOnePredictor) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(8);
+  TriStereoNet net(c);
+  net->eval();  // as every loader gives it: a network in training is switched by each call
+  Predictor predictor(net, Precision::kFp32, unrefined());
+  std::vector<Sample> samples;
+  for (double ratio : {1.5, 2.0, 4.0}) {
+    Sample s = tiny_scene();
+    s.rig_ratio = ratio;
+    samples.push_back(s);
+  }
+  std::vector<cv::Mat> alone;
+  for (const Sample& s : samples) alone.push_back(predictor.predict(s));
+  EXPECT_GT(cv::norm(alone[0], alone[2], cv::NORM_INF), 1e-3);  // the ratios matter
+  std::vector<cv::Mat> together(samples.size());
+  std::vector<std::thread> threads;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    threads.emplace_back([&, i] { together[i] = predictor.predict(samples[i]); });
+  }
+  for (std::thread& t : threads) t.join();
+  for (size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_LT(cv::norm(together[i], alone[i], cv::NORM_INF), 1e-5)
+        << "ratio " << samples[i].rig_ratio;
+  }
 }
 
 TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
@@ -169,9 +206,8 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   const Sample pair = stereo_pair(triple);
   auto by_hand = [](TriStereoNet& n, const Sample& s, double ratio) {
     n->eval();
-    n->set_ratio(ratio);
     const Batch b = make_batch({s});
-    return tensor_to_mat(n->predict(b.left, b.middle, b.right)[0]);
+    return tensor_to_mat(n->predict(b.left, b.middle, b.right, 0, {}, ratio)[0]);
   };
   const cv::Mat pair_by_pair_net = by_hand(same_pair, pair, 1.0);
   EXPECT_LT(cv::norm(predictor.predict(pair), pair_by_pair_net, cv::NORM_INF), 1e-5);

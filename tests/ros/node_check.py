@@ -59,6 +59,7 @@ os.environ.update(ROS_MASTER_URI=f"http://127.0.0.1:{PORT}", ROS_IP="127.0.0.1",
                   ROS_HOME=os.path.join(WORK, "ros_home"),
                   ROS_LOG_DIR=os.path.join(WORK, "ros_log"))
 os.environ.pop("ROS_HOSTNAME", None)
+os.environ["ROSCONSOLE_STDOUT_LINE_BUFFERED"] = "1"  # the nodes' lines in graph.log as they come
 
 import rosgraph  # noqa: E402  (after the environment that names the master)
 import rospy  # noqa: E402
@@ -181,15 +182,17 @@ run(["infer", "--method", "tri-sgm", "--maxdisp", str(MAXDISP), "--calib", CALIB
 REFERENCE[("raw", 0)] = read_pfm(os.path.join(WORK, "ref_raw_0", "disparity.pfm"))
 
 
-def camera_messages(cam, i, stamp_s):
-    """Camera `cam`'s camera_info (a rectified projection) and rgb8 image of sample i."""
+def camera_messages(cam, i, stamp_s, middle_at=1.0):
+    """Camera `cam`'s camera_info (a rectified projection) and rgb8 image of sample i; Middle's
+    baseline times `middle_at` (another rig's ratio)."""
     pixels = np.asarray(Image.open(VIEWS[cam][i]).convert("RGB"))
     stamp = rospy.Time.from_sec(stamp_s)
     info = CameraInfo()
     info.header.stamp, info.header.frame_id = stamp, "left_optical"
     info.height, info.width = pixels.shape[:2]
     f = RIG["focal_px"]
-    info.P = [f, 0, RIG["cx"], -f * OFFSET[cam], 0, f, RIG["cy"], 0, 0, 0, 1, 0]
+    offset = OFFSET[cam] * (middle_at if cam == "middle" else 1.0)
+    info.P = [f, 0, RIG["cx"], -f * offset, 0, f, RIG["cy"], 0, 0, 0, 1, 0]
     msg = ImageMsg()
     msg.header.stamp, msg.header.frame_id = stamp, "left_optical"
     msg.height, msg.width = pixels.shape[:2]
@@ -573,9 +576,9 @@ try:
              and all(s.get_num_connections() >= 1 for s in subs),
              60, "the nodes subscribe to the cameras and publish")
 
-    def publish(i, stamps):
+    def publish(i, stamps, middle_at=1.0):
         for cam in ("left", "middle", "right"):
-            info, image = camera_messages(cam, i, stamps[cam])
+            info, image = camera_messages(cam, i, stamps[cam], middle_at)
             pubs[cam][1].publish(info)
             time.sleep(0.05)  # the info first
             pubs[cam][0].publish(image)
@@ -609,6 +612,18 @@ try:
     check(101.0 not in received["tri"] and 101.5 not in received["tri"],
           "views 0.5 s apart (tolerance 0.01 s) are not fused")
     check(101.0 in received["pair"], "the pair node fuses Left and Right of the same stamp")
+
+    # A camera_info that moves Middle changes the rig's ratio: the network node runs the same set
+    # at the new ratio with the weights it loaded at its start, not loaded again.
+    publish(1, {"left": 103.0, "middle": 103.0, "right": 103.0}, middle_at=0.8)
+    wait_for(lambda: 103.0 in received["net"], 60, "the network node's set at another ratio")
+    logs.flush()
+    with open(os.path.join(WORK, "graph.log")) as f:
+        loads = f.read().count("/tristereo_net: the network's weights")
+    check(loads == 1 and
+          float(np.abs(disparity_of(received["net"][103.0]) -
+                       disparity_of(received["net"][102.0])).max()) > 0.01,
+          f"a ratio change reaches the network without loading its weights again ({loads} load)")
 
     diag = received["diagnostics"].get("tristereo_node: /tristereo")
     values = {kv.key: kv.value for kv in diag.values} if diag else {}
