@@ -60,10 +60,11 @@ struct NetworkOptions {
 // than the file's is an error), else freshly initialised from --variant/--maxdisp/--ratio.
 TriStereoNet make_network(const NetworkOptions& options);
 
-// The predictor's pair network where pair_weights_for(options) names one: make_network with
-// those weights and the same overrides. `options` as the command line gave them (before the
-// bundled weights fill an empty --weights).
-void add_pair_network(Predictor& predictor, const NetworkOptions& options);
+// The predictor's pair network where pair_weights_for(options) names one, and its L-shaped
+// network where l_shaped_weights_for does: make_network with those weights and the same
+// overrides. `options` as the command line gave them (before the bundled weights fill an empty
+// --weights).
+void add_deployment_networks(Predictor& predictor, const NetworkOptions& options);
 
 // --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.
 CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what);

@@ -104,7 +104,7 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
     if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
     auto predictor = std::make_shared<Predictor>(
         make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_models));
-    add_pair_network(*predictor, o.network);
+    add_deployment_networks(*predictor, o.network);
     return network_method(predictor);
   };
   std::vector<std::unique_ptr<DisparityMethod>> methods;

@@ -106,6 +106,9 @@ void run_export(const ExportOptions& o) {
   if (deployable(o.format) && network.weights.empty() && o.mode == "pair") {
     network.weights = bundled_pair_weights_path();
   }
+  if (deployable(o.format) && network.weights.empty() && o.mode == "l-shaped") {
+    network.weights = bundled_l_shaped_weights_path();
+  }
   if (deployable(o.format) && network.weights.empty()) network.weights = bundled_weights_path();
   if (network.weights.empty()) torch::manual_seed(o.seed);
   if (o.mode != "trinocular" && !deployable(o.format)) {
@@ -156,7 +159,7 @@ void add_export_command(CLI::App& app, std::function<void()>& run) {
                   "onnx/torchscript: trinocular (inputs left, middle, right), pair (left, "
                   "right; ratio 1; without --weights the bundled pair weights, as infer's pairs) "
                   "or l-shaped (left, top, right: Top above Left, matched along columns; the "
-                  "weights' ratio is b_LR / b_LT)")
+                  "weights' ratio is b_LR / b_LT; without --weights the bundled L-shaped weights)")
       ->check(CLI::IsMember({"trinocular", "pair", "l-shaped"}))
       ->capture_default_str();
   cmd->add_option("--opset", options->opset, "onnx: operator set")

@@ -100,7 +100,7 @@ std::unique_ptr<DisparityMethod> make_network_method(const InferOptions& o,
   // The weights do not depend on the ratio: each sample carries its rig's (predict_sample).
   auto predictor = std::make_shared<Predictor>(
       make_network(options), p, predictor_settings(o.predictor, o.hints, o.veto_models));
-  add_pair_network(*predictor, o.network);
+  add_deployment_networks(*predictor, o.network);
   return network_method(predictor);
 }
 

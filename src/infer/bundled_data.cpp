@@ -45,6 +45,11 @@ std::string bundled_pair_weights_path() {
   return fs::exists(path) ? path : "";
 }
 
+std::string bundled_l_shaped_weights_path() {
+  const std::string path = data_root() + "/data/weights/tristereo_l_shaped.pt";
+  return fs::exists(path) ? path : "";
+}
+
 std::string bundled_veto_model_path() { return data_root() + "/data/weights/veto_triple.json"; }
 std::string bundled_pair_veto_model_path() { return data_root() + "/data/weights/veto_pair.json"; }
 
@@ -54,6 +59,10 @@ std::string pair_weights_for(const std::string& weights, const std::string& pair
   if (pair_weights == "none") return "";
   if (!pair_weights.empty()) return pair_weights;
   return weights.empty() ? bundled_pair_weights_path() : "";
+}
+
+std::string l_shaped_weights_for(const std::string& weights) {
+  return weights.empty() ? bundled_l_shaped_weights_path() : "";
 }
 
 }  // namespace tristereo

@@ -18,6 +18,9 @@ std::string bundled_weights_path();
 // absent.
 std::string bundled_pair_weights_path();
 
+// The bundled weights for L-shaped rigs (data/weights/tristereo_l_shaped.pt); "" where absent.
+std::string bundled_l_shaped_weights_path();
+
 // The bundled veto model for triples (data/weights/veto_triple.json, infer/veto_model.h).
 std::string bundled_veto_model_path();
 // The bundled check of stereo pairs beside the hand veto (data/weights/veto_pair.json).
@@ -30,5 +33,8 @@ std::string bundled_cost_network_path();
 // main weights); unnamed, the bundled pair weights where no main `weights` were named, since
 // weights a user names (fine-tuned on a rig) serve both deployments.
 std::string pair_weights_for(const std::string& weights, const std::string& pair_weights);
+// The weights that run L-shaped rigs ("": the main weights): the bundled L-shaped weights where no
+// main `weights` were named (weights a user names serve every rig).
+std::string l_shaped_weights_for(const std::string& weights);
 
 }  // namespace tristereo

@@ -23,6 +23,12 @@ std::shared_ptr<Predictor> load_predictor(const NetworkFiles& files, Precision p
     predictor->set_pair_network_loader(
         [pair, files] { return load_inference_network(pair, files.maxdisp, files.statistics); });
   }
+  const std::string l_shaped = l_shaped_weights_for(files.weights);
+  if (!l_shaped.empty()) {
+    predictor->set_l_shaped_network_loader([l_shaped, files] {
+      return load_inference_network(l_shaped, files.maxdisp, files.statistics);
+    });
+  }
   return predictor;
 }
 

@@ -19,8 +19,9 @@ namespace tristereo {
 TriStereoNet load_inference_network(const std::string& path, int64_t maxdisp,
                                     BatchNormStatistics statistics);
 
-// What a Predictor is loaded from: `weights` ("" = the bundled ones) and the weights that run
-// stereo pairs (pair_weights_for(weights, pair_weights)).
+// What a Predictor is loaded from: `weights` ("" = the bundled ones), the weights that run
+// stereo pairs (pair_weights_for(weights, pair_weights)) and L-shaped rigs
+// (l_shaped_weights_for(weights)).
 struct NetworkFiles {
   std::string weights, pair_weights;
   int64_t maxdisp = 0;  // 0: the weights' own

@@ -63,31 +63,39 @@ void Predictor::set_settings(const PredictorSettings& settings) {
   settings_ = settings;
 }
 
-void Predictor::check_pair_network(const TriStereoNetImpl& pair) const {
-  if (pair.config().maxdisp != net_->config().maxdisp) {
-    throw Error("the pair network's maxdisp (" + std::to_string(pair.config().maxdisp) +
-                ") differs from the network's (" + std::to_string(net_->config().maxdisp) + ")");
+void Predictor::check_network(const TriStereoNetImpl& other, const char* which) const {
+  if (other.config().maxdisp != net_->config().maxdisp) {
+    throw Error(std::string("the ") + which + " network's maxdisp (" +
+                std::to_string(other.config().maxdisp) + ") differs from the network's (" +
+                std::to_string(net_->config().maxdisp) + ")");
   }
 }
 
 void Predictor::set_pair_network(TriStereoNet pair) {
-  check_pair_network(*pair);
+  check_network(*pair, "pair");
   set_pair_network_loader([pair] { return pair; });
 }
 
 void Predictor::set_pair_network_loader(std::function<TriStereoNet()> load) {
-  pair_ = std::make_shared<PairNetwork>();
+  pair_ = std::make_shared<LazyNetwork>();
   pair_->load = std::move(load);
 }
 
+void Predictor::set_l_shaped_network_loader(std::function<TriStereoNet()> load) {
+  l_shaped_ = std::make_shared<LazyNetwork>();
+  l_shaped_->load = std::move(load);
+}
+
 TriStereoNetImpl& Predictor::network_for(const Sample& sample) {
-  if (!sample.binocular || !pair_) return *net_;
-  std::call_once(pair_->loaded, [this] {
-    TriStereoNet pair = pair_->load();
-    check_pair_network(*pair);
-    pair_->net = std::move(pair);
+  const bool pair = sample.binocular && pair_;
+  LazyNetwork* own = pair ? pair_.get() : sample.l_shaped() ? l_shaped_.get() : nullptr;
+  if (!own) return *net_;
+  std::call_once(own->loaded, [this, own, pair] {
+    TriStereoNet net = own->load();
+    check_network(*net, pair ? "pair" : "L-shaped");
+    own->net = std::move(net);
   });
-  return *pair_->net;
+  return *own->net;
 }
 
 cv::Mat Predictor::sample_hints(const Sample& sample, TriSgmResult* matcher) const {

@@ -54,17 +54,23 @@ class Predictor {
   // that triples never pay for reading the pair weights.
   void set_pair_network_loader(std::function<TriStereoNet()> load);
   bool has_pair_network() const { return static_cast<bool>(pair_); }
+  // L-shaped samples (a Top view) run on the network `load` gives, loaded as the pair network
+  // is: weights fine-tuned on L-shaped rigs (infer/bundled_data.h, l_shaped_weights_for).
+  void set_l_shaped_network_loader(std::function<TriStereoNet()> load);
+  bool has_l_shaped_network() const { return static_cast<bool>(l_shaped_); }
   void set_settings(const PredictorSettings& settings);  // validated here
   const PredictorSettings& settings() const { return settings_; }
 
  private:
   TriStereoNet net_;
-  struct PairNetwork {
+  // A deployment's own network, loaded by the first sample that needs it.
+  struct LazyNetwork {
     std::function<TriStereoNet()> load;
     std::once_flag loaded;
     TriStereoNet net{nullptr};
   };
-  std::shared_ptr<PairNetwork> pair_;  // null: pairs run on net_
+  std::shared_ptr<LazyNetwork> pair_;      // null: pairs run on net_
+  std::shared_ptr<LazyNetwork> l_shaped_;  // null: L-shaped rigs run on net_
   Precision precision_;
   PredictorSettings settings_;
 
@@ -75,10 +81,11 @@ class Predictor {
   // The hints of `sample` under settings_.hints (empty: none); `matcher` receives tri-sgm's result
   // where it made them.
   cv::Mat sample_hints(const Sample& sample, TriSgmResult* matcher) const;
-  // The network `sample` runs on: the pair network for a binocular sample where there is one
-  // (loaded here the first time), net_ otherwise.
+  // The network `sample` runs on: the pair network for a binocular sample, the L-shaped one for
+  // an L-shaped sample, where there is one (loaded here the first time), net_ otherwise.
   TriStereoNetImpl& network_for(const Sample& sample);
-  void check_pair_network(const TriStereoNetImpl& pair) const;  // the same maxdisp, else Error
+  // A deployment's network has net_'s maxdisp, else an Error naming it (`which`).
+  void check_network(const TriStereoNetImpl& other, const char* which) const;
   double upscale_factor(const cv::Mat& disparity, cv::Size size, double budget) const;
   // Refuses views below kMinSide and a first run beyond `budget` (Error naming them); returns
   // that run's estimated peak bytes.

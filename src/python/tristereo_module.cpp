@@ -322,6 +322,7 @@ class PythonPredictor {
                   const std::string& matcher_pair_veto_model)
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
+        l_shaped_weights_(l_shaped_weights_for(weights.value_or(""))),
         precision_(parse_precision(precision)) {
     check_thread_count(threads, "threads");
     if (maxdisp && *maxdisp <= 0)
@@ -362,6 +363,22 @@ class PythonPredictor {
       predictor_->set_pair_network(pair_net);
       with_hints_->set_pair_network(pair_net);
     }
+    // L-shaped rigs' weights, loaded by the first L-shaped call of either, once.
+    if (!l_shaped_weights_.empty()) {
+      struct Shared {
+        std::once_flag once;
+        TriStereoNet net{nullptr};
+      };
+      auto shared = std::make_shared<Shared>();
+      const int64_t range = maxdisp.value_or(0);
+      auto load = [shared, path = l_shaped_weights_, range, statistics] {
+        std::call_once(shared->once,
+                       [&] { shared->net = load_inference_network(path, range, statistics); });
+        return shared->net;
+      };
+      predictor_->set_l_shaped_network_loader(load);
+      with_hints_->set_l_shaped_network_loader(load);
+    }
   }
 
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
@@ -393,12 +410,13 @@ class PythonPredictor {
 
   const std::string& weights() const { return weights_; }
   const std::string& pair_weights() const { return pair_weights_; }
+  const std::string& l_shaped_weights() const { return l_shaped_weights_; }
   int64_t maxdisp() const { return predictor_->net().config().maxdisp; }
   double ratio() const { return predictor_->net().config().ratio; }
   std::string variant() const { return predictor_->net().config().variant; }
 
  private:
-  std::string weights_, pair_weights_;  // pair: "" = the main weights
+  std::string weights_, pair_weights_, l_shaped_weights_;  // "": the main weights
   Precision precision_;
   PredictorSettings settings_;  // of every prediction
   std::unique_ptr<Predictor> predictor_, with_hints_;
@@ -689,6 +707,7 @@ void bind_predictor(py::module_& m) {
            "GIL.")
       .def_property_readonly("weights", &PythonPredictor::weights)
       .def_property_readonly("pair_weights", &PythonPredictor::pair_weights)
+      .def_property_readonly("l_shaped_weights", &PythonPredictor::l_shaped_weights)
       .def_property_readonly("maxdisp", &PythonPredictor::maxdisp)
       .def_property_readonly("ratio", &PythonPredictor::ratio)
       .def_property_readonly("variant", &PythonPredictor::variant);

@@ -636,18 +636,21 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
           "is L-shaped, but 000000 has no Top view (give it with --top");
   refused(left + top + " --middle " + dir.file("s/Top/000000.png") + right,
           "--top is an L-shaped rig's view, --middle an in-line rig's: give one");
-  // The network turns the vertical pair's features by 90 degrees; the same weights.
-  const Result net = run_cli(
-      "infer --method net" + left + top + right + rig + gt + " --out " + dir.file("n"), dir);
+  // The network turns the vertical pair's features by 90 degrees: the in-line weights run it.
+  const Result net = run_cli("infer --method net" + left + top + right + rig + gt + " --weights " +
+                                 testing::source_path("data/weights/tristereo_real.pt") +
+                                 " --out " + dir.file("n"),
+                             dir);
   ASSERT_EQ(net.status, 0) << net.output;
   EXPECT_LT(printed_epe(net.output), 100) << net.output;
-  // The weights fine-tuned on L-shaped rigs beat the in-line ones on this held-out scene
-  // (measured 1.391 against 1.483 px in bf16, 1.393 against 1.481 in float32).
+  // Without --weights an L-shaped rig runs the weights fine-tuned on L-shaped rigs, which beat
+  // the in-line ones on this held-out scene (measured 1.391 against 1.483 px in bf16, 1.393
+  // against 1.481 in float32).
   const Result l_shaped_weights = run_cli(
-      "infer --method net" + left + top + right + rig + gt + " --weights " +
-          testing::source_path("data/weights/tristereo_l_shaped.pt") + " --out " + dir.file("n2"),
-      dir);
+      "infer --method net" + left + top + right + rig + gt + " --out " + dir.file("n2"), dir);
   ASSERT_EQ(l_shaped_weights.status, 0) << l_shaped_weights.output;
+  EXPECT_NE(l_shaped_weights.output.find("L-shaped rigs: "), std::string::npos)
+      << l_shaped_weights.output;
   EXPECT_LT(printed_epe(l_shaped_weights.output), printed_epe(net.output))
       << l_shaped_weights.output << net.output;
   refused(" --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + top,

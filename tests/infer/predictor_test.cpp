@@ -248,6 +248,43 @@ TEST(Predictor, APairNetworkLoaderRunsOnTheFirstPairOnly) {
   EXPECT_THROW(wrong.predict(pair), Error);
 }
 
+// An L-shaped network runs the L-shaped samples alone, loaded by the first of them, once; pairs
+// and in-line triples keep theirs.
+TEST(Predictor, AnLShapedNetworkRunsTheLShapedRigsOnly) {
+  ModelConfig c;
+  c.maxdisp = 32;
+  torch::manual_seed(9);
+  TriStereoNet net(c), l_net(c), same(c), same_l(c);
+  for (auto [from, to] : {std::pair{&net, &same}, std::pair{&l_net, &same_l}}) {
+    load_state_dict(**to, module_state_dict(**from));
+    (*from)->eval();
+    (*to)->eval();
+  }
+  Predictor predictor(net, Precision::kFp32, unrefined());
+  int loads = 0;
+  predictor.set_l_shaped_network_loader([&] {
+    ++loads;
+    return l_net;
+  });
+  EXPECT_TRUE(predictor.has_l_shaped_network());
+  Sample triple = tiny_scene();
+  Sample l_shaped = triple;
+  l_shaped.top = triple.middle;  // the views' content does not matter here, only who runs them
+  l_shaped.middle = cv::Mat();
+  predictor.predict(triple);
+  predictor.predict(stereo_pair(triple));
+  EXPECT_EQ(loads, 0);
+  auto by_hand = [](TriStereoNet& n, const Sample& s) {
+    const Batch b = make_batch({s});
+    return tensor_to_mat(n->predict(b.left, b.middle, b.right, 0, {}, 2.0, RigLayout::kLShaped)[0]);
+  };
+  const cv::Mat own = by_hand(same_l, l_shaped);
+  EXPECT_LT(cv::norm(predictor.predict(l_shaped), own, cv::NORM_INF), 1e-5);
+  EXPECT_GT(cv::norm(by_hand(same, l_shaped), own, cv::NORM_INF), 1e-3);
+  predictor.predict(l_shaped);
+  EXPECT_EQ(loads, 1);
+}
+
 // Views below the network's coarsest cell (16 px) are refused, not guessed at.
 TEST(Predictor, ViewsBelowTheCoarsestCellAreRefused) {
   ModelConfig c;
