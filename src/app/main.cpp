@@ -16,56 +16,35 @@
 #include "core/error.h"
 #include "core/threads.h"
 #include "core/variant.h"
+#include "infer/network_loading.h"
 #include "infer/predictor.h"
 #include "io/state_dict.h"
 #include "model/tristereo_net.h"
 
 namespace tristereo::app {
 
-namespace {
-
-TriStereoNet load_named_network(const NetworkOptions& options) {
-  if (options.weights.empty()) {
-    TriStereoNet fresh(options.config);
-    fresh->eval();  // as load_network's: for inference
-    return fresh;
-  }
+TriStereoNet make_network(const NetworkOptions& options) {
+  NetworkLoad load;
+  load.weights = options.weights;
+  load.fresh = options.config;
+  if (options.given(options.variant_option)) load.variant = options.config.variant;
+  if (options.given(options.maxdisp_option)) load.maxdisp = options.config.maxdisp;
+  if (options.given(options.ratio_option)) load.ratio = options.config.ratio;
+  load.partial = options.partial;
+  load.statistics = parse_batch_norm_statistics(options.batch_norm);
   LoadReport report;
-  TriStereoNet net =
-      load_network(options.weights, options.config, LoadOptions{options.partial}, &report);
+  ModelConfig trained;
+  TriStereoNet net = load_inference_network(load, &report, &trained);
+  if (options.weights.empty()) return net;
   if (options.partial || !report.complete()) {
     spdlog::info("{}: {}", options.weights, report.summary());
   } else {
     spdlog::debug("{}: {}", options.weights, report.summary());
   }
-  const ModelConfig own = net->config();
-  if (options.given(options.variant_option) && options.config.variant != own.variant) {
-    throw Error(options.weights + " holds a '" + own.variant + "' network, not --variant '" +
-                options.config.variant + "'");
+  if (load.maxdisp > 0 && trained.maxdisp != load.maxdisp) {
+    spdlog::info("{}: trained at maxdisp {}, run at --maxdisp {}", options.weights, trained.maxdisp,
+                 load.maxdisp);
   }
-  if (options.given(options.maxdisp_option) && options.config.maxdisp != own.maxdisp) {
-    net->set_maxdisp(options.config.maxdisp);
-    spdlog::info("{}: trained at maxdisp {}, run at --maxdisp {}", options.weights, own.maxdisp,
-                 options.config.maxdisp);
-  }
-  if (options.given(options.ratio_option) && options.config.ratio != own.ratio) {
-    // The ratio calls without a rig run at (and a checkpoint written from it records): a
-    // network of that configuration, built with it, holding the file's weights.
-    ModelConfig c = net->config();
-    c.ratio = options.config.ratio;
-    TriStereoNet configured(c);
-    load_state_dict(*configured, module_state_dict(*net), {}, options.weights);
-    configured->eval();
-    return configured;
-  }
-  return net;
-}
-
-}  // namespace
-
-TriStereoNet make_network(const NetworkOptions& options) {
-  TriStereoNet net = load_named_network(options);
-  net->set_batch_norm_statistics(parse_batch_norm_statistics(options.batch_norm));
   return net;
 }
 

@@ -1,16 +1,56 @@
 #include "infer/network_loading.h"
 
+#include "core/error.h"
 #include "infer/bundled_data.h"
 #include "io/state_dict.h"
 
 namespace tristereo {
 
+namespace {
+
+TriStereoNet loaded(const NetworkLoad& load, LoadReport* report, ModelConfig* trained) {
+  if (load.weights.empty()) {
+    TriStereoNet fresh(load.fresh);
+    fresh->eval();  // as load_network's: for inference
+    if (trained) *trained = fresh->config();
+    return fresh;
+  }
+  TriStereoNet net = load_network(load.weights, load.fresh, LoadOptions{load.partial}, report);
+  const ModelConfig own = net->config();
+  if (trained) *trained = own;
+  if (!load.variant.empty() && load.variant != own.variant) {
+    throw Error(load.weights + " holds a '" + own.variant + "' network, not --variant '" +
+                load.variant + "'");
+  }
+  if (load.maxdisp > 0) net->set_maxdisp(load.maxdisp);
+  if (load.ratio > 0 && load.ratio != own.ratio) {
+    // A network of that configuration, built with it, holding the file's weights.
+    ModelConfig c = net->config();
+    c.ratio = load.ratio;
+    TriStereoNet configured(c);
+    load_state_dict(*configured, module_state_dict(*net), {}, load.weights);
+    configured->eval();
+    return configured;
+  }
+  return net;
+}
+
+}  // namespace
+
+TriStereoNet load_inference_network(const NetworkLoad& load, LoadReport* report,
+                                    ModelConfig* trained) {
+  TriStereoNet net = loaded(load, report, trained);
+  net->set_batch_norm_statistics(load.statistics);
+  return net;
+}
+
 TriStereoNet load_inference_network(const std::string& path, int64_t maxdisp,
                                     BatchNormStatistics statistics) {
-  TriStereoNet net = load_network(path, ModelConfig{}, LoadOptions{}, nullptr);
-  if (maxdisp > 0) net->set_maxdisp(maxdisp);
-  net->set_batch_norm_statistics(statistics);
-  return net;
+  NetworkLoad load;
+  load.weights = path;
+  load.maxdisp = maxdisp;
+  load.statistics = statistics;
+  return load_inference_network(load);
 }
 
 std::shared_ptr<Predictor> load_predictor(const NetworkFiles& files, Precision precision,

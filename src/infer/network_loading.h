@@ -9,13 +9,30 @@
 #include <string>
 
 #include "infer/predictor.h"
+#include "io/state_dict.h"
 #include "model/batch_norm_statistics.h"
 #include "model/precision.h"
 
 namespace tristereo {
 
-// The network `path` holds, in eval mode, run at `maxdisp` (> 0; 0: the file's own) with batch
-// norm on `statistics`.
+// How a front end asks for a network: the file's own configuration, and what it overrides.
+struct NetworkLoad {
+  std::string weights;   // "": a freshly initialised network of `fresh` (export, tests)
+  ModelConfig fresh;     // a fresh network's, and a plain PyTorch file's (it has none)
+  std::string variant;   // "" or the variant the file must hold (else an Error naming both)
+  int64_t maxdisp = 0;   // > 0: run at this range (the weights serve any)
+  double ratio = 0;      // > 0: the ratio calls without a rig run at, and a checkpoint records
+  bool partial = false;  // load the tensors that match, report the rest
+  BatchNormStatistics statistics = BatchNormStatistics::kInput;
+};
+
+// The one network loader of every front end (the command line, the Python module, the ROS
+// node): the network `load` names, in eval mode, configured as it asks; what loaded into
+// `report` and the file's own configuration into `trained` where given.
+TriStereoNet load_inference_network(const NetworkLoad& load, LoadReport* report = nullptr,
+                                    ModelConfig* trained = nullptr);
+// The same for a weights file at `maxdisp` (> 0; 0: the file's own) with batch norm on
+// `statistics`.
 TriStereoNet load_inference_network(const std::string& path, int64_t maxdisp,
                                     BatchNormStatistics statistics);
 
