@@ -644,7 +644,7 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
   ASSERT_EQ(net.status, 0) << net.output;
   EXPECT_LT(printed_epe(net.output), 100) << net.output;
   // Without --weights an L-shaped rig runs the weights fine-tuned on L-shaped rigs, which beat
-  // the in-line ones on this held-out scene (measured 1.391 against 1.483 px in bf16, 1.393
+  // the in-line ones on this held-out scene (measured 1.342 against 1.483 px in bf16, 1.342
   // against 1.481 in float32).
   const Result l_shaped_weights = run_cli(
       "infer --method net" + left + top + right + rig + gt + " --out " + dir.file("n2"), dir);
