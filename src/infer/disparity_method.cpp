@@ -55,11 +55,10 @@ int searched_range(const Sample& s, int full) {
   return s.search_limit > 0 ? std::min(full, s.search_limit) : full;
 }
 
-// The sample's rig ratio (the default rig's where it names none), checked: an L-shaped rig's
-// Top may stand farther than Right, so ratios below 1 too.
+// The sample's rig ratio (the default rig's where it names none), checked.
 double checked_rig_ratio(const Sample& s) {
   const double ratio = s.rig_ratio_or(kDefaultRigRatio);
-  if (!(ratio >= 1.0 / 16 && ratio <= 16)) {
+  if (!classical_rig_ratio_in_range(ratio)) {
     throw Error(fmt::format("{}: the rig's ratio must be in [1/16, 16], got {}", s.id, ratio));
   }
   return ratio;

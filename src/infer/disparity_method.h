@@ -48,6 +48,10 @@ struct MethodSettings {
                     const std::vector<double>& shares = {}, double ratio = kDefaultRigRatio) const;
 };
 
+// The rig ratios the classical methods match at: an L-shaped rig's Top may stand farther than
+// Right, so below 1 too. Checked where a call's ratio meets a method.
+inline bool classical_rig_ratio_in_range(double ratio) { return ratio >= 1.0 / 16 && ratio <= 16; }
+
 // A method object holds its settings and nothing that a call changes: the rig and the search of
 // each call come with the sample (Sample::rig_ratio, Sample::search_limit), so one object serves
 // several threads and rigs at once.

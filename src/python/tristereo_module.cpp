@@ -436,7 +436,7 @@ class PythonMatcher {
     }
     check_thread_count(threads, "threads");
     if (maxdisp < 16) throw py::value_error("maxdisp must be at least 16 (wide-scale px)");
-    if (!(ratio >= 1.0 / 16 && ratio <= 16)) {
+    if (!classical_rig_ratio_in_range(ratio)) {
       throw py::value_error(fmt::format("Matcher: ratio must be in [1/16, 16], got {}", ratio));
     }
     settings_.method = method;
