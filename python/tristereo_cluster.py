@@ -48,15 +48,21 @@ def _malloc_as_glibc_tunes_it():
     _built["malloc"] = True
 
 
+def _classical(method):
+    """Whether the registry's METHOD is a classical one (a tristereo.Matcher); net is not."""
+    return any(m["name"] == method and m["classical"] for m in tristereo.methods())
+
+
 def _build(dataset, method, settings):
     _malloc_as_glibc_tunes_it()
     key = (tuple(sorted(dataset.items())), method, tuple(sorted(settings.items())))
     if key not in _built:
         data = tristereo.Dataset(dataset["kind"], dataset["root"], dataset.get("list", ""))
-        if method == "net":
-            runner = tristereo.Predictor(**settings)
-        else:
+        if _classical(method):
             runner = tristereo.Matcher(method, **settings)
+        else:  # an unknown name is the Matcher's error, which names it
+            known = any(m["name"] == method for m in tristereo.methods())
+            runner = tristereo.Predictor(**settings) if known else tristereo.Matcher(method)
         for old in [k for k in _built if k != "malloc"]:
             del _built[old]  # one run at a time per worker: the last run's weights are let go
         _built[key] = (data, runner)
@@ -79,10 +85,10 @@ def infer_sample(dataset, index, out, method, settings, rig=None):
     start = time.monotonic()
     data, runner = _build(dataset, method, settings)
     s = data.sample(index)
-    if method == "net":
-        p = runner.predict(s["left"], s["middle"], s["right"], rig=rig)
-    else:
+    if _classical(method):
         p = runner.match(s["left"], s["middle"], s["right"], rig=rig)
+    else:
+        p = runner.predict(s["left"], s["middle"], s["right"], rig=rig)
     final = os.path.join(out, s["id"])
     partial = os.path.join(out, _PARTIAL + s["id"].replace("/", "_") + "-" + uuid.uuid4().hex)
     tristereo.write_outputs(partial, p, s["left"], runner.maxdisp, rig=rig)

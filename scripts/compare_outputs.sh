@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Are two builds' outputs the same, bit for bit? Runs `tristereo infer` of OLD and NEW on the
 # demo's synthetic triple (with its rig: depth and points), the real triples and pairs of the
-# accuracy table's sets (Art, Tsukuba, KITTI 000000) and each method, and compares every file
-# they write. For refactorings that must not change a result.
+# accuracy table's sets (Art, Tsukuba, KITTI 000000) and each method (the network on a triple and
+# on a stereo pair, its pair weights), and compares every file they write. For refactorings that
+# must not change a result.
 #
 #   scripts/compare_outputs.sh OLD_BINARY NEW_BINARY [WORK_DIR]
 #
@@ -31,6 +32,8 @@ cases=(
   "kitti_pair|--left $kitti/image_2/000000_10.png --right $kitti/image_3/000000_10.png"
   "art_tri_sgm|--left $art/view1.png --middle $art/view3.png --right $art/view5.png --method tri-sgm --fill --maxdisp 128"
   "art_sgbm|--left $art/view1.png --middle $art/view3.png --right $art/view5.png --method sgbm --maxdisp 128"
+  "synthetic_net|--left $syn/left.png --middle $syn/middle.png --right $syn/right.png --rig $syn/rig.json --method net"
+  "tsukuba_pair_net|--left $tsukuba/scene1.row3.col3.png --right $tsukuba/scene1.row3.col5.png --method net"
 )
 
 status=0

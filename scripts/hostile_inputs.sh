@@ -271,7 +271,7 @@ if [ -d "$pymodule" ]; then
     expect "$1" "$2" env PYTHONPATH="$pymodule" $python -c "import numpy as np, resource, tristereo; $3"
   }
   pycase "Matcher threads=10**6" "threads: must be between 1 and 256" "tristereo.Matcher('tri-sgm', 128, threads=10**6)"
-  pycase "Matcher('net')" "expected tri-sgm or sgbm \\(the network is tristereo.Predictor\\)" "tristereo.Matcher('net')"
+  pycase "Matcher('net')" "expected sgbm or tri-sgm \\(the network is tristereo.Predictor\\)" "tristereo.Matcher('net')"
   pycase "a 30000^2 view under a 4 GB address limit" "Matcher.match on 30000x30000 needs about" \
     "resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30)); z = np.zeros((30000, 30000), np.uint8); tristereo.Matcher('tri-sgm', 128).match(z, z, z)"
   pycase "a NaN in a rig dict" "rig: 'focal_px' is nan" \

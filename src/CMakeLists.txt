@@ -135,12 +135,23 @@ tristereo_library(tristereo_methods
     infer/guide_hints.cpp
     infer/bundled_data.cpp
     infer/memory_estimate.cpp
+    infer/method_registry.cpp
     infer/disparity_method.cpp
     infer/sample_matcher.cpp
   DEPS tristereo_data tristereo_classical tristereo_core)
 # Where the bundled weights and samples are when the tool or module runs from its build tree; an
 # installed one finds them in <prefix>/share/tristereo (infer/bundled_data.h: data_root).
 target_compile_definitions(tristereo_methods PRIVATE TRISTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A method's runs over samples, as infer makes them: one sample, a stream (the reading, computing
+# and writing overlapped), the --stdin server; no LibTorch (the classical front end runs them).
+tristereo_library(tristereo_run
+  SOURCES
+    run/frame_prediction.cpp
+    run/sample_run.cpp
+    run/stream_run.cpp
+    run/request_server.cpp
+  DEPS tristereo_methods tristereo_calib spdlog::spdlog)
 
 # The network as a method: the Predictor and the weights' loading.
 tristereo_library(tristereo_infer
@@ -198,10 +209,12 @@ add_executable(tristereo_full
   app/train_command.cpp
   app/eval_command.cpp
   app/infer_command.cpp
+  app/infer_setup.cpp
+  app/demo_command.cpp
   app/bench_command.cpp
   app/process_bench.cpp
   app/calibrate_command.cpp)
-target_link_libraries(tristereo_full PRIVATE tristereo_infer tristereo_train tristereo_io
+target_link_libraries(tristereo_full PRIVATE tristereo_run tristereo_infer tristereo_train tristereo_io
   tristereo_calib tristereo_eval
   CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_options(tristereo_full PRIVATE ${TRISTEREO_WARNINGS})
@@ -221,8 +234,9 @@ add_executable(tristereo
   app/command_line.cpp
   app/options.cpp
   app/option_checks.cpp
-  app/infer_command.cpp)
-target_link_libraries(tristereo PRIVATE tristereo_methods tristereo_calib
+  app/infer_command.cpp
+  app/infer_setup.cpp)
+target_link_libraries(tristereo PRIVATE tristereo_run tristereo_methods tristereo_calib
   CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 # Nor OpenCV's video decoding (ffmpeg, GStreamer: --video is handed over): dropped unreferenced.
 target_link_options(tristereo PRIVATE -Wl,--as-needed)
@@ -251,7 +265,7 @@ tristereo_use_torch_pch(tristereo_full)
 pybind11_add_module(tristereo_python MODULE NO_EXTRAS python/tristereo_module.cpp)
 set_target_properties(tristereo_python PROPERTIES OUTPUT_NAME tristereo
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(tristereo_python PRIVATE tristereo_infer tristereo_io tristereo_calib)
+target_link_libraries(tristereo_python PRIVATE tristereo_run tristereo_infer tristereo_io tristereo_calib)
 target_include_directories(tristereo_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(tristereo_python PRIVATE ${TRISTEREO_WARNINGS})
 tristereo_use_torch_pch(tristereo_python)
@@ -312,7 +326,8 @@ if(TRISTEREO_ROS_FOUND)
       ros/ros_messages.cpp
       ros/trinocular_node.cpp
       ros/bag_frames.cpp
-    DEPS tristereo_infer tristereo_calib PkgConfig::ROSCPP ${CV_BRIDGE_LIBRARY}
+      ros/bag_run.cpp
+    DEPS tristereo_run tristereo_infer tristereo_calib PkgConfig::ROSCPP ${CV_BRIDGE_LIBRARY}
          ${ROSBAG_LIBRARIES})
   tristereo_use_torch_pch(tristereo_ros)
   target_include_directories(tristereo_ros SYSTEM PUBLIC ${ROSBAG_INCLUDES})

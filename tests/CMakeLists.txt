@@ -57,7 +57,12 @@ add_executable(tristereo_tests
   infer/veto_model_test.cpp
   infer/cost_network_file_test.cpp
   infer/predictor_test.cpp
+  infer/network_loading_test.cpp
+  infer/method_registry_test.cpp
   infer/disparity_method_test.cpp
+  run/frame_prediction_test.cpp
+  run/stream_run_test.cpp
+  run/request_server_test.cpp
   eval/html_report_test.cpp
   eval/evaluation_test.cpp
   eval/score_file_test.cpp
@@ -73,7 +78,7 @@ add_executable(tristereo_tests
   train/train_config_test.cpp
   train/weight_average_test.cpp
 )
-target_link_libraries(tristereo_tests PRIVATE tristereo_infer tristereo_train tristereo_io tristereo_calib
+target_link_libraries(tristereo_tests PRIVATE tristereo_run tristereo_infer tristereo_train tristereo_io tristereo_calib
   tristereo_eval
   GTest::gtest nlohmann_json::nlohmann_json)
 if(TRISTEREO_ROS_FOUND)  # the node's messages, where ROS is installed (no running graph needed)

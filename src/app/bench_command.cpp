@@ -26,6 +26,7 @@
 #include "data/datasets.h"
 #include "infer/bundled_data.h"
 #include "infer/cost_network_file.h"
+#include "infer/disparity_method.h"
 #include "loss/losses.h"
 #include "model/kernel_path.h"
 #include "model/precision.h"
@@ -156,23 +157,27 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     cv::resize(art.left, s.left, target, 0, 0, cv::INTER_AREA);
     cv::resize(art.middle, s.middle, target, 0, 0, cv::INTER_AREA);
     cv::resize(art.right, s.right, target, 0, 0, cv::INTER_AREA);
-    SgbmOptions narrow, wide;
-    narrow.num_disparities = 16 * ((o.matcher_maxdisp / 2 + 15) / 16);
-    wide.pair = SgbmPair::kWide;
-    wide.num_disparities = o.matcher_maxdisp;
-    TriSgmOptions tri;
-    tri.maxdisp = o.matcher_maxdisp;
-    tri.threads = tool_threads();
-    tri.cost = TriSgmCost::kCensus;
-    // The learned cost beside census, with the bundled network.
-    TriSgmOptions learned = tri;
-    learned.cost = TriSgmCost::kLearned;
-    learned = with_cost_network(learned);
-    const auto times =
-        time_interleaved(o.runs, {[&] { sgbm_disparity(s.left, s.narrow_view(), s.right, narrow); },
-                                  [&] { sgbm_disparity(s.left, s.narrow_view(), s.right, wide); },
-                                  [&] { tri_sgm(s.left, s.middle, s.right, tri); },
-                                  [&] { tri_sgm(s.left, s.middle, s.right, learned); }});
+    s.rig_ratio = 2;  // views 1, 3, 5
+    // The methods as infer runs them (the seam): SGBM on each pair, tri-sgm on census and on
+    // the learned cost (the bundled network), all over [0, --matcher-maxdisp).
+    MethodSettings m;
+    m.range = o.matcher_maxdisp;
+    std::vector<std::unique_ptr<DisparityMethod>> methods;
+    auto add = [&](MethodKind kind, SgbmPair pair, TriSgmCost cost) {
+      m.method = kind;
+      m.sgbm_pair = pair;
+      m.tri_sgm.cost = cost;
+      methods.push_back(make_disparity_method(m, [] { return nullptr; }));  // never the network
+    };
+    add(MethodKind::kSgbm, SgbmPair::kNarrow, TriSgmCost::kCensus);
+    add(MethodKind::kSgbm, SgbmPair::kWide, TriSgmCost::kCensus);
+    add(MethodKind::kTriSgm, SgbmPair::kNarrow, TriSgmCost::kCensus);
+    add(MethodKind::kTriSgm, SgbmPair::kNarrow, TriSgmCost::kLearned);
+    std::vector<std::function<void()>> steps;
+    for (const auto& method : methods) {
+      steps.push_back([&s, &method] { method->predict(s, nullptr, nullptr); });
+    }
+    const auto times = time_interleaved(o.runs, steps);
     const double t_narrow = median(times[0]), t_wide = median(times[1]), t_tri = median(times[2]),
                  t_learned = median(times[3]);
     // The ratio of each round's two times (run side by side), the median over the rounds.
@@ -182,14 +187,14 @@ nlohmann::ordered_json bench_matchers(const BenchOptions& o) {
     std::cout << fmt::format(
         "matchers {} maxdisp {}: SGBM narrow {:.3f} s, SGBM wide {:.3f} s, tri-sgm {:.3f} s "
         "({} threads; {:.2f}x SGBM narrow), tri-sgm learned cost {:.3f} s ({:.2f}x census)\n",
-        size, o.matcher_maxdisp, t_narrow, t_wide, t_tri, tri.threads, ratio, t_learned,
+        size, o.matcher_maxdisp, t_narrow, t_wide, t_tri, tool_threads(), ratio, t_learned,
         t_learned / t_tri);
     out.push_back({{"size", size},
                    {"maxdisp", o.matcher_maxdisp},
                    {"sgbm_narrow_s", t_narrow},
                    {"sgbm_wide_s", t_wide},
                    {"tri_sgm_s", t_tri},
-                   {"tri_sgm_threads", tri.threads},
+                   {"tri_sgm_threads", tool_threads()},
                    {"tri_sgm_over_sgbm_narrow", ratio},
                    {"tri_sgm_learned_s", t_learned},
                    {"learned_over_census", t_learned / t_tri}});
@@ -360,7 +365,7 @@ void add_bench_command(CLI::App& app, std::function<void()>& run) {
                   "a 640x480 triple (the bundled samples): one image a process (median of --runs), "
                   "a stream of --frames frames (frames/s, compute per frame, peak memory) and a "
                   "request's round trip to infer --stdin; run it on an otherwise idle machine")
-      ->check(CLI::IsMember({"net", "tri-sgm", "sgbm"}));
+      ->check(CLI::IsMember(method_names()));
   cmd->add_option("--frames", o->frames, "frames of each stream and requests of --processes")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));

@@ -11,10 +11,12 @@
 #include "infer/bundled_data.h"
 #include "infer/guide_hints.h"
 #include "infer/matcher_agreement.h"
+#include "infer/method_registry.h"
 #include "model/model_config.h"
 
 namespace tristereo {
 class Predictor;
+struct DeploymentNetworks;
 struct PredictorSettings;
 class TriStereoNet;  // model/tristereo_net.h: the commands that build one include it
 }  // namespace tristereo
@@ -60,14 +62,17 @@ struct NetworkOptions {
 // than the file's is an error), else freshly initialised from --variant/--maxdisp/--ratio.
 TriStereoNet make_network(const NetworkOptions& options);
 
-// The predictor's pair network where pair_weights_for(options) names one, and its L-shaped
-// network where l_shaped_weights_for does: make_network with those weights and the same
-// overrides. `options` as the command line gave them (before the bundled weights fill an empty
-// --weights).
-void add_deployment_networks(Predictor& predictor, const NetworkOptions& options);
+// A predictor's pair network where pair_weights_for(options) names one, and its L-shaped network
+// where l_shaped_weights_for does (infer/network_loading.h, deployment_networks): make_network
+// with those weights and the same overrides. `options` as the command line gave them (before the
+// bundled weights fill an empty --weights).
+DeploymentNetworks deployment_networks_of(const NetworkOptions& options);
 
 // --precision fp32|bf16|auto (checked as it is read), `what` completing its help text.
 CLI::Option* add_precision_option(CLI::App& cmd, std::string& precision, const std::string& what);
+
+// --method NAME, one of the registry's (infer/method_registry.h), read into `method`.
+CLI::Option* add_method_option(CLI::App& cmd, MethodKind& method, const std::string& help);
 
 // --min-confidence C (in [0, 1], `what` its help).
 void add_min_confidence_option(CLI::App& cmd, double& min_confidence, const std::string& what);

@@ -42,7 +42,7 @@ namespace {
 struct EvalOptions {
   NetworkOptions network;
   DatasetOptions dataset;
-  std::vector<std::string> methods = {"net"};
+  std::vector<std::string> methods = {method_name(MethodKind::kNet)};
   std::string json;
   std::string out;     // per-image rows, error maps, colourised predictions
   std::string report;  // one HTML page of them
@@ -102,35 +102,17 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
     if (network.weights.empty()) network.weights = bundled_weights_path();
     spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
     if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
-    auto predictor = std::make_shared<Predictor>(
-        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_models));
-    add_deployment_networks(*predictor, o.network);
-    return network_method(predictor);
+    return network_method(std::make_shared<Predictor>(
+        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_models),
+        deployment_networks_of(o.network)));
   };
   std::vector<std::unique_ptr<DisparityMethod>> methods;
   auto add = [&](const MethodSettings& m) { methods.push_back(make_disparity_method(m, network)); };
   for (const std::string& name : o.methods) {
     MethodSettings m = base;
-    m.method = name;
-    if (name == "sgbm") {
-      for (SgbmPair pair : binocular ? std::vector<SgbmPair>{SgbmPair::kWide}
-                                     : std::vector<SgbmPair>{SgbmPair::kWide, SgbmPair::kNarrow}) {
-        m.sgbm_pair = pair;
-        add(m);
-      }
-    } else if (name == "tri-sgm") {
-      // A stereo pair's tri-sgm is its wide pair's.
-      for (TriSgmViews views :
-           binocular ? std::vector<TriSgmViews>{TriSgmViews::kBoth}
-                     : std::vector<TriSgmViews>{TriSgmViews::kBoth, TriSgmViews::kWide,
-                                                TriSgmViews::kNarrow}) {
-        m.tri_sgm.views = views;
-        add(m);
-      }
-    } else {
-      add(m);
-      if (name == "net") maxdisp = methods.back()->maxdisp();
-    }
+    m.method = parse_method(name);
+    for (const MethodSettings& variant : eval_variants(m, binocular)) add(variant);
+    if (m.method == MethodKind::kNet) maxdisp = methods.back()->maxdisp();
   }
   return methods;
 }
@@ -212,7 +194,7 @@ void write_report(const std::string& path, const ScoredRun& run, std::vector<Rep
 
 // The stem of a sample's images of one method in --out: ID_METHOD (the network's: ID).
 std::string sample_file_stem(const std::string& id, const std::string& method) {
-  return id + (method == "net" ? "" : "_" + method);
+  return id + (method == method_name(MethodKind::kNet) ? "" : "_" + method);
 }
 
 // A sample's image in --out, as SampleWriter wrote it (8-bit RGB).
@@ -292,7 +274,7 @@ void report_scores(const ScoredRun& run, const std::string& json_path) {
   if (scores.size() > 1) {
     const MethodScore* best = nullptr;
     for (const MethodScore& m : scores) {
-      if (m.name.rfind("sgbm", 0) != 0) continue;
+      if (m.name.rfind(method_name(MethodKind::kSgbm), 0) != 0) continue;  // sgbm_wide, ...
       if (!best || m.mean_over_samples().epe < best->mean_over_samples().epe) best = &m;
     }
     if (best) {
@@ -467,7 +449,8 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
          "SGM on both pairs, and on each pair alone); SGBM and tri-sgm take their range "
          "from the ground truth and fill holes along rows by the background; several methods are "
          "evaluated on the same pixels")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember(method_names()));
   add_eval_output_options(*cmd, *o);
   add_eval_sample_options(*cmd, *o);
   add_precision_option(*cmd, o->precision, " (the network)")->capture_default_str();

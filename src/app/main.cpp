@@ -48,20 +48,14 @@ TriStereoNet make_network(const NetworkOptions& options) {
   return net;
 }
 
-void add_deployment_networks(Predictor& predictor, const NetworkOptions& options) {
-  NetworkOptions pair = options, l_shaped = options;
-  pair.weights = pair_weights_for(options.weights, options.pair_weights);
-  if (!pair.weights.empty()) {
-    spdlog::info("stereo pairs: {}", pair.weights);
-    predictor.set_pair_network_loader([pair] { return make_network(pair); });
-  }
-  l_shaped.weights = l_shaped_weights_for(options.weights);
-  if (!l_shaped.weights.empty()) {
-    predictor.set_l_shaped_network_loader([l_shaped] {
-      spdlog::info("L-shaped rigs: {}", l_shaped.weights);
-      return make_network(l_shaped);
-    });
-  }
+DeploymentNetworks deployment_networks_of(const NetworkOptions& options) {
+  return deployment_networks(options.weights, options.pair_weights,
+                             [options](const std::string& path, const char* deployment) {
+                               spdlog::info("{}: {}", deployment, path);
+                               NetworkOptions n = options;
+                               n.weights = path;
+                               return make_network(n);
+                             });
 }
 
 }  // namespace tristereo::app

@@ -224,6 +224,14 @@ CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range) {
                       "range; a scene that comes nearer widens it again");
 }
 
+CLI::Option* add_method_option(CLI::App& cmd, MethodKind& method, const std::string& help) {
+  return cmd
+      .add_option_function<std::string>(
+          "--method", [&method](const std::string& name) { method = parse_method(name); }, help)
+      ->default_str(method_name(method))
+      ->check(CLI::IsMember(method_names()));
+}
+
 void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
   const std::string group = "tri-sgm";
   cmd.add_option_function<std::string>(

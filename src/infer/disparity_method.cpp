@@ -68,9 +68,8 @@ double checked_rig_ratio(const Sample& s) {
 class SgbmMethod : public DisparityMethod {
  public:
   explicit SgbmMethod(const MethodSettings& m)
-      : DisparityMethod(std::string("sgbm_") + sgbm_pair_name(m.sgbm_pair),
-                        std::string("SGBM ") + sgbm_pair_name(m.sgbm_pair) + " pair", m.range,
-                        false),
+      : DisparityMethod(MethodKind::kSgbm, std::string("sgbm_") + sgbm_pair_name(m.sgbm_pair),
+                        std::string("SGBM ") + sgbm_pair_name(m.sgbm_pair) + " pair", m.range),
         settings_(m) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat*) override {
     SgbmOptions o;
@@ -104,8 +103,8 @@ class SgbmMethod : public DisparityMethod {
 class TriSgmMethod : public DisparityMethod {
  public:
   explicit TriSgmMethod(const MethodSettings& m)
-      : DisparityMethod(std::string("tri_sgm") + view_suffix(m.tri_sgm.views), "tri-sgm", m.range,
-                        true),
+      : DisparityMethod(MethodKind::kTriSgm, std::string("tri_sgm") + view_suffix(m.tri_sgm.views),
+                        "tri-sgm", m.range),
         settings_(m) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
     TriSgmOptions o = settings_.tri_sgm;
@@ -138,21 +137,18 @@ class TriSgmMethod : public DisparityMethod {
 }  // namespace
 
 void MethodSettings::validate() const {
-  if (method != "net" && method != "sgbm" && method != "tri-sgm") {
-    throw Error("--method '" + method + "': expected net, sgbm or tri-sgm");
-  }
   if (!(range >= 0 && range <= 1024)) {
     throw Error(fmt::format("method: the range must be in [0, 1024] px, got {}", range));
   }
   if (!(max_memory_mb >= 0)) {
     throw Error(fmt::format("method: the memory budget must be >= 0 MB, got {}", max_memory_mb));
   }
-  if (method == "tri-sgm") tri_sgm.validate();
+  if (method == MethodKind::kTriSgm) tri_sgm.validate();
 }
 
 double MethodSettings::peak_bytes(double pixels, int full, RigLayout layout,
                                   const std::vector<double>& shares, double ratio) const {
-  if (method == "sgbm") return sgbm_peak_bytes(pixels, full);
+  if (method == MethodKind::kSgbm) return sgbm_peak_bytes(pixels, full);
   const bool learned = tri_sgm.cost == TriSgmCost::kLearned && tri_sgm.cost_network;
   const int channels = learned ? tri_sgm.cost_network->channels() : 0;
   if (!shares.empty()) return multi_view_peak_bytes(pixels, full, shares, channels);
@@ -194,11 +190,36 @@ std::unique_ptr<DisparityMethod> make_disparity_method(
     const MethodSettings& settings,
     const std::function<std::unique_ptr<DisparityMethod>()>& network) {
   MethodSettings m = settings;
-  if (m.method == "tri-sgm") m.tri_sgm = with_cost_network(m.tri_sgm);
+  if (m.method == MethodKind::kTriSgm) m.tri_sgm = with_cost_network(m.tri_sgm);
   m.validate();
-  if (m.method == "net") return network();
-  if (m.method == "sgbm") return std::make_unique<SgbmMethod>(m);
+  switch (m.method) {
+    case MethodKind::kNet:
+      return network();
+    case MethodKind::kSgbm:
+      return std::make_unique<SgbmMethod>(m);
+    case MethodKind::kTriSgm:
+      break;
+  }
   return std::make_unique<TriSgmMethod>(m);
+}
+
+std::vector<MethodSettings> eval_variants(const MethodSettings& settings, bool binocular) {
+  if (!method_info(settings.method).eval_per_pair) return {settings};
+  std::vector<MethodSettings> variants;
+  if (settings.method == MethodKind::kSgbm) {
+    for (SgbmPair pair : {SgbmPair::kWide, SgbmPair::kNarrow}) {
+      variants.push_back(settings);
+      variants.back().sgbm_pair = pair;
+      if (binocular) break;  // a stereo pair's one pair is the wide one
+    }
+    return variants;
+  }
+  for (TriSgmViews views : {TriSgmViews::kBoth, TriSgmViews::kWide, TriSgmViews::kNarrow}) {
+    variants.push_back(settings);
+    variants.back().tri_sgm.views = views;
+    if (binocular) break;  // a stereo pair's tri-sgm is its wide pair's
+  }
+  return variants;
 }
 
 }  // namespace tristereo

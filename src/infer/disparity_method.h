@@ -1,9 +1,10 @@
 #pragma once
 
 // One seam for every way the tool turns a sample's views into a disparity: the network (a
-// Predictor, infer/network_method.h), OpenCV's StereoSGBM and tri-sgm. `infer`, `eval` and `bench`
-// choose a method here, by name, from one settings struct; what each method needs besides (the
-// network's weights) is handed in, so that this layer knows no command line.
+// Predictor, infer/network_method.h), OpenCV's StereoSGBM and tri-sgm. `infer`, `eval`, `bench`,
+// the node and Python make a method here from one settings struct (its kind:
+// infer/method_registry.h); what each method needs besides (the network's weights) is handed in, so
+// that this layer knows no command line.
 
 #include <functional>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "classical/tri_sgm.h"
 #include "core/rig.h"
 #include "data/sample.h"
+#include "infer/method_registry.h"
 #include "infer/predict_times.h"
 
 namespace tristereo {
@@ -25,11 +27,11 @@ namespace tristereo {
 // could not be cross-validated (its weights trained on 13 of the sets and its checks were chosen on
 // the other four), and on real scenes none of this was made on it lost to tri-sgm, 18 times slower
 // (docs/pipeline.md).
-inline constexpr const char* kDefaultMethod = "tri-sgm";
+inline constexpr MethodKind kDefaultMethod = MethodKind::kTriSgm;
 
-// What a method is asked for: the names `--method` takes, and their settings.
+// What a method is asked for: which one (infer/method_registry.h), and its settings.
 struct MethodSettings {
-  std::string method = kDefaultMethod;  // net | sgbm | tri-sgm
+  MethodKind method = kDefaultMethod;
   // The classical methods' search on the wide scale: [0, range) px (rounded up to 16); 0: from
   // each sample's ground truth (the next multiple of 16 above 1.1 times its largest disparity, the
   // baseline's settings in every accuracy table).
@@ -57,11 +59,8 @@ inline bool classical_rig_ratio_in_range(double ratio) { return ratio >= 1.0 / 1
 // several threads and rigs at once.
 class DisparityMethod {
  public:
-  DisparityMethod(std::string name, std::string label, double maxdisp, bool has_confidence)
-      : name_(std::move(name)),
-        label_(std::move(label)),
-        maxdisp_(maxdisp),
-        has_confidence_(has_confidence) {}
+  DisparityMethod(MethodKind kind, std::string name, std::string label, double maxdisp)
+      : kind_(kind), name_(std::move(name)), label_(std::move(label)), maxdisp_(maxdisp) {}
   virtual ~DisparityMethod() = default;
 
   // The Left view's disparity (CV_32FC1, wide-scale px, 0 = unknown); its confidence into
@@ -69,23 +68,29 @@ class DisparityMethod {
   // into `times` where not null.
   virtual cv::Mat predict(const Sample& sample, PredictTimes* times, cv::Mat* confidence) = 0;
 
+  MethodKind kind() const { return kind_; }            // what it is: method_info(kind())
   const std::string& name() const { return name_; }    // short: net, sgbm_narrow, tri_sgm_wide
   const std::string& label() const { return label_; }  // for people: "SGBM narrow pair"
   double maxdisp() const { return maxdisp_; }          // the range searched; 0: each sample's own
-  bool has_confidence() const { return has_confidence_; }
+  bool has_confidence() const { return method_info(kind_).has_confidence; }
 
  private:
+  MethodKind kind_;
   std::string name_, label_;
   double maxdisp_;
-  bool has_confidence_;
 };
 
 // The method settings.method names: net from `network` (called only then: network_method in
 // infer/network_method.h; this layer does not link LibTorch), sgbm on settings.sgbm_pair, tri-sgm
-// on settings.tri_sgm.views (on tool_threads() threads); an unknown name is an Error naming it.
+// on settings.tri_sgm.views (on tool_threads() threads).
 std::unique_ptr<DisparityMethod> make_disparity_method(
     const MethodSettings& settings,
     const std::function<std::unique_ptr<DisparityMethod>()>& network);
+
+// What eval compares of a method: where method_info says so, each of its pairs too (SGBM on the
+// wide and the narrow pair; tri-sgm on the triple, the wide and the narrow pair), for a stereo
+// pair (`binocular`) its one pair; otherwise the method as it is.
+std::vector<MethodSettings> eval_variants(const MethodSettings& settings, bool binocular);
 
 // The search range of a classical method on `sample`: settings' range rounded up to 16, or
 // (range 0) from its ground truth; `share` scales the range to the matched pair (1 / ratio for

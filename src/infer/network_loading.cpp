@@ -1,5 +1,7 @@
 #include "infer/network_loading.h"
 
+#include <mutex>
+
 #include "core/error.h"
 #include "infer/bundled_data.h"
 #include "io/state_dict.h"
@@ -53,23 +55,40 @@ TriStereoNet load_inference_network(const std::string& path, int64_t maxdisp,
   return load_inference_network(load);
 }
 
+std::function<TriStereoNet()> load_once(std::function<TriStereoNet()> load) {
+  struct Shared {
+    std::function<TriStereoNet()> load;
+    std::once_flag once;
+    TriStereoNet net{nullptr};
+  };
+  auto shared = std::make_shared<Shared>();
+  shared->load = std::move(load);
+  return [shared] {
+    std::call_once(shared->once, [&] { shared->net = shared->load(); });
+    return shared->net;
+  };
+}
+
+DeploymentNetworks deployment_networks(
+    const std::string& weights, const std::string& pair_weights,
+    const std::function<TriStereoNet(const std::string& path, const char* deployment)>& load) {
+  auto from = [&load](const std::string& path, const char* deployment) {
+    return path.empty() ? std::function<TriStereoNet()>()
+                        : load_once([load, path, deployment] { return load(path, deployment); });
+  };
+  return {from(pair_weights_for(weights, pair_weights), "stereo pairs"),
+          from(l_shaped_weights_for(weights), "L-shaped rigs")};
+}
+
 std::shared_ptr<Predictor> load_predictor(const NetworkFiles& files, Precision precision,
                                           const PredictorSettings& settings) {
   const std::string weights = files.weights.empty() ? bundled_weights_path() : files.weights;
-  auto predictor = std::make_shared<Predictor>(
-      load_inference_network(weights, files.maxdisp, files.statistics), precision, settings);
-  const std::string pair = pair_weights_for(files.weights, files.pair_weights);
-  if (!pair.empty()) {
-    predictor->set_pair_network_loader(
-        [pair, files] { return load_inference_network(pair, files.maxdisp, files.statistics); });
-  }
-  const std::string l_shaped = l_shaped_weights_for(files.weights);
-  if (!l_shaped.empty()) {
-    predictor->set_l_shaped_network_loader([l_shaped, files] {
-      return load_inference_network(l_shaped, files.maxdisp, files.statistics);
-    });
-  }
-  return predictor;
+  return std::make_shared<Predictor>(
+      load_inference_network(weights, files.maxdisp, files.statistics), precision, settings,
+      deployment_networks(files.weights, files.pair_weights,
+                          [files](const std::string& path, const char*) {
+                            return load_inference_network(path, files.maxdisp, files.statistics);
+                          }));
 }
 
 }  // namespace tristereo

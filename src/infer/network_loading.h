@@ -5,6 +5,7 @@
 // asked for, and the bundled pair weights for stereo pairs where no weights were named.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,18 @@ TriStereoNet load_inference_network(const NetworkLoad& load, LoadReport* report 
 // `statistics`.
 TriStereoNet load_inference_network(const std::string& path, int64_t maxdisp,
                                     BatchNormStatistics statistics);
+
+// `load` run by the first call only (from any thread), its network returned to every call: a
+// loader that several Predictors share loads once.
+std::function<TriStereoNet()> load_once(std::function<TriStereoNet()> load);
+
+// The deployments' networks of `weights` ("" = the bundled ones) for every front end: stereo
+// pairs on pair_weights_for(weights, pair_weights), L-shaped rigs on l_shaped_weights_for(weights),
+// each read by `load(path, deployment)` (deployment: "stereo pairs", "L-shaped rigs") at its
+// first sample, once (load_once); none where no file is named or bundled.
+DeploymentNetworks deployment_networks(
+    const std::string& weights, const std::string& pair_weights,
+    const std::function<TriStereoNet(const std::string& path, const char* deployment)>& load);
 
 // What a Predictor is loaded from: `weights` ("" = the bundled ones), the weights that run
 // stereo pairs (pair_weights_for(weights, pair_weights)) and L-shaped rigs

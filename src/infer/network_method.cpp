@@ -9,8 +9,8 @@ namespace {
 class NetworkMethod : public DisparityMethod {
  public:
   explicit NetworkMethod(std::shared_ptr<Predictor> predictor)
-      : DisparityMethod("net", "network", static_cast<double>(predictor->net().config().maxdisp),
-                        true),
+      : DisparityMethod(MethodKind::kNet, "net", "network",
+                        static_cast<double>(predictor->net().config().maxdisp)),
         predictor_(std::move(predictor)) {}
   cv::Mat predict(const Sample& s, PredictTimes* t, cv::Mat* confidence) override {
     if (s.multi_view()) {

@@ -53,14 +53,21 @@ PredictorSettings PredictorSettings::network_alone(const HintOptions& hints) {
   return s;
 }
 
-Predictor::Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings)
-    : net_(std::move(net)), precision_(precision) {
-  set_settings(settings);
+std::shared_ptr<Predictor::LazyNetwork> Predictor::lazy(const std::function<TriStereoNet()>& load) {
+  if (!load) return nullptr;
+  auto n = std::make_shared<LazyNetwork>();
+  n->load = load;
+  return n;
 }
 
-void Predictor::set_settings(const PredictorSettings& settings) {
-  settings.validate();
-  settings_ = settings;
+Predictor::Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings,
+                     const DeploymentNetworks& deployments)
+    : net_(std::move(net)),
+      pair_(lazy(deployments.pair)),
+      l_shaped_(lazy(deployments.l_shaped)),
+      precision_(precision),
+      settings_(settings) {
+  settings_.validate();
 }
 
 void Predictor::check_network(const TriStereoNetImpl& other, const char* which) const {
@@ -69,21 +76,6 @@ void Predictor::check_network(const TriStereoNetImpl& other, const char* which) 
                 std::to_string(other.config().maxdisp) + ") differs from the network's (" +
                 std::to_string(net_->config().maxdisp) + ")");
   }
-}
-
-void Predictor::set_pair_network(TriStereoNet pair) {
-  check_network(*pair, "pair");
-  set_pair_network_loader([pair] { return pair; });
-}
-
-void Predictor::set_pair_network_loader(std::function<TriStereoNet()> load) {
-  pair_ = std::make_shared<LazyNetwork>();
-  pair_->load = std::move(load);
-}
-
-void Predictor::set_l_shaped_network_loader(std::function<TriStereoNet()> load) {
-  l_shaped_ = std::make_shared<LazyNetwork>();
-  l_shaped_->load = std::move(load);
 }
 
 TriStereoNetImpl& Predictor::network_for(const Sample& sample) {

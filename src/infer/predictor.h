@@ -34,9 +34,21 @@ namespace tristereo {
 // evaluation and the trainer's validation. With its network in eval mode (as the loaders give
 // it) one Predictor serves several threads at once, each sample at its own rig; a network in
 // training is switched to eval and back by each call, one call at a time.
+// The networks of two deployments beside a Predictor's own, each loaded by the first sample that
+// needs it (once, whichever thread asks), so that triples never pay for reading them; empty: that
+// deployment runs on the Predictor's network. Each must have its maxdisp (an Error at that sample
+// otherwise). infer/network_loading.h (deployment_networks) makes them from weights files.
+struct DeploymentNetworks {
+  std::function<TriStereoNet()> pair;      // stereo pairs (binocular samples): weights for pairs
+  std::function<TriStereoNet()> l_shaped;  // L-shaped rigs (a Top view): weights fine-tuned there
+};
+
 class Predictor {
  public:
-  Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings = {});
+  // Its settings (validated here) and networks are fixed: a Predictor of other settings is
+  // another Predictor (it may share the networks).
+  Predictor(TriStereoNet net, Precision precision, const PredictorSettings& settings = {},
+            const DeploymentNetworks& deployments = {});
 
   // With `confidence`, also the network's confidence per pixel (CV_32FC1 in [0, 1]: the
   // probability mass within confidence_radius px of the sample's scale of the estimate).
@@ -46,19 +58,10 @@ class Predictor {
   cv::Mat predict(const Sample& sample, PredictTimes* times = nullptr,
                   cv::Mat* confidence = nullptr, const std::function<void()>& between_stages = {});
   TriStereoNetImpl& net() { return *net_; }
-  // Binocular samples (the right image fed as middle) run on `pair` from then on: weights trained
-  // for that deployment alone; triples keep the network given at construction. Its maxdisp must
-  // be the same (errors otherwise).
-  void set_pair_network(TriStereoNet pair);
-  // The same, `load` run when the first binocular sample comes (once, whichever thread asks), so
-  // that triples never pay for reading the pair weights.
-  void set_pair_network_loader(std::function<TriStereoNet()> load);
+  const TriStereoNet& network() const { return net_; }
+  Precision precision() const { return precision_; }
   bool has_pair_network() const { return static_cast<bool>(pair_); }
-  // L-shaped samples (a Top view) run on the network `load` gives, loaded as the pair network
-  // is: weights fine-tuned on L-shaped rigs (infer/bundled_data.h, l_shaped_weights_for).
-  void set_l_shaped_network_loader(std::function<TriStereoNet()> load);
   bool has_l_shaped_network() const { return static_cast<bool>(l_shaped_); }
-  void set_settings(const PredictorSettings& settings);  // validated here
   const PredictorSettings& settings() const { return settings_; }
 
  private:
@@ -69,8 +72,10 @@ class Predictor {
     std::once_flag loaded;
     TriStereoNet net{nullptr};
   };
-  std::shared_ptr<LazyNetwork> pair_;      // null: pairs run on net_
-  std::shared_ptr<LazyNetwork> l_shaped_;  // null: L-shaped rigs run on net_
+  static std::shared_ptr<LazyNetwork> lazy(
+      const std::function<TriStereoNet()>& load);  // null: none
+  std::shared_ptr<LazyNetwork> pair_;              // null: pairs run on net_
+  std::shared_ptr<LazyNetwork> l_shaped_;          // null: L-shaped rigs run on net_
   Precision precision_;
   PredictorSettings settings_;
 

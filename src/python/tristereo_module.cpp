@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -33,6 +34,7 @@
 #include "infer/outputs.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
+#include "run/frame_prediction.h"
 
 namespace py = pybind11;
 
@@ -348,37 +350,22 @@ class PythonPredictor {
     set_tool_threads(threads);
     // Both networks alike: the file's config, then maxdisp and the batch-norm statistics.
     const BatchNormStatistics statistics = parse_batch_norm_statistics(batch_norm);
-    TriStereoNet net = load_inference_network(weights_, maxdisp.value_or(0), statistics);
-    TriStereoNet pair_net{nullptr};
-    if (!pair_weights_.empty()) {
-      pair_net = load_inference_network(pair_weights_, maxdisp.value_or(0), statistics);
-    }
+    const int64_t range = maxdisp.value_or(0);
+    TriStereoNet net = load_inference_network(weights_, range, statistics);
+    // The deployments' networks, shared by both Predictors and loaded once; the pair weights now
+    // (a bad file is the constructor's error), the L-shaped ones by the first L-shaped call.
+    const DeploymentNetworks deployments =
+        deployment_networks(weights.value_or(""), pair_weights.value_or(""),
+                            [range, statistics](const std::string& path, const char*) {
+                              return load_inference_network(path, range, statistics);
+                            });
+    if (deployments.pair) deployments.pair();
     // One Predictor for every call (each carries its rig), and one beside it for calls that give
     // their own hints; both share the networks.
     PredictorSettings own_hints = settings_;
     own_hints.hints.source = HintSource::kSample;
-    predictor_ = std::make_unique<Predictor>(net, precision_, settings_);
-    with_hints_ = std::make_unique<Predictor>(net, precision_, own_hints);
-    if (!pair_net.is_empty()) {
-      predictor_->set_pair_network(pair_net);
-      with_hints_->set_pair_network(pair_net);
-    }
-    // L-shaped rigs' weights, loaded by the first L-shaped call of either, once.
-    if (!l_shaped_weights_.empty()) {
-      struct Shared {
-        std::once_flag once;
-        TriStereoNet net{nullptr};
-      };
-      auto shared = std::make_shared<Shared>();
-      const int64_t range = maxdisp.value_or(0);
-      auto load = [shared, path = l_shaped_weights_, range, statistics] {
-        std::call_once(shared->once,
-                       [&] { shared->net = load_inference_network(path, range, statistics); });
-        return shared->net;
-      };
-      predictor_->set_l_shaped_network_loader(load);
-      with_hints_->set_l_shaped_network_loader(load);
-    }
+    predictor_ = std::make_unique<Predictor>(net, precision_, settings_, deployments);
+    with_hints_ = std::make_unique<Predictor>(net, precision_, own_hints, deployments);
   }
 
   PythonPrediction predict(const py::array& left, const std::optional<py::array>& middle,
@@ -430,21 +417,26 @@ class PythonMatcher {
                 bool fill, const std::string& pair, int threads, double max_memory_mb,
                 const std::string& cost, const std::string& cost_model)
       : ratio_(ratio) {
-    if (method != "tri-sgm" && method != "sgbm") {
-      throw py::value_error("Matcher: method '" + method + "': expected tri-sgm or sgbm" +
-                            (method == "net" ? " (the network is tristereo.Predictor)" : ""));
+    const std::vector<std::string> names = method_names();
+    const bool known = std::find(names.begin(), names.end(), method) != names.end();
+    if (!known || !method_info(parse_method(method)).classical) {
+      throw py::value_error("Matcher: method '" + method + "': expected " +
+                            method_names_text(true) +
+                            (known ? " (the network is tristereo.Predictor)" : ""));
     }
     check_thread_count(threads, "threads");
     if (maxdisp < 16) throw py::value_error("maxdisp must be at least 16 (wide-scale px)");
     if (!classical_rig_ratio_in_range(ratio)) {
       throw py::value_error(fmt::format("Matcher: ratio must be in [1/16, 16], got {}", ratio));
     }
-    settings_.method = method;
+    settings_.method = parse_method(method);
     settings_.range = maxdisp;
     settings_.tri_sgm.views = parse_tri_sgm_views(views);
     settings_.tri_sgm.fill = fill;
     settings_.tri_sgm.cost = parse_tri_sgm_cost(cost);
-    if (method == "tri-sgm") settings_.tri_sgm = with_cost_network(settings_.tri_sgm, cost_model);
+    if (settings_.method == MethodKind::kTriSgm) {
+      settings_.tri_sgm = with_cost_network(settings_.tri_sgm, cost_model);
+    }
     settings_.sgbm_pair = parse_sgbm_pair(pair);
     settings_.max_memory_mb = max_memory_mb;
     settings_.validate();
@@ -462,18 +454,17 @@ class PythonMatcher {
         left, middle, right, [&](double pixels) { return settings_.peak_bytes(pixels, range); },
         settings_.max_memory_mb, "Matcher.match", top);
     const std::optional<RigGeometry> geometry = call_rig(rig, s.left.size());
-    s.rig_ratio = geometry ? geometry->ratio() : ratio_;
-    cv::Mat disparity, confidence;
+    FramePrediction p;
     {
       py::gil_scoped_release release;
-      disparity = method_->predict(s, nullptr, method_->has_confidence() ? &confidence : nullptr);
+      p = predict_frame(*method_, s, geometry ? &*geometry : nullptr, "rig", ratio_, 0);
     }
-    return prediction_of(disparity, confidence, geometry);
+    return prediction_of(p.disparity, p.confidence, geometry);
   }
 
   // The reference against any number of views (multi-view tri-sgm): (image, axis, share) each.
   PythonPrediction match_views(const py::array& reference, const py::sequence& views) {
-    if (settings_.method != "tri-sgm") {
+    if (settings_.method != MethodKind::kTriSgm) {
       throw py::value_error("Matcher.match_views: only tri-sgm matches more than one pair");
     }
     const int range = static_cast<int>(std::ceil(settings_.range / 16)) * 16;
@@ -514,7 +505,7 @@ class PythonMatcher {
     return prediction_of(r.disparity, r.confidence, std::nullopt);
   }
 
-  const std::string& method() const { return settings_.method; }
+  std::string method() const { return method_name(settings_.method); }
   int maxdisp() const { return static_cast<int>(settings_.range); }
   double ratio() const { return ratio_; }
 
@@ -721,10 +712,11 @@ void bind_matcher(py::module_& m) {
                             "confidence) or sgbm (OpenCV's StereoSGBM on one pair)")
       .def(py::init<const std::string&, int, double, const std::string&, bool, const std::string&,
                     int, double, const std::string&, const std::string&>(),
-           py::arg("method") = "tri-sgm", py::arg("maxdisp") = kDefaultMaxdisp,
-           py::arg("ratio") = 2.0, py::arg("views") = "both", py::arg("fill") = true,
-           py::arg("pair") = "narrow", py::arg("threads") = 2, py::arg("max_memory_mb") = 0.0,
-           py::arg("cost") = kDefaultTriSgmCost, py::arg("cost_model") = "bundled",
+           py::arg("method") = std::string(method_name(kDefaultMethod)),
+           py::arg("maxdisp") = kDefaultMaxdisp, py::arg("ratio") = 2.0, py::arg("views") = "both",
+           py::arg("fill") = true, py::arg("pair") = "narrow", py::arg("threads") = 2,
+           py::arg("max_memory_mb") = 0.0, py::arg("cost") = kDefaultTriSgmCost,
+           py::arg("cost_model") = "bundled",
            "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
            "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
            "or narrow; fill (tri-sgm): fill holes along rows by the background (the default, as "
@@ -844,6 +836,22 @@ void bind_files_and_metrics(py::module_& m) {
         "EPE, D1 (%), px-1 (%), MRE, px-re-1 (%), bad-2 (%) and gross (%, errors over 20 px: "
         "blobs of another surface) over valid pixels with 0 < d_gt < maxdisp, as tristereo "
         "eval");
+  m.def(
+      "methods",
+      [] {
+        py::list out;
+        for (const MethodInfo& info : method_registry()) {
+          py::dict d;
+          d["name"] = info.name;
+          d["label"] = info.label;
+          d["classical"] = info.classical;
+          d["has_confidence"] = info.has_confidence;
+          out.append(d);
+        }
+        return out;
+      },
+      "the methods tristereo infer --method names, in order: {name, label, classical (a "
+      "tristereo.Matcher; otherwise the network, a tristereo.Predictor), has_confidence}");
 }
 
 }  // namespace

@@ -70,12 +70,6 @@ stereo_msgs::DisparityImage disparity_message(const cv::Mat& disparity, const Ri
                                               double maxdisp, double delta_d,
                                               const std_msgs::Header& header);
 
-// The smallest disparity step (px) a method's disparity resolves, DisparityImage's delta_d:
-// OpenCV SGBM's sixteenth; the others' values are continuous, kept to the 1/256 px of KITTI PNGs.
-inline double disparity_resolution(const std::string& method) {
-  return method == "sgbm" ? 1.0 / 16 : 1.0 / 256;
-}
-
 // A CV_32FC1 map (depth in metres, a confidence) as a 32FC1 image message.
 sensor_msgs::Image float_image_message(const cv::Mat& map, const std_msgs::Header& header);
 

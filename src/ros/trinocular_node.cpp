@@ -20,6 +20,7 @@
 #include "infer/bundled_data.h"
 #include "infer/cost_network_file.h"
 #include "ros/ros_messages.h"
+#include "run/frame_prediction.h"
 
 namespace tristereo::ros_bridge {
 
@@ -65,8 +66,10 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.predictor.agreement.veto_model = named_veto_model(kDefaultVetoModel);
   s.predictor.agreement.pair_veto_model = named_pair_veto_model(kDefaultPairVetoModel);
   int maxdisp = 0;
-  std::string views = "both", cost = kDefaultTriSgmCost, cost_model = "bundled";
-  read_param(nh, "method", s.method.method);
+  std::string method = method_name(s.method.method), views = "both", cost = kDefaultTriSgmCost,
+              cost_model = "bundled";
+  read_param(nh, "method", method);
+  s.method.method = parse_method(method, "parameter " + nh.getNamespace() + "/method");
   read_param(nh, "maxdisp", maxdisp);
   read_param(nh, "views", views);
   s.method.tri_sgm.fill = true;  // as infer's: a dense map, the filled pixels' confidence 0
@@ -101,11 +104,12 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
   s.method.tri_sgm.views = parse_tri_sgm_views(views);
   s.method.tri_sgm.cost = parse_tri_sgm_cost(cost);
-  if (s.method.method == "tri-sgm") {
+  if (s.method.method == MethodKind::kTriSgm) {
     s.method.tri_sgm = with_cost_network(s.method.tri_sgm, cost_model);
   }
   s.method.validate();
-  check(!s.seed_range || s.method.method != "net", nh, "seed_range",
+  const MethodInfo& info = method_info(s.method.method);
+  check(!s.seed_range || info.classical, nh, "seed_range",
         "for the classical methods (sgbm, tri-sgm), not net");
   parse_precision(s.precision);  // an Error naming the value
   check(s.threads >= 0 && s.threads <= kMaxThreads, nh, "threads",
@@ -120,7 +124,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   check(!s.raw || (s.calib.empty() && s.rig.empty()), nh, "raw",
         "rectifies image_raw by the camera_info: give it without ~calib and ~rig (~calib "
         "rectifies image_raw by the calibration)");
-  check(s.min_confidence == 0 || s.method.method != "sgbm", nh, "min_confidence",
+  check(s.min_confidence == 0 || info.has_confidence, nh, "min_confidence",
         "needs a method with a confidence (net, tri-sgm)");
   return s;
 }
@@ -196,7 +200,7 @@ TrinocularNode::TrinocularNode(ros::NodeHandle nh, NodeSettings settings)
                      : settings_.raw          ? "the camera_info (D, K, R, P)"
                                               : "the camera_info";
   ROS_INFO("tristereo_node: method %s on%s, stamps within %g s; geometry from %s",
-           settings_.method.method.c_str(), topics.c_str(), settings_.slop,
+           method_name(settings_.method.method), topics.c_str(), settings_.slop,
            geometry_source_.c_str());
   worker_ = std::thread([this] { work(); });
 }
@@ -302,18 +306,16 @@ void TrinocularNode::process(const FrameSet& set) {
     (settings_.layout == RigLayout::kLShaped ? sample.top : sample.middle) = second;
   }
   const RigGeometry rig = geometry(set);
-  rig.check_image(sample.left.cols, sample.left.rows, geometry_source_);
-  sample.rig_ratio = rig.ratio();
-  if (settings_.seed_range) seed_.limit(sample);
   DisparityMethod& method = *method_;
-  cv::Mat confidence;
-  cv::Mat disparity = method.predict(sample, nullptr, &confidence);
-  if (settings_.seed_range) seed_.remember(disparity);
-  if (settings_.min_confidence > 0) disparity.setTo(0, confidence < settings_.min_confidence);
+  const FramePrediction p =
+      predict_frame(method, sample, &rig, geometry_source_, 0, settings_.min_confidence,
+                    settings_.seed_range ? &seed_ : nullptr);
+  const cv::Mat& disparity = p.disparity;
+  const cv::Mat& confidence = p.confidence;
 
   const std_msgs::Header& header = set.images[0]->header;
   disparity_pub_.publish(disparity_message(disparity, rig, method.maxdisp(),
-                                           disparity_resolution(settings_.method.method), header));
+                                           method_info(method.kind()).resolution, header));
   if (depth_pub_.getNumSubscribers() > 0) {
     depth_pub_.publish(float_image_message(depth_with_nan(disparity, rig), header));
   }

@@ -16,9 +16,9 @@ std::vector<std::unique_ptr<DisparityMethod>> classical_methods() {
   auto none = []() -> std::unique_ptr<DisparityMethod> { return nullptr; };
   MethodSettings m;
   m.range = 32;
-  m.method = "sgbm";
+  m.method = MethodKind::kSgbm;
   methods.push_back(make_disparity_method(m, none));
-  m.method = "tri-sgm";
+  m.method = MethodKind::kTriSgm;
   m.tri_sgm.fill = true;
   methods.push_back(make_disparity_method(m, none));
   return methods;

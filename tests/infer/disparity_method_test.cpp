@@ -51,7 +51,7 @@ TEST(DisparityMethod, RangeIsTheGivenOneRoundedUpOrTheGroundTruthsBaselineRange)
 
 TEST(DisparityMethod, SgbmIsOpenCvsOnThePairItNamesOverTheRange) {
   MethodSettings m;
-  m.method = "sgbm";
+  m.method = MethodKind::kSgbm;
   m.range = 32;
   for (SgbmPair pair : {SgbmPair::kWide, SgbmPair::kNarrow}) {
     m.sgbm_pair = pair;
@@ -73,7 +73,7 @@ TEST(DisparityMethod, SgbmIsOpenCvsOnThePairItNamesOverTheRange) {
 
 TEST(DisparityMethod, TriSgmNamesItsViewsGivesConfidenceAndTakesAPairsWidePair) {
   MethodSettings m;
-  m.method = "tri-sgm";
+  m.method = MethodKind::kTriSgm;
   m.range = 32;
   m.tri_sgm.fill = true;
   const Sample triple = plane_sample(false), pair = plane_sample(true);
@@ -106,7 +106,7 @@ TEST(DisparityMethod, TriSgmNamesItsViewsGivesConfidenceAndTakesAPairsWidePair) 
 
 TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
   MethodSettings m;
-  m.method = "sgbm";
+  m.method = MethodKind::kSgbm;
   m.range = 96;
   try {
     classical(m)->predict(plane_sample(false), nullptr, nullptr);
@@ -119,14 +119,13 @@ TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
   m.range = 32;
   m.max_memory_mb = 1;  // below any estimate
   EXPECT_THROW(classical(m)->predict(plane_sample(false), nullptr, nullptr), Error);
-  m.method = "census";
   try {
-    classical(m);
+    parse_method("census");
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("'census'"), std::string::npos) << e.what();
   }
-  m.method = "sgbm";
+  m.method = MethodKind::kSgbm;
   m.range = -1;
   EXPECT_THROW(classical(m), Error);
   m.range = 32;
@@ -145,7 +144,7 @@ TEST(DisparityMethod, RefusesARangeAsWideAsTheImageAndNamesABadSetting) {
 // An L-shaped rig's estimate counts its two pairs' whole-shift costs (a byte per pixel and shift).
 TEST(DisparityMethod, AnLShapedRigsEstimateCountsItsPairsShiftCosts) {
   MethodSettings m;
-  m.method = "tri-sgm";
+  m.method = MethodKind::kTriSgm;
   const double in_line = m.peak_bytes(1e6, 128),
                l_shaped = m.peak_bytes(1e6, 128, RigLayout::kLShaped);
   EXPECT_NEAR(l_shaped - in_line, 1e6 * ((128 + 3) + (64 + 3)), 1);
@@ -172,7 +171,7 @@ TEST(DisparityMethod, ASeededStreamSearchesThePreviousFramesRangeAfterItsFirst) 
   const Sample s = plane_sample(false);
   for (const char* name : {"tri-sgm", "sgbm"}) {
     MethodSettings m;
-    m.method = name;
+    m.method = parse_method(name);
     m.range = 64;
     const auto method = classical(m);
     const cv::Mat whole = method->predict(s, nullptr, nullptr);
@@ -200,7 +199,7 @@ TEST(DisparityMethod, ThreadsOfDifferentRigsShareOneMethod) {
   for (double ratio : {2.0, 3.0, 4.0, 1.5}) samples.push_back(plane_sample(false, ratio));
   for (const char* name : {"tri-sgm", "sgbm"}) {
     MethodSettings m;
-    m.method = name;
+    m.method = parse_method(name);
     m.range = 32;
     const auto method = classical(m);
     std::vector<cv::Mat> alone, together(samples.size());

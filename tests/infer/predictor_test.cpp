@@ -32,12 +32,13 @@ PredictorSettings unrefined() {
   return s;
 }
 
-// The predictor's settings with the change `f` makes.
+// The predictor's settings with the change `f` makes: another Predictor on the same network
+// (settings are fixed at construction, and validated there).
 template <class F>
 void change(Predictor& predictor, F f) {
   PredictorSettings s = predictor.settings();
   f(s);
-  predictor.set_settings(s);
+  predictor = Predictor(predictor.network(), predictor.precision(), s);
 }
 
 // A 32 x 64 synthetic triple (the pair networks' tests).
@@ -198,9 +199,8 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   TriStereoNet net(c), pair_net(c), same(c), same_pair(c);
   load_state_dict(*same, module_state_dict(*net));
   load_state_dict(*same_pair, module_state_dict(*pair_net));
-  Predictor predictor(net, Precision::kFp32, unrefined());
-  EXPECT_FALSE(predictor.has_pair_network());
-  predictor.set_pair_network(pair_net);
+  EXPECT_FALSE(Predictor(net, Precision::kFp32, unrefined()).has_pair_network());
+  Predictor predictor(net, Precision::kFp32, unrefined(), {[pair_net] { return pair_net; }, {}});
   EXPECT_TRUE(predictor.has_pair_network());
   const Sample triple = tiny_scene();
   const Sample pair = stereo_pair(triple);
@@ -213,9 +213,6 @@ TEST(Predictor, APairNetworkRunsTheStereoPairsAndTheNetworkTheTriples) {
   EXPECT_LT(cv::norm(predictor.predict(pair), pair_by_pair_net, cv::NORM_INF), 1e-5);
   EXPECT_GT(cv::norm(by_hand(same, pair, 1.0), pair_by_pair_net, cv::NORM_INF), 1e-3);
   EXPECT_LT(cv::norm(predictor.predict(triple), by_hand(same, triple, 2.0), cv::NORM_INF), 1e-5);
-  ModelConfig other = c;
-  other.maxdisp = 48;
-  EXPECT_THROW(predictor.set_pair_network(TriStereoNet(other)), Error);
 }
 
 // A pair network given as a loader is loaded by the first stereo pair, once: triples never read
@@ -225,12 +222,13 @@ TEST(Predictor, APairNetworkLoaderRunsOnTheFirstPairOnly) {
   c.maxdisp = 32;
   torch::manual_seed(6);
   TriStereoNet net(c), pair_net(c);
-  Predictor predictor(net, Precision::kFp32, unrefined());
   int loads = 0;
-  predictor.set_pair_network_loader([&] {
-    ++loads;
-    return pair_net;
-  });
+  Predictor predictor(net, Precision::kFp32, unrefined(),
+                      {[&] {
+                         ++loads;
+                         return pair_net;
+                       },
+                       {}});
   EXPECT_TRUE(predictor.has_pair_network());
   const Sample triple = tiny_scene();
   const Sample pair = stereo_pair(triple);
@@ -242,8 +240,7 @@ TEST(Predictor, APairNetworkLoaderRunsOnTheFirstPairOnly) {
 
   ModelConfig other = c;
   other.maxdisp = 48;
-  Predictor wrong(net, Precision::kFp32, unrefined());
-  wrong.set_pair_network_loader([&] { return TriStereoNet(other); });
+  Predictor wrong(net, Precision::kFp32, unrefined(), {[&] { return TriStereoNet(other); }, {}});
   wrong.predict(triple);
   EXPECT_THROW(wrong.predict(pair), Error);
 }
@@ -260,12 +257,11 @@ TEST(Predictor, AnLShapedNetworkRunsTheLShapedRigsOnly) {
     (*from)->eval();
     (*to)->eval();
   }
-  Predictor predictor(net, Precision::kFp32, unrefined());
   int loads = 0;
-  predictor.set_l_shaped_network_loader([&] {
-    ++loads;
-    return l_net;
-  });
+  Predictor predictor(net, Precision::kFp32, unrefined(), {{}, [&] {
+                                                             ++loads;
+                                                             return l_net;
+                                                           }});
   EXPECT_TRUE(predictor.has_l_shaped_network());
   Sample triple = tiny_scene();
   Sample l_shaped = triple;

@@ -430,8 +430,13 @@ out_sg = infer_classical('sgbm', ('left', 'right'), '--pair', 'wide')
 check(np.array_equal(rs.disparity, tristereo.read_pfm(os.path.join(out_sg, 'disparity.pfm'))) and
       rs.confidence is None and rs.depth is not None,
       'Matcher sgbm on a pair: infer --method sgbm\'s disparity, no confidence, a depth')
-check(raises(ValueError, "'census': expected tri-sgm or sgbm", lambda: tristereo.Matcher('census')),
+check(raises(ValueError, "'census': expected sgbm or tri-sgm", lambda: tristereo.Matcher('census')),
       'Matcher: an unknown method names it and offers only what the Matcher takes')
+methods = tristereo.methods()
+check([m['name'] for m in methods] == ['net', 'sgbm', 'tri-sgm'] and
+      [m['name'] for m in methods if m['classical']] == ['sgbm', 'tri-sgm'] and
+      [m['has_confidence'] for m in methods] == [True, False, True],
+      'methods(): the registry, as infer --method takes it')
 check(raises(ValueError, 'tristereo.Predictor', lambda: tristereo.Matcher('net')),
       'Matcher: the network is the Predictor')
 # As strict as the command line: threads bounded as --threads is, the memory estimate and the
