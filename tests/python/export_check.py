@@ -5,7 +5,9 @@ Crops Tsukuba (L/M/R = col3/4/5) to a size that is not a multiple of 16 (the gra
 checked by onnx.checker inside the export, run by ONNX Runtime through onnxruntime-node) and as
 TorchScript (trinocular, pair and L-shaped mode, run by torch.jit.load), and requires max |diff| <= 1e-3 px
 for triples (pair mode: the tolerances below).
-Run by CTest: export_check.py TRISTEREO_BINARY SOURCE_DIR WORK_DIR.
+Run by CTest: export_check.py TRISTEREO_BINARY SOURCE_DIR WORK_DIR. With --onnx-every-mode (not
+in the suite: each ONNX conversion costs about 25 s) the pair and L-shaped graphs run through ONNX
+Runtime too.
 """
 import json
 import os
@@ -58,6 +60,7 @@ def node_path(source):
 
 def main():
     tristereo, source, work = sys.argv[1:4]
+    every_mode = '--onnx-every-mode' in sys.argv[4:]
     os.makedirs(work, exist_ok=True)
     tsukuba = os.path.join(source, '..', 'shared', 'data', 'middlebury2001', 'tsukuba')
     if not os.path.isdir(tsukuba):
@@ -110,7 +113,8 @@ def main():
         return out
 
     def onnx_runtime(model, mode):
-        names = ['left', 'right'] if mode == 'pair' else ['left', 'middle', 'right']
+        names = {'pair': ['left', 'right'], 'l-shaped': ['left', 'top', 'right']}.get(
+            mode, ['left', 'middle', 'right'])
         out = os.path.join(work, f'ort_{mode}.bin')
         shape = f'1x3x{HEIGHT}x{WIDTH}'
         info = run(['node', os.path.join(source, 'python', 'onnx_runtime_run.js'), model, out] +
@@ -134,10 +138,11 @@ def main():
     inferred = {}  # one `tristereo infer` per mode
     # ONNX's conversion is the same for both modes (a pair is the same graph fed R as M, at ratio
     # 1), and costs about 25 s a graph on 2 cores: ONNX for the triple, TorchScript for both.
-    for fmt, mode, runner in (('onnx', 'trinocular', onnx_runtime),
-                              ('torchscript', 'trinocular', torchscript),
-                              ('torchscript', 'pair', torchscript),
-                              ('torchscript', 'l-shaped', torchscript)):
+    checks = [('onnx', 'trinocular', onnx_runtime), ('torchscript', 'trinocular', torchscript),
+              ('torchscript', 'pair', torchscript), ('torchscript', 'l-shaped', torchscript)]
+    if every_mode:
+        checks += [('onnx', 'pair', onnx_runtime), ('onnx', 'l-shaped', onnx_runtime)]
+    for fmt, mode, runner in checks:
         if mode not in inferred:
             inferred[mode] = infer(mode)
         ours = inferred[mode]
