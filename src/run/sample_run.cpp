@@ -35,11 +35,10 @@ void check_sample_layout(const Sample& sample, const RigGeometry* rig,
 Prediction predict_sample(DisparityMethod& method, Sample sample, std::string dir,
                           const RigGeometry* rig, const RunOptions& options,
                           StreamRangeSeed* seed) {
-  const std::string rig_name = options.rig_name.empty() ? "the rig" : options.rig_name;
-  if (rig) rig->check_image(sample.left.cols, sample.left.rows, rig_name);
   check_sample_layout(sample, rig, options.rig_name);
   FramePrediction f =
-      predict_frame(method, sample, rig, rig_name, options.ratio, options.min_confidence, seed);
+      predict_frame(method, sample, rig, options.rig_name.empty() ? "the rig" : options.rig_name,
+                    options.ratio, options.min_confidence, seed);
   Prediction p;
   p.disparity = std::move(f.disparity);
   p.confidence = std::move(f.confidence);
