@@ -159,7 +159,8 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
   cmd.add_flag("--stdin", o.stdin_requests,
                "serve frames requested on standard input until it ends, one a line: LEFT "
                "[MIDDLE] RIGHT image paths (tab-separated where a path holds a space) or a JSON "
-               "object {\"left\", \"middle\", \"right\", \"id\"}; each answered, once its "
+               "object {\"left\", \"middle\" or \"top\" (an L-shaped rig), \"right\", \"id\"}; "
+               "each answered, once its "
                "files are written under --out/<id> (default: the frame's index), by a JSON line "
                "on standard output (\"files\", or \"error\" and the rest served); the log goes "
                "to standard error");

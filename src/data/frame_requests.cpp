@@ -37,11 +37,12 @@ FrameRequest from_json(const std::string& line, const std::string& where) {
     std::string* field = key == "left"     ? &r.left
                          : key == "middle" ? &r.middle
                          : key == "right"  ? &r.right
+                         : key == "top"    ? &r.top
                          : key == "id"     ? &r.id
                                            : nullptr;
     if (!field) {
       throw Error(
-          fmt::format("{}: unknown key \"{}\" (known: left, middle, right, id)", where, key));
+          fmt::format("{}: unknown key \"{}\" (known: left, middle, top, right, id)", where, key));
     }
     if (!value.is_string() || value.get<std::string>().empty()) {
       throw Error(fmt::format("{}: \"{}\" must be a non-empty string", where, key));
@@ -53,6 +54,10 @@ FrameRequest from_json(const std::string& line, const std::string& where) {
     }
   }
   if (r.left.empty() || r.right.empty()) throw Error(where + ": needs \"left\" and \"right\"");
+  if (!r.middle.empty() && !r.top.empty()) {
+    throw Error(where +
+                ": \"middle\" is an in-line rig's view, \"top\" an L-shaped rig's: give one");
+  }
   return r;
 }
 

@@ -4,7 +4,8 @@
 // of its views. A line is either
 //   LEFT [MIDDLE] RIGHT                 paths split on tabs where the line holds one, else on
 //                                       spaces (two paths: a stereo pair)
-//   {"left": …, "middle": …, "right": …, "id": …}   a JSON object; middle and id optional
+//   {"left": …, "middle": …, "right": …, "id": …}   a JSON object; middle and id optional, or
+//                                       "top" in middle's place: an L-shaped rig's Top view
 // Blank lines and lines starting with '#' are skipped. A line is UTF-8 text without NUL bytes, of
 // at most kMaxRequestBytes.
 
@@ -20,6 +21,7 @@ namespace tristereo {
 struct FrameRequest {
   std::string id;  // the folder its outputs go to under --out: the JSON id, else the frame index
   std::string left, middle, right;  // middle empty: a stereo pair
+  std::string top;                  // an L-shaped rig's Top view (JSON only; middle then empty)
 };
 
 inline constexpr size_t kMaxRequestBytes = 64 * 1024;
@@ -30,7 +32,8 @@ std::optional<std::string> read_request_line(std::istream& in, size_t limit, boo
 
 // Line `number` (from 1) of `source`, the `index`th frame (from 0) of the stream; nullopt for a
 // line to skip. Throws Error naming source:number and what was expected: a count of paths other
-// than 2 or 3, malformed JSON, an unknown or non-string key, an id that is not one folder name.
+// than 2 or 3, malformed JSON, an unknown or non-string key, "middle" and "top" both, an id that
+// is not one folder name.
 std::optional<FrameRequest> parse_frame_request(const std::string& line, const std::string& source,
                                                 int64_t number, int64_t index);
 

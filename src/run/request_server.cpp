@@ -30,7 +30,8 @@ FrameSource request_source(std::istream& in, const std::string& name) {
         const std::optional<FrameRequest> r = parse_frame_request(*text, name, *line, *index);
         if (!r) continue;
         f.sample.id = r->id;
-        f.sample = read_views(r->id, r->left, r->middle, r->right);
+        f.sample = r->top.empty() ? read_views(r->id, r->left, r->middle, r->right)
+                                  : read_l_shaped_views(r->id, r->left, r->top, r->right);
         ids->claim(r->id, fmt::format("{}:{}", name, *line), *line);
       } catch (const std::exception& e) {
         f.error = e.what();

@@ -25,8 +25,8 @@ void check_sample_layout(const Sample& sample, const RigGeometry* rig,
   }
   if (rig->layout == RigLayout::kLShaped) {
     throw Error("infer: the rig " + rig_name + " is L-shaped, but " + sample.id +
-                " has no Top view (give it with --top, a --frames folder with top/, or a "
-                "--list whose root's rig.json is L-shaped)");
+                " has no Top view (give it with --top, a --frames folder with top/, a --list "
+                "whose root's rig.json is L-shaped, or a --stdin request's \"top\")");
   }
   throw Error("infer: the rig " + rig_name + " is in line, but " + sample.id +
               " is an L-shaped rig's (a Top view)");

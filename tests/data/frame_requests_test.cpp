@@ -41,6 +41,23 @@ TEST(FrameRequests, AJsonObjectNamesItsViewsAndItsId) {
   EXPECT_EQ(r->right, "r 1.png");
 }
 
+TEST(FrameRequests, AJsonObjectMayNameAnLShapedRigsTopView) {
+  const std::optional<FrameRequest> r =
+      parse_frame_request(R"({"left": "l.png", "top": "t.png", "right": "r.png"})", "stdin", 3, 2);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->top, "t.png");
+  EXPECT_TRUE(r->middle.empty());
+  std::string m;
+  try {
+    parse_frame_request(R"({"left": "l", "middle": "m", "top": "t", "right": "r"})", "stdin", 4, 3);
+  } catch (const Error& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("stdin:4: \"middle\" is an in-line rig's view, \"top\" an L-shaped rig's"),
+            std::string::npos)
+      << m;
+}
+
 TEST(FrameRequests, BlankAndCommentLinesAreSkipped) {
   EXPECT_FALSE(parse_frame_request("", "stdin", 1, 0));
   EXPECT_FALSE(parse_frame_request(" \t\r", "stdin", 1, 0));

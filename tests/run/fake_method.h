@@ -2,7 +2,7 @@
 
 // A method whose answer is known: disparity = `base` + x / 10 px, confidence = x / width (none
 // where it stands for SGBM); it records the ratio and search limit each call carried, and throws
-// on a sample named "bad".
+// on a sample named "bad"; it counts the L-shaped samples it saw.
 
 #include <mutex>
 #include <vector>
@@ -25,6 +25,7 @@ class FakeMethod : public DisparityMethod {
       const std::lock_guard<std::mutex> lock(mutex_);
       ratios.push_back(sample.rig_ratio);
       limits.push_back(sample.search_limit);
+      if (sample.l_shaped()) ++l_shaped;
     }
     cv::Mat d(sample.left.size(), CV_32F), c(sample.left.size(), CV_32F);
     for (int x = 0; x < d.cols; ++x) {
@@ -37,6 +38,7 @@ class FakeMethod : public DisparityMethod {
 
   std::vector<double> ratios;
   std::vector<int> limits;
+  int l_shaped = 0;  // samples with a Top view
 
  private:
   float base_;

@@ -44,6 +44,25 @@ TEST(RequestServer, EachRequestIsAnsweredInItsOrderAndTheFailuresAreCounted) {
   EXPECT_NE(r[1]["error"].get<std::string>().find("missing.png"), std::string::npos);
   EXPECT_EQ(r[2]["id"], "pair");
   EXPECT_TRUE(r[2].contains("files"));
+  EXPECT_EQ(method.l_shaped, 0);
+}
+
+// A request naming "top" is an L-shaped rig's frame: the method sees its Top view.
+TEST(RequestServer, ARequestWithATopViewRunsAsAnLShapedRig) {
+  const testing::TempDir dir;
+  const cv::Mat grey(8, 40, CV_32FC3, cv::Scalar(0.5, 0.5, 0.5));
+  for (const std::string v : {"l.png", "t.png", "r.png"}) write_png(dir.file(v), grey);
+  std::istringstream in("{\"left\": \"" + dir.file("l.png") + "\", \"top\": \"" +
+                        dir.file("t.png") + "\", \"right\": \"" + dir.file("r.png") + "\"}\n");
+  std::ostringstream out;
+  testing::FakeMethod method;
+  RunOptions run;
+  run.out = dir.file("out");
+  serve_requests(method, in, out, nullptr, nullptr, run);
+  EXPECT_EQ(method.l_shaped, 1);
+  const std::vector<nlohmann::json> r = replies_of(out.str());
+  ASSERT_EQ(r.size(), 1u) << out.str();
+  EXPECT_TRUE(r[0].contains("files")) << out.str();
 }
 
 }  // namespace
