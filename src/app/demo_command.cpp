@@ -34,7 +34,7 @@ void run_demo(const DemoOptions& o) {
   const RunOptions run = run_options(io);
   const std::string synth_dir = data_root() + "/data/demo/synthetic";
   const RigGeometry synth_rig = read_rig(synth_dir + "/rig.json");
-  const std::unique_ptr<DisparityMethod> method = make_method(io, &synth_rig);
+  const std::unique_ptr<DisparityMethod> method = make_method(io);
   spdlog::info("method {} (cost {}, maxdisp {}; learned cost {})", method->label(),
                tri_sgm_cost_name(io.tri_sgm.cost), method->maxdisp(), bundled_cost_network_path());
   auto run_sample = [&](const Sample& s, const std::string& name, const RigGeometry* rig,

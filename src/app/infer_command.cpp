@@ -39,7 +39,7 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
   ros_bridge::run_bag(bag, run_options(o), std::move(rig), rectifier,
                       [&](const RigGeometry* bag_rig) {
                         check_ratio(o, bag_rig);
-                        return make_method(o, bag_rig);
+                        return make_method(o);
                       });
 #else
   throw Error(
@@ -71,7 +71,7 @@ void run_infer(const InferOptions& o) {
   stream_shard(o);                                     // a bad --shard named before any work
   if (!o.bag.empty()) return run_bag(o, std::move(rig), rectifier.get());
   check_ratio(o, rig.get());
-  const std::unique_ptr<DisparityMethod> method = make_method(o, rig.get());
+  const std::unique_ptr<DisparityMethod> method = make_method(o);
   check_method_options(o);
   const bool hint_file =
       !method_info(o.method).classical && hint_source(o.hints) == HintSource::kSample;

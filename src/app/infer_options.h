@@ -50,12 +50,17 @@ struct InferOptions {
   VetoModelNames veto_models;         // none | bundled | a file, for triples and for pairs
 };
 
-// The runs' options: `o.run` with the rig's name (--rig or --calib) and --ratio's ratio.
+// The file the rig comes from: --rig's or --calib's ("" where neither is given).
+inline const std::string& rig_file(const InferOptions& o) {
+  return o.rig_path.empty() ? o.calib_path : o.rig_path;
+}
+
+// The runs' options: `o.run` with the rig's file (rig_file) and --ratio's ratio.
 RunOptions run_options(const InferOptions& o);
 
 // The network a run uses (--weights or the bundled ones), or the classical matcher --method
 // names over [0, --maxdisp); in the classical front end the network hands the command line over.
-std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeometry* rig);
+std::unique_ptr<DisparityMethod> make_method(const InferOptions& o);
 
 // With the network's metrics (LibTorch): the sample's EPE, D1, px-1, MRE and px-re-1 against
 // `gt` printed, an Error where no pixel can be scored; the front end hands over.

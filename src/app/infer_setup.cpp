@@ -30,7 +30,7 @@ namespace tristereo::app {
 
 RunOptions run_options(const InferOptions& o) {
   RunOptions run = o.run;
-  run.rig_name = o.rig_path.empty() ? o.calib_path : o.rig_path;
+  run.rig_name = rig_file(o);
   run.ratio = o.network.rig_ratio();
   return run;
 }
@@ -93,7 +93,7 @@ std::string needs_full_tool(const InferOptions& o) {
 }
 #endif
 
-std::unique_ptr<DisparityMethod> make_method(const InferOptions& o, const RigGeometry* rig) {
+std::unique_ptr<DisparityMethod> make_method(const InferOptions& o) {
   if (o.run.seed_range && !method_info(o.method).classical) {
     throw Error("--seed-range is for the classical methods (sgbm, tri-sgm), not net");
   }
@@ -179,8 +179,7 @@ void check_layout(const InferOptions& o, const RigGeometry* rig) {
     throw Error("infer: --top is an L-shaped rig's view, --middle an in-line rig's: give one");
   }
   if (rig && !l_shaped_rig) {
-    throw Error("infer: --top needs an L-shaped rig, but " +
-                (o.rig_path.empty() ? o.calib_path : o.rig_path) +
+    throw Error("infer: --top needs an L-shaped rig, but " + rig_file(o) +
                 " is in line (give \"layout\": \"l-shaped\" and \"baseline_lt\")");
   }
   if (o.left.empty() || o.right.empty() || !o.list.empty() || !o.frames.empty() ||
@@ -190,7 +189,7 @@ void check_layout(const InferOptions& o, const RigGeometry* rig) {
 }
 
 void check_ratio(const InferOptions& o, const RigGeometry* rig) {
-  const std::string& geometry = o.rig_path.empty() ? o.calib_path : o.rig_path;
+  const std::string& geometry = rig_file(o);
   if (rig) {
     o.network.check_ratio_matches(rig->ratio(),
                                   geometry.empty() ? "the bag's camera_info" : geometry);
