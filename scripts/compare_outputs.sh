@@ -31,6 +31,7 @@ cases=(
   "tsukuba|--left $tsukuba/scene1.row3.col3.png --middle $tsukuba/scene1.row3.col4.png --right $tsukuba/scene1.row3.col5.png"
   "kitti_pair|--left $kitti/image_2/000000_10.png --right $kitti/image_3/000000_10.png"
   "art_tri_sgm|--left $art/view1.png --middle $art/view3.png --right $art/view5.png --method tri-sgm --fill --maxdisp 128"
+  "art_tri_sgm_settings|--left $art/view1.png --middle $art/view3.png --right $art/view5.png --method tri-sgm --views wide --no-fill --tri-sgm-p1 20 --pair-census-weight 0.5 --gradient-weight 1 --tri-sgm-median 5 --tri-sgm-median-sigma 0 --maxdisp 64"
   "art_sgbm|--left $art/view1.png --middle $art/view3.png --right $art/view5.png --method sgbm --maxdisp 128"
   "synthetic_net|--left $syn/left.png --middle $syn/middle.png --right $syn/right.png --rig $syn/rig.json --method net"
   "tsukuba_pair_net|--left $tsukuba/scene1.row3.col3.png --right $tsukuba/scene1.row3.col5.png --method net"

@@ -11,6 +11,7 @@ tristereo_library(tristereo_core
     core/threads.cpp
     core/rig.cpp
     core/interruption.cpp
+    core/number_text.cpp
   DEPS fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 
 tristereo_library(tristereo_model
@@ -136,6 +137,7 @@ tristereo_library(tristereo_methods
     infer/bundled_data.cpp
     infer/memory_estimate.cpp
     infer/method_registry.cpp
+    infer/method_options.cpp
     infer/disparity_method.cpp
     infer/sample_matcher.cpp
   DEPS tristereo_data tristereo_classical tristereo_core)

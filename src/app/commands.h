@@ -9,6 +9,7 @@
 #include "classical/tri_sgm.h"
 #include "classical/weighted_median.h"
 #include "infer/bundled_data.h"
+#include "infer/disparity_method.h"
 #include "infer/guide_hints.h"
 #include "infer/matcher_agreement.h"
 #include "infer/method_registry.h"
@@ -104,10 +105,10 @@ HintSource hint_source(const std::string& hints);
 PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints,
                                      const VetoModelNames& veto_models);
 
-// tri-sgm's tunable settings: --tri-sgm-p1, --tri-sgm-p2, --intensity-weight, --intensity-cap,
-// --gradient-weight, --gradient-cap
-// (defaults those of TriSgmOptions; checked by TriSgmOptions::validate where the matcher is made).
-void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& options);
+// The classical methods' settings of infer/method_options.h's table, each --name-with-dashes
+// (a switch: --no-name too), with the table's checks, into `m` (its values the defaults shown);
+// `per_run`: views, fill and the SGBM pair too (eval chooses those itself).
+void add_method_options(CLI::App& cmd, MethodSettings& m, bool per_run);
 // --seed-range: a stream's classical searches after its first frame over the range the previous
 // frame needed (StreamRangeSeed).
 CLI::Option* add_seed_range_flag(CLI::App& cmd, bool& seed_range);

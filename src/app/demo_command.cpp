@@ -36,7 +36,8 @@ void run_demo(const DemoOptions& o) {
   const RigGeometry synth_rig = read_rig(synth_dir + "/rig.json");
   const std::unique_ptr<DisparityMethod> method = make_method(io);
   spdlog::info("method {} (cost {}, maxdisp {}; learned cost {})", method->label(),
-               tri_sgm_cost_name(io.tri_sgm.cost), method->maxdisp(), bundled_cost_network_path());
+               tri_sgm_cost_name(io.method.tri_sgm.cost), method->maxdisp(),
+               bundled_cost_network_path());
   auto run_sample = [&](const Sample& s, const std::string& name, const RigGeometry* rig,
                         const DisparityMap& gt) {
     const std::string dir = (fs::path(o.out) / name).string();

@@ -28,6 +28,7 @@
 #include "infer/color_map.h"
 #include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
+#include "infer/method_options.h"
 #include "infer/network_method.h"
 #include "infer/predictor.h"
 #include "metrics/disparity_metrics.h"
@@ -58,8 +59,9 @@ struct EvalOptions {
   double hint_density = 0.05;
   VetoModelNames veto_models;  // none | bundled | a file, for triples and for pairs
   double matcher_range = 0;    // the classical matchers' range; 0: from the ground truth
-  // Its tunable settings; views, ratio, range and fill set per sample.
-  TriSgmOptions tri_sgm = front_end_tri_sgm_options();
+  // The classical methods' settings (infer/method_options.h); the method, views, pair, range and
+  // fill set per variant and sample.
+  MethodSettings matcher = front_end_method_settings();
   std::string middlebury_views;    // --middlebury-views L,M,R: another rig's triple of a set
   std::string shard;               // --shard K/N: the K-th of N parts of the samples
   std::vector<std::string> merge;  // --merge DIR...: the shards' --out folders, combined
@@ -92,9 +94,8 @@ nlohmann::ordered_json metrics_json(const DisparityMetrics& m) {
 // what the third view adds, measured); `maxdisp` becomes the network's when one is evaluated.
 std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o, bool binocular,
                                                            double& maxdisp) {
-  MethodSettings base;
+  MethodSettings base = o.matcher;
   base.range = o.matcher_range;
-  base.tri_sgm = o.tri_sgm;
   base.tri_sgm.fill = o.min_confidence <= 0;  // unfilled: the confident pixels are scored
   auto network = [&o] {
     const Precision precision = parse_precision(o.precision);
@@ -470,7 +471,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                   "instead of a range from each image's ground truth: the network's range, for a "
                   "comparison at the same range")
       ->check(between(0.0, 1024.0));
-  add_tri_sgm_options(*cmd, o->tri_sgm);
+  add_method_options(*cmd, o->matcher, /*per_run=*/false);
   cmd->callback([o, &run] {
     run = [o] {
       apply_middlebury_views(*o);

@@ -74,7 +74,7 @@ void run_infer(const InferOptions& o) {
   const std::unique_ptr<DisparityMethod> method = make_method(o);
   check_method_options(o);
   const bool hint_file =
-      !method_info(o.method).classical && hint_source(o.hints) == HintSource::kSample;
+      !method_info(o.method.method).classical && hint_source(o.hints) == HintSource::kSample;
   const int streams = static_cast<int>(!o.list.empty()) + static_cast<int>(!o.frames.empty()) +
                       static_cast<int>(!o.video.empty()) + static_cast<int>(o.stdin_requests);
   if (streams > 1) throw Error("infer: give one of --list, --frames, --video and --stdin");
@@ -189,23 +189,12 @@ void add_infer_rig(CLI::App& cmd, InferOptions& o) {
 
 // Which method, and the classical ones' settings.
 void add_infer_method(CLI::App& cmd, InferOptions& o) {
-  add_method_option(cmd, o.method,
+  add_method_option(cmd, o.method.method,
                     "tri-sgm (multi-baseline semi-global matching of all three views on a learned "
                     "cost, writes confidence.pfm; the default, which won under cross-validation), "
                     "net (TriStereoNet checked by tri-sgm) or sgbm (OpenCV StereoSGBM on one "
                     "pair); the classical ones search [0, --maxdisp) on the wide scale");
-  cmd.add_option("--views", o.views,
-                 "with --method tri-sgm: both (trinocular), wide (L-R) or narrow (L-M) pair")
-      ->capture_default_str();
-  cmd.add_flag("--fill,!--no-fill", o.fill,
-               "with --method tri-sgm: fill holes along rows by the background, the farther of "
-               "their two neighbours (the default; --no-fill: 0 = unknown; confidence.pfm is 0 "
-               "at the filled pixels either way)");
-  cmd.add_option("--pair", o.sgbm_pair,
-                 "with --method sgbm: narrow (L-M, times the ratio) or wide (L-R); a stereo "
-                 "pair always uses its one pair")
-      ->capture_default_str();
-  add_tri_sgm_options(cmd, o.tri_sgm);
+  add_method_options(cmd, o.method, /*per_run=*/true);
   add_seed_range_flag(cmd, o.run.seed_range);
 }
 

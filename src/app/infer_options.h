@@ -15,6 +15,7 @@
 #include "data/disparity_io.h"
 #include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
+#include "infer/method_options.h"
 #include "infer/predictor_settings.h"
 #include "run/run_options.h"
 #include "run/sample_run.h"
@@ -23,10 +24,9 @@ namespace tristereo::app {
 
 struct InferOptions {
   NetworkOptions network;
-  MethodKind method = kDefaultMethod;
-  std::string sgbm_pair = "narrow", views = "both";
-  bool fill = true;  // tri-sgm's holes filled: a dense map, as the network's
-  TriSgmOptions tri_sgm = front_end_tri_sgm_options();  // --method tri-sgm's tunable settings
+  // --method and the classical methods' settings (infer/method_options.h); the range and the
+  // memory budget are set from --maxdisp and --max-memory by make_method.
+  MethodSettings method = front_end_method_settings();
   std::string left, middle, right;
   std::string top;                     // an L-shaped rig's Top view, in Middle's place
   std::vector<std::string> rig_views;  // --view: a rig of K views' images, in the rig's order

@@ -84,7 +84,7 @@ void report_metrics(const cv::Mat&, const DisparityMap&, double, const std::stri
 // The classical front end has neither the network nor the metrics (LibTorch), nor ROS nor video
 // decoding: run_infer hands the command line to the full tool before any work.
 std::string needs_full_tool(const InferOptions& o) {
-  if (!method_info(o.method).classical) return "--method net";
+  if (!method_info(o.method.method).classical) return "--method net";
   if (!o.gt.empty()) return "--gt (the metrics)";
   if (!o.bag.empty()) return "--bag";
   // OpenCV's video decoding loads ffmpeg and GStreamer: a tenth of a second of every start-up.
@@ -94,19 +94,14 @@ std::string needs_full_tool(const InferOptions& o) {
 #endif
 
 std::unique_ptr<DisparityMethod> make_method(const InferOptions& o) {
-  if (o.run.seed_range && !method_info(o.method).classical) {
+  if (o.run.seed_range && !method_info(o.method.method).classical) {
     throw Error("--seed-range is for the classical methods (sgbm, tri-sgm), not net");
   }
-  MethodSettings m;
-  m.method = o.method;
+  MethodSettings m = o.method;
   // The classical methods' range: --maxdisp, else the one default (the bundled weights' own).
   m.range = o.network.given(o.network.maxdisp_option)
                 ? static_cast<double>(o.network.config.maxdisp)
                 : kDefaultMaxdisp;
-  m.sgbm_pair = parse_sgbm_pair(o.sgbm_pair);
-  m.tri_sgm = o.tri_sgm;
-  m.tri_sgm.views = parse_tri_sgm_views(o.views);
-  m.tri_sgm.fill = o.fill;
   m.max_memory_mb = o.predictor.max_memory_mb;
   return make_disparity_method(m, [&] { return make_network_method(o); });
 }
@@ -197,10 +192,10 @@ void check_ratio(const InferOptions& o, const RigGeometry* rig) {
 }
 
 void check_method_options(const InferOptions& o) {
-  if (!method_info(o.method).classical) return;
+  if (!method_info(o.method.method).classical) return;
   if (o.hints_given && o.hints != "none") {
     throw Error("infer: --hints guides the network; --method " +
-                std::string(method_name(o.method)) + " takes none");
+                std::string(method_name(o.method.method)) + " takes none");
   }
   if (!o.network.weights.empty() || !o.network.pair_weights.empty()) {
     throw Error(

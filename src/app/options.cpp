@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/variant.h"
 #include "infer/cost_network_file.h"
+#include "infer/method_options.h"
 #include "infer/predictor_settings.h"
 
 namespace tristereo::app {
@@ -232,98 +233,35 @@ CLI::Option* add_method_option(CLI::App& cmd, MethodKind& method, const std::str
       ->check(CLI::IsMember(method_names()));
 }
 
-void add_tri_sgm_options(CLI::App& cmd, TriSgmOptions& o) {
-  const std::string group = "tri-sgm";
-  cmd.add_option_function<std::string>(
-         "--cost", [&o](const std::string& name) { o.cost = parse_tri_sgm_cost(name); },
-         "tri-sgm: each pair's matching cost: learned (the similarity of a small network's "
-         "features of both views, trained on patches of the Middlebury multi-view sets, beside "
-         "the census distance: it won under cross-validation, docs/tri_sgm.md) or census (9x7 "
-         "census distances alone)")
-      ->default_str(tri_sgm_cost_name(o.cost))
-      ->check(CLI::IsMember({"census", "learned"}))
-      ->group(group);
-  cmd.add_option_function<std::string>(
-         "--cost-model",
-         [&o](const std::string& name) { o.cost_network = named_cost_network(name); },
-         "tri-sgm: the learned cost's network: bundled (data/weights/cost_network.json) or a "
-         "file of scripts/train_matching_cost.py")
-      ->default_str("bundled")
-      ->group(group);
-  cmd.add_option("--learned-scale", o.learned_scale,
-                 "tri-sgm, where both pairs of a triple are matched: the learned pair cost is this "
-                 "times (1 - similarity), at most 63 (the census distances' scale)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.001, 1000.0))
-      ->group(group);
-  cmd.add_option(
-         "--census-weight", o.census_weight,
-         "tri-sgm, where both pairs of a triple are matched: the census distance times this "
-         "is added to the learned cost (0: the learned cost alone)")
-      ->capture_default_str()
-      ->check(between(0.0, 16.0))
-      ->group(group);
-  cmd.add_option("--pair-learned-scale", o.pair_learned_scale,
-                 "tri-sgm: --learned-scale where one pair is matched (a stereo pair, --views wide "
-                 "or narrow)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.001, 1000.0))
-      ->group(group);
-  cmd.add_option("--pair-census-weight", o.pair_census_weight,
-                 "tri-sgm: --census-weight where one pair is matched")
-      ->capture_default_str()
-      ->check(between(0.0, 16.0))
-      ->group(group);
-  cmd.add_option("--tri-sgm-p1", o.p1, "tri-sgm: penalty of a 1 px disparity step")
-      ->capture_default_str()
-      ->check(between(0, 2000))
-      ->group(group);
-  cmd.add_option("--tri-sgm-p2", o.p2, "tri-sgm: penalty of a larger step (less across edges)")
-      ->capture_default_str()
-      ->check(between(0, 2000))
-      ->group(group);
-  cmd.add_option("--intensity-weight", o.intensity_weight,
-                 "tri-sgm: weight of the intensity (Birchfield-Tomasi) term beside census; 0: "
-                 "census alone (robust to exposure differences between the cameras)")
-      ->capture_default_str()
-      ->check(between(0.0, 16.0))
-      ->group(group);
-  cmd.add_option("--intensity-cap", o.intensity_cap,
-                 "tri-sgm: grey levels at which the intensity term is truncated")
-      ->capture_default_str()
-      ->check(between(1, 255))
-      ->group(group);
-  cmd.add_option("--gradient-weight", o.gradient_weight,
-                 "tri-sgm: weight of the same term on the horizontal gradient (Sobel, clipped to "
-                 "+-63); 0: off")
-      ->capture_default_str()
-      ->check(between(0.0, 16.0))
-      ->group(group);
-  cmd.add_option("--gradient-cap", o.gradient_cap,
-                 "tri-sgm: gradient levels at which the gradient term is truncated")
-      ->capture_default_str()
-      ->check(between(1, 255))
-      ->group(group);
-  cmd.add_option("--tri-sgm-median", o.median,
-                 "tri-sgm: side of the median filter of the disparities (before the speckle "
-                 "filter): odd, 3..15 weighted, 3 or 5 plain (--tri-sgm-median-sigma 0); 0: off")
-      ->capture_default_str()
-      ->check(CLI::IsMember({0, 3, 5, 7, 9, 11, 13, 15}))
-      ->group(group);
-  cmd.add_option("--tri-sgm-median-sigma", o.median_sigma,
-                 "tri-sgm: grey difference at which a neighbour's weight in that median falls to "
-                 "e^-1/2 (the median moves depth edges to the Left image's edges); 0: a plain "
-                 "median")
-      ->capture_default_str()
-      ->check(between(0.0, WeightedMedianOptions::kMaxSigma))
-      ->group(group);
-  cmd.add_option("--tri-sgm-median-span", o.median_span,
-                 "tri-sgm: the weighted median only where a window's disparities span more than "
-                 "this (px: depth edges, outliers), the plain 3x3 median elsewhere; 0: weighted "
-                 "everywhere")
-      ->capture_default_str()
-      ->check(between(0.0, 1024.0))
-      ->group(group);
+void add_method_options(CLI::App& cmd, MethodSettings& m, bool per_run) {
+  for (const MethodOption& row : method_options()) {
+    if (row.per_run && !per_run) continue;
+    const std::string flag = command_line_flag(row);
+    // The table's check and text; CLI11 reports a ValidationError as it does its own.
+    auto set = [&m, &row, flag](const std::string& text) {
+      try {
+        row.set(m, text, flag);
+      } catch (const Error& e) {
+        throw CLI::ValidationError(e.what());
+      }
+    };
+    CLI::Option* option = nullptr;
+    if (row.type == OptionType::kSwitch) {
+      option = cmd.add_flag_function(
+          flag + ",!--no-" + flag.substr(2), [set](int64_t n) { set(switch_text(n > 0)); },
+          row.help);
+      option->disable_flag_override();  // --fill=maybe: an error, not a conversion's exception
+    } else {
+      static const std::map<OptionType, const char*> kTypeNames = {{OptionType::kInteger, "INT"},
+                                                                   {OptionType::kReal, "FLOAT"},
+                                                                   {OptionType::kName, "NAME"},
+                                                                   {OptionType::kFile, "FILE"}};
+      option = cmd.add_option_function<std::string>(flag, set, row.help + " (" + row.takes + ")")
+                   ->type_name(kTypeNames.at(row.type))
+                   ->default_str(row.text(m));
+    }
+    if (!row.per_run) option->group("tri-sgm");
+  }
 }
 
 }  // namespace tristereo::app

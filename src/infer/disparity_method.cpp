@@ -82,7 +82,7 @@ class SgbmMethod : public DisparityMethod {
     if (narrow && s.l_shaped()) {
       throw Error(s.id +
                   ": SGBM matches along rows: an L-shaped rig's pair for it is the wide "
-                  "one (--pair wide), or run tri-sgm on all three views");
+                  "one (--sgbm-pair wide), or run tri-sgm on all three views");
     }
     const int full = classical_range(s, settings_.range);
     check_classical("sgbm", full, settings_.peak_bytes(s.left.size().area(), full), s,
@@ -146,6 +146,12 @@ void MethodSettings::validate() const {
   if (method == MethodKind::kTriSgm) tri_sgm.validate();
 }
 
+MethodSettings MethodSettings::loaded() const {
+  MethodSettings m = *this;
+  if (m.method == MethodKind::kTriSgm) m.tri_sgm = with_cost_network(m.tri_sgm, cost_model);
+  return m;
+}
+
 double MethodSettings::peak_bytes(double pixels, int full, RigLayout layout,
                                   const std::vector<double>& shares, double ratio) const {
   if (method == MethodKind::kSgbm) return sgbm_peak_bytes(pixels, full);
@@ -189,8 +195,7 @@ void StreamRangeSeed::limit(Sample& sample) const {
 std::unique_ptr<DisparityMethod> make_disparity_method(
     const MethodSettings& settings,
     const std::function<std::unique_ptr<DisparityMethod>()>& network) {
-  MethodSettings m = settings;
-  if (m.method == MethodKind::kTriSgm) m.tri_sgm = with_cost_network(m.tri_sgm);
+  const MethodSettings m = settings.loaded();
   m.validate();
   switch (m.method) {
     case MethodKind::kNet:

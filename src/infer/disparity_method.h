@@ -38,10 +38,15 @@ struct MethodSettings {
   double range = 0;
   SgbmPair sgbm_pair = SgbmPair::kNarrow;
   TriSgmOptions tri_sgm;  // views, fill and penalties; its ratio, maxdisp and threads set from here
+  // The learned cost's network where tri_sgm holds none: "bundled" or a file (read by loaded()).
+  std::string cost_model = "bundled";
   double max_memory_mb = 0;  // classical methods' budget (memory_budget_bytes); the network's is
                              // its PredictorSettings'
 
   void validate() const;  // throws Error naming the bad field
+  // These settings with tri-sgm's learned cost's network read from cost_model where it needs one
+  // and holds none.
+  MethodSettings loaded() const;
   // A classical method's estimated peak (infer/memory_estimate.h) on `pixels` at a wide-scale
   // `range`: tri-sgm's with its learned cost's features where it has one, an L-shaped rig's with
   // its vertical pair's costs (at the rig's `ratio`), a rig of K views' with every view's (their

@@ -29,6 +29,7 @@
 #include "infer/cost_network_file.h"
 #include "infer/disparity_method.h"
 #include "infer/memory_estimate.h"
+#include "infer/method_options.h"
 #include "infer/network_loading.h"
 #include "infer/network_method.h"
 #include "infer/outputs.h"
@@ -409,13 +410,24 @@ class PythonPredictor {
   std::unique_ptr<Predictor> predictor_, with_hints_;
 };
 
+// A keyword's value as the text a setting of infer/method_options.h reads: a bool, a number or a
+// str; a TypeError naming the keyword otherwise.
+std::string option_text(const py::handle& value, const std::string& name) {
+  if (py::isinstance<py::bool_>(value)) return switch_text(value.cast<bool>());
+  if (py::isinstance<py::int_>(value)) return std::to_string(value.cast<int64_t>());
+  if (py::isinstance<py::float_>(value)) return fmt::format("{}", value.cast<double>());
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  throw py::type_error(name + ": expected a bool, a number or a str, not " +
+                       py::str(value.get_type().attr("__name__")).cast<std::string>());
+}
+
 // A classical matcher as `tristereo infer --method` runs it: one MethodSettings through the one
 // seam (make_disparity_method). Calls may run from several threads at once.
 class PythonMatcher {
  public:
-  PythonMatcher(const std::string& method, int maxdisp, double ratio, const std::string& views,
-                bool fill, const std::string& pair, int threads, double max_memory_mb,
-                const std::string& cost, const std::string& cost_model)
+  // `options`: the settings of infer/method_options.h's table, by their names.
+  PythonMatcher(const std::string& method, int maxdisp, double ratio, int threads,
+                double max_memory_mb, const py::kwargs& options)
       : ratio_(ratio) {
     const std::vector<std::string> names = method_names();
     const bool known = std::find(names.begin(), names.end(), method) != names.end();
@@ -429,16 +441,21 @@ class PythonMatcher {
     if (!classical_rig_ratio_in_range(ratio)) {
       throw py::value_error(fmt::format("Matcher: ratio must be in [1/16, 16], got {}", ratio));
     }
+    settings_ = front_end_method_settings();
     settings_.method = parse_method(method);
     settings_.range = maxdisp;
-    settings_.tri_sgm.views = parse_tri_sgm_views(views);
-    settings_.tri_sgm.fill = fill;
-    settings_.tri_sgm.cost = parse_tri_sgm_cost(cost);
-    if (settings_.method == MethodKind::kTriSgm) {
-      settings_.tri_sgm = with_cost_network(settings_.tri_sgm, cost_model);
-    }
-    settings_.sgbm_pair = parse_sgbm_pair(pair);
     settings_.max_memory_mb = max_memory_mb;
+    for (const auto& [key, value] : options) {
+      const std::string name = key.cast<std::string>();
+      const MethodOption* option = nullptr;
+      try {
+        option = &method_option(name, "Matcher: keyword " + name);
+      } catch (const Error& e) {
+        throw py::type_error(e.what());
+      }
+      option->set(settings_, option_text(value, name), name);
+    }
+    settings_ = settings_.loaded();
     settings_.validate();
     at::set_num_threads(threads);
     set_tool_threads(threads);
@@ -704,29 +721,34 @@ void bind_predictor(py::module_& m) {
       .def_property_readonly("variant", &PythonPredictor::variant);
 }
 
+// The Matcher's arguments for help(): its own, then every setting of the table, as infer's
+// --help gives them.
+const std::string& matcher_arguments() {
+  static const std::string text = [] {
+    std::string t =
+        "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded up "
+        "to 16); ratio: b_LR / b_LM where a call gives no rig; max_memory_mb: refuse a call "
+        "whose estimated peak exceeds it (0: what the machine has free); and by keyword, as "
+        "tristereo infer's options of the same names (tristereo.matcher_options()):";
+    const MethodSettings defaults = front_end_method_settings();
+    for (const MethodOption& o : method_options()) {
+      t += fmt::format("\n  {} ({}; default {}): {}", o.name, o.takes, o.text(defaults), o.help);
+    }
+    return t;
+  }();
+  return text;
+}
+
 // Matcher: the classical matchers, as tristereo infer --method runs them.
 void bind_matcher(py::module_& m) {
   py::class_<PythonMatcher>(m, "Matcher",
                             "a classical matcher, as tristereo infer --method runs it: tri-sgm "
                             "(multi-baseline semi-global matching of all three views, with a "
                             "confidence) or sgbm (OpenCV's StereoSGBM on one pair)")
-      .def(py::init<const std::string&, int, double, const std::string&, bool, const std::string&,
-                    int, double, const std::string&, const std::string&>(),
+      .def(py::init<const std::string&, int, double, int, double, const py::kwargs&>(),
            py::arg("method") = std::string(method_name(kDefaultMethod)),
-           py::arg("maxdisp") = kDefaultMaxdisp, py::arg("ratio") = 2.0, py::arg("views") = "both",
-           py::arg("fill") = true, py::arg("pair") = "narrow", py::arg("threads") = 2,
-           py::arg("max_memory_mb") = 0.0, py::arg("cost") = kDefaultTriSgmCost,
-           py::arg("cost_model") = "bundled",
-           "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded "
-           "up to 16); ratio: b_LR / b_LM where a call gives no rig; views (tri-sgm): both, wide "
-           "or narrow; fill (tri-sgm): fill holes along rows by the background (the default, as "
-           "infer's; "
-           "False: 0 = unknown); "
-           "pair (sgbm): "
-           "narrow or wide; max_memory_mb: refuse a call whose estimated peak exceeds it (0: what "
-           "the machine has free); cost (tri-sgm): learned (a small network's features "
-           "beside census; cost_model: bundled or a file of scripts/train_matching_cost.py) or "
-           "census")
+           py::arg("maxdisp") = kDefaultMaxdisp, py::arg("ratio") = 2.0, py::arg("threads") = 2,
+           py::arg("max_memory_mb") = 0.0, matcher_arguments().c_str())
       .def("match", &PythonMatcher::match, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("top") = py::none(),
            "images as Predictor.predict takes them; without middle, a stereo pair (its one pair); "
@@ -836,6 +858,24 @@ void bind_files_and_metrics(py::module_& m) {
         "EPE, D1 (%), px-1 (%), MRE, px-re-1 (%), bad-2 (%) and gross (%, errors over 20 px: "
         "blobs of another surface) over valid pixels with 0 < d_gt < maxdisp, as tristereo "
         "eval");
+  m.def(
+      "matcher_options",
+      [] {
+        const MethodSettings defaults = front_end_method_settings();
+        py::list out;
+        for (const MethodOption& o : method_options()) {
+          py::dict d;
+          d["name"] = o.name;
+          d["takes"] = o.takes;
+          d["default"] = o.text(defaults);
+          d["help"] = o.help;
+          out.append(d);
+        }
+        return out;
+      },
+      "the settings tristereo.Matcher takes by keyword, as tristereo infer takes them "
+      "(--name-with-dashes) and the ROS node (~name), in order: {name, takes, default (as "
+      "text), help}");
   m.def(
       "methods",
       [] {

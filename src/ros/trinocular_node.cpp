@@ -19,6 +19,7 @@
 #include "data/image_io.h"
 #include "infer/bundled_data.h"
 #include "infer/cost_network_file.h"
+#include "infer/method_options.h"
 #include "ros/ros_messages.h"
 #include "run/frame_prediction.h"
 
@@ -38,6 +39,26 @@ void read_param(const ros::NodeHandle& nh, const std::string& name, T& value) {
   }
 }
 
+// ~name as the text a setting of infer/method_options.h reads: a string as it is, a number or a
+// boolean written out; nullopt where it is not set.
+std::optional<std::string> param_text(const ros::NodeHandle& nh, const std::string& name) {
+  XmlRpc::XmlRpcValue v;
+  if (!nh.getParam(name, v)) return std::nullopt;
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return switch_text(static_cast<bool>(v));
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return std::to_string(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return fmt::format("{}", static_cast<double>(v));
+    case XmlRpc::XmlRpcValue::TypeString:
+      return static_cast<std::string>(v);
+    default:
+      throw Error(fmt::format("parameter {}/{}: not a value of the expected type",
+                              nh.getNamespace(), name));
+  }
+}
+
 void check(bool ok, const ros::NodeHandle& nh, const std::string& name, const std::string& what) {
   if (!ok) throw Error(fmt::format("parameter {}/{}: {}", nh.getNamespace(), name, what));
 }
@@ -45,37 +66,38 @@ void check(bool ok, const ros::NodeHandle& nh, const std::string& name, const st
 }  // namespace
 
 NodeSettings read_node_settings(const ros::NodeHandle& nh) {
-  static const std::set<std::string> kKnown = {
-      "method",    "maxdisp",   "views",          "fill", "weights",    "pair_weights",
-      "precision", "threads",   "min_confidence", "slop", "pair",       "calib",
-      "rig",       "max_depth", "seed_range",     "cost", "cost_model", "transport",
-      "raw",       "layout"};
+  // The node's own, and every classical setting of the table (the same as infer's and Python's).
+  std::set<std::string> known = {
+      "method",         "maxdisp",   "weights", "pair_weights", "precision", "threads",
+      "min_confidence", "slop",      "pair",    "calib",        "rig",       "max_depth",
+      "seed_range",     "transport", "raw",     "layout"};
+  for (const std::string& name : method_option_names()) known.insert(name);
   std::vector<std::string> names;
   nh.getParamNames(names);
   const std::string prefix = nh.getNamespace() + "/";
   for (const std::string& n : names) {
     if (n.rfind(prefix, 0) != 0) continue;
     const std::string key = n.substr(prefix.size());
-    if (key.find('/') == std::string::npos && kKnown.count(key) == 0) {
+    if (key.find('/') == std::string::npos && known.count(key) == 0) {
       throw Error(
-          fmt::format("parameter {}: unknown (the node takes {})", n, fmt::join(kKnown, ", ")));
+          fmt::format("parameter {}: unknown (the node takes {})", n, fmt::join(known, ", ")));
     }
   }
   NodeSettings s;
+  s.method = front_end_method_settings();
   s.predictor.hints.source = parse_hint_source(kDefaultHints);  // as infer's
   s.predictor.agreement.veto_model = named_veto_model(kDefaultVetoModel);
   s.predictor.agreement.pair_veto_model = named_pair_veto_model(kDefaultPairVetoModel);
   int maxdisp = 0;
-  std::string method = method_name(s.method.method), views = "both", cost = kDefaultTriSgmCost,
-              cost_model = "bundled";
+  std::string method = method_name(s.method.method);
   read_param(nh, "method", method);
   s.method.method = parse_method(method, "parameter " + nh.getNamespace() + "/method");
   read_param(nh, "maxdisp", maxdisp);
-  read_param(nh, "views", views);
-  s.method.tri_sgm.fill = true;  // as infer's: a dense map, the filled pixels' confidence 0
-  read_param(nh, "fill", s.method.tri_sgm.fill);
-  read_param(nh, "cost", cost);
-  read_param(nh, "cost_model", cost_model);
+  for (const MethodOption& option : method_options()) {
+    if (const auto text = param_text(nh, option.name)) {
+      option.set(s.method, *text, "parameter " + nh.getNamespace() + "/" + option.name);
+    }
+  }
   read_param(nh, "seed_range", s.seed_range);
   read_param(nh, "weights", s.network.weights);
   read_param(nh, "pair_weights", s.network.pair_weights);
@@ -102,11 +124,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   // methods at the one default range.
   s.network.maxdisp = maxdisp;
   s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
-  s.method.tri_sgm.views = parse_tri_sgm_views(views);
-  s.method.tri_sgm.cost = parse_tri_sgm_cost(cost);
-  if (s.method.method == MethodKind::kTriSgm) {
-    s.method.tri_sgm = with_cost_network(s.method.tri_sgm, cost_model);
-  }
+  s.method = s.method.loaded();
   s.method.validate();
   const MethodInfo& info = method_info(s.method.method);
   check(!s.seed_range || info.classical, nh, "seed_range",

@@ -29,7 +29,7 @@ namespace tristereo::ros_bridge {
 
 // The node's private parameters (~name), with the defaults of `tristereo infer`.
 struct NodeSettings {
-  MethodSettings method;  // ~method, ~maxdisp (classical range), ~views, ~fill
+  MethodSettings method;  // ~method, ~maxdisp (classical range), infer/method_options.h's
   NetworkFiles network;   // ~weights, ~pair_weights, ~maxdisp (the network's)
   std::string precision = "auto";
   PredictorSettings predictor;  // the network's pipeline, as infer's defaults

@@ -655,7 +655,7 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
       << l_shaped_weights.output << net.output;
   refused(" --list " + dir.file("s/train.txt") + " --root " + dir.file("s") + top,
           "--top runs one sample");
-  refused(" --method sgbm" + left + top + right + rig, "(--pair wide)");
+  refused(" --method sgbm" + left + top + right + rig, "(--sgbm-pair wide)");
   // Streams: a list whose root's rig.json is L-shaped, and frames with top/, give each frame
   // the map of the single run.
   const Result list = run_cli("infer --dataset carla --root " + dir.file("s") + " --list " +
@@ -825,7 +825,7 @@ TEST(Cli, RequestsThatAreNotTextOrRepeatAnIdAreAnsweredWithErrorsAndTheServerGoe
                                           << std::string(70000, 'x') << "\n"
                                           << views << "\n";
   const std::string command = std::string(TRISTEREO_BINARY) +
-                              " infer --method sgbm --pair wide --maxdisp 32 --stdin --out ";
+                              " infer --method sgbm --sgbm-pair wide --maxdisp 32 --stdin --out ";
   const int status = std::system((command + dir.file("served") + " <" + dir.file("requests.txt") +
                                   " >" + dir.file("replies.txt") + " 2>" + dir.file("log.txt"))
                                      .c_str());

@@ -424,9 +424,9 @@ check(raises(ValueError, 'views[0]: expected (image, axis, share)',
       'Matcher.match_views: a view that is not (image, axis, share) is named')
 check(raises(tristereo.Error, "'sift'", lambda: tristereo.Matcher(cost='sift')),
       'Matcher: an unknown cost names it')
-sg = tristereo.Matcher('sgbm', maxdisp=48, pair='wide')
+sg = tristereo.Matcher('sgbm', maxdisp=48, sgbm_pair='wide')
 rs = sg.match(views['left'], right=views['right'], rig=rig)
-out_sg = infer_classical('sgbm', ('left', 'right'), '--pair', 'wide')
+out_sg = infer_classical('sgbm', ('left', 'right'), '--sgbm-pair', 'wide')
 check(np.array_equal(rs.disparity, tristereo.read_pfm(os.path.join(out_sg, 'disparity.pfm'))) and
       rs.confidence is None and rs.depth is not None,
       'Matcher sgbm on a pair: infer --method sgbm\'s disparity, no confidence, a depth')
@@ -466,6 +466,36 @@ check(raises(ValueError, "rig: 'focal_px' is nan", lambda: tri.match(
       'Matcher: a NaN in a rig dict is named')
 check(raises(tristereo.Error, 'views', lambda: tristereo.Matcher(views='all')),
       'Matcher: bad views name the setting')
+
+# The Matcher's keywords are infer's options of the same names (one table binds both, and the
+# node's parameters): every one listed by infer --help, each default taken back, a bad value
+# refused with infer's text, an unknown keyword a TypeError that names it.
+settings = tristereo.matcher_options()
+names = [o['name'] for o in settings]
+infer_help = subprocess.run([tristereo_binary, 'infer', '--help'], capture_output=True,
+                            text=True).stdout
+flags = ['--' + n.replace('_', '-') for n in names]
+check(len(names) >= 18 and 'census_weight' in names and 'sgbm_pair' in names and
+      all(f + ' ' in infer_help or f + ',' in infer_help for f in flags),
+      f'matcher_options(): {len(names)} settings, each an option of infer --help')
+check(all(tristereo.Matcher('tri-sgm', **{o['name']: o['default']}) is not None for o in settings),
+      'Matcher: every setting takes its default, given as text')
+typed = tristereo.Matcher('tri-sgm', maxdisp=32, fill=False, census_weight=0.25, tri_sgm_p1=20,
+                          cost='census')
+check(typed.method == 'tri-sgm', 'Matcher: bools, floats and ints are taken as such')
+cli = subprocess.run([tristereo_binary, 'infer', '--left', 'x.png', '--right', 'y.png', '--out',
+                      os.path.join(work, 'never'), '--census-weight', '20'], capture_output=True,
+                     text=True)
+check(cli.returncode != 0 and 'must be between 0 and 16, not 20' in cli.stderr and
+      raises(tristereo.Error, 'census_weight: must be between 0 and 16, not 20',
+             lambda: tristereo.Matcher(census_weight=20)),
+      'Matcher and infer refuse a bad value with the same text: ' + cli.stderr.strip()[:80])
+check(raises(TypeError, 'keyword colour: unknown (the settings are views, fill',
+             lambda: tristereo.Matcher(colour='red')),
+      'Matcher: an unknown keyword is a TypeError that lists the settings')
+check(raises(TypeError, 'fill: expected a bool, a number or a str, not list',
+             lambda: tristereo.Matcher(fill=[1])),
+      'Matcher: a value of no setting\'s type is a TypeError naming the keyword')
 
 # Ctrl-C ends a prediction at its next stage or network layer, not when it is done: with the
 # default upscaling this crop's prediction runs the network on views upscaled about 4x (ten times

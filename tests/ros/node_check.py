@@ -21,7 +21,8 @@ published with their camera_info, and four nodes: tri-sgm on the triple, tri-sgm
   - an L-shaped rig's node (~layout l-shaped: top topics, Top's baseline from its camera_info's
     P[7]) gives what `infer --top` gives;
   - sets that come faster than the network: the newest is computed, the rest dropped, counted;
-  - an unknown parameter stops the node with an error naming it;
+  - an unknown parameter stops the node with an error naming it, a bad classical setting with
+    infer's text (the settings of infer/method_options.h's table);
   - `infer --bag` on a bag of the same views (camera_info recorded beside them) writes the same
     disparities, into folders or as the node's messages into a bag, and `--shard K/3` gives each
     set in one part (one part empty).
@@ -495,8 +496,19 @@ try:
           "an unknown parameter stops the node with its name: " +
           (bad.stdout + bad.stderr).strip().splitlines()[-1][:160])
 
+    # A classical setting is bound by infer's table: a bad value has infer's text.
+    bad = subprocess.run([NODE, "__name:=tristereo_bad_value", "_census_weight:=20"],
+                         capture_output=True, text=True, timeout=60)
+    check(bad.returncode != 0 and "tristereo_bad_value/census_weight: must be between 0 and 16, not 20"
+          in bad.stdout + bad.stderr,
+          "a bad classical setting stops the node with infer's text: " +
+          (bad.stdout + bad.stderr).strip().splitlines()[-1][:160])
+
     common = ["_maxdisp:=%d" % MAXDISP, "_threads:=1", "_slop:=0.01"]
-    start([NODE, "__name:=tristereo", "_method:=tri-sgm"] + common)
+    # The table's settings at their defaults (ints, floats, bools, names): infer's disparity.
+    start([NODE, "__name:=tristereo", "_method:=tri-sgm", "_tri_sgm_p1:=30",
+           "_census_weight:=0.5", "_fill:=true", "_sgbm_pair:=narrow",
+           "_cost_model:=bundled"] + common)
     start([NODE, "__name:=tristereo_pair", "_method:=tri-sgm", "_pair:=true",
            "disparity:=/pair/disparity", "points2:=/pair/points2"] + common)
     start([NODE, "__name:=tristereo_net", "_method:=net", "disparity:=/net/disparity",

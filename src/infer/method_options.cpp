@@ -1,0 +1,190 @@
+#include "infer/method_options.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+#include "classical/weighted_median.h"
+#include "core/error.h"
+#include "core/number_text.h"
+#include "infer/cost_network_file.h"
+
+namespace tristereo {
+namespace {
+
+[[noreturn]] void refuse(const std::string& shown, const std::string& takes,
+                         const std::string& text) {
+  throw Error(fmt::format("{}: must be {}, not {}", shown, takes, text));
+}
+
+// A tri-sgm number in [lo, hi]; `zero_too`: 0 (off) as well, below lo; `odd`: only odd ones (a
+// window's side) besides 0.
+template <class T>
+MethodOption number(std::string name, T TriSgmOptions::*field, double lo, double hi,
+                    std::string help, bool zero_too = false, bool odd = false) {
+  constexpr bool integer = std::is_integral_v<T>;
+  std::string takes = fmt::format("{}between {:g} and {:g}",
+                                  odd ? "odd " : (integer ? "a whole number " : ""), lo, hi);
+  if (zero_too) takes = (odd ? "0 (off) or " : "0 or ") + takes;
+  auto set = [=](MethodSettings& m, const std::string& text, const std::string& shown) {
+    const double v = decimal_number(text, integer, shown);
+    const bool in_range = v >= lo && v <= hi && (!odd || std::fmod(v, 2) != 0);
+    if (!in_range && !(zero_too && v == 0)) refuse(shown, takes, text);
+    m.tri_sgm.*field = static_cast<T>(v);
+  };
+  auto text = [field](const MethodSettings& m) { return fmt::format("{}", m.tri_sgm.*field); };
+  return {std::move(name),
+          integer ? OptionType::kInteger : OptionType::kReal,
+          takes,
+          std::move(help),
+          false,
+          set,
+          text};
+}
+
+// A name of `names`, stored by `store`.
+MethodOption choice(std::string name, const std::vector<std::string>& names, std::string help,
+                    bool per_run, std::function<void(MethodSettings&, const std::string&)> store,
+                    std::function<std::string(const MethodSettings&)> text) {
+  std::string takes = names.back();
+  if (names.size() > 1) {
+    takes = fmt::format("{} or {}", fmt::join(names.begin(), names.end() - 1, ", "), takes);
+  }
+  auto set = [=](MethodSettings& m, const std::string& value, const std::string& shown) {
+    if (std::find(names.begin(), names.end(), value) == names.end()) {
+      refuse(shown, takes, "'" + value + "'");
+    }
+    store(m, value);
+  };
+  return {std::move(name), OptionType::kName, takes, std::move(help), per_run, set, text};
+}
+
+std::vector<MethodOption> make_rows() {
+  std::vector<MethodOption> rows;
+  rows.push_back(choice(
+      "views", {"both", "wide", "narrow"},
+      "tri-sgm: both pairs of a triple (trinocular), the wide (L-R) or the narrow (L-M) pair alone",
+      true,
+      [](MethodSettings& m, const std::string& v) { m.tri_sgm.views = parse_tri_sgm_views(v); },
+      [](const MethodSettings& m) { return tri_sgm_views_name(m.tri_sgm.views); }));
+  rows.push_back(
+      {"fill", OptionType::kSwitch, "true or false",
+       "tri-sgm: fill holes along rows by the background, the farther of their two neighbours (on "
+       "by default; off: 0 = unknown; the confidence is 0 at the filled pixels either way)",
+       true,
+       [](MethodSettings& m, const std::string& text, const std::string& shown) {
+         if (text != "true" && text != "false" && text != "1" && text != "0") {
+           refuse(shown, "true or false", "'" + text + "'");
+         }
+         m.tri_sgm.fill = text == "true" || text == "1";
+       },
+       [](const MethodSettings& m) { return std::string(switch_text(m.tri_sgm.fill)); }});
+  rows.push_back(choice(
+      "sgbm_pair", {"narrow", "wide"},
+      "sgbm: the narrow pair (L-M, its disparity times the ratio) or the wide one (L-R); a stereo "
+      "pair always uses its one pair",
+      true, [](MethodSettings& m, const std::string& v) { m.sgbm_pair = parse_sgbm_pair(v); },
+      [](const MethodSettings& m) { return sgbm_pair_name(m.sgbm_pair); }));
+  rows.push_back(choice(
+      "cost", {"census", "learned"},
+      "tri-sgm: each pair's matching cost: learned (the similarity of a small network's features "
+      "of both views, trained on patches of the Middlebury multi-view sets, beside the census "
+      "distance: it won under cross-validation, docs/tri_sgm.md) or census (9x7 census distances "
+      "alone)",
+      false,
+      [](MethodSettings& m, const std::string& v) { m.tri_sgm.cost = parse_tri_sgm_cost(v); },
+      [](const MethodSettings& m) { return tri_sgm_cost_name(m.tri_sgm.cost); }));
+  rows.push_back(
+      {"cost_model", OptionType::kFile, "bundled or a file",
+       "tri-sgm: the learned cost's network: bundled (data/weights/cost_network.json) or a file "
+       "of scripts/train_matching_cost.py",
+       false,
+       [](MethodSettings& m, const std::string& text, const std::string& shown) {
+         if (text.empty()) refuse(shown, "bundled or a file", "empty");
+         m.cost_model = text;
+         m.tri_sgm.cost_network = nullptr;  // read from cost_model when the method is made
+       },
+       [](const MethodSettings& m) { return m.cost_model; }});
+  rows.push_back(number("learned_scale", &TriSgmOptions::learned_scale, 0.001, 1000,
+                        "tri-sgm, where both pairs of a triple are matched: the learned pair "
+                        "cost is this times (1 - similarity), at most 63 (the census distances' "
+                        "scale)"));
+  rows.push_back(number("census_weight", &TriSgmOptions::census_weight, 0, 16,
+                        "tri-sgm, where both pairs of a triple are matched: the census distance "
+                        "times this is added to the learned cost (0: the learned cost alone)"));
+  rows.push_back(number("pair_learned_scale", &TriSgmOptions::pair_learned_scale, 0.001, 1000,
+                        "tri-sgm: the learned scale where one pair is matched (a stereo pair, "
+                        "or the views wide or narrow)"));
+  rows.push_back(number("pair_census_weight", &TriSgmOptions::pair_census_weight, 0, 16,
+                        "tri-sgm: the census weight where one pair is matched"));
+  rows.push_back(number("tri_sgm_p1", &TriSgmOptions::p1, 0, 2000,
+                        "tri-sgm: penalty of a 1 px disparity step"));
+  rows.push_back(number("tri_sgm_p2", &TriSgmOptions::p2, 0, 2000,
+                        "tri-sgm: penalty of a larger step (less across edges; at least P1)"));
+  rows.push_back(number("intensity_weight", &TriSgmOptions::intensity_weight, 0, 16,
+                        "tri-sgm: weight of the intensity (Birchfield-Tomasi) term beside "
+                        "census; 0: census alone (robust to exposure differences between the "
+                        "cameras)"));
+  rows.push_back(number("intensity_cap", &TriSgmOptions::intensity_cap, 1, 255,
+                        "tri-sgm: grey levels at which the intensity term is truncated"));
+  rows.push_back(number("gradient_weight", &TriSgmOptions::gradient_weight, 0, 16,
+                        "tri-sgm: weight of the same term on the horizontal gradient (Sobel, "
+                        "clipped to +-63); 0: off"));
+  rows.push_back(number("gradient_cap", &TriSgmOptions::gradient_cap, 1, 255,
+                        "tri-sgm: gradient levels at which the gradient term is truncated"));
+  rows.push_back(number("tri_sgm_median", &TriSgmOptions::median, 3, 15,
+                        "tri-sgm: side of the median filter of the disparities (before the "
+                        "speckle filter): odd, 3..15 weighted, 3 or 5 plain (a median sigma of "
+                        "0); 0: off",
+                        true, true));
+  rows.push_back(number("tri_sgm_median_sigma", &TriSgmOptions::median_sigma,
+                        WeightedMedianOptions::kMinSigma, WeightedMedianOptions::kMaxSigma,
+                        "tri-sgm: grey difference at which a neighbour's weight in that median "
+                        "falls to e^-1/2 (the median moves depth edges to the Left image's "
+                        "edges); 0: a plain median",
+                        true));
+  rows.push_back(number("tri_sgm_median_span", &TriSgmOptions::median_span, 0, 1024,
+                        "tri-sgm: the weighted median only where a window's disparities span "
+                        "more than this (px: depth edges, outliers), the plain 3x3 median "
+                        "elsewhere; 0: weighted everywhere"));
+  return rows;
+}
+
+}  // namespace
+
+const std::vector<MethodOption>& method_options() {
+  static const std::vector<MethodOption> rows = make_rows();
+  return rows;
+}
+
+const MethodOption& method_option(const std::string& name, const std::string& shown) {
+  for (const MethodOption& o : method_options()) {
+    if (o.name == name) return o;
+  }
+  throw Error(fmt::format("{}: unknown (the settings are {})", shown,
+                          fmt::join(method_option_names(), ", ")));
+}
+
+std::vector<std::string> method_option_names() {
+  std::vector<std::string> names;
+  for (const MethodOption& o : method_options()) names.push_back(o.name);
+  return names;
+}
+
+std::string command_line_flag(const MethodOption& option) {
+  std::string flag = "--" + option.name;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
+MethodSettings front_end_method_settings() {
+  MethodSettings m;
+  m.tri_sgm = front_end_tri_sgm_options();
+  m.tri_sgm.fill = true;
+  return m;
+}
+
+}  // namespace tristereo
