@@ -53,6 +53,12 @@ def main():
     parser.add_argument("--ratio", type=float, default=2.0)
     parser.add_argument("--cost", choices=["learned", "census"], default="learned")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--range", type=int, default=0,
+                        help="search [0, N) px (a multiple of 16; default: from the ground truth, "
+                             "the next multiple of 16 above 1.1 times its largest disparity)")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="a tri-sgm setting (tristereo.matcher_options()), as infer's option "
+                             "of that name; repeat it")
     parser.add_argument("--network", action="store_true")
     parser.add_argument("--weights", nargs="*", default=[],
                         help="other weights on the L-shaped triple, beside --network's bundled")
@@ -65,8 +71,9 @@ def main():
     names = sorted(os.listdir(os.path.join(work, "l", "Left")))
     truths = [tristereo.read_pfm(os.path.join(work, "l", "Disparity", n[:-4] + ".pfm"))
               for n in names]
-    maxdisp = int(math.ceil(1.1 * max(float(t.max()) for t in truths) / 16.0)) * 16
-    matcher = tristereo.Matcher(maxdisp=maxdisp, threads=a.threads, cost=a.cost)
+    maxdisp = a.range or int(math.ceil(1.1 * max(float(t.max()) for t in truths) / 16.0)) * 16
+    settings = dict(s.split("=", 1) for s in a.set)
+    matcher = tristereo.Matcher(maxdisp=maxdisp, threads=a.threads, cost=a.cost, **settings)
     s = 1.0 / a.ratio
     rigs = [
         ("L-R pair", lambda v: [(v["R"], "horizontal", 1.0)]),

@@ -155,7 +155,7 @@ def run_requests():
                                "--no-ply", "--no-depth", "--no-color"],
                               stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                               stderr=open(os.path.join(OUT, "requests.log"), "wb"))
-    memory = MemoryLog(server.pid)
+    memory = MemoryLog(server.pid, period=0.25)  # runs of seconds: start-up in the first half
     replies = []
     reader = threading.Thread(target=lambda: replies.extend(
         json.loads(line) for line in server.stdout), daemon=True)
@@ -209,7 +209,7 @@ def run_frames():
                                "--no-depth", "--no-color"],
                               stdout=subprocess.DEVNULL,
                               stderr=open(os.path.join(OUT, "frames.log"), "wb"))
-    memory = MemoryLog(stream.pid)
+    memory = MemoryLog(stream.pid, period=0.25)
     status = stream.wait()
     memory = memory.stop()
     figures = json.load(open(stats)) if status == 0 else {}

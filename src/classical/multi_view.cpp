@@ -81,9 +81,25 @@ int combine_view_costs(std::vector<int> costs, int occlusion_penalty) {
   return best;
 }
 
-int combine_axis_costs(int horizontal, int vertical) {
-  if (horizontal < 0 || vertical < 0) return 126;
-  return (horizontal + vertical + 1) >> 1;
+std::vector<int> combine_axis_costs(const std::vector<int>& horizontal,
+                                    const std::vector<int>& vertical) {
+  CV_Assert(horizontal.size() == vertical.size());
+  // The horizontal axis's best disparity (the first least cost it sees).
+  int best = -1;
+  for (size_t d = 0; d < horizontal.size(); ++d) {
+    if (horizontal[d] >= 0 && (best < 0 || horizontal[d] < horizontal[best])) best = int(d);
+  }
+  const bool vertical_blind = best >= 0 && vertical[best] < 0;
+  std::vector<int> out(horizontal.size());
+  for (size_t d = 0; d < out.size(); ++d) {
+    const int h = horizontal[d], v = vertical[d];
+    if (vertical_blind) {
+      out[d] = h < 0 ? 126 : h;
+    } else {
+      out[d] = h < 0 || v < 0 ? 126 : (h + v + 1) >> 1;
+    }
+  }
+  return out;
 }
 
 namespace {
@@ -296,16 +312,45 @@ __attribute__((target_clones("avx2", "default"))) void combine_row(int16_t* __re
   }
 }
 
-// combine_axis_costs for a whole row: each axis's combined cost, and its best view's cost (the
-// sorted first row: kOutside where every view of the axis leaves its image).
+// An axis's combined costs of a row at one d, kAxisOutside where every view of the axis leaves
+// its image (its best view's cost, the sorted first row, is kOutside).
+constexpr uint8_t kAxisOutside = 255;
+void mark_outside(const int16_t* __restrict best, int w, uint8_t* __restrict axis) {
+  for (int x = 0; x < w; ++x) axis[x] = best[x] < kOutside ? axis[x] : kAxisOutside;
+}
+
+// combine_axis_costs for a whole row at one d, given where the vertical axis is blind at some d
+// that the horizontal one sees (`vertical_blind`, 0 or 1).
 __attribute__((target_clones("avx2", "default"))) void combine_axes_row(
-    const uint8_t* __restrict horizontal, const int16_t* __restrict best_horizontal,
-    const uint8_t* __restrict vertical, const int16_t* __restrict best_vertical, int w,
-    uint8_t* __restrict out) {
+    const uint8_t* __restrict horizontal, const uint8_t* __restrict vertical,
+    const uint8_t* __restrict vertical_blind, int w, uint8_t* __restrict out) {
   for (int x = 0; x < w; ++x) {
-    const bool h = best_horizontal[x] < kOutside, v = best_vertical[x] < kOutside;
-    const int both = (horizontal[x] + vertical[x] + 1) >> 1;
-    out[x] = static_cast<uint8_t>(h && v ? both : 126);
+    const int h = horizontal[x], v = vertical[x];
+    const int both = h == kAxisOutside || v == kAxisOutside ? 126 : (h + v + 1) >> 1;
+    const int alone = h == kAxisOutside ? 126 : h;
+    out[x] = static_cast<uint8_t>(vertical_blind[x] ? alone : both);
+  }
+}
+
+// A row's two axes' costs at every d (dn rows of w each, marked by mark_outside) combined into
+// `rows` (dn rows of w) by combine_axis_costs.
+void combine_axes(const uint8_t* horizontal, const uint8_t* vertical, int dn, int w,
+                  uint8_t* rows) {
+  // Blind where the vertical axis does not see the horizontal one's best disparity (its first
+  // least cost: kAxisOutside is above every cost).
+  std::vector<uint8_t> least(w, kAxisOutside), blind(w, 0);
+  for (int d = 0; d < dn; ++d) {
+    const uint8_t* h = horizontal + size_t(d) * w;
+    const uint8_t* v = vertical + size_t(d) * w;
+    for (int x = 0; x < w; ++x) {
+      const bool better = h[x] < least[x];
+      least[x] = better ? h[x] : least[x];
+      blind[x] = better ? v[x] == kAxisOutside : blind[x];
+    }
+  }
+  for (int d = 0; d < dn; ++d) {
+    combine_axes_row(horizontal + size_t(d) * w, vertical + size_t(d) * w, blind.data(), w,
+                     rows + size_t(d) * w);
   }
 }
 
@@ -384,7 +429,10 @@ void combine_views(const std::vector<ViewCosts>& vc, int horizontal, int y, int 
   const bool two_axes = horizontal > 0 && horizontal < m;
   std::vector<int16_t> c(size_t(m) * w);
   std::vector<int32_t> sum(w);
-  std::vector<uint8_t> rows(size_t(dn) * w), h(two_axes ? w : 0), v(two_axes ? w : 0);
+  // With two axes, every d's axis costs first: whether the vertical axis is blind at a pixel
+  // depends on all of them.
+  std::vector<uint8_t> rows(size_t(dn) * w), h(two_axes ? size_t(dn) * w : 0),
+      v(two_axes ? size_t(dn) * w : 0);
   for (int d = 0; d < dn; ++d) {
     for (int i = 0; i < m; ++i) {
       const ViewCosts& view = vc[i];
@@ -399,10 +447,14 @@ void combine_views(const std::vector<ViewCosts>& vc, int horizontal, int y, int 
       continue;
     }
     int16_t* vertical = &c[size_t(horizontal) * w];
-    combine_row(c.data(), horizontal, w, penalty, sum.data(), h.data());
-    combine_row(vertical, m - horizontal, w, penalty, sum.data(), v.data());
-    combine_axes_row(h.data(), c.data(), v.data(), vertical, w, row);
+    uint8_t* hd = &h[size_t(d) * w];
+    uint8_t* vd = &v[size_t(d) * w];
+    combine_row(c.data(), horizontal, w, penalty, sum.data(), hd);
+    combine_row(vertical, m - horizontal, w, penalty, sum.data(), vd);
+    mark_outside(c.data(), w, hd);
+    mark_outside(vertical, w, vd);
   }
+  if (two_axes) combine_axes(h.data(), v.data(), dn, w, rows.data());
   transpose_into(rows.data(), dn, w, out);
 }
 

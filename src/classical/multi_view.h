@@ -49,15 +49,19 @@ void check_matched_views(const std::vector<MatchedView>& views, cv::Size size);
 // that the nearest view alone sees; docs/multi_view.md).
 int combine_view_costs(std::vector<int> costs, int occlusion_penalty);
 
-// The views on the two axes: each axis's views combined by combine_view_costs, then the two
-// axes' costs (each 0..126, or -1 where no view of the axis sees the pixel at that disparity)
-// averaged, rounded half up; 126 where either is -1, as where a single pair's view leaves its
-// image. A view is left out only for views on its own axis: a pair that cannot match the
+// The views on the two axes at one pixel: each axis's views combined by combine_view_costs, then
+// the two axes' costs over d (each 0..126, or -1 where no view of the axis sees the pixel at that
+// disparity) into the pixel's cost over d. Where the vertical views see the pixel at the
+// horizontal ones' best disparity (their first least cost), the two axes averaged, rounded half
+// up (126 where either is -1, as where a single pair's view leaves its image); where they do not
+// (the rows near the edge that the Top view's shift leaves: the floor and the road, at the
+// largest disparities), the horizontal axis alone at every d, so that one pixel's costs keep one
+// scale. A view is left out only for views on its own axis: a pair that cannot match the
 // structure along its axis (a horizontal edge for a horizontal pair) costs little at every
-// disparity, and letting it stand in for the other axis, or one axis stand in for the other
-// where the other's views leave their images, hid the other's answer (rendered L-shaped scenes,
-// docs/multi_view.md).
-int combine_axis_costs(int horizontal, int vertical);
+// disparity, and letting it stand in for the other axis at single disparities hid the other's
+// answer (rendered L-shaped scenes, docs/multi_view.md).
+std::vector<int> combine_axis_costs(const std::vector<int>& horizontal,
+                                    const std::vector<int>& vertical);
 
 // The matching cost over d = 0 .. options.maxdisp - 1 (0..126) of the grey 8-bit reference and
 // views; the learned cost's and census's weights are the pair's where one view is matched, the

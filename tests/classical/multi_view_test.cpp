@@ -137,50 +137,69 @@ TEST(MultiView, TheCostOfSeveralViewsIsTheRuleOverEachViewsCost) {
 }
 
 // Views on both axes: each axis's views by the rule, the two axes averaged; the cap where either
-// axis's views all leave their images.
+// axis's views all leave their images; the horizontal axis alone at a pixel where the vertical
+// views do not see the horizontal ones' best disparity.
 TEST(MultiView, ViewsOnBothAxesAreCombinedAxisByAxis) {
-  EXPECT_EQ(combine_axis_costs(20, 31), 26);
-  EXPECT_EQ(combine_axis_costs(-1, 31), 126);
-  EXPECT_EQ(combine_axis_costs(20, -1), 126);
-  EXPECT_EQ(combine_axis_costs(-1, -1), 126);
+  EXPECT_EQ(combine_axis_costs({20, 30}, {31, 40}), (std::vector<int>{26, 35}));
+  EXPECT_EQ(combine_axis_costs({-1, 30}, {31, 40}), (std::vector<int>{126, 35}));
+  EXPECT_EQ(combine_axis_costs({20, 30}, {31, -1}), (std::vector<int>{26, 126}));
+  EXPECT_EQ(combine_axis_costs({30, 20}, {31, -1}), (std::vector<int>{30, 20}));  // blind at best
+  EXPECT_EQ(combine_axis_costs({20, -1}, {31, -1}), (std::vector<int>{26, 126}));
+  EXPECT_EQ(combine_axis_costs({-1, -1}, {-1, -1}), (std::vector<int>{126, 126}));
   const int h = 40, w = 40, dn = 12;
   const cv::Mat l = texture(h, w, 21);
-  const std::vector<MatchedView> views = {{texture(h, w, 22), ViewAxis::kVertical, -0.5},
-                                          {texture(h, w, 23), ViewAxis::kHorizontal, 1.0},
-                                          {texture(h, w, 24), ViewAxis::kVertical, 0.75},
-                                          {texture(h, w, 25), ViewAxis::kHorizontal, 0.5}};
-  TriSgmOptions o;
-  o.maxdisp = dn;
-  std::vector<Volume<uint8_t>> alone;
-  for (const MatchedView& v : views) alone.push_back(multi_view_cost(l, {v}, o));
-  const Volume<uint8_t> cost = multi_view_cost(l, views, o);
-  // Square images, whose transpose OpenCV writes in place where it can: the inputs stay.
-  EXPECT_EQ(cv::norm(l, texture(h, w, 21), cv::NORM_INF), 0);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int d = 0; d < dn; ++d) {
-        // Inside where the shifted pixel (and the cubic's neighbours) stay in the image.
-        const auto inside = [&](const MatchedView& v) {
-          const double q = v.share * d;
-          const double p = (v.axis == ViewAxis::kHorizontal ? x : y) - q;
-          return p >= 2 && p <= (v.axis == ViewAxis::kHorizontal ? w : h) - 3;
+  // Vertical views above and below (every pixel seen along its column at every d), then one
+  // below alone (the last rows blind at the largest d).
+  for (const std::vector<MatchedView>& views :
+       std::vector<std::vector<MatchedView>>{{{texture(h, w, 22), ViewAxis::kVertical, -0.5},
+                                              {texture(h, w, 23), ViewAxis::kHorizontal, 1.0},
+                                              {texture(h, w, 24), ViewAxis::kVertical, 0.75},
+                                              {texture(h, w, 25), ViewAxis::kHorizontal, 0.5}},
+                                             {{texture(h, w, 23), ViewAxis::kHorizontal, 1.0},
+                                              {texture(h, w, 24), ViewAxis::kVertical, -0.75}}}) {
+    TriSgmOptions o;
+    o.maxdisp = dn;
+    std::vector<Volume<uint8_t>> alone;
+    for (const MatchedView& v : views) alone.push_back(multi_view_cost(l, {v}, o));
+    const Volume<uint8_t> cost = multi_view_cost(l, views, o);
+    // Square images, whose transpose OpenCV writes in place where it can: the inputs stay.
+    EXPECT_EQ(cv::norm(l, texture(h, w, 21), cv::NORM_INF), 0);
+    int blind_pixels = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        // A view sees the pixel at d where its shifted pixel stays in the image (the shares are
+        // quarters: the shifts exact).
+        const auto inside = [&](const MatchedView& v, int d) {
+          const double p = (v.axis == ViewAxis::kHorizontal ? x : y) - v.share * d;
+          return p >= 0 && p <= (v.axis == ViewAxis::kHorizontal ? w : h) - 1;
         };
-        int axis_cost[2];
+        std::vector<int> axis_cost[2];
         for (const ViewAxis a : {ViewAxis::kHorizontal, ViewAxis::kVertical}) {
-          std::vector<int> costs;
-          bool all_inside = true;
-          for (size_t i = 0; i < views.size(); ++i) {
-            if (views[i].axis != a) continue;
-            all_inside = all_inside && inside(views[i]);
-            costs.push_back(alone[i].at(y, x)[d] / 2);
+          for (int d = 0; d < dn; ++d) {
+            std::vector<int> costs;
+            bool seen = false;
+            for (size_t i = 0; i < views.size(); ++i) {
+              if (views[i].axis != a) continue;
+              seen = seen || inside(views[i], d);
+              costs.push_back(inside(views[i], d) ? alone[i].at(y, x)[d] / 2 : 1000);
+            }
+            axis_cost[a == ViewAxis::kVertical].push_back(
+                seen ? combine_view_costs(costs, o.occlusion_penalty) : -1);
           }
-          if (!all_inside) goto next;
-          axis_cost[a == ViewAxis::kVertical] = combine_view_costs(costs, o.occlusion_penalty);
         }
-        ASSERT_EQ(cost.at(y, x)[d], combine_axis_costs(axis_cost[0], axis_cost[1]))
-            << "y " << y << " x " << x << " d " << d;
-      next:;
+        const std::vector<int> expected = combine_axis_costs(axis_cost[0], axis_cost[1]);
+        for (int d = 0; d < dn; ++d) {  // where the horizontal axis stands alone
+          if (axis_cost[1][d] < 0 && expected[d] < 126) {
+            ++blind_pixels;
+            break;
+          }
+        }
+        for (int d = 0; d < dn; ++d) {
+          ASSERT_EQ(cost.at(y, x)[d], expected[d]) << "y " << y << " x " << x << " d " << d;
+        }
       }
+    EXPECT_EQ(blind_pixels > 0, views.size() == 2) << "both rules ran";
+  }
 }
 
 // A view left of the reference is the mirrored problem's view on its right.
