@@ -319,8 +319,8 @@ void mark_outside(const int16_t* __restrict best, int w, uint8_t* __restrict axi
   for (int x = 0; x < w; ++x) axis[x] = best[x] < kOutside ? axis[x] : kAxisOutside;
 }
 
-// combine_axis_costs for a whole row at one d, given where the vertical axis is blind at some d
-// that the horizontal one sees (`vertical_blind`, 0 or 1).
+// combine_axis_costs for a whole row at one d, given where the vertical axis does not see the
+// horizontal one's best disparity (`vertical_blind`, 0 or 1).
 __attribute__((target_clones("avx2", "default"))) void combine_axes_row(
     const uint8_t* __restrict horizontal, const uint8_t* __restrict vertical,
     const uint8_t* __restrict vertical_blind, int w, uint8_t* __restrict out) {
