@@ -73,12 +73,6 @@ std::shared_ptr<const CostNetwork> named_cost_network(const std::string& name) {
   return read_cost_network(name == "bundled" ? bundled_cost_network_path() : name);
 }
 
-TriSgmOptions front_end_tri_sgm_options() {
-  TriSgmOptions o;
-  o.cost = parse_tri_sgm_cost(kDefaultTriSgmCost);
-  return o;
-}
-
 TriSgmOptions with_cost_network(TriSgmOptions o, const std::string& model) {
   if (o.cost == TriSgmCost::kLearned && !o.cost_network) o.cost_network = named_cost_network(model);
   return o;

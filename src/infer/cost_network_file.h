@@ -22,12 +22,10 @@ std::shared_ptr<const CostNetwork> named_cost_network(const std::string& name);
 // The command line's, Python's and the ROS node's default cost: the learned one (it beat census
 // under cross-validation by scene, as triples and as pairs: docs/tri_sgm.md).
 inline constexpr const char* kDefaultTriSgmCost = "learned";
-// tri-sgm's options as the front ends start from them: the defaults with kDefaultTriSgmCost.
-TriSgmOptions front_end_tri_sgm_options();
 // `o` with the network `model` names (bundled or a file: named_cost_network) where its learned
-// cost has none; census options come back as they are. make_disparity_method calls it, so a
-// default that asks for the learned cost leaves the bundled network to that one seam; the Python
-// module and the node call it where they are built, so that a bad `cost_model` is refused there.
-TriSgmOptions with_cost_network(TriSgmOptions o, const std::string& model = "bundled");
+// cost has none; census options come back as they are. Called by MethodSettings::loaded, which
+// make_disparity_method calls, and the Python module and the node where they are built, so that
+// a bad `cost_model` is refused there.
+TriSgmOptions with_cost_network(TriSgmOptions o, const std::string& model);
 
 }  // namespace tristereo

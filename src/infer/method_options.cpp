@@ -70,14 +70,15 @@ std::vector<MethodOption> make_rows() {
       true,
       [](MethodSettings& m, const std::string& v) { m.tri_sgm.views = parse_tri_sgm_views(v); },
       [](const MethodSettings& m) { return tri_sgm_views_name(m.tri_sgm.views); }));
+  const std::string on_off = "true or false";
   rows.push_back(
-      {"fill", OptionType::kSwitch, "true or false",
+      {"fill", OptionType::kSwitch, on_off,
        "tri-sgm: fill holes along rows by the background, the farther of their two neighbours (on "
        "by default; off: 0 = unknown; the confidence is 0 at the filled pixels either way)",
        true,
-       [](MethodSettings& m, const std::string& text, const std::string& shown) {
+       [on_off](MethodSettings& m, const std::string& text, const std::string& shown) {
          if (text != "true" && text != "false" && text != "1" && text != "0") {
-           refuse(shown, "true or false", "'" + text + "'");
+           refuse(shown, on_off, "'" + text + "'");
          }
          m.tri_sgm.fill = text == "true" || text == "1";
        },
@@ -182,7 +183,7 @@ std::string command_line_flag(const MethodOption& option) {
 
 MethodSettings front_end_method_settings() {
   MethodSettings m;
-  m.tri_sgm = front_end_tri_sgm_options();
+  m.tri_sgm.cost = parse_tri_sgm_cost(kDefaultTriSgmCost);
   m.tri_sgm.fill = true;
   return m;
 }
