@@ -12,7 +12,8 @@ OUT_DIR/soak.json holds them all:
            keeps up with (measured first), for --node-seconds; among them, every 25th set a bad
            one (an unknown encoding, views of different sizes, 1x1 views, a set stamped before
            the last, camera_info with a zero focal length). Sets published and dropped, p50 and
-           p99 latency (receipt minus the views' stamp), the node's resident memory over time.
+           p99 latency (receipt minus the views' stamp), the node's resident memory over time;
+           then each malformed kind once to the idle node, which must count it as failed.
   requests `infer --stdin` with --requests requests, a tenth of them bad (a missing file, bytes
            that are not UTF-8, a NUL, malformed JSON, an id served already): every reply present
            and in order, seconds, resident memory over time.
@@ -345,6 +346,21 @@ def run_node():
             time.sleep(max(0.0, t0 + published / rate - time.time()))
         time.sleep(3)
         memory = memory.stop()
+        # A bad set the node dropped while busy (it keeps the newest set only) was never read:
+        # under load, whether one is counted is chance. Each malformed kind sent to the idle
+        # node is counted as failed, and the node lives on.
+        uncounted = []
+        for kind in kinds:
+            if kind == "stamped before":  # a late set, not a malformed one: it may be matched
+                continue
+            before = int(diagnostics.get("sets_failed", 0))
+            publish(published, kind)
+            published += 1
+            wait_end = time.time() + 10
+            while int(diagnostics.get("sets_failed", 0)) == before and time.time() < wait_end:
+                time.sleep(0.01)
+            if int(diagnostics.get("sets_failed", 0)) == before:
+                uncounted.append(kind)
         alive = node.poll() is None
         p = np.percentile(latencies, [50, 99]) if latencies else [float("nan")] * 2
         results["node"] = {
@@ -354,15 +370,16 @@ def run_node():
             "disparities_received": len(latencies),
             "received_per_second": round(len(latencies) / args.node_seconds, 2),
             "latency_p50_s": round(float(p[0]), 3), "latency_p99_s": round(float(p[1]), 3),
-            "diagnostics": diagnostics, "alive": alive, "memory": memory}
+            "diagnostics": diagnostics, "bad_sets_sent_idle_uncounted": uncounted,
+            "alive": alive, "memory": memory}
         say(f"node: {len(latencies)} disparities for {published} sets sent ({bad} bad), "
             f"latency p50 {p[0]:.3f} s p99 {p[1]:.3f} s, alive: {alive}, memory "
             f"{ {k: v for k, v in memory.items() if k != 'samples'} }, "
             f"diagnostics {diagnostics}")
         if not alive or not latencies:
             fail(f"node: alive {alive}, {len(latencies)} disparities")
-        if int(diagnostics.get("sets_failed", 0)) < 1 and bad >= 4:
-            fail("node: no bad set was counted as failed")
+        if uncounted:
+            fail(f"node: a bad set sent to the idle node was not counted as failed: {uncounted}")
         check_memory("node", memory)
     finally:
         for p in (node, core):
