@@ -138,6 +138,8 @@ tristereo_library(tristereo_methods
     infer/memory_estimate.cpp
     infer/method_registry.cpp
     infer/method_options.cpp
+    infer/predictor_settings.cpp
+    infer/predictor_options.cpp
     infer/disparity_method.cpp
     infer/sample_matcher.cpp
   DEPS tristereo_data tristereo_classical tristereo_core)

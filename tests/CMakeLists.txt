@@ -60,6 +60,7 @@ add_executable(tristereo_tests
   infer/network_loading_test.cpp
   infer/method_registry_test.cpp
   infer/method_options_test.cpp
+  infer/predictor_options_test.cpp
   infer/disparity_method_test.cpp
   run/frame_prediction_test.cpp
   run/stream_run_test.cpp

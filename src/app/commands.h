@@ -78,32 +78,18 @@ CLI::Option* add_method_option(CLI::App& cmd, MethodKind& method, const std::str
 // --min-confidence C (in [0, 1], `what` its help).
 void add_min_confidence_option(CLI::App& cmd, double& min_confidence, const std::string& what);
 
-// What --matcher-veto-model (triples) and --matcher-pair-veto-model (stereo pairs) name: none,
-// bundled or a model file (infer/veto_model.h).
-struct VetoModelNames {
-  std::string triple = kDefaultVetoModel;
-  std::string pair = kDefaultPairVetoModel;
-};
-
-// Every PredictorSettings as an option (checked as read, and again where the predictor takes
-// them): --confidence-radius, the edge refinement (--refine-radius, --refine-sigma,
-// --refine-min-confidence), --upscale-target, --estimate-radius, the agreement with tri-sgm
-// (--matcher-agreement, --matcher-trust, --matcher-holes, the veto: --matcher-veto,
-// --matcher-veto-confidence, --matcher-veto-model and --matcher-pair-veto-model into
-// `veto_models`), and the guiding hints:
-// --hints none|tri-sgm|`other` (its help text's end; the source and the model are set from the
-// names by predictor_settings), --hint-min-confidence, and --max-memory (which infer's classical
-// matchers keep within too).
+// Every setting of infer/predictor_options.h's table as --name-with-dashes, with the table's
+// checks, into `settings` (its values the defaults shown); then --hints none|tri-sgm|`other`
+// (its help text's end; the source is set from the name by predictor_settings) and --max-memory
+// (which infer's classical matchers keep within too).
 void add_predictor_options(CLI::App& cmd, PredictorSettings& settings, std::string& hints,
-                           VetoModelNames& veto_models, const std::string& other);
+                           const std::string& other);
 // What --hints names: none, tri-sgm, or (any other value) the sample's own hints (a file, or
 // eval's ground-truth sample).
 HintSource hint_source(const std::string& hints);
-// The settings as the command line gave them, with the hint source --hints names and the veto
-// models --matcher-veto-model and --matcher-pair-veto-model name (read here: Error naming a bad
-// file).
-PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints,
-                                     const VetoModelNames& veto_models);
+// The settings as the command line gave them, with the hint source --hints names, loaded (the
+// veto models read: an Error naming a bad file).
+PredictorSettings predictor_settings(PredictorSettings settings, const std::string& hints);
 
 // The classical methods' settings of infer/method_options.h's table, each --name-with-dashes
 // (a switch: --no-name too), with the table's checks, into `m` (its values the defaults shown);

@@ -57,8 +57,7 @@ struct EvalOptions {
   PredictorSettings predictor;  // the network's (hint source from `hints`)
   std::string hints = kDefaultHints;  // tri-sgm | none | ground-truth (at hint_density)
   double hint_density = 0.05;
-  VetoModelNames veto_models;  // none | bundled | a file, for triples and for pairs
-  double matcher_range = 0;    // the classical matchers' range; 0: from the ground truth
+  double matcher_range = 0;  // the classical matchers' range; 0: from the ground truth
   // The classical methods' settings (infer/method_options.h); the method, views, pair, range and
   // fill set per variant and sample.
   MethodSettings matcher = front_end_method_settings();
@@ -103,9 +102,9 @@ std::vector<std::unique_ptr<DisparityMethod>> make_methods(const EvalOptions& o,
     if (network.weights.empty()) network.weights = bundled_weights_path();
     spdlog::info("net: {}, precision {}", network.weights, precision_name(precision));
     if (o.hints != "ground-truth") parse_hint_source(o.hints);  // names a bad value
-    return network_method(std::make_shared<Predictor>(
-        make_network(network), precision, predictor_settings(o.predictor, o.hints, o.veto_models),
-        deployment_networks_of(o.network)));
+    return network_method(std::make_shared<Predictor>(make_network(network), precision,
+                                                      predictor_settings(o.predictor, o.hints),
+                                                      deployment_networks_of(o.network)));
   };
   std::vector<std::unique_ptr<DisparityMethod>> methods;
   auto add = [&](const MethodSettings& m) { methods.push_back(make_disparity_method(m, network)); };
@@ -459,7 +458,7 @@ void add_eval_command(CLI::App& app, std::function<void()>& run) {
                             "net and tri-sgm: score only their pixels at least this confident "
                             "(tri-sgm unfilled), and report their share: e.g. the quality of proxy "
                             "labels");
-  add_predictor_options(*cmd, o->predictor, o->hints, o->veto_models,
+  add_predictor_options(*cmd, o->predictor, o->hints,
                         ", or ground-truth (a random share of its pixels, --hint-density)");
   cmd->add_option("--hint-density", o->hint_density,
                   "net with --hints ground-truth: the share of the ground-truth pixels given as "

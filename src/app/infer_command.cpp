@@ -216,7 +216,7 @@ void add_infer_command(CLI::App& app, std::function<void()>& run) {
       "0 = unknown: in disparity.png (KITTI convention), black in the colour "
       "map, left out of depth.pfm and points.ply; metrics then cover the kept "
       "pixels");
-  add_predictor_options(*cmd, o->predictor, o->hints, o->veto_models,
+  add_predictor_options(*cmd, o->predictor, o->hints,
                         ", or a disparity file on the Left view (PFM, or 16-bit PNG x256; 0 = no "
                         "hint), as a LiDAR projected into it");
   cmd->add_option("--gt", o->gt, "ground-truth disparity (wide scale): metrics and error.png");

@@ -47,7 +47,6 @@ struct InferOptions {
   PredictorSettings predictor;        // the network's (hint source from `hints`)
   std::string hints = kDefaultHints;  // tri-sgm | none | a file
   bool hints_given = false;           // on the command line (a classical method refuses them)
-  VetoModelNames veto_models;         // none | bundled | a file, for triples and for pairs
 };
 
 // The file the rig comes from: --rig's or --calib's ("" where neither is given).

@@ -1,65 +1,27 @@
 #include "infer/method_options.h"
 
-#include <fmt/format.h>
-#include <fmt/ranges.h>
-
-#include <algorithm>
-#include <cmath>
-#include <type_traits>
-
 #include "classical/weighted_median.h"
 #include "core/error.h"
-#include "core/number_text.h"
 #include "infer/cost_network_file.h"
 
 namespace tristereo {
 namespace {
-
-[[noreturn]] void refuse(const std::string& shown, const std::string& takes,
-                         const std::string& text) {
-  throw Error(fmt::format("{}: must be {}, not {}", shown, takes, text));
-}
 
 // A tri-sgm number in [lo, hi]; `zero_too`: 0 (off) as well, below lo; `odd`: only odd ones (a
 // window's side) besides 0.
 template <class T>
 MethodOption number(std::string name, T TriSgmOptions::*field, double lo, double hi,
                     std::string help, bool zero_too = false, bool odd = false) {
-  constexpr bool integer = std::is_integral_v<T>;
-  std::string takes = fmt::format("{}between {:g} and {:g}",
-                                  odd ? "odd " : (integer ? "a whole number " : ""), lo, hi);
-  if (zero_too) takes = (odd ? "0 (off) or " : "0 or ") + takes;
-  auto set = [=](MethodSettings& m, const std::string& text, const std::string& shown) {
-    const double v = decimal_number(text, integer, shown);
-    const bool in_range = v >= lo && v <= hi && (!odd || std::fmod(v, 2) != 0);
-    if (!in_range && !(zero_too && v == 0)) refuse(shown, takes, text);
-    m.tri_sgm.*field = static_cast<T>(v);
-  };
-  auto text = [field](const MethodSettings& m) { return fmt::format("{}", m.tri_sgm.*field); };
-  return {std::move(name),
-          integer ? OptionType::kInteger : OptionType::kReal,
-          takes,
-          std::move(help),
-          false,
-          set,
-          text};
+  return number_setting<MethodSettings>(
+      std::move(name), [field](auto& m) -> auto& { return m.tri_sgm.*field; },
+      NumberBounds{lo, hi, zero_too, odd}, std::move(help));
 }
 
-// A name of `names`, stored by `store`.
 MethodOption choice(std::string name, const std::vector<std::string>& names, std::string help,
                     bool per_run, std::function<void(MethodSettings&, const std::string&)> store,
                     std::function<std::string(const MethodSettings&)> text) {
-  std::string takes = names.back();
-  if (names.size() > 1) {
-    takes = fmt::format("{} or {}", fmt::join(names.begin(), names.end() - 1, ", "), takes);
-  }
-  auto set = [=](MethodSettings& m, const std::string& value, const std::string& shown) {
-    if (std::find(names.begin(), names.end(), value) == names.end()) {
-      refuse(shown, takes, "'" + value + "'");
-    }
-    store(m, value);
-  };
-  return {std::move(name), OptionType::kName, takes, std::move(help), per_run, set, text};
+  return choice_setting<MethodSettings>(std::move(name), names, std::move(help), per_run,
+                                        std::move(store), std::move(text));
 }
 
 std::vector<MethodOption> make_rows() {
@@ -78,7 +40,7 @@ std::vector<MethodOption> make_rows() {
        true,
        [on_off](MethodSettings& m, const std::string& text, const std::string& shown) {
          if (text != "true" && text != "false" && text != "1" && text != "0") {
-           refuse(shown, on_off, "'" + text + "'");
+           refuse_setting(shown, on_off, "'" + text + "'");
          }
          m.tri_sgm.fill = text == "true" || text == "1";
        },
@@ -104,7 +66,7 @@ std::vector<MethodOption> make_rows() {
        "of scripts/train_matching_cost.py",
        false,
        [](MethodSettings& m, const std::string& text, const std::string& shown) {
-         if (text.empty()) refuse(shown, "bundled or a file", "empty");
+         if (text.empty()) refuse_setting(shown, "bundled or a file", "empty");
          m.cost_model = text;
          m.tri_sgm.cost_network = nullptr;  // read from cost_model when the method is made
        },
@@ -159,26 +121,6 @@ std::vector<MethodOption> make_rows() {
 const std::vector<MethodOption>& method_options() {
   static const std::vector<MethodOption> rows = make_rows();
   return rows;
-}
-
-const MethodOption& method_option(const std::string& name, const std::string& shown) {
-  for (const MethodOption& o : method_options()) {
-    if (o.name == name) return o;
-  }
-  throw Error(fmt::format("{}: unknown (the settings are {})", shown,
-                          fmt::join(method_option_names(), ", ")));
-}
-
-std::vector<std::string> method_option_names() {
-  std::vector<std::string> names;
-  for (const MethodOption& o : method_options()) names.push_back(o.name);
-  return names;
-}
-
-std::string command_line_flag(const MethodOption& option) {
-  std::string flag = "--" + option.name;
-  std::replace(flag.begin(), flag.end(), '_', '-');
-  return flag;
 }
 
 MethodSettings front_end_method_settings() {

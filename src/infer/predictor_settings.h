@@ -3,9 +3,12 @@
 // The settings of a prediction (infer/predictor.h), apart from the Predictor so that the command
 // line's options know them without LibTorch.
 
+#include <string>
+
 #include "classical/weighted_median.h"
 #include "infer/guide_hints.h"
 #include "infer/matcher_agreement.h"
+#include "infer/veto_model.h"
 
 namespace tristereo {
 
@@ -52,8 +55,15 @@ struct PredictorSettings {
   // limit): a run whose estimate (memory_estimate.h) exceeds it is refused before allocating, and
   // the upscaling is held to a factor whose run fits.
   double max_memory_mb = 0;
+  // The learned vetoes of the agreement, as front ends name them: "none", "bundled" or a file
+  // (infer/veto_model.h; read into agreement.veto_model and pair_veto_model by loaded()).
+  std::string veto_model = kDefaultVetoModel;
+  std::string pair_veto_model = kDefaultPairVetoModel;
 
   void validate() const;  // throws Error naming the setting
+  // These settings with the agreement's veto models read from veto_model and pair_veto_model
+  // (an Error naming a file that cannot be read).
+  PredictorSettings loaded() const;
   // The network alone, as the trainer validates it: no refinement, no upscaling, no agreement,
   // the soft-argmin over all levels; hints as given.
   static PredictorSettings network_alone(const HintOptions& hints = {});

@@ -30,6 +30,7 @@
 #include "infer/disparity_method.h"
 #include "infer/memory_estimate.h"
 #include "infer/method_options.h"
+#include "infer/predictor_options.h"
 #include "infer/network_loading.h"
 #include "infer/network_method.h"
 #include "infer/outputs.h"
@@ -310,19 +311,69 @@ py::tuple calibrate(const std::vector<py::array>& left,
   return py::make_tuple(c, rep);
 }
 
+// A keyword's value as the text a setting of a table (infer/setting_option.h) reads: a bool, a number or a
+// str; a TypeError naming the keyword otherwise.
+std::string option_text(const py::handle& value, const std::string& name) {
+  if (py::isinstance<py::bool_>(value)) return switch_text(value.cast<bool>());
+  if (py::isinstance<py::int_>(value)) return std::to_string(value.cast<int64_t>());
+  if (py::isinstance<py::float_>(value)) return fmt::format("{}", value.cast<double>());
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  throw py::type_error(name + ": expected a bool, a number or a str, not " +
+                       py::str(value.get_type().attr("__name__")).cast<std::string>());
+}
+
+// Each keyword of `options` set by its row of `rows` (a settings table, infer/setting_option.h);
+// an unknown keyword a TypeError listing the settings, a bad value the row's Error.
+template <class Settings>
+void apply_keywords(const std::vector<SettingOption<Settings>>& rows, const py::kwargs& options,
+                    const std::string& who, Settings& settings) {
+  for (const auto& [key, value] : options) {
+    const std::string name = py::cast<std::string>(key);
+    const SettingOption<Settings>* row = nullptr;
+    try {
+      row = &find_setting(rows, name, who + ": keyword " + name);
+    } catch (const Error& e) {
+      throw py::type_error(e.what());
+    }
+    row->set(settings, option_text(value, name), name);
+  }
+}
+
+// A table's rows, as tristereo.matcher_options() and predictor_options() list them.
+template <class Settings>
+py::list settings_list(const std::vector<SettingOption<Settings>>& rows, const Settings& defaults) {
+  py::list out;
+  for (const SettingOption<Settings>& o : rows) {
+    py::dict d;
+    d["name"] = o.name;
+    d["takes"] = o.takes;
+    d["default"] = o.text(defaults);
+    d["help"] = o.help;
+    out.append(d);
+  }
+  return out;
+}
+
+// A constructor's help: its own arguments, then every setting of the table, as infer's --help
+// gives them.
+template <class Settings>
+std::string arguments_help(std::string own, const std::vector<SettingOption<Settings>>& rows,
+                           const Settings& defaults) {
+  for (const SettingOption<Settings>& o : rows) {
+    own += fmt::format("\n  {} ({}; default {}): {}", o.name, o.takes, o.text(defaults), o.help);
+  }
+  return own;
+}
+
 // One network, its precision and settings; predictions from any number of threads at once (the
 // geometry and the batch-norm statistics are each call's own, nothing in the network changes).
 class PythonPredictor {
  public:
+  // `options`: the settings of infer/predictor_options.h's table, by their names.
   PythonPredictor(const std::optional<std::string>& weights, const std::string& precision,
                   int threads, std::optional<int64_t> maxdisp, const std::string& batch_norm,
-                  int refine_radius, double refine_min_confidence, double upscale_target,
-                  const std::optional<std::string>& pair_weights, double estimate_radius,
-                  double matcher_agreement, double matcher_trust, const std::string& hints,
-                  double hint_min_confidence, double confidence_radius, double refine_sigma,
-                  double max_memory_mb, const std::string& matcher_holes, double matcher_veto,
-                  double matcher_veto_confidence, const std::string& matcher_veto_model,
-                  const std::string& matcher_pair_veto_model)
+                  const std::optional<std::string>& pair_weights, const std::string& hints,
+                  double max_memory_mb, const py::kwargs& options)
       : weights_(weights ? *weights : bundled_weights_path()),
         pair_weights_(pair_weights_for(weights.value_or(""), pair_weights.value_or(""))),
         l_shaped_weights_(l_shaped_weights_for(weights.value_or(""))),
@@ -330,22 +381,11 @@ class PythonPredictor {
     check_thread_count(threads, "threads");
     if (maxdisp && *maxdisp <= 0)
       throw py::value_error("maxdisp must be a positive multiple of 16");
-    settings_.confidence_radius = confidence_radius;
-    settings_.estimate_radius = estimate_radius;
-    settings_.refinement.radius = refine_radius;
-    settings_.refinement.sigma = refine_sigma;
-    settings_.refinement.min_confidence = refine_min_confidence;
-    settings_.upscale_target = upscale_target;
-    settings_.agreement.max_difference = matcher_agreement;
-    settings_.agreement.trust_confidence = matcher_trust;
-    settings_.agreement.holes = parse_matcher_holes(matcher_holes);
-    settings_.agreement.veto_difference = matcher_veto;
-    settings_.agreement.veto_confidence = matcher_veto_confidence;
-    settings_.agreement.veto_model = named_veto_model(matcher_veto_model);
-    settings_.agreement.pair_veto_model = named_pair_veto_model(matcher_pair_veto_model);
+    settings_ = front_end_predictor_settings();
+    apply_keywords(predictor_options(), options, "Predictor", settings_);
     settings_.hints.source = parse_hint_source(hints);
-    settings_.hints.min_confidence = hint_min_confidence;
     settings_.max_memory_mb = max_memory_mb;
+    settings_ = settings_.loaded();
     settings_.validate();
     at::set_num_threads(threads);
     set_tool_threads(threads);
@@ -410,17 +450,6 @@ class PythonPredictor {
   std::unique_ptr<Predictor> predictor_, with_hints_;
 };
 
-// A keyword's value as the text a setting of infer/method_options.h reads: a bool, a number or a
-// str; a TypeError naming the keyword otherwise.
-std::string option_text(const py::handle& value, const std::string& name) {
-  if (py::isinstance<py::bool_>(value)) return switch_text(value.cast<bool>());
-  if (py::isinstance<py::int_>(value)) return std::to_string(value.cast<int64_t>());
-  if (py::isinstance<py::float_>(value)) return fmt::format("{}", value.cast<double>());
-  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
-  throw py::type_error(name + ": expected a bool, a number or a str, not " +
-                       py::str(value.get_type().attr("__name__")).cast<std::string>());
-}
-
 // A classical matcher as `tristereo infer --method` runs it: one MethodSettings through the one
 // seam (make_disparity_method). Calls may run from several threads at once.
 class PythonMatcher {
@@ -445,16 +474,7 @@ class PythonMatcher {
     settings_.method = parse_method(method);
     settings_.range = maxdisp;
     settings_.max_memory_mb = max_memory_mb;
-    for (const auto& [key, value] : options) {
-      const std::string name = key.cast<std::string>();
-      const MethodOption* option = nullptr;
-      try {
-        option = &method_option(name, "Matcher: keyword " + name);
-      } catch (const Error& e) {
-        throw py::type_error(e.what());
-      }
-      option->set(settings_, option_text(value, name), name);
-    }
+    apply_keywords(method_options(), options, "Matcher", settings_);
     settings_ = settings_.loaded();
     settings_.validate();
     at::set_num_threads(threads);
@@ -638,71 +658,34 @@ void bind_prediction(py::module_& m) {
       .def_readonly("depth", &PythonPrediction::depth);
 }
 
-// Predictor(...)'s arguments, as its docstring: each the infer option it stands for.
-constexpr const char* kPredictorArguments =
-    "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' "
-    "own); batch_norm: input (each image's own statistics) or running; refine_radius: the "
-    "weighted median under the left view that sharpens the disparity's edges (0: off), as "
-    "tristereo infer --refine-radius; refine_min_confidence: only pixels of at least this "
-    "confidence count in it, as --refine-min-confidence; upscale_target: views with small "
-    "disparities upscaled (decided on tri-sgm's disparity where it runs; 0: off), as "
-    "tristereo infer --upscale-target; pair_weights: what runs "
-    "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
-    "weights is None, else weights; 'none': weights); estimate_radius: the mean of the "
-    "network's distribution within this many px of its most probable disparity (0: over "
-    "all, as trained), as tristereo infer --estimate-radius; matcher_agreement: where "
-    "tri-sgm's disparity lies within this many px of the network's, tri-sgm's value (0: "
-    "off), as tristereo infer --matcher-agreement; matcher_trust: tri-sgm's pixels of at "
-    "least "
-    "this confidence take its value (0: off), as --matcher-trust; matcher_holes: what "
-    "tri-sgm's holes take, background, bounded or network, as --matcher-holes; matcher_veto, "
-    "matcher_veto_confidence: tri-sgm's pixels that the sure network contradicts by more "
-    "than this many px become holes (0: off), as --matcher-veto and "
-    "--matcher-veto-confidence; matcher_veto_model: the learned veto that decides a "
-    "triple's pixels instead, bundled, a model file or none (the rule), as "
-    "--matcher-veto-model; matcher_pair_veto_model: a learned check of a stereo pair's "
-    "pixels beside the rule, none (the default), bundled or a model file, as "
-    "--matcher-pair-veto-model; "
-    "hints: what guides the "
-    "network's cost "
-    "volumes, tri-sgm (the default, as the bundled weights were trained: its pixels of "
-    "at least hint_min_confidence) or none, as tristereo "
-    "infer --hints; predict's hints array overrides it; confidence_radius: the confidence "
-    "is the probability mass within this many px of the estimate, as "
-    "--confidence-radius; refine_sigma: the colour difference (8-bit levels) at which a "
-    "neighbour's weight in the refinement falls to e^-1/2, as --refine-sigma; max_memory_mb: "
-    "a prediction whose estimated peak exceeds it is refused before allocating (0: what "
-    "the machine has free), as --max-memory";
+// Predictor(...)'s arguments, as its docstring: its own, then every setting of the table.
+const std::string& predictor_arguments() {
+  static const std::string text = arguments_help(
+      "precision: fp32, bf16 or auto; maxdisp: a multiple of 16 (default: the weights' own); "
+      "batch_norm: input (each image's own statistics) or running; pair_weights: what runs "
+      "stereo pairs, as tristereo infer --pair-weights (None: the bundled pair weights when "
+      "weights is None, else weights; 'none': weights); hints: what guides the network's cost "
+      "volumes, tri-sgm (the default, as the bundled weights were trained: its pixels of at "
+      "least hint_min_confidence) or none, as tristereo infer --hints (predict's hints array "
+      "overrides it); max_memory_mb: a prediction whose estimated peak exceeds it is refused "
+      "before allocating (0: what the machine has free), as --max-memory; and by keyword, as "
+      "tristereo infer's options of the same names (tristereo.predictor_options()):",
+      predictor_options(), front_end_predictor_settings());
+  return text;
+}
 
 // Predictor: the network's pipeline, as tristereo infer runs it.
 void bind_predictor(py::module_& m) {
   py::class_<PythonPredictor>(m, "Predictor",
                               "TriStereoNet with its weights (default: the bundled ones)")
       .def(py::init<const std::optional<std::string>&, const std::string&, int,
-                    std::optional<int64_t>, const std::string&, int, double, double,
-                    const std::optional<std::string>&, double, double, double, const std::string&,
-                    double, double, double, double, const std::string&, double, double,
-                    const std::string&, const std::string&>(),
+                    std::optional<int64_t>, const std::string&, const std::optional<std::string>&,
+                    const std::string&, double, const py::kwargs&>(),
            py::arg("weights") = py::none(), py::arg("precision") = "auto", py::arg("threads") = 2,
            py::arg("maxdisp") = py::none(), py::arg("batch_norm") = "input",
-           py::arg("refine_radius") = WeightedMedianOptions{}.radius,
-           py::arg("refine_min_confidence") = WeightedMedianOptions{}.min_confidence,
-           py::arg("upscale_target") = PredictorSettings::kDefaultUpscaleTarget,
-           py::arg("pair_weights") = py::none(),
-           py::arg("estimate_radius") = PredictorSettings::kDefaultEstimateRadius,
-           py::arg("matcher_agreement") = MatcherAgreement{}.max_difference,
-           py::arg("matcher_trust") = MatcherAgreement{}.trust_confidence,
-           py::arg("hints") = std::string(kDefaultHints),
-           py::arg("hint_min_confidence") = HintOptions{}.min_confidence,
-           py::arg("confidence_radius") = PredictorSettings::kDefaultConfidenceRadius,
-           py::arg("refine_sigma") = WeightedMedianOptions{}.sigma,
+           py::arg("pair_weights") = py::none(), py::arg("hints") = std::string(kDefaultHints),
            py::arg("max_memory_mb") = PredictorSettings{}.max_memory_mb,
-           py::arg("matcher_holes") = matcher_holes_name(MatcherAgreement{}.holes),
-           py::arg("matcher_veto") = MatcherAgreement{}.veto_difference,
-           py::arg("matcher_veto_confidence") = MatcherAgreement{}.veto_confidence,
-           py::arg("matcher_veto_model") = std::string(kDefaultVetoModel),
-           py::arg("matcher_pair_veto_model") = std::string(kDefaultPairVetoModel),
-           kPredictorArguments)
+           predictor_arguments().c_str())
       .def("predict", &PythonPredictor::predict, py::arg("left"), py::arg("middle") = py::none(),
            py::arg("right"), py::arg("rig") = py::none(), py::arg("hints") = py::none(),
            py::arg("top") = py::none(),
@@ -724,18 +707,12 @@ void bind_predictor(py::module_& m) {
 // The Matcher's arguments for help(): its own, then every setting of the table, as infer's
 // --help gives them.
 const std::string& matcher_arguments() {
-  static const std::string text = [] {
-    std::string t =
+  static const std::string text = arguments_help(
         "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded up "
         "to 16); ratio: b_LR / b_LM where a call gives no rig; max_memory_mb: refuse a call "
         "whose estimated peak exceeds it (0: what the machine has free); and by keyword, as "
-        "tristereo infer's options of the same names (tristereo.matcher_options()):";
-    const MethodSettings defaults = front_end_method_settings();
-    for (const MethodOption& o : method_options()) {
-      t += fmt::format("\n  {} ({}; default {}): {}", o.name, o.takes, o.text(defaults), o.help);
-    }
-    return t;
-  }();
+        "tristereo infer's options of the same names (tristereo.matcher_options()):",
+      method_options(), front_end_method_settings());
   return text;
 }
 
@@ -859,21 +836,14 @@ void bind_files_and_metrics(py::module_& m) {
         "blobs of another surface) over valid pixels with 0 < d_gt < maxdisp, as tristereo "
         "eval");
   m.def(
-      "matcher_options",
-      [] {
-        const MethodSettings defaults = front_end_method_settings();
-        py::list out;
-        for (const MethodOption& o : method_options()) {
-          py::dict d;
-          d["name"] = o.name;
-          d["takes"] = o.takes;
-          d["default"] = o.text(defaults);
-          d["help"] = o.help;
-          out.append(d);
-        }
-        return out;
-      },
+      "matcher_options", [] { return settings_list(method_options(), front_end_method_settings()); },
       "the settings tristereo.Matcher takes by keyword, as tristereo infer takes them "
+      "(--name-with-dashes) and the ROS node (~name), in order: {name, takes, default (as "
+      "text), help}");
+  m.def(
+      "predictor_options",
+      [] { return settings_list(predictor_options(), front_end_predictor_settings()); },
+      "the settings tristereo.Predictor takes by keyword, as tristereo infer takes them "
       "(--name-with-dashes) and the ROS node (~name), in order: {name, takes, default (as "
       "text), help}");
   m.def(

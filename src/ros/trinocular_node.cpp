@@ -20,6 +20,7 @@
 #include "infer/bundled_data.h"
 #include "infer/cost_network_file.h"
 #include "infer/method_options.h"
+#include "infer/predictor_options.h"
 #include "ros/ros_messages.h"
 #include "run/frame_prediction.h"
 
@@ -59,6 +60,17 @@ std::optional<std::string> param_text(const ros::NodeHandle& nh, const std::stri
   }
 }
 
+// Every row of a settings table (infer/setting_option.h) given as ~name, checked by the row.
+template <class Settings>
+void read_settings(const ros::NodeHandle& nh, const std::vector<SettingOption<Settings>>& rows,
+                   Settings& settings) {
+  for (const SettingOption<Settings>& row : rows) {
+    if (const auto text = param_text(nh, row.name)) {
+      row.set(settings, *text, "parameter " + nh.getNamespace() + "/" + row.name);
+    }
+  }
+}
+
 void check(bool ok, const ros::NodeHandle& nh, const std::string& name, const std::string& what) {
   if (!ok) throw Error(fmt::format("parameter {}/{}: {}", nh.getNamespace(), name, what));
 }
@@ -72,6 +84,7 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
       "min_confidence", "slop",      "pair",    "calib",        "rig",       "max_depth",
       "seed_range",     "transport", "raw",     "layout"};
   for (const std::string& name : method_option_names()) known.insert(name);
+  for (const std::string& name : predictor_option_names()) known.insert(name);
   std::vector<std::string> names;
   nh.getParamNames(names);
   const std::string prefix = nh.getNamespace() + "/";
@@ -85,19 +98,14 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   }
   NodeSettings s;
   s.method = front_end_method_settings();
-  s.predictor.hints.source = parse_hint_source(kDefaultHints);  // as infer's
-  s.predictor.agreement.veto_model = named_veto_model(kDefaultVetoModel);
-  s.predictor.agreement.pair_veto_model = named_pair_veto_model(kDefaultPairVetoModel);
+  s.predictor = front_end_predictor_settings();  // as infer's
   int maxdisp = 0;
   std::string method = method_name(s.method.method);
   read_param(nh, "method", method);
   s.method.method = parse_method(method, "parameter " + nh.getNamespace() + "/method");
   read_param(nh, "maxdisp", maxdisp);
-  for (const MethodOption& option : method_options()) {
-    if (const auto text = param_text(nh, option.name)) {
-      option.set(s.method, *text, "parameter " + nh.getNamespace() + "/" + option.name);
-    }
-  }
+  read_settings(nh, method_options(), s.method);
+  read_settings(nh, predictor_options(), s.predictor);
   read_param(nh, "seed_range", s.seed_range);
   read_param(nh, "weights", s.network.weights);
   read_param(nh, "pair_weights", s.network.pair_weights);
@@ -126,6 +134,8 @@ NodeSettings read_node_settings(const ros::NodeHandle& nh) {
   s.method.range = maxdisp > 0 ? maxdisp : kDefaultMaxdisp;  // the network: its weights' own
   s.method = s.method.loaded();
   s.method.validate();
+  s.predictor = s.predictor.loaded();
+  s.predictor.validate();
   const MethodInfo& info = method_info(s.method.method);
   check(!s.seed_range || info.classical, nh, "seed_range",
         "for the classical methods (sgbm, tri-sgm), not net");

@@ -443,7 +443,7 @@ TEST(Cli, NumbersOutsideTheirRangeOrNotFiniteAreErrorsInWords) {
       {pair + "--color-max -5", "--color-max: must be above 0, not -5"},
       {pair + "--max-depth inf", "--max-depth: must be a finite number, not inf"},
       {pair + "--maxdisp 100000", "--maxdisp: must be between 16 and 1024, not 100000"},
-      {pair + "--refine-radius x", "--refine-radius: 'x' is not a number"},
+      {pair + "--refine-radius x", "--refine-radius: 'x' is not a whole number"},
       {"eval --dataset middlebury --root " + dir.path().string() + " --samples 0",
        "--samples: must be at least 1, not 0"},
       {"train --config " + testing::source_path("configs/small_cpu.json") + " --max-steps -5",

@@ -31,7 +31,7 @@ TEST(MethodOptions, NamesAreUniqueSnakeCaseAndTheirFlagsDashed) {
     if (o.per_run) per_run.insert(o.name);
   }
   EXPECT_EQ(per_run, (std::set<std::string>{"views", "fill", "sgbm_pair"}));
-  EXPECT_EQ(command_line_flag(method_option("tri_sgm_median_sigma", "x")),
+  EXPECT_EQ(command_line_flag(method_option("tri_sgm_median_sigma", "x").name),
             "--tri-sgm-median-sigma");
   EXPECT_EQ(method_option_names().front(), "views");
   EXPECT_EQ(testing::thrown_message([] {

@@ -180,9 +180,10 @@ check(float(np.abs(pair_vetoed - pair_ruled).max()) > 1e-2,
 check(raises(tristereo.Error, 'nowhere_pair.json',
              lambda: tristereo.Predictor(matcher_pair_veto_model='/nowhere_pair.json')),
       'matcher_pair_veto_model: a missing file is named')
-check(raises(tristereo.Error, 'matcher-holes', lambda: tristereo.Predictor(matcher_holes='fill')),
+check(raises(tristereo.Error, "matcher_holes: must be network, bounded or background, not 'fill'",
+             lambda: tristereo.Predictor(matcher_holes='fill')),
       'matcher_holes: a bad rule is named')
-check(raises(tristereo.Error, 'matcher agreement',
+check(raises(tristereo.Error, 'matcher_agreement: must be between 0 and 16, not -1',
              lambda: tristereo.Predictor(matcher_agreement=-1)),
       'bad matcher_agreement: tristereo.Error')
 # Unrefined, since the refinement's 256 value levels can turn 1e-5 px into a level's step.
@@ -483,13 +484,32 @@ check(all(tristereo.Matcher('tri-sgm', **{o['name']: o['default']}) is not None 
 typed = tristereo.Matcher('tri-sgm', maxdisp=32, fill=False, census_weight=0.25, tri_sgm_p1=20,
                           cost='census')
 check(typed.method == 'tri-sgm', 'Matcher: bools, floats and ints are taken as such')
-cli = subprocess.run([tristereo_binary, 'infer', '--left', 'x.png', '--right', 'y.png', '--out',
-                      os.path.join(work, 'never'), '--census-weight', '20'], capture_output=True,
-                     text=True)
-check(cli.returncode != 0 and 'must be between 0 and 16, not 20' in cli.stderr and
-      raises(tristereo.Error, 'census_weight: must be between 0 and 16, not 20',
-             lambda: tristereo.Matcher(census_weight=20)),
-      'Matcher and infer refuse a bad value with the same text: ' + cli.stderr.strip()[:80])
+
+
+def same_refusal(name, value, says, construct):
+    """infer --name-with-dashes VALUE and construct(name=VALUE) refuse it with one text."""
+    flag = '--' + name.replace('_', '-')
+    cli = subprocess.run([tristereo_binary, 'infer', '--left', 'x.png', '--right', 'y.png',
+                          '--out', os.path.join(work, 'never'), flag, str(value)],
+                         capture_output=True, text=True)
+    check(cli.returncode != 0 and f'{flag}: {says}' in cli.stderr and
+          raises(tristereo.Error, f'{name}: {says}', lambda: construct(**{name: value})),
+          f'{construct.__name__} and infer refuse a bad value with the same text: ' +
+          cli.stderr.strip()[:80])
+
+
+same_refusal('census_weight', 20, 'must be between 0 and 16, not 20', tristereo.Matcher)
+# The Predictor's keywords likewise (their own table: infer/predictor_options.h).
+predictor_settings = tristereo.predictor_options()
+predictor_names = [o['name'] for o in predictor_settings]
+check(len(predictor_names) >= 14 and 'matcher_veto_model' in predictor_names and
+      all('--' + n.replace('_', '-') + ' ' in infer_help for n in predictor_names),
+      f'predictor_options(): {len(predictor_names)} settings, each an option of infer --help')
+check(not set(predictor_names) & set(names), 'the two tables share no name')
+same_refusal('refine_sigma', 0, 'must be between 0.1 and 1000, not 0', tristereo.Predictor)
+check(raises(TypeError, 'Predictor: keyword refine: unknown (the settings are confidence_radius',
+             lambda: tristereo.Predictor(refine=3)),
+      'Predictor: an unknown keyword is a TypeError that lists the settings')
 check(raises(TypeError, 'keyword colour: unknown (the settings are views, fill',
              lambda: tristereo.Matcher(colour='red')),
       'Matcher: an unknown keyword is a TypeError that lists the settings')

@@ -504,6 +504,14 @@ try:
           "a bad classical setting stops the node with infer's text: " +
           (bad.stdout + bad.stderr).strip().splitlines()[-1][:160])
 
+    # The network's settings likewise (infer/predictor_options.h).
+    bad = subprocess.run([NODE, "__name:=tristereo_bad_net", "_method:=net",
+                          "_matcher_holes:=fill"], capture_output=True, text=True, timeout=60)
+    check(bad.returncode != 0 and "tristereo_bad_net/matcher_holes: must be network, bounded or "
+          "background, not 'fill'" in bad.stdout + bad.stderr,
+          "a bad network setting stops the node with infer's text: " +
+          (bad.stdout + bad.stderr).strip().splitlines()[-1][:160])
+
     common = ["_maxdisp:=%d" % MAXDISP, "_threads:=1", "_slop:=0.01"]
     # The table's settings at their defaults (ints, floats, bools, names): infer's disparity.
     start([NODE, "__name:=tristereo", "_method:=tri-sgm", "_tri_sgm_p1:=30",
@@ -512,7 +520,8 @@ try:
     start([NODE, "__name:=tristereo_pair", "_method:=tri-sgm", "_pair:=true",
            "disparity:=/pair/disparity", "points2:=/pair/points2"] + common)
     start([NODE, "__name:=tristereo_net", "_method:=net", "disparity:=/net/disparity",
-           "points2:=/net/points2"] + common)
+           "points2:=/net/points2", "_refine_radius:=12", "_matcher_holes:=background",
+           "_matcher_veto_model:=bundled"] + common)
     start([NODE, "__name:=tristereo_raw", "_method:=tri-sgm", "_calib:=" + CALIB,
            "disparity:=/raw/disparity", "points2:=/raw/points2"] + common)
     start([NODE, "__name:=tristereo_compressed", "_method:=tri-sgm", "_transport:=compressed",
