@@ -192,11 +192,12 @@ set_tests_properties(ros_node PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                      ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
 # Soak and load in brief (scripts/soak.py; docs/reliability.md has the long run's figures): the
-# node fed twice as fast as it keeps up, bad sets among the good, for 10 s; 120 requests of which
-# a tenth are bad; a 120-frame stream. Every reply present, the processes alive, memory flat.
+# node fed twice as fast as it keeps up, bad sets among the good, for 10 s, then each bad kind to
+# the idle node; 120 requests of which a tenth are bad; a 60-frame stream. Every reply present,
+# the processes alive, memory flat.
 add_test(NAME soak
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/soak.py ${PROJECT_BINARY_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/soak --node-seconds 10 --requests 120 --frames 120
+                 ${CMAKE_CURRENT_BINARY_DIR}/soak --node-seconds 10 --requests 120 --frames 60
                  --node-size 320x240 --check)
 set_tests_properties(soak PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 

@@ -69,7 +69,10 @@ TEST(Predictor, Bf16EpeWithinFiveHundredthsOfAPixelOfFp32) {
   o.height = 128;
   o.width = 256;
   o.seed = 9999;
-  Predictor fp32(net, Precision::kFp32), bf16(net, Precision::kBf16);
+  // The network's precision is what is held: without the upscaled second run (half the time).
+  PredictorSettings settings;
+  settings.upscale_target = 0;
+  Predictor fp32(net, Precision::kFp32, settings), bf16(net, Precision::kBf16, settings);
   MetricSums sums_fp32, sums_bf16;
   for (int64_t i = 0; i < 3; ++i) {
     const Sample s = render_synthetic_sample(o, i, 2).sample;

@@ -3,11 +3,11 @@
 Crops Tsukuba (L/M/R = col3/4/5) to a size that is not a multiple of 16 (the graph pads), runs
 `tristereo infer --precision fp32` on it, exports the bundled network as ONNX (trinocular:
 checked by onnx.checker inside the export, run by ONNX Runtime through onnxruntime-node) and as
-TorchScript (trinocular, pair and L-shaped mode, run by torch.jit.load), and requires max |diff| <= 1e-3 px
+TorchScript (pair and L-shaped mode, run by torch.jit.load), and requires max |diff| <= 1e-3 px
 for triples (pair mode: the tolerances below).
-Run by CTest: export_check.py TRISTEREO_BINARY SOURCE_DIR WORK_DIR. With --onnx-every-mode (not
-in the suite: each ONNX conversion costs about 25 s) the pair and L-shaped graphs run through ONNX
-Runtime too.
+Run by CTest: export_check.py TRISTEREO_BINARY SOURCE_DIR WORK_DIR. With --every-mode (not in the
+suite: each ONNX conversion costs about 25 s) the pair and L-shaped graphs run through ONNX
+Runtime too, and the triple's through TorchScript.
 """
 import json
 import os
@@ -60,7 +60,7 @@ def node_path(source):
 
 def main():
     tristereo, source, work = sys.argv[1:4]
-    every_mode = '--onnx-every-mode' in sys.argv[4:]
+    every_mode = '--every-mode' in sys.argv[4:]
     os.makedirs(work, exist_ok=True)
     tsukuba = os.path.join(source, '..', 'shared', 'data', 'middlebury2001', 'tsukuba')
     if not os.path.isdir(tsukuba):
@@ -137,11 +137,13 @@ def main():
     failures = []
     inferred = {}  # one `tristereo infer` per mode
     # ONNX's conversion is the same for both modes (a pair is the same graph fed R as M, at ratio
-    # 1), and costs about 25 s a graph on 2 cores: ONNX for the triple, TorchScript for both.
-    checks = [('onnx', 'trinocular', onnx_runtime), ('torchscript', 'trinocular', torchscript),
-              ('torchscript', 'pair', torchscript), ('torchscript', 'l-shaped', torchscript)]
+    # 1), and costs about 25 s a graph on 2 cores: ONNX for the triple, TorchScript (about 10 s
+    # an export) for the pair and the L-shaped rig, whose graphs the triple's does not hold.
+    checks = [('onnx', 'trinocular', onnx_runtime), ('torchscript', 'pair', torchscript),
+              ('torchscript', 'l-shaped', torchscript)]
     if every_mode:
-        checks += [('onnx', 'pair', onnx_runtime), ('onnx', 'l-shaped', onnx_runtime)]
+        checks += [('torchscript', 'trinocular', torchscript), ('onnx', 'pair', onnx_runtime),
+                   ('onnx', 'l-shaped', onnx_runtime)]
     for fmt, mode, runner in checks:
         if mode not in inferred:
             inferred[mode] = infer(mode)
