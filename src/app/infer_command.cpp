@@ -34,8 +34,12 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
   if (!o.list.empty() || !o.frames.empty() || !o.video.empty() || !o.left.empty()) {
     throw Error("infer: give --bag alone, not with --list, --frames, --video or --left");
   }
-  const ros_bridge::BagRunOptions bag{o.bag, o.topics, o.slop, stream_shard(o),
-                                      !o.rig_path.empty()};
+  const ros_bridge::BagRunOptions bag{o.bag,
+                                      o.topics,
+                                      o.slop,
+                                      stream_shard(o),
+                                      !o.rig_path.empty(),
+                                      rig ? rig->layout : RigLayout::kInline};
   ros_bridge::run_bag(bag, run_options(o), std::move(rig), rectifier,
                       [&](const RigGeometry* bag_rig) {
                         check_ratio(o, bag_rig);
@@ -51,7 +55,7 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
 // --list, --frames or --video: one stream into --out/<frame>.
 void run_dataset_stream(const InferOptions& o, DisparityMethod& method, const RigGeometry* rig,
                         const Rectifier* rectifier) {
-  const std::unique_ptr<Dataset> data = open_stream(o);
+  const std::unique_ptr<Dataset> data = open_stream(o, rig ? rig->layout : RigLayout::kInline);
   const DatasetPart part = shard_of(*data, stream_shard(o));
   const RunOptions run = run_options(o);
   report_stream(run_stream(method, dataset_source(part), static_cast<int64_t>(part.size()),
@@ -139,9 +143,9 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
                  "weights loaded once; reading, computing and writing overlapped) into "
                  "--out/<name>; prints the frame rate");
   cmd.add_option("--video", o.video,
-                 "a rig's recorded videos, Left Middle Right (two: a stereo pair; any format "
-                 "OpenCV decodes), frame k of each a sample, run as one stream into "
-                 "--out/frame_<k>")
+                 "a rig's recorded videos, Left Middle Right (Left Top Right where --rig or "
+                 "--calib is L-shaped; two: a stereo pair; any format OpenCV decodes), frame k "
+                 "of each a sample, run as one stream into --out/frame_<k>")
       ->expected(2, 3);
   cmd.add_option("--bag", o.bag,
                  "a recorded ROS 1 drive: the --topics' images matched by stamp (within "
@@ -150,7 +154,8 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
                  "camera_info")
       ->check(CLI::ExistingFile);
   cmd.add_option("--topics", o.topics,
-                 "with --bag: the Left, Middle and Right image topics (two: a stereo pair)")
+                 "with --bag: the Left, Middle and Right image topics (Left, Top, Right where "
+                 "--rig or --calib is L-shaped; two: a stereo pair)")
       ->expected(2, 3);
   cmd.add_option("--slop", o.slop,
                  "with --bag: the largest spread of stamps (s) fused into one set")

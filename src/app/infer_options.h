@@ -93,7 +93,8 @@ void write_scored(const Prediction& p, const DisparityMethod& method, const RigG
 void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeometry* rig,
                     const Rectifier* rectifier, bool hint_file);
 
-// The samples of --list, --frames or --video.
-std::unique_ptr<Dataset> open_stream(const InferOptions& o);
+// The samples of --list, --frames or --video (a video per camera: the second is Top where
+// `layout`, the rig file's, is L-shaped).
+std::unique_ptr<Dataset> open_stream(const InferOptions& o, RigLayout layout);
 
 }  // namespace tristereo::app

@@ -239,7 +239,7 @@ void run_one_sample(const InferOptions& o, DisparityMethod& method, const RigGeo
                rig ? "disparity, depth, point cloud" : "disparity only: no --rig");
 }
 
-std::unique_ptr<Dataset> open_stream(const InferOptions& o) {
+std::unique_ptr<Dataset> open_stream(const InferOptions& o, RigLayout layout) {
   if (!o.frames.empty()) return make_frames_dataset(o.frames);
   if (o.video.empty()) {
     DatasetOptions d;
@@ -252,7 +252,7 @@ std::unique_ptr<Dataset> open_stream(const InferOptions& o) {
   hand_over_to_full_tool("--video");
 #else
   std::vector<int64_t> counts;
-  std::unique_ptr<Dataset> videos = make_video_dataset(o.video, &counts);
+  std::unique_ptr<Dataset> videos = make_video_dataset(o.video, layout, &counts);
   for (size_t v = 0; v < counts.size(); ++v) {
     if (counts[v] != static_cast<int64_t>(videos->size())) {
       spdlog::warn("{} holds {} frames, the shortest video {}: its last {} are not run", o.video[v],

@@ -1,8 +1,28 @@
 #include "data/sample.h"
 
 #include <algorithm>
+#include <utility>
+
+#include "data/image_io.h"
 
 namespace tristereo {
+
+Sample positional_sample(std::string id, const std::vector<cv::Mat>& views,
+                         const std::vector<std::string>& names, RigLayout layout) {
+  CV_Assert((views.size() == 2 || views.size() == 3) && names.size() == views.size());
+  Sample s;
+  s.id = std::move(id);
+  s.left = views.front();
+  s.right = views.back();
+  check_same_size(s.left, names.front(), s.right, names.back());
+  if (views.size() == 2) {
+    s.make_pair();
+  } else {
+    check_same_size(s.left, names.front(), views[1], names[1]);
+    (layout == RigLayout::kLShaped ? s.top : s.middle) = views[1];
+  }
+  return s;
+}
 
 Sample Sample::crop(const cv::Rect& w) const {
   Sample out;

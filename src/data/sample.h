@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "classical/multi_view.h"
+#include "core/rig.h"
 #include "data/disparity_io.h"
 
 namespace tristereo {
@@ -61,6 +62,12 @@ struct Sample {
   // The same window of every view and of the ground truth.
   Sample crop(const cv::Rect& window) const;
 };
+
+// A rig's views given by position (a video per camera, a bag's or the node's topics): Left, the
+// second view (Middle in line, Top on an L-shaped rig; none for a stereo pair), Right. Each is
+// checked against Left's size, an Error naming both by `names` otherwise.
+Sample positional_sample(std::string id, const std::vector<cv::Mat>& views,
+                         const std::vector<std::string>& names, RigLayout layout);
 
 // A uniformly random window of height x width (the whole image when it is smaller).
 cv::Rect random_window(cv::Size image, int height, int width, std::mt19937_64& rng);

@@ -17,12 +17,12 @@ namespace {
 
 class VideoFrames : public Dataset {
  public:
-  VideoFrames(const std::vector<std::string>& paths, std::vector<int64_t>* counts)
-      : paths_(paths), videos_(paths.size()) {
+  VideoFrames(const std::vector<std::string>& paths, RigLayout layout, std::vector<int64_t>* counts)
+      : paths_(paths), layout_(layout), videos_(paths.size()) {
     if (paths.size() != 2 && paths.size() != 3) {
-      throw Error(
-          fmt::format("--video: give 3 videos (Left, Middle, Right) or 2 (a stereo pair), not {}",
-                      paths.size()));
+      throw Error(fmt::format(
+          "--video: give 3 videos (Left, Middle or Top, Right) or 2 (a stereo pair), not {}",
+          paths.size()));
     }
     std::vector<int64_t> frames;
     for (size_t v = 0; v < paths.size(); ++v) {
@@ -46,19 +46,10 @@ class VideoFrames : public Dataset {
 
   Sample get(size_t index) const override {
     if (index >= size_) throw Error(fmt::format("video frame {} of {}", index, size_));
-    Sample s;
-    s.id = fmt::format("frame_{:06d}", index);
-    s.left = frame(0, index);
-    s.right = frame(paths_.size() - 1, index);
-    check_same_size(s.left, paths_.front(), s.right, paths_.back());
-    if (paths_.size() == 2) {
-      s.make_pair();
-    } else {
-      s.middle = frame(1, index);
-      check_same_size(s.left, paths_.front(), s.middle, paths_[1]);
-    }
+    std::vector<cv::Mat> views;
+    for (size_t v = 0; v < paths_.size(); ++v) views.push_back(frame(v, index));
     next_ = index + 1;
-    return s;
+    return positional_sample(fmt::format("frame_{:06d}", index), views, paths_, layout_);
   }
 
  private:
@@ -73,6 +64,7 @@ class VideoFrames : public Dataset {
   }
 
   std::vector<std::string> paths_;
+  RigLayout layout_;
   mutable std::vector<cv::VideoCapture> videos_;  // reading advances them
   mutable size_t next_ = 0;
   size_t size_ = 0;
@@ -81,8 +73,8 @@ class VideoFrames : public Dataset {
 }  // namespace
 
 std::unique_ptr<Dataset> make_video_dataset(const std::vector<std::string>& videos,
-                                            std::vector<int64_t>* frame_counts) {
-  return std::make_unique<VideoFrames>(videos, frame_counts);
+                                            RigLayout layout, std::vector<int64_t>* frame_counts) {
+  return std::make_unique<VideoFrames>(videos, layout, frame_counts);
 }
 
 }  // namespace tristereo

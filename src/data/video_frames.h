@@ -12,10 +12,11 @@
 
 namespace tristereo {
 
-// `videos`: Left, Middle, Right, or Left, Right for a stereo pair. Throws Error naming the file
-// that cannot be opened or holds no frames; videos of different lengths run to the shortest
-// (`frame_counts` says what each holds).
+// `videos`: Left, Middle, Right (an L-shaped rig's `layout`: Left, Top, Right), or Left, Right for
+// a stereo pair. Throws Error naming the file that cannot be opened or holds no frames; videos of
+// different lengths run to the shortest (`frame_counts` says what each holds).
 std::unique_ptr<Dataset> make_video_dataset(const std::vector<std::string>& videos,
+                                            RigLayout layout = RigLayout::kInline,
                                             std::vector<int64_t>* frame_counts = nullptr);
 
 }  // namespace tristereo

@@ -56,11 +56,15 @@ struct BagFrames::Message {
 };
 
 BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop,
-                     Shard shard)
-    : path_(path), topics_(topics), slop_(slop), bag_(std::make_unique<rosbag::Bag>()) {
+                     Shard shard, RigLayout layout)
+    : path_(path),
+      topics_(topics),
+      slop_(slop),
+      layout_(layout),
+      bag_(std::make_unique<rosbag::Bag>()) {
   if (topics.size() != 2 && topics.size() != 3) {
     throw Error(
-        fmt::format("{}: give 3 image topics (Left, Middle, Right) or 2 (a stereo pair), "
+        fmt::format("{}: give 3 image topics (Left, Middle or Top, Right) or 2 (a stereo pair), "
                     "not {}",
                     path, topics.size()));
   }
@@ -141,9 +145,10 @@ void BagFrames::read_camera_info(const std::vector<std::string>& info_topics) {
     if (found == topics_.size()) break;
   }
   if (found < topics_.size()) return;
-  // infos_[1] is Middle's, or a pair's Right, which stands for both.
+  // infos_[1] is Middle's (Top's), or a pair's Right, which stands for both.
   rig_ = rig_from_camera_info(*infos_[0], *infos_[1], *infos_.back(),
-                              path_ + ": the camera_info beside " + topics_.front());
+                              path_ + ": the camera_info beside " + topics_.front(),
+                              topics_.size() == 2 ? RigLayout::kInline : layout_);
 }
 
 std::optional<std::pair<Sample, std_msgs::Header>> BagFrames::next() {
@@ -182,18 +187,11 @@ Sample BagFrames::sample_of(const std::vector<std::shared_ptr<const Message>>& s
     return m.image ? view_from_message(*m.image, topics_[topic])
                    : view_from_compressed(*m.compressed, topics_[topic]);
   };
-  Sample s;
-  s.id = fmt::format("{}.{:09d}", set[0]->header.stamp.sec, set[0]->header.stamp.nsec);
-  s.left = view(0);
-  s.right = view(topics_.size() - 1);
-  check_same_size(s.left, topics_.front(), s.right, topics_.back());
-  if (topics_.size() == 2) {
-    s.make_pair();
-  } else {
-    s.middle = view(1);
-    check_same_size(s.left, topics_.front(), s.middle, topics_[1]);
-  }
-  return s;
+  std::vector<cv::Mat> views;
+  for (size_t t = 0; t < topics_.size(); ++t) views.push_back(view(t));
+  return positional_sample(
+      fmt::format("{}.{:09d}", set[0]->header.stamp.sec, set[0]->header.stamp.nsec), views, topics_,
+      layout_);
 }
 
 const std::vector<int64_t>& BagFrames::unmatched() const { return matcher_->discarded(); }

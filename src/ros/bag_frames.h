@@ -35,8 +35,10 @@ class BagFrames {
   // time; data/shard.h), read from a little before its first to a little after its last. Throws
   // Error naming the file: unreadable, a topic it lacks (with those it holds), a topic that is
   // neither sensor_msgs/Image nor sensor_msgs/CompressedImage (the topics may mix both).
+  // `layout`: the rig's (the second of three topics is Top on an L-shaped rig, and its
+  // camera_info gives the vertical baseline).
   BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop,
-            Shard shard = {});
+            Shard shard = {}, RigLayout layout = RigLayout::kInline);
   ~BagFrames();
 
   // The next set: its views (id: the Left stamp, seconds with nanoseconds) and the Left image's
@@ -65,6 +67,7 @@ class BagFrames {
   std::string path_;
   std::vector<std::string> topics_;
   double slop_;
+  RigLayout layout_;
   std::unique_ptr<rosbag::Bag> bag_;
   std::unique_ptr<rosbag::View> view_;  // the image topics over the part's time
   std::optional<rosbag::View::iterator> at_;

@@ -62,7 +62,7 @@ bool writes_bag(const RunOptions& run) {
 
 void run_bag(const BagRunOptions& o, const RunOptions& run, std::unique_ptr<RigGeometry> rig,
              const Rectifier* rectifier, const BagMethodFactory& make_method) {
-  BagFrames frames(o.bag, o.topics, o.slop, o.shard);
+  BagFrames frames(o.bag, o.topics, o.slop, o.shard, o.layout);
   // Raw cameras' views (image_raw) are rectified by the calibration, or else by their camera_info.
   const std::unique_ptr<Rectifier> by_info = camera_info_rectification(o, frames, rectifier);
   if (by_info) rectifier = by_info.get();

@@ -321,18 +321,14 @@ void TrinocularNode::process(const FrameSet& set) {
     }
     return rectifier->rectify(v, camera_[s]);
   };
-  Sample sample;
-  sample.id = fmt::format("{:.6f}", set.images[0]->header.stamp.toSec());
-  sample.left = view(0);
-  sample.right = view(streams_ - 1);
-  check_same_size(sample.left, topic_[0], sample.right, topic_[streams_ - 1]);
-  if (settings_.pair) {
-    sample.make_pair();
-  } else {
-    const cv::Mat second = view(1);
-    check_same_size(sample.left, topic_[0], second, topic_[1]);
-    (settings_.layout == RigLayout::kLShaped ? sample.top : sample.middle) = second;
+  std::vector<cv::Mat> views;
+  std::vector<std::string> names;
+  for (int s = 0; s < streams_; ++s) {
+    views.push_back(view(s));
+    names.push_back(topic_[s]);
   }
+  Sample sample = positional_sample(fmt::format("{:.6f}", set.images[0]->header.stamp.toSec()),
+                                    views, names, settings_.layout);
   const RigGeometry rig = geometry(set);
   DisparityMethod& method = *method_;
   const FramePrediction p =

@@ -676,6 +676,30 @@ TEST(Cli, AnLShapedRigRunsTriSgmOnItsThreeViewsAndWhatDoesNotFitIsNamed) {
       run_cli("infer --frames " + dir.file("f") + rig + " --out " + dir.file("fo"), dir);
   ASSERT_EQ(frames.status, 0) << frames.output;
   EXPECT_EQ(cv::norm(read_pfm(dir.file("fo/000000/disparity.pfm")), single, cv::NORM_INF), 0);
+  // A video per camera under an L-shaped rig: the second is Top; what the videos decode to gives
+  // what it gives as frames.
+  std::string videos;
+  for (const char* view : {"left", "top", "right"}) {
+    const std::string video = dir.file(std::string(view) + ".avi");
+    const cv::Mat image = cv::imread(dir.file(std::string("f/") + view + "/000000.png"));
+    cv::VideoWriter out(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, image.size());
+    ASSERT_TRUE(out.isOpened());
+    out.write(image);
+    out.release();
+    videos += " " + video;
+    cv::Mat decoded;
+    ASSERT_TRUE(cv::VideoCapture(video).read(decoded));
+    std::filesystem::create_directories(dir.file(std::string("fv/") + view));
+    cv::imwrite(dir.file(std::string("fv/") + view + "/frame_000000.png"), decoded);
+  }
+  const Result video = run_cli("infer --video" + videos + rig + " --out " + dir.file("vo"), dir);
+  ASSERT_EQ(video.status, 0) << video.output;
+  ASSERT_EQ(
+      run_cli("infer --frames " + dir.file("fv") + rig + " --out " + dir.file("vf"), dir).status,
+      0);
+  EXPECT_EQ(cv::norm(read_pfm(dir.file("vo/frame_000000/disparity.pfm")),
+                     read_pfm(dir.file("vf/frame_000000/disparity.pfm")), cv::NORM_INF),
+            0);
   // An in-line rig's frames (middle/) under an L-shaped rig: refused naming the frame.
   std::filesystem::rename(dir.file("f/top"), dir.file("f/middle"));
   const Result in_line =

@@ -51,7 +51,7 @@ TEST(VideoFrames, FrameKOfEachVideoIsSampleKToTheShortestVideo) {
   const std::vector<std::string> videos = {write_video(dir, 0, 4), write_video(dir, 1, 4),
                                            write_video(dir, 2, 3)};
   std::vector<int64_t> counts;
-  const auto data = make_video_dataset(videos, &counts);
+  const auto data = make_video_dataset(videos, RigLayout::kInline, &counts);
   EXPECT_EQ(counts, (std::vector<int64_t>{4, 4, 3}));
   ASSERT_EQ(data->size(), 3u);
   for (size_t k = 0; k < 3; ++k) {
@@ -69,6 +69,12 @@ TEST(VideoFrames, FrameKOfEachVideoIsSampleKToTheShortestVideo) {
   const Sample again = data->get(1);
   EXPECT_LT(difference(again.left, 0, 1), 0.02);
   EXPECT_THROW(data->get(3), Error);
+
+  // An L-shaped rig's second video is its Top view.
+  const Sample l_shaped = make_video_dataset(videos, RigLayout::kLShaped)->get(0);
+  EXPECT_TRUE(l_shaped.l_shaped());
+  EXPECT_TRUE(l_shaped.middle.empty());
+  EXPECT_LT(difference(l_shaped.top, 1, 0), 0.02);
 
   const auto pair = make_video_dataset({videos[0], videos[2]});
   const Sample p = pair->get(0);

@@ -266,6 +266,21 @@ for name, topics in (("tri", TOPICS), ("pair", [TOPICS[0], TOPICS[2]])):
               f"and depth from the bag's camera_info")
     check(sorted(os.listdir(out)) == ["100.000000000", "102.000000000"],
           f"infer --bag, {name}: one folder per set, the unmatched frame in none")
+# An L-shaped rig's drive: under its rig.json the second topic is Top, as the node's ~layout.
+L_BAG = os.path.join(WORK, "l_shaped.bag")
+with rosbag.Bag(L_BAG, "w") as bag:
+    for cam in ("left", "top", "right"):
+        info, image = l_shaped_messages(cam, 0, 100.0)
+        bag.write(f"/{cam}/camera_info", info, info.header.stamp)
+        bag.write(f"/{cam}/image_rect", image, image.header.stamp)
+out = os.path.join(WORK, "bag_l_shaped")
+run(["infer", "--bag", L_BAG, "--topics", "/left/image_rect", "/top/image_rect",
+     "/right/image_rect", "--rig", os.path.join(SYNTH_L, "rig.json"), "--method", "tri-sgm",
+     "--maxdisp", str(MAXDISP), "--out", out])
+ok, diff = same_as_reference(read_pfm(os.path.join(out, "100.000000000", "disparity.pfm")),
+                             REFERENCE[("lshaped", 0)])
+check(ok, f"infer --bag of an L-shaped rig (--rig): `infer --top`'s disparity (max difference "
+          f"{diff:.2e} px)")
 # Three shards of the drive's two sets (one part empty): each set once, as the whole run gives it.
 served = []
 for k in (1, 2, 3):
