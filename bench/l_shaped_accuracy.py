@@ -3,7 +3,7 @@
     PYTHONPATH=build/python /usr/bin/python3 bench/l_shaped_accuracy.py [--binary build/tristereo]
         [--count 20] [--family shelves] [--seed 7001] [--size 512x384] [--baseline 0.386]
         [--ratio 2] [--cost learned|census] [--network] [--weights W ...]
-        [--l-shaped-only]
+        [--l-shaped-only] [--rows TEXT]
 
 Renders the same scenes twice with `tristereo synth` (same seed: the same scenes and noise
 draws), once L-shaped (Top above Left at b_LR / ratio) and once in line (Middle at b_LR / ratio),
@@ -11,9 +11,11 @@ then matches with multi-view tri-sgm: the L-R pair, the vertical L-T pair, the L
 the in-line L-M pair and the in-line triple, all over the same pixels and range (the next
 multiple of 16 above 1.1 times the largest disparity of the set), holes filled alike. EPE and D1
 over the pixels with ground truth, as tristereo eval measures them. --network adds the bundled
-network (tristereo.Predictor(), as infer --method net runs it) on the L-R pair, the L-shaped and
-the in-line triple; --weights adds each weights file on the L-shaped triple (its file name in the
-row), the same pipeline; --l-shaped-only keeps the L-shaped triple's rows alone.
+network (tristereo.Predictor(), as infer --method net runs it) on the L-R pair, on the vertical
+pair alone (the views turned by 90 degrees, run as a stereo pair, the disparity turned back and
+scaled by the ratio), the L-shaped and the in-line triple; --weights adds each weights file on
+the L-shaped triple (its file name in the row), the same pipeline; --l-shaped-only keeps the
+L-shaped triple's rows alone, --rows those whose name holds its text.
 """
 import argparse
 import math
@@ -42,6 +44,20 @@ def read_png(path):
     return np.asarray(Image.open(path).convert("RGB"))
 
 
+def turned(image):
+    """Turned by 90 degrees so that Top's match, below Left's pixel, lies at x - d: transposed,
+    then mirrored (as the network turns the vertical pair's features)."""
+    return np.ascontiguousarray(np.flip(np.swapaxes(image, 0, 1), axis=1))
+
+
+def vertical_pair(net, v, ratio):
+    """The network on the vertical pair alone, as a stereo pair of the turned views: its
+    disparity, in Top's pixels, turned back and scaled to the L-R baseline's."""
+    p = net.predict(turned(v["L"]), right=turned(v["T"]))
+    back = np.ascontiguousarray(np.swapaxes(np.flip(p.disparity, axis=1), 0, 1))
+    return argparse.Namespace(disparity=back * ratio)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--binary", default="build/tristereo")
@@ -64,6 +80,8 @@ def main():
                         help="other weights on the L-shaped triple, beside --network's bundled")
     parser.add_argument("--l-shaped-only", action="store_true",
                         help="only the L-shaped triple's rows (tri-sgm and the networks)")
+    parser.add_argument("--rows", default="",
+                        help="only the rows whose name holds this text ('network L-T')")
     a = parser.parse_args()
     work = tempfile.mkdtemp(prefix="l_shaped_")
     render(a.binary, os.path.join(work, "l"), "l-shaped", a)
@@ -94,11 +112,14 @@ def main():
                  "cx": 0, "cy": 0}
         rigs += [
             ("network L-R pair", lambda v: net.predict(v["L"], right=v["R"])),
+            ("network L-T pair (vertical)", lambda v: vertical_pair(net, v, a.ratio)),
             ("network L-shaped", lambda v: net.predict(v["L"], right=v["R"], top=v["T"], rig=rig_l)),
             ("network in-line", lambda v: net.predict(v["L"], v["M"], v["R"], rig=rig_i)),
         ]
     if a.l_shaped_only:
         rigs = [(name, views) for name, views in rigs if "L-shaped" in name]
+    if a.rows:
+        rigs = [(name, views) for name, views in rigs if a.rows in name]
     scores = {name: [] for name, _ in rigs}
     seconds = {name: 0.0 for name, _ in rigs}
     for n, gt in zip(names, truths):
