@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <optional>
 
 #include "app/commands.h"
 #include "app/hand_over.h"
@@ -39,7 +40,7 @@ void run_bag(const InferOptions& o, std::unique_ptr<RigGeometry> rig, const Rect
                                       o.slop,
                                       stream_shard(o),
                                       !o.rig_path.empty(),
-                                      rig ? rig->layout : RigLayout::kInline};
+                                      rig ? std::optional(rig->layout) : std::nullopt};
   ros_bridge::run_bag(bag, run_options(o), std::move(rig), rectifier,
                       [&](const RigGeometry* bag_rig) {
                         check_ratio(o, bag_rig);
@@ -155,7 +156,8 @@ void add_infer_inputs(CLI::App& cmd, InferOptions& o) {
       ->check(CLI::ExistingFile);
   cmd.add_option("--topics", o.topics,
                  "with --bag: the Left, Middle and Right image topics (Left, Top, Right where "
-                 "--rig or --calib is L-shaped; two: a stereo pair)")
+                 "--rig or --calib is L-shaped, or the second topic's camera_info has a vertical "
+                 "baseline, P[7]; two: a stereo pair)")
       ->expected(2, 3);
   cmd.add_option("--slop", o.slop,
                  "with --bag: the largest spread of stamps (s) fused into one set")

@@ -56,7 +56,7 @@ struct BagFrames::Message {
 };
 
 BagFrames::BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop,
-                     Shard shard, RigLayout layout)
+                     Shard shard, std::optional<RigLayout> layout)
     : path_(path),
       topics_(topics),
       slop_(slop),
@@ -146,9 +146,10 @@ void BagFrames::read_camera_info(const std::vector<std::string>& info_topics) {
   }
   if (found < topics_.size()) return;
   // infos_[1] is Middle's (Top's), or a pair's Right, which stands for both.
+  if (topics_.size() == 2) layout_ = RigLayout::kInline;
+  if (!layout_) layout_ = layout_of_second_camera(*infos_[1]);
   rig_ = rig_from_camera_info(*infos_[0], *infos_[1], *infos_.back(),
-                              path_ + ": the camera_info beside " + topics_.front(),
-                              topics_.size() == 2 ? RigLayout::kInline : layout_);
+                              path_ + ": the camera_info beside " + topics_.front(), *layout_);
 }
 
 std::optional<std::pair<Sample, std_msgs::Header>> BagFrames::next() {
@@ -191,7 +192,7 @@ Sample BagFrames::sample_of(const std::vector<std::shared_ptr<const Message>>& s
   for (size_t t = 0; t < topics_.size(); ++t) views.push_back(view(t));
   return positional_sample(
       fmt::format("{}.{:09d}", set[0]->header.stamp.sec, set[0]->header.stamp.nsec), views, topics_,
-      layout_);
+      layout_.value_or(RigLayout::kInline));
 }
 
 const std::vector<int64_t>& BagFrames::unmatched() const { return matcher_->discarded(); }

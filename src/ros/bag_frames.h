@@ -36,9 +36,10 @@ class BagFrames {
   // Error naming the file: unreadable, a topic it lacks (with those it holds), a topic that is
   // neither sensor_msgs/Image nor sensor_msgs/CompressedImage (the topics may mix both).
   // `layout`: the rig's (the second of three topics is Top on an L-shaped rig, and its
-  // camera_info gives the vertical baseline).
+  // camera_info gives the vertical baseline); none given: the one the second topic's
+  // camera_info says (layout_of_second_camera), in line where the bag holds none.
   BagFrames(const std::string& path, const std::vector<std::string>& topics, double slop,
-            Shard shard = {}, RigLayout layout = RigLayout::kInline);
+            Shard shard = {}, std::optional<RigLayout> layout = std::nullopt);
   ~BagFrames();
 
   // The next set: its views (id: the Left stamp, seconds with nanoseconds) and the Left image's
@@ -67,7 +68,7 @@ class BagFrames {
   std::string path_;
   std::vector<std::string> topics_;
   double slop_;
-  RigLayout layout_;
+  std::optional<RigLayout> layout_;
   std::unique_ptr<rosbag::Bag> bag_;
   std::unique_ptr<rosbag::View> view_;  // the image topics over the part's time
   std::optional<rosbag::View::iterator> at_;

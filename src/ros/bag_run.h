@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,11 +21,12 @@ namespace tristereo::ros_bridge {
 
 struct BagRunOptions {
   std::string bag;
-  std::vector<std::string> topics;        // Left, [Middle,] Right image topics
-  double slop = 0.01;                     // s: the largest spread of stamps fused into one set
-  Shard shard;                            // the part of the drive run (data/shard.h)
-  bool views_rectified = false;           // a rig file is given: raw views are not rectified
-  RigLayout layout = RigLayout::kInline;  // the rig file's: the second topic is Top if L-shaped
+  std::vector<std::string> topics;  // Left, [Middle,] Right image topics
+  double slop = 0.01;               // s: the largest spread of stamps fused into one set
+  Shard shard;                      // the part of the drive run (data/shard.h)
+  bool views_rectified = false;     // a rig file is given: raw views are not rectified
+  // The rig file's (the second topic is Top where it is L-shaped); none: the bag's camera_info's.
+  std::optional<RigLayout> layout;
 };
 
 // The method for the bag's rig (null where neither the caller nor the bag gives one).

@@ -77,6 +77,10 @@ double height_offset(const sensor_msgs::CameraInfo& info) { return info.P[7] / i
 
 }  // namespace
 
+RigLayout layout_of_second_camera(const sensor_msgs::CameraInfo& second) {
+  return second.P[3] == 0 && second.P[7] != 0 ? RigLayout::kLShaped : RigLayout::kInline;
+}
+
 RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
                                  const sensor_msgs::CameraInfo& middle,
                                  const sensor_msgs::CameraInfo& right, const std::string& topics,

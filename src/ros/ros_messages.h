@@ -49,6 +49,10 @@ RigGeometry rig_from_camera_info(const sensor_msgs::CameraInfo& left,
                                  const std::string& topics = "the camera_info topics",
                                  RigLayout layout = RigLayout::kInline);
 
+// The layout a rig's second camera_info says: an L-shaped rig's Top where its projection has a
+// vertical offset (P[7]) and no horizontal one (P[3]), else in line.
+RigLayout layout_of_second_camera(const sensor_msgs::CameraInfo& second);
+
 // Whether an image topic carries a camera's raw views (`.../image_raw`, or its `/compressed`),
 // which the camera_info beside it (D, K, R, P) rectifies.
 bool is_raw_image_topic(const std::string& topic);

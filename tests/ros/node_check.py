@@ -281,6 +281,14 @@ ok, diff = same_as_reference(read_pfm(os.path.join(out, "100.000000000", "dispar
                              REFERENCE[("lshaped", 0)])
 check(ok, f"infer --bag of an L-shaped rig (--rig): `infer --top`'s disparity (max difference "
           f"{diff:.2e} px)")
+# Without a rig file: the second camera_info's vertical baseline (P[7]) makes the rig L-shaped.
+out = os.path.join(WORK, "bag_l_shaped_info")
+run(["infer", "--bag", L_BAG, "--topics", "/left/image_rect", "/top/image_rect",
+     "/right/image_rect", "--method", "tri-sgm", "--maxdisp", str(MAXDISP), "--out", out])
+ok, diff = same_as_reference(read_pfm(os.path.join(out, "100.000000000", "disparity.pfm")),
+                             REFERENCE[("lshaped", 0)])
+check(ok, f"infer --bag of an L-shaped rig, by its camera_info: `infer --top`'s disparity (max "
+          f"difference {diff:.2e} px)")
 # Three shards of the drive's two sets (one part empty): each set once, as the whole run gives it.
 served = []
 for k in (1, 2, 3):

@@ -63,6 +63,9 @@ TEST(RosMessages, AnLShapedRigsTopGivesItsBaselineByP7) {
   EXPECT_NEAR(rig.baseline_lt, 0.15, 1e-12);
   EXPECT_NEAR(rig.baseline_lr, 0.3, 1e-12);
   EXPECT_NEAR(rig.ratio(), 2.0, 1e-9);
+  // Its camera_info says it is Top (a vertical offset, no horizontal one); a Middle's does not.
+  EXPECT_EQ(layout_of_second_camera(top), RigLayout::kLShaped);
+  EXPECT_EQ(layout_of_second_camera(info(500, 320, 240, 0.1)), RigLayout::kInline);
   // Top below Left (P[7] < 0), or a Top on Left's row (no P[7]): refused, naming the topics.
   top.P[7] = -500 * 0.15;
   const std::string below = message([&] {
