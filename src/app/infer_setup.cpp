@@ -44,9 +44,9 @@ std::unique_ptr<DisparityMethod> make_network_method(const InferOptions& o) {
   if (options.weights.empty()) options.weights = bundled_weights_path();
   const Precision p = parse_precision(o.precision);
   spdlog::debug("precision {}{}", precision_name(p), o.precision == "auto" ? " (auto)" : "");
-  return network_method(std::make_shared<Predictor>(
-      make_network(options), p, predictor_settings(o.predictor, o.hints),
-      deployment_networks_of(o.network)));
+  return network_method(std::make_shared<Predictor>(make_network(options), p,
+                                                    predictor_settings(o.predictor, o.hints),
+                                                    deployment_networks_of(o.network)));
 }
 
 }  // namespace

@@ -30,11 +30,11 @@
 #include "infer/disparity_method.h"
 #include "infer/memory_estimate.h"
 #include "infer/method_options.h"
-#include "infer/predictor_options.h"
 #include "infer/network_loading.h"
 #include "infer/network_method.h"
 #include "infer/outputs.h"
 #include "infer/predictor.h"
+#include "infer/predictor_options.h"
 #include "metrics/disparity_metrics.h"
 #include "run/frame_prediction.h"
 
@@ -311,8 +311,8 @@ py::tuple calibrate(const std::vector<py::array>& left,
   return py::make_tuple(c, rep);
 }
 
-// A keyword's value as the text a setting of a table (infer/setting_option.h) reads: a bool, a number or a
-// str; a TypeError naming the keyword otherwise.
+// A keyword's value as the text a setting of a table (infer/setting_option.h) reads: a bool, a
+// number or a str; a TypeError naming the keyword otherwise.
 std::string option_text(const py::handle& value, const std::string& name) {
   if (py::isinstance<py::bool_>(value)) return switch_text(value.cast<bool>());
   if (py::isinstance<py::int_>(value)) return std::to_string(value.cast<int64_t>());
@@ -708,10 +708,10 @@ void bind_predictor(py::module_& m) {
 // --help gives them.
 const std::string& matcher_arguments() {
   static const std::string text = arguments_help(
-        "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded up "
-        "to 16); ratio: b_LR / b_LM where a call gives no rig; max_memory_mb: refuse a call "
-        "whose estimated peak exceeds it (0: what the machine has free); and by keyword, as "
-        "tristereo infer's options of the same names (tristereo.matcher_options()):",
+      "method: tri-sgm | sgbm; maxdisp: the search [0, maxdisp) on the wide scale (rounded up "
+      "to 16); ratio: b_LR / b_LM where a call gives no rig; max_memory_mb: refuse a call "
+      "whose estimated peak exceeds it (0: what the machine has free); and by keyword, as "
+      "tristereo infer's options of the same names (tristereo.matcher_options()):",
       method_options(), front_end_method_settings());
   return text;
 }
@@ -836,7 +836,8 @@ void bind_files_and_metrics(py::module_& m) {
         "blobs of another surface) over valid pixels with 0 < d_gt < maxdisp, as tristereo "
         "eval");
   m.def(
-      "matcher_options", [] { return settings_list(method_options(), front_end_method_settings()); },
+      "matcher_options",
+      [] { return settings_list(method_options(), front_end_method_settings()); },
       "the settings tristereo.Matcher takes by keyword, as tristereo infer takes them "
       "(--name-with-dashes) and the ROS node (~name), in order: {name, takes, default (as "
       "text), help}");

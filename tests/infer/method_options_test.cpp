@@ -48,7 +48,7 @@ TEST(MethodOptions, EachDefaultReadsBackAndEachRowReachesItsOwnField) {
   const std::map<std::string, std::string> other = {{"views", "wide"},
                                                     {"fill", "false"},
                                                     {"sgbm_pair", "wide"},
-                                                    {"cost", "census"}, 
+                                                    {"cost", "census"},
                                                     {"cost_model", "my.json"},
                                                     {"learned_scale", "12.5"},
                                                     {"census_weight", "0"},
