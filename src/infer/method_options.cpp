@@ -60,17 +60,15 @@ std::vector<MethodOption> make_rows() {
       false,
       [](MethodSettings& m, const std::string& v) { m.tri_sgm.cost = parse_tri_sgm_cost(v); },
       [](const MethodSettings& m) { return tri_sgm_cost_name(m.tri_sgm.cost); }));
-  rows.push_back(
-      {"cost_model", OptionType::kFile, "bundled or a file",
-       "tri-sgm: the learned cost's network: bundled (data/weights/cost_network.json) or a file "
-       "of scripts/train_matching_cost.py",
-       false,
-       [](MethodSettings& m, const std::string& text, const std::string& shown) {
-         if (text.empty()) refuse_setting(shown, "bundled or a file", "empty");
-         m.cost_model = text;
-         m.tri_sgm.cost_network = nullptr;  // read from cost_model when the method is made
-       },
-       [](const MethodSettings& m) { return m.cost_model; }});
+  rows.push_back(file_setting<MethodSettings>(
+      "cost_model", "bundled or a file",
+      "tri-sgm: the learned cost's network: bundled (data/weights/cost_network.json) or a file "
+      "of scripts/train_matching_cost.py",
+      [](MethodSettings& m, const std::string& v) {
+        m.cost_model = v;
+        m.tri_sgm.cost_network = nullptr;  // read from cost_model when the method is made
+      },
+      [](const MethodSettings& m) { return m.cost_model; }));
   rows.push_back(number("learned_scale", &TriSgmOptions::learned_scale, 0.001, 1000,
                         "tri-sgm, where both pairs of a triple are matched: the learned pair "
                         "cost is this times (1 - similarity), at most 63 (the census distances' "

@@ -7,17 +7,10 @@ using Settings = PredictorSettings;
 
 // A veto model's name: none, bundled or a file (read when the settings are loaded()).
 PredictorOption model_file(std::string name, std::string Settings::*field, std::string help) {
-  const std::string takes = "none, bundled or a file";
-  return {std::move(name),
-          OptionType::kFile,
-          takes,
-          std::move(help),
-          false,
-          [field, takes](Settings& s, const std::string& text, const std::string& shown) {
-            if (text.empty()) refuse_setting(shown, takes, "empty");
-            s.*field = text;
-          },
-          [field](const Settings& s) { return s.*field; }};
+  return file_setting<Settings>(
+      std::move(name), "none, bundled or a file", std::move(help),
+      [field](Settings& s, const std::string& v) { s.*field = v; },
+      [field](const Settings& s) { return s.*field; });
 }
 
 std::vector<PredictorOption> make_rows() {

@@ -109,6 +109,19 @@ SettingOption<Settings> choice_setting(std::string name, const std::vector<std::
       std::move(name), OptionType::kName, std::move(takes), std::move(help), per_run, set, text};
 }
 
+// A file's name, or one of the words `takes` lists ("bundled or a file"): any text but an empty
+// one, stored by `store` (the file is read when the settings are loaded).
+template <class Settings>
+SettingOption<Settings> file_setting(std::string name, std::string takes, std::string help,
+                                     std::function<void(Settings&, const std::string&)> store,
+                                     std::function<std::string(const Settings&)> text) {
+  auto set = [=](Settings& s, const std::string& value, const std::string& shown) {
+    if (value.empty()) refuse_setting(shown, takes, "empty");
+    store(s, value);
+  };
+  return {std::move(name), OptionType::kFile, std::move(takes), std::move(help), false, set, text};
+}
+
 template <class Settings>
 std::vector<std::string> setting_names(const std::vector<SettingOption<Settings>>& rows) {
   std::vector<std::string> names;
